@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.18)
+project(afdmesh VERSION 0.1.0 DESCRIPTION "Combined advancing-front / Delaunay 2D mesh generator" LANGUAGES CXX)
+
+option(AFD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(AFD_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(AFD_BUILD_EXAMPLES "Build the example programs" ON)
+option(AFD_WITH_DEALII "Build error_estimators and solver_bridge (needs deal.II 9.4)" OFF)
+option(AFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+include(AfdWarnings)
+
+add_subdirectory(mesher)
+if(AFD_WITH_DEALII)
+  add_subdirectory(error_estimators)
+  add_subdirectory(solver_bridge)
+endif()
+if(AFD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(AFD_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(AFD_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+include(CMakePackageConfigHelpers)
+include(GNUInstallDirs)
+install(EXPORT afdmeshTargets NAMESPACE afd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afdmesh)
+configure_package_config_file(cmake/afdmeshConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/afdmeshConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afdmesh)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/afdmeshConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/afdmeshConfig.cmake ${PROJECT_BINARY_DIR}/afdmeshConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afdmesh)

@@ -1,0 +1,1 @@
+# Example programs and inputs (added with the pipeline).

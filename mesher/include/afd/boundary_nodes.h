@@ -1,0 +1,41 @@
+/// @file boundary_nodes.h
+/// Stage 2 of Figure 1 (§3.2): nodes along every input segment, by the
+/// predictor–corrector of eq. (3) and the discrepancy distribution of eq. (4).
+/// Input vertices are kept; a segment shared by two sub-domains is discretised once.
+#pragma once
+
+#include <afd/geometry.h>
+#include <afd/size_field.h>
+
+#include <vector>
+
+namespace afd
+{
+  struct BoundaryNodes
+  {
+    /// Domain::points first (same ids), then the new nodes.
+    std::vector<Point> points;
+    /// For each point: the input segment it lies inside, or invalid_index for input points.
+    std::vector<SegmentId> point_segment;
+
+    /// The pieces between consecutive nodes of each input segment, in segment order and
+    /// along each segment from its a to its b.
+    struct Piece
+    {
+      VertexId  a, b;
+      SegmentId segment;
+    };
+    std::vector<Piece> pieces;
+  };
+
+  struct BoundaryNodeOptions
+  {
+    /// Safety cap on the nodes of one segment (iteration budget); exceeding it throws
+    /// BudgetError naming the segment.
+    std::size_t max_nodes_per_segment = 50'000'000;
+  };
+
+  BoundaryNodes place_boundary_nodes(const Domain              &domain,
+                                     const SizeField           &size,
+                                     const BoundaryNodeOptions &options = {});
+} // namespace afd

@@ -1,0 +1,68 @@
+/// @file io.h
+/// Stage 7 of Figure 1: input files (Triangle's .poly, our JSON, density files) and
+/// output files (Gmsh .msh 4.1, VTK .vtu, .svg pictures, the JSON report).
+/// Readers throw ParseError with file and line (or JSON path) on malformed input.
+#pragma once
+
+#include <afd/geometry.h>
+#include <afd/mesh.h>
+#include <afd/mesher.h>
+#include <afd/size_field.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace afd
+{
+  /// What an input file holds: the domain and, optionally, sizes and options.
+  struct InputModel
+  {
+    Domain                    domain;
+    std::vector<DensityPoint> density;  ///< scattered (x, y, h) points, if any
+    std::optional<double>     h;        ///< uniform target edge length, if given
+    DensityFieldOptions       density_options;
+    MeshOptions               mesh_options;
+    std::vector<Repair>       repairs;  ///< what the reader normalised (loop orientation...)
+  };
+
+  /// Triangle's .poly: vertices (with optional attributes and boundary markers),
+  /// segments with markers, holes, regional attributes (attribute → region id; area
+  /// constraints ignored). A vertex count of 0 (points in a separate .node) is read
+  /// from the .node file beside it.
+  InputModel read_poly(const std::string &path);
+  /// Our JSON format (docs/input-format.md).
+  InputModel read_json(const std::string &path);
+  InputModel read_json_string(const std::string &text, const std::string &source = "<string>");
+  /// By extension: .poly or .json.
+  InputModel read_input(const std::string &path);
+
+  /// Text lines "x y h" (extra columns: weight ω of eq. (2)); '#' starts a comment.
+  std::vector<DensityPoint> read_density(const std::string &path);
+
+  /// Gmsh MSH 4.1 ASCII: one entity per region (surface, physical group "region_<id>")
+  /// and per boundary marker (curve, physical group "boundary_<marker>"), triangles
+  /// and boundary line elements. Loads in Gmsh, meshio and deal.II GridIn::read_msh.
+  void write_msh(const Mesh &mesh, const std::string &path);
+  /// VTK XML unstructured grid with cell data "region" and "quality" (f_T).
+  void write_vtu(const Mesh &mesh, const std::string &path);
+
+  struct SvgOptions
+  {
+    enum class Colour
+    {
+      region,
+      quality
+    } colour = Colour::region;
+    double width_px = 1200; ///< picture width; height follows the aspect ratio
+    bool   legend   = true;
+  };
+  void write_svg(const Mesh &mesh, const std::string &path, const SvgOptions &options = {});
+
+  /// The JSON report: counts, quality (f_T min/mean/max with angle ranges, angles,
+  /// histogram), size conformity, smoothing figures, and the time of each stage.
+  void write_report(const MeshResult &result, const std::string &path);
+
+  /// By extension: .msh, .vtu, .svg.
+  void write_mesh(const Mesh &mesh, const std::string &path);
+} // namespace afd

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One binary, files mirroring mesher/src. AFD_CORPUS_DIR points at the shared
+# external corpus (../shared/corpus beside the checkout); tests that need it skip
+# with a message when it is absent.
+add_executable(afd_tests
+  support/test_util.cpp
+  test_geometry.cpp
+  test_validate.cpp
+  test_size_field.cpp
+  test_boundary_nodes.cpp
+  test_interior_front.cpp
+  test_predicates.cpp
+  test_triangulation.cpp
+  test_smoothing.cpp
+  test_quality.cpp
+  test_mesher.cpp
+  test_mesh_check.cpp
+  test_point_locator.cpp
+  test_io.cpp
+  test_cli.cpp
+  test_corpus.cpp
+)
+target_include_directories(afd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afd_tests PRIVATE afd::mesher GTest::gtest GTest::gtest_main)
+target_compile_definitions(afd_tests PRIVATE
+  AFD_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus"
+  AFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  AFD_CLI_PATH="$<TARGET_FILE:afdmesh>")
+afd_set_warnings(afd_tests)
+add_dependencies(afd_tests afdmesh)
+gtest_discover_tests(afd_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
