@@ -1,1 +1,199 @@
-int main() { return 0; }
+/// @file main.cpp
+/// The afdmesh command-line tool: read a domain, build the size field, mesh, write.
+///
+/// Exit codes: 0 success; 1 bad input (the message says what and where);
+/// 2 bad command line; 3 a budget was exceeded; 4 the mesh failed its own check
+/// (--check) or an unexpected internal error.
+
+#include <afd/errors.h>
+#include <afd/io.h>
+#include <afd/mesh_check.h>
+#include <afd/mesher.h>
+#include <afd/size_field.h>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace
+{
+  struct Arguments
+  {
+    std::string              input;
+    std::vector<std::string> outputs;
+    std::optional<double>    h;
+    std::string              density_file;
+    std::string              report;
+    bool                     paper_h  = false;
+    bool                     quiet    = false;
+    bool                     check    = false;
+    std::string              colour   = "region";
+    std::optional<double>    h_min, h_max, gradation;
+    std::optional<unsigned>  n_nearest;
+    bool                     weighted = false;
+    std::optional<unsigned>  smoothing_iterations;
+    bool                     no_flips = false;
+    std::optional<double>    spacing;
+    std::optional<std::size_t> max_elements;
+    bool                     merge_duplicates = false;
+  };
+
+  int run(const Arguments &args)
+  {
+    afd::InputModel model = afd::read_input(args.input);
+    for (const afd::Repair &r : model.repairs)
+      if (!args.quiet)
+        std::cerr << "afdmesh: repaired: " << r.what << '\n';
+
+    // Command-line settings override the file's.
+    afd::MeshOptions          &mo = model.mesh_options;
+    afd::DensityFieldOptions &so = model.density_options;
+    if (args.smoothing_iterations)
+      mo.smoothing.max_iterations = *args.smoothing_iterations;
+    if (args.no_flips)
+      mo.smoothing.flips = false;
+    if (args.spacing)
+      mo.front.spacing = *args.spacing;
+    if (args.max_elements)
+      mo.max_elements = *args.max_elements;
+    if (args.merge_duplicates)
+      mo.merge_duplicates = true;
+    if (args.h_min)
+      so.h_min = *args.h_min;
+    if (args.h_max)
+      so.h_max = *args.h_max;
+    if (args.gradation)
+      so.gradation = *args.gradation;
+    if (args.n_nearest)
+      so.n_nearest = *args.n_nearest;
+    if (args.weighted)
+      so.weighted = true;
+    if (!args.quiet)
+      mo.progress = [](const std::string &stage, double fraction) {
+        std::fprintf(stderr, "afdmesh: %-24s %3.0f%%\n", stage.c_str(), 100.0 * fraction);
+      };
+
+    const double scale = args.paper_h ? 1.0 / afd::paper_h_per_edge : 1.0;
+    std::unique_ptr<afd::SizeField> size;
+    if (!args.density_file.empty())
+      model.density = afd::read_density(args.density_file);
+    if (args.h)
+      size = std::make_unique<afd::UniformSizeField>(*args.h * scale);
+    else if (!model.density.empty())
+      {
+        for (afd::DensityPoint &p : model.density)
+          p.h *= scale;
+        so.bounds = model.domain.bounding_box();
+        size      = std::make_unique<afd::DensitySizeField>(model.density, so);
+      }
+    else if (model.h)
+      size = std::make_unique<afd::UniformSizeField>(*model.h * scale);
+    else
+      throw afd::OptionError("no element size given: use --h H, --density FILE, or \"h\" / \"density\" in the input");
+
+    const afd::Domain  domain = model.domain;
+    const afd::Mesher  mesher(std::move(model.domain), mo);
+    afd::MeshResult    result = mesher.generate(*size);
+    for (const afd::Repair &r : mesher.repairs())
+      if (!args.quiet)
+        std::cerr << "afdmesh: repaired: " << r.what << '\n';
+
+    if (args.check)
+      {
+        const std::vector<std::string> problems = afd::check_mesh(result.mesh, mesher.domain());
+        for (const std::string &p : problems)
+          std::cerr << "afdmesh: check: " << p << '\n';
+        if (!problems.empty())
+          return 4;
+      }
+
+    for (const std::string &out : args.outputs)
+      {
+        if (out.size() > 4 && out.substr(out.size() - 4) == ".svg")
+          {
+            afd::SvgOptions svg;
+            svg.colour = args.colour == "quality" ? afd::SvgOptions::Colour::quality : afd::SvgOptions::Colour::region;
+            afd::write_svg(result.mesh, out, svg);
+          }
+        else
+          afd::write_mesh(result.mesh, out);
+      }
+    if (!args.report.empty())
+      afd::write_report(result, args.report);
+
+    if (!args.quiet)
+      {
+        const auto &q = result.quality.triangles;
+        std::fprintf(stderr,
+                     "afdmesh: %zu nodes, %zu triangles in %.3f s; f_T min/mean/max %.3f/%.3f/%.3f, "
+                     "angles %.1f..%.1f deg, %.1f%% of edges within [0.7, 1.4] h\n",
+                     result.mesh.n_vertices(), result.mesh.n_triangles(), result.times.total, q.min, q.mean,
+                     q.max, result.quality.min_angle_deg, result.quality.max_angle_deg,
+                     100.0 * result.conformity.share_in_range);
+      }
+    return 0;
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  CLI::App app{"afdmesh: 2D triangle meshes by the combined advancing-front / Delaunay scheme.\n"
+               "Sizes h are target edge lengths (--paper-h reads them as circumscribed-circle diameters)."};
+  Arguments args;
+  app.add_option("input", args.input, "Domain file: Triangle .poly or afdmesh .json")->required();
+  app.add_option("-o,--output", args.outputs, "Output file(s), format by extension: .msh (Gmsh 4.1), .vtu, .svg")
+    ->take_all();
+  auto *h_opt = app.add_option("--h", args.h, "Uniform target edge length")->check(CLI::PositiveNumber);
+  app.add_option("--density", args.density_file, "Density points file: lines 'x y h [w]'")->excludes(h_opt);
+  app.add_option("--report", args.report, "Write a JSON report: counts, quality, size conformity, stage times");
+  app.add_option("--svg-colour,--svg-color", args.colour, "Colour SVG triangles by 'region' or 'quality'")
+    ->check(CLI::IsMember({"region", "quality"}));
+  app.add_flag("--paper-h", args.paper_h, "Read h values as the paper's h (circumscribed-circle diameter)");
+  app.add_option("--h-min", args.h_min, "Clamp the density field from below")->check(CLI::PositiveNumber);
+  app.add_option("--h-max", args.h_max, "Clamp the density field from above")->check(CLI::PositiveNumber);
+  app.add_option("--gradation", args.gradation, "Limit |grad h| (growth of h per unit length)")
+    ->check(CLI::PositiveNumber);
+  app.add_option("--n-nearest", args.n_nearest, "Density points used by eq. (1) (default 4)")
+    ->check(CLI::Range(1u, 64u));
+  app.add_flag("--weighted", args.weighted, "Use the weighted interpolation of eq. (2)");
+  app.add_option("--smoothing-iterations", args.smoothing_iterations, "Maximum smoothing passes (default 8)");
+  app.add_flag("--no-flips", args.no_flips, "No Delaunay edge flips between smoothing passes");
+  app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")->check(CLI::Range(0.3, 0.99));
+  app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles");
+  app.add_flag("--merge-duplicates", args.merge_duplicates, "Merge (near-)duplicate input points instead of failing");
+  app.add_flag("--check", args.check, "Run the mesh invariant checker on the result (exit 4 if it fails)");
+  app.add_flag("-q,--quiet", args.quiet, "No progress or summary on stderr");
+  try
+    {
+      app.parse(argc, argv);
+    }
+  catch (const CLI::ParseError &e)
+    {
+      const int code = app.exit(e);
+      return code == 0 ? 0 : 2;
+    }
+  try
+    {
+      return run(args);
+    }
+  catch (const afd::InputError &e)
+    {
+      std::cerr << "afdmesh: error: " << e.what() << '\n';
+      return 1;
+    }
+  catch (const afd::BudgetError &e)
+    {
+      std::cerr << "afdmesh: error: " << e.what() << '\n';
+      return 3;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "afdmesh: internal error: " << e.what() << '\n';
+      return 4;
+    }
+}

@@ -59,6 +59,9 @@ namespace afd
     SmoothingReport     smoothing;
     std::size_t         n_boundary_nodes = 0;
     std::size_t         n_interior_nodes = 0;
+    /// Area of the meshed domain from the boundary triangulation (the mesh's total
+    /// area must equal it).
+    double              domain_area = 0.0;
     std::vector<Repair> repairs;
   };
 
@@ -74,13 +77,13 @@ namespace afd
 
     const Domain      &domain() const { return domain_; }
     const MeshOptions &options() const { return options_; }
-    /// Area of the meshed domain (from the boundary triangulation), for checks.
-    double domain_area() const { return domain_area_; }
+    /// What validation repaired (when repairs were requested).
+    const std::vector<Repair> &repairs() const { return repairs_; }
 
   private:
     Domain              domain_;
     MeshOptions         options_;
     std::vector<Repair> repairs_;
-    double              domain_area_ = 0.0;
+    double              validation_seconds_ = 0.0;
   };
 } // namespace afd
