@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages afdmesh needs (as root, or with sudo). Idempotent:
+# packages already present are not fetched again.
+set -euo pipefail
+packages=(build-essential cmake libgtest-dev libbenchmark-dev libnanoflann-dev nlohmann-json3-dev
+          libcli11-dev libeigen3-dev librsvg2-bin python3)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
