@@ -81,6 +81,10 @@ namespace afd
     double h_min() const override;
     double h_max() const override;
 
+    /// Node spacing of the background grid of the gradation limit (0 without a limit).
+    /// Between nodes h is bilinear, so |h(x) − h(y)| ≤ g·|x − y| holds up to O(g·spacing).
+    double gradation_grid_spacing() const;
+
   private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
