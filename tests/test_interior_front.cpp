@@ -1,1 +1,107 @@
-// placeholder: tests land with their stage
+// Tests of the advancing front of points (interior_front.cpp, §3.3, eq. (5)).
+#include <afd/boundary_nodes.h>
+#include <afd/interior_front.h>
+#include <afd/triangulation.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace afd
+{
+  namespace
+  {
+    /// The boundary triangulation of a domain with every enclosed component labelled
+    /// `region` (the pipeline does the same through its fill rule).
+    Triangulation boundary_triangulation(const Domain &d, const SizeField &size, int region)
+    {
+      const BoundaryNodes bn = place_boundary_nodes(d, size);
+      BoundingBox         box;
+      for (const Point &p : bn.points)
+        box.add(p);
+      Triangulation cdt(box, bn.points.size());
+      const auto    ids = cdt.insert_points(bn.points);
+      for (const auto &piece : bn.pieces)
+        cdt.insert_constraint(ids[piece.a], ids[piece.b], piece.segment);
+      std::vector<int> depth;
+      const auto       comp = cdt.components(&depth);
+      for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
+        if (cdt.is_live(t))
+          cdt.set_label(t, depth[comp[t]] % 2 == 1 ? region : Triangulation::no_label);
+      return cdt;
+    }
+
+    Domain square_with_hole(bool hole)
+    {
+      DomainBuilder b("test");
+      b.add_loop({{0, 0}, {2, 0}, {2, 2}, {0, 2}}, LoopKind::region, 0);
+      if (hole)
+        b.add_loop({{0.6, 0.6}, {1.4, 0.6}, {1.4, 1.4}, {0.6, 1.4}}, LoopKind::hole, 0);
+      return b.build();
+    }
+  } // namespace
+
+  TEST(InteriorFront, UniformFieldGivesLatticeDensityAndSpacing)
+  {
+    const double           h = 0.1;
+    const UniformSizeField size(h);
+    const Domain           d   = square_with_hole(false);
+    const Triangulation    cdt = boundary_triangulation(d, size, 0);
+    FrontOptions           opt;
+    const auto             nodes = generate_interior_nodes(cdt, size, opt);
+    // A triangular lattice of edge h has one node per (√3/2) h² of area.
+    const double expected = (2.0 - h) * (2.0 - h) / (0.8660254 * h * h);
+    EXPECT_GT(nodes.size(), 0.85 * expected);
+    EXPECT_LT(nodes.size(), 1.15 * expected);
+    double min_d = 1e9;
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      {
+        EXPECT_GT(nodes[i].x, 0.0);
+        EXPECT_LT(nodes[i].x, 2.0);
+        EXPECT_GT(nodes[i].y, 0.0);
+        EXPECT_LT(nodes[i].y, 2.0);
+        for (std::size_t j = i + 1; j < nodes.size(); ++j)
+          min_d = std::min(min_d, distance(nodes[i], nodes[j]));
+      }
+    // Merging moves nodes to averages, so the spacing rule holds up to a factor.
+    EXPECT_GT(min_d, 0.4 * h);
+  }
+
+  TEST(InteriorFront, NoNodeInsideAHoleOrTooCloseToTheBoundary)
+  {
+    const double           h = 0.1;
+    const UniformSizeField size(h);
+    const Domain           d   = square_with_hole(true);
+    const Triangulation    cdt = boundary_triangulation(d, size, 3);
+    const auto             nodes = generate_interior_nodes(cdt, size, FrontOptions{});
+    ASSERT_FALSE(nodes.empty());
+    for (const Point &p : nodes)
+      {
+        const bool in_hole = p.x > 0.6 && p.x < 1.4 && p.y > 0.6 && p.y < 1.4;
+        EXPECT_FALSE(in_hole) << p.x << ' ' << p.y;
+        // Distance to the hole's boundary and to the outer boundary.
+        const double dx = std::max({0.6 - p.x, p.x - 1.4, 0.0}), dy = std::max({0.6 - p.y, p.y - 1.4, 0.0});
+        EXPECT_GT(std::hypot(dx, dy), 0.3 * h);
+        EXPECT_GT(std::min({p.x, p.y, 2 - p.x, 2 - p.y}), 0.3 * h);
+      }
+  }
+
+  TEST(InteriorFront, GradedFieldFollowsTheSizes)
+  {
+    // h grows linearly from 0.05 at x = 0 to 0.25 at x = 2: more nodes on the left.
+    class Linear : public SizeField
+    {
+    public:
+      double h(Point p) const override { return 0.05 + 0.1 * p.x; }
+      double h_min() const override { return 0.05; }
+      double h_max() const override { return 0.25; }
+    } size;
+    const Domain        d     = square_with_hole(false);
+    const Triangulation cdt   = boundary_triangulation(d, size, 0);
+    const auto          nodes = generate_interior_nodes(cdt, size, FrontOptions{});
+    std::size_t         left = 0, right = 0;
+    for (const Point &p : nodes)
+      (p.x < 1.0 ? left : right)++;
+    EXPECT_GT(left, 3 * right);
+  }
+} // namespace afd

@@ -1,1 +1,227 @@
-// placeholder: tests land with their stage
+// Tests of the whole pipeline (mesher.cpp): every mesh made here passes the invariant
+// checker, and the quality and size figures the core issue asks for are met.
+#include <afd/errors.h>
+#include <afd/io.h>
+#include <afd/mesher.h>
+#include <afd/predicates.h>
+
+#include <gtest/gtest.h>
+#include <support/test_util.h>
+
+#include <cmath>
+#include <string>
+
+namespace afd
+{
+  namespace
+  {
+    std::vector<Point> rectangle(double x0, double y0, double x1, double y1)
+    {
+      return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    }
+
+    std::vector<Point> circle(Point c, double r, int n)
+    {
+      std::vector<Point> pts;
+      for (int i = 0; i < n; ++i)
+        {
+          const double t = 2.0 * M_PI * i / n;
+          pts.push_back({c.x + r * std::cos(t), c.y + r * std::sin(t)});
+        }
+      return pts;
+    }
+
+    MeshResult mesh_and_check(const Domain &domain, const SizeField &size, MeshOptions options = {})
+    {
+      const Mesher     mesher(domain, options);
+      MeshResult       result = mesher.generate(size);
+      test::expect_valid(result.mesh, mesher.domain());
+      EXPECT_NEAR(result.mesh.total_area(), result.domain_area, 1e-9 * result.domain_area);
+      return result;
+    }
+
+    /// Smallest angle (degrees) of a triangle.
+    double min_angle_deg(const Mesh &m, TriangleId t)
+    {
+      double best = 180.0;
+      for (int k = 0; k < 3; ++k)
+        {
+          const Point a = m.vertex(t, k), b = m.vertex(t, (k + 1) % 3), c = m.vertex(t, (k + 2) % 3);
+          const Point u = b - a, v = c - a;
+          best          = std::min(best, std::atan2(std::abs(cross(u, v)), dot(u, v)) * 180.0 / M_PI);
+        }
+      return best;
+    }
+  } // namespace
+
+  TEST(Mesher, UnitSquareUniformIsNearEquilateral)
+  {
+    DomainBuilder b("unit square");
+    b.add_loop(rectangle(0, 0, 1, 1), LoopKind::region, 1, {1, 2, 3, 4});
+    const MeshResult r = mesh_and_check(b.build(), UniformSizeField(0.05));
+    // About area / (√3/4 h²) triangles.
+    const double expected = 1.0 / (0.4330127 * 0.05 * 0.05);
+    EXPECT_GT(r.mesh.n_triangles(), 0.8 * expected);
+    EXPECT_LT(r.mesh.n_triangles(), 1.25 * expected);
+    EXPECT_GE(r.quality.min_angle_deg, 30.0);
+    EXPECT_LE(r.quality.triangles.mean, 0.10);
+    EXPECT_GE(r.conformity.share_in_range, 0.95);
+    for (const Point &p : r.mesh.points)
+      {
+        EXPECT_GE(p.x, 0.0);
+        EXPECT_LE(p.x, 1.0);
+        EXPECT_GE(p.y, 0.0);
+        EXPECT_LE(p.y, 1.0);
+      }
+  }
+
+  TEST(Mesher, HoleIsNotMeshedAndOrientationIsNormalised)
+  {
+    DomainBuilder b("square with hole");
+    // Given clockwise on purpose: the builder reverses it and says so.
+    std::vector<Point> outer = rectangle(0, 0, 4, 4);
+    std::reverse(outer.begin(), outer.end());
+    b.add_loop(outer, LoopKind::region, 7, {1});
+    b.add_loop(rectangle(1, 1, 2, 3), LoopKind::hole, 0, {2});
+    EXPECT_FALSE(b.repairs().empty());
+    const MeshResult r = mesh_and_check(b.build(), UniformSizeField(0.2));
+    EXPECT_NEAR(r.mesh.total_area(), 16.0 - 2.0, 1e-9);
+    for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+      {
+        EXPECT_EQ(r.mesh.triangle_region[t], 7);
+        const Point c = (1.0 / 3.0) * (r.mesh.vertex(t, 0) + r.mesh.vertex(t, 1) + r.mesh.vertex(t, 2));
+        EXPECT_FALSE(c.x > 1 && c.x < 2 && c.y > 1 && c.y < 3) << "triangle " << t << " inside the hole";
+      }
+  }
+
+  TEST(Mesher, SubDomainsShareOneDiscretisedInterface)
+  {
+    DomainBuilder b("two layers");
+    b.add_loop(rectangle(0, 0, 3, 1), LoopKind::region, 1, {1});
+    b.add_loop(rectangle(0, 1, 3, 2), LoopKind::region, 2, {2});
+    const Domain d = b.build();
+    // The shared edge (0,1)-(3,1) is stored once.
+    EXPECT_EQ(d.segments.size(), 7u);
+    const MeshResult r = mesh_and_check(d, UniformSizeField(0.1));
+    double area1 = 0, area2 = 0;
+    for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+      (r.mesh.triangle_region[t] == 1 ? area1 : area2) += r.mesh.triangle_area(t);
+    EXPECT_NEAR(area1, 3.0, 1e-9);
+    EXPECT_NEAR(area2, 3.0, 1e-9);
+  }
+
+  TEST(Mesher, InteriorConstraintIsKept)
+  {
+    DomainBuilder b("square with crack");
+    b.add_loop(rectangle(0, 0, 2, 2), LoopKind::region, 0, {1});
+    b.add_polyline({{0.5, 0.7}, {1.5, 1.3}}, 9);
+    const MeshResult r = mesh_and_check(b.build(), UniformSizeField(0.1));
+    double crack = 0;
+    for (const BoundaryEdge &e : r.mesh.boundary_edges)
+      if (e.marker == 9)
+        crack += distance(r.mesh.points[e.a], r.mesh.points[e.b]);
+    EXPECT_NEAR(crack, std::hypot(1.0, 0.6), 1e-12);
+  }
+
+  TEST(Mesher, RemeshingTheSameDomainWithNewSizes)
+  {
+    DomainBuilder b("L");
+    b.add_loop({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, LoopKind::region, 1, {1});
+    const Mesher     mesher(b.build());
+    const MeshResult coarse = mesher.generate(UniformSizeField(0.2));
+    test::expect_valid(coarse.mesh, mesher.domain());
+    std::vector<DensityPoint> pts = {{{1, 1}, 0.02}, {{0, 0}, 0.2}, {{2, 0}, 0.2}, {{0, 2}, 0.2}, {{2, 1}, 0.2},
+                                     {{1, 2}, 0.2}};
+    DensityFieldOptions       opt;
+    opt.gradation = 0.3;
+    opt.bounds    = mesher.domain().bounding_box();
+    const MeshResult fine = mesher.generate(DensitySizeField(pts, opt));
+    test::expect_valid(fine.mesh, mesher.domain());
+    EXPECT_GT(fine.mesh.n_triangles(), coarse.mesh.n_triangles());
+    // Graded towards the re-entrant corner: the smallest triangle is there.
+    double     best = 1e9;
+    TriangleId tmin = 0;
+    for (TriangleId t = 0; t < fine.mesh.n_triangles(); ++t)
+      if (fine.mesh.triangle_area(t) < best)
+        best = fine.mesh.triangle_area(t), tmin = t;
+    EXPECT_LT(distance(fine.mesh.vertex(tmin, 0), {1, 1}), 0.1);
+    EXPECT_GE(fine.conformity.share_in_range, 0.9);
+  }
+
+  TEST(Mesher, ElementBudgetRefusesTooFineFields)
+  {
+    DomainBuilder b("square");
+    b.add_loop(rectangle(0, 0, 1, 1), LoopKind::region, 0);
+    MeshOptions o;
+    o.max_elements = 1000;
+    const Mesher mesher(b.build(), o);
+    try
+      {
+        mesher.generate(UniformSizeField(0.001));
+        FAIL() << "expected BudgetError";
+      }
+    catch (const BudgetError &e)
+      {
+        EXPECT_NE(std::string(e.what()).find("1000"), std::string::npos) << e.what();
+      }
+  }
+
+  TEST(Mesher, DeterministicOutput)
+  {
+    DomainBuilder b("plate");
+    b.add_loop(rectangle(0, 0, 3, 2), LoopKind::region, 1);
+    b.add_loop(circle({1.5, 1}, 0.5, 40), LoopKind::hole, 0);
+    const Mesher     mesher(b.build());
+    const MeshResult r1 = mesher.generate(UniformSizeField(0.1));
+    const MeshResult r2 = mesher.generate(UniformSizeField(0.1));
+    ASSERT_EQ(r1.mesh.points.size(), r2.mesh.points.size());
+    EXPECT_EQ(r1.mesh.triangles, r2.mesh.triangles);
+    for (std::size_t i = 0; i < r1.mesh.points.size(); ++i)
+      EXPECT_EQ(r1.mesh.points[i], r2.mesh.points[i]);
+  }
+
+  // The examples of examples/inputs/: the figures the core issue asks for.
+  struct ExampleCase
+  {
+    const char *file;
+    double      max_mean_ft;
+  };
+
+  class Examples : public ::testing::TestWithParam<ExampleCase>
+  {};
+
+  TEST_P(Examples, MeetQualityAndSizeTargets)
+  {
+    const ExampleCase c     = GetParam();
+    InputModel        model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
+    std::unique_ptr<SizeField> size;
+    if (model.h)
+      size = std::make_unique<UniformSizeField>(*model.h);
+    else
+      {
+        model.density_options.bounds = model.domain.bounding_box();
+        size = std::make_unique<DensitySizeField>(model.density, model.density_options);
+      }
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult r = mesher.generate(*size);
+    test::expect_valid(r.mesh, mesher.domain());
+    EXPECT_NEAR(r.mesh.total_area(), mesher.domain().area_from_loops(), 1e-9 * r.domain_area);
+    EXPECT_GE(r.quality.min_angle_deg, 30.0) << c.file;
+    EXPECT_LE(r.quality.triangles.mean, c.max_mean_ft) << c.file;
+    EXPECT_GE(r.conformity.share_in_range, 0.95) << c.file;
+    std::printf("%s: %zu triangles, f_T min/mean/max %.3f/%.3f/%.3f, angles %.1f..%.1f, in-range %.3f\n", c.file,
+                r.mesh.n_triangles(), r.quality.triangles.min, r.quality.triangles.mean, r.quality.triangles.max,
+                r.quality.min_angle_deg, r.quality.max_angle_deg, r.conformity.share_in_range);
+  }
+
+  INSTANTIATE_TEST_SUITE_P(Core,
+                           Examples,
+                           ::testing::Values(ExampleCase{"plate_two_holes.json", 0.10},
+                                             ExampleCase{"fig8_part.json", 0.20},
+                                             ExampleCase{"tunnel_layers.json", 0.20},
+                                             ExampleCase{"fig18_curved.json", 0.20}),
+                           [](const auto &info) {
+                             std::string n = info.param.file;
+                             return n.substr(0, n.find('.'));
+                           });
+} // namespace afd
