@@ -1,1 +1,97 @@
-// placeholder: tests land with their stage
+// The external corpus (shared/corpus, inputs nobody on this project wrote): every valid
+// input is meshed and passes the invariant checker; every invalid one is rejected with
+// an InputError whose message names the offending item. Nothing may crash or hang.
+#include <afd/errors.h>
+#include <afd/mesher.h>
+
+#include <gtest/gtest.h>
+#include <support/test_util.h>
+
+#include <chrono>
+#include <cstdio>
+#include <set>
+#include <string>
+
+namespace afd
+{
+  namespace
+  {
+    struct CorpusCase
+    {
+      std::string folder, file;
+    };
+
+    std::vector<CorpusCase> all_cases()
+    {
+      std::vector<CorpusCase> cases;
+      if (!test::corpus_available())
+        return cases;
+      for (const std::string &f : test::corpus_files("earcut", ".json"))
+        cases.push_back({"earcut", f});
+      for (const std::string &f : test::corpus_files("cdt", ".txt"))
+        cases.push_back({"cdt", f});
+      return cases;
+    }
+
+    std::string base_name(const std::string &path)
+    {
+      const auto slash = path.find_last_of('/');
+      return slash == std::string::npos ? path : path.substr(slash + 1);
+    }
+
+    /// Inputs that are invalid by construction (self-intersecting boundaries, crossing
+    /// constraints): they must be rejected, not meshed.
+    const std::set<std::string> must_reject = {"hourglass.json", "crossing-edges.txt"};
+  } // namespace
+
+  class Corpus : public ::testing::TestWithParam<CorpusCase>
+  {};
+
+  TEST_P(Corpus, MeshedAndValidOrRejectedWithAClearMessage)
+  {
+    const CorpusCase  c    = GetParam();
+    const std::string name = base_name(c.file);
+    const auto        t0   = std::chrono::steady_clock::now();
+    Domain            domain;
+    std::string       outcome;
+    try
+      {
+        domain = c.folder == "earcut" ? test::load_earcut(c.file) : test::load_cdt_txt(c.file);
+        const Mesher mesher(domain);
+        // A size that resolves the domain: a fraction of its extent, but not much
+        // finer than its input segments need.
+        const double     h = mesher.domain().bounding_box().diagonal() / 40.0;
+        const MeshResult r = mesher.generate(UniformSizeField(h));
+        test::expect_valid(r.mesh, mesher.domain());
+        EXPECT_GT(r.mesh.n_triangles(), 0u);
+        EXPECT_FALSE(must_reject.count(name)) << name << " is invalid but was meshed";
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "meshed: %zu triangles, min angle %.1f, mean f_T %.3f", r.mesh.n_triangles(),
+                      r.quality.min_angle_deg, r.quality.triangles.mean);
+        outcome = buf;
+      }
+    catch (const InputError &e)
+      {
+        outcome = std::string("rejected: ") + e.what();
+        // The message must say where: a loop, segment, vertex, line or coordinates.
+        const Location &l = e.location();
+        EXPECT_TRUE(l.loop >= 0 || l.segment >= 0 || l.vertex >= 0 || l.line >= 0 || l.where.has_value())
+          << name << ": the error does not say where: " << e.what();
+      }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("[corpus] %-8s %-55s %6.3fs %s\n", c.folder.c_str(), name.c_str(), seconds, outcome.c_str());
+    EXPECT_LT(seconds, 30.0) << name << " took too long";
+  }
+
+  INSTANTIATE_TEST_SUITE_P(External,
+                           Corpus,
+                           ::testing::ValuesIn(all_cases()),
+                           [](const ::testing::TestParamInfo<CorpusCase> &info) {
+                             std::string n = info.param.folder + "_" + base_name(info.param.file);
+                             for (char &ch : n)
+                               if (!std::isalnum(static_cast<unsigned char>(ch)))
+                                 ch = '_';
+                             return n;
+                           });
+  GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Corpus);
+} // namespace afd

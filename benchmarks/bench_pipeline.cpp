@@ -1,0 +1,100 @@
+// Benchmark of the whole pipeline on the unit square at uniform h, from 10^4 to 10^6
+// triangles: median stage times over repeated runs, triangles per second and peak
+// memory per triangle. Each size runs in its own child process, so the peak resident
+// set size (getrusage) belongs to that size alone.
+//
+// Usage: bench_pipeline [--repeat R] [N1 N2 ...]   (N = target triangle counts)
+
+#include <afd/geometry.h>
+#include <afd/mesher.h>
+#include <afd/size_field.h>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace
+{
+  double median(std::vector<double> v)
+  {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+
+  void run_size(double target, int repeat)
+  {
+    afd::DomainBuilder b("unit square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, afd::LoopKind::region, 1);
+    const afd::Mesher mesher(b.build());
+    // Area per equilateral triangle of edge h: √3/4 h².
+    const double           h = std::sqrt(1.0 / (0.4330127018922193 * target));
+    afd::UniformSizeField  size(h);
+    std::vector<double>    total, bnd, btri, front, tri, smooth, qual;
+    std::size_t            n_tri = 0;
+    double                 mean_ft = 0, min_angle = 0;
+    for (int r = 0; r < repeat; ++r)
+      {
+        const afd::MeshResult res = mesher.generate(size);
+        n_tri                     = res.mesh.n_triangles();
+        mean_ft                   = res.quality.triangles.mean;
+        min_angle                 = res.quality.min_angle_deg;
+        total.push_back(res.times.total);
+        bnd.push_back(res.times.boundary_nodes);
+        btri.push_back(res.times.boundary_triangulation);
+        front.push_back(res.times.interior_nodes);
+        tri.push_back(res.times.triangulation);
+        smooth.push_back(res.times.smoothing);
+        qual.push_back(res.times.quality);
+      }
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const double peak_bytes = 1024.0 * static_cast<double>(usage.ru_maxrss);
+    const double t          = median(total);
+    std::printf("%9zu %8.4f %9.0f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %9.3f %8.1f %7.4f %6.1f\n", n_tri, t,
+                static_cast<double>(n_tri) / t, median(bnd), median(btri), median(front), median(tri),
+                median(smooth), median(qual), t / (static_cast<double>(n_tri) * std::log(static_cast<double>(n_tri))) * 1e9,
+                peak_bytes / static_cast<double>(n_tri), mean_ft, min_angle);
+    std::fflush(stdout);
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  int                 repeat = 5;
+  std::vector<double> sizes;
+  for (int i = 1; i < argc; ++i)
+    {
+      const std::string a = argv[i];
+      if (a == "--repeat" && i + 1 < argc)
+        repeat = std::atoi(argv[++i]);
+      else
+        sizes.push_back(std::atof(argv[i]));
+    }
+  if (sizes.empty())
+    sizes = {1e4, 3e4, 1e5, 3e5, 1e6};
+  std::printf("# unit square, uniform h; medians of %d runs; seconds per stage\n", repeat);
+  std::printf("%9s %8s %9s %8s %8s %8s %8s %8s %8s %9s %8s %7s %6s\n", "triangles", "total", "tri/s", "bnodes",
+              "btri", "front", "cdt", "smooth", "quality", "ns/nlogn", "B/tri", "meanFT", "minAng");
+  for (double n : sizes)
+    {
+      const pid_t pid = fork();
+      if (pid == 0)
+        {
+          run_size(n, repeat);
+          std::_Exit(0);
+        }
+      int status = 0;
+      waitpid(pid, &status, 0);
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        std::printf("# size %.0f failed (status %d)\n", n, status);
+    }
+  return 0;
+}
