@@ -1,1 +1,133 @@
-// placeholder: tests land with their stage
+// Tests of the afdmesh command line: outputs written, exit codes, messages.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace
+{
+  struct Run
+  {
+    int         code = -1;
+    std::string output; // stdout and stderr
+  };
+
+  Run afdmesh(const std::string &args)
+  {
+    const std::string cmd = std::string(AFD_CLI_PATH) + " " + args + " 2>&1";
+    Run               r;
+    FILE             *pipe = popen(cmd.c_str(), "r");
+    if (!pipe)
+      return r;
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe))
+      r.output.append(buf, n);
+    const int status = pclose(pipe);
+    r.code           = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+  }
+
+  std::string temp_dir()
+  {
+    const char *t   = std::getenv("TMPDIR");
+    std::string dir = std::string(t ? t : "/tmp") + "/afd_cli_test_" + std::to_string(::getpid());
+    std::system(("mkdir -p " + dir).c_str());
+    return dir;
+  }
+
+  std::string read_file(const std::string &path)
+  {
+    std::ifstream     in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  void write_file(const std::string &path, const std::string &text)
+  {
+    std::ofstream(path) << text;
+  }
+
+  const std::string examples = std::string(AFD_SOURCE_DIR) + "/examples/inputs/";
+} // namespace
+
+TEST(Cli, HelpListsTheOptions)
+{
+  const Run r = afdmesh("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char *flag : {"--h", "--density", "--report", "--quiet", "--output", "--max-elements", "--check"})
+    EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
+}
+
+TEST(Cli, WritesEveryRequestedFormatAndTheReport)
+{
+  const std::string dir = temp_dir();
+  const Run r = afdmesh(examples + "unit_square.json --h 0.1 -o " + dir + "/m.msh -o " + dir + "/m.vtu -o " + dir +
+                        "/m.svg --report " + dir + "/r.json --check");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(read_file(dir + "/m.msh").find("$MeshFormat\n4.1"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/m.vtu").find("UnstructuredGrid"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/m.svg").find("<svg"), std::string::npos);
+  const std::string report = read_file(dir + "/r.json");
+  for (const char *key : {"triangles", "quality", "times", "share_in_range"})
+    EXPECT_NE(report.find(key), std::string::npos) << key;
+  // Progress went to stderr.
+  EXPECT_NE(r.output.find("interior nodes"), std::string::npos);
+}
+
+TEST(Cli, QuietIsQuiet)
+{
+  const std::string dir = temp_dir();
+  const Run         r   = afdmesh(examples + "unit_square.json --h 0.2 -q -o " + dir + "/q.msh");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(r.output.empty()) << r.output;
+}
+
+TEST(Cli, BadInputGivesAMessageAndExitCode1)
+{
+  const std::string dir = temp_dir();
+  write_file(dir + "/bad.json", "{\"loops\": [{\"points\": [[0,0],[1,0]]}], \"h\": 0.1}");
+  Run r = afdmesh(dir + "/bad.json -o " + dir + "/x.msh");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("bad.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("loop 0"), std::string::npos) << r.output;
+
+  r = afdmesh(dir + "/does-not-exist.json");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("does-not-exist.json"), std::string::npos) << r.output;
+
+  write_file(dir + "/sq.json", "{\"loops\": [{\"points\": [[0,0],[1,0],[1,1],[0,1]]}]}");
+  r = afdmesh(dir + "/sq.json");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--h"), std::string::npos) << r.output;
+
+  r = afdmesh(dir + "/sq.json --h -1");
+  EXPECT_EQ(r.code, 2) << r.output;
+
+  r = afdmesh(dir + "/sq.json --h 0.1 -o " + dir + "/x.unknown");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find(".msh"), std::string::npos) << r.output;
+}
+
+TEST(Cli, ElementBudgetExitCode3)
+{
+  const Run r = afdmesh(examples + "unit_square.json --h 0.001 --max-elements 5000 -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+}
+
+TEST(Cli, DensityFile)
+{
+  const std::string dir = temp_dir();
+  write_file(dir + "/d.txt", "# x y h\n0 0 0.05\n1 0 0.2\n1 1 0.2\n0 1 0.2\n");
+  const Run r = afdmesh(examples + "unit_square.json --density " + dir + "/d.txt --check -o " + dir + "/d.msh");
+  EXPECT_EQ(r.code, 0) << r.output;
+  write_file(dir + "/bad.txt", "0 0 0.05\n1 zero 0.2\n");
+  const Run bad = afdmesh(examples + "unit_square.json --density " + dir + "/bad.txt");
+  EXPECT_EQ(bad.code, 1) << bad.output;
+  EXPECT_NE(bad.output.find(":2"), std::string::npos) << bad.output;
+}
