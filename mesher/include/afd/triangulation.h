@@ -14,6 +14,7 @@
 #include <afd/mesh.h>
 #include <afd/types.h>
 
+#include <memory>
 #include <vector>
 
 namespace afd
@@ -81,13 +82,22 @@ namespace afd
     /// first vertex → second vertex as inserted).
     Mesh extract(const std::vector<int> &tag_marker) const;
 
-  private:
-    struct Impl;
-    Impl *impl_; // owned; pimpl keeps the hot data layout private
-  public:
+    /// Inserts the points in the order given (no reordering): for small batches
+    /// whose order is already coherent, e.g. boundary nodes along their segments.
+    /// Same ids and duplicate rule as insert_points().
+    std::vector<VertexId> insert_points_in_order(const std::vector<Point> &points);
+
+    /// Number of constrained edges (each counted once).
+    std::size_t n_constrained_edges() const;
+
     ~Triangulation();
     Triangulation(const Triangulation &) = delete;
     Triangulation &operator=(const Triangulation &) = delete;
     Triangulation(Triangulation &&) noexcept;
+    Triangulation &operator=(Triangulation &&) noexcept;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_; // pimpl keeps the hot data layout private
   };
 } // namespace afd
