@@ -8,7 +8,9 @@
 ///   a-priori error bound (ccwerrboundA, iccerrboundA) decides almost every call; when
 ///   it is inconclusive the determinant is evaluated exactly as a nonoverlapping
 ///   expansion, starting from the exact differences of the coordinates (Two-Diff), so
-///   the result is exact for every finite input that does not overflow.
+///   the result is exact for every finite input that does not overflow. The filters
+///   are inline in predicates.h (hot loops of the triangulation); this file holds the
+///   exact stage and the predicates built on the two signs.
 /// - Zero elimination keeps the expansions short: when the coordinate differences are
 ///   exact (grids, integer-like data, the usual co-circular cases) the tails vanish and
 ///   the exact stage costs a few dozen flops.
@@ -31,13 +33,8 @@ namespace afd
 {
   namespace
   {
-    // Shewchuk's epsilon: half an ulp of 1, 2^-53 for IEEE double.
-    constexpr double epsilon = 1.1102230246251565e-16;
     // Dekker's splitter 2^27 + 1 (splits a double into two 26-bit halves).
     constexpr double splitter = 134217729.0;
-    // A-priori relative error bounds of the floating-point determinants (Shewchuk §4.3).
-    constexpr double ccw_error_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
-    constexpr double icc_error_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
 
     // ---- error-free transformations (Shewchuk §2) -----------------------------------
 
@@ -178,121 +175,64 @@ namespace afd
         h[n++] = x;
       return n;
     }
-
-    /// Exact sign of (a.x-c.x)(b.y-c.y) - (a.y-c.y)(b.x-c.x).
-    int orient2d_exact(Point a, Point b, Point c)
-    {
-      double acx[2], acy[2], bcx[2], bcy[2];
-      const int nacx = exact_difference(a.x, c.x, acx);
-      const int nacy = exact_difference(a.y, c.y, acy);
-      const int nbcx = exact_difference(b.x, c.x, bcx);
-      const int nbcy = exact_difference(b.y, c.y, bcy);
-      double    left[8], right[8], scratch[16], det[16];
-      const int nl = expansion_product(nacx, acx, nbcy, bcy, left, scratch);
-      int       nr = expansion_product(nacy, acy, nbcx, bcx, right, scratch);
-      for (int i = 0; i < nr; ++i)
-        right[i] = -right[i];
-      const int nd = expansion_sum(nl, left, nr, right, det);
-      return expansion_sign(nd, det);
-    }
-
-    /// Exact incircle determinant of eq. (A3) reduced to 3×3 by subtracting d:
-    /// lift(a) * cross(b, c) + lift(b) * cross(c, a) + lift(c) * cross(a, b).
-    int incircle_exact(Point a, Point b, Point c, Point d)
-    {
-      double dx[3][2], dy[3][2];
-      int    ndx[3], ndy[3];
-      const Point p[3] = {a, b, c};
-      for (int i = 0; i < 3; ++i)
-        {
-          ndx[i] = exact_difference(p[i].x, d.x, dx[i]);
-          ndy[i] = exact_difference(p[i].y, d.y, dy[i]);
-        }
-      // Bounds: squares 8, lift 16, cross 16, term 512, total 1536.
-      double scratch[2 * 2 * 16 * 16 + 64];
-      double total[1536], acc[1536];
-      int    ntotal = 0;
-      for (int i = 0; i < 3; ++i)
-        {
-          const int j = (i + 1) % 3, k = (i + 2) % 3;
-          double    xx[8], yy[8], lift[16];
-          const int nxx = expansion_product(ndx[i], dx[i], ndx[i], dx[i], xx, scratch);
-          const int nyy = expansion_product(ndy[i], dy[i], ndy[i], dy[i], yy, scratch);
-          const int nlift = expansion_sum(nxx, xx, nyy, yy, lift);
-
-          double    l[8], r[8], cr[16];
-          const int nl = expansion_product(ndx[j], dx[j], ndy[k], dy[k], l, scratch);
-          const int nr = expansion_product(ndy[j], dy[j], ndx[k], dx[k], r, scratch);
-          for (int m = 0; m < nr; ++m)
-            r[m] = -r[m];
-          const int ncr = expansion_sum(nl, l, nr, r, cr);
-
-          double    term[512];
-          const int nterm = expansion_product(nlift, lift, ncr, cr, term, scratch);
-          const int n     = expansion_sum(ntotal, total, nterm, term, acc);
-          for (int m = 0; m < n; ++m)
-            total[m] = acc[m];
-          ntotal = n;
-        }
-      return expansion_sign(ntotal, total);
-    }
   } // namespace
 
-  int orient2d(Point a, Point b, Point c)
+  /// Exact sign of (a.x-c.x)(b.y-c.y) - (a.y-c.y)(b.x-c.x).
+  int detail::orient2d_exact(Point a, Point b, Point c)
   {
-    // eq. (A1): twice the signed area of abc.
-    const double detleft  = (a.x - c.x) * (b.y - c.y);
-    const double detright = (a.y - c.y) * (b.x - c.x);
-    const double det      = detleft - detright;
-    double       detsum;
-    if (detleft > 0.0)
-      {
-        if (detright <= 0.0)
-          return det > 0.0 ? 1 : (det < 0.0 ? -1 : 0); // both terms agree: sign is exact
-        detsum = detleft + detright;
-      }
-    else if (detleft < 0.0)
-      {
-        if (detright >= 0.0)
-          return det > 0.0 ? 1 : (det < 0.0 ? -1 : 0);
-        detsum = -detleft - detright;
-      }
-    else
-      return det > 0.0 ? 1 : (det < 0.0 ? -1 : 0);
-
-    const double errbound = ccw_error_bound_a * detsum;
-    if (det > errbound)
-      return 1;
-    if (-det > errbound)
-      return -1;
-    return orient2d_exact(a, b, c);
+    double acx[2], acy[2], bcx[2], bcy[2];
+    const int nacx = exact_difference(a.x, c.x, acx);
+    const int nacy = exact_difference(a.y, c.y, acy);
+    const int nbcx = exact_difference(b.x, c.x, bcx);
+    const int nbcy = exact_difference(b.y, c.y, bcy);
+    double    left[8], right[8], scratch[16], det[16];
+    const int nl = expansion_product(nacx, acx, nbcy, bcy, left, scratch);
+    int       nr = expansion_product(nacy, acy, nbcx, bcx, right, scratch);
+    for (int i = 0; i < nr; ++i)
+      right[i] = -right[i];
+    const int nd = expansion_sum(nl, left, nr, right, det);
+    return expansion_sign(nd, det);
   }
 
-  int incircle(Point a, Point b, Point c, Point d)
+  /// Exact incircle determinant of eq. (A3) reduced to 3×3 by subtracting d:
+  /// lift(a) * cross(b, c) + lift(b) * cross(c, a) + lift(c) * cross(a, b).
+  int detail::incircle_exact(Point a, Point b, Point c, Point d)
   {
-    // eq. (A3) with d subtracted from every row (translation leaves it unchanged).
-    const double adx = a.x - d.x, ady = a.y - d.y;
-    const double bdx = b.x - d.x, bdy = b.y - d.y;
-    const double cdx = c.x - d.x, cdy = c.y - d.y;
+    double dx[3][2], dy[3][2];
+    int    ndx[3], ndy[3];
+    const Point p[3] = {a, b, c};
+    for (int i = 0; i < 3; ++i)
+      {
+        ndx[i] = exact_difference(p[i].x, d.x, dx[i]);
+        ndy[i] = exact_difference(p[i].y, d.y, dy[i]);
+      }
+    // Bounds: squares 8, lift 16, cross 16, term 512, total 1536.
+    double scratch[2 * 2 * 16 * 16 + 64];
+    double total[1536], acc[1536];
+    int    ntotal = 0;
+    for (int i = 0; i < 3; ++i)
+      {
+        const int j = (i + 1) % 3, k = (i + 2) % 3;
+        double    xx[8], yy[8], lift[16];
+        const int nxx = expansion_product(ndx[i], dx[i], ndx[i], dx[i], xx, scratch);
+        const int nyy = expansion_product(ndy[i], dy[i], ndy[i], dy[i], yy, scratch);
+        const int nlift = expansion_sum(nxx, xx, nyy, yy, lift);
 
-    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-    const double alift  = adx * adx + ady * ady;
-    const double cdxady = cdx * ady, adxcdy = adx * cdy;
-    const double blift  = bdx * bdx + bdy * bdy;
-    const double adxbdy = adx * bdy, bdxady = bdx * ady;
-    const double clift  = cdx * cdx + cdy * cdy;
+        double    l[8], r[8], cr[16];
+        const int nl = expansion_product(ndx[j], dx[j], ndy[k], dy[k], l, scratch);
+        const int nr = expansion_product(ndy[j], dy[j], ndx[k], dx[k], r, scratch);
+        for (int m = 0; m < nr; ++m)
+          r[m] = -r[m];
+        const int ncr = expansion_sum(nl, l, nr, r, cr);
 
-    const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) +
-                       clift * (adxbdy - bdxady);
-    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * alift +
-                             (std::fabs(cdxady) + std::fabs(adxcdy)) * blift +
-                             (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
-    const double errbound = icc_error_bound_a * permanent;
-    if (det > errbound)
-      return 1;
-    if (-det > errbound)
-      return -1;
-    return incircle_exact(a, b, c, d);
+        double    term[512];
+        const int nterm = expansion_product(nlift, lift, ncr, cr, term, scratch);
+        const int n     = expansion_sum(ntotal, total, nterm, term, acc);
+        for (int m = 0; m < n; ++m)
+          total[m] = acc[m];
+        ntotal = n;
+      }
+    return expansion_sign(ntotal, total);
   }
 
   bool on_segment(Point a, Point b, Point p)

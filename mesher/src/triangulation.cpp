@@ -122,10 +122,14 @@ namespace afd
     TriangleId new_triangle(int label)
     {
       const TriangleId t = static_cast<TriangleId>(tlabel.size());
-      tv.resize(tv.size() + 3);
-      tn.resize(tn.size() + 3);
-      ttag.resize(ttag.size() + 3, invalid_index);
-      tdir.resize(tdir.size() + 3, 0);
+      // push_back on reserved storage: inlined, unlike resize() (a call and a memset).
+      for (int k = 0; k < 3; ++k)
+        {
+          tv.push_back(invalid_index);
+          tn.push_back(invalid_index);
+          ttag.push_back(invalid_index);
+          tdir.push_back(0);
+        }
       tlabel.push_back(label);
       return t;
     }
@@ -396,14 +400,17 @@ namespace afd
       const double sx = box.width() > 0 ? 65535.0 / box.width() : 0.0;
       const double sy = box.height() > 0 ? 65535.0 / box.height() : 0.0;
       // Sort (key, index) pairs packed in 64 bits: one cheap integer sort per round.
-      std::vector<std::uint64_t> keys(n);
-      for (std::size_t i = 0; i < n; ++i)
+      std::vector<std::uint32_t> curve(n);
+      for (std::size_t i = 0; i < n; ++i) // sequential pass: cache-friendly
         {
-          const Point         &p = points[order[i]];
+          const Point         &p = points[i];
           const std::uint32_t qx = static_cast<std::uint32_t>((p.x - box.lo.x) * sx);
           const std::uint32_t qy = static_cast<std::uint32_t>((p.y - box.lo.y) * sy);
-          keys[i] = (std::uint64_t(hilbert_index(qx, qy)) << 32) | order[i];
+          curve[i]               = hilbert_index(qx, qy);
         }
+      std::vector<std::uint64_t> keys(n);
+      for (std::size_t i = 0; i < n; ++i)
+        keys[i] = (std::uint64_t(curve[order[i]]) << 32) | order[i];
       std::size_t end = n;
       while (end > 0)
         {
@@ -469,8 +476,14 @@ namespace afd
       std::vector<VertexId> ids(points.size());
       if (reorder)
         {
-          for (Index i : brio_order(points))
-            ids[i] = insert(points[i], invalid_index);
+          // Gather the points in insertion order first: independent loads overlap their
+          // cache misses, which the dependent chain of walks and flips cannot.
+          const std::vector<Index> order = brio_order(points);
+          std::vector<Point>       ordered(order.size());
+          for (std::size_t i = 0; i < order.size(); ++i)
+            ordered[i] = points[order[i]];
+          for (std::size_t i = 0; i < order.size(); ++i)
+            ids[order[i]] = insert(ordered[i], invalid_index);
         }
       else
         for (std::size_t i = 0; i < points.size(); ++i)
