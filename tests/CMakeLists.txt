@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 include(GoogleTest)
 
 # One binary, files mirroring mesher/src. AFD_CORPUS_DIR points at the shared
@@ -23,7 +24,7 @@ add_executable(afd_tests
   test_corpus.cpp
 )
 target_include_directories(afd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(afd_tests PRIVATE afd::mesher GTest::gtest GTest::gtest_main)
+target_link_libraries(afd_tests PRIVATE afd::mesher nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(afd_tests PRIVATE
   AFD_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus"
   AFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,1 +1,275 @@
-// placeholder: tests land with their stage
+// Tests of check_mesh: a valid mesh passes, and each kind of defect, made on purpose
+// in a small mesh, is reported.
+#include <afd/geometry.h>
+#include <afd/mesh_check.h>
+
+#include "support/test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <string>
+
+using namespace afd;
+
+namespace
+{
+  /// True when some problem contains `needle`; prints all problems otherwise.
+  ::testing::AssertionResult reports(const std::vector<std::string> &problems, const std::string &needle)
+  {
+    for (const std::string &p : problems)
+      if (p.find(needle) != std::string::npos)
+        return ::testing::AssertionSuccess();
+    auto failure = ::testing::AssertionFailure() << "no problem mentions \"" << needle << "\"; got:";
+    for (const std::string &p : problems)
+      failure << "\n  " << p;
+    return failure;
+  }
+
+  std::string joined(const std::vector<std::string> &problems)
+  {
+    std::string out;
+    for (const std::string &p : problems)
+      out += p + "\n";
+    return out;
+  }
+
+  /// The 3 × 3 square with the middle cell [1, 2]² a hole.
+  Domain square_with_hole()
+  {
+    DomainBuilder b;
+    b.add_loop({{0, 0}, {3, 0}, {3, 3}, {0, 3}}, LoopKind::region, 0, {1});
+    b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0, {2});
+    return b.build();
+  }
+
+  /// Grid mesh of square_with_hole(), optionally keeping the hole's cell.
+  Mesh grid_with_hole(bool keep_hole_cell)
+  {
+    Mesh full = test::make_grid_mesh(3, 3, {0, 0}, {3, 3});
+    Mesh mesh;
+    mesh.points       = full.points;
+    mesh.vertex_flags = full.vertex_flags;
+    for (TriangleId t = 0; t < full.n_triangles(); ++t)
+      {
+        if (!keep_hole_cell && t / 2 == 4) // cell (1, 1) is cells' number 4
+          continue;
+        for (int k = 0; k < 3; ++k)
+          mesh.triangles.push_back(full.triangles[3 * t + k]);
+        mesh.triangle_region.push_back(0);
+      }
+    test::attach_domain(mesh, square_with_hole());
+    return mesh;
+  }
+} // namespace
+
+TEST(MeshCheck, GridMeshesAreValid)
+{
+  for (int n : {1, 2, 5})
+    {
+      const Domain domain = test::rectangle_domain({-1, 2}, {3, 2.5}, 7);
+      const Mesh   mesh   = test::make_grid_mesh(n, n + 1, {-1, 2}, {3, 2.5}, 7);
+      EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{}) << joined(check_mesh(mesh, domain));
+    }
+}
+
+TEST(MeshCheck, AttachDomainReproducesTheGridBookkeeping)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(3, 2);
+  test::attach_domain(mesh, domain);
+  EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{});
+  EXPECT_EQ(mesh.boundary_edges.size(), 10u);
+}
+
+TEST(MeshCheck, MeshWithHoleIsValid)
+{
+  const Domain domain = square_with_hole();
+  const Mesh   mesh   = grid_with_hole(false);
+  EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{}) << joined(check_mesh(mesh, domain));
+}
+
+TEST(MeshCheck, TrianglesOverAHoleAreReported)
+{
+  const auto problems = check_mesh(grid_with_hole(true), square_with_hole());
+  EXPECT_TRUE(reports(problems, "inside hole loop 1"));
+  EXPECT_TRUE(reports(problems, "differs from the domain's area"));
+}
+
+TEST(MeshCheck, FlippedTriangleIsReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  std::swap(mesh.triangles[3], mesh.triangles[4]); // triangle 1 now clockwise
+  const auto problems = check_mesh(mesh, domain);
+  EXPECT_TRUE(reports(problems, "triangle 1 (")) << joined(problems);
+  EXPECT_TRUE(reports(problems, "clockwise"));
+  EXPECT_TRUE(reports(problems, "in the same direction"));
+}
+
+TEST(MeshCheck, DegenerateTriangleIsReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(1, 1);
+  mesh.triangles[2]   = mesh.triangles[1]; // (a, b, b)
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "degenerate"));
+}
+
+TEST(MeshCheck, DroppedTriangleLeavesAGapAndLessArea)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(3, 3);
+  // Drop triangle 8 (in the middle cell), keeping the arrays consistent otherwise.
+  mesh.triangles.erase(mesh.triangles.begin() + 3 * 8, mesh.triangles.begin() + 3 * 9);
+  mesh.triangle_region.pop_back();
+  compute_neighbors(mesh);
+  mesh.constrained_edge.erase(mesh.constrained_edge.begin() + 3 * 8, mesh.constrained_edge.begin() + 3 * 9);
+  const auto problems = check_mesh(mesh, domain);
+  EXPECT_TRUE(reports(problems, "differs from the domain's area"));
+  EXPECT_TRUE(reports(problems, "a gap in the mesh"));
+}
+
+TEST(MeshCheck, DuplicateVertexIsReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  // Triangle 0 uses a copy of vertex 4 (the centre) instead of vertex 4.
+  mesh.points.push_back(mesh.points[4]);
+  mesh.vertex_flags.push_back(0);
+  for (int k = 0; k < 3; ++k)
+    if (mesh.triangles[k] == 4)
+      mesh.triangles[k] = static_cast<VertexId>(mesh.points.size() - 1);
+  compute_neighbors(mesh);
+  const auto problems = check_mesh(mesh, domain);
+  EXPECT_TRUE(reports(problems, "vertices 4 and 9 are both at (0.5, 0.5)")) << joined(problems);
+}
+
+TEST(MeshCheck, HangingNodeIsReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(1, 1);
+  // Split triangle (0, 1, 3) at the midpoint of the diagonal 0–3, but not its
+  // neighbour (0, 3, 2): vertex 4 hangs on the neighbour's edge.
+  mesh.points.push_back({0.5, 0.5});
+  mesh.vertex_flags.push_back(0);
+  mesh.triangles = {0, 1, 4, 4, 1, 3, 0, 3, 2};
+  mesh.triangle_region = {0, 0, 0};
+  test::attach_domain(mesh, domain);
+  const auto problems = check_mesh(mesh, domain);
+  EXPECT_TRUE(reports(problems, "vertex 4 at (0.5, 0.5) lies inside edge (0, 3)")) << joined(problems);
+  // The area is right and there are no gaps: only the hanging node betrays it (and
+  // the mesh boundary along the split diagonal).
+  EXPECT_FALSE(reports(problems, "differs from the domain's area"));
+}
+
+TEST(MeshCheck, MissingSegmentIsReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  std::vector<BoundaryEdge> kept;
+  for (const BoundaryEdge &e : mesh.boundary_edges)
+    if (e.segment != 1)
+      kept.push_back(e);
+  mesh.boundary_edges = kept;
+  const auto problems = check_mesh(mesh, domain);
+  EXPECT_TRUE(reports(problems, "input segment 1 ")) << joined(problems);
+  EXPECT_TRUE(reports(problems, "a gap in the mesh"));
+}
+
+TEST(MeshCheck, WrongMarkerAndMisorientedBoundaryEdgeAreReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  mesh.boundary_edges[0].marker = 9;
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "has marker 9, the segment has 1"));
+  mesh = test::make_grid_mesh(2, 2);
+  std::swap(mesh.boundary_edges[0].a, mesh.boundary_edges[0].b);
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "input segment 0 "));
+}
+
+TEST(MeshCheck, WrongRegionIsReported)
+{
+  const Domain domain = test::rectangle_domain({0, 0}, {1, 1}, 3);
+  Mesh         mesh   = test::make_grid_mesh(2, 2, {0, 0}, {1, 1}, 4);
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "but it lies in loop 0 of region 3"));
+  MeshCheckOptions no_regions;
+  no_regions.check_regions = false;
+  EXPECT_EQ(check_mesh(mesh, domain, no_regions), std::vector<std::string>{});
+
+  mesh                     = test::make_grid_mesh(2, 2, {0, 0}, {1, 1}, 3);
+  mesh.triangle_region[5]  = 2;
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "triangle 5 at"));
+}
+
+TEST(MeshCheck, RegionsOfTwoSubdomains)
+{
+  // [0,2]×[0,1] cut at x = 1 into regions 1 (left) and 2 (right).
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1);
+  b.add_loop({{1, 0}, {2, 0}, {2, 1}, {1, 1}}, LoopKind::region, 2);
+  const Domain domain = b.build();
+  Mesh         mesh   = test::make_grid_mesh(4, 2, {0, 0}, {2, 1});
+  for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+    mesh.triangle_region[t] = mesh.vertex(t, 0).x < 1.0 ? 1 : 2;
+  test::attach_domain(mesh, domain);
+  EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{}) << joined(check_mesh(mesh, domain));
+  mesh.triangle_region[0] = 2;
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "region"));
+}
+
+TEST(MeshCheck, SquaresTouchingAtAVertexAreValid)
+{
+  // Two unit squares meeting only at (1, 1): the Euler count must split that vertex.
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+  b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::region, 0);
+  const Domain domain = b.build();
+  Mesh         mesh;
+  mesh.points    = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {2, 1}, {2, 2}, {1, 2}};
+  mesh.triangles = {0, 1, 2, 0, 2, 3, 2, 4, 5, 2, 5, 6};
+  mesh.triangle_region.assign(4, 0);
+  mesh.vertex_flags.assign(7, vertex_input | vertex_boundary);
+  test::attach_domain(mesh, domain);
+  EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{}) << joined(check_mesh(mesh, domain));
+}
+
+TEST(MeshCheck, BadArraysAndIndicesAreReported)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  mesh.neighbors[0]   = 5;
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "neighbors[0]"));
+  mesh.triangle_region.pop_back();
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "triangle_region has 7 entries, expected 8"));
+  mesh              = test::make_grid_mesh(2, 2);
+  mesh.triangles[0] = 99;
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "refers to vertex 99"));
+  mesh               = test::make_grid_mesh(2, 2);
+  mesh.points[0].x   = 1e-3; // input point 0 moved
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "input point 0 at (0, 0)"));
+}
+
+TEST(MeshCheck, ManyProblemsAreCapped)
+{
+  const Domain domain = test::rectangle_domain();
+  Mesh         mesh   = test::make_grid_mesh(10, 10);
+  for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+    std::swap(mesh.triangles[3 * t], mesh.triangles[3 * t + 1]);
+  const auto problems = check_mesh(mesh, domain);
+  EXPECT_TRUE(reports(problems, "... and 190 more orientation problems"));
+  EXPECT_LT(problems.size(), 150u);
+}
+
+TEST(MeshCheck, LargeMeshIsCheckedQuickly)
+{
+  const Domain domain = test::rectangle_domain({0, 0}, {3, 1});
+  const Mesh   mesh   = test::make_grid_mesh(387, 130, {0, 0}, {3, 1}); // 100 620 triangles
+  const auto   start  = std::chrono::steady_clock::now();
+  const auto   problems = check_mesh(mesh, domain);
+  const double seconds  = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(problems, std::vector<std::string>{});
+  std::cout << "check_mesh on " << mesh.n_triangles() << " triangles: " << seconds << " s\n";
+#ifdef NDEBUG
+  EXPECT_LT(seconds, 0.5);
+#endif
+}

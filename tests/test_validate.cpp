@@ -1,1 +1,531 @@
-// placeholder: tests land with their stage
+// Tests of validate_domain: each check raises its typed error naming what and where,
+// the repairs do what they say, the crossing search scales, and the whole external
+// corpus is classified without crashes.
+#include <afd/errors.h>
+#include <afd/geometry.h>
+#include <afd/predicates.h>
+#include <afd/validate.h>
+
+#include "support/test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <random>
+#include <sstream>
+
+using namespace afd;
+
+namespace
+{
+  void validate(Domain &domain, bool merge = false, std::vector<Repair> *repairs_out = nullptr)
+  {
+    ValidationOptions options;
+    options.merge_duplicates = merge;
+    std::vector<Repair> repairs;
+    validate_domain(domain, options, repairs);
+    if (repairs_out)
+      *repairs_out = repairs;
+  }
+
+  Domain square(double size = 1.0)
+  {
+    DomainBuilder b("square.json");
+    b.add_loop({{0, 0}, {size, 0}, {size, size}, {0, size}}, LoopKind::region, 0);
+    return b.build();
+  }
+
+  /// The message of the error `f` throws as E, or a failure if it throws nothing or
+  /// something else.
+  template <class E, class F>
+  std::string message_of(F &&f)
+  {
+    try
+      {
+        f();
+      }
+    catch (const E &e)
+      {
+        return e.what();
+      }
+    catch (const std::exception &e)
+      {
+        ADD_FAILURE() << "unexpected exception: " << e.what();
+        return {};
+      }
+    ADD_FAILURE() << "no exception";
+    return {};
+  }
+
+  bool contains(const std::string &text, const std::string &part)
+  {
+    return text.find(part) != std::string::npos;
+  }
+} // namespace
+
+TEST(Validate, AcceptsASquareUnchanged)
+{
+  Domain              d = square();
+  std::vector<Repair> repairs;
+  validate(d, false, &repairs);
+  EXPECT_TRUE(repairs.empty());
+  EXPECT_EQ(d.points.size(), 4u);
+  EXPECT_EQ(d.segments.size(), 4u);
+}
+
+TEST(Validate, NonFinitePoint)
+{
+  Domain d           = square();
+  d.points[2].y      = std::nan("");
+  d.point_line       = {3, 4, 5, 6};
+  const std::string m = message_of<NonFiniteError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "square.json:5")) << m;
+  EXPECT_TRUE(contains(m, "point 2")) << m;
+}
+
+TEST(Validate, TooFewPointsAndNoSegments)
+{
+  Domain d;
+  d.points = {{0, 0}, {1, 0}};
+  d.segments = {{0, 1, 0}};
+  EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "at least 3"));
+  d.points.push_back({0, 1});
+  d.segments.clear();
+  EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "no segments"));
+}
+
+TEST(Validate, SegmentIndexOutOfRange)
+{
+  Domain d = square();
+  d.segments[1].b = 17;
+  const std::string m = message_of<InputError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "segment 1 of loop 0 refers to point 17")) << m;
+}
+
+TEST(Validate, ZeroLengthSegmentIsRejectedOrDropped)
+{
+  DomainBuilder b("pslg.poly");
+  for (Point p : {Point{0, 0}, Point{1, 0}, Point{1, 1}, Point{0, 1}})
+    b.add_point(p);
+  for (VertexId i = 0; i < 4; ++i)
+    b.add_segment(i, (i + 1) % 4, 0, static_cast<int>(i));
+  b.add_segment(2, 2, 0, 4);
+  b.set_fill_rule(FillRule::even_odd);
+  Domain            d = b.build();
+  const std::string m = message_of<InputError>([&] { Domain c = d; validate(c); });
+  EXPECT_TRUE(contains(m, "constraint segment 4 has zero length")) << m;
+  std::vector<Repair> repairs;
+  validate(d, true, &repairs);
+  EXPECT_EQ(d.segments.size(), 4u);
+  ASSERT_EQ(repairs.size(), 1u);
+  EXPECT_TRUE(contains(repairs[0].what, "zero-length constraint segment 4"));
+}
+
+TEST(Validate, RepeatedSegmentIsAnOverlap)
+{
+  Domain d = square();
+  d.segments.push_back({1, 0, 0});
+  d.segment_loop.push_back(-1);
+  d.segment_index.push_back(0);
+  EXPECT_TRUE(contains(message_of<IntersectionError>([&] { Domain c = d; validate(c); }), "repeats segment 0 of loop 0"));
+  validate(d, true);
+  EXPECT_EQ(d.segments.size(), 4u);
+}
+
+TEST(Validate, NearDuplicatePointsAreRejectedOrMerged)
+{
+  // A square whose corner 2 appears twice, 1e-14 apart, as a PSLG may give it.
+  Domain d;
+  d.source     = "near.poly";
+  d.points     = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {1, 1 + 1e-14}};
+  d.point_line = {2, 3, 4, 5, 6};
+  d.segments   = {{0, 1, 1}, {1, 2, 2}, {4, 3, 3}, {3, 0, 4}};
+  d.fill_rule  = FillRule::exterior;
+  const std::string m = message_of<DuplicatePointError>([&] { Domain c = d; validate(c); });
+  EXPECT_TRUE(contains(m, "near.poly:6")) << m;
+  EXPECT_TRUE(contains(m, "point 4")) << m;
+  EXPECT_TRUE(contains(m, "point 2")) << m;
+
+  std::vector<Repair> repairs;
+  validate(d, true, &repairs);
+  ASSERT_EQ(d.points.size(), 4u);
+  EXPECT_EQ(d.segments[2].a, 2u); // remapped to the surviving point
+  EXPECT_EQ(d.point_line, (std::vector<int>{2, 3, 4, 5}));
+  ASSERT_EQ(repairs.size(), 1u);
+  EXPECT_TRUE(contains(repairs[0].what, "merged point 4")) << repairs[0].what;
+
+  // Far enough apart (1e-6 of the diagonal): two distinct points, no error.
+  d.points.push_back({1, 1 + 1e-6});
+  d.segments[2].a = 4;
+  EXPECT_NO_THROW(validate(d));
+}
+
+TEST(Validate, MergingThatCollapsesASegmentDropsIt)
+{
+  Domain d;
+  d.points   = {{0, 0}, {1, 0}, {1, 1e-15}, {1, 1}, {0, 1}};
+  d.segments = {{0, 1, 0}, {1, 2, 0}, {2, 3, 0}, {3, 4, 0}, {4, 0, 0}};
+  d.fill_rule = FillRule::exterior;
+  std::vector<Repair> repairs;
+  validate(d, true, &repairs);
+  EXPECT_EQ(d.points.size(), 4u);
+  EXPECT_EQ(d.segments.size(), 4u);
+  EXPECT_EQ(repairs.size(), 2u); // the merge and the dropped segment
+}
+
+TEST(Validate, CrossingLoopNamesBothSegmentsAndThePoint)
+{
+  DomainBuilder b("bowtie.json");
+  b.add_loop({{0, 0}, {2, 2}, {2, 0}, {0, 2}}, LoopKind::region, 0);
+  Domain d = b.build();
+  try
+    {
+      validate(d);
+      FAIL() << "no exception";
+    }
+  catch (const IntersectionError &e)
+    {
+      const std::string m = e.what();
+      EXPECT_TRUE(contains(m, "bowtie.json")) << m;
+      EXPECT_TRUE(contains(m, "of loop 0 crosses segment")) << m;
+      EXPECT_NEAR(e.crossing().x, 1.0, 1e-12);
+      EXPECT_NEAR(e.crossing().y, 1.0, 1e-12);
+      EXPECT_EQ(e.location().loop, 0);
+      // Segments 0 (0,0)-(2,2) and 2 (2,0)-(0,2) cross.
+      EXPECT_EQ(std::min(e.location().segment, e.other_segment()), 0);
+      EXPECT_EQ(std::max(e.location().segment, e.other_segment()), 2);
+    }
+}
+
+TEST(Validate, OverlappingSegmentsAreRejected)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_polyline({{1, 0}, {3, 0}});
+  Domain            d = b.build();
+  const std::string m = message_of<IntersectionError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "overlaps")) << m;
+  EXPECT_TRUE(contains(m, "constraint segment 0")) << m;
+}
+
+TEST(Validate, TJunctionIsRejected)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_polyline({{2, 2}, {2, 0}}); // ends on the interior of the bottom side
+  Domain            d = b.build();
+  const std::string m = message_of<IntersectionError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "at (2, 0)")) << m;
+  EXPECT_TRUE(contains(m, "lies on the interior of segment 0 of loop 0")) << m;
+}
+
+TEST(Validate, IsolatedPointOnASegmentIsRejected)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_point({4, 1}, 12);
+  Domain            d = b.build();
+  const std::string m = message_of<IntersectionError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "point 4 (line 12) at (4, 1) lies on the interior of segment 1 of loop 0")) << m;
+}
+
+TEST(Validate, TouchingAtAVertexIsAccepted)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+  b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::region, 1);
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 2);
+  Domain d = b.build();
+  // The outer square overlaps the first square's sides: rejected. Without it, fine.
+  EXPECT_THROW({ Domain c = d; validate(c); }, IntersectionError);
+  DomainBuilder b2;
+  b2.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+  b2.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::region, 1);
+  b2.add_polyline({{0.5, 0.5}, {1, 1}, {1.5, 1.2}}); // constraint through the touching point
+  Domain d2 = b2.build();
+  EXPECT_NO_THROW(validate(d2));
+}
+
+TEST(Validate, HoleInsideIsAcceptedOutsideIsRejected)
+{
+  DomainBuilder b("holes.json");
+  b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+  b.add_loop({{2, 2}, {4, 2}, {4, 4}, {2, 4}}, LoopKind::hole, 0);
+  b.add_loop({{0, 0}, {1.5, 0.5}, {0.5, 1.5}}, LoopKind::hole, 0); // touches the outer loop at a corner
+  Domain d = b.build();
+  EXPECT_NO_THROW({ Domain c = d; validate(c); });
+
+  b.add_loop({{12, 2}, {14, 2}, {14, 4}}, LoopKind::hole, 0);
+  d                   = b.build();
+  const std::string m = message_of<HoleOutsideError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "holes.json, loop 3")) << m;
+  EXPECT_TRUE(contains(m, "hole loop 3 lies outside every region loop")) << m;
+}
+
+TEST(Validate, HoleCrossingTheBoundaryIsAnIntersection)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+  b.add_loop({{8, 2}, {12, 2}, {12, 4}, {8, 4}}, LoopKind::hole, 0);
+  Domain            d = b.build();
+  const std::string m = message_of<IntersectionError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "of loop 0")) << m;
+  EXPECT_TRUE(contains(m, "of loop 1")) << m;
+}
+
+TEST(Validate, HoleEqualToTheOuterLoopIsRejected)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::hole, 0);
+  Domain d = b.build();
+  EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "runs along region loop 0"));
+}
+
+TEST(Validate, HoleSeeds)
+{
+  Domain d = square(4);
+  d.hole_seeds.push_back({1, 1});
+  EXPECT_NO_THROW({ Domain c = d; validate(c); });
+  d.hole_seeds.push_back({5, 1});
+  EXPECT_TRUE(contains(message_of<HoleOutsideError>([&] { Domain c = d; validate(c); }), "hole seed 1 at (5, 1)"));
+  d.hole_seeds.back() = {4, 1};
+  EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "lies on a segment"));
+}
+
+namespace
+{
+  /// n_x × n_y disjoint small squares (4 segments each) inside one big square.
+  Domain many_squares(int n_x, int n_y)
+  {
+    DomainBuilder b;
+    b.add_loop({{-1, -1}, {2.0 * n_x + 1, -1}, {2.0 * n_x + 1, 2.0 * n_y + 1}, {-1, 2.0 * n_y + 1}}, LoopKind::region, 0);
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_x; ++i)
+        b.add_loop({{2.0 * i, 2.0 * j}, {2.0 * i + 1, 2.0 * j}, {2.0 * i + 1, 2.0 * j + 1}, {2.0 * i, 2.0 * j + 1}},
+                   LoopKind::hole, 0);
+    return b.build();
+  }
+
+  double seconds_to_validate(Domain &d)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    validate(d);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+} // namespace
+
+TEST(Validate, HundredThousandSegmentsQuickly)
+{
+  // A circle of 10^5 segments: one loop, many neighbours.
+  std::vector<Point> circle;
+  const int          n = 100000;
+  for (int i = 0; i < n; ++i)
+    circle.push_back({std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n)});
+  DomainBuilder b;
+  b.add_loop(circle, LoopKind::region, 0);
+  Domain       d       = b.build();
+  const double t_circle = seconds_to_validate(d);
+
+  Domain       squares   = many_squares(158, 158); // 99 860 segments, 24 965 holes
+  const double t_squares = seconds_to_validate(squares);
+  std::cout << "validate_domain: circle of " << n << " segments " << t_circle << " s, " << squares.segments.size()
+            << " segments in squares " << t_squares << " s\n";
+#ifdef NDEBUG
+  EXPECT_LT(t_circle, 1.0);
+  EXPECT_LT(t_squares, 1.0);
+#endif
+}
+
+TEST(Validate, OneCrossingAmongManyIsFound)
+{
+  Domain d = many_squares(60, 60);
+  // A long constraint from one square's gap to another row: crosses square (10, 5)'s
+  // left side only? No: a diagonal through many squares; it must be found.
+  d.points.push_back({20.5, 10.5});
+  d.points.push_back({23.5, 10.5});
+  d.segments.push_back({static_cast<VertexId>(d.points.size() - 2), static_cast<VertexId>(d.points.size() - 1), 0});
+  d.segment_loop.push_back(-1);
+  d.segment_index.push_back(0);
+  const std::string m = message_of<IntersectionError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "constraint segment 0")) << m;
+}
+
+// ----- the external corpus ------------------------------------------------------------
+
+namespace
+{
+  struct Verdict
+  {
+    std::string file;
+    std::string outcome; ///< "accepted" or the error type
+    std::string message;
+  };
+
+  template <class Load>
+  Verdict classify(const std::string &path, Load &&load)
+  {
+    Verdict v{std::filesystem::path(path).filename().string(), "accepted", {}};
+    try
+      {
+        Domain              d = load(path);
+        std::vector<Repair> repairs;
+        validate_domain(d, ValidationOptions{}, repairs);
+        v.message = std::to_string(d.points.size()) + " points, " + std::to_string(d.segments.size()) + " segments, " +
+                    std::to_string(d.loops.size()) + " loops";
+      }
+    catch (const IntersectionError &e)
+      {
+        v.outcome = "IntersectionError", v.message = e.reason();
+      }
+    catch (const HoleOutsideError &e)
+      {
+        v.outcome = "HoleOutsideError", v.message = e.reason();
+      }
+    catch (const DuplicatePointError &e)
+      {
+        v.outcome = "DuplicatePointError", v.message = e.reason();
+      }
+    catch (const UnclosedLoopError &e)
+      {
+        v.outcome = "UnclosedLoopError", v.message = e.reason();
+      }
+    catch (const NonFiniteError &e)
+      {
+        v.outcome = "NonFiniteError", v.message = e.reason();
+      }
+    catch (const ParseError &e)
+      {
+        v.outcome = "ParseError", v.message = e.reason();
+      }
+    catch (const InputError &e)
+      {
+        v.outcome = "InputError", v.message = e.reason();
+      }
+    // Anything else propagates and fails the test.
+    return v;
+  }
+} // namespace
+
+TEST(Validate, WholeCorpusIsClassified)
+{
+  if (!test::corpus_available())
+    GTEST_SKIP() << "no corpus at " << test::corpus_dir();
+  std::vector<Verdict> verdicts;
+  for (const std::string &f : test::corpus_files("earcut", ".json"))
+    verdicts.push_back(classify(f, [](const std::string &p) { return test::load_earcut(p); }));
+  for (const std::string &f : test::corpus_files("cdt", ".txt"))
+    verdicts.push_back(classify(f, test::load_cdt_txt));
+  ASSERT_GT(verdicts.size(), 90u);
+
+  std::ostringstream table;
+  for (const Verdict &v : verdicts)
+    table << std::left << std::setw(58) << v.file << std::setw(20) << v.outcome << v.message << '\n';
+  std::cout << table.str();
+
+  std::map<std::string, const Verdict *> by_name;
+  for (const Verdict &v : verdicts)
+    by_name[v.file] = &v;
+  // Invalid ones (checked by hand: exact crossings, overlaps, a hole equal to the
+  // outer ring): each must be rejected with a message that names a loop or a segment.
+  for (const char *name : {"bad-hole.json", "degenerate.json", "empty-square.json", "water.json",
+                           "simplified-us-border.json", "crossing-edges.txt", "issue-148-crossing-edges.txt",
+                           "overlapping constraints.txt", "overlapping constraints2.txt", "HangingIntersection.txt",
+                           "issue-42-hole-overlaps-bondary.txt"})
+    {
+      ASSERT_TRUE(by_name.count(name)) << name;
+      const Verdict &v = *by_name[name];
+      EXPECT_NE(v.outcome, "accepted") << name;
+      EXPECT_TRUE(contains(v.message, "loop") || contains(v.message, "segment")) << name << ": " << v.message;
+    }
+  for (const char *name : {"bad-hole.json", "water.json", "crossing-edges.txt", "issue-148-crossing-edges.txt",
+                           "HangingIntersection.txt"})
+    EXPECT_TRUE(contains(by_name[name]->message, " crosses ")) << name << ": " << by_name[name]->message;
+  // Valid ones, whose rings touch only at shared vertices. "hourglass" is a loop
+  // through one vertex twice whose two lobes are both counter-clockwise (two
+  // triangles touching at (7, 15)), and both "holes" of "outside-ring" lie inside
+  // the outer ring (touching it at vertices): both are valid despite their names.
+  for (const char *name : {"water-huge3.json", "building.json", "hole-touching-outer.json", "touching-holes.json",
+                           "touching-holes6.json", "self-touching.json", "steiner.json", "hourglass.json",
+                           "outside-ring.json", "unit square.txt", "Constrained Sweden.txt", "square with crack.txt"})
+    {
+      ASSERT_TRUE(by_name.count(name)) << name;
+      EXPECT_EQ(by_name[name]->outcome, "accepted") << name << ": " << by_name[name]->message;
+    }
+}
+
+TEST(Validate, FreePointOutsideTheDomainIsRejected)
+{
+  Domain d = square(2);
+  d.points.push_back({1, 1}); // inside: fine
+  d.point_line.push_back(9);
+  EXPECT_NO_THROW({ Domain c = d; validate(c); });
+  d.points.push_back({3, 1});
+  d.point_line.push_back(10);
+  const std::string m = message_of<InputError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "point 5 (line 10) at (3, 1) is on no segment and outside every region loop")) << m;
+}
+
+TEST(Validate, GridSearchAgreesWithAllPairs)
+{
+  // Random short segments on a small integer lattice, so crossings, T-junctions and
+  // overlaps all occur; the grid search must find one exactly when testing all pairs
+  // does.
+  std::mt19937                       random(42);
+  std::uniform_int_distribution<int> coordinate(0, 60), step(-6, 6);
+  int                                n_rejected = 0, n_trials = 300;
+  for (int trial = 0; trial < n_trials; ++trial)
+    {
+      Domain d;
+      d.fill_rule = FillRule::exterior;
+      std::map<std::pair<int, int>, VertexId> ids;
+      auto id = [&](int x, int y) {
+        auto it = ids.find({x, y});
+        if (it != ids.end())
+          return it->second;
+        d.points.push_back({static_cast<double>(x), static_cast<double>(y)});
+        return ids[{x, y}] = static_cast<VertexId>(d.points.size() - 1);
+      };
+      const int n_segments = 3 + trial % 40;
+      while (d.segments.size() < static_cast<std::size_t>(n_segments))
+        {
+          const int x = coordinate(random), y = coordinate(random), dx = step(random), dy = step(random);
+          if (dx == 0 && dy == 0)
+            continue;
+          const VertexId a = id(x, y), b = id(x + dx, y + dy);
+          bool           repeat = false;
+          for (const Segment &s : d.segments)
+            repeat = repeat || (std::min(s.a, s.b) == std::min(a, b) && std::max(s.a, s.b) == std::max(a, b));
+          if (!repeat)
+            d.segments.push_back({a, b, 0});
+        }
+      bool expected = false;
+      for (std::size_t s = 0; s < d.segments.size() && !expected; ++s)
+        for (std::size_t t = s + 1; t < d.segments.size() && !expected; ++t)
+          {
+            const Segment &u = d.segments[s], &w = d.segments[t];
+            const auto     kind =
+              intersect_segments(d.points[u.a], d.points[u.b], d.points[w.a], d.points[w.b]);
+            const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
+            expected          = kind != SegmentIntersection::none && !(kind == SegmentIntersection::touch && shared);
+          }
+      bool rejected = false;
+      try
+        {
+          validate(d);
+        }
+      catch (const IntersectionError &)
+        {
+          rejected = true;
+        }
+      EXPECT_EQ(rejected, expected) << "trial " << trial;
+      n_rejected += rejected;
+    }
+  // Both outcomes occur, so the comparison means something.
+  EXPECT_GT(n_rejected, 10);
+  EXPECT_LT(n_rejected, n_trials - 10);
+}

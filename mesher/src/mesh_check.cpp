@@ -1,1 +1,662 @@
-// placeholder: implemented in its own change
+// The mesh invariant checker (after artem-ogre/CDT's VerifyTopology), run by the tests
+// on every mesh they make. Each check reports in words, with ids and coordinates.
+//
+// Specificities of this implementation:
+// - Geometry is judged only with the exact orient2d / on_segment, so a valid mesh
+//   never fails by rounding and an invalid one cannot hide behind it.
+// - Edges are found by sorting half-edges (no hashing); the same list gives the
+//   neighbours to compare with, the mesh boundary and the Euler characteristic.
+// - Region ids are checked once per connected set of triangles bounded by input
+//   segments (all triangles of such a set must then agree), which keeps the check
+//   linear in the number of triangles times the number of such sets.
+// - The Euler characteristic is counted with a vertex split into its fans (the
+//   triangles around it connected through edges), so a domain whose boundary touches
+//   itself at a vertex is a surface with boundary and V − E + F = 2C − B holds, with
+//   C edge-connected components and B boundary cycles (one per component plus one per
+//   hole).
+#include <afd/mesh_check.h>
+#include <afd/predicates.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace afd
+{
+  namespace
+  {
+    /// Collects messages, at most `cap` per category, then a count of the rest.
+    class Report
+    {
+    public:
+      explicit Report(std::vector<std::string> &out)
+        : out_(out)
+      {}
+
+      template <class F>
+      void add(int category, F &&make_message)
+      {
+        if (category >= static_cast<int>(counts_.size()))
+          counts_.resize(category + 1, 0);
+        if (counts_[category]++ < cap_)
+          out_.push_back(make_message());
+      }
+
+      void finish(const std::vector<std::string> &names)
+      {
+        for (std::size_t c = 0; c < counts_.size(); ++c)
+          if (counts_[c] > cap_)
+            out_.push_back("... and " + std::to_string(counts_[c] - cap_) + " more " +
+                           (c < names.size() ? names[c] : std::string("other")) + " problems");
+      }
+
+      std::size_t count(int category) const
+      {
+        return category < static_cast<int>(counts_.size()) ? counts_[category] : 0;
+      }
+
+    private:
+      std::vector<std::string> &out_;
+      std::vector<std::size_t>  counts_;
+      std::size_t               cap_ = 10;
+    };
+
+    enum Category
+    {
+      c_arrays,
+      c_index,
+      c_orientation,
+      c_duplicate,
+      c_edge,
+      c_neighbor,
+      c_hanging,
+      c_input_point,
+      c_segment,
+      c_boundary,
+      c_region,
+      c_area,
+      c_euler,
+    };
+    const std::vector<std::string> category_names = {"array size", "vertex index", "orientation", "duplicate vertex",
+                                                     "edge", "neighbour", "hanging node", "input point",
+                                                     "input segment", "mesh boundary", "region", "area", "Euler"};
+
+    std::string pt(Point p)
+    {
+      std::ostringstream out;
+      out.precision(17);
+      out << '(' << p.x << ", " << p.y << ')';
+      return out.str();
+    }
+
+    struct HalfEdge
+    {
+      VertexId lo, hi;
+      Index    slot; ///< 3t + k: edge (v_k, v_{k+1}) of triangle t
+    };
+
+    Index next_slot(Index i) { return i % 3 == 2 ? i - 2 : i + 1; }
+
+    Index find_root(std::vector<Index> &parent, Index v)
+    {
+      while (parent[v] != v)
+        {
+          parent[v] = parent[parent[v]];
+          v         = parent[v];
+        }
+      return v;
+    }
+
+    void unite(std::vector<Index> &parent, Index a, Index b)
+    {
+      a = find_root(parent, a);
+      b = find_root(parent, b);
+      if (a != b)
+        parent[std::max(a, b)] = std::min(a, b);
+    }
+
+    enum class Side
+    {
+      outside,
+      inside,
+      on
+    };
+
+    /// Crossing number (A.2) with exact side tests; `on` for points on the loop.
+    Side point_in_loop(const Domain &d, const Loop &loop, Point p)
+    {
+      bool        inside = false;
+      const auto &v      = loop.vertices;
+      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+        {
+          const Point a = d.points[v[j]], b = d.points[v[i]];
+          if ((a.y > p.y) != (b.y > p.y))
+            {
+              const int o = a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p);
+              if (o == 0)
+                return Side::on;
+              if (o > 0)
+                inside = !inside;
+            }
+          else if (on_segment(a, b, p))
+            return Side::on;
+        }
+      return inside ? Side::inside : Side::outside;
+    }
+
+    /// True when p is inside or on the triangle t (counter-clockwise assumed).
+    bool triangle_contains(const Mesh &m, TriangleId t, Point p)
+    {
+      const Point a = m.vertex(t, 0), b = m.vertex(t, 1), c = m.vertex(t, 2);
+      return orient2d(a, b, p) >= 0 && orient2d(b, c, p) >= 0 && orient2d(c, a, p) >= 0;
+    }
+
+    /// The triangle's centroid, for classification against the loops.
+    Point centroid(const Mesh &m, TriangleId t)
+    {
+      return (1.0 / 3.0) * (m.vertex(t, 0) + m.vertex(t, 1) + m.vertex(t, 2));
+    }
+  } // namespace
+
+  std::vector<std::string> check_mesh(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
+  {
+    std::vector<std::string> problems;
+    Report                   report(problems);
+    const std::size_t        n_v = mesh.n_vertices();
+
+    // ----- array sizes: without them nothing else can be read --------------------------
+    if (mesh.triangles.size() % 3 != 0)
+      {
+        problems.push_back("triangles has " + std::to_string(mesh.triangles.size()) + " entries, not a multiple of 3");
+        return problems;
+      }
+    const std::size_t n_t = mesh.n_triangles();
+    auto size_check = [&](const char *name, std::size_t have, std::size_t want) {
+      if (have != want)
+        report.add(c_arrays, [&] {
+          return std::string(name) + " has " + std::to_string(have) + " entries, expected " + std::to_string(want);
+        });
+    };
+    size_check("neighbors", mesh.neighbors.size(), 3 * n_t);
+    size_check("constrained_edge", mesh.constrained_edge.size(), 3 * n_t);
+    size_check("triangle_region", mesh.triangle_region.size(), n_t);
+    size_check("vertex_flags", mesh.vertex_flags.size(), n_v);
+    size_check("input_vertex", mesh.input_vertex.size(), domain.points.size());
+    if (n_t == 0)
+      problems.push_back("the mesh has no triangles");
+
+    // ----- vertex indices -------------------------------------------------------------
+    bool indices_ok = true;
+    for (TriangleId t = 0; t < n_t; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (mesh.triangles[3 * t + k] >= n_v)
+          {
+            indices_ok = false;
+            report.add(c_index, [&] {
+              return "triangle " + std::to_string(t) + " refers to vertex " + std::to_string(mesh.triangles[3 * t + k]) +
+                     ", but the mesh has " + std::to_string(n_v) + " vertices";
+            });
+          }
+    if (!indices_ok)
+      {
+        report.finish(category_names);
+        return problems; // the geometric checks below would read out of range
+      }
+
+    // ----- orientation (exact) --------------------------------------------------------
+    for (TriangleId t = 0; t < n_t; ++t)
+      {
+        const int o = orient2d(mesh.vertex(t, 0), mesh.vertex(t, 1), mesh.vertex(t, 2));
+        if (o <= 0)
+          report.add(c_orientation, [&] {
+            return "triangle " + std::to_string(t) + " (" + std::to_string(mesh.triangles[3 * t]) + ", " +
+                   std::to_string(mesh.triangles[3 * t + 1]) + ", " + std::to_string(mesh.triangles[3 * t + 2]) +
+                   ") at " + pt(centroid(mesh, t)) + " is " + (o < 0 ? "clockwise" : "degenerate (zero area)");
+          });
+      }
+
+    // ----- duplicate vertices ---------------------------------------------------------
+    {
+      std::vector<VertexId> order(n_v);
+      std::iota(order.begin(), order.end(), VertexId(0));
+      std::sort(order.begin(), order.end(), [&](VertexId a, VertexId b) {
+        const Point p = mesh.points[a], q = mesh.points[b];
+        return p.x != q.x ? p.x < q.x : p.y < q.y;
+      });
+      for (std::size_t i = 1; i < n_v; ++i)
+        if (mesh.points[order[i]] == mesh.points[order[i - 1]])
+          report.add(c_duplicate, [&] {
+            return "vertices " + std::to_string(std::min(order[i], order[i - 1])) + " and " +
+                   std::to_string(std::max(order[i], order[i - 1])) + " are both at " + pt(mesh.points[order[i]]);
+          });
+    }
+
+    // ----- edges: conformity, neighbours ----------------------------------------------
+    std::vector<HalfEdge> edges(3 * n_t);
+    for (Index i = 0; i < 3 * n_t; ++i)
+      {
+        const VertexId a = mesh.triangles[i], b = mesh.triangles[next_slot(i)];
+        edges[i]         = {std::min(a, b), std::max(a, b), i};
+      }
+    std::sort(edges.begin(), edges.end(), [](const HalfEdge &x, const HalfEdge &y) {
+      return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.slot < y.slot;
+    });
+    std::vector<TriangleId> twin(3 * n_t, invalid_index); // the neighbour across each slot
+    std::vector<Index>      unique_edges;                 // first half-edge of each edge
+    std::vector<Index>      mesh_boundary;                // slots of edges used once
+    bool                    manifold = true;
+    for (std::size_t i = 0; i < edges.size();)
+      {
+        std::size_t j = i + 1;
+        while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi)
+          ++j;
+        unique_edges.push_back(edges[i].slot);
+        const std::size_t n_use = j - i;
+        if (n_use == 1)
+          mesh_boundary.push_back(edges[i].slot);
+        else if (n_use == 2)
+          {
+            const Index s = edges[i].slot, r = edges[i + 1].slot;
+            if (mesh.triangles[s] == mesh.triangles[r])
+              {
+                manifold = false;
+                report.add(c_edge, [&] {
+                  return "edge (" + std::to_string(edges[i].lo) + ", " + std::to_string(edges[i].hi) +
+                         ") is used by triangles " + std::to_string(s / 3) + " and " + std::to_string(r / 3) +
+                         " in the same direction (they overlap or one is flipped)";
+                });
+              }
+            else
+              {
+                twin[s] = r / 3;
+                twin[r] = s / 3;
+              }
+          }
+        else
+          {
+            manifold = false;
+            report.add(c_edge, [&] {
+              return "edge (" + std::to_string(edges[i].lo) + ", " + std::to_string(edges[i].hi) + ") is used by " +
+                     std::to_string(n_use) + " triangles (at most 2 allowed)";
+            });
+          }
+        i = j;
+      }
+    if (mesh.neighbors.size() == 3 * n_t)
+      for (Index i = 0; i < 3 * n_t; ++i)
+        if (mesh.neighbors[i] != twin[i])
+          report.add(c_neighbor, [&] {
+            auto name = [](TriangleId t) { return t == invalid_index ? std::string("none") : std::to_string(t); };
+            return "neighbors[" + std::to_string(i) + "] (triangle " + std::to_string(i / 3) + ", edge " +
+                   std::to_string(i % 3) + ") is " + name(mesh.neighbors[i]) + ", the triangles say " + name(twin[i]);
+          });
+
+    // ----- hanging nodes: a vertex inside an edge -------------------------------------
+    if (n_t > 0)
+      {
+        BoundingBox box;
+        double      total = 0.0;
+        for (const Point &p : mesh.points)
+          box.add(p);
+        for (Index s : unique_edges)
+          total += distance(mesh.points[mesh.triangles[s]], mesh.points[mesh.triangles[next_slot(s)]]);
+        // Grid of vertices, cells of the mean edge length, at most ~2 cells per vertex.
+        double cell = std::max(total / unique_edges.size(), 1e-300);
+        while ((box.width() / cell + 1.0) * (box.height() / cell + 1.0) > 2.0 * n_v + 16.0)
+          cell *= 2.0;
+        const long nx = static_cast<long>(box.width() / cell) + 1, ny = static_cast<long>(box.height() / cell) + 1;
+        auto       cx = [&](double x) { return std::clamp(static_cast<long>(std::floor((x - box.lo.x) / cell)), 0L, nx - 1); };
+        auto       cy = [&](double y) { return std::clamp(static_cast<long>(std::floor((y - box.lo.y) / cell)), 0L, ny - 1); };
+        std::vector<Index> start(static_cast<std::size_t>(nx * ny) + 1, 0), items(n_v);
+        for (const Point &p : mesh.points)
+          ++start[cy(p.y) * nx + cx(p.x) + 1];
+        for (std::size_t c = 0; c + 1 < start.size(); ++c)
+          start[c + 1] += start[c];
+        std::vector<Index> fill(start.begin(), start.end() - 1);
+        for (VertexId v = 0; v < n_v; ++v)
+          items[fill[cy(mesh.points[v].y) * nx + cx(mesh.points[v].x)]++] = v;
+        for (Index s : unique_edges)
+          {
+            const VertexId a = mesh.triangles[s], b = mesh.triangles[next_slot(s)];
+            const Point    p = mesh.points[a], q = mesh.points[b];
+            // Bounding-box cells widened by one: a point exactly on a cell border.
+            const long x0 = std::max(0L, cx(std::min(p.x, q.x)) - 1), x1 = std::min(nx - 1, cx(std::max(p.x, q.x)) + 1);
+            const long y0 = std::max(0L, cy(std::min(p.y, q.y)) - 1), y1 = std::min(ny - 1, cy(std::max(p.y, q.y)) + 1);
+            for (long y = y0; y <= y1; ++y)
+              for (long x = x0; x <= x1; ++x)
+                for (Index i = start[y * nx + x]; i < start[y * nx + x + 1]; ++i)
+                  {
+                    const VertexId v = items[i];
+                    if (v == a || v == b || mesh.points[v] == p || mesh.points[v] == q)
+                      continue;
+                    if (on_segment(p, q, mesh.points[v]))
+                      report.add(c_hanging, [&] {
+                        return "vertex " + std::to_string(v) + " at " + pt(mesh.points[v]) +
+                               " lies inside edge (" + std::to_string(a) + ", " + std::to_string(b) +
+                               ") of triangle " + std::to_string(s / 3) + " (hanging node)";
+                      });
+                  }
+          }
+      }
+
+    // ----- input points ---------------------------------------------------------------
+    const bool inputs_ok = mesh.input_vertex.size() == domain.points.size();
+    if (inputs_ok)
+      for (std::size_t i = 0; i < domain.points.size(); ++i)
+        {
+          const VertexId v = mesh.input_vertex[i];
+          if (v >= n_v)
+            report.add(c_input_point, [&] {
+              return "input point " + std::to_string(i) + " at " + pt(domain.points[i]) + " has no mesh vertex";
+            });
+          else if (mesh.points[v] != domain.points[i])
+            report.add(c_input_point, [&] {
+              return "input point " + std::to_string(i) + " at " + pt(domain.points[i]) + " is mesh vertex " +
+                     std::to_string(v) + " at " + pt(mesh.points[v]) + " (moved)";
+            });
+        }
+
+    // ----- input segments as chains of boundary edges ---------------------------------
+    // Sorted (segment, a, b) so each segment's edges are a range, searched by `a`.
+    struct Piece
+    {
+      SegmentId segment;
+      VertexId  a, b;
+      int       marker;
+    };
+    std::vector<Piece> pieces;
+    pieces.reserve(mesh.boundary_edges.size());
+    std::vector<std::pair<VertexId, VertexId>> constrained; // (min, max) of each boundary edge
+    for (std::size_t e = 0; e < mesh.boundary_edges.size(); ++e)
+      {
+        const BoundaryEdge &be = mesh.boundary_edges[e];
+        if (be.segment >= domain.segments.size() || be.a >= n_v || be.b >= n_v)
+          {
+            report.add(c_segment, [&] {
+              return "boundary_edges[" + std::to_string(e) + "] refers to segment " + std::to_string(be.segment) +
+                     " / vertices " + std::to_string(be.a) + ", " + std::to_string(be.b) + " out of range";
+            });
+            continue;
+          }
+        const Segment &seg = domain.segments[be.segment];
+        if (be.marker != seg.marker)
+          report.add(c_segment, [&] {
+            return "boundary_edges[" + std::to_string(e) + "] on segment " + std::to_string(be.segment) +
+                   " has marker " + std::to_string(be.marker) + ", the segment has " + std::to_string(seg.marker);
+          });
+        const Point sa = domain.points[seg.a], sb = domain.points[seg.b];
+        if (!on_segment(sa, sb, mesh.points[be.a]) || !on_segment(sa, sb, mesh.points[be.b]))
+          report.add(c_segment, [&] {
+            return "boundary_edges[" + std::to_string(e) + "] (" + pt(mesh.points[be.a]) + " to " + pt(mesh.points[be.b]) +
+                   ") is not on segment " + std::to_string(be.segment) + " (" + pt(sa) + " to " + pt(sb) + ")";
+          });
+        pieces.push_back({be.segment, be.a, be.b, be.marker});
+        constrained.push_back({std::min(be.a, be.b), std::max(be.a, be.b)});
+      }
+    std::sort(pieces.begin(), pieces.end(), [](const Piece &x, const Piece &y) {
+      return x.segment != y.segment ? x.segment < y.segment : x.a < y.a;
+    });
+    std::sort(constrained.begin(), constrained.end());
+    auto is_constrained = [&](VertexId a, VertexId b) {
+      return std::binary_search(constrained.begin(), constrained.end(), std::make_pair(std::min(a, b), std::max(a, b)));
+    };
+    // Every boundary edge must be a mesh edge.
+    for (const Piece &p : pieces)
+      {
+        const HalfEdge key{std::min(p.a, p.b), std::max(p.a, p.b), 0};
+        const auto     it = std::lower_bound(edges.begin(), edges.end(), key, [](const HalfEdge &x, const HalfEdge &y) {
+          return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
+        });
+        if (it == edges.end() || it->lo != key.lo || it->hi != key.hi)
+          report.add(c_segment, [&] {
+            return "boundary edge (" + std::to_string(p.a) + ", " + std::to_string(p.b) + ") of segment " +
+                   std::to_string(p.segment) + " is not an edge of any triangle";
+          });
+      }
+    if (inputs_ok)
+      {
+        std::size_t first = 0;
+        for (SegmentId s = 0; s < domain.segments.size(); ++s)
+          {
+            while (first < pieces.size() && pieces[first].segment < s)
+              ++first;
+            std::size_t last = first;
+            while (last < pieces.size() && pieces[last].segment == s)
+              ++last;
+            const VertexId from = mesh.input_vertex[domain.segments[s].a], to = mesh.input_vertex[domain.segments[s].b];
+            if (from >= n_v || to >= n_v)
+              continue; // reported with the input points
+            VertexId    v     = from;
+            std::size_t steps = 0;
+            while (v != to && steps <= last - first)
+              {
+                const auto it = std::lower_bound(pieces.begin() + first, pieces.begin() + last, v,
+                                                 [](const Piece &p, VertexId x) { return p.a < x; });
+                if (it == pieces.begin() + last || it->a != v)
+                  break;
+                v = it->b;
+                ++steps;
+              }
+            if (v != to || steps != last - first)
+              report.add(c_segment, [&] {
+                return "input segment " + std::to_string(s) + " (" + pt(domain.points[domain.segments[s].a]) + " to " +
+                       pt(domain.points[domain.segments[s].b]) + ", marker " + std::to_string(domain.segments[s].marker) +
+                       ") is not a chain of " + std::to_string(last - first) +
+                       " boundary edges from its first to its last point";
+              });
+          }
+      }
+    // constrained_edge flags agree with boundary_edges.
+    if (mesh.constrained_edge.size() == 3 * n_t)
+      for (Index i = 0; i < 3 * n_t; ++i)
+        {
+          const bool on = is_constrained(mesh.triangles[i], mesh.triangles[next_slot(i)]);
+          if (on != (mesh.constrained_edge[i] != 0))
+            report.add(c_segment, [&] {
+              return "constrained_edge[" + std::to_string(i) + "] (triangle " + std::to_string(i / 3) + ", edge " +
+                     std::to_string(i % 3) + ") is " + (on ? "0 but the edge is" : "set but the edge is not") +
+                     " in boundary_edges";
+            });
+        }
+    // The mesh's own boundary must run along input segments: elsewhere it is a gap.
+    for (Index s : mesh_boundary)
+      if (!is_constrained(mesh.triangles[s], mesh.triangles[next_slot(s)]))
+        report.add(c_boundary, [&] {
+          return "edge (" + std::to_string(mesh.triangles[s]) + ", " + std::to_string(mesh.triangles[next_slot(s)]) +
+                 ") of triangle " + std::to_string(s / 3) + " at " + pt(mesh.points[mesh.triangles[s]]) +
+                 " is on the mesh boundary but on no input segment (a gap in the mesh)";
+        });
+
+    // ----- components separated by input segments: regions, holes ---------------------
+    std::vector<Index> part(n_t);
+    std::iota(part.begin(), part.end(), Index(0));
+    for (Index i = 0; i < 3 * n_t; ++i)
+      if (twin[i] != invalid_index && !is_constrained(mesh.triangles[i], mesh.triangles[next_slot(i)]))
+        unite(part, i / 3, twin[i]);
+    std::vector<std::vector<TriangleId>> parts;
+    {
+      std::vector<Index> part_of(n_t, invalid_index);
+      for (TriangleId t = 0; t < n_t; ++t)
+        {
+          const Index r = find_root(part, t);
+          if (part_of[r] == invalid_index)
+            {
+              part_of[r] = static_cast<Index>(parts.size());
+              parts.emplace_back();
+            }
+          parts[part_of[r]].push_back(t);
+        }
+    }
+    const bool regions_ok = mesh.triangle_region.size() == n_t;
+    if (regions_ok)
+      for (const auto &p : parts)
+        for (TriangleId t : p)
+          if (mesh.triangle_region[t] != mesh.triangle_region[p.front()])
+            {
+              report.add(c_region, [&] {
+                return "triangle " + std::to_string(t) + " at " + pt(centroid(mesh, t)) + " has region " +
+                       std::to_string(mesh.triangle_region[t]) + ", but triangle " + std::to_string(p.front()) +
+                       " of the same part (not separated by a segment) has " +
+                       std::to_string(mesh.triangle_region[p.front()]);
+              });
+              break;
+            }
+    if (domain.fill_rule == FillRule::loops && !domain.loops.empty())
+      {
+        std::vector<double>      loop_area(domain.loops.size());
+        std::vector<BoundingBox> loop_box(domain.loops.size());
+        for (std::size_t l = 0; l < domain.loops.size(); ++l)
+          {
+            loop_area[l] = std::abs(domain.loop_signed_area(l));
+            for (VertexId v : domain.loops[l].vertices)
+              loop_box[l].add(domain.points[v]);
+          }
+        for (const auto &p : parts)
+          {
+            // The innermost loop holding the part's first triangle whose centroid is
+            // off every loop (a valid mesh's centroids are: triangles do not cross segments).
+            for (TriangleId t : p)
+              {
+                const Point c         = centroid(mesh, t);
+                int         innermost = -1;
+                bool        on        = false;
+                for (std::size_t l = 0; l < domain.loops.size() && !on; ++l)
+                  {
+                    const BoundingBox &b = loop_box[l];
+                    if (c.x < b.lo.x || c.x > b.hi.x || c.y < b.lo.y || c.y > b.hi.y)
+                      continue;
+                    const Side side = point_in_loop(domain, domain.loops[l], c);
+                    on              = side == Side::on;
+                    if (side == Side::inside && (innermost < 0 || loop_area[l] < loop_area[innermost]))
+                      innermost = static_cast<int>(l);
+                  }
+                if (on)
+                  continue;
+                if (innermost < 0)
+                  report.add(c_region, [&] {
+                    return "triangle " + std::to_string(t) + " at " + pt(c) + " (and its part of " +
+                           std::to_string(p.size()) + " triangles) lies outside every loop of the domain";
+                  });
+                else if (domain.loops[innermost].kind == LoopKind::hole)
+                  report.add(c_region, [&] {
+                    return "triangle " + std::to_string(t) + " at " + pt(c) + " (and its part of " +
+                           std::to_string(p.size()) + " triangles) lies inside hole loop " + std::to_string(innermost);
+                  });
+                else if (options.check_regions && regions_ok && domain.region_seeds.empty() &&
+                         mesh.triangle_region[t] != domain.loops[innermost].region_id)
+                  report.add(c_region, [&] {
+                    return "triangle " + std::to_string(t) + " at " + pt(c) + " has region " +
+                           std::to_string(mesh.triangle_region[t]) + ", but it lies in loop " +
+                           std::to_string(innermost) + " of region " +
+                           std::to_string(domain.loops[innermost].region_id);
+                  });
+                break;
+              }
+          }
+      }
+    // Seeds: no triangle over a hole seed; a region seed's triangle has its region.
+    if (!domain.hole_seeds.empty() || (!domain.region_seeds.empty() && options.check_regions && regions_ok))
+      for (TriangleId t = 0; t < n_t; ++t)
+        {
+          for (std::size_t h = 0; h < domain.hole_seeds.size(); ++h)
+            if (triangle_contains(mesh, t, domain.hole_seeds[h]))
+              report.add(c_region, [&] {
+                return "triangle " + std::to_string(t) + " covers hole seed " + std::to_string(h) + " at " +
+                       pt(domain.hole_seeds[h]);
+              });
+          if (options.check_regions && regions_ok)
+            for (const RegionSeed &r : domain.region_seeds)
+              if (triangle_contains(mesh, t, r.point) && mesh.triangle_region[t] != r.region_id)
+                report.add(c_region, [&] {
+                  return "triangle " + std::to_string(t) + " covers the seed of region " + std::to_string(r.region_id) +
+                         " at " + pt(r.point) + " but has region " + std::to_string(mesh.triangle_region[t]);
+                });
+        }
+
+    // ----- area -----------------------------------------------------------------------
+    if (!domain.loops.empty() && domain.hole_seeds.empty() && domain.fill_rule != FillRule::exterior)
+      {
+        const double want = domain.area_from_loops(), have = mesh.total_area();
+        if (!(std::abs(have - want) <= options.area_tolerance * std::abs(want)))
+          report.add(c_area, [&] {
+            std::ostringstream out;
+            out.precision(17);
+            out << "total area " << have << " differs from the domain's area " << want << " (relative difference "
+                << std::abs(have - want) / std::abs(want) << ")";
+            return out.str();
+          });
+      }
+
+    // ----- Euler characteristic: V − E + F = 2C − B ------------------------------------
+    if (manifold && n_t > 0)
+      {
+        // Fans: corners (slots) of one vertex joined through the edges they share.
+        std::vector<Index> fan(3 * n_t);
+        std::iota(fan.begin(), fan.end(), Index(0));
+        std::vector<Index> comp(n_t);
+        std::iota(comp.begin(), comp.end(), Index(0));
+        for (Index i = 0; i < 3 * n_t; ++i)
+          {
+            const TriangleId u = twin[i];
+            if (u == invalid_index)
+              continue;
+            unite(comp, i / 3, u);
+            // Edge i is (v_k, v_{k+1}); find the same vertices' corners in u.
+            const VertexId a = mesh.triangles[i], b = mesh.triangles[next_slot(i)];
+            for (int k = 0; k < 3; ++k)
+              {
+                if (mesh.triangles[3 * u + k] == a)
+                  unite(fan, i, 3 * u + k);
+                if (mesh.triangles[3 * u + k] == b)
+                  unite(fan, next_slot(i), 3 * u + k);
+              }
+          }
+        std::size_t n_fans = 0, n_comp = 0;
+        for (Index i = 0; i < 3 * n_t; ++i)
+          n_fans += find_root(fan, i) == i;
+        for (TriangleId t = 0; t < n_t; ++t)
+          n_comp += find_root(comp, t) == t;
+        // Boundary cycles: from a boundary half-edge a→b in triangle t, the next one
+        // leaves b within b's fan in t; each fan on the boundary has one outgoing edge.
+        std::vector<Index> out_of_fan(3 * n_t, invalid_index);
+        for (Index s : mesh_boundary)
+          out_of_fan[find_root(fan, s)] = s;
+        std::vector<bool> visited(3 * n_t, false);
+        std::size_t       n_cycles = 0;
+        bool              broken   = false;
+        for (Index s0 : mesh_boundary)
+          {
+            if (visited[s0])
+              continue;
+            ++n_cycles;
+            Index s = s0;
+            while (!visited[s])
+              {
+                visited[s]     = true;
+                const Index nx = out_of_fan[find_root(fan, next_slot(s))];
+                if (nx == invalid_index)
+                  {
+                    broken = true;
+                    break;
+                  }
+                s = nx;
+              }
+          }
+        const long chi  = static_cast<long>(n_fans) - static_cast<long>(unique_edges.size()) + static_cast<long>(n_t);
+        const long want = 2 * static_cast<long>(n_comp) - static_cast<long>(n_cycles);
+        if (broken || chi != want)
+          report.add(c_euler, [&] {
+            return "Euler characteristic V - E + F = " + std::to_string(chi) + " (V counted per vertex fan), but " +
+                   std::to_string(n_comp) + " components with " + std::to_string(n_cycles) +
+                   " boundary cycles need 2C - B = " + std::to_string(want) + (broken ? " (a boundary cycle breaks)" : "");
+          });
+      }
+
+    report.finish(category_names);
+    return problems;
+  }
+} // namespace afd
