@@ -1,1 +1,289 @@
-// placeholder: implemented in its own change
+// Stage 6 of the paper's Figure 1: smoothing (§5).
+//
+// Reference: El-Hamalawi §5, the centroid smoothing of Sezer and Zeid with slight
+// modifications: every interior node moves to the area-weighted mean of the centroids
+// of its elements, eq. (9), with the polygon area of eq. (10) and centroid of eq. (11);
+// repeated until the nodes barely move (three to four passes sufficed in the paper).
+//
+// Specificities of this implementation:
+// - Gauss–Seidel: a node sees its neighbours' new positions at once.
+// - A move is accepted only if every element around the node stays positively
+//   oriented (exact orient2d) and no element becomes a sliver that it was not already
+//   (area ≥ min(old smallest area, 1 % of the squared mean edge length)); otherwise the
+//   half move is tried, then the node is left where it is and counted as rejected.
+//   The centroid of a non-convex star can lie outside its kernel, so this does happen.
+// - Vertices flagged vertex_boundary, and defensively any vertex on a constrained
+//   edge or on the border of the mesh, never move.
+// - Between passes, Lawson flips of the unconstrained interior edges restore the
+//   (constrained) Delaunay property that moving the nodes may have broken; an explicit
+//   stack replaces recursion.
+// - The vertex → triangle adjacency is held as CSR arrays, rebuilt once per pass
+//   because the flips change it.
+#include <afd/errors.h>
+#include <afd/predicates.h>
+#include <afd/smoothing.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace afd
+{
+  namespace
+  {
+    inline Index next3(Index k) { return k == 2 ? 0 : k + 1; }
+    inline Index prev3(Index k) { return k == 0 ? 2 : k - 1; }
+
+    // The corner of triangle t that is vertex v.
+    inline Index tri_local_index(const Mesh &mesh, TriangleId t, VertexId v)
+    {
+      const VertexId *corner = &mesh.triangles[3 * t];
+      return corner[0] == v ? 0 : (corner[1] == v ? 1 : 2);
+    }
+
+    // CSR vertex → triangles: the triangles of v are list[offset[v] .. offset[v+1]).
+    struct VertexTriangles
+    {
+      std::vector<Index>      offset;
+      std::vector<TriangleId> list;
+
+      void build(const Mesh &mesh)
+      {
+        const std::size_t nv = mesh.n_vertices(), n_half = mesh.triangles.size();
+        offset.assign(nv + 1, 0);
+        for (const VertexId v : mesh.triangles)
+          ++offset[v + 1];
+        for (std::size_t v = 0; v < nv; ++v)
+          offset[v + 1] += offset[v];
+        list.resize(n_half);
+        // Fill with a moving cursor per vertex (offset[v] is restored afterwards).
+        for (Index i = 0; i < n_half; ++i)
+          list[offset[mesh.triangles[i]]++] = i / 3;
+        for (std::size_t v = nv; v > 0; --v)
+          offset[v] = offset[v - 1];
+        offset[0] = 0;
+      }
+    };
+
+    // A star triangle (v, b, c): the two other vertices, counter-clockwise.
+    struct StarTriangle
+    {
+      VertexId b, c;
+    };
+
+    // Vertices that must not move: input segments and the border of the mesh.
+    std::vector<std::uint8_t> fixed_vertices(const Mesh &mesh)
+    {
+      const std::size_t         nv = mesh.n_vertices();
+      std::vector<std::uint8_t> fixed(nv, 0);
+      for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
+        fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
+      const bool has_constraints = mesh.constrained_edge.size() == mesh.triangles.size();
+      for (Index i = 0; i < mesh.triangles.size(); ++i)
+        if (mesh.neighbors[i] == invalid_index || (has_constraints && mesh.constrained_edge[i]))
+          {
+            fixed[mesh.triangles[i]]                             = 1;
+            fixed[mesh.triangles[i - i % 3 + next3(i % 3)]] = 1;
+          }
+      return fixed;
+    }
+  } // namespace
+
+  AreaCentroid polygon_area_centroid(const Point *vertices, std::size_t n)
+  {
+    // Relative to the first vertex: the sums then do not cancel digits far from the
+    // origin.
+    const Point o = vertices[0];
+    double      twice_area = 0.0, cx = 0.0, cy = 0.0;
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        const Point p = vertices[k] - o, q = vertices[k + 1 == n ? 0 : k + 1] - o;
+        // eq. (10)
+        twice_area += (p.x - q.x) * (p.y + q.y);
+        // eq. (11), signs as for counter-clockwise vertices (Green's theorem on x dA and
+        // y dA).
+        cx += (q.y - p.y) * (p.x * (p.x + q.x) + q.x * q.x);
+        cy -= (q.x - p.x) * (p.y * (p.y + q.y) + q.y * q.y);
+      }
+    AreaCentroid r;
+    r.area     = 0.5 * twice_area;
+    r.centroid = o + Point{cx / (3.0 * twice_area), cy / (3.0 * twice_area)};
+    return r;
+  }
+
+  std::size_t flip_to_delaunay(Mesh &mesh)
+  {
+    const std::size_t n_half = mesh.triangles.size();
+    AFD_ASSERT(mesh.neighbors.size() == n_half);
+    if (mesh.constrained_edge.size() != n_half)
+      mesh.constrained_edge.resize(n_half, 0);
+    const bool   has_regions = mesh.triangle_region.size() == mesh.n_triangles();
+    auto        &tri = mesh.triangles;
+    auto        &nb  = mesh.neighbors;
+    auto        &con = mesh.constrained_edge;
+    const auto  &pts = mesh.points;
+
+    // Every interior edge once (seen from its lower triangle); flips push the four
+    // edges around the new diagonal. Slots are reused by flips, so a stale entry
+    // just names some edge to check again: harmless.
+    std::vector<Index> stack;
+    stack.reserve(n_half / 2);
+    for (Index i = 0; i < n_half; ++i)
+      if (nb[i] != invalid_index && i / 3 < nb[i] && !con[i])
+        stack.push_back(i);
+
+    // Replaces the neighbour `from` of triangle `t` across the edge starting at `first`
+    // by `to`.
+    auto relink = [&](TriangleId t, VertexId first, TriangleId from, TriangleId to) {
+      if (t == invalid_index)
+        return;
+      for (Index m = 0; m < 3; ++m)
+        if (nb[3 * t + m] == from && tri[3 * t + m] == first)
+          {
+            nb[3 * t + m] = to;
+            return;
+          }
+      AFD_ASSERT(false && "neighbour links are inconsistent");
+    };
+
+    std::size_t n_flips = 0;
+    while (!stack.empty())
+      {
+        const Index i = stack.back();
+        stack.pop_back();
+        const TriangleId t = i / 3, u = nb[i];
+        if (u == invalid_index || con[i] || (has_regions && mesh.triangle_region[t] != mesh.triangle_region[u]))
+          continue;
+        const Index    k = i % 3;
+        const VertexId a = tri[3 * t + k], b = tri[3 * t + next3(k)], c = tri[3 * t + prev3(k)];
+        Index          j = 0;
+        while (j < 3 && !(tri[3 * u + j] == b && tri[3 * u + next3(j)] == a))
+          ++j;
+        AFD_ASSERT(j < 3);
+        if (j == 3)
+          continue;
+        const VertexId d = tri[3 * u + prev3(j)];
+        // Lawson's criterion: d inside the circumcircle of abc (strictly, so
+        // co-circular points never flip back and forth).
+        if (incircle(pts[a], pts[b], pts[c], pts[d]) <= 0)
+          continue;
+        // The quad is convex whenever the criterion holds for two positive triangles;
+        // checked anyway because the input may contain inverted triangles.
+        if (orient2d(pts[c], pts[a], pts[d]) <= 0 || orient2d(pts[d], pts[b], pts[c]) <= 0)
+          continue;
+
+        const TriangleId n_bc = nb[3 * t + next3(k)], n_ca = nb[3 * t + prev3(k)];
+        const TriangleId n_ad = nb[3 * u + next3(j)], n_db = nb[3 * u + prev3(j)];
+        const std::uint8_t c_bc = con[3 * t + next3(k)], c_ca = con[3 * t + prev3(k)];
+        const std::uint8_t c_ad = con[3 * u + next3(j)], c_db = con[3 * u + prev3(j)];
+
+        // t = (c, a, d), u = (d, b, c): the new diagonal is edge 2 of both.
+        tri[3 * t] = c, tri[3 * t + 1] = a, tri[3 * t + 2] = d;
+        nb[3 * t] = n_ca, nb[3 * t + 1] = n_ad, nb[3 * t + 2] = u;
+        con[3 * t] = c_ca, con[3 * t + 1] = c_ad, con[3 * t + 2] = 0;
+        tri[3 * u] = d, tri[3 * u + 1] = b, tri[3 * u + 2] = c;
+        nb[3 * u] = n_db, nb[3 * u + 1] = n_bc, nb[3 * u + 2] = t;
+        con[3 * u] = c_db, con[3 * u + 1] = c_bc, con[3 * u + 2] = 0;
+        relink(n_ad, d, u, t); // edge d→a of n_ad now faces t
+        relink(n_bc, c, t, u); // edge c→b of n_bc now faces u
+        ++n_flips;
+        stack.push_back(3 * t);
+        stack.push_back(3 * t + 1);
+        stack.push_back(3 * u);
+        stack.push_back(3 * u + 1);
+      }
+    return n_flips;
+  }
+
+  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options)
+  {
+    SmoothingReport report;
+    if (mesh.neighbors.size() != mesh.triangles.size())
+      compute_neighbors(mesh);
+    const std::vector<std::uint8_t> fixed = fixed_vertices(mesh);
+    const std::size_t               nv    = mesh.n_vertices();
+    auto                           &pts   = mesh.points;
+
+    VertexTriangles           adjacency;
+    std::vector<StarTriangle> star; // scratch, reused for every vertex
+    star.reserve(16);
+    // A moved node may not leave a triangle smaller than this fraction of the squared
+    // mean edge length, unless the star already had one (equilateral: 0.433).
+    constexpr double sliver_fraction = 0.01;
+
+    bool topology_changed = true;
+    for (unsigned pass = 0; pass < options.max_iterations; ++pass)
+      {
+        if (topology_changed) // only flips change the adjacency
+          adjacency.build(mesh);
+        topology_changed = false;
+        double max_move = 0.0;
+        for (VertexId v = 0; v < nv; ++v)
+          {
+            if (fixed[v])
+              continue;
+            const Point p = pts[v];
+            star.clear();
+            // eq. (9) in coordinates relative to p: Σ A_j P_cj / Σ A_j, with A_j from
+            // eq. (10) and P_cj from eq. (11), which for a triangle is its vertex mean.
+            double sum_area = 0.0, sum_length = 0.0, min_area = 0.0;
+            Point  sum_moment{0.0, 0.0};
+            for (Index s = adjacency.offset[v]; s < adjacency.offset[v + 1]; ++s)
+              {
+                const TriangleId t = adjacency.list[s];
+                const Index      k = tri_local_index(mesh, t, v);
+                const VertexId   b = mesh.triangles[3 * t + next3(k)], c = mesh.triangles[3 * t + prev3(k)];
+                star.push_back({b, c});
+                const Point  pb = pts[b] - p, pc = pts[c] - p;
+                const double area = 0.5 * cross(pb, pc);
+                sum_area += area;
+                sum_moment = sum_moment + (area / 3.0) * (pb + pc);
+                sum_length += std::sqrt(dot(pb, pb)) + std::sqrt(dot(pc, pc)); // not hypot: 5× slower
+                min_area = star.size() == 1 ? area : std::min(min_area, area);
+              }
+            if (star.empty())
+              continue;
+            const double mean_length = sum_length / (2.0 * static_cast<double>(star.size()));
+            const Point  target{sum_moment.x / sum_area, sum_moment.y / sum_area};
+            if (!is_finite(target))
+              {
+                ++report.n_rejected;
+                continue;
+              }
+            const double floor_area = std::min(min_area, sliver_fraction * mean_length * mean_length);
+            auto         acceptable = [&](Point q) {
+              for (const StarTriangle &st : star)
+                {
+                  if (orient2d(q, pts[st.b], pts[st.c]) <= 0)
+                    return false;
+                  if (0.5 * cross(pts[st.b] - q, pts[st.c] - q) < floor_area)
+                    return false;
+                }
+              return true;
+            };
+            Point moved = target;
+            if (!acceptable(p + moved))
+              {
+                moved = 0.5 * target;
+                if (!acceptable(p + moved))
+                  {
+                    ++report.n_rejected;
+                    continue;
+                  }
+              }
+            pts[v]   = p + moved;
+            max_move = std::max(max_move, std::sqrt(dot(moved, moved)) / mean_length);
+          }
+        ++report.iterations;
+        report.last_max_move = max_move;
+        if (options.flips)
+          {
+            const std::size_t n_flips = flip_to_delaunay(mesh);
+            report.n_flips += n_flips;
+            topology_changed = n_flips > 0;
+          }
+        if (max_move < options.tolerance)
+          break;
+      }
+    return report;
+  }
+} // namespace afd

@@ -28,4 +28,23 @@ namespace afd
   /// surrounding elements (eq. (9)), never inverting an element. Keeps topology except
   /// for flips of unconstrained edges; keeps `neighbors` valid.
   SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options = {});
+
+  /// Area and centroid of a simple polygon.
+  struct AreaCentroid
+  {
+    double area = 0.0; ///< positive for counter-clockwise vertices
+    Point  centroid;
+  };
+
+  /// eqs. (10)–(11): area and centroid of the polygon with `n` vertices, for any n ≥ 3
+  /// (triangles and quads alike). @pre the vertices are counter-clockwise and the area
+  /// is not zero (the centroid is not finite otherwise).
+  AreaCentroid polygon_area_centroid(const Point *vertices, std::size_t n);
+
+  /// Lawson flips until every unconstrained interior edge (constrained_edge == 0, a
+  /// neighbour on both sides, both triangles in the same region) is locally Delaunay
+  /// (exact incircle). Never flips into an inverted triangle. Keeps `triangles`
+  /// counter-clockwise and `neighbors` and `constrained_edge` consistent.
+  /// @pre `neighbors` is valid. @return the number of flips.
+  std::size_t flip_to_delaunay(Mesh &mesh);
 } // namespace afd
