@@ -1,1 +1,836 @@
-// placeholder: tests land with their stage
+// Tests of stage 7 (io.h): the .poly, JSON and density readers (valid inputs, every
+// malformed case with its exception type and line, random bytes) and the .msh, .vtu,
+// .svg and report writers (read back and checked).
+
+#include <afd/errors.h>
+#include <afd/io.h>
+#include <afd/quality.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace
+{
+  using namespace afd;
+  namespace fs = std::filesystem;
+
+  std::string temp_dir()
+  {
+    static std::atomic<int> counter{0};
+    const fs::path          dir = fs::temp_directory_path() /
+                         ("afd_io_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::create_directories(dir);
+    return dir.string();
+  }
+
+  std::string write_file(const std::string &path, const std::string &text)
+  {
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  std::string read_file(const std::string &path)
+  {
+    std::ifstream      in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /// Runs f and expects exception E whose location is at `line` (unless −1), whose
+  /// what() shows that line ("file:line") and contains every fragment.
+  template <class E>
+  void expect_error(const std::function<void()> &f, int line, std::initializer_list<std::string> fragments)
+  {
+    try
+      {
+        f();
+        ADD_FAILURE() << "no exception; expected one containing '" << *fragments.begin() << "'";
+      }
+    catch (const E &e)
+      {
+        const std::string what = e.what();
+        if (line >= 0)
+          {
+            EXPECT_EQ(e.location().line, line) << what;
+            const std::string at = ":" + std::to_string(line);
+            const std::size_t k  = what.find(at);
+            EXPECT_TRUE(k != std::string::npos && k + at.size() < what.size() &&
+                        (what[k + at.size()] == ':' || what[k + at.size()] == ','))
+              << "message '" << what << "' does not show line " << line;
+          }
+        for (const std::string &frag : fragments)
+          EXPECT_NE(what.find(frag), std::string::npos) << "message '" << what << "' lacks '" << frag << "'";
+      }
+    catch (const std::exception &e)
+      {
+        ADD_FAILURE() << "wrong exception type: " << e.what();
+      }
+  }
+
+  // --- .poly ----------------------------------------------------------------------
+
+  // A square with a square hole (0-based ids), markers on the outer segments, one
+  // hole seed and two regional attributes.
+  const char *poly_0_based = "# square with a hole\n"
+                             "8 2 0 1\n"
+                             "0 0 0 1\n"
+                             "1 4 0 1\n"
+                             "2 4 4 1\n"
+                             "3 0 4 1\n"
+                             "4 1 1 0\n"
+                             "5 3 1 0\n"
+                             "6 3 3 0\n"
+                             "7 1 3 0\n"
+                             "\n"
+                             "8 1\n"
+                             "0 0 1 5\n"
+                             "1 1 2 6\n"
+                             "2 2 3 7\n"
+                             "3 3 0 8\n"
+                             "4 4 5\n"
+                             "5 5 6 0\n"
+                             "6 6 7 0\n"
+                             "7 7 4 0   # end of inner loop\n"
+                             "1\n"
+                             "0 2 2\n"
+                             "1\n"
+                             "0 0.5 0.5 3.4 0.1\n";
+
+  TEST(ReadPoly, ZeroBasedWithHoleAndRegion)
+  {
+    const std::string dir = temp_dir();
+    const InputModel  m   = read_poly(write_file(dir + "/a.poly", poly_0_based));
+    const Domain     &d   = m.domain;
+    ASSERT_EQ(d.points.size(), 8u);
+    ASSERT_EQ(d.segments.size(), 8u);
+    EXPECT_EQ(d.fill_rule, FillRule::exterior);
+    EXPECT_EQ(d.points[2].x, 4.0);
+    EXPECT_EQ(d.points[2].y, 4.0);
+    EXPECT_EQ(d.segments[0].a, 0u);
+    EXPECT_EQ(d.segments[0].b, 1u);
+    EXPECT_EQ(d.segments[0].marker, 5);
+    EXPECT_EQ(d.segments[3].marker, 8);
+    EXPECT_EQ(d.segments[4].marker, 0); // marker column missing → 0, as Triangle reads it
+    EXPECT_EQ(d.segment_index[6], 6);
+    EXPECT_EQ(d.point_line[0], 3);
+    ASSERT_EQ(d.hole_seeds.size(), 1u);
+    EXPECT_EQ(d.hole_seeds[0].x, 2.0);
+    ASSERT_EQ(d.region_seeds.size(), 1u);
+    EXPECT_EQ(d.region_seeds[0].region_id, 3); // 3.4 rounds to 3
+    EXPECT_EQ(d.source, dir + "/a.poly");
+    EXPECT_FALSE(m.h.has_value());
+  }
+
+  TEST(ReadPoly, OneBasedIdsAndNoRegionSection)
+  {
+    const std::string dir = temp_dir();
+    const InputModel  m   = read_poly(write_file(dir + "/b.poly", "3 2 1 0\n"
+                                                                 "1 0 0 9.5\n"
+                                                                 "2 1 0 9.5\n"
+                                                                 "3 0 1 9.5\n"
+                                                                 "3 0\n"
+                                                                 "1 1 2\n"
+                                                                 "2 2 3\n"
+                                                                 "3 3 1\n"
+                                                                 "0\n"));
+    ASSERT_EQ(m.domain.points.size(), 3u);
+    ASSERT_EQ(m.domain.segments.size(), 3u);
+    // 1-based: segment "3 3 1" joins the third and the first vertex.
+    EXPECT_EQ(m.domain.segments[2].a, 2u);
+    EXPECT_EQ(m.domain.segments[2].b, 0u);
+    EXPECT_EQ(m.domain.segment_index[2], 3);
+    EXPECT_TRUE(m.domain.hole_seeds.empty());
+    EXPECT_TRUE(m.domain.region_seeds.empty());
+  }
+
+  TEST(ReadPoly, VerticesFromNodeFile)
+  {
+    const std::string dir = temp_dir();
+    write_file(dir + "/c.node", "# nodes\n4 2 0 0\n1 0 0\n2 2 0\n3 2 2\n4 0 2\n");
+    const InputModel m =
+      read_poly(write_file(dir + "/c.poly", "0 2 0 0\n4 1\n1 1 2 1\n2 2 3 1\n3 3 4 2\n4 4 1 2\n0\n"));
+    ASSERT_EQ(m.domain.points.size(), 4u);
+    EXPECT_EQ(m.domain.points[2].x, 2.0);
+    EXPECT_EQ(m.domain.segments[3].marker, 2);
+    EXPECT_EQ(m.domain.point_line[3], 6); // the line in the .node file
+  }
+
+  TEST(ReadPoly, MalformedInputsNameTheLine)
+  {
+    const std::string dir  = temp_dir();
+    auto              poly = [&](const std::string &name, const std::string &text) {
+      const std::string path = write_file(dir + "/" + name + ".poly", text);
+      return [path]() { read_poly(path); };
+    };
+    const std::string square_segments = "4 0\n0 0 1\n1 1 2\n2 2 3\n3 3 0\n0\n";
+    const std::string square_vertices = "4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n";
+
+    // Truncated: the header promises 5 vertices, 4 follow and then the segment header.
+    expect_error<ParseError>(poly("count", "5 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n"), 1, {"count.poly", "5 vertices"});
+    expect_error<ParseError>(poly("truncated", square_vertices + "4 0\n0 0 1\n1 1 2\n"),
+                             6, {"truncated.poly", "4 segments"});
+    expect_error<ParseError>(poly("noholes", square_vertices + "4 0\n0 0 1\n1 1 2\n2 2 3\n3 3 0\n"),
+                             10, {"noholes.poly", "hole header"});
+    expect_error<ParseError>(poly("badcount", "four 2 0 0\n"), 1, {"badcount.poly", "'four'"});
+    expect_error<ParseError>(poly("negcount", "-4 2 0 0\n"), 1, {"negcount.poly", "negative"});
+    expect_error<ParseError>(poly("dim", "4 3 0 0\n"), 1, {"dim.poly", "dimension"});
+    expect_error<ParseError>(poly("markers", "4 2 0 2\n"), 1, {"markers.poly", "0 or 1"});
+    expect_error<ParseError>(poly("firstid", "4 2 0 0\n2 0 0\n3 1 0\n4 1 1\n5 0 1\n"), 2, {"firstid.poly", "0 or 1"});
+    expect_error<ParseError>(poly("gap", "4 2 0 0\n0 0 0\n1 1 0\n3 1 1\n4 0 1\n"), 4, {"gap.poly", "consecutive"});
+    expect_error<ParseError>(poly("notnum", "4 2 0 0\n0 0 0\n1 1 0\n2 1 y\n3 0 1\n"), 4, {"notnum.poly", "'y'"});
+    expect_error<ParseError>(poly("missing", "4 2 0 0\n0 0 0\n1 1\n2 1 1\n3 0 1\n"), 3, {"missing.poly", "y coordinate"});
+    expect_error<NonFiniteError>(poly("nan", "4 2 0 0\n0 0 0\n1 nan 0\n2 1 1\n3 0 1\n"), 3, {"nan.poly"});
+    expect_error<NonFiniteError>(poly("inf", "4 2 0 0\n0 0 0\n1 1 -inf\n2 1 1\n3 0 1\n"), 3, {"inf.poly"});
+    // Segment endpoint out of range: names the segment and its line.
+    expect_error<ParseError>(poly("range", square_vertices + "4 0\n0 0 1\n1 1 2\n2 2 4\n3 3 0\n0\n"),
+                             9, {"range.poly", "segment 2", "vertex 4", "0 to 3"});
+    expect_error<ParseError>(poly("selfseg", square_vertices + "2 0\n0 0 1\n1 2 2\n0\n"),
+                             8, {"selfseg.poly", "segment 1"});
+    expect_error<ParseError>(poly("segmark", square_vertices + "4 3\n"), 6, {"segmark.poly", "0 or 1"});
+    expect_error<ParseError>(poly("hole", square_vertices + square_segments.substr(0, square_segments.size() - 2) +
+                                            "1\n0 0.5\n"),
+                             12, {"hole.poly", "y coordinate"});
+    expect_error<ParseError>(poly("region", square_vertices + square_segments + "1\n0 0.5 0.5\n"),
+                             13, {"region.poly", "regional attribute"});
+    expect_error<ParseError>(poly("trailing", square_vertices + square_segments + "0\nextra stuff\n"),
+                             13, {"trailing.poly", "unexpected"});
+    expect_error<ParseError>(poly("empty", "# nothing\n"), -1, {"empty.poly"});
+    expect_error<ParseError>(poly("nonode", "0 2 0 0\n"), -1, {"nonode.node", "cannot open"});
+    expect_error<ParseError>([&] { read_poly(dir + "/does-not-exist.poly"); }, -1, {"does-not-exist.poly", "cannot open"});
+  }
+
+  // Random bytes and mutations of a valid file: an afd::Error or a model, never a crash
+  // or another exception type.
+  template <class Read>
+  void fuzz(const std::string &valid, const std::string &ext, Read read)
+  {
+    const std::string dir = temp_dir();
+    std::mt19937      rng(12345);
+    const std::string alphabet = "0123456789 .-+eE#\n\t,[]{}\":naifxyz\r\x01\xff";
+    for (int round = 0; round < 300; ++round)
+      {
+        std::string text = valid;
+        const int   n    = 1 + static_cast<int>(rng() % 6);
+        for (int k = 0; k < n && !text.empty(); ++k)
+          {
+            const std::size_t at = rng() % text.size();
+            switch (rng() % 3)
+              {
+                case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
+                case 1: text.erase(at, 1 + rng() % 8); break;
+                default: text.insert(at, 1, alphabet[rng() % alphabet.size()]);
+              }
+          }
+        if (round % 10 == 0)
+          {
+            text.clear();
+            for (int k = 0; k < 200; ++k)
+              text += static_cast<char>(rng() % 256);
+          }
+        const std::string path = write_file(dir + "/f" + std::to_string(round) + ext, text);
+        try
+          {
+            read(path);
+          }
+        catch (const afd::Error &)
+          {}
+        catch (const std::exception &e)
+          {
+            ADD_FAILURE() << "round " << round << ": not an afd::Error: " << e.what();
+          }
+      }
+  }
+
+  TEST(ReadPoly, RandomBytesNeverCrash)
+  {
+    fuzz(poly_0_based, ".poly", [](const std::string &p) { read_poly(p); });
+  }
+
+  // --- JSON -----------------------------------------------------------------------
+
+  // Two sub-domains sharing the edge x = 1, a hole, a crack, seeds, sizes and options.
+  const char *json_full = R"({
+  "format": "afdmesh", "version": 1,
+  "loops": [
+    { "kind": "region", "region": 1, "points": [[0,0],[1,0],[1,1],[0,1]], "markers": [1, 0, 3, 4] },
+    { "region": 2, "points": [[1,0],[2,0],[2,1],[1,1],[1,0]], "markers": 2 },
+    { "kind": "hole", "points": [[0.2,0.2],[0.4,0.2],[0.4,0.4],[0.2,0.4]] }
+  ],
+  "constraints": [ { "points": [[1.2,0.5],[1.5,0.5],[1.8,0.6]], "marker": 7 } ],
+  "seeds": { "holes": [[0.3, 0.3]], "regions": [ { "point": [1.5, 0.2], "region": 2 } ] },
+  "fill_rule": "loops",
+  "h": 0.05,
+  "density": [[0, 0, 0.01], [2, 1, 0.2, 0.5]],
+  "size": { "n_nearest": 3, "weighted": true, "h_min": 0.005, "h_max": 0.5, "gradation": 0.3 },
+  "options": { "smoothing_iterations": 4, "flips": false, "spacing": 0.6, "max_elements": 100000,
+               "merge_duplicates": true }
+})";
+
+  TEST(ReadJson, EveryFeature)
+  {
+    const InputModel m = read_json_string(json_full, "full.json");
+    const Domain    &d = m.domain;
+    // The shared edge (1,0)-(1,1) and its points are stored once.
+    EXPECT_EQ(d.points.size(), 4u + 2u + 4u + 3u);
+    EXPECT_EQ(d.segments.size(), 4u + 3u + 4u + 2u);
+    ASSERT_EQ(d.loops.size(), 3u);
+    EXPECT_EQ(d.loops[0].region_id, 1);
+    EXPECT_EQ(d.loops[1].region_id, 2);
+    EXPECT_EQ(d.loops[1].vertices.size(), 4u); // the repeated closing point is dropped
+    EXPECT_EQ(d.loops[2].kind, LoopKind::hole);
+    EXPECT_EQ(d.segments[0].marker, 1);
+    EXPECT_EQ(d.segments[2].marker, 3);
+    // The shared segment: marker 0 from loop 0, then 2 from loop 1 (a non-zero marker wins).
+    EXPECT_EQ(d.segments[1].marker, 2);
+    int n_seven = 0;
+    for (std::size_t s = 0; s < d.segments.size(); ++s)
+      if (d.segments[s].marker == 7)
+        {
+          ++n_seven;
+          EXPECT_EQ(d.segment_loop[s], -1);
+        }
+    EXPECT_EQ(n_seven, 2);
+    ASSERT_EQ(d.hole_seeds.size(), 1u);
+    ASSERT_EQ(d.region_seeds.size(), 1u);
+    EXPECT_EQ(d.region_seeds[0].region_id, 2);
+    EXPECT_EQ(d.fill_rule, FillRule::loops);
+    EXPECT_EQ(d.source, "full.json");
+    EXPECT_EQ(d.point_line[0], 4); // the line of loops[0]
+    ASSERT_TRUE(m.h.has_value());
+    EXPECT_EQ(*m.h, 0.05);
+    ASSERT_EQ(m.density.size(), 2u);
+    EXPECT_EQ(m.density[1].h, 0.2);
+    EXPECT_EQ(m.density[1].weight, 0.5);
+    EXPECT_EQ(m.density[0].weight, 0.0);
+    EXPECT_EQ(m.density_options.n_nearest, 3u);
+    EXPECT_TRUE(m.density_options.weighted);
+    EXPECT_EQ(m.density_options.h_min, 0.005);
+    EXPECT_EQ(m.density_options.h_max, 0.5);
+    EXPECT_EQ(m.density_options.gradation, 0.3);
+    EXPECT_EQ(m.density_options.bounds.hi.x, 2.0);
+    EXPECT_EQ(m.mesh_options.smoothing.max_iterations, 4u);
+    EXPECT_FALSE(m.mesh_options.smoothing.flips);
+    EXPECT_EQ(m.mesh_options.front.spacing, 0.6);
+    EXPECT_EQ(m.mesh_options.max_elements, 100000u);
+    EXPECT_TRUE(m.mesh_options.merge_duplicates);
+  }
+
+  TEST(ReadJson, DefaultsAndFillRules)
+  {
+    const InputModel m = read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[0,1]]}]})");
+    EXPECT_EQ(m.domain.loops[0].kind, LoopKind::region);
+    EXPECT_EQ(m.domain.loops[0].region_id, 0);
+    EXPECT_EQ(m.domain.segments[0].marker, 0);
+    EXPECT_EQ(m.domain.fill_rule, FillRule::loops);
+    EXPECT_FALSE(m.h.has_value());
+    EXPECT_TRUE(m.density.empty());
+    EXPECT_EQ(m.mesh_options.front.spacing, MeshOptions{}.front.spacing);
+    for (const auto &[name, rule] : std::map<std::string, FillRule>{
+           {"loops", FillRule::loops}, {"even_odd", FillRule::even_odd}, {"exterior", FillRule::exterior}})
+      EXPECT_EQ(read_json_string(R"({"constraints": [{"points": [[0,0],[1,0]]}], "fill_rule": ")" + name + "\"}")
+                  .domain.fill_rule,
+                rule);
+    // Clockwise region loops are normalised and the repair is reported.
+    const InputModel cw = read_json_string(R"({"loops": [{"points": [[0,0],[0,1],[1,0]]}]})");
+    ASSERT_EQ(cw.repairs.size(), 1u);
+    EXPECT_NE(cw.repairs[0].what.find("orientation"), std::string::npos);
+  }
+
+  TEST(ReadJson, MalformedInputsNameThePathAndLine)
+  {
+    auto read = [](const std::string &text) { return [text]() { read_json_string(text, "in.json"); }; };
+    const std::string tri = R"("points": [[0,0],[1,0],[0,1]])";
+
+    expect_error<ParseError>(read("{\n  \"loop\": []\n}"), 2, {"in.json", "unknown key 'loop'", "did you mean 'loops'"});
+    expect_error<ParseError>(read("{\"loops\": [\n {" + tri + ",\n  \"marker\": 3}]}"),
+                             3, {"in.json", "loops[0].marker", "did you mean 'markers'"});
+    expect_error<ParseError>(read("{\"loops\": [{\"points\": \"square\"}]}"), -1, {"loops[0].points", "expected an array"});
+    expect_error<ParseError>(read("{\"loops\": [{\"points\": [\n[0,0],\n[1,0],\n[0,\"one\"]]}]}"),
+                             4, {"in.json", "loops[0].points[2][1]", "expected a number, got a string"});
+    expect_error<ParseError>(read("{\"loops\": [{\"points\": [[0,0],[1,0],[0,1,2]]}]}"),
+                             -1, {"loops[0].points[2]", "[x, y]"});
+    expect_error<ParseError>(read("{\"loops\": {}}"), -1, {"loops", "expected an array"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"kind\": \"island\"}]}"), -1, {"loops[0].kind", "hole"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"kind\": \"hole\", \"region\": 3}]}"),
+                             -1, {"loops[0].region"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"region\": 1.5}]}"), -1, {"loops[0].region", "integer"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"markers\": [1, 2]}]}"),
+                             -1, {"loops[0].markers", "3", "got 2"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"markers\": \"x\"}]}"), -1, {"loops[0].markers"});
+    expect_error<ParseError>(read("{\"loops\": [{\"kind\": \"hole\"}]}"), -1, {"loops[0]", "\"points\""});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"fill_rule\": \"nonzero\"}"), -1, {"fill_rule", "even_odd"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"version\": 2}"), -1, {"version 2"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"format\": \"gmsh\"}"), -1, {"format"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"size\": {\"n_nearest\": 0}}"), -1, {"size.n_nearest"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"flips\": 1}}"),
+                             -1, {"options.flips", "true or false"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"seeds\": {\"regions\": [{\"point\": [0,0]}]}}"),
+                             -1, {"seeds.regions[0]", "\"region\""});
+    expect_error<ParseError>(read("{\"loops\": [], \"h\": 1}"), -1, {"no geometry"});
+    expect_error<ParseError>(read("[1, 2]"), -1, {"top level", "object"});
+    expect_error<ParseError>(read("{\"h\": 1,\n\"h\": 2, \"loops\": [{" + tri + "}]}"), 2, {"in.json", "h", "twice"});
+    expect_error<ParseError>(read("{\"constraints\": [{\"points\": [[0,0]]}]}"), -1, {"constraints[0].points", "2 points"});
+    // Syntax errors: the line and column of nlohmann's report.
+    expect_error<ParseError>(read("{\n\"loops\": [\n  {\"points\": [[0,0] [1,0]]}\n]}"), 3, {"in.json", "column"});
+    expect_error<ParseError>(read("{\"loops\": ["), 1, {"in.json"});
+    expect_error<ParseError>(read(""), -1, {"in.json"});
+
+    // Fewer than 3 distinct points: the builder's UnclosedLoopError, with the loop and line.
+    expect_error<UnclosedLoopError>(read("{\"loops\": [{" + tri + "},\n {\"points\": [[0,0],[1,0],[0,0]]}]}"),
+                                    2, {"in.json", "loop 1", "3 distinct"});
+    // NaN and infinity.
+    expect_error<NonFiniteError>(read("{\"loops\": [{\"points\": [[0,0],\n[NaN,0],[0,1]]}]}"), 2, {"in.json", "NaN"});
+    expect_error<NonFiniteError>(read("{\"loops\": [{" + tri + "}],\n\"h\": Infinity}"), 2, {"in.json"});
+    expect_error<NonFiniteError>(read("{\"loops\": [{\"points\": [[0,0],[1,0],\n[0,1e400]]}]}"), 2, {"in.json", "1e400"});
+    // Sizes.
+    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"h\": 0}"), -1, {"h", "positive"});
+    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"h\": -0.1}"), -1, {"h"});
+    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}],\n \"density\": [[0,0,0.1],\n[1,1,-1]]}"),
+                                 3, {"in.json", "density[1][2]"});
+    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"density\": [[0,0,0.1,-1]]}"), -1, {"density[0][3]"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"density\": [[0,0]]}"), -1, {"density[0]"});
+    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"size\": {\"h_min\": 2, \"h_max\": 1}}"),
+                                 -1, {"size.h_min"});
+    expect_error<OptionError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"spacing\": 0}}"), -1, {"options.spacing"});
+    expect_error<ParseError>([] { read_json("/nonexistent/x.json"); }, -1, {"/nonexistent/x.json", "cannot open"});
+  }
+
+  TEST(ReadJson, RandomBytesNeverCrash)
+  {
+    fuzz(json_full, ".json", [](const std::string &p) { read_json(p); });
+    // Deep nesting is handled without recursion.
+    EXPECT_THROW(read_json_string(std::string(100000, '[') + std::string(100000, ']')), ParseError);
+  }
+
+  // Every example in docs/input-format.md parses, and every key of the schema is known.
+  TEST(ReadJson, DocumentationExamplesParse)
+  {
+    const std::string doc = read_file(std::string(AFD_SOURCE_DIR) + "/docs/input-format.md");
+    ASSERT_FALSE(doc.empty());
+    int         n_examples = 0;
+    std::size_t at         = 0;
+    while ((at = doc.find("```json\n", at)) != std::string::npos)
+      {
+        const std::size_t end  = doc.find("```", at + 8);
+        const std::string text = doc.substr(at + 8, end - at - 8);
+        at                     = end;
+        ++n_examples;
+        try
+          {
+            read_json_string(text, "example");
+          }
+        catch (const std::exception &e)
+          {
+            ADD_FAILURE() << "example " << n_examples << ": " << e.what() << "\n" << text;
+          }
+      }
+    EXPECT_GE(n_examples, 6);
+
+    const auto schema = nlohmann::json::parse(read_file(std::string(AFD_SOURCE_DIR) + "/docs/afdmesh-input.schema.json"));
+    ASSERT_TRUE(schema.contains("properties"));
+    for (const auto &item : schema["properties"].items())
+      try
+        {
+          read_json_string("{\"" + item.key() + "\": null}");
+        }
+      catch (const ParseError &e)
+        {
+          EXPECT_EQ(std::string(e.what()).find("unknown key"), std::string::npos) << item.key() << ": " << e.what();
+        }
+  }
+
+  TEST(ReadInput, ByExtension)
+  {
+    const std::string dir = temp_dir();
+    EXPECT_EQ(read_input(write_file(dir + "/a.poly", poly_0_based)).domain.points.size(), 8u);
+    EXPECT_EQ(read_input(write_file(dir + "/a.JSON", json_full)).domain.loops.size(), 3u);
+    expect_error<ParseError>([&] { read_input(write_file(dir + "/a.txt", "")); }, -1, {"a.txt", ".poly", ".json"});
+  }
+
+  // --- density files ---------------------------------------------------------------
+
+  TEST(ReadDensity, ValidAndMalformed)
+  {
+    const std::string dir = temp_dir();
+    const auto        pts = read_density(write_file(dir + "/d.txt", "# x y h [w]\n\n0 0 0.1\n1.5, 2, 0.25, 3 # csv\n"));
+    ASSERT_EQ(pts.size(), 2u);
+    EXPECT_EQ(pts[1].point.x, 1.5);
+    EXPECT_EQ(pts[1].h, 0.25);
+    EXPECT_EQ(pts[1].weight, 3.0);
+    EXPECT_EQ(pts[0].weight, 0.0);
+
+    auto file = [&](const std::string &name, const std::string &text) {
+      const std::string path = write_file(dir + "/" + name, text);
+      return [path]() { read_density(path); };
+    };
+    expect_error<ParseError>(file("cols.txt", "0 0 1\n# c\n1 1\n"), 3, {"cols.txt", "2 values"});
+    expect_error<ParseError>(file("many.txt", "0 0 1 1 1\n"), 1, {"many.txt", "5 values"});
+    expect_error<ParseError>(file("word.txt", "0 0 1\n1 zero 0.2\n"), 2, {"word.txt", "'zero'"});
+    expect_error<NonFiniteError>(file("nan.txt", "0 0 1\n\n1 1 nan\n"), 3, {"nan.txt"});
+    expect_error<SizeFieldError>(file("zero.txt", "0 0 0\n"), 1, {"zero.txt", "positive"});
+    expect_error<SizeFieldError>(file("neg.txt", "0 0 1\n0 1 -2\n"), 2, {"neg.txt"});
+    expect_error<SizeFieldError>(file("w.txt", "0 0 1 -1\n"), 1, {"w.txt", "weight"});
+    expect_error<ParseError>(file("none.txt", "# only a comment\n"), -1, {"none.txt", "no point"});
+    expect_error<ParseError>([&] { read_density(dir + "/missing.txt"); }, -1, {"missing.txt", "cannot open"});
+    fuzz("0 0 0.1\n1 1 0.2 0.5\n", ".txt", [](const std::string &p) { read_density(p); });
+  }
+
+  // --- writers ----------------------------------------------------------------------
+
+  // Two unit squares side by side (x in [0,1]: region 1, [1,2]: region 2), two
+  // triangles each, markers 1 (bottom), 2 (right), 3 (top), 4 (left), and the
+  // interface x = 1 with marker 0 (an interior edge).
+  Mesh two_region_mesh(int left_region = 1, int right_region = 2)
+  {
+    Mesh m;
+    m.points    = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}};
+    m.triangles = {0, 1, 4, 0, 4, 5, 1, 2, 3, 1, 3, 4};
+    m.triangle_region = {left_region, left_region, right_region, right_region};
+    m.vertex_flags.assign(6, vertex_boundary);
+    m.boundary_edges = {{0, 1, 0, 1}, {1, 2, 0, 1}, {2, 3, 1, 2}, {3, 4, 2, 3},
+                        {4, 5, 2, 3}, {5, 0, 3, 4}, {1, 4, 4, 0}};
+    compute_neighbors(m);
+    return m;
+  }
+
+  /// A small MSH 4.1 reader: physical names, entity → physical tag, nodes, and
+  /// elements per (dimension, physical tag).
+  struct Msh
+  {
+    std::map<std::pair<int, int>, std::string>       names;    // (dim, tag) → name
+    std::map<std::pair<int, int>, int>               physical; // (dim, entity) → physical tag
+    std::map<std::size_t, Point>                     nodes;
+    std::map<std::pair<int, int>, std::vector<std::vector<std::size_t>>> elements; // (dim, physical)
+    std::size_t n_elements_header = 0;
+  };
+
+  Msh read_msh_for_test(const std::string &path)
+  {
+    std::ifstream in(path);
+    Msh           msh;
+    std::string   section;
+    while (in >> section)
+      {
+        if (section == "$MeshFormat")
+          {
+            std::string version;
+            int         type, size;
+            in >> version >> type >> size;
+            EXPECT_EQ(version, "4.1");
+            EXPECT_EQ(type, 0);
+          }
+        else if (section == "$PhysicalNames")
+          {
+            int n;
+            in >> n;
+            for (int i = 0; i < n; ++i)
+              {
+                int         dim, tag;
+                std::string name;
+                in >> dim >> tag >> name;
+                msh.names[{dim, tag}] = name.substr(1, name.size() - 2);
+              }
+          }
+        else if (section == "$Entities")
+          {
+            std::size_t n[4];
+            in >> n[0] >> n[1] >> n[2] >> n[3];
+            EXPECT_EQ(n[0], 0u);
+            for (int dim = 1; dim <= 2; ++dim)
+              for (std::size_t e = 0; e < n[dim]; ++e)
+                {
+                  int    tag, n_phys, phys, n_bound;
+                  double box[6];
+                  in >> tag;
+                  for (double &b : box)
+                    in >> b;
+                  EXPECT_LE(box[0], box[3]);
+                  in >> n_phys;
+                  EXPECT_EQ(n_phys, 1);
+                  in >> phys >> n_bound;
+                  EXPECT_EQ(n_bound, 0);
+                  msh.physical[{dim, tag}] = phys;
+                }
+          }
+        else if (section == "$Nodes")
+          {
+            std::size_t blocks, n, lo, hi;
+            in >> blocks >> n >> lo >> hi;
+            for (std::size_t b = 0; b < blocks; ++b)
+              {
+                int         dim, tag, parametric;
+                std::size_t count;
+                in >> dim >> tag >> parametric >> count;
+                std::vector<std::size_t> tags(count);
+                for (auto &t : tags)
+                  in >> t;
+                for (auto t : tags)
+                  {
+                    double x, y, z;
+                    in >> x >> y >> z;
+                    msh.nodes[t] = {x, y};
+                  }
+              }
+            EXPECT_EQ(msh.nodes.size(), n);
+          }
+        else if (section == "$Elements")
+          {
+            std::size_t blocks, n, lo, hi;
+            in >> blocks >> n >> lo >> hi;
+            msh.n_elements_header = n;
+            for (std::size_t b = 0; b < blocks; ++b)
+              {
+                int         dim, tag, type;
+                std::size_t count;
+                in >> dim >> tag >> type >> count;
+                EXPECT_EQ(type, dim == 2 ? 2 : 1);
+                const int phys = msh.physical.at({dim, tag});
+                for (std::size_t e = 0; e < count; ++e)
+                  {
+                    std::size_t              id;
+                    std::vector<std::size_t> v(dim == 2 ? 3 : 2);
+                    in >> id;
+                    for (auto &x : v)
+                      in >> x;
+                    msh.elements[{dim, phys}].push_back(v);
+                  }
+              }
+          }
+      }
+    return msh;
+  }
+
+  TEST(WriteMsh, RoundTripOfTwoRegionsWithMarkers)
+  {
+    const std::string dir  = temp_dir();
+    const Mesh        mesh = two_region_mesh();
+    write_msh(mesh, dir + "/m.msh");
+    const Msh msh = read_msh_for_test(dir + "/m.msh");
+
+    ASSERT_EQ(msh.nodes.size(), 6u);
+    for (std::size_t i = 0; i < 6; ++i)
+      {
+        EXPECT_EQ(msh.nodes.at(i + 1).x, mesh.points[i].x);
+        EXPECT_EQ(msh.nodes.at(i + 1).y, mesh.points[i].y);
+      }
+    // Regions → physical tag = region id; markers → tag = marker.
+    EXPECT_EQ(msh.names.at({2, 1}), "region_1");
+    EXPECT_EQ(msh.names.at({2, 2}), "region_2");
+    for (int marker = 1; marker <= 4; ++marker)
+      EXPECT_EQ(msh.names.at({1, marker}), "boundary_" + std::to_string(marker));
+    EXPECT_EQ(msh.names.size(), 6u); // the interior interface (marker 0) is not written
+    ASSERT_EQ(msh.elements.at({2, 1}).size(), 2u);
+    ASSERT_EQ(msh.elements.at({2, 2}).size(), 2u);
+    EXPECT_EQ(msh.elements.at({1, 1}).size(), 2u);
+    EXPECT_EQ(msh.elements.at({1, 2}).size(), 1u);
+    EXPECT_EQ(msh.elements.at({1, 3}).size(), 2u);
+    EXPECT_EQ(msh.elements.at({1, 4}).size(), 1u);
+    EXPECT_EQ(msh.n_elements_header, 4u + 6u);
+    // Connectivity (1-based, counter-clockwise as given).
+    EXPECT_EQ(msh.elements.at({2, 2})[0], (std::vector<std::size_t>{2, 3, 4}));
+    EXPECT_EQ(msh.elements.at({1, 2})[0], (std::vector<std::size_t>{3, 4}));
+
+    // With interior edges, the interface appears as boundary_0 with an unused tag.
+    write_msh(mesh, dir + "/i.msh", MshOptions{true});
+    const Msh with_interior = read_msh_for_test(dir + "/i.msh");
+    EXPECT_EQ(with_interior.names.at({1, 5}), "boundary_0");
+    EXPECT_EQ(with_interior.elements.at({1, 5}).size(), 1u);
+  }
+
+  TEST(WriteMsh, RegionZeroGetsAnUnusedTag)
+  {
+    const std::string dir = temp_dir();
+    write_msh(two_region_mesh(0, 1), dir + "/z.msh");
+    const Msh msh = read_msh_for_test(dir + "/z.msh");
+    EXPECT_EQ(msh.names.at({2, 1}), "region_1");
+    EXPECT_EQ(msh.names.at({2, 2}), "region_0");
+    EXPECT_EQ(msh.elements.at({2, 2}).size(), 2u);
+  }
+
+  // Gmsh itself loads the file (skipped where gmsh is not installed).
+  TEST(WriteMsh, GmshLoadsIt)
+  {
+    if (std::system("command -v gmsh > /dev/null 2>&1") != 0)
+      GTEST_SKIP() << "gmsh not installed";
+    const std::string dir = temp_dir();
+    write_msh(two_region_mesh(), dir + "/g.msh");
+    const std::string log = dir + "/gmsh.log";
+    const int code = std::system(("gmsh -check " + dir + "/g.msh > " + log + " 2>&1").c_str());
+    EXPECT_EQ(code, 0);
+    const std::string out = read_file(log);
+    EXPECT_EQ(out.find("Error"), std::string::npos) << out;
+    EXPECT_NE(out.find("6 nodes"), std::string::npos) << out;
+    EXPECT_NE(out.find("10 elements"), std::string::npos) << out;
+  }
+
+  // meshio (Python) reads the .msh and the .vtu with their tags and cell data
+  // (skipped where it is not installed).
+  TEST(WriteMsh, MeshioReadsMshAndVtu)
+  {
+    if (std::system("/usr/bin/python3 -c 'import meshio' > /dev/null 2>&1") != 0)
+      GTEST_SKIP() << "python3-meshio not installed";
+    const std::string dir = temp_dir();
+    write_msh(two_region_mesh(), dir + "/m.msh");
+    write_vtu(two_region_mesh(), dir + "/m.vtu");
+    const std::string script = write_file(dir + "/check.py", R"(import sys, meshio
+m = meshio.read(sys.argv[1] + "/m.msh")
+tri = sum(len(c.data) for c in m.cells if c.type == "triangle")
+lines = sum(len(c.data) for c in m.cells if c.type == "line")
+phys = sorted(int(t) for c, d in zip(m.cells, m.cell_data["gmsh:physical"]) if c.type == "triangle" for t in d)
+v = meshio.read(sys.argv[1] + "/m.vtu")
+print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["region"][0]), len(v.cell_data["quality"][0]))
+)");
+    const std::string log = dir + "/out.txt";
+    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir + " > " + log + " 2>&1").c_str()), 0) << read_file(log);
+    EXPECT_NE(read_file(log).find("6 4 6 [1, 1, 2, 2] ['boundary_1', 'boundary_2', 'boundary_3', 'boundary_4', 'region_1', "
+                              "'region_2'] [1, 1, 2, 2] 4\n"),
+              std::string::npos)
+      << read_file(log);
+  }
+
+  TEST(WriteVtu, CellsAndData)
+  {
+    const std::string dir  = temp_dir();
+    const Mesh        mesh = two_region_mesh();
+    write_vtu(mesh, dir + "/m.vtu");
+    const std::string s = read_file(dir + "/m.vtu");
+    EXPECT_EQ(s.rfind("<?xml", 0), 0u);
+    EXPECT_NE(s.find("NumberOfPoints=\"6\" NumberOfCells=\"4\""), std::string::npos);
+    EXPECT_NE(s.find("Name=\"connectivity\" format=\"ascii\">\n0 1 4\n0 4 5\n1 2 3\n1 3 4\n"), std::string::npos);
+    EXPECT_NE(s.find("Name=\"region\" format=\"ascii\">\n1\n1\n2\n2\n"), std::string::npos);
+    // f_T of the right isosceles triangle (90°, 45°, 45°): sqrt(30² + 15² + 15²) degrees.
+    const double f = triangle_quality(mesh.points[0], mesh.points[1], mesh.points[4]);
+    EXPECT_NEAR(f, std::sqrt(900.0 + 225.0 + 225.0) * std::acos(-1.0) / 180.0, 1e-12);
+    EXPECT_NE(s.find("Name=\"quality\""), std::string::npos);
+    EXPECT_NE(s.find("</VTKFile>"), std::string::npos);
+  }
+
+  /// Every element opened is closed: <a ...> ... </a> or <a .../>.
+  bool balanced_xml(const std::string &s)
+  {
+    std::vector<std::string> stack;
+    for (std::size_t i = s.find('<'); i != std::string::npos; i = s.find('<', i + 1))
+      {
+        const std::size_t end = s.find('>', i);
+        if (end == std::string::npos)
+          return false;
+        const std::string tag = s.substr(i + 1, end - i - 1);
+        if (tag.empty() || tag[0] == '?' || tag[0] == '!')
+          continue;
+        if (tag[0] == '/')
+          {
+            if (stack.empty() || stack.back() != tag.substr(1))
+              return false;
+            stack.pop_back();
+          }
+        else if (tag.back() != '/')
+          stack.push_back(tag.substr(0, tag.find_first_of(" \n\t")));
+      }
+    return stack.empty();
+  }
+
+  TEST(WriteSvg, WellFormedAndRenders)
+  {
+    const std::string dir  = temp_dir();
+    const Mesh        mesh = two_region_mesh();
+    SvgOptions        by_region;
+    write_svg(mesh, dir + "/r.svg", by_region);
+    SvgOptions by_quality;
+    by_quality.colour   = SvgOptions::Colour::quality;
+    by_quality.width_px = 600;
+    write_svg(mesh, dir + "/q.svg", by_quality);
+    for (const char *name : {"/r.svg", "/q.svg"})
+      {
+        const std::string s = read_file(dir + name);
+        EXPECT_EQ(s.rfind("<svg", 0), 0u) << name;
+        EXPECT_TRUE(balanced_xml(s)) << name;
+        EXPECT_NE(s.find("marker 4"), std::string::npos) << name;
+      }
+    const std::string r = read_file(dir + "/r.svg");
+    EXPECT_NE(r.find("width=\"1200\""), std::string::npos);
+    EXPECT_NE(r.find("region 2: 2"), std::string::npos);
+    // y points up: the top edge (y = 1) is drawn above the bottom edge (y = 0).
+    EXPECT_NE(r.find("M20.00 20.00"), std::string::npos);  // (0, 1) → top-left corner
+    EXPECT_NE(r.find("M20.00 505.00"), std::string::npos); // (0, 0) → 485 px below
+    EXPECT_NE(read_file(dir + "/q.svg").find("width=\"600\""), std::string::npos);
+
+    if (std::system("command -v rsvg-convert > /dev/null 2>&1") != 0)
+      GTEST_SKIP() << "rsvg-convert not installed";
+    for (const char *name : {"r", "q"})
+      {
+        const std::string png = dir + "/" + name + ".png";
+        EXPECT_EQ(std::system(("rsvg-convert -o " + png + " " + dir + "/" + name + ".svg").c_str()), 0);
+        const std::string bytes = read_file(png);
+        ASSERT_GT(bytes.size(), 100u);
+        EXPECT_EQ(bytes.substr(1, 3), "PNG");
+      }
+  }
+
+  TEST(WriteReport, CountsQualityTimes)
+  {
+    const std::string dir = temp_dir();
+    MeshResult        r;
+    r.mesh                       = two_region_mesh();
+    r.n_boundary_nodes           = 6;
+    r.n_interior_nodes           = 0;
+    r.quality                    = measure_quality(r.mesh);
+    r.times.total                = 0.5;
+    r.times.triangulation        = 0.25;
+    r.smoothing.iterations       = 3;
+    r.smoothing.n_flips          = 2;
+    r.conformity.share_in_range  = 0.75;
+    r.repairs                    = {{"loop 0: orientation reversed"}};
+    write_report(r, dir + "/r.json");
+    const auto j = nlohmann::json::parse(read_file(dir + "/r.json"));
+    EXPECT_EQ(j["counts"]["vertices"], 6);
+    EXPECT_EQ(j["counts"]["triangles"], 4);
+    EXPECT_EQ(j["counts"]["boundary_edges"], 7);
+    EXPECT_EQ(j["counts"]["regions"], 2);
+    EXPECT_EQ(j["counts"]["triangles_per_region"]["2"], 2);
+    EXPECT_EQ(j["counts"]["boundary_nodes"], 6);
+    EXPECT_DOUBLE_EQ(j["triangles_per_second"].get<double>(), 8.0);
+    EXPECT_DOUBLE_EQ(j["times_s"]["triangulation"].get<double>(), 0.25);
+    EXPECT_EQ(j["smoothing"]["flips"], 2);
+    EXPECT_EQ(j["repairs"][0], "loop 0: orientation reversed");
+    EXPECT_DOUBLE_EQ(j["size_conformity"]["share_in_range"].get<double>(), 0.75);
+    const auto  &mean  = j["quality"]["f_T"]["mean"];
+    const double f     = mean["value"].get<double>();
+    const double delta = equivalent_angle_deviation_deg(f, 3);
+    char         range[64];
+    std::snprintf(range, sizeof range, "60\xC2\xB0 \xC2\xB1 %.1f\xC2\xB0", delta);
+    EXPECT_EQ(mean["angle_range"], range);
+    EXPECT_EQ(j["quality"]["f_T_histogram"].size(), 11u);
+    std::size_t total = 0;
+    for (const auto &bin : j["quality"]["f_T_histogram"])
+      total += bin["count"].get<std::size_t>();
+    EXPECT_EQ(total, 4u);
+  }
+
+  TEST(WriteMesh, ByExtension)
+  {
+    const std::string dir  = temp_dir();
+    const Mesh        mesh = two_region_mesh();
+    write_mesh(mesh, dir + "/a.msh");
+    write_mesh(mesh, dir + "/a.vtu");
+    write_mesh(mesh, dir + "/a.SVG");
+    EXPECT_EQ(read_file(dir + "/a.msh").rfind("$MeshFormat", 0), 0u);
+    EXPECT_NE(read_file(dir + "/a.vtu").find("VTKFile"), std::string::npos);
+    EXPECT_EQ(read_file(dir + "/a.SVG").rfind("<svg", 0), 0u);
+    expect_error<OptionError>([&] { write_mesh(mesh, dir + "/a.obj"); }, -1, {"a.obj", ".msh", ".vtu", ".svg"});
+    expect_error<OptionError>([&] { write_mesh(mesh, dir + "/no/such/dir/a.msh"); }, -1, {"cannot open"});
+  }
+} // namespace

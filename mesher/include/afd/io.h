@@ -43,7 +43,22 @@ namespace afd
   /// Gmsh MSH 4.1 ASCII: one entity per region (surface, physical group "region_<id>")
   /// and per boundary marker (curve, physical group "boundary_<marker>"), triangles
   /// and boundary line elements. Loads in Gmsh, meshio and deal.II GridIn::read_msh.
+  ///
+  /// Physical tags are what deal.II reads as material id (cells) and boundary id
+  /// (faces): a region id ≥ 1 is its own tag, a marker ≥ 1 is its own tag; region id
+  /// or marker ≤ 0 get the smallest unused positive tag (the name keeps the id).
+  /// Curves and surfaces have separate tag spaces, so region 1 and marker 1 coexist.
+  /// Only edges on the mesh boundary are written by default: deal.II refuses a
+  /// boundary id on an interior face (interfaces, cracks); MshOptions::interior_edges
+  /// writes them too, for Gmsh or meshio users.
   void write_msh(const Mesh &mesh, const std::string &path);
+
+  struct MshOptions
+  {
+    /// Also write marked edges inside the mesh (sub-domain interfaces, constraints).
+    bool interior_edges = false;
+  };
+  void write_msh(const Mesh &mesh, const std::string &path, const MshOptions &options);
   /// VTK XML unstructured grid with cell data "region" and "quality" (f_T).
   void write_vtu(const Mesh &mesh, const std::string &path);
 
