@@ -22,9 +22,10 @@ add_executable(afd_tests
   test_io.cpp
   test_cli.cpp
   test_corpus.cpp
+  test_error_estimators.cpp
 )
 target_include_directories(afd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(afd_tests PRIVATE afd::mesher nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_link_libraries(afd_tests PRIVATE afd::mesher afd::error_estimators nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(afd_tests PRIVATE
   AFD_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus"
   AFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
