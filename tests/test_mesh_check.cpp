@@ -273,3 +273,37 @@ TEST(MeshCheck, LargeMeshIsCheckedQuickly)
   EXPECT_LT(seconds, 0.5);
 #endif
 }
+
+TEST(MeshCheck, InterpolatedPointsOnASlantedSegmentAreAccepted)
+{
+  // A triangle with a slanted side split at interpolated points (not exactly on the
+  // side in floating point); a point clearly off the side is still reported.
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {1.5, 0}, {0.5, 0.7}}, LoopKind::region, 0);
+  const Domain domain = b.build();
+  Mesh         mesh;
+  const Point  a{1.5, 0}, c{0.5, 0.7};
+  mesh.points = {{0, 0}, a, c};
+  for (int i = 1; i < 12; ++i)
+    mesh.points.push_back(a + (i / 12.0) * (c - a));
+  // A fan from vertex 0: (0, 1, 3), (0, 3, 4), ..., (0, 13, 2).
+  std::vector<VertexId> chain = {1};
+  for (VertexId v = 3; v < mesh.points.size(); ++v)
+    chain.push_back(v);
+  chain.push_back(2);
+  for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+    mesh.triangles.insert(mesh.triangles.end(), {0, chain[i], chain[i + 1]});
+  mesh.triangle_region.assign(mesh.n_triangles(), 0);
+  mesh.vertex_flags.assign(mesh.points.size(), vertex_boundary);
+  compute_neighbors(mesh);
+  mesh.constrained_edge.assign(mesh.triangles.size(), 0);
+  for (std::size_t s = 0; s < mesh.triangles.size(); ++s)
+    mesh.constrained_edge[s] = mesh.neighbors[s] == invalid_index;
+  mesh.boundary_edges = {{0, 1, 0, 0}, {2, 0, 2, 0}};
+  for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+    mesh.boundary_edges.push_back({chain[i], chain[i + 1], 1, 0});
+  mesh.input_vertex = {0, 1, 2};
+  EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{}) << joined(check_mesh(mesh, domain));
+  mesh.points[8] = mesh.points[8] + Point{1e-6, 1e-6};
+  EXPECT_TRUE(reports(check_mesh(mesh, domain), "is not on segment 1"));
+}

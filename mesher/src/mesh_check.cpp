@@ -2,8 +2,10 @@
 // on every mesh they make. Each check reports in words, with ids and coordinates.
 //
 // Specificities of this implementation:
-// - Geometry is judged only with the exact orient2d / on_segment, so a valid mesh
-//   never fails by rounding and an invalid one cannot hide behind it.
+// - Geometry is judged with the exact orient2d / on_segment, so a valid mesh never
+//   fails by rounding and an invalid one cannot hide behind it. The one exception:
+//   mesh vertices placed along an input segment by interpolation are on it only up
+//   to rounding, so that test allows MeshCheckOptions::collinear_tolerance.
 // - Edges are found by sorting half-edges (no hashing); the same list gives the
 //   neighbours to compare with, the mesh boundary and the Euler characteristic.
 // - Region ids are checked once per connected set of triangles bounded by input
@@ -18,6 +20,7 @@
 #include <afd/predicates.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -159,6 +162,27 @@ namespace afd
     Point centroid(const Mesh &m, TriangleId t)
     {
       return (1.0 / 3.0) * (m.vertex(t, 0) + m.vertex(t, 1) + m.vertex(t, 2));
+    }
+  } // namespace
+
+  namespace
+  {
+    /// Nodes placed along a segment at a + t (b − a) are on it only up to rounding: a
+    /// few units in the last place of the coordinates. Accept that, nothing more.
+    /// Distance to the line by eq. (A2b), and the projection within [a, b].
+    bool near_segment(Point a, Point b, Point p, double relative_tolerance)
+    {
+      if (on_segment(a, b, p))
+        return true;
+      const Point  ab  = b - a;
+      const double len = norm(ab);
+      if (len == 0.0)
+        return false;
+      const double scale = std::max({std::abs(a.x), std::abs(a.y), std::abs(b.x), std::abs(b.y), len});
+      const double tol   = relative_tolerance * scale;
+      const double t     = dot(p - a, ab) / (len * len);
+      const double off   = std::abs(cross(ab, p - a)) / len;
+      return off <= tol && t * len >= -tol && (t - 1.0) * len <= tol;
     }
   } // namespace
 
@@ -389,7 +413,8 @@ namespace afd
                    " has marker " + std::to_string(be.marker) + ", the segment has " + std::to_string(seg.marker);
           });
         const Point sa = domain.points[seg.a], sb = domain.points[seg.b];
-        if (!on_segment(sa, sb, mesh.points[be.a]) || !on_segment(sa, sb, mesh.points[be.b]))
+        if (!near_segment(sa, sb, mesh.points[be.a], options.collinear_tolerance) ||
+            !near_segment(sa, sb, mesh.points[be.b], options.collinear_tolerance))
           report.add(c_segment, [&] {
             return "boundary_edges[" + std::to_string(e) + "] (" + pt(mesh.points[be.a]) + " to " + pt(mesh.points[be.b]) +
                    ") is not on segment " + std::to_string(be.segment) + " (" + pt(sa) + " to " + pt(sb) + ")";

@@ -7,6 +7,7 @@
 #include <afd/geometry.h>
 #include <afd/mesh.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@ namespace afd
     /// Check that every triangle's region is the one the domain's loops say
     /// (FillRule::loops domains only).
     bool check_regions = true;
+    /// How far a boundary-edge vertex may lie from its input segment, relative to
+    /// the larger of the segment's length and its coordinates' magnitude: points
+    /// placed along a segment by interpolation are on it only up to rounding.
+    /// Default: 64 units in the last place.
+    double collinear_tolerance = 64.0 * std::numeric_limits<double>::epsilon();
   };
 
   /// Every problem found, one message each; empty when the mesh is valid.
