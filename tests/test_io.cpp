@@ -406,6 +406,8 @@ namespace
     expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"size\": {\"h_min\": 2, \"h_max\": 1}}"),
                                  -1, {"size.h_min"});
     expect_error<OptionError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"spacing\": 0}}"), -1, {"options.spacing"});
+    // A UTF-8 byte order mark does not shift the lines.
+    expect_error<ParseError>(read("\xEF\xBB\xBF{\"loops\": [{" + tri + "}],\n\"hh\": 1}"), 2, {"unknown key 'hh'"});
     expect_error<ParseError>([] { read_json("/nonexistent/x.json"); }, -1, {"/nonexistent/x.json", "cannot open"});
   }
 
@@ -451,6 +453,30 @@ namespace
         {
           EXPECT_EQ(std::string(e.what()).find("unknown key"), std::string::npos) << item.key() << ": " << e.what();
         }
+  }
+
+  // The example inputs shipped with the project are valid input files.
+  TEST(ReadJson, ExampleInputsParse)
+  {
+    const fs::path dir = fs::path(AFD_SOURCE_DIR) / "examples" / "inputs";
+    if (!fs::exists(dir))
+      GTEST_SKIP() << "no examples/inputs";
+    int n = 0;
+    for (const auto &entry : fs::directory_iterator(dir))
+      if (entry.path().extension() == ".json")
+        {
+          ++n;
+          try
+            {
+              const InputModel m = read_json(entry.path().string());
+              EXPECT_FALSE(m.domain.segments.empty()) << entry.path();
+            }
+          catch (const std::exception &e)
+            {
+              ADD_FAILURE() << e.what();
+            }
+        }
+    EXPECT_GT(n, 0);
   }
 
   TEST(ReadInput, ByExtension)

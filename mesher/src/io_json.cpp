@@ -74,7 +74,7 @@ namespace afd
           std::set<std::string>    keys; // seen so far, for duplicates
         };
         std::vector<Frame> stack;
-        std::size_t        i    = 0;
+        std::size_t        i    = t_.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0; // UTF-8 byte order mark
         int                line = 1;
         auto               skip = [&]() {
           while (i < t_.size() && (t_[i] == ' ' || t_[i] == '\t' || t_[i] == '\n' || t_[i] == '\r'))
@@ -245,8 +245,11 @@ namespace afd
       void index_shallow_lines()
       {
         LineScanner scanner(text_);
+        // Only what the builder's messages need: top-level keys, loops[i], constraints[i]
+        // (not every density point of a large file).
         scanner.scan(2, [&](const std::string &path, int line) {
-          shallow_lines_.emplace(path, line);
+          if (path.find('[') == std::string::npos || path.rfind("loops[", 0) == 0 || path.rfind("constraints[", 0) == 0)
+            shallow_lines_.emplace(path, line);
           return false;
         });
         if (scanner.duplicate_line >= 0)

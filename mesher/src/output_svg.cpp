@@ -15,6 +15,7 @@
 #include <afd/quality.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -43,6 +44,24 @@ namespace afd
       std::snprintf(buf, sizeof buf, "#%02x%02x%02x", static_cast<int>(c[0]), static_cast<int>(c[1]),
                     static_cast<int>(c[2]));
       return buf;
+    }
+
+    /// Pixels with 2 decimals, without printf: a 100k-triangle picture has a million
+    /// coordinates.
+    void append_px(std::string &d, double v)
+    {
+      long long k = std::llround(v * 100.0);
+      if (k < 0)
+        {
+          d += '-';
+          k = -k;
+        }
+      char       buf[24];
+      const auto r = std::to_chars(buf, buf + sizeof buf, k / 100);
+      d.append(buf, static_cast<std::size_t>(r.ptr - buf));
+      d += '.';
+      d += static_cast<char>('0' + (k / 10) % 10);
+      d += static_cast<char>('0' + k % 10);
     }
 
     std::string escape(const std::string &s)
@@ -89,8 +108,10 @@ namespace afd
     auto Y = [&](Point p) { return margin + (box.hi.y - p.y) * scale; }; // y up
     char buf[64];
     auto move_line = [&](std::string &d, char op, Point p) {
-      std::snprintf(buf, sizeof buf, "%c%.2f %.2f", op, X(p), Y(p));
-      d += buf;
+      d += op;
+      append_px(d, X(p));
+      d += ' ';
+      append_px(d, Y(p));
     };
 
     // Colour classes.
@@ -140,7 +161,7 @@ namespace afd
       mean_px += distance(mesh.points[e.first], mesh.points[e.second]) * scale;
     mean_px            = edges.empty() ? 10.0 : mean_px / edges.size();
     const double thin  = std::clamp(0.08 * mean_px, 0.05, 0.8);
-    const double thick = std::clamp(3.0 * thin, 1.0, 2.5);
+    const double thick = std::clamp(4.0 * thin, 1.8, 3.0);
 
     std::string edge_path;
     edge_path.reserve(edges.size() * 28);
