@@ -13,7 +13,7 @@
 ///   also tells the region), started from the triangle of the segment's first node.
 /// - Spacing checks (A.4) and the intersection check (A.3) against the boundary use
 ///   multi-level bucket grids, so each check is O(1) on average for graded fields.
-/// - Front segments are directed edges in a hash table: when a segment's twin (b → a)
+/// - Front segments are edges in a hash table: when a segment's twin (b → a)
 ///   is still on the front, both fronts have met and neither is processed; an edge is
 ///   never processed twice. That, and the spacing rule, bound the work.
 /// - The front is processed first in, first out, so the nodes grow in layers and a
@@ -158,7 +158,10 @@ namespace afd
       std::vector<std::uint8_t> level_;
     };
 
-    /// Open-addressing hash table of directed edges (a, b) → front segment index.
+    /// Open-addressing hash table keyed by the undirected edge {a, b}: the value is the
+    /// front segment that first used the edge, in either direction. One probe sequence
+    /// per front update (the table is large and probed at random: cache misses are its
+    /// whole cost).
     class EdgeTable
     {
     public:
@@ -170,39 +173,36 @@ namespace afd
         keys_.assign(cap, empty);
         values_.assign(cap, invalid_index);
       }
-      /// The value stored for (a, b), or invalid_index.
-      Index find(VertexId a, VertexId b) const
-      {
-        const std::uint64_t key = make_key(a, b);
-        for (std::size_t i = slot(key);; i = (i + 1) & (keys_.size() - 1))
-          {
-            if (keys_[i] == key)
-              return values_[i];
-            if (keys_[i] == empty)
-              return invalid_index;
-          }
-      }
-      void insert(VertexId a, VertexId b, Index value)
+      /// The value stored for {a, b}; if there is none, stores `value` and returns
+      /// invalid_index.
+      Index find_or_insert(VertexId a, VertexId b, Index value)
       {
         if (2 * (size_ + 1) > keys_.size())
           grow();
         const std::uint64_t key = make_key(a, b);
         std::size_t         i   = slot(key);
-        while (keys_[i] != empty && keys_[i] != key)
-          i = (i + 1) & (keys_.size() - 1);
-        if (keys_[i] == empty)
-          ++size_;
+        while (keys_[i] != empty)
+          {
+            if (keys_[i] == key)
+              return values_[i];
+            i = (i + 1) & (keys_.size() - 1);
+          }
         keys_[i]   = key;
         values_[i] = value;
+        ++size_;
+        return invalid_index;
       }
 
     private:
       static constexpr std::uint64_t empty = ~std::uint64_t(0);
-      static std::uint64_t make_key(VertexId a, VertexId b) { return (std::uint64_t(a) << 32) | b; }
-      std::size_t          slot(std::uint64_t key) const
+      static std::uint64_t           make_key(VertexId a, VertexId b)
+      {
+        return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+      }
+      std::size_t slot(std::uint64_t key) const
       {
         // Fibonacci hashing spreads consecutive ids over the table.
-        return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & (keys_.size() - 1);
+        return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 17) & (keys_.size() - 1);
       }
       void grow()
       {
@@ -213,7 +213,7 @@ namespace afd
         size_ = 0;
         for (std::size_t i = 0; i < keys.size(); ++i)
           if (keys[i] != empty)
-            insert(VertexId(keys[i] >> 32), VertexId(keys[i] & 0xffffffffu), values[i]);
+            find_or_insert(VertexId(keys[i] >> 32), VertexId(keys[i] & 0xffffffffu), values[i]);
       }
       std::vector<std::uint64_t> keys_;
       std::vector<Index>         values_;
@@ -254,17 +254,19 @@ namespace afd
       /// two fronts met: the twin dies and a → b is not added.
       void add_segment(VertexId a, VertexId b, int region)
       {
-        if (a == b || edges_.find(a, b) != invalid_index)
+        if (a == b)
           return;
-        const Index twin = edges_.find(b, a);
-        edges_.insert(a, b, static_cast<Index>(segments_.size()));
-        if (twin != invalid_index)
+        const Index first = edges_.find_or_insert(a, b, static_cast<Index>(segments_.size()));
+        if (first == invalid_index)
           {
-            segments_[twin].live = false;
-            segments_.push_back({a, b, region, false});
+            segments_.push_back({a, b, region, true});
             return;
           }
-        segments_.push_back({a, b, region, true});
+        // Seen before: the same segment again, or its twin b → a, whose front has met
+        // this one; a live twin dies and neither is processed.
+        Segment2 &seen = segments_[first];
+        if (seen.a == b && seen.b == a)
+          seen.live = false;
       }
 
       /// Region of the labelled triangle containing p (A.2), or no_label. Sets `t`.
