@@ -5,6 +5,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(afd_error_estimators
   src/cell_mesh.cpp
   src/recovery_estimator.cpp
+  src/size_from_error.cpp
 )
 add_library(afd::error_estimators ALIAS afd_error_estimators)
 target_include_directories(afd_error_estimators PUBLIC

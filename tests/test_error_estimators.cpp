@@ -3,8 +3,10 @@
 // structured, perturbed, quadrilateral and mixed meshes) and the error → size rule.
 #include <afd/error_estimators/cell_mesh.h>
 #include <afd/error_estimators/recovery_estimator.h>
+#include <afd/error_estimators/size_from_error.h>
 
 #include <afd/errors.h>
+#include <afd/size_field.h>
 
 #include <gtest/gtest.h>
 
@@ -453,3 +455,242 @@ INSTANTIATE_TEST_SUITE_P(
     EffectivityCase{"perturbed_quads_gauss_sine", CellKind::quads, 0.25, false, 0.05, false, QuadSampling::gauss_2x2},
     EffectivityCase{"perturbed_mixed_poly", CellKind::mixed, 0.25, true, 0.02, false}),
   [](const ::testing::TestParamInfo<EffectivityCase> &param) { return std::string(param.param.name); });
+
+// ---- error → size ------------------------------------------------------------------
+
+namespace
+{
+  /// The model of size_from_error.h, evaluated here from the returned sizes.
+  double model_error(const std::vector<double> &eta, const std::vector<double> &h,
+                     const std::vector<double> &h_new, unsigned p)
+  {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < eta.size(); ++k)
+      sum += eta[k] * eta[k] * std::pow(h_new[k] / h[k], 2.0 * p);
+    return std::sqrt(sum);
+  }
+
+  double model_n_cells(const std::vector<double> &area, const std::vector<double> &h_new)
+  {
+    double n = 0.0;
+    for (std::size_t k = 0; k < area.size(); ++k)
+      n += area[k] / (std::sqrt(3.0) / 4.0 * h_new[k] * h_new[k]);
+    return n;
+  }
+} // namespace
+
+TEST(SizeFromError, UniformErrorScalesUniformly)
+{
+  const std::size_t   n = 50;
+  std::vector<double> eta(n, 0.02), h(n, 0.1), area(n, 0.005);
+  std::vector<Point>  centre(n);
+  const double        eta_total = 0.02 * std::sqrt(static_cast<double>(n));
+  for (unsigned p : {1u, 2u})
+    for (double factor : {0.5, 1.5}) // ask for half / 1.5 × the current error
+    {
+      SizeFromErrorOptions options;
+      options.order     = p;
+      options.tolerance = factor * eta_total;
+      const SizeFromErrorResult r = size_from_error(eta, h, area, centre, options);
+      // E = Σ η_K² r^{2p} = η_tol² with one ratio r for all: r = (η_tol / η)^{1/p}.
+      const double expected = 0.1 * std::pow(factor, 1.0 / p);
+      for (double hk : r.h)
+        EXPECT_NEAR(hk, expected, 1e-9 * expected);
+      EXPECT_NEAR(r.predicted_error, options.tolerance, 1e-9 * options.tolerance);
+      EXPECT_TRUE(r.target_met);
+      EXPECT_EQ(r.n_limited, 0u);
+    }
+}
+
+TEST(SizeFromError, EquidistributesAndMeetsToleranceOnEstimatedErrors)
+{
+  // Errors from the estimator on a graded problem, so they vary over the mesh.
+  const CellMesh mesh = square_mesh(16, CellKind::mixed, 0.2);
+  std::vector<double> u;
+  for (Point p : mesh.points)
+    u.push_back(std::exp(-20.0 * squared_distance(p, {0.3, 0.4})));
+  const ErrorEstimate e    = zienkiewicz_zhu_estimate(mesh, u);
+  const auto          h    = cell_sizes(mesh);
+  const auto          area = cell_areas(mesh);
+
+  SizeFromErrorOptions options;
+  options.tolerance   = 0.5 * e.global_error;
+  options.max_refine  = 1e6; // no step bound: the pure equidistribution rule
+  options.max_coarsen = 1e6;
+  const SizeFromErrorResult r = size_from_error(mesh, e.cell_error, options);
+  ASSERT_EQ(r.h.size(), mesh.n_cells());
+  ASSERT_EQ(r.density_points.size(), mesh.n_cells());
+  EXPECT_TRUE(r.target_met);
+  // The tolerance is met by the model, computed here independently.
+  EXPECT_NEAR(model_error(e.cell_error, h, r.h, 1), options.tolerance, 1e-8 * options.tolerance);
+  EXPECT_NEAR(r.predicted_error, options.tolerance, 1e-8 * options.tolerance);
+  const double n_new = model_n_cells(area, r.h);
+  EXPECT_NEAR(r.predicted_n_cells, n_new, 1e-8 * n_new);
+  // Every new cell carries λ = η_tol² / N_new (Li & Bettess).
+  const double lambda = options.tolerance * options.tolerance / n_new;
+  EXPECT_NEAR(r.cell_target * r.cell_target, lambda, 1e-7 * lambda);
+  bool varied = false;
+  for (std::size_t k = 0; k < mesh.n_cells(); ++k)
+  {
+    if (e.cell_error[k] == 0.0)
+      continue;
+    const double per_new_cell = e.cell_error[k] * e.cell_error[k] * std::pow(r.h[k] / h[k], 2.0) *
+                                (std::sqrt(3.0) / 4.0 * r.h[k] * r.h[k]) / area[k];
+    EXPECT_NEAR(per_new_cell, lambda, 1e-7 * lambda) << "cell " << k;
+    varied = varied || std::abs(r.h[k] - r.h[0]) > 0.1 * r.h[0];
+    EXPECT_EQ(r.density_points[k].h, r.h[k]);
+  }
+  EXPECT_TRUE(varied) << "graded errors should give graded sizes";
+  // Bigger errors get smaller cells.
+  const std::size_t worst =
+    std::max_element(e.cell_error.begin(), e.cell_error.end()) - e.cell_error.begin();
+  EXPECT_EQ(std::min_element(r.h.begin(), r.h.end()) - r.h.begin(), static_cast<long>(worst));
+}
+
+TEST(SizeFromError, ClampsAndStepBounds)
+{
+  // Cell 0: large error, 1: tiny, 2: zero, 3: moderate.
+  const std::vector<double> h(4, 0.1), area(4, 0.005);
+  const std::vector<Point>  centre{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  const std::vector<double> eta{0.3, 1e-9, 0.0, 0.2};
+  SizeFromErrorOptions      options;
+  options.tolerance   = 0.25;
+  options.max_refine  = 2.0;
+  options.max_coarsen = 1.5;
+  SizeFromErrorResult r = size_from_error(eta, h, area, centre, options);
+  // A reachable tolerance is met exactly even with bounds active: the free cells
+  // absorb the difference.
+  EXPECT_TRUE(r.target_met);
+  EXPECT_NEAR(model_error(eta, h, r.h, 1), 0.25, 1e-9);
+  EXPECT_DOUBLE_EQ(r.h[1], 0.1 * 1.5); // coarsening bound
+  EXPECT_DOUBLE_EQ(r.h[2], 0.1 * 1.5); // no error: as coarse as allowed
+  EXPECT_GT(r.h[3], r.h[0]);
+  EXPECT_EQ(r.n_limited, 2u);
+  for (double hk : r.h)
+  {
+    EXPECT_GE(hk, 0.1 / 2.0 * (1 - 1e-12));
+    EXPECT_LE(hk, 0.1 * 1.5 * (1 + 1e-12));
+  }
+  EXPECT_EQ(r.density_points[3].point.x, 3.0);
+
+  // Absolute clamps win over the step bounds.
+  options.h_min = 0.06;
+  options.h_max = 0.12;
+  r             = size_from_error(eta, h, area, centre, options);
+  EXPECT_TRUE(r.target_met);
+  EXPECT_DOUBLE_EQ(r.h[1], 0.12);
+  for (double hk : r.h)
+  {
+    EXPECT_GE(hk, 0.06);
+    EXPECT_LE(hk, 0.12);
+  }
+  EXPECT_NEAR(r.predicted_error, model_error(eta, h, r.h, 1), 1e-12);
+
+  // Unreachable in one step (cell 0 alone keeps 10 / 4 > 0.1): every cell as fine as
+  // allowed, and the caller is told.
+  const std::vector<double> big{10.0, 1e-9, 0.0, 0.05};
+  SizeFromErrorOptions      tight;
+  tight.tolerance  = 0.1;
+  tight.max_refine = 4.0;
+  r                = size_from_error(big, h, area, centre, tight);
+  EXPECT_FALSE(r.target_met);
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_DOUBLE_EQ(r.h[k], k == 2 ? 0.1 * tight.max_coarsen : 0.1 / 4.0) << "cell " << k;
+  EXPECT_NEAR(r.predicted_error, 10.0 / 4.0, 1e-3);
+  // h_min stops the refinement earlier.
+  tight.h_min = 0.05;
+  r           = size_from_error(big, h, area, centre, tight);
+  EXPECT_DOUBLE_EQ(r.h[0], 0.05);
+  // A cell far above h_max (its step range [h/4, 2h] misses [h_min, h_max]) gets h_max
+  // at once: the absolute clamp wins over the step bound.
+  SizeFromErrorOptions clamp_only;
+  clamp_only.tolerance = 1.0;
+  clamp_only.h_max     = 0.12;
+  r = size_from_error({0.01, 0.01}, {1.0, 0.1}, {0.4, 0.005}, {{0, 0}, {1, 0}}, clamp_only);
+  EXPECT_DOUBLE_EQ(r.h[0], 0.12);
+  EXPECT_DOUBLE_EQ(r.h[1], 0.12);
+}
+
+TEST(SizeFromError, BudgetGivesTheRequestedNumberOfCells)
+{
+  const CellMesh mesh = square_mesh(12, CellKind::triangles, 0.2);
+  std::vector<double> u = interpolate(mesh, sine_field());
+  const ErrorEstimate e = zienkiewicz_zhu_estimate(mesh, u);
+  for (double budget : {150.0, 1000.0})
+  {
+    SizeFromErrorOptions options;
+    options.target_n_cells = budget;
+    const SizeFromErrorResult r = size_from_error(mesh, e.cell_error, options);
+    EXPECT_TRUE(r.target_met);
+    EXPECT_NEAR(model_n_cells(cell_areas(mesh), r.h), budget, 1e-6 * budget);
+  }
+}
+
+TEST(SizeFromError, ZienkiewiczZhu1987Rule)
+{
+  const std::size_t   n = 40;
+  std::vector<double> eta(n, 0.01), h(n, 0.1), area(n, 0.005);
+  std::vector<Point>  centre(n);
+  SizeFromErrorOptions options;
+  options.rule      = SizeRule::zienkiewicz_zhu_1987;
+  options.tolerance = 0.5 * 0.01 * std::sqrt(static_cast<double>(n));
+  SizeFromErrorResult r = size_from_error(eta, h, area, centre, options);
+  // ē = η_tol / √N = 0.005, h' = h (ē / η_K)^{1/p} = 0.05.
+  EXPECT_NEAR(r.cell_target, 0.005, 1e-12);
+  for (double hk : r.h)
+    EXPECT_NEAR(hk, 0.05, 1e-12);
+  EXPECT_NEAR(r.predicted_error, options.tolerance, 1e-12);
+
+  // On graded errors both rules meet the tolerance, equidistribution with fewer cells.
+  const CellMesh mesh = square_mesh(16, CellKind::triangles, 0.2);
+  std::vector<double> u;
+  for (Point p : mesh.points)
+    u.push_back(std::exp(-20.0 * squared_distance(p, {0.3, 0.4})));
+  const ErrorEstimate e = zienkiewicz_zhu_estimate(mesh, u);
+  options.tolerance     = 0.3 * e.global_error;
+  options.max_refine = options.max_coarsen = 1e6;
+  const SizeFromErrorResult zz = size_from_error(mesh, e.cell_error, options);
+  options.rule                 = SizeRule::equidistribution;
+  const SizeFromErrorResult eq = size_from_error(mesh, e.cell_error, options);
+  EXPECT_NEAR(zz.predicted_error, options.tolerance, 1e-9 * options.tolerance);
+  EXPECT_NEAR(eq.predicted_error, options.tolerance, 1e-9 * options.tolerance);
+  EXPECT_LT(eq.predicted_n_cells, 0.95 * zz.predicted_n_cells);
+}
+
+TEST(SizeFromError, DensityPointsFeedTheMesherSizeField)
+{
+  const CellMesh mesh = square_mesh(6, CellKind::quads);
+  const ErrorEstimate e = zienkiewicz_zhu_estimate(mesh, interpolate(mesh, sine_field()));
+  SizeFromErrorOptions options;
+  options.tolerance = e.global_error;
+  const SizeFromErrorResult r = size_from_error(mesh, e.cell_error, options);
+  const DensitySizeField    field(r.density_points);
+  const auto                centres = cell_centroids(mesh);
+  for (std::size_t k = 0; k < mesh.n_cells(); ++k)
+    EXPECT_NEAR(field.h(centres[k]), r.h[k], 1e-12 * r.h[k]); // eq. (1) interpolates
+}
+
+TEST(SizeFromError, RejectsBadInput)
+{
+  const std::vector<double> eta{0.1, 0.2}, h{0.1, 0.1}, area{0.01, 0.01};
+  const std::vector<Point>  centre(2);
+  SizeFromErrorOptions      options;
+  EXPECT_THROW(size_from_error(eta, h, area, centre, options), OptionError); // no target
+  options.tolerance      = 0.1;
+  options.target_n_cells = 10;
+  EXPECT_THROW(size_from_error(eta, h, area, centre, options), OptionError); // both
+  options.target_n_cells = 0;
+  EXPECT_THROW(size_from_error(eta, {0.1}, area, centre, options), InputError);
+  EXPECT_THROW(size_from_error({0.1, -1.0}, h, area, centre, options), InputError);
+  EXPECT_THROW(size_from_error(eta, {0.1, 0.0}, area, centre, options), InputError);
+  SizeFromErrorOptions bad = options;
+  bad.max_refine           = 0.5;
+  EXPECT_THROW(size_from_error(eta, h, area, centre, bad), OptionError);
+  bad       = options;
+  bad.h_min = 0.2;
+  bad.h_max = 0.1;
+  EXPECT_THROW(size_from_error(eta, h, area, centre, bad), OptionError);
+  bad       = options;
+  bad.order = 0;
+  EXPECT_THROW(size_from_error(eta, h, area, centre, bad), OptionError);
+}
