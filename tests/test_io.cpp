@@ -455,6 +455,37 @@ namespace
         }
   }
 
+  // The documentation examples and the shipped inputs satisfy the JSON Schema, and
+  // typical mistakes do not (skipped where python3-jsonschema is missing).
+  TEST(ReadJson, SchemaAgreesWithTheExamples)
+  {
+    if (std::system("/usr/bin/python3 -c 'import jsonschema' > /dev/null 2>&1") != 0)
+      GTEST_SKIP() << "python3-jsonschema not installed";
+    const std::string dir    = temp_dir();
+    const std::string script = write_file(dir + "/check.py", R"(import glob, json, re, sys, jsonschema
+src = sys.argv[1]
+schema = json.load(open(src + "/docs/afdmesh-input.schema.json"))
+jsonschema.Draft202012Validator.check_schema(schema)
+v = jsonschema.Draft202012Validator(schema)
+docs = re.findall(r"```json\n(.*?)```", open(src + "/docs/input-format.md").read(), re.S)
+good = [json.loads(d) for d in docs] + [json.load(open(f)) for f in glob.glob(src + "/examples/inputs/*.json")]
+bad = [{"loop": []}, {"loops": []}, {"loops": [{"points": [[0, 0], [1, 0]]}]},
+       {"loops": [{"kind": "hole", "region": 1, "points": [[0, 0], [1, 0], [0, 1]]}]},
+       {"loops": [{"points": [[0, 0], [1, 0], [0, 1]]}], "h": 0},
+       {"loops": [{"points": [[0, 0], [1, 0], [0, 1]]}], "options": {"flip": True}}]
+print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b in bad), len(bad))
+)");
+    const std::string log = dir + "/out.txt";
+    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + AFD_SOURCE_DIR + " > " + log + " 2>&1").c_str()), 0)
+      << read_file(log);
+    std::istringstream in(read_file(log));
+    int                n_good_valid = -1, n_good = -1, n_bad_invalid = -1, n_bad = -1;
+    in >> n_good_valid >> n_good >> n_bad_invalid >> n_bad;
+    EXPECT_GE(n_good, 6);
+    EXPECT_EQ(n_good_valid, n_good) << read_file(log);
+    EXPECT_EQ(n_bad_invalid, n_bad) << read_file(log);
+  }
+
   // The example inputs shipped with the project are valid input files.
   TEST(ReadJson, ExampleInputsParse)
   {
