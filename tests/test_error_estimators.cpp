@@ -397,6 +397,21 @@ TEST(ZienkiewiczZhu, VectorFieldSumsComponents)
   }
 }
 
+TEST(ZienkiewiczZhu, InteriorPatchesBeatOwnPatchAtTheBoundary)
+{
+  // The one-sided fit on a boundary patch overestimates the error there (measured
+  // θ ≈ 1.21 against 1.008 on the 16 × 16 triangle mesh): the default must do better.
+  RecoveryOptions own;
+  own.boundary = BoundaryRecovery::own_patch;
+  for (double perturbation : {0.0, 0.25})
+  {
+    const CellMesh mesh         = square_mesh(16, CellKind::triangles, perturbation);
+    const double   theta        = effectivity(mesh, sine_field());
+    const double   theta_own    = effectivity(mesh, sine_field(), own);
+    EXPECT_LT(std::abs(theta - 1.0), 0.5 * std::abs(theta_own - 1.0));
+  }
+}
+
 /// Effectivity θ = η / ‖∇u − ∇u_h‖ over a refinement sequence, per mesh family.
 struct EffectivityCase
 {

@@ -297,8 +297,8 @@ namespace afd
             b(row, k) = samples.grad[stride * s + k];
         }
       Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-      // Scaled coordinates are O(1), so an absolute threshold on the pivots tells a
-      // patch whose samples are (nearly) collinear.
+      // Scaled coordinates are O(1), so a pivot below 1e-8 of the largest one tells
+      // a patch whose samples are (nearly) collinear.
       qr.setThreshold(1e-8);
       if (qr.rank() < 3)
         continue;
