@@ -1,1 +1,7 @@
-# Benchmark programs (added with the pipeline).
+# Benchmark programs: plain timing CLIs that report medians (kept apart from the tests).
+
+# bench_triangulation: incremental CDT insertion rates (10^4..10^6 points), a second
+# batch after boundary constraints, and PointLocator query times.
+add_executable(bench_triangulation bench_triangulation.cpp)
+target_link_libraries(bench_triangulation PRIVATE afd::mesher)
+afd_set_warnings(bench_triangulation)

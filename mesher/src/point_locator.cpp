@@ -32,6 +32,13 @@ namespace afd
     std::vector<TriangleId> start;      // per cell: a triangle near the cell centre
     std::vector<Index>      list_begin; // CSR: triangles whose bbox overlaps the cell
     std::vector<TriangleId> list;
+    // A coarser grid over the boundary edges alone (about one cell per edge): the
+    // nearest triangle to an outside point has its nearest point on a boundary edge.
+    Point                   blo{0, 0};
+    double                  bcell_w = 1, bcell_h = 1;
+    int                     bnx = 1, bny = 1;
+    std::vector<Index>      bedge_begin;
+    std::vector<Index>      bedge;       // half-edge slots 3t+k with no neighbour
 
     explicit Impl(const Mesh &m)
       : mesh(m)
@@ -109,7 +116,40 @@ namespace afd
       std::vector<Index> fill(list_begin.begin(), list_begin.end() - 1);
       for (TriangleId t = 0; t < nt; ++t)
         for_cells(t, [&](std::size_t k) { list[fill[k]++] = t; });
+
+      std::vector<Index> boundary;
+      for (Index e = 0; e < mesh.neighbors.size(); ++e)
+        if (mesh.neighbors[e] == invalid_index)
+          boundary.push_back(e);
+      const double bcell = std::sqrt(w * h / double(std::max<std::size_t>(boundary.size(), 1)));
+      bnx                = std::clamp(int(std::ceil(w / bcell)), 1, 1 << 12);
+      bny                = std::clamp(int(std::ceil(h / bcell)), 1, 1 << 12);
+      blo                = box.lo;
+      bcell_w            = w / bnx;
+      bcell_h            = h / bny;
+      const std::size_t nb_cells = std::size_t(bnx) * bny;
+      bedge_begin.assign(nb_cells + 1, 0);
+      auto for_bcells = [&](Index e, auto &&f) {
+        const Point a = mesh.points[mesh.triangles[e]];
+        const Point b = mesh.points[mesh.triangles[e % 3 == 2 ? e - 2 : e + 1]];
+        const int   i0 = bcell_x(std::min(a.x, b.x)), i1 = bcell_x(std::max(a.x, b.x));
+        const int   j0 = bcell_y(std::min(a.y, b.y)), j1 = bcell_y(std::max(a.y, b.y));
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i)
+            f(std::size_t(j) * bnx + i);
+      };
+      for (Index e : boundary)
+        for_bcells(e, [&](std::size_t k) { ++bedge_begin[k + 1]; });
+      for (std::size_t k = 0; k < nb_cells; ++k)
+        bedge_begin[k + 1] += bedge_begin[k];
+      bedge.resize(bedge_begin[nb_cells]);
+      std::vector<Index> bfill(bedge_begin.begin(), bedge_begin.end() - 1);
+      for (Index e : boundary)
+        for_bcells(e, [&](std::size_t k) { bedge[bfill[k]++] = e; });
     }
+
+    int bcell_x(double x) const { return std::clamp(int(std::floor((x - blo.x) / bcell_w)), 0, bnx - 1); }
+    int bcell_y(double y) const { return std::clamp(int(std::floor((y - blo.y) / bcell_h)), 0, bny - 1); }
 
     int cell_x(double x) const { return std::clamp(int(std::floor((x - lo.x) / cell_w)), 0, nx - 1); }
     int cell_y(double y) const { return std::clamp(int(std::floor((y - lo.y) / cell_h)), 0, ny - 1); }
@@ -169,28 +209,6 @@ namespace afd
       return loc;
     }
 
-    /// Nearest point of triangle t to p: squared distance and clamped barycentrics.
-    double nearest_on(TriangleId t, Point p, std::array<double, 3> &bary) const
-    {
-      double best = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 3; ++k)
-        {
-          const Point  a = mesh.vertex(t, k), b = mesh.vertex(t, (k + 1) % 3);
-          const Point  ab = b - a;
-          const double len2 = dot(ab, ab);
-          const double s    = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-          const double d    = squared_distance(p, a + s * ab);
-          if (d < best)
-            {
-              best                 = d;
-              bary                 = {0.0, 0.0, 0.0};
-              bary[k]              = 1.0 - s;
-              bary[(k + 1) % 3]    = s;
-            }
-        }
-      return best;
-    }
-
     Location2D locate(Point p, TriangleId hint) const
     {
       Location2D loc;
@@ -206,38 +224,53 @@ namespace afd
       for (Index i = list_begin[k]; i < list_begin[k + 1]; ++i)
         if (contains(list[i], p))
           return inside(list[i], p);
-      // Outside the mesh: ring search for the nearest triangle. Cells at ring r + 1 are
-      // at least r cells away from p, which bounds the search.
-      double                best = std::numeric_limits<double>::infinity();
-      std::array<double, 3> bary{};
-      const double          step = std::min(cell_w, cell_h);
-      const int             r_max = std::max(nx, ny);
+      // Outside the mesh: the nearest boundary edge, by a ring search over the
+      // boundary grid. Cells at ring r + 1 are at least r cells away from p.
+      const int    bi = bcell_x(p.x), bj = bcell_y(p.y);
+      const double step  = std::min(bcell_w, bcell_h);
+      const int    r_max = std::max(bnx, bny);
+      double       best  = std::numeric_limits<double>::infinity();
+      Index        best_edge = invalid_index;
+      double       best_s    = 0.0;
       for (int r = 0; r <= r_max; ++r)
         {
-          for (int j = cj - r; j <= cj + r; ++j)
-            for (int i = ci - r; i <= ci + r; ++i)
-              {
-                if (std::max(std::abs(i - ci), std::abs(j - cj)) != r || i < 0 || j < 0 ||
-                    i >= nx || j >= ny)
-                  continue;
-                const std::size_t kk = std::size_t(j) * nx + i;
-                for (Index m = list_begin[kk]; m < list_begin[kk + 1]; ++m)
-                  {
-                    std::array<double, 3> b;
-                    const double          d = nearest_on(list[m], p, b);
-                    if (d < best)
-                      {
-                        best         = d;
-                        bary         = b;
-                        loc.triangle = list[m];
-                      }
-                  }
-              }
+          for (int j = std::max(bj - r, 0); j <= std::min(bj + r, bny - 1); ++j)
+            {
+              // Only the ring's cells: all of its top and bottom rows, two cells of the others.
+              const bool full = r == 0 || j == bj - r || j == bj + r;
+              for (int i = std::max(bi - r, 0); i <= std::min(bi + r, bnx - 1); ++i)
+                {
+                  if (!full && i != bi - r && i != bi + r)
+                    {
+                      i = bi + r - 1; // jump to the right column (loop increments)
+                      continue;
+                    }
+                  const std::size_t kk = std::size_t(j) * bnx + i;
+                  for (Index m = bedge_begin[kk]; m < bedge_begin[kk + 1]; ++m)
+                    {
+                      const Index  e  = bedge[m];
+                      const Point  a  = mesh.points[mesh.triangles[e]];
+                      const Point  b  = mesh.points[mesh.triangles[e % 3 == 2 ? e - 2 : e + 1]];
+                      const Point  ab = b - a;
+                      const double len2 = dot(ab, ab);
+                      const double along = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+                      const double d     = squared_distance(p, a + along * ab);
+                      if (d < best)
+                        best = d, best_edge = e, best_s = along;
+                    }
+                }
+            }
           if (best <= (r * step) * (r * step))
             break;
         }
-      loc.barycentric = bary;
-      loc.inside      = false;
+      if (best_edge == invalid_index)
+        return loc; // a mesh without boundary edges cannot have outside points
+      const int edge_k  = int(best_edge % 3);
+      loc.triangle      = best_edge / 3;
+      loc.barycentric   = {0.0, 0.0, 0.0};
+      loc.barycentric[edge_k]           = 1.0 - best_s;
+      loc.barycentric[(edge_k + 1) % 3] = best_s;
+      loc.inside                   = false;
       return loc;
     }
   };
