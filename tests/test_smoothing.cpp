@@ -228,15 +228,16 @@ TEST(Smooth, RejectsAMoveThatWouldInvert)
 TEST(Smooth, HalfMoveIsTriedBeforeGivingUp)
 {
   // As above with a shallower notch (reflex vertex at y = 0.5): the full move to the
-  // centroid at y = 1/6 inverts, half of it (y ≈ 0.68) is fine.
+  // centroid at y = 1/6 inverts, half of it (y ≈ 0.68) keeps every triangle positive.
   Mesh m;
   m.points       = {{0, 1.2}, {0, 2}, {-2, -2}, {0, 0.5}, {2, -2}};
   m.vertex_flags = {0, vertex_boundary, vertex_boundary, vertex_boundary, vertex_boundary};
   m.triangles    = {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1};
   compute_neighbors(m);
   SmoothingOptions options;
-  options.flips          = false;
-  options.max_iterations = 1;
+  options.flips            = false;
+  options.max_iterations   = 1;
+  options.keep_worst_shape = false; // the half move is valid but narrows the notch triangles
   const SmoothingReport report = smooth(m, options);
   EXPECT_EQ(report.n_rejected, 0u);
   EXPECT_NEAR(m.points[0].x, 0.0, 1e-12);
@@ -300,4 +301,32 @@ TEST(Smooth, FlipsKeepConstraintsAndDelaunay)
   expect_consistent(m);
   expect_delaunay(m);
   EXPECT_EQ(constrained_pairs(m), before);
+}
+
+TEST(Smooth, WorstShapeNeverGetsWorse)
+{
+  // With keep_worst_shape no accepted move takes a triangle below both its star's
+  // worst mean ratio and 0.8, so the mesh's worst mean ratio cannot drop below
+  // min(before, 0.8) (flips off: they optimise angles instead).
+  auto worst = [](const Mesh &m) {
+    double w = 1.0;
+    for (TriangleId t = 0; t < m.n_triangles(); ++t)
+      {
+        const Point u = m.vertex(t, 1) - m.vertex(t, 0), v = m.vertex(t, 2) - m.vertex(t, 0);
+        const Point e = m.vertex(t, 2) - m.vertex(t, 1);
+        w             = std::min(w, 4 * std::sqrt(3.0) * 0.5 * cross(u, v) / (dot(u, u) + dot(v, v) + dot(e, e)));
+      }
+    return w;
+  };
+  for (const unsigned seed : {3u, 4u, 5u})
+    {
+      Mesh             m = perturbed_grid(10, 0.35, seed);
+      const double     before = worst(m);
+      SmoothingOptions options;
+      options.flips = false;
+      smooth(m, options);
+      ASSERT_LT(before, 0.8);
+      EXPECT_GE(worst(m), before);
+      expect_positive(m);
+    }
 }

@@ -12,6 +12,12 @@
 //   (area ≥ min(old smallest area, 1 % of the squared mean edge length)); otherwise the
 //   half move is tried, then the node is left where it is and counted as rejected.
 //   The centroid of a non-convex star can lie outside its kernel, so this does happen.
+// - By default (keep_worst_shape) a move must also not make the worst triangle of the
+//   star worse, unless it stays good (mean ratio 4√3·A/Σl² ≥ 0.8; cheaper than f_T):
+//   on graded meshes the plain
+//   area-weighted centroid drifts nodes towards the larger elements, and after three or
+//   four passes the minimum angle drops again (measured on the tunnel example: 22.9° →
+//   18.2° after 8 passes without the guard, 23.4° with it).
 // - Vertices flagged vertex_boundary, and defensively any vertex on a constrained
 //   edge or on the border of the mesh, never move.
 // - Between passes, Lawson flips of the unconstrained interior edges restore the
@@ -32,6 +38,14 @@ namespace afd
   {
     inline Index next3(Index k) { return k == 2 ? 0 : k + 1; }
     inline Index prev3(Index k) { return k == 0 ? 2 : k - 1; }
+
+    // Mean ratio 4√3·A / Σ l² of triangle abc: 1 for the equilateral, → 0 for slivers.
+    // A cheap stand-in for f_T (no trigonometry) to compare shapes.
+    inline double mean_ratio(Point a, Point b, Point c)
+    {
+      const Point u = b - a, v = c - a, w = c - b;
+      return 2 * 1.7320508075688772 * cross(u, v) / (dot(u, u) + dot(v, v) + dot(w, w));
+    }
 
     // The corner of triangle t that is vertex v.
     inline Index tri_local_index(const Mesh &mesh, TriangleId t, VertexId v)
@@ -209,6 +223,12 @@ namespace afd
     // A moved node may not leave a triangle smaller than this fraction of the squared
     // mean edge length, unless the star already had one (equilateral: 0.433).
     constexpr double sliver_fraction = 0.01;
+    // keep_worst_shape: a triangle may get worse while its mean ratio stays at least
+    // this (0.866 is the right isosceles triangle, 0.8 a 40°–70°–70° one); below it, not
+    // worse than the star's worst was. A strict guard (1.0) refuses ~40 % of the moves
+    // on a perturbed grid and stalls the smoothing there.
+    constexpr double good_shape = 0.8;
+    constexpr double sqrt3      = 1.7320508075688772;
 
     bool topology_changed = true;
     for (unsigned pass = 0; pass < options.max_iterations; ++pass)
@@ -250,23 +270,49 @@ namespace afd
                 continue;
               }
             const double floor_area = std::min(min_area, sliver_fraction * mean_length * mean_length);
-            auto         acceptable = [&](Point q) {
+            // The worst shape (mean ratio) of the star now, computed only when a moved
+            // triangle falls below good_shape: most moves never need it.
+            double worst_shape = -1.0;
+            auto   current_worst = [&]() {
+              if (worst_shape < 0.0)
+                {
+                  worst_shape = 1.0;
+                  for (const StarTriangle &st : star)
+                    worst_shape = std::min(worst_shape, mean_ratio(p, pts[st.b], pts[st.c]));
+                }
+              return worst_shape;
+            };
+            enum class Verdict
+            {
+              accept,
+              inverts,
+              worse
+            };
+            auto judge = [&](Point q) {
+              bool worse = false;
               for (const StarTriangle &st : star)
                 {
-                  if (orient2d(q, pts[st.b], pts[st.c]) <= 0)
-                    return false;
-                  if (0.5 * cross(pts[st.b] - q, pts[st.c] - q) < floor_area)
-                    return false;
+                  const Point  u = pts[st.b] - q, w = pts[st.c] - q, e = pts[st.c] - pts[st.b];
+                  const double twice_area = cross(u, w);
+                  if (orient2d(q, pts[st.b], pts[st.c]) <= 0 || 0.5 * twice_area < floor_area)
+                    return Verdict::inverts;
+                  if (options.keep_worst_shape && !worse)
+                    {
+                      // mean ratio < min(good_shape, worst now), without dividing
+                      const double num = 2 * sqrt3 * twice_area, den = dot(u, u) + dot(w, w) + dot(e, e);
+                      worse = num < good_shape * den && num < current_worst() * den;
+                    }
                 }
-              return true;
+              return worse ? Verdict::worse : Verdict::accept;
             };
-            Point moved = target;
-            if (!acceptable(p + moved))
+            Point         moved = target;
+            const Verdict full  = judge(p + moved);
+            if (full != Verdict::accept)
               {
                 moved = 0.5 * target;
-                if (!acceptable(p + moved))
+                if (judge(p + moved) != Verdict::accept)
                   {
-                    ++report.n_rejected;
+                    ++(full == Verdict::inverts ? report.n_rejected : report.n_not_improving);
                     continue;
                   }
               }

@@ -9,11 +9,18 @@ namespace afd
 {
   struct SmoothingOptions
   {
-    unsigned max_iterations = 8;
+    /// Passes; the paper found three to four sufficient, and more passes of the plain
+    /// centroid rule slowly lower the mean quality of graded meshes again.
+    unsigned max_iterations = 4;
     /// Stop when the largest move is below this fraction of the local edge length.
     double tolerance = 1e-3;
     /// Restore the (constrained) Delaunay property by edge flips between passes.
     bool flips = true;
+    /// Accept a move only if the worst triangle around the node does not get worse
+    /// (mean ratio 4√3·A/Σl²), unless it stays above 0.8. Plain centroid smoothing
+    /// (false: the paper's eq. (9) alone) drifts nodes towards the larger elements of
+    /// graded meshes and can lower the minimum angle after a few passes.
+    bool keep_worst_shape = true;
   };
 
   struct SmoothingReport
@@ -22,6 +29,8 @@ namespace afd
     double   last_max_move = 0.0; ///< relative to the local mean edge length
     std::size_t n_flips    = 0;
     std::size_t n_rejected = 0;   ///< moves refused because they would invert an element
+    /// Moves refused because they would worsen the worst triangle (keep_worst_shape).
+    std::size_t n_not_improving = 0;
   };
 
   /// Moves every vertex without vertex_boundary to the area-weighted centroid of its
