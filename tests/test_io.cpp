@@ -27,12 +27,25 @@ namespace
   using namespace afd;
   namespace fs = std::filesystem;
 
+  /// A fresh directory, removed when the test program exits.
   std::string temp_dir()
   {
+    struct Registry
+    {
+      std::vector<fs::path> dirs;
+      ~Registry()
+      {
+        std::error_code ec;
+        for (const fs::path &d : dirs)
+          fs::remove_all(d, ec);
+      }
+    };
+    static Registry         registry;
     static std::atomic<int> counter{0};
     const fs::path          dir = fs::temp_directory_path() /
                          ("afd_io_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
     fs::create_directories(dir);
+    registry.dirs.push_back(dir);
     return dir.string();
   }
 
