@@ -499,3 +499,54 @@ TEST(Triangulation, RejectsBadInput)
   EXPECT_THROW(tri.insert_constraint(0, 5, 0), InputError);
   EXPECT_THROW(tri.insert_constraint(1, 1, 0), InputError);
 }
+
+TEST(Triangulation, RandomConstraintsOnCocircularGrid)
+{
+  // The hardest degenerate input: a grid (every cell co-circular) with constraints
+  // between random grid points, passing through collinear vertices, crossing or
+  // overlapping earlier ones (those must be rejected and leave a valid CDT).
+  std::vector<Point> points;
+  const int          n = 24;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      points.push_back({double(i), double(j)});
+  Triangulation                      tri(box_of(points));
+  const auto                         ids = tri.insert_points(points);
+  std::mt19937_64                    rng(77);
+  std::uniform_int_distribution<int> pick(0, n * n - 1);
+  int                                accepted = 0, rejected = 0;
+  for (Index tag = 0; tag < 150; ++tag)
+    {
+      const int a = pick(rng), b = pick(rng);
+      if (a == b)
+        continue;
+      try
+        {
+          tri.insert_constraint(ids[a], ids[b], tag);
+          ++accepted;
+        }
+      catch (const IntersectionError &e)
+        {
+          EXPECT_EQ(e.location().segment, int(tag));
+          EXPECT_LT(e.other_segment(), int(tag));
+          ++rejected;
+        }
+      if (tag % 10 == 0)
+        {
+          check_valid(tri);
+          check_constrained_delaunay(tri);
+        }
+    }
+  check_valid(tri);
+  check_constrained_delaunay(tri);
+  EXPECT_GT(accepted, 5);
+  EXPECT_GT(rejected, 5);
+  // Later points, some on the constrained edges, keep everything valid.
+  tri.insert_points(random_points(500, 78, 0.0, n - 1.0));
+  std::vector<Point> halves;
+  for (int i = 0; i + 1 < n; ++i)
+    halves.push_back({i + 0.5, 3.0});
+  tri.insert_points(halves);
+  check_valid(tri);
+  check_constrained_delaunay(tri);
+}

@@ -36,7 +36,10 @@ namespace afd
     /// first appearance; they do not count the super-triangle.
     std::vector<VertexId> insert_points(const std::vector<Point> &points);
 
-    /// Inserts one point, starting the walk at `hint` if given.
+    /// Inserts one point, starting the walk at `hint` if given. A point exactly on a
+    /// constrained edge splits it; both halves keep the tag and the direction.
+    /// Throws NonFiniteError for NaN/inf and InputError (with the coordinates) for a
+    /// point outside the super-triangle.
     VertexId insert_point(Point p, TriangleId hint = invalid_index);
 
     /// Makes a–b an edge (a chain of edges if vertices lie on it) and marks it
@@ -44,7 +47,9 @@ namespace afd
     /// it crosses a constrained edge (naming both tags).
     void insert_constraint(VertexId a, VertexId b, Index tag);
 
-    /// A triangle containing p (on its boundary counts), by walking from `hint`.
+    /// A triangle containing p (on its boundary counts), by walking from `hint`
+    /// (default: the triangle of the last insertion); invalid_index if p lies outside
+    /// the super-triangle. Not thread-safe: the walk remembers its last position.
     TriangleId locate(Point p, TriangleId hint = invalid_index) const;
 
     std::size_t n_vertices() const;
