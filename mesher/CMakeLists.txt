@@ -8,6 +8,7 @@ add_library(afd_mesher
   src/validate.cpp
   src/size_field.cpp
   src/boundary_nodes.cpp
+  src/boundary_size.cpp
   src/interior_front.cpp
   src/predicates.cpp
   src/triangulation.cpp

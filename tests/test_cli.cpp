@@ -11,16 +11,16 @@
 
 namespace
 {
-  struct Run
+  struct CliRun
   {
     int         code = -1;
     std::string output; // stdout and stderr
   };
 
-  Run afdmesh(const std::string &args)
+  CliRun afdmesh(const std::string &args)
   {
     const std::string cmd = std::string(AFD_CLI_PATH) + " " + args + " 2>&1";
-    Run               r;
+    CliRun               r;
     FILE             *pipe = popen(cmd.c_str(), "r");
     if (!pipe)
       return r;
@@ -58,7 +58,7 @@ namespace
 
 TEST(Cli, HelpListsTheOptions)
 {
-  const Run r = afdmesh("--help");
+  const CliRun r = afdmesh("--help");
   EXPECT_EQ(r.code, 0);
   for (const char *flag : {"--h", "--density", "--report", "--quiet", "--output", "--max-elements", "--check"})
     EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
@@ -67,7 +67,7 @@ TEST(Cli, HelpListsTheOptions)
 TEST(Cli, WritesEveryRequestedFormatAndTheReport)
 {
   const std::string dir = temp_dir();
-  const Run r = afdmesh(examples + "unit_square.json --h 0.1 -o " + dir + "/m.msh -o " + dir + "/m.vtu -o " + dir +
+  const CliRun r = afdmesh(examples + "unit_square.json --h 0.1 -o " + dir + "/m.msh -o " + dir + "/m.vtu -o " + dir +
                         "/m.svg --report " + dir + "/r.json --check");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(read_file(dir + "/m.msh").find("$MeshFormat\n4.1"), std::string::npos);
@@ -83,7 +83,7 @@ TEST(Cli, WritesEveryRequestedFormatAndTheReport)
 TEST(Cli, QuietIsQuiet)
 {
   const std::string dir = temp_dir();
-  const Run         r   = afdmesh(examples + "unit_square.json --h 0.2 -q -o " + dir + "/q.msh");
+  const CliRun         r   = afdmesh(examples + "unit_square.json --h 0.2 -q -o " + dir + "/q.msh");
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(r.output.empty()) << r.output;
 }
@@ -92,7 +92,7 @@ TEST(Cli, BadInputGivesAMessageAndExitCode1)
 {
   const std::string dir = temp_dir();
   write_file(dir + "/bad.json", "{\"loops\": [{\"points\": [[0,0],[1,0]]}], \"h\": 0.1}");
-  Run r = afdmesh(dir + "/bad.json -o " + dir + "/x.msh");
+  CliRun r = afdmesh(dir + "/bad.json -o " + dir + "/x.msh");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("bad.json"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("loop 0"), std::string::npos) << r.output;
@@ -116,7 +116,7 @@ TEST(Cli, BadInputGivesAMessageAndExitCode1)
 
 TEST(Cli, ElementBudgetExitCode3)
 {
-  const Run r = afdmesh(examples + "unit_square.json --h 0.001 --max-elements 5000 -q");
+  const CliRun r = afdmesh(examples + "unit_square.json --h 0.001 --max-elements 5000 -q");
   EXPECT_EQ(r.code, 3) << r.output;
 }
 
@@ -124,10 +124,10 @@ TEST(Cli, DensityFile)
 {
   const std::string dir = temp_dir();
   write_file(dir + "/d.txt", "# x y h\n0 0 0.05\n1 0 0.2\n1 1 0.2\n0 1 0.2\n");
-  const Run r = afdmesh(examples + "unit_square.json --density " + dir + "/d.txt --check -o " + dir + "/d.msh");
+  const CliRun r = afdmesh(examples + "unit_square.json --density " + dir + "/d.txt --check -o " + dir + "/d.msh");
   EXPECT_EQ(r.code, 0) << r.output;
   write_file(dir + "/bad.txt", "0 0 0.05\n1 zero 0.2\n");
-  const Run bad = afdmesh(examples + "unit_square.json --density " + dir + "/bad.txt");
+  const CliRun bad = afdmesh(examples + "unit_square.json --density " + dir + "/bad.txt");
   EXPECT_EQ(bad.code, 1) << bad.output;
   EXPECT_NE(bad.output.find(":2"), std::string::npos) << bad.output;
 }

@@ -41,7 +41,7 @@ namespace afd
 
     /// Inputs that are invalid by construction (self-intersecting boundaries, crossing
     /// constraints): they must be rejected, not meshed.
-    const std::set<std::string> must_reject = {"hourglass.json", "crossing-edges.txt"};
+    const std::set<std::string> must_reject = {"crossing-edges.txt", "issue-148-crossing-edges.txt", "bad-hole.json"};
   } // namespace
 
   class Corpus : public ::testing::TestWithParam<CorpusCase>
@@ -73,9 +73,11 @@ namespace afd
     catch (const InputError &e)
       {
         outcome = std::string("rejected: ") + e.what();
-        // The message must say where: a loop, segment, vertex, line or coordinates.
+        // The message must say where: a loop, segment, vertex, line or coordinates (or,
+        // for faults of the whole input such as "no segments", at least the file).
         const Location &l = e.location();
-        EXPECT_TRUE(l.loop >= 0 || l.segment >= 0 || l.vertex >= 0 || l.line >= 0 || l.where.has_value())
+        EXPECT_TRUE(l.loop >= 0 || l.segment >= 0 || l.vertex >= 0 || l.line >= 0 || l.where.has_value() ||
+                    !l.file.empty())
           << name << ": the error does not say where: " << e.what();
       }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -41,6 +41,9 @@ namespace
     std::optional<double>    spacing;
     std::optional<std::size_t> max_elements;
     bool                     merge_duplicates = false;
+    std::optional<unsigned>  improvement_rounds;
+    std::optional<unsigned>  equilateral_iterations;
+    std::optional<double>    min_angle;
   };
 
   int run(const Arguments &args)
@@ -63,6 +66,12 @@ namespace
       mo.max_elements = *args.max_elements;
     if (args.merge_duplicates)
       mo.merge_duplicates = true;
+    if (args.equilateral_iterations)
+      mo.smoothing.equilateral_iterations = *args.equilateral_iterations;
+    if (args.improvement_rounds)
+      mo.improvement_rounds = *args.improvement_rounds;
+    if (args.min_angle)
+      mo.min_angle_deg = *args.min_angle;
     if (args.h_min)
       so.h_min = *args.h_min;
     if (args.h_max)
@@ -162,10 +171,16 @@ int main(int argc, char **argv)
     ->check(CLI::Range(1u, 64u));
   app.add_flag("--weighted", args.weighted, "Use the weighted interpolation of eq. (2)");
   app.add_option("--smoothing-iterations", args.smoothing_iterations, "Maximum smoothing passes (default 8)");
+  app.add_option("--equilateral-iterations", args.equilateral_iterations,
+                 "Smoothing passes towards equilateral targets after the centroid passes (default 6)");
   app.add_flag("--no-flips", args.no_flips, "No Delaunay edge flips between smoothing passes");
   app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")->check(CLI::Range(0.3, 0.99));
   app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles");
   app.add_flag("--merge-duplicates", args.merge_duplicates, "Merge (near-)duplicate input points instead of failing");
+  app.add_option("--improvement-rounds", args.improvement_rounds,
+                 "Re-triangulation rounds that remove nodes making angles below --min-angle (default 3)");
+  app.add_option("--min-angle", args.min_angle, "Angle target of the improvement rounds, degrees (default 30)")
+    ->check(CLI::Range(0.0, 40.0));
   app.add_flag("--check", args.check, "Run the mesh invariant checker on the result (exit 4 if it fails)");
   app.add_flag("-q,--quiet", args.quiet, "No progress or summary on stderr");
   try

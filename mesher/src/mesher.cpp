@@ -2,6 +2,7 @@
 /// The pipeline of the paper's Figure 1, stage by stage, with timing and progress.
 
 #include <afd/boundary_nodes.h>
+#include <afd/boundary_size.h>
 #include <afd/errors.h>
 #include <afd/interior_front.h>
 #include <afd/mesher.h>
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <string>
 
@@ -155,7 +157,92 @@ namespace afd
         }
       return n;
     }
+
+    /// Smallest angle (radians) of triangle t and the vertex slot k where it is.
+    double smallest_angle(const Mesh &m, TriangleId t, int &k_min)
+    {
+      double best = 10.0;
+      for (int k = 0; k < 3; ++k)
+        {
+          const Point  a = m.vertex(t, k), b = m.vertex(t, (k + 1) % 3), c = m.vertex(t, (k + 2) % 3);
+          const Point  u = b - a, v = c - a;
+          const double angle = std::atan2(std::abs(cross(u, v)), dot(u, v));
+          if (angle < best)
+            {
+              best  = angle;
+              k_min = k;
+            }
+        }
+      return best;
+    }
+
+    std::size_t count_bad_triangles(const Mesh &m, double min_angle_deg)
+    {
+      const double limit = min_angle_deg * M_PI / 180.0;
+      std::size_t  n     = 0;
+      for (TriangleId t = 0; t < m.n_triangles(); ++t)
+        {
+          int k = 0;
+          if (smallest_angle(m, t, k) < limit)
+            ++n;
+        }
+      return n;
+    }
   } // namespace
+
+  std::size_t Mesher::remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const
+  {
+    // A triangle whose smallest angle is below the target has a short edge opposite
+    // that angle. If both ends of the edge are free nodes, they merge at its midpoint;
+    // if one is, that node goes (it sits too close to the boundary). A triangle of
+    // boundary nodes only is left alone: its angle comes from the input (a small
+    // input angle or a narrow passage).
+    const double              limit = min_angle_deg * M_PI / 180.0;
+    const std::size_t         n     = mesh.n_vertices();
+    std::vector<std::uint8_t> state(n, 0); // 1 = removed, 2 = moved (fixed this round)
+    std::vector<Point>        pos = mesh.points;
+    std::size_t               n_changed = 0;
+    for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+      {
+        int          k = 0;
+        const double angle = smallest_angle(mesh, t, k);
+        if (angle >= limit)
+          continue;
+        // The short edge is opposite vertex k: (k+1, k+2).
+        const VertexId p = mesh.triangles[3 * t + (k + 1) % 3], q = mesh.triangles[3 * t + (k + 2) % 3];
+        const bool     p_free = !(mesh.vertex_flags[p] & vertex_boundary), q_free = !(mesh.vertex_flags[q] & vertex_boundary);
+        if (state[p] || state[q])
+          continue;
+        if (p_free && q_free)
+          {
+            pos[p]   = 0.5 * (mesh.points[p] + mesh.points[q]);
+            state[p] = 2;
+            state[q] = 1;
+            ++n_changed;
+          }
+        else if (p_free || q_free)
+          {
+            state[p_free ? p : q] = 1;
+            ++n_changed;
+          }
+        else
+          {
+            // Both ends on the boundary: the apex is the free node that is too close
+            // to the boundary edge, if it is free.
+            const VertexId apex = mesh.triangles[3 * t + k];
+            if (!(mesh.vertex_flags[apex] & vertex_boundary) && !state[apex])
+              {
+                state[apex] = 1;
+                ++n_changed;
+              }
+          }
+      }
+    interior.clear();
+    for (VertexId v = 0; v < n; ++v)
+      if (!(mesh.vertex_flags[v] & vertex_boundary) && state[v] != 1)
+        interior.push_back(pos[v]);
+    return n_changed;
+  }
 
   Mesher::Mesher(Domain domain, MeshOptions options)
     : domain_(std::move(domain))
@@ -167,6 +254,22 @@ namespace afd
     const auto t0 = Clock::now();
     validate_domain(domain_, v, repairs_);
     validation_seconds_ = seconds_since(t0);
+    tag_marker_.resize(domain_.segments.size());
+    for (std::size_t i = 0; i < domain_.segments.size(); ++i)
+      tag_marker_[i] = domain_.segments[i].marker;
+  }
+
+  Triangulation Mesher::boundary_triangulation(const BoundaryNodes &bn, std::vector<VertexId> &ids) const
+  {
+    BoundingBox box;
+    for (const Point &p : bn.points)
+      box.add(p);
+    Triangulation cdt(box, bn.points.size());
+    ids = cdt.insert_points(bn.points);
+    for (const BoundaryNodes::Piece &piece : bn.pieces)
+      cdt.insert_constraint(ids[piece.a], ids[piece.b], piece.segment);
+    classify(domain_, cdt);
+    return cdt;
   }
 
   MeshResult Mesher::generate(const SizeField &size) const
@@ -189,26 +292,23 @@ namespace afd
     // Stage 2 (§3.2): boundary nodes, eqs. (3)–(4).
     progress("boundary nodes", 0.0);
     BoundaryNodes bn = place_boundary_nodes(domain_, size);
+    // Where the input's own vertices are closer than h, the size follows them.
+    const BoundaryGradedSizeField graded(size, bn, options_.front.boundary_growth);
+    const SizeField              &h_eff = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : size;
     result.times.boundary_nodes = lap();
     result.n_boundary_nodes     = bn.points.size();
 
     // The constrained triangulation of the boundary nodes gives the regions, the
     // inside test and the initial front.
     progress("boundary triangulation", 0.0);
-    BoundingBox box;
-    for (const Point &p : bn.points)
-      box.add(p);
-    Triangulation               cdt(box, bn.points.size());
-    const std::vector<VertexId> ids = cdt.insert_points(bn.points);
-    for (const BoundaryNodes::Piece &piece : bn.pieces)
-      cdt.insert_constraint(ids[piece.a], ids[piece.b], piece.segment);
-    classify(domain_, cdt);
-    result.domain_area                  = labelled_area(cdt);
+    std::vector<VertexId> ids;
+    Triangulation         cdt = boundary_triangulation(bn, ids);
+    result.domain_area        = labelled_area(cdt);
     result.times.boundary_triangulation = lap();
 
     if (options_.max_elements > 0)
       {
-        const double estimate = estimate_triangles(cdt, size);
+        const double estimate = estimate_triangles(cdt, h_eff);
         if (estimate > static_cast<double>(options_.max_elements))
           throw BudgetError("the size field asks for about " + std::to_string(static_cast<long long>(estimate)) +
                             " triangles, more than the element budget of " +
@@ -218,40 +318,66 @@ namespace afd
 
     // Stage 3 (§3.3): interior nodes by the advancing front, eq. (5).
     progress("interior nodes", 0.0);
-    const std::vector<Point> interior = generate_interior_nodes(cdt, size, options_.front);
-    result.n_interior_nodes            = interior.size();
-    result.times.interior_nodes        = lap();
+    std::vector<Point> interior = generate_interior_nodes(cdt, h_eff, options_.front);
+    result.times.interior_nodes = lap();
 
-    // Stage 4 (§4): the constrained Delaunay triangulation of all nodes.
-    progress("triangulation", 0.0);
-    cdt.insert_points(interior);
-    std::vector<int> tag_marker(domain_.segments.size());
-    for (std::size_t s = 0; s < domain_.segments.size(); ++s)
-      tag_marker[s] = domain_.segments[s].marker;
-    result.mesh = cdt.extract(tag_marker);
-    Mesh &mesh  = result.mesh;
-    mesh.vertex_flags.assign(mesh.points.size(), 0);
-    mesh.input_vertex.resize(domain_.points.size());
-    for (std::size_t i = 0; i < bn.points.size(); ++i)
+    // Stages 4 and 6, repeated while elements worse than the angle target remain: the
+    // constrained Delaunay triangulation of all nodes (§4), smoothing (§5, eqs.
+    // (9)–(11)), then the nodes that make bad elements are merged or removed and the
+    // nodes triangulated again. Rebuilding is simpler and as fast as local surgery.
+    Mesh        best;
+    std::size_t best_bad = std::numeric_limits<std::size_t>::max();
+    for (unsigned round = 0;; ++round)
       {
-        mesh.vertex_flags[ids[i]] |= vertex_boundary;
-        if (i < domain_.points.size())
+        progress("triangulation", 0.0);
+        if (round > 0)
+          cdt = boundary_triangulation(bn, ids);
+        cdt.insert_points(interior);
+        Mesh mesh = cdt.extract(tag_marker_);
+        mesh.vertex_flags.assign(mesh.points.size(), 0);
+        mesh.input_vertex.resize(domain_.points.size());
+        for (std::size_t i = 0; i < bn.points.size(); ++i)
           {
-            mesh.vertex_flags[ids[i]] |= vertex_input;
-            mesh.input_vertex[i] = ids[i];
+            mesh.vertex_flags[ids[i]] |= vertex_boundary;
+            if (i < domain_.points.size())
+              {
+                mesh.vertex_flags[ids[i]] |= vertex_input;
+                mesh.input_vertex[i] = ids[i];
+              }
           }
-      }
-    result.times.triangulation = lap();
+        result.times.triangulation += lap();
 
-    // Stage 6 (§5): smoothing, eqs. (9)–(11), with flips between passes.
-    progress("smoothing", 0.0);
-    result.smoothing       = smooth(mesh, options_.smoothing);
-    result.times.smoothing = lap();
+        progress("smoothing", 0.0);
+        const SmoothingReport s = smooth(mesh, options_.smoothing);
+        result.smoothing.iterations += s.iterations;
+        result.smoothing.last_max_move = s.last_max_move;
+        result.smoothing.n_flips += s.n_flips;
+        result.smoothing.n_rejected += s.n_rejected;
+        result.times.smoothing += lap();
+
+        // A round is kept only if it leaves fewer bad elements than the best so far.
+        const std::size_t n_bad = count_bad_triangles(mesh, options_.min_angle_deg);
+        if (n_bad >= best_bad)
+          break;
+        best     = std::move(mesh);
+        best_bad = n_bad;
+        if (n_bad == 0 || round >= options_.improvement_rounds)
+          break;
+        std::vector<Point> improved;
+        const std::size_t  n_changed = remove_bad_nodes(best, options_.min_angle_deg, improved);
+        result.times.improvement += lap();
+        if (n_changed == 0)
+          break;
+        result.n_improved_nodes += n_changed;
+        interior = std::move(improved);
+      }
+    result.mesh = std::move(best);
+    result.n_interior_nodes = result.mesh.n_vertices() - bn.points.size();
 
     // Stage 5 (§5): quality, eqs. (6)–(8), and size conformity.
     progress("quality", 0.0);
-    result.quality         = measure_quality(mesh);
-    result.conformity      = measure_size_conformity(mesh, size);
+    result.quality         = measure_quality(result.mesh);
+    result.conformity      = measure_size_conformity(result.mesh, h_eff);
     result.times.quality   = lap();
     result.times.total     = seconds_since(t0);
     progress("done", 1.0);

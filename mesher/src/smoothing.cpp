@@ -20,6 +20,10 @@
 //   18.2° after 8 passes without the guard, 23.4° with it).
 // - Vertices flagged vertex_boundary, and defensively any vertex on a constrained
 //   edge or on the border of the mesh, never move.
+// - After the passes of eq. (9), `equilateral_iterations` passes move each node to the
+//   mean of the apexes of the equilateral triangles on the edges opposite it in its
+//   star (the "ideal point" of each element): f_T measures exactly the departure from
+//   equilateral, and these targets follow the local size without drifting.
 // - Between passes, Lawson flips of the unconstrained interior edges restore the
 //   (constrained) Delaunay property that moving the nodes may have broken; an explicit
 //   stack replaces recursion.
@@ -231,7 +235,8 @@ namespace afd
     constexpr double sqrt3      = 1.7320508075688772;
 
     bool topology_changed = true;
-    for (unsigned pass = 0; pass < options.max_iterations; ++pass)
+    const unsigned n_passes = options.max_iterations + options.equilateral_iterations;
+    for (unsigned pass = 0; pass < n_passes; ++pass)
       {
         if (topology_changed) // only flips change the adjacency
           adjacency.build(mesh);
@@ -263,7 +268,20 @@ namespace afd
             if (star.empty())
               continue;
             const double mean_length = sum_length / (2.0 * static_cast<double>(star.size()));
-            const Point  target{sum_moment.x / sum_area, sum_moment.y / sum_area};
+            Point        target{sum_moment.x / sum_area, sum_moment.y / sum_area};
+            if (pass >= options.max_iterations)
+              {
+                // Equilateral targets: each element (p, b, c) asks for the apex of the
+                // equilateral triangle on its edge b → c; the node goes to their mean.
+                // Size-adaptive by construction, so it does not drift on graded meshes.
+                Point sum{0.0, 0.0};
+                for (const StarTriangle &st : star)
+                  {
+                    const Point b = pts[st.b] - p, c = pts[st.c] - p, e = c - b;
+                    sum = sum + 0.5 * (b + c) + (0.5 * sqrt3) * Point{-e.y, e.x};
+                  }
+                target = (1.0 / static_cast<double>(star.size())) * sum;
+              }
             if (!is_finite(target))
               {
                 ++report.n_rejected;
@@ -328,7 +346,11 @@ namespace afd
             topology_changed = n_flips > 0;
           }
         if (max_move < options.tolerance)
-          break;
+          {
+            if (pass >= options.max_iterations)
+              break;
+            pass = options.max_iterations - 1; // on to the equilateral passes, if any
+          }
       }
     return report;
   }

@@ -17,6 +17,9 @@
 
 namespace afd
 {
+  class Triangulation;
+  struct BoundaryNodes;
+
   struct FrontOptions
   {
     /// A candidate closer than spacing·h to an interior node is merged with it
@@ -26,6 +29,9 @@ namespace afd
     /// Iteration budget: front segments processed at most this many times the
     /// estimated node count (BudgetError beyond).
     double budget_factor = 50.0;
+    /// Where input vertices make boundary pieces shorter than h, the size grows away
+    /// from them at this rate (|∇h| ≤ boundary_growth); see boundary_size.h.
+    double boundary_growth = 0.3;
   };
 
   struct MeshOptions
@@ -35,6 +41,12 @@ namespace afd
     /// Refuse size fields that would make more triangles than this (0 = no limit);
     /// the estimate is in the error message.
     std::size_t max_elements = 0;
+    /// Quality improvement: while triangles with a smallest angle below min_angle_deg
+    /// remain (away from input angles and narrow passages, where the boundary nodes
+    /// decide), the free nodes that make them are merged or removed and the nodes are
+    /// triangulated and smoothed again, at most this many times.
+    unsigned improvement_rounds = 3;
+    double   min_angle_deg      = 30.0;
     /// Merge input points closer than this (relative to the bounding-box diagonal)
     /// instead of rejecting them; 0 = merge exact duplicates only when asked.
     bool   merge_duplicates    = false;
@@ -47,7 +59,7 @@ namespace afd
   struct StageTimes
   {
     double validation = 0, boundary_nodes = 0, boundary_triangulation = 0, interior_nodes = 0,
-           triangulation = 0, smoothing = 0, quality = 0, total = 0;
+           triangulation = 0, smoothing = 0, improvement = 0, quality = 0, total = 0;
   };
 
   struct MeshResult
@@ -59,6 +71,8 @@ namespace afd
     SmoothingReport     smoothing;
     std::size_t         n_boundary_nodes = 0;
     std::size_t         n_interior_nodes = 0;
+    /// Free nodes merged or removed by the quality improvement.
+    std::size_t         n_improved_nodes = 0;
     /// Area of the meshed domain from the boundary triangulation (the mesh's total
     /// area must equal it).
     double              domain_area = 0.0;
@@ -81,9 +95,13 @@ namespace afd
     const std::vector<Repair> &repairs() const { return repairs_; }
 
   private:
+    Triangulation boundary_triangulation(const BoundaryNodes &bn, std::vector<VertexId> &ids) const;
+    std::size_t   remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const;
+
     Domain              domain_;
     MeshOptions         options_;
     std::vector<Repair> repairs_;
     double              validation_seconds_ = 0.0;
+    std::vector<int>    tag_marker_; ///< marker of each input segment (constraint tag)
   };
 } // namespace afd

@@ -21,6 +21,10 @@ namespace afd
     /// (false: the paper's eq. (9) alone) drifts nodes towards the larger elements of
     /// graded meshes and can lower the minimum angle after a few passes.
     bool keep_worst_shape = true;
+    /// Passes after those of eq. (9) that move each node to the mean of the apexes of
+    /// the equilateral triangles on the opposite edges of its star (0 = the paper's
+    /// smoothing alone).
+    unsigned equilateral_iterations = 6;
   };
 
   struct SmoothingReport
