@@ -39,6 +39,25 @@ namespace afd
     std::vector<std::uint8_t> constrained_edge;
     std::vector<int>          triangle_region;
 
+    /// Quadrilaterals (the quad stage fills them; triangles and quads together cover the
+    /// domain): quads[4q+k], k = 0..3, counter-clockwise, strictly convex.
+    std::vector<VertexId> quads;
+    std::vector<int>      quad_region;
+
+    /// Higher-order nodes, empty for linear meshes. triangle_midside[3t+k] is the node on
+    /// edge (v_k, v_{k+1}) of triangle t; quad_midside[4q+k] likewise for quads;
+    /// quad_centre[q] the centre node of 9-node quads (invalid_index for 8-node ones).
+    /// element_order[t] / quad_order[q]: 1 or 2 (empty = all linear).
+    std::vector<VertexId>     triangle_midside;
+    std::vector<VertexId>     quad_midside;
+    std::vector<VertexId>     quad_centre;
+    std::vector<std::uint8_t> element_order;
+    std::vector<std::uint8_t> quad_order;
+
+    /// For each vertex, the curve (Domain::curves index) it lies on, or invalid_index;
+    /// empty when the domain has no curves.
+    std::vector<Index> vertex_curve;
+
     /// Every mesh edge that lies on an input segment, once, with its marker.
     std::vector<BoundaryEdge> boundary_edges;
     /// input_vertex[i] is the mesh vertex of Domain::points[i].
@@ -46,6 +65,7 @@ namespace afd
 
     std::size_t n_vertices() const { return points.size(); }
     std::size_t n_triangles() const { return triangles.size() / 3; }
+    std::size_t n_quads() const { return quads.size() / 4; }
     Point       vertex(TriangleId t, int k) const { return points[triangles[3 * t + k]]; }
     double      triangle_area(TriangleId t) const;
     double      total_area() const;
