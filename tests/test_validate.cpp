@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -528,4 +529,215 @@ TEST(Validate, GridSearchAgreesWithAllPairs)
   // Both outcomes occur, so the comparison means something.
   EXPECT_GT(n_rejected, 10);
   EXPECT_LT(n_rejected, n_trials - 10);
+}
+
+// ----- repairs --------------------------------------------------------------------------
+
+namespace
+{
+  /// Validates with the given repairs on and returns what was reported.
+  std::vector<Repair> repair(Domain &d, ValidationOptions options)
+  {
+    std::vector<Repair> repairs;
+    validate_domain(d, options, repairs);
+    return repairs;
+  }
+
+  bool has_segment(const Domain &d, Point p, Point q)
+  {
+    for (const Segment &s : d.segments)
+      if ((d.points[s.a] == p && d.points[s.b] == q) || (d.points[s.a] == q && d.points[s.b] == p))
+        return true;
+    return false;
+  }
+
+  std::size_t count_containing(const std::vector<Repair> &repairs, const std::string &part)
+  {
+    return static_cast<std::size_t>(std::count_if(repairs.begin(), repairs.end(),
+                                                  [&](const Repair &r) { return contains(r.what, part); }));
+  }
+} // namespace
+
+TEST(ValidateRepair, ZeroLengthSegmentDroppedOnItsOwnOption)
+{
+  DomainBuilder b("pslg.poly");
+  for (Point p : {Point{0, 0}, Point{1, 0}, Point{1, 1}, Point{0, 1}})
+    b.add_point(p);
+  for (VertexId i = 0; i < 4; ++i)
+    b.add_segment(i, (i + 1) % 4, 0, static_cast<int>(i));
+  b.add_segment(2, 2, 0, 4);
+  b.set_fill_rule(FillRule::even_odd);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.split_on_segment = o.merge_overlaps = o.split_crossings = true; // not these
+  EXPECT_THROW({ Domain c = d; repair(c, o); }, InputError);
+  o.drop_zero_length                = true;
+  const std::vector<Repair> repairs = repair(d, o);
+  EXPECT_EQ(d.segments.size(), 4u);
+  EXPECT_EQ(count_containing(repairs, "zero-length constraint segment 4"), 1u);
+}
+
+TEST(ValidateRepair, TJunctionSplitsTheLoopEdgeAndTheLoop)
+{
+  DomainBuilder b("t.json");
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0, {7});
+  b.add_polyline({{2, 2}, {2, 0}});
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.merge_overlaps = o.split_crossings = true; // not the right repair: still rejected
+  EXPECT_THROW({ Domain c = d; repair(c, o); }, IntersectionError);
+  o.split_on_segment                = true;
+  const double              area0   = d.area_from_loops();
+  const std::vector<Repair> repairs = repair(d, o);
+  ASSERT_EQ(repairs.size(), 1u);
+  EXPECT_TRUE(contains(repairs[0].what, "split segment 0 of loop 0 at point")) << repairs[0].what;
+  EXPECT_TRUE(contains(repairs[0].what, "(2, 0)")) << repairs[0].what;
+  EXPECT_EQ(d.segments.size(), 6u);
+  EXPECT_TRUE(has_segment(d, {0, 0}, {2, 0}));
+  EXPECT_TRUE(has_segment(d, {2, 0}, {4, 0}));
+  EXPECT_FALSE(has_segment(d, {0, 0}, {4, 0}));
+  for (std::size_t s = 0; s < d.segments.size(); ++s)
+    if (d.segment_loop[s] == 0)
+      {
+        EXPECT_EQ(d.segments[s].marker, 7);
+      }
+  // The loop runs through the new vertex, in order, and keeps its shape.
+  ASSERT_EQ(d.loops[0].vertices.size(), 5u);
+  EXPECT_EQ(d.points[d.loops[0].vertices[1]], (Point{2, 0}));
+  EXPECT_DOUBLE_EQ(d.area_from_loops(), area0);
+}
+
+TEST(ValidateRepair, FreePointOnASegmentSplitsIt)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_point({4, 1}, 12);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.split_on_segment                = true;
+  const std::vector<Repair> repairs = repair(d, o);
+  ASSERT_EQ(repairs.size(), 1u);
+  EXPECT_TRUE(contains(repairs[0].what, "point 4 (line 12) at (4, 1), which lay on it")) << repairs[0].what;
+  EXPECT_TRUE(has_segment(d, {4, 0}, {4, 1}));
+  EXPECT_TRUE(has_segment(d, {4, 1}, {4, 4}));
+}
+
+TEST(ValidateRepair, OverlappingConstraintsAreMergedIntoPieces)
+{
+  // Two collinear constraints [1, 3] and [2, 5] on y = 2 inside a square, and one
+  // lying along the bottom side.
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {6, 0}, {6, 6}, {0, 6}}, LoopKind::region, 0);
+  b.add_polyline({{1, 2}, {3, 2}}, 4);
+  b.add_polyline({{2, 2}, {5, 2}}, 5);
+  b.add_polyline({{1, 0}, {3, 0}}, 6);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.split_on_segment = true; // a T-junction repair does not merge overlaps
+  EXPECT_THROW({ Domain c = d; repair(c, o); }, IntersectionError);
+  o.merge_overlaps                  = true;
+  const std::vector<Repair> repairs = repair(d, o);
+  EXPECT_GE(count_containing(repairs, "merged the overlapping"), 2u);
+  for (auto [p, q] : {std::pair{Point{1, 2}, Point{2, 2}}, {Point{2, 2}, Point{3, 2}}, {Point{3, 2}, Point{5, 2}},
+                      {Point{0, 0}, Point{1, 0}}, {Point{1, 0}, Point{3, 0}}, {Point{3, 0}, Point{6, 0}}})
+    EXPECT_TRUE(has_segment(d, p, q)) << p.x << "," << p.y << " - " << q.x << "," << q.y;
+  EXPECT_EQ(d.segments.size(), 3u + 3u + 3u); // 3 pieces on y = 2, 3 on the bottom, 3 other sides
+  EXPECT_FALSE(has_segment(d, {1, 2}, {3, 2}));
+  EXPECT_FALSE(has_segment(d, {0, 0}, {6, 0}));
+  EXPECT_EQ(d.loops[0].vertices.size(), 6u);
+  EXPECT_DOUBLE_EQ(d.area_from_loops(), 36.0);
+}
+
+TEST(ValidateRepair, CrossingConstraintsAreSplitAtTheirCrossing)
+{
+  DomainBuilder b("x.json");
+  b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+  b.add_polyline({{1, 1}, {9, 8}}, 3);
+  b.add_polyline({{1, 7}, {8, 2}}, 4);
+  Domain d = b.build();
+  EXPECT_THROW({ Domain c = d; repair(c, {}); }, IntersectionError);
+  ValidationOptions o;
+  o.split_crossings                 = true;
+  const std::vector<Repair> repairs = repair(d, o);
+  ASSERT_EQ(repairs.size(), 1u);
+  EXPECT_TRUE(contains(repairs[0].what, "constraint segment 0 and constraint segment 1")) << repairs[0].what;
+  ASSERT_EQ(d.points.size(), 9u);
+  const Point x = d.points.back();
+  // Lines y = 1 + 7/8 (x - 1) and y = 7 - 5/7 (x - 1) meet at x = 1 + 6 / (7/8 + 5/7).
+  const double xx = 1.0 + 6.0 / (7.0 / 8.0 + 5.0 / 7.0);
+  EXPECT_NEAR(x.x, xx, 1e-13);
+  EXPECT_NEAR(x.y, 1.0 + 7.0 / 8.0 * (xx - 1.0), 1e-13);
+  EXPECT_EQ(d.segments.size(), 8u);
+  EXPECT_TRUE(has_segment(d, {1, 1}, x));
+  EXPECT_TRUE(has_segment(d, x, {9, 8}));
+  EXPECT_TRUE(has_segment(d, {1, 7}, x));
+  EXPECT_TRUE(has_segment(d, x, {8, 2}));
+  for (const Segment &s : d.segments)
+    if (d.points[s.a] == x || d.points[s.b] == x)
+      {
+        EXPECT_TRUE(s.marker == 3 || s.marker == 4);
+      }
+}
+
+TEST(ValidateRepair, ThreeConstraintsThroughOnePointMakeOneNewPoint)
+{
+  DomainBuilder b;
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_polyline({{1, 1}, {3, 3}});
+  b.add_polyline({{1, 3}, {3, 1}});
+  b.add_polyline({{2, 0.5}, {2, 3.5}});
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.split_crossings = true;
+  repair(d, o);
+  EXPECT_EQ(d.points.size(), 4u + 6u + 1u);
+  EXPECT_EQ(d.points.back(), (Point{2, 2}));
+  EXPECT_EQ(d.segments.size(), 4u + 6u);
+}
+
+TEST(ValidateRepair, CrossingLoopsAreNeverRepaired)
+{
+  DomainBuilder b("bowtie.json");
+  b.add_loop({{0, 0}, {2, 2}, {2, 0}, {0, 2}}, LoopKind::region, 0);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.split_crossings = o.split_on_segment = o.merge_overlaps = o.merge_duplicates = o.drop_zero_length = true;
+  const std::string m = message_of<IntersectionError>([&] { repair(d, o); });
+  EXPECT_TRUE(contains(m, "of loop 0 crosses segment")) << m;
+}
+
+TEST(ValidateRepair, RandomCrossingConstraintsEndCrossingFree)
+{
+  // 30 random chords of a square: every crossing split, then the exact check passes
+  // and every new point lies on its two chords up to the tolerance.
+  std::mt19937                           rng(7);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  DomainBuilder                          b;
+  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+  std::vector<std::pair<Point, Point>> chords;
+  for (int i = 0; i < 30; ++i)
+    {
+      const Point p{u(rng), u(rng)}, q{u(rng), u(rng)};
+      chords.push_back({p, q});
+      b.add_polyline({p, q});
+    }
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.split_crossings = true;
+  std::vector<Repair> repairs;
+  ASSERT_NO_THROW(repairs = repair(d, o));
+  EXPECT_GT(repairs.size(), 30u);
+  Domain again = d;
+  EXPECT_NO_THROW(validate(again)); // nothing left to repair
+  for (VertexId v = 4 + 60; v < d.points.size(); ++v)
+    {
+      int n_on = 0;
+      for (auto [p, q] : chords)
+        {
+          const Point  r    = q - p;
+          const double dist = std::abs(cross(r, d.points[v] - p)) / norm(r);
+          n_on += dist < 1e-12;
+        }
+      EXPECT_GE(n_on, 2) << "new point " << v << " is not on two chords";
+    }
 }

@@ -11,6 +11,9 @@
 //   orient2d, so a point on the loop is recognised as such instead of being counted.
 // - A segment end (or an isolated point) on the interior of another segment (a
 //   T-junction) is rejected: the mesher would have to split the segment.
+// - Repairs (ValidationOptions, all off by default) run before the final crossing
+//   check, in rounds: a split at a rounded crossing point can make a new crossing, which
+//   the next round splits or the final check reports. Every repair is reported.
 #include <afd/errors.h>
 #include <afd/predicates.h>
 #include <afd/validate.h>
@@ -18,9 +21,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -185,12 +190,13 @@ namespace afd
       for (std::size_t s = 0; s < d.segments.size(); ++s)
         if (d.segments[s].a == d.segments[s].b)
           {
-            if (!options.merge_duplicates)
+            if (!options.merge_duplicates && !options.drop_zero_length)
               {
                 Location where = segment_location(d, s);
                 where.where    = d.points[d.segments[s].a];
                 throw InputError(describe_segment(d, s) + " has zero length (both ends are point " +
-                                   std::to_string(d.segments[s].a) + "); remove it or ask for duplicate merging",
+                                   std::to_string(d.segments[s].a) +
+                                   "); remove it or ask for dropping zero-length segments",
                                  where);
               }
             repairs.push_back({"dropped zero-length " + describe_segment(d, s)});
@@ -207,7 +213,7 @@ namespace afd
         if (keys[i].first == keys[i - 1].first)
           {
             const std::size_t first = keys[i - 1].second, s = keys[i].second;
-            if (!options.merge_duplicates)
+            if (!options.merge_duplicates && !options.merge_overlaps)
               {
                 Location where = segment_location(d, s);
                 where.where    = d.points[d.segments[s].a];
@@ -554,6 +560,277 @@ namespace afd
         }
     }
 
+    // ----- splitting repairs ---------------------------------------------------------
+
+    /// Orders points lying on segment ab from a to b. Exact for points on the segment:
+    /// along its dominant axis the coordinates are monotone.
+    struct AlongSegment
+    {
+      Point a, b;
+      bool  operator()(Point p, Point q) const
+      {
+        const bool by_x = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
+        const bool up   = by_x ? b.x > a.x : b.y > a.y;
+        const double pk = by_x ? p.x : p.y, qk = by_x ? q.x : q.y;
+        return up ? pk < qk : pk > qk;
+      }
+    };
+
+    bool in_box_of(Point a, Point b, Point p)
+    {
+      return p.x >= std::min(a.x, b.x) && p.x <= std::max(a.x, b.x) && p.y >= std::min(a.y, b.y) &&
+             p.y <= std::max(a.y, b.y);
+    }
+
+    /// True if the line through ab passes within about `tol` of p: the exact orient2d
+    /// of the two points p ± tol·n (n the unit normal of ab) differ, or p is on it.
+    bool near_line(Point a, Point b, Point p, double tol)
+    {
+      const Point  r   = b - a;
+      const double len = norm(r);
+      if (!std::isfinite(len) || !(len > 0.0))
+        return false;
+      const Point n{-r.y / len * tol, r.x / len * tol};
+      const int   o = orient2d(a, b, p);
+      return o == 0 || orient2d(a, b, p + n) != o || orient2d(a, b, p - n) != o;
+    }
+
+    /// The crossing of the properly crossing segments ab and ce, computed in floating
+    /// point from the end nearer to it, then checked: inside both bounding boxes and
+    /// within `tol` of both lines. Returns false if the check fails.
+    bool checked_crossing(Point a, Point b, Point c, Point e, double tol, Point &x)
+    {
+      const Point  r = b - a, s = e - c;
+      const double t = cross(c - a, s) / cross(r, s); // a non-finite t fails below
+      x              = t <= 0.5 ? a + t * r : b + (t - 1.0) * r;
+      return is_finite(x) && in_box_of(a, b, x) && in_box_of(c, e, x) && near_line(a, b, x, tol) &&
+             near_line(c, e, x, tol);
+    }
+
+    /// Replaces each segment s with splits[s] non-empty by the chain from its a through
+    /// the split points (ordered along it) to its b, with the same marker and
+    /// provenance, and inserts the split points into every loop that has the segment
+    /// as an edge.
+    void apply_splits(Domain &d, std::vector<std::vector<VertexId>> &splits)
+    {
+      const std::size_t    m = d.segments.size();
+      std::vector<Segment> segments;
+      std::vector<int>     seg_loop, seg_index;
+      // Chains keyed by the segment's (min, max) end points, stored from min to max.
+      std::map<std::pair<VertexId, VertexId>, std::vector<VertexId>> chains;
+      for (std::size_t s = 0; s < m; ++s)
+        {
+          const Segment seg = d.segments[s];
+          std::vector<VertexId> &on = splits[s];
+          std::vector<VertexId>  chain{seg.a};
+          if (!on.empty())
+            {
+              const AlongSegment along{d.points[seg.a], d.points[seg.b]};
+              std::sort(on.begin(), on.end(), [&](VertexId p, VertexId q) {
+                return along(d.points[p], d.points[q]) || (!along(d.points[q], d.points[p]) && p < q);
+              });
+              on.erase(std::unique(on.begin(), on.end()), on.end());
+              for (VertexId v : on)
+                if (v != seg.a && v != seg.b)
+                  chain.push_back(v);
+              std::vector<VertexId> key_chain(chain.begin() + 1, chain.end());
+              if (seg.a > seg.b)
+                std::reverse(key_chain.begin(), key_chain.end());
+              chains[{std::min(seg.a, seg.b), std::max(seg.a, seg.b)}] = key_chain;
+            }
+          chain.push_back(seg.b);
+          for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+            {
+              Segment piece = seg; // marker and any other per-segment data
+              piece.a       = chain[i];
+              piece.b       = chain[i + 1];
+              segments.push_back(piece);
+              if (s < d.segment_loop.size())
+                seg_loop.push_back(d.segment_loop[s]);
+              if (s < d.segment_index.size())
+                seg_index.push_back(d.segment_index[s]);
+            }
+        }
+      d.segments = std::move(segments);
+      if (!d.segment_loop.empty())
+        d.segment_loop = std::move(seg_loop);
+      if (!d.segment_index.empty())
+        d.segment_index = std::move(seg_index);
+      for (Loop &loop : d.loops)
+        {
+          std::vector<VertexId> out;
+          const auto           &v = loop.vertices;
+          for (std::size_t i = 0; i < v.size(); ++i)
+            {
+              const VertexId p = v[i], q = v[(i + 1) % v.size()];
+              out.push_back(p);
+              const auto it = chains.find({std::min(p, q), std::max(p, q)});
+              if (it == chains.end())
+                continue;
+              if (p < q)
+                out.insert(out.end(), it->second.begin(), it->second.end());
+              else
+                out.insert(out.end(), it->second.rbegin(), it->second.rend());
+            }
+          loop.vertices = std::move(out);
+        }
+    }
+
+    /// The splitting repairs (split_on_segment, merge_overlaps, split_crossings), in
+    /// rounds until nothing is left to split; what they cannot repair is left for
+    /// check_crossings to report.
+    void repair_intersections(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+    {
+      if (!options.split_on_segment && !options.merge_overlaps && !options.split_crossings)
+        return;
+      for (unsigned round = 0; round < options.max_repair_rounds; ++round)
+        {
+          const SegmentGrid grid = build_grid(d);
+          const std::size_t m    = d.segments.size();
+          const BoundingBox box  = d.bounding_box();
+          double            big  = std::max({std::abs(box.lo.x), std::abs(box.hi.x), std::abs(box.lo.y), std::abs(box.hi.y)});
+          // The crossing is trusted within tolerance × diagonal of both lines, and never
+          // asked to be closer than rounding allows (a few ulps of the coordinates).
+          const double tol = std::max(options.tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
+          std::vector<std::vector<VertexId>> splits(m);
+          bool                               any = false;
+          auto split = [&](std::size_t s, VertexId v) {
+            splits[s].push_back(v);
+            any = true;
+          };
+          std::vector<Index> tested(m, invalid_index);
+          for (Index s = 0; s < m; ++s)
+            {
+              const Segment u = d.segments[s];
+              const Point   a = d.points[u.a], b = d.points[u.b];
+              grid.for_cells(a, b, [&](Index cell) {
+                for (Index i = grid.start[cell]; i < grid.start[cell + 1]; ++i)
+                  {
+                    const Index t = grid.items[i];
+                    if (t <= s || tested[t] == s)
+                      continue;
+                    tested[t]       = s;
+                    const Segment w = d.segments[t];
+                    const Point   c = d.points[w.a], e = d.points[w.b];
+                    const SegmentIntersection kind = intersect_segments(a, b, c, e);
+                    if (kind == SegmentIntersection::none)
+                      continue;
+                    const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
+                    if (kind == SegmentIntersection::touch && !shared && options.split_on_segment)
+                      {
+                        // One end lies on the other's interior (coincident ends were
+                        // merged or rejected before).
+                        for (auto [v, on, other] : {std::tuple{u.a, t, s}, std::tuple{u.b, t, s},
+                                                    std::tuple{w.a, Index(s), t}, std::tuple{w.b, Index(s), t}})
+                          {
+                            const Segment &g = d.segments[on];
+                            if (v != g.a && v != g.b && on_segment(d.points[g.a], d.points[g.b], d.points[v]))
+                              {
+                                repairs.push_back({"split " + describe_segment(d, on) + " at " + describe_point(d, v) +
+                                                   ", an end of " + describe_segment(d, other)});
+                                split(on, v);
+                              }
+                          }
+                      }
+                    else if (kind == SegmentIntersection::overlap && options.merge_overlaps)
+                      {
+                        bool split_any = false;
+                        for (auto [v, on] : {std::pair{u.a, t}, std::pair{u.b, t}, std::pair{w.a, Index(s)},
+                                             std::pair{w.b, Index(s)}})
+                          {
+                            const Segment &g = d.segments[on];
+                            if (v != g.a && v != g.b && on_segment(d.points[g.a], d.points[g.b], d.points[v]))
+                              {
+                                split(on, v);
+                                split_any = true;
+                              }
+                          }
+                        if (split_any)
+                          repairs.push_back({"merged the overlapping " + describe_segment(d, s) + " and " +
+                                             describe_segment(d, t) + " (split at each other's end points)"});
+                      }
+                    else if (kind == SegmentIntersection::proper && options.split_crossings &&
+                             (loop_of(d, s) < 0 || loop_of(d, t) < 0))
+                      {
+                        Point x;
+                        if (!checked_crossing(a, b, c, e, tol, x))
+                          {
+                            Location where = segment_location(d, s);
+                            where.where    = x;
+                            throw IntersectionError(describe_segment(d, s) + " crosses " + describe_segment(d, t) +
+                                                      " at about " + format_point(x) +
+                                                      ", but the crossing cannot be computed reliably (nearly "
+                                                      "parallel segments); split them by hand",
+                                                    where, index_of(d, t), x);
+                          }
+                        // The rounded crossing may be an end point, or a crossing of a
+                        // third segment found before: reuse it rather than make a
+                        // near-duplicate.
+                        VertexId v = invalid_index;
+                        for (VertexId end : {u.a, u.b, w.a, w.b})
+                          if (d.points[end] == x)
+                            v = end;
+                        for (const auto *list : {&splits[s], &splits[t]})
+                          for (VertexId p : *list)
+                            if (v == invalid_index && distance(d.points[p], x) <= tol)
+                              v = p;
+                        if (v == invalid_index)
+                          {
+                            v = static_cast<VertexId>(d.points.size());
+                            d.points.push_back(x);
+                            if (!d.point_line.empty())
+                              d.point_line.push_back(-1);
+                          }
+                        repairs.push_back({"split the crossing " + describe_segment(d, s) + " and " +
+                                           describe_segment(d, t) + " at their crossing, new point " +
+                                           std::to_string(v) + " at " + format_point(d.points[v])});
+                        if (v != u.a && v != u.b)
+                          split(s, v);
+                        if (v != w.a && v != w.b)
+                          split(t, v);
+                      }
+                  }
+              });
+            }
+          if (options.split_on_segment)
+            {
+              // Free points (ends of no segment) on a segment.
+              std::vector<bool> is_end(d.points.size(), false);
+              for (const Segment &g : d.segments)
+                is_end[g.a] = is_end[g.b] = true;
+              std::vector<Index> seen(m, invalid_index);
+              for (VertexId v = 0; v < d.points.size(); ++v)
+                {
+                  if (is_end[v])
+                    continue;
+                  const Point p = d.points[v];
+                  grid.for_cells(p, p, [&](Index cell) {
+                    for (Index i = grid.start[cell]; i < grid.start[cell + 1]; ++i)
+                      {
+                        const Index t = grid.items[i];
+                        if (seen[t] == v)
+                          continue;
+                        seen[t] = v;
+                        if (on_segment(d.points[d.segments[t].a], d.points[d.segments[t].b], p))
+                          {
+                            repairs.push_back({"split " + describe_segment(d, t) + " at " + describe_point(d, v) +
+                                               ", which lay on it"});
+                            split(t, v);
+                          }
+                      }
+                  });
+                }
+            }
+          if (!any)
+            return;
+          apply_splits(d, splits);
+          // Overlaps leave repeated pieces (dropped when merge_overlaps is on); new
+          // crossing points may be near other points (merged only when asked).
+          check_segments(d, options, repairs);
+          check_duplicates(d, options, repairs);
+        }
+    }
+
     // ----- holes ---------------------------------------------------------------------
 
     enum class Side
@@ -715,6 +992,7 @@ namespace afd
         throw InputError("no segment of non-zero length is left after merging duplicate points", where);
       }
     check_loops(domain);
+    repair_intersections(domain, options, repairs);
     check_crossings(domain);
     check_holes(domain);
   }
