@@ -4,6 +4,11 @@
 set -euo pipefail
 packages=(build-essential cmake libgtest-dev libbenchmark-dev libnanoflann-dev nlohmann-json3-dev
           libcli11-dev libeigen3-dev librsvg2-bin python3)
+# The deal.II bridge (solver_bridge/, examples/lshape_adaptive) when asked for:
+# AFD_WITH_DEALII=1 bash scripts/install-deps.sh (about 330 packages).
+if [ "${AFD_WITH_DEALII:-0}" = 1 ]; then
+  packages+=(libdeal.ii-dev)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -2,7 +2,23 @@
 # Installs what is missing, builds afdmesh and runs the whole test suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The deal.II bridge is built and tested whenever deal.II can be installed (Debian 12:
+# libdeal.ii-dev, 9.4); AFD_WITH_DEALII=0 skips it, AFD_WITH_DEALII=1 requires it.
+if [ -z "${AFD_WITH_DEALII:-}" ]; then
+  AFD_WITH_DEALII=0
+  if dpkg-query -W -f='${Status}' libdeal.ii-dev 2>/dev/null | grep -q "install ok installed"; then
+    AFD_WITH_DEALII=1
+  elif command -v apt-cache >/dev/null; then
+    if ! apt-cache show libdeal.ii-dev >/dev/null 2>&1 && [ "$(id -u)" -eq 0 ]; then
+      apt-get update -qq || true
+    fi
+    apt-cache show libdeal.ii-dev >/dev/null 2>&1 && AFD_WITH_DEALII=1
+  fi
+fi
+export AFD_WITH_DEALII
+dealii=OFF
+[ "$AFD_WITH_DEALII" = 1 ] && dealii=ON
 bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DAFD_WITH_DEALII="$dealii"
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"

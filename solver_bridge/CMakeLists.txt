@@ -1,0 +1,50 @@
+# The deal.II bridge. Two libraries so that deal.II stays where it is needed:
+# - afd_bridge_core: field transfer and the adaptive loop, on afd::Mesh only;
+# - afd_solver_bridge: afd::Mesh -> dealii::Triangulation<2>, the nodal P1/Q1 space,
+#   a Poisson solve, error norms and the Kelly wrapper (the one deal.II source).
+# deal_ii_setup_target is called on every target that includes deal.II headers; the
+# project's compiler flags are kept (no deal_ii_initialize_cached_variables).
+find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR} /usr/share/cmake/deal.II)
+
+add_library(afd_bridge_core
+  src/field_transfer.cpp
+  src/adaptive_loop.cpp
+)
+add_library(afd::bridge_core ALIAS afd_bridge_core)
+target_include_directories(afd_bridge_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(afd_bridge_core PUBLIC afd::mesher afd::error_estimators)
+target_compile_features(afd_bridge_core PUBLIC cxx_std_17)
+set_target_properties(afd_bridge_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME bridge_core)
+afd_set_warnings(afd_bridge_core)
+
+add_library(afd_solver_bridge src/dealii_mesh.cpp)
+add_library(afd::solver_bridge ALIAS afd_solver_bridge)
+target_include_directories(afd_solver_bridge PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# deal_ii_setup_target links with the plain signature, so this target uses it too.
+deal_ii_setup_target(afd_solver_bridge)
+target_link_libraries(afd_solver_bridge afd_bridge_core)
+set_target_properties(afd_solver_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME solver_bridge)
+
+if(AFD_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # A separate binary: the core suite (afd_tests) builds without deal.II.
+  add_executable(afd_bridge_tests
+    tests/test_field_transfer.cpp
+    tests/test_adaptive_loop.cpp
+    tests/test_dealii_mesh.cpp
+  )
+  deal_ii_setup_target(afd_bridge_tests)
+  target_link_libraries(afd_bridge_tests afd_solver_bridge GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(afd_bridge_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS afd_bridge_core afd_solver_bridge EXPORT afdmeshTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/afd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

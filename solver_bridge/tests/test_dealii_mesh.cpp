@@ -1,0 +1,335 @@
+// afd::Mesh → deal.II: round trips (cells, area, ids), orientation checks, the nodal
+// space, a Poisson solve that is exact for linear solutions and converges at the
+// expected order for smooth ones, the Kelly wrapper, and the adaptive loop on a small
+// case with a deal.II solve.
+#include <afd/errors.h>
+#include <afd/solver_bridge/adaptive_loop.h>
+#include <afd/solver_bridge/dealii_mesh.h>
+
+#include <deal.II/base/function.h>
+#include <deal.II/grid/tria.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace afd;
+
+namespace
+{
+  /// L-shape with side markers 1..6 in the order of its loop.
+  Domain l_shape()
+  {
+    DomainBuilder builder("l-shape");
+    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0,
+                     {1, 2, 3, 4, 5, 6});
+    return builder.build();
+  }
+
+  /// The marker the geometry gives the boundary point p of the L-shape.
+  int expected_marker(Point p)
+  {
+    const double eps = 1e-12;
+    if (std::abs(p.x) < eps && p.y < 0) return 1;
+    if (std::abs(p.y + 1) < eps) return 2;
+    if (std::abs(p.x + 1) < eps) return 3;
+    if (std::abs(p.y - 1) < eps) return 4;
+    if (std::abs(p.x - 1) < eps) return 5;
+    return 6; // y = 0, x > 0
+  }
+
+  Mesh mesh_of(const Domain &domain, double h) { return Mesher(domain).generate(UniformSizeField(h)).mesh; }
+
+  /// Two regions (ids 3 and 7) side by side in the unit square, split at x = 0.5.
+  Domain two_regions()
+  {
+    DomainBuilder builder("two regions");
+    builder.add_loop({{0, 0}, {0.5, 0}, {0.5, 1}, {0, 1}}, LoopKind::region, 3, {1, 9, 1, 2});
+    builder.add_loop({{0.5, 0}, {1, 0}, {1, 1}, {0.5, 1}}, LoopKind::region, 7, {1, 4, 1, 9});
+    return builder.build();
+  }
+
+  /// A hand-made mixed mesh: the unit square as one quad [0,.5]×[0,1] and two triangles.
+  Mesh mixed_square()
+  {
+    Mesh m;
+    m.points         = {{0, 0}, {0.5, 0}, {0.5, 1}, {0, 1}, {1, 0}, {1, 1}};
+    m.quads          = {0, 1, 2, 3};
+    m.quad_region    = {0};
+    m.triangles      = {1, 4, 5, 1, 5, 2};
+    m.triangle_region = {0, 0};
+    m.boundary_edges = {{0, 1, 0, 1}, {1, 4, 0, 1}, {4, 5, 0, 2}, {5, 2, 0, 3}, {2, 3, 0, 3}, {3, 0, 0, 4}};
+    return m;
+  }
+
+  class Linear : public dealii::Function<2>
+  {
+  public:
+    double value(const dealii::Point<2> &p, unsigned = 0) const override { return 1.0 + 2.0 * p[0] - 3.0 * p[1]; }
+    dealii::Tensor<1, 2> gradient(const dealii::Point<2> &, unsigned = 0) const override
+    {
+      dealii::Tensor<1, 2> g;
+      g[0] = 2.0;
+      g[1] = -3.0;
+      return g;
+    }
+  };
+
+  /// u = sin(πx) sin(πy), −Δu = 2π² u.
+  class Smooth : public dealii::Function<2>
+  {
+  public:
+    double value(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      return std::sin(M_PI * p[0]) * std::sin(M_PI * p[1]);
+    }
+    dealii::Tensor<1, 2> gradient(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      dealii::Tensor<1, 2> g;
+      g[0] = M_PI * std::cos(M_PI * p[0]) * std::sin(M_PI * p[1]);
+      g[1] = M_PI * std::sin(M_PI * p[0]) * std::cos(M_PI * p[1]);
+      return g;
+    }
+  };
+  class SmoothRhs : public dealii::Function<2>
+  {
+  public:
+    double value(const dealii::Point<2> &p, unsigned = 0) const override { return 2 * M_PI * M_PI * Smooth().value(p); }
+  };
+
+  double total_measure(const dealii::Triangulation<2> &tria)
+  {
+    double s = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      s += cell->measure();
+    return s;
+  }
+} // namespace
+
+TEST(ToDealii, TrianglesAndQuadsKeepCellsAreaAndIds)
+{
+  const Domain domain = l_shape();
+  const Mesh   tri    = mesh_of(domain, 0.15);
+  for (const Mesh &mesh : {tri, split_into_quads(tri)})
+    {
+      dealii::Triangulation<2> tria;
+      to_dealii(mesh, tria);
+      ASSERT_EQ(tria.n_active_cells(), mesh.n_triangles() + mesh.n_quads());
+      ASSERT_EQ(tria.n_vertices(), mesh.n_vertices());
+      for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
+        {
+          EXPECT_EQ(tria.get_vertices()[v][0], mesh.points[v].x);
+          EXPECT_EQ(tria.get_vertices()[v][1], mesh.points[v].y);
+        }
+      EXPECT_NEAR(total_measure(tria), 3.0, 1e-12);
+      std::size_t n_boundary_faces = 0;
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          EXPECT_GT(cell->measure(), 0.0);
+          for (const unsigned f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                ++n_boundary_faces;
+                const auto c = cell->face(f)->center();
+                EXPECT_EQ(int(cell->face(f)->boundary_id()), expected_marker({c[0], c[1]}))
+                  << "face at " << c;
+              }
+        }
+      EXPECT_EQ(n_boundary_faces, mesh.boundary_edges.size());
+      // Cell order: triangles then quads, each with the mesh's vertex set.
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          const std::size_t c = cell->active_cell_index();
+          if (cell->n_vertices() == 3)
+            for (unsigned k = 0; k < 3; ++k)
+              EXPECT_EQ(cell->vertex_index(k), mesh.triangles[3 * c + k]);
+          else
+            {
+              const VertexId *q = &mesh.quads[4 * (c - mesh.n_triangles())];
+              for (unsigned k = 0; k < 4; ++k)
+                EXPECT_NE(std::find(q, q + 4, cell->vertex_index(k)), q + 4);
+            }
+        }
+    }
+}
+
+TEST(ToDealii, MaterialIdsFromRegionsAndManifoldIdsFromMarkers)
+{
+  const Mesh        mesh = mesh_of(two_regions(), 0.1);
+  DealiiMeshOptions options;
+  options.marker_manifold[4] = 12;
+  dealii::Triangulation<2> tria;
+  to_dealii(mesh, tria, options);
+  std::size_t n_manifold_faces = 0;
+  for (const auto &cell : tria.active_cell_iterators())
+    {
+      EXPECT_EQ(cell->material_id(), cell->center()[0] < 0.5 ? 3u : 7u);
+      for (const unsigned f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+          {
+            const bool on_right = std::abs(cell->face(f)->center()[0] - 1.0) < 1e-12;
+            EXPECT_EQ(cell->face(f)->manifold_id(), on_right ? 12u : dealii::numbers::flat_manifold_id);
+            n_manifold_faces += on_right;
+          }
+    }
+  EXPECT_GT(n_manifold_faces, 5u);
+}
+
+TEST(ToDealii, MixedMeshesConvert)
+{
+  dealii::Triangulation<2> tria;
+  to_dealii(mixed_square(), tria);
+  EXPECT_EQ(tria.n_active_cells(), 3u);
+  EXPECT_NEAR(total_measure(tria), 1.0, 1e-14);
+  EXPECT_TRUE(tria.all_reference_cells_are_hyper_cube() == false);
+}
+
+TEST(ToDealii, RejectsClockwiseTrianglesAndBowTieQuads)
+{
+  Mesh cw;
+  cw.points    = {{0, 0}, {1, 0}, {0, 1}};
+  cw.triangles = {0, 2, 1};
+  dealii::Triangulation<2> tria;
+  EXPECT_THROW(to_dealii(cw, tria), InputError);
+
+  Mesh bow = mixed_square();
+  bow.triangles.clear();
+  bow.triangle_region.clear();
+  bow.quads = {0, 1, 3, 2}; // lexicographic order given as if it were counter-clockwise
+  EXPECT_THROW(to_dealii(bow, tria), InputError);
+
+  Mesh negative = mixed_square();
+  negative.triangle_region = {-1, 0};
+  EXPECT_THROW(to_dealii(negative, tria), InputError);
+}
+
+TEST(NodalSpace, NodalVectorsRoundTripAndLinearSolutionsAreExact)
+{
+  const Mesh tri = mesh_of(l_shape(), 0.2);
+  for (const Mesh &mesh : {tri, split_into_quads(tri), mixed_square()})
+    {
+      dealii::Triangulation<2> tria;
+      to_dealii(mesh, tria);
+      const NodalSpace space(tria);
+      EXPECT_EQ(space.n_dofs(), mesh.n_vertices());
+      std::vector<double> nodal(mesh.n_vertices());
+      for (std::size_t v = 0; v < nodal.size(); ++v)
+        nodal[v] = 1.0 + 2.0 * mesh.points[v].x - 3.0 * mesh.points[v].y;
+      EXPECT_EQ(space.to_nodal(space.from_nodal(nodal)), nodal);
+
+      const Linear exact;
+      const auto   u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {0, 1, 2, 3, 4, 5, 6});
+      const auto   e = compute_errors(space, u, exact);
+      EXPECT_LT(e.l2, 1e-10);
+      EXPECT_LT(e.h1, 1e-9);
+      const auto solved = space.to_nodal(u);
+      for (std::size_t v = 0; v < nodal.size(); ++v)
+        EXPECT_NEAR(solved[v], nodal[v], 1e-10);
+    }
+}
+
+TEST(NodalSpace, SmoothSolutionsConvergeAtTheExpectedOrder)
+{
+  const Domain square = two_regions();
+  for (const bool quads : {false, true})
+    {
+      SCOPED_TRACE(quads ? "quads" : "triangles");
+      ErrorNorms e[2];
+      for (int level = 0; level < 2; ++level)
+        {
+          Mesh mesh = mesh_of(square, level == 0 ? 0.1 : 0.05);
+          if (quads)
+            mesh = split_into_quads(mesh);
+          dealii::Triangulation<2> tria;
+          to_dealii(mesh, tria);
+          const NodalSpace space(tria);
+          e[level] = compute_errors(space, solve_poisson(space, SmoothRhs(), Smooth(), {1, 2, 4}), Smooth());
+        }
+      EXPECT_GT(e[0].h1 / e[1].h1, 1.7);
+      EXPECT_LT(e[0].h1 / e[1].h1, 2.4);
+      EXPECT_GT(e[0].l2 / e[1].l2, 3.2);
+    }
+}
+
+TEST(Kelly, OneValuePerCellAndMixedMeshesAreRefused)
+{
+  const Mesh tri = mesh_of(l_shape(), 0.2);
+  for (const Mesh &mesh : {tri, split_into_quads(tri)})
+    {
+      dealii::Triangulation<2> tria;
+      to_dealii(mesh, tria);
+      const NodalSpace space(tria);
+      const auto       u     = solve_poisson(space, SmoothRhs(), Smooth(), {1, 2, 3, 4, 5, 6});
+      const auto       error = kelly_cell_error(space, u);
+      ASSERT_EQ(error.size(), tria.n_active_cells());
+      double sum = 0;
+      for (const double e : error)
+        {
+          EXPECT_GE(e, 0.0);
+          sum += e;
+        }
+      EXPECT_GT(sum, 0.0);
+      // A linear solution has no gradient jumps.
+      const auto linear = kelly_cell_error(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), Linear(), {1, 2, 3, 4, 5, 6}));
+      for (const double e : linear)
+        EXPECT_LT(e, 1e-8);
+    }
+  dealii::Triangulation<2> tria;
+  to_dealii(mixed_square(), tria);
+  const NodalSpace space(tria);
+  EXPECT_THROW(kelly_cell_error(space, dealii::Vector<double>(space.n_dofs())), InputError);
+}
+
+// The loop with a deal.II solve on the L-shape: the H1 error falls each cycle and the
+// recovery estimate tracks it.
+TEST(AdaptiveLoopWithDealii, LShapeErrorFallsAndTheEstimateTracksIt)
+{
+  class Singular : public dealii::Function<2>
+  {
+  public:
+    double value(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      double t = std::atan2(p[1], p[0]);
+      if (t < 0) t += 2 * M_PI;
+      return std::pow(p.norm(), 2.0 / 3.0) * std::sin(2.0 * t / 3.0);
+    }
+    dealii::Tensor<1, 2> gradient(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      double t = std::atan2(p[1], p[0]);
+      if (t < 0) t += 2 * M_PI;
+      const double         r = std::max(p.norm(), 1e-300);
+      const double         ur = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::sin(2 * t / 3);
+      const double         ut = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::cos(2 * t / 3); // (1/r) ∂u/∂θ
+      dealii::Tensor<1, 2> g;
+      g[0] = ur * std::cos(t) - ut * std::sin(t);
+      g[1] = ur * std::sin(t) + ut * std::cos(t);
+      return g;
+    }
+  };
+  AdaptiveLoopOptions options;
+  options.initial_h  = 0.2;
+  options.max_cycles = 4;
+  options.growth     = 2.0;
+  AdaptiveLoop        loop(l_shape(), options);
+  std::vector<double> h1;
+  const auto          reports = loop.run([&](const CycleInput &in) {
+    dealii::Triangulation<2> tria;
+    to_dealii(*in.mesh, tria);
+    const NodalSpace space(tria);
+    const Singular   exact;
+    const auto       u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6});
+    h1.push_back(compute_errors(space, u, exact).h1);
+    CycleSolution sol;
+    sol.nodal = space.to_nodal(u);
+    return sol;
+  });
+  ASSERT_EQ(reports.size(), 4u);
+  for (std::size_t c = 0; c < reports.size(); ++c)
+    {
+      if (c > 0)
+        EXPECT_LT(h1[c], 0.85 * h1[c - 1]);
+      const double effectivity = reports[c].estimate / h1[c];
+      EXPECT_GT(effectivity, 0.5);
+      EXPECT_LT(effectivity, 1.5);
+    }
+}
