@@ -14,6 +14,7 @@ add_library(afd_mesher
   src/triangulation.cpp
   src/smoothing.cpp
   src/quality.cpp
+  src/quads.cpp
   src/mesher.cpp
   src/mesh.cpp
   src/mesh_check.cpp

@@ -16,6 +16,7 @@ add_executable(afd_tests
   test_triangulation.cpp
   test_smoothing.cpp
   test_quality.cpp
+  test_quads.cpp
   test_mesher.cpp
   test_mesh_check.cpp
   test_point_locator.cpp

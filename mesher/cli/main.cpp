@@ -41,9 +41,13 @@ namespace
     std::optional<double>    spacing;
     std::optional<std::size_t> max_elements;
     bool                     merge_duplicates = false;
+    std::vector<std::string> repairs; ///< --repair: names of validation repairs to apply
     std::optional<unsigned>  improvement_rounds;
     std::optional<unsigned>  equilateral_iterations;
     std::optional<double>    min_angle;
+    std::string              elements; ///< tri | mixed | quad (empty: the input's choice)
+    std::optional<double>    quad_angle;
+    std::optional<double>    quad_quality;
   };
 
   int run(const Arguments &args)
@@ -66,12 +70,36 @@ namespace
       mo.max_elements = *args.max_elements;
     if (args.merge_duplicates)
       mo.merge_duplicates = true;
+    for (const std::string &r : args.repairs)
+      {
+        const bool all = r == "all";
+        if (all || r == "duplicates")
+          mo.merge_duplicates = true;
+        if (all || r == "zero-length")
+          mo.drop_zero_length = true;
+        if (all || r == "on-segment")
+          mo.split_on_segment = true;
+        if (all || r == "overlaps")
+          mo.merge_overlaps = true;
+        if (all || r == "crossings")
+          mo.split_crossings = true;
+      }
     if (args.equilateral_iterations)
       mo.smoothing.equilateral_iterations = *args.equilateral_iterations;
     if (args.improvement_rounds)
       mo.improvement_rounds = *args.improvement_rounds;
     if (args.min_angle)
       mo.min_angle_deg = *args.min_angle;
+    if (!args.elements.empty())
+      {
+        // --elements sets every region (per-region kinds of the input are dropped).
+        afd::parse_element_kind(args.elements, mo.quads.kind); // checked by CLI11
+        mo.quads.region_kind.clear();
+      }
+    if (args.quad_angle)
+      mo.quads.max_angle_deviation_deg = *args.quad_angle;
+    if (args.quad_quality)
+      mo.quads.max_quality = *args.quad_quality;
     if (args.h_min)
       so.h_min = *args.h_min;
     if (args.h_max)
@@ -144,6 +172,13 @@ namespace
                      result.mesh.n_vertices(), result.mesh.n_triangles(), result.times.total, q.min, q.mean,
                      q.max, result.quality.min_angle_deg, result.quality.max_angle_deg,
                      100.0 * result.conformity.share_in_range);
+        if (result.mesh.n_quads() > 0)
+          {
+            const auto &fq = result.quality.quads;
+            std::fprintf(stderr, "afdmesh: %zu quads in %.3f s; f_Q min/mean/max %.3f/%.3f/%.3f, angles %.1f..%.1f deg\n",
+                         result.mesh.n_quads(), result.times.quads, fq.min, fq.mean, fq.max,
+                         result.quality.quad_min_angle_deg, result.quality.quad_max_angle_deg);
+          }
       }
     return 0;
   }
@@ -177,10 +212,23 @@ int main(int argc, char **argv)
   app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")->check(CLI::Range(0.3, 0.99));
   app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles");
   app.add_flag("--merge-duplicates", args.merge_duplicates, "Merge (near-)duplicate input points instead of failing");
+  app.add_option("--repair", args.repairs,
+                 "Repairs of the input instead of failing, comma-separated: duplicates, zero-length, on-segment "
+                 "(split segments at points on them), overlaps (merge collinear overlaps), crossings (split "
+                 "crossing constraints), all; each applied repair is reported")
+    ->delimiter(',')
+    ->check(CLI::IsMember({"duplicates", "zero-length", "on-segment", "overlaps", "crossings", "all"}));
   app.add_option("--improvement-rounds", args.improvement_rounds,
                  "Re-triangulation rounds that remove nodes making angles below --min-angle (default 3)");
   app.add_option("--min-angle", args.min_angle, "Angle target of the improvement rounds, degrees (default 30)")
     ->check(CLI::Range(0.0, 40.0));
+  app.add_option("--elements", args.elements, "Element kind of every region: tri, mixed (merged quads) or quad (all quads)")
+    ->check(CLI::IsMember({"tri", "mixed", "quad"}));
+  app.add_option("--quad-angle", args.quad_angle,
+                 "Merge triangles into quads only if every quad angle is within 90 +- DEG degrees (default 45)")
+    ->check(CLI::Range(1.0, 90.0));
+  app.add_option("--quad-quality", args.quad_quality, "Also require the quad factor f_Q (eq. 7) <= this")
+    ->check(CLI::PositiveNumber);
   app.add_flag("--check", args.check, "Run the mesh invariant checker on the result (exit 4 if it fails)");
   app.add_flag("-q,--quiet", args.quiet, "No progress or summary on stderr");
   try

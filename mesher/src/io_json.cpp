@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -589,7 +590,8 @@ namespace afd
     void read_options(Reader &r, const json &j, const std::string &path)
     {
       r.expect_object(j, path);
-      r.check_keys(j, path, {"smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates"});
+      r.check_keys(j, path, {"smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates", "elements",
+                             "region_elements", "quad_angle", "quad_quality"});
       MeshOptions &o = r.model().mesh_options;
       if (j.contains("smoothing_iterations"))
         o.smoothing.max_iterations =
@@ -609,6 +611,37 @@ namespace afd
           r.integer(j["max_elements"], child(path, "max_elements"), 0, std::numeric_limits<long long>::max()));
       if (j.contains("merge_duplicates"))
         o.merge_duplicates = r.boolean(j["merge_duplicates"], child(path, "merge_duplicates"));
+      // Stage 7 (§5): element kinds, for all regions and per region id, and the quad limit.
+      auto kind = [&](const json &v, const std::string &p) {
+        ElementKind k = ElementKind::triangles;
+        if (!parse_element_kind(r.string(v, p), k))
+          r.fail<OptionError>(p, "the element kind must be \"tri\", \"mixed\" or \"quad\"");
+        return k;
+      };
+      if (j.contains("elements"))
+        o.quads.kind = kind(j["elements"], child(path, "elements"));
+      if (j.contains("region_elements"))
+        {
+          const std::string rp = child(path, "region_elements");
+          r.expect_object(j["region_elements"], rp);
+          for (const auto &[id, v] : j["region_elements"].items())
+            {
+              char      *end    = nullptr;
+              const long region = std::strtol(id.c_str(), &end, 10);
+              if (id.empty() || *end != '\0')
+                r.fail<OptionError>(child(rp, id), "a region_elements key must be a region id (an integer)");
+              o.quads.region_kind[static_cast<int>(region)] = kind(v, child(rp, id));
+            }
+        }
+      if (j.contains("quad_angle"))
+        {
+          const double a = r.number(j["quad_angle"], child(path, "quad_angle"));
+          if (!(a > 0.0 && a <= 90.0))
+            r.fail<OptionError>(child(path, "quad_angle"), "quad_angle (degrees from 90) must lie in (0, 90]");
+          o.quads.max_angle_deviation_deg = a;
+        }
+      if (j.contains("quad_quality"))
+        o.quads.max_quality = r.non_negative(j["quad_quality"], child(path, "quad_quality"));
     }
 
     using KeyReader = void (*)(Reader &, const json &, const std::string &);

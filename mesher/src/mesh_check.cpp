@@ -11,6 +11,8 @@
 // - Region ids are checked once per connected set of triangles bounded by input
 //   segments (all triangles of such a set must then agree), which keeps the check
 //   linear in the number of triangles times the number of such sets.
+// - Meshes with quads are checked as the triangulation made by cutting each quad along
+//   a diagonal, after the quads' own checks (strictly convex, counter-clockwise).
 // - The Euler characteristic is counted with a vertex split into its fans (the
 //   triangles around it connected through edges), so a domain whose boundary touches
 //   itself at a vertex is a surface with boundary and V − E + F = 2C − B holds, with
@@ -184,10 +186,125 @@ namespace afd
       const double off   = std::abs(cross(ab, p - a)) / len;
       return off <= tol && t * len >= -tol && (t - 1.0) * len <= tol;
     }
+
+    /// Meshes with quads: the quads' own checks (indices, strictly convex and
+    /// counter-clockwise, regions), then every other check on the triangulation made by
+    /// cutting each quad along its diagonal 0–2. A convex quad gives two positive
+    /// triangles, and a hanging node on a triangle–quad or quad–quad edge leaves an edge
+    /// without its twin, which the conformity, boundary and Euler checks report.
+    std::vector<std::string> check_mixed(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
+    {
+      std::vector<std::string> problems;
+      Report                   report(problems);
+      if (mesh.quads.size() % 4 != 0)
+        {
+          problems.push_back("quads has " + std::to_string(mesh.quads.size()) + " entries, not a multiple of 4");
+          return problems;
+        }
+      const std::size_t n_q = mesh.n_quads(), n_t = mesh.n_triangles(), n_v = mesh.n_vertices();
+      if (mesh.quad_region.size() != n_q)
+        {
+          problems.push_back("quad_region has " + std::to_string(mesh.quad_region.size()) + " entries, expected " +
+                             std::to_string(n_q));
+          return problems;
+        }
+      for (std::size_t i = 0; i < mesh.quads.size(); ++i)
+        if (mesh.quads[i] >= n_v)
+          {
+            problems.push_back("quad " + std::to_string(i / 4) + " refers to vertex " + std::to_string(mesh.quads[i]) +
+                               " of " + std::to_string(n_v));
+            return problems;
+          }
+      if (mesh.triangles.size() % 3 != 0)
+        {
+          problems.push_back("triangles has " + std::to_string(mesh.triangles.size()) + " entries, not a multiple of 3");
+          return problems;
+        }
+      for (std::size_t q = 0; q < n_q; ++q)
+        {
+          const VertexId *v = &mesh.quads[4 * q];
+          for (int k = 0; k < 4; ++k)
+            if (orient2d(mesh.points[v[(k + 3) % 4]], mesh.points[v[k]], mesh.points[v[(k + 1) % 4]]) <= 0)
+              {
+                report.add(0, [&] {
+                  return "quad " + std::to_string(q) + " (" + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " +
+                         std::to_string(v[2]) + ", " + std::to_string(v[3]) + ") is not strictly convex and " +
+                         "counter-clockwise at its corner " + std::to_string(k) + " " + pt(mesh.points[v[k]]);
+                });
+                break;
+              }
+        }
+
+      std::vector<std::uint64_t> on_segment_keys;
+      auto key = [](VertexId a, VertexId b) {
+        return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+      };
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        on_segment_keys.push_back(key(e.a, e.b));
+      std::sort(on_segment_keys.begin(), on_segment_keys.end());
+      auto constrained = [&](VertexId a, VertexId b) -> std::uint8_t {
+        return std::binary_search(on_segment_keys.begin(), on_segment_keys.end(), key(a, b)) ? 1 : 0;
+      };
+
+      Mesh cut;
+      cut.points          = mesh.points;
+      cut.vertex_flags    = mesh.vertex_flags;
+      cut.vertex_curve    = mesh.vertex_curve;
+      cut.boundary_edges  = mesh.boundary_edges;
+      cut.input_vertex    = mesh.input_vertex;
+      cut.triangles       = mesh.triangles;
+      cut.triangle_region = mesh.triangle_region;
+      cut.constrained_edge = mesh.constrained_edge;
+      cut.triangle_region.resize(n_t, 0);
+      cut.constrained_edge.resize(3 * n_t, 0);
+      for (std::size_t q = 0; q < n_q; ++q)
+        {
+          const VertexId *v = &mesh.quads[4 * q];
+          const VertexId  halves[6] = {v[0], v[1], v[2], v[0], v[2], v[3]};
+          for (int h = 0; h < 2; ++h)
+            {
+              const VertexId *t = halves + 3 * h;
+              cut.triangles.insert(cut.triangles.end(), t, t + 3);
+              cut.triangle_region.push_back(mesh.quad_region[q]);
+              for (int k = 0; k < 3; ++k)
+                cut.constrained_edge.push_back(constrained(t[k], t[(k + 1) % 3]));
+            }
+        }
+      compute_neighbors(cut);
+
+      // The triangles' own neighbours: as in the cut mesh, invalid_index across a quad.
+      if (mesh.neighbors.size() == 3 * n_t)
+        for (std::size_t i = 0; i < 3 * n_t; ++i)
+          {
+            const TriangleId want = cut.neighbors[i] < n_t ? cut.neighbors[i] : invalid_index;
+            if (mesh.neighbors[i] != want)
+              report.add(1, [&] {
+                return "triangle " + std::to_string(i / 3) + " has neighbour " +
+                       (mesh.neighbors[i] == invalid_index ? std::string("none") : std::to_string(mesh.neighbors[i])) +
+                       " across its edge " + std::to_string(i % 3) + ", expected " +
+                       (want == invalid_index ? std::string("none") : std::to_string(want));
+              });
+          }
+      if (mesh.constrained_edge.size() == 3 * n_t)
+        for (std::size_t i = 0; i < 3 * n_t; ++i)
+          if (mesh.constrained_edge[i] != constrained(mesh.triangles[i], mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]))
+            report.add(2, [&] {
+              return "triangle " + std::to_string(i / 3) + " edge " + std::to_string(i % 3) +
+                     " constrained flag disagrees with the boundary edges";
+            });
+      report.finish({"quad shape", "neighbour", "constrained flag"});
+      for (std::string &p : check_mesh(cut, domain, options))
+        problems.push_back(p + (n_q > 0 ? " [triangles from " + std::to_string(n_t) +
+                                              " on are quad halves: quad (t - " + std::to_string(n_t) + ") / 2]"
+                                        : std::string()));
+      return problems;
+    }
   } // namespace
 
   std::vector<std::string> check_mesh(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
   {
+    if (!mesh.quads.empty() || !mesh.quad_region.empty())
+      return check_mixed(mesh, domain, options);
     std::vector<std::string> problems;
     Report                   report(problems);
     const std::size_t        n_v = mesh.n_vertices();

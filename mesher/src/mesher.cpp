@@ -272,8 +272,11 @@ namespace afd
     return cdt;
   }
 
-  MeshResult Mesher::generate(const SizeField &size) const
+  MeshResult Mesher::generate(const SizeField &requested) const
   {
+    // All-quad meshes: splitting halves every edge, so the triangles are made coarser.
+    const ScaledSizeField coarser(requested, options_.quads.triangle_size_factor());
+    const SizeField      &size = coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested;
     MeshResult result;
     result.repairs          = repairs_;
     result.times.validation = validation_seconds_;
@@ -374,10 +377,18 @@ namespace afd
     result.mesh = std::move(best);
     result.n_interior_nodes = result.mesh.n_vertices() - bn.points.size();
 
+    // Stage 7 (§5, Figure 7): quadrilaterals where the regions ask for them.
+    if (options_.quads.any_quads())
+      {
+        progress("quads", 0.0);
+        result.quads       = convert_to_quads(result.mesh, options_.quads);
+        result.times.quads = lap();
+      }
+
     // Stage 5 (§5): quality, eqs. (6)–(8), and size conformity.
     progress("quality", 0.0);
     result.quality         = measure_quality(result.mesh);
-    result.conformity      = measure_size_conformity(result.mesh, h_eff);
+    result.conformity      = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()));
     result.times.quality   = lap();
     result.times.total     = seconds_since(t0);
     progress("done", 1.0);

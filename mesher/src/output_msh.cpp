@@ -116,10 +116,15 @@ namespace afd
     std::vector<std::pair<VertexId, VertexId>> sorted_edges(const Mesh &mesh)
     {
       std::vector<std::pair<VertexId, VertexId>> e;
-      e.reserve(mesh.triangles.size());
+      e.reserve(mesh.triangles.size() + mesh.quads.size());
       for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
         {
           const VertexId a = mesh.triangles[i], b = mesh.triangles[i % 3 == 2 ? i - 2 : i + 1];
+          e.emplace_back(std::min(a, b), std::max(a, b));
+        }
+      for (std::size_t i = 0; i < mesh.quads.size(); ++i)
+        {
+          const VertexId a = mesh.quads[i], b = mesh.quads[i % 4 == 3 ? i - 3 : i + 1];
           e.emplace_back(std::min(a, b), std::max(a, b));
         }
       std::sort(e.begin(), e.end());
@@ -143,6 +148,10 @@ namespace afd
     std::vector<int> regions;
     for (std::size_t t = 0; t < n_triangles; ++t)
       regions.push_back(region_of(t));
+    const std::size_t n_quads   = mesh.n_quads();
+    auto              region_of_quad = [&](std::size_t q) { return q < mesh.quad_region.size() ? mesh.quad_region[q] : 0; };
+    for (std::size_t q = 0; q < n_quads; ++q)
+      regions.push_back(region_of_quad(q));
     std::sort(regions.begin(), regions.end());
     regions.erase(std::unique(regions.begin(), regions.end()), regions.end());
     const std::map<int, int> region_tag = physical_tags(regions);
@@ -171,6 +180,9 @@ namespace afd
     for (std::size_t t = 0; t < n_triangles; ++t)
       for (int k = 0; k < 3; ++k)
         surface_box[surface_of(region_of(t)) - 1].add(mesh.vertex(static_cast<TriangleId>(t), k));
+    for (std::size_t q = 0; q < n_quads; ++q)
+      for (int k = 0; k < 4; ++k)
+        surface_box[surface_of(region_of_quad(q)) - 1].add(mesh.points[mesh.quads[4 * q + k]]);
     for (const BoundaryEdge &e : written)
       {
         curve_box[curve_of(e.marker) - 1].add(mesh.points[e.a]);
@@ -219,24 +231,42 @@ namespace afd
       }
     out << "$EndNodes\n";
 
-    // $Elements: triangles (type 2) per surface, then lines (type 1) per curve.
+    // $Elements: triangles (type 2) per surface, quads (type 3) per surface, then lines
+    // (type 1) per curve; empty blocks are left out.
     std::vector<std::vector<TriangleId>> by_region(regions.size());
     for (std::size_t t = 0; t < n_triangles; ++t)
       by_region[surface_of(region_of(t)) - 1].push_back(static_cast<TriangleId>(t));
     std::vector<std::vector<std::size_t>> by_marker(markers.size());
     for (std::size_t i = 0; i < written.size(); ++i)
       by_marker[curve_of(written[i].marker) - 1].push_back(i);
-    const std::size_t n_elements = n_triangles + written.size();
+    std::vector<std::vector<std::size_t>> quads_by_region(regions.size());
+    for (std::size_t q = 0; q < n_quads; ++q)
+      quads_by_region[surface_of(region_of_quad(q)) - 1].push_back(q);
+    std::size_t n_blocks = markers.size();
+    for (std::size_t r = 0; r < regions.size(); ++r)
+      n_blocks += (by_region[r].empty() ? 0 : 1) + (quads_by_region[r].empty() ? 0 : 1);
+    const std::size_t n_elements = n_triangles + n_quads + written.size();
     out << "$Elements\n"
-        << regions.size() + markers.size() << ' ' << n_elements << ' ' << (n_elements ? 1 : 0) << ' ' << n_elements
+        << n_blocks << ' ' << n_elements << ' ' << (n_elements ? 1 : 0) << ' ' << n_elements
         << '\n';
     std::size_t tag = 1;
     for (std::size_t s = 0; s < regions.size(); ++s)
       {
+        if (by_region[s].empty())
+          continue;
         out << "2 " << s + 1 << " 2 " << by_region[s].size() << '\n';
         for (TriangleId t : by_region[s])
           out << tag++ << ' ' << mesh.triangles[3 * t] + 1 << ' ' << mesh.triangles[3 * t + 1] + 1 << ' '
               << mesh.triangles[3 * t + 2] + 1 << '\n';
+      }
+    for (std::size_t s = 0; s < regions.size(); ++s)
+      {
+        if (quads_by_region[s].empty())
+          continue;
+        out << "2 " << s + 1 << " 3 " << quads_by_region[s].size() << '\n';
+        for (std::size_t q : quads_by_region[s])
+          out << tag++ << ' ' << mesh.quads[4 * q] + 1 << ' ' << mesh.quads[4 * q + 1] + 1 << ' '
+              << mesh.quads[4 * q + 2] + 1 << ' ' << mesh.quads[4 * q + 3] + 1 << '\n';
       }
     for (std::size_t c = 0; c < markers.size(); ++c)
       {

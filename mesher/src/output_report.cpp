@@ -79,8 +79,37 @@ namespace afd
                          {"max_angle_deg", q.max_angle_deg},
                          {"f_T_histogram", histogram_bins},
                          {"min_angle_histogram", angle_bins}};
+    report["counts"]["quads"] = mesh.n_quads();
     if (q.quads.n > 0)
-      report["quality"]["f_Q"] = stats(q.quads, 4);
+      {
+        report["quality"]["f_Q"]                = stats(q.quads, 4);
+        report["quality"]["quad_min_angle_deg"] = q.quad_min_angle_deg;
+        report["quality"]["quad_max_angle_deg"] = q.quad_max_angle_deg;
+        json dev_bins                           = json::array();
+        for (std::size_t b = 0; b < q.quad_deviation_histogram.size(); ++b)
+          {
+            char label[32];
+            if (b + 1 < q.quad_deviation_histogram.size())
+              std::snprintf(label, sizeof label, "[%zu, %zu)", 15 * b, 15 * (b + 1));
+            else
+              std::snprintf(label, sizeof label, "[%zu, inf)", 15 * b);
+            dev_bins.push_back({{"range_deg", label}, {"count", q.quad_deviation_histogram[b]}});
+          }
+        report["quality"]["quad_max_deviation_histogram"] = dev_bins;
+        std::map<int, std::size_t> quads_per_region;
+        for (std::size_t k = 0; k < mesh.n_quads(); ++k)
+          ++quads_per_region[k < mesh.quad_region.size() ? mesh.quad_region[k] : 0];
+        json qr = json::object();
+        for (const auto &[id, n] : quads_per_region)
+          qr[std::to_string(id)] = n;
+        report["counts"]["quads_per_region"] = qr;
+        const QuadReport &c = result.quads;
+        report["quads"] = {{"candidates", c.n_candidates},     {"greedy_pairs", c.n_greedy},
+                           {"augmentations", c.n_augmentations}, {"merged_pairs", c.n_merged},
+                           {"patches", c.n_patches},            {"split_triangles", c.n_split_triangles},
+                           {"split_quads", c.n_split_quads},    {"bisected_triangles", c.n_bisected},
+                           {"smoothing_iterations", c.smoothing.iterations}};
+      }
 
     const SizeConformity &c = result.conformity;
     report["size_conformity"] = {{"n_edges", c.n_edges},
@@ -109,6 +138,7 @@ namespace afd
                            {"triangulation", t.triangulation},
                            {"smoothing", t.smoothing},
                            {"quality", t.quality},
+                           {"quads", t.quads},
                            {"total", t.total}};
     report["triangles_per_second"] = t.total > 0 ? static_cast<double>(mesh.n_triangles()) / t.total : 0.0;
 

@@ -118,6 +118,9 @@ namespace afd
     std::vector<int> regions;
     for (std::size_t t = 0; t < n_triangles; ++t)
       regions.push_back(t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0);
+    const std::size_t n_quads = mesh.n_quads();
+    for (std::size_t q = 0; q < n_quads; ++q)
+      regions.push_back(q < mesh.quad_region.size() ? mesh.quad_region[q] : 0);
     std::vector<int> region_ids = regions;
     std::sort(region_ids.begin(), region_ids.end());
     region_ids.erase(std::unique(region_ids.begin(), region_ids.end()), region_ids.end());
@@ -145,13 +148,38 @@ namespace afd
         move_line(fill[c], 'L', mesh.vertex(id, 2));
         fill[c] += 'Z';
       }
+    for (std::size_t q = 0; q < n_quads; ++q)
+      {
+        const VertexId *v = &mesh.quads[4 * q];
+        std::size_t     c = 0;
+        if (by_quality)
+          {
+            // eq. (7), on the f_T scale by equal angle deviation: f_Q/2 = f_T/√3.
+            const double f = quad_quality(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) *
+                             (0.5 * 1.7320508075688772);
+            c = static_cast<std::size_t>(std::clamp(std::isfinite(f) ? std::floor(f * 10.0) : 10.0, 0.0, 10.0));
+          }
+        else
+          c = static_cast<std::size_t>(std::lower_bound(region_ids.begin(), region_ids.end(), regions[n_triangles + q]) -
+                                       region_ids.begin());
+        ++count[c];
+        move_line(fill[c], 'M', mesh.points[v[0]]);
+        for (int k = 1; k < 4; ++k)
+          move_line(fill[c], 'L', mesh.points[v[k]]);
+        fill[c] += 'Z';
+      }
 
     // Unique mesh edges, and their mean length on screen for the line widths.
     std::vector<std::pair<VertexId, VertexId>> edges;
-    edges.reserve(mesh.triangles.size());
+    edges.reserve(mesh.triangles.size() + mesh.quads.size());
     for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
       {
         const VertexId a = mesh.triangles[i], b = mesh.triangles[i % 3 == 2 ? i - 2 : i + 1];
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    for (std::size_t i = 0; i < mesh.quads.size(); ++i)
+      {
+        const VertexId a = mesh.quads[i], b = mesh.quads[i % 4 == 3 ? i - 3 : i + 1];
         edges.emplace_back(std::min(a, b), std::max(a, b));
       }
     std::sort(edges.begin(), edges.end());
@@ -257,7 +285,7 @@ namespace afd
     s += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" + w + "\" height=\"" + h +
          "\" viewBox=\"0 0 " + w + " " + h + "\" font-family=\"sans-serif\" font-size=\"12\">\n";
     s += "<title>afdmesh: " + std::to_string(mesh.n_vertices()) + " vertices, " + std::to_string(n_triangles) +
-         " triangles</title>\n";
+         " triangles, " + std::to_string(n_quads) + " quads</title>\n";
     s += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
     for (std::size_t c = 0; c < n_classes; ++c)
       if (!fill[c].empty())

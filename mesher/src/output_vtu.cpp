@@ -1,10 +1,11 @@
 // Stage 7 of Figure 1, output side: VTK XML UnstructuredGrid (.vtu), ASCII, for
 // ParaView and VisIt.
 //
-// Reference: "VTK File Formats", XML UnstructuredGrid (VTK_TRIANGLE = 5).
+// Reference: "VTK File Formats", XML UnstructuredGrid (VTK_TRIANGLE = 5, VTK_QUAD = 9;
+// triangles first, then quads).
 //
 // Specificities of this implementation: cell data "region" (Int32) and "quality"
-// (f_T of eq. (8), Float64), point data "boundary" (UInt8: 1 on input segments) so a
+// (f_T of eq. (8) for triangles, f_Q of eq. (7) for quads, Float64), point data "boundary" (UInt8: 1 on input segments) so a
 // picture can show where the boundary nodes of §3.2 are. Coordinates are written in
 // shortest round-trip form.
 
@@ -41,7 +42,7 @@ namespace afd
     if (!out)
       throw OptionError("cannot open the output file for writing (does the directory exist?)", loc);
 
-    const std::size_t n_points = mesh.n_vertices(), n_cells = mesh.n_triangles();
+    const std::size_t n_points = mesh.n_vertices(), n_tri = mesh.n_triangles(), n_cells = n_tri + mesh.n_quads();
     std::string       s;
     s.reserve(64 * (n_points + n_cells) + 1024);
     s += "<?xml version=\"1.0\"?>\n"
@@ -61,34 +62,49 @@ namespace afd
       }
     s += "        </DataArray>\n      </Points>\n      <Cells>\n"
          "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (std::size_t t = 0; t < n_cells; ++t)
+    for (std::size_t t = 0; t < n_tri; ++t)
       for (int k = 0; k < 3; ++k)
         {
           append(s, static_cast<long long>(mesh.triangles[3 * t + k]));
           s += k == 2 ? '\n' : ' ';
         }
+    for (std::size_t q = 0; q < n_cells - n_tri; ++q)
+      for (int k = 0; k < 4; ++k)
+        {
+          append(s, static_cast<long long>(mesh.quads[4 * q + k]));
+          s += k == 3 ? '\n' : ' ';
+        }
     s += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
     for (std::size_t t = 0; t < n_cells; ++t)
       {
-        append(s, static_cast<long long>(3 * (t + 1)));
+        append(s, static_cast<long long>(t < n_tri ? 3 * (t + 1) : 3 * n_tri + 4 * (t - n_tri + 1)));
         s += '\n';
       }
     s += "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
     for (std::size_t t = 0; t < n_cells; ++t)
-      s += "5\n"; // VTK_TRIANGLE
+      s += t < n_tri ? "5\n" : "9\n"; // VTK_TRIANGLE, VTK_QUAD
     s += "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"region\">\n"
          "        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
     for (std::size_t t = 0; t < n_cells; ++t)
       {
-        append(s, static_cast<long long>(t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0));
+        const std::size_t q = t - n_tri;
+        append(s, static_cast<long long>(t < n_tri ? (t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0)
+                                                   : (q < mesh.quad_region.size() ? mesh.quad_region[q] : 0)));
         s += '\n';
       }
     s += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"quality\" format=\"ascii\">\n";
-    for (std::size_t t = 0; t < n_cells; ++t)
+    for (std::size_t t = 0; t < n_tri; ++t)
       {
         const auto id = static_cast<TriangleId>(t);
         // eq. (8): f_T, 0 for an equilateral triangle.
         append(s, triangle_quality(mesh.vertex(id, 0), mesh.vertex(id, 1), mesh.vertex(id, 2)));
+        s += '\n';
+      }
+    for (std::size_t q = 0; q < n_cells - n_tri; ++q)
+      {
+        const VertexId *v = &mesh.quads[4 * q];
+        // eq. (7): f_Q, 0 for a square.
+        append(s, quad_quality(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]));
         s += '\n';
       }
     s += "        </DataArray>\n      </CellData>\n      <PointData>\n"

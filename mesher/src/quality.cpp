@@ -38,6 +38,43 @@ namespace afd
       theta[1] = angle_at(b, c, a);
       theta[2] = angle_at(c, a, b);
     }
+
+    // f_Q (eq. (7)) statistics, angle range and deviation histogram of the quads.
+    void measure_quads(const Mesh &mesh, QualityReport &report)
+    {
+      const std::size_t n = mesh.n_quads();
+      report.quads.n      = n;
+      if (n == 0)
+        return;
+      double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
+      double a_min = 2 * pi, a_max = 0.0;
+      for (std::size_t q = 0; q < n; ++q)
+        {
+          const VertexId *v   = &mesh.quads[4 * q];
+          double          sum = 0.0, dev_max = 0.0;
+          for (int k = 0; k < 4; ++k)
+            {
+              const Point  p = mesh.points[v[k]], next = mesh.points[v[(k + 1) % 4]], prev = mesh.points[v[(k + 3) % 4]];
+              const Point  u = next - p, w = prev - p;
+              const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
+              sum += (pi / 2 - theta) * (pi / 2 - theta); // eqs. (6), (7)
+              dev_max = std::max(dev_max, std::abs(pi / 2 - theta));
+              a_min   = std::min(a_min, theta);
+              a_max   = std::max(a_max, theta);
+            }
+          const double f = std::sqrt(sum);
+          f_min          = std::min(f_min, f);
+          f_max          = std::max(f_max, f);
+          f_sum += f;
+          const double dev_deg = dev_max * (180.0 / pi);
+          report.quad_deviation_histogram[std::min<std::size_t>(static_cast<std::size_t>(dev_deg / 15.0), 6)]++;
+        }
+      report.quads.min          = f_min;
+      report.quads.max          = f_max;
+      report.quads.mean         = f_sum / static_cast<double>(n);
+      report.quad_min_angle_deg = a_min * (180.0 / pi);
+      report.quad_max_angle_deg = a_max * (180.0 / pi);
+    }
   } // namespace
 
   double triangle_quality(Point a, Point b, Point c)
@@ -80,6 +117,7 @@ namespace afd
     QualityReport report;
     const std::size_t n = mesh.n_triangles();
     report.triangles.n  = n;
+    measure_quads(mesh, report);
     if (n == 0)
       return report;
     double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
@@ -122,7 +160,7 @@ namespace afd
       const Point p = mesh.points[u], q = mesh.points[v];
       ratio.push_back(distance(p, q) / size.h(0.5 * (p + q)));
     };
-    if (mesh.neighbors.size() == n_half)
+    if (mesh.neighbors.size() == n_half && mesh.quads.empty())
       {
         // An interior edge is seen from both triangles: count it from the lower id.
         for (Index i = 0; i < n_half; ++i)
@@ -134,12 +172,18 @@ namespace afd
       }
     else
       {
-        // No neighbours: deduplicate the edges by sorting their vertex pairs.
+        // No neighbours (or quads, which have none): deduplicate the edges by sorting
+        // their vertex pairs.
         std::vector<std::pair<VertexId, VertexId>> edges(n_half);
         for (Index i = 0; i < n_half; ++i)
           {
             const VertexId a = mesh.triangles[i], b = mesh.triangles[i % 3 == 2 ? i - 2 : i + 1];
             edges[i]         = {std::min(a, b), std::max(a, b)};
+          }
+        for (Index i = 0; i < mesh.quads.size(); ++i)
+          {
+            const VertexId a = mesh.quads[i], b = mesh.quads[i % 4 == 3 ? i - 3 : i + 1];
+            edges.emplace_back(std::min(a, b), std::max(a, b));
           }
         std::sort(edges.begin(), edges.end());
         edges.erase(std::unique(edges.begin(), edges.end()), edges.end());

@@ -355,3 +355,159 @@ namespace afd
     return report;
   }
 } // namespace afd
+
+// ---- mixed meshes: triangles and quads ---------------------------------------------
+//
+// The paper smooths hybrid meshes a second time after the conversion (§5), with the
+// same eq. (9): the polygon formulas (10)–(11) serve triangles and quads alike.
+// Specificities: no flips (quads have no Delaunay criterion); a move is accepted only
+// if every triangle of the star stays positively oriented and every quad strictly
+// convex (exact orient2d), and, with keep_worst_shape, if the worst element of the star
+// does not get worse unless it stays good. The shape of a quad is its worst corner,
+// 2·cross/(|u|²+|w|²) of the two edges at the corner (1 for a square's, → 0 as the
+// corner flattens or closes), of a triangle its mean ratio; the half move is tried
+// before giving up.
+namespace afd
+{
+  namespace
+  {
+    // Worst corner of the convex quad p0..p3: 1 for a square, ≤ 0 if not convex.
+    inline double quad_corner_shape(const Point *p)
+    {
+      double worst = 1.0;
+      for (int k = 0; k < 4; ++k)
+        {
+          const Point u = p[(k + 1) % 4] - p[k], w = p[(k + 3) % 4] - p[k];
+          worst = std::min(worst, 2 * cross(u, w) / (dot(u, u) + dot(w, w)));
+        }
+      return worst;
+    }
+  } // namespace
+
+  SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options)
+  {
+    SmoothingReport   report;
+    const std::size_t nv = mesh.n_vertices(), n_t = mesh.n_triangles(), n_q = mesh.n_quads();
+    if (nv == 0 || n_t + n_q == 0)
+      return report;
+    // Elements e < n_t are triangles, e ≥ n_t quads; corner lists by element.
+    auto n_corners = [&](Index e) { return e < n_t ? 3u : 4u; };
+    auto corner    = [&](Index e, Index k) {
+      return e < n_t ? mesh.triangles[3 * e + k] : mesh.quads[4 * (e - n_t) + k];
+    };
+    // CSR vertex → elements.
+    std::vector<Index> offset(nv + 1, 0), list(mesh.triangles.size() + mesh.quads.size());
+    for (const VertexId v : mesh.triangles)
+      ++offset[v + 1];
+    for (const VertexId v : mesh.quads)
+      ++offset[v + 1];
+    for (std::size_t v = 0; v < nv; ++v)
+      offset[v + 1] += offset[v];
+    {
+      std::vector<Index> cursor(offset.begin(), offset.end() - 1);
+      for (Index e = 0; e < n_t + n_q; ++e)
+        for (Index k = 0; k < n_corners(e); ++k)
+          list[cursor[corner(e, k)]++] = e;
+    }
+    // Fixed: flagged boundary nodes and the mesh border (edges of one element only).
+    std::vector<std::uint8_t> fixed(nv, 0);
+    for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
+      fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
+    {
+      std::vector<std::uint64_t> edges;
+      edges.reserve(mesh.triangles.size() + mesh.quads.size());
+      for (Index e = 0; e < n_t + n_q; ++e)
+        for (Index k = 0, n = n_corners(e); k < n; ++k)
+          {
+            const VertexId a = corner(e, k), b = corner(e, (k + 1) % n);
+            edges.push_back(a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a);
+          }
+      std::sort(edges.begin(), edges.end());
+      for (std::size_t i = 0; i < edges.size();)
+        {
+          std::size_t j = i;
+          while (j < edges.size() && edges[j] == edges[i])
+            ++j;
+          if (j - i == 1)
+            fixed[edges[i] >> 32] = fixed[edges[i] & 0xffffffffu] = 1;
+          i = j;
+        }
+    }
+
+    std::vector<Point> poly;
+    // Worst shape of the star of v with v at p; −1 if an element inverts or a quad is
+    // not strictly convex.
+    auto star_shape = [&](VertexId v, Point p) {
+      double worst = 1.0;
+      for (Index i = offset[v]; i < offset[v + 1]; ++i)
+        {
+          const Index e = list[i], n = n_corners(e);
+          Point       q[4];
+          for (Index k = 0; k < n; ++k)
+            {
+              const VertexId c = corner(e, k);
+              q[k]             = c == v ? p : mesh.points[c];
+            }
+          for (Index k = 0; k < n; ++k)
+            if (orient2d(q[(k + n - 1) % n], q[k], q[(k + 1) % n]) <= 0)
+              return -1.0;
+          worst = std::min(worst, n == 3 ? mean_ratio(q[0], q[1], q[2]) : quad_corner_shape(q));
+        }
+      return worst;
+    };
+
+    for (unsigned pass = 0; pass < options.max_iterations; ++pass)
+      {
+        double max_move = 0.0;
+        for (VertexId v = 0; v < nv; ++v)
+          {
+            if (fixed[v] || offset[v] == offset[v + 1])
+              continue;
+            // eq. (9): the area-weighted mean of the element centroids, eqs. (10)–(11).
+            double sum_area = 0.0, sum_length = 0.0;
+            Point  sum{0.0, 0.0};
+            for (Index i = offset[v]; i < offset[v + 1]; ++i)
+              {
+                const Index e = list[i], n = n_corners(e);
+                Point       q[4];
+                for (Index k = 0; k < n; ++k)
+                  q[k] = mesh.points[corner(e, k)];
+                const AreaCentroid ac = polygon_area_centroid(q, n);
+                sum_area += ac.area;
+                sum      = sum + ac.area * ac.centroid;
+                sum_length += distance(q[0], q[1]);
+              }
+            if (!(sum_area > 0.0))
+              continue;
+            const Point  old     = mesh.points[v];
+            const Point  target  = (1.0 / sum_area) * sum;
+            const double length  = sum_length / static_cast<double>(offset[v + 1] - offset[v]);
+            const double before  = options.keep_worst_shape ? star_shape(v, old) : 0.0;
+            bool         moved   = false;
+            for (double step : {1.0, 0.5})
+              {
+                const Point  p     = old + step * (target - old);
+                const double after = star_shape(v, p);
+                if (after < 0.0)
+                  continue;
+                if (options.keep_worst_shape && after < before && after < 0.8)
+                  {
+                    ++report.n_not_improving;
+                    continue;
+                  }
+                mesh.points[v] = p;
+                max_move       = std::max(max_move, distance(p, old) / length);
+                moved          = true;
+                break;
+              }
+            if (!moved && star_shape(v, target) < 0.0)
+              ++report.n_rejected;
+          }
+        ++report.iterations;
+        report.last_max_move = max_move;
+        if (max_move < options.tolerance)
+          break;
+      }
+    return report;
+  }
+} // namespace afd

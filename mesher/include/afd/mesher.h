@@ -8,6 +8,7 @@
 #include <afd/geometry.h>
 #include <afd/mesh.h>
 #include <afd/quality.h>
+#include <afd/quads.h>
 #include <afd/size_field.h>
 #include <afd/smoothing.h>
 
@@ -41,6 +42,8 @@ namespace afd
     /// Refuse size fields that would make more triangles than this (0 = no limit);
     /// the estimate is in the error message.
     std::size_t max_elements = 0;
+    /// Stage 7 (§5): quadrilaterals per region (default: triangles only).
+    QuadOptions quads;
     /// Quality improvement: while triangles with a smallest angle below min_angle_deg
     /// remain (away from input angles and narrow passages, where the boundary nodes
     /// decide), the free nodes that make them are merged or removed and the nodes are
@@ -51,6 +54,14 @@ namespace afd
     /// instead of rejecting them; 0 = merge exact duplicates only when asked.
     bool   merge_duplicates    = false;
     double duplicate_tolerance = 1e-12;
+    /// The other repairs of validation (ValidationOptions in validate.h), each off by
+    /// default and reported in MeshResult::repairs: drop zero-length segments, split
+    /// segments at input points on their interior, merge overlapping collinear
+    /// segments, split crossing interior constraints at their crossing.
+    bool drop_zero_length = false;
+    bool split_on_segment = false;
+    bool merge_overlaps   = false;
+    bool split_crossings  = false;
     /// Progress on stderr: stage name and percentage.
     std::function<void(const std::string &stage, double fraction)> progress;
   };
@@ -60,6 +71,7 @@ namespace afd
   {
     double validation = 0, boundary_nodes = 0, boundary_triangulation = 0, interior_nodes = 0,
            triangulation = 0, smoothing = 0, improvement = 0, quality = 0, total = 0;
+    double quads = 0; ///< conversion to quadrilaterals, its re-smoothing included
   };
 
   struct MeshResult
@@ -69,6 +81,7 @@ namespace afd
     QualityReport       quality;
     SizeConformity      conformity;
     SmoothingReport     smoothing;
+    QuadReport          quads; ///< the conversion to quadrilaterals (empty for triangles)
     std::size_t         n_boundary_nodes = 0;
     std::size_t         n_interior_nodes = 0;
     /// Free nodes merged or removed by the quality improvement.

@@ -38,11 +38,17 @@ namespace afd
     std::array<std::size_t, 11> histogram{};
     /// Counts of triangles by minimum angle in [0,10), [10,20), ..., [50,60] degrees.
     std::array<std::size_t, 6> min_angle_histogram{};
+    /// Quads: smallest and largest interior angle (degrees).
+    double quad_min_angle_deg = 0, quad_max_angle_deg = 0;
+    /// Counts of quads by their largest angle deviation max|θ − 90°| in [0, 15),
+    /// [15, 30), [30, 45), [45, 60), [60, 75), [75, 90), [90, ∞) degrees.
+    std::array<std::size_t, 7> quad_deviation_histogram{};
   };
 
+  /// f_T over the triangles and f_Q over the quads (eqs. (6)–(8)).
   QualityReport measure_quality(const Mesh &mesh);
 
-  /// Edge length / h(midpoint) over all edges.
+  /// Edge length / h(midpoint) over all edges (of triangles and quads).
   struct SizeConformity
   {
     std::size_t n_edges = 0;

@@ -60,4 +60,13 @@ namespace afd
   /// counter-clockwise and `neighbors` and `constrained_edge` consistent.
   /// @pre `neighbors` is valid. @return the number of flips.
   std::size_t flip_to_delaunay(Mesh &mesh);
+
+  /// The smoothing of eq. (9) for a mixed mesh (triangles and quads), as the paper
+  /// applies it a second time after converting to quadrilaterals (§5): every free vertex
+  /// (not vertex_boundary, not on the mesh border) moves to the area-weighted centroid of
+  /// its elements, never inverting a triangle nor making a quad non-convex (exact
+  /// orient2d); with `keep_worst_shape`, never making the worst element of its star
+  /// worse unless it stays good. No flips (`flips` and `equilateral_iterations` are
+  /// ignored). Topology is unchanged.
+  SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options = {});
 } // namespace afd

@@ -1,0 +1,603 @@
+// Stage 7 of the paper's Figure 1: triangles into quadrilaterals (§5, Figure 7).
+//
+// Reference: El-Hamalawi §5: adjacent triangles are merged into quadrilaterals when the
+// quad's factor f_Q (eq. (7)) is within a limit (Figure 7(a)); a patch of four
+// triangles becomes three quads around a centroidal node (Figure 7(b)); a pure quad
+// mesh comes from splitting every remaining triangle into three through its centroid
+// and edge midpoints (§5, last paragraph). The mixed mesh is smoothed again.
+//
+// Specificities of this implementation:
+// - The pairs are a matching on the triangle dual graph, in the spirit of Gmsh's
+//   Blossom recombination (J.-F. Remacle et al., "Blossom-Quad: a non-uniform
+//   quadrilateral mesh generator using a minimum-cost perfect-matching algorithm",
+//   IJNME 89 (2012)): greedy by best f_Q first, then augmenting paths (alternating
+//   unmatched / matched dual edges from one free triangle to another, at most
+//   `max_augmenting_depth` matched pairs long) each add one pair. Bounded-length
+//   augmenting paths reach a maximum matching up to the rare long paths and blossoms;
+//   on meshes the remaining free triangles are a few per cent.
+// - The limit is per angle (every interior angle in 90° ± δ), which implies the paper's
+//   f_Q ≤ 2δ, optionally with f_Q itself bounded. Quads are strictly convex by exact
+//   orient2d.
+// - Pairs are never merged across an input segment (boundary, interface or
+//   constraint), so region interfaces and constraints stay mesh edges.
+// - All-quad regions: every edge of their elements gets a midpoint; triangles of other
+//   regions that share such an edge are split into two to four triangles so the mesh
+//   stays conforming; they are kept out of the matching, since a quad with a hanging
+//   node is no element. Merging first halves the number of split triangles, so the
+//   all-quad mesh has about 2 quads per triangle instead of 3.
+// - Curved boundaries: the midpoint of an edge whose ends lie on the same curve comes
+//   from QuadOptions::curve_midpoint (straight by default).
+#include <afd/errors.h>
+#include <afd/predicates.h>
+#include <afd/quads.h>
+#include <afd/quality.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+namespace afd
+{
+  namespace
+  {
+    constexpr double pi = 3.14159265358979323846;
+    inline Index next3(Index k) { return k == 2 ? 0 : k + 1; }
+    inline Index prev3(Index k) { return k == 0 ? 2 : k - 1; }
+    inline std::uint64_t edge_key(VertexId a, VertexId b)
+    {
+      return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+    }
+
+    // The slot (3t + k) of triangle u whose edge joins a and b, or invalid_index.
+    Index twin_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b)
+    {
+      for (Index k = 0; k < 3; ++k)
+        {
+          const VertexId p = mesh.triangles[3 * u + k], q = mesh.triangles[3 * u + next3(k)];
+          if ((p == a && q == b) || (p == b && q == a))
+            return 3 * u + k;
+        }
+      return invalid_index;
+    }
+
+    // A candidate pair: triangles t < u sharing edge slot s of t; f = f_Q of the quad.
+    struct Candidate
+    {
+      double     f;
+      TriangleId t, u;
+    };
+  } // namespace
+
+  bool parse_element_kind(const std::string &text, ElementKind &kind)
+  {
+    if (text == "tri" || text == "triangles")
+      kind = ElementKind::triangles;
+    else if (text == "mixed")
+      kind = ElementKind::mixed;
+    else if (text == "quad" || text == "quads")
+      kind = ElementKind::quads;
+    else
+      return false;
+    return true;
+  }
+
+  const char *element_kind_name(ElementKind kind)
+  {
+    switch (kind)
+      {
+        case ElementKind::triangles:
+          return "tri";
+        case ElementKind::mixed:
+          return "mixed";
+        case ElementKind::quads:
+          return "quad";
+      }
+    return "tri";
+  }
+
+  bool QuadOptions::any_quads() const
+  {
+    if (kind != ElementKind::triangles)
+      return true;
+    for (const auto &rk : region_kind)
+      if (rk.second != ElementKind::triangles)
+        return true;
+    return false;
+  }
+
+  double QuadOptions::triangle_size_factor() const
+  {
+    if (kind != ElementKind::quads)
+      return 1.0;
+    for (const auto &rk : region_kind)
+      if (rk.second != ElementKind::quads)
+        return 1.0;
+    return all_quad_size_factor > 0.0 ? all_quad_size_factor : 1.0;
+  }
+
+  bool acceptable_quad(Point a, Point b, Point c, Point d, const QuadOptions &options, double &f)
+  {
+    const Point v[4] = {a, b, c, d};
+    for (int k = 0; k < 4; ++k)
+      if (orient2d(v[(k + 3) % 4], v[k], v[(k + 1) % 4]) <= 0)
+        return false;
+    const double limit = options.max_angle_deviation_deg * (pi / 180.0);
+    double       sum   = 0.0;
+    bool         ok    = true;
+    for (int k = 0; k < 4; ++k)
+      {
+        // Convex, so the unsigned angle between the two edges is the interior angle.
+        const Point  u = v[(k + 1) % 4] - v[k], w = v[(k + 3) % 4] - v[k];
+        const double theta = std::atan2(cross(u, w), dot(u, w));
+        const double dev   = std::abs(pi / 2 - theta); // eq. (6)
+        ok                 = ok && dev <= limit;
+        sum += dev * dev;
+      }
+    f = std::sqrt(sum); // eq. (7)
+    return ok && (options.max_quality <= 0.0 || f <= options.max_quality);
+  }
+
+  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    QuadReport report;
+    AFD_ASSERT(mesh.quads.empty());
+    const std::size_t n_t = mesh.n_triangles();
+    if (n_t == 0 || !options.any_quads())
+      return report;
+    if (mesh.neighbors.size() != mesh.triangles.size())
+      compute_neighbors(mesh);
+    if (mesh.constrained_edge.size() != mesh.triangles.size())
+      mesh.constrained_edge.assign(mesh.triangles.size(), 0);
+    if (mesh.triangle_region.size() != n_t)
+      mesh.triangle_region.resize(n_t, 0);
+    if (mesh.vertex_flags.size() != mesh.n_vertices())
+      mesh.vertex_flags.resize(mesh.n_vertices(), 0);
+    const bool has_curves = !mesh.vertex_curve.empty();
+    if (has_curves)
+      mesh.vertex_curve.resize(mesh.n_vertices(), invalid_index);
+
+    // ---- kinds, split edges and interface triangles ----------------------------------
+    std::vector<ElementKind> kind(n_t);
+    {
+      std::map<int, ElementKind> cache;
+      for (TriangleId t = 0; t < n_t; ++t)
+        {
+          const int r  = mesh.triangle_region[t];
+          auto      it = cache.find(r);
+          if (it == cache.end())
+            it = cache.emplace(r, options.kind_of(r)).first;
+          kind[t] = it->second;
+        }
+    }
+    // split[3t+k]: edge k of t gets a midpoint (an edge of an all-quad element).
+    std::vector<std::uint8_t> split(mesh.triangles.size(), 0);
+    bool                      any_split = false;
+    for (TriangleId t = 0; t < n_t; ++t)
+      if (kind[t] == ElementKind::quads)
+        for (Index k = 0; k < 3; ++k)
+          {
+            any_split        = true;
+            split[3 * t + k] = 1;
+            const TriangleId u = mesh.neighbors[3 * t + k];
+            if (u != invalid_index && kind[u] != ElementKind::quads)
+              {
+                const Index s = twin_slot(mesh, u, mesh.triangles[3 * t + k], mesh.triangles[3 * t + next3(k)]);
+                AFD_ASSERT(s != invalid_index);
+                split[s] = 1;
+              }
+          }
+    // Triangles outside all-quad regions with a split edge: split into triangles later,
+    // never merged.
+    std::vector<std::uint8_t> interface(n_t, 0);
+    for (TriangleId t = 0; t < n_t; ++t)
+      if (kind[t] != ElementKind::quads)
+        interface[t] = split[3 * t] | split[3 * t + 1] | split[3 * t + 2];
+
+    auto mergeable = [&](TriangleId t) { return kind[t] != ElementKind::triangles && !interface[t]; };
+
+    // ---- candidates: the dual edges whose quad is acceptable --------------------------
+    // The quad of t = (a, b, c) and its neighbour across a→b with apex d is (a, d, b, c).
+    auto quad_of = [&](TriangleId t, Index k, TriangleId u, VertexId q[4]) {
+      const VertexId a = mesh.triangles[3 * t + k], b = mesh.triangles[3 * t + next3(k)],
+                     c = mesh.triangles[3 * t + prev3(k)];
+      const Index s = twin_slot(mesh, u, a, b);
+      AFD_ASSERT(s != invalid_index);
+      const VertexId d = mesh.triangles[s - s % 3 + prev3(s % 3)];
+      q[0] = a, q[1] = d, q[2] = b, q[3] = c;
+    };
+    std::vector<Candidate> cand;
+    cand.reserve(3 * n_t / 2);
+    // adj[3t+k]: the candidate partner across edge k (invalid_index if none).
+    std::vector<TriangleId> adj(mesh.triangles.size(), invalid_index);
+    for (TriangleId t = 0; t < n_t; ++t)
+      {
+        if (!mergeable(t))
+          continue;
+        for (Index k = 0; k < 3; ++k)
+          {
+            const TriangleId u = mesh.neighbors[3 * t + k];
+            if (u == invalid_index || u < t || !mergeable(u) || mesh.constrained_edge[3 * t + k] ||
+                mesh.triangle_region[u] != mesh.triangle_region[t])
+              continue;
+            VertexId q[4];
+            quad_of(t, k, u, q);
+            double f;
+            if (!acceptable_quad(mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]], options, f))
+              continue;
+            cand.push_back({f, t, u});
+            adj[3 * t + k] = u;
+            adj[twin_slot(mesh, u, mesh.triangles[3 * t + k], mesh.triangles[3 * t + next3(k)])] = t;
+          }
+      }
+    report.n_candidates = cand.size();
+
+    // ---- matching: greedy by best f_Q, then augmenting paths ---------------------------
+    std::vector<TriangleId> mate(n_t, invalid_index);
+    std::sort(cand.begin(), cand.end(), [](const Candidate &x, const Candidate &y) {
+      return x.f != y.f ? x.f < y.f : (x.t != y.t ? x.t < y.t : x.u < y.u);
+    });
+    for (const Candidate &c : cand)
+      if (mate[c.t] == invalid_index && mate[c.u] == invalid_index)
+        {
+          mate[c.t] = c.u;
+          mate[c.u] = c.t;
+          ++report.n_greedy;
+        }
+    if (options.augment && options.max_augmenting_depth > 0)
+      {
+        // Depth-first search for u0 – v1 = w1 – v2 = w2 – … – x with x free: the path
+        // alternates candidate (not matched) and matched edges; flipping it adds a pair.
+        // Marks keep the path simple; they are per sweep, not per search, so that a
+        // triangle from which a search failed is not searched through again in the same
+        // sweep (as in Hopcroft–Karp phases): each sweep is then linear, where per-search
+        // marks cost 2^depth random accesses per free triangle.
+        std::vector<Index>      stamp(n_t, 0);
+        Index                   current = 0;
+        std::vector<TriangleId> path; // u0, v1, w1, v2, w2, ..., x
+        struct Frame
+        {
+          TriangleId w;  // the triangle whose candidate edges are tried (u0 or a w_i)
+          Index      k;  // next edge to try
+        };
+        std::vector<Frame> stack;
+        for (unsigned sweep = 0; sweep < 4; ++sweep)
+          {
+            std::size_t found = 0;
+            ++current;
+            for (TriangleId u0 = 0; u0 < n_t; ++u0)
+              {
+                if (mate[u0] != invalid_index || !mergeable(u0))
+                  continue;
+                bool has_edge = false;
+                for (Index k = 0; k < 3; ++k)
+                  has_edge = has_edge || adj[3 * u0 + k] != invalid_index;
+                if (!has_edge || stamp[u0] == current)
+                  continue;
+                stamp[u0] = current;
+                path.assign(1, u0);
+                stack.assign(1, Frame{u0, 0});
+                bool success = false;
+                while (!stack.empty() && !success)
+                  {
+                    Frame &fr = stack.back();
+                    if (fr.k == 3)
+                      {
+                        stack.pop_back();
+                        if (path.size() >= 3)
+                          path.resize(path.size() - 2);
+                        continue;
+                      }
+                    const TriangleId v = adj[3 * fr.w + fr.k++];
+                    if (v == invalid_index || stamp[v] == current || v == mate[fr.w])
+                      continue;
+                    if (mate[v] == invalid_index)
+                      {
+                        path.push_back(v);
+                        success = true;
+                        break;
+                      }
+                    const TriangleId w = mate[v];
+                    if (stamp[w] == current || stack.size() > options.max_augmenting_depth)
+                      continue;
+                    stamp[v] = stamp[w] = current;
+                    path.push_back(v);
+                    path.push_back(w);
+                    stack.push_back(Frame{w, 0});
+                  }
+                if (!success)
+                  continue;
+                // path = u0, v1, w1, ..., v_m, w_m, x: pair (u0, v1), (w1, v2), ..., (w_m, x).
+                for (std::size_t i = 0; i + 1 < path.size(); i += 2)
+                  {
+                    mate[path[i]]     = path[i + 1];
+                    mate[path[i + 1]] = path[i];
+                  }
+                ++found;
+              }
+            report.n_augmentations += found;
+            if (found == 0)
+              break;
+          }
+      }
+
+    // ---- assemble: quads from pairs, patches, remaining triangles ----------------------
+    std::vector<VertexId>     new_quads;
+    std::vector<int>          new_quad_region;
+    std::vector<std::uint8_t> used(n_t, 0);
+    new_quads.reserve(4 * (n_t / 2 + 1));
+    // New nodes: at most one per edge and one per element (a reallocation of a
+    // million points otherwise shows in the profile).
+    mesh.points.reserve(mesh.points.size() + (any_split ? 3 * n_t : n_t / 4));
+    mesh.vertex_flags.reserve(mesh.points.capacity());
+    for (TriangleId t = 0; t < n_t; ++t)
+      {
+        const TriangleId u = mate[t];
+        if (u == invalid_index || u < t)
+          continue;
+        Index k = 0;
+        while (k < 3 && mesh.neighbors[3 * t + k] != u)
+          ++k;
+        AFD_ASSERT(k < 3);
+        VertexId q[4];
+        quad_of(t, k, u, q);
+        new_quads.insert(new_quads.end(), q, q + 4);
+        new_quad_region.push_back(mesh.triangle_region[t]);
+        used[t] = used[u] = 1;
+        ++report.n_merged;
+      }
+    // Figure 7(b): triangle t = (a, b, c) with free neighbours apexes d (across ab),
+    // e (bc), f (ca) and the centroid g of the hexagon adbecf → quads (a, d, b, g),
+    // (b, e, c, g), (c, f, a, g).
+    if (options.patches)
+      for (TriangleId t = 0; t < n_t; ++t)
+        {
+          if (used[t] || !mergeable(t))
+            continue;
+          TriangleId nb[3];
+          VertexId   apex[3];
+          bool       ok = true;
+          for (Index k = 0; k < 3 && ok; ++k)
+            {
+              nb[k] = mesh.neighbors[3 * t + k];
+              ok    = nb[k] != invalid_index && !used[nb[k]] && mergeable(nb[k]) && !mesh.constrained_edge[3 * t + k] &&
+                   mesh.triangle_region[nb[k]] == mesh.triangle_region[t];
+              if (ok)
+                {
+                  const Index s = twin_slot(mesh, nb[k], mesh.triangles[3 * t + k], mesh.triangles[3 * t + next3(k)]);
+                  apex[k]       = mesh.triangles[s - s % 3 + prev3(s % 3)];
+                }
+            }
+          if (!ok || nb[0] == nb[1] || nb[1] == nb[2] || nb[0] == nb[2])
+            continue;
+          const VertexId *v = &mesh.triangles[3 * t];
+          Point hex[6];
+          for (Index k = 0; k < 3; ++k)
+            {
+              hex[2 * k]     = mesh.points[v[k]];
+              hex[2 * k + 1] = mesh.points[apex[k]];
+            }
+          const AreaCentroid ac = polygon_area_centroid(hex, 6);
+          const Point        g  = ac.centroid;
+          if (!is_finite(g))
+            continue;
+          double f;
+          for (Index k = 0; k < 3 && ok; ++k)
+            ok = acceptable_quad(hex[2 * k], hex[2 * k + 1], hex[(2 * k + 2) % 6], g, options, f);
+          if (!ok)
+            continue;
+          const VertexId gi = static_cast<VertexId>(mesh.points.size());
+          mesh.points.push_back(g);
+          mesh.vertex_flags.push_back(0);
+          if (has_curves)
+            mesh.vertex_curve.push_back(invalid_index);
+          for (Index k = 0; k < 3; ++k)
+            {
+              const VertexId q[4] = {v[k], apex[k], v[next3(k)], gi};
+              new_quads.insert(new_quads.end(), q, q + 4);
+              new_quad_region.push_back(mesh.triangle_region[t]);
+              used[nb[k]] = 1;
+            }
+          used[t] = 1;
+          ++report.n_patches;
+        }
+
+    // ---- split: midpoints of every split edge -----------------------------------------
+    std::vector<VertexId>     new_triangles;
+    std::vector<int>          new_triangle_region;
+    new_triangles.reserve(3 * n_t);
+    if (!any_split)
+      {
+        for (TriangleId t = 0; t < n_t; ++t)
+          if (!used[t])
+            {
+              new_triangles.insert(new_triangles.end(), &mesh.triangles[3 * t], &mesh.triangles[3 * t] + 3);
+              new_triangle_region.push_back(mesh.triangle_region[t]);
+            }
+      }
+    else
+      {
+        // Boundary edges by key, to split them and flag their midpoints.
+        std::unordered_map<std::uint64_t, Index> boundary_of;
+        boundary_of.reserve(2 * mesh.boundary_edges.size());
+        for (Index i = 0; i < mesh.boundary_edges.size(); ++i)
+          boundary_of.emplace(edge_key(mesh.boundary_edges[i].a, mesh.boundary_edges[i].b), i);
+        std::unordered_map<std::uint64_t, VertexId> midpoint;
+        midpoint.reserve(4 * n_t);
+        auto mid = [&](VertexId a, VertexId b) -> VertexId {
+          const std::uint64_t key = edge_key(a, b);
+          const auto          it  = midpoint.find(key);
+          if (it != midpoint.end())
+            return it->second;
+          const Point pa = mesh.points[a], pb = mesh.points[b];
+          Point       p  = 0.5 * (pa + pb);
+          Index       curve = invalid_index;
+          const auto  bit   = boundary_of.find(key);
+          if (has_curves && bit != boundary_of.end() && mesh.vertex_curve[a] != invalid_index &&
+              mesh.vertex_curve[a] == mesh.vertex_curve[b])
+            {
+              curve = mesh.vertex_curve[a];
+              if (options.curve_midpoint)
+                p = options.curve_midpoint(curve, pa, pb);
+            }
+          const VertexId m = static_cast<VertexId>(mesh.points.size());
+          mesh.points.push_back(p);
+          mesh.vertex_flags.push_back(bit != boundary_of.end() ? vertex_boundary : 0);
+          if (has_curves)
+            mesh.vertex_curve.push_back(curve);
+          midpoint.emplace(key, m);
+          return m;
+        };
+        auto add_quad = [&](VertexId a, VertexId b, VertexId c, VertexId d, int region) {
+          new_quads.push_back(a), new_quads.push_back(b), new_quads.push_back(c), new_quads.push_back(d);
+          new_quad_region.push_back(region);
+        };
+        auto add_triangle = [&](VertexId a, VertexId b, VertexId c, int region) {
+          new_triangles.push_back(a), new_triangles.push_back(b), new_triangles.push_back(c);
+          new_triangle_region.push_back(region);
+        };
+        auto centre = [&](const VertexId *v, std::size_t n) {
+          Point p[4];
+          for (std::size_t k = 0; k < n; ++k)
+            p[k] = mesh.points[v[k]];
+          const VertexId g = static_cast<VertexId>(mesh.points.size());
+          mesh.points.push_back(polygon_area_centroid(p, n).centroid); // eq. (11)
+          mesh.vertex_flags.push_back(0);
+          if (has_curves)
+            mesh.vertex_curve.push_back(invalid_index);
+          return g;
+        };
+
+        // Quads of all-quad regions into four: (p_k, m_k, g, m_{k-1}).
+        std::vector<VertexId> merged;
+        merged.swap(new_quads);
+        std::vector<int> merged_region;
+        merged_region.swap(new_quad_region);
+        new_quads.reserve(4 * merged.size());
+        for (std::size_t q = 0; q < merged_region.size(); ++q)
+          {
+            const VertexId *v = &merged[4 * q];
+            if (options.kind_of(merged_region[q]) != ElementKind::quads)
+              {
+                add_quad(v[0], v[1], v[2], v[3], merged_region[q]);
+                continue;
+              }
+            VertexId m[4];
+            for (int k = 0; k < 4; ++k)
+              m[k] = mid(v[k], v[(k + 1) % 4]);
+            const VertexId g = centre(v, 4);
+            for (int k = 0; k < 4; ++k)
+              add_quad(v[k], m[k], g, m[(k + 3) % 4], merged_region[q]);
+            ++report.n_split_quads;
+          }
+        for (TriangleId t = 0; t < n_t; ++t)
+          {
+            if (used[t])
+              continue;
+            const VertexId *v      = &mesh.triangles[3 * t];
+            const int       region = mesh.triangle_region[t];
+            const int       n_split = split[3 * t] + split[3 * t + 1] + split[3 * t + 2];
+            if (kind[t] == ElementKind::quads)
+              {
+                // §5: into three quads through the centroid and edge midpoints.
+                VertexId m[3];
+                for (int k = 0; k < 3; ++k)
+                  m[k] = mid(v[k], v[next3(k)]);
+                const VertexId g = centre(v, 3);
+                for (int k = 0; k < 3; ++k)
+                  add_quad(v[k], m[k], g, m[prev3(k)], region);
+                ++report.n_split_triangles;
+              }
+            else if (n_split == 0)
+              add_triangle(v[0], v[1], v[2], region);
+            else if (n_split == 3)
+              {
+                VertexId m[3];
+                for (int k = 0; k < 3; ++k)
+                  m[k] = mid(v[k], v[next3(k)]);
+                for (int k = 0; k < 3; ++k)
+                  add_triangle(v[k], m[k], m[prev3(k)], region);
+                add_triangle(m[0], m[1], m[2], region);
+                ++report.n_bisected;
+              }
+            else if (n_split == 1)
+              {
+                Index k = 0;
+                while (!split[3 * t + k])
+                  ++k;
+                const VertexId a = v[k], b = v[next3(k)], c = v[prev3(k)], m = mid(a, b);
+                add_triangle(a, m, c, region);
+                add_triangle(m, b, c, region);
+                ++report.n_bisected;
+              }
+            else
+              {
+                // Two split edges: the unsplit one is (c, a); edges (a, b) → m1 and
+                // (b, c) → m2. Triangle (m1, b, m2) and the trapezoid (a, m1, m2, c) cut
+                // by the diagonal that keeps the larger smallest angle.
+                Index k = 0;
+                while (split[3 * t + k])
+                  ++k;
+                const VertexId c = v[k], a = v[next3(k)], b = v[prev3(k)];
+                const VertexId m1 = mid(a, b), m2 = mid(b, c);
+                add_triangle(m1, b, m2, region);
+                const Point pa = mesh.points[a], p1 = mesh.points[m1], p2 = mesh.points[m2], pc = mesh.points[c];
+                const double q1 = std::max(triangle_quality(pa, p1, p2), triangle_quality(pa, p2, pc));
+                const double q2 = std::max(triangle_quality(pa, p1, pc), triangle_quality(p1, p2, pc));
+                if (q1 <= q2)
+                  {
+                    add_triangle(a, m1, m2, region);
+                    add_triangle(a, m2, c, region);
+                  }
+                else
+                  {
+                    add_triangle(a, m1, c, region);
+                    add_triangle(m1, m2, c, region);
+                  }
+                ++report.n_bisected;
+              }
+          }
+        // Boundary edges through a midpoint become two, oriented as before.
+        std::vector<BoundaryEdge> edges;
+        edges.reserve(mesh.boundary_edges.size() * 2);
+        for (const BoundaryEdge &e : mesh.boundary_edges)
+          {
+            const auto it = midpoint.find(edge_key(e.a, e.b));
+            if (it == midpoint.end())
+              {
+                edges.push_back(e);
+                continue;
+              }
+            edges.push_back(BoundaryEdge{e.a, it->second, e.segment, e.marker});
+            edges.push_back(BoundaryEdge{it->second, e.b, e.segment, e.marker});
+          }
+        mesh.boundary_edges.swap(edges);
+      }
+
+    // ---- write back --------------------------------------------------------------------
+    mesh.triangles.swap(new_triangles);
+    mesh.triangle_region.swap(new_triangle_region);
+    mesh.quads.swap(new_quads);
+    mesh.quad_region.swap(new_quad_region);
+    // Constrained edges: those on boundary edges (sorted keys, binary search).
+    std::vector<std::uint64_t> constrained;
+    constrained.reserve(mesh.boundary_edges.size());
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      constrained.push_back(edge_key(e.a, e.b));
+    std::sort(constrained.begin(), constrained.end());
+    mesh.constrained_edge.assign(mesh.triangles.size(), 0);
+    for (Index i = 0; i < mesh.triangles.size(); ++i)
+      mesh.constrained_edge[i] = std::binary_search(constrained.begin(), constrained.end(),
+                                                    edge_key(mesh.triangles[i], mesh.triangles[i - i % 3 + next3(i % 3)]))
+                                   ? 1
+                                   : 0;
+    compute_neighbors(mesh);
+
+    // §5: the mixed mesh is smoothed again.
+    if (options.smoothing.max_iterations > 0)
+      report.smoothing = smooth_mixed(mesh, options.smoothing);
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return report;
+  }
+} // namespace afd

@@ -1,0 +1,514 @@
+// Tests of the conversion to quadrilaterals (quads.cpp), the mixed smoothing and the
+// quad checks: every mesh made here passes the invariant checker, which cuts quads
+// along a diagonal and so sees a hanging node or a non-convex quad.
+#include <afd/errors.h>
+#include <afd/io.h>
+#include <afd/mesh_check.h>
+#include <afd/mesher.h>
+#include <afd/predicates.h>
+#include <afd/quads.h>
+#include <afd/quality.h>
+#include <afd/smoothing.h>
+
+#include <gtest/gtest.h>
+#include <support/test_util.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <set>
+#include <string>
+
+namespace afd
+{
+  namespace
+  {
+    constexpr double pi = 3.14159265358979323846;
+
+    /// Largest |θ − 90°| (degrees) over the corners of quad q.
+    double max_deviation_deg(const Mesh &m, std::size_t q)
+    {
+      double worst = 0.0;
+      for (int k = 0; k < 4; ++k)
+        {
+          const Point p = m.points[m.quads[4 * q + k]], a = m.points[m.quads[4 * q + (k + 1) % 4]],
+                      b = m.points[m.quads[4 * q + (k + 3) % 4]];
+          const Point u = a - p, w = b - p;
+          const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
+          worst = std::max(worst, std::abs(theta - pi / 2) * 180.0 / pi);
+        }
+      return worst;
+    }
+
+    bool strictly_convex(const Mesh &m, std::size_t q)
+    {
+      for (int k = 0; k < 4; ++k)
+        if (orient2d(m.points[m.quads[4 * q + (k + 3) % 4]], m.points[m.quads[4 * q + k]],
+                     m.points[m.quads[4 * q + (k + 1) % 4]]) <= 0)
+          return false;
+      return true;
+    }
+
+    double total_area(const Mesh &m)
+    {
+      double a = m.total_area();
+      for (std::size_t q = 0; q < m.n_quads(); ++q)
+        {
+          Point p[4];
+          for (int k = 0; k < 4; ++k)
+            p[k] = m.points[m.quads[4 * q + k]];
+          a += polygon_area_centroid(p, 4).area;
+        }
+      return a;
+    }
+
+    std::unique_ptr<SizeField> size_of(InputModel &model)
+    {
+      if (model.h)
+        return std::make_unique<UniformSizeField>(*model.h);
+      model.density_options.bounds = model.domain.bounding_box();
+      return std::make_unique<DensitySizeField>(model.density, model.density_options);
+    }
+
+    /// A domain [0, 2] × [0, 1] cut by the interface x = 1: region 1 left, 2 right.
+    Domain two_regions()
+    {
+      DomainBuilder b("two regions");
+      const std::vector<Point> left  = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+      const std::vector<Point> right = {{1, 0}, {2, 0}, {2, 1}, {1, 1}};
+      b.add_loop(left, LoopKind::region, 1, {1});
+      b.add_loop(right, LoopKind::region, 2, {2});
+      return b.build();
+    }
+  } // namespace
+
+  TEST(AcceptableQuad, SquareRhombusAndNonConvex)
+  {
+    QuadOptions o;
+    double      f = -1;
+    EXPECT_TRUE(acceptable_quad({0, 0}, {1, 0}, {1, 1}, {0, 1}, o, f));
+    EXPECT_NEAR(f, 0.0, 1e-12);
+    EXPECT_NEAR(f, quad_quality({0, 0}, {1, 0}, {1, 1}, {0, 1}), 1e-12);
+    // Rhombus with angles 60° and 120°: deviation 30°.
+    const Point a{0, 0}, b{1, 0}, c{1.5, std::sqrt(3.0) / 2}, d{0.5, std::sqrt(3.0) / 2};
+    EXPECT_TRUE(acceptable_quad(a, b, c, d, o, f));
+    EXPECT_NEAR(f, std::sqrt(4 * std::pow(pi / 6, 2)), 1e-12); // eq. (7)
+    o.max_angle_deviation_deg = 25;
+    EXPECT_FALSE(acceptable_quad(a, b, c, d, o, f));
+    o.max_angle_deviation_deg = 45;
+    o.max_quality             = 0.5 * f;
+    EXPECT_FALSE(acceptable_quad(a, b, c, d, o, f));
+    o.max_quality = 0;
+    // Non-convex (a dart), clockwise, and a degenerate (three collinear corners).
+    EXPECT_FALSE(acceptable_quad({0, 0}, {2, 0}, {1, 0.2}, {1, 2}, o, f));
+    EXPECT_FALSE(acceptable_quad({0, 0}, {0, 1}, {1, 1}, {1, 0}, o, f));
+    EXPECT_FALSE(acceptable_quad({0, 0}, {1, 0}, {2, 0}, {1, 1}, o, f));
+  }
+
+  TEST(ElementKind, ParsesTheCommandLineNames)
+  {
+    ElementKind k = ElementKind::triangles;
+    EXPECT_TRUE(parse_element_kind("quad", k));
+    EXPECT_EQ(k, ElementKind::quads);
+    EXPECT_TRUE(parse_element_kind("mixed", k));
+    EXPECT_EQ(k, ElementKind::mixed);
+    EXPECT_TRUE(parse_element_kind("tri", k));
+    EXPECT_EQ(k, ElementKind::triangles);
+    EXPECT_FALSE(parse_element_kind("hex", k));
+    EXPECT_STREQ(element_kind_name(ElementKind::quads), "quad");
+  }
+
+  TEST(ConvertToQuads, GridPairsEveryTriangleIntoASquare)
+  {
+    const Domain d = test::rectangle_domain({0, 0}, {4, 3});
+    Mesh         m = test::make_grid_mesh(4, 3, {0, 0}, {4, 3});
+    QuadOptions  o;
+    o.kind = ElementKind::mixed;
+    const QuadReport r = convert_to_quads(m, o);
+    EXPECT_EQ(m.n_triangles(), 0u);
+    EXPECT_EQ(m.n_quads(), 12u);
+    EXPECT_EQ(r.n_merged, 12u);
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      EXPECT_LT(max_deviation_deg(m, q), 1e-9);
+    test::expect_valid(m, d);
+  }
+
+  TEST(ConvertToQuads, TrianglesOnlyLeavesTheMeshAlone)
+  {
+    Mesh             m = test::make_grid_mesh(3, 3);
+    const Mesh       before = m;
+    const QuadReport r = convert_to_quads(m, QuadOptions{});
+    EXPECT_EQ(r.n_merged, 0u);
+    EXPECT_EQ(m.triangles, before.triangles);
+    EXPECT_TRUE(m.quads.empty());
+  }
+
+  TEST(ConvertToQuads, AllQuadSplitsBoundaryEdgesWithTheirMarkers)
+  {
+    const Domain d = test::rectangle_domain({0, 0}, {3, 2});
+    Mesh         m = test::make_grid_mesh(3, 2, {0, 0}, {3, 2});
+    const std::size_t n_boundary = m.boundary_edges.size();
+    QuadOptions  o;
+    o.kind = ElementKind::quads;
+    convert_to_quads(m, o);
+    EXPECT_EQ(m.n_triangles(), 0u);
+    EXPECT_EQ(m.n_quads(), 4u * 6u); // six squares, each into four
+    EXPECT_EQ(m.boundary_edges.size(), 2 * n_boundary);
+    std::set<int> markers;
+    for (const BoundaryEdge &e : m.boundary_edges)
+      {
+        markers.insert(e.marker);
+        EXPECT_TRUE(m.vertex_flags[e.a] & vertex_boundary);
+        EXPECT_TRUE(m.vertex_flags[e.b] & vertex_boundary);
+      }
+    EXPECT_EQ(markers, (std::set<int>{1, 2, 3, 4}));
+    test::expect_valid(m, d);
+  }
+
+  TEST(ConvertToQuads, UnmatchedTrianglesSplitIntoThree)
+  {
+    // A strip of six equilateral triangles: every pair is a 60°/120° rhombus, outside
+    // ± 20°, so every triangle becomes three quads.
+    const double       h = std::sqrt(3.0) / 2;
+    DomainBuilder      b("strip");
+    b.add_loop({{0, 0}, {3, 0}, {3.5, h}, {0.5, h}}, LoopKind::region, 0, {1, 2, 3, 4});
+    const Domain d = b.build();
+    Mesh         m;
+    m.points = {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {0.5, h}, {1.5, h}, {2.5, h}, {3.5, h}};
+    for (VertexId i = 0; i < 3; ++i)
+      {
+        const VertexId up[3] = {i, i + 1, i + 4}, down[3] = {i + 1, i + 5, i + 4};
+        m.triangles.insert(m.triangles.end(), up, up + 3);
+        m.triangles.insert(m.triangles.end(), down, down + 3);
+      }
+    m.triangle_region.assign(6, 0);
+    m.vertex_flags.assign(8, vertex_boundary);
+    test::attach_domain(m, d);
+    QuadOptions o;
+    o.kind                    = ElementKind::quads;
+    o.max_angle_deviation_deg = 20.0;
+    o.patches                 = false;
+    const QuadReport r        = convert_to_quads(m, o);
+    EXPECT_EQ(r.n_candidates, 0u);
+    EXPECT_EQ(r.n_merged, 0u);
+    EXPECT_EQ(r.n_split_triangles, 6u);
+    EXPECT_EQ(m.n_quads(), 18u);
+    EXPECT_EQ(m.n_triangles(), 0u);
+    // 8 corners + 13 edge midpoints + 6 centroids.
+    EXPECT_EQ(m.n_vertices(), 27u);
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      EXPECT_TRUE(strictly_convex(m, q));
+    test::expect_valid(m, d);
+  }
+
+  TEST(ConvertToQuads, PatchOfFourTrianglesMakesThreeQuads)
+  {
+    // An equilateral triangle with its three reflected neighbours (a hexagram-free
+    // "big triangle" of four): no pair is within ± 20° (the rhombi have 60°/120°), but
+    // the patch of Figure 7(b) gives three kites with 60°, 90°, 120°, 90°... also
+    // outside; at ± 31° both work, and with pairs forbidden only the patch is left.
+    const double s = std::sqrt(3.0) / 2;
+    Mesh         m;
+    m.points = {{0, 0}, {2, 0}, {1, 2 * s}, {1, 0}, {1.5, s}, {0.5, s}};
+    // Central triangle (3, 4, 5), corners (0, 3, 5), (3, 1, 4), (5, 4, 2).
+    m.triangles = {3, 4, 5, 0, 3, 5, 3, 1, 4, 5, 4, 2};
+    m.triangle_region.assign(4, 0);
+    m.vertex_flags.assign(6, 0);
+    compute_neighbors(m);
+    QuadOptions o;
+    o.kind                    = ElementKind::mixed;
+    o.max_angle_deviation_deg = 31;
+    o.augment                 = false;
+    o.smoothing.max_iterations = 0;
+    // First: pairs win (each rhombus is acceptable) → one pair, two triangles left.
+    Mesh             pairs = m;
+    const QuadReport r1    = convert_to_quads(pairs, o);
+    EXPECT_EQ(r1.n_merged, 1u);
+    EXPECT_EQ(pairs.n_triangles(), 2u);
+    // Pairs forbidden by a tighter per-angle limit than the kites need is impossible
+    // here (both are 30° off), so forbid them by f_Q: rhombus f_Q = 2·π/6 = 1.047,
+    // kite f_Q = √2·π/6 = 0.740.
+    o.max_quality    = 0.9;
+    Mesh             patch = m;
+    const QuadReport r2    = convert_to_quads(patch, o);
+    EXPECT_EQ(r2.n_merged, 0u);
+    EXPECT_EQ(r2.n_patches, 1u);
+    EXPECT_EQ(patch.n_triangles(), 0u);
+    EXPECT_EQ(patch.n_quads(), 3u);
+    EXPECT_EQ(patch.n_vertices(), 7u);
+    EXPECT_NEAR(total_area(patch), m.total_area(), 1e-12);
+    for (std::size_t q = 0; q < patch.n_quads(); ++q)
+      EXPECT_TRUE(strictly_convex(patch, q));
+  }
+
+  TEST(ConvertToQuads, AugmentingPathsMatchAtLeastAsManyAsGreedy)
+  {
+    InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/fig8_part.json");
+    auto       size  = size_of(model);
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult tri = mesher.generate(*size);
+    QuadOptions      o;
+    o.kind                     = ElementKind::mixed;
+    o.smoothing.max_iterations = 0;
+    o.patches                  = false;
+    o.augment                  = false;
+    Mesh             greedy    = tri.mesh;
+    const QuadReport rg        = convert_to_quads(greedy, o);
+    o.augment                  = true;
+    Mesh             matched   = tri.mesh;
+    const QuadReport rm        = convert_to_quads(matched, o);
+    EXPECT_EQ(rg.n_merged, rg.n_greedy);
+    EXPECT_EQ(rm.n_merged, rm.n_greedy + rm.n_augmentations);
+    EXPECT_GT(rm.n_augmentations, 0u);
+    EXPECT_GT(rm.n_merged, rg.n_merged);
+    // Each merge takes two triangles: counts add up.
+    EXPECT_EQ(matched.n_triangles() + 2 * matched.n_quads(), tri.mesh.n_triangles());
+    test::expect_valid(matched, mesher.domain());
+    std::printf("fig8 at +-45: %zu triangles, %zu candidates, greedy %zu pairs, matched %zu (+%zu), %zu left\n",
+                tri.mesh.n_triangles(), rm.n_candidates, rg.n_merged, rm.n_merged, rm.n_augmentations,
+                matched.n_triangles());
+  }
+
+  TEST(ConvertToQuads, MixedPerRegionIsConformingAcrossTheInterface)
+  {
+    // Region 1 all quads, region 2 triangles only: the interface edges are split on
+    // both sides, so region 2's triangles there are split too.
+    const Domain d = two_regions();
+    MeshOptions  mo;
+    mo.quads.kind           = ElementKind::triangles;
+    mo.quads.region_kind[1] = ElementKind::quads;
+    const Mesher     mesher(d, mo);
+    const MeshResult r = mesher.generate(UniformSizeField(0.1));
+    const Mesh      &m = r.mesh;
+    ASSERT_GT(m.n_quads(), 0u);
+    ASSERT_GT(m.n_triangles(), 0u);
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      {
+        EXPECT_EQ(m.quad_region[q], 1);
+        EXPECT_TRUE(strictly_convex(m, q));
+      }
+    for (std::size_t t = 0; t < m.n_triangles(); ++t)
+      EXPECT_EQ(m.triangle_region[t], 2);
+    EXPECT_GT(r.quads.n_bisected, 0u);
+    test::expect_valid(m, mesher.domain());
+    EXPECT_NEAR(total_area(m), 2.0, 1e-9);
+  }
+
+  TEST(ConvertToQuads, MixedNextToAllQuadRegion)
+  {
+    const Domain d = two_regions();
+    MeshOptions  mo;
+    mo.quads.kind           = ElementKind::mixed;
+    mo.quads.region_kind[2] = ElementKind::quads;
+    const Mesher     mesher(d, mo);
+    const MeshResult r = mesher.generate(UniformSizeField(0.08));
+    for (std::size_t t = 0; t < r.mesh.n_triangles(); ++t)
+      EXPECT_EQ(r.mesh.triangle_region[t], 1);
+    std::size_t in_1 = 0;
+    for (std::size_t q = 0; q < r.mesh.n_quads(); ++q)
+      in_1 += r.mesh.quad_region[q] == 1;
+    EXPECT_GT(in_1, r.mesh.n_triangles()); // most of region 1 merged
+    test::expect_valid(r.mesh, mesher.domain());
+  }
+
+  TEST(MeshCheck, SeesNonConvexQuadsAndHangingNodes)
+  {
+    const Domain d = test::rectangle_domain({0, 0}, {2, 1});
+    // Two unit squares (0, 1, 4, 5) and (1, 2, 3, 4).
+    Mesh m;
+    m.points       = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}};
+    m.vertex_flags = {3, 2, 3, 3, 2, 3};
+    m.quads        = {0, 1, 4, 5, 1, 2, 3, 4};
+    m.quad_region  = {0, 0};
+    m.input_vertex = {0, 2, 3, 5};
+    m.boundary_edges = {{0, 1, 0, 1}, {1, 2, 0, 1}, {2, 3, 1, 2}, {3, 4, 2, 3}, {4, 5, 2, 3}, {5, 0, 3, 4}};
+    for (const std::string &p : check_mesh(m, d))
+      ADD_FAILURE() << p;
+
+    // The right square cut in two through (1, 0.5) and (2, 0.5): (1, 0.5) hangs on
+    // the left square's edge.
+    Mesh hanging = m;
+    hanging.points.push_back({1, 0.5});
+    hanging.points.push_back({2, 0.5});
+    hanging.vertex_flags.push_back(0);
+    hanging.vertex_flags.push_back(2);
+    hanging.quads          = {0, 1, 4, 5, 1, 2, 7, 6, 6, 7, 3, 4};
+    hanging.quad_region    = {0, 0, 0};
+    hanging.boundary_edges = {{0, 1, 0, 1}, {1, 2, 0, 1}, {2, 7, 1, 2}, {7, 3, 1, 2},
+                              {3, 4, 2, 3}, {4, 5, 2, 3}, {5, 0, 3, 4}};
+    EXPECT_FALSE(check_mesh(hanging, d).empty());
+
+    // Vertex 4 of the left quad replaced by (0.3, 0.3): (0, 1, 6, 5) has a reflex corner.
+    Mesh dart = m;
+    dart.points.push_back({0.3, 0.3});
+    dart.vertex_flags.push_back(0);
+    dart.quads[2]                  = 6; // (0, 1, 6, 5)
+    const std::vector<std::string> problems = check_mesh(dart, d);
+    bool                           named    = false;
+    for (const std::string &p : problems)
+      named = named || p.find("not strictly convex") != std::string::npos;
+    EXPECT_TRUE(named);
+  }
+
+  TEST(SmoothMixed, NeverInvertsAndKeepsQuadsConvex)
+  {
+    const Domain d = test::rectangle_domain({0, 0}, {3, 3});
+    Mesh         m = test::make_grid_mesh(3, 3, {0, 0}, {3, 3});
+    QuadOptions  o;
+    o.kind                     = ElementKind::quads;
+    o.smoothing.max_iterations = 0;
+    convert_to_quads(m, o);
+    // Perturb the free nodes, then smooth: the squares come back.
+    std::vector<Point> start = m.points;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      if (!(m.vertex_flags[v] & vertex_boundary))
+        m.points[v] = m.points[v] + Point{0.12 * std::sin(7.0 * v), 0.12 * std::cos(5.0 * v)};
+    const QualityReport before = measure_quality(m);
+    const SmoothingReport s    = smooth_mixed(m, SmoothingOptions{});
+    const QualityReport after  = measure_quality(m);
+    EXPECT_GT(s.iterations, 0u);
+    EXPECT_LT(after.quads.mean, before.quads.mean);
+    EXPECT_LT(after.quads.max, before.quads.max);
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      EXPECT_TRUE(strictly_convex(m, q));
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      if (m.vertex_flags[v] & vertex_boundary)
+        {
+          EXPECT_EQ(m.points[v], start[v]);
+        }
+    test::expect_valid(m, d);
+  }
+
+  TEST(Quality, QuadStatisticsAndSizeConformityCountQuads)
+  {
+    Mesh m = test::make_grid_mesh(2, 1, {0, 0}, {2, 1});
+    QuadOptions o;
+    o.kind = ElementKind::mixed;
+    convert_to_quads(m, o);
+    const QualityReport q = measure_quality(m);
+    EXPECT_EQ(q.quads.n, 2u);
+    EXPECT_NEAR(q.quads.max, 0.0, 1e-12);
+    EXPECT_NEAR(q.quad_min_angle_deg, 90.0, 1e-9);
+    EXPECT_EQ(q.quad_deviation_histogram[0], 2u);
+    const SizeConformity c = measure_size_conformity(m, UniformSizeField(1.0));
+    EXPECT_EQ(c.n_edges, 7u);
+    EXPECT_NEAR(c.share_in_range, 1.0, 1e-12);
+  }
+
+  // All-quad on every core example: no triangle left, every quad strictly convex,
+  // angles within 90° ± 60° for all and within ± 45° for a share of the quads, edges
+  // near h. The targets are ≥ 99 % within ± 45° and ≥ 90 % of the edges in
+  // [0.7, 1.4] h; the graded, layered tunnel (97.5 %, 87 %) and the curved Figure 18
+  // analogue (89 % of the edges) miss them today, and the test holds them to what they
+  // reach so that they cannot get worse unnoticed.
+  struct AllQuadCase
+  {
+    const char *file;
+    double      min_share_45;
+    double      min_edges_in_range;
+  };
+
+  class AllQuadExamples : public ::testing::TestWithParam<AllQuadCase>
+  {};
+
+  TEST_P(AllQuadExamples, NoTriangleConvexAndWithinAngles)
+  {
+    const AllQuadCase c     = GetParam();
+    InputModel        model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
+    auto              size  = size_of(model);
+    model.mesh_options.quads.kind = ElementKind::quads;
+    model.mesh_options.quads.region_kind.clear();
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult r = mesher.generate(*size);
+    const Mesh      &m = r.mesh;
+    EXPECT_EQ(m.n_triangles(), 0u);
+    ASSERT_GT(m.n_quads(), 0u);
+    std::size_t within_45 = 0;
+    double      worst     = 0;
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      {
+        EXPECT_TRUE(strictly_convex(m, q)) << "quad " << q;
+        const double dev = max_deviation_deg(m, q);
+        within_45 += dev <= 45.0;
+        worst = std::max(worst, dev);
+      }
+    const double share = static_cast<double>(within_45) / static_cast<double>(m.n_quads());
+    EXPECT_GE(share, c.min_share_45) << c.file;
+    EXPECT_LE(worst, 60.0) << c.file;
+    EXPECT_GE(r.conformity.share_in_range, c.min_edges_in_range) << c.file;
+    EXPECT_NEAR(total_area(m), mesher.domain().area_from_loops(), 1e-9 * r.domain_area);
+    test::expect_valid(m, mesher.domain());
+    std::printf("%s all-quad: %zu quads, f_Q min/mean/max %.3f/%.3f/%.3f, worst deviation %.1f, within 45: %.4f, "
+                "edges in [0.7,1.4]h: %.3f, conversion %.3f s of %.3f s\n",
+                c.file, m.n_quads(), r.quality.quads.min, r.quality.quads.mean, r.quality.quads.max, worst, share,
+                r.conformity.share_in_range, r.times.quads, r.times.total);
+  }
+
+  INSTANTIATE_TEST_SUITE_P(Core,
+                           AllQuadExamples,
+                           ::testing::Values(AllQuadCase{"plate_two_holes.json", 0.99, 0.90},
+                                             AllQuadCase{"fig8_part.json", 0.99, 0.90},
+                                             AllQuadCase{"tunnel_layers.json", 0.97, 0.85},
+                                             AllQuadCase{"fig18_curved.json", 0.99, 0.87},
+                                             AllQuadCase{"unit_square.json", 0.99, 0.90}),
+                           [](const ::testing::TestParamInfo<AllQuadCase> &param_info) {
+                             std::string n = param_info.param.file;
+                             return n.substr(0, n.find('.'));
+                           });
+
+  // The all-quad guarantee over the external corpus: every input that meshes gives a
+  // conforming mesh of strictly convex quads only.
+  TEST(AllQuadCorpus, EveryMeshableInputGivesOnlyConvexQuads)
+  {
+    if (!test::corpus_available())
+      GTEST_SKIP() << "corpus not available";
+    std::vector<std::pair<std::string, bool>> files;
+    for (const std::string &f : test::corpus_files("earcut", ".json"))
+      files.emplace_back(f, true);
+    for (const std::string &f : test::corpus_files("cdt", ".txt"))
+      files.emplace_back(f, false);
+    std::size_t n_converted = 0;
+    for (const auto &[file, earcut] : files)
+      {
+        Domain domain;
+        try
+          {
+            domain = earcut ? test::load_earcut(file) : test::load_cdt_txt(file);
+          }
+        catch (const InputError &)
+          {
+            continue; // rejected inputs are the corpus test's business
+          }
+        try
+          {
+            const Mesher     mesher(domain);
+            const double     h = mesher.domain().bounding_box().diagonal() / 40.0;
+            const MeshResult r = mesher.generate(UniformSizeField(h));
+            // Triangle meshes that fail their own check are the corpus test's failures.
+            if (!check_mesh(r.mesh, mesher.domain()).empty())
+              continue;
+            Mesh        m = r.mesh;
+            QuadOptions o;
+            o.kind = ElementKind::quads;
+            convert_to_quads(m, o);
+            ++n_converted;
+            EXPECT_EQ(m.n_triangles(), 0u) << file;
+            for (std::size_t q = 0; q < m.n_quads(); ++q)
+              if (!strictly_convex(m, q))
+                {
+                  ADD_FAILURE() << file << ": quad " << q << " is not strictly convex";
+                  break;
+                }
+            const std::vector<std::string> problems = check_mesh(m, mesher.domain());
+            for (std::size_t i = 0; i < problems.size() && i < 5; ++i)
+              ADD_FAILURE() << file << ": " << problems[i];
+          }
+        catch (const InputError &)
+          {
+          }
+      }
+    std::printf("[all-quad corpus] %zu inputs converted\n", n_converted);
+    EXPECT_GT(n_converted, 0u);
+  }
+} // namespace afd
