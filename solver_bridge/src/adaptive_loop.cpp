@@ -162,7 +162,9 @@ namespace afd
 
         const bool converged   = options_.tolerance > 0.0 && report.estimate <= options_.tolerance;
         const bool last        = cycle + 1 == options_.max_cycles;
-        const bool over_budget = options_.max_cells > 0 && report.n_cells >= options_.max_cells;
+        // Within 20% of the budget a further step would only remesh at the same size.
+        const bool over_budget =
+          options_.max_cells > 0 && 1.2 * double(report.n_cells) >= double(options_.max_cells);
         if (converged || last || over_budget)
           {
             report.estimate_seconds = seconds_since(t0);

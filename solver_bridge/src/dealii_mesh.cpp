@@ -212,8 +212,9 @@ namespace afd
   {
     const auto &dof_handler = space.dof_handler();
     // Boundary values from the geometry's boundary ids: exact on every mesh.
+    // Built afresh: a closed AffineConstraints (the space's) takes no new lines.
     dealii::AffineConstraints<double> constraints;
-    constraints.copy_from(space.hanging_node_constraints());
+    dealii::DoFTools::make_hanging_node_constraints(dof_handler, constraints);
     std::map<dealii::types::boundary_id, const dealii::Function<2> *> boundary;
     for (const auto id : dirichlet_ids)
       boundary[id] = &g;

@@ -19,6 +19,7 @@ namespace afd
     std::size_t           n_tri = 0;
     Mesh                  aux;
     std::unique_ptr<PointLocator> locator;
+    double                        near2 = 0.0; ///< (2 typical cell sizes)²: "close" for hints
 
     explicit Impl(const Mesh &mesh)
       : points(mesh.points)
@@ -38,6 +39,10 @@ namespace afd
         }
       compute_neighbors(aux);
       locator = std::make_unique<PointLocator>(aux);
+      BoundingBox box;
+      for (const Point &p : points)
+        box.add(p);
+      near2 = 4.0 * box.width() * box.height() / double(aux.n_triangles());
     }
 
     CellLocation locate(Point p, TriangleId hint) const
@@ -111,6 +116,14 @@ namespace afd
       return out;
     }
 
+    /// The previous answer is a good start only if the previous point was close (the
+    /// vertices of a new mesh mostly are); otherwise the locator's grid is better than
+    /// a walk across the mesh.
+    TriangleId hint_for(const std::vector<Point> &p, std::size_t i, TriangleId previous) const
+    {
+      return i > 0 && squared_distance(p[i], p[i - 1]) < near2 ? previous : invalid_index;
+    }
+
     const VertexId *cell_vertices(Index c) const
     {
       return c < n_tri ? &triangles[3 * c] : &quads[4 * (c - n_tri)];
@@ -149,8 +162,8 @@ namespace afd
     TriangleId          hint = invalid_index;
     for (std::size_t i = 0; i < points.size(); ++i)
       {
-        const CellLocation loc = impl_->locate(points[i], hint);
-        hint                   = loc.hint; // consecutive points are usually close
+        const CellLocation loc = impl_->locate(points[i], impl_->hint_for(points, i, hint));
+        hint                   = loc.hint;
         const VertexId *v      = impl_->cell_vertices(loc.cell);
         for (unsigned j = 0; j < n_components; ++j)
           {
@@ -175,7 +188,7 @@ namespace afd
     TriangleId hint = invalid_index;
     for (std::size_t i = 0; i < points.size(); ++i)
       {
-        const CellLocation loc = impl_->locate(points[i], hint);
+        const CellLocation loc = impl_->locate(points[i], impl_->hint_for(points, i, hint));
         hint                   = loc.hint;
         const VertexId *v      = impl_->cell_vertices(loc.cell);
         for (unsigned j = 0; j < n_components; ++j)

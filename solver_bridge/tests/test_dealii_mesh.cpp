@@ -228,6 +228,26 @@ TEST(NodalSpace, NodalVectorsRoundTripAndLinearSolutionsAreExact)
     }
 }
 
+// Regression: hanging-node constraints and boundary values must be built in one
+// AffineConstraints before it is closed (a copy of the closed hanging-node object
+// silently ignored the boundary values on locally refined meshes).
+TEST(NodalSpace, LocallyRefinedQuadMeshesWithHangingNodesSolveLinearSolutionsExactly)
+{
+  dealii::Triangulation<2> tria;
+  to_dealii(split_into_quads(mesh_of(l_shape(), 0.4)), tria);
+  for (int step = 0; step < 3; ++step)
+    {
+      tria.begin_active()->set_refine_flag();
+      tria.execute_coarsening_and_refinement();
+    }
+  const NodalSpace space(tria);
+  EXPECT_GT(space.hanging_node_constraints().n_constraints(), 0u);
+  const Linear exact;
+  const auto   e = compute_errors(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}), exact);
+  EXPECT_LT(e.h1, 1e-9);
+  EXPECT_LT(e.l2, 1e-10);
+}
+
 TEST(NodalSpace, SmoothSolutionsConvergeAtTheExpectedOrder)
 {
   const Domain square = two_regions();
@@ -327,7 +347,9 @@ TEST(AdaptiveLoopWithDealii, LShapeErrorFallsAndTheEstimateTracksIt)
   for (std::size_t c = 0; c < reports.size(); ++c)
     {
       if (c > 0)
-        EXPECT_LT(h1[c], 0.85 * h1[c - 1]);
+        {
+          EXPECT_LT(h1[c], 0.85 * h1[c - 1]);
+        }
       const double effectivity = reports[c].estimate / h1[c];
       EXPECT_GT(effectivity, 0.5);
       EXPECT_LT(effectivity, 1.5);

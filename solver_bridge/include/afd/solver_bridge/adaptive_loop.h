@@ -36,7 +36,9 @@ namespace afd
     /// size_from_error is optimistic by a few per cent on graded meshes, and aiming
     /// exactly at the tolerance then misses it forever by that much.
     double tolerance_safety = 0.85;
-    /// Stop before a mesh would have more cells than this (0 = no budget).
+    /// Budget of cells (0 = none): no mesh is sized for more, and the loop stops once a
+    /// mesh has more than max_cells / 1.2 (a further step would remesh at about the
+    /// same size).
     std::size_t max_cells = 0;
     /// Each new mesh has at most `growth` times as many cells as the current one
     /// (and, in budget mode, about that many): keeps each step within the range where
