@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -36,6 +37,15 @@ namespace afd
       return {{"n", s.n}, {"min", factor(s.min, n_angles)}, {"mean", factor(s.mean, n_angles)},
               {"max", factor(s.max, n_angles)}};
     }
+
+    /// Distinct region ids over triangles and quads.
+    std::size_t regions_of(const Mesh &mesh)
+    {
+      std::vector<int> ids(mesh.triangle_region.begin(), mesh.triangle_region.end());
+      ids.insert(ids.end(), mesh.quad_region.begin(), mesh.quad_region.end());
+      std::sort(ids.begin(), ids.end());
+      return static_cast<std::size_t>(std::unique(ids.begin(), ids.end()) - ids.begin());
+    }
   } // namespace
 
   void write_report(const MeshResult &result, const std::string &path)
@@ -54,7 +64,7 @@ namespace afd
                         {"boundary_nodes", result.n_boundary_nodes},
                         {"interior_nodes", result.n_interior_nodes},
                         {"boundary_edges", mesh.boundary_edges.size()},
-                        {"regions", per_region.size()},
+                        {"regions", regions_of(mesh)},
                         {"triangles_per_region", regions}};
 
     const QualityReport &q = result.quality;

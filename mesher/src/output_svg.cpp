@@ -235,7 +235,7 @@ namespace afd
           legend += bold ? " font-weight=\"bold\">" : ">";
           legend += escape(s) + "</text>\n";
         };
-        text(lx, ly + 12, by_quality ? "quality f_T (eq. 8)" : "regions", true);
+        text(lx, ly + 12, by_quality ? (n_quads > 0 ? "f_T (8); quads \u221a3/2\u00b7f_Q (7)" : "quality f_T (eq. 8)") : "regions", true);
         ly += 20;
         for (std::size_t c = 0; c < n_classes; ++c)
           {

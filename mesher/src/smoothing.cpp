@@ -434,21 +434,22 @@ namespace afd
         }
     }
 
-    std::vector<Point> poly;
-    // Worst shape of the star of v with v at p; −1 if an element inverts or a quad is
-    // not strictly convex.
-    auto star_shape = [&](VertexId v, Point p) {
-      double worst = 1.0;
-      for (Index i = offset[v]; i < offset[v + 1]; ++i)
+    // The star of the current vertex, copied once: its elements' corners (the vertex
+    // itself at `self`) so that trying positions touches no other memory.
+    std::vector<Point>        star;
+    std::vector<std::uint8_t> star_n, star_self;
+    // Worst shape of the star with the vertex at p; −1 if an element inverts or a quad
+    // is not strictly convex.
+    auto star_shape = [&](Point p) {
+      double      worst = 1.0;
+      std::size_t base  = 0;
+      for (std::size_t j = 0; j < star_n.size(); base += star_n[j], ++j)
         {
-          const Index e = list[i], n = n_corners(e);
-          Point       q[4];
-          for (Index k = 0; k < n; ++k)
-            {
-              const VertexId c = corner(e, k);
-              q[k]             = c == v ? p : mesh.points[c];
-            }
-          for (Index k = 0; k < n; ++k)
+          const unsigned n = star_n[j];
+          Point          q[4];
+          for (unsigned k = 0; k < n; ++k)
+            q[k] = k == star_self[j] ? p : star[base + k];
+          for (unsigned k = 0; k < n; ++k)
             if (orient2d(q[(k + n - 1) % n], q[k], q[(k + 1) % n]) <= 0)
               return -1.0;
           worst = std::min(worst, n == 3 ? mean_ratio(q[0], q[1], q[2]) : quad_corner_shape(q));
@@ -463,33 +464,47 @@ namespace afd
           {
             if (fixed[v] || offset[v] == offset[v + 1])
               continue;
+            star.clear();
+            star_n.clear();
+            star_self.clear();
             // eq. (9): the area-weighted mean of the element centroids, eqs. (10)–(11).
-            double sum_area = 0.0, sum_length = 0.0;
+            double sum_area = 0.0, sum_length2 = 0.0;
             Point  sum{0.0, 0.0};
             for (Index i = offset[v]; i < offset[v + 1]; ++i)
               {
                 const Index e = list[i], n = n_corners(e);
                 Point       q[4];
+                unsigned    self = 0;
                 for (Index k = 0; k < n; ++k)
-                  q[k] = mesh.points[corner(e, k)];
+                  {
+                    const VertexId c = corner(e, k);
+                    q[k]             = mesh.points[c];
+                    self             = c == v ? k : self;
+                    star.push_back(q[k]);
+                  }
+                star_n.push_back(static_cast<std::uint8_t>(n));
+                star_self.push_back(static_cast<std::uint8_t>(self));
                 const AreaCentroid ac = polygon_area_centroid(q, n);
                 sum_area += ac.area;
-                sum      = sum + ac.area * ac.centroid;
-                sum_length += distance(q[0], q[1]);
+                sum = sum + ac.area * ac.centroid;
+                sum_length2 += squared_distance(q[0], q[1]);
               }
             if (!(sum_area > 0.0))
               continue;
-            const Point  old     = mesh.points[v];
-            const Point  target  = (1.0 / sum_area) * sum;
-            const double length  = sum_length / static_cast<double>(offset[v + 1] - offset[v]);
-            const double before  = options.keep_worst_shape ? star_shape(v, old) : 0.0;
-            bool         moved   = false;
+            const Point  old    = mesh.points[v];
+            const Point  target = (1.0 / sum_area) * sum;
+            const double length = std::sqrt(sum_length2 / static_cast<double>(star_n.size()));
+            const double before = options.keep_worst_shape ? star_shape(old) : 0.0;
+            bool         moved  = false, inverted = false;
             for (double step : {1.0, 0.5})
               {
                 const Point  p     = old + step * (target - old);
-                const double after = star_shape(v, p);
+                const double after = star_shape(p);
                 if (after < 0.0)
-                  continue;
+                  {
+                    inverted = inverted || step == 1.0;
+                    continue;
+                  }
                 if (options.keep_worst_shape && after < before && after < 0.8)
                   {
                     ++report.n_not_improving;
@@ -500,7 +515,7 @@ namespace afd
                 moved          = true;
                 break;
               }
-            if (!moved && star_shape(v, target) < 0.0)
+            if (!moved && inverted)
               ++report.n_rejected;
           }
         ++report.iterations;
