@@ -23,6 +23,7 @@ add_executable(afd_tests
   test_io.cpp
   test_cli.cpp
   test_corpus.cpp
+  test_robustness.cpp
   test_error_estimators.cpp
 )
 target_include_directories(afd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

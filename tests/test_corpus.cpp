@@ -3,6 +3,7 @@
 // an InputError whose message names the offending item. Nothing may crash or hang.
 #include <afd/errors.h>
 #include <afd/mesher.h>
+#include <afd/validate.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -85,11 +86,66 @@ namespace afd
     EXPECT_LT(seconds, 30.0) << name << " took too long";
   }
 
+  // Every input the default validation rejects is tried again with every repair on
+  // (duplicates merged, zero-length segments dropped, segments split at points on them,
+  // overlaps merged, crossing constraints split): then it is either meshed, with each
+  // repair reported and a mesh that passes the invariant checker, or still rejected with
+  // a located message (self-intersecting loops are never repaired).
+  TEST_P(Corpus, RejectedInputsRetriedWithAllRepairs)
+  {
+    const CorpusCase  c    = GetParam();
+    const std::string name = base_name(c.file);
+    Domain            domain;
+    try
+      {
+        domain = c.folder == "earcut" ? test::load_earcut(c.file) : test::load_cdt_txt(c.file);
+        Domain              copy = domain;
+        std::vector<Repair> none;
+        validate_domain(copy, {}, none);
+        return; // valid as given: the test above meshes it
+      }
+    catch (const InputError &)
+      {
+        if (domain.points.empty())
+          return; // the loader rejected it: nothing to repair
+      }
+    MeshOptions options;
+    options.merge_duplicates = options.drop_zero_length = options.split_on_segment = options.merge_overlaps =
+      options.split_crossings = true;
+    const auto  t0 = std::chrono::steady_clock::now();
+    std::string outcome;
+    try
+      {
+        const Mesher mesher(domain, options);
+        EXPECT_FALSE(mesher.repairs().empty()) << name << ": rejected by default, accepted without a repair";
+        const double     h = mesher.domain().bounding_box().diagonal() / 40.0;
+        const MeshResult r = mesher.generate(UniformSizeField(h));
+        test::expect_valid(r.mesh, mesher.domain());
+        EXPECT_GT(r.mesh.n_triangles(), 0u);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "meshed after %zu repairs (first: %s): %zu triangles, min angle %.1f",
+                      mesher.repairs().size(), mesher.repairs().empty() ? "-" : mesher.repairs()[0].what.c_str(),
+                      r.mesh.n_triangles(), r.quality.min_angle_deg);
+        outcome = buf;
+      }
+    catch (const InputError &e)
+      {
+        outcome           = std::string("still rejected: ") + e.what();
+        const Location &l = e.location();
+        EXPECT_TRUE(l.loop >= 0 || l.segment >= 0 || l.vertex >= 0 || l.line >= 0 || l.where.has_value() ||
+                    !l.file.empty())
+          << name << ": the error does not say where: " << e.what();
+      }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("[corpus-repair] %-8s %-48s %6.3fs %s\n", c.folder.c_str(), name.c_str(), seconds, outcome.c_str());
+    EXPECT_LT(seconds, 30.0) << name << " took too long";
+  }
+
   INSTANTIATE_TEST_SUITE_P(External,
                            Corpus,
                            ::testing::ValuesIn(all_cases()),
-                           [](const ::testing::TestParamInfo<CorpusCase> &info) {
-                             std::string n = info.param.folder + "_" + base_name(info.param.file);
+                           [](const ::testing::TestParamInfo<CorpusCase> &param_info) {
+                             std::string n = param_info.param.folder + "_" + base_name(param_info.param.file);
                              for (char &ch : n)
                                if (!std::isalnum(static_cast<unsigned char>(ch)))
                                  ch = '_';

@@ -251,6 +251,10 @@ namespace afd
     ValidationOptions v;
     v.merge_duplicates = options_.merge_duplicates;
     v.tolerance        = options_.duplicate_tolerance;
+    v.drop_zero_length = options_.drop_zero_length;
+    v.split_on_segment = options_.split_on_segment;
+    v.merge_overlaps   = options_.merge_overlaps;
+    v.split_crossings  = options_.split_crossings;
     const auto t0 = Clock::now();
     validate_domain(domain_, v, repairs_);
     validation_seconds_ = seconds_since(t0);

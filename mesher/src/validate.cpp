@@ -560,6 +560,37 @@ namespace afd
         }
     }
 
+    enum class Side
+    {
+      outside,
+      inside,
+      on
+    };
+
+    /// Crossing number (A.2) with the exact orient2d deciding on which side of each
+    /// edge the point is, so points on the loop are reported as `on`.
+    Side point_in_loop(const Domain &d, const Loop &loop, Point p)
+    {
+      bool        inside = false;
+      const auto &v      = loop.vertices;
+      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+        {
+          const Point a = d.points[v[j]], b = d.points[v[i]];
+          if (on_segment(a, b, p))
+            return Side::on;
+          // Half-open rule on y: a vertex on the ray counts once.
+          if ((a.y > p.y) != (b.y > p.y))
+            {
+              // The edge crosses the horizontal line through p right of p iff p is
+              // left of the upward-oriented edge.
+              const int o = a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p);
+              if (o > 0)
+                inside = !inside;
+            }
+        }
+      return inside ? Side::inside : Side::outside;
+    }
+
     // ----- splitting repairs ---------------------------------------------------------
 
     /// Orders points lying on segment ab from a to b. Exact for points on the segment:
@@ -676,6 +707,54 @@ namespace afd
         }
     }
 
+    /// After splitting, a piece of boundary may be an edge of a hole loop and of
+    /// another loop (a hole running along the outer boundary or another hole for a
+    /// while), or twice an edge of one loop (a loop doubling back on itself): there is
+    /// no domain on one side, or on either, so the piece could not be in the mesh.
+    /// Rejected rather than meshed without it.
+    void check_shared_pieces(const Domain &d)
+    {
+      std::map<std::pair<VertexId, VertexId>, std::size_t> first_loop;
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          const auto &v = d.loops[l].vertices;
+          for (std::size_t i = 0; i < v.size(); ++i)
+            {
+              const VertexId p = v[i], q = v[(i + 1) % v.size()];
+              const auto [it, fresh] = first_loop.emplace(std::pair{std::min(p, q), std::max(p, q)}, l);
+              if (fresh)
+                continue;
+              const std::size_t k = it->second;
+              if (k != l && d.loops[k].kind == LoopKind::region && d.loops[l].kind == LoopKind::region)
+                continue; // an interface between two regions
+              if (k == l)
+                {
+                  // A spike: its two edges cancel in the crossing number, so a point
+                  // just beside it tells which side of the rest of the loop it is on.
+                  // Into the domain it is a dangling boundary (fine); out of it, nothing.
+                  const Point a = d.points[p], b = d.points[q], m = 0.5 * (a + b);
+                  const Point n{-(b.y - a.y) * 1e-6, (b.x - a.x) * 1e-6};
+                  const bool  inside = point_in_loop(d, d.loops[l], m + n) == Side::inside;
+                  if (inside == (d.loops[l].kind == LoopKind::region))
+                    continue;
+                }
+              Location where;
+              where.file  = d.source;
+              where.loop  = static_cast<int>(l);
+              where.where = d.points[p];
+              throw IntersectionError(
+                k == l ? "loop " + std::to_string(l) + " runs back along itself from " + format_point(d.points[p]) +
+                           " to " + format_point(d.points[q]) + " (a zero-width spike out of the domain); remove the spike"
+                       : (d.loops[l].kind == LoopKind::hole ? "hole loop " : "loop ") + std::to_string(l) +
+                           " runs along " + (d.loops[k].kind == LoopKind::hole ? "hole loop " : "loop ") +
+                           std::to_string(k) + " from " + format_point(d.points[p]) + " to " +
+                           format_point(d.points[q]) +
+                           ": there is no domain on one side of that piece; join the two loops into one",
+                where, -1, d.points[p]);
+            }
+        }
+    }
+
     /// The splitting repairs (split_on_segment, merge_overlaps, split_crossings), in
     /// rounds until nothing is left to split; what they cannot repair is left for
     /// check_crossings to report.
@@ -683,6 +762,7 @@ namespace afd
     {
       if (!options.split_on_segment && !options.merge_overlaps && !options.split_crossings)
         return;
+      bool changed = false;
       for (unsigned round = 0; round < options.max_repair_rounds; ++round)
         {
           const SegmentGrid grid = build_grid(d);
@@ -822,47 +902,19 @@ namespace afd
                 }
             }
           if (!any)
-            return;
+            break;
+          changed = true;
           apply_splits(d, splits);
           // Overlaps leave repeated pieces (dropped when merge_overlaps is on); new
           // crossing points may be near other points (merged only when asked).
           check_segments(d, options, repairs);
           check_duplicates(d, options, repairs);
         }
+      if (changed)
+        check_shared_pieces(d);
     }
 
     // ----- holes ---------------------------------------------------------------------
-
-    enum class Side
-    {
-      outside,
-      inside,
-      on
-    };
-
-    /// Crossing number (A.2) with the exact orient2d deciding on which side of each
-    /// edge the point is, so points on the loop are reported as `on`.
-    Side point_in_loop(const Domain &d, const Loop &loop, Point p)
-    {
-      bool        inside = false;
-      const auto &v      = loop.vertices;
-      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
-        {
-          const Point a = d.points[v[j]], b = d.points[v[i]];
-          if (on_segment(a, b, p))
-            return Side::on;
-          // Half-open rule on y: a vertex on the ray counts once.
-          if ((a.y > p.y) != (b.y > p.y))
-            {
-              // The edge crosses the horizontal line through p right of p iff p is
-              // left of the upward-oriented edge.
-              const int o = a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p);
-              if (o > 0)
-                inside = !inside;
-            }
-        }
-      return inside ? Side::inside : Side::outside;
-    }
 
     BoundingBox loop_box(const Domain &d, const Loop &loop)
     {

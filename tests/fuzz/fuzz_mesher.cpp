@@ -1,0 +1,59 @@
+// libFuzzer target: the whole pipeline on random polygons. The bytes give the options
+// (repairs on or off, h) and then vertices on a 256 × 256 grid (so collinear runs,
+// duplicates, touching and crossing edges are frequent): the first loop is the outer
+// boundary, a 0xFF byte starts a hole loop, 0xFE an interior constraint. Every input is
+// meshed (and the mesh must pass the invariant checker) or rejected with an afd::Error.
+#include <afd/mesh_check.h>
+#include <afd/mesher.h>
+
+#include "fuzz_common.h"
+
+#include <vector>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size)
+{
+  if (size < 8)
+    return 0;
+  const std::uint8_t flags = data[0];
+  const double       h     = 256.0 / (4 + data[1] % 28);
+  afd::MeshOptions   options;
+  options.merge_duplicates = flags & 1;
+  options.drop_zero_length = flags & 2;
+  options.split_on_segment = flags & 4;
+  options.merge_overlaps   = flags & 8;
+  options.split_crossings  = flags & 16;
+  options.max_elements     = 20000; // bounded work per input
+
+  std::vector<std::vector<afd::Point>> loops(1), polylines;
+  std::vector<afd::Point>             *current = &loops.back();
+  for (std::size_t i = 2; i + 1 < size; i += 2)
+    {
+      if (data[i] == 0xFF || data[i] == 0xFE)
+        {
+          if (data[i] == 0xFF)
+            loops.emplace_back(), current = &loops.back();
+          else
+            polylines.emplace_back(), current = &polylines.back();
+          --i; // a marker is one byte
+          continue;
+        }
+      current->push_back({double(data[i]), double(data[i + 1])});
+    }
+  try
+    {
+      afd::DomainBuilder builder("fuzz");
+      for (std::size_t l = 0; l < loops.size(); ++l)
+        builder.add_loop(loops[l], l == 0 ? afd::LoopKind::region : afd::LoopKind::hole, 0);
+      for (const auto &p : polylines)
+        builder.add_polyline(p);
+      const afd::Mesher     mesher(builder.build(), options);
+      const afd::MeshResult r = mesher.generate(afd::UniformSizeField(h));
+      const std::vector<std::string> problems = afd::check_mesh(r.mesh, mesher.domain());
+      if (!problems.empty())
+        afd::fuzz::fail("invalid mesh: " + problems.front());
+    }
+  catch (const afd::Error &)
+    {
+    }
+  return 0;
+}
