@@ -42,7 +42,6 @@ namespace
     std::optional<std::size_t> max_elements;
     bool                     merge_duplicates = false;
     std::vector<std::string> repairs; ///< --repair: names of validation repairs to apply
-    std::vector<std::string> repairs; ///< --repair: names of validation repairs to apply
     std::optional<unsigned>  improvement_rounds;
     std::optional<unsigned>  equilateral_iterations;
     std::optional<double>    min_angle;
@@ -71,20 +70,6 @@ namespace
       mo.max_elements = *args.max_elements;
     if (args.merge_duplicates)
       mo.merge_duplicates = true;
-    for (const std::string &r : args.repairs)
-      {
-        const bool all = r == "all";
-        if (all || r == "duplicates")
-          mo.merge_duplicates = true;
-        if (all || r == "zero-length")
-          mo.drop_zero_length = true;
-        if (all || r == "on-segment")
-          mo.split_on_segment = true;
-        if (all || r == "overlaps")
-          mo.merge_overlaps = true;
-        if (all || r == "crossings")
-          mo.split_crossings = true;
-      }
     for (const std::string &r : args.repairs)
       {
         const bool all = r == "all";
@@ -227,12 +212,6 @@ int main(int argc, char **argv)
   app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")->check(CLI::Range(0.3, 0.99));
   app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles");
   app.add_flag("--merge-duplicates", args.merge_duplicates, "Merge (near-)duplicate input points instead of failing");
-  app.add_option("--repair", args.repairs,
-                 "Repairs of the input instead of failing, comma-separated: duplicates, zero-length, on-segment "
-                 "(split segments at points on them), overlaps (merge collinear overlaps), crossings (split "
-                 "crossing constraints), all; each applied repair is reported")
-    ->delimiter(',')
-    ->check(CLI::IsMember({"duplicates", "zero-length", "on-segment", "overlaps", "crossings", "all"}));
   app.add_option("--repair", args.repairs,
                  "Repairs of the input instead of failing, comma-separated: duplicates, zero-length, on-segment "
                  "(split segments at points on them), overlaps (merge collinear overlaps), crossings (split "

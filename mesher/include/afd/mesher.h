@@ -62,14 +62,6 @@ namespace afd
     bool split_on_segment = false;
     bool merge_overlaps   = false;
     bool split_crossings  = false;
-    /// The other repairs of validation (ValidationOptions in validate.h), each off by
-    /// default and reported in MeshResult::repairs: drop zero-length segments, split
-    /// segments at input points on their interior, merge overlapping collinear
-    /// segments, split crossing interior constraints at their crossing.
-    bool drop_zero_length = false;
-    bool split_on_segment = false;
-    bool merge_overlaps   = false;
-    bool split_crossings  = false;
     /// Progress on stderr: stage name and percentage.
     std::function<void(const std::string &stage, double fraction)> progress;
   };
