@@ -16,6 +16,16 @@ using namespace afd;
 
 namespace
 {
+  // The paper's smoothing alone (eq. (9) passes, no equilateral passes, boundary nodes
+  // fixed): what most tests here examine.
+  SmoothingOptions paper_options()
+  {
+    SmoothingOptions o;
+    o.equilateral_iterations = 0;
+    o.slide_boundary         = false;
+    return o;
+  }
+
   /// n × n cells on the unit square, each cut along a diagonal (alternating, so
   /// that the mesh is not trivially Delaunay after perturbation); border edges
   /// constrained, border vertices flagged. Interior vertices moved by up to
@@ -153,7 +163,7 @@ TEST(Smooth, ImprovesAPerturbedGrid)
       expect_positive(m);
       const Mesh   before    = m;
       const double q_before  = mean_quality(m);
-      SmoothingOptions options;
+      SmoothingOptions options = paper_options();
       options.flips = flips;
       const SmoothingReport report = smooth(m, options);
       EXPECT_GE(report.iterations, 1u);
@@ -187,7 +197,7 @@ TEST(Smooth, StopsWhenTheNodesStopMoving)
 {
   // Run to convergence; a second call then finds nothing to do after one pass.
   Mesh             m = perturbed_grid(8, 0.25, 1);
-  SmoothingOptions options;
+  SmoothingOptions options = paper_options();
   options.flips          = false; // the converged grid has co-circular quads
   options.max_iterations = 500;
   options.tolerance      = 1e-6;
@@ -217,7 +227,7 @@ TEST(Smooth, RejectsAMoveThatWouldInvert)
   const AreaCentroid c       = polygon_area_centroid(dart, 4);
   ASSERT_LT(orient2d(c.centroid, m.points[2], m.points[3]), 0) << "the naive move would not invert";
 
-  SmoothingOptions options;
+  SmoothingOptions options = paper_options();
   options.flips = false;
   const SmoothingReport report = smooth(m, options);
   EXPECT_GE(report.n_rejected, 1u);
@@ -234,7 +244,7 @@ TEST(Smooth, HalfMoveIsTriedBeforeGivingUp)
   m.vertex_flags = {0, vertex_boundary, vertex_boundary, vertex_boundary, vertex_boundary};
   m.triangles    = {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1};
   compute_neighbors(m);
-  SmoothingOptions options;
+  SmoothingOptions options = paper_options();
   options.flips            = false;
   options.max_iterations   = 1;
   options.keep_worst_shape = false; // the half move is valid but narrows the notch triangles
@@ -294,7 +304,7 @@ TEST(Smooth, FlipsKeepConstraintsAndDelaunay)
 {
   Mesh m = perturbed_grid(20, 0.3, 11);
   const auto before = constrained_pairs(m);
-  SmoothingOptions options;
+  SmoothingOptions options = paper_options();
   const SmoothingReport report = smooth(m, options);
   EXPECT_GT(report.n_flips, 0u);
   expect_positive(m);
@@ -322,11 +332,60 @@ TEST(Smooth, WorstShapeNeverGetsWorse)
     {
       Mesh             m = perturbed_grid(10, 0.35, seed);
       const double     before = worst(m);
-      SmoothingOptions options;
+      SmoothingOptions options = paper_options();
       options.flips = false;
       smooth(m, options);
       ASSERT_LT(before, 0.8);
       EXPECT_GE(worst(m), before);
       expect_positive(m);
     }
+}
+
+TEST(Smooth, EquilateralPassesImproveOnThePaperSmoothing)
+{
+  Mesh                   paper = perturbed_grid(16, 0.35, 7);
+  Mesh                   both  = paper;
+  const SmoothingOptions p     = paper_options();
+  SmoothingOptions       e     = paper_options();
+  e.equilateral_iterations     = 8;
+  smooth(paper, p);
+  const SmoothingReport r = smooth(both, e);
+  EXPECT_GT(r.iterations, p.max_iterations);
+  expect_positive(both);
+  expect_consistent(both);
+  EXPECT_LT(mean_quality(both), mean_quality(paper));
+}
+
+TEST(Smooth, BoundaryNodesSlideAlongTheirSegmentOnly)
+{
+  // The bottom edge (y = 0) of the grid is one input segment from (0,0) to (1,0),
+  // with its inner nodes bunched to the left: sliding spreads them out, on the line.
+  Mesh      m = perturbed_grid(8, 0.0, 1);
+  const int n = 8;
+  for (int i = 1; i < n; ++i)
+    m.points[i].x = 0.5 * i / n + 0.02 * i * i / n;
+  m.vertex_flags[0] |= vertex_input;
+  m.vertex_flags[n] |= vertex_input;
+  for (int i = 0; i < n; ++i)
+    m.boundary_edges.push_back({VertexId(i), VertexId(i + 1), 0, 1});
+  const std::vector<Point> before = m.points;
+  SmoothingOptions         o      = paper_options();
+  o.slide_boundary                = true;
+  o.equilateral_iterations        = 4;
+  smooth(m, o);
+  expect_positive(m);
+  double moved = 0.0;
+  for (int i = 1; i < n; ++i)
+    {
+      EXPECT_EQ(m.points[i].y, 0.0) << "node " << i << " left its segment";
+      EXPECT_GT(m.points[i].x, m.points[i - 1].x);
+      moved += std::abs(m.points[i].x - before[i].x);
+    }
+  EXPECT_GT(moved, 0.01);
+  EXPECT_EQ(m.points[0], before[0]);
+  EXPECT_EQ(m.points[n], before[n]);
+  // The other sides are not segments of the list: their nodes stay.
+  for (VertexId v = n + 1; v < m.n_vertices(); ++v)
+    if (m.vertex_flags[v] & vertex_boundary)
+      EXPECT_EQ(m.points[v], before[v]);
 }

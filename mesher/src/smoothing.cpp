@@ -104,6 +104,63 @@ namespace afd
           }
       return fixed;
     }
+
+    /// A node that may slide along a straight input segment: the line p0 + t d through
+    /// the segment's input end points, and the node's two neighbours on the segment.
+    struct Slide
+    {
+      Point    p0, d;
+      VertexId a = invalid_index, b = invalid_index;
+    };
+
+    /// Slide lines for the boundary nodes strictly inside straight input segments (not
+    /// input points, not on curves, exactly two boundary edges, both of one segment).
+    std::vector<Slide> slide_lines(const Mesh &mesh)
+    {
+      const std::size_t nv = mesh.n_vertices();
+      std::vector<Slide> slide(nv);
+      if (mesh.boundary_edges.empty() || mesh.vertex_flags.size() != nv)
+        return slide;
+      SegmentId n_seg = 0;
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        n_seg = std::max(n_seg, e.segment + 1);
+      // The two input end points of each segment's chain.
+      std::vector<Point>       end(2 * static_cast<std::size_t>(n_seg));
+      std::vector<std::uint8_t> n_end(n_seg, 0);
+      std::vector<std::uint8_t> degree(nv, 0);
+      std::vector<SegmentId>    seg(nv, invalid_index);
+      std::vector<std::uint8_t> mixed(nv, 0);
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        for (VertexId v : {e.a, e.b})
+          {
+            if (mesh.vertex_flags[v] & vertex_input)
+              {
+                if (n_end[e.segment] < 2)
+                  end[2 * e.segment + n_end[e.segment]] = mesh.points[v];
+                ++n_end[e.segment];
+              }
+            degree[v] = static_cast<std::uint8_t>(std::min(degree[v] + 1, 3));
+            if (seg[v] != invalid_index && seg[v] != e.segment)
+              mixed[v] = 1;
+            seg[v] = e.segment;
+          }
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        for (int side = 0; side < 2; ++side)
+          {
+            const VertexId v = side == 0 ? e.a : e.b, other = side == 0 ? e.b : e.a;
+            if (degree[v] != 2 || mixed[v] || (mesh.vertex_flags[v] & vertex_input) || n_end[e.segment] != 2 ||
+                (!mesh.vertex_curve.empty() && mesh.vertex_curve[v] != invalid_index))
+              continue;
+            Slide &sl = slide[v];
+            sl.p0     = end[2 * e.segment];
+            sl.d      = end[2 * e.segment + 1] - end[2 * e.segment];
+            (sl.a == invalid_index ? sl.a : sl.b) = other;
+          }
+      for (Slide &sl : slide)
+        if (sl.b == invalid_index)
+          sl.a = invalid_index;
+      return slide;
+    }
   } // namespace
 
   AreaCentroid polygon_area_centroid(const Point *vertices, std::size_t n)
@@ -217,9 +274,13 @@ namespace afd
     SmoothingReport report;
     if (mesh.neighbors.size() != mesh.triangles.size())
       compute_neighbors(mesh);
-    const std::vector<std::uint8_t> fixed = fixed_vertices(mesh);
-    const std::size_t               nv    = mesh.n_vertices();
-    auto                           &pts   = mesh.points;
+    std::vector<std::uint8_t> fixed = fixed_vertices(mesh);
+    const std::size_t         nv    = mesh.n_vertices();
+    auto                     &pts   = mesh.points;
+    const std::vector<Slide>  slide = options.slide_boundary ? slide_lines(mesh) : std::vector<Slide>{};
+    for (VertexId v = 0; v < slide.size(); ++v)
+      if (slide[v].a != invalid_index)
+        fixed[v] = 0;
 
     VertexTriangles           adjacency;
     std::vector<StarTriangle> star; // scratch, reused for every vertex
@@ -288,6 +349,7 @@ namespace afd
                 continue;
               }
             const double floor_area = std::min(min_area, sliver_fraction * mean_length * mean_length);
+            const double den_scale  = mean_length * mean_length;
             // The worst shape (mean ratio) of the star now, computed only when a moved
             // triangle falls below good_shape: most moves never need it.
             double worst_shape = -1.0;
@@ -312,7 +374,10 @@ namespace afd
                 {
                   const Point  u = pts[st.b] - q, w = pts[st.c] - q, e = pts[st.c] - pts[st.b];
                   const double twice_area = cross(u, w);
-                  if (orient2d(q, pts[st.b], pts[st.c]) <= 0 || 0.5 * twice_area < floor_area)
+                  if (0.5 * twice_area < floor_area)
+                    return Verdict::inverts;
+                  // Far above round-off the floating sign is right; near it, ask exactly.
+                  if (twice_area < 1e-10 * den_scale && orient2d(q, pts[st.b], pts[st.c]) <= 0)
                     return Verdict::inverts;
                   if (options.keep_worst_shape && !worse)
                     {
@@ -323,6 +388,17 @@ namespace afd
                 }
               return worse ? Verdict::worse : Verdict::accept;
             };
+            if (!slide.empty() && slide[v].a != invalid_index)
+              {
+                // A node inside a straight input segment slides along it: the target is
+                // projected on the segment and kept between its two neighbours there.
+                const Slide &sl  = slide[v];
+                const double dd  = dot(sl.d, sl.d);
+                const double ta  = dot(pts[sl.a] - sl.p0, sl.d) / dd, tb = dot(pts[sl.b] - sl.p0, sl.d) / dd;
+                const double lo  = std::min(ta, tb), hi = std::max(ta, tb), margin = 0.25 * (hi - lo);
+                const double t   = std::clamp(dot(p + target - sl.p0, sl.d) / dd, lo + margin, hi - margin);
+                target           = sl.p0 + t * sl.d - p;
+              }
             Point         moved = target;
             const Verdict full  = judge(p + moved);
             if (full != Verdict::accept)
@@ -339,7 +415,11 @@ namespace afd
           }
         ++report.iterations;
         report.last_max_move = max_move;
-        if (options.flips)
+        // Flips after every other pass and after the last: moves are small after the
+        // first passes, and a flip pass costs as much as a smoothing pass.
+        const bool last_pass = pass + 1 == n_passes || (pass + 1 == options.max_iterations &&
+                                                         options.equilateral_iterations == 0);
+        if (options.flips && (pass % 2 == 0 || last_pass))
           {
             const std::size_t n_flips = flip_to_delaunay(mesh);
             report.n_flips += n_flips;

@@ -9,9 +9,10 @@ namespace afd
 {
   struct SmoothingOptions
   {
-    /// Passes (the paper found three to four sufficient; on the shipped examples 4 and 8
-    /// passes give mean f_T within 0.015 of each other).
-    unsigned max_iterations = 8;
+    /// Passes of eq. (9) (the paper found three to four sufficient). Followed by the
+    /// equilateral passes below, two are enough: more of eq. (9) only drifts nodes of
+    /// graded meshes towards the larger elements.
+    unsigned max_iterations = 2;
     /// Stop when the largest move is below this fraction of the local edge length.
     double tolerance = 1e-3;
     /// Restore the (constrained) Delaunay property by edge flips between passes.
@@ -24,7 +25,10 @@ namespace afd
     /// Passes after those of eq. (9) that move each node to the mean of the apexes of
     /// the equilateral triangles on the opposite edges of its star (0 = the paper's
     /// smoothing alone).
-    unsigned equilateral_iterations = 6;
+    unsigned equilateral_iterations = 8;
+    /// Boundary nodes strictly inside straight input segments slide along their
+    /// segment (input points and nodes on curves never move).
+    bool slide_boundary = true;
   };
 
   struct SmoothingReport
