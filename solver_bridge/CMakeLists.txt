@@ -30,6 +30,8 @@ target_link_libraries(afd_solver_bridge afd_bridge_core)
 set_target_properties(afd_solver_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME solver_bridge)
 
 if(AFD_BUILD_TESTS)
+  # This directory is added before the top level's enable_testing().
+  enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
   # A separate binary: the core suite (afd_tests) builds without deal.II.

@@ -1,0 +1,544 @@
+/// @file main.cpp
+/// Poisson's equation on the L-shaped domain Ω = (−1,1)² \ [0,1)×(−1,0] with the exact
+/// singular solution u = r^{2/3} sin(2θ/3): adaptive REMESHING with afdmesh against
+/// deal.II's own adaptive refinement.
+///
+/// The story. −Δu = 0 in Ω, u = r^{2/3} sin(2θ/3) on ∂Ω. The gradient of u is infinite
+/// at the re-entrant corner, so uniform meshes converge slowly: the H1 error falls
+/// like n_dofs^{-1/3} instead of the n_dofs^{-1/2} linear elements achieve on smooth
+/// solutions. Adaptivity restores the optimal rate by grading the mesh towards the
+/// corner. Four methods are compared:
+///
+/// - `remesh_tri`: afd::AdaptiveLoop. Each cycle solves on a fresh triangle mesh
+///   (afdmesh's advancing front / Delaunay mesher), estimates the error with the
+///   Zienkiewicz–Zhu recovery estimator, turns the per-cell errors into new element
+///   sizes at the cell centroids (equidistribution, Li & Bettess), and remeshes the
+///   whole domain from those density points. Boundary values are rebuilt from the
+///   geometry's markers on every mesh; the previous solution is transferred.
+/// - `remesh_quad`: the same loop on the mesher's all-quad meshes (§5: triangles
+///   merged into quads by a matching, then every cell split through its midpoints).
+/// - `remesh_quad_split`: all-quad meshes made by splitting each triangle into three
+///   quads (afd::split_into_quads), for comparison.
+/// - `dealii_refine`: deal.II's step-6 recipe on quads: Kelly's estimator,
+///   GridRefinement::refine_and_coarsen_fixed_fraction, hanging nodes.
+/// - `uniform`: afdmesh's triangle meshes of uniform size, h/√2 per cycle.
+///
+/// Output (in --out DIR): convergence.csv with the columns
+/// `method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds`, summary.txt
+/// (fitted rates and the degrees of freedom each method needs for a given error),
+/// convergence.svg (log–log H1 error against n_dofs), and mesh_<method>.svg, the
+/// mesh of a cycle with about 3000 cells.
+///
+/// What to expect (Release build, 2 cores): the adaptive methods fit slopes of about
+/// −0.5, uniform about −1/3; see summary.txt.
+///
+/// `--benchmark-transfer` times the transfer of a field to scattered points:
+/// afd::FieldEvaluator against deal.II's RemotePointEvaluation + VectorTools::point_values.
+
+#include <afd/error_estimators/recovery_estimator.h>
+#include <afd/quads.h>
+#include <afd/solver_bridge/adaptive_loop.h>
+#include <afd/solver_bridge/dealii_mesh.h>
+#include <afd/solver_bridge/field_transfer.h>
+
+#include <deal.II/base/function.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/mpi_remote_point_evaluation.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_refinement.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/numerics/vector_tools_evaluate.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+  using Clock = std::chrono::steady_clock;
+  /// Process CPU time (all threads): the benchmark's measure, robust to other load on
+  /// the machine.
+  double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+  double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+  /// u = r^{2/3} sin(2θ/3), θ ∈ [0, 3π/2] from the positive x axis.
+  class Singular : public dealii::Function<2>
+  {
+  public:
+    static double angle(const dealii::Point<2> &p)
+    {
+      const double t = std::atan2(p[1], p[0]);
+      return t < 0 ? t + 2 * M_PI : t;
+    }
+    double value(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      return std::pow(p.norm(), 2.0 / 3.0) * std::sin(2.0 * angle(p) / 3.0);
+    }
+    dealii::Tensor<1, 2> gradient(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      const double t = angle(p), r = std::max(p.norm(), 1e-300);
+      // ∂u/∂r and (1/r) ∂u/∂θ, both (2/3) r^{-1/3} times a sine or cosine.
+      const double         ur = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::sin(2 * t / 3);
+      const double         ut = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::cos(2 * t / 3);
+      dealii::Tensor<1, 2> g;
+      g[0] = ur * std::cos(t) - ut * std::sin(t);
+      g[1] = ur * std::sin(t) + ut * std::cos(t);
+      return g;
+    }
+  };
+
+  /// The L-shape for afdmesh, one boundary marker per side (1..6).
+  afd::Domain l_shape()
+  {
+    afd::DomainBuilder builder("L-shape");
+    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, afd::LoopKind::region, 0,
+                     {1, 2, 3, 4, 5, 6});
+    return builder.build();
+  }
+  const std::set<dealii::types::boundary_id> all_sides = {0, 1, 2, 3, 4, 5, 6};
+
+  struct Row
+  {
+    std::string method;
+    unsigned    cycle   = 0;
+    std::size_t n_cells = 0, n_dofs = 0;
+    double      h1 = 0, l2 = 0, estimate = 0, seconds = 0;
+  };
+
+  /// The mesh as an SVG picture (cells outlined, triangles and quads alike).
+  void write_mesh_svg(const dealii::Triangulation<2> &tria, const std::string &path, const std::string &title)
+  {
+    const double  size = 800, margin = 20, scale = (size - 2 * margin) / 2.0;
+    std::ofstream out(path);
+    out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size << "\" height=\"" << size + 30
+        << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"" << margin
+        << "\" y=\"20\" font-family=\"sans-serif\" font-size=\"16\">" << title << "</text>\n"
+        << "<g transform=\"translate(0,30)\" fill=\"#dde8f4\" stroke=\"#1f3b5a\" stroke-width=\"0.4\">\n";
+    out << std::fixed << std::setprecision(2);
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        // deal.II's quad vertices are lexicographic: draw them in the order 0 1 3 2.
+        const std::vector<unsigned> order =
+          cell->n_vertices() == 3 ? std::vector<unsigned>{0, 1, 2} : std::vector<unsigned>{0, 1, 3, 2};
+        out << "<polygon points=\"";
+        for (const unsigned v : order)
+          out << margin + (cell->vertex(v)[0] + 1) * scale << ',' << margin + (1 - cell->vertex(v)[1]) * scale << ' ';
+        out << "\"/>\n";
+      }
+    out << "</g>\n</svg>\n";
+  }
+
+  /// Least-squares slope of log(h1) against log(n_dofs) over the last `n` rows.
+  double fitted_slope(const std::vector<Row> &rows, std::size_t n)
+  {
+    n = std::min(n, rows.size());
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t i = rows.size() - n; i < rows.size(); ++i)
+      {
+        const double x = std::log(double(rows[i].n_dofs)), y = std::log(rows[i].h1);
+        sx += x, sy += y, sxx += x * x, sxy += x * y;
+      }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  }
+
+  /// n_dofs a method needs for H1 error e (log–log interpolation; NaN outside its range).
+  double dofs_at_error(const std::vector<Row> &rows, double e)
+  {
+    for (std::size_t i = 1; i < rows.size(); ++i)
+      {
+        const double e0 = rows[i - 1].h1, e1 = rows[i].h1;
+        if ((e0 - e) * (e1 - e) <= 0 && e0 != e1)
+          {
+            const double s = (std::log(e) - std::log(e0)) / (std::log(e1) - std::log(e0));
+            return std::exp(std::log(double(rows[i - 1].n_dofs)) +
+                            s * (std::log(double(rows[i].n_dofs)) - std::log(double(rows[i - 1].n_dofs))));
+          }
+      }
+    return std::nan("");
+  }
+
+  // --- the four methods --------------------------------------------------------------
+
+  /// Our loop: remesh from density points each cycle.
+  struct LoopSettings
+  {
+    double   growth    = 1.8;
+    unsigned n_nearest = 4;
+    double   max_refine = 4.0;
+  };
+
+  /// How the remeshing loop makes its cells.
+  enum class Cells
+  {
+    triangles,     ///< the mesher's triangles
+    mesher_quads,  ///< the mesher's all-quad meshes (§5: merged pairs, then every cell split)
+    split_quads    ///< the mesher's triangles, each split into three quads
+  };
+
+  std::vector<Row> run_remesh(const std::string &method, Cells cells, std::size_t max_cells,
+                              const std::string &out_dir, const LoopSettings &settings)
+  {
+    afd::AdaptiveLoopOptions options;
+    options.initial_h  = 0.25;
+    options.max_cycles = 30;
+    options.growth     = settings.growth;
+    options.density.n_nearest = settings.n_nearest;
+    options.sizing.max_refine = settings.max_refine;
+    options.max_cells  = max_cells;
+    if (cells == Cells::split_quads)
+      options.post_process = [](afd::Mesh m) { return afd::split_into_quads(m); };
+    afd::MeshOptions mesh_options;
+    if (cells == Cells::mesher_quads)
+      mesh_options.quads.kind = afd::ElementKind::quads;
+    afd::AdaptiveLoop loop(l_shape(), options, mesh_options);
+
+    std::vector<Row> rows;
+    double           picture_cells = 0;
+    const Singular   exact;
+    loop.run(
+      [&](const afd::CycleInput &in) {
+        // Boundary ids come from the geometry's markers, so the Dirichlet data are
+        // exact on every new mesh; nothing is interpolated from the old one.
+        dealii::Triangulation<2> tria;
+        afd::to_dealii(*in.mesh, tria);
+        const afd::NodalSpace space(tria);
+        const auto            u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+        const auto            e = afd::compute_errors(space, u, exact);
+        Row                   row;
+        row.method  = method;
+        row.cycle   = in.cycle;
+        row.n_cells = tria.n_active_cells();
+        row.n_dofs  = space.n_dofs();
+        row.h1      = e.h1;
+        row.l2      = e.l2;
+        rows.push_back(row);
+        if (std::abs(double(row.n_cells) - 3000) < std::abs(picture_cells - 3000))
+          {
+            picture_cells = double(row.n_cells);
+            write_mesh_svg(tria, out_dir + "/mesh_" + method + ".svg",
+                           method + ", cycle " + std::to_string(in.cycle) + ", " + std::to_string(row.n_cells) + " cells");
+          }
+        afd::CycleSolution sol;
+        sol.nodal = space.to_nodal(u);
+        return sol;
+      },
+      [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
+        rows.back().estimate = report.estimate;
+        rows.back().seconds  = report.mesh_seconds + report.solve_seconds + report.estimate_seconds +
+                              report.transfer_seconds;
+      });
+    return rows;
+  }
+
+  /// The L-shape as three unit squares for deal.II.
+  void coarse_l_shape(dealii::Triangulation<2> &tria)
+  {
+    const std::vector<dealii::Point<2>> v = {{-1, -1}, {0, -1}, {-1, 0}, {0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    std::vector<dealii::CellData<2>>    cells(3);
+    const unsigned                      ids[3][4] = {{0, 1, 2, 3}, {2, 3, 5, 6}, {3, 4, 6, 7}};
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < 4; ++k)
+        cells[c].vertices[k] = ids[c][k];
+    tria.create_triangulation(v, cells, dealii::SubCellData());
+  }
+
+  /// deal.II's step-6 recipe: Kelly + fixed-fraction marking + hanging nodes.
+  std::vector<Row> run_dealii_refine(std::size_t max_cells, const std::string &out_dir)
+  {
+    dealii::Triangulation<2> tria;
+    coarse_l_shape(tria);
+    tria.refine_global(2);
+    const Singular   exact;
+    std::vector<Row> rows;
+    double           picture_cells = 0;
+    for (unsigned cycle = 0; cycle < 40; ++cycle)
+      {
+        const auto            t0 = Clock::now();
+        const afd::NodalSpace space(tria);
+        const auto            u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+        const auto            kelly = afd::kelly_cell_error(space, u);
+        const double          seconds = seconds_since(t0);
+        const auto            e = afd::compute_errors(space, u, exact);
+        double                sum = 0;
+        for (const double k : kelly)
+          sum += k * k;
+        rows.push_back({"dealii_refine", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, std::sqrt(sum), 0});
+        if (std::abs(double(tria.n_active_cells()) - 3000) < std::abs(picture_cells - 3000))
+          {
+            picture_cells = double(tria.n_active_cells());
+            write_mesh_svg(tria, out_dir + "/mesh_dealii_refine.svg",
+                           "dealii_refine, cycle " + std::to_string(cycle) + ", " +
+                             std::to_string(tria.n_active_cells()) + " cells");
+          }
+        if (tria.n_active_cells() >= max_cells)
+          {
+            rows.back().seconds = seconds;
+            break;
+          }
+        const auto t1 = Clock::now();
+        dealii::Vector<float> indicators(kelly.begin(), kelly.end());
+        // Refine the cells holding 60% of the estimated error, coarsen those holding
+        // the last 3% (Dörfler marking; step-6's fractions are 0.3/0.03 of the cells).
+        dealii::GridRefinement::refine_and_coarsen_fixed_fraction(tria, indicators, 0.6, 0.03);
+        tria.execute_coarsening_and_refinement();
+        rows.back().seconds = seconds + seconds_since(t1);
+      }
+    return rows;
+  }
+
+  /// Uniform afdmesh triangle meshes, h divided by √2 each cycle.
+  std::vector<Row> run_uniform(std::size_t max_cells, const std::string &)
+  {
+    const afd::Mesher mesher(l_shape());
+    const Singular    exact;
+    std::vector<Row>  rows;
+    double            h = 0.25;
+    for (unsigned cycle = 0;; ++cycle, h /= std::sqrt(2.0))
+      {
+        const auto      t0   = Clock::now();
+        const afd::Mesh mesh = mesher.generate(afd::UniformSizeField(h)).mesh;
+        dealii::Triangulation<2> tria;
+        afd::to_dealii(mesh, tria);
+        const afd::NodalSpace space(tria);
+        const auto            u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+        const auto estimate = afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh), space.to_nodal(u)).global_error;
+        const double seconds = seconds_since(t0);
+        const auto   e       = afd::compute_errors(space, u, exact);
+        rows.push_back({"uniform", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, estimate, seconds});
+        if (tria.n_active_cells() >= max_cells)
+          break;
+      }
+    return rows;
+  }
+
+  // --- the convergence plot ----------------------------------------------------------
+
+  void write_convergence_svg(const std::map<std::string, std::vector<Row>> &runs, const std::string &path)
+  {
+    double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
+    for (const auto &[name, rows] : runs)
+      for (const Row &r : rows)
+        {
+          xmin = std::min(xmin, double(r.n_dofs)), xmax = std::max(xmax, double(r.n_dofs));
+          ymin = std::min(ymin, r.h1), ymax = std::max(ymax, r.h1);
+        }
+    const double lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax));
+    const double ly0 = std::floor(std::log10(ymin)), ly1 = std::ceil(std::log10(ymax));
+    const double W = 720, H = 520, L = 80, R = 180, T = 30, B = 60;
+    auto         px = [&](double x) { return L + (std::log10(x) - lx0) / (lx1 - lx0) * (W - L - R); };
+    auto         py = [&](double y) { return T + (ly1 - std::log10(y)) / (ly1 - ly0) * (H - T - B); };
+    std::ofstream out(path);
+    out << std::fixed << std::setprecision(2);
+    out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+        << "\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+    for (double e = lx0; e <= lx1; ++e)
+      out << "<line x1=\"" << px(std::pow(10, e)) << "\" y1=\"" << T << "\" x2=\"" << px(std::pow(10, e)) << "\" y2=\""
+          << H - B << "\" stroke=\"#ddd\"/><text x=\"" << px(std::pow(10, e)) - 14 << "\" y=\"" << H - B + 18
+          << "\">1e" << int(e) << "</text>\n";
+    for (double e = ly0; e <= ly1; ++e)
+      out << "<line x1=\"" << L << "\" y1=\"" << py(std::pow(10, e)) << "\" x2=\"" << W - R << "\" y2=\""
+          << py(std::pow(10, e)) << "\" stroke=\"#ddd\"/><text x=\"" << L - 40 << "\" y=\"" << py(std::pow(10, e)) + 4
+          << "\">1e" << int(e) << "</text>\n";
+    out << "<text x=\"" << (W - R) / 2 << "\" y=\"" << H - 15 << "\">n_dofs</text>\n<text x=\"10\" y=\"" << T - 10
+        << "\">H1 error |u - u_h|</text>\n";
+    const std::map<std::string, std::string> colour = {
+      {"remesh_tri", "#d62728"}, {"remesh_quad", "#ff7f0e"}, {"remesh_quad_split", "#2ca02c"},
+      {"dealii_refine", "#1f77b4"}, {"uniform", "#7f7f7f"}};
+    int legend = 0;
+    for (const auto &[name, rows] : runs)
+      {
+        const std::string c = colour.count(name) ? colour.at(name) : "black";
+        out << "<polyline fill=\"none\" stroke=\"" << c << "\" stroke-width=\"2\" points=\"";
+        for (const Row &r : rows)
+          out << px(double(r.n_dofs)) << ',' << py(r.h1) << ' ';
+        out << "\"/>\n";
+        for (const Row &r : rows)
+          out << "<circle cx=\"" << px(double(r.n_dofs)) << "\" cy=\"" << py(r.h1) << "\" r=\"3\" fill=\"" << c << "\"/>\n";
+        out << "<line x1=\"" << W - R + 15 << "\" y1=\"" << T + 20 + 20 * legend << "\" x2=\"" << W - R + 40 << "\" y2=\""
+            << T + 20 + 20 * legend << "\" stroke=\"" << c << "\" stroke-width=\"2\"/><text x=\"" << W - R + 45
+            << "\" y=\"" << T + 24 + 20 * legend << "\">" << name << "</text>\n";
+        ++legend;
+      }
+    // Reference slopes −1/2 and −1/3 through the first point of the first method.
+    const Row &r0 = runs.begin()->second.front();
+    for (const double s : {-0.5, -1.0 / 3.0})
+      {
+        const double x1 = xmax, y1 = r0.h1 * std::pow(x1 / double(r0.n_dofs), s);
+        out << "<line x1=\"" << px(double(r0.n_dofs)) << "\" y1=\"" << py(r0.h1) << "\" x2=\"" << px(x1) << "\" y2=\""
+            << py(y1) << "\" stroke=\"black\" stroke-dasharray=\"5,4\"/><text x=\"" << px(x1) + 4 << "\" y=\""
+            << py(y1) + 4 << "\">slope " << (s == -0.5 ? "-1/2" : "-1/3") << "</text>\n";
+      }
+    out << "</svg>\n";
+  }
+
+  // --- the transfer benchmark --------------------------------------------------------
+
+  /// Times one transfer to `points`: deal.II's RemotePointEvaluation (set-up and
+  /// evaluation, then evaluation alone with the cache reused) against
+  /// afd::FieldEvaluator (locator set-up and evaluation), on an all-quad mesh with
+  /// FE_Q(1) and MappingQ(1), the case RemotePointEvaluation covers.
+  void time_transfer(const afd::Mesh &mesh, const std::vector<afd::Point> &points, const std::string &what)
+  {
+    std::vector<dealii::Point<2>> dpoints(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      dpoints[i] = dealii::Point<2>(points[i].x, points[i].y);
+    dealii::Triangulation<2> tria;
+    afd::to_dealii(mesh, tria);
+    dealii::DoFHandler<2> dof_handler(tria);
+    const dealii::FE_Q<2> fe(1);
+    dof_handler.distribute_dofs(fe);
+    const dealii::MappingQ<2> mapping(1);
+    std::vector<double>       nodal(mesh.n_vertices());
+    for (std::size_t v = 0; v < nodal.size(); ++v)
+      nodal[v] = std::sin(3 * mesh.points[v].x) * mesh.points[v].y;
+    // The same nodal values in dof_handler's numbering.
+    dealii::Vector<double> vec(dof_handler.n_dofs());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      for (const unsigned v : cell->vertex_indices())
+        vec[cell->vertex_dof_index(v, 0)] = nodal[cell->vertex_index(v)];
+
+    double                                           t0 = cpu_seconds();
+    dealii::Utilities::MPI::RemotePointEvaluation<2> rpe;
+    const auto   ref   = dealii::VectorTools::point_values<1>(mapping, dof_handler, vec, dpoints, rpe);
+    const double t_rpe = cpu_seconds() - t0;
+    t0                 = cpu_seconds();
+    const auto   again      = dealii::VectorTools::point_values<1>(rpe, dof_handler, vec);
+    const double t_rpe_eval = cpu_seconds() - t0;
+
+    t0 = cpu_seconds();
+    const afd::FieldEvaluator evaluator(mesh);
+    const double              t_build = cpu_seconds() - t0;
+    t0                                = cpu_seconds();
+    const auto   ours   = evaluator.values(nodal, points);
+    const double t_ours = cpu_seconds() - t0;
+    double       diff   = 0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      diff = std::max({diff, std::abs(ours[i] - ref[i]), std::abs(again[i] - ref[i])});
+    const double us = 1e6 / double(points.size());
+    std::cout << "  " << tria.n_active_cells() << " quads, " << points.size() << " " << what
+              << ": RemotePointEvaluation " << t_rpe * us << " (cache reused: " << t_rpe_eval * us
+              << "); afd::FieldEvaluator " << (t_build + t_ours) * us << " (set-up " << t_build * us
+              << " + evaluation " << t_ours * us << "); speed-up " << t_rpe / (t_build + t_ours)
+              << "x; max |difference| " << diff << "\n";
+  }
+
+  int benchmark_transfer(std::size_t n_points)
+  {
+    const afd::Mesher mesher(l_shape());
+    std::mt19937      rng(5);
+    std::uniform_real_distribution<double> d(-1.0, 1.0);
+    std::vector<afd::Point>                random;
+    while (random.size() < n_points)
+      {
+        const afd::Point p{d(rng), d(rng)};
+        if (!(p.x > 0 && p.y < 0))
+          random.push_back(p);
+      }
+    std::cout << "transfer of a nodal field to points (CPU microseconds per point)\n";
+    for (const double h : {0.02, 0.01})
+      {
+        const afd::Mesh mesh = afd::split_into_quads(mesher.generate(afd::UniformSizeField(2 * h)).mesh);
+        time_transfer(mesh, random, "random points");
+        // The case of remeshing: the vertices of another mesh, in the mesher's order.
+        time_transfer(mesh, mesher.generate(afd::UniformSizeField(0.9 * h)).mesh.points, "vertices of a new mesh");
+      }
+    return 0;
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  std::string  out_dir   = "lshape_out";
+  std::size_t  max_cells = 60000;
+  std::string  methods   = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,uniform";
+  LoopSettings settings;
+  for (int i = 1; i < argc; ++i)
+    {
+      const std::string arg = argv[i];
+      if (arg == "--out" && i + 1 < argc)
+        out_dir = argv[++i];
+      else if (arg == "--max-cells" && i + 1 < argc)
+        max_cells = std::stoul(argv[++i]);
+      else if (arg == "--methods" && i + 1 < argc)
+        methods = argv[++i];
+      else if (arg == "--growth" && i + 1 < argc)
+        settings.growth = std::stod(argv[++i]);
+      else if (arg == "--n-nearest" && i + 1 < argc)
+        settings.n_nearest = unsigned(std::stoul(argv[++i]));
+      else if (arg == "--max-refine" && i + 1 < argc)
+        settings.max_refine = std::stod(argv[++i]);
+      else if (arg == "--benchmark-transfer")
+        return benchmark_transfer(i + 1 < argc ? std::stoul(argv[++i]) : 200000);
+      else
+        {
+          std::cerr << "usage: lshape_adaptive [--out DIR] [--max-cells N] [--methods a,b,...] [--growth G]\n"
+                       "                       [--n-nearest K] [--max-refine R] [--benchmark-transfer [N_POINTS]]\n";
+          return 2;
+        }
+    }
+  std::filesystem::create_directories(out_dir);
+
+  std::map<std::string, std::vector<Row>> runs;
+  auto wanted = [&](const std::string &m) { return ("," + methods + ",").find("," + m + ",") != std::string::npos; };
+  if (wanted("remesh_tri"))
+    runs["remesh_tri"] = run_remesh("remesh_tri", Cells::triangles, max_cells, out_dir, settings);
+  if (wanted("remesh_quad"))
+    runs["remesh_quad"] = run_remesh("remesh_quad", Cells::mesher_quads, max_cells, out_dir, settings);
+  if (wanted("remesh_quad_split"))
+    runs["remesh_quad_split"] = run_remesh("remesh_quad_split", Cells::split_quads, max_cells, out_dir, settings);
+  if (wanted("dealii_refine"))
+    runs["dealii_refine"] = run_dealii_refine(max_cells, out_dir);
+  if (wanted("uniform"))
+    runs["uniform"] = run_uniform(max_cells, out_dir);
+  if (runs.empty())
+    {
+      std::cerr << "no known method in --methods " << methods << "\n";
+      return 2;
+    }
+
+  std::ofstream csv(out_dir + "/convergence.csv");
+  csv << "method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds\n" << std::setprecision(8);
+  for (const auto &[name, rows] : runs)
+    for (const Row &r : rows)
+      csv << r.method << ',' << r.cycle << ',' << r.n_cells << ',' << r.n_dofs << ',' << r.h1 << ',' << r.l2 << ','
+          << r.estimate << ',' << r.seconds << '\n';
+  write_convergence_svg(runs, out_dir + "/convergence.svg");
+
+  std::ostringstream summary;
+  summary << std::setprecision(4);
+  summary << "fitted slope of log(H1 error) against log(n_dofs), last 4 cycles (optimal -0.5):\n";
+  for (const auto &[name, rows] : runs)
+    summary << "  " << std::setw(18) << std::left << name << fitted_slope(rows, 4) << "   (" << rows.size()
+            << " cycles, last: " << rows.back().n_dofs << " dofs, H1 error " << rows.back().h1 << ")\n";
+  summary << "n_dofs needed for a given H1 error (ratio to dealii_refine):\n";
+  const std::vector<Row> ref = runs.count("dealii_refine") ? runs["dealii_refine"] : std::vector<Row>{};
+  for (const double e : {3e-2, 2e-2, 1e-2, 7e-3, 5e-3})
+    {
+      summary << "  error " << e << ":";
+      const double base = dofs_at_error(ref, e);
+      for (const auto &[name, rows] : runs)
+        {
+          const double n = dofs_at_error(rows, e);
+          summary << "  " << name << " " << (std::isnan(n) ? std::string("-") : std::to_string(long(n)));
+          if (!std::isnan(n) && !std::isnan(base))
+            summary << " (" << std::setprecision(3) << n / base << std::setprecision(4) << ")";
+        }
+      summary << "\n";
+    }
+  std::ofstream(out_dir + "/summary.txt") << summary.str();
+  std::cout << summary.str() << "wrote " << out_dir << "/convergence.csv, convergence.svg, summary.txt, mesh_*.svg\n";
+  return 0;
+}
