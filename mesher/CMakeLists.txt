@@ -27,6 +27,10 @@ add_library(afd_mesher
   src/output_vtu.cpp
   src/output_svg.cpp
   src/output_report.cpp
+  src/higher_order.cpp
+  src/stages.cpp
+  src/bc_interpolation.cpp
+  src/output_analysis.cpp
 )
 add_library(afd::mesher ALIAS afd_mesher)
 target_include_directories(afd_mesher PUBLIC

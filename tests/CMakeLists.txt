@@ -21,6 +21,8 @@ add_executable(afd_tests
   test_mesh_check.cpp
   test_point_locator.cpp
   test_io.cpp
+  test_curves.cpp
+  test_analysis.cpp
   test_cli.cpp
   test_corpus.cpp
   test_robustness.cpp

@@ -29,6 +29,7 @@ namespace
     std::optional<double>    h;
     std::string              density_file;
     std::string              report;
+    std::string              analysis;
     bool                     paper_h  = false;
     bool                     quiet    = false;
     bool                     check    = false;
@@ -162,6 +163,13 @@ namespace
       }
     if (!args.report.empty())
       afd::write_report(result, args.report);
+    if (!args.analysis.empty())
+      {
+        // The analysis model: element orders, interpolated conditions, stage sets.
+        afd::make_higher_order(result.mesh, mesher.domain(), model.analysis);
+        const afd::AnalysisModel am = afd::interpolate_analysis(result.mesh, mesher.domain(), model.analysis);
+        afd::write_analysis(result.mesh, mesher.domain(), model.analysis, am, args.analysis);
+      }
 
     if (!args.quiet)
       {
@@ -195,6 +203,9 @@ int main(int argc, char **argv)
   auto *h_opt = app.add_option("--h", args.h, "Uniform target edge length")->check(CLI::PositiveNumber);
   app.add_option("--density", args.density_file, "Density points file: lines 'x y h [w]'")->excludes(h_opt);
   app.add_option("--report", args.report, "Write a JSON report: counts, quality, size conformity, stage times");
+  app.add_option("--analysis", args.analysis,
+                 "Write the analysis model (JSON): nodes, elements with material and order, interpolated boundary "
+                 "conditions and loads, initial stresses, stage sets");
   app.add_option("--svg-colour,--svg-color", args.colour, "Colour SVG triangles by 'region' or 'quality'")
     ->check(CLI::IsMember({"region", "quality"}));
   app.add_flag("--paper-h", args.paper_h, "Read h values as the paper's h (circumscribed-circle diameter)");

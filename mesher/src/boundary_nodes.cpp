@@ -12,6 +12,9 @@
 // - eq. (4) scales by 1 + Δs/L_AB; the scale used here is L_AB/s_n = 1 + Δs/s_n, which
 //   agrees to first order in Δs and makes the last node land exactly on the far end
 //   (the input vertex itself is used there, not a computed copy).
+// - A curved segment (Domain::curves) is marched along its arc length s, the nodes
+//   put on the curve at s (eq. (3) with the curve's length as L_AB); a straight
+//   segment is marched exactly as before, by linear interpolation.
 // - A segment shared by two sub-domains is stored once in the Domain, so it is
 //   discretised once and both sides conform; nodes are reported from a to b whichever
 //   end the march started from.
@@ -20,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -67,19 +71,33 @@ namespace afd
     out.points = domain.points;
     out.point_segment.assign(domain.points.size(), invalid_index);
     out.pieces.reserve(domain.segments.size());
+    if (!domain.curves.empty())
+      {
+        out.point_curve.assign(domain.points.size(), invalid_index);
+        for (const Segment &sg : domain.segments)
+          if (sg.curve != invalid_index)
+            for (VertexId v : {sg.a, sg.b})
+              if (out.point_curve[v] == invalid_index)
+                out.point_curve[v] = sg.curve;
+      }
 
     std::vector<double> s_steps; // arc lengths s_1, s_2, ... from the starting end (reused)
     for (SegmentId seg = 0; seg < domain.segments.size(); ++seg)
       {
         const Segment &sg = domain.segments[seg];
         const Point    A = domain.points[sg.a], B = domain.points[sg.b];
-        const double   L = distance(A, B);
+        const Curve   *curve = sg.curve == invalid_index ? nullptr : &domain.curves[sg.curve];
+        const double   L     = curve ? curve->length() : distance(A, B);
 
         // §3.2: start from the end with the smaller element size.
         const double hA = checked_h(size, A, domain, seg), hB = checked_h(size, B, domain, seg);
         const bool   from_a = hA <= hB;
         const Point  start = from_a ? A : B, dir = from_a ? B - A : A - B;
-        auto at = [&](double s) { return start + (std::min(s, L) / L) * dir; };
+        auto at = [&](double s) {
+          if (curve)
+            return curve->point_at(from_a ? std::min(s, L) : L - std::min(s, L));
+          return start + (std::min(s, L) / L) * dir;
+        };
 
         // A degenerate segment (the validator rejects them) is one piece.
         if (!(L > 0.0))
@@ -123,8 +141,13 @@ namespace afd
         for (std::size_t k = 0; k + 1 < n; ++k)
           {
             const double t = scale * s_steps[k] / L; // fraction from the starting end
-            out.points.push_back(from_a ? A + t * (B - A) : B + t * (A - B));
+            if (curve)
+              out.points.push_back(curve->point_at(from_a ? t * L : L - t * L));
+            else
+              out.points.push_back(from_a ? A + t * (B - A) : B + t * (A - B));
             out.point_segment.push_back(seg);
+            if (!out.point_curve.empty())
+              out.point_curve.push_back(sg.curve);
           }
         const std::size_t n_new = n - 1;
         if (!from_a) // the march ran from b: reverse so that the nodes run a → b
@@ -137,6 +160,39 @@ namespace afd
             prev = v;
           }
         out.pieces.push_back({prev, sg.b, seg});
+      }
+    return out;
+  }
+
+  std::vector<Point> loop_node_polygon(const Domain &domain, const BoundaryNodes &nodes, std::size_t l)
+  {
+    // Pieces of one segment are consecutive and run a → b; index the first of each.
+    std::vector<std::size_t> first(domain.segments.size() + 1, nodes.pieces.size());
+    for (std::size_t i = nodes.pieces.size(); i-- > 0;)
+      first[nodes.pieces[i].segment] = i;
+    std::map<std::pair<VertexId, VertexId>, SegmentId> by_ends;
+    for (SegmentId s = 0; s < domain.segments.size(); ++s)
+      by_ends.emplace(std::make_pair(std::min(domain.segments[s].a, domain.segments[s].b),
+                                     std::max(domain.segments[s].a, domain.segments[s].b)),
+                      s);
+    const auto        &v = domain.loops[l].vertices;
+    std::vector<Point> out;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      {
+        const VertexId a = v[i], b = v[(i + 1) % v.size()];
+        out.push_back(nodes.points[a]);
+        const auto it = by_ends.find({std::min(a, b), std::max(a, b)});
+        if (it == by_ends.end())
+          continue;
+        const SegmentId          s = it->second;
+        std::vector<VertexId>    inner;
+        for (std::size_t p = first[s]; p < nodes.pieces.size() && nodes.pieces[p].segment == s; ++p)
+          if (nodes.pieces[p].b != domain.segments[s].b)
+            inner.push_back(nodes.pieces[p].b);
+        if (domain.segments[s].a != a)
+          std::reverse(inner.begin(), inner.end());
+        for (VertexId q : inner)
+          out.push_back(nodes.points[q]);
       }
     return out;
   }

@@ -19,6 +19,7 @@
 
 #include <afd/errors.h>
 #include <afd/io.h>
+#include <afd/validate.h>
 
 #include <nlohmann/json.hpp>
 
@@ -428,10 +429,103 @@ namespace afd
         r.fail(path, "version " + std::to_string(v) + " is not supported (this reader reads version 1)");
     }
 
+    /// One curve spec from point a to point b: {"type": "arc", "centre": [x, y], "ccw":
+    /// true} or {"type": "arc", "through": [x, y]} or {"type": "spline", "through":
+    /// [[x, y], ...]} (the inner points); null is a straight segment.
+    std::vector<Curve> read_curve(Reader &r, const json &j, const std::string &path, Point a, Point b)
+    {
+      if (j.is_null())
+        return {};
+      r.expect_object(j, path);
+      r.check_keys(j, path, {"type", "centre", "ccw", "through"});
+      if (!j.contains("type"))
+        r.fail(path, "a curve needs \"type\": \"arc\" or \"spline\"");
+      const std::string type = r.string(j["type"], child(path, "type"));
+      try
+        {
+          if (type == "arc")
+            {
+              if (j.contains("centre") == j.contains("through"))
+                r.fail(path, "an arc needs either \"centre\" (with \"ccw\") or \"through\" (a point on it)");
+              if (j.contains("through"))
+                return {Curve::arc_through(a, r.point(j["through"], child(path, "through")), b)};
+              const bool ccw = j.contains("ccw") ? r.boolean(j["ccw"], child(path, "ccw")) : true;
+              return {Curve::arc(a, b, r.point(j["centre"], child(path, "centre")), ccw)};
+            }
+          if (type == "spline")
+            {
+              if (j.contains("centre") || j.contains("ccw"))
+                r.fail(path, "a spline takes \"through\" only");
+              std::vector<Point> inner;
+              if (j.contains("through"))
+                inner = r.points(j["through"], child(path, "through"));
+              return {Curve::catmull_rom(a, inner, b)};
+            }
+        }
+      catch (const ParseError &e)
+        {
+          if (e.reason().rfind(shown(path), 0) == 0)
+            throw;
+          r.fail(path, e.reason());
+        }
+      r.fail(child(path, "type"), "expected \"arc\" or \"spline\", got \"" + type + "\"");
+    }
+
+    /// Pieces of a loop (closed) or polyline from its points, per-segment curves and markers.
+    std::vector<CurvedPiece> curved_pieces(Reader &r, const std::vector<Point> &pts, const json &curves,
+                                           const std::string &path, const std::vector<int> &markers, bool closed)
+    {
+      r.expect_array(curves, path);
+      const std::size_t n_seg = closed ? pts.size() : pts.size() - 1;
+      if (curves.size() != n_seg)
+        r.fail(path, "expected one entry per segment (" + std::to_string(n_seg) +
+                       ", null for a straight one), got " + std::to_string(curves.size()));
+      std::vector<CurvedPiece> pieces(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        {
+          pieces[i].start  = pts[i];
+          pieces[i].marker = markers.empty() ? 0 : markers[std::min(i, markers.size() - 1)];
+          if (i < n_seg)
+            pieces[i].curve = read_curve(r, curves[i], child(path, i), pts[i], pts[(i + 1) % pts.size()]);
+        }
+      return pieces;
+    }
+
+    /// {"centre": [x, y], "radius": r, "arcs": n}: a circle of n equal arcs.
+    std::vector<CurvedPiece> read_circle(Reader &r, const json &j, const std::string &path, int marker)
+    {
+      r.expect_object(j, path);
+      r.check_keys(j, path, {"centre", "radius", "arcs"});
+      if (!j.contains("centre") || !j.contains("radius"))
+        r.fail(path, "a circle needs \"centre\": [x, y] and \"radius\": r");
+      const Point  c      = r.point(j["centre"], child(path, "centre"));
+      const double radius = r.number(j["radius"], child(path, "radius"));
+      if (!(radius > 0))
+        r.fail(child(path, "radius"), "the radius must be positive");
+      const int n = j.contains("arcs") ? static_cast<int>(r.integer(j["arcs"], child(path, "arcs"), 3, 1000)) : 4;
+      std::vector<Point> pts;
+      for (int k = 0; k < n; ++k)
+        {
+          // Quarter points exact for the default of 4 arcs.
+          const double th = 2.0 * M_PI * k / n;
+          const double cx = (n % 4 == 0 && (4 * k) % n == 0) ? std::round(std::cos(th)) : std::cos(th);
+          const double sy = (n % 4 == 0 && (4 * k) % n == 0) ? std::round(std::sin(th)) : std::sin(th);
+          pts.push_back({c.x + radius * cx, c.y + radius * sy});
+        }
+      std::vector<CurvedPiece> pieces(n);
+      for (int k = 0; k < n; ++k)
+        {
+          pieces[k].start  = pts[k];
+          pieces[k].marker = marker;
+          pieces[k].curve  = {Curve::arc(pts[k], pts[(k + 1) % n], c, true)};
+        }
+      return pieces;
+    }
+
     void read_loop(Reader &r, const json &j, const std::string &path)
     {
       r.expect_object(j, path);
-      r.check_keys(j, path, {"kind", "region", "points", "markers"});
+      r.check_keys(j, path, {"kind", "region", "points", "markers", "curves", "circle"});
       LoopKind kind = LoopKind::region;
       if (j.contains("kind"))
         {
@@ -447,6 +541,17 @@ namespace afd
           if (kind == LoopKind::hole)
             r.fail(child(path, "region"), "a hole loop has no region id (remove \"region\" or make it a region loop)");
           region = r.int_id(j["region"], child(path, "region"));
+        }
+      if (j.contains("circle"))
+        {
+          if (j.contains("points") || j.contains("curves"))
+            r.fail(path, "give either \"circle\" or \"points\" (with \"curves\"), not both");
+          int marker = 0;
+          if (j.contains("markers"))
+            marker = r.int_id(j["markers"], child(path, "markers"));
+          r.builder().add_curved_loop(read_circle(r, j["circle"], child(path, "circle"), marker), kind, region,
+                                      r.line_of(path));
+          return;
         }
       if (!j.contains("points"))
         r.fail(path, "a loop needs \"points\": [[x, y], ...]");
@@ -468,6 +573,15 @@ namespace afd
           else
             markers.push_back(r.int_id(m, mp));
         }
+      if (j.contains("curves"))
+        {
+          std::vector<Point> p = pts;
+          if (p.size() >= 2 && p.front() == p.back())
+            p.pop_back();
+          r.builder().add_curved_loop(curved_pieces(r, p, j["curves"], child(path, "curves"), markers, true), kind,
+                                      region, r.line_of(path));
+          return;
+        }
       r.builder().add_loop(pts, kind, region, markers, r.line_of(path));
     }
 
@@ -485,14 +599,18 @@ namespace afd
         {
           const std::string p = child(path, i);
           r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"points", "marker"});
+          r.check_keys(j[i], p, {"points", "marker", "curves"});
           if (!j[i].contains("points"))
             r.fail(p, "a constraint needs \"points\": [[x, y], [x, y], ...]");
           const std::vector<Point> pts = r.points(j[i]["points"], child(p, "points"));
           if (pts.size() < 2)
             r.fail(child(p, "points"), "a constraint polyline needs at least 2 points");
           const int marker = j[i].contains("marker") ? r.int_id(j[i]["marker"], child(p, "marker")) : 0;
-          r.builder().add_polyline(pts, marker, r.line_of(p));
+          if (j[i].contains("curves"))
+            r.builder().add_curved_polyline(curved_pieces(r, pts, j[i]["curves"], child(p, "curves"), {marker}, false),
+                                            false, r.line_of(p));
+          else
+            r.builder().add_polyline(pts, marker, r.line_of(p));
         }
     }
 
@@ -644,6 +762,191 @@ namespace afd
         o.quads.max_quality = r.non_negative(j["quad_quality"], child(path, "quad_quality"));
     }
 
+    // --- the analysis model: materials, boundary conditions, loads, stresses, stages ---
+
+    void read_materials(Reader &r, const json &j, const std::string &path)
+    {
+      r.expect_array(j, path);
+      for (std::size_t i = 0; i < j.size(); ++i)
+        {
+          const std::string p = child(path, i);
+          r.expect_object(j[i], p);
+          r.check_keys(j[i], p, {"region", "name", "order", "properties"});
+          if (!j[i].contains("region"))
+            r.fail(p, "a material needs \"region\": the region id it applies to");
+          MaterialSpec m;
+          m.region = r.int_id(j[i]["region"], child(p, "region"));
+          if (j[i].contains("name"))
+            m.name = r.string(j[i]["name"], child(p, "name"));
+          if (j[i].contains("order"))
+            m.order = static_cast<int>(r.integer(j[i]["order"], child(p, "order"), 1, 2));
+          if (j[i].contains("properties"))
+            {
+              r.expect_object(j[i]["properties"], child(p, "properties"));
+              m.properties_json = j[i]["properties"].dump();
+            }
+          r.model().analysis.materials.push_back(m);
+        }
+    }
+
+    void read_boundary_conditions(Reader &r, const json &j, const std::string &path)
+    {
+      r.expect_array(j, path);
+      for (std::size_t i = 0; i < j.size(); ++i)
+        {
+          const std::string p = child(path, i);
+          r.expect_object(j[i], p);
+          r.check_keys(j[i], p, {"marker", "point", "fix", "value"});
+          FixitySpec f;
+          if (j[i].contains("marker") == j[i].contains("point"))
+            r.fail(p, "a boundary condition applies to a \"marker\" (segments) or a \"point\", give one");
+          if (j[i].contains("marker"))
+            f.marker = r.int_id(j[i]["marker"], child(p, "marker"));
+          else
+            f.point = r.point(j[i]["point"], child(p, "point"));
+          const std::string fix = j[i].contains("fix") ? r.string(j[i]["fix"], child(p, "fix")) : "xy";
+          if (fix == "x")
+            f.components = fix_x;
+          else if (fix == "y")
+            f.components = fix_y;
+          else if (fix == "xy")
+            f.components = fix_x | fix_y;
+          else
+            r.fail(child(p, "fix"), "expected \"x\", \"y\" or \"xy\", got \"" + fix + "\"");
+          if (j[i].contains("value"))
+            f.value = r.point(j[i]["value"], child(p, "value"));
+          r.model().analysis.fixities.push_back(f);
+        }
+    }
+
+    void read_loads(Reader &r, const json &j, const std::string &path)
+    {
+      r.expect_array(j, path);
+      for (std::size_t i = 0; i < j.size(); ++i)
+        {
+          const std::string p = child(path, i);
+          r.expect_object(j[i], p);
+          r.check_keys(j[i], p, {"marker", "point", "traction", "traction_end", "force"});
+          LoadSpec l;
+          if (j[i].contains("marker") == j[i].contains("point"))
+            r.fail(p, "a load applies to a \"marker\" (distributed) or a \"point\" (point load), give one");
+          if (j[i].contains("marker"))
+            {
+              l.marker = r.int_id(j[i]["marker"], child(p, "marker"));
+              if (!j[i].contains("traction") || j[i].contains("force"))
+                r.fail(p, "a distributed load needs \"traction\": [qx, qy] (force per length), optionally "
+                          "\"traction_end\" at the segments' far ends");
+              l.traction_start = r.point(j[i]["traction"], child(p, "traction"));
+              l.traction_end   = j[i].contains("traction_end") ? r.point(j[i]["traction_end"], child(p, "traction_end"))
+                                                               : l.traction_start;
+            }
+          else
+            {
+              l.point = r.point(j[i]["point"], child(p, "point"));
+              if (!j[i].contains("force") || j[i].contains("traction"))
+                r.fail(p, "a point load needs \"force\": [fx, fy]");
+              l.force = r.point(j[i]["force"], child(p, "force"));
+            }
+          r.model().analysis.loads.push_back(l);
+        }
+    }
+
+    void read_initial_stress(Reader &r, const json &j, const std::string &path)
+    {
+      r.expect_object(j, path);
+      r.check_keys(j, path, {"geostatic", "points"});
+      InitialStressSpec &s = r.model().analysis.initial_stress;
+      if (j.contains("geostatic") == j.contains("points"))
+        r.fail(path, "give \"geostatic\" (layers) or \"points\" ([x, y, sxx, syy, sxy] values)");
+      if (j.contains("geostatic"))
+        {
+          const json       &g  = j["geostatic"];
+          const std::string gp = child(path, "geostatic");
+          r.expect_object(g, gp);
+          r.check_keys(g, gp, {"surface", "layers"});
+          if (!g.contains("surface") || !g.contains("layers"))
+            r.fail(gp, "geostatic stress needs \"surface\" (its elevation) and \"layers\"");
+          s.kind    = InitialStressSpec::Kind::geostatic;
+          s.surface = r.number(g["surface"], child(gp, "surface"));
+          const std::string lp = child(gp, "layers");
+          r.expect_array(g["layers"], lp);
+          for (std::size_t i = 0; i < g["layers"].size(); ++i)
+            {
+              const json &l = g["layers"][i];
+              const std::string p = child(lp, i);
+              r.expect_object(l, p);
+              r.check_keys(l, p, {"top", "gamma", "K0"});
+              if (!l.contains("top") || !l.contains("gamma"))
+                r.fail(p, "a layer needs \"top\" (elevation) and \"gamma\" (unit weight); \"K0\" defaults to 1");
+              InitialStressSpec::Layer layer;
+              layer.top   = r.number(l["top"], child(p, "top"));
+              layer.gamma = r.number(l["gamma"], child(p, "gamma"));
+              layer.k0    = l.contains("K0") ? r.number(l["K0"], child(p, "K0")) : 1.0;
+              if (!s.layers.empty() && !(layer.top < s.layers.back().top))
+                r.fail(child(p, "top"), "layers go from the top down: each top must be below the previous one");
+              s.layers.push_back(layer);
+            }
+          if (s.layers.empty())
+            r.fail(lp, "at least one layer is needed");
+        }
+      else
+        {
+          const std::string pp = child(path, "points");
+          r.expect_array(j["points"], pp);
+          s.kind = InitialStressSpec::Kind::points;
+          for (std::size_t i = 0; i < j["points"].size(); ++i)
+            {
+              const json &v = j["points"][i];
+              if (!v.is_array() || v.size() != 5)
+                r.fail(child(pp, i), "expected [x, y, sxx, syy, sxy]");
+              std::array<double, 5> a{};
+              for (std::size_t k = 0; k < 5; ++k)
+                a[k] = r.number(v[k], child(child(pp, i), k));
+              s.points.push_back(a);
+            }
+          if (s.points.empty())
+            r.fail(pp, "at least one point is needed");
+        }
+    }
+
+    void read_stages(Reader &r, const json &j, const std::string &path)
+    {
+      r.expect_array(j, path);
+      for (std::size_t i = 0; i < j.size(); ++i)
+        {
+          const std::string p = child(path, i);
+          r.expect_object(j[i], p);
+          r.check_keys(j[i], p, {"name", "action", "points", "curves", "circle"});
+          StageSpec st;
+          st.name = j[i].contains("name") ? r.string(j[i]["name"], child(p, "name")) : "stage " + std::to_string(i);
+          const std::string action = j[i].contains("action") ? r.string(j[i]["action"], child(p, "action")) : "excavate";
+          if (action == "construct")
+            st.action = StageSpec::Action::construct;
+          else if (action != "excavate")
+            r.fail(child(p, "action"), "expected \"excavate\" or \"construct\", got \"" + action + "\"");
+          std::vector<CurvedPiece> pieces;
+          if (j[i].contains("circle"))
+            pieces = read_circle(r, j[i]["circle"], child(p, "circle"), 0);
+          else
+            {
+              if (!j[i].contains("points"))
+                r.fail(p, "a stage needs its outline: \"points\" (with optional \"curves\") or \"circle\"");
+              std::vector<Point> pts = r.points(j[i]["points"], child(p, "points"));
+              if (pts.size() >= 2 && pts.front() == pts.back())
+                pts.pop_back();
+              if (pts.size() < 3)
+                r.fail(child(p, "points"), "a stage outline needs at least 3 points");
+              if (j[i].contains("curves"))
+                pieces = curved_pieces(r, pts, j[i]["curves"], child(p, "curves"), {}, true);
+              else
+                for (const Point &q : pts)
+                  pieces.push_back({q, {}, 0});
+            }
+          st.segments = r.builder().add_curved_polyline(pieces, true, r.line_of(p));
+          r.model().analysis.stages.push_back(st);
+        }
+    }
+
     using KeyReader = void (*)(Reader &, const json &, const std::string &);
     struct KeyEntry
     {
@@ -655,7 +958,8 @@ namespace afd
     const KeyEntry top_level_keys[] = {
       {"format", read_format},         {"version", read_version}, {"loops", read_loops},
       {"constraints", read_constraints}, {"seeds", read_seeds},   {"fill_rule", read_fill_rule},
-      {"h", read_h},                   {"density", read_density_points}, {"size", read_size},
+      {"materials", read_materials}, {"boundary_conditions", read_boundary_conditions}, {"loads", read_loads},
+      {"initial_stress", read_initial_stress}, {"stages", read_stages}, {"h", read_h},                   {"density", read_density_points}, {"size", read_size},
       {"options", read_options},
     };
 
@@ -762,6 +1066,14 @@ namespace afd
 
     InputModel model           = std::move(r.model());
     model.domain               = r.builder().build();
+    if (!model.domain.curves.empty())
+      {
+        // Crossing tests on the curves' polyline refinement (the straight chords alone
+        // would miss a segment that crosses a bulge).
+        Domain              refined = model.domain.refined();
+        std::vector<Repair> ignored;
+        validate_domain(refined, ValidationOptions{}, ignored);
+      }
     model.repairs              = r.builder().repairs();
     model.density_options.bounds = model.domain.bounding_box();
     return model;

@@ -17,6 +17,10 @@ namespace afd
     std::vector<Point> points;
     /// For each point: the input segment it lies inside, or invalid_index for input points.
     std::vector<SegmentId> point_segment;
+    /// For each point: the curve (Domain::curves index) it lies on, or invalid_index
+    /// (straight segments; an input point gets the curve of the first curved segment
+    /// that ends at it). Empty when the domain has no curves. Mesh::vertex_curve.
+    std::vector<Index> point_curve;
 
     /// The pieces between consecutive nodes of each input segment, in segment order and
     /// along each segment from its a to its b.
@@ -34,6 +38,11 @@ namespace afd
     /// BudgetError naming the segment.
     std::size_t max_nodes_per_segment = 50'000'000;
   };
+
+  /// Loop l of the domain as the polygon of its boundary nodes (the chords the
+  /// triangulation holds): the inside test that agrees exactly with the boundary
+  /// triangulation's components when segments are curved.
+  std::vector<Point> loop_node_polygon(const Domain &domain, const BoundaryNodes &nodes, std::size_t l);
 
   BoundaryNodes place_boundary_nodes(const Domain              &domain,
                                      const SizeField           &size,

@@ -4,6 +4,7 @@
 /// Readers throw ParseError with file and line (or JSON path) on malformed input.
 #pragma once
 
+#include <afd/analysis.h>
 #include <afd/geometry.h>
 #include <afd/mesh.h>
 #include <afd/mesher.h>
@@ -24,6 +25,8 @@ namespace afd
     DensityFieldOptions       density_options;
     MeshOptions               mesh_options;
     std::vector<Repair>       repairs;  ///< what the reader normalised (loop orientation...)
+    /// Materials, boundary conditions, loads, initial stress and stages (JSON only).
+    AnalysisInput             analysis;
   };
 
   /// Triangle's .poly: vertices (with optional attributes and boundary markers),

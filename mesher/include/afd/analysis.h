@@ -1,0 +1,185 @@
+/// @file analysis.h
+/// From a mesh to an analysis model (§2, §7 of the paper): materials with element type
+/// and order per region, boundary conditions and loads given on the geometry and
+/// interpolated onto the mesh, initial stresses, and excavation/construction stages.
+///
+/// The geometry-side description (AnalysisInput) comes from the JSON input; after
+/// meshing, make_higher_order adds midside nodes (on the true curve for curved
+/// segments), compute_stage_sets finds the elements of each stage, and
+/// interpolate_analysis turns fixities into nodal constraints, distributed loads into
+/// consistent nodal forces (their sum equals the integral of the load), point loads
+/// into nodal forces and stresses into element and integration-point values.
+#pragma once
+
+#include <afd/geometry.h>
+#include <afd/mesh.h>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace afd
+{
+  /// Bits of a fixity's components.
+  enum FixComponent : std::uint8_t
+  {
+    fix_x = 1,
+    fix_y = 2
+  };
+
+  /// A material: the element type and order of a region, and properties passed on to
+  /// the solver unread.
+  struct MaterialSpec
+  {
+    int         region = 0;
+    std::string name;
+    int         order = 1;           ///< 1: 3-node triangles, 2: 6-node (quads: 4 / 8)
+    std::string properties_json = "{}"; ///< the input's "properties" object, verbatim
+  };
+
+  /// A prescribed displacement on all nodes of the segments with `marker`, or on the
+  /// node nearest `point`.
+  struct FixitySpec
+  {
+    int                  marker = 0;
+    std::optional<Point> point;
+    std::uint8_t         components = fix_x | fix_y;
+    Point                value; ///< prescribed value of each fixed component
+  };
+
+  /// A distributed load on the segments with `marker` (force per unit length of the
+  /// curve, global x/y components, varying linearly with arc length from each
+  /// segment's a to its b), or a point load at `point`.
+  struct LoadSpec
+  {
+    int                  marker = 0;
+    std::optional<Point> point;
+    Point                traction_start, traction_end; ///< distributed: at a and at b
+    Point                force;                        ///< point load
+  };
+
+  /// Initial stress: geostatic (σ_v = −Σ γ_i Δz_i below the surface, σ_h = K0 σ_v,
+  /// compression negative) or scattered values interpolated by inverse distance.
+  struct InitialStressSpec
+  {
+    struct Layer
+    {
+      double top = 0.0, gamma = 0.0, k0 = 1.0;
+    };
+    enum class Kind : std::uint8_t
+    {
+      none,
+      geostatic,
+      points
+    } kind = Kind::none;
+    double             surface = 0.0;
+    std::vector<Layer> layers; ///< sorted by decreasing top; the last extends downwards
+    /// Scattered stresses: x, y, σ_xx, σ_yy, σ_xy.
+    std::vector<std::array<double, 5>> points;
+
+    /// σ_xx, σ_yy, σ_xy at p.
+    std::array<double, 3> at(Point p) const;
+  };
+
+  /// A stage domain: a closed outline whose segments are mesh constraints.
+  struct StageSpec
+  {
+    enum class Action : std::uint8_t
+    {
+      excavate, ///< the stage removes the elements inside
+      construct ///< the stage adds them
+    };
+    std::string            name;
+    Action                 action = Action::excavate;
+    std::vector<SegmentId> segments; ///< the outline (Domain::segments)
+  };
+
+  struct AnalysisInput
+  {
+    std::vector<MaterialSpec> materials;
+    std::vector<FixitySpec>   fixities;
+    std::vector<LoadSpec>     loads;
+    InitialStressSpec         initial_stress;
+    std::vector<StageSpec>    stages;
+
+    bool empty() const
+    {
+      return materials.empty() && fixities.empty() && loads.empty() && stages.empty() &&
+             initial_stress.kind == InitialStressSpec::Kind::none;
+    }
+    /// Element order of a region (1 unless a material says otherwise).
+    int order_of(int region) const;
+  };
+
+  /// Arc length from segment s's a to p, a point on the segment (projection onto the
+  /// curve when curved); exactly 0 and the length at its end points.
+  double arc_length_on_segment(const Domain &domain, SegmentId s, Point p);
+
+  /// Adds midside nodes to the triangles (and quads) of the regions whose order is 2:
+  /// fills Mesh::triangle_midside / element_order (quad_midside / quad_order /
+  /// quad_centre). A midside node on a curved segment is put on the curve at the
+  /// arc-length midpoint of the edge's ends; on a straight one at the midpoint.
+  /// @post Every new node is shared by the elements of its edge.
+  void make_higher_order(Mesh &mesh, const Domain &domain, const AnalysisInput &input);
+
+  /// The elements and nodes of one stage, numbered as in the mesh.
+  struct StageSet
+  {
+    std::string             name;
+    StageSpec::Action       action = StageSpec::Action::excavate;
+    std::vector<TriangleId> elements; ///< triangles inside the outline
+    std::vector<VertexId>   nodes;    ///< their nodes (corners and midside), sorted
+  };
+
+  /// Stage membership of every triangle: the triangles are split into connected
+  /// components by the outline's mesh edges, and one centroid per component is tested
+  /// against the outline's edges (crossing number with the exact orient2d).
+  std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages);
+
+  struct NodalFixity
+  {
+    VertexId     node = invalid_index;
+    std::uint8_t components = 0;
+    Point        value;
+  };
+
+  /// A mesh edge carrying a distributed load: its nodes (ends, then midside if any) and
+  /// the traction at its ends.
+  struct LoadedEdge
+  {
+    std::vector<VertexId> nodes;
+    int                   marker = 0;
+    Point                 traction_a, traction_b;
+    double                length = 0.0; ///< along the curve
+  };
+
+  struct AnalysisModel
+  {
+    std::vector<NodalFixity> fixities;      ///< sorted by node, one per node
+    std::vector<Point>       nodal_forces;  ///< one per mesh node (zero if unloaded)
+    std::vector<LoadedEdge>  loaded_edges;
+    /// Per triangle: stress at the centroid, and at the integration points (1 point
+    /// for 3-node, 3 for 6-node triangles); empty without initial stress.
+    std::vector<std::array<double, 3>>              element_stress;
+    std::vector<std::vector<std::array<double, 3>>> gauss_stress;
+    std::vector<std::vector<Point>>                 gauss_points;
+    std::vector<StageSet>                           stages;
+    /// Per triangle: the stage that removes / adds it, or -1.
+    std::vector<int> removed_by, added_by;
+    /// Totals: ∫ of the distributed loads over the geometry (exact, from the domain),
+    /// the point loads, and the sum of the nodal forces (equals the two together).
+    Point distributed_total, point_total, nodal_total;
+  };
+
+  /// Interpolates the analysis input onto the mesh (after make_higher_order).
+  /// Throws InputError when a marker has no mesh edge or a point is outside the mesh.
+  AnalysisModel interpolate_analysis(const Mesh &mesh, const Domain &domain, const AnalysisInput &input);
+
+  /// The analysis model file (docs/input-format.md, "Analysis model output").
+  void write_analysis(const Mesh              &mesh,
+                      const Domain            &domain,
+                      const AnalysisInput     &input,
+                      const AnalysisModel     &model,
+                      const std::string       &path);
+} // namespace afd

@@ -1,0 +1,236 @@
+// The analysis model: boundary conditions, loads and stresses interpolated onto the
+// mesh, stage sets, and the analysis-model file.
+#include <afd/analysis.h>
+#include <afd/errors.h>
+#include <afd/io.h>
+#include <afd/mesher.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+using namespace afd;
+
+namespace
+{
+  struct Meshed
+  {
+    InputModel input;
+    Domain     domain;
+    MeshResult result;
+  };
+
+  Meshed mesh_json(const std::string &text, double h)
+  {
+    Meshed m;
+    m.input = read_json_string(text);
+    Mesher mesher(m.input.domain);
+    m.domain = mesher.domain();
+    m.result = mesher.generate(UniformSizeField(h));
+    make_higher_order(m.result.mesh, m.domain, m.input.analysis);
+    compute_neighbors(m.result.mesh);
+    return m;
+  }
+
+  // A plate with a hole: linearly varying traction on the right edge (marker 2),
+  // fixed left edge (marker 4), roller bottom (marker 1), a uniform pressure on the hole.
+  std::string plate(int order)
+  {
+    return R"({
+      "loops": [
+        { "region": 1, "points": [[0, 0], [4, 0], [4, 2], [0, 2]], "markers": [1, 2, 3, 4] },
+        { "kind": "hole", "circle": { "centre": [1.5, 1], "radius": 0.5 }, "markers": 5 } ],
+      "materials": [ { "region": 1, "name": "steel", "order": )" +
+           std::to_string(order) + R"(, "properties": { "E": 210e9, "nu": 0.3 } } ],
+      "boundary_conditions": [ { "marker": 4, "fix": "xy" }, { "marker": 1, "fix": "y" } ],
+      "loads": [ { "marker": 2, "traction": [10, 0], "traction_end": [30, -4] },
+                 { "marker": 5, "traction": [0, -1] },
+                 { "point": [2.7, 2], "force": [0, -5] } ] })";
+  }
+} // namespace
+
+class LoadsArePreserved : public ::testing::TestWithParam<int>
+{};
+
+TEST_P(LoadsArePreserved, SumOfNodalForcesEqualsTheIntegralOfTheLoad)
+{
+  for (double h : {0.3, 0.11})
+    {
+      Meshed              m     = mesh_json(plate(GetParam()), h);
+      const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+      // Exact: right edge of length 2 from (10, 0) to (30, −4): 2·(20, −2) = (40, −4);
+      // hole: −1 × 2π·0.5 = −π; the point load (0, −5).
+      EXPECT_NEAR(model.distributed_total.x, 40.0, 1e-12);
+      EXPECT_NEAR(model.distributed_total.y, -4.0 - M_PI, 1e-12);
+      EXPECT_NEAR(model.nodal_total.x, 40.0, 1e-12);
+      EXPECT_NEAR(model.nodal_total.y, -9.0 - M_PI, 1e-12);
+      // First moment of the edge load about y = 0: ∫ (10 + 10 y) y dy over [0, 2] = 20 + 80/3
+      // for the x-component; the consistent forces reproduce it exactly (the load is linear).
+      double moment = 0;
+      for (VertexId v = 0; v < m.result.mesh.n_vertices(); ++v)
+        if (m.result.mesh.points[v].x == 4.0)
+          moment += model.nodal_forces[v].x * m.result.mesh.points[v].y;
+      EXPECT_NEAR(moment, 20.0 + 80.0 / 3.0, 1e-10);
+    }
+}
+INSTANTIATE_TEST_SUITE_P(Orders, LoadsArePreserved, ::testing::Values(1, 2));
+
+TEST(Fixities, EveryNodeOfTheMarkedSegmentsIsFixed)
+{
+  Meshed              m     = mesh_json(plate(2), 0.2);
+  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  std::size_t         n_left = 0, n_bottom = 0;
+  for (const NodalFixity &f : model.fixities)
+    {
+      const Point p = m.result.mesh.points[f.node];
+      if (p.x == 0.0)
+        {
+          ++n_left;
+          EXPECT_EQ(f.components, fix_x | fix_y);
+        }
+      else
+        {
+          EXPECT_EQ(p.y, 0.0);
+          ++n_bottom;
+          EXPECT_EQ(f.components, fix_y);
+        }
+    }
+  std::size_t n_left_nodes = 0;
+  for (const Point &p : m.result.mesh.points)
+    n_left_nodes += p.x == 0.0;
+  EXPECT_EQ(n_left, n_left_nodes);
+  EXPECT_GT(n_bottom, 30u); // corners, and midside nodes on a 4-long edge at h = 0.2
+}
+
+TEST(PointLoads, ALoadInsideAnEdgeIsSplitByTheShapeFunctions)
+{
+  Meshed m = mesh_json(plate(1), 0.25);
+  AnalysisInput in;
+  in.loads.push_back({0, Point{2.7, 2.0}, {}, {}, {0, -5}});
+  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, in);
+  int                 n_loaded = 0;
+  double              moment   = 0;
+  for (VertexId v = 0; v < model.nodal_forces.size(); ++v)
+    if (model.nodal_forces[v].y != 0)
+      {
+        ++n_loaded;
+        EXPECT_EQ(m.result.mesh.points[v].y, 2.0);
+        moment += model.nodal_forces[v].y * m.result.mesh.points[v].x;
+      }
+  EXPECT_EQ(n_loaded, 2);
+  EXPECT_NEAR(model.nodal_total.y, -5.0, 1e-14);
+  EXPECT_NEAR(moment, -5.0 * 2.7, 1e-12); // the split keeps the point of application
+}
+
+TEST(Stages, AnOutlineOfTwoPointsIsRefused)
+{
+  const std::string text = R"({
+    "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, 0], [-5, 0]], "markers": [1, 2, 3, 2] } ],
+    "stages": [
+      { "name": "top heading", "points": [[1, -3], [-1, -3]],
+        "curves": [{ "type": "arc", "centre": [0, -3], "ccw": true }, null] },
+      { "name": "bench", "points": [[-1, -3], [1, -3], [1, -4], [-1, -4]] },
+      { "name": "embankment", "action": "construct", "points": [[2, -1], [4, -1], [4, 0], [2, 0]] } ] })";
+  // The arc from (1, −3) to (−1, −3) about (0, −3) counter-clockwise: the upper half circle.
+  EXPECT_THROW(read_json_string(text), InputError); // a loop of 2 points: a half circle needs 2 arcs
+}
+
+TEST(Stages, StageSetsOfATunnel)
+{
+  const std::string text = R"({
+    "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, 0], [4, 0], [2, 0], [-5, 0]],
+                 "markers": [1, 2, 3, 3, 3, 2] } ],
+    "stages": [
+      { "name": "top heading", "points": [[1, -3], [0, -2], [-1, -3]],
+        "curves": [{ "type": "arc", "centre": [0, -3] }, { "type": "arc", "centre": [0, -3] }, null] },
+      { "name": "bench", "points": [[-1, -3], [1, -3], [1, -4], [-1, -4]] },
+      { "name": "embankment", "action": "construct", "points": [[2, -1], [4, -1], [4, 0], [2, 0]] } ] })";
+  Meshed              m     = mesh_json(text, 0.2);
+  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  ASSERT_EQ(model.stages.size(), 3u);
+  const Mesh &mesh = m.result.mesh;
+  auto inside = [](int s, Point c) {
+    if (s == 0)
+      return c.y > -3 && std::hypot(c.x, c.y + 3) < 1;
+    if (s == 1)
+      return c.x > -1 && c.x < 1 && c.y < -3 && c.y > -4;
+    return c.x > 2 && c.x < 4 && c.y > -1;
+  };
+  for (int s = 0; s < 3; ++s)
+    {
+      std::vector<std::uint8_t> in(mesh.n_triangles(), 0);
+      double                    area = 0;
+      for (TriangleId t : model.stages[s].elements)
+        {
+          in[t] = 1;
+          area += mesh.triangle_area(t);
+        }
+      for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+        {
+          const Point c = (1.0 / 3) * (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2));
+          EXPECT_EQ(in[t] != 0, inside(s, c)) << "stage " << s << " triangle " << t;
+        }
+      const double exact = s == 0 ? M_PI / 2 : 2.0;
+      EXPECT_NEAR(area, exact, s == 0 ? 0.02 : 1e-12); // chords: π R h² / (12 R) short
+    }
+  // Removed by stage 0 or 1, added by stage 2, never both.
+  for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+    EXPECT_FALSE(model.removed_by[t] >= 0 && model.added_by[t] >= 0);
+  EXPECT_EQ(model.stages[2].action, StageSpec::Action::construct);
+  // The outlines conform: the stage nodes include the nodes on the arc.
+  EXPECT_GT(model.stages[0].nodes.size(), 10u);
+}
+
+TEST(InitialStress, GeostaticThroughLayers)
+{
+  InitialStressSpec s;
+  s.kind    = InitialStressSpec::Kind::geostatic;
+  s.surface = 20;
+  s.layers  = {{20, 18, 0.5}, {12, 20, 0.6}, {5, 22, 0.8}};
+  const auto a = s.at({0, 15});
+  EXPECT_DOUBLE_EQ(a[1], -18 * 5.0);
+  EXPECT_DOUBLE_EQ(a[0], 0.5 * a[1]);
+  const auto b = s.at({3, 0});
+  EXPECT_DOUBLE_EQ(b[1], -(18 * 8.0 + 20 * 7.0 + 22 * 5.0));
+  EXPECT_DOUBLE_EQ(b[0], 0.8 * b[1]);
+  EXPECT_EQ(b[2], 0.0);
+}
+
+TEST(AnalysisOutput, TheFileHoldsWhatASolverNeeds)
+{
+  Meshed              m     = mesh_json(plate(2), 0.3);
+  m.input.analysis.initial_stress.kind   = InitialStressSpec::Kind::points;
+  m.input.analysis.initial_stress.points = {{0, 0, -1, -2, 0}, {4, 2, -3, -4, 0.5}};
+  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  const std::string   path  = ::testing::TempDir() + "afd_analysis_test.json";
+  write_analysis(m.result.mesh, m.domain, m.input.analysis, model, path);
+  std::ifstream        in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::remove(path.c_str());
+  EXPECT_EQ(j["format"], "afdmesh-analysis");
+  EXPECT_EQ(j["nodes"].size(), m.result.mesh.n_vertices());
+  ASSERT_EQ(j["elements"].size(), m.result.mesh.n_triangles());
+  EXPECT_EQ(j["elements"][0]["type"], "tri6");
+  EXPECT_EQ(j["elements"][0]["nodes"].size(), 6u);
+  EXPECT_EQ(j["materials"][0]["properties"]["nu"], 0.3);
+  EXPECT_EQ(j["fixities"].size(), model.fixities.size());
+  EXPECT_EQ(j["initial_stress"]["elements"][0]["gauss"].size(), 3u);
+  double fy = 0;
+  for (const auto &f : j["nodal_forces"])
+    fy += f[2].get<double>();
+  EXPECT_NEAR(fy, -9.0 - M_PI, 1e-12);
+}
+
+TEST(AnalysisInputErrors, UnknownMarkerIsReported)
+{
+  Meshed m = mesh_json(plate(1), 0.5);
+  AnalysisInput in;
+  in.fixities.push_back({42, std::nullopt, fix_x, {}});
+  EXPECT_THROW(interpolate_analysis(m.result.mesh, m.domain, in), InputError);
+  EXPECT_THROW(read_json_string(R"({ "loops": [ { "points": [[0, 0], [1, 0], [0, 1]] } ],
+                                     "loads": [ { "marker": 1 } ] })"),
+               ParseError);
+}
