@@ -355,3 +355,26 @@ TEST(AdaptiveLoopWithDealii, LShapeErrorFallsAndTheEstimateTracksIt)
       EXPECT_LT(effectivity, 1.5);
     }
 }
+
+// The mesher's own mixed and all-quad meshes (§5) go through the same path: every cell
+// positively oriented in deal.II, linear solutions exact with the hp collections.
+TEST(ToDealii, MesherMixedAndAllQuadMeshesConvertAndSolve)
+{
+  for (const ElementKind kind : {ElementKind::mixed, ElementKind::quads})
+    {
+      SCOPED_TRACE(element_kind_name(kind));
+      MeshOptions options;
+      options.quads.kind = kind;
+      const Mesh mesh    = Mesher(l_shape(), options).generate(UniformSizeField(0.2)).mesh;
+      ASSERT_GT(mesh.n_quads(), 0u);
+      EXPECT_EQ(mesh.n_triangles() == 0, kind == ElementKind::quads);
+      dealii::Triangulation<2> tria;
+      to_dealii(mesh, tria);
+      EXPECT_EQ(tria.n_active_cells(), mesh.n_triangles() + mesh.n_quads());
+      EXPECT_NEAR(total_measure(tria), 3.0, 1e-12);
+      const NodalSpace space(tria);
+      const Linear     exact;
+      const auto       e = compute_errors(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}), exact);
+      EXPECT_LT(e.h1, 1e-9);
+    }
+}
