@@ -490,6 +490,10 @@ namespace afd
       for (std::size_t i = 0; i < domain.points.size(); ++i)
         {
           const VertexId v = mesh.input_vertex[i];
+          // Outside the meshed part of a bare PSLG (even-odd or exterior rule), a
+          // point may lie in no element: it then has no vertex.
+          if (v == invalid_index && domain.fill_rule != FillRule::loops)
+            continue;
           if (v >= n_v)
             report.add(c_input_point, [&] {
               return "input point " + std::to_string(i) + " at " + pt(domain.points[i]) + " has no mesh vertex";
@@ -572,6 +576,10 @@ namespace afd
             const VertexId from = mesh.input_vertex[domain.segments[s].a], to = mesh.input_vertex[domain.segments[s].b];
             if (from >= n_v || to >= n_v)
               continue; // reported with the input points
+            // A segment of a bare PSLG may run outside the meshed part (between two
+            // exterior components): it then has no edge.
+            if (last == first && domain.fill_rule != FillRule::loops)
+              continue;
             VertexId    v     = from;
             std::size_t steps = 0;
             while (v != to && steps <= last - first)

@@ -29,15 +29,13 @@ namespace afd
     /// Exact crossing-number test (A.2) of p against one loop: the ray to +x counts the
     /// loop edges it crosses; the side of each straddling edge comes from orient2d.
     /// @pre p is not on the loop.
-    bool inside_loop(const Domain &d, const Loop &loop, Point p, const std::vector<Point> *polygon = nullptr)
+    bool inside_loop(const Domain &d, const Loop &loop, Point p)
     {
       bool        inside = false;
       const auto &v      = loop.vertices;
-      // Curved domains: the loop as the chords of its boundary nodes (loop_node_polygon).
-      const std::size_t n = polygon ? polygon->size() : v.size();
-      for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
         {
-          Point a = polygon ? (*polygon)[j] : d.points[v[j]], b = polygon ? (*polygon)[i] : d.points[v[i]];
+          Point a = d.points[v[j]], b = d.points[v[i]];
           if ((a.y > p.y) == (b.y > p.y))
             continue;
           if (a.y > b.y)
@@ -51,14 +49,12 @@ namespace afd
 
     /// The region of a point strictly inside one part of the plane cut by the
     /// segments, by FillRule::loops: the innermost loop containing it decides.
-    int region_by_loops(const Domain &d, const std::vector<double> &loop_area, Point p,
-                        const std::vector<std::vector<Point>> &polygons)
+    int region_by_loops(const Domain &d, const std::vector<double> &loop_area, Point p)
     {
       int    best      = -1;
       double best_area = 0.0;
       for (std::size_t l = 0; l < d.loops.size(); ++l)
-        if ((best < 0 || loop_area[l] < best_area) &&
-            inside_loop(d, d.loops[l], p, polygons.empty() ? nullptr : &polygons[l]))
+        if ((best < 0 || loop_area[l] < best_area) && inside_loop(d, d.loops[l], p))
           {
             best      = static_cast<int>(l);
             best_area = loop_area[l];
@@ -70,12 +66,8 @@ namespace afd
 
     /// Labels every component of the boundary triangulation with its region id (or
     /// no_label outside the domain and in holes).
-    void classify(const Domain &d, const BoundaryNodes &bn, Triangulation &cdt)
+    void classify(const Domain &d, Triangulation &cdt)
     {
-      std::vector<std::vector<Point>> polygons;
-      if (!d.curves.empty())
-        for (std::size_t l = 0; l < d.loops.size(); ++l)
-          polygons.push_back(loop_node_polygon(d, bn, l));
       std::vector<int>   depth;
       std::vector<Index> comp = cdt.components(&depth);
       const std::size_t  n_comp = depth.size();
@@ -99,7 +91,7 @@ namespace afd
                   const TriangleId t = sample[c];
                   const Point      p = (1.0 / 3.0) * (cdt.point(cdt.vertex(t, 0)) + cdt.point(cdt.vertex(t, 1)) +
                                                  cdt.point(cdt.vertex(t, 2)));
-                  region[c] = region_by_loops(d, loop_area, p, polygons);
+                  region[c] = region_by_loops(d, loop_area, p);
                   break;
                 }
               case FillRule::even_odd:
@@ -182,6 +174,36 @@ namespace afd
             }
         }
       return best;
+    }
+
+    /// Removes vertices that no element uses (input points of a bare PSLG outside the
+    /// meshed part) and renumbers the rest in order.
+    void drop_unused_vertices(Mesh &mesh)
+    {
+      std::vector<VertexId> map(mesh.n_vertices(), invalid_index);
+      for (VertexId v : mesh.triangles)
+        map[v] = 0;
+      VertexId next = 0;
+      for (VertexId &m : map)
+        if (m == 0)
+          m = next++;
+      if (next == mesh.n_vertices())
+        return;
+      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+        if (map[v] != invalid_index)
+          {
+            mesh.points[map[v]]       = mesh.points[v];
+            mesh.vertex_flags[map[v]] = mesh.vertex_flags[v];
+          }
+      mesh.points.resize(next);
+      mesh.vertex_flags.resize(next);
+      for (VertexId &v : mesh.triangles)
+        v = map[v];
+      for (BoundaryEdge &e : mesh.boundary_edges)
+        e.a = map[e.a], e.b = map[e.b];
+      for (VertexId &v : mesh.input_vertex)
+        if (v != invalid_index)
+          v = map[v];
     }
 
     std::size_t count_bad_triangles(const Mesh &m, double min_angle_deg)
@@ -280,7 +302,7 @@ namespace afd
     ids = cdt.insert_points(bn.points);
     for (const BoundaryNodes::Piece &piece : bn.pieces)
       cdt.insert_constraint(ids[piece.a], ids[piece.b], piece.segment);
-    classify(domain_, bn, cdt);
+    classify(domain_, cdt);
     return cdt;
   }
 
@@ -319,6 +341,14 @@ namespace afd
     std::vector<VertexId> ids;
     Triangulation         cdt = boundary_triangulation(bn, ids);
     result.domain_area        = labelled_area(cdt);
+    if (!(result.domain_area > 0.0))
+      {
+        Location where;
+        where.file = domain_.source;
+        throw InputError("the input encloses no area to mesh: no closed loop of segments (or every enclosed part "
+                         "is a hole); close the outer boundary or give region loops",
+                         where);
+      }
     result.times.boundary_triangulation = lap();
 
     if (options_.max_elements > 0)
@@ -351,19 +381,16 @@ namespace afd
         Mesh mesh = cdt.extract(tag_marker_);
         mesh.vertex_flags.assign(mesh.points.size(), 0);
         mesh.input_vertex.resize(domain_.points.size());
-        if (!bn.point_curve.empty())
-          mesh.vertex_curve.assign(mesh.points.size(), invalid_index);
         for (std::size_t i = 0; i < bn.points.size(); ++i)
           {
             mesh.vertex_flags[ids[i]] |= vertex_boundary;
-            if (!bn.point_curve.empty())
-              mesh.vertex_curve[ids[i]] = bn.point_curve[i];
             if (i < domain_.points.size())
               {
                 mesh.vertex_flags[ids[i]] |= vertex_input;
                 mesh.input_vertex[i] = ids[i];
               }
           }
+        drop_unused_vertices(mesh);
         result.times.triangulation += lap();
 
         progress("smoothing", 0.0);
@@ -391,7 +418,9 @@ namespace afd
         interior = std::move(improved);
       }
     result.mesh = std::move(best);
-    result.n_interior_nodes = result.mesh.n_vertices() - bn.points.size();
+    result.n_interior_nodes = static_cast<std::size_t>(
+      std::count_if(result.mesh.vertex_flags.begin(), result.mesh.vertex_flags.end(),
+                    [](std::uint8_t f) { return !(f & vertex_boundary); }));
 
     // Stage 7 (§5, Figure 7): quadrilaterals where the regions ask for them.
     if (options_.quads.any_quads())
