@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 
 using namespace afd;
 
@@ -222,6 +223,26 @@ TEST(AnalysisOutput, TheFileHoldsWhatASolverNeeds)
   for (const auto &f : j["nodal_forces"])
     fy += f[2].get<double>();
   EXPECT_NEAR(fy, -9.0 - M_PI, 1e-12);
+
+  // The picture: one path per element, a support symbol per fixed component, an arrow
+  // (line) per loaded node.
+  const std::string svg = ::testing::TempDir() + "afd_analysis_test.svg";
+  write_analysis_svg(m.result.mesh, m.input.analysis, model, svg);
+  std::ifstream     pic(svg);
+  const std::string text((std::istreambuf_iterator<char>(pic)), std::istreambuf_iterator<char>());
+  std::remove(svg.c_str());
+  std::size_t n_paths = 0, n_lines = 0;
+  for (std::size_t at = 0; (at = text.find("<path", at)) != std::string::npos; ++at)
+    ++n_paths;
+  for (std::size_t at = 0; (at = text.find("<line", at)) != std::string::npos; ++at)
+    ++n_lines;
+  std::size_t n_fixed = 0, n_loaded = 0;
+  for (const NodalFixity &f : model.fixities)
+    n_fixed += ((f.components & fix_x) != 0) + ((f.components & fix_y) != 0);
+  for (const Point &f : model.nodal_forces)
+    n_loaded += f.x != 0 || f.y != 0;
+  EXPECT_EQ(n_paths, m.result.mesh.n_triangles() + n_fixed + n_loaded); // arrow heads are paths too
+  EXPECT_EQ(n_lines, n_loaded);
 }
 
 TEST(AnalysisInputErrors, UnknownMarkerIsReported)

@@ -30,6 +30,7 @@ namespace
     std::string              density_file;
     std::string              report;
     std::string              analysis;
+    std::string              analysis_svg;
     bool                     paper_h  = false;
     bool                     quiet    = false;
     bool                     check    = false;
@@ -169,6 +170,8 @@ namespace
         afd::make_higher_order(result.mesh, mesher.domain(), model.analysis);
         const afd::AnalysisModel am = afd::interpolate_analysis(result.mesh, mesher.domain(), model.analysis);
         afd::write_analysis(result.mesh, mesher.domain(), model.analysis, am, args.analysis);
+        if (!args.analysis_svg.empty())
+          afd::write_analysis_svg(result.mesh, model.analysis, am, args.analysis_svg);
       }
 
     if (!args.quiet)
@@ -206,6 +209,8 @@ int main(int argc, char **argv)
   app.add_option("--analysis", args.analysis,
                  "Write the analysis model (JSON): nodes, elements with material and order, interpolated boundary "
                  "conditions and loads, initial stresses, stage sets");
+  app.add_option("--analysis-svg", args.analysis_svg,
+                 "With --analysis: a picture of the model (materials, supports, nodal forces, stage outlines)");
   app.add_option("--svg-colour,--svg-color", args.colour, "Colour SVG triangles by 'region' or 'quality'")
     ->check(CLI::IsMember({"region", "quality"}));
   app.add_flag("--paper-h", args.paper_h, "Read h values as the paper's h (circumscribed-circle diameter)");

@@ -29,13 +29,15 @@ namespace afd
     /// Exact crossing-number test (A.2) of p against one loop: the ray to +x counts the
     /// loop edges it crosses; the side of each straddling edge comes from orient2d.
     /// @pre p is not on the loop.
-    bool inside_loop(const Domain &d, const Loop &loop, Point p)
+    bool inside_loop(const Domain &d, const Loop &loop, Point p, const std::vector<Point> *polygon = nullptr)
     {
       bool        inside = false;
       const auto &v      = loop.vertices;
-      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+      // Curved domains: the loop as the chords of its boundary nodes (loop_node_polygon).
+      const std::size_t n = polygon ? polygon->size() : v.size();
+      for (std::size_t i = 0, j = n - 1; i < n; j = i++)
         {
-          Point a = d.points[v[j]], b = d.points[v[i]];
+          Point a = polygon ? (*polygon)[j] : d.points[v[j]], b = polygon ? (*polygon)[i] : d.points[v[i]];
           if ((a.y > p.y) == (b.y > p.y))
             continue;
           if (a.y > b.y)
@@ -49,12 +51,14 @@ namespace afd
 
     /// The region of a point strictly inside one part of the plane cut by the
     /// segments, by FillRule::loops: the innermost loop containing it decides.
-    int region_by_loops(const Domain &d, const std::vector<double> &loop_area, Point p)
+    int region_by_loops(const Domain &d, const std::vector<double> &loop_area, Point p,
+                        const std::vector<std::vector<Point>> &polygons)
     {
       int    best      = -1;
       double best_area = 0.0;
       for (std::size_t l = 0; l < d.loops.size(); ++l)
-        if ((best < 0 || loop_area[l] < best_area) && inside_loop(d, d.loops[l], p))
+        if ((best < 0 || loop_area[l] < best_area) &&
+            inside_loop(d, d.loops[l], p, polygons.empty() ? nullptr : &polygons[l]))
           {
             best      = static_cast<int>(l);
             best_area = loop_area[l];
@@ -66,8 +70,12 @@ namespace afd
 
     /// Labels every component of the boundary triangulation with its region id (or
     /// no_label outside the domain and in holes).
-    void classify(const Domain &d, Triangulation &cdt)
+    void classify(const Domain &d, const BoundaryNodes &bn, Triangulation &cdt)
     {
+      std::vector<std::vector<Point>> polygons;
+      if (!d.curves.empty())
+        for (std::size_t l = 0; l < d.loops.size(); ++l)
+          polygons.push_back(loop_node_polygon(d, bn, l));
       std::vector<int>   depth;
       std::vector<Index> comp = cdt.components(&depth);
       const std::size_t  n_comp = depth.size();
@@ -91,7 +99,7 @@ namespace afd
                   const TriangleId t = sample[c];
                   const Point      p = (1.0 / 3.0) * (cdt.point(cdt.vertex(t, 0)) + cdt.point(cdt.vertex(t, 1)) +
                                                  cdt.point(cdt.vertex(t, 2)));
-                  region[c] = region_by_loops(d, loop_area, p);
+                  region[c] = region_by_loops(d, loop_area, p, polygons);
                   break;
                 }
               case FillRule::even_odd:
@@ -302,7 +310,7 @@ namespace afd
     ids = cdt.insert_points(bn.points);
     for (const BoundaryNodes::Piece &piece : bn.pieces)
       cdt.insert_constraint(ids[piece.a], ids[piece.b], piece.segment);
-    classify(domain_, cdt);
+    classify(domain_, bn, cdt);
     return cdt;
   }
 
@@ -381,9 +389,13 @@ namespace afd
         Mesh mesh = cdt.extract(tag_marker_);
         mesh.vertex_flags.assign(mesh.points.size(), 0);
         mesh.input_vertex.resize(domain_.points.size());
+        if (!bn.point_curve.empty())
+          mesh.vertex_curve.assign(mesh.points.size(), invalid_index);
         for (std::size_t i = 0; i < bn.points.size(); ++i)
           {
             mesh.vertex_flags[ids[i]] |= vertex_boundary;
+            if (!bn.point_curve.empty())
+              mesh.vertex_curve[ids[i]] = bn.point_curve[i];
             if (i < domain_.points.size())
               {
                 mesh.vertex_flags[ids[i]] |= vertex_input;

@@ -7,7 +7,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
+#include <unordered_set>
 
 namespace afd
 {
@@ -154,5 +159,116 @@ namespace afd
     out << doc.dump(1) << '\n';
     if (!out)
       throw Error("writing the analysis model to '" + path + "' failed");
+  }
+
+  void write_analysis_svg(const Mesh          &mesh,
+                          const AnalysisInput &input,
+                          const AnalysisModel &model,
+                          const std::string   &path,
+                          double               width_px)
+  {
+    BoundingBox box;
+    for (const Point &p : mesh.points)
+      box.add(p);
+    const double diag   = std::max(box.diagonal(), 1e-300);
+    const double margin = 0.08 * diag;
+    const double scale  = width_px / (box.width() + 2 * margin);
+    const double height = (box.height() + 2 * margin) * scale;
+    auto X = [&](Point p) { return (p.x - box.lo.x + margin) * scale; };
+    auto Y = [&](Point p) { return (box.hi.y - p.y + margin) * scale; };
+    std::FILE *f = std::fopen(path.c_str(), "w");
+    if (!f)
+      throw Error("cannot write the picture to '" + path + "'");
+    std::fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\">\n"
+                    "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n", width_px, height);
+    // Elements by material.
+    static const char *palette[] = {"#c6dbef", "#fdd0a2", "#c7e9c0", "#dadaeb", "#fcbba1", "#fdae6b", "#9ecae1", "#a1d99b"};
+    std::map<int, int> colour;
+    for (int r : mesh.triangle_region)
+      colour.emplace(r, static_cast<int>(colour.size()) % 8);
+    std::fprintf(f, "<g stroke=\"#555\" stroke-width=\"0.4\">\n");
+    for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+      {
+        const int r = mesh.triangle_region.empty() ? 0 : mesh.triangle_region[t];
+        const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
+        std::fprintf(f, "<path d=\"M%.1f %.1fL%.1f %.1fL%.1f %.1fZ\" fill=\"%s\"/>\n", X(a), Y(a), X(b), Y(b), X(c), Y(c),
+                     palette[colour[r]]);
+      }
+    std::fprintf(f, "</g>\n");
+    // Stage outlines.
+    static const char *stage_colour[] = {"#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+    for (std::size_t s = 0; s < input.stages.size(); ++s)
+      {
+        std::unordered_set<SegmentId> segs(input.stages[s].segments.begin(), input.stages[s].segments.end());
+        std::fprintf(f, "<g stroke=\"%s\" stroke-width=\"3\" stroke-dasharray=\"8 4\">\n", stage_colour[s % 5]);
+        for (const BoundaryEdge &e : mesh.boundary_edges)
+          if (segs.count(e.segment))
+            std::fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", X(mesh.points[e.a]),
+                         Y(mesh.points[e.a]), X(mesh.points[e.b]), Y(mesh.points[e.b]));
+        std::fprintf(f, "</g>\n");
+      }
+    // Supports: a small triangle whose apex is the node, pointing along the fixed direction.
+    const double sz = std::max(4.0, 0.008 * width_px);
+    std::fprintf(f, "<g fill=\"#2ca02c\" stroke=\"#145214\" stroke-width=\"0.5\">\n");
+    for (const NodalFixity &n : model.fixities)
+      {
+        const double x = X(mesh.points[n.node]), y = Y(mesh.points[n.node]);
+        if (n.components & fix_y)
+          std::fprintf(f, "<path d=\"M%.1f %.1fl%.1f %.1fh%.1fZ\"/>\n", x, y, -0.6 * sz, sz, 1.2 * sz);
+        if (n.components & fix_x)
+          std::fprintf(f, "<path d=\"M%.1f %.1fl%.1f %.1fv%.1fZ\"/>\n", x, y, -sz, -0.6 * sz, 1.2 * sz);
+      }
+    std::fprintf(f, "</g>\n");
+    // Nodal forces as arrows, the largest 6% of the picture's diagonal.
+    double f_max = 0;
+    for (const Point &v : model.nodal_forces)
+      f_max = std::max(f_max, norm(v));
+    if (f_max > 0)
+      {
+        const double len = 0.06 * diag * scale / f_max;
+        std::fprintf(f, "<g stroke=\"#1f77b4\" stroke-width=\"1.5\" fill=\"#1f77b4\">\n");
+        for (VertexId v = 0; v < model.nodal_forces.size(); ++v)
+          {
+            const Point F = model.nodal_forces[v];
+            const double l = norm(F);
+            if (l == 0)
+              continue;
+            // Arrow ends at the node; screen y points down.
+            const double x1 = X(mesh.points[v]), y1 = Y(mesh.points[v]);
+            const double dx = F.x * len, dy = -F.y * len, x0 = x1 - dx, y0 = y1 - dy;
+            const double ux = dx / (l * len), uy = dy / (l * len), hs = std::min(6.0, 0.4 * l * len);
+            std::fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", x0, y0, x1, y1);
+            std::fprintf(f, "<path d=\"M%.1f %.1fL%.1f %.1fL%.1f %.1fZ\"/>\n", x1, y1, x1 - hs * ux - 0.5 * hs * uy,
+                         y1 - hs * uy + 0.5 * hs * ux, x1 - hs * ux + 0.5 * hs * uy, y1 - hs * uy - 0.5 * hs * ux);
+          }
+        std::fprintf(f, "</g>\n");
+      }
+    // Legend: materials and stages (names escaped for XML).
+    auto escape = [](const std::string &in) {
+      std::string out;
+      for (char c : in)
+        out += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+      return out;
+    };
+    double ly = 18;
+    for (const auto &[r, c] : colour)
+      {
+        std::string name = "region " + std::to_string(r);
+        for (const MaterialSpec &m : input.materials)
+          if (m.region == r && !m.name.empty())
+            name = m.name;
+        std::fprintf(f, "<rect x=\"8\" y=\"%.0f\" width=\"14\" height=\"14\" fill=\"%s\" stroke=\"#555\"/>"
+                        "<text x=\"28\" y=\"%.0f\" font-family=\"sans-serif\" font-size=\"13\">%s</text>\n",
+                     ly - 11, palette[c], ly, escape(name).c_str());
+        ly += 18;
+      }
+    for (std::size_t s = 0; s < input.stages.size(); ++s, ly += 18)
+      std::fprintf(f, "<line x1=\"8\" y1=\"%.0f\" x2=\"22\" y2=\"%.0f\" stroke=\"%s\" stroke-width=\"3\" "
+                      "stroke-dasharray=\"4 2\"/><text x=\"28\" y=\"%.0f\" font-family=\"sans-serif\" "
+                      "font-size=\"13\">stage %zu: %s</text>\n",
+                   ly - 4, ly - 4, stage_colour[s % 5], ly, s, escape(input.stages[s].name).c_str());
+    std::fprintf(f, "</svg>\n");
+    if (std::fclose(f) != 0)
+      throw Error("writing the picture to '" + path + "' failed");
   }
 } // namespace afd

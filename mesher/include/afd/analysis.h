@@ -182,4 +182,13 @@ namespace afd
                       const AnalysisInput     &input,
                       const AnalysisModel     &model,
                       const std::string       &path);
+
+  /// A picture of the analysis model: elements coloured by material, supports as
+  /// triangles (pointing along each fixed direction), nodal forces as arrows, stage
+  /// outlines as dashed lines.
+  void write_analysis_svg(const Mesh          &mesh,
+                          const AnalysisInput &input,
+                          const AnalysisModel &model,
+                          const std::string   &path,
+                          double               width_px = 1200);
 } // namespace afd
