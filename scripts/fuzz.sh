@@ -23,7 +23,7 @@ printf '\x1f\x08\x00\x00\xff\x00\xff\xff\x00\xff\xff\x40\x40\x80\x40\x80\x80\xfe
 status=0
 for target in json poly density mesher; do
   echo "fuzz_$target: $RUNS runs"
-  if ! build-fuzz/tests/fuzz/fuzz_$target -runs="$RUNS" -max_len=4096 -timeout=20 -rss_limit_mb=2048 \
+  if ! build-fuzz/bin/fuzz_$target -runs="$RUNS" -max_len=4096 -timeout=20 -rss_limit_mb=2048 \
        -artifact_prefix=build-fuzz/findings/"$target"- build-fuzz/seeds/$target >build-fuzz/fuzz_$target.log 2>&1; then
     echo "fuzz_$target: FINDING (see build-fuzz/fuzz_$target.log and build-fuzz/findings/)"
     tail -30 build-fuzz/fuzz_$target.log

@@ -741,3 +741,36 @@ TEST(ValidateRepair, RandomCrossingConstraintsEndCrossingFree)
       EXPECT_GE(n_on, 2) << "new point " << v << " is not on two chords";
     }
 }
+
+TEST(Validate, ConstraintOutsideTheDomainIsRejected)
+{
+  DomainBuilder b("c.json");
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
+  b.add_polyline({{5, 1}, {6, 2}});
+  Domain      d = b.build();
+  std::string m = message_of<InputError>([&] { Domain c = d; validate(c); });
+  EXPECT_TRUE(contains(m, "constraint segment 0 from (5, 1) to (6, 2) lies outside every region loop")) << m;
+  DomainBuilder b2("c.json");
+  b2.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b2.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
+  b2.add_polyline({{1.2, 1.2}, {1.8, 1.5}});
+  Domain d2 = b2.build();
+  m         = message_of<InputError>([&] { validate(d2); });
+  EXPECT_TRUE(contains(m, "lies inside a hole")) << m;
+}
+
+// Found by fuzz_mesher: a constraint overlapping an edge of the outer triangle and
+// running on beyond its corner; merging the overlap left a piece outside the domain
+// that the mesh silently lacked. Now rejected, naming the piece.
+TEST(ValidateRepair, FuzzMesherConstraintBeyondTheCornerAfterMergingOverlap)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{0, 0}, {22, 185}, {128, 128}}, LoopKind::region, 0);
+  b.add_polyline({{16, 16}, {240, 240}});
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.merge_duplicates = o.drop_zero_length = o.merge_overlaps = o.split_crossings = true;
+  const std::string m = message_of<InputError>([&] { repair(d, o); });
+  EXPECT_TRUE(contains(m, "from (128, 128) to (240, 240) lies outside every region loop")) << m;
+}

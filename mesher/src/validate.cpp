@@ -1004,6 +1004,33 @@ namespace afd
             throw InputError(describe_point(d, v) + " is on no segment and outside every region loop; remove it",
                              point_location(d, v));
         }
+      // Interior constraints must lie in the meshed part: one outside every region
+      // loop, or in a hole, would be left out of the mesh. Segments do not cross or
+      // overlap (checked before), so the midpoint decides for the whole segment.
+      for (std::size_t s = 0; s < d.segments.size(); ++s)
+        {
+          if (s >= d.segment_loop.size() || d.segment_loop[s] >= 0)
+            continue; // a loop edge (or no provenance: cannot tell)
+          const Point  a = d.points[d.segments[s].a], b = d.points[d.segments[s].b], m = 0.5 * (a + b);
+          double       best_area = -1.0;
+          LoopKind     kind      = LoopKind::hole;
+          for (std::size_t l = 0; l < d.loops.size(); ++l)
+            if (in_box(boxes[l], m) && point_in_loop(d, d.loops[l], m) == Side::inside)
+              {
+                const double area = std::abs(d.loop_signed_area(l));
+                if (best_area < 0.0 || area < best_area)
+                  best_area = area, kind = d.loops[l].kind;
+              }
+          if (best_area < 0.0 || kind == LoopKind::hole)
+            {
+              Location where = segment_location(d, s);
+              where.where    = m;
+              throw InputError(describe_segment(d, s) + " from " + format_point(a) + " to " + format_point(b) +
+                                 (best_area < 0.0 ? " lies outside every region loop" : " lies inside a hole") +
+                                 "; a constraint must be inside the meshed domain",
+                               where);
+            }
+        }
       for (std::size_t s = 0; s < d.hole_seeds.size(); ++s)
         {
           const Point p      = d.hole_seeds[s];
