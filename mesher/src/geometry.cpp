@@ -34,11 +34,13 @@ namespace afd
   {
     const auto &v   = loops[l].vertices;
     double      sum = 0.0;
-    for (std::size_t i = 0; i < v.size(); ++i)
-      {
-        const Point a = points[v[i]], b = points[v[(i + 1) % v.size()]];
-        sum += cross(a, b);
-      }
+    if (v.empty())
+      return 0.0;
+    // Relative to the first vertex: far from the origin (offsets of 1e8) the products
+    // of absolute coordinates would cancel every digit of the area.
+    const Point o = points[v[0]];
+    for (std::size_t i = 1; i + 1 < v.size(); ++i)
+      sum += cross(points[v[i]] - o, points[v[i + 1]] - o);
     return 0.5 * sum;
   }
 
