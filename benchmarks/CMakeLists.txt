@@ -5,3 +5,9 @@
 add_executable(bench_triangulation bench_triangulation.cpp)
 target_link_libraries(bench_triangulation PRIVATE afd::mesher)
 afd_set_warnings(bench_triangulation)
+
+# bench_pipeline: the whole pipeline on the unit square at uniform h, 10^4..10^6
+# triangles, stage by stage, with peak memory per triangle (one child process a size).
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE afd::mesher)
+afd_set_warnings(bench_pipeline)
