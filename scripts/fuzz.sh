@@ -7,7 +7,7 @@
 # to build-fuzz/findings/ (turn each into a regression test named after it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-RUNS="${RUNS:-2000}"
+RUNS="${RUNS:-2000}" # SEED=0: a random seed (the default 1 makes CI reproducible)
 JOBS="${JOBS:-$(nproc)}"
 command -v clang++ >/dev/null || apt-get install -y clang libclang-rt-14-dev
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DAFD_FUZZ=ON \
@@ -23,7 +23,7 @@ printf '\x1f\x08\x00\x00\xff\x00\xff\xff\x00\xff\xff\x40\x40\x80\x40\x80\x80\xfe
 status=0
 for target in json poly density mesher; do
   echo "fuzz_$target: $RUNS runs"
-  if ! build-fuzz/bin/fuzz_$target -runs="$RUNS" -max_len=4096 -timeout=20 -rss_limit_mb=2048 \
+  if ! build-fuzz/bin/fuzz_$target -runs="$RUNS" -seed="${SEED:-1}" -max_len=4096 -timeout=20 -rss_limit_mb=2048 \
        -artifact_prefix=build-fuzz/findings/"$target"- build-fuzz/seeds/$target >build-fuzz/fuzz_$target.log 2>&1; then
     echo "fuzz_$target: FINDING (see build-fuzz/fuzz_$target.log and build-fuzz/findings/)"
     tail -30 build-fuzz/fuzz_$target.log

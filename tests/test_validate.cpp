@@ -774,3 +774,16 @@ TEST(ValidateRepair, FuzzMesherConstraintBeyondTheCornerAfterMergingOverlap)
   const std::string m = message_of<InputError>([&] { repair(d, o); });
   EXPECT_TRUE(contains(m, "from (128, 128) to (240, 240) lies outside every region loop")) << m;
 }
+
+// Found by fuzz_mesher: a loop (249, 255) → (0, 0) → (22, 16) → (63, 0) → (0, 0) whose
+// first edge is walked out and back, a spike out of the domain; the mesh silently
+// lacked it. Rejected by default, naming the loop and the piece.
+TEST(Validate, FuzzMesherSpikeOutOfTheDomain)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{249, 255}, {0, 0}, {22, 16}, {63, 0}, {0, 0}}, LoopKind::region, 0);
+  Domain            d = b.build();
+  const std::string m = message_of<IntersectionError>([&] { validate(d); });
+  EXPECT_TRUE(contains(m, "runs back along itself")) << m;
+  EXPECT_TRUE(contains(m, "(249, 255)")) << m;
+}

@@ -910,8 +910,7 @@ namespace afd
           check_segments(d, options, repairs);
           check_duplicates(d, options, repairs);
         }
-      if (changed)
-        check_shared_pieces(d);
+      (void)changed; // check_shared_pieces runs for every domain (validate_domain)
     }
 
     // ----- holes ---------------------------------------------------------------------
@@ -1074,5 +1073,6 @@ namespace afd
     repair_intersections(domain, options, repairs);
     check_crossings(domain);
     check_holes(domain);
+    check_shared_pieces(domain);
   }
 } // namespace afd
