@@ -74,7 +74,7 @@ write("tunnel_layers.json", {
     ],
     "density": [[20, 15, 0.3], [0, 0, 2.5], [W, 0, 2.5], [0, H, 2.0], [W, H, 2.0], [20, H, 1.0],
                 [20, 0, 2.0], [10, 15, 1.5], [30, 15, 1.5]],
-    "size": {"gradation": 0.2, "h_min": 0.3},
+    "size": {"gradation": 0.25, "h_min": 0.3},
 })
 
 # Figure 18 analogue: a concave, curved domain with a U-shaped hole and very small h

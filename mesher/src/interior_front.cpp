@@ -418,7 +418,11 @@ namespace afd
             continue;
           for (int k = 0; k < 3; ++k)
             if (cdt_.constraint_tag(t, k) != invalid_index)
-              add_segment(cdt_.vertex(t, k), cdt_.vertex(t, (k + 1) % 3), cdt_.label(t));
+              // Not through add_segment: an interface or a constraint inside one region
+              // is a front on both sides, and the two must not cancel as meeting fronts
+              // do. Later segments always end at an interior node, so they never
+              // coincide with these.
+              segments_.push_back({cdt_.vertex(t, k), cdt_.vertex(t, (k + 1) % 3), cdt_.label(t), true});
         }
 
       const std::size_t budget =
