@@ -787,3 +787,20 @@ TEST(Validate, FuzzMesherSpikeOutOfTheDomain)
   EXPECT_TRUE(contains(m, "runs back along itself")) << m;
   EXPECT_TRUE(contains(m, "(249, 255)")) << m;
 }
+
+// Found by fuzz_mesher: the loop (196, 196) → (196, 36) → (0, 196) → (196, 196) →
+// (196, 36) → (0, 95) → (240, 8) walks its first edge twice in the same direction;
+// the mesh covered the doubly wound part once and its area disagreed with the loops'.
+TEST(Validate, FuzzMesherLoopWindingTwiceAlongAPiece)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{196, 196}, {196, 36}, {0, 196}, {196, 196}, {196, 36}, {0, 95}, {240, 8}}, LoopKind::region, 0);
+  Domain            d = b.build();
+  const std::string m = message_of<InputError>([&] {
+    ValidationOptions o;
+    o.split_on_segment = true;
+    std::vector<Repair> r;
+    validate_domain(d, o, r);
+  });
+  EXPECT_TRUE(contains(m, "passes twice along the piece")) << m;
+}

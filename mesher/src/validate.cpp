@@ -714,17 +714,30 @@ namespace afd
     /// Rejected rather than meshed without it.
     void check_shared_pieces(const Domain &d)
     {
-      std::map<std::pair<VertexId, VertexId>, std::size_t> first_loop;
+      // The first loop with each piece, and whether it walked it from the lower id.
+      std::map<std::pair<VertexId, VertexId>, std::pair<std::size_t, bool>> first_loop;
       for (std::size_t l = 0; l < d.loops.size(); ++l)
         {
           const auto &v = d.loops[l].vertices;
           for (std::size_t i = 0; i < v.size(); ++i)
             {
               const VertexId p = v[i], q = v[(i + 1) % v.size()];
-              const auto [it, fresh] = first_loop.emplace(std::pair{std::min(p, q), std::max(p, q)}, l);
+              const auto [it, fresh] =
+                first_loop.emplace(std::pair{std::min(p, q), std::max(p, q)}, std::pair{l, p < q});
               if (fresh)
                 continue;
-              const std::size_t k = it->second;
+              const std::size_t k = it->second.first;
+              if (k == l && it->second.second == (p < q))
+                {
+                  Location where;
+                  where.file  = d.source;
+                  where.loop  = static_cast<int>(l);
+                  where.where = d.points[p];
+                  throw IntersectionError("loop " + std::to_string(l) + " passes twice along the piece from " +
+                                            format_point(d.points[p]) + " to " + format_point(d.points[q]) +
+                                            " in the same direction (it winds round twice); a loop must be simple",
+                                          where, -1, d.points[p]);
+                }
               if (k != l && d.loops[k].kind == LoopKind::region && d.loops[l].kind == LoopKind::region)
                 continue; // an interface between two regions
               if (k == l)
