@@ -21,7 +21,7 @@ printf '0 0 0.1\n1 0 0.2 2\n0.5 0.5 0.05\n' > build-fuzz/seeds/density/small.txt
 printf '\x1f\x08\x00\x00\xff\x00\xff\xff\x00\xff\xff\x40\x40\x80\x40\x80\x80\xfe\x10\x10\xf0\xf0' \
   > build-fuzz/seeds/mesher/square-hole-constraint.bin
 status=0
-for target in json poly density mesher; do
+for target in ${TARGETS:-json poly density mesher}; do
   echo "fuzz_$target: $RUNS runs"
   if ! build-fuzz/bin/fuzz_$target -runs="$RUNS" -seed="${SEED:-1}" -max_len=4096 -timeout=20 -rss_limit_mb=2048 \
        -artifact_prefix=build-fuzz/findings/"$target"- build-fuzz/seeds/$target >build-fuzz/fuzz_$target.log 2>&1; then

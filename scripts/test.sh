@@ -22,3 +22,14 @@ bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DAFD_WITH_DEALII="$dealii"
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+
+# Robustness: the libFuzzer targets of the input readers (built with clang under
+# AddressSanitizer and UndefinedBehaviorSanitizer) for a fixed 2000 runs each, about 7
+# minutes on 2 cores, mostly the build. fuzz_mesher still finds invalid meshes of
+# non-simple loops within 2000 runs, so it runs by hand (bash scripts/fuzz.sh) until
+# those are rejected. The whole test suite under the sanitizers (scripts/sanitize.sh)
+# takes longer than the rest together; set AFD_SANITIZE_TESTS=1 to run it here too.
+TARGETS="json poly density" bash scripts/fuzz.sh
+if [ "${AFD_SANITIZE_TESTS:-0}" = 1 ]; then
+  bash scripts/sanitize.sh
+fi
