@@ -221,9 +221,9 @@ int main(int argc, char **argv)
   app.add_option("--n-nearest", args.n_nearest, "Density points used by eq. (1) (default 4)")
     ->check(CLI::Range(1u, 64u));
   app.add_flag("--weighted", args.weighted, "Use the weighted interpolation of eq. (2)");
-  app.add_option("--smoothing-iterations", args.smoothing_iterations, "Maximum smoothing passes (default 8)");
+  app.add_option("--smoothing-iterations", args.smoothing_iterations, "Passes of the centroid smoothing, eq. (9) (default 2)");
   app.add_option("--equilateral-iterations", args.equilateral_iterations,
-                 "Smoothing passes towards equilateral targets after the centroid passes (default 6)");
+                 "Smoothing passes towards equilateral targets after the centroid passes (default 8)");
   app.add_flag("--no-flips", args.no_flips, "No Delaunay edge flips between smoothing passes");
   app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")->check(CLI::Range(0.3, 0.99));
   app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles");
