@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS="${RUNS:-2000}" # SEED=0: a random seed (the default 1 makes CI reproducible)
 JOBS="${JOBS:-$(nproc)}"
-command -v clang++ >/dev/null || apt-get install -y clang libclang-rt-14-dev
+bash scripts/install-deps.sh # clang and its sanitizer and fuzzer runtime (libclang-rt-14-dev)
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DAFD_FUZZ=ON \
   -DAFD_BUILD_TESTS=OFF -DAFD_BUILD_BENCHMARKS=OFF -DAFD_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build build-fuzz -j"$JOBS" --target fuzz_json fuzz_poly fuzz_density fuzz_mesher

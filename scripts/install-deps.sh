@@ -3,7 +3,7 @@
 # packages already present are not fetched again.
 set -euo pipefail
 packages=(build-essential cmake libgtest-dev libbenchmark-dev libnanoflann-dev nlohmann-json3-dev
-          libcli11-dev libeigen3-dev librsvg2-bin python3)
+          libcli11-dev libeigen3-dev librsvg2-bin python3 clang libclang-rt-14-dev)
 # The deal.II bridge (solver_bridge/, examples/lshape_adaptive) when asked for:
 # AFD_WITH_DEALII=1 bash scripts/install-deps.sh (about 330 packages).
 if [ "${AFD_WITH_DEALII:-0}" = 1 ]; then
