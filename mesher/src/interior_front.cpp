@@ -481,9 +481,9 @@ namespace afd
             {
               // §3.3: the replacement node sits at the average position of C and P_i,
               // if that position is still inside and clear of the boundary.
-              const Point moved = 0.5 * (nodes_[near] + c);
+              const Point moved = nodes_[near] + options_.merge_move * (c - nodes_[near]);
               TriangleId  mhint = node_hint_[near];
-              if (region_at(moved, mhint) == region && clear_of_boundary(moved, size_.h(moved), invalid_index,
+              if (options_.merge_move > 0.0 && region_at(moved, mhint) == region && clear_of_boundary(moved, size_.h(moved), invalid_index,
                                                                          invalid_index))
                 {
                   node_grid.remove(near);

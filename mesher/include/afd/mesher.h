@@ -27,6 +27,12 @@ namespace afd
     /// (moved to the average position); closer than spacing·h to a boundary node or
     /// boundary segment, it is discarded (§3.3).
     double spacing = 0.75;
+    /// How far a merged node moves towards the candidate: 0.5 is the paper's average
+    /// position (§3.3); 0 (the default) keeps the node where it is. Averaging perturbs
+    /// every lattice node a little, the perturbations add up layer after layer and the
+    /// rows of a uniform field melt after ~15 layers (unit square at 40k triangles:
+    /// mean f_T 0.153 with 0.5, 0.030 with 0).
+    double merge_move = 0.0;
     /// Iteration budget: front segments processed at most this many times the
     /// estimated node count (BudgetError beyond).
     double budget_factor = 50.0;
