@@ -39,19 +39,6 @@ namespace afd
       EXPECT_NEAR(result.mesh.total_area(), result.domain_area, 1e-9 * result.domain_area);
       return result;
     }
-
-    /// Smallest angle (degrees) of a triangle.
-    double min_angle_deg(const Mesh &m, TriangleId t)
-    {
-      double best = 180.0;
-      for (int k = 0; k < 3; ++k)
-        {
-          const Point a = m.vertex(t, k), b = m.vertex(t, (k + 1) % 3), c = m.vertex(t, (k + 2) % 3);
-          const Point u = b - a, v = c - a;
-          best          = std::min(best, std::atan2(std::abs(cross(u, v)), dot(u, v)) * 180.0 / M_PI);
-        }
-      return best;
-    }
   } // namespace
 
   TEST(Mesher, UnitSquareUniformIsNearEquilateral)
@@ -220,8 +207,8 @@ namespace afd
                                              ExampleCase{"fig8_part.json", 0.20},
                                              ExampleCase{"tunnel_layers.json", 0.20},
                                              ExampleCase{"fig18_curved.json", 0.20}),
-                           [](const auto &info) {
-                             std::string n = info.param.file;
+                           [](const ::testing::TestParamInfo<ExampleCase> &example) {
+                             std::string n = example.param.file;
                              return n.substr(0, n.find('.'));
                            });
 } // namespace afd

@@ -386,6 +386,10 @@ TEST(Smooth, BoundaryNodesSlideAlongTheirSegmentOnly)
   EXPECT_EQ(m.points[n], before[n]);
   // The other sides are not segments of the list: their nodes stay.
   for (VertexId v = n + 1; v < m.n_vertices(); ++v)
-    if (m.vertex_flags[v] & vertex_boundary)
-      EXPECT_EQ(m.points[v], before[v]);
+    {
+      if (m.vertex_flags[v] & vertex_boundary)
+        {
+          EXPECT_EQ(m.points[v], before[v]);
+        }
+    }
 }

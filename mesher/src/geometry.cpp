@@ -13,6 +13,7 @@
 //   chords are within a tolerance of the curve (Domain::loop_polygon, refined).
 #include <afd/errors.h>
 #include <afd/geometry.h>
+#include <afd/predicates.h>
 
 #include <algorithm>
 #include <array>
@@ -28,6 +29,23 @@ namespace afd
     for (const Point &p : points)
       box.add(p);
     return box;
+  }
+
+  LoopSide locate_in_loop(const Domain &d, const Loop &loop, Point p)
+  {
+    bool        inside = false;
+    const auto &v      = loop.vertices;
+    for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+      {
+        const Point a = d.points[v[j]], b = d.points[v[i]];
+        if (on_segment(a, b, p))
+          return LoopSide::on;
+        // The edge crosses the horizontal ray to the right of p iff p is left of the
+        // upward-oriented edge.
+        if ((a.y > p.y) != (b.y > p.y) && (a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p)) > 0)
+          inside = !inside;
+      }
+    return inside ? LoopSide::inside : LoopSide::outside;
   }
 
   double Domain::loop_signed_area(std::size_t l) const

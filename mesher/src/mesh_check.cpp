@@ -124,34 +124,8 @@ namespace afd
         parent[std::max(a, b)] = std::min(a, b);
     }
 
-    enum class Side
-    {
-      outside,
-      inside,
-      on
-    };
-
-    /// Crossing number (A.2) with exact side tests; `on` for points on the loop.
-    Side point_in_loop(const Domain &d, const Loop &loop, Point p)
-    {
-      bool        inside = false;
-      const auto &v      = loop.vertices;
-      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
-        {
-          const Point a = d.points[v[j]], b = d.points[v[i]];
-          if ((a.y > p.y) != (b.y > p.y))
-            {
-              const int o = a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p);
-              if (o == 0)
-                return Side::on;
-              if (o > 0)
-                inside = !inside;
-            }
-          else if (on_segment(a, b, p))
-            return Side::on;
-        }
-      return inside ? Side::inside : Side::outside;
-    }
+    using Side = LoopSide;
+    Side point_in_loop(const Domain &d, const Loop &loop, Point p) { return locate_in_loop(d, loop, p); }
 
     /// True when p is inside or on the triangle t (counter-clockwise assumed).
     bool triangle_contains(const Mesh &m, TriangleId t, Point p)

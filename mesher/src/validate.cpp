@@ -560,36 +560,8 @@ namespace afd
         }
     }
 
-    enum class Side
-    {
-      outside,
-      inside,
-      on
-    };
-
-    /// Crossing number (A.2) with the exact orient2d deciding on which side of each
-    /// edge the point is, so points on the loop are reported as `on`.
-    Side point_in_loop(const Domain &d, const Loop &loop, Point p)
-    {
-      bool        inside = false;
-      const auto &v      = loop.vertices;
-      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
-        {
-          const Point a = d.points[v[j]], b = d.points[v[i]];
-          if (on_segment(a, b, p))
-            return Side::on;
-          // Half-open rule on y: a vertex on the ray counts once.
-          if ((a.y > p.y) != (b.y > p.y))
-            {
-              // The edge crosses the horizontal line through p right of p iff p is
-              // left of the upward-oriented edge.
-              const int o = a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p);
-              if (o > 0)
-                inside = !inside;
-            }
-        }
-      return inside ? Side::inside : Side::outside;
-    }
+    using Side = LoopSide;
+    Side point_in_loop(const Domain &d, const Loop &loop, Point p) { return locate_in_loop(d, loop, p); }
 
     // ----- splitting repairs ---------------------------------------------------------
 

@@ -197,6 +197,19 @@ namespace afd
     int                marker = 0;
   };
 
+  /// Where a point is with respect to a closed loop of the domain.
+  enum class LoopSide
+  {
+    outside,
+    inside,
+    on
+  };
+
+  /// Crossing number (A.2) with the exact orient2d deciding the side of each edge
+  /// (half-open rule on y, so a vertex on the ray counts once); points on the loop
+  /// are reported as `on`.
+  LoopSide locate_in_loop(const Domain &domain, const Loop &loop, Point p);
+
   /// A repair or normalisation the builder applied, reported to the user.
   struct Repair
   {
