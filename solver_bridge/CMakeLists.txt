@@ -28,6 +28,8 @@ target_include_directories(afd_solver_bridge PUBLIC
 deal_ii_setup_target(afd_solver_bridge)
 target_link_libraries(afd_solver_bridge afd_bridge_core)
 set_target_properties(afd_solver_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME solver_bridge)
+# MPI: fully distributed triangulations, Trilinos solves, the loop under mpirun.
+target_sources(afd_solver_bridge PRIVATE src/distributed.cpp)
 
 if(AFD_BUILD_TESTS)
   # This directory is added before the top level's enable_testing().
@@ -43,6 +45,27 @@ if(AFD_BUILD_TESTS)
   deal_ii_setup_target(afd_bridge_tests)
   target_link_libraries(afd_bridge_tests afd_solver_bridge GTest::gtest GTest::gtest_main)
   gtest_discover_tests(afd_bridge_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+
+  # The MPI suite has its own main (MPI is initialised before the tests) and runs
+  # under mpiexec with 1 and 2 processes. As root (CI) Open MPI needs
+  # --allow-run-as-root, and --oversubscribe lets 2 ranks run on any machine; the
+  # environment also disables the single-copy transport, which containers often
+  # forbid. TIMEOUT: a rank that fails while the other waits in a collective must
+  # not hang the suite.
+  add_executable(afd_distributed_tests tests/test_distributed.cpp)
+  deal_ii_setup_target(afd_distributed_tests)
+  target_link_libraries(afd_distributed_tests afd_solver_bridge GTest::gtest)
+  set(AFD_MPIEXEC "${MPIEXEC_EXECUTABLE}")
+  if(NOT AFD_MPIEXEC)
+    set(AFD_MPIEXEC "${DEAL_II_MPIEXEC}")
+  endif()
+  foreach(n_ranks 1 2)
+    add_test(NAME Distributed.np${n_ranks}
+      COMMAND ${AFD_MPIEXEC} -np ${n_ranks} --allow-run-as-root --oversubscribe
+              $<TARGET_FILE:afd_distributed_tests>)
+    set_tests_properties(Distributed.np${n_ranks} PROPERTIES TIMEOUT 600
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1")
+  endforeach()
 endif()
 
 include(GNUInstallDirs)

@@ -1,0 +1,380 @@
+/// @file distributed.cpp
+/// The bridge over MPI (see distributed.h): METIS-partitioned fully distributed
+/// triangulations, the distributed nodal space, the Trilinos Poisson solve, error
+/// norms and the adaptive loop with distributed solves. The one translation unit of
+/// the library that includes deal.II's parallel headers.
+
+#include <afd/errors.h>
+#include <afd/solver_bridge/distributed.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/distributed/tria_base.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria_description.h>
+#include <deal.II/hp/fe_values.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <unordered_map>
+
+namespace afd
+{
+  namespace
+  {
+    /// Exact coordinates as a key: the triangulation's vertices are bit-for-bit copies
+    /// of the mesh's points.
+    struct PointKey
+    {
+      std::uint64_t x, y;
+      bool          operator==(const PointKey &o) const { return x == o.x && y == o.y; }
+    };
+    struct PointKeyHash
+    {
+      std::size_t operator()(const PointKey &k) const { return std::size_t(k.x * 0x9E3779B97F4A7C15ull ^ k.y); }
+    };
+    PointKey key_of(double x, double y)
+    {
+      PointKey k;
+      std::memcpy(&k.x, &x, sizeof x);
+      std::memcpy(&k.y, &y, sizeof y);
+      return k;
+    }
+
+    /// FNV-1a over the mesh's points and cells: equal meshes give equal fingerprints.
+    std::uint64_t fingerprint(const Mesh &mesh)
+    {
+      std::uint64_t h   = 1469598103934665603ull;
+      auto          mix = [&h](const void *data, std::size_t n) {
+        const auto *b = static_cast<const unsigned char *>(data);
+        for (std::size_t i = 0; i < n; ++i)
+          h = (h ^ b[i]) * 1099511628211ull;
+      };
+      mix(mesh.points.data(), mesh.points.size() * sizeof(Point));
+      mix(mesh.triangles.data(), mesh.triangles.size() * sizeof(VertexId));
+      mix(mesh.quads.data(), mesh.quads.size() * sizeof(VertexId));
+      return h;
+    }
+
+    /// Throws on every rank if the ranks of `comm` hold different meshes (the
+    /// replicated loop relies on every rank remeshing identically).
+    void check_same_mesh(const Mesh &mesh, MPI_Comm comm, unsigned cycle)
+    {
+      std::uint64_t local = fingerprint(mesh), lo = 0, hi = 0;
+      MPI_Allreduce(&local, &lo, 1, MPI_UINT64_T, MPI_MIN, comm);
+      MPI_Allreduce(&local, &hi, 1, MPI_UINT64_T, MPI_MAX, comm);
+      if (lo != hi)
+        throw Error("run_poisson_loop: the ranks hold different meshes in cycle " + std::to_string(cycle) +
+                    " (the mesher or the estimate is not reproducible across processes)");
+    }
+  } // namespace
+
+  void to_distributed(const Mesh &mesh, dealii::parallel::fullydistributed::Triangulation<2> &tria,
+                      const DealiiMeshOptions &options)
+  {
+    const MPI_Comm comm    = tria.get_communicator();
+    const unsigned n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+    dealii::Triangulation<2> serial;
+    to_dealii(mesh, serial, options);
+    // METIS runs on rank 0 only and its partition is broadcast, so that every rank
+    // cuts the same serial triangulation the same way whatever METIS does internally.
+    std::vector<unsigned> owner(serial.n_active_cells(), 0);
+    if (dealii::Utilities::MPI::this_mpi_process(comm) == 0 && n_ranks > 1)
+      {
+        dealii::GridTools::partition_triangulation(n_ranks, serial, dealii::SparsityTools::Partitioner::metis);
+        for (const auto &cell : serial.active_cell_iterators())
+          owner[cell->active_cell_index()] = cell->subdomain_id();
+      }
+    MPI_Bcast(owner.data(), int(owner.size()), MPI_UNSIGNED, 0, comm);
+    for (const auto &cell : serial.active_cell_iterators())
+      cell->set_subdomain_id(owner[cell->active_cell_index()]);
+    const auto description =
+      dealii::TriangulationDescription::Utilities::create_description_from_triangulation(serial, comm);
+    tria.create_triangulation(description);
+  }
+
+  DistributedNodalSpace::DistributedNodalSpace(const dealii::parallel::fullydistributed::Triangulation<2> &tria,
+                                               const Mesh &mesh, unsigned quadrature_points_1d)
+    : comm_(tria.get_communicator())
+    , dof_handler_(tria)
+    , n_mesh_vertices_(mesh.points.size())
+  {
+    // Both kinds are decided over all ranks: the collections must agree everywhere.
+    bool local_tri = false, local_quad = false;
+    for (const auto &cell : tria.active_cell_iterators())
+      (cell->reference_cell() == dealii::ReferenceCells::Triangle ? local_tri : local_quad) = true;
+    has_triangles_ = dealii::Utilities::MPI::logical_or(local_tri, comm_);
+    has_quads_     = dealii::Utilities::MPI::logical_or(local_quad, comm_);
+    if (has_triangles_)
+      {
+        fe_.push_back(dealii::FE_SimplexP<2>(1));
+        mapping_.push_back(dealii::MappingFE<2>(dealii::FE_SimplexP<2>(1)));
+        quadrature_.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
+      }
+    if (has_quads_)
+      {
+        fe_.push_back(dealii::FE_Q<2>(1));
+        mapping_.push_back(dealii::MappingQ<2>(1));
+        quadrature_.push_back(dealii::QGauss<2>(quadrature_points_1d));
+      }
+    const unsigned quad_index = has_triangles_ ? 1 : 0;
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned())
+        cell->set_active_fe_index(cell->reference_cell() == dealii::ReferenceCells::Triangle ? 0 : quad_index);
+    dof_handler_.distribute_dofs(fe_);
+    owned_ = dof_handler_.locally_owned_dofs();
+    dealii::DoFTools::extract_locally_relevant_dofs(dof_handler_, relevant_);
+
+    std::unordered_map<PointKey, VertexId, PointKeyHash> vertex_of;
+    vertex_of.reserve(mesh.points.size());
+    for (std::size_t v = 0; v < mesh.points.size(); ++v)
+      vertex_of.emplace(key_of(mesh.points[v].x, mesh.points[v].y), VertexId(v));
+    // A DoF this rank owns sits on a vertex of one of its own cells.
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        for (const unsigned k : cell->vertex_indices())
+          {
+            const auto dof = cell->vertex_dof_index(k, 0, cell->active_fe_index());
+            if (!owned_.is_element(dof))
+              continue;
+            const auto p  = cell->vertex(k);
+            const auto it = vertex_of.find(key_of(p[0], p[1]));
+            if (it == vertex_of.end())
+              {
+                Location loc;
+                loc.where = Point{p[0], p[1]};
+                throw InputError("DistributedNodalSpace: a vertex of the triangulation is not a vertex of the "
+                                 "mesh (was the triangulation made from this mesh by to_distributed?)",
+                                 loc);
+              }
+            owned_vertex_dof_.emplace_back(it->second, dof);
+          }
+      }
+    std::sort(owned_vertex_dof_.begin(), owned_vertex_dof_.end());
+    owned_vertex_dof_.erase(std::unique(owned_vertex_dof_.begin(), owned_vertex_dof_.end()), owned_vertex_dof_.end());
+  }
+
+  std::vector<double> DistributedNodalSpace::gather_nodal(const dealii::TrilinosWrappers::MPI::Vector &solution) const
+  {
+    // Each DoF has one owner and each vertex one DoF: the sum over the ranks puts
+    // every value in place exactly (the others add zeros), bitwise equal everywhere.
+    std::vector<double> nodal(n_mesh_vertices_, 0.0);
+    for (const auto &[v, dof] : owned_vertex_dof_)
+      nodal[v] = solution[dof];
+    MPI_Allreduce(MPI_IN_PLACE, nodal.data(), int(nodal.size()), MPI_DOUBLE, MPI_SUM, comm_);
+    return nodal;
+  }
+
+  dealii::TrilinosWrappers::MPI::Vector DistributedNodalSpace::from_nodal(const std::vector<double> &nodal) const
+  {
+    if (nodal.size() != n_mesh_vertices_)
+      throw InputError("DistributedNodalSpace::from_nodal: " + std::to_string(nodal.size()) + " values for " +
+                       std::to_string(n_mesh_vertices_) + " mesh vertices");
+    dealii::TrilinosWrappers::MPI::Vector vector(owned_, comm_);
+    for (const auto &[v, dof] : owned_vertex_dof_)
+      vector[dof] = nodal[v];
+    vector.compress(dealii::VectorOperation::insert);
+    return vector;
+  }
+
+  dealii::TrilinosWrappers::MPI::Vector solve_poisson(const DistributedNodalSpace                &space,
+                                                      const dealii::Function<2>                  &f,
+                                                      const dealii::Function<2>                  &g,
+                                                      const std::set<dealii::types::boundary_id> &dirichlet_ids,
+                                                      const DistributedSolveOptions              &options,
+                                                      unsigned                                   *iterations)
+  {
+    const auto    &dof_handler = space.dof_handler();
+    const MPI_Comm comm        = space.mpi_communicator();
+    // Boundary values from the geometry's boundary ids, as in the serial solve.
+    dealii::AffineConstraints<double> constraints;
+    constraints.reinit(space.locally_relevant_dofs());
+    dealii::DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+    std::map<dealii::types::boundary_id, const dealii::Function<2> *> boundary;
+    for (const auto id : dirichlet_ids)
+      boundary[id] = &g;
+    dealii::VectorTools::interpolate_boundary_values(space.mapping(), dof_handler, boundary, constraints);
+    constraints.close();
+
+    dealii::DynamicSparsityPattern dsp(space.locally_relevant_dofs());
+    dealii::DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+    dealii::SparsityTools::distribute_sparsity_pattern(dsp, space.locally_owned_dofs(), comm,
+                                                       space.locally_relevant_dofs());
+    dealii::TrilinosWrappers::SparseMatrix matrix;
+    matrix.reinit(space.locally_owned_dofs(), space.locally_owned_dofs(), dsp, comm);
+    dealii::TrilinosWrappers::MPI::Vector rhs(space.locally_owned_dofs(), comm);
+    dealii::TrilinosWrappers::MPI::Vector solution(space.locally_owned_dofs(), comm);
+
+    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), space.quadrature(),
+                                      dealii::update_values | dealii::update_gradients |
+                                        dealii::update_quadrature_points | dealii::update_JxW_values);
+    dealii::FullMatrix<double>                   cell_matrix;
+    dealii::Vector<double>                       cell_rhs;
+    std::vector<dealii::types::global_dof_index> dofs;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        hp_values.reinit(cell);
+        const auto    &fv = hp_values.get_present_fe_values();
+        const unsigned n  = fv.dofs_per_cell;
+        cell_matrix.reinit(n, n);
+        cell_rhs.reinit(n);
+        for (const unsigned q : fv.quadrature_point_indices())
+          {
+            const double fq = f.value(fv.quadrature_point(q));
+            for (unsigned i = 0; i < n; ++i)
+              {
+                for (unsigned j = 0; j < n; ++j)
+                  cell_matrix(i, j) += fv.shape_grad(i, q) * fv.shape_grad(j, q) * fv.JxW(q);
+                cell_rhs(i) += fv.shape_value(i, q) * fq * fv.JxW(q);
+              }
+          }
+        dofs.resize(n);
+        cell->get_dof_indices(dofs);
+        constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
+      }
+    matrix.compress(dealii::VectorOperation::add);
+    rhs.compress(dealii::VectorOperation::add);
+
+    dealii::SolverControl control(options.max_iterations, options.relative_tolerance * rhs.l2_norm());
+    dealii::SolverCG<dealii::TrilinosWrappers::MPI::Vector> cg(control);
+    if (options.preconditioner == DistributedPreconditioner::amg)
+      {
+        dealii::TrilinosWrappers::PreconditionAMG                 amg;
+        dealii::TrilinosWrappers::PreconditionAMG::AdditionalData data;
+        data.elliptic = true; // −Δ: smoothed aggregation for a symmetric positive operator
+        amg.initialize(matrix, data);
+        cg.solve(matrix, solution, rhs, amg);
+      }
+    else
+      {
+        dealii::TrilinosWrappers::PreconditionJacobi jacobi;
+        jacobi.initialize(matrix);
+        cg.solve(matrix, solution, rhs, jacobi);
+      }
+    if (iterations)
+      *iterations = control.last_step();
+    constraints.distribute(solution);
+
+    dealii::TrilinosWrappers::MPI::Vector ghosted(space.locally_owned_dofs(), space.locally_relevant_dofs(), comm);
+    ghosted = solution;
+    return ghosted;
+  }
+
+  ErrorNorms compute_errors(const DistributedNodalSpace                 &space,
+                            const dealii::TrilinosWrappers::MPI::Vector &solution,
+                            const dealii::Function<2>                   &exact,
+                            unsigned                                     quadrature_points_1d)
+  {
+    dealii::hp::QCollection<2> quadrature;
+    if (space.has_triangles())
+      quadrature.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
+    if (space.has_quads())
+      quadrature.push_back(dealii::QGauss<2>(quadrature_points_1d));
+    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), quadrature,
+                                      dealii::update_values | dealii::update_gradients |
+                                        dealii::update_quadrature_points | dealii::update_JxW_values);
+    std::vector<double>               values;
+    std::vector<dealii::Tensor<1, 2>> gradients;
+    double                            sums[2] = {0.0, 0.0};
+    for (const auto &cell : space.dof_handler().active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        hp_values.reinit(cell);
+        const auto &fv = hp_values.get_present_fe_values();
+        values.resize(fv.n_quadrature_points);
+        gradients.resize(fv.n_quadrature_points);
+        fv.get_function_values(solution, values);
+        fv.get_function_gradients(solution, gradients);
+        for (const unsigned q : fv.quadrature_point_indices())
+          {
+            const auto &x = fv.quadrature_point(q);
+            sums[0] += std::pow(exact.value(x) - values[q], 2) * fv.JxW(q);
+            sums[1] += (exact.gradient(x) - gradients[q]).norm_square() * fv.JxW(q);
+          }
+      }
+    MPI_Allreduce(MPI_IN_PLACE, sums, 2, MPI_DOUBLE, MPI_SUM, space.mpi_communicator());
+    return {std::sqrt(sums[0]), std::sqrt(sums[1])};
+  }
+
+  namespace
+  {
+    void check_problem(const PoissonProblem &problem)
+    {
+      if (!problem.rhs || !problem.boundary_values)
+        throw OptionError("run_poisson_loop: PoissonProblem needs a right-hand side and boundary values");
+    }
+  } // namespace
+
+  std::vector<PoissonCycle> run_poisson_loop(AdaptiveLoop &loop, const PoissonProblem &problem, MPI_Comm comm,
+                                             const DistributedSolveOptions &options)
+  {
+    check_problem(problem);
+    std::vector<PoissonCycle> cycles;
+    loop.run(
+      [&](const CycleInput &in) {
+        check_same_mesh(*in.mesh, comm, in.cycle);
+        dealii::parallel::fullydistributed::Triangulation<2> tria(comm);
+        to_distributed(*in.mesh, tria);
+        const DistributedNodalSpace space(tria, *in.mesh);
+        PoissonCycle                c;
+        const auto u = solve_poisson(space, *problem.rhs, *problem.boundary_values, problem.dirichlet_ids, options,
+                                     &c.cg_iterations);
+        c.cycle   = in.cycle;
+        c.n_cells = tria.n_global_active_cells();
+        c.n_dofs  = space.n_dofs();
+        if (problem.exact)
+          c.errors = compute_errors(space, u, *problem.exact);
+        cycles.push_back(c);
+        CycleSolution sol;
+        sol.nodal = space.gather_nodal(u);
+        return sol;
+      },
+      [&](const CycleReport &report, const Mesh &, const CycleSolution &) { cycles.back().estimate = report.estimate; });
+    return cycles;
+  }
+
+  std::vector<PoissonCycle> run_poisson_loop(AdaptiveLoop &loop, const PoissonProblem &problem)
+  {
+    check_problem(problem);
+    std::vector<PoissonCycle> cycles;
+    loop.run(
+      [&](const CycleInput &in) {
+        dealii::Triangulation<2> tria;
+        to_dealii(*in.mesh, tria);
+        const NodalSpace space(tria);
+        const auto       u = solve_poisson(space, *problem.rhs, *problem.boundary_values, problem.dirichlet_ids);
+        PoissonCycle     c;
+        c.cycle   = in.cycle;
+        c.n_cells = tria.n_active_cells();
+        c.n_dofs  = space.n_dofs();
+        if (problem.exact)
+          c.errors = compute_errors(space, u, *problem.exact);
+        cycles.push_back(c);
+        CycleSolution sol;
+        sol.nodal = space.to_nodal(u);
+        return sol;
+      },
+      [&](const CycleReport &report, const Mesh &, const CycleSolution &) { cycles.back().estimate = report.estimate; });
+    return cycles;
+  }
+} // namespace afd
