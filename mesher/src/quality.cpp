@@ -36,7 +36,8 @@ namespace afd
     {
       theta[0] = angle_at(a, b, c);
       theta[1] = angle_at(b, c, a);
-      theta[2] = angle_at(c, a, b);
+      // The angles sum to π: one atan2 fewer, which is a third of the quality stage.
+      theta[2] = std::max(0.0, pi - theta[0] - theta[1]);
     }
 
     // f_Q (eq. (7)) statistics, angle range and deviation histogram of the quads.

@@ -297,6 +297,11 @@ namespace afd
 
     bool topology_changed = true;
     const unsigned n_passes = options.max_iterations + options.equilateral_iterations;
+    // Once a flip pass changes almost nothing, the intermediate ones are skipped (the
+    // last pass still flips): a flip pass tests every edge and costs about half a
+    // smoothing pass, and after the first passes the moves rarely break the Delaunay
+    // property (at 10^6 triangles: ~0.1 % of the edges flip in the later passes).
+    bool few_flips = false;
     for (unsigned pass = 0; pass < n_passes; ++pass)
       {
         if (topology_changed) // only flips change the adjacency
@@ -311,7 +316,7 @@ namespace afd
             star.clear();
             // eq. (9) in coordinates relative to p: Σ A_j P_cj / Σ A_j, with A_j from
             // eq. (10) and P_cj from eq. (11), which for a triangle is its vertex mean.
-            double sum_area = 0.0, sum_length = 0.0, min_area = 0.0;
+            double sum_area = 0.0, sum_length2 = 0.0, min_area = 0.0;
             Point  sum_moment{0.0, 0.0};
             for (Index s = adjacency.offset[v]; s < adjacency.offset[v + 1]; ++s)
               {
@@ -323,12 +328,13 @@ namespace afd
                 const double area = 0.5 * cross(pb, pc);
                 sum_area += area;
                 sum_moment = sum_moment + (area / 3.0) * (pb + pc);
-                sum_length += std::sqrt(dot(pb, pb)) + std::sqrt(dot(pc, pc)); // not hypot: 5× slower
+                sum_length2 += dot(pb, pb) + dot(pc, pc);
                 min_area = star.size() == 1 ? area : std::min(min_area, area);
               }
             if (star.empty())
               continue;
-            const double mean_length = sum_length / (2.0 * static_cast<double>(star.size()));
+            // The root mean square of the star's edge lengths: one square root per node.
+            const double mean_length = std::sqrt(sum_length2 / (2.0 * static_cast<double>(star.size())));
             Point        target{sum_moment.x / sum_area, sum_moment.y / sum_area};
             if (pass >= options.max_iterations)
               {
@@ -419,11 +425,12 @@ namespace afd
         // first passes, and a flip pass costs as much as a smoothing pass.
         const bool last_pass = pass + 1 == n_passes || (pass + 1 == options.max_iterations &&
                                                          options.equilateral_iterations == 0);
-        if (options.flips && (pass % 2 == 0 || last_pass))
+        if (options.flips && ((pass % 2 == 0 && !few_flips) || last_pass))
           {
             const std::size_t n_flips = flip_to_delaunay(mesh);
             report.n_flips += n_flips;
             topology_changed = n_flips > 0;
+            few_flips        = pass > 0 && n_flips * 2000 < mesh.n_triangles();
           }
         if (max_move < options.tolerance)
           {
