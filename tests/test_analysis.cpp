@@ -3,15 +3,23 @@
 #include <afd/analysis.h>
 #include <afd/errors.h>
 #include <afd/io.h>
+#include <afd/mesh_check.h>
 #include <afd/mesher.h>
+
+#include "support/test_util.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <iterator>
+#include <map>
+#include <sstream>
 
 using namespace afd;
 
@@ -254,4 +262,182 @@ TEST(AnalysisInputErrors, UnknownMarkerIsReported)
   EXPECT_THROW(read_json_string(R"({ "loops": [ { "points": [[0, 0], [1, 0], [0, 1]] } ],
                                      "loads": [ { "marker": 1 } ] })"),
                ParseError);
+}
+
+namespace
+{
+  /// The stage's outline as a polygon of the true curves (fine polylines), in order.
+  Domain true_outline(const Domain &d, const StageSpec &stage)
+  {
+    const double       tol = 1e-7 * d.bounding_box().diagonal();
+    std::vector<Point> pts;
+    for (std::size_t i = 0; i < stage.segments.size(); ++i)
+      {
+        const Segment     &sg = d.segments[stage.segments[i]];
+        std::vector<Point> piece =
+          sg.curve == invalid_index ? std::vector<Point>{d.points[sg.a], d.points[sg.b]} : d.curves[sg.curve].polyline(tol);
+        if (i == 0)
+          {
+            const Segment &next = d.segments[stage.segments[1]];
+            if (sg.b != next.a && sg.b != next.b)
+              std::reverse(piece.begin(), piece.end());
+          }
+        else if (piece.front() != pts.back())
+          std::reverse(piece.begin(), piece.end());
+        pts.insert(pts.end(), piece.begin() + (i == 0 ? 0 : 1), piece.end());
+      }
+    pts.pop_back(); // back at the start
+    Domain out;
+    out.points = pts;
+    out.loops.emplace_back();
+    for (VertexId v = 0; v < pts.size(); ++v)
+      out.loops[0].vertices.push_back(v);
+    return out;
+  }
+} // namespace
+
+// The tunnel example: each stage set holds every element inside its outline (the true
+// arcs, not the mesh's chords) and only those; the stage interiors have interior
+// nodes; the set's area is the half disk less exactly what its chords cut off.
+TEST(Stages, TunnelExampleSetsAreExactlyTheElementsInsideEachOutline)
+{
+  InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/analysis_tunnel/input.json");
+  ASSERT_EQ(model.analysis.stages.size(), 2u);
+  const Mesher        mesher(model.domain, model.mesh_options);
+  DensityFieldOptions so = model.density_options;
+  so.bounds              = model.domain.bounding_box();
+  MeshResult    r = mesher.generate(DensitySizeField(model.density, so));
+  const Domain &d = mesher.domain();
+  test::expect_valid(r.mesh, d);
+  const std::size_t n_linear = r.mesh.n_vertices();
+  make_higher_order(r.mesh, d, model.analysis);
+  const Mesh &mesh = r.mesh;
+  test::expect_valid(mesh, d);
+  const std::vector<StageSet> sets = compute_stage_sets(mesh, model.analysis.stages);
+  ASSERT_EQ(sets.size(), 2u);
+  std::vector<int> owner(mesh.n_triangles(), -1);
+  for (int s = 0; s < 2; ++s)
+    {
+      const Domain outline = true_outline(d, model.analysis.stages[s]);
+      std::vector<std::uint8_t> in(mesh.n_triangles(), 0);
+      double                    area = 0.0;
+      for (TriangleId t : sets[s].elements)
+        {
+          in[t] = 1;
+          area += mesh.triangle_area(t);
+          EXPECT_EQ(owner[t], -1) << "triangle " << t << " in both stages";
+          owner[t] = s;
+        }
+      std::size_t n_wrong = 0;
+      for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+        {
+          const Point c      = (1.0 / 3) * (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2));
+          const bool  inside = locate_in_loop(outline, outline.loops[0], c) == LoopSide::inside;
+          n_wrong += inside != (in[t] != 0);
+        }
+      EXPECT_EQ(n_wrong, 0u) << "stage " << s;
+      // Interior nodes: corners of the set's elements off every input segment.
+      std::size_t n_interior = 0;
+      for (VertexId v : sets[s].nodes)
+        n_interior += v < n_linear && !(mesh.vertex_flags[v] & vertex_boundary);
+      EXPECT_GT(n_interior, 20u) << "stage " << s;
+      // Half of the disk of radius 3, less the segments between the arcs and their chords.
+      double cut = 0.0;
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        {
+          const Segment &sg = d.segments[e.segment];
+          const auto    &os = model.analysis.stages[s].segments;
+          if (sg.curve == invalid_index || std::find(os.begin(), os.end(), e.segment) == os.end())
+            continue;
+          cut += std::abs(curve_piece_bulge(d.curves[sg.curve], arc_length_on_segment(d, e.segment, mesh.points[e.a]),
+                                            arc_length_on_segment(d, e.segment, mesh.points[e.b])));
+        }
+      EXPECT_NEAR(area + cut, 4.5 * M_PI, 1e-9) << "stage " << s;
+      std::cout << "tunnel stage " << s << " \"" << sets[s].name << "\": " << sets[s].elements.size() << " elements, "
+                << n_interior << " interior nodes, area " << area << " (half disk " << 4.5 * M_PI << ")\n";
+    }
+}
+
+namespace
+{
+  /// Element types of a .msh file's blocks, with their element counts.
+  std::map<int, std::size_t> msh_element_types(const std::string &path)
+  {
+    std::ifstream              in(path);
+    std::map<int, std::size_t> types;
+    std::string                word;
+    while (in >> word && word != "$Elements")
+      ;
+    std::size_t blocks, n, lo, hi;
+    in >> blocks >> n >> lo >> hi;
+    for (std::size_t b = 0; b < blocks; ++b)
+      {
+        int         dim, tag, type;
+        std::size_t count;
+        in >> dim >> tag >> type >> count;
+        types[type] += count;
+        std::string line;
+        std::getline(in, line);
+        for (std::size_t e = 0; e < count; ++e)
+          std::getline(in, line);
+      }
+    return types;
+  }
+
+  std::string slurp(const std::string &path)
+  {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+} // namespace
+
+// A region's order (the material's "order", or --order for all) gives 6-node triangles
+// in every output, not only in the analysis model.
+TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
+{
+  const std::string dir = ::testing::TempDir();
+  struct Case
+  {
+    const char *input, *flags;
+    bool        quadratic;
+  };
+  for (const Case &c : {Case{"examples/analysis_plate/input.json", "", true},          // material order 2
+                        Case{"examples/analysis_tunnel/input.json", "--order 2", true}, // materials say 1
+                        Case{"examples/analysis_plate/input.json", "--order 1", false}})
+    {
+      const std::string base = dir + "/afd_order";
+      const std::string cmd  = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR + "/" + c.input + " " + c.flags +
+                              " --quiet --check -o " + base + ".msh -o " + base + ".vtu --analysis " + base + ".json";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+      const auto           types = msh_element_types(base + ".msh");
+      std::ifstream        in(base + ".json");
+      const nlohmann::json j = nlohmann::json::parse(in);
+      const std::size_t    n = j["elements"].size();
+      std::size_t          n_tri6 = 0;
+      for (const auto &e : j["elements"])
+        n_tri6 += e["type"] == "tri6";
+      const std::string vtu   = slurp(base + ".vtu");
+      const std::size_t from  = vtu.find("Name=\"types\"");
+      std::istringstream cells(vtu.substr(vtu.find('>', from) + 1, vtu.find("</DataArray>", from) - vtu.find('>', from) - 1));
+      std::size_t        n22 = 0;
+      for (int type; cells >> type;)
+        n22 += type == 22;
+      if (c.quadratic)
+        {
+          EXPECT_EQ(n_tri6, n) << cmd;
+          EXPECT_EQ(types.count(2), 0u) << cmd;
+          EXPECT_EQ(types.at(9), n) << cmd;
+          EXPECT_EQ(types.count(1), 0u) << cmd; // boundary lines are 3-node lines
+          EXPECT_GT(types.at(8), 0u) << cmd;
+          EXPECT_EQ(n22, n) << cmd;
+          EXPECT_EQ(j["nodes"].size(), static_cast<std::size_t>(std::stoul(vtu.substr(vtu.find("NumberOfPoints=\"") + 16))));
+        }
+      else
+        {
+          EXPECT_EQ(n_tri6, 0u) << cmd;
+          EXPECT_EQ(types.count(9), 0u) << cmd;
+          EXPECT_EQ(types.at(2), n) << cmd;
+          EXPECT_EQ(n22, 0u) << cmd;
+        }
+    }
 }

@@ -5,12 +5,17 @@
 #include <afd/boundary_nodes.h>
 #include <afd/errors.h>
 #include <afd/io.h>
+#include <afd/mesh_check.h>
 #include <afd/mesher.h>
+
+#include "support/test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <string>
 
 using namespace afd;
@@ -91,6 +96,7 @@ TEST(CurvedDomain, BoundaryNodesLieOnTheCircleAndCarryItsId)
         ++n_on;
         EXPECT_NEAR(distance(r.mesh.points[v], {0.25, 0.125}), 0.75, 1e-12);
       }
+  test::expect_valid(r.mesh, d);
   // About 2π·0.75 / 0.1 ≈ 47 nodes on the circle.
   EXPECT_GT(n_on, 40u);
   EXPECT_LT(n_on, 56u);
@@ -157,6 +163,7 @@ TEST(CurvedDomain, SplineBoundaryNodesAreOnTheSpline)
       }
   EXPECT_GT(n, 20u);
   EXPECT_NEAR(r.mesh.total_area(), d.curved_area_from_loops(), 5e-3);
+  test::expect_valid(r.mesh, d);
 }
 
 TEST(CurvedDomain, CurvedInterfaceConforms)
@@ -169,6 +176,7 @@ TEST(CurvedDomain, CurvedInterfaceConforms)
       { "region": 2, "circle": { "centre": [0, 0], "radius": 1 }, "markers": 7 } ] })";
   Domain     d;
   MeshResult r = mesh_json(text, 0.15, &d);
+  test::expect_valid(r.mesh, d);
   EXPECT_NEAR(r.mesh.total_area(), 16.0, 1e-9);
   // Every mesh edge on the circle has a triangle of each material on its two sides.
   std::size_t n_edges = 0;
@@ -206,6 +214,7 @@ TEST(CurvedDomain, QuadraticTrianglesHaveTheirMidsideNodesOnTheCurve)
   in.materials.push_back({1, "steel", 2, "{}"});
   const std::size_t n_linear = r.mesh.n_vertices();
   make_higher_order(r.mesh, d, in);
+  test::expect_valid(r.mesh, d);
   ASSERT_EQ(r.mesh.triangle_midside.size(), 3 * r.mesh.n_triangles());
   std::size_t n_curved = 0;
   for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
@@ -248,4 +257,65 @@ TEST(CurvedDomain, SegmentCrossingABulgeIsRefused)
         "curves": [{ "type": "arc", "through": [1, 0.5] }, null, null, null] } ],
       "constraints": [ { "points": [[1, 0.1], [1, 1]] } ] })";
   EXPECT_THROW(read_json_string(text), InputError);
+}
+
+namespace
+{
+  /// The size field afdmesh builds from an input file (density points, else "h").
+  std::unique_ptr<SizeField> input_size(const InputModel &model)
+  {
+    if (!model.density.empty())
+      {
+        DensityFieldOptions options = model.density_options;
+        options.bounds              = model.domain.bounding_box();
+        return std::make_unique<DensitySizeField>(model.density, options);
+      }
+    return std::make_unique<UniformSizeField>(*model.h);
+  }
+} // namespace
+
+class CurvedExamples : public ::testing::TestWithParam<const char *>
+{};
+
+// The curved example inputs pass the checker in their own element order and in the
+// other: nodes on the true curves, chains along them, area up to what the chords cut
+// off, midside nodes on the curves.
+TEST_P(CurvedExamples, PassTheCheckerAtBothOrders)
+{
+  InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/" + GetParam());
+  ASSERT_FALSE(model.domain.curves.empty());
+  const Mesher mesher(model.domain, model.mesh_options);
+  MeshResult   r = mesher.generate(*input_size(model));
+  const Mesh   linear = r.mesh;
+  test::expect_valid(linear, mesher.domain());
+  for (int order : {1, 2})
+    {
+      Mesh          mesh = linear;
+      AnalysisInput in   = model.analysis;
+      in.default_order   = order;
+      for (MaterialSpec &m : in.materials)
+        m.order = order;
+      make_higher_order(mesh, mesher.domain(), in);
+      test::expect_valid(mesh, mesher.domain());
+      // Quadratic: some midside nodes are on the curves (the checker saw them there).
+      if (order == 2)
+        {
+          std::size_t n_curved = 0;
+          for (VertexId v = linear.n_vertices(); v < mesh.n_vertices(); ++v)
+            n_curved += mesh.vertex_curve[v] != invalid_index;
+          EXPECT_GT(n_curved, 10u);
+        }
+    }
+}
+INSTANTIATE_TEST_SUITE_P(Inputs, CurvedExamples,
+                         ::testing::Values("examples/analysis_tunnel/input.json", "examples/analysis_plate/input.json",
+                                           "examples/analysis_fig18/input.json"));
+
+// `afdmesh --check` on a curved input: it failed before the checker knew curves.
+TEST(CurvedDomain, CliCheckPassesOnCurvedInputAtOrderTwo)
+{
+  const std::string out = ::testing::TempDir() + "/afd_curved_check.msh";
+  const std::string cmd = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR +
+                          "/examples/analysis_plate/input.json --check --quiet --order 2 -o " + out;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
 }

@@ -2,13 +2,19 @@
 // malformed case with its exception type and line, random bytes) and the .msh, .vtu,
 // .svg and report writers (read back and checked).
 
+#include <afd/analysis.h>
 #include <afd/errors.h>
 #include <afd/io.h>
+#include <afd/mesher.h>
 #include <afd/quality.h>
+
+#include "support/test_util.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -902,5 +908,347 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     EXPECT_EQ(read_file(dir + "/a.SVG").rfind("<svg", 0), 0u);
     expect_error<OptionError>([&] { write_mesh(mesh, dir + "/a.obj"); }, -1, {"a.obj", ".msh", ".vtu", ".svg"});
     expect_error<OptionError>([&] { write_mesh(mesh, dir + "/no/such/dir/a.msh"); }, -1, {"cannot open"});
+  }
+
+  // ----- the analysis model in .msh and .vtu (§7) ---------------------------------------
+
+  /// A tunnel section: three materials, fixities and a strip load by marker, a point
+  /// load and a point fixity, two excavation stages and a construction stage.
+  struct AnalysisMesh
+  {
+    InputModel            input;
+    Domain                domain;
+    Mesh                  mesh;
+    std::vector<StageSet> stages;
+  };
+
+  AnalysisMesh analysis_mesh(int order)
+  {
+    AnalysisMesh m;
+    m.input = read_json_string(R"({
+      "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, -4.5], [-5, -4.5]], "markers": [1, 2, 0, 2] },
+                 { "region": 2, "points": [[-5, -4.5], [5, -4.5], [5, 0], [4, 0], [2, 0], [-5, 0]],
+                   "markers": [0, 2, 3, 5, 3, 2] } ],
+      "materials": [ { "region": 1, "name": "dense sand", "order": )" + std::to_string(order) + R"( },
+                     { "region": 2, "name": "clay", "order": )" + std::to_string(order) + R"( } ],
+      "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" },
+                               { "point": [0.1, -5.9], "fix": "y" } ],
+      "loads": [ { "marker": 5, "traction": [0, -20] }, { "point": [-3, 0], "force": [0, -7] } ],
+      "stages": [
+        { "name": "top heading", "points": [[1, -3], [0, -2], [-1, -3]],
+          "curves": [{ "type": "arc", "centre": [0, -3] }, { "type": "arc", "centre": [0, -3] }, null] },
+        { "name": "bench", "points": [[-1, -3], [1, -3], [1, -4], [-1, -4]] },
+        { "name": "embankment", "action": "construct", "points": [[2, -1], [4, -1], [4, 0], [2, 0]] } ] })");
+    Mesher mesher(m.input.domain);
+    m.domain = mesher.domain();
+    m.mesh   = mesher.generate(UniformSizeField(0.35)).mesh;
+    make_higher_order(m.mesh, m.domain, m.input.analysis);
+    m.stages = compute_stage_sets(m.mesh, m.input.analysis.stages);
+    return m;
+  }
+
+  /// A .msh as elements with their type, nodes (0-based) and the physical tags of
+  /// their entity; names by (dim, tag). Reads several physical tags per entity.
+  struct MshGroups
+  {
+    struct Element
+    {
+      int                   dim = 0, type = 0;
+      std::vector<VertexId> nodes;
+      std::vector<int>      tags;
+    };
+    std::map<std::pair<int, int>, std::string> names;
+    std::vector<Element>                       elements;
+    std::size_t                                n_nodes = 0;
+
+    /// The tag of a named group of dimension dim (-1 if absent).
+    int tag(int dim, const std::string &name) const
+    {
+      for (const auto &[key, n] : names)
+        if (key.first == dim && n == name)
+          return key.second;
+      return -1;
+    }
+  };
+
+  MshGroups read_msh_groups(const std::string &path)
+  {
+    std::ifstream in(path);
+    MshGroups     msh;
+    std::map<std::pair<int, int>, std::vector<int>> entity_tags;
+    std::string section;
+    auto node_count = [](int type) {
+      switch (type)
+        {
+          case 15: return 1;
+          case 1: return 2;
+          case 8: case 2: return 3;
+          case 3: return 4;
+          case 9: return 6;
+          case 16: return 8;
+          default: ADD_FAILURE() << "element type " << type; return 0;
+        }
+    };
+    while (in >> section)
+      if (section == "$PhysicalNames")
+        {
+          int n;
+          in >> n;
+          for (int i = 0; i < n; ++i)
+            {
+              int         dim, tag;
+              std::string name;
+              in >> dim >> tag >> name;
+              msh.names[{dim, tag}] = name.substr(1, name.size() - 2);
+            }
+        }
+      else if (section == "$Entities")
+        {
+          std::size_t n[4];
+          in >> n[0] >> n[1] >> n[2] >> n[3];
+          for (int dim = 0; dim <= 2; ++dim)
+            for (std::size_t e = 0; e < n[dim]; ++e)
+              {
+                int    tag, n_phys, n_bound = 0;
+                double box[6];
+                in >> tag;
+                for (int k = 0; k < (dim == 0 ? 3 : 6); ++k)
+                  in >> box[k];
+                in >> n_phys;
+                std::vector<int> tags(n_phys);
+                for (int &t : tags)
+                  in >> t;
+                if (dim > 0)
+                  in >> n_bound;
+                EXPECT_EQ(n_bound, 0);
+                entity_tags[{dim, tag}] = tags;
+              }
+        }
+      else if (section == "$Nodes")
+        {
+          std::size_t blocks, n, lo, hi;
+          in >> blocks >> n >> lo >> hi;
+          msh.n_nodes = n;
+          for (std::size_t b = 0; b < blocks; ++b)
+            {
+              int         dim, tag, parametric;
+              std::size_t count;
+              in >> dim >> tag >> parametric >> count;
+              std::string skip;
+              for (std::size_t i = 0; i < 4 * count; ++i)
+                in >> skip;
+            }
+        }
+      else if (section == "$Elements")
+        {
+          std::size_t blocks, n, lo, hi;
+          in >> blocks >> n >> lo >> hi;
+          for (std::size_t b = 0; b < blocks; ++b)
+            {
+              int         dim, tag, type;
+              std::size_t count;
+              in >> dim >> tag >> type >> count;
+              for (std::size_t e = 0; e < count; ++e)
+                {
+                  MshGroups::Element el;
+                  el.dim  = dim;
+                  el.type = type;
+                  el.tags = entity_tags.at({dim, tag});
+                  std::size_t id;
+                  in >> id;
+                  for (int k = 0; k < node_count(type); ++k)
+                    {
+                      std::size_t v;
+                      in >> v;
+                      el.nodes.push_back(static_cast<VertexId>(v - 1));
+                    }
+                  msh.elements.push_back(el);
+                }
+            }
+          EXPECT_EQ(msh.elements.size(), n);
+        }
+    return msh;
+  }
+
+  bool has_tag(const MshGroups::Element &e, int tag)
+  {
+    return std::find(e.tags.begin(), e.tags.end(), tag) != e.tags.end();
+  }
+
+  std::array<VertexId, 3> sorted_corners(const VertexId *v)
+  {
+    std::array<VertexId, 3> c{v[0], v[1], v[2]};
+    std::sort(c.begin(), c.end());
+    return c;
+  }
+
+  TEST(WriteMsh, MaterialsConditionsAndStagesAreNamedPhysicalGroups)
+  {
+    for (int order : {1, 2})
+      {
+        const AnalysisMesh m = analysis_mesh(order);
+        test::expect_valid(m.mesh, m.domain);
+        ASSERT_EQ(m.stages.size(), 3u);
+        const std::string dir = temp_dir();
+        write_msh(m.mesh, m.input.analysis, m.stages, dir + "/a.msh");
+        const MshGroups msh = read_msh_groups(dir + "/a.msh");
+        EXPECT_EQ(msh.n_nodes, m.mesh.n_vertices());
+
+        // Materials: the region's tag first, named after the material.
+        EXPECT_EQ(msh.names.at({2, 1}), "dense_sand");
+        EXPECT_EQ(msh.names.at({2, 2}), "clay");
+        // Stage sets: exactly the elements compute_stage_sets found.
+        const char *stage_names[] = {"stage_0_top_heading", "stage_1_bench", "stage_2_embankment"};
+        std::map<std::array<VertexId, 3>, TriangleId> triangle_of;
+        for (TriangleId t = 0; t < m.mesh.n_triangles(); ++t)
+          triangle_of[sorted_corners(&m.mesh.triangles[3 * t])] = t;
+        std::vector<std::set<TriangleId>> in_stage(3);
+        std::size_t                       n_tri = 0;
+        for (const auto &e : msh.elements)
+          {
+            if (e.dim != 2)
+              continue;
+            ++n_tri;
+            ASSERT_EQ(e.type, order == 2 ? 9 : 2);
+            const TriangleId t = triangle_of.at(sorted_corners(e.nodes.data()));
+            EXPECT_EQ(e.tags.front(), m.mesh.triangle_region[t]);
+            for (int s = 0; s < 3; ++s)
+              if (has_tag(e, msh.tag(2, stage_names[s])))
+                in_stage[s].insert(t);
+            for (int k = 0; k < 3 && order == 2; ++k)
+              EXPECT_EQ(e.nodes[3 + k], m.mesh.triangle_midside[3 * t + k]);
+          }
+        EXPECT_EQ(n_tri, m.mesh.n_triangles());
+        for (int s = 0; s < 3; ++s)
+          {
+            ASSERT_GE(msh.tag(2, stage_names[s]), 3) << stage_names[s]; // above the region tags
+            EXPECT_EQ(in_stage[s], std::set<TriangleId>(m.stages[s].elements.begin(), m.stages[s].elements.end()));
+            EXPECT_GT(in_stage[s].size(), 5u);
+          }
+
+        // Boundary-condition groups on lines: the mesh-boundary edges of their marker.
+        const std::map<std::string, int> line_marker = {{"fixity_0", 1}, {"fixity_1", 2}, {"load_0", 5}};
+        for (const auto &[name, marker] : line_marker)
+          {
+            const int tag = msh.tag(1, name);
+            ASSERT_GT(tag, 5) << name; // above the marker tags
+            std::set<std::pair<VertexId, VertexId>> want, have;
+            for (const BoundaryEdge &be : m.mesh.boundary_edges)
+              if (be.marker == marker)
+                want.insert({std::min(be.a, be.b), std::max(be.a, be.b)});
+            for (const auto &e : msh.elements)
+              if (e.dim == 1 && has_tag(e, tag))
+                {
+                  EXPECT_EQ(e.tags.front(), marker); // boundary id stays the marker
+                  EXPECT_EQ(e.type, order == 2 ? 8 : 1);
+                  have.insert({std::min(e.nodes[0], e.nodes[1]), std::max(e.nodes[0], e.nodes[1])});
+                  if (order == 2)
+                    {
+                      const Point mid = 0.5 * (m.mesh.points[e.nodes[0]] + m.mesh.points[e.nodes[1]]);
+                      EXPECT_EQ(distance(m.mesh.points[e.nodes[2]], mid), 0.0);
+                    }
+                }
+            EXPECT_EQ(have, want) << name;
+          }
+        // Point groups: one point element on the node nearest the given point.
+        for (const auto &[name, where] : {std::make_pair("fixity_2", Point{0.1, -5.9}), std::make_pair("load_1", Point{-3, 0})})
+          {
+            const int tag = msh.tag(0, name);
+            ASSERT_GT(tag, 0) << name;
+            std::size_t n = 0;
+            for (const auto &e : msh.elements)
+              if (e.dim == 0 && has_tag(e, tag))
+                {
+                  ++n;
+                  const double d = distance(m.mesh.points[e.nodes[0]], where);
+                  for (VertexId v : m.mesh.triangles)
+                    EXPECT_LE(d, distance(m.mesh.points[v], where));
+                }
+            EXPECT_EQ(n, 1u) << name;
+          }
+      }
+  }
+
+  TEST(WriteVtu, StagesAndQuadraticCells)
+  {
+    const AnalysisMesh m   = analysis_mesh(2);
+    const std::string  dir = temp_dir();
+    write_vtu(m.mesh, m.stages, dir + "/a.vtu");
+    const std::string s = read_file(dir + "/a.vtu");
+    auto array = [&](const std::string &name) {
+      const std::size_t at = s.find("Name=\"" + name + "\"");
+      EXPECT_NE(at, std::string::npos) << name;
+      std::istringstream in(s.substr(s.find('>', at) + 1, s.find("</DataArray>", at) - s.find('>', at) - 1));
+      std::vector<long long> v;
+      for (long long x; in >> x;)
+        v.push_back(x);
+      return v;
+    };
+    const std::size_t n_t = m.mesh.n_triangles();
+    EXPECT_EQ(array("types"), std::vector<long long>(n_t, 22)); // VTK_QUADRATIC_TRIANGLE
+    const auto conn = array("connectivity");
+    ASSERT_EQ(conn.size(), 6 * n_t);
+    for (std::size_t t = 0; t < n_t; ++t)
+      for (int k = 0; k < 3; ++k)
+        {
+          EXPECT_EQ(conn[6 * t + k], m.mesh.triangles[3 * t + k]);
+          EXPECT_EQ(conn[6 * t + 3 + k], m.mesh.triangle_midside[3 * t + k]);
+        }
+    EXPECT_EQ(array("offsets").back(), static_cast<long long>(6 * n_t));
+    const auto removed = array("removed_by_stage"), added = array("added_by_stage");
+    ASSERT_EQ(removed.size(), n_t);
+    ASSERT_EQ(added.size(), n_t);
+    std::vector<long long> want_removed(n_t, -1), want_added(n_t, -1);
+    for (int st = 0; st < 2; ++st)
+      for (TriangleId t : m.stages[st].elements)
+        want_removed[t] = st;
+    for (TriangleId t : m.stages[2].elements)
+      want_added[t] = 2;
+    EXPECT_EQ(removed, want_removed);
+    EXPECT_EQ(added, want_added);
+    EXPECT_EQ(array("region").size(), n_t);
+  }
+
+  // meshio reads the groups (cell sets by name) and the quadratic cells.
+  TEST(WriteMsh, MeshioReadsTheAnalysisGroups)
+  {
+    if (std::system("/usr/bin/python3 -c 'import meshio' > /dev/null 2>&1") != 0)
+      GTEST_SKIP() << "python3-meshio not installed";
+    const AnalysisMesh m   = analysis_mesh(2);
+    const std::string  dir = temp_dir();
+    write_msh(m.mesh, m.input.analysis, m.stages, dir + "/a.msh");
+    write_vtu(m.mesh, m.stages, dir + "/a.vtu");
+    const std::string script = write_file(dir + "/check.py", R"(import sys, meshio
+m = meshio.read(sys.argv[1] + "/a.msh")
+size = lambda name: sum(len(b) for b in m.cell_sets[name])
+print("triangle6", sum(len(c.data) for c in m.cells if c.type == "triangle6"))
+for name in ["stage_0_top_heading", "stage_1_bench", "stage_2_embankment", "fixity_0", "load_0", "load_1", "clay"]:
+    print(name, size(name))
+v = meshio.read(sys.argv[1] + "/a.vtu")
+print("vtu", v.cells[0].type, sum(1 for x in v.cell_data["removed_by_stage"][0] if x >= 0))
+)");
+    const std::string log = dir + "/out.txt";
+    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir + " > " + log + " 2>&1").c_str()), 0) << read_file(log);
+    const std::string out = read_file(log);
+    std::size_t       n_clay = 0, n_fix0 = 0, n_load0 = 0;
+    for (TriangleId t = 0; t < m.mesh.n_triangles(); ++t)
+      n_clay += m.mesh.triangle_region[t] == 2;
+    for (const BoundaryEdge &e : m.mesh.boundary_edges)
+      {
+        n_fix0 += e.marker == 1;
+        n_load0 += e.marker == 5;
+      }
+    auto line = [](const std::string &name, std::size_t n) { return name + " " + std::to_string(n) + "\n"; };
+    EXPECT_NE(out.find(line("triangle6", m.mesh.n_triangles())), std::string::npos) << out;
+    EXPECT_NE(out.find(line("stage_0_top_heading", m.stages[0].elements.size())), std::string::npos) << out;
+    EXPECT_NE(out.find(line("stage_1_bench", m.stages[1].elements.size())), std::string::npos) << out;
+    EXPECT_NE(out.find(line("stage_2_embankment", m.stages[2].elements.size())), std::string::npos) << out;
+    EXPECT_NE(out.find(line("fixity_0", n_fix0)), std::string::npos) << out;
+    EXPECT_NE(out.find(line("load_0", n_load0)), std::string::npos) << out;
+    EXPECT_NE(out.find(line("load_1", 1)), std::string::npos) << out;
+    EXPECT_NE(out.find(line("clay", n_clay)), std::string::npos) << out;
+    EXPECT_NE(out.find("vtu triangle6 " + std::to_string(m.stages[0].elements.size() + m.stages[1].elements.size())),
+              std::string::npos)
+      << out;
   }
 } // namespace

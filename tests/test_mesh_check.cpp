@@ -1,13 +1,17 @@
 // Tests of check_mesh: a valid mesh passes, and each kind of defect, made on purpose
 // in a small mesh, is reported.
+#include <afd/analysis.h>
 #include <afd/geometry.h>
+#include <afd/io.h>
 #include <afd/mesh_check.h>
+#include <afd/mesher.h>
 
 #include "support/test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <string>
 
 using namespace afd;
@@ -306,4 +310,196 @@ TEST(MeshCheck, InterpolatedPointsOnASlantedSegmentAreAccepted)
   EXPECT_EQ(check_mesh(mesh, domain), std::vector<std::string>{}) << joined(check_mesh(mesh, domain));
   mesh.points[8] = mesh.points[8] + Point{1e-6, 1e-6};
   EXPECT_TRUE(reports(check_mesh(mesh, domain), "is not on segment 1"));
+}
+
+// ----- curved segments and higher-order elements ---------------------------------------
+
+namespace
+{
+  struct CurvedMesh
+  {
+    Domain domain;
+    Mesh   mesh;
+  };
+
+  /// A square plate with a circular hole (four arcs) and a disk of material 2 inside a
+  /// second hole-free square: curved hole boundary and curved interface.
+  CurvedMesh curved_mesh(double h, int order = 1)
+  {
+    const std::string text = R"({ "loops": [
+        { "region": 1, "points": [[-2, -2], [2, -2], [2, 2], [-2, 2]], "markers": 1 },
+        { "kind": "hole", "circle": { "centre": [0.25, 0.125], "radius": 0.75 }, "markers": 5 },
+        { "region": 1, "points": [[3, -2], [7, -2], [7, 2], [3, 2]], "markers": 2 },
+        { "region": 2, "circle": { "centre": [5, 0], "radius": 1.2, "arcs": 5 }, "markers": 7 } ] })";
+    InputModel in = read_json_string(text);
+    Mesher     mesher(in.domain);
+    CurvedMesh out{mesher.domain(), mesher.generate(UniformSizeField(h)).mesh};
+    AnalysisInput a;
+    a.default_order = order;
+    make_higher_order(out.mesh, out.domain, a);
+    return out;
+  }
+
+  /// A vertex inside a curved boundary edge chain (not an input point).
+  VertexId curved_boundary_vertex(const CurvedMesh &m, SegmentId *segment = nullptr)
+  {
+    for (const BoundaryEdge &e : m.mesh.boundary_edges)
+      if (m.domain.segments[e.segment].curve != invalid_index && !(m.mesh.vertex_flags[e.a] & vertex_input))
+        {
+          if (segment)
+            *segment = e.segment;
+          return e.a;
+        }
+    return invalid_index;
+  }
+} // namespace
+
+TEST(MeshCheck, CurvedMeshesAreValidAtEveryOrderAndSize)
+{
+  // The straight-domain checker refused these: boundary nodes off the chords of the
+  // arcs, area short of the chord polygon's, centroids outside the loops' chords.
+  for (double h : {0.9, 0.3, 0.08})
+    for (int order : {1, 2})
+      {
+        const CurvedMesh m = curved_mesh(h, order);
+        test::expect_valid(m.mesh, m.domain);
+        if (order == 2)
+          {
+            EXPECT_EQ(m.mesh.triangle_midside.size(), 3 * m.mesh.n_triangles());
+          }
+      }
+}
+
+TEST(MeshCheck, CurvePieceBulgeIsExactForArcsAndAddsUpForSplines)
+{
+  // Arc of radius R over angle θ: the circular segment R²/2 (θ − sin θ).
+  const double R = 1.7;
+  const Curve  arc = Curve::arc({R, 0}, {0, R}, {0, 0}, true);
+  for (double th : {0.1, 0.8, 1.5})
+    EXPECT_NEAR(curve_piece_bulge(arc, 0.05 * R, 0.05 * R + th * R), 0.5 * R * R * (th - std::sin(th)), 1e-13);
+  // Pieces of a spline: their bulges plus the polygon through their ends make the
+  // whole curve's bulge.
+  const Curve spline = Curve::catmull_rom({0, 0}, {{1, 1}, {2, 0.5}, {3.5, 1.5}}, {5, 0});
+  const int   n      = 9;
+  double      sum    = 0.0, polygon = 0.0;
+  for (int i = 0; i < n; ++i)
+    {
+      const double s0 = spline.length() * i / n, s1 = spline.length() * (i + 1) / n;
+      sum += curve_piece_bulge(spline, s0, s1);
+      polygon += 0.5 * cross(spline.point_at(s0) - spline.point_at(0), spline.point_at(s1) - spline.point_at(0));
+    }
+  EXPECT_NEAR(sum + polygon, spline.bulge_area(), 1e-9);
+}
+
+TEST(MeshCheck, BoundaryNodeOffTheCurveIsReported)
+{
+  CurvedMesh     m = curved_mesh(0.3);
+  SegmentId      s = invalid_index;
+  const VertexId v = curved_boundary_vertex(m, &s);
+  ASSERT_NE(v, invalid_index);
+  // Moved 1e-4 towards the centre of the hole: still a valid triangulation, but no
+  // longer on the curve.
+  const Point c = m.domain.curves[m.domain.segments[s].curve].centre();
+  m.mesh.points[v] = m.mesh.points[v] + 1e-4 * (c - m.mesh.points[v]);
+  EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "vertex " + std::to_string(v) + " at")) << joined(check_mesh(m.mesh, m.domain));
+  EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "away from the curve of segment " + std::to_string(s)));
+}
+
+TEST(MeshCheck, CurvedChainWithAWrongCurveIdIsReported)
+{
+  CurvedMesh     m = curved_mesh(0.3);
+  const VertexId v = curved_boundary_vertex(m);
+  ASSERT_NE(v, invalid_index);
+  m.mesh.vertex_curve[v] = invalid_index;
+  EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "has vertex_curve none"));
+}
+
+TEST(MeshCheck, MissingTriangleOnACurvedBoundaryIsReportedAsArea)
+{
+  CurvedMesh m = curved_mesh(0.3);
+  ASSERT_EQ(check_mesh(m.mesh, m.domain), std::vector<std::string>{});
+  // Drop one triangle with an edge on the hole: the area check must see it although
+  // the curved area is matched only up to what the chords cut off.
+  TriangleId drop = invalid_index;
+  for (TriangleId t = 0; t < m.mesh.n_triangles() && drop == invalid_index; ++t)
+    for (int k = 0; k < 3; ++k)
+      if (m.mesh.constrained_edge[3 * t + k] && m.mesh.vertex_curve[m.mesh.triangles[3 * t + k]] != invalid_index &&
+          m.mesh.triangle_region[t] == 1)
+        drop = t;
+  ASSERT_NE(drop, invalid_index);
+  Mesh cut = m.mesh;
+  cut.triangles.erase(cut.triangles.begin() + 3 * drop, cut.triangles.begin() + 3 * drop + 3);
+  cut.triangle_region.erase(cut.triangle_region.begin() + drop);
+  compute_neighbors(cut);
+  cut.constrained_edge.clear();
+  for (TriangleId t = 0; t < m.mesh.n_triangles(); ++t)
+    if (t != drop)
+      for (int k = 0; k < 3; ++k)
+        cut.constrained_edge.push_back(m.mesh.constrained_edge[3 * t + k]);
+  const auto problems = check_mesh(cut, m.domain);
+  EXPECT_TRUE(reports(problems, "differs from the domain's area")) << joined(problems);
+  EXPECT_TRUE(reports(problems, "the boundary chords cut off"));
+}
+
+TEST(MeshCheck, MidsideNodeDefectsAreReported)
+{
+  const CurvedMesh good = curved_mesh(0.3, 2);
+  ASSERT_EQ(check_mesh(good.mesh, good.domain), std::vector<std::string>{});
+  const std::size_t n_t = good.mesh.n_triangles();
+
+  // A midside node on the hole moved off the circle (along the chord's normal).
+  {
+    CurvedMesh m = good;
+    VertexId   v = invalid_index;
+    for (std::size_t i = 0; i < 3 * n_t && v == invalid_index; ++i)
+      {
+        const VertexId c = m.mesh.triangle_midside[i];
+        if (m.mesh.vertex_curve[c] != invalid_index)
+          v = c;
+      }
+    ASSERT_NE(v, invalid_index);
+    m.mesh.points[v] = m.mesh.points[v] + Point{1e-3, 0};
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "midside node " + std::to_string(v)));
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "from the curve at arc length"));
+  }
+  // An interior midside node off its edge's midpoint.
+  {
+    CurvedMesh m = good;
+    VertexId   v = invalid_index;
+    for (std::size_t i = 0; i < 3 * n_t && v == invalid_index; ++i)
+      if (!(m.mesh.vertex_flags[m.mesh.triangle_midside[i]] & vertex_boundary))
+        v = m.mesh.triangle_midside[i];
+    m.mesh.points[v] = m.mesh.points[v] + Point{0, 1e-6};
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "is not at the edge's midpoint"));
+  }
+  // Two triangles of one edge with different midside nodes (a new node at the same
+  // place would also be a duplicate vertex).
+  {
+    CurvedMesh m = good;
+    std::size_t slot = 0;
+    while (m.mesh.neighbors[slot] == invalid_index)
+      ++slot;
+    m.mesh.points.push_back(m.mesh.points[m.mesh.triangle_midside[slot]]);
+    m.mesh.vertex_flags.push_back(0);
+    m.mesh.vertex_curve.push_back(invalid_index);
+    m.mesh.triangle_midside[slot] = static_cast<VertexId>(m.mesh.points.size() - 1);
+    const auto problems = check_mesh(m.mesh, m.domain);
+    EXPECT_TRUE(reports(problems, "(not shared)")) << joined(problems);
+    EXPECT_TRUE(reports(problems, "are both at"));
+  }
+  // A linear element with a midside node, a missing one, a corner used as one.
+  {
+    CurvedMesh m = good;
+    m.mesh.element_order[0] = 1;
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "triangle 0 is linear but has midside node"));
+    m = good;
+    m.mesh.triangle_midside[4] = invalid_index;
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "is missing"));
+    m = good;
+    m.mesh.triangle_midside[4] = m.mesh.triangles[0];
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "is also an element corner"));
+    m = good;
+    m.mesh.triangle_midside.pop_back();
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "triangle_midside has"));
+  }
 }

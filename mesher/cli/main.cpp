@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -50,6 +51,7 @@ namespace
     std::string              elements; ///< tri | mixed | quad (empty: the input's choice)
     std::optional<double>    quad_angle;
     std::optional<double>    quad_quality;
+    std::optional<int>       order; ///< --order: element order of every region
   };
 
   int run(const Arguments &args)
@@ -102,6 +104,13 @@ namespace
       mo.quads.max_angle_deviation_deg = *args.quad_angle;
     if (args.quad_quality)
       mo.quads.max_quality = *args.quad_quality;
+    if (args.order)
+      {
+        // --order sets every region (the materials' own orders are dropped).
+        model.analysis.default_order = *args.order;
+        for (afd::MaterialSpec &m : model.analysis.materials)
+          m.order = *args.order;
+      }
     if (args.h_min)
       so.h_min = *args.h_min;
     if (args.h_max)
@@ -142,6 +151,10 @@ namespace
       if (!args.quiet)
         std::cerr << "afdmesh: repaired: " << r.what << '\n';
 
+    // Element orders (the materials' "order", --order): midside nodes before any
+    // output, so every file has the same 6-node elements.
+    afd::make_higher_order(result.mesh, mesher.domain(), model.analysis);
+
     if (args.check)
       {
         const std::vector<std::string> problems = afd::check_mesh(result.mesh, mesher.domain());
@@ -151,14 +164,22 @@ namespace
           return 4;
       }
 
+    const std::vector<afd::StageSet> stage_sets = afd::compute_stage_sets(result.mesh, model.analysis.stages);
     for (const std::string &out : args.outputs)
       {
-        if (out.size() > 4 && out.substr(out.size() - 4) == ".svg")
+        std::string ext = out.size() > 4 ? out.substr(out.size() - 4) : std::string();
+        for (char &c : ext)
+          c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (ext == ".svg")
           {
             afd::SvgOptions svg;
             svg.colour = args.colour == "quality" ? afd::SvgOptions::Colour::quality : afd::SvgOptions::Colour::region;
             afd::write_svg(result.mesh, out, svg);
           }
+        else if (ext == ".msh") // materials, boundary-condition groups, stage sets as physical groups
+          afd::write_msh(result.mesh, model.analysis, stage_sets, out);
+        else if (ext == ".vtu")
+          afd::write_vtu(result.mesh, stage_sets, out);
         else
           afd::write_mesh(result.mesh, out);
       }
@@ -166,8 +187,7 @@ namespace
       afd::write_report(result, args.report);
     if (!args.analysis.empty())
       {
-        // The analysis model: element orders, interpolated conditions, stage sets.
-        afd::make_higher_order(result.mesh, mesher.domain(), model.analysis);
+        // The analysis model: interpolated conditions, stresses, stage sets.
         const afd::AnalysisModel am = afd::interpolate_analysis(result.mesh, mesher.domain(), model.analysis);
         afd::write_analysis(result.mesh, mesher.domain(), model.analysis, am, args.analysis);
         if (!args.analysis_svg.empty())
@@ -245,6 +265,10 @@ int main(int argc, char **argv)
     ->check(CLI::Range(1.0, 90.0));
   app.add_option("--quad-quality", args.quad_quality, "Also require the quad factor f_Q (eq. 7) <= this")
     ->check(CLI::PositiveNumber);
+  app.add_option("--order", args.order,
+                 "Element order of every region: 1 (3-node triangles) or 2 (6-node triangles, 8-node quads) in every "
+                 "output; default: each material's \"order\" in the input, else 1")
+    ->check(CLI::IsMember({1, 2}));
   app.add_flag("--check", args.check, "Run the mesh invariant checker on the result (exit 4 if it fails)");
   app.add_flag("-q,--quiet", args.quiet, "No progress or summary on stderr");
   try

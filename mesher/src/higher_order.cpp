@@ -30,7 +30,7 @@ namespace afd
     for (const MaterialSpec &m : materials)
       if (m.region == region)
         return m.order;
-    return 1;
+    return default_order;
   }
 
   /// Arc length of point p along segment s from its a (p is on the segment).

@@ -18,12 +18,24 @@
 //   itself at a vertex is a surface with boundary and V − E + F = 2C − B holds, with
 //   C edge-connected components and B boundary cycles (one per component plus one per
 //   hole).
+// - Curved segments (§2, §3.2: boundary nodes marched along the true curve by eqs.
+//   (3)–(4)) are judged against the curve, not its chord: the vertices of their edges
+//   are on the curve within MeshCheckOptions::curve_tolerance, the chain of edges runs
+//   with increasing arc length, loops are classified on the mesh's own chords (a
+//   triangle's centroid can never be on them), and the total area is the curved area
+//   less the area between each boundary chord and its piece of curve, which the
+//   check computes (curve_piece_bulge) and allows, nothing more.
+// - Higher-order elements (§7): midside nodes are not element corners, so they are
+//   left out of the hanging-node test and checked on their own (one per edge, shared,
+//   at the chord midpoint or on the curve halfway in arc length).
+#include <afd/analysis.h>
 #include <afd/mesh_check.h>
 #include <afd/predicates.h>
 
 #include <algorithm>
 #include <limits>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -85,10 +97,12 @@ namespace afd
       c_region,
       c_area,
       c_euler,
+      c_curve,
     };
     const std::vector<std::string> category_names = {"array size", "vertex index", "orientation", "duplicate vertex",
                                                      "edge", "neighbour", "hanging node", "input point",
-                                                     "input segment", "mesh boundary", "region", "area", "Euler"};
+                                                     "input segment", "mesh boundary", "region", "area", "Euler",
+                                                     "curved segment"};
 
     std::string pt(Point p)
     {
@@ -160,6 +174,226 @@ namespace afd
       const double off   = std::abs(cross(ab, p - a)) / len;
       return off <= tol && t * len >= -tol && (t - 1.0) * len <= tol;
     }
+
+    /// The scale of curve_tolerance for segment s: its length or its ends' magnitude.
+    double curve_scale(const Domain &domain, SegmentId s)
+    {
+      const Point a = domain.points[domain.segments[s].a], b = domain.points[domain.segments[s].b];
+      return std::max({domain.segment_length(s), std::abs(a.x), std::abs(a.y), std::abs(b.x), std::abs(b.y)});
+    }
+
+    /// For each loop with a curved segment, its polygon with every curved segment
+    /// replaced by the mesh's chain of vertices along it (by a fine polyline of the curve
+    /// where the chain is broken, which is reported elsewhere); empty for straight loops.
+    std::vector<std::vector<Point>> chord_polygons(const Domain                             &domain,
+                                                   const std::vector<std::vector<VertexId>> &chain,
+                                                   const Mesh                               &mesh)
+    {
+      std::vector<std::vector<Point>> out(domain.loops.size());
+      if (domain.curves.empty())
+        return out;
+      std::map<std::pair<VertexId, VertexId>, SegmentId> segment_of;
+      for (SegmentId sg = 0; sg < domain.segments.size(); ++sg)
+        {
+          const Segment &x = domain.segments[sg];
+          segment_of.emplace(std::make_pair(std::min(x.a, x.b), std::max(x.a, x.b)), sg);
+        }
+      const double fine = 1e-6 * std::max(domain.bounding_box().diagonal(), 1e-300);
+      for (std::size_t l = 0; l < domain.loops.size(); ++l)
+        {
+          const auto        &v = domain.loops[l].vertices;
+          std::vector<Point> polygon;
+          bool               curved = false;
+          for (std::size_t i = 0; i < v.size(); ++i)
+            {
+              const VertexId a = v[i], b = v[(i + 1) % v.size()];
+              polygon.push_back(domain.points[a]);
+              const auto it = segment_of.find({std::min(a, b), std::max(a, b)});
+              if (it == segment_of.end() || domain.segments[it->second].curve >= domain.curves.size())
+                continue;
+              curved                = true;
+              const bool         forward = domain.segments[it->second].a == a;
+              std::vector<Point> inner;
+              if (chain[it->second].size() >= 2)
+                for (std::size_t k = 1; k + 1 < chain[it->second].size(); ++k)
+                  inner.push_back(mesh.points[chain[it->second][k]]);
+              else
+                {
+                  inner = domain.curves[domain.segments[it->second].curve].polyline(fine);
+                  inner.erase(inner.begin());
+                  inner.pop_back();
+                }
+              if (!forward)
+                std::reverse(inner.begin(), inner.end());
+              polygon.insert(polygon.end(), inner.begin(), inner.end());
+            }
+          if (curved)
+            out[l] = std::move(polygon);
+        }
+      return out;
+    }
+
+    std::uint64_t edge_key(VertexId a, VertexId b)
+    {
+      return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+    }
+
+    /// The midside nodes of 6-node triangles and 8-node quads (§7): array sizes, one
+    /// node per edge shared by the edge's elements and by no other edge, never an
+    /// element corner, at the chord midpoint, or on a curved segment on the curve at the
+    /// mean of the ends' arc lengths (make_higher_order); boundary flag and curve id.
+    std::vector<std::string> check_midside_nodes(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
+    {
+      std::vector<std::string> problems;
+      Report                   report(problems);
+      const std::size_t        n_t = mesh.n_triangles(), n_q = mesh.n_quads(), n_v = mesh.n_vertices();
+      auto sizes = [&](const char *name, std::size_t have, std::size_t want) {
+        if (have == want)
+          return true;
+        problems.push_back(std::string(name) + " has " + std::to_string(have) + " entries, expected " +
+                           std::to_string(want));
+        return false;
+      };
+      const bool tri = !mesh.element_order.empty() || !mesh.triangle_midside.empty();
+      const bool quad = !mesh.quad_order.empty() || !mesh.quad_midside.empty();
+      if ((tri && !(sizes("element_order", mesh.element_order.size(), n_t) &
+                    sizes("triangle_midside", mesh.triangle_midside.size(), 3 * n_t))) ||
+          (quad && !(sizes("quad_order", mesh.quad_order.size(), n_q) &
+                     sizes("quad_midside", mesh.quad_midside.size(), 4 * n_q))))
+        return problems;
+
+      std::vector<std::uint8_t> corner(n_v, 0);
+      for (VertexId v : mesh.triangles)
+        if (v < n_v)
+          corner[v] = 1;
+      for (VertexId v : mesh.quads)
+        if (v < n_v)
+          corner[v] = 1;
+      std::vector<std::pair<std::uint64_t, SegmentId>> on_segment;
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        on_segment.emplace_back(edge_key(e.a, e.b), e.segment);
+      std::sort(on_segment.begin(), on_segment.end());
+
+      struct Use
+      {
+        std::uint64_t key;
+        VertexId      node, a, b;
+        std::string   element; ///< "triangle 7", "quad 3"
+      };
+      std::vector<Use> uses;
+      auto element = [&](const char *kind, std::size_t n_corners, const VertexId *corners, const VertexId *midside,
+                         std::uint8_t order, std::size_t id) {
+        auto name = [&] { return std::string(kind) + " " + std::to_string(id); };
+        if (order != 1 && order != 2)
+          {
+            report.add(0, [&] { return name() + " has order " + std::to_string(order) + " (1 or 2 expected)"; });
+            return;
+          }
+        for (std::size_t k = 0; k < n_corners; ++k)
+          {
+            const VertexId m = midside[k], a = corners[k], b = corners[(k + 1) % n_corners];
+            if (order == 1 && m != invalid_index)
+              report.add(0, [&] { return name() + " is linear but has midside node " + std::to_string(m); });
+            else if (order == 2 && m >= n_v)
+              report.add(0, [&] {
+                return name() + " is quadratic but the midside node of its edge " + std::to_string(k) + " is " +
+                       (m == invalid_index ? std::string("missing") : std::to_string(m) + " (out of range)");
+              });
+            else if (order == 2 && corner[m])
+              report.add(0, [&] {
+                return "midside node " + std::to_string(m) + " of " + name() + " at " + pt(mesh.points[m]) +
+                       " is also an element corner";
+              });
+            else if (order == 2 && a < n_v && b < n_v)
+              uses.push_back({edge_key(a, b), m, a, b, name()});
+          }
+      };
+      if (tri)
+        for (std::size_t t = 0; t < n_t; ++t)
+          element("triangle", 3, &mesh.triangles[3 * t], &mesh.triangle_midside[3 * t], mesh.element_order[t], t);
+      if (quad)
+        for (std::size_t q = 0; q < n_q; ++q)
+          element("quad", 4, &mesh.quads[4 * q], &mesh.quad_midside[4 * q], mesh.quad_order[q], q);
+
+      // Shared: the elements of an edge agree; a node serves one edge only.
+      std::sort(uses.begin(), uses.end(), [](const Use &x, const Use &y) { return x.key < y.key; });
+      std::vector<std::pair<VertexId, std::uint64_t>> node_edge;
+      for (std::size_t i = 0; i < uses.size(); ++i)
+        {
+          const Use &u = uses[i];
+          if (i > 0 && uses[i - 1].key == u.key)
+            {
+              if (uses[i - 1].node != u.node)
+                report.add(1, [&] {
+                  return "edge (" + std::to_string(u.a) + ", " + std::to_string(u.b) + ") has midside node " +
+                         std::to_string(uses[i - 1].node) + " in " + uses[i - 1].element + " but " +
+                         std::to_string(u.node) + " in " + u.element + " (not shared)";
+                });
+              continue;
+            }
+          node_edge.emplace_back(u.node, u.key);
+          // Where the node must be.
+          const Point  pa = mesh.points[u.a], pb = mesh.points[u.b], pm = mesh.points[u.node];
+          const auto   it = std::lower_bound(on_segment.begin(), on_segment.end(), std::make_pair(u.key, SegmentId(0)));
+          const bool   boundary = it != on_segment.end() && it->first == u.key;
+          const SegmentId sg    = boundary ? it->second : invalid_index;
+          const Index  curve    = boundary && sg < domain.segments.size() ? domain.segments[sg].curve : invalid_index;
+          if (curve < domain.curves.size())
+            {
+              const Curve &c     = domain.curves[curve];
+              const double tol   = options.curve_tolerance * curve_scale(domain, sg);
+              const double sa    = arc_length_on_segment(domain, sg, pa), sb = arc_length_on_segment(domain, sg, pb);
+              const double sm    = arc_length_on_segment(domain, sg, pm);
+              const double off   = c.distance_to(pm);
+              if (!(off <= tol) || !(std::abs(sm - 0.5 * (sa + sb)) <= tol))
+                report.add(2, [&] {
+                  std::ostringstream out;
+                  out.precision(6);
+                  out << "midside node " << u.node << " at " << pt(pm) << " of edge (" << u.a << ", " << u.b
+                      << ") on curved segment " << sg << " is " << off << " from the curve at arc length " << sm
+                      << ", the edge's ends at " << sa << " and " << sb << " put it at " << 0.5 * (sa + sb);
+                  return out.str();
+                });
+              if (mesh.vertex_curve.size() == n_v && mesh.vertex_curve[u.node] != curve)
+                report.add(2, [&] {
+                  return "midside node " + std::to_string(u.node) + " on curved segment " + std::to_string(sg) +
+                         " has vertex_curve " +
+                         (mesh.vertex_curve[u.node] == invalid_index ? std::string("none")
+                                                                     : std::to_string(mesh.vertex_curve[u.node])) +
+                         ", expected " + std::to_string(curve);
+                });
+            }
+          else
+            {
+              const Point  mid   = 0.5 * (pa + pb);
+              const double scale = std::max({std::abs(pa.x), std::abs(pa.y), std::abs(pb.x), std::abs(pb.y),
+                                             distance(pa, pb)});
+              if (!(distance(pm, mid) <= options.collinear_tolerance * scale))
+                report.add(2, [&] {
+                  return "midside node " + std::to_string(u.node) + " at " + pt(pm) + " of straight edge (" +
+                         std::to_string(u.a) + ", " + std::to_string(u.b) + ") in " + u.element +
+                         " is not at the edge's midpoint " + pt(mid);
+                });
+            }
+          if (mesh.vertex_flags.size() == n_v && ((mesh.vertex_flags[u.node] & vertex_boundary) != 0) != boundary)
+            report.add(2, [&] {
+              return "midside node " + std::to_string(u.node) + " at " + pt(pm) + " of edge (" + std::to_string(u.a) +
+                     ", " + std::to_string(u.b) + ") " + (boundary ? "lacks" : "has") +
+                     " the boundary flag, but its edge is " + (boundary ? "" : "not ") + "on an input segment";
+            });
+        }
+      std::sort(node_edge.begin(), node_edge.end());
+      for (std::size_t i = 1; i < node_edge.size(); ++i)
+        if (node_edge[i].first == node_edge[i - 1].first)
+          report.add(1, [&] {
+            return "midside node " + std::to_string(node_edge[i].first) + " at " + pt(mesh.points[node_edge[i].first]) +
+                   " serves two different edges";
+          });
+      report.finish({"element order", "midside sharing", "midside position"});
+      return problems;
+    }
+
+    std::vector<std::string> check_triangles(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options);
 
     /// Meshes with quads: the quads' own checks (indices, strictly convex and
     /// counter-clockwise, regions), then every other check on the triangulation made by
@@ -267,7 +501,7 @@ namespace afd
                      " constrained flag disagrees with the boundary edges";
             });
       report.finish({"quad shape", "neighbour", "constrained flag"});
-      for (std::string &p : check_mesh(cut, domain, options))
+      for (std::string &p : check_triangles(cut, domain, options))
         problems.push_back(p + (n_q > 0 ? " [triangles from " + std::to_string(n_t) +
                                               " on are quad halves: quad (t - " + std::to_string(n_t) + ") / 2]"
                                         : std::string()));
@@ -275,10 +509,66 @@ namespace afd
     }
   } // namespace
 
+  namespace
+  {
+    /// ½∫ (P(s) − P(s0)) × P'(s) ds over [a, b] by five-point Gauss–Legendre.
+    double bulge_gauss(const Curve &curve, Point p0, double a, double b)
+    {
+      static const double x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                                  0.9061798459386640};
+      static const double w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                                  0.2369268850561891};
+      double sum = 0.0;
+      for (int q = 0; q < 5; ++q)
+        {
+          const double s = 0.5 * (a + b) + 0.5 * (b - a) * x[q];
+          sum += w[q] * cross(curve.point_at(s) - p0, curve.tangent_at(s));
+        }
+      return 0.25 * (b - a) * sum;
+    }
+
+    /// Adaptive bisection: a spline's curvature jumps where its spans meet, which a
+    /// fixed rule would not see; halves are accepted when they agree with the whole.
+    double bulge_adaptive(const Curve &curve, Point p0, double a, double b, double whole, double tol, int depth)
+    {
+      const double m = 0.5 * (a + b), left = bulge_gauss(curve, p0, a, m), right = bulge_gauss(curve, p0, m, b);
+      if (depth == 0 || std::abs(left + right - whole) <= tol)
+        return left + right;
+      return bulge_adaptive(curve, p0, a, m, left, 0.5 * tol, depth - 1) +
+             bulge_adaptive(curve, p0, m, b, right, 0.5 * tol, depth - 1);
+    }
+  } // namespace
+
+  double curve_piece_bulge(const Curve &curve, double s0, double s1)
+  {
+    const Point p0 = curve.point_at(s0);
+    // Tolerance relative to the piece's chord squared (the scale of its area).
+    const double tol = 1e-14 * std::max(squared_distance(p0, curve.point_at(s1)), 1e-300);
+    double       sum = 0.0;
+    for (int i = 0; i < 8; ++i)
+      {
+        const double a = s0 + (s1 - s0) * i / 8, b = s0 + (s1 - s0) * (i + 1) / 8;
+        sum += bulge_adaptive(curve, p0, a, b, bulge_gauss(curve, p0, a, b), tol / 8, 20);
+      }
+    return sum;
+  }
+
   std::vector<std::string> check_mesh(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
   {
-    if (!mesh.quads.empty() || !mesh.quad_region.empty())
-      return check_mixed(mesh, domain, options);
+    std::vector<std::string> problems = !mesh.quads.empty() || !mesh.quad_region.empty()
+                                          ? check_mixed(mesh, domain, options)
+                                          : check_triangles(mesh, domain, options);
+    if (!mesh.element_order.empty() || !mesh.triangle_midside.empty() || !mesh.quad_order.empty() ||
+        !mesh.quad_midside.empty())
+      for (std::string &p : check_midside_nodes(mesh, domain, options))
+        problems.push_back(std::move(p));
+    return problems;
+  }
+
+  namespace
+  {
+  std::vector<std::string> check_triangles(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
+  {
     std::vector<std::string> problems;
     Report                   report(problems);
     const std::size_t        n_v = mesh.n_vertices();
@@ -413,6 +703,11 @@ namespace afd
     // ----- hanging nodes: a vertex inside an edge -------------------------------------
     if (n_t > 0)
       {
+        // Only element corners can hang: midside nodes of 6-node triangles lie inside
+        // their edge by construction (checked in check_midside_nodes).
+        std::vector<std::uint8_t> corner(n_v, 0);
+        for (VertexId v : mesh.triangles)
+          corner[v] = 1;
         BoundingBox box;
         double      total = 0.0;
         for (const Point &p : mesh.points)
@@ -446,7 +741,7 @@ namespace afd
                 for (Index i = start[y * nx + x]; i < start[y * nx + x + 1]; ++i)
                   {
                     const VertexId v = items[i];
-                    if (v == a || v == b || mesh.points[v] == p || mesh.points[v] == q)
+                    if (v == a || v == b || !corner[v] || mesh.points[v] == p || mesh.points[v] == q)
                       continue;
                     if (on_segment(p, q, mesh.points[v]))
                       report.add(c_hanging, [&] {
@@ -508,8 +803,31 @@ namespace afd
                    " has marker " + std::to_string(be.marker) + ", the segment has " + std::to_string(seg.marker);
           });
         const Point sa = domain.points[seg.a], sb = domain.points[seg.b];
-        if (!near_segment(sa, sb, mesh.points[be.a], options.collinear_tolerance) ||
-            !near_segment(sa, sb, mesh.points[be.b], options.collinear_tolerance))
+        if (seg.curve != invalid_index)
+          {
+            if (seg.curve >= domain.curves.size())
+              report.add(c_curve, [&] {
+                return "segment " + std::to_string(be.segment) + " refers to curve " + std::to_string(seg.curve) +
+                       " of " + std::to_string(domain.curves.size());
+              });
+            else
+              for (VertexId v : {be.a, be.b})
+                {
+                  // eqs. (3)–(4) march the boundary nodes along the true curve.
+                  const Curve &c = domain.curves[seg.curve];
+                  const double d = c.distance_to(mesh.points[v]);
+                  if (!(d <= curve_scale(domain, be.segment) * options.curve_tolerance))
+                    report.add(c_curve, [&] {
+                      std::ostringstream out;
+                      out.precision(3);
+                      out << "vertex " << v << " at " << pt(mesh.points[v]) << " of boundary_edges[" << e
+                          << "] is " << d << " away from the curve of segment " << be.segment;
+                      return out.str();
+                    });
+                }
+          }
+        else if (!near_segment(sa, sb, mesh.points[be.a], options.collinear_tolerance) ||
+                 !near_segment(sa, sb, mesh.points[be.b], options.collinear_tolerance))
           report.add(c_segment, [&] {
             return "boundary_edges[" + std::to_string(e) + "] (" + pt(mesh.points[be.a]) + " to " + pt(mesh.points[be.b]) +
                    ") is not on segment " + std::to_string(be.segment) + " (" + pt(sa) + " to " + pt(sb) + ")";
@@ -537,6 +855,9 @@ namespace afd
                    std::to_string(p.segment) + " is not an edge of any triangle";
           });
       }
+    // The mesh vertices along each curved segment, from its a to its b (when they form
+    // a chain): the loops' chords for classification, the chords for the area.
+    std::vector<std::vector<VertexId>> curved_chain(domain.segments.size());
     if (inputs_ok)
       {
         std::size_t first = 0;
@@ -554,8 +875,9 @@ namespace afd
             // exterior components): it then has no edge.
             if (last == first && domain.fill_rule != FillRule::loops)
               continue;
-            VertexId    v     = from;
-            std::size_t steps = 0;
+            VertexId              v     = from;
+            std::size_t           steps = 0;
+            std::vector<VertexId> walk{from};
             while (v != to && steps <= last - first)
               {
                 const auto it = std::lower_bound(pieces.begin() + first, pieces.begin() + last, v,
@@ -563,7 +885,38 @@ namespace afd
                 if (it == pieces.begin() + last || it->a != v)
                   break;
                 v = it->b;
+                walk.push_back(v);
                 ++steps;
+              }
+            const Index curve = domain.segments[s].curve;
+            if (v == to && steps == last - first && curve < domain.curves.size())
+              {
+                // The chain follows the curve: arc lengths increase from a to b, and
+                // the nodes inside it know their curve (Mesh::vertex_curve).
+                double previous = -1.0;
+                for (std::size_t i = 0; i < walk.size(); ++i)
+                  {
+                    const VertexId w  = walk[i];
+                    const double   at = arc_length_on_segment(domain, s, mesh.points[w]);
+                    if (!(at > previous))
+                      report.add(c_curve, [&] {
+                        return "the boundary edges of curved segment " + std::to_string(s) +
+                               " do not follow the curve: vertex " + std::to_string(w) + " at " +
+                               pt(mesh.points[w]) + " is at arc length " + std::to_string(at) +
+                               ", not beyond the previous vertex's " + std::to_string(previous);
+                      });
+                    previous = at;
+                    if (i > 0 && i + 1 < walk.size() && mesh.vertex_curve.size() == n_v &&
+                        mesh.vertex_curve[w] != curve)
+                      report.add(c_curve, [&] {
+                        return "vertex " + std::to_string(w) + " at " + pt(mesh.points[w]) + " inside curved segment " +
+                               std::to_string(s) + " has vertex_curve " +
+                               (mesh.vertex_curve[w] == invalid_index ? std::string("none")
+                                                                      : std::to_string(mesh.vertex_curve[w])) +
+                               ", expected " + std::to_string(curve);
+                      });
+                  }
+                curved_chain[s] = std::move(walk);
               }
             if (v != to || steps != last - first)
               report.add(c_segment, [&] {
@@ -633,8 +986,25 @@ namespace afd
       {
         std::vector<double>      loop_area(domain.loops.size());
         std::vector<BoundingBox> loop_box(domain.loops.size());
+        // A loop with curved segments is tested as the polygon of the mesh's chords
+        // along them (a one-loop domain of its own), so that the test agrees with the
+        // elements, which lie on the chords' side of the curve.
+        std::vector<Domain> chord_domain(domain.loops.size());
+        const auto          curved_loops = chord_polygons(domain, curved_chain, mesh);
         for (std::size_t l = 0; l < domain.loops.size(); ++l)
           {
+            if (!curved_loops[l].empty())
+              {
+                Domain &cd = chord_domain[l];
+                cd.points  = curved_loops[l];
+                cd.loops.emplace_back();
+                for (VertexId v = 0; v < cd.points.size(); ++v)
+                  cd.loops[0].vertices.push_back(v);
+                loop_area[l] = std::abs(cd.loop_signed_area(0));
+                for (const Point &p : cd.points)
+                  loop_box[l].add(p);
+                continue;
+              }
             loop_area[l] = std::abs(domain.loop_signed_area(l));
             for (VertexId v : domain.loops[l].vertices)
               loop_box[l].add(domain.points[v]);
@@ -653,7 +1023,9 @@ namespace afd
                     const BoundingBox &b = loop_box[l];
                     if (c.x < b.lo.x || c.x > b.hi.x || c.y < b.lo.y || c.y > b.hi.y)
                       continue;
-                    const Side side = point_in_loop(domain, domain.loops[l], c);
+                    const Side side = chord_domain[l].loops.empty()
+                                        ? point_in_loop(domain, domain.loops[l], c)
+                                        : point_in_loop(chord_domain[l], chord_domain[l].loops[0], c);
                     on              = side == Side::on;
                     if (side == Side::inside && (innermost < 0 || loop_area[l] < loop_area[innermost]))
                       innermost = static_cast<int>(l);
@@ -704,13 +1076,51 @@ namespace afd
     // ----- area -----------------------------------------------------------------------
     if (!domain.loops.empty() && domain.hole_seeds.empty() && domain.fill_rule != FillRule::exterior)
       {
-        const double want = domain.area_from_loops(), have = mesh.total_area();
+        const bool curved = !domain.curves.empty();
+        // Curved segments: each chord a→b of the mesh (a, b on the curve) loses the area
+        // between it and its piece of curve when only its left side is meshed (the
+        // piece bulges outwards), gains it when only its right side is; interfaces and
+        // constraints, meshed on both sides, change nothing. The sides are read off the
+        // triangles' directed edges.
+        double chord_correction = 0.0;
+        if (curved)
+          for (SegmentId sg = 0; sg < domain.segments.size(); ++sg)
+            {
+              const Index c = domain.segments[sg].curve;
+              if (c >= domain.curves.size() || curved_chain[sg].size() < 2)
+                continue; // straight, or broken (reported above)
+              const auto &chain = curved_chain[sg];
+              for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+                {
+                  const VertexId a = chain[i], b = chain[i + 1];
+                  bool           left = false, right = false;
+                  const HalfEdge key{std::min(a, b), std::max(a, b), 0};
+                  for (auto it = std::lower_bound(edges.begin(), edges.end(), key,
+                                                  [](const HalfEdge &x, const HalfEdge &y) {
+                                                    return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
+                                                  });
+                       it != edges.end() && it->lo == key.lo && it->hi == key.hi; ++it)
+                    (mesh.triangles[it->slot] == a ? left : right) = true;
+                  if (left == right)
+                    continue;
+                  const double bulge =
+                    curve_piece_bulge(domain.curves[c], arc_length_on_segment(domain, sg, mesh.points[a]),
+                                      arc_length_on_segment(domain, sg, mesh.points[b]));
+                  chord_correction += left ? -bulge : bulge;
+                }
+            }
+        const double want = curved ? domain.curved_area_from_loops() + chord_correction : domain.area_from_loops();
+        const double have = mesh.total_area();
         if (!(std::abs(have - want) <= options.area_tolerance * std::abs(want)))
           report.add(c_area, [&] {
             std::ostringstream out;
             out.precision(17);
             out << "total area " << have << " differs from the domain's area " << want << " (relative difference "
-                << std::abs(have - want) / std::abs(want) << ")";
+                << std::abs(have - want) / std::abs(want);
+            if (curved)
+              out << "; the curved area " << want - chord_correction << " less the " << -chord_correction
+                  << " the boundary chords cut off";
+            out << ")";
             return out.str();
           });
       }
@@ -783,4 +1193,5 @@ namespace afd
     report.finish(category_names);
     return problems;
   }
+  } // namespace
 } // namespace afd

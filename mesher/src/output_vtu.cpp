@@ -5,9 +5,13 @@
 // triangles first, then quads).
 //
 // Specificities of this implementation: cell data "region" (Int32) and "quality"
-// (f_T of eq. (8) for triangles, f_Q of eq. (7) for quads, Float64), point data "boundary" (UInt8: 1 on input segments) so a
-// picture can show where the boundary nodes of §3.2 are. Coordinates are written in
-// shortest round-trip form.
+// (f_T of eq. (8) for triangles, f_Q of eq. (7) for quads, Float64, from the corners),
+// with stage sets also "removed_by_stage" and "added_by_stage" (Int32, the stage's
+// index or −1, §7); point data "boundary" (UInt8: 1 on input segments) so a
+// picture can show where the boundary nodes of §3.2 are. 6-node triangles are
+// VTK_QUADRATIC_TRIANGLE (22) and 8-node quads VTK_QUADRATIC_QUAD (23): corners, then
+// the midside nodes of edges 0–1, 1–2, ..., as Mesh stores them. Coordinates are
+// written in shortest round-trip form.
 
 #include <afd/errors.h>
 #include <afd/io.h>
@@ -36,6 +40,11 @@ namespace afd
 
   void write_vtu(const Mesh &mesh, const std::string &path)
   {
+    write_vtu(mesh, {}, path);
+  }
+
+  void write_vtu(const Mesh &mesh, const std::vector<StageSet> &stages, const std::string &path)
+  {
     std::ofstream out(path, std::ios::binary);
     Location      loc;
     loc.file = path;
@@ -62,27 +71,37 @@ namespace afd
       }
     s += "        </DataArray>\n      </Points>\n      <Cells>\n"
          "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    auto quadratic      = [&](std::size_t t) { return t < mesh.element_order.size() && mesh.element_order[t] == 2; };
+    auto quadratic_quad = [&](std::size_t q) { return q < mesh.quad_order.size() && mesh.quad_order[q] == 2; };
+    auto cell           = [&](const VertexId *corners, const VertexId *midside, int n) {
+      for (int k = 0; k < n; ++k)
+        {
+          append(s, static_cast<long long>(corners[k]));
+          s += midside == nullptr && k == n - 1 ? '\n' : ' ';
+        }
+      if (midside != nullptr)
+        for (int k = 0; k < n; ++k)
+          {
+            append(s, static_cast<long long>(midside[k]));
+            s += k == n - 1 ? '\n' : ' ';
+          }
+    };
     for (std::size_t t = 0; t < n_tri; ++t)
-      for (int k = 0; k < 3; ++k)
-        {
-          append(s, static_cast<long long>(mesh.triangles[3 * t + k]));
-          s += k == 2 ? '\n' : ' ';
-        }
+      cell(&mesh.triangles[3 * t], quadratic(t) ? &mesh.triangle_midside[3 * t] : nullptr, 3);
     for (std::size_t q = 0; q < n_cells - n_tri; ++q)
-      for (int k = 0; k < 4; ++k)
-        {
-          append(s, static_cast<long long>(mesh.quads[4 * q + k]));
-          s += k == 3 ? '\n' : ' ';
-        }
+      cell(&mesh.quads[4 * q], quadratic_quad(q) ? &mesh.quad_midside[4 * q] : nullptr, 4);
     s += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    long long offset = 0;
     for (std::size_t t = 0; t < n_cells; ++t)
       {
-        append(s, static_cast<long long>(t < n_tri ? 3 * (t + 1) : 3 * n_tri + 4 * (t - n_tri + 1)));
+        offset += t < n_tri ? (quadratic(t) ? 6 : 3) : (quadratic_quad(t - n_tri) ? 8 : 4);
+        append(s, offset);
         s += '\n';
       }
     s += "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    // VTK_TRIANGLE, VTK_QUADRATIC_TRIANGLE, VTK_QUAD, VTK_QUADRATIC_QUAD
     for (std::size_t t = 0; t < n_cells; ++t)
-      s += t < n_tri ? "5\n" : "9\n"; // VTK_TRIANGLE, VTK_QUAD
+      s += t < n_tri ? (quadratic(t) ? "22\n" : "5\n") : (quadratic_quad(t - n_tri) ? "23\n" : "9\n");
     s += "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"region\">\n"
          "        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
     for (std::size_t t = 0; t < n_cells; ++t)
@@ -106,6 +125,30 @@ namespace afd
         // eq. (7): f_Q, 0 for a square.
         append(s, quad_quality(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]));
         s += '\n';
+      }
+    if (!stages.empty())
+      {
+        // §7: the first stage that removes (adds) an element is the one that does.
+        std::vector<int> removed(n_cells, -1), added(n_cells, -1);
+        for (std::size_t i = 0; i < stages.size(); ++i)
+          for (TriangleId t : stages[i].elements)
+            if (t < n_tri)
+              {
+                int &slot = stages[i].action == StageSpec::Action::excavate ? removed[t] : added[t];
+                if (slot < 0)
+                  slot = static_cast<int>(i);
+              }
+        for (const auto &[name, values] : {std::make_pair("removed_by_stage", &removed), std::make_pair("added_by_stage", &added)})
+          {
+            s += "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"";
+            s += name;
+            s += "\" format=\"ascii\">\n";
+            for (int v : *values)
+              {
+                append(s, static_cast<long long>(v));
+                s += '\n';
+              }
+          }
       }
     s += "        </DataArray>\n      </CellData>\n      <PointData>\n"
          "        <DataArray type=\"UInt8\" Name=\"boundary\" format=\"ascii\">\n";

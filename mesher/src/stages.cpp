@@ -4,13 +4,15 @@
 // - The stage outlines are constraints of the mesh, so every triangle is entirely
 //   inside or outside each outline. The triangles are split into connected
 //   components by the outline's own mesh edges (a flood fill over Mesh::neighbors),
-//   and one centroid per component is tested against those edges: a crossing-number
-//   test (A.2) whose side test is the exact orient2d, on the chords the mesh holds,
-//   so the answer agrees with the mesh even where the outline is curved.
+//   and one centroid per component is tested against those edges: the outline's edges
+//   are joined into closed cycles of mesh vertices and the centroid located in each
+//   with locate_in_loop (geometry.h: crossing number, A.2, with the exact orient2d),
+//   on the chords the mesh holds, so the answer agrees with the mesh even where the
+//   outline is curved. Inside means inside an odd number of cycles.
 #include <afd/analysis.h>
-#include <afd/predicates.h>
 
 #include <algorithm>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace afd
@@ -22,21 +24,57 @@ namespace afd
       return a < b ? (std::uint64_t(a) << 32 | b) : (std::uint64_t(b) << 32 | a);
     }
 
-    /// Crossing number of the ray from p to +x against the edges (any order, any
-    /// orientation: only the parity matters). @pre p is on none of the edges.
-    bool inside_edges(const Mesh &mesh, const std::vector<std::pair<VertexId, VertexId>> &edges, Point p)
+    /// The outline's edges joined into closed cycles, each a one-loop Domain of its
+    /// points in order (what locate_in_loop reads). Every vertex of a closed outline
+    /// has an even number of its edges, so the walk always closes; an open end (a
+    /// broken outline) ends its cycle there.
+    std::vector<Domain> outline_cycles(const Mesh &mesh, const std::vector<std::pair<VertexId, VertexId>> &edges)
+    {
+      std::unordered_multimap<VertexId, std::size_t> at;
+      for (std::size_t e = 0; e < edges.size(); ++e)
+        {
+          at.emplace(edges[e].first, e);
+          at.emplace(edges[e].second, e);
+        }
+      std::vector<std::uint8_t> used(edges.size(), 0);
+      std::vector<Domain>       cycles;
+      for (std::size_t e0 = 0; e0 < edges.size(); ++e0)
+        {
+          if (used[e0])
+            continue;
+          used[e0]             = 1;
+          const VertexId start = edges[e0].first;
+          VertexId       v     = edges[e0].second;
+          Domain         cycle;
+          cycle.points.push_back(mesh.points[start]);
+          while (v != start)
+            {
+              cycle.points.push_back(mesh.points[v]);
+              std::size_t next  = edges.size();
+              const auto  range = at.equal_range(v);
+              for (auto it = range.first; it != range.second && next == edges.size(); ++it)
+                if (!used[it->second])
+                  next = it->second;
+              if (next == edges.size())
+                break;
+              used[next] = 1;
+              v          = edges[next].first == v ? edges[next].second : edges[next].first;
+            }
+          cycle.loops.emplace_back();
+          for (VertexId i = 0; i < cycle.points.size(); ++i)
+            cycle.loops[0].vertices.push_back(i);
+          cycles.push_back(std::move(cycle));
+        }
+      return cycles;
+    }
+
+    /// Inside an odd number of the cycles. @pre p is on none of them (a centroid).
+    bool inside_cycles(const std::vector<Domain> &cycles, Point p)
     {
       bool inside = false;
-      for (const auto &[ia, ib] : edges)
-        {
-          Point a = mesh.points[ia], b = mesh.points[ib];
-          if ((a.y > p.y) == (b.y > p.y))
-            continue;
-          if (a.y > b.y)
-            std::swap(a, b);
-          if (orient2d(a, b, p) > 0)
-            inside = !inside;
-        }
+      for (const Domain &c : cycles)
+        if (locate_in_loop(c, c.loops[0], p) == LoopSide::inside)
+          inside = !inside;
       return inside;
     }
   } // namespace
@@ -61,6 +99,7 @@ namespace afd
               edges.emplace_back(e.a, e.b);
               cut.insert(edge_key(e.a, e.b));
             }
+        const std::vector<Domain> cycles = outline_cycles(mesh, edges);
         std::fill(comp.begin(), comp.end(), invalid_index);
         std::vector<std::uint8_t> comp_inside;
         for (TriangleId seed = 0; seed < n_tri; ++seed)
@@ -69,7 +108,7 @@ namespace afd
               continue;
             const Index c = static_cast<Index>(comp_inside.size());
             const Point centroid = (1.0 / 3.0) * (mesh.vertex(seed, 0) + mesh.vertex(seed, 1) + mesh.vertex(seed, 2));
-            comp_inside.push_back(inside_edges(mesh, edges, centroid));
+            comp_inside.push_back(inside_cycles(cycles, centroid));
             comp[seed] = c;
             stack.assign(1, seed);
             while (!stack.empty())

@@ -102,13 +102,16 @@ namespace afd
     std::vector<LoadSpec>     loads;
     InitialStressSpec         initial_stress;
     std::vector<StageSpec>    stages;
+    /// Element order of the regions no material names (afdmesh --order sets it and
+    /// every material's order).
+    int default_order = 1;
 
     bool empty() const
     {
       return materials.empty() && fixities.empty() && loads.empty() && stages.empty() &&
              initial_stress.kind == InitialStressSpec::Kind::none;
     }
-    /// Element order of a region (1 unless a material says otherwise).
+    /// Element order of a region: its material's, else default_order.
     int order_of(int region) const;
   };
 

@@ -62,8 +62,32 @@ namespace afd
     bool interior_edges = false;
   };
   void write_msh(const Mesh &mesh, const std::string &path, const MshOptions &options);
-  /// VTK XML unstructured grid with cell data "region" and "quality" (f_T).
+
+  /// As write_msh, with the analysis model's groups (§7) as named physical groups:
+  /// regions named after their material, a 1D group "fixity_<i>" / "load_<i>" on the
+  /// boundary edges of each fixity or distributed load given by marker, a 0D group (a
+  /// point element on the nearest node) for each one given at a point, and a 2D group
+  /// "stage_<i>_<name>" per stage set. Each surface entity is one region with one
+  /// combination of stage memberships and carries the region's tag first, then its
+  /// stages' tags (tags above the largest region tag); each curve carries its
+  /// marker's tag first, then its groups' (above the largest marker tag), so deal.II
+  /// and meshio still read material id = region id and boundary id = marker.
+  /// Quadratic elements are written as 6-node triangles (Gmsh type 9), 8-node quads
+  /// (type 16), and 3-node lines (type 8) on their boundary edges.
+  /// @pre `stages` numbers the triangles of `mesh` (compute_stage_sets).
+  void write_msh(const Mesh                  &mesh,
+                 const AnalysisInput         &analysis,
+                 const std::vector<StageSet> &stages,
+                 const std::string           &path,
+                 const MshOptions            &options = {});
+
+  /// VTK XML unstructured grid with cell data "region" and "quality" (f_T); 6-node
+  /// triangles as VTK_QUADRATIC_TRIANGLE, 8-node quads as VTK_QUADRATIC_QUAD.
   void write_vtu(const Mesh &mesh, const std::string &path);
+  /// As write_vtu, with cell data "removed_by_stage" and "added_by_stage": the index
+  /// of the stage that removes (excavate) or adds (construct) the element, −1 if none
+  /// (the first such stage when several do, as interpolate_analysis).
+  void write_vtu(const Mesh &mesh, const std::vector<StageSet> &stages, const std::string &path);
 
   struct SvgOptions
   {
