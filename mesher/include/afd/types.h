@@ -30,7 +30,14 @@ namespace afd
   inline bool  operator!=(Point a, Point b) { return !(a == b); }
   inline double dot(Point a, Point b) { return a.x * b.x + a.y * b.y; }
   inline double cross(Point a, Point b) { return a.x * b.y - a.y * b.x; }
-  inline double norm(Point a) { return std::hypot(a.x, a.y); }
+  /// |a|: the plain square root where x² + y² neither overflows nor underflows
+  /// (std::hypot was 3 % of the whole pipeline's time at 10^6 triangles: the front and
+  /// the quality stage call it per edge), hypot beyond that.
+  inline double norm(Point a)
+  {
+    const double s = a.x * a.x + a.y * a.y;
+    return (s > 1e-290 && s < 1e290) ? std::sqrt(s) : std::hypot(a.x, a.y);
+  }
   inline double distance(Point a, Point b) { return norm(a - b); }
   inline double squared_distance(Point a, Point b)
   {
