@@ -32,6 +32,11 @@
 /// What to expect (Release build, 2 cores): the adaptive methods fit slopes of about
 /// −0.5, uniform about −1/3; see summary.txt.
 ///
+/// `--estimator zz|kelly|exact` picks the per-cell error the remeshing loops size
+/// from: the loop's Zienkiewicz–Zhu estimate (default), deal.II's Kelly estimator, or
+/// the true error of each cell. The last is a diagnostic: it shows what the size rule
+/// does with a perfect estimator (on triangles, the same as with the other two).
+///
 /// `--benchmark-transfer` times the transfer of a field to scattered points:
 /// afd::FieldEvaluator against deal.II's RemotePointEvaluation + VectorTools::point_values.
 
@@ -49,6 +54,8 @@
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_refinement.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/hp/fe_values.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
 #include <algorithm>
@@ -177,7 +184,39 @@ namespace
     double   growth    = 1.8;
     unsigned n_nearest = 4;
     double   max_refine = 4.0;
+    /// Per-cell error the sizes come from: "zz" (the loop's Zienkiewicz–Zhu
+    /// recovery), "kelly" (deal.II's KellyErrorEstimator, triangle or quad meshes) or
+    /// "exact" (the true H1 error of each cell: a diagnostic of the size rule alone).
+    std::string estimator = "zz";
   };
+
+  /// The true |u − u_h|_{H1(K)} of every active cell (a diagnostic, not an estimate).
+  std::vector<double> exact_cell_errors(const afd::NodalSpace &space, const dealii::Vector<double> &u,
+                                        const dealii::Function<2> &exact)
+  {
+    dealii::hp::QCollection<2> quadrature;
+    if (space.has_triangles())
+      quadrature.push_back(dealii::QGaussSimplex<2>(4));
+    if (space.has_quads())
+      quadrature.push_back(dealii::QGauss<2>(4));
+    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), quadrature,
+                                      dealii::update_gradients | dealii::update_quadrature_points |
+                                        dealii::update_JxW_values);
+    std::vector<double>               error(space.dof_handler().get_triangulation().n_active_cells());
+    std::vector<dealii::Tensor<1, 2>> gradients;
+    for (const auto &cell : space.dof_handler().active_cell_iterators())
+      {
+        hp_values.reinit(cell);
+        const auto &fv = hp_values.get_present_fe_values();
+        gradients.resize(fv.n_quadrature_points);
+        fv.get_function_gradients(u, gradients);
+        double sum = 0;
+        for (const unsigned q : fv.quadrature_point_indices())
+          sum += (exact.gradient(fv.quadrature_point(q)) - gradients[q]).norm_square() * fv.JxW(q);
+        error[cell->active_cell_index()] = std::sqrt(sum);
+      }
+    return error;
+  }
 
   /// How the remeshing loop makes its cells.
   enum class Cells
@@ -232,6 +271,10 @@ namespace
           }
         afd::CycleSolution sol;
         sol.nodal = space.to_nodal(u);
+        if (settings.estimator == "kelly")
+          sol.cell_error = afd::kelly_cell_error(space, u);
+        else if (settings.estimator == "exact")
+          sol.cell_error = exact_cell_errors(space, u, exact);
         return sol;
       },
       [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
@@ -480,12 +523,15 @@ int main(int argc, char **argv)
         settings.n_nearest = unsigned(std::stoul(argv[++i]));
       else if (arg == "--max-refine" && i + 1 < argc)
         settings.max_refine = std::stod(argv[++i]);
+      else if (arg == "--estimator" && i + 1 < argc)
+        settings.estimator = argv[++i];
       else if (arg == "--benchmark-transfer")
         return benchmark_transfer(i + 1 < argc ? std::stoul(argv[++i]) : 200000);
       else
         {
           std::cerr << "usage: lshape_adaptive [--out DIR] [--max-cells N] [--methods a,b,...] [--growth G]\n"
-                       "                       [--n-nearest K] [--max-refine R] [--benchmark-transfer [N_POINTS]]\n";
+                       "                       [--n-nearest K] [--max-refine R] [--estimator zz|kelly|exact]\n"
+                       "                       [--benchmark-transfer [N_POINTS]]\n";
           return 2;
         }
     }
