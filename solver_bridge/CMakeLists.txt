@@ -9,6 +9,7 @@ find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR} /usr/sh
 add_library(afd_bridge_core
   src/field_transfer.cpp
   src/adaptive_loop.cpp
+  src/state_transfer.cpp
 )
 add_library(afd::bridge_core ALIAS afd_bridge_core)
 target_include_directories(afd_bridge_core PUBLIC
@@ -19,7 +20,7 @@ target_compile_features(afd_bridge_core PUBLIC cxx_std_17)
 set_target_properties(afd_bridge_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME bridge_core)
 afd_set_warnings(afd_bridge_core)
 
-add_library(afd_solver_bridge src/dealii_mesh.cpp)
+add_library(afd_solver_bridge src/dealii_mesh.cpp src/elasticity.cpp)
 add_library(afd::solver_bridge ALIAS afd_solver_bridge)
 target_include_directories(afd_solver_bridge PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -41,6 +42,8 @@ if(AFD_BUILD_TESTS)
     tests/test_field_transfer.cpp
     tests/test_adaptive_loop.cpp
     tests/test_dealii_mesh.cpp
+    tests/test_elasticity.cpp
+    tests/test_state_transfer.cpp
   )
   deal_ii_setup_target(afd_bridge_tests)
   target_link_libraries(afd_bridge_tests afd_solver_bridge GTest::gtest GTest::gtest_main)
