@@ -1251,4 +1251,27 @@ print("vtu", v.cells[0].type, sum(1 for x in v.cell_data["removed_by_stage"][0] 
               std::string::npos)
       << out;
   }
+
+  // deal.II 9.4 refuses entities with several physical tags: one_tag_per_entity keeps
+  // one per entity (and the point groups, on entities of their own).
+  TEST(WriteMsh, OneTagPerEntityForDealII)
+  {
+    const AnalysisMesh m   = analysis_mesh(1);
+    const std::string  dir = temp_dir();
+    MshOptions         o;
+    o.one_tag_per_entity = true;
+    write_msh(m.mesh, m.input.analysis, m.stages, dir + "/one.msh", o);
+    const MshGroups msh = read_msh_groups(dir + "/one.msh");
+    for (const auto &e : msh.elements)
+      ASSERT_EQ(e.tags.size(), 1u);
+    EXPECT_EQ(msh.tag(2, "stage_0_top_heading"), -1);
+    EXPECT_EQ(msh.tag(1, "fixity_0"), -1);
+    EXPECT_EQ(msh.names.at({2, 2}), "clay");
+    EXPECT_GT(msh.tag(0, "fixity_2"), 0);
+    EXPECT_GT(msh.tag(0, "load_1"), 0);
+    std::size_t n_tri = 0;
+    for (const auto &e : msh.elements)
+      n_tri += e.dim == 2;
+    EXPECT_EQ(n_tri, m.mesh.n_triangles());
+  }
 } // namespace

@@ -52,6 +52,7 @@ namespace
     std::optional<double>    quad_angle;
     std::optional<double>    quad_quality;
     std::optional<int>       order; ///< --order: element order of every region
+    bool                     msh_one_tag = false; ///< --msh-one-tag: .msh for deal.II 9.4
   };
 
   int run(const Arguments &args)
@@ -177,7 +178,11 @@ namespace
             afd::write_svg(result.mesh, out, svg);
           }
         else if (ext == ".msh") // materials, boundary-condition groups, stage sets as physical groups
-          afd::write_msh(result.mesh, model.analysis, stage_sets, out);
+          {
+            afd::MshOptions msh;
+            msh.one_tag_per_entity = args.msh_one_tag;
+            afd::write_msh(result.mesh, model.analysis, stage_sets, out, msh);
+          }
         else if (ext == ".vtu")
           afd::write_vtu(result.mesh, stage_sets, out);
         else
@@ -269,6 +274,9 @@ int main(int argc, char **argv)
                  "Element order of every region: 1 (3-node triangles) or 2 (6-node triangles, 8-node quads) in every "
                  "output; default: each material's \"order\" in the input, else 1")
     ->check(CLI::IsMember({1, 2}));
+  app.add_flag("--msh-one-tag", args.msh_one_tag,
+               "One physical tag per .msh entity (region / marker only, no stage or boundary-condition groups): "
+               "deal.II 9.4's GridIn::read_msh refuses more");
   app.add_flag("--check", args.check, "Run the mesh invariant checker on the result (exit 4 if it fails)");
   app.add_flag("-q,--quiet", args.quiet, "No progress or summary on stderr");
   try

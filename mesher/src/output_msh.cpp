@@ -14,6 +14,9 @@
 //   "stage_<i>_<name>", "fixity_<i>", "load_<i>" (i: index in the input's lists;
 //   blanks and quotes in names become '_', so every name is one token). Tags of stage
 //   sets and boundary-condition groups follow the largest region and marker tags.
+//   deal.II 9.4's GridIn::read_msh refuses an entity with several physical tags (it
+//   reads point entities): MshOptions::one_tag_per_entity leaves out the stage and
+//   marker groups and keeps the point groups.
 // - Quadratic elements (§7) as Gmsh's 6-node triangles (type 9), 8-node quads
 //   (type 16) and 3-node lines (type 8) on their edges; node order corners, then the
 //   midside nodes of edges 0–1, 1–2, 2–0 (Mesh::triangle_midside's order).
@@ -177,10 +180,14 @@ namespace afd
 
   void write_msh(const Mesh                  &mesh,
                  const AnalysisInput         &analysis,
-                 const std::vector<StageSet> &stages,
+                 const std::vector<StageSet> &all_stages,
                  const std::string           &path,
                  const MshOptions            &options)
   {
+    // One tag per entity: no stage surfaces and no groups on marker curves; deal.II
+    // reads point entities with one tag, so the point groups stay.
+    const std::vector<StageSet>  no_stages;
+    const std::vector<StageSet> &stages = options.one_tag_per_entity ? no_stages : all_stages;
     const std::size_t n_triangles = mesh.n_triangles(), n_quads = mesh.n_quads();
     auto region_of      = [&](std::size_t t) { return t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0; };
     auto region_of_quad = [&](std::size_t q) { return q < mesh.quad_region.size() ? mesh.quad_region[q] : 0; };
@@ -286,7 +293,7 @@ namespace afd
           if (v != invalid_index)
             point_groups.push_back({name, 0, v, static_cast<int>(point_groups.size()) + 1});
         }
-      else if (std::binary_search(markers.begin(), markers.end(), marker))
+      else if (!options.one_tag_per_entity && std::binary_search(markers.begin(), markers.end(), marker))
         line_groups.push_back({name, marker, invalid_index, next_curve_tag++});
     };
     for (std::size_t i = 0; i < analysis.fixities.size(); ++i)

@@ -60,6 +60,12 @@ namespace afd
   {
     /// Also write marked edges inside the mesh (sub-domain interfaces, constraints).
     bool interior_edges = false;
+    /// Only the region's or marker's physical tag on each entity: no stage groups and
+    /// no boundary-condition groups on markers (material names and the point groups,
+    /// on point entities of their own, are kept). deal.II 9.4's
+    /// GridIn::read_msh refuses an entity with more than one physical tag ("More than
+    /// one tag is not supported!"), which the analysis groups need.
+    bool one_tag_per_entity = false;
   };
   void write_msh(const Mesh &mesh, const std::string &path, const MshOptions &options);
 
