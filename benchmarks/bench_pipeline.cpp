@@ -4,9 +4,14 @@
 // set size (getrusage) belongs to that size alone.
 //
 // Usage: bench_pipeline [--repeat R] [N1 N2 ...]   (N = target triangle counts)
+//
+// After each run the triangle mesh is also converted to quadrilaterals (convert_to_quads,
+// re-smoothing included), mixed and all-quad, right after the run it is compared with:
+// on a shared machine the ratio of neighbouring runs is steadier than either time.
 
 #include <afd/geometry.h>
 #include <afd/mesher.h>
+#include <afd/quads.h>
 #include <afd/size_field.h>
 
 #include <sys/resource.h>
@@ -14,6 +19,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,8 +44,13 @@ namespace
     const double           h = std::sqrt(1.0 / (0.4330127018922193 * target));
     afd::UniformSizeField  size(h);
     std::vector<double>    total, bnd, btri, front, tri, smooth, qual;
+    // Conversion times (mixed, all-quad) and their ratios to the CDT stage and to the
+    // whole triangle pipeline of the same repetition.
+    std::vector<double>    conv[2], per_cdt[2], per_total[2];
+    std::size_t            n_quads[2] = {0, 0};
     std::size_t            n_tri = 0;
     double                 mean_ft = 0, min_angle = 0;
+    rusage                 usage{};
     for (int r = 0; r < repeat; ++r)
       {
         const afd::MeshResult res = mesher.generate(size);
@@ -53,15 +64,32 @@ namespace
         tri.push_back(res.times.triangulation);
         smooth.push_back(res.times.smoothing);
         qual.push_back(res.times.quality);
+        // The peak of the triangle pipeline alone, before the conversions copy the mesh.
+        if (r == 0)
+          getrusage(RUSAGE_SELF, &usage);
+        for (int k = 0; k < 2; ++k)
+          {
+            afd::Mesh        m = res.mesh;
+            afd::QuadOptions o;
+            o.kind            = k == 0 ? afd::ElementKind::mixed : afd::ElementKind::quads;
+            const auto start  = std::chrono::steady_clock::now();
+            afd::convert_to_quads(m, o);
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            n_quads[k]     = m.n_quads();
+            conv[k].push_back(s);
+            per_cdt[k].push_back(s / res.times.triangulation);
+            per_total[k].push_back(s / res.times.total);
+          }
       }
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
     const double peak_bytes = 1024.0 * static_cast<double>(usage.ru_maxrss);
     const double t          = median(total);
     std::printf("%9zu %8.4f %9.0f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %9.3f %8.1f %7.4f %6.1f\n", n_tri, t,
                 static_cast<double>(n_tri) / t, median(bnd), median(btri), median(front), median(tri),
                 median(smooth), median(qual), t / (static_cast<double>(n_tri) * std::log(static_cast<double>(n_tri))) * 1e9,
                 peak_bytes / static_cast<double>(n_tri), mean_ft, min_angle);
+    for (int k = 0; k < 2; ++k)
+      std::printf("#   %s: %zu quads in %.4f s = %.2f x cdt, %.3f x total (medians of the per-run ratios)\n",
+                  k == 0 ? "mixed   " : "all-quad", n_quads[k], median(conv[k]), median(per_cdt[k]), median(per_total[k]));
     std::fflush(stdout);
   }
 } // namespace

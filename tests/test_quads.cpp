@@ -1,6 +1,7 @@
 // Tests of the conversion to quadrilaterals (quads.cpp), the mixed smoothing and the
 // quad checks: every mesh made here passes the invariant checker, which cuts quads
 // along a diagonal and so sees a hanging node or a non-convex quad.
+#include <afd/analysis.h>
 #include <afd/errors.h>
 #include <afd/io.h>
 #include <afd/mesh_check.h>
@@ -169,7 +170,8 @@ namespace afd
   TEST(ConvertToQuads, UnmatchedTrianglesSplitIntoThree)
   {
     // A strip of six equilateral triangles: every pair is a 60°/120° rhombus, outside
-    // ± 20°, so every triangle becomes three quads.
+    // ± 20° (the limit of all-quad regions, split_max_angle_deviation_deg), so every
+    // triangle becomes three quads.
     const double       h = std::sqrt(3.0) / 2;
     DomainBuilder      b("strip");
     b.add_loop({{0, 0}, {3, 0}, {3.5, h}, {0.5, h}}, LoopKind::region, 0, {1, 2, 3, 4});
@@ -186,9 +188,9 @@ namespace afd
     m.vertex_flags.assign(8, vertex_boundary);
     test::attach_domain(m, d);
     QuadOptions o;
-    o.kind                    = ElementKind::quads;
-    o.max_angle_deviation_deg = 20.0;
-    o.patches                 = false;
+    o.kind                          = ElementKind::quads;
+    o.split_max_angle_deviation_deg = 20.0;
+    o.patches                       = false;
     const QuadReport r        = convert_to_quads(m, o);
     EXPECT_EQ(r.n_candidates, 0u);
     EXPECT_EQ(r.n_merged, 0u);
@@ -358,6 +360,7 @@ namespace afd
     QuadOptions  o;
     o.kind                     = ElementKind::quads;
     o.smoothing.max_iterations = 0;
+    o.shape_iterations         = 0;
     convert_to_quads(m, o);
     // Perturb the free nodes, then smooth: the squares come back.
     std::vector<Point> start = m.points;
@@ -380,6 +383,139 @@ namespace afd
     test::expect_valid(m, d);
   }
 
+  // The shape passes straighten the corners that eq. (9) leaves alone: on a perturbed
+  // all-quad grid the worst angle ends closer to 90° than after eq. (9) alone, no quad
+  // is ever non-convex, and nodes inside the straight sides slide along them (they stay
+  // on their side, between its ends), while the corners stay put.
+  TEST(SmoothMixed, ShapePassesStraightenCornersAndSlideAlongSides)
+  {
+    const Domain d = test::rectangle_domain({0, 0}, {4, 3});
+    Mesh         m = test::make_grid_mesh(4, 3, {0, 0}, {4, 3});
+    QuadOptions  o;
+    o.kind                     = ElementKind::quads;
+    o.smoothing.max_iterations = 0;
+    o.shape_iterations         = 0;
+    convert_to_quads(m, o);
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      {
+        const Point p = m.points[v];
+        const bool  side_x = p.y > 0 && p.y < 3 && (p.x == 0 || p.x == 4), side_y = p.x > 0 && p.x < 4 && (p.y == 0 || p.y == 3);
+        const double dx = 0.15 * std::sin(7.0 * v), dy = 0.15 * std::cos(5.0 * v);
+        if (!(m.vertex_flags[v] & vertex_boundary))
+          m.points[v] = p + Point{dx, dy};
+        else if (side_y && !(m.vertex_flags[v] & vertex_input))
+          m.points[v] = p + Point{dx, 0.0}; // along the side
+        else if (side_x && !(m.vertex_flags[v] & vertex_input))
+          m.points[v] = p + Point{0.0, dy};
+      }
+    test::expect_valid(m, d);
+    auto worst_deviation = [](const Mesh &mesh) {
+      double w = 0;
+      for (std::size_t q = 0; q < mesh.n_quads(); ++q)
+        w = std::max(w, max_deviation_deg(mesh, q));
+      return w;
+    };
+    const double start = worst_deviation(m);
+    Mesh         centroid = m;
+    smooth_mixed(centroid, SmoothingOptions{10});
+    const double after_centroid = worst_deviation(centroid);
+    Mesh         shaped = m;
+    smooth_mixed(shaped, SmoothingOptions{2});
+    const SmoothingReport s = smooth_mixed_shapes(shaped, 8, SmoothingOptions{});
+    const double after_shapes = worst_deviation(shaped);
+    EXPECT_GT(s.iterations, 0u);
+    EXPECT_LT(after_shapes, after_centroid);
+    EXPECT_LT(after_shapes, 0.5 * start);
+    for (std::size_t q = 0; q < shaped.n_quads(); ++q)
+      EXPECT_TRUE(strictly_convex(shaped, q));
+    std::size_t n_slid = 0;
+    for (std::size_t v = 0; v < shaped.n_vertices(); ++v)
+      {
+        const Point p = shaped.points[v], before = m.points[v];
+        if (shaped.vertex_flags[v] & vertex_input)
+          EXPECT_EQ(p, before);
+        else if (shaped.vertex_flags[v] & vertex_boundary)
+          {
+            // On the same side as before (exactly: the slide line is the side itself),
+            // strictly between its ends.
+            if (before.y == 0 || before.y == 3)
+              {
+                EXPECT_EQ(p.y, before.y);
+                EXPECT_TRUE(p.x > 0 && p.x < 4) << p.x;
+              }
+            else
+              {
+                EXPECT_EQ(p.x, before.x);
+                EXPECT_TRUE(p.y > 0 && p.y < 3) << p.y;
+              }
+            n_slid += !(p == before);
+          }
+      }
+    EXPECT_GT(n_slid, 0u);
+    test::expect_valid(shaped, d);
+    std::printf("perturbed grid: worst |angle - 90| %.1f -> %.1f (eq. (9) alone) / %.1f (shape passes)\n", start,
+                after_centroid, after_shapes);
+  }
+
+  // All-quad on curved boundaries: with curve_midpoints the split puts the new boundary
+  // nodes on the true curve (the checker measures their distance to it), the quads stay
+  // strictly convex, and 8-node quads made from them (make_higher_order, order 2) have
+  // their midside nodes on the curve too.
+  TEST(ConvertToQuads, AllQuadMidpointsOnCurvesAndQuadraticQuads)
+  {
+    InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/analysis_plate/input.json");
+    ASSERT_FALSE(model.domain.curves.empty());
+    auto             size = size_of(model);
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult tri  = mesher.generate(*size);
+    Mesh             m    = tri.mesh;
+    const std::size_t n_linear = m.n_vertices();
+    QuadOptions       o;
+    o.kind          = ElementKind::quads;
+    o.curve_midpoint = curve_midpoints(mesher.domain());
+    convert_to_quads(m, o);
+    EXPECT_EQ(m.n_triangles(), 0u);
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      EXPECT_TRUE(strictly_convex(m, q)) << "quad " << q;
+    std::size_t n_on_curve = 0;
+    for (VertexId v = n_linear; v < m.n_vertices(); ++v)
+      if (m.vertex_curve[v] != invalid_index)
+        {
+          ++n_on_curve;
+          EXPECT_LT(mesher.domain().curves[m.vertex_curve[v]].distance_to(m.points[v]), 1e-9);
+        }
+    EXPECT_GT(n_on_curve, 10u);
+    test::expect_valid(m, mesher.domain());
+    // Without the hook the midpoints stay on the chords, and the checker sees it.
+    Mesh straight = tri.mesh;
+    o.curve_midpoint = nullptr;
+    convert_to_quads(straight, o);
+    EXPECT_FALSE(check_mesh(straight, mesher.domain()).empty());
+
+    AnalysisInput in;
+    in.materials.push_back({1, "steel", 2, "{}"});
+    const std::size_t n_before = m.n_vertices();
+    make_higher_order(m, mesher.domain(), in);
+    ASSERT_EQ(m.quad_midside.size(), 4 * m.n_quads());
+    std::size_t n_curved_midside = 0;
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      {
+        EXPECT_EQ(m.quad_order[q], 2);
+        for (int k = 0; k < 4; ++k)
+          {
+            const VertexId s = m.quad_midside[4 * q + k];
+            ASSERT_GE(s, n_before);
+            if (m.vertex_curve[s] != invalid_index)
+              {
+                ++n_curved_midside;
+                EXPECT_LT(mesher.domain().curves[m.vertex_curve[s]].distance_to(m.points[s]), 1e-9);
+              }
+          }
+      }
+    EXPECT_GT(n_curved_midside, 10u);
+    test::expect_valid(m, mesher.domain());
+  }
+
   TEST(Quality, QuadStatisticsAndSizeConformityCountQuads)
   {
     Mesh m = test::make_grid_mesh(2, 1, {0, 0}, {2, 1});
@@ -397,11 +533,8 @@ namespace afd
   }
 
   // All-quad on every core example: no triangle left, every quad strictly convex,
-  // angles within 90° ± 60° for all and within ± 45° for a share of the quads, edges
-  // near h. The targets are ≥ 99 % within ± 45° and ≥ 90 % of the edges in
-  // [0.7, 1.4] h; the graded, layered tunnel (97.5 %, 87 %) and the curved Figure 18
-  // analogue (89 % of the edges) miss them today, and the test holds them to what they
-  // reach so that they cannot get worse unnoticed.
+  // angles within 90° ± 60° for all and within ± 45° for ≥ 99 % of the quads, ≥ 90 % of
+  // the edges in [0.7, 1.4] h (the graded, layered tunnel is the closest: 99.4 %, 91 %).
   struct AllQuadCase
   {
     const char *file;
@@ -449,16 +582,17 @@ namespace afd
                            AllQuadExamples,
                            ::testing::Values(AllQuadCase{"plate_two_holes.json", 0.99, 0.90},
                                              AllQuadCase{"fig8_part.json", 0.99, 0.90},
-                                             AllQuadCase{"tunnel_layers.json", 0.97, 0.85},
-                                             AllQuadCase{"fig18_curved.json", 0.99, 0.87},
+                                             AllQuadCase{"tunnel_layers.json", 0.99, 0.90},
+                                             AllQuadCase{"fig18_curved.json", 0.99, 0.90},
                                              AllQuadCase{"unit_square.json", 0.99, 0.90}),
                            [](const ::testing::TestParamInfo<AllQuadCase> &param_info) {
                              std::string n = param_info.param.file;
                              return n.substr(0, n.find('.'));
                            });
 
-  // The all-quad guarantee over the external corpus: every input that meshes gives a
-  // conforming mesh of strictly convex quads only.
+  // The all-quad guarantee over the external corpus: every input that meshes as
+  // triangles (with a mesh passing the checker) also meshes as all-quad: no triangle,
+  // every quad strictly convex, the checker passing.
   TEST(AllQuadCorpus, EveryMeshableInputGivesOnlyConvexQuads)
   {
     if (!test::corpus_available())
@@ -488,21 +622,42 @@ namespace afd
             // Triangle meshes that fail their own check are the corpus test's failures.
             if (!check_mesh(r.mesh, mesher.domain()).empty())
               continue;
-            Mesh        m = r.mesh;
+            // Both ways: the triangle mesh converted, and the all-quad pipeline
+            // (triangles at 2h, then the split), as `afdmesh --elements quad` runs it.
+            Mesh        converted = r.mesh;
             QuadOptions o;
             o.kind = ElementKind::quads;
-            convert_to_quads(m, o);
+            convert_to_quads(converted, o);
+            MeshOptions mo;
+            mo.quads.kind = ElementKind::quads;
+            const Mesher quad_mesher(domain, mo);
+            MeshResult   rq;
+            try
+              {
+                rq = quad_mesher.generate(UniformSizeField(h));
+              }
+            catch (const std::exception &e)
+              {
+                ADD_FAILURE() << file << ": meshes as triangles but the all-quad pipeline throws: " << e.what();
+                continue;
+              }
             ++n_converted;
-            EXPECT_EQ(m.n_triangles(), 0u) << file;
-            for (std::size_t q = 0; q < m.n_quads(); ++q)
-              if (!strictly_convex(m, q))
-                {
-                  ADD_FAILURE() << file << ": quad " << q << " is not strictly convex";
-                  break;
-                }
-            const std::vector<std::string> problems = check_mesh(m, mesher.domain());
-            for (std::size_t i = 0; i < problems.size() && i < 5; ++i)
-              ADD_FAILURE() << file << ": " << problems[i];
+            for (const Mesh *m : {&converted, &rq.mesh})
+              {
+                const char *how = m == &converted ? " (converted)" : " (all-quad pipeline)";
+                EXPECT_EQ(m->n_triangles(), 0u) << file << how;
+                EXPECT_GT(m->n_quads(), 0u) << file << how;
+                for (std::size_t q = 0; q < m->n_quads(); ++q)
+                  if (!strictly_convex(*m, q))
+                    {
+                      ADD_FAILURE() << file << how << ": quad " << q << " is not strictly convex";
+                      break;
+                    }
+                const std::vector<std::string> problems =
+                  check_mesh(*m, m == &converted ? mesher.domain() : quad_mesher.domain());
+                for (std::size_t i = 0; i < problems.size() && i < 5; ++i)
+                  ADD_FAILURE() << file << how << ": " << problems[i];
+              }
           }
         catch (const InputError &)
           {

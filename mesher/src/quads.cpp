@@ -26,8 +26,11 @@
 //   node is no element. Merging first halves the number of split triangles, so the
 //   all-quad mesh has about 2 quads per triangle instead of 3.
 // - Curved boundaries: the midpoint of an edge whose ends lie on the same curve comes
-//   from QuadOptions::curve_midpoint (straight by default).
+//   from QuadOptions::curve_midpoint (straight by default; curve_midpoints(domain) puts
+//   it on the curve halfway in arc length), back on the chord if the curve would make
+//   a quad non-convex.
 #include <afd/errors.h>
+#include <afd/geometry.h>
 #include <afd/predicates.h>
 #include <afd/quads.h>
 #include <afd/quality.h>
@@ -67,6 +70,29 @@ namespace afd
       double     f;
       TriangleId t, u;
     };
+
+    // The quad abcd is strictly convex (exact orient2d), every interior angle is within
+    // 90° ± limit (radians) and, if max_quality > 0, f_Q ≤ max_quality; f receives f_Q.
+    bool quad_within(Point a, Point b, Point c, Point d, double limit, double max_quality, double &f)
+    {
+      const Point v[4] = {a, b, c, d};
+      for (int k = 0; k < 4; ++k)
+        if (orient2d(v[(k + 3) % 4], v[k], v[(k + 1) % 4]) <= 0)
+          return false;
+      double sum = 0.0;
+      bool   ok  = true;
+      for (int k = 0; k < 4; ++k)
+        {
+          // Convex, so the unsigned angle between the two edges is the interior angle.
+          const Point  u = v[(k + 1) % 4] - v[k], w = v[(k + 3) % 4] - v[k];
+          const double theta = std::atan2(cross(u, w), dot(u, w));
+          const double dev   = std::abs(pi / 2 - theta); // eq. (6)
+          ok                 = ok && dev <= limit;
+          sum += dev * dev;
+        }
+      f = std::sqrt(sum); // eq. (7)
+      return ok && (max_quality <= 0.0 || f <= max_quality);
+    }
   } // namespace
 
   bool parse_element_kind(const std::string &text, ElementKind &kind)
@@ -118,24 +144,17 @@ namespace afd
 
   bool acceptable_quad(Point a, Point b, Point c, Point d, const QuadOptions &options, double &f)
   {
-    const Point v[4] = {a, b, c, d};
-    for (int k = 0; k < 4; ++k)
-      if (orient2d(v[(k + 3) % 4], v[k], v[(k + 1) % 4]) <= 0)
-        return false;
-    const double limit = options.max_angle_deviation_deg * (pi / 180.0);
-    double       sum   = 0.0;
-    bool         ok    = true;
-    for (int k = 0; k < 4; ++k)
-      {
-        // Convex, so the unsigned angle between the two edges is the interior angle.
-        const Point  u = v[(k + 1) % 4] - v[k], w = v[(k + 3) % 4] - v[k];
-        const double theta = std::atan2(cross(u, w), dot(u, w));
-        const double dev   = std::abs(pi / 2 - theta); // eq. (6)
-        ok                 = ok && dev <= limit;
-        sum += dev * dev;
-      }
-    f = std::sqrt(sum); // eq. (7)
-    return ok && (options.max_quality <= 0.0 || f <= options.max_quality);
+    return quad_within(a, b, c, d, options.max_angle_deviation_deg * (pi / 180.0), options.max_quality, f);
+  }
+
+  std::function<Point(Index, Point, Point)> curve_midpoints(const Domain &domain)
+  {
+    return [&domain](Index curve, Point a, Point b) {
+      if (curve >= domain.curves.size())
+        return 0.5 * (a + b);
+      const Curve &c = domain.curves[curve];
+      return c.point_at(0.5 * (c.project(a) + c.project(b)));
+    };
   }
 
   QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options)
@@ -196,6 +215,15 @@ namespace afd
         interface[t] = split[3 * t] | split[3 * t + 1] | split[3 * t + 2];
 
     auto mergeable = [&](TriangleId t) { return kind[t] != ElementKind::triangles && !interface[t]; };
+    // Mixed regions keep their quads as merged: the user's limit. All-quad regions split
+    // them into four and smooth them again, and a triangle left over costs three quads
+    // with inner edges of 0.58 h, so they merge within the looser split limit.
+    const double mixed_limit = options.max_angle_deviation_deg * (pi / 180.0);
+    const double split_limit = options.split_max_angle_deviation_deg * (pi / 180.0);
+    auto acceptable = [&](ElementKind k, Point a, Point b, Point c, Point d, double &f) {
+      return k == ElementKind::quads ? quad_within(a, b, c, d, split_limit, 0.0, f)
+                                     : quad_within(a, b, c, d, mixed_limit, options.max_quality, f);
+    };
 
     // ---- candidates: the dual edges whose quad is acceptable --------------------------
     // The quad of t = (a, b, c) and its neighbour across a→b with apex d is (a, d, b, c).
@@ -224,7 +252,7 @@ namespace afd
             VertexId q[4];
             quad_of(t, k, u, q);
             double f;
-            if (!acceptable_quad(mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]], options, f))
+            if (!acceptable(kind[t], mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]], f))
               continue;
             cand.push_back({f, t, u});
             adj[3 * t + k] = u;
@@ -384,7 +412,7 @@ namespace afd
             continue;
           double f;
           for (Index k = 0; k < 3 && ok; ++k)
-            ok = acceptable_quad(hex[2 * k], hex[2 * k + 1], hex[(2 * k + 2) % 6], g, options, f);
+            ok = acceptable(kind[t], hex[2 * k], hex[2 * k + 1], hex[(2 * k + 2) % 6], g, f);
           if (!ok)
             continue;
           const VertexId gi = static_cast<VertexId>(mesh.points.size());
@@ -425,6 +453,8 @@ namespace afd
           boundary_of.emplace(edge_key(mesh.boundary_edges[i].a, mesh.boundary_edges[i].b), i);
         std::unordered_map<std::uint64_t, VertexId> midpoint;
         midpoint.reserve(4 * n_t);
+        // Midpoints put on their curve, with their chord midpoint.
+        std::vector<std::pair<VertexId, Point>> curved;
         auto mid = [&](VertexId a, VertexId b) -> VertexId {
           const std::uint64_t key = edge_key(a, b);
           const auto          it  = midpoint.find(key);
@@ -434,12 +464,21 @@ namespace afd
           Point       p  = 0.5 * (pa + pb);
           Index       curve = invalid_index;
           const auto  bit   = boundary_of.find(key);
-          if (has_curves && bit != boundary_of.end() && mesh.vertex_curve[a] != invalid_index &&
-              mesh.vertex_curve[a] == mesh.vertex_curve[b])
+          // The edge's curve: its ends', or where one end is an input point (which may
+          // end two curves, and names at most one of them), the other end's.
+          auto curve_of = [&](VertexId v) {
+            return has_curves && !(mesh.vertex_flags[v] & vertex_input) ? mesh.vertex_curve[v] : invalid_index;
+          };
+          const Index ca = curve_of(a), cb = curve_of(b);
+          if (bit != boundary_of.end() && (ca != invalid_index || cb != invalid_index) &&
+              (ca == cb || ca == invalid_index || cb == invalid_index))
             {
-              curve = mesh.vertex_curve[a];
+              curve = ca != invalid_index ? ca : cb;
               if (options.curve_midpoint)
-                p = options.curve_midpoint(curve, pa, pb);
+                {
+                  curved.push_back({static_cast<VertexId>(mesh.points.size()), p});
+                  p = options.curve_midpoint(curve, pa, pb);
+                }
             }
           const VertexId m = static_cast<VertexId>(mesh.points.size());
           mesh.points.push_back(p);
@@ -558,6 +597,40 @@ namespace afd
                 ++report.n_bisected;
               }
           }
+        // A midpoint on a curve can make a quad non-convex (or a bisected triangle
+        // inverted) where the curve bends strongly over one element: such a node goes
+        // back to its chord midpoint, where the split is convex. Rounds, since a quad
+        // may hold two of them.
+        if (!curved.empty())
+          {
+            std::unordered_map<VertexId, Point> chord(curved.begin(), curved.end());
+            auto convex = [&](const VertexId *v, int n) {
+              for (int k = 0; k < n; ++k)
+                if (orient2d(mesh.points[v[(k + n - 1) % n]], mesh.points[v[k]], mesh.points[v[(k + 1) % n]]) <= 0)
+                  return false;
+              return true;
+            };
+            for (bool changed = true; changed;)
+              {
+                changed = false;
+                auto restore = [&](const VertexId *v, int n) {
+                  if (convex(v, n))
+                    return;
+                  for (int k = 0; k < n; ++k)
+                    if (const auto it = chord.find(v[k]); it != chord.end() && !(mesh.points[v[k]] == it->second))
+                      {
+                        mesh.points[v[k]] = it->second;
+                        changed           = true;
+                      }
+                };
+                for (std::size_t q = 0; q < new_quads.size() / 4; ++q)
+                  if (std::any_of(&new_quads[4 * q], &new_quads[4 * q] + 4, [&](VertexId v) { return chord.count(v) > 0; }))
+                    restore(&new_quads[4 * q], 4);
+                for (std::size_t t = 0; t < new_triangles.size() / 3; ++t)
+                  if (std::any_of(&new_triangles[3 * t], &new_triangles[3 * t] + 3, [&](VertexId v) { return chord.count(v) > 0; }))
+                    restore(&new_triangles[3 * t], 3);
+              }
+          }
         // Boundary edges through a midpoint become two, oriented as before.
         std::vector<BoundaryEdge> edges;
         edges.reserve(mesh.boundary_edges.size() * 2);
@@ -597,6 +670,14 @@ namespace afd
     // §5: the mixed mesh is smoothed again.
     if (options.smoothing.max_iterations > 0)
       report.smoothing = smooth_mixed(mesh, options.smoothing);
+    if (options.shape_iterations > 0)
+      {
+        const SmoothingReport s = smooth_mixed_shapes(mesh, options.shape_iterations, options.smoothing);
+        report.smoothing.iterations += s.iterations;
+        report.smoothing.last_max_move = s.last_max_move;
+        report.smoothing.n_rejected += s.n_rejected;
+        report.smoothing.n_not_improving += s.n_not_improving;
+      }
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;
   }

@@ -454,134 +454,181 @@ namespace afd
 // 2·cross/(|u|²+|w|²) of the two edges at the corner (1 for a square's, → 0 as the
 // corner flattens or closes), of a triangle its mean ratio; the half move is tried
 // before giving up.
+//
+// smooth_mixed_shapes then does for mixed meshes what the equilateral passes do for
+// triangles: eq. (9) alone leaves the corners of split triangles and graded zones far
+// from 90°, as the area-weighted centroid balances areas, not angles. Each element asks
+// for its ideal position of the node — a triangle the apex of the equilateral triangle
+// on its opposite edge, a quad the corner of the square whose diagonal joins the node's
+// two neighbours in it, blended with the corner that makes it a parallelogram — and
+// the node goes to their mean. The guard judges a quad by
+// its worst angle alone (min sin θ), the quantity the 90° ± 45° target bounds, so that
+// quads may change aspect on their way to right angles; nodes inside straight input
+// segments slide along them as in smooth().
 namespace afd
 {
   namespace
   {
-    // Worst corner of the convex quad p0..p3: 1 for a square, ≤ 0 if not convex.
-    inline double quad_corner_shape(const Point *p)
+    // Vertex → element adjacency of a mixed mesh as CSR arrays (elements e < n_t are
+    // triangles, e ≥ n_t quads) and the vertices that never move: flagged boundary
+    // nodes and the mesh border (edges of one element only).
+    struct MixedAdjacency
     {
-      double worst = 1.0;
-      for (int k = 0; k < 4; ++k)
+      std::size_t               n_t = 0;
+      std::vector<Index>        offset, list;
+      std::vector<std::uint8_t> fixed;
+
+      unsigned n_corners(Index e) const { return e < n_t ? 3u : 4u; }
+      VertexId corner(const Mesh &mesh, Index e, Index k) const
+      {
+        return e < n_t ? mesh.triangles[3 * e + k] : mesh.quads[4 * (e - n_t) + k];
+      }
+
+      void build(const Mesh &mesh)
+      {
+        const std::size_t nv = mesh.n_vertices(), n_q = mesh.n_quads();
+        n_t = mesh.n_triangles();
+        offset.assign(nv + 1, 0);
+        list.resize(mesh.triangles.size() + mesh.quads.size());
+        for (const VertexId v : mesh.triangles)
+          ++offset[v + 1];
+        for (const VertexId v : mesh.quads)
+          ++offset[v + 1];
+        for (std::size_t v = 0; v < nv; ++v)
+          offset[v + 1] += offset[v];
         {
-          const Point u = p[(k + 1) % 4] - p[k], w = p[(k + 3) % 4] - p[k];
-          worst = std::min(worst, 2 * cross(u, w) / (dot(u, u) + dot(w, w)));
+          std::vector<Index> cursor(offset.begin(), offset.end() - 1);
+          for (Index e = 0; e < n_t + n_q; ++e)
+            for (Index k = 0; k < n_corners(e); ++k)
+              list[cursor[corner(mesh, e, k)]++] = e;
         }
-      return worst;
-    }
+        fixed.assign(nv, 0);
+        for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
+          fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
+        std::vector<std::uint64_t> edges;
+        edges.reserve(mesh.triangles.size() + mesh.quads.size());
+        for (Index e = 0; e < n_t + n_q; ++e)
+          for (Index k = 0, n = n_corners(e); k < n; ++k)
+            {
+              const VertexId a = corner(mesh, e, k), b = corner(mesh, e, (k + 1) % n);
+              edges.push_back(a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a);
+            }
+        std::sort(edges.begin(), edges.end());
+        for (std::size_t i = 0; i < edges.size();)
+          {
+            std::size_t j = i;
+            while (j < edges.size() && edges[j] == edges[i])
+              ++j;
+            if (j - i == 1)
+              fixed[edges[i] >> 32] = fixed[edges[i] & 0xffffffffu] = 1;
+            i = j;
+          }
+      }
+    };
+
+    // The star of one vertex, copied once: its elements' corners (the vertex itself at
+    // `self`) so that trying positions touches no other memory.
+    struct MixedStar
+    {
+      std::vector<Point>        corners;
+      std::vector<std::uint8_t> n, self;
+
+      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v)
+      {
+        corners.clear();
+        n.clear();
+        self.clear();
+        for (Index i = adj.offset[v]; i < adj.offset[v + 1]; ++i)
+          {
+            const Index e = adj.list[i], nc = adj.n_corners(e);
+            unsigned    s = 0;
+            for (Index k = 0; k < nc; ++k)
+              {
+                const VertexId c = adj.corner(mesh, e, k);
+                corners.push_back(mesh.points[c]);
+                s = c == v ? k : s;
+              }
+            n.push_back(static_cast<std::uint8_t>(nc));
+            self.push_back(static_cast<std::uint8_t>(s));
+          }
+      }
+
+      // Worst shape of the star with the vertex at p, −1 if an element inverts or a quad
+      // is not strictly convex. Triangles by mean ratio; quads by their worst corner,
+      // 2·cross/(|u|²+|w|²) of the two edges there (1 for a square's, → 0 as the corner
+      // flattens or closes), or with `angle_only` by their worst angle, min sin θ.
+      double worst(Point p, bool angle_only) const
+      {
+        double      w    = 1.0;
+        std::size_t base = 0;
+        for (std::size_t j = 0; j < n.size(); base += n[j], ++j)
+          {
+            const unsigned nc = n[j];
+            Point          q[4];
+            for (unsigned k = 0; k < nc; ++k)
+              q[k] = k == self[j] ? p : corners[base + k];
+            if (nc == 3)
+              {
+                const Point  u = q[1] - q[0], x = q[2] - q[0];
+                const double c = cross(u, x);
+                // Far above round-off the floating sign is right; near it, ask exactly.
+                if (!(c > 1e-10 * (dot(u, u) + dot(x, x))) && orient2d(q[0], q[1], q[2]) <= 0)
+                  return -1.0;
+                w = std::min(w, mean_ratio(q[0], q[1], q[2]));
+                continue;
+              }
+            double shape = 1.0; // with angle_only the smallest sin² θ, one root per quad
+            for (unsigned k = 0; k < 4; ++k)
+              {
+                const Point  u = q[(k + 1) % 4] - q[k], x = q[(k + 3) % 4] - q[k];
+                const double c = cross(u, x), uu = dot(u, u), xx = dot(x, x);
+                if (!(c > 1e-10 * (uu + xx)) && orient2d(q[(k + 3) % 4], q[k], q[(k + 1) % 4]) <= 0)
+                  return -1.0;
+                shape = std::min(shape, angle_only ? c * std::abs(c) / (uu * xx) : 2 * c / (uu + xx));
+              }
+            w = std::min(w, angle_only ? std::sqrt(std::max(shape, 0.0)) : shape);
+          }
+        return w;
+      }
+    };
   } // namespace
 
   SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options)
   {
     SmoothingReport   report;
-    const std::size_t nv = mesh.n_vertices(), n_t = mesh.n_triangles(), n_q = mesh.n_quads();
-    if (nv == 0 || n_t + n_q == 0)
+    const std::size_t nv = mesh.n_vertices();
+    if (nv == 0 || mesh.n_triangles() + mesh.n_quads() == 0)
       return report;
-    // Elements e < n_t are triangles, e ≥ n_t quads; corner lists by element.
-    auto n_corners = [&](Index e) { return e < n_t ? 3u : 4u; };
-    auto corner    = [&](Index e, Index k) {
-      return e < n_t ? mesh.triangles[3 * e + k] : mesh.quads[4 * (e - n_t) + k];
-    };
-    // CSR vertex → elements.
-    std::vector<Index> offset(nv + 1, 0), list(mesh.triangles.size() + mesh.quads.size());
-    for (const VertexId v : mesh.triangles)
-      ++offset[v + 1];
-    for (const VertexId v : mesh.quads)
-      ++offset[v + 1];
-    for (std::size_t v = 0; v < nv; ++v)
-      offset[v + 1] += offset[v];
-    {
-      std::vector<Index> cursor(offset.begin(), offset.end() - 1);
-      for (Index e = 0; e < n_t + n_q; ++e)
-        for (Index k = 0; k < n_corners(e); ++k)
-          list[cursor[corner(e, k)]++] = e;
-    }
-    // Fixed: flagged boundary nodes and the mesh border (edges of one element only).
-    std::vector<std::uint8_t> fixed(nv, 0);
-    for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
-      fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
-    {
-      std::vector<std::uint64_t> edges;
-      edges.reserve(mesh.triangles.size() + mesh.quads.size());
-      for (Index e = 0; e < n_t + n_q; ++e)
-        for (Index k = 0, n = n_corners(e); k < n; ++k)
-          {
-            const VertexId a = corner(e, k), b = corner(e, (k + 1) % n);
-            edges.push_back(a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a);
-          }
-      std::sort(edges.begin(), edges.end());
-      for (std::size_t i = 0; i < edges.size();)
-        {
-          std::size_t j = i;
-          while (j < edges.size() && edges[j] == edges[i])
-            ++j;
-          if (j - i == 1)
-            fixed[edges[i] >> 32] = fixed[edges[i] & 0xffffffffu] = 1;
-          i = j;
-        }
-    }
-
-    // The star of the current vertex, copied once: its elements' corners (the vertex
-    // itself at `self`) so that trying positions touches no other memory.
-    std::vector<Point>        star;
-    std::vector<std::uint8_t> star_n, star_self;
-    // Worst shape of the star with the vertex at p; −1 if an element inverts or a quad
-    // is not strictly convex.
-    auto star_shape = [&](Point p) {
-      double      worst = 1.0;
-      std::size_t base  = 0;
-      for (std::size_t j = 0; j < star_n.size(); base += star_n[j], ++j)
-        {
-          const unsigned n = star_n[j];
-          Point          q[4];
-          for (unsigned k = 0; k < n; ++k)
-            q[k] = k == star_self[j] ? p : star[base + k];
-          for (unsigned k = 0; k < n; ++k)
-            if (orient2d(q[(k + n - 1) % n], q[k], q[(k + 1) % n]) <= 0)
-              return -1.0;
-          worst = std::min(worst, n == 3 ? mean_ratio(q[0], q[1], q[2]) : quad_corner_shape(q));
-        }
-      return worst;
-    };
+    MixedAdjacency adj;
+    adj.build(mesh);
+    MixedStar star;
+    auto      star_shape = [&](Point p) { return star.worst(p, false); };
 
     for (unsigned pass = 0; pass < options.max_iterations; ++pass)
       {
         double max_move = 0.0;
         for (VertexId v = 0; v < nv; ++v)
           {
-            if (fixed[v] || offset[v] == offset[v + 1])
+            if (adj.fixed[v] || adj.offset[v] == adj.offset[v + 1])
               continue;
-            star.clear();
-            star_n.clear();
-            star_self.clear();
+            star.gather(mesh, adj, v);
             // eq. (9): the area-weighted mean of the element centroids, eqs. (10)–(11).
-            double sum_area = 0.0, sum_length2 = 0.0;
-            Point  sum{0.0, 0.0};
-            for (Index i = offset[v]; i < offset[v + 1]; ++i)
+            double      sum_area = 0.0, sum_length2 = 0.0;
+            Point       sum{0.0, 0.0};
+            std::size_t base = 0;
+            for (std::size_t j = 0; j < star.n.size(); base += star.n[j], ++j)
               {
-                const Index e = list[i], n = n_corners(e);
-                Point       q[4];
-                unsigned    self = 0;
-                for (Index k = 0; k < n; ++k)
-                  {
-                    const VertexId c = corner(e, k);
-                    q[k]             = mesh.points[c];
-                    self             = c == v ? k : self;
-                    star.push_back(q[k]);
-                  }
-                star_n.push_back(static_cast<std::uint8_t>(n));
-                star_self.push_back(static_cast<std::uint8_t>(self));
-                const AreaCentroid ac = polygon_area_centroid(q, n);
+                const AreaCentroid ac = polygon_area_centroid(&star.corners[base], star.n[j]);
                 sum_area += ac.area;
                 sum = sum + ac.area * ac.centroid;
-                sum_length2 += squared_distance(q[0], q[1]);
+                sum_length2 += squared_distance(star.corners[base], star.corners[base + 1]);
               }
             if (!(sum_area > 0.0))
               continue;
             const Point  old    = mesh.points[v];
             const Point  target = (1.0 / sum_area) * sum;
-            const double length = std::sqrt(sum_length2 / static_cast<double>(star_n.size()));
-            const double before = options.keep_worst_shape ? star_shape(old) : 0.0;
+            const double length = std::sqrt(sum_length2 / static_cast<double>(star.n.size()));
+            double       before = 2.0; // the star's worst now, computed when needed
             bool         moved  = false, inverted = false;
             for (double step : {1.0, 0.5})
               {
@@ -592,6 +639,8 @@ namespace afd
                     inverted = inverted || step == 1.0;
                     continue;
                   }
+                if (options.keep_worst_shape && after < 0.8 && before > 1.0)
+                  before = star_shape(old);
                 if (options.keep_worst_shape && after < before && after < 0.8)
                   {
                     ++report.n_not_improving;
@@ -599,6 +648,108 @@ namespace afd
                   }
                 mesh.points[v] = p;
                 max_move       = std::max(max_move, distance(p, old) / length);
+                moved          = true;
+                break;
+              }
+            if (!moved && inverted)
+              ++report.n_rejected;
+          }
+        ++report.iterations;
+        report.last_max_move = max_move;
+        if (max_move < options.tolerance)
+          break;
+      }
+    return report;
+  }
+
+  SmoothingReport smooth_mixed_shapes(Mesh &mesh, unsigned n_passes, const SmoothingOptions &options)
+  {
+    SmoothingReport   report;
+    const std::size_t nv = mesh.n_vertices();
+    if (nv == 0 || n_passes == 0 || mesh.n_triangles() + mesh.n_quads() == 0)
+      return report;
+    MixedAdjacency adj;
+    adj.build(mesh);
+    const std::vector<Slide> slide = options.slide_boundary ? slide_lines(mesh) : std::vector<Slide>{};
+    for (VertexId v = 0; v < slide.size(); ++v)
+      if (slide[v].a != invalid_index)
+        adj.fixed[v] = 0;
+    MixedStar        star;
+    auto             star_shape = [&](Point p) { return star.worst(p, true); };
+    constexpr double sqrt3      = 1.7320508075688772;
+    // A corner may get worse while it stays within 90° ± 37° (sin θ ≥ 0.8; for
+    // triangles a mean ratio of 0.8, as in smooth()); below that, not worse than the
+    // star's worst was.
+    constexpr double good_shape = 0.8;
+    // A quad's ideal node: this share of the parallelogram corner b + c − o (o the
+    // opposite corner), the rest the square's. The square alone makes right angles but
+    // ignores the quad's size and shrinks the edges around split triangles (all-quad
+    // tunnel example: edges in [0.7, 1.4] h 82 % with it alone, 90 % blended, quads
+    // within 90° ± 45° 99.2 % and 99.4 %; a larger share trades angles for lengths).
+    constexpr double parallelogram = 0.45;
+
+    for (unsigned pass = 0; pass < n_passes; ++pass)
+      {
+        double max_move = 0.0;
+        for (VertexId v = 0; v < nv; ++v)
+          {
+            if (adj.fixed[v] || adj.offset[v] == adj.offset[v + 1])
+              continue;
+            star.gather(mesh, adj, v);
+            const Point p = mesh.points[v];
+            Point       sum{0.0, 0.0};
+            double      sum_length = 0.0;
+            std::size_t base       = 0;
+            for (std::size_t j = 0; j < star.n.size(); base += star.n[j], ++j)
+              {
+                const unsigned nc = star.n[j], s = star.self[j];
+                const Point    b = star.corners[base + (s + 1) % nc] - p, c = star.corners[base + (s + nc - 1) % nc] - p;
+                const Point    e = c - b;
+                sum_length += std::sqrt(dot(e, e));
+                if (nc == 3) // the apex of the equilateral triangle on b → c
+                  sum = sum + 0.5 * (b + c) + (0.5 * sqrt3) * Point{-e.y, e.x};
+                else // the square's corner on the diagonal b → c, blended with the parallelogram's
+                  {
+                    const Point o = star.corners[base + (s + 2) % nc] - p;
+                    sum = sum + (1.0 - parallelogram) * (0.5 * (b + c) + 0.5 * Point{-e.y, e.x}) + parallelogram * (b + c - o);
+                  }
+              }
+            const double count  = static_cast<double>(star.n.size());
+            const double length = sum_length / count;
+            Point        target = (1.0 / count) * sum;
+            if (!is_finite(target) || !(length > 0.0))
+              continue;
+            if (!slide.empty() && slide[v].a != invalid_index)
+              {
+                // Projected on the segment and kept between the node's two neighbours
+                // there, as in smooth().
+                const Slide &sl = slide[v];
+                const double dd = dot(sl.d, sl.d);
+                const double ta = dot(mesh.points[sl.a] - sl.p0, sl.d) / dd, tb = dot(mesh.points[sl.b] - sl.p0, sl.d) / dd;
+                const double lo = std::min(ta, tb), hi = std::max(ta, tb), margin = 0.25 * (hi - lo);
+                const double t  = std::clamp(dot(p + target - sl.p0, sl.d) / dd, lo + margin, hi - margin);
+                target          = sl.p0 + t * sl.d - p;
+              }
+            double       before = 2.0; // the star's worst now, computed when needed
+            bool         moved = false, inverted = false;
+            for (double step : {1.0, 0.5})
+              {
+                const Point  q     = p + step * target;
+                const double after = star_shape(q);
+                if (after < 0.0)
+                  {
+                    inverted = inverted || step == 1.0;
+                    continue;
+                  }
+                if (options.keep_worst_shape && after < good_shape && before > 1.0)
+                  before = star_shape(p);
+                if (options.keep_worst_shape && after < before && after < good_shape)
+                  {
+                    ++report.n_not_improving;
+                    continue;
+                  }
+                mesh.points[v] = q;
+                max_move       = std::max(max_move, step * std::sqrt(dot(target, target)) / length);
                 moved          = true;
                 break;
               }

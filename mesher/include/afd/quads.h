@@ -44,6 +44,12 @@ namespace afd
     /// If > 0, also require f_Q (eq. (7)) ≤ this. The paper states its limits as
     /// angle ranges ±δ with f_Q ≤ 2δ (radians): ± 45° ↔ f_Q ≤ π/2.
     double max_quality = 0.0;
+    /// The limit of the pairs merged in all-quad regions, which are split into four and
+    /// smoothed again afterwards (so the limit above does not bound them; max_quality
+    /// does not apply). Looser, because every triangle left unpaired becomes three quads
+    /// with inner edges of 0.58 h: on the tunnel example 60° leaves 7 % of the triangles
+    /// unpaired where 45° leaves 23 %.
+    double split_max_angle_deviation_deg = 60.0;
     /// Improve the greedy matching by augmenting paths (more quads); false = greedy
     /// by best f_Q only.
     bool augment = true;
@@ -57,6 +63,10 @@ namespace afd
     /// it. Two passes: on the shipped examples eight improve the worst quad angle by at
     /// most 1.5° and the share within 90° ± 45° by < 0.1 %, at four times the cost.
     SmoothingOptions smoothing{2};
+    /// Then this many passes of smooth_mixed_shapes (0 = eq. (9) alone): each node moves
+    /// towards the right-angled corner its quads ask for, boundary nodes sliding along
+    /// straight segments (`smoothing.slide_boundary`).
+    unsigned shape_iterations = 8;
     /// Where a split edge lies on a curve (both ends have the same Mesh::vertex_curve),
     /// the new node is this function of (curve, a, b); empty = the straight midpoint.
     /// Hook for the curve projection of the geometry stage.
@@ -117,11 +127,21 @@ namespace afd
   /// within options.max_quality when set). `f` receives f_Q.
   bool acceptable_quad(Point a, Point b, Point c, Point d, const QuadOptions &options, double &f);
 
+  struct Domain;
+
+  /// A QuadOptions::curve_midpoint for the curves of `domain`: the point of curve c
+  /// halfway in arc length between a and b (their arc lengths by projection), where
+  /// make_higher_order puts midside nodes too. `domain` must outlive the function and
+  /// be the one the mesh was made from (Mesher::domain()).
+  std::function<Point(Index curve, Point a, Point b)> curve_midpoints(const Domain &domain);
+
   /// Converts the triangles of `mesh` to quads region by region as `options` say.
   /// Triangles of `ElementKind::triangles` regions stay triangles, except those with an
   /// edge on a split interface edge, which are split into two to four triangles so the
   /// mesh stays conforming. New boundary nodes get vertex_boundary, and boundary edges
-  /// are split into two with the same segment and marker.
+  /// are split into two with the same segment and marker; on a curve (both ends with
+  /// the same vertex_curve) the new node is options.curve_midpoint's, unless that would
+  /// make a quad non-convex, where the straight midpoint is kept.
   /// @pre `mesh` is a linear triangle mesh without quads, `neighbors` valid or empty.
   /// @post `quads` counter-clockwise and strictly convex; `neighbors` of the remaining
   /// triangles valid among triangles (invalid_index across a triangle–quad edge too);

@@ -73,4 +73,18 @@ namespace afd
   /// worse unless it stays good. No flips (`flips` and `equilateral_iterations` are
   /// ignored). Topology is unchanged.
   SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options = {});
+
+  /// Shape passes for a mixed mesh, after smooth_mixed (what the equilateral passes are
+  /// to smooth()): every free vertex moves to the mean of its elements' ideal positions
+  /// for it — for a triangle the apex of the equilateral triangle on the opposite edge,
+  /// for a quad the corner of the square whose diagonal joins the vertex's two
+  /// neighbours in the quad, blended 0.55 : 0.45 with the corner that makes the quad a
+  /// parallelogram (which keeps its size). With `slide_boundary`, nodes strictly inside
+  /// straight input segments slide along them. Never inverts a triangle nor makes a quad non-convex
+  /// (exact orient2d); with `keep_worst_shape`, a move never makes the worst element of
+  /// the star worse (quads by their worst angle, min sin θ; triangles by mean ratio)
+  /// unless it stays ≥ 0.8. `n_passes` passes at most, fewer once the largest move is
+  /// below `tolerance`; `max_iterations`, `flips` and `equilateral_iterations` are
+  /// ignored. Topology is unchanged.
+  SmoothingReport smooth_mixed_shapes(Mesh &mesh, unsigned n_passes, const SmoothingOptions &options = {});
 } // namespace afd
