@@ -21,6 +21,8 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
 using namespace afd;
 
 namespace
@@ -405,7 +407,8 @@ TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
                         Case{"examples/analysis_tunnel/input.json", "--order 2", true}, // materials say 1
                         Case{"examples/analysis_plate/input.json", "--order 1", false}})
     {
-      const std::string base = dir + "/afd_order";
+      // The process id keeps concurrent runs of the suite apart.
+      const std::string base = dir + "/afd_order_" + std::to_string(::getpid());
       const std::string cmd  = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR + "/" + c.input + " " + c.flags +
                               " --quiet --check -o " + base + ".msh -o " + base + ".vtu --analysis " + base + ".json";
       ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -439,5 +442,7 @@ TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
           EXPECT_EQ(types.at(2), n) << cmd;
           EXPECT_EQ(n22, 0u) << cmd;
         }
+      for (const char *ext : {".msh", ".vtu", ".json"})
+        std::remove((base + ext).c_str());
     }
 }

@@ -13,10 +13,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
+
+#include <unistd.h>
 
 using namespace afd;
 
@@ -314,8 +317,9 @@ INSTANTIATE_TEST_SUITE_P(Inputs, CurvedExamples,
 // `afdmesh --check` on a curved input: it failed before the checker knew curves.
 TEST(CurvedDomain, CliCheckPassesOnCurvedInputAtOrderTwo)
 {
-  const std::string out = ::testing::TempDir() + "/afd_curved_check.msh";
+  const std::string out = ::testing::TempDir() + "/afd_curved_check_" + std::to_string(::getpid()) + ".msh";
   const std::string cmd = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR +
                           "/examples/analysis_plate/input.json --check --quiet --order 2 -o " + out;
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::remove(out.c_str());
 }
