@@ -1,9 +1,11 @@
 // Tests of the advancing front of points (interior_front.cpp, §3.3, eq. (5)).
 #include <afd/boundary_nodes.h>
 #include <afd/interior_front.h>
+#include <afd/mesher.h>
 #include <afd/triangulation.h>
 
 #include <gtest/gtest.h>
+#include <support/test_util.h>
 
 #include <cmath>
 
@@ -104,4 +106,24 @@ namespace afd
       (p.x < 1.0 ? left : right)++;
     EXPECT_GT(left, 3 * right);
   }
+  // Regression: with the candidate of eq. (5) a zig-zag perturbation of a row grows by
+  // about 1.75 per layer, so the lattice of a uniform field melted ~50 layers from the
+  // boundary (unit square, 141k triangles: mean f_T 0.066, 577k: 0.113). The
+  // equal-legs candidate (FrontOptions::equal_legs) keeps the rows to the centre.
+  TEST(InteriorFront, RowsStayRegularFarFromTheBoundary)
+  {
+    const Domain        square = test::rectangle_domain();
+    const UniformSizeField size(0.005); // 100 layers from each side to the centre
+    MeshOptions         options;
+    options.front.equal_legs = true;
+    const MeshResult stable  = Mesher(square, options).generate(size);
+    test::expect_valid(stable.mesh, square);
+    options.front.equal_legs = false;
+    const MeshResult paper   = Mesher(square, options).generate(size);
+    test::expect_valid(paper.mesh, square);
+    EXPECT_LT(stable.quality.triangles.mean, 0.02);
+    EXPECT_GT(stable.quality.min_angle_deg, 35.0);
+    EXPECT_LT(stable.quality.triangles.mean, 0.5 * paper.quality.triangles.mean);
+  }
+
 } // namespace afd

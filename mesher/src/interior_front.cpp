@@ -448,13 +448,20 @@ namespace afd
           const Point    m  = 0.5 * (pa + pb);
           const double   ab = distance(pa, pb);
           // eq. (5): the paper's h is the circumscribed-circle diameter.
-          const double h_m     = size_.h(m);
-          const double h_paper = paper_h_per_edge * h_m;
-          const double arg     = std::clamp(1.0 - 2.0 * ab * ab / (h_paper * h_paper), -1.0, 1.0);
-          // α = ½ acos(arg) and d_MC = AB / (2 tan(α/2)), by half-angle formulas:
-          // cos α = √((1+arg)/2), sin α = √((1−arg)/2), tan(α/2) = sin α / (1 + cos α).
-          const double cos_a = std::sqrt(0.5 * (1.0 + arg)), sin_a = std::sqrt(0.5 * (1.0 - arg));
-          const double d_mc  = ab * (1.0 + cos_a) / (2.0 * sin_a);
+          const double h_m = size_.h(m);
+          double       d_mc;
+          if (options_.equal_legs)
+            // The isosceles triangle with legs h_m (see FrontOptions::equal_legs).
+            d_mc = std::max(std::sqrt(std::max(h_m * h_m - 0.25 * ab * ab, 0.0)), 0.5 * ab);
+          else
+            {
+              const double h_paper = paper_h_per_edge * h_m;
+              const double arg     = std::clamp(1.0 - 2.0 * ab * ab / (h_paper * h_paper), -1.0, 1.0);
+              // α = ½ acos(arg) and d_MC = AB / (2 tan(α/2)), by half-angle formulas:
+              // cos α = √((1+arg)/2), sin α = √((1−arg)/2), tan(α/2) = sin α / (1 + cos α).
+              const double cos_a = std::sqrt(0.5 * (1.0 + arg)), sin_a = std::sqrt(0.5 * (1.0 - arg));
+              d_mc               = ab * (1.0 + cos_a) / (2.0 * sin_a);
+            }
           // Left perpendicular bisector of AB.
           const Point left{-(pb.y - pa.y) / ab, (pb.x - pa.x) / ab};
           Point       c = m + d_mc * left;

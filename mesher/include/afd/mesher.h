@@ -33,6 +33,16 @@ namespace afd
     /// rows of a uniform field melt after ~15 layers (unit square at 40k triangles:
     /// mean f_T 0.153 with 0.5, 0.030 with 0).
     double merge_move = 0.0;
+    /// Where the candidate goes on the bisector of AB. false: eq. (5), the triangle
+    /// whose circumscribed circle has the paper's diameter h. true (the default): the
+    /// isosceles triangle whose two new edges have length h (at most a right angle at
+    /// the candidate). Equal for |AB| = h; they differ in how an error in |AB| moves
+    /// the candidate: with eq. (5) a longer AB gives a lower apex (∂d/∂|AB| ≈ −0.89),
+    /// which makes the row-by-row growth of a uniform front unstable — a zig-zag
+    /// perturbation grows by ≈ 1.75 per layer, so round-off becomes visible after ~50
+    /// layers and the lattice melts in the middle of large domains; with equal legs
+    /// (∂d/∂|AB| = −1/(2√3)) the linearised growth factor is exactly 1.
+    bool equal_legs = true;
     /// Iteration budget: front segments processed at most this many times the
     /// estimated node count (BudgetError beyond).
     double budget_factor = 50.0;
