@@ -6,8 +6,11 @@
 //
 // The maps are exact in floating point (dyadic coordinates, powers of two), so any
 // difference between the two meshes comes from the mesher, not from the test.
+#include <afd/boundary_nodes.h>
 #include <afd/errors.h>
+#include <afd/io.h>
 #include <afd/mesher.h>
+#include <afd/validate.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -15,14 +18,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
 #include <set>
 #include <string>
+#include <tuple>
+#include <typeindex>
 #include <vector>
 
 namespace afd
@@ -52,8 +57,10 @@ namespace afd
     }
 
     /// The same plate as a PSLG whose points are listed in the order `order` (a
-    /// permutation of outer then hole points), segments in input order.
-    Domain plate_pslg(const std::vector<std::size_t> &order)
+    /// permutation of outer then hole points) and whose segments are listed in the
+    /// order `segment_order`, those with `flip` set running backwards.
+    Domain plate_pslg(const std::vector<std::size_t> &order, const std::vector<std::size_t> &segment_order = {},
+                      const std::vector<bool> &flip = {})
     {
       std::vector<Point> all = outer_points();
       const std::size_t  n_outer = all.size();
@@ -63,13 +70,39 @@ namespace afd
       std::vector<VertexId>  id(all.size());
       for (std::size_t i : order)
         id[i] = b.add_point(all[i]);
-      int k = 0;
+      struct Piece
+      {
+        VertexId a, b;
+        int      marker;
+      };
+      std::vector<Piece> pieces;
       for (std::size_t i = 0; i < n_outer; ++i)
-        b.add_segment(id[i], id[(i + 1) % n_outer], 1, k++);
+        pieces.push_back({id[i], id[(i + 1) % n_outer], 1});
       for (std::size_t i = 0; i < all.size() - n_outer; ++i)
-        b.add_segment(id[n_outer + i], id[n_outer + (i + 1) % (all.size() - n_outer)], 2, k++);
+        pieces.push_back({id[n_outer + i], id[n_outer + (i + 1) % (all.size() - n_outer)], 2});
+      for (std::size_t k = 0; k < pieces.size(); ++k)
+        {
+          const std::size_t i = segment_order.empty() ? k : segment_order[k];
+          const Piece       p = pieces[i];
+          if (!flip.empty() && flip[i])
+            b.add_segment(p.b, p.a, p.marker, static_cast<int>(k));
+          else
+            b.add_segment(p.a, p.b, p.marker, static_cast<int>(k));
+        }
       b.add_hole_seed({1.5, 1.5});
       b.set_fill_rule(FillRule::exterior);
+      return b.build();
+    }
+
+    /// The plate with its loops starting at vertex `shift` of their point lists.
+    Domain plate_shifted(std::size_t shift)
+    {
+      std::vector<Point> outer = outer_points(), hole = hole_points();
+      std::rotate(outer.begin(), outer.begin() + shift % outer.size(), outer.end());
+      std::rotate(hole.begin(), hole.begin() + shift % hole.size(), hole.end());
+      DomainBuilder b("plate");
+      b.add_loop(outer, LoopKind::region, 0, {1});
+      b.add_loop(hole, LoopKind::hole, 0, {2});
       return b.build();
     }
 
@@ -82,7 +115,10 @@ namespace afd
     }
 
     /// Expects `b` to be `a` mapped by f: same counts, every point of a mapped onto a
-    /// point of b within rel × diagonal, and the same triangles as vertex sets.
+    /// point of b, and the same triangles as vertex sets. Points match within rel ×
+    /// diagonal, or a few units in the last place of the largest coordinate when that
+    /// is coarser: far from the origin (2^27) a coordinate of b cannot hold more, and
+    /// the mesher maps its canonical mesh back with one rounded addition.
     void expect_same_up_to(const Mesh &a, const Mesh &b, const Map &f, double rel = 1e-9)
     {
       ASSERT_EQ(a.n_vertices(), b.n_vertices());
@@ -90,7 +126,8 @@ namespace afd
       BoundingBox box;
       for (Point p : b.points)
         box.add(p);
-      const double tol = rel * box.diagonal();
+      const double big = std::max({std::abs(box.lo.x), std::abs(box.lo.y), std::abs(box.hi.x), std::abs(box.hi.y)});
+      const double tol = std::max(rel * box.diagonal(), 4.0 * big * std::numeric_limits<double>::epsilon());
       // Match by a grid of cells of size ≥ 2 tol: a point's match is in its cell or a
       // neighbour.
       const double cell = std::max(4.0 * tol, box.diagonal() / std::sqrt(double(b.n_vertices()) + 1.0));
@@ -134,10 +171,34 @@ namespace afd
       EXPECT_EQ(n_missing, 0u) << "triangles of the first mesh not in the second";
     }
 
-    /// Properties that need the mesher to normalise coordinates (translate to the
-    /// bounding-box centre, scale to unit size) and to be independent of the input
-    /// order fail today; they run when AFD_RUN_PENDING is set.
-    bool run_pending() { return std::getenv("AFD_RUN_PENDING") != nullptr; }
+    /// Expects the same figures: the mesher measures quality and size conformity in
+    /// its canonical frame, so exact maps of the input give them bit for bit.
+    void expect_same_figures(const MeshResult &a, const MeshResult &b)
+    {
+      EXPECT_EQ(a.n_boundary_nodes, b.n_boundary_nodes);
+      EXPECT_EQ(a.n_interior_nodes, b.n_interior_nodes);
+      EXPECT_EQ(a.quality.triangles.n, b.quality.triangles.n);
+      EXPECT_EQ(a.quality.triangles.min, b.quality.triangles.min);
+      EXPECT_EQ(a.quality.triangles.mean, b.quality.triangles.mean);
+      EXPECT_EQ(a.quality.triangles.max, b.quality.triangles.max);
+      EXPECT_EQ(a.quality.min_angle_deg, b.quality.min_angle_deg);
+      EXPECT_EQ(a.quality.max_angle_deg, b.quality.max_angle_deg);
+      EXPECT_EQ(a.quality.histogram, b.quality.histogram);
+      EXPECT_EQ(a.conformity.median, b.conformity.median);
+      EXPECT_EQ(a.conformity.share_in_range, b.conformity.share_in_range);
+    }
+
+    /// Boundary edges by input segment, marker and mapped end points (as a set).
+    std::set<std::tuple<SegmentId, int, double, double, double, double>> boundary_of(const Mesh &m, const Map &f)
+    {
+      std::set<std::tuple<SegmentId, int, double, double, double, double>> out;
+      for (const BoundaryEdge &e : m.boundary_edges)
+        {
+          const Point a = f(m.points[e.a]), b = f(m.points[e.b]);
+          out.emplace(e.segment, e.marker, a.x, a.y, b.x, b.y);
+        }
+      return out;
+    }
 
     const double h_plate = 0.2;
   } // namespace
@@ -177,8 +238,6 @@ namespace afd
 
   TEST(Robustness, RotationByQuarterTurns)
   {
-    if (!run_pending())
-      GTEST_SKIP() << "pending: the mesher is not yet independent of the axes (rotation by 90 degrees changes the mesh)";
     const MeshResult a = mesh_of(plate([](Point p) { return p; }), h_plate);
     for (int k = 1; k < 4; ++k)
       {
@@ -189,25 +248,25 @@ namespace afd
         };
         SCOPED_TRACE("rotation by " + std::to_string(90 * k) + " degrees");
         const MeshResult b = mesh_of(plate(f), h_plate);
-        expect_same_up_to(a.mesh, b.mesh, f);
+        expect_same_up_to(a.mesh, b.mesh, f, 0.0); // a quarter turn is exact: the same points
+        expect_same_figures(a, b);
+        EXPECT_EQ(boundary_of(a.mesh, f), boundary_of(b.mesh, [](Point p) { return p; }));
       }
   }
 
   TEST(Robustness, TranslationBy2To27)
   {
-    if (!run_pending())
-      GTEST_SKIP() << "pending: coordinate normalisation in Mesher (translate to the bounding-box centre)";
     const double     t = std::ldexp(1.0, 27);
     const Map        f = [t](Point p) { return Point{p.x + t, p.y - t}; };
     const MeshResult a = mesh_of(plate([](Point p) { return p; }), h_plate);
     const MeshResult b = mesh_of(plate(f), h_plate);
     expect_same_up_to(a.mesh, b.mesh, f);
+    expect_same_figures(a, b);
+    EXPECT_EQ(b.domain_area, a.domain_area); // measured in the canonical frame
   }
 
   TEST(Robustness, ScalingBy2ToPlusMinus30)
   {
-    if (!run_pending())
-      GTEST_SKIP() << "pending: coordinate normalisation in Mesher (scale to unit size)";
     const MeshResult a = mesh_of(plate([](Point p) { return p; }), h_plate);
     for (int e : {30, -30})
       {
@@ -215,14 +274,14 @@ namespace afd
         const Map    f = [s](Point p) { return s * p; };
         SCOPED_TRACE("scaling by 2^" + std::to_string(e));
         const MeshResult b = mesh_of(plate(f), s * h_plate);
-        expect_same_up_to(a.mesh, b.mesh, f);
+        expect_same_up_to(a.mesh, b.mesh, f, 0.0); // a power of two is exact: the same points
+        expect_same_figures(a, b);
+        EXPECT_EQ(b.domain_area, s * s * a.domain_area);
       }
   }
 
   TEST(Robustness, PermutationOfInputVertices)
   {
-    if (!run_pending())
-      GTEST_SKIP() << "pending: the mesher is not yet independent of the order of the input points";
     std::vector<std::size_t> order(outer_points().size() + hole_points().size());
     std::iota(order.begin(), order.end(), std::size_t(0));
     const MeshResult a = mesh_of(plate_pslg(order), h_plate);
@@ -232,7 +291,84 @@ namespace afd
         std::shuffle(order.begin(), order.end(), rng);
         SCOPED_TRACE("permutation " + std::to_string(trial));
         const MeshResult b = mesh_of(plate_pslg(order), h_plate);
-        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; });
+        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
+        expect_same_figures(a, b);
+      }
+  }
+
+  TEST(Robustness, PermutationAndReversalOfInputSegments)
+  {
+    std::vector<std::size_t> order(outer_points().size() + hole_points().size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    const Domain     d0 = plate_pslg(order);
+    const MeshResult a  = mesh_of(d0, h_plate);
+    std::vector<std::size_t> segments(d0.segments.size());
+    std::iota(segments.begin(), segments.end(), std::size_t(0));
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 3; ++trial)
+      {
+        std::shuffle(order.begin(), order.end(), rng);
+        std::shuffle(segments.begin(), segments.end(), rng);
+        std::vector<bool> flip(segments.size());
+        for (std::size_t i = 0; i < flip.size(); ++i)
+          flip[i] = (rng() & 1) != 0;
+        SCOPED_TRACE("permutation " + std::to_string(trial));
+        const MeshResult b = mesh_of(plate_pslg(order, segments, flip), h_plate);
+        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
+        expect_same_figures(a, b);
+        // Boundary edges follow their own input segment's direction.
+        const Domain d = plate_pslg(order, segments, flip);
+        for (const BoundaryEdge &e : b.mesh.boundary_edges)
+          {
+            const Segment &s = d.segments[e.segment];
+            const Point    p = d.points[s.a], q = d.points[s.b];
+            EXPECT_GT(dot(b.mesh.points[e.b] - b.mesh.points[e.a], q - p), 0.0) << "segment " << e.segment;
+          }
+      }
+  }
+
+  TEST(Robustness, LoopStartingVertex)
+  {
+    const MeshResult a = mesh_of(plate_shifted(0), h_plate);
+    for (std::size_t shift : {1u, 3u, 7u})
+      {
+        SCOPED_TRACE("loops start at vertex " + std::to_string(shift));
+        const MeshResult b = mesh_of(plate_shifted(shift), h_plate);
+        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
+        expect_same_figures(a, b);
+      }
+  }
+
+  TEST(Robustness, FrameIsExactAndCanonical)
+  {
+    // Dyadic input: the frame translates to the box centre and scales by 2^-2 (the
+    // box is 4 wide), every input point maps there and back bit for bit.
+    const Mesher m(plate([](Point p) { return Point{p.x + 1024, p.y - 64}; }));
+    EXPECT_EQ(m.frame().origin.x, 1026.0);
+    EXPECT_EQ(m.frame().origin.y, -62.0);
+    EXPECT_EQ(m.frame().exponent, 2);
+    for (const Point &p : m.domain().points)
+      {
+        const Point q = m.frame().to_canonical(p);
+        EXPECT_LE(std::max(std::abs(q.x), std::abs(q.y)), 1.0);
+        EXPECT_TRUE(m.frame().to_input(q) == p);
+      }
+    // 0.1 - 2 is not exact: no translation on that axis, the domain stays as given.
+    DomainBuilder b("decimal");
+    b.add_loop({{0.1, 0}, {3.9, 0}, {3.9, 4}, {0.1, 4}}, LoopKind::region, 0);
+    const Mesher decimal(b.build());
+    EXPECT_EQ(decimal.frame().origin.x, 0.0);
+    EXPECT_EQ(decimal.frame().origin.y, 2.0);
+    // Every quarter turn of the input picks the same canonical image.
+    for (int k = 1; k < 4; ++k)
+      {
+        const Mesher turned(plate([k](Point p) {
+          for (int i = 0; i < k; ++i)
+            p = {-p.y, p.x};
+          return p;
+        }));
+        const Mesher plain(plate([](Point p) { return p; }));
+        EXPECT_EQ((plain.frame().quarter_turns + 4 - turned.frame().quarter_turns) % 4, k) << k;
       }
   }
 
@@ -280,12 +416,9 @@ namespace afd
 
   TEST(Robustness, FarOffAndTinyCoordinates)
   {
-    std::vector<std::pair<double, double>> cases{{0.0, 1e-12}, {0.0, 1e12}};
-    // Far from the origin the mesh is right but the checker's reference area
-    // (Domain::loop_signed_area, a shoelace sum without a reference point) loses the
-    // digits that matter, as does any stage that does not translate first.
-    if (run_pending())
-      cases.insert(cases.end(), {{1e8, 1.0}, {1e8 * 1e-12, 1e-12}});
+    // Offsets of 10^8 (and of 10^-4 at scale 10^-12: the same relative offset) are
+    // meshed in the canonical frame, near the origin and at unit size.
+    const std::vector<std::pair<double, double>> cases{{0.0, 1e-12}, {0.0, 1e12}, {1e8, 1.0}, {1e8 * 1e-12, 1e-12}};
     for (auto [offset, scale] : cases)
       {
         SCOPED_TRACE("offset " + std::to_string(offset) + ", scale " + std::to_string(scale));
@@ -295,3 +428,4 @@ namespace afd
       }
   }
 } // namespace afd
+

@@ -14,10 +14,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
+#include <typeindex>
 
 using namespace afd;
 
@@ -78,16 +81,6 @@ TEST(Validate, AcceptsASquareUnchanged)
   EXPECT_EQ(d.segments.size(), 4u);
 }
 
-TEST(Validate, NonFinitePoint)
-{
-  Domain d           = square();
-  d.points[2].y      = std::nan("");
-  d.point_line       = {3, 4, 5, 6};
-  const std::string m = message_of<NonFiniteError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "square.json:5")) << m;
-  EXPECT_TRUE(contains(m, "point 2")) << m;
-}
-
 TEST(Validate, TooFewPointsAndNoSegments)
 {
   Domain d;
@@ -97,14 +90,6 @@ TEST(Validate, TooFewPointsAndNoSegments)
   d.points.push_back({0, 1});
   d.segments.clear();
   EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "no segments"));
-}
-
-TEST(Validate, SegmentIndexOutOfRange)
-{
-  Domain d = square();
-  d.segments[1].b = 17;
-  const std::string m = message_of<InputError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "segment 1 of loop 0 refers to point 17")) << m;
 }
 
 TEST(Validate, ZeroLengthSegmentIsRejectedOrDropped)
@@ -202,38 +187,6 @@ TEST(Validate, CrossingLoopNamesBothSegmentsAndThePoint)
     }
 }
 
-TEST(Validate, OverlappingSegmentsAreRejected)
-{
-  DomainBuilder b;
-  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
-  b.add_polyline({{1, 0}, {3, 0}});
-  Domain            d = b.build();
-  const std::string m = message_of<IntersectionError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "overlaps")) << m;
-  EXPECT_TRUE(contains(m, "constraint segment 0")) << m;
-}
-
-TEST(Validate, TJunctionIsRejected)
-{
-  DomainBuilder b;
-  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
-  b.add_polyline({{2, 2}, {2, 0}}); // ends on the interior of the bottom side
-  Domain            d = b.build();
-  const std::string m = message_of<IntersectionError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "at (2, 0)")) << m;
-  EXPECT_TRUE(contains(m, "lies on the interior of segment 0 of loop 0")) << m;
-}
-
-TEST(Validate, IsolatedPointOnASegmentIsRejected)
-{
-  DomainBuilder b;
-  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
-  b.add_point({4, 1}, 12);
-  Domain            d = b.build();
-  const std::string m = message_of<IntersectionError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "point 4 (line 12) at (4, 1) lies on the interior of segment 1 of loop 0")) << m;
-}
-
 TEST(Validate, TouchingAtAVertexIsAccepted)
 {
   DomainBuilder b;
@@ -265,26 +218,6 @@ TEST(Validate, HoleInsideIsAcceptedOutsideIsRejected)
   const std::string m = message_of<HoleOutsideError>([&] { validate(d); });
   EXPECT_TRUE(contains(m, "holes.json, loop 3")) << m;
   EXPECT_TRUE(contains(m, "hole loop 3 lies outside every region loop")) << m;
-}
-
-TEST(Validate, HoleCrossingTheBoundaryIsAnIntersection)
-{
-  DomainBuilder b;
-  b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
-  b.add_loop({{8, 2}, {12, 2}, {12, 4}, {8, 4}}, LoopKind::hole, 0);
-  Domain            d = b.build();
-  const std::string m = message_of<IntersectionError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "of loop 0")) << m;
-  EXPECT_TRUE(contains(m, "of loop 1")) << m;
-}
-
-TEST(Validate, HoleEqualToTheOuterLoopIsRejected)
-{
-  DomainBuilder b;
-  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
-  b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::hole, 0);
-  Domain d = b.build();
-  EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "runs along region loop 0"));
 }
 
 TEST(Validate, HoleSeeds)
@@ -457,18 +390,6 @@ TEST(Validate, WholeCorpusIsClassified)
       ASSERT_TRUE(by_name.count(name)) << name;
       EXPECT_EQ(by_name[name]->outcome, "accepted") << name << ": " << by_name[name]->message;
     }
-}
-
-TEST(Validate, FreePointOutsideTheDomainIsRejected)
-{
-  Domain d = square(2);
-  d.points.push_back({1, 1}); // inside: fine
-  d.point_line.push_back(9);
-  EXPECT_NO_THROW({ Domain c = d; validate(c); });
-  d.points.push_back({3, 1});
-  d.point_line.push_back(10);
-  const std::string m = message_of<InputError>([&] { validate(d); });
-  EXPECT_TRUE(contains(m, "point 5 (line 10) at (3, 1) is on no segment and outside every region loop")) << m;
 }
 
 TEST(Validate, GridSearchAgreesWithAllPairs)
@@ -742,24 +663,6 @@ TEST(ValidateRepair, RandomCrossingConstraintsEndCrossingFree)
     }
 }
 
-TEST(Validate, ConstraintOutsideTheDomainIsRejected)
-{
-  DomainBuilder b("c.json");
-  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
-  b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
-  b.add_polyline({{5, 1}, {6, 2}});
-  Domain      d = b.build();
-  std::string m = message_of<InputError>([&] { Domain c = d; validate(c); });
-  EXPECT_TRUE(contains(m, "constraint segment 0 from (5, 1) to (6, 2) lies outside every region loop")) << m;
-  DomainBuilder b2("c.json");
-  b2.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
-  b2.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
-  b2.add_polyline({{1.2, 1.2}, {1.8, 1.5}});
-  Domain d2 = b2.build();
-  m         = message_of<InputError>([&] { validate(d2); });
-  EXPECT_TRUE(contains(m, "lies inside a hole")) << m;
-}
-
 // Found by fuzz_mesher: a constraint overlapping an edge of the outer triangle and
 // running on beyond its corner; merging the overlap left a piece outside the domain
 // that the mesh silently lacked. Now rejected, naming the piece.
@@ -804,3 +707,315 @@ TEST(Validate, FuzzMesherLoopWindingTwiceAlongAPiece)
   });
   EXPECT_TRUE(contains(m, "passes twice along the piece")) << m;
 }
+
+// Found by fuzz_mesher (with every repair on): the loop (0, 159) → (115, 115) →
+// (115, 63) → (0, 0) → (159, 8) → (63, 128) → (0, 12) has its vertex (115, 63) on
+// the edge (159, 8) → (63, 128); splitting that edge there made the loop pass twice
+// through (115, 63), its two lobes turning opposite ways (a figure eight). The mesh
+// covered both lobes, the loop's area subtracted one (10927.5 against 1830.5). Now
+// rejected, naming the loop and the point.
+TEST(ValidateRepair, FuzzMesherFigureEightAfterSplittingAtAVertex)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{0, 159}, {115, 115}, {115, 63}, {0, 0}, {0, 0}, {159, 8}, {63, 128}, {0, 12}}, LoopKind::region, 0);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
+  const std::string m = message_of<IntersectionError>([&] { repair(d, o); });
+  EXPECT_TRUE(contains(m, "loop 0 passes twice through point")) << m;
+  EXPECT_TRUE(contains(m, "(115, 63)")) << m;
+  EXPECT_TRUE(contains(m, "figure eight")) << m;
+}
+
+TEST(Validate, PinchedLoopsAreAcceptedWhenTheirLobesAgree)
+{
+  // Two squares side by side, one loop through their common corner (2, 2), both
+  // lobes counter-clockwise: a valid domain of area 8.
+  {
+    DomainBuilder b("pinched");
+    b.add_loop({{0, 0}, {2, 0}, {2, 2}, {4, 2}, {4, 4}, {2, 4}, {2, 2}, {0, 2}}, LoopKind::region, 0);
+    Domain d = b.build();
+    EXPECT_NO_THROW(validate(d));
+    EXPECT_DOUBLE_EQ(d.area_from_loops(), 8.0);
+  }
+  // A notch pinched off at (2, 0): the inner lobe turns the other way (a hole
+  // touching the boundary at a vertex), area 16 − 1.
+  {
+    DomainBuilder b("notch");
+    b.add_loop({{0, 0}, {2, 0}, {1.5, 1}, {2.5, 1}, {2, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+    Domain d = b.build();
+    EXPECT_NO_THROW(validate(d));
+    EXPECT_DOUBLE_EQ(d.area_from_loops(), 15.5);
+  }
+  // The same inner lobe turning the loop's way: wound twice, rejected.
+  {
+    DomainBuilder b("twice");
+    b.add_loop({{0, 0}, {2, 0}, {2.5, 1}, {1.5, 1}, {2, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+    Domain            d = b.build();
+    const std::string m = message_of<IntersectionError>([&] { validate(d); });
+    EXPECT_TRUE(contains(m, "wound twice")) << m;
+  }
+}
+
+// ----- bad input: one case each, the exact error type, the message naming the item ----
+
+namespace
+{
+  struct BadInputCase
+  {
+    const char *name;
+    /// Builds the domain (the builder may throw already) and validates it.
+    std::function<void()> run;
+    std::type_index       type;
+    std::vector<std::string> parts; ///< the message must contain each
+  };
+
+  void validate_built(DomainBuilder &b, bool repairs = false)
+  {
+    Domain            d = b.build();
+    ValidationOptions o;
+    o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = repairs;
+    std::vector<Repair> r;
+    validate_domain(d, o, r);
+  }
+
+  std::vector<BadInputCase> bad_input_cases()
+  {
+    using V = std::vector<std::string>;
+    const std::vector<Point> sq4{{0, 0}, {4, 0}, {4, 4}, {0, 4}};
+    return {
+      {"NonFinitePoint",
+       [] {
+         Domain d      = square();
+         d.points[2].y = std::nan("");
+         d.point_line  = {3, 4, 5, 6};
+         validate(d);
+       },
+       typeid(NonFiniteError), V{"square.json:5", "point 2"}},
+      {"NonFiniteCoordinateGivenToTheBuilder",
+       [] {
+         DomainBuilder b("inf.json");
+         b.add_loop({{0, 0}, {1, 0}, {std::numeric_limits<double>::infinity(), 1}}, LoopKind::region, 0, {}, 7);
+       },
+       typeid(NonFiniteError), V{"inf.json:7", "not finite"}},
+      {"NonFiniteRegionSeed",
+       [] {
+         Domain d = square();
+         d.region_seeds.push_back({{std::nan(""), 0.5}, 3});
+         validate(d);
+       },
+       typeid(NonFiniteError), V{"region seed 0"}},
+      {"FewerThanThreePoints",
+       [] {
+         Domain d;
+         d.points   = {{0, 0}, {1, 0}};
+         d.segments = {{0, 1, 0}};
+         validate(d);
+       },
+       typeid(InputError), V{"2 points", "at least 3"}},
+      {"NoSegments",
+       [] {
+         Domain d;
+         d.points = {{0, 0}, {1, 0}, {0, 1}};
+         validate(d);
+       },
+       typeid(InputError), V{"no segments"}},
+      {"UnclosedLoopOfTwoPoints",
+       [] {
+         DomainBuilder b("two.json");
+         b.add_loop({{0, 0}, {1, 0}, {0, 0}}, LoopKind::region, 0, {}, 4);
+       },
+       typeid(UnclosedLoopError), V{"two.json:4", "loop 0", "at least 3 distinct points"}},
+      {"SegmentIndexOutOfRange",
+       [] {
+         Domain d        = square();
+         d.segments[1].b = 17;
+         validate(d);
+       },
+       typeid(InputError), V{"segment 1 of loop 0 refers to point 17"}},
+      {"LoopIndexOutOfRange",
+       [] {
+         Domain d                = square();
+         d.loops[0].vertices[2] = 9;
+         validate(d);
+       },
+       typeid(InputError), V{"loop 0 refers to point 9"}},
+      {"ZeroLengthSegment",
+       [] {
+         Domain d = square();
+         d.segments.push_back({2, 2, 0});
+         d.segment_loop.push_back(-1);
+         d.segment_index.push_back(0);
+         validate(d);
+       },
+       typeid(InputError), V{"constraint segment 0 has zero length"}},
+      {"DuplicatePoint",
+       [] {
+         Domain d = square();
+         d.points.push_back({1, 1});
+         validate(d);
+       },
+       typeid(DuplicatePointError), V{"point 4", "repeats point 2"}},
+      {"SelfIntersectingLoop",
+       [] {
+         DomainBuilder b("bowtie.json");
+         b.add_loop({{0, 0}, {2, 2}, {2, 0}, {0, 2}}, LoopKind::region, 0);
+         validate_built(b, true); // never repaired
+       },
+       typeid(IntersectionError), V{"bowtie.json", "segment 0 of loop 0 crosses segment 2 of loop 0", "(1, 1)"}},
+      {"CrossingLoops",
+       [sq4] {
+         DomainBuilder b("two.json");
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_loop({{2, 2}, {6, 2}, {6, 6}, {2, 6}}, LoopKind::region, 1);
+         validate_built(b);
+       },
+       typeid(IntersectionError), V{"of loop 0 crosses", "of loop 1"}},
+      {"OverlappingSegments",
+       [sq4] {
+         DomainBuilder b;
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_polyline({{1, 0}, {3, 0}});
+         validate_built(b);
+       },
+       typeid(IntersectionError), V{"overlaps", "constraint segment 0"}},
+      {"TJunction",
+       [sq4] {
+         DomainBuilder b;
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_polyline({{2, 2}, {2, 0}});
+         validate_built(b);
+       },
+       typeid(IntersectionError), V{"at (2, 0)", "lies on the interior of segment 0 of loop 0"}},
+      {"IsolatedPointOnASegment",
+       [sq4] {
+         DomainBuilder b;
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_point({4, 1}, 12);
+         validate_built(b);
+       },
+       typeid(IntersectionError), V{"point 4 (line 12) at (4, 1) lies on the interior of segment 1 of loop 0"}},
+      {"FreePointOutsideTheDomain",
+       [] {
+         Domain d = square(2);
+         d.points.push_back({3, 1});
+         d.point_line.push_back(10);
+         validate(d);
+       },
+       typeid(InputError), V{"point 4 (line 10) at (3, 1) is on no segment and outside every region loop"}},
+      {"HoleCrossingTheOuterLoop",
+       [] {
+         DomainBuilder b;
+         b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+         b.add_loop({{8, 2}, {12, 2}, {12, 4}, {8, 4}}, LoopKind::hole, 0);
+         validate_built(b);
+       },
+       typeid(IntersectionError), V{"of loop 0", "of loop 1"}},
+      {"HoleOutsideTheOuterLoop",
+       [] {
+         DomainBuilder b("holes.json");
+         b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+         b.add_loop({{12, 2}, {14, 2}, {14, 4}}, LoopKind::hole, 0);
+         validate_built(b);
+       },
+       typeid(HoleOutsideError), V{"holes.json, loop 1", "hole loop 1 lies outside every region loop"}},
+      {"HoleEqualToTheOuterLoop",
+       [] {
+         DomainBuilder b;
+         b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+         b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::hole, 0);
+         validate_built(b);
+       },
+       typeid(InputError), V{"hole loop 1 runs along region loop 0"}},
+      {"HoleSeedOutside",
+       [] {
+         Domain d = square(4);
+         d.hole_seeds.push_back({5, 1});
+         validate(d);
+       },
+       typeid(HoleOutsideError), V{"hole seed 0 at (5, 1)", "outside every region loop"}},
+      {"HoleSeedOnTheBoundary",
+       [] {
+         Domain d = square(4);
+         d.hole_seeds.push_back({4, 1});
+         validate(d);
+       },
+       typeid(InputError), V{"hole seed 0 at (4, 1)", "lies on a segment"}},
+      {"RegionSeedOnASegment",
+       [sq4] {
+         DomainBuilder b("seeds.json");
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_polyline({{1, 1}, {3, 3}});
+         b.add_region_seed({2, 2}, 5);
+         validate_built(b);
+       },
+       typeid(InputError), V{"seeds.json", "region seed 0 at (2, 2) lies on constraint segment 0"}},
+      {"HoleSeedOnAConstraintOfAPslg",
+       [] {
+         DomainBuilder b("c.poly");
+         for (Point p : {Point{0, 0}, Point{4, 0}, Point{4, 4}, Point{0, 4}, Point{1, 1}, Point{3, 1}})
+           b.add_point(p);
+         for (VertexId i = 0; i < 4; ++i)
+           b.add_segment(i, (i + 1) % 4, 0, static_cast<int>(i));
+         b.add_segment(4, 5, 0, 4);
+         b.add_hole_seed({2, 1});
+         b.set_fill_rule(FillRule::exterior);
+         validate_built(b);
+       },
+       typeid(InputError), V{"hole seed 0 at (2, 1) lies on constraint segment 4"}},
+      {"ConstraintOutsideTheDomain",
+       [sq4] {
+         DomainBuilder b("c.json");
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_polyline({{5, 1}, {6, 2}});
+         validate_built(b);
+       },
+       typeid(InputError), V{"constraint segment 0 from (5, 1) to (6, 2) lies outside every region loop"}},
+      {"ConstraintInsideAHole",
+       [sq4] {
+         DomainBuilder b("c.json");
+         b.add_loop(sq4, LoopKind::region, 0);
+         b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
+         b.add_polyline({{1.2, 1.2}, {1.8, 1.5}});
+         validate_built(b);
+       },
+       typeid(InputError), V{"constraint segment 0", "lies inside a hole"}},
+      {"FigureEightThroughAVertex",
+       [] {
+         DomainBuilder b("eight.json");
+         b.add_loop({{0, 0}, {2, 1}, {4, 2}, {4, 0}, {2, 1}, {0, 2}}, LoopKind::region, 0); // a bowtie through its crossing
+         validate_built(b);
+       },
+       typeid(IntersectionError), V{"eight.json, loop 0", "passes twice through point 1", "figure eight"}},
+      {"LoopWindingTwiceAlongAPiece",
+       [] {
+         DomainBuilder b("fuzz");
+         b.add_loop({{196, 196}, {196, 36}, {0, 196}, {196, 196}, {196, 36}, {0, 95}, {240, 8}}, LoopKind::region, 0);
+         validate_built(b, true);
+       },
+       typeid(IntersectionError), V{"passes twice along the piece"}},
+    };
+  }
+} // namespace
+
+class BadInput : public ::testing::TestWithParam<BadInputCase>
+{};
+
+TEST_P(BadInput, RejectedWithItsTypeNamingTheItem)
+{
+  const BadInputCase &c = GetParam();
+  try
+    {
+      c.run();
+      FAIL() << "accepted";
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_EQ(std::type_index(typeid(e)), c.type) << "thrown: " << typeid(e).name() << ": " << e.what();
+      for (const std::string &part : c.parts)
+        EXPECT_TRUE(contains(e.what(), part)) << "message lacks '" << part << "': " << e.what();
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Validate, BadInput, ::testing::ValuesIn(bad_input_cases()),
+                         [](const ::testing::TestParamInfo<BadInputCase> &param_info) { return std::string(param_info.param.name); });

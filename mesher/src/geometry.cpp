@@ -31,21 +31,40 @@ namespace afd
     return box;
   }
 
+  namespace
+  {
+    // Crossing number (A.2) over the loop's corners point(0) .. point(n-1); one
+    // implementation for domain loops and for point sequences.
+    template <class PointOf>
+    LoopSide crossing_number(std::size_t n, PointOf &&point, Point p)
+    {
+      bool inside = false;
+      for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+        {
+          const Point a = point(j), b = point(i);
+          if (on_segment(a, b, p))
+            return LoopSide::on;
+          // The edge crosses the horizontal ray to the right of p iff p is left of the
+          // upward-oriented edge.
+          if ((a.y > p.y) != (b.y > p.y) && (a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p)) > 0)
+            inside = !inside;
+        }
+      return inside ? LoopSide::inside : LoopSide::outside;
+    }
+  } // namespace
+
   LoopSide locate_in_loop(const Domain &d, const Loop &loop, Point p)
   {
-    bool        inside = false;
-    const auto &v      = loop.vertices;
-    for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
-      {
-        const Point a = d.points[v[j]], b = d.points[v[i]];
-        if (on_segment(a, b, p))
-          return LoopSide::on;
-        // The edge crosses the horizontal ray to the right of p iff p is left of the
-        // upward-oriented edge.
-        if ((a.y > p.y) != (b.y > p.y) && (a.y < b.y ? orient2d(a, b, p) : orient2d(b, a, p)) > 0)
-          inside = !inside;
-      }
-    return inside ? LoopSide::inside : LoopSide::outside;
+    if (loop.vertices.empty())
+      return LoopSide::outside;
+    return crossing_number(loop.vertices.size(), [&](std::size_t i) { return d.points[loop.vertices[i]]; }, p);
+  }
+
+  LoopSide locate_in_loop(const std::vector<Point> &polygon, Point p)
+  {
+    if (polygon.empty())
+      return LoopSide::outside;
+    return crossing_number(polygon.size(), [&](std::size_t i) { return polygon[i]; }, p);
   }
 
   double Domain::loop_signed_area(std::size_t l) const
@@ -61,24 +80,6 @@ namespace afd
       sum += cross(points[v[i]] - o, points[v[i + 1]] - o);
     return 0.5 * sum;
   }
-
-  namespace
-  {
-    // Crossing-number test (A.2) against one loop; only used for the area bookkeeping
-    // below, on points strictly inside other loops' areas.
-    bool point_in_loop(const Domain &d, const Loop &loop, Point p)
-    {
-      bool        inside = false;
-      const auto &v      = loop.vertices;
-      for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
-        {
-          const Point a = d.points[v[i]], b = d.points[v[j]];
-          if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
-            inside = !inside;
-        }
-      return inside;
-    }
-  } // namespace
 
   namespace
   {
@@ -116,7 +117,7 @@ namespace afd
             for (VertexId v : loops[l].vertices)
               if (std::find(mv.begin(), mv.end(), v) == mv.end())
                 {
-                  inside  = point_in_loop(d, loops[m], points[v]);
+                  inside  = locate_in_loop(d, loops[m], points[v]) == LoopSide::inside;
                   decided = true;
                   break;
                 }
@@ -127,7 +128,7 @@ namespace afd
                 for (VertexId v : loops[l].vertices)
                   c = c + points[v];
                 c      = (1.0 / loops[l].vertices.size()) * c;
-                inside = point_in_loop(d, loops[m], c);
+                inside = locate_in_loop(d, loops[m], c) == LoopSide::inside;
               }
             if (inside && (parent[l] < 0 || area[m] < area[parent[l]]))
               parent[l] = static_cast<int>(m);

@@ -708,8 +708,8 @@ namespace afd
     void read_options(Reader &r, const json &j, const std::string &path)
     {
       r.expect_object(j, path);
-      r.check_keys(j, path, {"smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates", "elements",
-                             "region_elements", "quad_angle", "quad_quality"});
+      r.check_keys(j, path, {"smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates", "repair",
+                             "elements", "region_elements", "quad_angle", "quad_quality"});
       MeshOptions &o = r.model().mesh_options;
       if (j.contains("smoothing_iterations"))
         o.smoothing.max_iterations =
@@ -729,6 +729,31 @@ namespace afd
           r.integer(j["max_elements"], child(path, "max_elements"), 0, std::numeric_limits<long long>::max()));
       if (j.contains("merge_duplicates"))
         o.merge_duplicates = r.boolean(j["merge_duplicates"], child(path, "merge_duplicates"));
+      // The repairs of validation by name, as afdmesh --repair: "repair": ["duplicates", ...].
+      if (j.contains("repair"))
+        {
+          const std::string rp = child(path, "repair");
+          r.expect_array(j["repair"], rp);
+          for (std::size_t i = 0; i < j["repair"].size(); ++i)
+            {
+              const std::string name = r.string(j["repair"][i], child(rp, i));
+              const bool        all  = name == "all";
+              bool              known = all;
+              auto set = [&](const char *key, bool &flag) {
+                if (all || name == key)
+                  flag = known = true;
+              };
+              set("duplicates", o.merge_duplicates);
+              set("zero-length", o.drop_zero_length);
+              set("on-segment", o.split_on_segment);
+              set("overlaps", o.merge_overlaps);
+              set("crossings", o.split_crossings);
+              if (!known)
+                r.fail<OptionError>(child(rp, i), "unknown repair '" + name +
+                                                    "'; allowed: duplicates, zero-length, on-segment, overlaps, "
+                                                    "crossings, all");
+            }
+        }
       // Stage 7 (§5): element kinds, for all regions and per region id, and the quad limit.
       auto kind = [&](const json &v, const std::string &p) {
         ElementKind k = ElementKind::triangles;
@@ -1076,6 +1101,7 @@ namespace afd
       }
     model.repairs              = r.builder().repairs();
     model.density_options.bounds = model.domain.bounding_box();
+    check_density_points(model.density, model.density_options.bounds, source);
     return model;
   }
 

@@ -1,5 +1,14 @@
 /// @file mesher.cpp
 /// The pipeline of the paper's Figure 1, stage by stage, with timing and progress.
+///
+/// Specificities of this implementation: the pipeline runs on a canonical copy of the
+/// domain (CoordinateFrame in mesher.h): translated, scaled by a power of two and
+/// turned by a quarter turn, all exactly, and renumbered in an order that does not
+/// depend on the input's. The mesh is made there and mapped back, input points
+/// restored bit for bit. Every stage may then prefer an axis or depend on the order of
+/// its input (bucket grids, the Hilbert order of insertion, the order fronts are
+/// processed, tie-breaks): the mesh of a translated, scaled, quarter-turned or
+/// renumbered input is still the map of the mesh.
 
 #include <afd/boundary_nodes.h>
 #include <afd/boundary_size.h>
@@ -12,9 +21,13 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
+#include <array>
 #include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
 #include <string>
+#include <tuple>
 
 namespace afd
 {
@@ -26,29 +39,6 @@ namespace afd
       return std::chrono::duration<double>(Clock::now() - t0).count();
     }
 
-    /// Exact crossing-number test (A.2) of p against one loop: the ray to +x counts the
-    /// loop edges it crosses; the side of each straddling edge comes from orient2d.
-    /// @pre p is not on the loop.
-    bool inside_loop(const Domain &d, const Loop &loop, Point p, const std::vector<Point> *polygon = nullptr)
-    {
-      bool        inside = false;
-      const auto &v      = loop.vertices;
-      // Curved domains: the loop as the chords of its boundary nodes (loop_node_polygon).
-      const std::size_t n = polygon ? polygon->size() : v.size();
-      for (std::size_t i = 0, j = n - 1; i < n; j = i++)
-        {
-          Point a = polygon ? (*polygon)[j] : d.points[v[j]], b = polygon ? (*polygon)[i] : d.points[v[i]];
-          if ((a.y > p.y) == (b.y > p.y))
-            continue;
-          if (a.y > b.y)
-            std::swap(a, b);
-          // Edge goes upward a → b; p is left of it iff the ray to +x crosses it.
-          if (orient2d(a, b, p) > 0)
-            inside = !inside;
-        }
-      return inside;
-    }
-
     /// The region of a point strictly inside one part of the plane cut by the
     /// segments, by FillRule::loops: the innermost loop containing it decides.
     int region_by_loops(const Domain &d, const std::vector<double> &loop_area, Point p,
@@ -58,7 +48,8 @@ namespace afd
       double best_area = 0.0;
       for (std::size_t l = 0; l < d.loops.size(); ++l)
         if ((best < 0 || loop_area[l] < best_area) &&
-            inside_loop(d, d.loops[l], p, polygons.empty() ? nullptr : &polygons[l]))
+            (polygons.empty() ? locate_in_loop(d, d.loops[l], p) : locate_in_loop(polygons[l], p)) ==
+              LoopSide::inside)
           {
             best      = static_cast<int>(l);
             best_area = loop_area[l];
@@ -68,9 +59,21 @@ namespace afd
       return d.loops[best].region_id;
     }
 
+    std::string format_point(Point p)
+    {
+      std::ostringstream out;
+      out.precision(17);
+      out << '(' << p.x << ", " << p.y << ')';
+      return out.str();
+    }
+
     /// Labels every component of the boundary triangulation with its region id (or
-    /// no_label outside the domain and in holes).
-    void classify(const Domain &d, const BoundaryNodes &bn, Triangulation &cdt)
+    /// no_label outside the domain and in holes). `d` is the canonical domain; the
+    /// seeds' errors name them as `input` numbers them (input_region_seed maps).
+    /// @throws InputError for a region seed outside the domain, or in the same part as
+    /// a hole seed or as a region seed with another id.
+    void classify(const Domain &d, const BoundaryNodes &bn, Triangulation &cdt, const Domain &input,
+                  const std::vector<Index> &input_region_seed)
     {
       std::vector<std::vector<Point>> polygons;
       if (!d.curves.empty())
@@ -117,12 +120,45 @@ namespace afd
           return invalid_index;
         return comp[t];
       };
+      // Which seed set each component: -1 none, -2 a hole seed, i ≥ 0 region seed i.
+      std::vector<long> seeded(n_comp, -1);
       for (const Point &p : d.hole_seeds)
         if (const Index c = seed_component(p); c != invalid_index && depth[c] > 0)
-          region[c] = Triangulation::no_label;
-      for (const RegionSeed &s : d.region_seeds)
-        if (const Index c = seed_component(s.point); c != invalid_index && depth[c] > 0)
+          {
+            region[c] = Triangulation::no_label;
+            seeded[c] = -2;
+          }
+      for (std::size_t i = 0; i < d.region_seeds.size(); ++i)
+        {
+          const RegionSeed &s  = d.region_seeds[i];
+          const Index       in = input_region_seed.empty() ? Index(i) : input_region_seed[i];
+          const Point       at = in < input.region_seeds.size() ? input.region_seeds[in].point : s.point;
+          const Index       c  = seed_component(s.point);
+          Location          where;
+          where.file  = input.source;
+          where.where = at;
+          const std::string name = "region seed " + std::to_string(in) + " at " + format_point(at);
+          if (c == invalid_index || depth[c] == 0)
+            throw InputError(name + " (region " + std::to_string(s.region_id) +
+                               ") lies outside the domain, so that region would be missing; put the seed inside "
+                               "the part of the domain it names",
+                             where);
+          if (seeded[c] == -2)
+            throw InputError(name + " (region " + std::to_string(s.region_id) +
+                               ") lies in the same part of the domain as a hole seed; remove one of them",
+                             where);
+          if (seeded[c] >= 0 && d.region_seeds[seeded[c]].region_id != s.region_id)
+            {
+              const Index other = input_region_seed.empty() ? Index(seeded[c]) : input_region_seed[seeded[c]];
+              throw InputError(name + " (region " + std::to_string(s.region_id) + ") and region seed " +
+                                 std::to_string(other) + " (region " +
+                                 std::to_string(d.region_seeds[seeded[c]].region_id) +
+                                 ") mark the same part of the domain with different region ids; keep one",
+                               where);
+            }
           region[c] = s.region_id;
+          seeded[c] = static_cast<long>(i);
+        }
 
       for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
         if (cdt.is_live(t) && comp[t] != invalid_index)
@@ -226,7 +262,287 @@ namespace afd
         }
       return n;
     }
+    // ----- the canonical frame ------------------------------------------------------
+
+    Point quarter_turn(Point p, int k)
+    {
+      for (int i = 0; i < (k & 3); ++i)
+        p = {-p.y, p.x}; // exact
+      return p;
+    }
+
+    // -0.0 and 0.0 compare equal but not in every function (atan2): one of them only.
+    double without_negative_zero(double x) { return x == 0.0 ? 0.0 : x; }
+
+    /// a − b is exact: the error term of Knuth's TwoSum of a and −b is zero.
+    bool exact_difference(double a, double b)
+    {
+      const double c = -b, s = a + c, bb = s - a, err = (a - (s - bb)) + (c - bb);
+      return std::isfinite(s) && err == 0.0;
+    }
+
+    bool point_less(Point p, Point q) { return p.x != q.x ? p.x < q.x : p.y < q.y; }
+
+    /// The input's size field seen from the canonical frame; checks every value, so a
+    /// bad one is reported where the user's field gave it.
+    class CanonicalSizeField : public SizeField
+    {
+    public:
+      CanonicalSizeField(const SizeField &input, const CoordinateFrame &frame, const std::string &source)
+        : input_(input)
+        , frame_(frame)
+        , source_(source)
+      {}
+      double h(Point q) const override
+      {
+        const Point  p = frame_.to_input(q);
+        const double h = input_.h(p);
+        if (!(std::isfinite(h) && h > 0.0))
+          {
+            Location where;
+            where.file  = source_;
+            where.where = p;
+            std::ostringstream out;
+            out.precision(17);
+            out << "the size field returned h = " << h << " at " << format_point(p)
+                << "; h must be positive and finite";
+            throw SizeFieldError(out.str(), where);
+          }
+        return frame_.length_to_canonical(h);
+      }
+      double h_min() const override { return frame_.length_to_canonical(input_.h_min()); }
+      double h_max() const override { return frame_.length_to_canonical(input_.h_max()); }
+
+    private:
+      const SizeField       &input_;
+      const CoordinateFrame &frame_;
+      const std::string     &source_;
+    };
   } // namespace
+
+  Point CoordinateFrame::to_canonical(Point p) const
+  {
+    const Point q = quarter_turn({std::ldexp(p.x - origin.x, -exponent), std::ldexp(p.y - origin.y, -exponent)},
+                                 quarter_turns);
+    return {without_negative_zero(q.x), without_negative_zero(q.y)};
+  }
+
+  Point CoordinateFrame::to_input(Point q) const
+  {
+    const Point d = quarter_turn(q, 4 - quarter_turns);
+    return {std::ldexp(d.x, exponent) + origin.x, std::ldexp(d.y, exponent) + origin.y};
+  }
+
+  void Mesher::make_canonical()
+  {
+    const Domain &d = domain_;
+    frame_          = CoordinateFrame{};
+
+    // Scale: the exponent of the larger side, exact (a power of two).
+    const BoundingBox box    = d.bounding_box();
+    const double      extent = std::max(box.width(), box.height());
+    if (extent > 0.0 && std::isfinite(extent))
+      frame_.exponent = std::ilogb(extent);
+
+    // Origin: the box centre on each axis where subtracting it is exact for every point
+    // that defines the geometry, so the canonical domain is exactly the input moved.
+    std::vector<Point> defining = d.points;
+    for (const Curve &c : d.curves)
+      {
+        if (c.kind() == Curve::Kind::arc)
+          defining.push_back(c.centre());
+        else
+          defining.insert(defining.end(), c.through().begin(), c.through().end());
+      }
+    const Point centre = box.center();
+    bool        exact_x = std::isfinite(centre.x), exact_y = std::isfinite(centre.y);
+    for (const Point &p : defining)
+      {
+        exact_x = exact_x && exact_difference(p.x, centre.x);
+        exact_y = exact_y && exact_difference(p.y, centre.y);
+      }
+    frame_.origin = {exact_x ? without_negative_zero(centre.x) : 0.0, exact_y ? without_negative_zero(centre.y) : 0.0};
+
+    // Quarter turn: the one whose image comes last in a fixed order (points sorted by
+    // y, then x, compared lexicographically; then the segments), so every quarter turn
+    // of the input picks the same image. Comparing the lowest points first keeps a
+    // landscape input landscape, and most inputs drawn the usual way as they are.
+    auto yx_less        = [](Point p, Point q) { return p.y != q.y ? p.y < q.y : p.x < q.x; };
+    const std::size_t n = d.points.size();
+    auto sorted_points  = [&](int k) {
+      CoordinateFrame f = frame_;
+      f.quarter_turns   = k;
+      std::vector<Point> out(n);
+      for (std::size_t i = 0; i < n; ++i)
+        out[i] = f.to_canonical(d.points[i]);
+      std::sort(out.begin(), out.end(), yx_less);
+      return out;
+    };
+    using SegmentKey     = std::tuple<double, double, double, double, int>;
+    auto sorted_segments = [&](int k) {
+      CoordinateFrame f = frame_;
+      f.quarter_turns   = k;
+      std::vector<SegmentKey> out;
+      for (const Segment &sg : d.segments)
+        {
+          Point a = f.to_canonical(d.points[sg.a]), b = f.to_canonical(d.points[sg.b]);
+          if (yx_less(b, a))
+            std::swap(a, b);
+          out.emplace_back(a.y, a.x, b.y, b.x, sg.marker);
+        }
+      std::sort(out.begin(), out.end());
+      return out;
+    };
+    std::vector<Point> best = sorted_points(0);
+    for (int k = 1; k < 4; ++k)
+      {
+        const std::vector<Point> image = sorted_points(k);
+        const bool later = std::lexicographical_compare(best.begin(), best.end(), image.begin(), image.end(), yx_less);
+        const bool tie   = !later && !std::lexicographical_compare(image.begin(), image.end(), best.begin(), best.end(),
+                                                                   yx_less);
+        if (later || (tie && sorted_segments(frame_.quarter_turns) < sorted_segments(k)))
+          {
+            best                 = image;
+            frame_.quarter_turns = k;
+          }
+      }
+
+    // Points in lexicographic order of their canonical coordinates.
+    Domain            &c = canonical_;
+    c                    = Domain{};
+    c.source             = d.source;
+    c.fill_rule          = d.fill_rule;
+    std::vector<Point> image(n);
+    for (std::size_t i = 0; i < n; ++i)
+      image[i] = frame_.to_canonical(d.points[i]);
+    std::vector<VertexId> order(n);
+    std::iota(order.begin(), order.end(), VertexId(0));
+    std::sort(order.begin(), order.end(), [&](VertexId u, VertexId v) {
+      return point_less(image[u], image[v]) || (!point_less(image[v], image[u]) && u < v);
+    });
+    canonical_of_point_.assign(n, invalid_index);
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        canonical_of_point_[order[i]] = static_cast<VertexId>(i);
+        c.points.push_back(image[order[i]]);
+        if (order[i] < d.point_line.size())
+          c.point_line.push_back(d.point_line[order[i]]);
+      }
+
+    // Segments from the lower to the higher id, sorted; curves follow their segment.
+    const std::size_t     m = d.segments.size();
+    std::vector<SegmentId> seg_order(m);
+    std::iota(seg_order.begin(), seg_order.end(), SegmentId(0));
+    auto ends = [&](SegmentId s) {
+      const VertexId a = canonical_of_point_[d.segments[s].a], b = canonical_of_point_[d.segments[s].b];
+      return std::pair{std::min(a, b), std::max(a, b)};
+    };
+    std::sort(seg_order.begin(), seg_order.end(),
+              [&](SegmentId s, SegmentId t) { return ends(s) < ends(t) || (ends(s) == ends(t) && s < t); });
+    input_segment_    = seg_order;
+    segment_reversed_.assign(m, false);
+    input_curve_.clear();
+    for (std::size_t i = 0; i < m; ++i)
+      {
+        const Segment &in  = d.segments[seg_order[i]];
+        Segment        out = in;
+        out.a              = canonical_of_point_[in.a];
+        out.b              = canonical_of_point_[in.b];
+        segment_reversed_[i] = out.a > out.b;
+        if (segment_reversed_[i])
+          std::swap(out.a, out.b);
+        if (in.curve != invalid_index)
+          {
+            // The curve from the input segment's a to its b, rebuilt from its mapped
+            // parameters, then turned round with the segment if need be.
+            const Curve &curve = d.curves[in.curve];
+            const Point  a = image[in.a], b = image[in.b];
+            Curve        mapped = curve;
+            if (curve.kind() == Curve::Kind::arc)
+              mapped = Curve::arc(a, b, frame_.to_canonical(curve.centre()), curve.sweep() > 0.0);
+            else
+              {
+                std::vector<Point> inner;
+                for (std::size_t k = 1; k + 1 < curve.through().size(); ++k)
+                  inner.push_back(frame_.to_canonical(curve.through()[k]));
+                mapped = Curve::catmull_rom(a, inner, b);
+              }
+            out.curve = static_cast<Index>(c.curves.size());
+            c.curves.push_back(segment_reversed_[i] ? mapped.reversed() : mapped);
+            input_curve_.push_back(in.curve);
+          }
+        c.segments.push_back(out);
+        if (seg_order[i] < d.segment_loop.size())
+          c.segment_loop.push_back(d.segment_loop[seg_order[i]]);
+        if (seg_order[i] < d.segment_index.size())
+          c.segment_index.push_back(d.segment_index[seg_order[i]]);
+      }
+
+    // Loops start at their lowest id (direction kept) and are sorted.
+    for (const Loop &loop : d.loops)
+      {
+        Loop out = loop;
+        for (VertexId &v : out.vertices)
+          v = canonical_of_point_[v];
+        if (!out.vertices.empty())
+          std::rotate(out.vertices.begin(), std::min_element(out.vertices.begin(), out.vertices.end()),
+                      out.vertices.end());
+        c.loops.push_back(std::move(out));
+      }
+    std::sort(c.loops.begin(), c.loops.end(), [](const Loop &p, const Loop &q) {
+      return std::tie(p.vertices, p.kind, p.region_id) < std::tie(q.vertices, q.kind, q.region_id);
+    });
+
+    // Seeds by their canonical coordinates.
+    for (const Point &p : d.hole_seeds)
+      c.hole_seeds.push_back(frame_.to_canonical(p));
+    std::sort(c.hole_seeds.begin(), c.hole_seeds.end(), point_less);
+    input_region_seed_.resize(d.region_seeds.size());
+    std::iota(input_region_seed_.begin(), input_region_seed_.end(), Index(0));
+    std::vector<RegionSeed> seeds;
+    for (const RegionSeed &r : d.region_seeds)
+      seeds.push_back({frame_.to_canonical(r.point), r.region_id});
+    std::sort(input_region_seed_.begin(), input_region_seed_.end(), [&](Index i, Index j) {
+      const RegionSeed &p = seeds[i], &q = seeds[j];
+      if (point_less(p.point, q.point) || point_less(q.point, p.point))
+        return point_less(p.point, q.point);
+      return std::tie(p.region_id, i) < std::tie(q.region_id, j);
+    });
+    for (Index i : input_region_seed_)
+      c.region_seeds.push_back(seeds[i]);
+
+    tag_marker_.resize(m);
+    for (std::size_t i = 0; i < m; ++i)
+      tag_marker_[i] = c.segments[i].marker;
+  }
+
+  void Mesher::map_to_input(Mesh &mesh) const
+  {
+    for (Point &p : mesh.points)
+      p = frame_.to_input(p);
+    // Input points exactly as given (the translation back may round).
+    std::vector<VertexId> input_vertex(domain_.points.size(), invalid_index);
+    for (std::size_t i = 0; i < domain_.points.size(); ++i)
+      {
+        const VertexId c = canonical_of_point_[i];
+        if (c < mesh.input_vertex.size() && mesh.input_vertex[c] != invalid_index)
+          {
+            input_vertex[i]                      = mesh.input_vertex[c];
+            mesh.points[mesh.input_vertex[c]] = domain_.points[i];
+          }
+      }
+    mesh.input_vertex = std::move(input_vertex);
+    for (BoundaryEdge &e : mesh.boundary_edges)
+      if (e.segment < input_segment_.size())
+        {
+          if (segment_reversed_[e.segment])
+            std::swap(e.a, e.b);
+          e.segment = input_segment_[e.segment];
+        }
+    for (Index &curve : mesh.vertex_curve)
+      if (curve < input_curve_.size())
+        curve = input_curve_[curve];
+  }
 
   std::size_t Mesher::remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const
   {
@@ -295,10 +611,8 @@ namespace afd
     v.split_crossings  = options_.split_crossings;
     const auto t0 = Clock::now();
     validate_domain(domain_, v, repairs_);
+    make_canonical();
     validation_seconds_ = seconds_since(t0);
-    tag_marker_.resize(domain_.segments.size());
-    for (std::size_t i = 0; i < domain_.segments.size(); ++i)
-      tag_marker_[i] = domain_.segments[i].marker;
   }
 
   Triangulation Mesher::boundary_triangulation(const BoundaryNodes &bn, std::vector<VertexId> &ids) const
@@ -310,7 +624,7 @@ namespace afd
     ids = cdt.insert_points(bn.points);
     for (const BoundaryNodes::Piece &piece : bn.pieces)
       cdt.insert_constraint(ids[piece.a], ids[piece.b], piece.segment);
-    classify(domain_, bn, cdt);
+    classify(canonical_, bn, cdt, domain_, input_region_seed_);
     return cdt;
   }
 
@@ -318,7 +632,10 @@ namespace afd
   {
     // All-quad meshes: splitting halves every edge, so the triangles are made coarser.
     const ScaledSizeField coarser(requested, options_.quads.triangle_size_factor());
-    const SizeField      &size = coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested;
+    const SizeField      &size_input = coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested;
+    // Every stage runs in the canonical frame (CoordinateFrame).
+    const CanonicalSizeField size(size_input, frame_, domain_.source);
+    const Domain            &domain = canonical_;
     MeshResult result;
     result.repairs          = repairs_;
     result.times.validation = validation_seconds_;
@@ -336,7 +653,7 @@ namespace afd
 
     // Stage 2 (§3.2): boundary nodes, eqs. (3)–(4).
     progress("boundary nodes", 0.0);
-    BoundaryNodes bn = place_boundary_nodes(domain_, size);
+    BoundaryNodes bn = place_boundary_nodes(domain, size);
     // Where the input's own vertices are closer than h, the size follows them.
     const BoundaryGradedSizeField graded(size, bn, options_.front.boundary_growth);
     const SizeField              &h_eff = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : size;
@@ -388,7 +705,7 @@ namespace afd
         cdt.insert_points(interior);
         Mesh mesh = cdt.extract(tag_marker_);
         mesh.vertex_flags.assign(mesh.points.size(), 0);
-        mesh.input_vertex.resize(domain_.points.size());
+        mesh.input_vertex.resize(domain.points.size());
         if (!bn.point_curve.empty())
           mesh.vertex_curve.assign(mesh.points.size(), invalid_index);
         for (std::size_t i = 0; i < bn.points.size(); ++i)
@@ -396,7 +713,7 @@ namespace afd
             mesh.vertex_flags[ids[i]] |= vertex_boundary;
             if (!bn.point_curve.empty())
               mesh.vertex_curve[ids[i]] = bn.point_curve[i];
-            if (i < domain_.points.size())
+            if (i < domain.points.size())
               {
                 mesh.vertex_flags[ids[i]] |= vertex_input;
                 mesh.input_vertex[i] = ids[i];
@@ -438,7 +755,14 @@ namespace afd
     if (options_.quads.any_quads())
       {
         progress("quads", 0.0);
-        result.quads       = convert_to_quads(result.mesh, options_.quads);
+        // The caller's curve midpoints know the input's curves and coordinates.
+        QuadOptions quads = options_.quads;
+        if (quads.curve_midpoint)
+          quads.curve_midpoint = [this, input = options_.quads.curve_midpoint](Index curve, Point a, Point b) {
+            return frame_.to_canonical(input(curve < input_curve_.size() ? input_curve_[curve] : curve,
+                                             frame_.to_input(a), frame_.to_input(b)));
+          };
+        result.quads       = convert_to_quads(result.mesh, quads);
         result.times.quads = lap();
       }
 
@@ -447,6 +771,10 @@ namespace afd
     result.quality         = measure_quality(result.mesh);
     result.conformity      = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()));
     result.times.quality   = lap();
+    // Back to the input's coordinates (measured in the canonical frame, the quality
+    // and size figures are the same for every translation, scaling and quarter turn).
+    map_to_input(result.mesh);
+    result.domain_area = frame_.length_to_input(frame_.length_to_input(result.domain_area));
     result.times.total     = seconds_since(t0);
     progress("done", 1.0);
     return result;

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -1040,7 +1041,177 @@ namespace afd
                                    where);
         }
     }
+    /// A loop through one of its points twice (after splitting repairs, or as given)
+    /// is made of simple lobes that meet there. The mesh covers what the crossing
+    /// number (A.2) says is inside, the loop's area counts each lobe with the sign of
+    /// its orientation; the two agree when every lobe turns the loop's way if it lies
+    /// inside an even number of the other lobes, and the other way if odd. A figure
+    /// eight (two lobes side by side turning opposite ways: a loop that crosses itself
+    /// at a vertex) or a lobe wound twice is rejected.
+    void check_loop_lobes(const Domain &d)
+    {
+      std::vector<long> position(d.points.size(), -1); // on the walk's stack at this index
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          const auto &v = d.loops[l].vertices;
+          // Split at repeated points: a walk with a stack, each return to a point on the
+          // stack closes a lobe.
+          std::vector<std::vector<VertexId>> lobes;
+          std::vector<VertexId>              stack;
+          for (VertexId p : v)
+            {
+              if (position[p] >= 0)
+                {
+                  std::vector<VertexId> lobe(stack.begin() + position[p], stack.end());
+                  for (std::size_t k = static_cast<std::size_t>(position[p]) + 1; k < stack.size(); ++k)
+                    position[stack[k]] = -1;
+                  stack.resize(static_cast<std::size_t>(position[p]) + 1);
+                  lobes.push_back(std::move(lobe));
+                  continue;
+                }
+              position[p] = static_cast<long>(stack.size());
+              stack.push_back(p);
+            }
+          for (VertexId p : stack)
+            position[p] = -1;
+          if (lobes.empty())
+            continue; // simple
+          // The point where each lobe meets another: a closed-off lobe starts there, the
+          // rest of the walk passes through the start of one of them.
+          std::vector<VertexId> pinch;
+          for (const auto &lobe : lobes)
+            pinch.push_back(lobe.front());
+          VertexId last_pinch = stack.front();
+          for (VertexId p : stack)
+            if (std::find(pinch.begin(), pinch.end(), p) != pinch.end())
+              {
+                last_pinch = p;
+                break;
+              }
+          lobes.push_back(stack);
+          pinch.push_back(last_pinch);
+          // Two-point lobes are spikes (out and back along one piece): check_shared_pieces.
+          for (std::size_t i = lobes.size(); i-- > 0;)
+            if (lobes[i].size() < 3)
+              {
+                lobes.erase(lobes.begin() + static_cast<std::ptrdiff_t>(i));
+                pinch.erase(pinch.begin() + static_cast<std::ptrdiff_t>(i));
+              }
+          if (lobes.size() < 2)
+            continue;
+          std::vector<std::vector<Point>> polygon(lobes.size());
+          std::vector<double>             area(lobes.size(), 0.0);
+          for (std::size_t i = 0; i < lobes.size(); ++i)
+            {
+              for (VertexId p : lobes[i])
+                polygon[i].push_back(d.points[p]);
+              const Point o = polygon[i][0];
+              for (std::size_t k = 1; k + 1 < polygon[i].size(); ++k)
+                area[i] += 0.5 * cross(polygon[i][k] - o, polygon[i][k + 1] - o);
+            }
+          double total = 0.0;
+          for (double a : area)
+            total += a;
+          for (std::size_t i = 0; i < lobes.size(); ++i)
+            {
+              // Segments do not cross, so one point of lobe i off lobe j decides.
+              int depth = 0;
+              for (std::size_t j = 0; j < lobes.size(); ++j)
+                {
+                  if (j == i)
+                    continue;
+                  Side side = Side::on;
+                  for (std::size_t k = 0; side == Side::on && k < polygon[i].size(); ++k)
+                    side = locate_in_loop(polygon[j], polygon[i][k]);
+                  for (std::size_t k = 0; side == Side::on && k < polygon[i].size(); ++k)
+                    side = locate_in_loop(polygon[j], 0.5 * (polygon[i][k] + polygon[i][(k + 1) % polygon[i].size()]));
+                  depth += side == Side::inside;
+                }
+              const bool same_way = (area[i] > 0.0) == (total > 0.0) && area[i] != 0.0;
+              if (same_way == (depth % 2 == 0))
+                continue;
+              const VertexId at = pinch[i];
+              Location       where;
+              where.file  = d.source;
+              where.loop  = static_cast<int>(l);
+              where.vertex = static_cast<int>(at);
+              where.where = d.points[at];
+              throw IntersectionError("loop " + std::to_string(l) + " passes twice through " + describe_point(d, at) +
+                                        " and its part through " +
+                                        format_point(polygon[i][(std::find(lobes[i].begin(), lobes[i].end(), at) -
+                                                                 lobes[i].begin() + 1) % polygon[i].size()]) +
+                                        (depth % 2 == 0 ? " turns the other way (the loop crosses itself there, a "
+                                                          "figure eight)"
+                                                        : " lies inside another part turning the same way (wound "
+                                                          "twice)") +
+                                        "; a loop must be simple: give each part as its own loop",
+                                      where, -1, d.points[at]);
+            }
+        }
+    }
+
+    /// A seed on a segment marks the parts on both sides, or neither: rejected for
+    /// every fill rule (check_holes also covers hole seeds of FillRule::loops).
+    void check_seeds_on_segments(const Domain &d)
+    {
+      auto check = [&](Point p, const std::string &name) {
+        for (std::size_t s = 0; s < d.segments.size(); ++s)
+          if (on_segment(d.points[d.segments[s].a], d.points[d.segments[s].b], p))
+            {
+              Location where = segment_location(d, s);
+              where.where    = p;
+              throw InputError(name + " at " + format_point(p) + " lies on " + describe_segment(d, s) +
+                                 ", between two parts of the domain; move it into the part it is meant for",
+                               where);
+            }
+      };
+      for (std::size_t r = 0; r < d.region_seeds.size(); ++r)
+        check(d.region_seeds[r].point, "region seed " + std::to_string(r));
+      for (std::size_t h = 0; h < d.hole_seeds.size(); ++h)
+        check(d.hole_seeds[h], "hole seed " + std::to_string(h));
+    }
   } // namespace
+
+  void check_density_points(const std::vector<DensityPoint> &points, const BoundingBox &domain_box,
+                            const std::string &source)
+  {
+    auto fail = [&](std::size_t i, const std::string &what) {
+      Location where;
+      where.file  = source;
+      where.where = points[i].point;
+      throw SizeFieldError("density point " + std::to_string(i) + " at " + format_point(points[i].point) + " " + what,
+                           where);
+    };
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        if (!is_finite(points[i].point))
+          fail(i, "has coordinates that are not finite numbers");
+        if (!(std::isfinite(points[i].h) && points[i].h > 0.0))
+          fail(i, "has h = " + std::to_string(points[i].h) + "; h must be positive and finite");
+        if (!(std::isfinite(points[i].weight) && points[i].weight > -1.0))
+          fail(i, "has weight " + std::to_string(points[i].weight) + "; eq. (2) needs a finite weight above -1");
+      }
+    if (points.empty() || domain_box.empty())
+      return;
+    const double reach = std::max(domain_box.diagonal(), std::numeric_limits<double>::min());
+    std::size_t  nearest = 0;
+    double       best    = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        const Point  p  = points[i].point;
+        const double dx = std::max({domain_box.lo.x - p.x, 0.0, p.x - domain_box.hi.x});
+        const double dy = std::max({domain_box.lo.y - p.y, 0.0, p.y - domain_box.hi.y});
+        const double d  = std::hypot(dx, dy);
+        if (d < best)
+          best = d, nearest = i;
+      }
+    if (best > reach)
+      fail(nearest, "is the nearest density point to the domain, and it lies " + std::to_string(best / reach) +
+                      " bounding-box diagonals outside the domain's box " + format_point(domain_box.lo) + " - " +
+                      format_point(domain_box.hi) +
+                      ": every h would be extrapolated from far away (density points in other units or with "
+                      "another origin?)");
+  }
 
   void validate_domain(Domain &domain, const ValidationOptions &options, std::vector<Repair> &repairs)
   {
@@ -1058,6 +1229,8 @@ namespace afd
     repair_intersections(domain, options, repairs);
     check_crossings(domain);
     check_holes(domain);
+    check_seeds_on_segments(domain);
     check_shared_pieces(domain);
+    check_loop_lobes(domain);
   }
 } // namespace afd

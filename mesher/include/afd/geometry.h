@@ -209,6 +209,9 @@ namespace afd
   /// (half-open rule on y, so a vertex on the ray counts once); points on the loop
   /// are reported as `on`.
   LoopSide locate_in_loop(const Domain &domain, const Loop &loop, Point p);
+  /// The same test against a closed polygon given by its corners (the last joins the
+  /// first): the chord polygon of a curved loop, or any point sequence.
+  LoopSide locate_in_loop(const std::vector<Point> &polygon, Point p);
 
   /// A repair or normalisation the builder applied, reported to the user.
   struct Repair

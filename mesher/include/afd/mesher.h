@@ -12,6 +12,7 @@
 #include <afd/size_field.h>
 #include <afd/smoothing.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -108,6 +109,46 @@ namespace afd
     std::vector<Repair> repairs;
   };
 
+  /// The similarity the pipeline runs in. Before meshing, the domain is translated,
+  /// scaled by a power of two and turned by a multiple of 90°, all exact in floating
+  /// point, into a canonical frame:
+  /// \f$x_c = R^{k}\,2^{-e}(x - o)\f$ with \f$R\f$ the quarter turn
+  /// \f$(x, y) \mapsto (-y, x)\f$; the mesh is made there and mapped back. So the mesh
+  /// of a translated, scaled (by \f$2^{j}\f$) or quarter-turned input is the map of the
+  /// mesh, and every tolerance of the pipeline is relative to a unit-sized domain.
+  ///
+  /// - \f$e\f$: the exponent of the bounding box's larger side (canonical
+  ///   coordinates in \f$[-1, 1)\f$).
+  /// - \f$o\f$: the bounding-box centre, per axis, when subtracting it is exact for
+  ///   every input point and curve parameter (dyadic inputs, and any input far from
+  ///   the origin compared with its size, by Sterbenz's lemma); 0 on an axis where it
+  ///   is not, so the canonical domain is always the input up to rounding-free maps.
+  /// - \f$k\f$: the quarter turn whose image of the domain comes last in a fixed
+  ///   order (points sorted by y then x, then segments, compared lexicographically),
+  ///   so any quarter turn of an input gives the same canonical domain. For inputs
+  ///   symmetric under a quarter turn the choice is the smallest such k (the mesh is
+  ///   then invariant only up to that symmetry).
+  ///
+  /// In the canonical frame the points are also renumbered in lexicographic order,
+  /// segments run from the lower to the higher id and are sorted, loops start at their
+  /// lowest id and are sorted, and seeds are sorted: the pipeline never sees the input
+  /// order, so permuting the input's points, segments or loops, or starting a loop at
+  /// another vertex, gives the same mesh.
+  struct CoordinateFrame
+  {
+    Point origin{0.0, 0.0};
+    int   exponent      = 0;
+    int   quarter_turns = 0; ///< k in 0..3
+
+    /// Input coordinates → canonical (exact when the frame's translation is).
+    Point to_canonical(Point p) const;
+    /// Canonical coordinates → input (rounded once, by the translation).
+    Point to_input(Point q) const;
+    /// Lengths scale by 2^-exponent.
+    double length_to_canonical(double l) const { return std::ldexp(l, -exponent); }
+    double length_to_input(double l) const { return std::ldexp(l, exponent); }
+  };
+
   class Mesher
   {
   public:
@@ -122,6 +163,8 @@ namespace afd
     const MeshOptions &options() const { return options_; }
     /// What validation repaired (when repairs were requested).
     const std::vector<Repair> &repairs() const { return repairs_; }
+    /// The canonical frame the pipeline runs in.
+    const CoordinateFrame &frame() const { return frame_; }
 
   private:
     Triangulation boundary_triangulation(const BoundaryNodes &bn, std::vector<VertexId> &ids) const;
@@ -131,6 +174,18 @@ namespace afd
     MeshOptions         options_;
     std::vector<Repair> repairs_;
     double              validation_seconds_ = 0.0;
-    std::vector<int>    tag_marker_; ///< marker of each input segment (constraint tag)
+    std::vector<int>    tag_marker_; ///< marker of each canonical segment (constraint tag)
+
+    // The canonical domain (CoordinateFrame) and how its items map to domain_'s.
+    void make_canonical();
+    void map_to_input(Mesh &mesh) const;
+
+    CoordinateFrame        frame_;
+    Domain                 canonical_;
+    std::vector<VertexId>  canonical_of_point_;  ///< domain_ point → canonical point
+    std::vector<SegmentId> input_segment_;       ///< canonical segment → domain_ segment
+    std::vector<bool>      segment_reversed_;    ///< canonical segment runs b → a of its input
+    std::vector<Index>     input_curve_;         ///< canonical curve → domain_ curve
+    std::vector<Index>     input_region_seed_;   ///< canonical region seed → domain_ seed
   };
 } // namespace afd

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <afd/geometry.h>
+#include <afd/size_field.h>
 
 #include <vector>
 
@@ -51,4 +52,14 @@ namespace afd
   /// loop's vertex list too, so the loop's shape is unchanged.
   /// @throws InputError or a subclass (errors.h) naming the offending item.
   void validate_domain(Domain &domain, const ValidationOptions &options, std::vector<Repair> &repairs);
+
+  /// Density points against the domain they size: each must be finite with a positive,
+  /// finite h and a weight above −1 (eq. (2)), and at least one must lie within one
+  /// bounding-box diagonal of the domain's box. Points far outside are allowed (eqs.
+  /// (1)–(2) interpolate from the nearest), but when all are, h inside the domain is
+  /// extrapolated from elsewhere: almost always coordinates in other units or another
+  /// origin.
+  /// @throws SizeFieldError naming the point (index, coordinates) and `source`.
+  void check_density_points(const std::vector<DensityPoint> &points, const BoundingBox &domain_box,
+                            const std::string &source);
 } // namespace afd
