@@ -15,6 +15,7 @@
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
 #include <deal.II/hp/fe_values.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
@@ -121,6 +122,71 @@ namespace afd
           if (m != options.marker_manifold.end())
             face->set_manifold_id(m->second);
         }
+    if (options.curve_manifolds && !mesh.vertex_curve.empty())
+      {
+        auto is_input = [&](unsigned v) {
+          return v < mesh.vertex_flags.size() && (mesh.vertex_flags[v] & vertex_input) != 0;
+        };
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const unsigned f : cell->face_indices())
+            {
+              const auto     face = cell->face(f);
+              const unsigned a = face->vertex_index(0), b = face->vertex_index(1);
+              // Only edges on input segments: two vertices of one curve may also be
+              // joined by a chord through the domain.
+              if (edge_marker.count(edge_key(a, b)) == 0)
+                continue;
+              const Index ca = mesh.vertex_curve[a], cb = mesh.vertex_curve[b];
+              Index       curve = invalid_index;
+              if (ca != invalid_index && ca == cb && !(is_input(a) && is_input(b)))
+                curve = ca;
+              else if (ca != invalid_index && cb != ca && is_input(b) && !is_input(a))
+                curve = ca; // b ends curve ca (and is recorded on the next curve)
+              else if (cb != invalid_index && ca != cb && is_input(a) && !is_input(b))
+                curve = cb;
+              if (curve != invalid_index)
+                face->set_manifold_id(dealii::types::manifold_id(options.first_curve_manifold + curve));
+            }
+      }
+  }
+
+  namespace
+  {
+    /// A curve of the geometry as a deal.II manifold: the weighted mean of the
+    /// points, projected onto the curve. For the short faces of a mesh the mean lies
+    /// close to the curve and its projection is the point a chart would give.
+    class CurveManifold : public dealii::Manifold<2>
+    {
+    public:
+      explicit CurveManifold(Curve curve) : curve_(std::move(curve)) {}
+      std::unique_ptr<dealii::Manifold<2>> clone() const override { return std::make_unique<CurveManifold>(curve_); }
+      dealii::Point<2> get_new_point(const dealii::ArrayView<const dealii::Point<2>> &points,
+                                     const dealii::ArrayView<const double>           &weights) const override
+      {
+        dealii::Point<2> mean;
+        for (unsigned i = 0; i < points.size(); ++i)
+          mean += weights[i] * points[i];
+        const Point on = curve_.point_at(curve_.project({mean[0], mean[1]}));
+        return {on.x, on.y};
+      }
+
+    private:
+      Curve curve_;
+    };
+  } // namespace
+
+  void attach_curve_manifolds(const Domain &domain, dealii::Triangulation<2> &tria,
+                              dealii::types::manifold_id first_curve_manifold)
+  {
+    for (std::size_t c = 0; c < domain.curves.size(); ++c)
+      {
+        const Curve &curve = domain.curves[c];
+        const auto   id    = dealii::types::manifold_id(first_curve_manifold + c);
+        if (curve.kind() == Curve::Kind::arc)
+          tria.set_manifold(id, dealii::SphericalManifold<2>(dealii::Point<2>(curve.centre().x, curve.centre().y)));
+        else
+          tria.set_manifold(id, CurveManifold(curve));
+      }
   }
 
   void check_cell_orientation(const dealii::Triangulation<2> &tria)

@@ -26,6 +26,7 @@
 ///   estimator of error_estimators/ there, which works on any mix).
 #pragma once
 
+#include <afd/geometry.h>
 #include <afd/mesh.h>
 
 #include <deal.II/base/function.h>
@@ -49,12 +50,32 @@ namespace afd
     /// Boundary faces whose marker is a key get the mapped manifold id (the caller
     /// attaches the manifold, e.g. tria.set_manifold(id, SphericalManifold<2>(c))).
     std::map<int, dealii::types::manifold_id> marker_manifold;
+    /// When set, every face lying on a curved input segment (a boundary edge of
+    /// Mesh::boundary_edges, boundary or interface, whose two end vertices lie on the
+    /// same curve c of Mesh::vertex_curve, or one of them on c and the other an input
+    /// vertex, i.e. an end of the curve) gets manifold id first_curve_manifold + c.
+    /// attach_curve_manifolds() attaches the matching manifolds. A face whose two ends
+    /// are both input vertices stays straight (it could be a chord: a curve meshed
+    /// with a single edge cannot be told from a straight segment between two curves).
+    /// Curve ids win over marker_manifold.
+    bool curve_manifolds = false;
+    dealii::types::manifold_id first_curve_manifold = 1;
   };
 
   /// Builds `tria` from the triangles and quads of `mesh` (see the file comment).
   /// @throws InputError for a mesh without cells, a negative region id or marker, or
   ///         a cell that comes out with a non-positive Jacobian.
   void to_dealii(const Mesh &mesh, dealii::Triangulation<2> &tria, const DealiiMeshOptions &options = {});
+
+  /// Attaches to `tria`, for every curve c of `domain` (Domain::curves), the manifold
+  /// with id first_curve_manifold + c that DealiiMeshOptions::curve_manifolds puts on
+  /// its faces: a SphericalManifold<2> about the centre for a circular arc, a manifold
+  /// that projects onto the curve (Curve::project) for a Catmull–Rom spline. With
+  /// them MappingQ(p), p ≥ 2, places the support points of those faces on the curve
+  /// (the area of a disc then converges like h^4 instead of h^2). deal.II 9.4's
+  /// MappingFE(FE_SimplexP(p)) ignores manifolds: triangles stay straight-sided.
+  void attach_curve_manifolds(const Domain &domain, dealii::Triangulation<2> &tria,
+                              dealii::types::manifold_id first_curve_manifold = 1);
 
   /// Checks that every active cell has a positive Jacobian determinant at each of its
   /// vertices (for straight-sided cells: counter-clockwise triangles, convex
