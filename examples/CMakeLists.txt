@@ -3,4 +3,6 @@
 # The deal.II examples (adaptive remeshing with solver_bridge).
 if(AFD_WITH_DEALII)
   add_subdirectory(lshape_adaptive)
+  add_subdirectory(plate_hole)
+  add_subdirectory(tunnel_excavation)
 endif()
