@@ -42,8 +42,6 @@ if(AFD_BUILD_TESTS)
     tests/test_field_transfer.cpp
     tests/test_adaptive_loop.cpp
     tests/test_dealii_mesh.cpp
-    tests/test_elasticity.cpp
-    tests/test_state_transfer.cpp
     tests/test_curve_manifolds.cpp
     tests/test_elasticity.cpp
     tests/test_state_transfer.cpp
