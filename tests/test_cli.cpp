@@ -114,10 +114,41 @@ TEST(Cli, BadInputGivesAMessageAndExitCode1)
   EXPECT_NE(r.output.find(".msh"), std::string::npos) << r.output;
 }
 
-TEST(Cli, ElementBudgetExitCode3)
+TEST(Cli, ElementBudgetRefusesWithTheEstimateAndExitCode3)
 {
   const CliRun r = afdmesh(examples + "unit_square.json --h 0.001 --max-elements 5000 -q");
   EXPECT_EQ(r.code, 3) << r.output;
+  // The unit square at h = 0.001 asks for about 1 / (sqrt(3)/4 h^2) = 2.3 million
+  // triangles: the estimate, the budget and the option are in the message.
+  const auto at = r.output.find("asks for about ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const long estimate = std::atol(r.output.c_str() + at + std::string("asks for about ").size());
+  EXPECT_GT(estimate, 2'000'000) << r.output;
+  EXPECT_LT(estimate, 2'700'000) << r.output;
+  EXPECT_NE(r.output.find("budget of 5000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--max-elements"), std::string::npos) << r.output;
+  // Within the budget the same input is meshed.
+  const CliRun ok = afdmesh(examples + "unit_square.json --h 0.05 --max-elements 5000 -q --check");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+}
+
+TEST(Cli, JsonRepairKeyAndRepairFlag)
+{
+  const std::string dir = temp_dir();
+  // A constraint ending on the interior of the bottom side (a T-junction).
+  const std::string geometry =
+    R"("loops": [{"points": [[0,0],[4,0],[4,4],[0,4]]}], "constraints": [{"points": [[2,2],[2,0]]}], "h": 0.5)";
+  write_file(dir + "/t.json", "{" + geometry + "}");
+  write_file(dir + "/t_repair.json", "{" + geometry + R"(, "options": {"repair": ["on-segment"]}})");
+  CliRun r = afdmesh(dir + "/t.json -o " + dir + "/t.msh");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("(2, 0)"), std::string::npos) << r.output;
+  r = afdmesh(dir + "/t_repair.json --check -o " + dir + "/t.msh");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("repaired: split segment 0 of loop 0"), std::string::npos) << r.output;
+  r = afdmesh(dir + "/t.json --repair on-segment --check -o " + dir + "/t.msh");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("repaired: split segment 0 of loop 0"), std::string::npos) << r.output;
 }
 
 TEST(Cli, DensityFile)

@@ -429,3 +429,197 @@ namespace afd
   }
 } // namespace afd
 
+// ----- bad input the mesher finds (seeds, sizes, budgets): the exact type, the item ----
+
+namespace afd
+{
+  namespace
+  {
+    struct MesherBadCase
+    {
+      const char              *name;
+      std::function<void()>    run;
+      std::type_index          type;
+      std::vector<std::string> parts;
+    };
+
+    Domain square_with_seeds(const std::vector<RegionSeed> &seeds, const std::vector<Point> &holes = {})
+    {
+      DomainBuilder b("seeds.poly");
+      for (Point p : {Point{0, 0}, Point{4, 0}, Point{4, 4}, Point{0, 4}, Point{2, 0}, Point{2, 4}})
+        b.add_point(p);
+      // Two squares side by side (ids 0 1 4 ... ): the outline and the middle line.
+      const std::vector<std::pair<VertexId, VertexId>> sides{{0, 4}, {4, 1}, {1, 2}, {2, 5}, {5, 3}, {3, 0}, {4, 5}};
+      int k = 0;
+      for (auto [a, c] : sides)
+        b.add_segment(a, c, 1, k++);
+      for (const RegionSeed &s : seeds)
+        b.add_region_seed(s.point, s.region_id);
+      for (Point h : holes)
+        b.add_hole_seed(h);
+      b.set_fill_rule(FillRule::exterior);
+      return b.build();
+    }
+
+    void mesh_square_with_seeds(const std::vector<RegionSeed> &seeds, const std::vector<Point> &holes = {})
+    {
+      const Mesher m(square_with_seeds(seeds, holes));
+      m.generate(UniformSizeField(1.0));
+    }
+
+    /// A size field that is fine except in one corner, where it returns `value`.
+    class BadCornerField : public SizeField
+    {
+    public:
+      explicit BadCornerField(double value)
+        : value_(value)
+      {}
+      double h(Point p) const override { return p.x > 3.5 && p.y > 3.5 ? value_ : 0.5; }
+      double h_min() const override { return 0.5; }
+      double h_max() const override { return 0.5; }
+
+    private:
+      double value_;
+    };
+
+    std::vector<MesherBadCase> mesher_bad_cases()
+    {
+      using V = std::vector<std::string>;
+      const double nan = std::nan("");
+      return {
+        {"RegionSeedOutsideTheDomain", [] { mesh_square_with_seeds({{{1, 1}, 1}, {{5, 1}, 2}}); }, typeid(InputError),
+         V{"seeds.poly", "region seed 1 at (5, 1)", "region 2", "outside the domain"}},
+        {"ConflictingRegionSeeds", [] { mesh_square_with_seeds({{{1, 1}, 1}, {{3, 1}, 2}, {{1, 3}, 3}}); },
+         typeid(InputError), V{"seeds.poly", "region 3", "region 1", "different region ids"}},
+        {"RegionSeedInAHole", [] { mesh_square_with_seeds({{{3, 3}, 2}}, {{3, 1}}); }, typeid(InputError),
+         V{"region seed 0 at (3, 3)", "same part of the domain as a hole seed"}},
+        {"ZeroH", [] { UniformSizeField f(0.0); }, typeid(SizeFieldError), V{"h"}},
+        {"NegativeH", [] { UniformSizeField f(-1.0); }, typeid(SizeFieldError), V{"h"}},
+        {"NaNH", [nan] { UniformSizeField f(nan); }, typeid(SizeFieldError), V{"h"}},
+        {"SizeFieldNaNSomewhere",
+         [nan] {
+           const Mesher m(test::rectangle_domain({0, 0}, {4, 4}));
+           m.generate(BadCornerField(nan));
+         },
+         typeid(SizeFieldError), V{"the size field returned h = nan at ("}},
+        {"SizeFieldNegativeSomewhere",
+         [] {
+           const Mesher m(test::rectangle_domain({0, 0}, {4, 4}));
+           m.generate(BadCornerField(-0.25));
+         },
+         typeid(SizeFieldError), V{"the size field returned h = -0.25 at ("}},
+        {"DensityPointNegativeH", [] { DensitySizeField f({{{0, 0}, 0.1}, {{1, 1}, -0.2}}); }, typeid(SizeFieldError),
+         V{"h must be positive"}},
+        {"DensityPointNaNCoordinates", [nan] { DensitySizeField f({{{0, 0}, 0.1}, {{nan, 1}, 0.2}}); },
+         typeid(SizeFieldError), V{"non-finite"}},
+        {"DensityPointsAllFarOutsideTheBox",
+         [] {
+           check_density_points({{{1000, 1000}, 0.1}, {{-900, 2000}, 0.1}}, test::rectangle_domain().bounding_box(),
+                                "d.txt");
+         },
+         typeid(SizeFieldError), V{"d.txt", "density point 0 at (1000, 1000)", "outside the domain's box"}},
+        {"DensityPointZeroHAgainstTheDomain",
+         [] { check_density_points({{{0.5, 0.5}, 0.0}}, test::rectangle_domain().bounding_box(), "d.txt"); },
+         typeid(SizeFieldError), V{"density point 0 at (0.5, 0.5) has h = 0"}},
+        {"JsonDensityPointsFarAway",
+         [] {
+           read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "density": [[500, 500, 0.1]]})",
+                            "far.json");
+         },
+         typeid(SizeFieldError), V{"far.json", "density point 0 at (500, 500)"}},
+        {"JsonNegativeH",
+         [] { read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "h": -2})", "h.json"); },
+         typeid(SizeFieldError), V{"h.json", "must be positive"}},
+        {"JsonUnknownRepair",
+         [] {
+           read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "options": {"repair": ["glue"]}})",
+                            "r.json");
+         },
+         typeid(OptionError), V{"r.json", "unknown repair 'glue'", "duplicates"}},
+        {"FrontIterationBudget",
+         [] {
+           MeshOptions o;
+           o.front.budget_factor = 0.0; // the fixed allowance only
+           const Mesher m(test::rectangle_domain(), o);
+           m.generate(UniformSizeField(0.004));
+         },
+         typeid(BudgetError), V{"interior node generation exceeded its budget"}},
+        {"BoundaryNodeBudget",
+         [] {
+           BoundaryNodeOptions o;
+           o.max_nodes_per_segment = 10;
+           place_boundary_nodes(test::rectangle_domain(), UniformSizeField(0.01), o);
+         },
+         typeid(BudgetError), V{"segment 0"}},
+        {"ElementBudget",
+         [] {
+           MeshOptions o;
+           o.max_elements = 1000;
+           const Mesher m(test::rectangle_domain(), o);
+           m.generate(UniformSizeField(0.01));
+         },
+         typeid(BudgetError), V{"asks for about 2", "more than the element budget of 1000"}},
+      };
+    }
+  } // namespace
+
+  class MesherBadInput : public ::testing::TestWithParam<MesherBadCase>
+  {};
+
+  TEST_P(MesherBadInput, RejectedWithItsTypeNamingTheItem)
+  {
+    const MesherBadCase &c = GetParam();
+    try
+      {
+        c.run();
+        FAIL() << "accepted";
+      }
+    catch (const Error &e)
+      {
+        EXPECT_EQ(std::type_index(typeid(e)), c.type) << "thrown: " << typeid(e).name() << ": " << e.what();
+        for (const std::string &part : c.parts)
+          EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message lacks '" << part << "': " << e.what();
+      }
+  }
+
+  INSTANTIATE_TEST_SUITE_P(Robustness, MesherBadInput, ::testing::ValuesIn(mesher_bad_cases()),
+                           [](const ::testing::TestParamInfo<MesherBadCase> &param_info) {
+                             return std::string(param_info.param.name);
+                           });
+
+  TEST(Robustness, SeedsThatAgreeAreAccepted)
+  {
+    // Both halves seeded, one twice with the same id: fine, and each half has its id.
+    const Mesher     m(square_with_seeds({{{1, 1}, 1}, {{3, 1}, 2}, {{1, 3}, 1}}));
+    const MeshResult r = m.generate(UniformSizeField(0.5));
+    test::expect_valid(r.mesh, m.domain());
+    for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+      {
+        const Point c = (1.0 / 3.0) * (r.mesh.vertex(t, 0) + r.mesh.vertex(t, 1) + r.mesh.vertex(t, 2));
+        EXPECT_EQ(r.mesh.triangle_region[t], c.x < 2 ? 1 : 2);
+      }
+  }
+
+  TEST(Robustness, JsonRepairKeysTurnOnTheRepairs)
+  {
+    const std::string square = R"("loops": [{"points": [[0,0],[4,0],[4,4],[0,4]]}])";
+    InputModel        all    = read_json_string("{" + square + R"(, "options": {"repair": ["all"]}})", "a.json");
+    EXPECT_TRUE(all.mesh_options.merge_duplicates && all.mesh_options.drop_zero_length &&
+                all.mesh_options.split_on_segment && all.mesh_options.merge_overlaps && all.mesh_options.split_crossings);
+    // One repair by name: a T-junction is split and reported, the mesh is valid.
+    InputModel one = read_json_string("{" + square + R"(, "constraints": [{"points": [[2,2],[2,0]]}],
+                                      "options": {"repair": ["on-segment"]}})",
+                                      "t.json");
+    EXPECT_TRUE(one.mesh_options.split_on_segment);
+    EXPECT_FALSE(one.mesh_options.merge_duplicates || one.mesh_options.drop_zero_length ||
+                 one.mesh_options.merge_overlaps || one.mesh_options.split_crossings);
+    const Mesher m(one.domain, one.mesh_options);
+    ASSERT_EQ(m.repairs().size(), 1u);
+    EXPECT_NE(m.repairs()[0].what.find("split segment 0 of loop 0"), std::string::npos) << m.repairs()[0].what;
+    const MeshResult r = m.generate(UniformSizeField(0.5));
+    test::expect_valid(r.mesh, m.domain());
+    // Without it the same input is rejected.
+    InputModel none = read_json_string("{" + square + R"(, "constraints": [{"points": [[2,2],[2,0]]}]})", "t.json");
+    EXPECT_THROW(Mesher(none.domain, none.mesh_options), IntersectionError);
+  }
+} // namespace afd
