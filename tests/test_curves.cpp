@@ -314,12 +314,17 @@ INSTANTIATE_TEST_SUITE_P(Inputs, CurvedExamples,
                          ::testing::Values("examples/analysis_tunnel/input.json", "examples/analysis_plate/input.json",
                                            "examples/analysis_fig18/input.json"));
 
-// `afdmesh --check` on a curved input: it failed before the checker knew curves.
-TEST(CurvedDomain, CliCheckPassesOnCurvedInputAtOrderTwo)
+// `afdmesh --check` on curved inputs: it failed before the checker knew curves, and
+// with all-quad splits until their new boundary nodes went onto the curves.
+TEST(CurvedDomain, CliCheckPassesOnCurvedInputs)
 {
   const std::string out = ::testing::TempDir() + "/afd_curved_check_" + std::to_string(::getpid()) + ".msh";
-  const std::string cmd = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR +
-                          "/examples/analysis_plate/input.json --check --quiet --order 2 -o " + out;
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char *input : {"analysis_plate", "analysis_fig18"})
+    for (const char *flags : {"--order 2", "--elements quad", "--elements mixed --order 2"})
+      {
+        const std::string cmd = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR + "/examples/" + input +
+                                "/input.json --check --quiet " + flags + " -o " + out;
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+      }
   std::remove(out.c_str());
 }

@@ -438,7 +438,7 @@ TEST(MeshCheck, MissingTriangleOnACurvedBoundaryIsReportedAsArea)
         cut.constrained_edge.push_back(m.mesh.constrained_edge[3 * t + k]);
   const auto problems = check_mesh(cut, m.domain);
   EXPECT_TRUE(reports(problems, "differs from the domain's area")) << joined(problems);
-  EXPECT_TRUE(reports(problems, "the boundary chords cut off"));
+  EXPECT_TRUE(reports(problems, "for the boundary chords"));
 }
 
 TEST(MeshCheck, MidsideNodeDefectsAreReported)

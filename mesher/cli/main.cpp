@@ -146,6 +146,10 @@ namespace
       throw afd::OptionError("no element size given: use --h H, --density FILE, or \"h\" / \"density\" in the input");
 
     const afd::Domain  domain = model.domain;
+    // All-quad splits put their new boundary nodes on the true curves (the checker
+    // wants them there); `domain` outlives the mesher.
+    if (!mo.quads.curve_midpoint && !domain.curves.empty())
+      mo.quads.curve_midpoint = afd::curve_midpoints(domain);
     const afd::Mesher  mesher(std::move(model.domain), mo);
     afd::MeshResult    result = mesher.generate(*size);
     for (const afd::Repair &r : mesher.repairs())

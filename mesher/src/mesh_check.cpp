@@ -1118,8 +1118,8 @@ namespace afd
             out << "total area " << have << " differs from the domain's area " << want << " (relative difference "
                 << std::abs(have - want) / std::abs(want);
             if (curved)
-              out << "; the curved area " << want - chord_correction << " less the " << -chord_correction
-                  << " the boundary chords cut off";
+              out << "; the curved area " << want - chord_correction << (chord_correction > 0 ? " plus " : " less ")
+                  << std::abs(chord_correction) << " for the boundary chords";
             out << ")";
             return out.str();
           });
