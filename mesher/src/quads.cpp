@@ -24,7 +24,13 @@
 //   regions that share such an edge are split into two to four triangles so the mesh
 //   stays conforming; they are kept out of the matching, since a quad with a hanging
 //   node is no element. Merging first halves the number of split triangles, so the
-//   all-quad mesh has about 2 quads per triangle instead of 3.
+//   all-quad mesh has about 2 quads per triangle instead of 3. Their pairs may be
+//   within the looser split_max_angle_deviation_deg (60°): the split and the shape
+//   passes straighten them, while each triangle left over gives three quads with inner
+//   edges of 0.58 h (at ± 45°, 23 % of the tunnel example's triangles were left over and
+//   15 % of its edges came out shorter than 0.7 h).
+// - Re-smoothing: eq. (9) over triangles and quads (smooth_mixed), then shape passes
+//   towards each element's ideal corner (smooth_mixed_shapes, smoothing.cpp).
 // - Curved boundaries: the midpoint of an edge whose ends lie on the same curve comes
 //   from QuadOptions::curve_midpoint (straight by default; curve_midpoints(domain) puts
 //   it on the curve halfway in arc length), back on the chord if the curve would make

@@ -505,24 +505,25 @@ namespace afd
         fixed.assign(nv, 0);
         for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
           fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
-        std::vector<std::uint64_t> edges;
-        edges.reserve(mesh.triangles.size() + mesh.quads.size());
+        // An edge a → b of a counter-clockwise element is on the border unless another
+        // element of a runs b → a: a look through a's few elements, where sorting all
+        // edge keys cost as much as two smoothing passes.
         for (Index e = 0; e < n_t + n_q; ++e)
           for (Index k = 0, n = n_corners(e); k < n; ++k)
             {
               const VertexId a = corner(mesh, e, k), b = corner(mesh, e, (k + 1) % n);
-              edges.push_back(a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a);
+              bool           twin = false;
+              for (Index i = offset[a]; i < offset[a + 1] && !twin; ++i)
+                {
+                  const Index f = list[i];
+                  if (f == e)
+                    continue;
+                  for (Index j = 0, m = n_corners(f); j < m && !twin; ++j)
+                    twin = corner(mesh, f, j) == b && corner(mesh, f, (j + 1) % m) == a;
+                }
+              if (!twin)
+                fixed[a] = fixed[b] = 1;
             }
-        std::sort(edges.begin(), edges.end());
-        for (std::size_t i = 0; i < edges.size();)
-          {
-            std::size_t j = i;
-            while (j < edges.size() && edges[j] == edges[i])
-              ++j;
-            if (j - i == 1)
-              fixed[edges[i] >> 32] = fixed[edges[i] & 0xffffffffu] = 1;
-            i = j;
-          }
       }
     };
 
@@ -628,6 +629,9 @@ namespace afd
             const Point  old    = mesh.points[v];
             const Point  target = (1.0 / sum_area) * sum;
             const double length = std::sqrt(sum_length2 / static_cast<double>(star.n.size()));
+            // A node already within the tolerance of its target is not worth judging.
+            if (squared_distance(target, old) < options.tolerance * options.tolerance * length * length)
+              continue;
             double       before = 2.0; // the star's worst now, computed when needed
             bool         moved  = false, inverted = false;
             for (double step : {1.0, 0.5})
@@ -718,6 +722,9 @@ namespace afd
             const double length = sum_length / count;
             Point        target = (1.0 / count) * sum;
             if (!is_finite(target) || !(length > 0.0))
+              continue;
+            // A node already within the tolerance of its target is not worth judging.
+            if (dot(target, target) < options.tolerance * options.tolerance * length * length)
               continue;
             if (!slide.empty() && slide[v].a != invalid_index)
               {

@@ -47,7 +47,7 @@ namespace afd
     /// The limit of the pairs merged in all-quad regions, which are split into four and
     /// smoothed again afterwards (so the limit above does not bound them; max_quality
     /// does not apply). Looser, because every triangle left unpaired becomes three quads
-    /// with inner edges of 0.58 h: on the tunnel example 60° leaves 7 % of the triangles
+    /// with inner edges of 0.58 h: on the tunnel example 60° leaves 9 % of the triangles
     /// unpaired where 45° leaves 23 %.
     double split_max_angle_deviation_deg = 60.0;
     /// Improve the greedy matching by augmenting paths (more quads); false = greedy
