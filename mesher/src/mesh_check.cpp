@@ -987,21 +987,20 @@ namespace afd
         std::vector<double>      loop_area(domain.loops.size());
         std::vector<BoundingBox> loop_box(domain.loops.size());
         // A loop with curved segments is tested as the polygon of the mesh's chords
-        // along them (a one-loop domain of its own), so that the test agrees with the
-        // elements, which lie on the chords' side of the curve.
-        std::vector<Domain> chord_domain(domain.loops.size());
-        const auto          curved_loops = chord_polygons(domain, curved_chain, mesh);
+        // along them, so that the test agrees with the elements, which lie on the
+        // chords' side of the curve.
+        const auto curved_loops = chord_polygons(domain, curved_chain, mesh);
         for (std::size_t l = 0; l < domain.loops.size(); ++l)
           {
             if (!curved_loops[l].empty())
               {
-                Domain &cd = chord_domain[l];
-                cd.points  = curved_loops[l];
-                cd.loops.emplace_back();
-                for (VertexId v = 0; v < cd.points.size(); ++v)
-                  cd.loops[0].vertices.push_back(v);
-                loop_area[l] = std::abs(cd.loop_signed_area(0));
-                for (const Point &p : cd.points)
+                // Shoelace relative to the first point (as Domain::loop_signed_area).
+                const auto &poly = curved_loops[l];
+                double      sum  = 0.0;
+                for (std::size_t i = 1; i + 1 < poly.size(); ++i)
+                  sum += cross(poly[i] - poly[0], poly[i + 1] - poly[0]);
+                loop_area[l] = 0.5 * std::abs(sum);
+                for (const Point &p : poly)
                   loop_box[l].add(p);
                 continue;
               }
@@ -1023,9 +1022,8 @@ namespace afd
                     const BoundingBox &b = loop_box[l];
                     if (c.x < b.lo.x || c.x > b.hi.x || c.y < b.lo.y || c.y > b.hi.y)
                       continue;
-                    const Side side = chord_domain[l].loops.empty()
-                                        ? point_in_loop(domain, domain.loops[l], c)
-                                        : point_in_loop(chord_domain[l], chord_domain[l].loops[0], c);
+                    const Side side = curved_loops[l].empty() ? point_in_loop(domain, domain.loops[l], c)
+                                                              : locate_in_loop(curved_loops[l], c);
                     on              = side == Side::on;
                     if (side == Side::inside && (innermost < 0 || loop_area[l] < loop_area[innermost]))
                       innermost = static_cast<int>(l);

@@ -24,11 +24,11 @@ namespace afd
       return a < b ? (std::uint64_t(a) << 32 | b) : (std::uint64_t(b) << 32 | a);
     }
 
-    /// The outline's edges joined into closed cycles, each a one-loop Domain of its
-    /// points in order (what locate_in_loop reads). Every vertex of a closed outline
+    /// The outline's edges joined into closed cycles, each the polygon of its points
+    /// in order (what locate_in_loop reads). Every vertex of a closed outline
     /// has an even number of its edges, so the walk always closes; an open end (a
     /// broken outline) ends its cycle there.
-    std::vector<Domain> outline_cycles(const Mesh &mesh, const std::vector<std::pair<VertexId, VertexId>> &edges)
+    std::vector<std::vector<Point>> outline_cycles(const Mesh &mesh, const std::vector<std::pair<VertexId, VertexId>> &edges)
     {
       std::unordered_multimap<VertexId, std::size_t> at;
       for (std::size_t e = 0; e < edges.size(); ++e)
@@ -37,7 +37,7 @@ namespace afd
           at.emplace(edges[e].second, e);
         }
       std::vector<std::uint8_t> used(edges.size(), 0);
-      std::vector<Domain>       cycles;
+      std::vector<std::vector<Point>> cycles;
       for (std::size_t e0 = 0; e0 < edges.size(); ++e0)
         {
           if (used[e0])
@@ -45,11 +45,10 @@ namespace afd
           used[e0]             = 1;
           const VertexId start = edges[e0].first;
           VertexId       v     = edges[e0].second;
-          Domain         cycle;
-          cycle.points.push_back(mesh.points[start]);
+          std::vector<Point> cycle{mesh.points[start]};
           while (v != start)
             {
-              cycle.points.push_back(mesh.points[v]);
+              cycle.push_back(mesh.points[v]);
               std::size_t next  = edges.size();
               const auto  range = at.equal_range(v);
               for (auto it = range.first; it != range.second && next == edges.size(); ++it)
@@ -60,20 +59,17 @@ namespace afd
               used[next] = 1;
               v          = edges[next].first == v ? edges[next].second : edges[next].first;
             }
-          cycle.loops.emplace_back();
-          for (VertexId i = 0; i < cycle.points.size(); ++i)
-            cycle.loops[0].vertices.push_back(i);
           cycles.push_back(std::move(cycle));
         }
       return cycles;
     }
 
     /// Inside an odd number of the cycles. @pre p is on none of them (a centroid).
-    bool inside_cycles(const std::vector<Domain> &cycles, Point p)
+    bool inside_cycles(const std::vector<std::vector<Point>> &cycles, Point p)
     {
       bool inside = false;
-      for (const Domain &c : cycles)
-        if (locate_in_loop(c, c.loops[0], p) == LoopSide::inside)
+      for (const std::vector<Point> &c : cycles)
+        if (locate_in_loop(c, p) == LoopSide::inside)
           inside = !inside;
       return inside;
     }
@@ -99,7 +95,7 @@ namespace afd
               edges.emplace_back(e.a, e.b);
               cut.insert(edge_key(e.a, e.b));
             }
-        const std::vector<Domain> cycles = outline_cycles(mesh, edges);
+        const std::vector<std::vector<Point>> cycles = outline_cycles(mesh, edges);
         std::fill(comp.begin(), comp.end(), invalid_index);
         std::vector<std::uint8_t> comp_inside;
         for (TriangleId seed = 0; seed < n_tri; ++seed)
