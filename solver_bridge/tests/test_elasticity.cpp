@@ -9,7 +9,9 @@
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/elasticity.h>
+#include <afd/solver_bridge/state_transfer.h>
 
+#include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
 
 #include <gtest/gtest.h>
@@ -246,4 +248,60 @@ TEST(Elasticity, BadInputIsATypedError)
   AnalysisInput input;
   input.materials.push_back({1, "clay", 1, R"({"E": 10})"});
   EXPECT_THROW(elastic_materials(input), InputError); // no nu
+}
+
+TEST(Elasticity, ExcavationUnderHydrostaticStressMatchesTheClosedForm)
+{
+  // A quadrant of ground with a tunnel of radius 1 (region 2, wall marker 5, an exact
+  // arc) under σ0 = −p0 I: removing the tunnel's cells leaves σ0 unbalanced on the
+  // wall only, and the wall moves in by about p0 a / (2G) (the far edges at 12 radii
+  // stiffen it by ~(a/L)²).
+  DomainBuilder builder("tunnel");
+  const double  a = 1, L = 12;
+  builder.add_curved_loop({{{a, 0}, {}, 1}, {{L, 0}, {}, 2}, {{L, L}, {}, 3}, {{0, L}, {}, 4},
+                           {{0, a}, {Curve::arc({0, a}, {a, 0}, {0, 0}, false)}, 5}},
+                          LoopKind::region, 1);
+  builder.add_curved_loop({{{0, 0}, {}, 1}, {{a, 0}, {Curve::arc({a, 0}, {0, a}, {0, 0}, true)}, 5}, {{0, a}, {}, 4}},
+                          LoopKind::region, 2);
+  const Domain domain = builder.build();
+  std::vector<DensityPoint> density = {{{0, 0}, 0.1, 0}, {{a, 0}, 0.1, 0}, {{0, a}, 0.1, 0}, {{0.7, 0.7}, 0.1, 0},
+                                       {{L, 0}, 2, 0},   {{0, L}, 2, 0},   {{L, L}, 2, 0},   {{4, 4}, 1.2, 0}};
+  DensityFieldOptions options;
+  options.gradation = 0.3;
+  options.bounds    = domain.bounding_box();
+  const Mesh full   = Mesher(domain).generate(DensitySizeField(density, options)).mesh;
+  for (const std::string &problem : check_mesh(full, domain))
+    ADD_FAILURE() << problem;
+  std::vector<bool> tunnel(full.n_triangles());
+  for (std::size_t t = 0; t < tunnel.size(); ++t)
+    tunnel[t] = full.triangle_region[t] == 2;
+  const MeshSubset         sub = remove_cells(full, tunnel);
+  dealii::Triangulation<2> tria;
+  DealiiMeshOptions        mo;
+  mo.marker_manifold[5] = 1;
+  to_dealii(sub.mesh, tria, mo);
+  tria.set_manifold(1, dealii::SphericalManifold<2>(dealii::Point<2>(0, 0)));
+  const double      p0 = 100, E = 1000, nu = 0.25, G = E / (2 * (1 + nu));
+  ElasticityProblem p;
+  p.materials[1]        = {E, nu};
+  p.boundary_fixities   = {{1, fix_y, {}}, {4, fix_x, {}}, {2, fix_x | fix_y, {}}, {3, fix_x | fix_y, {}}};
+  const ElasticitySolver solver(tria, 2, &sub.mesh);
+  p.initial_stress      = initial_stress_from(solver, [p0](Point) { return Stress{{-p0, -p0, 0}}; });
+  EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-3); // the wall is unloaded
+  const ElasticSolution s = solver.solve(p);
+  EXPECT_LT(s.relative_residual, 1e-10);
+  double sum = 0;
+  int    n   = 0;
+  for (std::size_t v = 0; v < sub.mesh.n_vertices(); ++v)
+    if (std::abs(norm(sub.mesh.points[v]) - a) < 1e-9)
+      {
+        const Point u = solver.node_displacement(s.displacement, VertexId(v));
+        sum -= (u.x * sub.mesh.points[v].x + u.y * sub.mesh.points[v].y) / a;
+        ++n;
+      }
+  ASSERT_GT(n, 10);
+  const double exact = p0 * a / (2 * G), u_wall = sum / n;
+  EXPECT_LT(u_wall, exact);               // the fixed far edges make it stiffer...
+  EXPECT_GT(u_wall, 0.97 * exact);        // ...by little
+  EXPECT_NEAR(s.reaction_total.x, 0.0, 1e-9 * p0 * L);
 }
