@@ -111,6 +111,7 @@ int main(int argc, char **argv)
   std::printf("# unit square, uniform h; medians of %d runs; seconds per stage\n", repeat);
   std::printf("%9s %8s %9s %8s %8s %8s %8s %8s %8s %9s %8s %7s %6s\n", "triangles", "total", "tri/s", "bnodes",
               "btri", "front", "cdt", "smooth", "quality", "ns/nlogn", "B/tri", "meanFT", "minAng");
+  std::fflush(stdout); // or each child flushes the header again with its own lines
   for (double n : sizes)
     {
       const pid_t pid = fork();
