@@ -23,13 +23,14 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DAFD_WITH_DEALII="$dealii"
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
-# Robustness: the libFuzzer targets of the input readers (built with clang under
-# AddressSanitizer and UndefinedBehaviorSanitizer) for a fixed 2000 runs each, about 7
-# minutes on 2 cores, mostly the build. fuzz_mesher still finds invalid meshes of
-# non-simple loops within 2000 runs, so it runs by hand (bash scripts/fuzz.sh) until
-# those are rejected. The whole test suite under the sanitizers (scripts/sanitize.sh)
-# takes longer than the rest together; set AFD_SANITIZE_TESTS=1 to run it here too.
-TARGETS="json poly density" bash scripts/fuzz.sh
-if [ "${AFD_SANITIZE_TESTS:-0}" = 1 ]; then
-  bash scripts/sanitize.sh
+# Robustness, both with AddressSanitizer and UndefinedBehaviorSanitizer:
+# - the libFuzzer targets (clang) of the three input readers and of the whole mesher on
+#   random polygons, a fixed 2000 runs each with a fixed seed (scripts/fuzz.sh);
+# - the core test suite (library, CLI and afd_tests; not the deal.II bridge) in its own
+#   build directory, build-asan (scripts/sanitize.sh), without the all-quad pass over
+#   the external corpus (90 s of the suite's 150 s, three times that under the
+#   sanitizers; the triangle corpus tests do run). AFD_SANITIZE_TESTS=0 skips it.
+bash scripts/fuzz.sh
+if [ "${AFD_SANITIZE_TESTS:-1}" = 1 ]; then
+  FILTER="${AFD_SANITIZE_FILTER:--AllQuadCorpus.*}" bash scripts/sanitize.sh
 fi
