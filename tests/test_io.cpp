@@ -819,6 +819,30 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     return stack.empty();
   }
 
+  // Regression: one <path> per colour held the whole mesh, and librsvg refuses
+  // attribute values over 10 MB (a uniform mesh of ~150k triangles): the paths are cut.
+  TEST(WriteSvg, LargeMeshPathsAreCutBelowTheParserLimit)
+  {
+    const std::string dir  = temp_dir();
+    const Mesh        mesh = test::make_grid_mesh(300, 300);
+    write_svg(mesh, dir + "/big.svg");
+    const std::string s = read_file(dir + "/big.svg");
+    EXPECT_TRUE(balanced_xml(s));
+    std::size_t n_paths = 0, longest = 0, n_moves = 0;
+    for (std::size_t at = s.find(" d=\""); at != std::string::npos; at = s.find(" d=\"", at + 1))
+      {
+        const std::size_t end = s.find('"', at + 4);
+        ASSERT_NE(end, std::string::npos);
+        longest = std::max(longest, end - at - 4);
+        n_moves += static_cast<std::size_t>(std::count(s.begin() + static_cast<std::ptrdiff_t>(at),
+                                                      s.begin() + static_cast<std::ptrdiff_t>(end), 'M'));
+        ++n_paths;
+      }
+    EXPECT_GT(n_paths, 3u); // the fill and the edges did not fit one piece each
+    EXPECT_LT(longest, std::size_t(1) << 21);
+    EXPECT_GE(n_moves, mesh.n_triangles()); // every triangle's sub-path is still there
+  }
+
   TEST(WriteSvg, WellFormedAndRenders)
   {
     const std::string dir  = temp_dir();

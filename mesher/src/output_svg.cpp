@@ -287,17 +287,33 @@ namespace afd
     s += "<title>afdmesh: " + std::to_string(mesh.n_vertices()) + " vertices, " + std::to_string(n_triangles) +
          " triangles, " + std::to_string(n_quads) + " quads</title>\n";
     s += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+    // Paths are cut into pieces of at most ~1 MB at a move-to: librsvg (libxml2)
+    // refuses attribute values over 10 MB, which a mesh of ~150k triangles reaches.
+    auto add_path = [&](const std::string &attributes, const std::string &d) {
+      constexpr std::size_t piece = 1 << 20;
+      for (std::size_t begin = 0; begin < d.size();)
+        {
+          std::size_t end = begin + piece < d.size() ? d.find('M', begin + piece) : std::string::npos;
+          if (end == std::string::npos)
+            end = d.size();
+          s += "<path " + attributes + " d=\"";
+          s.append(d, begin, end - begin);
+          s += "\"/>\n";
+          begin = end;
+        }
+    };
     for (std::size_t c = 0; c < n_classes; ++c)
       if (!fill[c].empty())
-        s += "<path fill=\"" + class_colour(c) + "\" stroke=\"none\" d=\"" + fill[c] + "\"/>\n";
+        add_path("fill=\"" + class_colour(c) + "\" stroke=\"none\"", fill[c]);
     std::snprintf(buf, sizeof buf, "%.3f", thin);
-    s += "<path fill=\"none\" stroke=\"#444444\" stroke-width=\"" + std::string(buf) +
-         "\" stroke-linecap=\"round\" d=\"" + edge_path + "\"/>\n";
+    add_path("fill=\"none\" stroke=\"#444444\" stroke-width=\"" + std::string(buf) + "\" stroke-linecap=\"round\"",
+             edge_path);
     std::snprintf(buf, sizeof buf, "%.3f", thick);
     const std::string thick_s = buf;
     for (std::size_t i = 0; i < markers.size(); ++i)
-      s += "<path fill=\"none\" stroke=\"" + marker_colour(i) + "\" stroke-width=\"" + thick_s +
-           "\" stroke-linecap=\"round\" d=\"" + marker_path[i] + "\"/>\n";
+      add_path("fill=\"none\" stroke=\"" + marker_colour(i) + "\" stroke-width=\"" + thick_s +
+                 "\" stroke-linecap=\"round\"",
+               marker_path[i]);
     s += legend;
     s += "</svg>\n";
 
