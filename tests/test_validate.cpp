@@ -1019,3 +1019,23 @@ TEST_P(BadInput, RejectedWithItsTypeNamingTheItem)
 
 INSTANTIATE_TEST_SUITE_P(Validate, BadInput, ::testing::ValuesIn(bad_input_cases()),
                          [](const ::testing::TestParamInfo<BadInputCase> &param_info) { return std::string(param_info.param.name); });
+
+// Found by fuzz_mesher (every repair on): the loop (28, 1) → (22, 0) → (0, 0) →
+// (28, 28) → (28, 5) → (0, 0) → (0, 28) → (227, 28) passes twice through (0, 0), and
+// splitting its top edge at (28, 28) makes it pass twice through that point too; the
+// two pieces then share two points and overlap in the triangle (0, 0), (28, 28),
+// (28, 5), which the mesh covered once and the loop's area twice (3145.5 against
+// 3789.5). The first lobe test missed it (it looked for nesting, not overlap); every
+// edge at a repeated point is now tested for the inside being on its own side.
+TEST(ValidateRepair, FuzzMesherOverlappingPiecesSharingTwoPoints)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{28, 1}, {22, 0}, {0, 0}, {0, 0}, {0, 0}, {28, 28}, {28, 5}, {0, 0}, {0, 28}, {227, 28}},
+             LoopKind::region, 0);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
+  const std::string m = message_of<IntersectionError>([&] { repair(d, o); });
+  EXPECT_TRUE(contains(m, "loop 0 passes twice through point")) << m;
+  EXPECT_TRUE(contains(m, "wound twice")) << m;
+}

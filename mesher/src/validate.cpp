@@ -1042,111 +1042,58 @@ namespace afd
         }
     }
     /// A loop through one of its points twice (after splitting repairs, or as given)
-    /// is made of simple lobes that meet there. The mesh covers what the crossing
-    /// number (A.2) says is inside, the loop's area counts each lobe with the sign of
-    /// its orientation; the two agree when every lobe turns the loop's way if it lies
-    /// inside an even number of the other lobes, and the other way if odd. A figure
-    /// eight (two lobes side by side turning opposite ways: a loop that crosses itself
-    /// at a vertex) or a lobe wound twice is rejected.
+    /// is made of pieces that meet there. The mesh covers what the crossing number
+    /// (A.2) says is inside; the loop's area counts every piece with the sign of its
+    /// orientation. The two agree only when every edge has the inside of the loop on
+    /// the side its orientation says (left for a counter-clockwise loop). Segments do
+    /// not cross, so that side is the same along each chain of edges between repeated
+    /// points: the edges at repeated points are tested, with a point just beside their
+    /// midpoint. A figure eight (a loop crossing itself at a vertex: one piece turns
+    /// the other way) or a piece wound twice fails; a loop pinched at a vertex passes.
     void check_loop_lobes(const Domain &d)
     {
-      std::vector<long> position(d.points.size(), -1); // on the walk's stack at this index
+      std::vector<int> count(d.points.size(), 0);
       for (std::size_t l = 0; l < d.loops.size(); ++l)
         {
           const auto &v = d.loops[l].vertices;
-          // Split at repeated points: a walk with a stack, each return to a point on the
-          // stack closes a lobe.
-          std::vector<std::vector<VertexId>> lobes;
-          std::vector<VertexId>              stack;
           for (VertexId p : v)
+            ++count[p];
+          bool repeated = false;
+          for (VertexId p : v)
+            repeated = repeated || count[p] > 1;
+          if (repeated)
             {
-              if (position[p] >= 0)
+              const double area    = d.loop_signed_area(l);
+              const bool   ccw     = area > 0.0;
+              for (std::size_t i = 0; i < v.size(); ++i)
                 {
-                  std::vector<VertexId> lobe(stack.begin() + position[p], stack.end());
-                  for (std::size_t k = static_cast<std::size_t>(position[p]) + 1; k < stack.size(); ++k)
-                    position[stack[k]] = -1;
-                  stack.resize(static_cast<std::size_t>(position[p]) + 1);
-                  lobes.push_back(std::move(lobe));
-                  continue;
-                }
-              position[p] = static_cast<long>(stack.size());
-              stack.push_back(p);
-            }
-          for (VertexId p : stack)
-            position[p] = -1;
-          if (lobes.empty())
-            continue; // simple
-          // The point where each lobe meets another: a closed-off lobe starts there, the
-          // rest of the walk passes through the start of one of them.
-          std::vector<VertexId> pinch;
-          for (const auto &lobe : lobes)
-            pinch.push_back(lobe.front());
-          VertexId last_pinch = stack.front();
-          for (VertexId p : stack)
-            if (std::find(pinch.begin(), pinch.end(), p) != pinch.end())
-              {
-                last_pinch = p;
-                break;
-              }
-          lobes.push_back(stack);
-          pinch.push_back(last_pinch);
-          // Two-point lobes are spikes (out and back along one piece): check_shared_pieces.
-          for (std::size_t i = lobes.size(); i-- > 0;)
-            if (lobes[i].size() < 3)
-              {
-                lobes.erase(lobes.begin() + static_cast<std::ptrdiff_t>(i));
-                pinch.erase(pinch.begin() + static_cast<std::ptrdiff_t>(i));
-              }
-          if (lobes.size() < 2)
-            continue;
-          std::vector<std::vector<Point>> polygon(lobes.size());
-          std::vector<double>             area(lobes.size(), 0.0);
-          for (std::size_t i = 0; i < lobes.size(); ++i)
-            {
-              for (VertexId p : lobes[i])
-                polygon[i].push_back(d.points[p]);
-              const Point o = polygon[i][0];
-              for (std::size_t k = 1; k + 1 < polygon[i].size(); ++k)
-                area[i] += 0.5 * cross(polygon[i][k] - o, polygon[i][k + 1] - o);
-            }
-          double total = 0.0;
-          for (double a : area)
-            total += a;
-          for (std::size_t i = 0; i < lobes.size(); ++i)
-            {
-              // Segments do not cross, so one point of lobe i off lobe j decides.
-              int depth = 0;
-              for (std::size_t j = 0; j < lobes.size(); ++j)
-                {
-                  if (j == i)
+                  const VertexId p = v[i], q = v[(i + 1) % v.size()];
+                  if (count[p] < 2 && count[q] < 2)
                     continue;
-                  Side side = Side::on;
-                  for (std::size_t k = 0; side == Side::on && k < polygon[i].size(); ++k)
-                    side = locate_in_loop(polygon[j], polygon[i][k]);
-                  for (std::size_t k = 0; side == Side::on && k < polygon[i].size(); ++k)
-                    side = locate_in_loop(polygon[j], 0.5 * (polygon[i][k] + polygon[i][(k + 1) % polygon[i].size()]));
-                  depth += side == Side::inside;
+                  const Point a = d.points[p], b = d.points[q], m = 0.5 * (a + b);
+                  const Point left{-(b.y - a.y) * 1e-6, (b.x - a.x) * 1e-6};
+                  const bool  in_left  = point_in_loop(d, d.loops[l], m + left) == Side::inside;
+                  const bool  in_right = point_in_loop(d, d.loops[l], m - left) == Side::inside;
+                  if (in_left == ccw && in_right == !ccw)
+                    continue;
+                  if (in_left == in_right)
+                    continue; // a spike (out and back along the piece): check_shared_pieces
+                  const VertexId at = count[p] > 1 ? p : q;
+                  Location       where;
+                  where.file   = d.source;
+                  where.loop   = static_cast<int>(l);
+                  where.vertex = static_cast<int>(at);
+                  where.where  = d.points[at];
+                  throw IntersectionError("loop " + std::to_string(l) + " passes twice through " + describe_point(d, at) +
+                                            " and its edge from " + format_point(a) + " to " + format_point(b) +
+                                            " has the loop's inside on the wrong side: the loop crosses itself there "
+                                            "(a figure eight) or is wound twice; a loop must be simple: give each part "
+                                            "as its own loop",
+                                          where, -1, d.points[at]);
                 }
-              const bool same_way = (area[i] > 0.0) == (total > 0.0) && area[i] != 0.0;
-              if (same_way == (depth % 2 == 0))
-                continue;
-              const VertexId at = pinch[i];
-              Location       where;
-              where.file  = d.source;
-              where.loop  = static_cast<int>(l);
-              where.vertex = static_cast<int>(at);
-              where.where = d.points[at];
-              throw IntersectionError("loop " + std::to_string(l) + " passes twice through " + describe_point(d, at) +
-                                        " and its part through " +
-                                        format_point(polygon[i][(std::find(lobes[i].begin(), lobes[i].end(), at) -
-                                                                 lobes[i].begin() + 1) % polygon[i].size()]) +
-                                        (depth % 2 == 0 ? " turns the other way (the loop crosses itself there, a "
-                                                          "figure eight)"
-                                                        : " lies inside another part turning the same way (wound "
-                                                          "twice)") +
-                                        "; a loop must be simple: give each part as its own loop",
-                                      where, -1, d.points[at]);
             }
+          for (VertexId p : v)
+            count[p] = 0;
         }
     }
 
