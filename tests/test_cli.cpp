@@ -157,6 +157,12 @@ TEST(Cli, DensityFile)
   write_file(dir + "/d.txt", "# x y h\n0 0 0.05\n1 0 0.2\n1 1 0.2\n0 1 0.2\n");
   const CliRun r = afdmesh(examples + "unit_square.json --density " + dir + "/d.txt --check -o " + dir + "/d.msh");
   EXPECT_EQ(r.code, 0) << r.output;
+  // Every density point 1000 units away from the unit square: other units, refused.
+  write_file(dir + "/far.txt", "1000 1000 0.1\n1001 1000 0.1\n");
+  const CliRun far = afdmesh(examples + "unit_square.json --density " + dir + "/far.txt");
+  EXPECT_EQ(far.code, 1) << far.output;
+  EXPECT_NE(far.output.find("far.txt"), std::string::npos) << far.output;
+  EXPECT_NE(far.output.find("density point 0 at (1000, 1000)"), std::string::npos) << far.output;
   write_file(dir + "/bad.txt", "0 0 0.05\n1 zero 0.2\n");
   const CliRun bad = afdmesh(examples + "unit_square.json --density " + dir + "/bad.txt");
   EXPECT_EQ(bad.code, 1) << bad.output;

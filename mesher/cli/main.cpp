@@ -10,6 +10,7 @@
 #include <afd/mesh_check.h>
 #include <afd/mesher.h>
 #include <afd/size_field.h>
+#include <afd/validate.h>
 
 #include <CLI/CLI.hpp>
 
@@ -130,7 +131,11 @@ namespace
     const double scale = args.paper_h ? 1.0 / afd::paper_h_per_edge : 1.0;
     std::unique_ptr<afd::SizeField> size;
     if (!args.density_file.empty())
-      model.density = afd::read_density(args.density_file);
+      {
+        model.density = afd::read_density(args.density_file);
+        // A file whose points all lie far from the domain is almost always in other units.
+        afd::check_density_points(model.density, model.domain.bounding_box(), args.density_file);
+      }
     if (args.h)
       size = std::make_unique<afd::UniformSizeField>(*args.h * scale);
     else if (!model.density.empty())
