@@ -1039,3 +1039,28 @@ TEST(ValidateRepair, FuzzMesherOverlappingPiecesSharingTwoPoints)
   EXPECT_TRUE(contains(m, "loop 0 passes twice through point")) << m;
   EXPECT_TRUE(contains(m, "wound twice")) << m;
 }
+
+// Found by fuzz_mesher (every repair but merging): the hole (7, 8) → (31, 8) → (8, 8)
+// is flat, runs through the outer loop's vertex (8, 8) and on to (31, 8), outside the
+// outer triangle (9, 31), (8, 8), (0, 0); its first vertex was inside, so the hole
+// passed as inside and the mesh lacked the input point (31, 8). Every hole vertex is
+// now located.
+TEST(ValidateRepair, FuzzMesherFlatHolePokingOutThroughAVertex)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{9, 31}, {8, 8}, {0, 0}}, LoopKind::region, 0);
+  b.add_loop({{7, 8}, {31, 8}, {8, 8}}, LoopKind::hole, 0);
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
+  try
+    {
+      repair(d, o);
+      FAIL() << "accepted";
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_TRUE(dynamic_cast<const HoleOutsideError *>(&e) || dynamic_cast<const IntersectionError *>(&e)) << e.what();
+      EXPECT_TRUE(contains(e.what(), "hole loop 1") || contains(e.what(), "loop 1")) << e.what();
+    }
+}

@@ -949,6 +949,22 @@ namespace afd
                 }
               if (side == Side::inside)
                 {
+                  // Found by fuzz_mesher: a degenerate hole through a vertex of the
+                  // region loop can poke out of it without crossing it; every vertex
+                  // must be inside or on the region loop.
+                  for (VertexId v : hole.vertices)
+                    if (point_in_loop(d, region, d.points[v]) == Side::outside)
+                      {
+                        Location where;
+                        where.file   = d.source;
+                        where.loop   = static_cast<int>(h);
+                        where.vertex = static_cast<int>(v);
+                        where.where  = d.points[v];
+                        throw HoleOutsideError("hole loop " + std::to_string(h) + " reaches " + describe_point(d, v) +
+                                                 ", outside region loop " + std::to_string(r) +
+                                                 "; a hole must lie inside the domain",
+                                               where);
+                      }
                   inside = true;
                   break;
                 }
