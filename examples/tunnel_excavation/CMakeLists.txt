@@ -1,6 +1,9 @@
 # A circular tunnel excavated in an elastic medium under in-situ stress, against the
 # closed form.
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR} /usr/share/cmake/deal.II)
-add_executable(tunnel_excavation main.cpp)
+add_executable(tunnel_excavation main.cpp layered.cpp)
+# The layered scenario meshes the analysis-model example's input.
+target_compile_definitions(tunnel_excavation PRIVATE
+  AFD_LAYERED_TUNNEL_INPUT="${PROJECT_SOURCE_DIR}/examples/analysis_tunnel/input.json")
 deal_ii_setup_target(tunnel_excavation)
 target_link_libraries(tunnel_excavation afd_solver_bridge)

@@ -51,6 +51,10 @@
 #include <string>
 #include <vector>
 
+/// Scenario `layered` (layered.cpp): the layered ground of examples/analysis_tunnel,
+/// excavated in two stages.
+int run_layered(const std::string &out_dir, unsigned degree);
+
 namespace
 {
   /// Command-line settings shared by the scenarios.
@@ -246,7 +250,9 @@ namespace
   /// The scenarios by name.
   const std::map<std::string, std::function<int(const Options &)>> &scenarios()
   {
-    static const std::map<std::string, std::function<int(const Options &)>> all = {{"closed_form", run_closed_form}};
+    static const std::map<std::string, std::function<int(const Options &)>> all = {
+      {"closed_form", run_closed_form},
+      {"layered", [](const Options &o) { return run_layered(o.out_dir, o.degree); }}};
     return all;
   }
 } // namespace
