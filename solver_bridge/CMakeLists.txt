@@ -45,6 +45,7 @@ if(AFD_BUILD_TESTS)
     tests/test_curve_manifolds.cpp
     tests/test_elasticity.cpp
     tests/test_state_transfer.cpp
+    tests/test_staging.cpp
   )
   deal_ii_setup_target(afd_bridge_tests)
   target_link_libraries(afd_bridge_tests afd_solver_bridge GTest::gtest GTest::gtest_main)
