@@ -17,9 +17,9 @@
 ///
 /// - Stage 0 (in situ). σ0 = geostatic stress of the input (σ_v = −Σ γ_i Δz_i,
 ///   σ_h = K0 σ_v) at the quadrature points; gravity γ of each material as
-///   consistent nodal forces; the surface load. σ0 alone balances gravity (up to the
-///   layer jumps of K0, which the discrete divergence sees), but not the strip load,
-///   which the geostatic formula ignores. So stage 0 solves once with σ0 as initial
+///   consistent nodal forces; the surface load. σ0 balances gravity, but not the
+///   strip load, which the geostatic formula ignores (and a transferred or
+///   user-given σ0 would not be exact either). So stage 0 solves once with σ0 as initial
 ///   stress, keeps the resulting stress as the in-situ state, and resets the
 ///   displacement to zero: settlements are measured from the ground as it stands
 ///   before the tunnel, as a site survey would.
@@ -325,6 +325,18 @@ int run_layered(const std::string &out_dir, unsigned degree)
               }
         }
       const afd::EquilibriumReport before = solver.equilibrium(p, p.initial_stress);
+      std::ostringstream           gravity_note;
+      if (stage == 0)
+        {
+          // How well the geostatic σ0 balances gravity alone (no strip load).
+          afd::ElasticityProblem gravity_only = p;
+          afd::ElasticityProblem no_loads     = full;
+          std::fill(no_loads.nodal_forces.begin(), no_loads.nodal_forces.end(), afd::Point{0, 0});
+          gravity_only.nodal_forces = stage_problem(no_loads, state, gamma, full_mesh.n_vertices()).nodal_forces;
+          const afd::EquilibriumReport g = solver.equilibrium(gravity_only, p.initial_stress);
+          gravity_note << std::setprecision(5) << "  geostatic stress against gravity alone: relative residual "
+                       << g.relative_residual << "\n";
+        }
       const afd::ElasticSolution   sol    = solver.solve(p);
       const std::vector<afd::Point> du    = node_displacements(solver, sol.displacement, state.mesh);
       state.stress = sol.stress;
@@ -359,7 +371,7 @@ int run_layered(const std::string &out_dir, unsigned degree)
       const std::string label = stage == 0 ? "in situ" : model.stages[stage - 1].name;
       notes << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles() << " triangles, "
             << solver.n_dofs() << " dofs\n"
-            << "  before the solve: relative residual " << before.relative_residual << " (|r| " << before.residual_norm
+            << gravity_note.str() << "  before the solve: relative residual " << before.relative_residual << " (|r| " << before.residual_norm
             << " kN/m against |f| " << before.load_norm << ")\n"
             << "  after: relative residual " << sol.relative_residual << "; applied (" << sol.applied_total.x << ", "
             << sol.applied_total.y << ") kN/m, reactions (" << sol.reaction_total.x << ", " << sol.reaction_total.y
