@@ -3,7 +3,11 @@
 # packages already present are not fetched again.
 set -euo pipefail
 packages=(build-essential cmake libgtest-dev libbenchmark-dev libnanoflann-dev nlohmann-json3-dev
-          libcli11-dev libeigen3-dev librsvg2-bin python3 clang libclang-rt-14-dev)
+          libcli11-dev libeigen3-dev librsvg2-bin python3 clang libclang-rt-14-dev
+          gmsh python3-meshio python3-jsonschema)
+# gmsh, meshio and jsonschema are only used by tests (Gmsh and meshio load our .msh and
+# .vtu, the JSON schema agrees with the documented examples); without them those tests
+# are skipped, so CI installs them.
 # The deal.II bridge (solver_bridge/, examples/lshape_adaptive) when asked for:
 # AFD_WITH_DEALII=1 bash scripts/install-deps.sh (about 330 packages).
 if [ "${AFD_WITH_DEALII:-0}" = 1 ]; then
