@@ -161,7 +161,8 @@ namespace afd
     /// The front segments seen so far, keyed by the undirected edge {a, b}: a list per
     /// smaller end vertex, in arrays. A new segment always ends at the newest nodes, so
     /// the lists touched are in cache; an open-addressing hash table over all edges was
-    /// probed at random and cost a cache miss per update (1.6× slower at 10^6 nodes).
+    /// probed at random and cost a cache miss per update (with the single node query
+    /// below, the front took 0.6× the time, alternating runs at 10^6 triangles).
     /// A vertex has about three edges listed: each lookup walks a handful of entries.
     class EdgeTable
     {

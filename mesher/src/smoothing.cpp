@@ -298,9 +298,9 @@ namespace afd
     bool topology_changed = true;
     const unsigned n_passes = options.max_iterations + options.equilateral_iterations;
     // Once a flip pass changes almost nothing, the intermediate ones are skipped (the
-    // last pass still flips): a flip pass tests every edge and costs about half a
-    // smoothing pass, and after the first passes the moves rarely break the Delaunay
-    // property (at 10^6 triangles: ~0.1 % of the edges flip in the later passes).
+    // last pass still flips): a flip pass tests every edge and cost about as much as a
+    // smoothing pass in the profile at 10^6 triangles, and after the first passes the moves rarely break the Delaunay
+    // property ("almost nothing": fewer flips than 1/2000 of the triangles).
     bool few_flips = false;
     for (unsigned pass = 0; pass < n_passes; ++pass)
       {

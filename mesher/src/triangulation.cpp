@@ -836,8 +836,9 @@ namespace afd
 
     // Output triangles are numbered by their smallest vertex (a counting sort): the
     // vertices come in front order, so a vertex's star then sits in a few nearby cache
-    // lines, which makes smoothing, flips and quality 1.3–1.5× faster than the
-    // insertion order of the triangles (measured at 10^6 triangles).
+    // lines (with the other changes made at the same time, smoothing took 0.55× and
+    // quality 0.57× the time of the insertion order, alternating runs at 10^6
+    // triangles).
     std::vector<TriangleId> compact(nt, invalid_index);
     const std::size_t       nv = mesh.points.size();
     std::vector<Index>      first(nv + 1, 0);
