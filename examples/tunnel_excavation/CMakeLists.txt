@@ -2,8 +2,9 @@
 # closed form.
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR} /usr/share/cmake/deal.II)
 add_executable(tunnel_excavation main.cpp layered.cpp)
-# The layered scenario meshes the analysis-model example's input.
+# The layered scenario meshes the analysis-model example's input, the lined one its own.
 target_compile_definitions(tunnel_excavation PRIVATE
-  AFD_LAYERED_TUNNEL_INPUT="${PROJECT_SOURCE_DIR}/examples/analysis_tunnel/input.json")
+  AFD_LAYERED_TUNNEL_INPUT="${PROJECT_SOURCE_DIR}/examples/analysis_tunnel/input.json"
+  AFD_LINED_TUNNEL_INPUT="${CMAKE_CURRENT_SOURCE_DIR}/lined_tunnel.json")
 deal_ii_setup_target(tunnel_excavation)
 target_link_libraries(tunnel_excavation afd_solver_bridge)

@@ -1,53 +1,81 @@
 /// @file layered.cpp
+/// Staged excavation and construction in layered ground: scenarios `layered` and
+/// `lined`, with or without adaptive remeshing between the stages (`--remesh`).
+///
 /// Scenario `layered`: the three-layer ground of examples/analysis_tunnel/input.json
 /// (40 m wide, 30 m deep; made ground over stiff clay over dense sand; a 20 kPa strip
 /// load on the surface; fixed base, rollers on the sides), with a tunnel of radius
 /// 3 m at depth 15 m excavated in two stages: the top heading (upper half), then the
-/// bench (lower half). Both outlines are constraints of the mesh (§7 of the paper:
-/// the stages are superimposed domains), so every stage is a set of whole elements
-/// (compute_stage_sets).
+/// bench (lower half). Scenario `lined` (lined_tunnel.json): the same ground and
+/// tunnel with a 0.3 m lining built in two construct stages, the crown lining after
+/// the heading and the invert lining after the bench. Every stage outline is a
+/// constraint of the mesh (§7 of the paper: the stages are superimposed domains), so
+/// every stage is a set of whole elements (compute_stage_sets).
 ///
-/// Staging, as in part 1: a stage removes the elements of its set from the mesh
-/// (afd::remove_cells), it neither switches them off with FE_Nothing nor remeshes.
-/// Why: the stage outline already is a mesh edge, so after removal the remaining
-/// elements keep their nodes, their quadrature points and so their stresses one to
-/// one (found through MeshSubset's cell map), no stress has to be interpolated; and
-/// the solver sees no degree of freedom in the void (FE_Nothing would need an
-/// hp::FECollection with a void element on every cell of a later stage).
+/// Staging: a stage removes the elements of its set from the mesh, or adds them
+/// (afd::in_model_after, afd::remove_cells); it neither switches them off with
+/// FE_Nothing nor remeshes. Why: the stage outline already is a mesh edge, so the
+/// elements that stay keep their nodes, their quadrature points and so their
+/// stresses one to one (found through MeshSubset's cell map), no stress has to be
+/// interpolated; and the solver sees no degree of freedom in the void (FE_Nothing
+/// would need an hp::FECollection with a void element on every cell of a later stage).
 ///
 /// - Stage 0 (in situ). σ0 = geostatic stress of the input (σ_v = −Σ γ_i Δz_i,
-///   σ_h = K0 σ_v) at the quadrature points; gravity γ of each material as
-///   consistent nodal forces; the surface load. σ0 balances gravity, but not the
-///   strip load, which the geostatic formula ignores (and a transferred or
-///   user-given σ0 would not be exact either). So stage 0 solves once with σ0 as initial
-///   stress, keeps the resulting stress as the in-situ state, and resets the
-///   displacement to zero: settlements are measured from the ground as it stands
-///   before the tunnel, as a site survey would.
-/// - Stage k = 1, 2. The elements of stage set k−1 go; the others keep their stress.
-///   The excavation forces need no extra code: the internal forces −∫ B^T σ of the
-///   remaining elements no longer balance gravity and the loads on the new free
-///   boundary, and that out-of-balance force (the traction −σ·n of the removed
-///   ground, the wall unloaded) is what the solve applies. The displacement
-///   increment is added to the total, the new total stress carried on.
-///
-/// Between the stages the mesh is NOT remeshed adaptively (see README: a remesh
-/// would carry the stress by transfer_point_field and re-equilibrate it).
+///   σ_h = K0 σ_v) at the quadrature points; gravity γ of each material as a body
+///   force; the surface load. σ0 balances gravity, but not the strip load, which the
+///   geostatic formula ignores (and a transferred or user-given σ0 would not be
+///   exact either). So stage 0 solves once with σ0 as initial stress, keeps the
+///   resulting stress as the in-situ state, and resets the displacement to zero:
+///   settlements are measured from the ground as it stands before the tunnel, as a
+///   site survey would. Elements whose first stage is a construct stage are void
+///   from the start.
+/// - Stage k ≥ 1, excavation. The elements of stage set k−1 go; the others keep their
+///   stress. The excavation forces need no extra code: the internal forces −∫ B^T σ
+///   of the remaining elements no longer balance gravity and the loads on the new
+///   free boundary, and that out-of-balance force (the traction −σ·n of the removed
+///   ground, the wall unloaded) is what the solve applies.
+/// - Stage k ≥ 1, construction. The elements of the set come in with their own
+///   material (the lining, region 4), stress-free at installation; their gravity is
+///   the out-of-balance force of the stage. Their new nodes start from zero
+///   displacement (the lining is built in the deformed opening).
+///   The displacement increment of a stage is added to the total, the new total
+///   stress carried on.
+/// - With `--remesh`, after every stage but the in-situ one and the last: the energy
+///   norm of σ* − σ_h of the stage's stress increment (σ* its patch recovery, region
+///   by region) per element, the error → size rule of error_estimators with the
+///   current element count as budget, a new mesh of the whole domain (the stage
+///   outlines are constraints of every mesh, so the excavated parts are void by the
+///   same stage sets and the next stage's set is exact), the total stress transferred
+///   with afd::transfer_point_field_by_region, the displacement with the
+///   FieldEvaluator (the quadratic interpolant of the old mesh), and then
+///   re-equilibration: the transferred σ̃ is not in equilibrium on the new mesh, so
+///   K Δu = f − ∫ B^T σ̃ is solved with the same fixities (ElasticitySolver::solve with
+///   σ̃ as initial stress), σ = σ̃ + C ε(Δu), u += Δu. Stage 0 is not remeshed: its
+///   solution (the strip load) says nothing about the tunnel, for which the input's
+///   density points already grade the first mesh.
 ///
 /// Output: DIR/stages.csv (`stage,x,u_x,u_y,settlement`: the ground-surface nodes
-/// after each excavation stage, displacements accumulated since stage 0, settlement
-/// = −u_y, metres), DIR/stages.txt (equilibrium and reaction figures per stage), and
-/// DIR/layered_stage<k>_{mesh,displacement,stress}.svg.
+/// after each stage, displacements accumulated since stage 0, settlement = −u_y,
+/// metres), DIR/stages.txt (equilibrium, reaction and stage-set figures per stage),
+/// DIR/<scenario>_stage<k>_{mesh,displacement,stress}.svg, and with --remesh
+/// DIR/remesh.csv (`after_stage,n_triangles,n_dofs,estimate,residual_transferred,
+/// residual_after,du_max,du_surface_max,seconds`) and
+/// DIR/<scenario>_remesh<k>_{mesh,reequilibration}.svg.
 
 #include <afd/analysis.h>
+#include <afd/error_estimators/size_from_error.h>
 #include <afd/io.h>
 #include <afd/mesher.h>
+#include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/elasticity.h>
+#include <afd/solver_bridge/field_transfer.h>
 #include <afd/solver_bridge/state_transfer.h>
 
 #include <deal.II/grid/tria.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -60,6 +88,9 @@
 
 #ifndef AFD_LAYERED_TUNNEL_INPUT
 #  define AFD_LAYERED_TUNNEL_INPUT "examples/analysis_tunnel/input.json"
+#endif
+#ifndef AFD_LINED_TUNNEL_INPUT
+#  define AFD_LINED_TUNNEL_INPUT "examples/tunnel_excavation/lined_tunnel.json"
 #endif
 
 namespace
@@ -76,32 +107,87 @@ namespace
     return colon == std::string::npos ? 0.0 : std::strtod(s.c_str() + colon + 1, nullptr);
   }
 
-  /// The state of the ground after a stage, on the mesh of that stage.
+  /// What a staged run is made of.
+  struct StagedRun
+  {
+    std::string input;  ///< the JSON input
+    std::string name;   ///< scenario, the prefix of the pictures
+    unsigned    degree = 2;
+    bool        remesh = false;
+    /// Material (region id) of the elements each construct stage adds, by stage index.
+    std::map<std::size_t, int> construct_material;
+  };
+
+  /// One mesh of the whole domain, the void stage regions included (stage 0's, or a
+  /// remesh), with the analysis model interpolated on it.
+  struct Generation
+  {
+    afd::Mesh              mesh;
+    afd::AnalysisModel     model;
+    afd::ElasticityProblem problem; ///< materials, fixities and loads by node of `mesh`
+  };
+
+  Generation make_generation(afd::Mesh mesh, const afd::Mesher &mesher, const afd::InputModel &in)
+  {
+    Generation g;
+    afd::make_higher_order(mesh, mesher.domain(), in.analysis);
+    g.model   = afd::interpolate_analysis(mesh, mesher.domain(), in.analysis);
+    g.problem = afd::problem_from_analysis(in.analysis, g.model);
+    g.mesh    = std::move(mesh);
+    return g;
+  }
+
+  /// The ground in the model after a stage, on a generation's mesh.
   struct StageState
   {
     afd::Mesh mesh;
-    /// Vertex of the stage-0 mesh of every vertex (the analysis model is numbered so).
-    std::vector<afd::VertexId> full_vertex;
-    /// Triangle of the stage-0 mesh of every triangle (the stage sets are numbered so).
+    /// Vertex and triangle of the generation's mesh of every vertex and triangle (the
+    /// analysis model and the stage sets are numbered so).
+    std::vector<afd::VertexId>   full_vertex;
     std::vector<afd::TriangleId> full_triangle;
-    /// Total stress at the solver's quadrature points, and those points.
+    /// Total stress at the solver's quadrature points, those points and their weights.
     std::vector<std::vector<afd::Stress>> stress;
     std::vector<std::vector<afd::Point>>  points;
+    std::vector<std::vector<double>>      weights;
     /// Total displacement of every node since the end of stage 0.
     std::vector<afd::Point> displacement;
   };
 
-  /// Fixities and loads of the analysis model on the mesh of a stage, plus gravity of
-  /// the elements that are there. Gravity is a consistent nodal load: the solver's
-  /// 6-node triangles are straight-sided (MappingFE ignores manifolds), on which
-  /// ∫ N_i dx is A/3 for each midside node and 0 for the corners (A/3 for the corners
-  /// of 3-node triangles).
-  afd::ElasticityProblem stage_problem(const afd::ElasticityProblem &full, const StageState &s,
-                                       const std::map<int, double> &gamma, std::size_t n_full_vertices)
+  /// The elements in the model after the first n_done stages of generation g; those a
+  /// construct stage added take its material. Stress and displacement left empty.
+  StageState model_after(const Generation &g, std::size_t n_done, const StagedRun &run)
   {
-    afd::ElasticityProblem p;
-    p.materials = full.materials;
-    std::vector<afd::VertexId> local(n_full_vertices, afd::invalid_index);
+    const std::vector<afd::StageSet> &sets = g.model.stages;
+    const std::vector<bool>           in   = afd::in_model_after(sets, g.mesh.n_triangles(), n_done);
+    std::vector<bool>                 drop(in.size());
+    for (std::size_t t = 0; t < in.size(); ++t)
+      drop[t] = !in[t];
+    afd::Mesh full = g.mesh;
+    for (std::size_t k = 0; k < std::min(n_done, sets.size()); ++k)
+      if (const auto it = run.construct_material.find(k);
+          it != run.construct_material.end() && sets[k].action == afd::StageSpec::Action::construct)
+        for (const afd::TriangleId t : sets[k].elements)
+          full.triangle_region[t] = it->second;
+    const afd::MeshSubset sub = afd::remove_cells(full, drop);
+    StageState            s;
+    s.mesh = sub.mesh;
+    s.full_vertex.assign(sub.mesh.n_vertices(), afd::invalid_index);
+    for (std::size_t v = 0; v < sub.vertex_map.size(); ++v)
+      if (sub.vertex_map[v] != afd::invalid_index)
+        s.full_vertex[sub.vertex_map[v]] = afd::VertexId(v);
+    s.full_triangle = sub.triangle_origin;
+    s.displacement.assign(sub.mesh.n_vertices(), afd::Point{0, 0});
+    return s;
+  }
+
+  /// Fixities and loads of the analysis model on the mesh of a stage, and gravity of
+  /// every material as a body force.
+  afd::ElasticityProblem stage_problem(const Generation &g, const StageState &s, const std::map<int, double> &gamma)
+  {
+    afd::ElasticityProblem     p;
+    const afd::ElasticityProblem &full = g.problem;
+    p.materials                        = full.materials;
+    std::vector<afd::VertexId> local(g.mesh.n_vertices(), afd::invalid_index);
     for (std::size_t v = 0; v < s.full_vertex.size(); ++v)
       local[s.full_vertex[v]] = afd::VertexId(v);
     for (const afd::NodalFixity &f : full.nodal_fixities)
@@ -111,19 +197,56 @@ namespace
     for (std::size_t v = 0; v < full.nodal_forces.size(); ++v)
       if (local[v] != afd::invalid_index)
         p.nodal_forces[local[v]] = full.nodal_forces[v];
-    const afd::Mesh &m = s.mesh;
-    for (std::size_t t = 0; t < m.n_triangles(); ++t)
-      {
-        const afd::Point a = m.vertex(afd::TriangleId(t), 0), b = m.vertex(afd::TriangleId(t), 1),
-                         c = m.vertex(afd::TriangleId(t), 2);
-        const double w = gamma.at(m.triangle_region[t]) * afd::cross(b - a, c - a) / 6.0; // γ A / 3
-        const bool quadratic = !m.element_order.empty() && m.element_order[t] == 2;
-        for (int k = 0; k < 3; ++k)
-          p.nodal_forces[quadratic ? m.triangle_midside[3 * t + k] : m.triangles[3 * t + k]].y -= w;
-      }
+    for (const auto &[region, w] : gamma)
+      p.body_forces[region] = afd::Point{0, -w};
     return p;
   }
 
+  double area(const afd::Mesh &m, const std::vector<afd::TriangleId> &triangles)
+  {
+    double a = 0;
+    for (const afd::TriangleId t : triangles)
+      a += 0.5 * afd::cross(m.vertex(t, 1) - m.vertex(t, 0), m.vertex(t, 2) - m.vertex(t, 0));
+    return a;
+  }
+
+  std::vector<afd::TriangleId> all_triangles(const afd::Mesh &m)
+  {
+    std::vector<afd::TriangleId> t(m.n_triangles());
+    for (std::size_t i = 0; i < t.size(); ++i)
+      t[i] = afd::TriangleId(i);
+    return t;
+  }
+
+  /// Stresses at the quadrature points as a CellPointField (3 components).
+  afd::CellPointField point_field(const std::vector<std::vector<afd::Point>>  &points,
+                                  const std::vector<std::vector<afd::Stress>> &stress)
+  {
+    afd::CellPointField f;
+    f.n_components = 3;
+    for (std::size_t c = 0; c < points.size(); ++c)
+      {
+        std::vector<double> v;
+        for (const afd::Stress &s : stress[c])
+          v.insert(v.end(), s.begin(), s.end());
+        f.add_cell(points[c], v);
+      }
+    return f;
+  }
+
+  /// The quadrature points of all cells in one list, with the region of their cell.
+  std::pair<std::vector<afd::Point>, std::vector<int>> flat_points(const std::vector<std::vector<afd::Point>> &points,
+                                                                   const afd::Mesh                          &mesh)
+  {
+    std::pair<std::vector<afd::Point>, std::vector<int>> out;
+    for (std::size_t c = 0; c < points.size(); ++c)
+      for (const afd::Point &x : points[c])
+        {
+          out.first.push_back(x);
+          out.second.push_back(mesh.triangle_region[c]);
+        }
+    return out;
+  }
   // --- pictures --------------------------------------------------------------------------
 
   /// A blue – white – red scale for t in [0, 1].
@@ -152,11 +275,11 @@ namespace
         << "\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
         << "<text x=\"" << margin << "\" y=\"24\">" << title << "</text>\n<g stroke=\"#1f3b5a\" stroke-width=\""
         << (values.empty() ? 0.4 : 0.15) << "\">\n";
-    const char *region_fill[] = {"#ffffff", "#d9c27a", "#a9876b", "#c9b8a0"};
+    const char *region_fill[] = {"#ffffff", "#d9c27a", "#a9876b", "#c9b8a0", "#6e7f8f"}; // 4: lining
     for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
       {
         const std::string fill =
-          values.empty() ? region_fill[std::clamp(mesh.triangle_region[t], 0, 3)]
+          values.empty() ? region_fill[std::clamp(mesh.triangle_region[t], 0, 4)]
                          : colour(hi > lo ? (values[t] - lo) / (hi - lo) : 0.5);
         out << "<polygon fill=\"" << fill << "\" points=\"";
         for (int k = 0; k < 3; ++k)
@@ -183,9 +306,9 @@ namespace
   /// Pictures of a stage: regions, |u| (mean of the corners) and σ_yy (mean over the
   /// quadrature points) per triangle.
   void write_stage_pictures(const StageState &s, const std::vector<afd::Point> &u, unsigned stage,
-                            const std::string &label, const std::string &dir)
+                            const std::string &label, const std::string &base_name)
   {
-    const std::string base = dir + "/layered_stage" + std::to_string(stage) + "_";
+    const std::string base = base_name + "_stage" + std::to_string(stage) + "_";
     write_stage_svg(s.mesh, {}, base + "mesh.svg",
                     "stage " + std::to_string(stage) + " (" + label + "): " + std::to_string(s.mesh.n_triangles()) +
                       " triangles",
@@ -221,169 +344,377 @@ namespace
         out[v] = solver.node_displacement(u, afd::VertexId(v));
     return out;
   }
+
+  /// The displacement of the old state at the nodes of a new mesh: the quadratic (or
+  /// linear) interpolant of the old element that holds each node, located with the
+  /// FieldEvaluator (barycentric weights λ: corners λ(2λ − 1), midside nodes 4λ_kλ_{k+1}).
+  std::vector<afd::Point> transfer_displacement(const StageState &from, const afd::Mesh &to)
+  {
+    const afd::FieldEvaluator evaluator(from.mesh);
+    const afd::Mesh          &m = from.mesh;
+    std::vector<afd::Point>   out(to.n_vertices(), afd::Point{0, 0});
+    std::vector<bool>         used(to.n_vertices(), false);
+    for (afd::VertexId v : to.triangles)
+      used[v] = true;
+    for (afd::VertexId v : to.triangle_midside)
+      if (v != afd::invalid_index)
+        used[v] = true;
+    afd::TriangleId hint = afd::invalid_index;
+    for (std::size_t v = 0; v < out.size(); ++v)
+      {
+        if (!used[v])
+          continue;
+        const afd::CellLocation loc = evaluator.locate(to.points[v], hint);
+        hint                        = loc.hint;
+        const std::size_t t         = loc.cell;
+        const bool quadratic = !m.element_order.empty() && m.element_order[t] == 2 && !m.triangle_midside.empty();
+        for (int k = 0; k < 3; ++k)
+          {
+            const double l = loc.weights[k], l1 = loc.weights[(k + 1) % 3];
+            out[v] = out[v] + (quadratic ? l * (2 * l - 1) : l) * from.displacement[m.triangles[3 * t + k]];
+            if (quadratic)
+              out[v] = out[v] + 4 * l * l1 * from.displacement[m.triangle_midside[3 * t + k]];
+          }
+      }
+    return out;
+  }
+
+  /// What a remesh between stages did.
+  struct RemeshReport
+  {
+    std::size_t n_triangles = 0, n_dofs = 0;
+    double      estimate = 0, predicted_cells = 0;
+    afd::EquilibriumReport transferred;      ///< of σ̃ on the new mesh
+    double      residual_after = 0;          ///< after re-equilibration
+    afd::Point  reaction_total, applied_total;
+    double      du_max = 0, du_surface_max = 0; ///< the re-equilibration displacement
+    double      area_old = 0, area_new = 0;
+    double      seconds = 0;
+  };
+
+  /// After stage `done` was solved on (g, state) with the stress increment
+  /// `increment`: estimate, remesh, transfer, re-equilibrate (see the file comment).
+  /// g and state are replaced by the new generation and the state on it.
+  RemeshReport remesh(const afd::Mesher &mesher, const afd::InputModel &in, const StagedRun &run,
+                      const std::map<int, double> &gamma, std::size_t done,
+                      const std::vector<std::vector<afd::Stress>> &increment, double surface, Generation &g,
+                      StageState &state, const std::string &base_name)
+  {
+    const auto   start = std::chrono::steady_clock::now();
+    RemeshReport r;
+    const std::map<int, afd::ElasticMaterial> &materials = g.problem.materials;
+
+    // Error: η_K² = ∫_K (σ* − σ_h) : C⁻¹ (σ* − σ_h) of the stage's increment, σ* its
+    // patch recovery fitted region by region (the increment jumps at interfaces too).
+    const auto [points, regions] = flat_points(state.points, state.mesh);
+    const std::vector<double> star =
+      afd::transfer_point_field_by_region(state.mesh, point_field(state.points, increment), points, regions, {run.degree});
+    std::vector<double> eta(state.mesh.n_triangles(), 0.0);
+    std::size_t         i = 0;
+    for (std::size_t c = 0; c < eta.size(); ++c)
+      {
+        const afd::ElasticMaterial &mat = materials.at(state.mesh.triangle_region[c]);
+        for (std::size_t q = 0; q < state.points[c].size(); ++q, ++i)
+          {
+            afd::Stress d;
+            for (int k = 0; k < 3; ++k)
+              d[k] = star[3 * i + k] - increment[c][q][k];
+            eta[c] += mat.energy_product(d) * state.weights[c][q];
+          }
+        r.estimate += eta[c];
+        eta[c] = std::sqrt(eta[c]);
+      }
+    r.estimate = std::sqrt(r.estimate);
+
+    // Sizes for as many elements as now (a like-for-like comparison with the run
+    // without remeshing), the mesh of the whole domain, the state on it.
+    afd::SizeFromErrorOptions sizing;
+    sizing.order          = run.degree;
+    sizing.target_n_cells = double(state.mesh.n_triangles());
+    sizing.h_min          = 0.1; // the springline corners are re-entrant: a stress singularity
+    sizing.h_max          = 3.0;
+    const afd::SizeFromErrorResult sizes = afd::size_from_error(afd::make_mixed_cell_mesh(state.mesh), eta, sizing);
+    r.predicted_cells                    = sizes.predicted_n_cells;
+    afd::DensityFieldOptions density;
+    density.gradation = in.density_options.gradation;
+    density.bounds    = in.domain.bounding_box();
+    Generation next_g = make_generation(
+      mesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, mesher, in);
+    StageState next = model_after(next_g, done, run);
+    r.area_old      = area(state.mesh, all_triangles(state.mesh));
+    r.area_new      = area(next.mesh, all_triangles(next.mesh));
+
+    dealii::Triangulation<2> tria;
+    afd::to_dealii(next.mesh, tria);
+    const afd::ElasticitySolver solver(tria, run.degree, &next.mesh);
+    r.n_triangles = next.mesh.n_triangles();
+    r.n_dofs      = solver.n_dofs();
+
+    // σ̃: the total stress at the new quadrature points, region by region.
+    const auto [new_points, new_regions] = flat_points(solver.quadrature_points(), next.mesh);
+    const std::vector<double> sigma =
+      afd::transfer_point_field_by_region(state.mesh, point_field(state.points, state.stress), new_points, new_regions, {run.degree});
+    afd::ElasticityProblem p = stage_problem(next_g, next, gamma);
+    i                        = 0;
+    for (const std::vector<afd::Point> &cell : solver.quadrature_points())
+      {
+        p.initial_stress.emplace_back();
+        for (std::size_t q = 0; q < cell.size(); ++q, ++i)
+          p.initial_stress.back().push_back({{sigma[3 * i], sigma[3 * i + 1], sigma[3 * i + 2]}});
+      }
+    next.displacement = transfer_displacement(state, next.mesh);
+
+    // Re-equilibration: K Δu = f − ∫ B^T σ̃ with the same fixities.
+    r.transferred                  = solver.equilibrium(p, p.initial_stress);
+    const afd::ElasticSolution sol = solver.solve(p);
+    r.residual_after               = sol.relative_residual;
+    r.reaction_total               = sol.reaction_total;
+    r.applied_total                = sol.applied_total;
+    const std::vector<afd::Point> du = node_displacements(solver, sol.displacement, next.mesh);
+    std::vector<double>           du_cell(next.mesh.n_triangles(), 0.0);
+    for (std::size_t v = 0; v < du.size(); ++v)
+      {
+        next.displacement[v] = next.displacement[v] + du[v];
+        r.du_max             = std::max(r.du_max, afd::norm(du[v]));
+        if (std::abs(next.mesh.points[v].y - surface) < 1e-9 * surface)
+          r.du_surface_max = std::max(r.du_surface_max, afd::norm(du[v]));
+      }
+    for (std::size_t t = 0; t < du_cell.size(); ++t)
+      for (int k = 0; k < 3; ++k)
+        du_cell[t] += afd::norm(du[next.mesh.triangles[3 * t + k]]) / 3;
+    next.stress  = sol.stress;
+    next.points  = solver.quadrature_points();
+    next.weights = solver.quadrature_weights();
+    const std::string base = base_name + "_remesh" + std::to_string(done) + "_";
+    write_stage_svg(next.mesh, {}, base + "mesh.svg",
+                    "remeshed after stage " + std::to_string(done) + ": " + std::to_string(r.n_triangles) +
+                      " triangles (was " + std::to_string(state.mesh.n_triangles()) + ")",
+                    "");
+    write_stage_svg(next.mesh, du_cell, base + "reequilibration.svg",
+                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done), "m");
+    g     = std::move(next_g);
+    state = std::move(next);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
+
+  int run_staged(const std::string &out_dir, const StagedRun &run)
+  {
+    afd::InputModel in = afd::read_json(run.input);
+    // The element order follows the solver's degree (as afdmesh --order does).
+    in.analysis.default_order = int(run.degree);
+    for (afd::MaterialSpec &m : in.analysis.materials)
+      m.order = int(run.degree);
+    std::map<int, double> gamma;
+    for (const afd::MaterialSpec &m : in.analysis.materials)
+      gamma[m.region] = unit_weight(m);
+
+    const auto               start        = std::chrono::steady_clock::now();
+    afd::DensityFieldOptions size_options = in.density_options;
+    size_options.bounds                   = in.domain.bounding_box();
+    const afd::Mesher mesher(in.domain);
+    Generation        g = make_generation(mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh, mesher, in);
+    const std::size_t n_stages = g.model.stages.size();
+    StageState        state    = model_after(g, 0, run);
+
+    double surface = -std::numeric_limits<double>::infinity();
+    for (const afd::Point &p : g.mesh.points)
+      surface = std::max(surface, p.y);
+
+    std::ofstream csv(out_dir + "/stages.csv");
+    csv << "stage,x,u_x,u_y,settlement\n" << std::setprecision(8);
+    std::ofstream remesh_csv;
+    if (run.remesh)
+      {
+        remesh_csv.open(out_dir + "/remesh.csv");
+        remesh_csv << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_surface_max,"
+                      "seconds\n"
+                   << std::setprecision(6);
+      }
+    std::ostringstream notes;
+    notes << std::setprecision(5) << run.name << " ground, " << g.mesh.n_triangles() << " triangles, degree "
+          << run.degree << (run.remesh ? ", remeshed between stages" : "") << "; stages: 0 in situ";
+    for (const afd::StageSet &set : g.model.stages)
+      notes << ", " << set.name << " (" << (set.action == afd::StageSpec::Action::construct ? "construct, " : "")
+            << set.elements.size() << " elements)";
+    notes << "\n";
+    int         failures = 0;
+    const auto  base     = out_dir + "/" + run.name;
+
+    for (unsigned stage = 0; stage <= n_stages; ++stage)
+      {
+        StageState         previous;
+        std::ostringstream set_note;
+        if (stage > 0)
+          {
+            // The stage set goes (or comes); check that exactly it does.
+            const afd::StageSet &set  = g.model.stages[stage - 1];
+            StageState           next = model_after(g, stage, run);
+            std::vector<bool>    was(g.mesh.n_triangles(), false), is(g.mesh.n_triangles(), false);
+            for (const afd::TriangleId t : state.full_triangle)
+              was[t] = true;
+            for (const afd::TriangleId t : next.full_triangle)
+              is[t] = true;
+            std::size_t n_removed = 0, n_added = 0;
+            for (std::size_t t = 0; t < was.size(); ++t)
+              n_removed += was[t] && !is[t], n_added += is[t] && !was[t];
+            const bool construct = set.action == afd::StageSpec::Action::construct;
+            const double d_area  = area(next.mesh, all_triangles(next.mesh)) - area(state.mesh, all_triangles(state.mesh));
+            set_note << std::setprecision(5) << "  " << (construct ? "adds " : "removes ")
+                  << (construct ? n_added : n_removed) << " elements of its set's " << set.elements.size()
+                  << " (and " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
+                  << "); area " << (d_area >= 0 ? "+" : "") << d_area << " m2, the set's " << area(g.mesh, set.elements)
+                  << "\n";
+            if ((construct ? n_added : n_removed) != set.elements.size() || (construct ? n_removed : n_added) != 0)
+              ++failures;
+            std::vector<afd::VertexId> local(g.mesh.n_vertices(), afd::invalid_index);
+            for (std::size_t v = 0; v < state.full_vertex.size(); ++v)
+              local[state.full_vertex[v]] = afd::VertexId(v);
+            for (std::size_t v = 0; v < next.full_vertex.size(); ++v)
+              if (local[next.full_vertex[v]] != afd::invalid_index)
+                next.displacement[v] = state.displacement[local[next.full_vertex[v]]];
+            previous = std::move(state);
+            state    = std::move(next);
+          }
+
+        dealii::Triangulation<2> tria;
+        afd::to_dealii(state.mesh, tria);
+        const afd::ElasticitySolver solver(tria, run.degree, &state.mesh);
+        afd::ElasticityProblem      p = stage_problem(g, state, gamma);
+        if (stage == 0)
+          p.initial_stress = afd::initial_stress_from(
+            solver, [&](afd::Point x) { return afd::Stress(in.analysis.initial_stress.at(x)); });
+        else
+          {
+            // Kept cells: the same quadrature, matched point by point within each cell
+            // (the cell's vertex order, hence its point order, may differ on the new
+            // mesh). Added cells: stress-free.
+            std::vector<afd::Index> old_cell(g.mesh.n_triangles(), afd::invalid_index);
+            for (std::size_t c = 0; c < previous.full_triangle.size(); ++c)
+              old_cell[previous.full_triangle[c]] = afd::Index(c);
+            p.initial_stress.resize(state.mesh.n_triangles());
+            for (std::size_t c = 0; c < state.mesh.n_triangles(); ++c)
+              for (const afd::Point &x : solver.quadrature_points()[c])
+                {
+                  const afd::Index o = old_cell[state.full_triangle[c]];
+                  if (o == afd::invalid_index)
+                    {
+                      p.initial_stress[c].push_back({{0, 0, 0}});
+                      continue;
+                    }
+                  std::size_t best = 0;
+                  for (std::size_t q = 1; q < previous.points[o].size(); ++q)
+                    if (afd::norm(previous.points[o][q] - x) < afd::norm(previous.points[o][best] - x))
+                      best = q;
+                  p.initial_stress[c].push_back(previous.stress[o][best]);
+                }
+          }
+        const afd::EquilibriumReport before = solver.equilibrium(p, p.initial_stress);
+        std::ostringstream           gravity_note;
+        if (stage == 0)
+          {
+            // How well the geostatic σ0 balances gravity alone (no strip load).
+            afd::ElasticityProblem gravity_only = p;
+            std::fill(gravity_only.nodal_forces.begin(), gravity_only.nodal_forces.end(), afd::Point{0, 0});
+            const afd::EquilibriumReport gr = solver.equilibrium(gravity_only, p.initial_stress);
+            gravity_note << std::setprecision(5) << "  geostatic stress against gravity alone: relative residual "
+                         << gr.relative_residual << "\n";
+          }
+        const afd::ElasticSolution    sol = solver.solve(p);
+        const std::vector<afd::Point> du  = node_displacements(solver, sol.displacement, state.mesh);
+        std::vector<std::vector<afd::Stress>> increment = sol.stress;
+        for (std::size_t c = 0; c < increment.size(); ++c)
+          for (std::size_t q = 0; q < increment[c].size(); ++q)
+            for (int k = 0; k < 3; ++k)
+              increment[c][q][k] -= p.initial_stress[c][q][k];
+        state.stress  = sol.stress;
+        state.points  = solver.quadrature_points();
+        state.weights = solver.quadrature_weights();
+        double du_max = 0;
+        for (const afd::Point &d : du)
+          du_max = std::max(du_max, afd::norm(d));
+        if (stage == 0)
+          state.displacement.assign(state.mesh.n_vertices(), afd::Point{0, 0}); // reset: the survey's zero
+        else
+          for (std::size_t v = 0; v < du.size(); ++v)
+            state.displacement[v] = state.displacement[v] + du[v];
+
+        // The surface trough, and the balance of the supports against the loads.
+        std::vector<std::pair<double, afd::Point>> trough;
+        for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
+          if (std::abs(state.mesh.points[v].y - surface) < 1e-9 * surface)
+            trough.emplace_back(state.mesh.points[v].x, state.displacement[v]);
+        std::sort(trough.begin(), trough.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
+        double max_settlement = 0, x_max = 0;
+        for (const auto &[x, u] : trough)
+          {
+            if (stage > 0)
+              csv << stage << ',' << x << ',' << u.x << ',' << u.y << ',' << -u.y << '\n';
+            if (-u.y > max_settlement)
+              max_settlement = -u.y, x_max = x;
+          }
+        const afd::Point imbalance = sol.reaction_total + sol.applied_total;
+        const double     balance   = afd::norm(imbalance) / afd::norm(sol.applied_total);
+        if (!(balance < 1e-8))
+          ++failures;
+        const std::string label = stage == 0 ? "in situ" : g.model.stages[stage - 1].name;
+        notes << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles() << " triangles, "
+              << solver.n_dofs() << " dofs\n"
+              << set_note.str() << gravity_note.str() << "  before the solve: relative residual " << before.relative_residual
+              << " (|r| " << before.residual_norm << " kN/m against |f| " << before.load_norm << ")\n"
+              << "  after: relative residual " << sol.relative_residual << "; applied (" << sol.applied_total.x
+              << ", " << sol.applied_total.y << ") kN/m, reactions (" << sol.reaction_total.x << ", "
+              << sol.reaction_total.y << "), |sum| / |applied| = " << balance << "\n"
+              << "  largest displacement of the solve " << du_max << " m" << (stage == 0 ? " (reset to zero)" : "")
+              << "; surface: " << trough.size() << " nodes, max settlement " << max_settlement << " m at x = " << x_max
+              << "\n";
+        std::cout << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles()
+                  << " triangles, max settlement " << max_settlement << " m at x = " << x_max << ", reaction balance "
+                  << balance << std::endl;
+        write_stage_pictures(state, stage == 0 ? du : state.displacement, stage, label, base);
+
+        if (run.remesh && stage >= 1 && stage < n_stages)
+          {
+            const RemeshReport r = remesh(mesher, in, run, gamma, stage, increment, surface, g, state, base);
+            const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
+            if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8))
+              ++failures;
+            double settlement = 0;
+            for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
+              if (std::abs(state.mesh.points[v].y - surface) < 1e-9 * surface)
+                settlement = std::max(settlement, -state.displacement[v].y);
+            remesh_csv << stage << ',' << r.n_triangles << ',' << r.n_dofs << ',' << r.estimate << ','
+                       << r.transferred.relative_residual << ',' << r.residual_after << ',' << r.du_max << ','
+                       << r.du_surface_max << ',' << r.seconds << '\n';
+            notes << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm of the increment), "
+                  << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
+                  << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2\n"
+                  << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "
+                  << r.transferred.residual_norm << " kN/m against |f| " << r.transferred.load_norm << ")\n"
+                  << "  re-equilibrated: relative residual " << r.residual_after << ", |sum of reactions + applied| / |applied| = "
+                  << balance_r << "; |du| up to " << r.du_max << " m, at the surface " << r.du_surface_max
+                  << " m; max settlement now " << settlement << " m; " << r.seconds << " s\n";
+            std::cout << "remesh after stage " << stage << ": " << r.n_triangles << " triangles, transferred residual "
+                      << r.transferred.relative_residual << ", after " << r.residual_after << ", |du| max " << r.du_max
+                      << std::endl;
+          }
+      }
+    notes << "total " << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
+    std::ofstream(out_dir + "/stages.txt") << notes.str();
+    std::cout << notes.str();
+    return failures == 0 ? 0 : 1;
+  }
 } // namespace
 
-int run_layered(const std::string &out_dir, unsigned degree)
+int run_layered(const std::string &out_dir, unsigned degree, bool remesh)
 {
-  afd::InputModel in = afd::read_json(AFD_LAYERED_TUNNEL_INPUT);
-  // The element order follows the solver's degree (as afdmesh --order does).
-  in.analysis.default_order = int(degree);
-  for (afd::MaterialSpec &m : in.analysis.materials)
-    m.order = int(degree);
-  std::map<int, double> gamma;
-  for (const afd::MaterialSpec &m : in.analysis.materials)
-    gamma[m.region] = unit_weight(m);
+  return run_staged(out_dir, {AFD_LAYERED_TUNNEL_INPUT, "layered", degree, remesh, {}});
+}
 
-  afd::DensityFieldOptions size_options = in.density_options;
-  size_options.bounds                   = in.domain.bounding_box();
-  const afd::Mesher mesher(in.domain);
-  StageState        state;
-  state.mesh = mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh;
-  afd::make_higher_order(state.mesh, mesher.domain(), in.analysis);
-  const afd::AnalysisModel     model = afd::interpolate_analysis(state.mesh, mesher.domain(), in.analysis);
-  const afd::ElasticityProblem full  = afd::problem_from_analysis(in.analysis, model);
-  const afd::Mesh              full_mesh = state.mesh;
-  for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
-    state.full_vertex.push_back(afd::VertexId(v));
-  for (std::size_t t = 0; t < state.mesh.n_triangles(); ++t)
-    state.full_triangle.push_back(afd::TriangleId(t));
-
-  double surface = -std::numeric_limits<double>::infinity();
-  for (const afd::Point &p : state.mesh.points)
-    surface = std::max(surface, p.y);
-
-  std::ofstream csv(out_dir + "/stages.csv");
-  csv << "stage,x,u_x,u_y,settlement\n" << std::setprecision(8);
-  std::ostringstream notes;
-  notes << std::setprecision(5) << "layered ground, " << state.mesh.n_triangles() << " triangles, degree " << degree
-        << "; stages: 0 in situ";
-  for (const afd::StageSet &set : model.stages)
-    notes << ", " << set.name << " (" << set.elements.size() << " elements)";
-  notes << "\n";
-  int failures = 0;
-
-  for (unsigned stage = 0; stage <= model.stages.size(); ++stage)
-    {
-      std::vector<std::vector<afd::Stress>> carried;
-      if (stage > 0)
-        {
-          // Remove the stage set's elements; the others keep their stress point by point.
-          const afd::StageSet &set = model.stages[stage - 1];
-          std::vector<bool>    in_set(full_mesh.n_triangles(), false), remove(state.mesh.n_triangles(), false);
-          for (afd::TriangleId t : set.elements)
-            in_set[t] = true;
-          std::size_t n_removed = 0;
-          for (std::size_t t = 0; t < remove.size(); ++t)
-            if (in_set[state.full_triangle[t]])
-              remove[t] = true, ++n_removed;
-          if (n_removed != set.elements.size())
-            {
-              notes << "  stage " << stage << ": only " << n_removed << " of the stage set's " << set.elements.size()
-                    << " elements are still there\n";
-              ++failures;
-            }
-          const afd::MeshSubset sub = afd::remove_cells(state.mesh, remove);
-          StageState            next;
-          next.mesh = sub.mesh;
-          next.full_vertex.assign(sub.mesh.n_vertices(), afd::invalid_index);
-          next.displacement.assign(sub.mesh.n_vertices(), afd::Point{0, 0});
-          for (std::size_t v = 0; v < sub.vertex_map.size(); ++v)
-            if (sub.vertex_map[v] != afd::invalid_index)
-              {
-                next.full_vertex[sub.vertex_map[v]]  = state.full_vertex[v];
-                next.displacement[sub.vertex_map[v]] = state.displacement[v];
-              }
-          for (afd::TriangleId t : sub.triangle_origin)
-            {
-              next.full_triangle.push_back(state.full_triangle[t]);
-              carried.push_back(state.stress[t]);
-              next.points.push_back(state.points[t]);
-            }
-          state = std::move(next);
-        }
-
-      dealii::Triangulation<2> tria;
-      afd::to_dealii(state.mesh, tria);
-      const afd::ElasticitySolver solver(tria, degree, &state.mesh);
-      afd::ElasticityProblem      p = stage_problem(full, state, gamma, full_mesh.n_vertices());
-      if (stage == 0)
-        p.initial_stress = afd::initial_stress_from(
-          solver, [&](afd::Point x) { return afd::Stress(in.analysis.initial_stress.at(x)); });
-      else
-        {
-          // Same cells, same quadrature: match the points within each cell (the cell's
-          // vertex order, hence its point order, may differ on the new mesh).
-          p.initial_stress.resize(carried.size());
-          for (std::size_t c = 0; c < carried.size(); ++c)
-            for (const afd::Point &x : solver.quadrature_points()[c])
-              {
-                std::size_t best = 0;
-                for (std::size_t q = 1; q < state.points[c].size(); ++q)
-                  if (afd::norm(state.points[c][q] - x) < afd::norm(state.points[c][best] - x))
-                    best = q;
-                p.initial_stress[c].push_back(carried[c][best]);
-              }
-        }
-      const afd::EquilibriumReport before = solver.equilibrium(p, p.initial_stress);
-      std::ostringstream           gravity_note;
-      if (stage == 0)
-        {
-          // How well the geostatic σ0 balances gravity alone (no strip load).
-          afd::ElasticityProblem gravity_only = p;
-          afd::ElasticityProblem no_loads     = full;
-          std::fill(no_loads.nodal_forces.begin(), no_loads.nodal_forces.end(), afd::Point{0, 0});
-          gravity_only.nodal_forces = stage_problem(no_loads, state, gamma, full_mesh.n_vertices()).nodal_forces;
-          const afd::EquilibriumReport g = solver.equilibrium(gravity_only, p.initial_stress);
-          gravity_note << std::setprecision(5) << "  geostatic stress against gravity alone: relative residual "
-                       << g.relative_residual << "\n";
-        }
-      const afd::ElasticSolution   sol    = solver.solve(p);
-      const std::vector<afd::Point> du    = node_displacements(solver, sol.displacement, state.mesh);
-      state.stress = sol.stress;
-      state.points = solver.quadrature_points();
-      double du_max = 0;
-      for (const afd::Point &d : du)
-        du_max = std::max(du_max, afd::norm(d));
-      if (stage == 0)
-        state.displacement.assign(state.mesh.n_vertices(), afd::Point{0, 0}); // reset: the survey's zero
-      else
-        for (std::size_t v = 0; v < du.size(); ++v)
-          state.displacement[v] = state.displacement[v] + du[v];
-
-      // The surface trough, and the balance of the supports against the loads.
-      std::vector<std::pair<double, afd::Point>> trough;
-      for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
-        if (std::abs(state.mesh.points[v].y - surface) < 1e-9 * surface)
-          trough.emplace_back(state.mesh.points[v].x, state.displacement[v]);
-      std::sort(trough.begin(), trough.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
-      double max_settlement = 0, x_max = 0;
-      for (const auto &[x, u] : trough)
-        {
-          if (stage > 0)
-            csv << stage << ',' << x << ',' << u.x << ',' << u.y << ',' << -u.y << '\n';
-          if (-u.y > max_settlement)
-            max_settlement = -u.y, x_max = x;
-        }
-      const afd::Point imbalance = sol.reaction_total + sol.applied_total;
-      const double     balance   = afd::norm(imbalance) / afd::norm(sol.applied_total);
-      if (!(balance < 1e-8))
-        ++failures;
-      const std::string label = stage == 0 ? "in situ" : model.stages[stage - 1].name;
-      notes << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles() << " triangles, "
-            << solver.n_dofs() << " dofs\n"
-            << gravity_note.str() << "  before the solve: relative residual " << before.relative_residual << " (|r| " << before.residual_norm
-            << " kN/m against |f| " << before.load_norm << ")\n"
-            << "  after: relative residual " << sol.relative_residual << "; applied (" << sol.applied_total.x << ", "
-            << sol.applied_total.y << ") kN/m, reactions (" << sol.reaction_total.x << ", " << sol.reaction_total.y
-            << "), |sum| / |applied| = " << balance << "\n"
-            << "  largest displacement of the solve " << du_max << " m"
-            << (stage == 0 ? " (reset to zero)" : "") << "; surface: " << trough.size() << " nodes, max settlement "
-            << max_settlement << " m at x = " << x_max << "\n";
-      std::cout << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles() << " triangles, max settlement "
-                << max_settlement << " m at x = " << x_max << ", reaction balance " << balance << std::endl;
-      write_stage_pictures(state, stage == 0 ? du : state.displacement, stage, label, out_dir);
-    }
-  std::ofstream(out_dir + "/stages.txt") << notes.str();
-  std::cout << notes.str();
-  return failures == 0 ? 0 : 1;
+int run_lined(const std::string &out_dir, unsigned degree, bool remesh)
+{
+  // The crown lining (stage index 1) and the invert lining (3) are of the lining's
+  // material, region 4 of lined_tunnel.json (a region no loop has: its elements are
+  // the clay the heading and bench removed).
+  return run_staged(out_dir, {AFD_LINED_TUNNEL_INPUT, "lined", degree, remesh, {{1, 4}, {3, 4}}});
 }

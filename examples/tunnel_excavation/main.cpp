@@ -28,7 +28,8 @@
 /// DIR/closed_form.txt (equilibrium and reaction figures), DIR/mesh.svg.
 ///
 /// Scenarios are functions `int run_<name>(const Options &)` registered in
-/// `scenarios()`: a further one (layered ground, several stages) adds its own.
+/// `scenarios()`; the staged ones in layered ground (`layered`, `lined`) are in
+/// layered.cpp.
 
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
@@ -52,8 +53,11 @@
 #include <vector>
 
 /// Scenario `layered` (layered.cpp): the layered ground of examples/analysis_tunnel,
-/// excavated in two stages.
-int run_layered(const std::string &out_dir, unsigned degree);
+/// excavated in two stages; `remesh`: adaptive remeshing between the stages.
+int run_layered(const std::string &out_dir, unsigned degree, bool remesh);
+/// Scenario `lined` (layered.cpp): the same tunnel with a lining built in two
+/// construct stages.
+int run_lined(const std::string &out_dir, unsigned degree, bool remesh);
 
 namespace
 {
@@ -64,6 +68,7 @@ namespace
     unsigned    cycles  = 5;
     unsigned    degree  = 2;
     double      half_width = 20.0; ///< of the modelled quadrant, in tunnel radii
+    bool        remesh     = false; ///< staged scenarios: adaptive remeshing between stages
   };
 
   // --- tools for any scenario ----------------------------------------------------------
@@ -252,7 +257,8 @@ namespace
   {
     static const std::map<std::string, std::function<int(const Options &)>> all = {
       {"closed_form", run_closed_form},
-      {"layered", [](const Options &o) { return run_layered(o.out_dir, o.degree); }}};
+      {"layered", [](const Options &o) { return run_layered(o.out_dir, o.degree, o.remesh); }},
+      {"lined", [](const Options &o) { return run_lined(o.out_dir, o.degree, o.remesh); }}};
     return all;
   }
 } // namespace
@@ -275,9 +281,12 @@ int main(int argc, char **argv)
         opt.half_width = std::stod(argv[++i]);
       else if (arg == "--degree" && i + 1 < argc)
         opt.degree = unsigned(std::stoul(argv[++i]));
+      else if (arg == "--remesh")
+        opt.remesh = true;
       else
         {
           std::cerr << "usage: tunnel_excavation [--out DIR] [--scenario NAME] [--cycles N] [--degree 1|2]\n                         [--half-width L (quadrant size in tunnel radii, default 20)]\n"
+                       "                         [--remesh (layered, lined: adaptive remeshing between stages)]\n"
                        "scenarios:";
           for (const auto &[name, run] : scenarios())
             std::cerr << ' ' << name;

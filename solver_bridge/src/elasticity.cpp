@@ -54,6 +54,13 @@ namespace afd
       return t;
     }
 
+    dealii::Tensor<1, 2> tensor1(const Point &p)
+    {
+      dealii::Tensor<1, 2> t;
+      t[0] = p.x, t[1] = p.y;
+      return t;
+    }
+
     /// A constant displacement for interpolate_boundary_values.
     class ConstantVector : public dealii::Function<2>
     {
@@ -281,9 +288,9 @@ namespace afd
     const global_dof_index n = dof_handler_.n_dofs();
     dealii::Vector<double> internal(n), applied(n);
 
-    // Internal forces ∫ B^T σ.
+    // Internal forces ∫ B^T σ, and the body forces ∫ N^T b with them.
     dealii::hp::FEValues<2>                   hp_values(mapping_, fe_, quadrature_,
-                                      dealii::update_gradients | dealii::update_JxW_values);
+                                      dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
     const dealii::FEValuesExtractors::Vector  u(0);
     std::vector<global_dof_index>             dofs;
     for (const auto &cell : dof_handler_.active_cell_iterators())
@@ -296,11 +303,15 @@ namespace afd
                            " has the wrong number of quadrature points");
         dofs.resize(fv.dofs_per_cell);
         cell->get_dof_indices(dofs);
+        const auto body = problem.body_forces.find(int(cell->material_id()));
         for (const unsigned q : fv.quadrature_point_indices())
           {
             const auto sigma = tensor(s[q]);
             for (unsigned i = 0; i < fv.dofs_per_cell; ++i)
               internal[dofs[i]] += (fv[u].symmetric_gradient(i, q) * sigma) * fv.JxW(q);
+            if (body != problem.body_forces.end())
+              for (unsigned i = 0; i < fv.dofs_per_cell; ++i)
+                applied[dofs[i]] += (fv[u].value(i, q) * tensor1(body->second)) * fv.JxW(q);
           }
       }
 
@@ -389,7 +400,8 @@ namespace afd
     dealii::SparseMatrix<double> matrix(pattern);
     dealii::Vector<double>       rhs(n);
 
-    dealii::hp::FEValues<2> hp_values(mapping_, fe_, quadrature_, dealii::update_gradients | dealii::update_JxW_values);
+    dealii::hp::FEValues<2> hp_values(mapping_, fe_, quadrature_,
+                                      dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
     dealii::hp::FEFaceValues<2> hp_face(mapping_, fe_, face_quadrature_,
                                         dealii::update_values | dealii::update_quadrature_points |
                                           dealii::update_normal_vectors | dealii::update_JxW_values);
@@ -409,8 +421,12 @@ namespace afd
         cell_rhs.reinit(nd);
         eps.resize(nd);
         const auto *sigma0 = problem.initial_stress.empty() ? nullptr : &problem.initial_stress[cell->active_cell_index()];
+        const auto  body   = problem.body_forces.find(int(cell->material_id()));
         for (const unsigned q : fv.quadrature_point_indices())
           {
+            if (body != problem.body_forces.end())
+              for (unsigned i = 0; i < nd; ++i)
+                cell_rhs(i) += (fv[u].value(i, q) * tensor1(body->second)) * fv.JxW(q);
             for (unsigned i = 0; i < nd; ++i)
               eps[i] = fv[u].symmetric_gradient(i, q);
             for (unsigned i = 0; i < nd; ++i)

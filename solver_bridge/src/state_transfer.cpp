@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -287,6 +288,82 @@ namespace afd
         recovery.evaluate(loc, new_points[i], &out[i * nc]);
       }
     return out;
+  }
+
+  std::vector<double> transfer_point_field_by_region(const Mesh                 &old_mesh,
+                                                     const CellPointField       &old_field,
+                                                     const std::vector<Point>   &new_points,
+                                                     const std::vector<int>     &new_point_region,
+                                                     const PatchRecoveryOptions &options)
+  {
+    if (new_point_region.size() != new_points.size())
+      throw InputError("transfer_point_field_by_region: " + std::to_string(new_point_region.size()) + " regions for " +
+                       std::to_string(new_points.size()) + " points");
+    const std::size_t n_tri = old_mesh.n_triangles(), n_quad = old_mesh.n_quads();
+    if (old_field.n_cells() != n_tri + n_quad)
+      throw InputError("transfer_point_field_by_region: the field has " + std::to_string(old_field.n_cells()) +
+                       " cells, the mesh " + std::to_string(n_tri + n_quad));
+    auto region_of = [&](std::size_t c) {
+      return c < n_tri ? (old_mesh.triangle_region.empty() ? 0 : old_mesh.triangle_region[c])
+                       : (old_mesh.quad_region.empty() ? 0 : old_mesh.quad_region[c - n_tri]);
+    };
+    std::vector<int> regions = new_point_region;
+    std::sort(regions.begin(), regions.end());
+    regions.erase(std::unique(regions.begin(), regions.end()), regions.end());
+    const unsigned      nc = old_field.n_components;
+    std::vector<double> out(new_points.size() * nc);
+    for (const int r : regions)
+      {
+        // The old cells of region r as a mesh of their own, and their samples.
+        std::vector<bool> drop_tri(n_tri), drop_quad(n_quad);
+        bool              any = false;
+        for (std::size_t c = 0; c < n_tri + n_quad; ++c)
+          {
+            const bool keep = region_of(c) == r;
+            any             = any || keep;
+            (c < n_tri ? drop_tri[c] : drop_quad[c - n_tri]) = !keep;
+          }
+        if (!any)
+          throw InputError("transfer_point_field_by_region: region " + std::to_string(r) + " has new points but no old cell");
+        const MeshSubset sub = remove_cells(old_mesh, drop_tri, drop_quad);
+        CellPointField   field;
+        field.n_components = nc;
+        auto add = [&](std::size_t c) {
+          const Index b = old_field.offsets[c], e = old_field.offsets[c + 1];
+          field.add_cell({old_field.points.begin() + b, old_field.points.begin() + e},
+                         {old_field.values.begin() + std::ptrdiff_t(nc) * b, old_field.values.begin() + std::ptrdiff_t(nc) * e});
+        };
+        for (const TriangleId t : sub.triangle_origin)
+          add(t);
+        for (const Index q : sub.quad_origin)
+          add(n_tri + q);
+        std::vector<Point>       points;
+        std::vector<std::size_t> where;
+        for (std::size_t i = 0; i < new_points.size(); ++i)
+          if (new_point_region[i] == r)
+            points.push_back(new_points[i]), where.push_back(i);
+        const std::vector<double> values = transfer_point_field(sub.mesh, field, points, options);
+        for (std::size_t i = 0; i < where.size(); ++i)
+          std::copy_n(values.begin() + std::ptrdiff_t(nc * i), nc, out.begin() + std::ptrdiff_t(nc * where[i]));
+      }
+    return out;
+  }
+
+  std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles, std::size_t n_done)
+  {
+    std::vector<bool> in(n_triangles, true), seen(n_triangles, false);
+    for (const StageSet &s : stages) // void from the start: first named by a construct stage
+      for (const TriangleId t : s.elements)
+        {
+          assert(t < n_triangles);
+          if (!seen[t])
+            in[t] = s.action == StageSpec::Action::excavate;
+          seen[t] = true;
+        }
+    for (std::size_t k = 0; k < std::min(n_done, stages.size()); ++k)
+      for (const TriangleId t : stages[k].elements)
+        in[t] = stages[k].action == StageSpec::Action::construct;
+    return in;
   }
 
   MeshSubset remove_cells(const Mesh &mesh, const std::vector<bool> &remove_triangle, const std::vector<bool> &remove_quad)

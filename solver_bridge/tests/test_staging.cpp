@@ -1,8 +1,11 @@
 /// @file test_staging.cpp
-/// Staged excavation as examples/tunnel_excavation's `layered` scenario does it:
-/// stage sets removed from the mesh with their stress carried cell by cell, one solve
-/// per stage. Checks that each stage removes exactly the elements of its set and
-/// that the supports balance the applied loads after every stage.
+/// Staged excavation and construction as examples/tunnel_excavation's `layered` and
+/// `lined` scenarios do it: stage sets removed from (or added to) the mesh with the
+/// stress carried cell by cell, one solve per stage, and a remesh between stages with
+/// the stress transferred and re-equilibrated. Checks that each stage removes or adds
+/// exactly the elements of its set, that added elements come in stress-free, that the
+/// supports balance the applied loads (gravity included) after every stage, and that
+/// a remesh leaves a state in equilibrium on which the next stage's set is exact.
 
 #include <afd/analysis.h>
 #include <afd/io.h>
@@ -17,18 +20,144 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 
 using namespace afd;
 
 namespace
 {
-  double area(const Mesh &m)
+  double area(const Mesh &m, const std::vector<TriangleId> &triangles)
   {
     double a = 0;
-    for (std::size_t t = 0; t < m.n_triangles(); ++t)
-      a += 0.5 * cross(m.vertex(TriangleId(t), 1) - m.vertex(TriangleId(t), 0),
-                       m.vertex(TriangleId(t), 2) - m.vertex(TriangleId(t), 0));
+    for (const TriangleId t : triangles)
+      a += 0.5 * cross(m.vertex(t, 1) - m.vertex(t, 0), m.vertex(t, 2) - m.vertex(t, 0));
     return a;
+  }
+
+  double area(const Mesh &m)
+  {
+    std::vector<TriangleId> all(m.n_triangles());
+    for (std::size_t t = 0; t < all.size(); ++t)
+      all[t] = TriangleId(t);
+    return area(m, all);
+  }
+
+  /// The block of the tests: 10 × 8, fixed base, rollers on the sides, 5 kN/m on the
+  /// top over 4 ≤ x ≤ 6, two 2 × 1 stages one above the other (straight outlines:
+  /// areas are exact); `extra` adds keys to the input.
+  std::string block_input(const std::string &extra = "")
+  {
+    return R"({
+    "format": "afdmesh", "version": 1,
+    "loops": [ { "region": 1, "points": [[0, 0], [10, 0], [10, 8], [6, 8], [4, 8], [0, 8]],
+                 "markers": [1, 2, 3, 5, 3, 2] } ],
+    "materials": [ { "region": 1, "order": 2, "properties": { "E": 1000, "nu": 0.3 } } ],
+    "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" } ],
+    "loads": [ { "marker": 5, "traction": [0, -5] } ],
+    )" + extra + R"(
+    "stages": [ { "name": "upper", "points": [[4, 4], [6, 4], [6, 5], [4, 5]] },
+                { "name": "lower", "points": [[4, 3], [6, 3], [6, 4], [4, 4]] } ] })";
+  }
+
+  /// One mesh of the whole domain (void stage regions included) and its analysis model.
+  struct Generation
+  {
+    Mesh              mesh;
+    AnalysisModel     model;
+    ElasticityProblem problem;
+  };
+
+  Generation make_generation(const Mesher &mesher, const InputModel &in, double h)
+  {
+    Generation g;
+    g.mesh = mesher.generate(UniformSizeField(h)).mesh;
+    make_higher_order(g.mesh, mesher.domain(), in.analysis);
+    g.model   = interpolate_analysis(g.mesh, mesher.domain(), in.analysis);
+    g.problem = problem_from_analysis(in.analysis, g.model);
+    return g;
+  }
+
+  /// The elements in the model after n_done stages; `region_of_stage` gives the
+  /// material of what a construct stage adds (by stage index).
+  MeshSubset model_after(const Generation &g, std::size_t n_done, const std::map<std::size_t, int> &region_of_stage = {})
+  {
+    const std::vector<bool> in = in_model_after(g.model.stages, g.mesh.n_triangles(), n_done);
+    std::vector<bool>       drop(in.size());
+    for (std::size_t t = 0; t < in.size(); ++t)
+      drop[t] = !in[t];
+    Mesh mesh = g.mesh;
+    for (const auto &[k, region] : region_of_stage)
+      if (k < n_done)
+        for (const TriangleId t : g.model.stages[k].elements)
+          mesh.triangle_region[t] = region;
+    return remove_cells(mesh, drop);
+  }
+
+  /// Fixities and loads of the generation renumbered to a subset, gravity as body force.
+  ElasticityProblem subset_problem(const Generation &g, const MeshSubset &sub, const std::map<int, double> &gamma)
+  {
+    ElasticityProblem p;
+    p.materials = g.problem.materials;
+    for (const NodalFixity &f : g.problem.nodal_fixities)
+      if (sub.vertex_map[f.node] != invalid_index)
+        p.nodal_fixities.push_back({sub.vertex_map[f.node], f.components, f.value});
+    p.nodal_forces.assign(sub.mesh.n_vertices(), Point{0, 0});
+    for (std::size_t v = 0; v < g.problem.nodal_forces.size(); ++v)
+      if (sub.vertex_map[v] != invalid_index)
+        p.nodal_forces[sub.vertex_map[v]] = g.problem.nodal_forces[v];
+    for (const auto &[region, w] : gamma)
+      p.body_forces[region] = Point{0, -w};
+    return p;
+  }
+
+  /// The stress of the cells of `from` that `to` keeps (same generation, matched
+  /// point by point), zero in the cells it adds; `added` flags those cells.
+  std::vector<std::vector<Stress>> carry_stress(const MeshSubset &from, const std::vector<std::vector<Stress>> &stress,
+                                                const std::vector<std::vector<Point>> &points, const MeshSubset &to,
+                                                const ElasticitySolver &solver, std::size_t n_full,
+                                                std::vector<bool> &added)
+  {
+    std::vector<Index> old_cell(n_full, invalid_index);
+    for (std::size_t c = 0; c < from.triangle_origin.size(); ++c)
+      old_cell[from.triangle_origin[c]] = Index(c);
+    std::vector<std::vector<Stress>> out(to.mesh.n_triangles());
+    added.assign(out.size(), false);
+    for (std::size_t c = 0; c < out.size(); ++c)
+      {
+        const Index o = old_cell[to.triangle_origin[c]];
+        added[c]      = o == invalid_index;
+        for (const Point &x : solver.quadrature_points()[c])
+          {
+            if (added[c])
+              {
+                out[c].push_back({{0, 0, 0}});
+                continue;
+              }
+            std::size_t best = 0;
+            for (std::size_t q = 1; q < points[o].size(); ++q)
+              if (norm(points[o][q] - x) < norm(points[o][best] - x))
+                best = q;
+            EXPECT_LT(norm(points[o][best] - x), 1e-12); // the same cell, the same points
+            out[c].push_back(stress[o][best]);
+          }
+      }
+    return out;
+  }
+
+  /// A CellPointField of stresses at quadrature points.
+  CellPointField stress_field(const std::vector<std::vector<Point>> &points, const std::vector<std::vector<Stress>> &stress)
+  {
+    CellPointField f;
+    f.n_components = 3;
+    for (std::size_t c = 0; c < points.size(); ++c)
+      {
+        std::vector<double> v;
+        for (const Stress &s : stress[c])
+          v.insert(v.end(), s.begin(), s.end());
+        f.add_cell(points[c], v);
+      }
+    return f;
   }
 } // namespace
 
@@ -36,15 +165,7 @@ TEST(Staging, StageSetsRemovedAsDeclaredAndReactionsBalance)
 {
   // A block under hydrostatic in-situ stress and a load on part of its top; two
   // rectangular stages one above the other (straight outlines: areas are exact).
-  const InputModel in = read_json_string(R"({
-    "format": "afdmesh", "version": 1,
-    "loops": [ { "region": 1, "points": [[0, 0], [10, 0], [10, 8], [6, 8], [4, 8], [0, 8]],
-                 "markers": [1, 2, 3, 5, 3, 2] } ],
-    "materials": [ { "region": 1, "order": 2, "properties": { "E": 1000, "nu": 0.3 } } ],
-    "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" } ],
-    "loads": [ { "marker": 5, "traction": [0, -5] } ],
-    "stages": [ { "name": "upper", "points": [[4, 4], [6, 4], [6, 5], [4, 5]] },
-                { "name": "lower", "points": [[4, 3], [6, 3], [6, 4], [4, 4]] } ] })");
+  const InputModel in = read_json_string(block_input());
   const Mesher mesher(in.domain);
   Mesh         mesh = mesher.generate(UniformSizeField(0.4)).mesh;
   make_higher_order(mesh, mesher.domain(), in.analysis);
@@ -133,7 +254,9 @@ TEST(Staging, StageSetsRemovedAsDeclaredAndReactionsBalance)
               }
           }
       if (stage > 0) // the new free boundary is loaded by the stress of the removed ground
-        EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-3) << stage;
+        {
+          EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-3) << stage;
+        }
       const ElasticSolution s = solver.solve(p);
       EXPECT_NEAR(s.applied_total.y, -10.0, 1e-12) << stage; // 5 kN/m over 2 m, on every stage
       EXPECT_LT(norm(s.reaction_total + s.applied_total), 1e-9 * norm(s.applied_total)) << stage;
@@ -141,4 +264,220 @@ TEST(Staging, StageSetsRemovedAsDeclaredAndReactionsBalance)
       stress = s.stress;
       points = solver.quadrature_points();
     }
+}
+
+namespace
+{
+  /// A block with gravity and its geostatic stress, a load on part of its top, and an
+  /// embankment (region 2) on another part that no stage but its own has: void until
+  /// the construct stage "embankment" adds it. Stage "cavity" excavates a 2 × 1
+  /// rectangle, "backfill" fills its lower half again (with material 3, see
+  /// backfill_material).
+  const char *construct_input = R"({
+    "format": "afdmesh", "version": 1,
+    "loops": [ { "region": 1, "points": [[0, 0], [10, 0], [10, 8], [8, 8], [6, 8], [4, 8], [0, 8]],
+                 "markers": [1, 2, 3, 5, 3, 3, 2] },
+               { "region": 2, "points": [[4, 8], [6, 8], [6, 9], [4, 9]], "markers": [3, 4, 4, 4] } ],
+    "materials": [ { "region": 1, "order": 2, "properties": { "E": 1000, "nu": 0.3 } },
+                   { "region": 2, "order": 2, "properties": { "E": 500, "nu": 0.3 } },
+                   { "region": 3, "order": 2, "properties": { "E": 200, "nu": 0.25 } } ],
+    "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" } ],
+    "loads": [ { "marker": 5, "traction": [0, -5] } ],
+    "initial_stress": { "geostatic": { "surface": 8, "layers": [ { "top": 8, "gamma": 20, "K0": 0.5 } ] } },
+    "stages": [ { "name": "cavity", "points": [[4, 4], [6, 4], [6, 4.5], [6, 5], [4, 5], [4, 4.5]] },
+                { "name": "backfill", "action": "construct", "points": [[4, 4], [6, 4], [6, 4.5], [4, 4.5]] },
+                { "name": "embankment", "action": "construct", "points": [[4, 8], [6, 8], [6, 9], [4, 9]] } ] })";
+
+  const std::map<int, double> block_gamma{{1, 20.0}, {2, 18.0}, {3, 16.0}};
+
+  /// γ A summed over the cells: the weight the body forces must add up to.
+  double weight(const Mesh &m, const std::map<int, double> &gamma)
+  {
+    double w = 0;
+    for (std::size_t t = 0; t < m.n_triangles(); ++t)
+      w += gamma.at(m.triangle_region[t]) * area(m, {TriangleId(t)});
+    return w;
+  }
+} // namespace
+
+TEST(Staging, ConstructStagesAddExactlyTheirSetsStressFree)
+{
+  const InputModel in = read_json_string(construct_input);
+  const Mesher     mesher(in.domain);
+  const Generation g = make_generation(mesher, in, 0.4);
+  ASSERT_EQ(g.model.stages.size(), 3u);
+  const std::map<std::size_t, int> backfill_material{{1, 3}};
+  const std::size_t                n_full = g.mesh.n_triangles();
+  const double                     set_area[] = {2.0, 1.0, 2.0};
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_NEAR(area(g.mesh, g.model.stages[k].elements), set_area[k], 1e-9) << g.model.stages[k].name;
+
+  // The embankment's first stage adds it: void from the start; the backfill was
+  // ground before the cavity took it.
+  MeshSubset previous = model_after(g, 0, backfill_material);
+  EXPECT_EQ(previous.mesh.n_triangles(), n_full - g.model.stages[2].elements.size());
+  EXPECT_NEAR(area(previous.mesh), 80.0, 1e-9);
+
+  std::vector<std::vector<Stress>> stress;
+  std::vector<std::vector<Point>>  points;
+  for (std::size_t stage = 0; stage <= 3; ++stage)
+    {
+      const MeshSubset         current = stage == 0 ? previous : model_after(g, stage, backfill_material);
+      dealii::Triangulation<2> tria;
+      to_dealii(current.mesh, tria);
+      const ElasticitySolver solver(tria, 2, &current.mesh);
+      ElasticityProblem      p = subset_problem(g, current, block_gamma);
+      if (stage == 0)
+        p.initial_stress = initial_stress_from(solver, [&](Point x) { return Stress(in.analysis.initial_stress.at(x)); });
+      else
+        {
+          const StageSet   &set       = g.model.stages[stage - 1];
+          const bool        construct = set.action == StageSpec::Action::construct;
+          std::vector<bool> added;
+          p.initial_stress = carry_stress(previous, stress, points, current, solver, n_full, added);
+          const std::size_t n_added = std::size_t(std::count(added.begin(), added.end(), true));
+          // Exactly the set comes or goes: the count, and the area by the set's.
+          EXPECT_EQ(n_added, construct ? set.elements.size() : 0u) << set.name;
+          EXPECT_EQ(current.mesh.n_triangles() + (construct ? 0 : set.elements.size()),
+                    previous.mesh.n_triangles() + (construct ? set.elements.size() : 0))
+            << set.name;
+          EXPECT_NEAR(area(current.mesh) - area(previous.mesh), (construct ? 1 : -1) * set_area[stage - 1], 1e-9)
+            << set.name;
+          if (construct)
+            {
+              // Every added cell is of the stage's material, and it comes in stress-free:
+              // without its gravity, the carried stresses balance what is there to
+              // round-off; with it they do not.
+              const auto first  = std::size_t(std::find(added.begin(), added.end(), true) - added.begin());
+              ASSERT_LT(first, added.size()) << set.name;
+              const int region = current.mesh.triangle_region[first];
+              for (std::size_t c = 0; c < added.size(); ++c)
+                EXPECT_TRUE(!added[c] || current.mesh.triangle_region[c] == region) << "cell " << c;
+              EXPECT_EQ(region, stage == 2 ? 3 : 2);
+              ElasticityProblem without = p;
+              without.body_forces[region] = Point{0, 0};
+              EXPECT_LT(solver.equilibrium(without, p.initial_stress).relative_residual, 1e-12) << set.name;
+              EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-4) << set.name;
+            }
+          else // the new free boundary is loaded by the stress of the removed ground
+            EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-3) << set.name;
+        }
+      const ElasticSolution s = solver.solve(p);
+      // Applied: the gravity of what is in the model (the added cells' included) and
+      // 5 kN/m over 2 m; the supports balance it.
+      EXPECT_NEAR(s.applied_total.y, -weight(current.mesh, block_gamma) - 10.0, 1e-9) << stage;
+      EXPECT_NEAR(s.applied_total.x, 0.0, 1e-9) << stage;
+      EXPECT_LT(norm(s.reaction_total + s.applied_total), 1e-9 * norm(s.applied_total)) << stage;
+      EXPECT_LT(s.relative_residual, 1e-9) << stage;
+      stress   = s.stress;
+      points   = solver.quadrature_points();
+      previous = current;
+    }
+}
+
+TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
+{
+  // The block of the first test with gravity and its geostatic stress: stage 0, the
+  // upper stage on the first mesh, then a new mesh before the lower stage.
+  const InputModel in = read_json_string(block_input(
+    R"("initial_stress": { "geostatic": { "surface": 8, "layers": [ { "top": 8, "gamma": 20, "K0": 0.5 } ] } },)"));
+  const std::map<int, double> gamma{{1, 20.0}};
+  const Mesher                mesher(in.domain);
+  const Generation            g0 = make_generation(mesher, in, 0.4);
+
+  // Stages 0 and 1 on the first mesh.
+  std::vector<std::vector<Stress>> stress;
+  std::vector<std::vector<Point>>  points;
+  MeshSubset                       previous = model_after(g0, 0);
+  double                           u_stage  = 0;
+  for (std::size_t stage = 0; stage <= 1; ++stage)
+    {
+      const MeshSubset         current = model_after(g0, stage);
+      dealii::Triangulation<2> tria;
+      to_dealii(current.mesh, tria);
+      const ElasticitySolver solver(tria, 2, &current.mesh);
+      ElasticityProblem      p = subset_problem(g0, current, gamma);
+      std::vector<bool>      added;
+      p.initial_stress =
+        stage == 0 ? initial_stress_from(solver, [&](Point x) { return Stress(in.analysis.initial_stress.at(x)); })
+                   : carry_stress(previous, stress, points, current, solver, g0.mesh.n_triangles(), added);
+      const ElasticSolution s = solver.solve(p);
+      ASSERT_LT(s.relative_residual, 1e-9);
+      for (std::size_t v = 0; v < current.mesh.n_vertices() && stage == 1; ++v)
+        u_stage = std::max(u_stage, norm(solver.node_displacement(s.displacement, VertexId(v))));
+      stress   = s.stress;
+      points   = solver.quadrature_points();
+      previous = current;
+    }
+
+  // The new mesh of the whole domain; the upper stage's region is void by the stage
+  // sets of the new mesh, exactly.
+  const Generation g1      = make_generation(mesher, in, 0.3);
+  const MeshSubset current = model_after(g1, 1);
+  EXPECT_NE(g1.mesh.n_triangles(), g0.mesh.n_triangles());
+  EXPECT_EQ(current.mesh.n_triangles(), g1.mesh.n_triangles() - g1.model.stages[0].elements.size());
+  EXPECT_NEAR(area(current.mesh), 78.0, 1e-9);
+  dealii::Triangulation<2> tria;
+  to_dealii(current.mesh, tria);
+  const ElasticitySolver solver(tria, 2, &current.mesh);
+  std::vector<Point>     new_points;
+  std::vector<int>       new_regions;
+  for (std::size_t c = 0; c < solver.quadrature_points().size(); ++c)
+    for (const Point &x : solver.quadrature_points()[c])
+      new_points.push_back(x), new_regions.push_back(current.mesh.triangle_region[c]);
+
+  // A constant stress survives the remesh exactly.
+  const Stress                     constant{{-3.0, -7.0, 2.0}};
+  std::vector<std::vector<Stress>> uniform(points.size());
+  for (std::size_t c = 0; c < points.size(); ++c)
+    uniform[c].assign(points[c].size(), constant);
+  const std::vector<double> moved =
+    transfer_point_field_by_region(previous.mesh, stress_field(points, uniform), new_points, new_regions, {2});
+  for (std::size_t i = 0; i < new_points.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      ASSERT_NEAR(moved[3 * i + k], constant[k], 1e-12) << "point " << i;
+
+  // The state: transferred, out of balance by the transfer error, re-equilibrated
+  // with the same fixities to round-off, at a displacement much smaller than the
+  // stage's own.
+  const std::vector<double> sigma =
+    transfer_point_field_by_region(previous.mesh, stress_field(points, stress), new_points, new_regions, {2});
+  ElasticityProblem p = subset_problem(g1, current, gamma);
+  std::size_t       i = 0;
+  for (const std::vector<Point> &cell : solver.quadrature_points())
+    {
+      p.initial_stress.emplace_back();
+      for (std::size_t q = 0; q < cell.size(); ++q, ++i)
+        p.initial_stress.back().push_back({{sigma[3 * i], sigma[3 * i + 1], sigma[3 * i + 2]}});
+    }
+  const EquilibriumReport transferred = solver.equilibrium(p, p.initial_stress);
+  EXPECT_GT(transferred.relative_residual, 1e-8);
+  const ElasticSolution re = solver.solve(p);
+  EXPECT_LT(re.relative_residual, 1e-12);
+  EXPECT_LT(norm(re.reaction_total + re.applied_total), 1e-9 * norm(re.applied_total));
+  EXPECT_NEAR(re.applied_total.y, -20.0 * 78.0 - 10.0, 1e-9);
+  double du = 0;
+  for (std::size_t v = 0; v < current.mesh.n_vertices(); ++v)
+    du = std::max(du, norm(solver.node_displacement(re.displacement, VertexId(v))));
+  EXPECT_LT(du, 0.1 * u_stage);
+
+  // The next stage on the new mesh: its set is exact (2 m², all of it in the model),
+  // it removes exactly that, and the solve balances.
+  const StageSet &lower = g1.model.stages[1];
+  EXPECT_NEAR(area(g1.mesh, lower.elements), 2.0, 1e-9);
+  const MeshSubset next = model_after(g1, 2);
+  EXPECT_EQ(current.mesh.n_triangles() - next.mesh.n_triangles(), lower.elements.size());
+  EXPECT_NEAR(area(next.mesh), 76.0, 1e-9);
+  dealii::Triangulation<2> next_tria;
+  to_dealii(next.mesh, next_tria);
+  const ElasticitySolver next_solver(next_tria, 2, &next.mesh);
+  ElasticityProblem      q = subset_problem(g1, next, gamma);
+  std::vector<bool>      added;
+  q.initial_stress = carry_stress(current, re.stress, solver.quadrature_points(), next, next_solver,
+                                  g1.mesh.n_triangles(), added);
+  EXPECT_EQ(std::count(added.begin(), added.end(), true), 0);
+  EXPECT_GT(next_solver.equilibrium(q, q.initial_stress).relative_residual, 1e-3);
+  const ElasticSolution s = next_solver.solve(q);
+  EXPECT_LT(s.relative_residual, 1e-9);
+  EXPECT_LT(norm(s.reaction_total + s.applied_total), 1e-9 * norm(s.applied_total));
 }

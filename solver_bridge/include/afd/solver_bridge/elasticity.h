@@ -9,7 +9,7 @@
 ///
 /// The problem: find u with
 /// @f[ \int_\Omega \varepsilon(v) : \big(\sigma_0 + C\,\varepsilon(u)\big)\,dx
-///     = \int_{\Gamma_N} v \cdot t\,ds + \sum_n v(x_n) \cdot F_n @f]
+///     = \int_\Omega v \cdot b\,dx + \int_{\Gamma_N} v \cdot t\,ds + \sum_n v(x_n) \cdot F_n @f]
 /// for all admissible v, u prescribed on the fixed components. C is the plane-strain
 /// isotropic law, @f$\sigma = \lambda\,\mathrm{tr}(\varepsilon) I + 2\mu\varepsilon@f$,
 /// @f$\lambda = E\nu/((1+\nu)(1-2\nu))@f$, @f$\mu = E/(2(1+\nu))@f$ (the out-of-plane
@@ -106,6 +106,10 @@ namespace afd
     /// or has one entry per mesh node.
     std::vector<NodalFixity> nodal_fixities;
     std::vector<Point>       nodal_forces;
+    /// Force per unit volume by material id, e.g. gravity (0, −γ); integrated with
+    /// the cell quadrature as consistent nodal forces (exact for straight-sided cells).
+    /// Materials not listed have none.
+    std::map<int, Point> body_forces;
     /// Initial stress @f$\sigma_0@f$ at each quadrature point:
     /// initial_stress[active_cell_index][q] (the layout of ElasticitySolver::
     /// quadrature_points); empty = none.
@@ -127,7 +131,8 @@ namespace afd
     /// stress[active_cell_index][q].
     std::vector<std::vector<Stress>> stress;
     /// Sum of the support forces acting on the body, and of the applied loads
-    /// (tractions integrated plus nodal forces); they cancel in equilibrium.
+    /// (body forces and tractions integrated plus nodal forces); they cancel in
+    /// equilibrium.
     Point reaction_total, applied_total;
     /// @f$\max_i |r_i|@f$ of the residual on the free degrees of freedom, relative to
     /// the largest applied or internal nodal force.

@@ -30,6 +30,7 @@
 /// on the new mesh: ElasticitySolver::equilibrium measures by how much.
 #pragma once
 
+#include <afd/analysis.h>
 #include <afd/error_estimators/cell_mesh.h>
 #include <afd/mesh.h>
 #include <afd/solver_bridge/field_transfer.h>
@@ -98,6 +99,29 @@ namespace afd
                                            const CellPointField       &old_field,
                                            const std::vector<Point>   &new_points,
                                            const PatchRecoveryOptions &options = {});
+
+  /// As above, fitted and evaluated region by region: new point i takes the fits of
+  /// the old cells of region new_point_region[i] only (Mesh::triangle_region /
+  /// quad_region). Stresses jump across material interfaces (K0 changes, a lining is
+  /// stiffer), and a patch straddling one would smear the jump into both sides; the
+  /// interfaces are constraints of every mesh, so each region's new points lie in
+  /// that region's old cells (up to the chords of curved interfaces).
+  /// @throws InputError if a region of new_point_region has no old cell, or the sizes
+  ///         of new_points and new_point_region differ.
+  std::vector<double> transfer_point_field_by_region(const Mesh                 &old_mesh,
+                                                     const CellPointField       &old_field,
+                                                     const std::vector<Point>   &new_points,
+                                                     const std::vector<int>     &new_point_region,
+                                                     const PatchRecoveryOptions &options = {});
+
+  /// Which triangles are in the model after the first `n_done` stages (0: the
+  /// initial model), stages taken in order. A triangle whose first stage adds it
+  /// (`construct`: a fill or a lining not yet built) is void from the start; every
+  /// stage whose set holds it removes (`excavate`) or adds (`construct`) it then. A
+  /// lining built where ground was excavated is in an excavate and a later construct
+  /// set: ground first, void in between, lining after.
+  /// @pre every set numbers triangles below n_triangles (compute_stage_sets).
+  std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles, std::size_t n_done);
 
   /// A mesh with some cells removed (excavation), and how it maps to the original.
   struct MeshSubset
