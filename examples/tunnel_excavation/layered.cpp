@@ -41,8 +41,9 @@
 ///   The displacement increment of a stage is added to the total, the new total
 ///   stress carried on.
 /// - With `--remesh`, after every stage but the in-situ one and the last: the energy
-///   norm of σ* − σ_h of the stage's stress increment (σ* its patch recovery, region
-///   by region) per element, the error → size rule of error_estimators with the
+///   norm of σ* − σ_h of the total stress per element (σ* its patch recovery, region
+///   by region; the geostatic part is linear in each layer and recovered exactly, so
+///   what is measured is the error of the stage solves), the error → size rule of error_estimators with the
 ///   current element count as budget, a new mesh of the whole domain (the stage
 ///   outlines are constraints of every mesh, so the excavated parts are void by the
 ///   same stage sets and the next stage's set is exact), the total stress transferred
@@ -57,10 +58,11 @@
 /// Output: DIR/stages.csv (`stage,x,u_x,u_y,settlement`: the ground-surface nodes
 /// after each stage, displacements accumulated since stage 0, settlement = −u_y,
 /// metres), DIR/stages.txt (equilibrium, reaction and stage-set figures per stage),
-/// DIR/<scenario>_stage<k>_{mesh,displacement,stress}.svg, and with --remesh
+/// DIR/<scenario>_stage<k>_{mesh,displacement,stress,mesh_near,stress_near}.svg
+/// (`_near`: the 12 m × 12 m about the tunnel), and with --remesh
 /// DIR/remesh.csv (`after_stage,n_triangles,n_dofs,estimate,residual_transferred,
 /// residual_after,du_max,du_surface_max,seconds`) and
-/// DIR/<scenario>_remesh<k>_{mesh,reequilibration}.svg.
+/// DIR/<scenario>_remesh<k>_{mesh,mesh_near,reequilibration,reequilibration_near}.svg.
 
 #include <afd/analysis.h>
 #include <afd/error_estimators/size_from_error.h>
@@ -260,24 +262,47 @@ namespace
     return s.str();
   }
 
-  /// The mesh of a stage with one value per triangle as colour (or the regions when
-  /// `values` is empty), the excavated outline left white.
-  void write_stage_svg(const afd::Mesh &mesh, const std::vector<double> &values, const std::string &path,
-                       const std::string &title, const std::string &unit)
+  /// A part of the ground shown in a picture: [x0, x0 + width] × [y0, y0 + height].
+  struct Window
   {
-    const double width = 40, height = 30, scale = 22, margin = 20, top = 40;
-    double       lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (double v : values)
-      lo = std::min(lo, v), hi = std::max(hi, v);
+    double x0 = 0, y0 = 0, width = 40, height = 30;
+  };
+  /// The tunnel and its surroundings (zoomed pictures).
+  constexpr Window near_tunnel{14, 9, 12, 12};
+
+  /// The mesh of a stage with one value per triangle as colour (or the regions when
+  /// `values` is empty), the excavated outline left white; the colour scale spans the
+  /// triangles in the window.
+  void write_stage_svg(const afd::Mesh &mesh, const std::vector<double> &values, const std::string &path,
+                       const std::string &title, const std::string &unit, const Window &w = {})
+  {
+    const double scale = 880 / w.width, margin = 20, top = 40;
+    auto         shown = [&](std::size_t t) {
+      double x_lo = 1e300, x_hi = -1e300, y_lo = 1e300, y_hi = -1e300;
+      for (int k = 0; k < 3; ++k)
+        {
+          const afd::Point p = mesh.vertex(afd::TriangleId(t), k);
+          x_lo = std::min(x_lo, p.x), x_hi = std::max(x_hi, p.x), y_lo = std::min(y_lo, p.y), y_hi = std::max(y_hi, p.y);
+        }
+      return x_hi >= w.x0 && x_lo <= w.x0 + w.width && y_hi >= w.y0 && y_lo <= w.y0 + w.height;
+    };
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t t = 0; t < values.size(); ++t)
+      if (shown(t))
+        lo = std::min(lo, values[t]), hi = std::max(hi, values[t]);
     std::ofstream out(path);
     out << std::fixed << std::setprecision(2) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\""
-        << width * scale + 2 * margin << "\" height=\"" << height * scale + top + margin + (values.empty() ? 0 : 30)
+        << w.width * scale + 2 * margin << "\" height=\"" << w.height * scale + top + margin + (values.empty() ? 0 : 30)
         << "\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-        << "<text x=\"" << margin << "\" y=\"24\">" << title << "</text>\n<g stroke=\"#1f3b5a\" stroke-width=\""
+        << "<clipPath id=\"window\"><rect x=\"" << margin << "\" y=\"" << top << "\" width=\"" << w.width * scale
+        << "\" height=\"" << w.height * scale << "\"/></clipPath>\n"
+        << "<text x=\"" << margin << "\" y=\"24\">" << title << "</text>\n<g clip-path=\"url(#window)\" stroke=\"#1f3b5a\" stroke-width=\""
         << (values.empty() ? 0.4 : 0.15) << "\">\n";
     const char *region_fill[] = {"#ffffff", "#d9c27a", "#a9876b", "#c9b8a0", "#6e7f8f"}; // 4: lining
     for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
       {
+        if (!shown(t))
+          continue;
         const std::string fill =
           values.empty() ? region_fill[std::clamp(mesh.triangle_region[t], 0, 4)]
                          : colour(hi > lo ? (values[t] - lo) / (hi - lo) : 0.5);
@@ -285,14 +310,14 @@ namespace
         for (int k = 0; k < 3; ++k)
           {
             const afd::Point p = mesh.vertex(afd::TriangleId(t), k);
-            out << margin + p.x * scale << ',' << top + (height - p.y) * scale << ' ';
+            out << margin + (p.x - w.x0) * scale << ',' << top + (w.y0 + w.height - p.y) * scale << ' ';
           }
         out << "\"/>\n";
       }
     out << "</g>\n";
     if (!values.empty())
       {
-        const double y = top + height * scale + 8;
+        const double y = top + w.height * scale + 8;
         for (int i = 0; i < 20; ++i)
           out << "<rect x=\"" << margin + 160 + 12 * i << "\" y=\"" << y << "\" width=\"12\" height=\"14\" fill=\""
               << colour((i + 0.5) / 20) << "\"/>\n";
@@ -327,6 +352,10 @@ namespace
                     "m");
     write_stage_svg(s.mesh, syy, base + "stress.svg",
                     "stage " + std::to_string(stage) + ": total vertical stress sigma_yy (tension positive)", "kPa");
+    write_stage_svg(s.mesh, {}, base + "mesh_near.svg", "stage " + std::to_string(stage) + " (" + label + ") near the tunnel",
+                    "", near_tunnel);
+    write_stage_svg(s.mesh, syy, base + "stress_near.svg",
+                    "stage " + std::to_string(stage) + ": sigma_yy near the tunnel", "kPa", near_tunnel);
   }
 
   /// Displacement of every mesh node (corners and midside nodes).
@@ -392,23 +421,23 @@ namespace
     double      seconds = 0;
   };
 
-  /// After stage `done` was solved on (g, state) with the stress increment
-  /// `increment`: estimate, remesh, transfer, re-equilibrate (see the file comment).
+  /// After stage `done` was solved on (g, state): estimate, remesh, transfer,
+  /// re-equilibrate (see the file comment).
   /// g and state are replaced by the new generation and the state on it.
   RemeshReport remesh(const afd::Mesher &mesher, const afd::InputModel &in, const StagedRun &run,
                       const std::map<int, double> &gamma, std::size_t done,
-                      const std::vector<std::vector<afd::Stress>> &increment, double surface, Generation &g,
+                      double surface, Generation &g,
                       StageState &state, const std::string &base_name)
   {
     const auto   start = std::chrono::steady_clock::now();
     RemeshReport r;
     const std::map<int, afd::ElasticMaterial> &materials = g.problem.materials;
 
-    // Error: η_K² = ∫_K (σ* − σ_h) : C⁻¹ (σ* − σ_h) of the stage's increment, σ* its
-    // patch recovery fitted region by region (the increment jumps at interfaces too).
+    // Error: η_K² = ∫_K (σ* − σ_h) : C⁻¹ (σ* − σ_h), σ* the patch recovery of the
+    // total stress fitted region by region (it jumps at the interfaces).
     const auto [points, regions] = flat_points(state.points, state.mesh);
     const std::vector<double> star =
-      afd::transfer_point_field_by_region(state.mesh, point_field(state.points, increment), points, regions, {run.degree});
+      afd::transfer_point_field_by_region(state.mesh, point_field(state.points, state.stress), points, regions, {run.degree});
     std::vector<double> eta(state.mesh.n_triangles(), 0.0);
     std::size_t         i = 0;
     for (std::size_t c = 0; c < eta.size(); ++c)
@@ -418,7 +447,7 @@ namespace
           {
             afd::Stress d;
             for (int k = 0; k < 3; ++k)
-              d[k] = star[3 * i + k] - increment[c][q][k];
+              d[k] = star[3 * i + k] - state.stress[c][q][k];
             eta[c] += mat.energy_product(d) * state.weights[c][q];
           }
         r.estimate += eta[c];
@@ -490,8 +519,13 @@ namespace
                     "remeshed after stage " + std::to_string(done) + ": " + std::to_string(r.n_triangles) +
                       " triangles (was " + std::to_string(state.mesh.n_triangles()) + ")",
                     "");
+    write_stage_svg(next.mesh, {}, base + "mesh_near.svg",
+                    "remeshed after stage " + std::to_string(done) + ", near the tunnel", "", near_tunnel);
     write_stage_svg(next.mesh, du_cell, base + "reequilibration.svg",
                     "|du| of the re-equilibration after the remesh of stage " + std::to_string(done), "m");
+    write_stage_svg(next.mesh, du_cell, base + "reequilibration_near.svg",
+                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done) + ", near the tunnel",
+                    "m", near_tunnel);
     g     = std::move(next_g);
     state = std::move(next);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -622,11 +656,6 @@ namespace
           }
         const afd::ElasticSolution    sol = solver.solve(p);
         const std::vector<afd::Point> du  = node_displacements(solver, sol.displacement, state.mesh);
-        std::vector<std::vector<afd::Stress>> increment = sol.stress;
-        for (std::size_t c = 0; c < increment.size(); ++c)
-          for (std::size_t q = 0; q < increment[c].size(); ++q)
-            for (int k = 0; k < 3; ++k)
-              increment[c][q][k] -= p.initial_stress[c][q][k];
         state.stress  = sol.stress;
         state.points  = solver.quadrature_points();
         state.weights = solver.quadrature_weights();
@@ -675,7 +704,7 @@ namespace
 
         if (run.remesh && stage >= 1 && stage < n_stages)
           {
-            const RemeshReport r = remesh(mesher, in, run, gamma, stage, increment, surface, g, state, base);
+            const RemeshReport r = remesh(mesher, in, run, gamma, stage, surface, g, state, base);
             const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
             if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8))
               ++failures;
@@ -686,7 +715,7 @@ namespace
             remesh_csv << stage << ',' << r.n_triangles << ',' << r.n_dofs << ',' << r.estimate << ','
                        << r.transferred.relative_residual << ',' << r.residual_after << ',' << r.du_max << ','
                        << r.du_surface_max << ',' << r.seconds << '\n';
-            notes << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm of the increment), "
+            notes << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm), "
                   << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
                   << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2\n"
                   << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "
