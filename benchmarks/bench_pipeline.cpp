@@ -47,6 +47,7 @@ namespace
     // Conversion times (mixed, all-quad) and their ratios to the CDT stage and to the
     // whole triangle pipeline of the same repetition.
     std::vector<double>    conv[2], per_cdt[2], per_total[2];
+    std::vector<double>    matching[2], assembly[2], resmoothing[2]; // the conversion's stages
     std::size_t            n_quads[2] = {0, 0};
     std::size_t            n_tri = 0;
     double                 mean_ft = 0, min_angle = 0;
@@ -73,8 +74,11 @@ namespace
             afd::QuadOptions o;
             o.kind            = k == 0 ? afd::ElementKind::mixed : afd::ElementKind::quads;
             const auto start  = std::chrono::steady_clock::now();
-            afd::convert_to_quads(m, o);
+            const afd::QuadReport qr = afd::convert_to_quads(m, o);
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            matching[k].push_back(qr.seconds_matching);
+            assembly[k].push_back(qr.seconds_assembly);
+            resmoothing[k].push_back(qr.seconds_smoothing);
             n_quads[k]     = m.n_quads();
             conv[k].push_back(s);
             per_cdt[k].push_back(s / res.times.triangulation);
@@ -88,8 +92,10 @@ namespace
                 median(smooth), median(qual), t / (static_cast<double>(n_tri) * std::log(static_cast<double>(n_tri))) * 1e9,
                 peak_bytes / static_cast<double>(n_tri), mean_ft, min_angle);
     for (int k = 0; k < 2; ++k)
-      std::printf("#   %s: %zu quads in %.4f s = %.2f x cdt, %.3f x total (medians of the per-run ratios)\n",
-                  k == 0 ? "mixed   " : "all-quad", n_quads[k], median(conv[k]), median(per_cdt[k]), median(per_total[k]));
+      std::printf("#   %s: %zu quads in %.4f s = %.2f x cdt, %.3f x total (medians of the per-run ratios); "
+                  "matching %.4f, assembly %.4f, re-smoothing %.4f s\n",
+                  k == 0 ? "mixed   " : "all-quad", n_quads[k], median(conv[k]), median(per_cdt[k]), median(per_total[k]),
+                  median(matching[k]), median(assembly[k]), median(resmoothing[k]));
     std::fflush(stdout);
   }
 } // namespace

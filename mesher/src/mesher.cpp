@@ -542,6 +542,31 @@ namespace afd
     for (Index &curve : mesh.vertex_curve)
       if (curve < input_curve_.size())
         curve = input_curve_[curve];
+    // Nodes inside straight segments back onto their segment in the input frame. They
+    // were on it in the canonical one, to the rounding of canonical coordinates; where
+    // the canonical origin (the box centre) is far from a segment, that rounding
+    // (about eps times the distance) can exceed what the segment's own coordinates
+    // resolve, and a node on a short segment near the input origin would sit off it by
+    // more than round-off of its coordinates (seen after boundary nodes slid along a
+    // segment while the mesh was smoothed).
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      {
+        if (e.segment >= domain_.segments.size() || domain_.segments[e.segment].curve != invalid_index)
+          continue;
+        const Point a = domain_.points[domain_.segments[e.segment].a], b = domain_.points[domain_.segments[e.segment].b];
+        const Point d  = b - a;
+        const double dd = dot(d, d);
+        if (!(dd > 0.0))
+          continue;
+        for (const VertexId v : {e.a, e.b})
+          {
+            if (v < mesh.vertex_flags.size() && (mesh.vertex_flags[v] & vertex_input))
+              continue;
+            Point       &p = mesh.points[v];
+            const double t = std::clamp(dot(p - a, d) / dd, 0.0, 1.0);
+            p              = a + t * d;
+          }
+      }
   }
 
   std::size_t Mesher::remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const

@@ -30,7 +30,12 @@
 //   edges of 0.58 h (at ± 45°, 23 % of the tunnel example's triangles were left over and
 //   15 % of its edges came out shorter than 0.7 h).
 // - Re-smoothing: eq. (9) over triangles and quads (smooth_mixed), then shape passes
-//   towards each element's ideal corner (smooth_mixed_shapes, smoothing.cpp).
+//   towards each element's ideal corner (smooth_mixed_shapes, smoothing.cpp), both on
+//   one vertex adjacency and visiting only vertices whose star changed.
+// - Speed (the conversion is meant to stay small next to the triangulation): the
+//   acceptance test needs no trigonometry (|cos θ| ≤ tan δ · sin θ), the candidates'
+//   f_Q uses a polynomial arctangent (2·10⁻⁸ rad) and a radix sort, and midpoints are
+//   found by triangle edge slot rather than in a hash map of edge keys.
 // - Curved boundaries: the midpoint of an edge whose ends lie on the same curve comes
 //   from QuadOptions::curve_midpoint (straight by default; curve_midpoints(domain) puts
 //   it on the curve halfway in arc length), back on the chord if the curve would make
@@ -44,6 +49,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <unordered_map>
 
 namespace afd
@@ -70,34 +77,93 @@ namespace afd
       return invalid_index;
     }
 
-    // A candidate pair: triangles t < u sharing edge slot s of t; f = f_Q of the quad.
+    // A candidate pair: triangles t < u; f = f_Q of their quad.
     struct Candidate
     {
       double     f;
       TriangleId t, u;
     };
 
-    // The quad abcd is strictly convex (exact orient2d), every interior angle is within
-    // 90° ± limit (radians) and, if max_quality > 0, f_Q ≤ max_quality; f receives f_Q.
-    bool quad_within(Point a, Point b, Point c, Point d, double limit, double max_quality, double &f)
+    // Stable LSD radix sort of the candidates by f (≥ 0, so its IEEE bits order like
+    // the values), 16 bits a pass, skipping the digits all keys share (the exponent,
+    // mostly): at 1.5 million candidates std::sort was a tenth of the conversion. Ties
+    // keep their order (by t). The full double matters: with f rounded to float, the
+    // many near-ties of a regular mesh fell back to index order and the smoothed quads
+    // came out 1.5 % worse in mean f_Q.
+    void sort_by_quality(std::vector<Candidate> &cand)
+    {
+      std::vector<Candidate> tmp(cand.size());
+      auto                   key = [](const Candidate &c) {
+        std::uint64_t k;
+        std::memcpy(&k, &c.f, sizeof k);
+        return k;
+      };
+      std::vector<std::size_t> count(65537);
+      for (unsigned shift = 0; shift < 64; shift += 16)
+        {
+          std::fill(count.begin(), count.end(), 0);
+          for (const Candidate &c : cand)
+            ++count[((key(c) >> shift) & 0xffffu) + 1];
+          if (std::any_of(count.begin(), count.end(), [&](std::size_t n) { return n == cand.size(); }))
+            continue; // one digit for all
+          for (std::size_t i = 1; i < count.size(); ++i)
+            count[i] += count[i - 1];
+          for (const Candidate &c : cand)
+            tmp[count[(key(c) >> shift) & 0xffffu]++] = c;
+          cand.swap(tmp);
+        }
+    }
+
+    // arctan on [0, ∞): Abramowitz & Stegun 4.4.49 on [0, 1] (|error| ≤ 2·10⁻⁸) and
+    // atan x = π/2 − atan(1/x) above; several times cheaper than std::atan2, for
+    // ranking the candidates.
+    inline double fast_atan(double x)
+    {
+      const bool   inv = x > 1.0;
+      const double t = inv ? 1.0 / x : x, t2 = t * t;
+      const double p =
+        t * (1.0 + t2 * (-0.3333314528 + t2 * (0.1999355085 + t2 * (-0.1420889944 + t2 * (0.1065626393 +
+             t2 * (-0.0752896400 + t2 * (0.0429096138 + t2 * (-0.0161657367 + t2 * 0.0028662257))))))));
+      return inv ? pi / 2 - p : p;
+    }
+
+    // The interior-angle limit of a quad: every angle within 90° ± `rad`.
+    struct AngleLimit
+    {
+      double rad = pi / 4, tan = 1.0;
+      explicit AngleLimit(double radians)
+        : rad(radians)
+        , tan(radians >= pi / 2 ? std::numeric_limits<double>::infinity() : std::tan(radians))
+      {}
+    };
+
+    // The quad abcd is strictly convex (exact orient2d where the floating cross product
+    // is near round-off), every interior angle θ is within 90° ± limit (tested as
+    // |cos θ| ≤ tan(limit) sin θ, no trigonometry) and, if max_quality > 0, f_Q ≤
+    // max_quality; f receives f_Q (eq. (7)) of the deviations |90° − θ| = atan(|u·w| /
+    // (u × w)), by std::atan if `exact`, else by fast_atan.
+    bool quad_within(Point a, Point b, Point c, Point d, const AngleLimit &limit, double max_quality, bool exact, double &f)
     {
       const Point v[4] = {a, b, c, d};
-      for (int k = 0; k < 4; ++k)
-        if (orient2d(v[(k + 3) % 4], v[k], v[(k + 1) % 4]) <= 0)
-          return false;
-      double sum = 0.0;
-      bool   ok  = true;
+      double      ratio[4];
       for (int k = 0; k < 4; ++k)
         {
-          // Convex, so the unsigned angle between the two edges is the interior angle.
           const Point  u = v[(k + 1) % 4] - v[k], w = v[(k + 3) % 4] - v[k];
-          const double theta = std::atan2(cross(u, w), dot(u, w));
-          const double dev   = std::abs(pi / 2 - theta); // eq. (6)
-          ok                 = ok && dev <= limit;
+          const double cr = cross(u, w), dt = std::abs(dot(u, w));
+          if (!(cr > 1e-10 * (dot(u, u) + dot(w, w))) && orient2d(v[(k + 3) % 4], v[k], v[(k + 1) % 4]) <= 0)
+            return false;
+          if (!(dt <= limit.tan * cr))
+            return false;
+          ratio[k] = dt / cr;
+        }
+      double sum = 0.0;
+      for (int k = 0; k < 4; ++k)
+        {
+          const double dev = exact ? std::atan(ratio[k]) : fast_atan(ratio[k]); // eq. (6)
           sum += dev * dev;
         }
       f = std::sqrt(sum); // eq. (7)
-      return ok && (max_quality <= 0.0 || f <= max_quality);
+      return max_quality <= 0.0 || f <= max_quality;
     }
   } // namespace
 
@@ -150,7 +216,7 @@ namespace afd
 
   bool acceptable_quad(Point a, Point b, Point c, Point d, const QuadOptions &options, double &f)
   {
-    return quad_within(a, b, c, d, options.max_angle_deviation_deg * (pi / 180.0), options.max_quality, f);
+    return quad_within(a, b, c, d, AngleLimit(options.max_angle_deviation_deg * (pi / 180.0)), options.max_quality, true, f);
   }
 
   std::function<Point(Index, Point, Point)> curve_midpoints(const Domain &domain)
@@ -173,7 +239,9 @@ namespace afd
       return report;
     if (mesh.neighbors.size() != mesh.triangles.size())
       compute_neighbors(mesh);
-    if (mesh.constrained_edge.size() != mesh.triangles.size())
+    // Without constrained_edge, an interface edge is known by its boundary edge only.
+    const bool constraints_known = mesh.constrained_edge.size() == mesh.triangles.size();
+    if (!constraints_known)
       mesh.constrained_edge.assign(mesh.triangles.size(), 0);
     if (mesh.triangle_region.size() != n_t)
       mesh.triangle_region.resize(n_t, 0);
@@ -224,11 +292,11 @@ namespace afd
     // Mixed regions keep their quads as merged: the user's limit. All-quad regions split
     // them into four and smooth them again, and a triangle left over costs three quads
     // with inner edges of 0.58 h, so they merge within the looser split limit.
-    const double mixed_limit = options.max_angle_deviation_deg * (pi / 180.0);
-    const double split_limit = options.split_max_angle_deviation_deg * (pi / 180.0);
+    const AngleLimit mixed_limit(options.max_angle_deviation_deg * (pi / 180.0));
+    const AngleLimit split_limit(options.split_max_angle_deviation_deg * (pi / 180.0));
     auto acceptable = [&](ElementKind k, Point a, Point b, Point c, Point d, double &f) {
-      return k == ElementKind::quads ? quad_within(a, b, c, d, split_limit, 0.0, f)
-                                     : quad_within(a, b, c, d, mixed_limit, options.max_quality, f);
+      return k == ElementKind::quads ? quad_within(a, b, c, d, split_limit, 0.0, false, f)
+                                     : quad_within(a, b, c, d, mixed_limit, options.max_quality, false, f);
     };
 
     // ---- candidates: the dual edges whose quad is acceptable --------------------------
@@ -269,9 +337,7 @@ namespace afd
 
     // ---- matching: greedy by best f_Q, then augmenting paths ---------------------------
     std::vector<TriangleId> mate(n_t, invalid_index);
-    std::sort(cand.begin(), cand.end(), [](const Candidate &x, const Candidate &y) {
-      return x.f != y.f ? x.f < y.f : (x.t != y.t ? x.t < y.t : x.u < y.u);
-    });
+    sort_by_quality(cand);
     for (const Candidate &c : cand)
       if (mate[c.t] == invalid_index && mate[c.u] == invalid_index)
         {
@@ -356,11 +422,19 @@ namespace afd
           }
       }
 
+    const auto matched = std::chrono::steady_clock::now();
+    report.seconds_matching = std::chrono::duration<double>(matched - start).count();
+
     // ---- assemble: quads from pairs, patches, remaining triangles ----------------------
     std::vector<VertexId>     new_quads;
     std::vector<int>          new_quad_region;
     std::vector<std::uint8_t> used(n_t, 0);
     new_quads.reserve(4 * (n_t / 2 + 1));
+    // With a split: the triangle edge slot of each quad edge (q_k → q_k+1), where the
+    // midpoint is looked up; invalid_index for the spokes of a patch.
+    std::vector<Index> quad_slots;
+    if (any_split)
+      quad_slots.reserve(4 * (n_t / 2 + 1));
     // New nodes: at most one per edge and one per element (a reallocation of a
     // million points otherwise shows in the profile).
     mesh.points.reserve(mesh.points.size() + (any_split ? 3 * n_t : n_t / 4));
@@ -379,6 +453,12 @@ namespace afd
         new_quads.insert(new_quads.end(), q, q + 4);
         new_quad_region.push_back(mesh.triangle_region[t]);
         used[t] = used[u] = 1;
+        if (any_split)
+          {
+            // u = (b, a, d) from its shared slot s: a → d, d → b; then t's b → c, c → a.
+            const Index s = twin_slot(mesh, u, q[0], q[2]), base = s - s % 3;
+            quad_slots.insert(quad_slots.end(), {base + next3(s % 3), base + prev3(s % 3), 3 * t + next3(k), 3 * t + prev3(k)});
+          }
         ++report.n_merged;
       }
     // Figure 7(b): triangle t = (a, b, c) with free neighbours apexes d (across ab),
@@ -432,6 +512,12 @@ namespace afd
               new_quads.insert(new_quads.end(), q, q + 4);
               new_quad_region.push_back(mesh.triangle_region[t]);
               used[nb[k]] = 1;
+              if (any_split)
+                {
+                  // nb[k] = (v[k+1], v[k], apex) from its shared slot s.
+                  const Index s = twin_slot(mesh, nb[k], v[k], v[next3(k)]), base = s - s % 3;
+                  quad_slots.insert(quad_slots.end(), {base + next3(s % 3), base + prev3(s % 3), invalid_index, invalid_index});
+                }
             }
           used[t] = 1;
           ++report.n_patches;
@@ -457,26 +543,26 @@ namespace afd
         boundary_of.reserve(2 * mesh.boundary_edges.size());
         for (Index i = 0; i < mesh.boundary_edges.size(); ++i)
           boundary_of.emplace(edge_key(mesh.boundary_edges[i].a, mesh.boundary_edges[i].b), i);
-        std::unordered_map<std::uint64_t, VertexId> midpoint;
-        midpoint.reserve(4 * n_t);
+        std::vector<VertexId> boundary_mid(mesh.boundary_edges.size(), invalid_index);
+        // Midpoints by triangle edge slot (both slots of an interior edge): a hash map
+        // of a million edge keys was the largest item of the split in the profile. The
+        // spokes of patches, which are no triangle edges, by key.
+        std::vector<VertexId>                        slot_mid(mesh.triangles.size(), invalid_index);
+        std::unordered_map<std::uint64_t, VertexId> spoke_mid;
         // Midpoints put on their curve, with their chord midpoint.
         std::vector<std::pair<VertexId, Point>> curved;
-        auto mid = [&](VertexId a, VertexId b) -> VertexId {
-          const std::uint64_t key = edge_key(a, b);
-          const auto          it  = midpoint.find(key);
-          if (it != midpoint.end())
-            return it->second;
+        // A new midpoint of a → b; `boundary` the index of its boundary edge or invalid_index.
+        auto new_mid = [&](VertexId a, VertexId b, Index boundary) -> VertexId {
           const Point pa = mesh.points[a], pb = mesh.points[b];
           Point       p  = 0.5 * (pa + pb);
           Index       curve = invalid_index;
-          const auto  bit   = boundary_of.find(key);
           // The edge's curve: its ends', or where one end is an input point (which may
           // end two curves, and names at most one of them), the other end's.
           auto curve_of = [&](VertexId v) {
             return has_curves && !(mesh.vertex_flags[v] & vertex_input) ? mesh.vertex_curve[v] : invalid_index;
           };
           const Index ca = curve_of(a), cb = curve_of(b);
-          if (bit != boundary_of.end() && (ca != invalid_index || cb != invalid_index) &&
+          if (boundary != invalid_index && (ca != invalid_index || cb != invalid_index) &&
               (ca == cb || ca == invalid_index || cb == invalid_index))
             {
               curve = ca != invalid_index ? ca : cb;
@@ -488,11 +574,37 @@ namespace afd
             }
           const VertexId m = static_cast<VertexId>(mesh.points.size());
           mesh.points.push_back(p);
-          mesh.vertex_flags.push_back(bit != boundary_of.end() ? vertex_boundary : 0);
+          mesh.vertex_flags.push_back(boundary != invalid_index ? vertex_boundary : 0);
           if (has_curves)
             mesh.vertex_curve.push_back(curve);
-          midpoint.emplace(key, m);
+          if (boundary != invalid_index)
+            boundary_mid[boundary] = m;
           return m;
+        };
+        // The midpoint of the triangle edge at slot s, made on first use.
+        auto mid_of_slot = [&](Index s) -> VertexId {
+          if (slot_mid[s] != invalid_index)
+            return slot_mid[s];
+          const VertexId   a = mesh.triangles[s], b = mesh.triangles[s - s % 3 + next3(s % 3)];
+          const TriangleId u = mesh.neighbors[s];
+          Index            boundary = invalid_index;
+          // Boundary edges by key; only where the edge can be one (a constrained_edge
+          // flag may be missing where an input segment runs inside a region).
+          if (u == invalid_index || mesh.constrained_edge[s] || !constraints_known ||
+              ((mesh.vertex_flags[a] & vertex_boundary) && (mesh.vertex_flags[b] & vertex_boundary)))
+            if (const auto it = boundary_of.find(edge_key(a, b)); it != boundary_of.end())
+              boundary = it->second;
+          const VertexId m = new_mid(a, b, boundary);
+          slot_mid[s]      = m;
+          if (u != invalid_index)
+            slot_mid[twin_slot(mesh, u, a, b)] = m;
+          return m;
+        };
+        auto mid_of_spoke = [&](VertexId a, VertexId b) -> VertexId {
+          const auto [it, inserted] = spoke_mid.emplace(edge_key(a, b), invalid_index);
+          if (inserted)
+            it->second = new_mid(a, b, invalid_index);
+          return it->second;
         };
         auto add_quad = [&](VertexId a, VertexId b, VertexId c, VertexId d, int region) {
           new_quads.push_back(a), new_quads.push_back(b), new_quads.push_back(c), new_quads.push_back(d);
@@ -519,7 +631,15 @@ namespace afd
         merged.swap(new_quads);
         std::vector<int> merged_region;
         merged_region.swap(new_quad_region);
-        new_quads.reserve(4 * merged.size());
+        std::vector<Index> merged_slots;
+        merged_slots.swap(quad_slots);
+        // At most four quads from each quad and three from each triangle left over
+        // (growing 2 million quads by doubling copied them twice in the profile).
+        std::size_t n_left = 0;
+        for (TriangleId t = 0; t < n_t; ++t)
+          n_left += !used[t] && kind[t] == ElementKind::quads;
+        new_quads.reserve(4 * (merged.size() + 3 * n_left));
+        new_quad_region.reserve(merged.size() + 3 * n_left);
         for (std::size_t q = 0; q < merged_region.size(); ++q)
           {
             const VertexId *v = &merged[4 * q];
@@ -530,7 +650,10 @@ namespace afd
               }
             VertexId m[4];
             for (int k = 0; k < 4; ++k)
-              m[k] = mid(v[k], v[(k + 1) % 4]);
+              {
+                const Index slot = merged_slots[4 * q + k];
+                m[k] = slot != invalid_index ? mid_of_slot(slot) : mid_of_spoke(v[k], v[(k + 1) % 4]);
+              }
             const VertexId g = centre(v, 4);
             for (int k = 0; k < 4; ++k)
               add_quad(v[k], m[k], g, m[(k + 3) % 4], merged_region[q]);
@@ -548,7 +671,7 @@ namespace afd
                 // §5: into three quads through the centroid and edge midpoints.
                 VertexId m[3];
                 for (int k = 0; k < 3; ++k)
-                  m[k] = mid(v[k], v[next3(k)]);
+                  m[k] = mid_of_slot(3 * t + k);
                 const VertexId g = centre(v, 3);
                 for (int k = 0; k < 3; ++k)
                   add_quad(v[k], m[k], g, m[prev3(k)], region);
@@ -560,7 +683,7 @@ namespace afd
               {
                 VertexId m[3];
                 for (int k = 0; k < 3; ++k)
-                  m[k] = mid(v[k], v[next3(k)]);
+                  m[k] = mid_of_slot(3 * t + k);
                 for (int k = 0; k < 3; ++k)
                   add_triangle(v[k], m[k], m[prev3(k)], region);
                 add_triangle(m[0], m[1], m[2], region);
@@ -571,7 +694,7 @@ namespace afd
                 Index k = 0;
                 while (!split[3 * t + k])
                   ++k;
-                const VertexId a = v[k], b = v[next3(k)], c = v[prev3(k)], m = mid(a, b);
+                const VertexId a = v[k], b = v[next3(k)], c = v[prev3(k)], m = mid_of_slot(3 * t + k);
                 add_triangle(a, m, c, region);
                 add_triangle(m, b, c, region);
                 ++report.n_bisected;
@@ -585,7 +708,7 @@ namespace afd
                 while (split[3 * t + k])
                   ++k;
                 const VertexId c = v[k], a = v[next3(k)], b = v[prev3(k)];
-                const VertexId m1 = mid(a, b), m2 = mid(b, c);
+                const VertexId m1 = mid_of_slot(3 * t + next3(k)), m2 = mid_of_slot(3 * t + prev3(k));
                 add_triangle(m1, b, m2, region);
                 const Point pa = mesh.points[a], p1 = mesh.points[m1], p2 = mesh.points[m2], pc = mesh.points[c];
                 const double q1 = std::max(triangle_quality(pa, p1, p2), triangle_quality(pa, p2, pc));
@@ -640,16 +763,20 @@ namespace afd
         // Boundary edges through a midpoint become two, oriented as before.
         std::vector<BoundaryEdge> edges;
         edges.reserve(mesh.boundary_edges.size() * 2);
-        for (const BoundaryEdge &e : mesh.boundary_edges)
+        for (Index i = 0; i < mesh.boundary_edges.size(); ++i)
           {
-            const auto it = midpoint.find(edge_key(e.a, e.b));
-            if (it == midpoint.end())
+            const BoundaryEdge &e = mesh.boundary_edges[i];
+            VertexId            m = boundary_mid[i];
+            if (m == invalid_index) // an edge listed twice has its midpoint at the first
+              if (const auto it = boundary_of.find(edge_key(e.a, e.b)); it != boundary_of.end())
+                m = boundary_mid[it->second];
+            if (m == invalid_index)
               {
                 edges.push_back(e);
                 continue;
               }
-            edges.push_back(BoundaryEdge{e.a, it->second, e.segment, e.marker});
-            edges.push_back(BoundaryEdge{it->second, e.b, e.segment, e.marker});
+            edges.push_back(BoundaryEdge{e.a, m, e.segment, e.marker});
+            edges.push_back(BoundaryEdge{m, e.b, e.segment, e.marker});
           }
         mesh.boundary_edges.swap(edges);
       }
@@ -673,17 +800,11 @@ namespace afd
                                    : 0;
     compute_neighbors(mesh);
 
+    const auto assembled  = std::chrono::steady_clock::now();
+    report.seconds_assembly = std::chrono::duration<double>(assembled - matched).count();
     // §5: the mixed mesh is smoothed again.
-    if (options.smoothing.max_iterations > 0)
-      report.smoothing = smooth_mixed(mesh, options.smoothing);
-    if (options.shape_iterations > 0)
-      {
-        const SmoothingReport s = smooth_mixed_shapes(mesh, options.shape_iterations, options.smoothing);
-        report.smoothing.iterations += s.iterations;
-        report.smoothing.last_max_move = s.last_max_move;
-        report.smoothing.n_rejected += s.n_rejected;
-        report.smoothing.n_not_improving += s.n_not_improving;
-      }
+    report.smoothing = smooth_mixed_all(mesh, options.shape_iterations, options.smoothing);
+    report.seconds_smoothing = std::chrono::duration<double>(std::chrono::steady_clock::now() - assembled).count();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;
   }

@@ -113,14 +113,29 @@ namespace afd
       VertexId a = invalid_index, b = invalid_index;
     };
 
+    /// The slide lines of a mesh: only boundary nodes have one, so they are kept apart
+    /// from the per-vertex index (4 bytes a vertex instead of a Slide a vertex: the
+    /// all-quad meshes of the benchmark have millions of interior nodes).
+    struct SlideLines
+    {
+      std::vector<Index> index; ///< per vertex: into `lines`, or invalid_index
+      std::vector<Slide> lines;
+
+      const Slide *of(VertexId v) const
+      {
+        return index.empty() || index[v] == invalid_index ? nullptr : &lines[index[v]];
+      }
+    };
+
     /// Slide lines for the boundary nodes strictly inside straight input segments (not
     /// input points, not on curves, exactly two boundary edges, both of one segment).
-    std::vector<Slide> slide_lines(const Mesh &mesh)
+    SlideLines slide_lines(const Mesh &mesh)
     {
       const std::size_t nv = mesh.n_vertices();
-      std::vector<Slide> slide(nv);
+      SlideLines        slide;
       if (mesh.boundary_edges.empty() || mesh.vertex_flags.size() != nv)
         return slide;
+      slide.index.assign(nv, invalid_index);
       SegmentId n_seg = 0;
       for (const BoundaryEdge &e : mesh.boundary_edges)
         n_seg = std::max(n_seg, e.segment + 1);
@@ -151,15 +166,32 @@ namespace afd
             if (degree[v] != 2 || mixed[v] || (mesh.vertex_flags[v] & vertex_input) || n_end[e.segment] != 2 ||
                 (!mesh.vertex_curve.empty() && mesh.vertex_curve[v] != invalid_index))
               continue;
-            Slide &sl = slide[v];
+            if (slide.index[v] == invalid_index)
+              {
+                slide.index[v] = static_cast<Index>(slide.lines.size());
+                slide.lines.emplace_back();
+              }
+            Slide &sl = slide.lines[slide.index[v]];
             sl.p0     = end[2 * e.segment];
             sl.d      = end[2 * e.segment + 1] - end[2 * e.segment];
             (sl.a == invalid_index ? sl.a : sl.b) = other;
           }
-      for (Slide &sl : slide)
-        if (sl.b == invalid_index)
-          sl.a = invalid_index;
+      for (std::size_t v = 0; v < nv; ++v)
+        if (slide.index[v] != invalid_index && slide.lines[slide.index[v]].b == invalid_index)
+          slide.index[v] = invalid_index;
       return slide;
+    }
+
+    /// The move `target` (relative to the node's position p) of a node that slides along
+    /// `sl`: projected on the line and kept between the node's two neighbours there (a
+    /// quarter of the way from each), so the segment's nodes keep their order.
+    Point slide_target(const Slide &sl, const std::vector<Point> &pts, Point p, Point target)
+    {
+      const double dd = dot(sl.d, sl.d);
+      const double ta = dot(pts[sl.a] - sl.p0, sl.d) / dd, tb = dot(pts[sl.b] - sl.p0, sl.d) / dd;
+      const double lo = std::min(ta, tb), hi = std::max(ta, tb), margin = 0.25 * (hi - lo);
+      const double t  = std::clamp(dot(p + target - sl.p0, sl.d) / dd, lo + margin, hi - margin);
+      return sl.p0 + t * sl.d - p;
     }
   } // namespace
 
@@ -277,9 +309,9 @@ namespace afd
     std::vector<std::uint8_t> fixed = fixed_vertices(mesh);
     const std::size_t         nv    = mesh.n_vertices();
     auto                     &pts   = mesh.points;
-    const std::vector<Slide>  slide = options.slide_boundary ? slide_lines(mesh) : std::vector<Slide>{};
-    for (VertexId v = 0; v < slide.size(); ++v)
-      if (slide[v].a != invalid_index)
+    const SlideLines          slide = options.slide_boundary ? slide_lines(mesh) : SlideLines{};
+    for (VertexId v = 0; v < slide.index.size(); ++v)
+      if (slide.of(v))
         fixed[v] = 0;
 
     VertexTriangles           adjacency;
@@ -394,17 +426,9 @@ namespace afd
                 }
               return worse ? Verdict::worse : Verdict::accept;
             };
-            if (!slide.empty() && slide[v].a != invalid_index)
-              {
-                // A node inside a straight input segment slides along it: the target is
-                // projected on the segment and kept between its two neighbours there.
-                const Slide &sl  = slide[v];
-                const double dd  = dot(sl.d, sl.d);
-                const double ta  = dot(pts[sl.a] - sl.p0, sl.d) / dd, tb = dot(pts[sl.b] - sl.p0, sl.d) / dd;
-                const double lo  = std::min(ta, tb), hi = std::max(ta, tb), margin = 0.25 * (hi - lo);
-                const double t   = std::clamp(dot(p + target - sl.p0, sl.d) / dd, lo + margin, hi - margin);
-                target           = sl.p0 + t * sl.d - p;
-              }
+            // A node inside a straight input segment slides along it.
+            if (const Slide *sl = slide.of(v))
+              target = slide_target(*sl, pts, p, target);
             Point         moved = target;
             const Verdict full  = judge(p + moved);
             if (full != Verdict::accept)
@@ -527,247 +551,283 @@ namespace afd
       }
     };
 
-    // The star of one vertex, copied once: its elements' corners (the vertex itself at
-    // `self`) so that trying positions touches no other memory.
+    // The star of one vertex, copied once: for each element the corners after the
+    // vertex, counter-clockwise — b (next), o (opposite, quads only), c (previous) — so
+    // that trying positions touches no other memory. A quad's corner at o does not
+    // depend on the vertex: its shape is computed once here.
     struct MixedStar
     {
-      std::vector<Point>        corners;
-      std::vector<std::uint8_t> n, self;
-
-      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v)
+      struct Element
       {
-        corners.clear();
-        n.clear();
-        self.clear();
+        Point  b, o, c;
+        bool   quad;
+        double o_shape; ///< the shape of the corner at o (quads), −1 if not strictly convex
+      };
+      std::vector<Element> elements;
+
+      // The shape of a quad corner with edges u, x (counter-clockwise from u to x):
+      // 2·cross/(|u|²+|w|²) (1 for a square's, → 0 as it flattens or closes) or with
+      // angle_only sin θ·|sin θ|; −1 if not strictly convex (exact orient2d near
+      // round-off: the corner at `at` between `to_u` and `to_x`).
+      static double corner_shape(Point at, Point to_u, Point to_x, bool angle_only)
+      {
+        const Point  u = to_u - at, x = to_x - at;
+        const double c = cross(u, x), uu = dot(u, u), xx = dot(x, x);
+        if (!(c > 1e-10 * (uu + xx)) && orient2d(to_x, at, to_u) <= 0)
+          return -1.0;
+        return angle_only ? c * std::abs(c) / (uu * xx) : 2 * c / (uu + xx);
+      }
+
+      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v, bool angle_only)
+      {
+        elements.clear();
+        const auto &pts = mesh.points;
         for (Index i = adj.offset[v]; i < adj.offset[v + 1]; ++i)
           {
-            const Index e = adj.list[i], nc = adj.n_corners(e);
-            unsigned    s = 0;
-            for (Index k = 0; k < nc; ++k)
+            const Index e = adj.list[i];
+            Element     el;
+            if (e < adj.n_t)
               {
-                const VertexId c = adj.corner(mesh, e, k);
-                corners.push_back(mesh.points[c]);
-                s = c == v ? k : s;
+                const VertexId *t = &mesh.triangles[3 * e];
+                const Index     k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+                el.b = pts[t[next3(k)]], el.c = pts[t[prev3(k)]], el.o = el.b;
+                el.quad = false, el.o_shape = 1.0;
               }
-            n.push_back(static_cast<std::uint8_t>(nc));
-            self.push_back(static_cast<std::uint8_t>(s));
+            else
+              {
+                const VertexId *q = &mesh.quads[4 * (e - adj.n_t)];
+                const Index     k = q[0] == v ? 0 : (q[1] == v ? 1 : (q[2] == v ? 2 : 3));
+                el.b = pts[q[(k + 1) % 4]], el.o = pts[q[(k + 2) % 4]], el.c = pts[q[(k + 3) % 4]];
+                el.quad    = true;
+                el.o_shape = corner_shape(el.o, el.c, el.b, angle_only);
+              }
+            elements.push_back(el);
           }
       }
 
       // Worst shape of the star with the vertex at p, −1 if an element inverts or a quad
-      // is not strictly convex. Triangles by mean ratio; quads by their worst corner,
-      // 2·cross/(|u|²+|w|²) of the two edges there (1 for a square's, → 0 as the corner
-      // flattens or closes), or with `angle_only` by their worst angle, min sin θ.
+      // is not strictly convex. Triangles by mean ratio; quads by their worst corner
+      // (corner_shape; with `angle_only` the smallest sin θ), as gathered.
       double worst(Point p, bool angle_only) const
       {
-        double      w    = 1.0;
-        std::size_t base = 0;
-        for (std::size_t j = 0; j < n.size(); base += n[j], ++j)
+        double w = 1.0;
+        for (const Element &el : elements)
           {
-            const unsigned nc = n[j];
-            Point          q[4];
-            for (unsigned k = 0; k < nc; ++k)
-              q[k] = k == self[j] ? p : corners[base + k];
-            if (nc == 3)
+            if (!el.quad)
               {
-                const Point  u = q[1] - q[0], x = q[2] - q[0];
+                const Point  u = el.b - p, x = el.c - p;
                 const double c = cross(u, x);
                 // Far above round-off the floating sign is right; near it, ask exactly.
-                if (!(c > 1e-10 * (dot(u, u) + dot(x, x))) && orient2d(q[0], q[1], q[2]) <= 0)
+                if (!(c > 1e-10 * (dot(u, u) + dot(x, x))) && orient2d(p, el.b, el.c) <= 0)
                   return -1.0;
-                w = std::min(w, mean_ratio(q[0], q[1], q[2]));
+                w = std::min(w, mean_ratio(p, el.b, el.c));
                 continue;
               }
-            double shape = 1.0; // with angle_only the smallest sin² θ, one root per quad
-            for (unsigned k = 0; k < 4; ++k)
-              {
-                const Point  u = q[(k + 1) % 4] - q[k], x = q[(k + 3) % 4] - q[k];
-                const double c = cross(u, x), uu = dot(u, u), xx = dot(x, x);
-                if (!(c > 1e-10 * (uu + xx)) && orient2d(q[(k + 3) % 4], q[k], q[(k + 1) % 4]) <= 0)
-                  return -1.0;
-                shape = std::min(shape, angle_only ? c * std::abs(c) / (uu * xx) : 2 * c / (uu + xx));
-              }
-            w = std::min(w, angle_only ? std::sqrt(std::max(shape, 0.0)) : shape);
+            const double s0 = corner_shape(p, el.b, el.c, angle_only), s1 = corner_shape(el.b, el.o, p, angle_only),
+                         s3 = corner_shape(el.c, p, el.o, angle_only);
+            if (s0 < 0.0 || s1 < 0.0 || s3 < 0.0 || el.o_shape < 0.0)
+              return -1.0;
+            const double shape = std::min(std::min(s0, s1), std::min(s3, el.o_shape));
+            w                  = std::min(w, angle_only ? std::sqrt(shape) : shape);
           }
         return w;
       }
     };
+
+    // What a node's smoothing asks for: its move (target − position) and the length the
+    // tolerance and the moves are measured in; ok = false leaves the node where it is.
+    struct Proposal
+    {
+      Point  move{0.0, 0.0};
+      double length = 0.0;
+      bool   ok     = false;
+    };
+
+    // The passes shared by smooth_mixed and smooth_mixed_shapes: Gauss–Seidel over the
+    // free vertices; `propose(star, p)` gives a node's move, which slides along a
+    // straight segment where the node has a slide line, and is accepted, halved or
+    // refused by the star's worst shape (`angle_only` as in MixedStar::worst; a shape
+    // may get worse while it stays ≥ good_shape, with keep_worst_shape).
+    //
+    // Active set: a vertex is visited only if its star changed since its last visit
+    // (it or a vertex of one of its elements moved; at first every vertex). The move
+    // a visit computes depends on the star's positions alone, so a skipped visit would
+    // have computed the same refusal or sub-tolerance move as the last one: the result
+    // is that of visiting every vertex, bit for bit, for a fraction of the cost (after
+    // the first pass most of a good mesh is at rest; only the nodes near defects,
+    // boundaries and grading keep moving).
+    template <class Propose>
+    SmoothingReport mixed_passes(Mesh &mesh, const MixedAdjacency &adj, const std::vector<std::uint8_t> &fixed,
+                                 const SlideLines &slide, unsigned n_passes, const SmoothingOptions &options,
+                                 bool angle_only, double good_shape, Propose propose)
+    {
+      SmoothingReport           report;
+      const std::size_t         nv = mesh.n_vertices();
+      std::vector<std::uint8_t> dirty(nv, 1);
+      MixedStar                 star;
+      for (unsigned pass = 0; pass < n_passes; ++pass)
+        {
+          double max_move = 0.0;
+          for (VertexId v = 0; v < nv; ++v)
+            {
+              if (!dirty[v] || fixed[v] || adj.offset[v] == adj.offset[v + 1])
+                continue;
+              dirty[v] = 0;
+              star.gather(mesh, adj, v, angle_only);
+              const Point    p  = mesh.points[v];
+              const Proposal pr = propose(star, p);
+              if (!pr.ok)
+                continue;
+              Point target = pr.move;
+              // A node already within the tolerance of its target is not worth judging.
+              if (dot(target, target) < options.tolerance * options.tolerance * pr.length * pr.length)
+                continue;
+              if (const Slide *sl = slide.of(v))
+                target = slide_target(*sl, mesh.points, p, target);
+              double before = 2.0; // the star's worst now, computed when needed
+              bool   moved = false, inverted = false;
+              for (double step : {1.0, 0.5})
+                {
+                  const Point  q     = p + step * target;
+                  const double after = star.worst(q, angle_only);
+                  if (after < 0.0)
+                    {
+                      inverted = inverted || step == 1.0;
+                      continue;
+                    }
+                  if (options.keep_worst_shape && after < good_shape && before > 1.0)
+                    before = star.worst(p, angle_only);
+                  if (options.keep_worst_shape && after < before && after < good_shape)
+                    {
+                      ++report.n_not_improving;
+                      continue;
+                    }
+                  mesh.points[v] = q;
+                  max_move       = std::max(max_move, step * std::sqrt(dot(target, target)) / pr.length);
+                  moved          = true;
+                  break;
+                }
+              if (moved)
+                for (Index i = adj.offset[v]; i < adj.offset[v + 1]; ++i)
+                  for (Index e = adj.list[i], k = 0, n = adj.n_corners(e); k < n; ++k)
+                    dirty[adj.corner(mesh, e, k)] = 1;
+              else if (inverted)
+                ++report.n_rejected;
+            }
+          ++report.iterations;
+          report.last_max_move = max_move;
+          if (max_move < options.tolerance)
+            break;
+        }
+      return report;
+    }
+
+    // eq. (9) on a mixed mesh: the area-weighted mean of the element centroids, eqs.
+    // (10)–(11); lengths the root mean square of the stars' first edges.
+    SmoothingReport centroid_passes(Mesh &mesh, const MixedAdjacency &adj, const SmoothingOptions &options)
+    {
+      auto propose = [](const MixedStar &star, Point p) {
+        Proposal pr;
+        double   sum_area = 0.0, sum_length2 = 0.0;
+        Point    sum{0.0, 0.0};
+        for (const MixedStar::Element &el : star.elements)
+          {
+            const Point        corners[4] = {p, el.b, el.quad ? el.o : el.c, el.c};
+            const AreaCentroid ac         = polygon_area_centroid(corners, el.quad ? 4 : 3);
+            sum_area += ac.area;
+            sum = sum + ac.area * ac.centroid;
+            sum_length2 += squared_distance(p, el.b);
+          }
+        if (!(sum_area > 0.0))
+          return pr;
+        pr.move   = (1.0 / sum_area) * sum - p;
+        pr.length = std::sqrt(sum_length2 / static_cast<double>(star.elements.size()));
+        pr.ok     = true;
+        return pr;
+      };
+      return mixed_passes(mesh, adj, adj.fixed, SlideLines{}, options.max_iterations, options, false, 0.8, propose);
+    }
+
+    // The shape passes (file comment): each element's ideal position of the node, their
+    // mean; lengths the mean of the edges opposite the node.
+    SmoothingReport shape_passes(Mesh &mesh, const MixedAdjacency &adj, unsigned n_passes, const SmoothingOptions &options)
+    {
+      const SlideLines          slide = options.slide_boundary ? slide_lines(mesh) : SlideLines{};
+      std::vector<std::uint8_t> fixed = adj.fixed;
+      for (VertexId v = 0; v < slide.index.size(); ++v)
+        if (slide.of(v))
+          fixed[v] = 0;
+      constexpr double sqrt3 = 1.7320508075688772;
+      // A quad's ideal node: this share of the parallelogram corner b + c − o (o the
+      // opposite corner), the rest the square's. The square alone makes right angles but
+      // ignores the quad's size and shrinks the edges around split triangles (all-quad
+      // tunnel example: edges in [0.7, 1.4] h 82 % with it alone, 90 % blended, quads
+      // within 90° ± 45° 99.2 % and 99.4 %; a larger share trades angles for lengths).
+      constexpr double parallelogram = 0.45;
+      auto propose = [](const MixedStar &star, Point p) {
+        Proposal pr;
+        Point    sum{0.0, 0.0};
+        double   sum_length = 0.0;
+        for (const MixedStar::Element &el : star.elements)
+          {
+            const Point b = el.b - p, c = el.c - p, e = c - b;
+            sum_length += std::sqrt(dot(e, e));
+            if (!el.quad) // the apex of the equilateral triangle on b → c
+              sum = sum + 0.5 * (b + c) + (0.5 * sqrt3) * Point{-e.y, e.x};
+            else // the square's corner on the diagonal b → c, blended with the parallelogram's
+              sum = sum + (1.0 - parallelogram) * (0.5 * (b + c) + 0.5 * Point{-e.y, e.x}) + parallelogram * (b + c - (el.o - p));
+          }
+        const double count = static_cast<double>(star.elements.size());
+        pr.length          = sum_length / count;
+        pr.move            = (1.0 / count) * sum;
+        pr.ok              = is_finite(pr.move) && pr.length > 0.0;
+        return pr;
+      };
+      // A corner may get worse while it stays within 90° ± 37° (sin θ ≥ 0.8; for
+      // triangles a mean ratio of 0.8, as in smooth()); below that, not worse than the
+      // star's worst was.
+      return mixed_passes(mesh, adj, fixed, slide, n_passes, options, true, 0.8, propose);
+    }
+
+    void add_report(SmoothingReport &into, const SmoothingReport &s)
+    {
+      into.iterations += s.iterations;
+      into.last_max_move = s.last_max_move;
+      into.n_rejected += s.n_rejected;
+      into.n_not_improving += s.n_not_improving;
+    }
   } // namespace
 
   SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options)
   {
-    SmoothingReport   report;
-    const std::size_t nv = mesh.n_vertices();
-    if (nv == 0 || mesh.n_triangles() + mesh.n_quads() == 0)
-      return report;
+    if (mesh.n_vertices() == 0 || mesh.n_triangles() + mesh.n_quads() == 0 || options.max_iterations == 0)
+      return {};
     MixedAdjacency adj;
     adj.build(mesh);
-    MixedStar star;
-    auto      star_shape = [&](Point p) { return star.worst(p, false); };
-
-    for (unsigned pass = 0; pass < options.max_iterations; ++pass)
-      {
-        double max_move = 0.0;
-        for (VertexId v = 0; v < nv; ++v)
-          {
-            if (adj.fixed[v] || adj.offset[v] == adj.offset[v + 1])
-              continue;
-            star.gather(mesh, adj, v);
-            // eq. (9): the area-weighted mean of the element centroids, eqs. (10)–(11).
-            double      sum_area = 0.0, sum_length2 = 0.0;
-            Point       sum{0.0, 0.0};
-            std::size_t base = 0;
-            for (std::size_t j = 0; j < star.n.size(); base += star.n[j], ++j)
-              {
-                const AreaCentroid ac = polygon_area_centroid(&star.corners[base], star.n[j]);
-                sum_area += ac.area;
-                sum = sum + ac.area * ac.centroid;
-                sum_length2 += squared_distance(star.corners[base], star.corners[base + 1]);
-              }
-            if (!(sum_area > 0.0))
-              continue;
-            const Point  old    = mesh.points[v];
-            const Point  target = (1.0 / sum_area) * sum;
-            const double length = std::sqrt(sum_length2 / static_cast<double>(star.n.size()));
-            // A node already within the tolerance of its target is not worth judging.
-            if (squared_distance(target, old) < options.tolerance * options.tolerance * length * length)
-              continue;
-            double       before = 2.0; // the star's worst now, computed when needed
-            bool         moved  = false, inverted = false;
-            for (double step : {1.0, 0.5})
-              {
-                const Point  p     = old + step * (target - old);
-                const double after = star_shape(p);
-                if (after < 0.0)
-                  {
-                    inverted = inverted || step == 1.0;
-                    continue;
-                  }
-                if (options.keep_worst_shape && after < 0.8 && before > 1.0)
-                  before = star_shape(old);
-                if (options.keep_worst_shape && after < before && after < 0.8)
-                  {
-                    ++report.n_not_improving;
-                    continue;
-                  }
-                mesh.points[v] = p;
-                max_move       = std::max(max_move, distance(p, old) / length);
-                moved          = true;
-                break;
-              }
-            if (!moved && inverted)
-              ++report.n_rejected;
-          }
-        ++report.iterations;
-        report.last_max_move = max_move;
-        if (max_move < options.tolerance)
-          break;
-      }
-    return report;
+    return centroid_passes(mesh, adj, options);
   }
 
   SmoothingReport smooth_mixed_shapes(Mesh &mesh, unsigned n_passes, const SmoothingOptions &options)
   {
-    SmoothingReport   report;
-    const std::size_t nv = mesh.n_vertices();
-    if (nv == 0 || n_passes == 0 || mesh.n_triangles() + mesh.n_quads() == 0)
+    if (mesh.n_vertices() == 0 || n_passes == 0 || mesh.n_triangles() + mesh.n_quads() == 0)
+      return {};
+    MixedAdjacency adj;
+    adj.build(mesh);
+    return shape_passes(mesh, adj, n_passes, options);
+  }
+
+  SmoothingReport smooth_mixed_all(Mesh &mesh, unsigned n_shape_passes, const SmoothingOptions &options)
+  {
+    SmoothingReport report;
+    if (mesh.n_vertices() == 0 || mesh.n_triangles() + mesh.n_quads() == 0 ||
+        (options.max_iterations == 0 && n_shape_passes == 0))
       return report;
     MixedAdjacency adj;
     adj.build(mesh);
-    const std::vector<Slide> slide = options.slide_boundary ? slide_lines(mesh) : std::vector<Slide>{};
-    for (VertexId v = 0; v < slide.size(); ++v)
-      if (slide[v].a != invalid_index)
-        adj.fixed[v] = 0;
-    MixedStar        star;
-    auto             star_shape = [&](Point p) { return star.worst(p, true); };
-    constexpr double sqrt3      = 1.7320508075688772;
-    // A corner may get worse while it stays within 90° ± 37° (sin θ ≥ 0.8; for
-    // triangles a mean ratio of 0.8, as in smooth()); below that, not worse than the
-    // star's worst was.
-    constexpr double good_shape = 0.8;
-    // A quad's ideal node: this share of the parallelogram corner b + c − o (o the
-    // opposite corner), the rest the square's. The square alone makes right angles but
-    // ignores the quad's size and shrinks the edges around split triangles (all-quad
-    // tunnel example: edges in [0.7, 1.4] h 82 % with it alone, 90 % blended, quads
-    // within 90° ± 45° 99.2 % and 99.4 %; a larger share trades angles for lengths).
-    constexpr double parallelogram = 0.45;
-
-    for (unsigned pass = 0; pass < n_passes; ++pass)
-      {
-        double max_move = 0.0;
-        for (VertexId v = 0; v < nv; ++v)
-          {
-            if (adj.fixed[v] || adj.offset[v] == adj.offset[v + 1])
-              continue;
-            star.gather(mesh, adj, v);
-            const Point p = mesh.points[v];
-            Point       sum{0.0, 0.0};
-            double      sum_length = 0.0;
-            std::size_t base       = 0;
-            for (std::size_t j = 0; j < star.n.size(); base += star.n[j], ++j)
-              {
-                const unsigned nc = star.n[j], s = star.self[j];
-                const Point    b = star.corners[base + (s + 1) % nc] - p, c = star.corners[base + (s + nc - 1) % nc] - p;
-                const Point    e = c - b;
-                sum_length += std::sqrt(dot(e, e));
-                if (nc == 3) // the apex of the equilateral triangle on b → c
-                  sum = sum + 0.5 * (b + c) + (0.5 * sqrt3) * Point{-e.y, e.x};
-                else // the square's corner on the diagonal b → c, blended with the parallelogram's
-                  {
-                    const Point o = star.corners[base + (s + 2) % nc] - p;
-                    sum = sum + (1.0 - parallelogram) * (0.5 * (b + c) + 0.5 * Point{-e.y, e.x}) + parallelogram * (b + c - o);
-                  }
-              }
-            const double count  = static_cast<double>(star.n.size());
-            const double length = sum_length / count;
-            Point        target = (1.0 / count) * sum;
-            if (!is_finite(target) || !(length > 0.0))
-              continue;
-            // A node already within the tolerance of its target is not worth judging.
-            if (dot(target, target) < options.tolerance * options.tolerance * length * length)
-              continue;
-            if (!slide.empty() && slide[v].a != invalid_index)
-              {
-                // Projected on the segment and kept between the node's two neighbours
-                // there, as in smooth().
-                const Slide &sl = slide[v];
-                const double dd = dot(sl.d, sl.d);
-                const double ta = dot(mesh.points[sl.a] - sl.p0, sl.d) / dd, tb = dot(mesh.points[sl.b] - sl.p0, sl.d) / dd;
-                const double lo = std::min(ta, tb), hi = std::max(ta, tb), margin = 0.25 * (hi - lo);
-                const double t  = std::clamp(dot(p + target - sl.p0, sl.d) / dd, lo + margin, hi - margin);
-                target          = sl.p0 + t * sl.d - p;
-              }
-            double       before = 2.0; // the star's worst now, computed when needed
-            bool         moved = false, inverted = false;
-            for (double step : {1.0, 0.5})
-              {
-                const Point  q     = p + step * target;
-                const double after = star_shape(q);
-                if (after < 0.0)
-                  {
-                    inverted = inverted || step == 1.0;
-                    continue;
-                  }
-                if (options.keep_worst_shape && after < good_shape && before > 1.0)
-                  before = star_shape(p);
-                if (options.keep_worst_shape && after < before && after < good_shape)
-                  {
-                    ++report.n_not_improving;
-                    continue;
-                  }
-                mesh.points[v] = q;
-                max_move       = std::max(max_move, step * std::sqrt(dot(target, target)) / length);
-                moved          = true;
-                break;
-              }
-            if (!moved && inverted)
-              ++report.n_rejected;
-          }
-        ++report.iterations;
-        report.last_max_move = max_move;
-        if (max_move < options.tolerance)
-          break;
-      }
+    if (options.max_iterations > 0)
+      report = centroid_passes(mesh, adj, options);
+    if (n_shape_passes > 0)
+      add_report(report, shape_passes(mesh, adj, n_shape_passes, options));
     return report;
   }
 } // namespace afd

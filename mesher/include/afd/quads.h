@@ -62,7 +62,11 @@ namespace afd
     /// the triangulation and after the conversion); `smoothing.max_iterations = 0` skips
     /// it. Two passes: on the shipped examples eight improve the worst quad angle by at
     /// most 1.5° and the share within 90° ± 45° by < 0.1 %, at four times the cost.
-    SmoothingOptions smoothing{2};
+    /// Moves below 1 % of the local edge length are not made (tolerance 10⁻², where
+    /// the triangle smoothing has 10⁻³): on the shipped examples the quads' angles and
+    /// edge lengths come out the same or better (tunnel all-quad: 99.27 % within ± 45°
+    /// either way, edges in [0.7, 1.4] h 90.4 → 90.8 %), and a third fewer nodes move.
+    SmoothingOptions smoothing{2, 1e-2};
     /// Then this many passes of smooth_mixed_shapes (0 = eq. (9) alone): each node moves
     /// towards the right-angled corner its quads ask for, boundary nodes sliding along
     /// straight segments (`smoothing.slide_boundary`).
@@ -119,7 +123,10 @@ namespace afd
     std::size_t n_split_quads     = 0; ///< quads split into four
     std::size_t n_bisected        = 0; ///< triangles of triangle/mixed regions split at an interface
     SmoothingReport smoothing;
-    double seconds = 0.0;
+    double seconds = 0.0; ///< the whole conversion, the three stages below included
+    double seconds_matching  = 0.0; ///< candidates and matching
+    double seconds_assembly  = 0.0; ///< quads, patches, splits, neighbours
+    double seconds_smoothing = 0.0; ///< re-smoothing
   };
 
   /// The quad of eq. (7) and whether it may be used: strictly convex (exact orient2d)

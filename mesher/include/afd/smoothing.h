@@ -87,4 +87,10 @@ namespace afd
   /// below `tolerance`; `max_iterations`, `flips` and `equilateral_iterations` are
   /// ignored. Topology is unchanged.
   SmoothingReport smooth_mixed_shapes(Mesh &mesh, unsigned n_passes, const SmoothingOptions &options = {});
+
+  /// smooth_mixed, then smooth_mixed_shapes with `n_shape_passes` passes, on one vertex
+  /// adjacency (what convert_to_quads re-smooths with). Both visit only the vertices
+  /// whose star changed since their last visit, which gives the same result as
+  /// visiting all of them.
+  SmoothingReport smooth_mixed_all(Mesh &mesh, unsigned n_shape_passes, const SmoothingOptions &options = {});
 } // namespace afd
