@@ -594,6 +594,20 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
     std::size_t n_elements_header = 0;
   };
 
+  /// The body of a $PhysicalNames section: (dim, tag) → name without its quotes.
+  void read_physical_names(std::istream &in, std::map<std::pair<int, int>, std::string> &names)
+  {
+    int n;
+    in >> n;
+    for (int i = 0; i < n; ++i)
+      {
+        int         dim, tag;
+        std::string name;
+        in >> dim >> tag >> name;
+        names[{dim, tag}] = name.substr(1, name.size() - 2);
+      }
+  }
+
   Msh read_msh_for_test(const std::string &path)
   {
     std::ifstream in(path);
@@ -610,17 +624,7 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
             EXPECT_EQ(type, 0);
           }
         else if (section == "$PhysicalNames")
-          {
-            int n;
-            in >> n;
-            for (int i = 0; i < n; ++i)
-              {
-                int         dim, tag;
-                std::string name;
-                in >> dim >> tag >> name;
-                msh.names[{dim, tag}] = name.substr(1, name.size() - 2);
-              }
-          }
+          read_physical_names(in, msh.names);
         else if (section == "$Entities")
           {
             std::size_t n[4];
@@ -1015,17 +1019,7 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     };
     while (in >> section)
       if (section == "$PhysicalNames")
-        {
-          int n;
-          in >> n;
-          for (int i = 0; i < n; ++i)
-            {
-              int         dim, tag;
-              std::string name;
-              in >> dim >> tag >> name;
-              msh.names[{dim, tag}] = name.substr(1, name.size() - 2);
-            }
-        }
+        read_physical_names(in, msh.names);
       else if (section == "$Entities")
         {
           std::size_t n[4];

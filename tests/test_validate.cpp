@@ -312,33 +312,17 @@ namespace
         v.message = std::to_string(d.points.size()) + " points, " + std::to_string(d.segments.size()) + " segments, " +
                     std::to_string(d.loops.size()) + " loops";
       }
-    catch (const IntersectionError &e)
-      {
-        v.outcome = "IntersectionError", v.message = e.reason();
-      }
-    catch (const HoleOutsideError &e)
-      {
-        v.outcome = "HoleOutsideError", v.message = e.reason();
-      }
-    catch (const DuplicatePointError &e)
-      {
-        v.outcome = "DuplicatePointError", v.message = e.reason();
-      }
-    catch (const UnclosedLoopError &e)
-      {
-        v.outcome = "UnclosedLoopError", v.message = e.reason();
-      }
-    catch (const NonFiniteError &e)
-      {
-        v.outcome = "NonFiniteError", v.message = e.reason();
-      }
-    catch (const ParseError &e)
-      {
-        v.outcome = "ParseError", v.message = e.reason();
-      }
     catch (const InputError &e)
       {
-        v.outcome = "InputError", v.message = e.reason();
+        // The most derived of the typed errors a corpus file may raise.
+        v.outcome = dynamic_cast<const IntersectionError *>(&e)     ? "IntersectionError"
+                    : dynamic_cast<const HoleOutsideError *>(&e)    ? "HoleOutsideError"
+                    : dynamic_cast<const DuplicatePointError *>(&e) ? "DuplicatePointError"
+                    : dynamic_cast<const UnclosedLoopError *>(&e)   ? "UnclosedLoopError"
+                    : dynamic_cast<const NonFiniteError *>(&e)      ? "NonFiniteError"
+                    : dynamic_cast<const ParseError *>(&e)          ? "ParseError"
+                                                                    : "InputError";
+        v.message = e.reason();
       }
     // Anything else propagates and fails the test.
     return v;
