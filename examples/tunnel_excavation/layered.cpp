@@ -61,7 +61,8 @@
 /// DIR/<scenario>_stage<k>_{mesh,displacement,stress,mesh_near,stress_near}.svg
 /// (`_near`: the 12 m × 12 m about the tunnel), and with --remesh
 /// DIR/remesh.csv (`after_stage,n_triangles,n_dofs,estimate,residual_transferred,
-/// residual_after,du_max,du_surface_max,seconds`) and
+/// residual_after,du_max,du_surface_max,seconds,residual_recovered`: the last is σ*
+/// on the old mesh, the fit without the change of mesh) and
 /// DIR/<scenario>_remesh<k>_{mesh,mesh_near,reequilibration,reequilibration_near}.svg.
 
 #include <afd/analysis.h>
@@ -414,6 +415,7 @@ namespace
     std::size_t n_triangles = 0, n_dofs = 0;
     double      estimate = 0, predicted_cells = 0;
     afd::EquilibriumReport transferred;      ///< of σ̃ on the new mesh
+    afd::EquilibriumReport recovered;        ///< of σ* on the old mesh (the fit alone)
     double      residual_after = 0;          ///< after re-equilibration
     afd::Point  reaction_total, applied_total;
     double      du_max = 0, du_surface_max = 0; ///< the re-equilibration displacement
@@ -425,9 +427,9 @@ namespace
   /// re-equilibrate (see the file comment).
   /// g and state are replaced by the new generation and the state on it.
   RemeshReport remesh(const afd::Mesher &mesher, const afd::InputModel &in, const StagedRun &run,
-                      const std::map<int, double> &gamma, std::size_t done,
-                      double surface, Generation &g,
-                      StageState &state, const std::string &base_name)
+                      const std::map<int, double> &gamma, std::size_t done, double surface,
+                      const afd::ElasticitySolver &old_solver, const afd::ElasticityProblem &old_problem,
+                      Generation &g, StageState &state, const std::string &base_name)
   {
     const auto   start = std::chrono::steady_clock::now();
     RemeshReport r;
@@ -454,6 +456,14 @@ namespace
         eta[c] = std::sqrt(eta[c]);
       }
     r.estimate = std::sqrt(r.estimate);
+    // σ* where σ_h is, on the old mesh: how far the fit alone is from equilibrium,
+    // before any change of mesh.
+    std::vector<std::vector<afd::Stress>> recovered(state.stress.size());
+    i = 0;
+    for (std::size_t c = 0; c < recovered.size(); ++c)
+      for (std::size_t q = 0; q < state.points[c].size(); ++q, ++i)
+        recovered[c].push_back({{star[3 * i], star[3 * i + 1], star[3 * i + 2]}});
+    r.recovered = old_solver.equilibrium(old_problem, recovered);
 
     // Sizes for as many elements as now (a like-for-like comparison with the run
     // without remeshing), the mesh of the whole domain, the state on it.
@@ -562,7 +572,7 @@ namespace
       {
         remesh_csv.open(out_dir + "/remesh.csv");
         remesh_csv << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_surface_max,"
-                      "seconds\n"
+                      "seconds,residual_recovered\n"
                    << std::setprecision(6);
       }
     std::ostringstream notes;
@@ -704,7 +714,7 @@ namespace
 
         if (run.remesh && stage >= 1 && stage < n_stages)
           {
-            const RemeshReport r = remesh(mesher, in, run, gamma, stage, surface, g, state, base);
+            const RemeshReport r = remesh(mesher, in, run, gamma, stage, surface, solver, p, g, state, base);
             const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
             if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8))
               ++failures;
@@ -714,10 +724,12 @@ namespace
                 settlement = std::max(settlement, -state.displacement[v].y);
             remesh_csv << stage << ',' << r.n_triangles << ',' << r.n_dofs << ',' << r.estimate << ','
                        << r.transferred.relative_residual << ',' << r.residual_after << ',' << r.du_max << ','
-                       << r.du_surface_max << ',' << r.seconds << '\n';
+                       << r.du_surface_max << ',' << r.seconds << ',' << r.recovered.relative_residual << '\n';
             notes << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm), "
                   << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
                   << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2\n"
+                  << "  recovered stress on the old mesh: relative residual " << r.recovered.relative_residual
+                  << " (|r| " << r.recovered.residual_norm << " kN/m)\n"
                   << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "
                   << r.transferred.residual_norm << " kN/m against |f| " << r.transferred.load_norm << ")\n"
                   << "  re-equilibrated: relative residual " << r.residual_after << ", |sum of reactions + applied| / |applied| = "
