@@ -5,9 +5,11 @@
 /// the stress transferred and re-equilibrated. Checks that each stage removes or adds
 /// exactly the elements of its set, that added elements come in stress-free, that the
 /// supports balance the applied loads (gravity included) after every stage, and that
-/// a remesh leaves a state in equilibrium on which the next stage's set is exact.
+/// a remesh leaves a state in equilibrium on which the next stage's set is exact; and
+/// the two library pieces staging adds: in_model_after and the region-wise transfer.
 
 #include <afd/analysis.h>
+#include <afd/errors.h>
 #include <afd/io.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
@@ -480,4 +482,70 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
   const ElasticSolution s = next_solver.solve(q);
   EXPECT_LT(s.relative_residual, 1e-9);
   EXPECT_LT(norm(s.reaction_total + s.applied_total), 1e-9 * norm(s.applied_total));
+}
+
+TEST(Staging, InModelAfterFollowsTheStagesInOrder)
+{
+  // Triangle 0: ground; 1: excavated by stage 0; 2: excavated by 0, lined by 2
+  // (a lining where ground was); 3: a fill, void until stage 1 builds it.
+  using Action = StageSpec::Action;
+  const std::vector<StageSet> stages = {{"dig", Action::excavate, {1, 2}, {}},
+                                        {"fill", Action::construct, {3}, {}},
+                                        {"line", Action::construct, {2}, {}}};
+  const std::vector<std::vector<bool>> expected = {{true, true, true, false},
+                                                   {true, false, false, false},
+                                                   {true, false, false, true},
+                                                   {true, false, true, true}};
+  for (std::size_t n = 0; n < expected.size(); ++n)
+    EXPECT_EQ(in_model_after(stages, 4, n), expected[n]) << "after " << n << " stages";
+  EXPECT_EQ(in_model_after(stages, 4, 7), expected.back()); // more stages than there are
+}
+
+TEST(Staging, RegionWiseTransferKeepsAJumpAtAnInterface)
+{
+  // Two layers meeting at y = 4, a field linear in each with a jump at the interface
+  // (as K0 makes σ_xx jump): region by region the transfer is exact, across the
+  // interface the patches smear the jump.
+  const InputModel in   = read_json_string(R"({
+    "format": "afdmesh", "version": 1,
+    "loops": [ { "region": 1, "points": [[0, 0], [10, 0], [10, 4], [0, 4]] },
+               { "region": 2, "points": [[0, 4], [10, 4], [10, 8], [0, 8]] } ] })");
+  const Mesher     mesher(in.domain);
+  const Mesh       from = mesher.generate(UniformSizeField(0.5)).mesh;
+  const Mesh       to   = mesher.generate(UniformSizeField(0.35)).mesh;
+  auto             field = [](Point x, int region) {
+    return region == 1 ? 2.0 + 0.5 * x.x - 1.5 * x.y : -7.0 + 0.25 * x.x + 3.0 * x.y;
+  };
+  auto inner_points = [](const Mesh &m, std::size_t t) {
+    std::vector<Point> p;
+    for (int k = 0; k < 3; ++k) // the 3-point rule's points: 2/3 towards each corner
+      p.push_back((2.0 / 3.0) * m.vertex(TriangleId(t), k) +
+                  (1.0 / 6.0) * (m.vertex(TriangleId(t), (k + 1) % 3) + m.vertex(TriangleId(t), (k + 2) % 3)));
+    return p;
+  };
+  CellPointField old;
+  for (std::size_t t = 0; t < from.n_triangles(); ++t)
+    {
+      const std::vector<Point> p = inner_points(from, t);
+      std::vector<double>      v;
+      for (const Point &x : p)
+        v.push_back(field(x, from.triangle_region[t]));
+      old.add_cell(p, v);
+    }
+  std::vector<Point> points;
+  std::vector<int>   regions;
+  for (std::size_t t = 0; t < to.n_triangles(); ++t)
+    for (const Point &x : inner_points(to, t))
+      points.push_back(x), regions.push_back(to.triangle_region[t]);
+  const std::vector<double> by_region = transfer_point_field_by_region(from, old, points, regions, {1});
+  const std::vector<double> across    = transfer_point_field(from, old, points, {1});
+  double worst_by_region = 0, worst_across = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    {
+      worst_by_region = std::max(worst_by_region, std::abs(by_region[i] - field(points[i], regions[i])));
+      worst_across    = std::max(worst_across, std::abs(across[i] - field(points[i], regions[i])));
+    }
+  EXPECT_LT(worst_by_region, 1e-10);
+  EXPECT_GT(worst_across, 0.1); // the jump is 9 − 0.25 x + 4.5 ≥ 11 at y = 4
+  EXPECT_THROW(transfer_point_field_by_region(from, old, points, std::vector<int>(points.size(), 3), {1}), InputError);
 }
