@@ -23,6 +23,8 @@
 #include <afd/interior_front.h>
 #include <afd/predicates.h>
 
+#include "huge_pages.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -61,10 +63,10 @@ namespace afd
 
       void reserve(std::size_t n)
       {
-        next_.reserve(n);
-        prev_.reserve(n);
-        cell_.reserve(n);
-        level_.reserve(n);
+        detail::reserve_huge(next_, n);
+        detail::reserve_huge(prev_, n);
+        detail::reserve_huge(cell_, n);
+        detail::reserve_huge(level_, n);
       }
 
       /// Inserts item `id` (ids are dense, 0, 1, 2, ...) of extent `size` at p.
@@ -169,9 +171,9 @@ namespace afd
     public:
       explicit EdgeTable(std::size_t expected)
       {
-        other_.reserve(expected);
-        value_.reserve(expected);
-        next_.reserve(expected);
+        detail::reserve_huge(other_, expected);
+        detail::reserve_huge(value_, expected);
+        detail::reserve_huge(next_, expected);
       }
       /// The value stored for {a, b}; if there is none, stores `value` and returns
       /// invalid_index.
@@ -414,8 +416,9 @@ namespace afd
       }
 
       edges_ = EdgeTable(static_cast<std::size_t>(est_nodes * 3.5) + 1024);
-      segments_.reserve(static_cast<std::size_t>(est_nodes * 3.5) + 1024);
-      nodes_.reserve(n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
+      detail::reserve_huge(segments_, static_cast<std::size_t>(est_nodes * 3.5) + 1024);
+      detail::reserve_huge(nodes_, n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
+      detail::reserve_huge(node_h_, n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
       for (TriangleId t = 0; t < cdt_.n_triangles(); ++t)
         {
           if (!cdt_.is_live(t) || cdt_.label(t) == Triangulation::no_label)

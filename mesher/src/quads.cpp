@@ -46,6 +46,8 @@
 #include <afd/quads.h>
 #include <afd/quality.h>
 
+#include "huge_pages.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -92,7 +94,8 @@ namespace afd
     // came out 1.5 % worse in mean f_Q.
     void sort_by_quality(std::vector<Candidate> &cand)
     {
-      std::vector<Candidate> tmp(cand.size());
+      std::vector<Candidate> tmp;
+      detail::assign_huge(tmp, cand.size(), Candidate{});
       auto                   key = [](const Candidate &c) {
         std::uint64_t k;
         std::memcpy(&k, &c.f, sizeof k);
@@ -252,7 +255,8 @@ namespace afd
       mesh.vertex_curve.resize(mesh.n_vertices(), invalid_index);
 
     // ---- kinds, split edges and interface triangles ----------------------------------
-    std::vector<ElementKind> kind(n_t);
+    std::vector<ElementKind> kind;
+    detail::assign_huge(kind, n_t, ElementKind::triangles);
     {
       std::map<int, ElementKind> cache;
       for (TriangleId t = 0; t < n_t; ++t)
@@ -265,7 +269,8 @@ namespace afd
         }
     }
     // split[3t+k]: edge k of t gets a midpoint (an edge of an all-quad element).
-    std::vector<std::uint8_t> split(mesh.triangles.size(), 0);
+    std::vector<std::uint8_t> split;
+    detail::assign_huge(split, mesh.triangles.size(), std::uint8_t(0));
     bool                      any_split = false;
     for (TriangleId t = 0; t < n_t; ++t)
       if (kind[t] == ElementKind::quads)
@@ -283,7 +288,8 @@ namespace afd
           }
     // Triangles outside all-quad regions with a split edge: split into triangles later,
     // never merged.
-    std::vector<std::uint8_t> interface(n_t, 0);
+    std::vector<std::uint8_t> interface;
+    detail::assign_huge(interface, n_t, std::uint8_t(0));
     for (TriangleId t = 0; t < n_t; ++t)
       if (kind[t] != ElementKind::quads)
         interface[t] = split[3 * t] | split[3 * t + 1] | split[3 * t + 2];
@@ -310,9 +316,10 @@ namespace afd
       q[0] = a, q[1] = d, q[2] = b, q[3] = c;
     };
     std::vector<Candidate> cand;
-    cand.reserve(3 * n_t / 2);
+    detail::reserve_huge(cand, 3 * n_t / 2);
     // adj[3t+k]: the candidate partner across edge k (invalid_index if none).
-    std::vector<TriangleId> adj(mesh.triangles.size(), invalid_index);
+    std::vector<TriangleId> adj;
+    detail::assign_huge(adj, mesh.triangles.size(), invalid_index);
     for (TriangleId t = 0; t < n_t; ++t)
       {
         if (!mergeable(t))
@@ -336,7 +343,8 @@ namespace afd
     report.n_candidates = cand.size();
 
     // ---- matching: greedy by best f_Q, then augmenting paths ---------------------------
-    std::vector<TriangleId> mate(n_t, invalid_index);
+    std::vector<TriangleId> mate;
+    detail::assign_huge(mate, n_t, invalid_index);
     sort_by_quality(cand);
     for (const Candidate &c : cand)
       if (mate[c.t] == invalid_index && mate[c.u] == invalid_index)
@@ -353,7 +361,8 @@ namespace afd
         // triangle from which a search failed is not searched through again in the same
         // sweep (as in Hopcroft–Karp phases): each sweep is then linear, where per-search
         // marks cost 2^depth random accesses per free triangle.
-        std::vector<Index>      stamp(n_t, 0);
+        std::vector<Index>      stamp;
+        detail::assign_huge(stamp, n_t, Index(0));
         Index                   current = 0;
         std::vector<TriangleId> path; // u0, v1, w1, v2, w2, ..., x
         struct Frame
@@ -428,17 +437,18 @@ namespace afd
     // ---- assemble: quads from pairs, patches, remaining triangles ----------------------
     std::vector<VertexId>     new_quads;
     std::vector<int>          new_quad_region;
-    std::vector<std::uint8_t> used(n_t, 0);
-    new_quads.reserve(4 * (n_t / 2 + 1));
+    std::vector<std::uint8_t> used;
+    detail::assign_huge(used, n_t, std::uint8_t(0));
+    detail::reserve_huge(new_quads, 4 * (n_t / 2 + 1));
     // With a split: the triangle edge slot of each quad edge (q_k → q_k+1), where the
     // midpoint is looked up; invalid_index for the spokes of a patch.
     std::vector<Index> quad_slots;
     if (any_split)
-      quad_slots.reserve(4 * (n_t / 2 + 1));
+      detail::reserve_huge(quad_slots, 4 * (n_t / 2 + 1));
     // New nodes: at most one per edge and one per element (a reallocation of a
     // million points otherwise shows in the profile).
-    mesh.points.reserve(mesh.points.size() + (any_split ? 3 * n_t : n_t / 4));
-    mesh.vertex_flags.reserve(mesh.points.capacity());
+    detail::reserve_huge(mesh.points, mesh.points.size() + (any_split ? 3 * n_t : n_t / 4));
+    detail::reserve_huge(mesh.vertex_flags, mesh.points.capacity());
     for (TriangleId t = 0; t < n_t; ++t)
       {
         const TriangleId u = mate[t];
@@ -547,7 +557,8 @@ namespace afd
         // Midpoints by triangle edge slot (both slots of an interior edge): a hash map
         // of a million edge keys was the largest item of the split in the profile. The
         // spokes of patches, which are no triangle edges, by key.
-        std::vector<VertexId>                        slot_mid(mesh.triangles.size(), invalid_index);
+        std::vector<VertexId> slot_mid;
+        detail::assign_huge(slot_mid, mesh.triangles.size(), invalid_index);
         std::unordered_map<std::uint64_t, VertexId> spoke_mid;
         // Midpoints put on their curve, with their chord midpoint.
         std::vector<std::pair<VertexId, Point>> curved;
@@ -638,8 +649,8 @@ namespace afd
         std::size_t n_left = 0;
         for (TriangleId t = 0; t < n_t; ++t)
           n_left += !used[t] && kind[t] == ElementKind::quads;
-        new_quads.reserve(4 * (merged.size() + 3 * n_left));
-        new_quad_region.reserve(merged.size() + 3 * n_left);
+        detail::reserve_huge(new_quads, 4 * (merged.size() + 3 * n_left));
+        detail::reserve_huge(new_quad_region, merged.size() + 3 * n_left);
         for (std::size_t q = 0; q < merged_region.size(); ++q)
           {
             const VertexId *v = &merged[4 * q];

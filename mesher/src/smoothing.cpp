@@ -33,6 +33,8 @@
 #include <afd/predicates.h>
 #include <afd/smoothing.h>
 
+#include "huge_pages.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -135,7 +137,7 @@ namespace afd
       SlideLines        slide;
       if (mesh.boundary_edges.empty() || mesh.vertex_flags.size() != nv)
         return slide;
-      slide.index.assign(nv, invalid_index);
+      detail::assign_huge(slide.index, nv, invalid_index);
       SegmentId n_seg = 0;
       for (const BoundaryEdge &e : mesh.boundary_edges)
         n_seg = std::max(n_seg, e.segment + 1);
@@ -512,8 +514,8 @@ namespace afd
       {
         const std::size_t nv = mesh.n_vertices(), n_q = mesh.n_quads();
         n_t = mesh.n_triangles();
-        offset.assign(nv + 1, 0);
-        list.resize(mesh.triangles.size() + mesh.quads.size());
+        detail::assign_huge(offset, nv + 1, Index(0));
+        detail::assign_huge(list, mesh.triangles.size() + mesh.quads.size(), Index(0));
         for (const VertexId v : mesh.triangles)
           ++offset[v + 1];
         for (const VertexId v : mesh.quads)
@@ -526,7 +528,7 @@ namespace afd
             for (Index k = 0; k < n_corners(e); ++k)
               list[cursor[corner(mesh, e, k)]++] = e;
         }
-        fixed.assign(nv, 0);
+        detail::assign_huge(fixed, nv, std::uint8_t(0));
         for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
           fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
         // An edge a → b of a counter-clockwise element is on the border unless another
@@ -663,7 +665,8 @@ namespace afd
     {
       SmoothingReport           report;
       const std::size_t         nv = mesh.n_vertices();
-      std::vector<std::uint8_t> dirty(nv, 1);
+      std::vector<std::uint8_t> dirty;
+      detail::assign_huge(dirty, nv, std::uint8_t(1));
       MixedStar                 star;
       for (unsigned pass = 0; pass < n_passes; ++pass)
         {

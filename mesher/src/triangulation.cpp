@@ -28,6 +28,8 @@
 #include <afd/predicates.h>
 #include <afd/triangulation.h>
 
+#include "huge_pages.h"
+
 #include <algorithm>
 #include <numeric>
 #include <random>
@@ -175,14 +177,14 @@ namespace afd
     {
       // Euler: a triangulation of n points inside the super-triangle has 2n + 1 triangles.
       const std::size_t nv = pts.size() + n_more_points + n_super;
-      pts.reserve(nv);
-      vtri.reserve(nv);
+      detail::reserve_huge(pts, nv);
+      detail::reserve_huge(vtri, nv);
       const std::size_t nt = tlabel.size() + 2 * n_more_points + 1;
-      tv.reserve(3 * nt);
-      tn.reserve(3 * nt);
-      ttag.reserve(3 * nt);
-      tdir.reserve(3 * nt);
-      tlabel.reserve(nt);
+      detail::reserve_huge(tv, 3 * nt);
+      detail::reserve_huge(tn, 3 * nt);
+      detail::reserve_huge(ttag, 3 * nt);
+      detail::reserve_huge(tdir, 3 * nt);
+      detail::reserve_huge(tlabel, nt);
     }
 
     // ---- point location ------------------------------------------------------------
@@ -831,15 +833,17 @@ namespace afd
     const Impl       &m  = *impl_;
     const std::size_t nt = m.tlabel.size();
     Mesh              mesh;
+    detail::reserve_huge(mesh.points, m.pts.size() - n_super);
     mesh.points.assign(m.pts.begin() + n_super, m.pts.end());
-    mesh.vertex_flags.assign(mesh.points.size(), 0);
+    detail::assign_huge(mesh.vertex_flags, mesh.points.size(), std::uint8_t(0));
 
     // Output triangles are numbered by their smallest vertex (a counting sort): the
     // vertices come in front order, so a vertex's star then sits in a few nearby cache
     // lines (with the other changes made at the same time, smoothing took 0.55× and
     // quality 0.57× the time of the insertion order, alternating runs at 10^6
     // triangles).
-    std::vector<TriangleId> compact(nt, invalid_index);
+    std::vector<TriangleId> compact;
+    detail::assign_huge(compact, nt, invalid_index);
     const std::size_t       nv = mesh.points.size();
     std::vector<Index>      first(nv + 1, 0);
     auto                    key = [&](TriangleId t) {
@@ -858,10 +862,10 @@ namespace afd
       if (m.tlabel[t] != no_label && !touches_super(t))
         compact[t] = first[key(t)]++;
 
-    mesh.triangles.resize(3 * std::size_t(n_out));
-    mesh.neighbors.resize(3 * std::size_t(n_out));
-    mesh.constrained_edge.resize(3 * std::size_t(n_out));
-    mesh.triangle_region.resize(n_out);
+    detail::assign_huge(mesh.triangles, 3 * std::size_t(n_out), VertexId(0));
+    detail::assign_huge(mesh.neighbors, 3 * std::size_t(n_out), TriangleId(0));
+    detail::assign_huge(mesh.constrained_edge, 3 * std::size_t(n_out), std::uint8_t(0));
+    detail::assign_huge(mesh.triangle_region, std::size_t(n_out), 0);
     for (TriangleId t = 0; t < nt; ++t)
       {
         const TriangleId c = compact[t];
