@@ -455,6 +455,15 @@ namespace afd
     test::expect_valid(shaped, d);
     std::printf("perturbed grid: worst |angle - 90| %.1f -> %.1f (eq. (9) alone) / %.1f (shape passes)\n", start,
                 after_centroid, after_shapes);
+
+    // What convert_to_quads runs: both smoothings on one adjacency, the same nodes as
+    // the two calls one after the other (the shared adjacency is topology only).
+    Mesh                  together = m;
+    const SmoothingReport t        = smooth_mixed_all(together, 8, SmoothingOptions{2});
+    EXPECT_EQ(together.points, shaped.points);
+    Mesh           again          = m;
+    const unsigned centroid_count = smooth_mixed(again, SmoothingOptions{2}).iterations;
+    EXPECT_EQ(t.iterations, s.iterations + centroid_count);
   }
 
   // All-quad on curved boundaries: with curve_midpoints the split puts the new boundary
