@@ -7,6 +7,8 @@
 #include <afd/predicates.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 
+#include "nodal_assembly.h"
+
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
@@ -223,24 +225,10 @@ namespace afd
   {
     for (const auto &cell : tria.active_cell_iterators())
       (cell->reference_cell() == dealii::ReferenceCells::Triangle ? has_triangles_ : has_quads_) = true;
-    if (has_triangles_)
-      {
-        fe_.push_back(dealii::FE_SimplexP<2>(1));
-        mapping_.push_back(dealii::MappingFE<2>(dealii::FE_SimplexP<2>(1)));
-        quadrature_.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
-        face_quadrature_.push_back(dealii::QGauss<1>(quadrature_points_1d));
-      }
-    if (has_quads_)
-      {
-        fe_.push_back(dealii::FE_Q<2>(1));
-        mapping_.push_back(dealii::MappingQ<2>(1));
-        quadrature_.push_back(dealii::QGauss<2>(quadrature_points_1d));
-        face_quadrature_.push_back(dealii::QGauss<1>(quadrature_points_1d));
-      }
-    const unsigned quad_index = has_triangles_ ? 1 : 0;
-    for (const auto &cell : dof_handler_.active_cell_iterators())
-      cell->set_active_fe_index(cell->reference_cell() == dealii::ReferenceCells::Triangle ? 0 : quad_index);
-    dof_handler_.distribute_dofs(fe_);
+    internal::setup_nodal_space(has_triangles_, has_quads_, quadrature_points_1d, fe_, mapping_, quadrature_,
+                                dof_handler_);
+    for (unsigned i = 0; i < fe_.size(); ++i) // one face rule per element (Kelly's)
+      face_quadrature_.push_back(dealii::QGauss<1>(quadrature_points_1d));
     dealii::DoFTools::make_hanging_node_constraints(dof_handler_, hanging_);
     hanging_.close();
 
@@ -277,15 +265,9 @@ namespace afd
                                        const std::set<dealii::types::boundary_id> &dirichlet_ids)
   {
     const auto &dof_handler = space.dof_handler();
-    // Boundary values from the geometry's boundary ids: exact on every mesh.
     // Built afresh: a closed AffineConstraints (the space's) takes no new lines.
     dealii::AffineConstraints<double> constraints;
-    dealii::DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-    std::map<dealii::types::boundary_id, const dealii::Function<2> *> boundary;
-    for (const auto id : dirichlet_ids)
-      boundary[id] = &g;
-    dealii::VectorTools::interpolate_boundary_values(space.mapping(), dof_handler, boundary, constraints);
-    constraints.close();
+    internal::make_poisson_constraints(space, g, dirichlet_ids, constraints);
 
     dealii::DynamicSparsityPattern dsp(dof_handler.n_dofs());
     dealii::DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
@@ -293,34 +275,7 @@ namespace afd
     pattern.copy_from(dsp);
     dealii::SparseMatrix<double> matrix(pattern);
     dealii::Vector<double>       rhs(dof_handler.n_dofs()), solution(dof_handler.n_dofs());
-
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), space.quadrature(),
-                                      dealii::update_values | dealii::update_gradients |
-                                        dealii::update_quadrature_points | dealii::update_JxW_values);
-    dealii::FullMatrix<double>                   cell_matrix;
-    dealii::Vector<double>                       cell_rhs;
-    std::vector<dealii::types::global_dof_index> dofs;
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        hp_values.reinit(cell);
-        const auto    &fv = hp_values.get_present_fe_values();
-        const unsigned n  = fv.dofs_per_cell;
-        cell_matrix.reinit(n, n);
-        cell_rhs.reinit(n);
-        for (const unsigned q : fv.quadrature_point_indices())
-          {
-            const double fq = f.value(fv.quadrature_point(q));
-            for (unsigned i = 0; i < n; ++i)
-              {
-                for (unsigned j = 0; j < n; ++j)
-                  cell_matrix(i, j) += fv.shape_grad(i, q) * fv.shape_grad(j, q) * fv.JxW(q);
-                cell_rhs(i) += fv.shape_value(i, q) * fq * fv.JxW(q);
-              }
-          }
-        dofs.resize(n);
-        cell->get_dof_indices(dofs);
-        constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
-      }
+    internal::assemble_poisson(space, f, constraints, matrix, rhs);
 
 #ifdef DEAL_II_WITH_UMFPACK
     dealii::SparseDirectUMFPACK direct;
@@ -342,33 +297,8 @@ namespace afd
                             const dealii::Function<2>    &exact,
                             unsigned                      quadrature_points_1d)
   {
-    dealii::hp::QCollection<2> quadrature;
-    if (space.has_triangles())
-      quadrature.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
-    if (space.has_quads())
-      quadrature.push_back(dealii::QGauss<2>(quadrature_points_1d));
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), quadrature,
-                                      dealii::update_values | dealii::update_gradients |
-                                        dealii::update_quadrature_points | dealii::update_JxW_values);
-    std::vector<double>              values;
-    std::vector<dealii::Tensor<1, 2>> gradients;
-    double                           l2 = 0.0, h1 = 0.0;
-    for (const auto &cell : space.dof_handler().active_cell_iterators())
-      {
-        hp_values.reinit(cell);
-        const auto &fv = hp_values.get_present_fe_values();
-        values.resize(fv.n_quadrature_points);
-        gradients.resize(fv.n_quadrature_points);
-        fv.get_function_values(solution, values);
-        fv.get_function_gradients(solution, gradients);
-        for (const unsigned q : fv.quadrature_point_indices())
-          {
-            const auto &x = fv.quadrature_point(q);
-            l2 += std::pow(exact.value(x) - values[q], 2) * fv.JxW(q);
-            h1 += (exact.gradient(x) - gradients[q]).norm_square() * fv.JxW(q);
-          }
-      }
-    return {std::sqrt(l2), std::sqrt(h1)};
+    const auto sums = internal::squared_errors(space, solution, exact, quadrature_points_1d);
+    return {std::sqrt(sums[0]), std::sqrt(sums[1])};
   }
 
   std::vector<double> kelly_cell_error(const NodalSpace &space, const dealii::Vector<double> &solution)

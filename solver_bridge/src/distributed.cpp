@@ -7,6 +7,8 @@
 #include <afd/errors.h>
 #include <afd/solver_bridge/distributed.h>
 
+#include "nodal_assembly.h"
+
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/distributed/tria_base.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -120,23 +122,8 @@ namespace afd
       (cell->reference_cell() == dealii::ReferenceCells::Triangle ? local_tri : local_quad) = true;
     has_triangles_ = dealii::Utilities::MPI::logical_or(local_tri, comm_);
     has_quads_     = dealii::Utilities::MPI::logical_or(local_quad, comm_);
-    if (has_triangles_)
-      {
-        fe_.push_back(dealii::FE_SimplexP<2>(1));
-        mapping_.push_back(dealii::MappingFE<2>(dealii::FE_SimplexP<2>(1)));
-        quadrature_.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
-      }
-    if (has_quads_)
-      {
-        fe_.push_back(dealii::FE_Q<2>(1));
-        mapping_.push_back(dealii::MappingQ<2>(1));
-        quadrature_.push_back(dealii::QGauss<2>(quadrature_points_1d));
-      }
-    const unsigned quad_index = has_triangles_ ? 1 : 0;
-    for (const auto &cell : dof_handler_.active_cell_iterators())
-      if (cell->is_locally_owned())
-        cell->set_active_fe_index(cell->reference_cell() == dealii::ReferenceCells::Triangle ? 0 : quad_index);
-    dof_handler_.distribute_dofs(fe_);
+    internal::setup_nodal_space(has_triangles_, has_quads_, quadrature_points_1d, fe_, mapping_, quadrature_,
+                                dof_handler_);
     owned_ = dof_handler_.locally_owned_dofs();
     dealii::DoFTools::extract_locally_relevant_dofs(dof_handler_, relevant_);
 
@@ -206,12 +193,7 @@ namespace afd
     // Boundary values from the geometry's boundary ids, as in the serial solve.
     dealii::AffineConstraints<double> constraints;
     constraints.reinit(space.locally_relevant_dofs());
-    dealii::DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-    std::map<dealii::types::boundary_id, const dealii::Function<2> *> boundary;
-    for (const auto id : dirichlet_ids)
-      boundary[id] = &g;
-    dealii::VectorTools::interpolate_boundary_values(space.mapping(), dof_handler, boundary, constraints);
-    constraints.close();
+    internal::make_poisson_constraints(space, g, dirichlet_ids, constraints);
 
     dealii::DynamicSparsityPattern dsp(space.locally_relevant_dofs());
     dealii::DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
@@ -222,35 +204,7 @@ namespace afd
     dealii::TrilinosWrappers::MPI::Vector rhs(space.locally_owned_dofs(), comm);
     dealii::TrilinosWrappers::MPI::Vector solution(space.locally_owned_dofs(), comm);
 
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), space.quadrature(),
-                                      dealii::update_values | dealii::update_gradients |
-                                        dealii::update_quadrature_points | dealii::update_JxW_values);
-    dealii::FullMatrix<double>                   cell_matrix;
-    dealii::Vector<double>                       cell_rhs;
-    std::vector<dealii::types::global_dof_index> dofs;
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        if (!cell->is_locally_owned())
-          continue;
-        hp_values.reinit(cell);
-        const auto    &fv = hp_values.get_present_fe_values();
-        const unsigned n  = fv.dofs_per_cell;
-        cell_matrix.reinit(n, n);
-        cell_rhs.reinit(n);
-        for (const unsigned q : fv.quadrature_point_indices())
-          {
-            const double fq = f.value(fv.quadrature_point(q));
-            for (unsigned i = 0; i < n; ++i)
-              {
-                for (unsigned j = 0; j < n; ++j)
-                  cell_matrix(i, j) += fv.shape_grad(i, q) * fv.shape_grad(j, q) * fv.JxW(q);
-                cell_rhs(i) += fv.shape_value(i, q) * fq * fv.JxW(q);
-              }
-          }
-        dofs.resize(n);
-        cell->get_dof_indices(dofs);
-        constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
-      }
+    internal::assemble_poisson(space, f, constraints, matrix, rhs);
     matrix.compress(dealii::VectorOperation::add);
     rhs.compress(dealii::VectorOperation::add);
 
@@ -284,35 +238,8 @@ namespace afd
                             const dealii::Function<2>                   &exact,
                             unsigned                                     quadrature_points_1d)
   {
-    dealii::hp::QCollection<2> quadrature;
-    if (space.has_triangles())
-      quadrature.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
-    if (space.has_quads())
-      quadrature.push_back(dealii::QGauss<2>(quadrature_points_1d));
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), quadrature,
-                                      dealii::update_values | dealii::update_gradients |
-                                        dealii::update_quadrature_points | dealii::update_JxW_values);
-    std::vector<double>               values;
-    std::vector<dealii::Tensor<1, 2>> gradients;
-    double                            sums[2] = {0.0, 0.0};
-    for (const auto &cell : space.dof_handler().active_cell_iterators())
-      {
-        if (!cell->is_locally_owned())
-          continue;
-        hp_values.reinit(cell);
-        const auto &fv = hp_values.get_present_fe_values();
-        values.resize(fv.n_quadrature_points);
-        gradients.resize(fv.n_quadrature_points);
-        fv.get_function_values(solution, values);
-        fv.get_function_gradients(solution, gradients);
-        for (const unsigned q : fv.quadrature_point_indices())
-          {
-            const auto &x = fv.quadrature_point(q);
-            sums[0] += std::pow(exact.value(x) - values[q], 2) * fv.JxW(q);
-            sums[1] += (exact.gradient(x) - gradients[q]).norm_square() * fv.JxW(q);
-          }
-      }
-    MPI_Allreduce(MPI_IN_PLACE, sums, 2, MPI_DOUBLE, MPI_SUM, space.mpi_communicator());
+    auto sums = internal::squared_errors(space, solution, exact, quadrature_points_1d);
+    MPI_Allreduce(MPI_IN_PLACE, sums.data(), 2, MPI_DOUBLE, MPI_SUM, space.mpi_communicator());
     return {std::sqrt(sums[0]), std::sqrt(sums[1])};
   }
 
