@@ -245,63 +245,69 @@ namespace afd
 
   namespace
   {
-    void check_problem(const PoissonProblem &problem)
+    /// The loop around each cycle's solve, the same serial and distributed:
+    /// `solve(in, cycle)` fills the cycle's counts, errors and CG iterations and
+    /// returns the solution as one value per mesh vertex.
+    template <typename Solve>
+    std::vector<PoissonCycle> run_cycles(AdaptiveLoop &loop, const PoissonProblem &problem,
+                                         const Solve &solve)
     {
       if (!problem.rhs || !problem.boundary_values)
         throw OptionError("run_poisson_loop: PoissonProblem needs a right-hand side and boundary values");
+      std::vector<PoissonCycle> cycles;
+      loop.run(
+        [&](const CycleInput &in) {
+          PoissonCycle c;
+          c.cycle = in.cycle;
+          CycleSolution sol;
+          sol.nodal = solve(in, c);
+          cycles.push_back(c);
+          return sol;
+        },
+        [&](const CycleReport &report, const Mesh &, const CycleSolution &) {
+          cycles.back().estimate = report.estimate;
+        });
+      return cycles;
+    }
+
+    /// The sizes of a cycle solved in `space`, and its errors if the problem has an
+    /// exact solution.
+    template <typename Space, typename VectorType>
+    void record(const Space &space, std::size_t n_cells, const VectorType &u, const PoissonProblem &problem,
+                PoissonCycle &c)
+    {
+      c.n_cells = n_cells;
+      c.n_dofs  = space.n_dofs();
+      if (problem.exact)
+        c.errors = compute_errors(space, u, *problem.exact);
     }
   } // namespace
 
   std::vector<PoissonCycle> run_poisson_loop(AdaptiveLoop &loop, const PoissonProblem &problem, MPI_Comm comm,
                                              const DistributedSolveOptions &options)
   {
-    check_problem(problem);
-    std::vector<PoissonCycle> cycles;
-    loop.run(
-      [&](const CycleInput &in) {
-        check_same_mesh(*in.mesh, comm, in.cycle);
-        dealii::parallel::fullydistributed::Triangulation<2> tria(comm);
-        to_distributed(*in.mesh, tria);
-        const DistributedNodalSpace space(tria, *in.mesh);
-        PoissonCycle                c;
-        const auto u = solve_poisson(space, *problem.rhs, *problem.boundary_values, problem.dirichlet_ids, options,
-                                     &c.cg_iterations);
-        c.cycle   = in.cycle;
-        c.n_cells = tria.n_global_active_cells();
-        c.n_dofs  = space.n_dofs();
-        if (problem.exact)
-          c.errors = compute_errors(space, u, *problem.exact);
-        cycles.push_back(c);
-        CycleSolution sol;
-        sol.nodal = space.gather_nodal(u);
-        return sol;
-      },
-      [&](const CycleReport &report, const Mesh &, const CycleSolution &) { cycles.back().estimate = report.estimate; });
-    return cycles;
+    return run_cycles(loop, problem, [&](const CycleInput &in, PoissonCycle &c) {
+      check_same_mesh(*in.mesh, comm, in.cycle);
+      dealii::parallel::fullydistributed::Triangulation<2> tria(comm);
+      to_distributed(*in.mesh, tria);
+      const DistributedNodalSpace space(tria, *in.mesh);
+      const auto u = solve_poisson(space, *problem.rhs, *problem.boundary_values, problem.dirichlet_ids,
+                                   options, &c.cg_iterations);
+      record(space, tria.n_global_active_cells(), u, problem, c);
+      return space.gather_nodal(u);
+    });
   }
 
   std::vector<PoissonCycle> run_poisson_loop(AdaptiveLoop &loop, const PoissonProblem &problem)
   {
-    check_problem(problem);
-    std::vector<PoissonCycle> cycles;
-    loop.run(
-      [&](const CycleInput &in) {
-        dealii::Triangulation<2> tria;
-        to_dealii(*in.mesh, tria);
-        const NodalSpace space(tria);
-        const auto       u = solve_poisson(space, *problem.rhs, *problem.boundary_values, problem.dirichlet_ids);
-        PoissonCycle     c;
-        c.cycle   = in.cycle;
-        c.n_cells = tria.n_active_cells();
-        c.n_dofs  = space.n_dofs();
-        if (problem.exact)
-          c.errors = compute_errors(space, u, *problem.exact);
-        cycles.push_back(c);
-        CycleSolution sol;
-        sol.nodal = space.to_nodal(u);
-        return sol;
-      },
-      [&](const CycleReport &report, const Mesh &, const CycleSolution &) { cycles.back().estimate = report.estimate; });
-    return cycles;
+    return run_cycles(loop, problem, [&](const CycleInput &in, PoissonCycle &c) {
+      dealii::Triangulation<2> tria;
+      to_dealii(*in.mesh, tria);
+      const NodalSpace space(tria);
+      const auto       u = solve_poisson(space, *problem.rhs, *problem.boundary_values,
+                                         problem.dirichlet_ids);
+      record(space, tria.n_active_cells(), u, problem, c);
+      return space.to_nodal(u);
+    });
   }
 } // namespace afd
