@@ -45,6 +45,7 @@
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/field_transfer.h>
+#include <afd/solver_bridge/l_shape_solution.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/mpi.h>
@@ -80,40 +81,8 @@ namespace
   double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
   double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-  /// u = r^{2/3} sin(2θ/3), θ ∈ [0, 3π/2] from the positive x axis.
-  class Singular : public dealii::Function<2>
-  {
-  public:
-    static double angle(const dealii::Point<2> &p)
-    {
-      const double t = std::atan2(p[1], p[0]);
-      return t < 0 ? t + 2 * M_PI : t;
-    }
-    double value(const dealii::Point<2> &p, unsigned = 0) const override
-    {
-      return std::pow(p.norm(), 2.0 / 3.0) * std::sin(2.0 * angle(p) / 3.0);
-    }
-    dealii::Tensor<1, 2> gradient(const dealii::Point<2> &p, unsigned = 0) const override
-    {
-      const double t = angle(p), r = std::max(p.norm(), 1e-300);
-      // ∂u/∂r and (1/r) ∂u/∂θ, both (2/3) r^{-1/3} times a sine or cosine.
-      const double         ur = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::sin(2 * t / 3);
-      const double         ut = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::cos(2 * t / 3);
-      dealii::Tensor<1, 2> g;
-      g[0] = ur * std::cos(t) - ut * std::sin(t);
-      g[1] = ur * std::sin(t) + ut * std::cos(t);
-      return g;
-    }
-  };
-
-  /// The L-shape for afdmesh, one boundary marker per side (1..6).
-  afd::Domain l_shape()
-  {
-    afd::DomainBuilder builder("L-shape");
-    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, afd::LoopKind::region, 0,
-                     {1, 2, 3, 4, 5, 6});
-    return builder.build();
-  }
+  // The exact solution u = r^{2/3} sin(2θ/3) and the L-shape with one boundary marker
+  // per side (1..6): afd::LShapeSolution and afd::l_shape_domain() (l_shape_solution.h).
   const std::set<dealii::types::boundary_id> all_sides = {0, 1, 2, 3, 4, 5, 6};
 
   struct Row
@@ -241,11 +210,11 @@ namespace
     afd::MeshOptions mesh_options;
     if (cells == Cells::mesher_quads)
       mesh_options.quads.kind = afd::ElementKind::quads;
-    afd::AdaptiveLoop loop(l_shape(), options, mesh_options);
+    afd::AdaptiveLoop loop(afd::l_shape_domain(), options, mesh_options);
 
     std::vector<Row> rows;
     double           picture_cells = 0;
-    const Singular   exact;
+    const afd::LShapeSolution exact;
     loop.run(
       [&](const afd::CycleInput &in) {
         // Boundary ids come from the geometry's markers, so the Dirichlet data are
@@ -303,7 +272,7 @@ namespace
     dealii::Triangulation<2> tria;
     coarse_l_shape(tria);
     tria.refine_global(2);
-    const Singular   exact;
+    const afd::LShapeSolution exact;
     std::vector<Row> rows;
     double           picture_cells = 0;
     for (unsigned cycle = 0; cycle < 40; ++cycle)
@@ -344,8 +313,8 @@ namespace
   /// Uniform afdmesh triangle meshes, h divided by √2 each cycle.
   std::vector<Row> run_uniform(std::size_t max_cells, const std::string &)
   {
-    const afd::Mesher mesher(l_shape());
-    const Singular    exact;
+    const afd::Mesher mesher(afd::l_shape_domain());
+    const afd::LShapeSolution exact;
     std::vector<Row>  rows;
     double            h = 0.25;
     for (unsigned cycle = 0;; ++cycle, h /= std::sqrt(2.0))
@@ -479,7 +448,7 @@ namespace
 
   int benchmark_transfer(std::size_t n_points)
   {
-    const afd::Mesher mesher(l_shape());
+    const afd::Mesher mesher(afd::l_shape_domain());
     std::mt19937      rng(5);
     std::uniform_real_distribution<double> d(-1.0, 1.0);
     std::vector<afd::Point>                random;

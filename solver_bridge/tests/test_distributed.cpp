@@ -8,6 +8,7 @@
 
 #include <afd/errors.h>
 #include <afd/solver_bridge/distributed.h>
+#include <afd/solver_bridge/l_shape_solution.h>
 
 #include <deal.II/base/mpi.h>
 
@@ -19,31 +20,6 @@
 namespace
 {
   using namespace afd;
-
-  /// u = r^{2/3} sin(2θ/3) on the L-shape (θ ∈ [0, 3π/2]).
-  class Singular : public dealii::Function<2>
-  {
-  public:
-    static double angle(const dealii::Point<2> &p)
-    {
-      const double t = std::atan2(p[1], p[0]);
-      return t < 0 ? t + 2 * M_PI : t;
-    }
-    double value(const dealii::Point<2> &p, unsigned = 0) const override
-    {
-      return std::pow(p.norm(), 2.0 / 3.0) * std::sin(2.0 * angle(p) / 3.0);
-    }
-    dealii::Tensor<1, 2> gradient(const dealii::Point<2> &p, unsigned = 0) const override
-    {
-      const double         t = angle(p), r = std::max(p.norm(), 1e-300);
-      const double         ur = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::sin(2 * t / 3);
-      const double         ut = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::cos(2 * t / 3);
-      dealii::Tensor<1, 2> g;
-      g[0] = ur * std::cos(t) - ut * std::sin(t);
-      g[1] = ur * std::sin(t) + ut * std::cos(t);
-      return g;
-    }
-  };
 
   /// u = 1 + 2x − 3y: P1 and Q1 reproduce it exactly.
   class Linear : public dealii::Function<2>
@@ -58,12 +34,6 @@ namespace
     }
   };
 
-  Domain l_shape()
-  {
-    DomainBuilder builder("L-shape");
-    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0, {1, 2, 3, 4, 5, 6});
-    return builder.build();
-  }
   const std::set<dealii::types::boundary_id> all_sides = {0, 1, 2, 3, 4, 5, 6};
 
   MPI_Comm     world() { return MPI_COMM_WORLD; }
@@ -73,7 +43,7 @@ namespace
 
   TEST(Distributed, PartitionCoversTheMesh)
   {
-    const Mesh mesh = Mesher(l_shape()).generate(UniformSizeField(0.1)).mesh;
+    const Mesh mesh = Mesher(l_shape_domain()).generate(UniformSizeField(0.1)).mesh;
     dealii::parallel::fullydistributed::Triangulation<2> tria(world());
     to_distributed(mesh, tria);
     EXPECT_EQ(tria.n_global_active_cells(), mesh.n_triangles());
@@ -99,7 +69,7 @@ namespace
 
   TEST(Distributed, NodalRoundTrip)
   {
-    const Mesh mesh = Mesher(l_shape()).generate(UniformSizeField(0.15)).mesh;
+    const Mesh mesh = Mesher(l_shape_domain()).generate(UniformSizeField(0.15)).mesh;
     dealii::parallel::fullydistributed::Triangulation<2> tria(world());
     to_distributed(mesh, tria);
     const DistributedNodalSpace space(tria, mesh);
@@ -113,7 +83,7 @@ namespace
 
   TEST(Distributed, LinearSolutionIsExactWithBothPreconditioners)
   {
-    const Mesh mesh = Mesher(l_shape()).generate(UniformSizeField(0.08)).mesh;
+    const Mesh mesh = Mesher(l_shape_domain()).generate(UniformSizeField(0.08)).mesh;
     dealii::parallel::fullydistributed::Triangulation<2> tria(world());
     to_distributed(mesh, tria);
     const DistributedNodalSpace space(tria, mesh);
@@ -133,8 +103,8 @@ namespace
 
   TEST(Distributed, PoissonMatchesTheSerialSolve)
   {
-    const Mesh mesh = Mesher(l_shape()).generate(UniformSizeField(0.06)).mesh;
-    const Singular exact;
+    const Mesh mesh = Mesher(l_shape_domain()).generate(UniformSizeField(0.06)).mesh;
+    const LShapeSolution exact;
     dealii::parallel::fullydistributed::Triangulation<2> tria(world());
     to_distributed(mesh, tria);
     const DistributedNodalSpace space(tria, mesh);
@@ -164,7 +134,7 @@ namespace
     options.max_cycles = 8;
     options.growth     = 1.8;
     options.max_cells  = 6000;
-    const Singular                          exact;
+    const LShapeSolution                    exact;
     const dealii::Functions::ZeroFunction<2> zero;
     PoissonProblem                          problem;
     problem.rhs             = &zero;
@@ -172,9 +142,9 @@ namespace
     problem.dirichlet_ids   = all_sides;
     problem.exact           = &exact;
 
-    AdaptiveLoop distributed_loop(l_shape(), options);
+    AdaptiveLoop distributed_loop(l_shape_domain(), options);
     const auto   distributed = run_poisson_loop(distributed_loop, problem, world());
-    AdaptiveLoop serial_loop(l_shape(), options);
+    AdaptiveLoop serial_loop(l_shape_domain(), options);
     const auto   serial = run_poisson_loop(serial_loop, problem);
 
     ASSERT_EQ(distributed.size(), serial.size());
