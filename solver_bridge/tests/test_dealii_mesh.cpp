@@ -1,17 +1,28 @@
 // afd::Mesh → deal.II: round trips (cells, area, ids), orientation checks, the nodal
 // space, a Poisson solve that is exact for linear solutions and converges at the
 // expected order for smooth ones, the Kelly wrapper, and the adaptive loop on a small
-// case with a deal.II solve.
+// case with a deal.II solve; and the mesher's .msh read back by deal.II's GridIn.
+#include <afd/analysis.h>
 #include <afd/errors.h>
+#include <afd/io.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 
 #include <deal.II/base/function.h>
+#include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/tria.h>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <vector>
 
 using namespace afd;
 
@@ -377,4 +388,150 @@ TEST(ToDealii, MesherMixedAndAllQuadMeshesConvertAndSolve)
       const auto       e = compute_errors(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}), exact);
       EXPECT_LT(e.h1, 1e-9);
     }
+}
+
+namespace
+{
+  /// Reads a .msh file with deal.II's own reader, as a deal.II user would.
+  void read_with_grid_in(const std::string &path, dealii::Triangulation<2> &tria)
+  {
+    dealii::GridIn<2> grid_in;
+    grid_in.attach_triangulation(tria);
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    grid_in.read_msh(in);
+  }
+
+  /// Checks a triangulation read back from a .msh against the mesh written: the same
+  /// cells and area, material id = region of the mesh cell with the same corners,
+  /// boundary id = marker of the mesh edge with the same ends. Vertices are matched by
+  /// their coordinates, which the writer keeps bit for bit, not by their numbers.
+  void expect_cells_and_ids_of(const Mesh &mesh, const dealii::Triangulation<2> &tria)
+  {
+    EXPECT_EQ(tria.n_active_cells(), mesh.n_triangles() + mesh.n_quads());
+    std::map<std::pair<double, double>, VertexId> vertex_at;
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
+      vertex_at.emplace(std::make_pair(mesh.points[v].x, mesh.points[v].y), VertexId(v));
+    auto mesh_vertex = [&](const dealii::Point<2> &p) {
+      const auto it = vertex_at.find({p[0], p[1]});
+      EXPECT_NE(it, vertex_at.end()) << "vertex " << p << " is not a mesh point";
+      return it == vertex_at.end() ? invalid_index : it->second;
+    };
+
+    // Cells by their sorted corners; edges by their ends, counted to find the mesh
+    // boundary (an edge of one cell).
+    std::map<std::vector<VertexId>, int>         region_of;
+    std::map<std::pair<VertexId, VertexId>, int> n_cells_at;
+    double                                       area = 0.0;
+    auto add_cell = [&](const VertexId *v, unsigned n, int region) {
+      std::vector<VertexId> corners(v, v + n);
+      for (unsigned k = 0; k < n; ++k)
+        {
+          const VertexId a = v[k], b = v[(k + 1) % n];
+          ++n_cells_at[{std::min(a, b), std::max(a, b)}];
+          area += 0.5 * (mesh.points[a].x * mesh.points[b].y - mesh.points[b].x * mesh.points[a].y);
+        }
+      std::sort(corners.begin(), corners.end());
+      region_of[corners] = region;
+    };
+    for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
+      add_cell(&mesh.triangles[3 * t], 3, mesh.triangle_region[t]);
+    for (std::size_t q = 0; q < mesh.n_quads(); ++q)
+      add_cell(&mesh.quads[4 * q], 4, mesh.quad_region[q]);
+    std::map<std::pair<VertexId, VertexId>, int> marker_of;
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      marker_of[{std::min(e.a, e.b), std::max(e.a, e.b)}] = e.marker;
+    std::size_t n_mesh_boundary_edges = 0;
+    for (const auto &[edge, n] : n_cells_at)
+      n_mesh_boundary_edges += n == 1;
+
+    double      measure = 0.0;
+    std::size_t n_boundary_faces = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        measure += cell->measure();
+        std::vector<VertexId> corners;
+        for (const unsigned k : cell->vertex_indices())
+          corners.push_back(mesh_vertex(cell->vertex(k)));
+        std::sort(corners.begin(), corners.end());
+        const auto region = region_of.find(corners);
+        ASSERT_NE(region, region_of.end()) << "cell at " << cell->center() << " is not a mesh cell";
+        EXPECT_EQ(int(cell->material_id()), region->second) << "cell at " << cell->center();
+        for (const unsigned f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            {
+              ++n_boundary_faces;
+              const auto     face = cell->face(f);
+              const VertexId a = mesh_vertex(face->vertex(0)), b = mesh_vertex(face->vertex(1));
+              const auto     marker = marker_of.find({std::min(a, b), std::max(a, b)});
+              ASSERT_NE(marker, marker_of.end()) << "face at " << face->center();
+              EXPECT_EQ(int(face->boundary_id()), marker->second) << "face at " << face->center();
+            }
+      }
+    EXPECT_NEAR(measure, area, 1e-12 * area);
+    EXPECT_EQ(n_boundary_faces, n_mesh_boundary_edges);
+  }
+} // namespace
+
+// The mesher's .msh for deal.II users who read files rather than call to_dealii:
+// deal.II 9.4's GridIn::read_msh refuses an entity with several physical tags, which
+// the analysis groups (stage sets, groups on markers) give, and 6-node triangles (so
+// the mesh here is linear). With MshOptions::one_tag_per_entity (afdmesh
+// --msh-one-tag) it reads the file with material id = region id and boundary id =
+// marker. The all-quad mesh goes through the plain writer.
+TEST(ReadMsh, OneTagPerEntityReadsBackWithRegionsAndMarkers)
+{
+  // Two regions (1, 2) meeting at x = 2 (marker 7, inside: not written), markers 1..4
+  // on the outside, a fixity on two markers and a point, a load on a marker, a stage.
+  const InputModel model = read_json_string(R"({
+    "loops": [ { "region": 1, "points": [[0, 0], [2, 0], [2, 2], [0, 2]], "markers": [1, 7, 3, 4] },
+               { "region": 2, "points": [[2, 0], [4, 0], [4, 2], [2, 2]], "markers": [1, 2, 3, 7] } ],
+    "materials": [ { "region": 1, "name": "sand" }, { "region": 2, "name": "clay" } ],
+    "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 4, "fix": "x" },
+                             { "point": [4, 2], "fix": "y" } ],
+    "loads": [ { "marker": 3, "traction": [0, -10] } ],
+    "stages": [ { "name": "pit", "points": [[2.5, 0.5], [3.5, 0.5], [3.5, 1.5], [2.5, 1.5]] } ] })");
+  const Mesh                  mesh   = Mesher(model.domain).generate(UniformSizeField(0.25)).mesh;
+  const std::vector<StageSet> stages = compute_stage_sets(mesh, model.analysis.stages);
+  ASSERT_FALSE(stages.empty());
+  ASSERT_FALSE(stages[0].elements.empty());
+  MshOptions one_tag;
+  one_tag.one_tag_per_entity = true;
+
+  const std::filesystem::path dir =
+    std::filesystem::temp_directory_path() / ("afd_bridge_msh_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "analysis.msh").string();
+  write_msh(mesh, model.analysis, stages, path, one_tag);
+  {
+    dealii::Triangulation<2> tria;
+    read_with_grid_in(path, tria);
+    expect_cells_and_ids_of(mesh, tria);
+    std::set<dealii::types::material_id> materials;
+    for (const auto &cell : tria.active_cell_iterators())
+      materials.insert(cell->material_id());
+    EXPECT_EQ(materials, (std::set<dealii::types::material_id>{1, 2}));
+  }
+#if !DEAL_II_VERSION_GTE(9, 5, 0)
+  // Without the option the same file has entities with two tags, which 9.4 refuses:
+  // the case above really needs it.
+  write_msh(mesh, model.analysis, stages, (dir / "groups.msh").string());
+  {
+    dealii::Triangulation<2> tria;
+    EXPECT_ANY_THROW(read_with_grid_in((dir / "groups.msh").string(), tria));
+  }
+#endif
+
+  MeshOptions quads;
+  quads.quads.kind     = ElementKind::quads;
+  const Mesh quad_mesh = Mesher(model.domain, quads).generate(UniformSizeField(0.25)).mesh;
+  ASSERT_GT(quad_mesh.n_quads(), 0u);
+  write_msh(quad_mesh, (dir / "quads.msh").string(), one_tag);
+  {
+    dealii::Triangulation<2> tria;
+    read_with_grid_in((dir / "quads.msh").string(), tria);
+    expect_cells_and_ids_of(quad_mesh, tria);
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
