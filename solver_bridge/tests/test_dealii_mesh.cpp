@@ -7,6 +7,7 @@
 #include <afd/io.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
+#include <afd/solver_bridge/l_shape_solution.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/grid/grid_in.h>
@@ -28,16 +29,7 @@ using namespace afd;
 
 namespace
 {
-  /// L-shape with side markers 1..6 in the order of its loop.
-  Domain l_shape()
-  {
-    DomainBuilder builder("l-shape");
-    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0,
-                     {1, 2, 3, 4, 5, 6});
-    return builder.build();
-  }
-
-  /// The marker the geometry gives the boundary point p of the L-shape.
+  /// The marker l_shape_domain() gives the boundary point p of the L-shape.
   int expected_marker(Point p)
   {
     const double eps = 1e-12;
@@ -119,7 +111,7 @@ namespace
 
 TEST(ToDealii, TrianglesAndQuadsKeepCellsAreaAndIds)
 {
-  const Domain domain = l_shape();
+  const Domain domain = l_shape_domain();
   const Mesh   tri    = mesh_of(domain, 0.15);
   for (const Mesh &mesh : {tri, split_into_quads(tri)})
     {
@@ -216,7 +208,7 @@ TEST(ToDealii, RejectsClockwiseTrianglesAndBowTieQuads)
 
 TEST(NodalSpace, NodalVectorsRoundTripAndLinearSolutionsAreExact)
 {
-  const Mesh tri = mesh_of(l_shape(), 0.2);
+  const Mesh tri = mesh_of(l_shape_domain(), 0.2);
   for (const Mesh &mesh : {tri, split_into_quads(tri), mixed_square()})
     {
       dealii::Triangulation<2> tria;
@@ -245,7 +237,7 @@ TEST(NodalSpace, NodalVectorsRoundTripAndLinearSolutionsAreExact)
 TEST(NodalSpace, LocallyRefinedQuadMeshesWithHangingNodesSolveLinearSolutionsExactly)
 {
   dealii::Triangulation<2> tria;
-  to_dealii(split_into_quads(mesh_of(l_shape(), 0.4)), tria);
+  to_dealii(split_into_quads(mesh_of(l_shape_domain(), 0.4)), tria);
   for (int step = 0; step < 3; ++step)
     {
       tria.begin_active()->set_refine_flag();
@@ -284,7 +276,7 @@ TEST(NodalSpace, SmoothSolutionsConvergeAtTheExpectedOrder)
 
 TEST(Kelly, OneValuePerCellAndMixedMeshesAreRefused)
 {
-  const Mesh tri = mesh_of(l_shape(), 0.2);
+  const Mesh tri = mesh_of(l_shape_domain(), 0.2);
   for (const Mesh &mesh : {tri, split_into_quads(tri)})
     {
       dealii::Triangulation<2> tria;
@@ -341,7 +333,7 @@ TEST(AdaptiveLoopWithDealii, LShapeErrorFallsAndTheEstimateTracksIt)
   options.initial_h  = 0.2;
   options.max_cycles = 4;
   options.growth     = 2.0;
-  AdaptiveLoop        loop(l_shape(), options);
+  AdaptiveLoop        loop(l_shape_domain(), options);
   std::vector<double> h1;
   const auto          reports = loop.run([&](const CycleInput &in) {
     dealii::Triangulation<2> tria;
@@ -376,7 +368,7 @@ TEST(ToDealii, MesherMixedAndAllQuadMeshesConvertAndSolve)
       SCOPED_TRACE(element_kind_name(kind));
       MeshOptions options;
       options.quads.kind = kind;
-      const Mesh mesh    = Mesher(l_shape(), options).generate(UniformSizeField(0.2)).mesh;
+      const Mesh mesh    = Mesher(l_shape_domain(), options).generate(UniformSizeField(0.2)).mesh;
       ASSERT_GT(mesh.n_quads(), 0u);
       EXPECT_EQ(mesh.n_triangles() == 0, kind == ElementKind::quads);
       dealii::Triangulation<2> tria;
