@@ -1,7 +1,8 @@
 /// @file dealii_mesh.cpp
 /// afd::Mesh → dealii::Triangulation<2>, the nodal P1/Q1 space, a Poisson solve, error
-/// norms and the Kelly wrapper (see dealii_mesh.h). The one translation unit of the
-/// library that includes deal.II.
+/// norms and the Kelly wrapper (see dealii_mesh.h). With elasticity.cpp and
+/// distributed.cpp one of the three translation units of the bridge that include
+/// deal.II (each costs 10–40 s to compile).
 
 #include <afd/errors.h>
 #include <afd/predicates.h>
