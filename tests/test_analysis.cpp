@@ -195,6 +195,41 @@ TEST(Stages, StageSetsOfATunnel)
   EXPECT_GT(model.stages[0].nodes.size(), 10u);
 }
 
+TEST(Stages, AConstructStageNamesTheMaterialOfWhatItAdds)
+{
+  const std::string head = R"({
+    "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, 0], [-5, 0]], "markers": [1, 2, 3, 2] } ],
+    "materials": [ { "region": 1, "properties": { "E": 1e4 } }, { "region": 7, "name": "lining", "properties": { "E": 1e7 } } ],
+    "stages": [ { "name": "heading", "points": [[-1, -4], [1, -4], [1, -2], [-1, -2]] },
+                { "name": "lining", )";
+  const std::string outline = R"("points": [[-1, -4], [1, -4], [1, -2], [-1, -2]] } ] })";
+  Meshed              m     = mesh_json(head + R"("action": "construct", "material": 7, )" + outline, 0.5);
+  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  ASSERT_EQ(model.stages.size(), 2u);
+  EXPECT_FALSE(model.stages[0].material);
+  ASSERT_TRUE(model.stages[1].material);
+  EXPECT_EQ(*model.stages[1].material, 7);
+  EXPECT_EQ(model.stages[1].elements, model.stages[0].elements); // the same outline
+  // Only for construct stages, and only a material the input defines; the message says
+  // where and why.
+  auto message = [&](const std::string &stage) {
+    try
+      {
+        read_json_string(head + stage + outline);
+      }
+    catch (const InputError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string("accepted");
+  };
+  const std::string excavating = message(R"("material": 7, )");
+  EXPECT_NE(excavating.find("stages[1].material"), std::string::npos) << excavating;
+  EXPECT_NE(excavating.find("construct stages"), std::string::npos) << excavating;
+  const std::string unknown = message(R"("action": "construct", "material": 3, )");
+  EXPECT_NE(unknown.find("no material has region 3 (materials: 1, 7)"), std::string::npos) << unknown;
+}
+
 TEST(InitialStress, GeostaticThroughLayers)
 {
   InitialStressSpec s;

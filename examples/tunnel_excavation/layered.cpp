@@ -35,7 +35,7 @@
 ///   free boundary, and that out-of-balance force (the traction −σ·n of the removed
 ///   ground, the wall unloaded) is what the solve applies.
 /// - Stage k ≥ 1, construction. The elements of the set come in with their own
-///   material (the lining, region 4), stress-free at installation; their gravity is
+///   material (the stage's "material", the lining's region 4), stress-free at installation; their gravity is
 ///   the out-of-balance force of the stage. Their new nodes start from zero
 ///   displacement (the lining is built in the deformed opening).
 ///   The displacement increment of a stage is added to the total, the new total
@@ -117,8 +117,6 @@ namespace
     std::string name;   ///< scenario, the prefix of the pictures
     unsigned    degree = 2;
     bool        remesh = false;
-    /// Material (region id) of the elements each construct stage adds, by stage index.
-    std::map<std::size_t, int> construct_material;
   };
 
   /// One mesh of the whole domain, the void stage regions included (stage 0's, or a
@@ -157,8 +155,9 @@ namespace
   };
 
   /// The elements in the model after the first n_done stages of generation g; those a
-  /// construct stage added take its material. Stress and displacement left empty.
-  StageState model_after(const Generation &g, std::size_t n_done, const StagedRun &run)
+  /// construct stage added take its material (the input's "material" of the stage).
+  /// Stress and displacement left empty.
+  StageState model_after(const Generation &g, std::size_t n_done)
   {
     const std::vector<afd::StageSet> &sets = g.model.stages;
     const std::vector<bool>           in   = afd::in_model_after(sets, g.mesh.n_triangles(), n_done);
@@ -167,10 +166,9 @@ namespace
       drop[t] = !in[t];
     afd::Mesh full = g.mesh;
     for (std::size_t k = 0; k < std::min(n_done, sets.size()); ++k)
-      if (const auto it = run.construct_material.find(k);
-          it != run.construct_material.end() && sets[k].action == afd::StageSpec::Action::construct)
+      if (sets[k].action == afd::StageSpec::Action::construct && sets[k].material)
         for (const afd::TriangleId t : sets[k].elements)
-          full.triangle_region[t] = it->second;
+          full.triangle_region[t] = *sets[k].material;
     const afd::MeshSubset sub = afd::remove_cells(full, drop);
     StageState            s;
     s.mesh = sub.mesh;
@@ -479,7 +477,7 @@ namespace
     density.bounds    = in.domain.bounding_box();
     Generation next_g = make_generation(
       mesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, mesher, in);
-    StageState next = model_after(next_g, done, run);
+    StageState next = model_after(next_g, done);
     r.area_old      = area(state.mesh, all_triangles(state.mesh));
     r.area_new      = area(next.mesh, all_triangles(next.mesh));
 
@@ -559,7 +557,7 @@ namespace
     const afd::Mesher mesher(in.domain);
     Generation        g = make_generation(mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh, mesher, in);
     const std::size_t n_stages = g.model.stages.size();
-    StageState        state    = model_after(g, 0, run);
+    StageState        state    = model_after(g, 0);
 
     double surface = -std::numeric_limits<double>::infinity();
     for (const afd::Point &p : g.mesh.points)
@@ -593,7 +591,7 @@ namespace
           {
             // The stage set goes (or comes); check that exactly it does.
             const afd::StageSet &set  = g.model.stages[stage - 1];
-            StageState           next = model_after(g, stage, run);
+            StageState           next = model_after(g, stage);
             std::vector<bool>    was(g.mesh.n_triangles(), false), is(g.mesh.n_triangles(), false);
             for (const afd::TriangleId t : state.full_triangle)
               was[t] = true;
@@ -749,13 +747,13 @@ namespace
 
 int run_layered(const std::string &out_dir, unsigned degree, bool remesh)
 {
-  return run_staged(out_dir, {AFD_LAYERED_TUNNEL_INPUT, "layered", degree, remesh, {}});
+  return run_staged(out_dir, {AFD_LAYERED_TUNNEL_INPUT, "layered", degree, remesh});
 }
 
 int run_lined(const std::string &out_dir, unsigned degree, bool remesh)
 {
-  // The crown lining (stage index 1) and the invert lining (3) are of the lining's
-  // material, region 4 of lined_tunnel.json (a region no loop has: its elements are
-  // the clay the heading and bench removed).
-  return run_staged(out_dir, {AFD_LINED_TUNNEL_INPUT, "lined", degree, remesh, {{1, 4}, {3, 4}}});
+  // The crown lining and the invert lining are of the lining's material: their stages
+  // say "material": 4 in lined_tunnel.json (a region no loop has: the elements they
+  // add are where the heading and the bench removed the clay).
+  return run_staged(out_dir, {AFD_LINED_TUNNEL_INPUT, "lined", degree, remesh});
 }

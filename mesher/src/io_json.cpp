@@ -941,7 +941,7 @@ namespace afd
         {
           const std::string p = child(path, i);
           r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"name", "action", "points", "curves", "circle"});
+          r.check_keys(j[i], p, {"name", "action", "material", "points", "curves", "circle"});
           StageSpec st;
           st.name = j[i].contains("name") ? r.string(j[i]["name"], child(p, "name")) : "stage " + std::to_string(i);
           const std::string action = j[i].contains("action") ? r.string(j[i]["action"], child(p, "action")) : "excavate";
@@ -949,6 +949,23 @@ namespace afd
             st.action = StageSpec::Action::construct;
           else if (action != "excavate")
             r.fail(child(p, "action"), "expected \"excavate\" or \"construct\", got \"" + action + "\"");
+          if (j[i].contains("material"))
+            {
+              const std::string mp = child(p, "material");
+              if (st.action != StageSpec::Action::construct)
+                r.fail(mp, "\"material\" is for construct stages (the elements an excavation removes keep theirs)");
+              const int   id        = r.int_id(j[i]["material"], mp);
+              const auto &materials = r.model().analysis.materials;
+              if (std::none_of(materials.begin(), materials.end(), [&](const MaterialSpec &m) { return m.region == id; }))
+                {
+                  std::string known;
+                  for (const MaterialSpec &m : materials)
+                    known += (known.empty() ? "" : ", ") + std::to_string(m.region);
+                  r.fail(mp, "no material has region " + std::to_string(id) +
+                               (known.empty() ? " (\"materials\" is empty)" : " (materials: " + known + ")"));
+                }
+              st.material = id;
+            }
           std::vector<CurvedPiece> pieces;
           if (j[i].contains("circle"))
             pieces = read_circle(r, j[i]["circle"], child(p, "circle"), 0);

@@ -147,10 +147,15 @@ namespace afd
 
     json stages = json::array();
     for (const StageSet &s : model.stages)
-      stages.push_back({{"name", s.name},
-                        {"action", s.action == StageSpec::Action::excavate ? "excavate" : "construct"},
-                        {"elements", s.elements},
-                        {"nodes", s.nodes}});
+      {
+        json st = {{"name", s.name},
+                   {"action", s.action == StageSpec::Action::excavate ? "excavate" : "construct"},
+                   {"elements", s.elements},
+                   {"nodes", s.nodes}};
+        if (s.material)
+          st["material"] = *s.material;
+        stages.push_back(std::move(st));
+      }
     doc["stages"] = std::move(stages);
 
     std::ofstream out(path);

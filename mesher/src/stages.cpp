@@ -84,8 +84,9 @@ namespace afd
     for (const StageSpec &stage : stages)
       {
         StageSet set;
-        set.name   = stage.name;
-        set.action = stage.action;
+        set.name     = stage.name;
+        set.action   = stage.action;
+        set.material = stage.material;
         std::unordered_set<SegmentId> segs(stage.segments.begin(), stage.segments.end());
         std::vector<std::pair<VertexId, VertexId>> edges;
         std::unordered_set<std::uint64_t>          cut;

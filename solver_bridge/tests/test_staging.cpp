@@ -489,9 +489,9 @@ TEST(Staging, InModelAfterFollowsTheStagesInOrder)
   // Triangle 0: ground; 1: excavated by stage 0; 2: excavated by 0, lined by 2
   // (a lining where ground was); 3: a fill, void until stage 1 builds it.
   using Action = StageSpec::Action;
-  const std::vector<StageSet> stages = {{"dig", Action::excavate, {1, 2}, {}},
-                                        {"fill", Action::construct, {3}, {}},
-                                        {"line", Action::construct, {2}, {}}};
+  const std::vector<StageSet> stages = {{"dig", Action::excavate, {1, 2}, {}, {}},
+                                        {"fill", Action::construct, {3}, {}, {}},
+                                        {"line", Action::construct, {2}, {}, {}}};
   const std::vector<std::vector<bool>> expected = {{true, true, true, false},
                                                    {true, false, false, false},
                                                    {true, false, false, true},

@@ -93,6 +93,10 @@ namespace afd
     std::string            name;
     Action                 action = Action::excavate;
     std::vector<SegmentId> segments; ///< the outline (Domain::segments)
+    /// Construct stages: the material (a MaterialSpec::region) of the elements the
+    /// stage adds, e.g. a lining built where ground was excavated; none = the region
+    /// the elements lie in.
+    std::optional<int> material;
   };
 
   struct AnalysisInput
@@ -133,6 +137,7 @@ namespace afd
     StageSpec::Action       action = StageSpec::Action::excavate;
     std::vector<TriangleId> elements; ///< triangles inside the outline
     std::vector<VertexId>   nodes;    ///< their nodes (corners and midside), sorted
+    std::optional<int>      material; ///< StageSpec::material
   };
 
   /// Stage membership of every triangle: the triangles are split into connected
