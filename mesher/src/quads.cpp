@@ -307,6 +307,7 @@ namespace afd
 
     // ---- candidates: the dual edges whose quad is acceptable --------------------------
     // The quad of t = (a, b, c) and its neighbour across a→b with apex d is (a, d, b, c).
+    // Returns u's slot of the shared edge.
     auto quad_of = [&](TriangleId t, Index k, TriangleId u, VertexId q[4]) {
       const VertexId a = mesh.triangles[3 * t + k], b = mesh.triangles[3 * t + next3(k)],
                      c = mesh.triangles[3 * t + prev3(k)];
@@ -314,6 +315,7 @@ namespace afd
       AFD_ASSERT(s != invalid_index);
       const VertexId d = mesh.triangles[s - s % 3 + prev3(s % 3)];
       q[0] = a, q[1] = d, q[2] = b, q[3] = c;
+      return s;
     };
     std::vector<Candidate> cand;
     detail::reserve_huge(cand, 3 * n_t / 2);
@@ -330,14 +332,14 @@ namespace afd
             if (u == invalid_index || u < t || !mergeable(u) || mesh.constrained_edge[3 * t + k] ||
                 mesh.triangle_region[u] != mesh.triangle_region[t])
               continue;
-            VertexId q[4];
-            quad_of(t, k, u, q);
-            double f;
+            VertexId    q[4];
+            const Index s = quad_of(t, k, u, q);
+            double      f;
             if (!acceptable(kind[t], mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]], f))
               continue;
             cand.push_back({f, t, u});
             adj[3 * t + k] = u;
-            adj[twin_slot(mesh, u, mesh.triangles[3 * t + k], mesh.triangles[3 * t + next3(k)])] = t;
+            adj[s]         = t;
           }
       }
     report.n_candidates = cand.size();
@@ -458,15 +460,15 @@ namespace afd
         while (k < 3 && mesh.neighbors[3 * t + k] != u)
           ++k;
         AFD_ASSERT(k < 3);
-        VertexId q[4];
-        quad_of(t, k, u, q);
+        VertexId    q[4];
+        const Index s = quad_of(t, k, u, q);
         new_quads.insert(new_quads.end(), q, q + 4);
         new_quad_region.push_back(mesh.triangle_region[t]);
         used[t] = used[u] = 1;
         if (any_split)
           {
             // u = (b, a, d) from its shared slot s: a → d, d → b; then t's b → c, c → a.
-            const Index s = twin_slot(mesh, u, q[0], q[2]), base = s - s % 3;
+            const Index base = s - s % 3;
             quad_slots.insert(quad_slots.end(), {base + next3(s % 3), base + prev3(s % 3), 3 * t + next3(k), 3 * t + prev3(k)});
           }
         ++report.n_merged;
@@ -481,6 +483,7 @@ namespace afd
             continue;
           TriangleId nb[3];
           VertexId   apex[3];
+          Index      nb_slot[3]; // nb[k]'s slot of the edge it shares with t
           bool       ok = true;
           for (Index k = 0; k < 3 && ok; ++k)
             {
@@ -490,6 +493,7 @@ namespace afd
               if (ok)
                 {
                   const Index s = twin_slot(mesh, nb[k], mesh.triangles[3 * t + k], mesh.triangles[3 * t + next3(k)]);
+                  nb_slot[k]    = s;
                   apex[k]       = mesh.triangles[s - s % 3 + prev3(s % 3)];
                 }
             }
@@ -525,7 +529,7 @@ namespace afd
               if (any_split)
                 {
                   // nb[k] = (v[k+1], v[k], apex) from its shared slot s.
-                  const Index s = twin_slot(mesh, nb[k], v[k], v[next3(k)]), base = s - s % 3;
+                  const Index s = nb_slot[k], base = s - s % 3;
                   quad_slots.insert(quad_slots.end(), {base + next3(s % 3), base + prev3(s % 3), invalid_index, invalid_index});
                 }
             }
