@@ -955,11 +955,8 @@ namespace afd
                   for (VertexId v : hole.vertices)
                     if (point_in_loop(d, region, d.points[v]) == Side::outside)
                       {
-                        Location where;
-                        where.file   = d.source;
-                        where.loop   = static_cast<int>(h);
-                        where.vertex = static_cast<int>(v);
-                        where.where  = d.points[v];
+                        Location where = point_location(d, v);
+                        where.loop     = static_cast<int>(h);
                         throw HoleOutsideError("hole loop " + std::to_string(h) + " reaches " + describe_point(d, v) +
                                                  ", outside region loop " + std::to_string(r) +
                                                  "; a hole must lie inside the domain",
@@ -1095,11 +1092,8 @@ namespace afd
                   if (in_left == in_right)
                     continue; // a spike (out and back along the piece): check_shared_pieces
                   const VertexId at = count[p] > 1 ? p : q;
-                  Location       where;
-                  where.file   = d.source;
-                  where.loop   = static_cast<int>(l);
-                  where.vertex = static_cast<int>(at);
-                  where.where  = d.points[at];
+                  Location       where = point_location(d, at);
+                  where.loop           = static_cast<int>(l);
                   throw IntersectionError("loop " + std::to_string(l) + " passes twice through " + describe_point(d, at) +
                                             " and its edge from " + format_point(a) + " to " + format_point(b) +
                                             " has the loop's inside on the wrong side: the loop crosses itself there "
