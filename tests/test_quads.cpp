@@ -82,6 +82,19 @@ namespace afd
       b.add_loop(right, LoopKind::region, 2, {2});
       return b.build();
     }
+
+    /// The grid mesh of [0, nx] × [0, ny] split into all quads, not smoothed: what the
+    /// smoothing tests perturb.
+    Mesh unsmoothed_quad_grid(int nx, int ny)
+    {
+      Mesh        m = test::make_grid_mesh(nx, ny, {0, 0}, {double(nx), double(ny)});
+      QuadOptions o;
+      o.kind                     = ElementKind::quads;
+      o.smoothing.max_iterations = 0;
+      o.shape_iterations         = 0;
+      convert_to_quads(m, o);
+      return m;
+    }
   } // namespace
 
   TEST(AcceptableQuad, SquareRhombusAndNonConvex)
@@ -356,12 +369,7 @@ namespace afd
   TEST(SmoothMixed, NeverInvertsAndKeepsQuadsConvex)
   {
     const Domain d = test::rectangle_domain({0, 0}, {3, 3});
-    Mesh         m = test::make_grid_mesh(3, 3, {0, 0}, {3, 3});
-    QuadOptions  o;
-    o.kind                     = ElementKind::quads;
-    o.smoothing.max_iterations = 0;
-    o.shape_iterations         = 0;
-    convert_to_quads(m, o);
+    Mesh         m = unsmoothed_quad_grid(3, 3);
     // Perturb the free nodes, then smooth: the squares come back.
     std::vector<Point> start = m.points;
     for (std::size_t v = 0; v < m.n_vertices(); ++v)
@@ -390,12 +398,7 @@ namespace afd
   TEST(SmoothMixed, ShapePassesStraightenCornersAndSlideAlongSides)
   {
     const Domain d = test::rectangle_domain({0, 0}, {4, 3});
-    Mesh         m = test::make_grid_mesh(4, 3, {0, 0}, {4, 3});
-    QuadOptions  o;
-    o.kind                     = ElementKind::quads;
-    o.smoothing.max_iterations = 0;
-    o.shape_iterations         = 0;
-    convert_to_quads(m, o);
+    Mesh         m = unsmoothed_quad_grid(4, 3);
     for (std::size_t v = 0; v < m.n_vertices(); ++v)
       {
         const Point p = m.points[v];

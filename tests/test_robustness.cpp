@@ -569,17 +569,7 @@ namespace afd
   TEST_P(MesherBadInput, RejectedWithItsTypeNamingTheItem)
   {
     const MesherBadCase &c = GetParam();
-    try
-      {
-        c.run();
-        FAIL() << "accepted";
-      }
-    catch (const Error &e)
-      {
-        EXPECT_EQ(std::type_index(typeid(e)), c.type) << "thrown: " << typeid(e).name() << ": " << e.what();
-        for (const std::string &part : c.parts)
-          EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message lacks '" << part << "': " << e.what();
-      }
+    test::expect_rejected(c.run, c.type, c.parts);
   }
 
   INSTANTIATE_TEST_SUITE_P(Robustness, MesherBadInput, ::testing::ValuesIn(mesher_bad_cases()),

@@ -988,17 +988,7 @@ class BadInput : public ::testing::TestWithParam<BadInputCase>
 TEST_P(BadInput, RejectedWithItsTypeNamingTheItem)
 {
   const BadInputCase &c = GetParam();
-  try
-    {
-      c.run();
-      FAIL() << "accepted";
-    }
-  catch (const InputError &e)
-    {
-      EXPECT_EQ(std::type_index(typeid(e)), c.type) << "thrown: " << typeid(e).name() << ": " << e.what();
-      for (const std::string &part : c.parts)
-        EXPECT_TRUE(contains(e.what(), part)) << "message lacks '" << part << "': " << e.what();
-    }
+  test::expect_rejected(c.run, c.type, c.parts);
 }
 
 INSTANTIATE_TEST_SUITE_P(Validate, BadInput, ::testing::ValuesIn(bad_input_cases()),

@@ -18,6 +18,21 @@ namespace afd::test
       ADD_FAILURE() << (domain.source.empty() ? std::string() : domain.source + ": ") << problem;
   }
 
+  void expect_rejected(const std::function<void()> &run, std::type_index type, const std::vector<std::string> &parts)
+  {
+    try
+      {
+        run();
+        ADD_FAILURE() << "accepted";
+      }
+    catch (const Error &e)
+      {
+        EXPECT_EQ(std::type_index(typeid(e)), type) << "thrown: " << typeid(e).name() << ": " << e.what();
+        for (const std::string &part : parts)
+          EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message lacks '" << part << "': " << e.what();
+      }
+  }
+
   std::string corpus_dir()
   {
 #ifdef AFD_CORPUS_DIR

@@ -7,13 +7,19 @@
 #include <afd/mesh.h>
 #include <afd/mesh_check.h>
 
+#include <functional>
 #include <string>
+#include <typeindex>
 #include <vector>
 
 namespace afd::test
 {
   /// Runs check_mesh and adds one GoogleTest failure per problem found.
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options = {});
+
+  /// Runs `run` and adds GoogleTest failures unless it throws an afd::Error of exactly
+  /// `type` whose message contains each of `parts` (the bad-input tables' check).
+  void expect_rejected(const std::function<void()> &run, std::type_index type, const std::vector<std::string> &parts);
 
   /// The external corpus (AFD_CORPUS_DIR). Tests skip with GTEST_SKIP() when
   /// corpus_available() is false.
