@@ -25,13 +25,20 @@
 //   stays conforming; they are kept out of the matching, since a quad with a hanging
 //   node is no element. Merging first halves the number of split triangles, so the
 //   all-quad mesh has about 2 quads per triangle instead of 3. Their pairs may be
-//   within the looser split_max_angle_deviation_deg (60°): the split and the shape
-//   passes straighten them, while each triangle left over gives three quads with inner
-//   edges of 0.58 h (at ± 45°, 23 % of the tunnel example's triangles were left over and
-//   15 % of its edges came out shorter than 0.7 h).
+//   within the looser split_max_angle_deviation_deg (75°): the smoothing straightens
+//   them, while each triangle left over gives three quads with inner edges of 0.58 h
+//   (tunnel example: ± 45° left 23 % of the triangles over, ± 60° 7 %, ± 75° 3 %).
 // - Re-smoothing: eq. (9) over triangles and quads (smooth_mixed), then shape passes
 //   towards each element's ideal corner (smooth_mixed_shapes, smoothing.cpp), both on
-//   one vertex adjacency and visiting only vertices whose star changed.
+//   one vertex adjacency and visiting only vertices whose star changed. With all-quad
+//   regions, the merged mesh is smoothed before the split (a fifth of the nodes; the
+//   split of a smoothed quad is smooth), and after it only the elements made from a
+//   merged element with a corner at a triangle left over, a bisected triangle, a curve
+//   or a quad still outside 90° ± 37° (smooth_mixed_region: a sub-mesh, whose cut
+//   nodes stay). Measured on the shipped examples against smoothing the whole split
+//   mesh: quads within ± 45° as many or more (tunnel 99.27 → 99.81 %), worst angle
+//   better (tunnel ± 52.9° → ± 47.6°), edges in [0.7, 1.4] h within 0.5 %; at 10⁶
+//   triangles the re-smoothing takes a third of the time.
 // - Speed (the conversion is meant to stay small next to the triangulation): the
 //   acceptance test needs no trigonometry (|cos θ| ≤ tan δ · sin θ), the candidates'
 //   f_Q uses a polynomial arctangent (2·10⁻⁸ rad) and a radix sort, and midpoints are
@@ -295,11 +302,15 @@ namespace afd
         interface[t] = split[3 * t] | split[3 * t + 1] | split[3 * t + 2];
 
     auto mergeable = [&](TriangleId t) { return kind[t] != ElementKind::triangles && !interface[t]; };
-    // Mixed regions keep their quads as merged: the user's limit. All-quad regions split
-    // them into four and smooth them again, and a triangle left over costs three quads
-    // with inner edges of 0.58 h, so they merge within the looser split limit.
+    // Mixed regions keep their quads as merged: the user's limit. All-quad regions smooth
+    // them and split them into four, and a triangle left over costs three quads with
+    // inner edges of 0.58 h, so they merge within the looser split limit.
     const AngleLimit mixed_limit(options.max_angle_deviation_deg * (pi / 180.0));
     const AngleLimit split_limit(options.split_max_angle_deviation_deg * (pi / 180.0));
+    // A quad with a corner outside 90° ± this after the smoothing before the split gets
+    // its four quads smoothed again after it.
+    const AngleLimit resmooth_limit(options.resmooth_angle_deviation_deg * (pi / 180.0));
+    double           f_unused = 0.0;
     auto acceptable = [&](ElementKind k, Point a, Point b, Point c, Point d, double &f) {
       return k == ElementKind::quads ? quad_within(a, b, c, d, split_limit, 0.0, false, f)
                                      : quad_within(a, b, c, d, mixed_limit, options.max_quality, false, f);
@@ -537,6 +548,73 @@ namespace afd
           ++report.n_patches;
         }
 
+    // ---- smoothing before the split ------------------------------------------------------
+    // The merged mesh (quads, patches, the triangles left over) has a fifth of the nodes
+    // the split one has; smoothed here, the split of its quads is already smooth, and
+    // after the split only the neighbourhood of what the split makes anew (a triangle's
+    // three quads, bisected triangles, midpoints on curves, quads split from a poor
+    // one) is smoothed again.
+    double seconds_presmoothing = 0.0;
+    const bool presmooth = any_split && options.smooth_before_split;
+    if (presmooth)
+      {
+        const auto t0 = std::chrono::steady_clock::now();
+        Mesh       coarse;
+        coarse.points.swap(mesh.points);
+        coarse.vertex_flags.swap(mesh.vertex_flags);
+        coarse.vertex_curve.swap(mesh.vertex_curve);
+        coarse.boundary_edges.swap(mesh.boundary_edges);
+        coarse.quads.swap(new_quads);
+        coarse.triangles.reserve(3 * (n_t - 2 * report.n_merged - 4 * report.n_patches));
+        for (TriangleId t = 0; t < n_t; ++t)
+          if (!used[t])
+            coarse.triangles.insert(coarse.triangles.end(), &mesh.triangles[3 * t], &mesh.triangles[3 * t] + 3);
+        report.smoothing = smooth_mixed_all(coarse, options.shape_iterations, options.smoothing);
+        coarse.points.swap(mesh.points);
+        coarse.vertex_flags.swap(mesh.vertex_flags);
+        coarse.vertex_curve.swap(mesh.vertex_curve);
+        coarse.boundary_edges.swap(mesh.boundary_edges);
+        coarse.quads.swap(new_quads);
+        seconds_presmoothing = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+    // The nodes of the merged mesh around which the split makes something anew: the
+    // corners of a triangle left over (three quads) or bisected, of a quad with a
+    // corner outside resmooth_angle_deviation_deg, nodes on curves (their midpoints
+    // go on the curve). The elements made from a merged element with such a corner,
+    // and only they, are smoothed again after the split.
+    std::vector<std::uint8_t> near;
+    std::vector<Index>        region_quads, region_triangles;
+    if (presmooth)
+      {
+        near.assign(mesh.n_vertices(), 0);
+        auto mark = [&](const VertexId *v, int n) {
+          for (int k = 0; k < n; ++k)
+            near[v[k]] = 1;
+        };
+        for (TriangleId t = 0; t < n_t; ++t)
+          if (!used[t] && (kind[t] == ElementKind::quads || interface[t]))
+            mark(&mesh.triangles[3 * t], 3);
+        for (std::size_t q = 0; q < new_quad_region.size(); ++q)
+          {
+            const VertexId *v = &new_quads[4 * q];
+            if (options.kind_of(new_quad_region[q]) == ElementKind::quads &&
+                !quad_within(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]], resmooth_limit, 0.0,
+                             false, f_unused))
+              mark(v, 4);
+          }
+        if (has_curves)
+          for (VertexId v = 0; v < near.size(); ++v)
+            near[v] |= mesh.vertex_curve[v] != invalid_index;
+      }
+    auto is_near = [&](const VertexId *v, int n) {
+      if (!presmooth)
+        return false;
+      for (int k = 0; k < n; ++k)
+        if (near[v[k]])
+          return true;
+      return false;
+    };
+
     // ---- split: midpoints of every split edge -----------------------------------------
     std::vector<VertexId>     new_triangles;
     std::vector<int>          new_triangle_region;
@@ -658,6 +736,11 @@ namespace afd
         for (std::size_t q = 0; q < merged_region.size(); ++q)
           {
             const VertexId *v = &merged[4 * q];
+            if (is_near(v, 4))
+              for (Index k = 0, first = static_cast<Index>(new_quad_region.size()),
+                         n = options.kind_of(merged_region[q]) == ElementKind::quads ? 4 : 1;
+                   k < n; ++k)
+                region_quads.push_back(first + k);
             if (options.kind_of(merged_region[q]) != ElementKind::quads)
               {
                 add_quad(v[0], v[1], v[2], v[3], merged_region[q]);
@@ -681,6 +764,15 @@ namespace afd
             const VertexId *v      = &mesh.triangles[3 * t];
             const int       region = mesh.triangle_region[t];
             const int       n_split = split[3 * t] + split[3 * t + 1] + split[3 * t + 2];
+            if (is_near(v, 3))
+              {
+                // What t becomes: quads (three) or triangles (one to four).
+                const Index q0 = static_cast<Index>(new_quad_region.size()), t0 = static_cast<Index>(new_triangle_region.size());
+                for (Index k = 0; k < (kind[t] == ElementKind::quads ? 3u : 0u); ++k)
+                  region_quads.push_back(q0 + k);
+                for (Index k = 0, n = kind[t] == ElementKind::quads ? 0u : (n_split == 3 ? 4u : 1u + n_split); k < n; ++k)
+                  region_triangles.push_back(t0 + k);
+              }
             if (kind[t] == ElementKind::quads)
               {
                 // §5: into three quads through the centroid and edge midpoints.
@@ -816,10 +908,22 @@ namespace afd
     compute_neighbors(mesh);
 
     const auto assembled  = std::chrono::steady_clock::now();
-    report.seconds_assembly = std::chrono::duration<double>(assembled - matched).count();
-    // §5: the mixed mesh is smoothed again.
-    report.smoothing = smooth_mixed_all(mesh, options.shape_iterations, options.smoothing);
-    report.seconds_smoothing = std::chrono::duration<double>(std::chrono::steady_clock::now() - assembled).count();
+    report.seconds_assembly = std::chrono::duration<double>(assembled - matched).count() - seconds_presmoothing;
+    // §5: the mixed mesh is smoothed again: where it was smoothed before the split,
+    // only what the split made anew.
+    if (!presmooth)
+      report.smoothing = smooth_mixed_all(mesh, options.shape_iterations, options.smoothing);
+    else
+      {
+        const SmoothingReport again =
+          smooth_mixed_region(mesh, region_quads, region_triangles, options.shape_iterations, options.smoothing);
+        report.smoothing.iterations += again.iterations;
+        report.smoothing.last_max_move = again.last_max_move;
+        report.smoothing.n_rejected += again.n_rejected;
+        report.smoothing.n_not_improving += again.n_not_improving;
+      }
+    report.seconds_smoothing = seconds_presmoothing +
+                               std::chrono::duration<double>(std::chrono::steady_clock::now() - assembled).count();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;
   }

@@ -131,12 +131,16 @@ namespace afd
 
     /// Slide lines for the boundary nodes strictly inside straight input segments (not
     /// input points, not on curves, exactly two boundary edges, both of one segment).
-    SlideLines slide_lines(const Mesh &mesh)
+    /// With `local_of` (global vertex → local index or invalid_index; `n_local` local
+    /// vertices), for the local vertices only, indexed and linked by local index; a
+    /// node with a neighbour on the segment that is not local gets none.
+    SlideLines slide_lines(const Mesh &mesh, const std::vector<Index> *local_of = nullptr, std::size_t n_local = 0)
     {
-      const std::size_t nv = mesh.n_vertices();
+      const std::size_t nv = local_of ? n_local : mesh.n_vertices();
       SlideLines        slide;
-      if (mesh.boundary_edges.empty() || mesh.vertex_flags.size() != nv)
+      if (mesh.boundary_edges.empty() || mesh.vertex_flags.size() != mesh.n_vertices())
         return slide;
+      auto loc = [&](VertexId v) { return local_of ? (*local_of)[v] : v; };
       detail::assign_huge(slide.index, nv, invalid_index);
       SegmentId n_seg = 0;
       for (const BoundaryEdge &e : mesh.boundary_edges)
@@ -148,14 +152,17 @@ namespace afd
       std::vector<SegmentId>    seg(nv, invalid_index);
       std::vector<std::uint8_t> mixed(nv, 0);
       for (const BoundaryEdge &e : mesh.boundary_edges)
-        for (VertexId v : {e.a, e.b})
+        for (VertexId g : {e.a, e.b})
           {
-            if (mesh.vertex_flags[v] & vertex_input)
+            if (mesh.vertex_flags[g] & vertex_input)
               {
                 if (n_end[e.segment] < 2)
-                  end[2 * e.segment + n_end[e.segment]] = mesh.points[v];
+                  end[2 * e.segment + n_end[e.segment]] = mesh.points[g];
                 ++n_end[e.segment];
               }
+            const VertexId v = loc(g);
+            if (v == invalid_index)
+              continue;
             degree[v] = static_cast<std::uint8_t>(std::min(degree[v] + 1, 3));
             if (seg[v] != invalid_index && seg[v] != e.segment)
               mixed[v] = 1;
@@ -164,10 +171,17 @@ namespace afd
       for (const BoundaryEdge &e : mesh.boundary_edges)
         for (int side = 0; side < 2; ++side)
           {
-            const VertexId v = side == 0 ? e.a : e.b, other = side == 0 ? e.b : e.a;
-            if (degree[v] != 2 || mixed[v] || (mesh.vertex_flags[v] & vertex_input) || n_end[e.segment] != 2 ||
-                (!mesh.vertex_curve.empty() && mesh.vertex_curve[v] != invalid_index))
+            const VertexId g = side == 0 ? e.a : e.b, v = loc(g), other = loc(side == 0 ? e.b : e.a);
+            if (v == invalid_index || degree[v] != 2 || mixed[v] || (mesh.vertex_flags[g] & vertex_input) ||
+                n_end[e.segment] != 2 || (!mesh.vertex_curve.empty() && mesh.vertex_curve[g] != invalid_index))
               continue;
+            if (other == invalid_index)
+              {
+                degree[v] = 3; // its neighbour is not local: no slide
+                if (slide.index[v] != invalid_index)
+                  slide.lines[slide.index[v]].b = invalid_index;
+                continue;
+              }
             if (slide.index[v] == invalid_index)
               {
                 slide.index[v] = static_cast<Index>(slide.lines.size());
@@ -510,7 +524,11 @@ namespace afd
         return e < n_t ? mesh.triangles[3 * e + k] : mesh.quads[4 * (e - n_t) + k];
       }
 
-      void build(const Mesh &mesh)
+      // `boundary` (sorted edge keys), if given, are the edges of the mesh's true
+      // boundary: a vertex on a border edge that is none of them is flagged in `cut`
+      // (a sub-mesh's border inside the whole mesh).
+      void build(const Mesh &mesh, const std::vector<std::uint64_t> *boundary = nullptr,
+                 std::vector<std::uint8_t> *cut = nullptr)
       {
         const std::size_t nv = mesh.n_vertices(), n_q = mesh.n_quads();
         n_t = mesh.n_triangles();
@@ -547,8 +565,11 @@ namespace afd
                   for (Index j = 0, m = n_corners(f); j < m && !twin; ++j)
                     twin = corner(mesh, f, j) == b && corner(mesh, f, (j + 1) % m) == a;
                 }
-              if (!twin)
-                fixed[a] = fixed[b] = 1;
+              if (twin)
+                continue;
+              fixed[a] = fixed[b] = 1;
+              if (boundary && !std::binary_search(boundary->begin(), boundary->end(), std::min(a, b) * (std::uint64_t(1) << 32) + std::max(a, b)))
+                (*cut)[a] = (*cut)[b] = 1;
             }
       }
     };
@@ -753,9 +774,9 @@ namespace afd
 
     // The shape passes (file comment): each element's ideal position of the node, their
     // mean; lengths the mean of the edges opposite the node.
-    SmoothingReport shape_passes(Mesh &mesh, const MixedAdjacency &adj, unsigned n_passes, const SmoothingOptions &options)
+    SmoothingReport shape_passes(Mesh &mesh, const MixedAdjacency &adj, unsigned n_passes, const SmoothingOptions &options,
+                                 const SlideLines &slide)
     {
-      const SlideLines          slide = options.slide_boundary ? slide_lines(mesh) : SlideLines{};
       std::vector<std::uint8_t> fixed = adj.fixed;
       for (VertexId v = 0; v < slide.index.size(); ++v)
         if (slide.of(v))
@@ -816,7 +837,7 @@ namespace afd
       return {};
     MixedAdjacency adj;
     adj.build(mesh);
-    return shape_passes(mesh, adj, n_passes, options);
+    return shape_passes(mesh, adj, n_passes, options, options.slide_boundary ? slide_lines(mesh) : SlideLines{});
   }
 
   SmoothingReport smooth_mixed_all(Mesh &mesh, unsigned n_shape_passes, const SmoothingOptions &options)
@@ -830,7 +851,70 @@ namespace afd
     if (options.max_iterations > 0)
       report = centroid_passes(mesh, adj, options);
     if (n_shape_passes > 0)
-      add_report(report, shape_passes(mesh, adj, n_shape_passes, options));
+      add_report(report, shape_passes(mesh, adj, n_shape_passes, options,
+                                      options.slide_boundary ? slide_lines(mesh) : SlideLines{}));
+    return report;
+  }
+
+  SmoothingReport smooth_mixed_region(Mesh &mesh, const std::vector<Index> &quads, const std::vector<TriangleId> &triangles,
+                                      unsigned n_shape_passes, const SmoothingOptions &options)
+  {
+    SmoothingReport report;
+    if (quads.size() + triangles.size() == 0 || (options.max_iterations == 0 && n_shape_passes == 0))
+      return report;
+    // The sub-mesh of the listed elements, its vertices numbered in order of first use.
+    std::vector<Index> local_of;
+    detail::assign_huge(local_of, mesh.n_vertices(), invalid_index);
+    std::vector<VertexId> global;
+    Mesh                  sub;
+    auto                  local = [&](VertexId v) {
+      if (local_of[v] == invalid_index)
+        {
+          local_of[v] = static_cast<Index>(global.size());
+          global.push_back(v);
+        }
+      return local_of[v];
+    };
+    sub.triangles.reserve(3 * triangles.size());
+    for (const TriangleId t : triangles)
+      for (Index k = 0; k < 3; ++k)
+        sub.triangles.push_back(local(mesh.triangles[3 * t + k]));
+    sub.quads.reserve(4 * quads.size());
+    for (const Index q : quads)
+      for (Index k = 0; k < 4; ++k)
+        sub.quads.push_back(local(mesh.quads[4 * q + k]));
+    const std::size_t n_local = global.size();
+    sub.points.resize(n_local);
+    sub.vertex_flags.assign(n_local, 0);
+    for (std::size_t i = 0; i < n_local; ++i)
+      {
+        sub.points[i] = mesh.points[global[i]];
+        if (global[i] < mesh.vertex_flags.size())
+          sub.vertex_flags[i] = mesh.vertex_flags[global[i]];
+      }
+    // The true boundary among the sub-mesh's edges: its border elsewhere is a cut,
+    // whose vertices have elements outside and never move (nor slide).
+    std::vector<std::uint64_t> boundary;
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      if (local_of[e.a] != invalid_index && local_of[e.b] != invalid_index)
+        {
+          const std::uint64_t a = local_of[e.a], b = local_of[e.b];
+          boundary.push_back(std::min(a, b) * (std::uint64_t(1) << 32) + std::max(a, b));
+        }
+    std::sort(boundary.begin(), boundary.end());
+    std::vector<std::uint8_t> cut(n_local, 0);
+    MixedAdjacency            adj;
+    adj.build(sub, &boundary, &cut);
+    SlideLines slide = options.slide_boundary ? slide_lines(mesh, &local_of, n_local) : SlideLines{};
+    for (std::size_t v = 0; v < slide.index.size(); ++v)
+      if (cut[v])
+        slide.index[v] = invalid_index;
+    if (options.max_iterations > 0)
+      report = centroid_passes(sub, adj, options);
+    if (n_shape_passes > 0)
+      add_report(report, shape_passes(sub, adj, n_shape_passes, options, slide));
+    for (std::size_t i = 0; i < n_local; ++i)
+      mesh.points[global[i]] = sub.points[i];
     return report;
   }
 } // namespace afd

@@ -47,9 +47,10 @@ namespace afd
     /// The limit of the pairs merged in all-quad regions, which are split into four and
     /// smoothed again afterwards (so the limit above does not bound them; max_quality
     /// does not apply). Looser, because every triangle left unpaired becomes three quads
-    /// with inner edges of 0.58 h: on the tunnel example 60° leaves 9 % of the triangles
-    /// unpaired where 45° leaves 23 %.
-    double split_max_angle_deviation_deg = 60.0;
+    /// with inner edges of 0.58 h: on the tunnel example 75° leaves 3 % of the triangles
+    /// unpaired, 60° 7 %, 45° 23 %; the smoothing before the split straightens the
+    /// pairs (its worst all-quad angle ± 47.6° at 75°, ± 56.4° at 60°).
+    double split_max_angle_deviation_deg = 75.0;
     /// Improve the greedy matching by augmenting paths (more quads); false = greedy
     /// by best f_Q only.
     bool augment = true;
@@ -71,6 +72,13 @@ namespace afd
     /// towards the right-angled corner its quads ask for, boundary nodes sliding along
     /// straight segments (`smoothing.slide_boundary`).
     unsigned shape_iterations = 8;
+    /// All-quad regions: smooth the merged mesh before the split (five times fewer
+    /// nodes), then after it only around what the split makes anew: the three quads of
+    /// each triangle left over, bisected triangles, midpoints on curves and the four
+    /// quads of a quad with a corner outside 90° ± resmooth_angle_deviation_deg.
+    /// false = smooth the whole split mesh.
+    bool   smooth_before_split          = true;
+    double resmooth_angle_deviation_deg = 37.0;
     /// Where a split edge lies on a curve (both ends have the same Mesh::vertex_curve),
     /// the new node is this function of (curve, a, b); empty = the straight midpoint.
     /// Hook for the curve projection of the geometry stage.

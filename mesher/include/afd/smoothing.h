@@ -93,4 +93,10 @@ namespace afd
   /// whose star changed since their last visit, which gives the same result as
   /// visiting all of them.
   SmoothingReport smooth_mixed_all(Mesh &mesh, unsigned n_shape_passes, const SmoothingOptions &options = {});
+
+  /// smooth_mixed_all on the sub-mesh of the listed quads and triangles: for a
+  /// smoothed mesh after a local change. Vertices with an element outside the list stay
+  /// where they are; the cost is that of the list, not of the mesh.
+  SmoothingReport smooth_mixed_region(Mesh &mesh, const std::vector<Index> &quads, const std::vector<TriangleId> &triangles,
+                                      unsigned n_shape_passes, const SmoothingOptions &options = {});
 } // namespace afd
