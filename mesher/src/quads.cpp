@@ -86,41 +86,55 @@ namespace afd
       return invalid_index;
     }
 
-    // A candidate pair: triangles t < u; f = f_Q of their quad.
-    struct Candidate
+    // A candidate pair is one 64-bit key: the bits of its f_Q (≥ 0, so they order like
+    // the values) above, with the low `slot_bits` replaced by the slot 3t + k of the
+    // shared edge in the lower triangle t. Sorting the keys orders the candidates by
+    // f_Q, ties (to 2⁻³⁰ relative at 10⁶ triangles) by slot. Eight bytes a candidate
+    // where (f, t, u) took sixteen: on a virtual machine whose fresh pages cost
+    // 2–3 ms a megabyte, the candidates and the sort's buffer were a fifth of the
+    // matching. (With f rounded to float, the many near-ties of a regular mesh fell
+    // back to index order and the smoothed quads came out 1.5 % worse in mean f_Q: the
+    // key keeps 2⁷ times float's precision.)
+    struct CandidateKeys
     {
-      double     f;
-      TriangleId t, u;
+      unsigned      slot_bits = 1;
+      std::uint64_t slot_mask = 1;
+
+      explicit CandidateKeys(std::size_t n_slots)
+      {
+        while ((std::uint64_t(1) << slot_bits) < n_slots)
+          ++slot_bits;
+        slot_mask = (std::uint64_t(1) << slot_bits) - 1;
+      }
+      std::uint64_t key(double f, Index slot) const
+      {
+        std::uint64_t k;
+        std::memcpy(&k, &f, sizeof k);
+        return (k & ~slot_mask) | slot;
+      }
+      Index slot(std::uint64_t key) const { return static_cast<Index>(key & slot_mask); }
     };
 
-    // Stable LSD radix sort of the candidates by f (≥ 0, so its IEEE bits order like
-    // the values), 16 bits a pass, skipping the digits all keys share (the exponent,
-    // mostly): at 1.5 million candidates std::sort was a tenth of the conversion. Ties
-    // keep their order (by t). The full double matters: with f rounded to float, the
-    // many near-ties of a regular mesh fell back to index order and the smoothed quads
-    // came out 1.5 % worse in mean f_Q.
-    void sort_by_quality(std::vector<Candidate> &cand)
+    // Stable LSD radix sort, 16 bits a pass, skipping the digits all keys share (the
+    // exponent, mostly): at 1.5 million candidates std::sort was a tenth of the
+    // conversion.
+    void radix_sort(std::vector<std::uint64_t> &keys)
     {
-      std::vector<Candidate> tmp;
-      detail::assign_huge(tmp, cand.size(), Candidate{});
-      auto                   key = [](const Candidate &c) {
-        std::uint64_t k;
-        std::memcpy(&k, &c.f, sizeof k);
-        return k;
-      };
+      std::vector<std::uint64_t> tmp;
+      detail::assign_huge(tmp, keys.size(), std::uint64_t(0));
       std::vector<std::size_t> count(65537);
       for (unsigned shift = 0; shift < 64; shift += 16)
         {
           std::fill(count.begin(), count.end(), 0);
-          for (const Candidate &c : cand)
-            ++count[((key(c) >> shift) & 0xffffu) + 1];
-          if (std::any_of(count.begin(), count.end(), [&](std::size_t n) { return n == cand.size(); }))
+          for (const std::uint64_t k : keys)
+            ++count[((k >> shift) & 0xffffu) + 1];
+          if (std::any_of(count.begin(), count.end(), [&](std::size_t n) { return n == keys.size(); }))
             continue; // one digit for all
           for (std::size_t i = 1; i < count.size(); ++i)
             count[i] += count[i - 1];
-          for (const Candidate &c : cand)
-            tmp[count[(key(c) >> shift) & 0xffffu]++] = c;
-          cand.swap(tmp);
+          for (const std::uint64_t k : keys)
+            tmp[count[(k >> shift) & 0xffffu]++] = k;
+          keys.swap(tmp);
         }
     }
 
@@ -328,7 +342,8 @@ namespace afd
       q[0] = a, q[1] = d, q[2] = b, q[3] = c;
       return s;
     };
-    std::vector<Candidate> cand;
+    const CandidateKeys        keys(mesh.triangles.size());
+    std::vector<std::uint64_t> cand;
     detail::reserve_huge(cand, 3 * n_t / 2);
     // adj[3t+k]: the candidate partner across edge k (invalid_index if none).
     std::vector<TriangleId> adj;
@@ -348,7 +363,7 @@ namespace afd
             double      f;
             if (!acceptable(kind[t], mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]], f))
               continue;
-            cand.push_back({f, t, u});
+            cand.push_back(keys.key(f, 3 * t + k));
             adj[3 * t + k] = u;
             adj[s]         = t;
           }
@@ -358,14 +373,19 @@ namespace afd
     // ---- matching: greedy by best f_Q, then augmenting paths ---------------------------
     std::vector<TriangleId> mate;
     detail::assign_huge(mate, n_t, invalid_index);
-    sort_by_quality(cand);
-    for (const Candidate &c : cand)
-      if (mate[c.t] == invalid_index && mate[c.u] == invalid_index)
-        {
-          mate[c.t] = c.u;
-          mate[c.u] = c.t;
-          ++report.n_greedy;
-        }
+    radix_sort(cand);
+    for (const std::uint64_t key : cand)
+      {
+        const Index      slot = keys.slot(key);
+        const TriangleId t = slot / 3, u = mesh.neighbors[slot];
+        if (mate[t] == invalid_index && mate[u] == invalid_index)
+          {
+            mate[t] = u;
+            mate[u] = t;
+            ++report.n_greedy;
+          }
+      }
+    std::vector<std::uint64_t>().swap(cand);
     if (options.augment && options.max_augmenting_depth > 0)
       {
         // Depth-first search for u0 – v1 = w1 – v2 = w2 – … – x with x free: the path
@@ -374,9 +394,9 @@ namespace afd
         // triangle from which a search failed is not searched through again in the same
         // sweep (as in Hopcroft–Karp phases): each sweep is then linear, where per-search
         // marks cost 2^depth random accesses per free triangle.
-        std::vector<Index>      stamp;
-        detail::assign_huge(stamp, n_t, Index(0));
-        Index                   current = 0;
+        std::vector<std::uint8_t> stamp; // the sweep (1–4) that last marked a triangle
+        detail::assign_huge(stamp, n_t, std::uint8_t(0));
+        std::uint8_t            current = 0;
         std::vector<TriangleId> path; // u0, v1, w1, v2, w2, ..., x
         struct Frame
         {
@@ -453,11 +473,12 @@ namespace afd
     std::vector<std::uint8_t> used;
     detail::assign_huge(used, n_t, std::uint8_t(0));
     detail::reserve_huge(new_quads, 4 * (n_t / 2 + 1));
-    // With a split: the triangle edge slot of each quad edge (q_k → q_k+1), where the
-    // midpoint is looked up; invalid_index for the spokes of a patch.
+    // With a split, one triangle edge slot a quad, from which the split finds the slots
+    // of its edges (where the midpoints are looked up): a pair's shared edge in its
+    // lower triangle t (3t + k), a patch quad's in its outer triangle.
     std::vector<Index> quad_slots;
     if (any_split)
-      detail::reserve_huge(quad_slots, 4 * (n_t / 2 + 1));
+      detail::reserve_huge(quad_slots, n_t / 2 + 1);
     // New nodes: at most one per edge and one per element (a reallocation of a
     // million points otherwise shows in the profile).
     detail::reserve_huge(mesh.points, mesh.points.size() + (any_split ? 3 * n_t : n_t / 4));
@@ -471,17 +492,13 @@ namespace afd
         while (k < 3 && mesh.neighbors[3 * t + k] != u)
           ++k;
         AFD_ASSERT(k < 3);
-        VertexId    q[4];
-        const Index s = quad_of(t, k, u, q);
+        VertexId q[4];
+        quad_of(t, k, u, q);
         new_quads.insert(new_quads.end(), q, q + 4);
         new_quad_region.push_back(mesh.triangle_region[t]);
         used[t] = used[u] = 1;
         if (any_split)
-          {
-            // u = (b, a, d) from its shared slot s: a → d, d → b; then t's b → c, c → a.
-            const Index base = s - s % 3;
-            quad_slots.insert(quad_slots.end(), {base + next3(s % 3), base + prev3(s % 3), 3 * t + next3(k), 3 * t + prev3(k)});
-          }
+          quad_slots.push_back(3 * t + k);
         ++report.n_merged;
       }
     // Figure 7(b): triangle t = (a, b, c) with free neighbours apexes d (across ab),
@@ -538,16 +555,11 @@ namespace afd
               new_quad_region.push_back(mesh.triangle_region[t]);
               used[nb[k]] = 1;
               if (any_split)
-                {
-                  // nb[k] = (v[k+1], v[k], apex) from its shared slot s.
-                  const Index s = nb_slot[k], base = s - s % 3;
-                  quad_slots.insert(quad_slots.end(), {base + next3(s % 3), base + prev3(s % 3), invalid_index, invalid_index});
-                }
+                quad_slots.push_back(nb_slot[k]);
             }
           used[t] = 1;
           ++report.n_patches;
         }
-
     // ---- smoothing before the split ------------------------------------------------------
     // The merged mesh (quads, patches, the triangles left over) has a fifth of the nodes
     // the split one has; smoothed here, the split of its quads is already smooth, and
@@ -614,7 +626,6 @@ namespace afd
           return true;
       return false;
     };
-
     // ---- split: midpoints of every split edge -----------------------------------------
     std::vector<VertexId>     new_triangles;
     std::vector<int>          new_triangle_region;
@@ -639,8 +650,11 @@ namespace afd
         // Midpoints by triangle edge slot (both slots of an interior edge): a hash map
         // of a million edge keys was the largest item of the split in the profile. The
         // spokes of patches, which are no triangle edges, by key.
+        // (The candidates' partners, one a slot too, are done with: their storage
+        // serves, where fresh pages are dear.)
         std::vector<VertexId> slot_mid;
-        detail::assign_huge(slot_mid, mesh.triangles.size(), invalid_index);
+        slot_mid.swap(adj);
+        std::fill(slot_mid.begin(), slot_mid.end(), invalid_index);
         std::unordered_map<std::uint64_t, VertexId> spoke_mid;
         // Midpoints put on their curve, with their chord midpoint.
         std::vector<std::pair<VertexId, Point>> curved;
@@ -718,7 +732,6 @@ namespace afd
             mesh.vertex_curve.push_back(invalid_index);
           return g;
         };
-
         // Quads of all-quad regions into four: (p_k, m_k, g, m_{k-1}).
         std::vector<VertexId> merged;
         merged.swap(new_quads);
@@ -746,12 +759,27 @@ namespace afd
                 add_quad(v[0], v[1], v[2], v[3], merged_region[q]);
                 continue;
               }
+            // The triangle edge slot of each quad edge v_k → v_k+1. A pair (a, d, b, c)
+            // from t = (a, b, c) sharing slot j = 3t + k with u = (b, a, d) at slot s:
+            // a → d, d → b are u's, b → c, c → a t's. A patch quad (v_k, apex, v_k+1,
+            // g) from its outer triangle's slot s: two of its edges, then two spokes.
+            Index slots[4];
+            if (q < report.n_merged)
+              {
+                const Index j = merged_slots[q], t = j / 3, k = j % 3;
+                const Index s = twin_slot(mesh, mesh.neighbors[j], mesh.triangles[j], mesh.triangles[3 * t + next3(k)]);
+                slots[0] = s - s % 3 + next3(s % 3), slots[1] = s - s % 3 + prev3(s % 3);
+                slots[2] = 3 * t + next3(k), slots[3] = 3 * t + prev3(k);
+              }
+            else
+              {
+                const Index s = merged_slots[q];
+                slots[0] = s - s % 3 + next3(s % 3), slots[1] = s - s % 3 + prev3(s % 3);
+                slots[2] = slots[3] = invalid_index;
+              }
             VertexId m[4];
             for (int k = 0; k < 4; ++k)
-              {
-                const Index slot = merged_slots[4 * q + k];
-                m[k] = slot != invalid_index ? mid_of_slot(slot) : mid_of_spoke(v[k], v[(k + 1) % 4]);
-              }
+              m[k] = slots[k] != invalid_index ? mid_of_slot(slots[k]) : mid_of_spoke(v[k], v[(k + 1) % 4]);
             const VertexId g = centre(v, 4);
             for (int k = 0; k < 4; ++k)
               add_quad(v[k], m[k], g, m[(k + 3) % 4], merged_region[q]);
@@ -887,7 +915,6 @@ namespace afd
           }
         mesh.boundary_edges.swap(edges);
       }
-
     // ---- write back --------------------------------------------------------------------
     mesh.triangles.swap(new_triangles);
     mesh.triangle_region.swap(new_triangle_region);

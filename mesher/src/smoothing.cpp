@@ -131,26 +131,38 @@ namespace afd
 
     /// Slide lines for the boundary nodes strictly inside straight input segments (not
     /// input points, not on curves, exactly two boundary edges, both of one segment).
-    /// With `local_of` (global vertex → local index or invalid_index; `n_local` local
-    /// vertices), for the local vertices only, indexed and linked by local index; a
-    /// node with a neighbour on the segment that is not local gets none.
-    SlideLines slide_lines(const Mesh &mesh, const std::vector<Index> *local_of = nullptr, std::size_t n_local = 0)
+    /// `loc` maps a vertex to its local index (invalid_index if not local; `nv` local
+    /// vertices): the lines are indexed and linked by local index, and a node with a
+    /// neighbour on the segment that is not local gets none.
+    template <class Local>
+    SlideLines slide_lines(const Mesh &mesh, Local loc, std::size_t nv)
     {
-      const std::size_t nv = local_of ? n_local : mesh.n_vertices();
-      SlideLines        slide;
+      SlideLines slide;
       if (mesh.boundary_edges.empty() || mesh.vertex_flags.size() != mesh.n_vertices())
         return slide;
-      auto loc = [&](VertexId v) { return local_of ? (*local_of)[v] : v; };
       detail::assign_huge(slide.index, nv, invalid_index);
-      SegmentId n_seg = 0;
+      // The local vertices on boundary edges, numbered c = 0, 1, … (index[v] holds c
+      // until the end): their per-vertex counts then take the size of the boundary,
+      // not of the mesh.
+      std::vector<VertexId> on_boundary;
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        for (const VertexId g : {e.a, e.b})
+          if (const VertexId v = loc(g); v != invalid_index && slide.index[v] == invalid_index)
+            {
+              slide.index[v] = static_cast<Index>(on_boundary.size());
+              on_boundary.push_back(v);
+            }
+      const std::size_t nb    = on_boundary.size();
+      SegmentId         n_seg = 0;
       for (const BoundaryEdge &e : mesh.boundary_edges)
         n_seg = std::max(n_seg, e.segment + 1);
       // The two input end points of each segment's chain.
-      std::vector<Point>       end(2 * static_cast<std::size_t>(n_seg));
+      std::vector<Point>        end(2 * static_cast<std::size_t>(n_seg));
       std::vector<std::uint8_t> n_end(n_seg, 0);
-      std::vector<std::uint8_t> degree(nv, 0);
-      std::vector<SegmentId>    seg(nv, invalid_index);
-      std::vector<std::uint8_t> mixed(nv, 0);
+      std::vector<std::uint8_t> degree(nb, 0);
+      std::vector<SegmentId>    seg(nb, invalid_index);
+      std::vector<std::uint8_t> mixed(nb, 0);
+      std::vector<Index>        line_of(nb, invalid_index);
       for (const BoundaryEdge &e : mesh.boundary_edges)
         for (VertexId g : {e.a, e.b})
           {
@@ -163,39 +175,48 @@ namespace afd
             const VertexId v = loc(g);
             if (v == invalid_index)
               continue;
-            degree[v] = static_cast<std::uint8_t>(std::min(degree[v] + 1, 3));
-            if (seg[v] != invalid_index && seg[v] != e.segment)
-              mixed[v] = 1;
-            seg[v] = e.segment;
+            const Index c = slide.index[v];
+            degree[c]     = static_cast<std::uint8_t>(std::min(degree[c] + 1, 3));
+            if (seg[c] != invalid_index && seg[c] != e.segment)
+              mixed[c] = 1;
+            seg[c] = e.segment;
           }
       for (const BoundaryEdge &e : mesh.boundary_edges)
         for (int side = 0; side < 2; ++side)
           {
             const VertexId g = side == 0 ? e.a : e.b, v = loc(g), other = loc(side == 0 ? e.b : e.a);
-            if (v == invalid_index || degree[v] != 2 || mixed[v] || (mesh.vertex_flags[g] & vertex_input) ||
-                n_end[e.segment] != 2 || (!mesh.vertex_curve.empty() && mesh.vertex_curve[g] != invalid_index))
+            if (v == invalid_index)
+              continue;
+            const Index c = slide.index[v];
+            if (degree[c] != 2 || mixed[c] || (mesh.vertex_flags[g] & vertex_input) || n_end[e.segment] != 2 ||
+                (!mesh.vertex_curve.empty() && mesh.vertex_curve[g] != invalid_index))
               continue;
             if (other == invalid_index)
               {
-                degree[v] = 3; // its neighbour is not local: no slide
-                if (slide.index[v] != invalid_index)
-                  slide.lines[slide.index[v]].b = invalid_index;
+                degree[c] = 3; // its neighbour is not local: no slide
+                if (line_of[c] != invalid_index)
+                  slide.lines[line_of[c]].b = invalid_index;
                 continue;
               }
-            if (slide.index[v] == invalid_index)
+            if (line_of[c] == invalid_index)
               {
-                slide.index[v] = static_cast<Index>(slide.lines.size());
+                line_of[c] = static_cast<Index>(slide.lines.size());
                 slide.lines.emplace_back();
               }
-            Slide &sl = slide.lines[slide.index[v]];
+            Slide &sl = slide.lines[line_of[c]];
             sl.p0     = end[2 * e.segment];
             sl.d      = end[2 * e.segment + 1] - end[2 * e.segment];
             (sl.a == invalid_index ? sl.a : sl.b) = other;
           }
-      for (std::size_t v = 0; v < nv; ++v)
-        if (slide.index[v] != invalid_index && slide.lines[slide.index[v]].b == invalid_index)
-          slide.index[v] = invalid_index;
+      for (Index c = 0; c < nb; ++c)
+        slide.index[on_boundary[c]] =
+          line_of[c] != invalid_index && slide.lines[line_of[c]].b != invalid_index ? line_of[c] : invalid_index;
       return slide;
+    }
+
+    SlideLines slide_lines(const Mesh &mesh)
+    {
+      return slide_lines(mesh, [](VertexId v) { return v; }, mesh.n_vertices());
     }
 
     /// The move `target` (relative to the node's position p) of a node that slides along
@@ -540,37 +561,72 @@ namespace afd
           ++offset[v + 1];
         for (std::size_t v = 0; v < nv; ++v)
           offset[v + 1] += offset[v];
-        {
-          std::vector<Index> cursor(offset.begin(), offset.end() - 1);
-          for (Index e = 0; e < n_t + n_q; ++e)
-            for (Index k = 0; k < n_corners(e); ++k)
-              list[cursor[corner(mesh, e, k)]++] = e;
-        }
+        // Fill with a moving cursor per vertex (offset[v] is restored afterwards).
+        for (Index e = 0; e < n_t + n_q; ++e)
+          for (Index k = 0; k < n_corners(e); ++k)
+            list[offset[corner(mesh, e, k)]++] = e;
+        for (std::size_t v = nv; v > 0; --v)
+          offset[v] = offset[v - 1];
+        offset[0] = 0;
         detail::assign_huge(fixed, nv, std::uint8_t(0));
         for (std::size_t v = 0; v < nv && v < mesh.vertex_flags.size(); ++v)
           fixed[v] = (mesh.vertex_flags[v] & vertex_boundary) ? 1 : 0;
-        // An edge a → b of a counter-clockwise element is on the border unless another
-        // element of a runs b → a: a look through a's few elements, where sorting all
-        // edge keys cost as much as two smoothing passes.
-        for (Index e = 0; e < n_t + n_q; ++e)
-          for (Index k = 0, n = n_corners(e); k < n; ++k)
-            {
-              const VertexId a = corner(mesh, e, k), b = corner(mesh, e, (k + 1) % n);
-              bool           twin = false;
-              for (Index i = offset[a]; i < offset[a + 1] && !twin; ++i)
-                {
-                  const Index f = list[i];
-                  if (f == e)
-                    continue;
-                  for (Index j = 0, m = n_corners(f); j < m && !twin; ++j)
-                    twin = corner(mesh, f, j) == b && corner(mesh, f, (j + 1) % m) == a;
-                }
-              if (twin)
+        // A vertex is inside the mesh if its elements close a fan: each corner after
+        // it in one element (edge v → b) is the corner before it in another (b → v).
+        // An unmatched one is a border edge, and both its ends are fixed. Per vertex,
+        // a comparison of its few neighbours, where looking each edge's twin up among
+        // the elements of its first end cost five times as much, and sorting all edge
+        // keys as much as two smoothing passes.
+        VertexId next[32], prev[32];
+        for (VertexId v = 0; v < nv; ++v)
+          {
+            const Index n = offset[v + 1] - offset[v];
+            if (n == 0)
+              continue;
+            if (n > 32) // a star this large is left where it is
+              {
+                fixed[v] = 1;
                 continue;
-              fixed[a] = fixed[b] = 1;
-              if (boundary && !std::binary_search(boundary->begin(), boundary->end(), std::min(a, b) * (std::uint64_t(1) << 32) + std::max(a, b)))
-                (*cut)[a] = (*cut)[b] = 1;
-            }
+              }
+            for (Index i = 0; i < n; ++i)
+              {
+                const Index e = list[offset[v] + i], m = n_corners(e);
+                Index       k = 0;
+                while (corner(mesh, e, k) != v)
+                  ++k;
+                next[i] = corner(mesh, e, (k + 1) % m);
+                prev[i] = corner(mesh, e, (k + m - 1) % m);
+              }
+            // Match each next with an unused equal prev (swapped to the back).
+            Index n_open = n;
+            for (Index i = 0; i < n; ++i)
+              {
+                Index j = 0;
+                while (j < n_open && prev[j] != next[i])
+                  ++j;
+                if (j < n_open)
+                  {
+                    std::swap(prev[j], prev[n_open - 1]);
+                    --n_open;
+                    continue;
+                  }
+                // v → next[i] has no twin: a border edge.
+                fixed[v] = fixed[next[i]] = 1;
+                if (boundary && !std::binary_search(boundary->begin(), boundary->end(),
+                                                    std::uint64_t(std::min(v, next[i])) * (std::uint64_t(1) << 32) +
+                                                      std::max(v, next[i])))
+                  (*cut)[v] = (*cut)[next[i]] = 1;
+              }
+            // The prevs left: border edges prev → v (seen from prev's side too).
+            for (Index j = 0; j < n_open; ++j)
+              {
+                fixed[v] = fixed[prev[j]] = 1;
+                if (boundary && !std::binary_search(boundary->begin(), boundary->end(),
+                                                    std::uint64_t(std::min(v, prev[j])) * (std::uint64_t(1) << 32) +
+                                                      std::max(v, prev[j])))
+                  (*cut)[v] = (*cut)[prev[j]] = 1;
+              }
+          }
       }
     };
 
@@ -777,7 +833,9 @@ namespace afd
     SmoothingReport shape_passes(Mesh &mesh, const MixedAdjacency &adj, unsigned n_passes, const SmoothingOptions &options,
                                  const SlideLines &slide)
     {
-      std::vector<std::uint8_t> fixed = adj.fixed;
+      std::vector<std::uint8_t> fixed;
+      detail::assign_huge(fixed, adj.fixed.size(), std::uint8_t(0));
+      std::copy(adj.fixed.begin(), adj.fixed.end(), fixed.begin());
       for (VertexId v = 0; v < slide.index.size(); ++v)
         if (slide.of(v))
           fixed[v] = 0;
@@ -862,18 +920,48 @@ namespace afd
     SmoothingReport report;
     if (quads.size() + triangles.size() == 0 || (options.max_iterations == 0 && n_shape_passes == 0))
       return report;
-    // The sub-mesh of the listed elements, its vertices numbered in order of first use.
-    std::vector<Index> local_of;
-    detail::assign_huge(local_of, mesh.n_vertices(), invalid_index);
+    // The sub-mesh of the listed elements, its vertices numbered in order of first use
+    // (global → local by open addressing, at most half full: a table the size of the
+    // sub-mesh, not of the mesh).
+    std::size_t capacity = 64;
+    unsigned    shift    = 64 - 6; // 64 − log2(capacity): the hash's top bits index
+    while (capacity < 2 * (quads.size() + triangles.size()) + 8)
+      capacity *= 2, --shift;
+    std::vector<VertexId> key(capacity, invalid_index);
+    std::vector<Index>    value(capacity);
+    auto                  find = [&](VertexId v) {
+      std::size_t i = static_cast<std::size_t>((v * std::uint64_t(0x9E3779B97F4A7C15)) >> shift);
+      while (key[i] != invalid_index && key[i] != v)
+        i = (i + 1) & (capacity - 1);
+      return i;
+    };
     std::vector<VertexId> global;
     Mesh                  sub;
     auto                  local = [&](VertexId v) {
-      if (local_of[v] == invalid_index)
+      std::size_t i = find(v);
+      if (key[i] == invalid_index)
         {
-          local_of[v] = static_cast<Index>(global.size());
+          if (2 * (global.size() + 1) > capacity) // grow: a star of many elements
+            {
+              std::vector<VertexId> old_key(2 * capacity, invalid_index);
+              old_key.swap(key);
+              value.assign(2 * capacity, 0);
+              capacity *= 2, --shift;
+              for (Index l = 0; l < global.size(); ++l)
+                {
+                  const std::size_t j = find(global[l]);
+                  key[j] = global[l], value[j] = l;
+                }
+              i = find(v);
+            }
+          key[i] = v, value[i] = static_cast<Index>(global.size());
           global.push_back(v);
         }
-      return local_of[v];
+      return value[i];
+    };
+    auto local_of = [&](VertexId v) {
+      const std::size_t i = find(v);
+      return key[i] == invalid_index ? invalid_index : value[i];
     };
     sub.triangles.reserve(3 * triangles.size());
     for (const TriangleId t : triangles)
@@ -896,16 +984,13 @@ namespace afd
     // whose vertices have elements outside and never move (nor slide).
     std::vector<std::uint64_t> boundary;
     for (const BoundaryEdge &e : mesh.boundary_edges)
-      if (local_of[e.a] != invalid_index && local_of[e.b] != invalid_index)
-        {
-          const std::uint64_t a = local_of[e.a], b = local_of[e.b];
-          boundary.push_back(std::min(a, b) * (std::uint64_t(1) << 32) + std::max(a, b));
-        }
+      if (const Index a = local_of(e.a), b = local_of(e.b); a != invalid_index && b != invalid_index)
+        boundary.push_back(std::uint64_t(std::min(a, b)) * (std::uint64_t(1) << 32) + std::max(a, b));
     std::sort(boundary.begin(), boundary.end());
     std::vector<std::uint8_t> cut(n_local, 0);
     MixedAdjacency            adj;
     adj.build(sub, &boundary, &cut);
-    SlideLines slide = options.slide_boundary ? slide_lines(mesh, &local_of, n_local) : SlideLines{};
+    SlideLines slide = options.slide_boundary ? slide_lines(mesh, local_of, n_local) : SlideLines{};
     for (std::size_t v = 0; v < slide.index.size(); ++v)
       if (cut[v])
         slide.index[v] = invalid_index;
