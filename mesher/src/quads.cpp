@@ -117,13 +117,14 @@ namespace afd
 
     // Stable LSD radix sort, 16 bits a pass, skipping the digits all keys share (the
     // exponent, mostly): at 1.5 million candidates std::sort was a tenth of the
-    // conversion.
-    void radix_sort(std::vector<std::uint64_t> &keys)
+    // conversion. The digits below bit `from` are not sorted on: keys already in their
+    // order there (candidates are made in slot order) keep it.
+    void radix_sort(std::vector<std::uint64_t> &keys, unsigned from)
     {
       std::vector<std::uint64_t> tmp;
       detail::assign_huge(tmp, keys.size(), std::uint64_t(0));
       std::vector<std::size_t> count(65537);
-      for (unsigned shift = 0; shift < 64; shift += 16)
+      for (unsigned shift = from / 16 * 16; shift < 64; shift += 16)
         {
           std::fill(count.begin(), count.end(), 0);
           for (const std::uint64_t k : keys)
@@ -165,8 +166,9 @@ namespace afd
     // is near round-off), every interior angle θ is within 90° ± limit (tested as
     // |cos θ| ≤ tan(limit) sin θ, no trigonometry) and, if max_quality > 0, f_Q ≤
     // max_quality; f receives f_Q (eq. (7)) of the deviations |90° − θ| = atan(|u·w| /
-    // (u × w)), by std::atan if `exact`, else by fast_atan.
-    bool quad_within(Point a, Point b, Point c, Point d, const AngleLimit &limit, double max_quality, bool exact, double &f)
+    // (u × w)), by std::atan if `exact`, else by fast_atan (not computed if f is null and
+    // max_quality ≤ 0).
+    bool quad_within(Point a, Point b, Point c, Point d, const AngleLimit &limit, double max_quality, bool exact, double *f)
     {
       const Point v[4] = {a, b, c, d};
       double      ratio[4];
@@ -180,14 +182,18 @@ namespace afd
             return false;
           ratio[k] = dt / cr;
         }
+      if (!f && max_quality <= 0.0)
+        return true;
       double sum = 0.0;
       for (int k = 0; k < 4; ++k)
         {
           const double dev = exact ? std::atan(ratio[k]) : fast_atan(ratio[k]); // eq. (6)
           sum += dev * dev;
         }
-      f = std::sqrt(sum); // eq. (7)
-      return max_quality <= 0.0 || f <= max_quality;
+      const double f_q = std::sqrt(sum); // eq. (7)
+      if (f)
+        *f = f_q;
+      return max_quality <= 0.0 || f_q <= max_quality;
     }
   } // namespace
 
@@ -240,7 +246,7 @@ namespace afd
 
   bool acceptable_quad(Point a, Point b, Point c, Point d, const QuadOptions &options, double &f)
   {
-    return quad_within(a, b, c, d, AngleLimit(options.max_angle_deviation_deg * (pi / 180.0)), options.max_quality, true, f);
+    return quad_within(a, b, c, d, AngleLimit(options.max_angle_deviation_deg * (pi / 180.0)), options.max_quality, true, &f);
   }
 
   std::function<Point(Index, Point, Point)> curve_midpoints(const Domain &domain)
@@ -324,10 +330,9 @@ namespace afd
     // A quad with a corner outside 90° ± this after the smoothing before the split gets
     // its four quads smoothed again after it.
     const AngleLimit resmooth_limit(options.resmooth_angle_deviation_deg * (pi / 180.0));
-    double           f_unused = 0.0;
     auto acceptable = [&](ElementKind k, Point a, Point b, Point c, Point d, double &f) {
-      return k == ElementKind::quads ? quad_within(a, b, c, d, split_limit, 0.0, false, f)
-                                     : quad_within(a, b, c, d, mixed_limit, options.max_quality, false, f);
+      return k == ElementKind::quads ? quad_within(a, b, c, d, split_limit, 0.0, false, &f)
+                                     : quad_within(a, b, c, d, mixed_limit, options.max_quality, false, &f);
     };
 
     // ---- candidates: the dual edges whose quad is acceptable --------------------------
@@ -373,7 +378,7 @@ namespace afd
     // ---- matching: greedy by best f_Q, then augmenting paths ---------------------------
     std::vector<TriangleId> mate;
     detail::assign_huge(mate, n_t, invalid_index);
-    radix_sort(cand);
+    radix_sort(cand, keys.slot_bits);
     for (const std::uint64_t key : cand)
       {
         const Index      slot = keys.slot(key);
@@ -581,7 +586,7 @@ namespace afd
         for (TriangleId t = 0; t < n_t; ++t)
           if (!used[t])
             coarse.triangles.insert(coarse.triangles.end(), &mesh.triangles[3 * t], &mesh.triangles[3 * t] + 3);
-        report.smoothing = smooth_mixed_all(coarse, options.shape_iterations, options.smoothing);
+        report.smoothing = smooth_mixed_all(coarse, options.presplit_shape_iterations, options.smoothing);
         coarse.points.swap(mesh.points);
         coarse.vertex_flags.swap(mesh.vertex_flags);
         coarse.vertex_curve.swap(mesh.vertex_curve);
@@ -611,7 +616,7 @@ namespace afd
             const VertexId *v = &new_quads[4 * q];
             if (options.kind_of(new_quad_region[q]) == ElementKind::quads &&
                 !quad_within(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]], resmooth_limit, 0.0,
-                             false, f_unused))
+                             false, nullptr))
               mark(v, 4);
           }
         if (has_curves)
@@ -943,7 +948,7 @@ namespace afd
     else
       {
         const SmoothingReport again =
-          smooth_mixed_region(mesh, region_quads, region_triangles, options.shape_iterations, options.smoothing);
+          smooth_mixed_region(mesh, region_quads, region_triangles, options.resmooth_shape_iterations, options.smoothing);
         report.smoothing.iterations += again.iterations;
         report.smoothing.last_max_move = again.last_max_move;
         report.smoothing.n_rejected += again.n_rejected;

@@ -633,7 +633,7 @@ namespace afd
     // The star of one vertex, copied once: for each element the corners after the
     // vertex, counter-clockwise — b (next), o (opposite, quads only), c (previous) — so
     // that trying positions touches no other memory. A quad's corner at o does not
-    // depend on the vertex: its shape is computed once here.
+    // depend on the vertex: its shape is computed once, when a move is first judged.
     struct MixedStar
     {
       struct Element
@@ -657,7 +657,7 @@ namespace afd
         return angle_only ? c * std::abs(c) / (uu * xx) : 2 * c / (uu + xx);
       }
 
-      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v, bool angle_only)
+      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v)
       {
         elements.clear();
         const auto &pts = mesh.points;
@@ -678,7 +678,7 @@ namespace afd
                 const Index     k = q[0] == v ? 0 : (q[1] == v ? 1 : (q[2] == v ? 2 : 3));
                 el.b = pts[q[(k + 1) % 4]], el.o = pts[q[(k + 2) % 4]], el.c = pts[q[(k + 3) % 4]];
                 el.quad    = true;
-                el.o_shape = corner_shape(el.o, el.c, el.b, angle_only);
+                el.o_shape = 2.0; // computed by worst() when first needed
               }
             elements.push_back(el);
           }
@@ -687,10 +687,10 @@ namespace afd
       // Worst shape of the star with the vertex at p, −1 if an element inverts or a quad
       // is not strictly convex. Triangles by mean ratio; quads by their worst corner
       // (corner_shape; with `angle_only` the smallest sin θ), as gathered.
-      double worst(Point p, bool angle_only) const
+      double worst(Point p, bool angle_only)
       {
-        double w = 1.0;
-        for (const Element &el : elements)
+        double w = 1.0, w_quads = 1.0; // w_quads: sin θ·|sin θ| with angle_only
+        for (Element &el : elements)
           {
             if (!el.quad)
               {
@@ -702,14 +702,15 @@ namespace afd
                 w = std::min(w, mean_ratio(p, el.b, el.c));
                 continue;
               }
+            if (el.o_shape > 1.5) // the corner at o does not depend on p: once a gather
+              el.o_shape = corner_shape(el.o, el.c, el.b, angle_only);
             const double s0 = corner_shape(p, el.b, el.c, angle_only), s1 = corner_shape(el.b, el.o, p, angle_only),
                          s3 = corner_shape(el.c, p, el.o, angle_only);
             if (s0 < 0.0 || s1 < 0.0 || s3 < 0.0 || el.o_shape < 0.0)
               return -1.0;
-            const double shape = std::min(std::min(s0, s1), std::min(s3, el.o_shape));
-            w                  = std::min(w, angle_only ? std::sqrt(shape) : shape);
+            w_quads = std::min(w_quads, std::min(std::min(s0, s1), std::min(s3, el.o_shape)));
           }
-        return w;
+        return std::min(w, angle_only ? std::sqrt(w_quads) : w_quads);
       }
     };
 
@@ -753,7 +754,7 @@ namespace afd
               if (!dirty[v] || fixed[v] || adj.offset[v] == adj.offset[v + 1])
                 continue;
               dirty[v] = 0;
-              star.gather(mesh, adj, v, angle_only);
+              star.gather(mesh, adj, v);
               const Point    p  = mesh.points[v];
               const Proposal pr = propose(star, p);
               if (!pr.ok)

@@ -79,6 +79,13 @@ namespace afd
     /// false = smooth the whole split mesh.
     bool   smooth_before_split          = true;
     double resmooth_angle_deviation_deg = 37.0;
+    /// The shape passes (after `smoothing`'s eq. (9) passes) of the smoothing before the
+    /// split and of the one after it. Four instead of eight: on the shipped examples the
+    /// same worst angles and shares within 90° ± 45° (to 0.1 %) and edges in range, a
+    /// mean f_Q 0.01–0.04 higher (plate 0.615 against 0.583), at 10⁶ triangles 0.05 s
+    /// less.
+    unsigned presplit_shape_iterations = 4;
+    unsigned resmooth_shape_iterations = 4;
     /// Where a split edge lies on a curve (both ends have the same Mesh::vertex_curve),
     /// the new node is this function of (curve, a, b); empty = the straight midpoint.
     /// Hook for the curve projection of the geometry stage.
