@@ -119,24 +119,45 @@ namespace afd
     // exponent, mostly): at 1.5 million candidates std::sort was a tenth of the
     // conversion. The digits below bit `from` are not sorted on: keys already in their
     // order there (candidates are made in slot order) keep it.
-    void radix_sort(std::vector<std::uint64_t> &keys, unsigned from)
+    // The buffer is `scratch` (at least 2 Index a key; bytes copied, so that the same
+    // storage can serve as Index afterwards).
+    void radix_sort(std::vector<std::uint64_t> &keys, unsigned from, std::vector<Index> &scratch)
     {
-      std::vector<std::uint64_t> tmp;
-      detail::assign_huge(tmp, keys.size(), std::uint64_t(0));
+      AFD_ASSERT(scratch.size() >= 2 * keys.size());
+      unsigned char *buffer = reinterpret_cast<unsigned char *>(scratch.data());
+      bool           in_buffer = false; // where the keys are now
+      auto           get = [&](std::size_t i) {
+        std::uint64_t k;
+        if (in_buffer)
+          std::memcpy(&k, buffer + 8 * i, 8);
+        else
+          k = keys[i];
+        return k;
+      };
       std::vector<std::size_t> count(65537);
+      const std::size_t        n = keys.size();
       for (unsigned shift = from / 16 * 16; shift < 64; shift += 16)
         {
           std::fill(count.begin(), count.end(), 0);
-          for (const std::uint64_t k : keys)
-            ++count[((k >> shift) & 0xffffu) + 1];
-          if (std::any_of(count.begin(), count.end(), [&](std::size_t n) { return n == keys.size(); }))
+          for (std::size_t i = 0; i < n; ++i)
+            ++count[((get(i) >> shift) & 0xffffu) + 1];
+          if (std::any_of(count.begin(), count.end(), [&](std::size_t c) { return c == n; }))
             continue; // one digit for all
           for (std::size_t i = 1; i < count.size(); ++i)
             count[i] += count[i - 1];
-          for (const std::uint64_t k : keys)
-            tmp[count[(k >> shift) & 0xffffu]++] = k;
-          keys.swap(tmp);
+          for (std::size_t i = 0; i < n; ++i)
+            {
+              const std::uint64_t k = get(i);
+              const std::size_t   j = count[(k >> shift) & 0xffffu]++;
+              if (in_buffer)
+                keys[j] = k;
+              else
+                std::memcpy(buffer + 8 * j, &k, 8);
+            }
+          in_buffer = !in_buffer;
         }
+      if (in_buffer)
+        std::memcpy(keys.data(), buffer, 8 * n);
     }
 
     // arctan on [0, ∞): Abramowitz & Stegun 4.4.49 on [0, 1] (|error| ≤ 2·10⁻⁸) and
@@ -350,9 +371,14 @@ namespace afd
     const CandidateKeys        keys(mesh.triangles.size());
     std::vector<std::uint64_t> cand;
     detail::reserve_huge(cand, 3 * n_t / 2);
-    // adj[3t+k]: the candidate partner across edge k (invalid_index if none).
-    std::vector<TriangleId> adj;
-    detail::assign_huge(adj, mesh.triangles.size(), invalid_index);
+    // Bit k of cand_edges[t]: edge k of t is a candidate (its partner the neighbour
+    // there). A byte a triangle, where a partner a slot took twelve: fresh pages are
+    // dear on virtual machines (2–3 ms a megabyte).
+    std::vector<std::uint8_t> cand_edges;
+    detail::assign_huge(cand_edges, n_t, std::uint8_t(0));
+    auto partner = [&](TriangleId t, Index k) {
+      return (cand_edges[t] >> k) & 1u ? mesh.neighbors[3 * t + k] : invalid_index;
+    };
     for (TriangleId t = 0; t < n_t; ++t)
       {
         if (!mergeable(t))
@@ -369,8 +395,8 @@ namespace afd
             if (!acceptable(kind[t], mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]], f))
               continue;
             cand.push_back(keys.key(f, 3 * t + k));
-            adj[3 * t + k] = u;
-            adj[s]         = t;
+            cand_edges[t] |= std::uint8_t(1u << k);
+            cand_edges[u] |= std::uint8_t(1u << (s % 3));
           }
       }
     report.n_candidates = cand.size();
@@ -378,7 +404,11 @@ namespace afd
     // ---- matching: greedy by best f_Q, then augmenting paths ---------------------------
     std::vector<TriangleId> mate;
     detail::assign_huge(mate, n_t, invalid_index);
-    radix_sort(cand, keys.slot_bits);
+    // One Index a triangle edge slot of scratch: the sort's buffer now, the midpoints'
+    // slots in the split.
+    std::vector<Index> scratch;
+    detail::assign_huge(scratch, std::max(mesh.triangles.size(), 2 * cand.size()), Index(0));
+    radix_sort(cand, keys.slot_bits, scratch);
     for (const std::uint64_t key : cand)
       {
         const Index      slot = keys.slot(key);
@@ -417,10 +447,7 @@ namespace afd
               {
                 if (mate[u0] != invalid_index || !mergeable(u0))
                   continue;
-                bool has_edge = false;
-                for (Index k = 0; k < 3; ++k)
-                  has_edge = has_edge || adj[3 * u0 + k] != invalid_index;
-                if (!has_edge || stamp[u0] == current)
+                if (cand_edges[u0] == 0 || stamp[u0] == current)
                   continue;
                 stamp[u0] = current;
                 path.assign(1, u0);
@@ -436,7 +463,7 @@ namespace afd
                           path.resize(path.size() - 2);
                         continue;
                       }
-                    const TriangleId v = adj[3 * fr.w + fr.k++];
+                    const TriangleId v = partner(fr.w, fr.k++);
                     if (v == invalid_index || stamp[v] == current || v == mate[fr.w])
                       continue;
                     if (mate[v] == invalid_index)
@@ -655,10 +682,10 @@ namespace afd
         // Midpoints by triangle edge slot (both slots of an interior edge): a hash map
         // of a million edge keys was the largest item of the split in the profile. The
         // spokes of patches, which are no triangle edges, by key.
-        // (The candidates' partners, one a slot too, are done with: their storage
-        // serves, where fresh pages are dear.)
+        // (In the sort's buffer: fresh pages are dear.)
         std::vector<VertexId> slot_mid;
-        slot_mid.swap(adj);
+        slot_mid.swap(scratch);
+        slot_mid.resize(mesh.triangles.size());
         std::fill(slot_mid.begin(), slot_mid.end(), invalid_index);
         std::unordered_map<std::uint64_t, VertexId> spoke_mid;
         // Midpoints put on their curve, with their chord midpoint.

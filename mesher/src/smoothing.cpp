@@ -37,6 +37,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace afd
 {
@@ -751,6 +752,18 @@ namespace afd
           double max_move = 0.0;
           for (VertexId v = 0; v < nv; ++v)
             {
+              // Eight clean vertices at a time: after the first pass most are (the scan
+              // of every flag was a sixth of a shape pass).
+              if (v % 8 == 0 && v + 8 <= nv)
+                {
+                  std::uint64_t eight;
+                  std::memcpy(&eight, &dirty[v], sizeof eight);
+                  if (eight == 0)
+                    {
+                      v += 7;
+                      continue;
+                    }
+                }
               if (!dirty[v] || fixed[v] || adj.offset[v] == adj.offset[v + 1])
                 continue;
               dirty[v] = 0;

@@ -12,6 +12,7 @@
 #include <afd/size_field.h>
 #include <afd/smoothing.h>
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -19,7 +20,7 @@
 namespace afd
 {
   /// What a region is meshed with.
-  enum class ElementKind
+  enum class ElementKind : std::uint8_t
   {
     triangles, ///< triangles only (the paper's default)
     mixed,     ///< triangles merged into quads where good enough (Figures 12, 14)
