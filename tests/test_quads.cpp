@@ -469,6 +469,133 @@ namespace afd
     EXPECT_EQ(t.iterations, s.iterations + centroid_count);
   }
 
+  // smooth_mixed_region smooths the sub-mesh of the listed quads: on an unsmoothed
+  // all-quad unit square (irregular: triangles split into three), the right half and
+  // the quads with an edge on the bottom side. Nodes whose elements are all listed move and
+  // the listed quads improve; every node with an element outside the list stays exactly
+  // where it was — among them bottom-side nodes whose two boundary edges are listed but
+  // not all of their quads (their slide line would be complete, their star is not).
+  // Boundary nodes inside the listed part slide along their side only.
+  TEST(SmoothMixed, RegionMovesOnlyTheNodesItHoldsWhole)
+  {
+    DomainBuilder b("unit square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1);
+    const Mesher     mesher(b.build());
+    const MeshResult tri = mesher.generate(UniformSizeField(0.08));
+    Mesh             m   = tri.mesh;
+    QuadOptions      o;
+    o.kind                     = ElementKind::quads;
+    o.smoothing.max_iterations = 0;
+    o.shape_iterations         = 0;
+    const QuadReport conversion = convert_to_quads(m, o);
+    ASSERT_GT(conversion.n_split_triangles, 0u);
+    test::expect_valid(m, mesher.domain());
+    std::vector<Index>        listed_quads;
+    std::vector<std::uint8_t> listed(m.n_quads(), 0);
+    for (Index q = 0; q < m.n_quads(); ++q)
+      {
+        Point centre{0, 0};
+        int   on_bottom = 0;
+        for (int k = 0; k < 4; ++k)
+          {
+            centre = centre + 0.25 * m.points[m.quads[4 * q + k]];
+            on_bottom += m.points[m.quads[4 * q + k]].y == 0.0;
+          }
+        if (centre.x > 0.5 || on_bottom == 2)
+          {
+            listed_quads.push_back(q);
+            listed[q] = 1;
+          }
+      }
+    ASSERT_GT(listed_quads.size(), 10u);
+    ASSERT_LT(listed_quads.size(), m.n_quads());
+    std::vector<std::uint8_t> outside(m.n_vertices(), 0);
+    for (Index q = 0; q < m.n_quads(); ++q)
+      if (!listed[q])
+        for (int k = 0; k < 4; ++k)
+          outside[m.quads[4 * q + k]] = 1;
+    std::size_t n_held_back = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      n_held_back += outside[v] && m.points[v].y == 0.0 && !(m.vertex_flags[v] & vertex_input);
+    ASSERT_GT(n_held_back, 0u) << "the mesh needs a bottom node with a quad that has no bottom edge";
+    auto worst_of = [&](const Mesh &mesh) {
+      double w = 0;
+      for (const Index q : listed_quads)
+        w = std::max(w, max_deviation_deg(mesh, q));
+      return w;
+    };
+    const Mesh            before = m;
+    const SmoothingReport s      = smooth_mixed_region(m, listed_quads, {}, 8, SmoothingOptions{2});
+    EXPECT_GT(s.iterations, 0u);
+    EXPECT_LT(worst_of(m), worst_of(before));
+    std::size_t n_moved = 0, n_slid = 0;
+    for (std::size_t v = 0; v < m.n_vertices(); ++v)
+      {
+        const Point p = before.points[v];
+        if (outside[v] || (m.vertex_flags[v] & vertex_input))
+          {
+            EXPECT_EQ(m.points[v], p) << "node " << v << " at (" << p.x << ", " << p.y << ")";
+            continue;
+          }
+        n_moved += !(m.points[v] == p);
+        if (m.vertex_flags[v] & vertex_boundary)
+          {
+            // On its side.
+            if (p.y == 0.0 || p.y == 1.0)
+              EXPECT_EQ(m.points[v].y, p.y);
+            else
+              EXPECT_EQ(m.points[v].x, p.x);
+            n_slid += !(m.points[v] == p);
+          }
+      }
+    EXPECT_GT(n_moved, 10u);
+    EXPECT_GT(n_slid, 0u);
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      EXPECT_TRUE(strictly_convex(m, q)) << "quad " << q;
+    test::expect_valid(m, mesher.domain());
+  }
+
+  // All-quad both ways: smoothing the merged mesh before the split (the default) and
+  // smoothing the whole split mesh give valid all-quad meshes of the same elements,
+  // the default at least as good in its worst angle on the tunnel example.
+  TEST(ConvertToQuads, SmoothingBeforeTheSplitMatchesSmoothingTheSplitMesh)
+  {
+    InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/tunnel_layers.json");
+    auto       size  = size_of(model);
+    model.mesh_options.quads.kind = ElementKind::quads;
+    model.mesh_options.quads.region_kind.clear();
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult tri = mesher.generate(*size);
+    ASSERT_GT(tri.mesh.n_quads(), 0u);
+    // The same triangles converted both ways (the mesher's own conversion is the first).
+    model.mesh_options.quads.kind = ElementKind::triangles;
+    const Mesher     tri_only(model.domain, model.mesh_options);
+    const MeshResult base = tri_only.generate(ScaledSizeField(*size, 2.0));
+    double           worst[2] = {0, 0};
+    for (int way = 0; way < 2; ++way)
+      {
+        Mesh        m = base.mesh;
+        QuadOptions o;
+        o.kind                = ElementKind::quads;
+        o.smooth_before_split = way == 0;
+        o.curve_midpoint      = curve_midpoints(tri_only.domain());
+        const QuadReport r    = convert_to_quads(m, o);
+        EXPECT_EQ(m.n_triangles(), 0u);
+        EXPECT_EQ(m.n_quads(), 4 * r.n_split_quads + 3 * r.n_split_triangles);
+        for (std::size_t q = 0; q < m.n_quads(); ++q)
+          {
+            EXPECT_TRUE(strictly_convex(m, q)) << "quad " << q;
+            worst[way] = std::max(worst[way], max_deviation_deg(m, q));
+          }
+        EXPECT_NEAR(total_area(m), tri_only.domain().area_from_loops(), 1e-9 * base.domain_area);
+        test::expect_valid(m, tri_only.domain());
+      }
+    EXPECT_LE(worst[0], worst[1] + 1.0);
+    EXPECT_LE(worst[0], 60.0);
+    std::printf("tunnel all-quad worst |angle - 90|: %.1f smoothed before the split, %.1f the split mesh\n", worst[0],
+                worst[1]);
+  }
+
   // All-quad on curved boundaries: with curve_midpoints the split puts the new boundary
   // nodes on the true curve (the checker measures their distance to it), the quads stay
   // strictly convex, and 8-node quads made from them (make_higher_order, order 2) have

@@ -613,7 +613,7 @@ namespace afd
         for (TriangleId t = 0; t < n_t; ++t)
           if (!used[t])
             coarse.triangles.insert(coarse.triangles.end(), &mesh.triangles[3 * t], &mesh.triangles[3 * t] + 3);
-        report.smoothing = smooth_mixed_all(coarse, options.presplit_shape_iterations, options.smoothing);
+        report.smoothing = smooth_mixed_all(coarse, std::min(options.shape_iterations, options.presplit_shape_iterations), options.smoothing);
         coarse.points.swap(mesh.points);
         coarse.vertex_flags.swap(mesh.vertex_flags);
         coarse.vertex_curve.swap(mesh.vertex_curve);
@@ -975,7 +975,8 @@ namespace afd
     else
       {
         const SmoothingReport again =
-          smooth_mixed_region(mesh, region_quads, region_triangles, options.resmooth_shape_iterations, options.smoothing);
+          smooth_mixed_region(mesh, region_quads, region_triangles,
+                              std::min(options.shape_iterations, options.resmooth_shape_iterations), options.smoothing);
         report.smoothing.iterations += again.iterations;
         report.smoothing.last_max_move = again.last_max_move;
         report.smoothing.n_rejected += again.n_rejected;

@@ -81,7 +81,8 @@ namespace afd
     bool   smooth_before_split          = true;
     double resmooth_angle_deviation_deg = 37.0;
     /// The shape passes (after `smoothing`'s eq. (9) passes) of the smoothing before the
-    /// split and of the one after it. Four instead of eight: on the shipped examples the
+    /// split and of the one after it, at most shape_iterations (0 turns the shape
+    /// passes off everywhere). Four instead of eight: on the shipped examples the
     /// same worst angles and shares within 90° ± 45° (to 0.1 %) and edges in range, a
     /// mean f_Q 0.01–0.04 higher (plate 0.615 against 0.583), at 10⁶ triangles 0.05 s
     /// less.
