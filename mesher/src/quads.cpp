@@ -37,8 +37,8 @@
 //   or a quad still outside 90° ± 37° (smooth_mixed_region: a sub-mesh, whose cut
 //   nodes stay). Measured on the shipped examples against smoothing the whole split
 //   mesh: quads within ± 45° as many or more (tunnel 99.27 → 99.81 %), worst angle
-//   better (tunnel ± 52.9° → ± 47.6°), edges in [0.7, 1.4] h within 0.5 %; at 10⁶
-//   triangles the re-smoothing takes a third of the time.
+//   better (tunnel ± 52.9° → ± 47.7°), edges in [0.7, 1.4] h as many or more; at 10⁶
+//   triangles the re-smoothing takes 0.17–0.20 s where the split mesh's took 0.64 s.
 // - Speed (the conversion is meant to stay small next to the triangulation): the
 //   acceptance test needs no trigonometry (|cos θ| ≤ tan δ · sin θ), the candidates'
 //   f_Q uses a polynomial arctangent (2·10⁻⁸ rad) and a radix sort, and midpoints are
