@@ -3,6 +3,7 @@
 // with a deal.II solve.
 #include <afd/errors.h>
 #include <afd/solver_bridge/adaptive_loop.h>
+#include <afd/solver_bridge/l_shape_domain.h>
 
 #include <gtest/gtest.h>
 
@@ -12,13 +13,6 @@ using namespace afd;
 
 namespace
 {
-  Domain l_shape()
-  {
-    DomainBuilder builder("l-shape");
-    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0);
-    return builder.build();
-  }
-
   /// r^{2/3} sin(2θ/3), θ ∈ [0, 3π/2) measured from the positive x axis.
   double singular(Point p)
   {
@@ -44,7 +38,7 @@ namespace
     options.max_cells  = 4000;
     if (quads)
       options.post_process = [](Mesh m) { return split_into_quads(m); };
-    AdaptiveLoop loop(l_shape(), options);
+    AdaptiveLoop loop(l_shape_domain(), options);
     LoopRun          run;
     run.reports = loop.run(
       [&](const CycleInput &in) {
@@ -111,7 +105,7 @@ TEST(AdaptiveLoop, StopsAtTheTolerance)
   options.max_cycles = 12;
   options.tolerance  = 0.05;
   options.growth     = 3.0;
-  AdaptiveLoop loop(l_shape(), options);
+  AdaptiveLoop loop(l_shape_domain(), options);
   const auto   reports = loop.run([](const CycleInput &in) {
     CycleSolution sol;
     for (const Point &p : in.mesh->points)
@@ -128,12 +122,12 @@ TEST(AdaptiveLoop, StopsAtTheTolerance)
 TEST(AdaptiveLoop, RejectsBadOptionsAndWrongErrorCounts)
 {
   AdaptiveLoopOptions options;
-  EXPECT_THROW(AdaptiveLoop(l_shape(), options), OptionError);
+  EXPECT_THROW(AdaptiveLoop(l_shape_domain(), options), OptionError);
   options.initial_h = 0.3;
   options.growth    = 1.0;
-  EXPECT_THROW(AdaptiveLoop(l_shape(), options), OptionError);
+  EXPECT_THROW(AdaptiveLoop(l_shape_domain(), options), OptionError);
   options.growth = 2.0;
-  AdaptiveLoop loop(l_shape(), options);
+  AdaptiveLoop loop(l_shape_domain(), options);
   EXPECT_THROW(loop.run([](const CycleInput &in) {
     CycleSolution sol;
     sol.nodal.assign(in.mesh->n_vertices(), 0.0);

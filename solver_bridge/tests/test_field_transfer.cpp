@@ -4,6 +4,7 @@
 #include <afd/predicates.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/field_transfer.h>
+#include <afd/solver_bridge/l_shape_domain.h>
 
 #include <gtest/gtest.h>
 
@@ -14,15 +15,6 @@ using namespace afd;
 
 namespace
 {
-  /// The L-shaped domain (−1,1)² minus [0,1)×(−1,0], one marker per side (1..6).
-  Domain l_shape()
-  {
-    DomainBuilder builder("l-shape");
-    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0,
-                     {1, 2, 3, 4, 5, 6});
-    return builder.build();
-  }
-
   Mesh mesh_of(const Domain &domain, double h)
   {
     return Mesher(domain).generate(UniformSizeField(h)).mesh;
@@ -58,7 +50,7 @@ namespace
 
 TEST(FieldTransfer, ReproducesALinearFieldExactlyOnTriangles)
 {
-  const Domain domain = l_shape();
+  const Domain domain = l_shape_domain();
   const Mesh   old_mesh = mesh_of(domain, 0.1), new_mesh = mesh_of(domain, 0.067);
   const auto   moved = transfer_nodal_field(old_mesh, sample(old_mesh, linear_field), new_mesh);
   ASSERT_EQ(moved.size(), new_mesh.n_vertices());
@@ -68,7 +60,7 @@ TEST(FieldTransfer, ReproducesALinearFieldExactlyOnTriangles)
 
 TEST(FieldTransfer, ReproducesALinearFieldAndItsGradientOnQuads)
 {
-  const Domain         domain = l_shape();
+  const Domain         domain = l_shape_domain();
   const Mesh           quads  = split_into_quads(mesh_of(domain, 0.15));
   const FieldEvaluator evaluator(quads);
   const auto           points = random_points(2000, 7);
@@ -84,7 +76,7 @@ TEST(FieldTransfer, ReproducesALinearFieldAndItsGradientOnQuads)
 
 TEST(FieldTransfer, VectorFieldsKeepTheirComponentsApart)
 {
-  const Domain        domain   = l_shape();
+  const Domain        domain   = l_shape_domain();
   const Mesh          old_mesh = mesh_of(domain, 0.2), new_mesh = mesh_of(domain, 0.13);
   std::vector<double> u(2 * old_mesh.n_vertices());
   for (std::size_t v = 0; v < old_mesh.n_vertices(); ++v)
@@ -105,7 +97,7 @@ TEST(FieldTransfer, VectorFieldsKeepTheirComponentsApart)
 // divide the largest value error by about 4 and the gradient error by about 2.
 TEST(FieldTransfer, SmoothFieldsConvergeAtTheExpectedOrder)
 {
-  const Domain domain = l_shape();
+  const Domain domain = l_shape_domain();
   const auto   points = random_points(4000, 11);
   double       value_error[2] = {0, 0}, gradient_error[2] = {0, 0};
   const double h[2]           = {0.1, 0.05};
@@ -147,7 +139,7 @@ TEST(FieldTransfer, SmoothFieldsConvergeAtTheExpectedOrder)
 
 TEST(FieldTransfer, PointsJustOutsideGetTheNearestBoundaryValue)
 {
-  const Domain         domain = l_shape();
+  const Domain         domain = l_shape_domain();
   const Mesh           mesh   = mesh_of(domain, 0.1);
   const FieldEvaluator evaluator(mesh);
   const auto           u = sample(mesh, linear_field);
@@ -161,7 +153,7 @@ TEST(FieldTransfer, PointsJustOutsideGetTheNearestBoundaryValue)
 
 TEST(SplitIntoQuads, KeepsAreaRegionsAndBoundaryWithConvexCounterClockwiseQuads)
 {
-  const Domain domain = l_shape();
+  const Domain domain = l_shape_domain();
   const Mesh   tri    = mesh_of(domain, 0.2);
   const Mesh   quad   = split_into_quads(tri);
   EXPECT_EQ(quad.n_triangles(), 0u);

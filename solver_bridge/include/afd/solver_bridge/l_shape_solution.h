@@ -10,6 +10,7 @@
 #pragma once
 
 #include <afd/geometry.h>
+#include <afd/solver_bridge/l_shape_domain.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/point.h>
@@ -47,14 +48,4 @@ namespace afd
     }
   };
 
-  /// The L-shape as one region (id 0) with one boundary marker per side, 1..6 in the
-  /// loop's order: 1 on x = 0, y < 0 (from the re-entrant corner), 2 on y = −1, 3 on
-  /// x = −1, 4 on y = 1, 5 on x = 1, 6 on y = 0, x > 0.
-  inline Domain l_shape_domain()
-  {
-    DomainBuilder builder("L-shape");
-    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0,
-                     {1, 2, 3, 4, 5, 6});
-    return builder.build();
-  }
 } // namespace afd
