@@ -331,6 +331,23 @@ namespace
       out.loops[0].vertices.push_back(v);
     return out;
   }
+
+  DensityFieldOptions bounded(const InputModel &model)
+  {
+    DensityFieldOptions o = model.density_options;
+    o.bounds              = model.domain.bounding_box();
+    return o;
+  }
+
+  /// examples/analysis_tunnel (three layers, a tunnel excavated in two stages), meshed
+  /// with the size field its density points give.
+  struct TunnelExample
+  {
+    InputModel       model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/analysis_tunnel/input.json");
+    Mesher           mesher{model.domain, model.mesh_options};
+    DensitySizeField size{model.density, bounded(model)};
+    MeshResult       result = mesher.generate(size);
+  };
 } // namespace
 
 // The tunnel example: each stage set holds every element inside its outline (the true
@@ -338,13 +355,11 @@ namespace
 // nodes; the set's area is the half disk less exactly what its chords cut off.
 TEST(Stages, TunnelExampleSetsAreExactlyTheElementsInsideEachOutline)
 {
-  InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/analysis_tunnel/input.json");
+  const TunnelExample tunnel;
+  const InputModel   &model = tunnel.model;
   ASSERT_EQ(model.analysis.stages.size(), 2u);
-  const Mesher        mesher(model.domain, model.mesh_options);
-  DensityFieldOptions so = model.density_options;
-  so.bounds              = model.domain.bounding_box();
-  MeshResult    r = mesher.generate(DensitySizeField(model.density, so));
-  const Domain &d = mesher.domain();
+  MeshResult    r = tunnel.result;
+  const Domain &d = tunnel.mesher.domain();
   test::expect_valid(r.mesh, d);
   const std::size_t n_linear = r.mesh.n_vertices();
   make_higher_order(r.mesh, d, model.analysis);
@@ -393,6 +408,84 @@ TEST(Stages, TunnelExampleSetsAreExactlyTheElementsInsideEachOutline)
       std::cout << "tunnel stage " << s << " \"" << sets[s].name << "\": " << sets[s].elements.size() << " elements, "
                 << n_interior << " interior nodes, area " << area << " (half disk " << 4.5 * M_PI << ")\n";
     }
+}
+
+// Hole seeds for what is excavated for good: one point per part, inside the true
+// outline of its stage and in no other; a remesh of the domain with them as hole
+// seeds has no element in those parts and every other element it had.
+TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
+{
+  const TunnelExample     tunnel;
+  const InputModel       &model = tunnel.model;
+  const DensitySizeField &size  = tunnel.size;
+  ASSERT_EQ(model.analysis.stages.size(), 2u);
+  const Domain               &d    = tunnel.mesher.domain();
+  const Mesh                 &mesh = tunnel.result.mesh;
+  const std::vector<StageSet> sets = compute_stage_sets(mesh, model.analysis.stages);
+  const Domain outline[2] = {true_outline(d, model.analysis.stages[0]), true_outline(d, model.analysis.stages[1])};
+  auto in_outline = [&](int s, Point p) { return locate_in_loop(outline[s], outline[s].loops[0], p); };
+  auto total_area = [](const Mesh &m) {
+    double a = 0.0;
+    for (TriangleId t = 0; t < m.n_triangles(); ++t)
+      a += m.triangle_area(t);
+    return a;
+  };
+
+  // The top heading alone, then both stages (two parts: the springline between them
+  // is a segment).
+  for (const std::size_t n_stages : {std::size_t(1), std::size_t(2)})
+    {
+      std::vector<bool> selected(mesh.n_triangles(), false);
+      double            removed_area = 0.0;
+      std::size_t       n_removed    = 0;
+      for (std::size_t s = 0; s < n_stages; ++s)
+        for (const TriangleId t : sets[s].elements)
+          {
+            selected[t] = true;
+            removed_area += mesh.triangle_area(t);
+            ++n_removed;
+          }
+      const std::vector<Point> seeds = points_inside_parts(mesh, selected);
+      ASSERT_EQ(seeds.size(), n_stages);
+      for (std::size_t s = 0; s < n_stages; ++s)
+        for (int o = 0; o < 2; ++o)
+          EXPECT_EQ(in_outline(o, seeds[s]), std::size_t(o) == s ? LoopSide::inside : LoopSide::outside)
+            << "seed " << s << " against outline " << o;
+
+      Domain holed = model.domain;
+      for (const Point &p : seeds)
+        holed.hole_seeds.push_back(p);
+      const Mesher     remesher(holed, model.mesh_options);
+      const MeshResult again = remesher.generate(size);
+      test::expect_valid(again.mesh, remesher.domain());
+      const std::vector<StageSet> again_sets = compute_stage_sets(again.mesh, model.analysis.stages);
+      std::size_t                 n_inside = 0;
+      for (TriangleId t = 0; t < again.mesh.n_triangles(); ++t)
+        {
+          const Point c = (1.0 / 3) * (again.mesh.vertex(t, 0) + again.mesh.vertex(t, 1) + again.mesh.vertex(t, 2));
+          for (std::size_t s = 0; s < n_stages; ++s)
+            n_inside += in_outline(int(s), c) == LoopSide::inside;
+        }
+      EXPECT_EQ(n_inside, 0u);
+      for (std::size_t s = 0; s < n_stages; ++s)
+        EXPECT_TRUE(again_sets[s].elements.empty()) << "stage " << s;
+      if (n_stages == 1)
+        EXPECT_FALSE(again_sets[1].elements.empty());
+      // Everything else is still meshed: the same area up to the chords of the arcs
+      // (each mesh cuts the arcs at its own nodes: less than 0.02 m² here).
+      EXPECT_NEAR(total_area(again.mesh), total_area(mesh) - removed_area, 0.02);
+      EXPECT_LT(again.mesh.n_triangles(), mesh.n_triangles() - n_removed / 2);
+      std::cout << "hole seeds for " << n_stages << " stage(s): " << mesh.n_triangles() << " -> "
+                << again.mesh.n_triangles() << " triangles (" << n_removed << " in the stages), area "
+                << total_area(mesh) << " -> " << total_area(again.mesh) << "\n";
+    }
+
+  // Not whole parts, or not one flag per triangle: refused.
+  std::vector<bool> one(mesh.n_triangles(), false);
+  one[sets[0].elements.front()] = true;
+  EXPECT_THROW(points_inside_parts(mesh, one), std::invalid_argument);
+  EXPECT_THROW(points_inside_parts(mesh, std::vector<bool>(3, true)), std::invalid_argument);
+  EXPECT_TRUE(points_inside_parts(mesh, std::vector<bool>(mesh.n_triangles(), false)).empty());
 }
 
 namespace

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -207,6 +208,50 @@ TEST(CurvedDomain, CurvedInterfaceConforms)
       area2 += r.mesh.triangle_area(t);
   EXPECT_NEAR(area2, M_PI, 0.02);
   EXPECT_LT(area2, M_PI);
+}
+
+// Two hole seeds on either side of a diameter of a disk: the diameter is in no meshed
+// part, so its nodes are used by no element and are dropped; the nodes on the circle
+// keep their curve (vertex_curve was once left in the old numbering), and the checker
+// accepts a segment with no edge only because no element holds it.
+TEST(CurvedDomain, NodesOfASegmentBetweenTwoHolesAreDroppedAndTheCurvesKept)
+{
+  const std::string text = R"({ "loops": [ { "region": 1, "points": [[-2, -2], [2, -2], [2, 2], [-2, 2]] } ],
+      "constraints": [ { "points": [[1, 0], [0, 1], [-1, 0], [0, -1], [1, 0]],
+                         "curves": [{ "type": "arc", "centre": [0, 0] }, { "type": "arc", "centre": [0, 0] },
+                                    { "type": "arc", "centre": [0, 0] }, { "type": "arc", "centre": [0, 0] }] },
+                       { "points": [[-1, 0], [1, 0]] } ],
+      "seeds": { "holes": [[0, 0.5], [0, -0.5]] } })";
+  Domain     d;
+  MeshResult r = mesh_json(text, 0.1, &d);
+  test::expect_valid(r.mesh, d);
+  ASSERT_EQ(r.mesh.vertex_curve.size(), r.mesh.n_vertices());
+  std::size_t n_on_circle = 0;
+  for (VertexId v = 0; v < r.mesh.n_vertices(); ++v)
+    {
+      const Point p = r.mesh.points[v];
+      EXPECT_FALSE(std::abs(p.y) < 1e-12 && std::abs(p.x) < 1 - 1e-12) << "node " << v << " on the diameter";
+      if (r.mesh.vertex_curve[v] != invalid_index)
+        {
+          ++n_on_circle;
+          EXPECT_NEAR(norm(p), 1.0, 1e-12) << "node " << v;
+        }
+    }
+  EXPECT_GT(n_on_circle, 50u);
+  EXPECT_NEAR(r.mesh.total_area(), 16.0 - M_PI, 0.01);
+  // With one of the seeds only, the diameter is meshed on one side and a mesh that
+  // held it with no edge on it would be refused.
+  Domain     one;
+  MeshResult half = mesh_json(std::string(text).replace(text.find("[0, -0.5]"), 9, "[0, 0.75]"), 0.1, &one);
+  test::expect_valid(half.mesh, one);
+  EXPECT_NEAR(half.mesh.total_area(), 16.0 - M_PI / 2, 0.01);
+  Mesh lost = half.mesh;
+  const auto on_diameter = [&](const BoundaryEdge &e) {
+    return std::abs(lost.points[e.a].y) < 1e-12 && std::abs(lost.points[e.b].y) < 1e-12;
+  };
+  lost.boundary_edges.erase(std::remove_if(lost.boundary_edges.begin(), lost.boundary_edges.end(), on_diameter),
+                            lost.boundary_edges.end());
+  EXPECT_FALSE(check_mesh(lost, one).empty());
 }
 
 TEST(CurvedDomain, QuadraticTrianglesHaveTheirMidsideNodesOnTheCurve)

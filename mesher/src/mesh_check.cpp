@@ -872,9 +872,23 @@ namespace afd
             if (from >= n_v || to >= n_v)
               continue; // reported with the input points
             // A segment of a bare PSLG may run outside the meshed part (between two
-            // exterior components): it then has no edge.
-            if (last == first && domain.fill_rule != FillRule::loops)
-              continue;
+            // exterior components), one between two parts that hole seeds remove
+            // lies in no meshed part: it then has no edge, and no element may hold
+            // its midpoint.
+            if (last == first && (domain.fill_rule != FillRule::loops || !domain.hole_seeds.empty()))
+              {
+                const Point mid = domain.segment_point(s, 0.5 * domain.segment_length(s));
+                for (TriangleId t = 0; t < n_t; ++t)
+                  if (triangle_contains(mesh, t, mid))
+                    {
+                      report.add(c_segment, [&] {
+                        return "input segment " + std::to_string(s) + " has no boundary edge, but triangle " +
+                               std::to_string(t) + " holds its midpoint " + pt(mid);
+                      });
+                      break;
+                    }
+                continue;
+              }
             VertexId              v     = from;
             std::size_t           steps = 0;
             std::vector<VertexId> walk{from};

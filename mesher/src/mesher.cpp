@@ -221,7 +221,8 @@ namespace afd
     }
 
     /// Removes vertices that no element uses (input points of a bare PSLG outside the
-    /// meshed part) and renumbers the rest in order.
+    /// meshed part, the nodes of segments inside holes) and renumbers the rest in
+    /// order, with everything numbered by vertex.
     void drop_unused_vertices(Mesh &mesh)
     {
       std::vector<VertexId> map(mesh.n_vertices(), invalid_index);
@@ -238,9 +239,13 @@ namespace afd
           {
             mesh.points[map[v]]       = mesh.points[v];
             mesh.vertex_flags[map[v]] = mesh.vertex_flags[v];
+            if (!mesh.vertex_curve.empty())
+              mesh.vertex_curve[map[v]] = mesh.vertex_curve[v];
           }
       mesh.points.resize(next);
       mesh.vertex_flags.resize(next);
+      if (!mesh.vertex_curve.empty())
+        mesh.vertex_curve.resize(next);
       for (VertexId &v : mesh.triangles)
         v = map[v];
       for (BoundaryEdge &e : mesh.boundary_edges)

@@ -9,9 +9,16 @@
 //   with locate_in_loop (geometry.h: crossing number, A.2, with the exact orient2d),
 //   on the chords the mesh holds, so the answer agrees with the mesh even where the
 //   outline is curved. Inside means inside an odd number of cycles.
+// - points_inside_parts gives hole seeds for the parts excavated for good: per part
+//   (selected triangles connected across edges on no segment) the incentre of the
+//   triangle with the largest inscribed circle, the point farthest from the part's
+//   chords that a single triangle offers, so that a new mesh's chords, which differ
+//   from these by their sagitta, still leave it inside the same part.
 #include <afd/analysis.h>
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -138,6 +145,66 @@ namespace afd
         std::sort(set.nodes.begin(), set.nodes.end());
         set.nodes.erase(std::unique(set.nodes.begin(), set.nodes.end()), set.nodes.end());
         out.push_back(std::move(set));
+      }
+    return out;
+  }
+
+  std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected)
+  {
+    const std::size_t n_tri = mesh.n_triangles();
+    if (selected.size() != n_tri)
+      throw std::invalid_argument("points_inside_parts: " + std::to_string(selected.size()) +
+                                  " flags for a mesh of " + std::to_string(n_tri) + " triangles");
+    std::unordered_set<std::uint64_t> cut;
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      cut.insert(edge_key(e.a, e.b));
+    Mesh with_neighbours;
+    const Mesh *m = &mesh;
+    if (mesh.neighbors.size() != 3 * n_tri)
+      {
+        with_neighbours = mesh;
+        compute_neighbors(with_neighbours);
+        m = &with_neighbours;
+      }
+    std::vector<std::uint8_t> seen(n_tri, 0);
+    std::vector<TriangleId>   stack;
+    std::vector<Point>        out;
+    for (TriangleId seed = 0; seed < n_tri; ++seed)
+      {
+        if (!selected[seed] || seen[seed])
+          continue;
+        seen[seed] = 1;
+        stack.assign(1, seed);
+        double best_r = -1.0;
+        Point  best;
+        while (!stack.empty())
+          {
+            const TriangleId t = stack.back();
+            stack.pop_back();
+            const Point  a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
+            const double la = norm(b - c), lb = norm(c - a), lc = norm(a - b), perimeter = la + lb + lc;
+            const double r  = 2.0 * std::abs(mesh.triangle_area(t)) / perimeter;
+            if (r > best_r)
+              {
+                best_r = r;
+                best   = (1.0 / perimeter) * (la * a + lb * b + lc * c);
+              }
+            for (int k = 0; k < 3; ++k)
+              {
+                if (cut.count(edge_key(mesh.triangles[3 * t + k], mesh.triangles[3 * t + (k + 1) % 3])))
+                  continue;
+                const TriangleId u = m->neighbors[3 * t + k];
+                if (u == invalid_index || seen[u])
+                  continue;
+                if (!selected[u])
+                  throw std::invalid_argument(
+                    "points_inside_parts: selected triangle " + std::to_string(t) + " and unselected triangle " +
+                    std::to_string(u) + " share an edge on no segment: the selection is not made of whole parts");
+                seen[u] = 1;
+                stack.push_back(u);
+              }
+          }
+        out.push_back(best);
       }
     return out;
   }
