@@ -44,9 +44,12 @@
 ///   norm of σ* − σ_h of the total stress per element (σ* its patch recovery, region
 ///   by region; the geostatic part is linear in each layer and recovered exactly, so
 ///   what is measured is the error of the stage solves), the error → size rule of error_estimators with the
-///   current element count as budget, a new mesh of the whole domain (the stage
-///   outlines are constraints of every mesh, so the excavated parts are void by the
-///   same stage sets and the next stage's set is exact), the total stress transferred
+///   current element count as budget, a new mesh of the domain (the stage outlines
+///   are constraints of every mesh, so the excavated parts are void by the same stage
+///   sets and the next stage's set is exact) less the parts excavated for good (void
+///   now and added by no later stage): one hole seed in each (afd::points_inside_parts),
+///   so that nothing is meshed there; the parts a later construct stage fills stay
+///   meshed and void until then. The total stress transferred
 ///   with afd::transfer_point_field_by_region, the displacement with the
 ///   FieldEvaluator (the quadratic interpolant of the old mesh), and then
 ///   re-equilibration: the transferred σ̃ is not in equilibrium on the new mesh, so
@@ -61,8 +64,9 @@
 /// DIR/<scenario>_stage<k>_{mesh,displacement,stress,mesh_near,stress_near}.svg
 /// (`_near`: the 12 m × 12 m about the tunnel), and with --remesh
 /// DIR/remesh.csv (`after_stage,n_triangles,n_dofs,estimate,residual_transferred,
-/// residual_after,du_max,du_surface_max,seconds,residual_recovered`: the last is σ*
-/// on the old mesh, the fit without the change of mesh) and
+/// residual_after,du_max,du_surface_max,seconds,residual_recovered,void_parts`:
+/// residual_recovered is σ* on the old mesh, the fit without the change of mesh;
+/// void_parts the parts excavated for good that the new mesh leaves out) and
 /// DIR/<scenario>_remesh<k>_{mesh,mesh_near,reequilibration,reequilibration_near}.svg.
 
 #include <afd/analysis.h>
@@ -126,6 +130,9 @@ namespace
     afd::Mesh              mesh;
     afd::AnalysisModel     model;
     afd::ElasticityProblem problem; ///< materials, fixities and loads by node of `mesh`
+    /// One point in each part excavated for good that `mesh` leaves out (hole seeds
+    /// of the domain it was meshed from; none for stage 0's mesh).
+    std::vector<afd::Point> hole_seeds;
   };
 
   Generation make_generation(afd::Mesh mesh, const afd::Mesher &mesher, const afd::InputModel &in)
@@ -419,7 +426,24 @@ namespace
     double      du_max = 0, du_surface_max = 0; ///< the re-equilibration displacement
     double      area_old = 0, area_new = 0;
     double      seconds = 0;
+    /// The parts excavated for good the new mesh leaves out, and the void triangles
+    /// the old mesh had in them (none in the parts it left out already).
+    std::size_t n_void_parts = 0, n_void_triangles_old = 0;
   };
+
+  /// The triangles of g that are void after the first n_done stages and that no later
+  /// stage adds back.
+  std::vector<bool> void_for_good(const Generation &g, std::size_t n_done)
+  {
+    const std::vector<afd::StageSet> &sets = g.model.stages;
+    std::vector<bool>                 out  = afd::in_model_after(sets, g.mesh.n_triangles(), n_done);
+    out.flip();
+    for (std::size_t k = n_done; k < sets.size(); ++k)
+      if (sets[k].action == afd::StageSpec::Action::construct)
+        for (const afd::TriangleId t : sets[k].elements)
+          out[t] = false;
+    return out;
+  }
 
   /// After stage `done` was solved on (g, state): estimate, remesh, transfer,
   /// re-equilibrate (see the file comment).
@@ -475,8 +499,20 @@ namespace
     afd::DensityFieldOptions density;
     density.gradation = in.density_options.gradation;
     density.bounds    = in.domain.bounding_box();
-    Generation next_g = make_generation(
-      mesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, mesher, in);
+    // The parts excavated for good become holes of the new mesh: those the old mesh
+    // left out already and those it still has.
+    const std::vector<bool>  gone  = void_for_good(g, done);
+    const std::vector<afd::Point> seeds = afd::points_inside_parts(g.mesh, gone);
+    r.n_void_triangles_old          = std::size_t(std::count(gone.begin(), gone.end(), true));
+    r.n_void_parts                  = g.hole_seeds.size() + seeds.size();
+    afd::Domain holed               = mesher.domain();
+    holed.hole_seeds.insert(holed.hole_seeds.end(), g.hole_seeds.begin(), g.hole_seeds.end());
+    holed.hole_seeds.insert(holed.hole_seeds.end(), seeds.begin(), seeds.end());
+    const afd::Mesher remesher(holed, mesher.options());
+    Generation        next_g = make_generation(
+      remesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, remesher, in);
+    next_g.hole_seeds = g.hole_seeds;
+    next_g.hole_seeds.insert(next_g.hole_seeds.end(), seeds.begin(), seeds.end());
     StageState next = model_after(next_g, done);
     r.area_old      = area(state.mesh, all_triangles(state.mesh));
     r.area_new      = area(next.mesh, all_triangles(next.mesh));
@@ -570,7 +606,7 @@ namespace
       {
         remesh_csv.open(out_dir + "/remesh.csv");
         remesh_csv << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_surface_max,"
-                      "seconds,residual_recovered\n"
+                      "seconds,residual_recovered,void_parts\n"
                    << std::setprecision(6);
       }
     std::ostringstream notes;
@@ -714,7 +750,9 @@ namespace
           {
             const RemeshReport r = remesh(mesher, in, run, gamma, stage, surface, solver, p, g, state, base);
             const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
-            if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8))
+            // The ground keeps its area (a hole seed in ground would lose a part of it;
+            // the chords of the arcs differ by less than 10^-3 m² between meshes).
+            if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8) || !(std::abs(r.area_new - r.area_old) < 1e-2))
               ++failures;
             double settlement = 0;
             for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
@@ -722,10 +760,13 @@ namespace
                 settlement = std::max(settlement, -state.displacement[v].y);
             remesh_csv << stage << ',' << r.n_triangles << ',' << r.n_dofs << ',' << r.estimate << ','
                        << r.transferred.relative_residual << ',' << r.residual_after << ',' << r.du_max << ','
-                       << r.du_surface_max << ',' << r.seconds << ',' << r.recovered.relative_residual << '\n';
+                       << r.du_surface_max << ',' << r.seconds << ',' << r.recovered.relative_residual << ','
+                       << r.n_void_parts << '\n';
             notes << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm), "
                   << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
-                  << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2\n"
+                  << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2; "
+                  << r.n_void_parts << " part(s) excavated for good left unmeshed (" << r.n_void_triangles_old
+                  << " void triangles of the old mesh there)\n"
                   << "  recovered stress on the old mesh: relative residual " << r.recovered.relative_residual
                   << " (|r| " << r.recovered.residual_norm << " kN/m)\n"
                   << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "

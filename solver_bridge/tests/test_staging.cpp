@@ -419,6 +419,24 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
   EXPECT_NE(g1.mesh.n_triangles(), g0.mesh.n_triangles());
   EXPECT_EQ(current.mesh.n_triangles(), g1.mesh.n_triangles() - g1.model.stages[0].elements.size());
   EXPECT_NEAR(area(current.mesh), 78.0, 1e-9);
+  // The same remesh with the part excavated for good as a hole (one seed from the old
+  // mesh, afd::points_inside_parts): nothing meshed there, the same ground, which the
+  // stage sets leave as it is.
+  {
+    std::vector<bool> gone(g0.mesh.n_triangles(), false);
+    for (const TriangleId t : g0.model.stages[0].elements)
+      gone[t] = true;
+    Domain holed = mesher.domain();
+    holed.hole_seeds = points_inside_parts(g0.mesh, gone);
+    ASSERT_EQ(holed.hole_seeds.size(), 1u);
+    const Mesher     holed_mesher(holed);
+    const Generation gh = make_generation(holed_mesher, in, 0.3);
+    EXPECT_TRUE(gh.model.stages[0].elements.empty());
+    EXPECT_NEAR(area(gh.mesh, gh.model.stages[1].elements), 2.0, 1e-9);
+    EXPECT_NEAR(area(gh.mesh), 78.0, 1e-9);
+    EXPECT_EQ(model_after(gh, 1).mesh.n_triangles(), gh.mesh.n_triangles());
+    EXPECT_LT(gh.mesh.n_triangles(), g1.mesh.n_triangles());
+  }
   dealii::Triangulation<2> tria;
   to_dealii(current.mesh, tria);
   const ElasticitySolver solver(tria, 2, &current.mesh);
