@@ -163,13 +163,7 @@ TEST(Stages, StageSetsOfATunnel)
   const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
   ASSERT_EQ(model.stages.size(), 3u);
   const Mesh &mesh = m.result.mesh;
-  auto inside = [](int s, Point c) {
-    if (s == 0)
-      return c.y > -3 && std::hypot(c.x, c.y + 3) < 1;
-    if (s == 1)
-      return c.x > -1 && c.x < 1 && c.y < -3 && c.y > -4;
-    return c.x > 2 && c.x < 4 && c.y > -1;
-  };
+  const auto inside = test::in_small_tunnel_stage;
   for (int s = 0; s < 3; ++s)
     {
       std::vector<std::uint8_t> in(mesh.n_triangles(), 0);

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <random>
 #include <set>
@@ -950,7 +951,7 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     std::vector<StageSet> stages;
   };
 
-  AnalysisMesh analysis_mesh(int order)
+  AnalysisMesh analysis_mesh(int order, ElementKind kind = ElementKind::triangles)
   {
     AnalysisMesh m;
     m.input = read_json_string(R"({
@@ -967,7 +968,9 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
           "curves": [{ "type": "arc", "centre": [0, -3] }, { "type": "arc", "centre": [0, -3] }, null] },
         { "name": "bench", "points": [[-1, -3], [1, -3], [1, -4], [-1, -4]] },
         { "name": "embankment", "action": "construct", "points": [[2, -1], [4, -1], [4, 0], [2, 0]] } ] })");
-    Mesher mesher(m.input.domain);
+    MeshOptions options;
+    options.quads.kind = kind;
+    Mesher mesher(m.input.domain, options);
     m.domain = mesher.domain();
     m.mesh   = mesher.generate(UniformSizeField(0.35)).mesh;
     make_higher_order(m.mesh, m.domain, m.input.analysis);
@@ -1088,6 +1091,20 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     return msh;
   }
 
+  /// The values of the .vtu DataArray `name` (in the file's text `vtu`).
+  std::vector<long long> vtu_array(const std::string &vtu, const std::string &name)
+  {
+    const std::size_t at = vtu.find("Name=\"" + name + "\"");
+    EXPECT_NE(at, std::string::npos) << name;
+    if (at == std::string::npos)
+      return {};
+    std::istringstream in(vtu.substr(vtu.find('>', at) + 1, vtu.find("</DataArray>", at) - vtu.find('>', at) - 1));
+    std::vector<long long> v;
+    for (long long x; in >> x;)
+      v.push_back(x);
+    return v;
+  }
+
   bool has_tag(const MshGroups::Element &e, int tag)
   {
     return std::find(e.tags.begin(), e.tags.end(), tag) != e.tags.end();
@@ -1192,16 +1209,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     const AnalysisMesh m   = analysis_mesh(2);
     const std::string  dir = temp_dir();
     write_vtu(m.mesh, m.stages, dir + "/a.vtu");
-    const std::string s = read_file(dir + "/a.vtu");
-    auto array = [&](const std::string &name) {
-      const std::size_t at = s.find("Name=\"" + name + "\"");
-      EXPECT_NE(at, std::string::npos) << name;
-      std::istringstream in(s.substr(s.find('>', at) + 1, s.find("</DataArray>", at) - s.find('>', at) - 1));
-      std::vector<long long> v;
-      for (long long x; in >> x;)
-        v.push_back(x);
-      return v;
-    };
+    const std::string s     = read_file(dir + "/a.vtu");
+    auto              array = [&](const std::string &name) { return vtu_array(s, name); };
     const std::size_t n_t = m.mesh.n_triangles();
     EXPECT_EQ(array("types"), std::vector<long long>(n_t, 22)); // VTK_QUADRATIC_TRIANGLE
     const auto conn = array("connectivity");
@@ -1225,6 +1234,129 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     EXPECT_EQ(removed, want_removed);
     EXPECT_EQ(added, want_added);
     EXPECT_EQ(array("region").size(), n_t);
+  }
+
+  // Mixed and all-quad meshes: the stage sets hold the quads inside each outline
+  // (once only the triangles were there, so an all-quad model had empty stages), and
+  // the .msh groups, the .vtu stage data and the analysis model carry them.
+  TEST(WriteMsh, StageSetsGroupsAndStageDataCoverQuads)
+  {
+    const auto inside = test::in_small_tunnel_stage;
+    for (const ElementKind kind : {ElementKind::mixed, ElementKind::quads})
+      for (int order : {1, 2})
+        {
+          const AnalysisMesh m = analysis_mesh(order, kind);
+          const Mesh        &mesh = m.mesh;
+          test::expect_valid(mesh, m.domain);
+          const std::size_t n_t = mesh.n_triangles(), n_q = mesh.n_quads();
+          ASSERT_GT(n_q, 100u);
+          if (kind == ElementKind::quads)
+            ASSERT_EQ(n_t, 0u);
+          auto quad_area = [&](Index q) {
+            const VertexId *v = &mesh.quads[4 * q];
+            return 0.5 * (cross(mesh.points[v[1]] - mesh.points[v[0]], mesh.points[v[2]] - mesh.points[v[0]]) +
+                          cross(mesh.points[v[2]] - mesh.points[v[0]], mesh.points[v[3]] - mesh.points[v[0]]));
+          };
+          // Sets: every cell inside its outline and no other; the rectangles' areas exact.
+          ASSERT_EQ(m.stages.size(), 3u);
+          for (int s = 0; s < 3; ++s)
+            {
+              std::vector<std::uint8_t> in_t(n_t, 0), in_q(n_q, 0);
+              double                    area = 0;
+              for (TriangleId t : m.stages[s].elements)
+                in_t[t] = 1, area += mesh.triangle_area(t);
+              for (Index q : m.stages[s].quads)
+                in_q[q] = 1, area += quad_area(q);
+              EXPECT_GT(m.stages[s].quads.size(), 5u) << "stage " << s;
+              for (TriangleId t = 0; t < n_t; ++t)
+                EXPECT_EQ(in_t[t] != 0, inside(s, (1.0 / 3) * (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2))));
+              for (Index q = 0; q < n_q; ++q)
+                {
+                  Point c{0, 0};
+                  for (int k = 0; k < 4; ++k)
+                    c = c + 0.25 * mesh.points[mesh.quads[4 * q + k]];
+                  EXPECT_EQ(in_q[q] != 0, inside(s, c)) << "stage " << s << " quad " << q;
+                  for (int k = 0; k < 4 && in_q[q]; ++k)
+                    EXPECT_TRUE(std::binary_search(m.stages[s].nodes.begin(), m.stages[s].nodes.end(),
+                                                   order == 2 ? mesh.quad_midside[4 * q + k] : mesh.quads[4 * q + k]));
+                }
+              // The half disk less what its chords cut off, exactly; the rectangles exact.
+              double cut = 0.0;
+              for (const BoundaryEdge &e : mesh.boundary_edges)
+                {
+                  const Segment &sg = m.domain.segments[e.segment];
+                  const auto    &os = m.input.analysis.stages[s].segments;
+                  if (sg.curve != invalid_index && std::find(os.begin(), os.end(), e.segment) != os.end())
+                    cut += std::abs(curve_piece_bulge(m.domain.curves[sg.curve],
+                                                      arc_length_on_segment(m.domain, e.segment, mesh.points[e.a]),
+                                                      arc_length_on_segment(m.domain, e.segment, mesh.points[e.b])));
+                }
+              EXPECT_NEAR(area + cut, s == 0 ? M_PI / 2 : 2.0, 1e-9) << "stage " << s;
+            }
+
+          // .msh: the quads of each set carry its stage group.
+          const std::string dir = temp_dir();
+          write_msh(mesh, m.input.analysis, m.stages, dir + "/a.msh");
+          const MshGroups msh = read_msh_groups(dir + "/a.msh");
+          const char     *stage_names[] = {"stage_0_top_heading", "stage_1_bench", "stage_2_embankment"};
+          std::map<std::array<VertexId, 4>, Index> quad_of;
+          for (Index q = 0; q < n_q; ++q)
+            {
+              std::array<VertexId, 4> c;
+              std::copy(&mesh.quads[4 * q], &mesh.quads[4 * q] + 4, c.begin());
+              std::sort(c.begin(), c.end());
+              quad_of[c] = q;
+            }
+          std::vector<std::set<Index>> in_stage(3);
+          for (const auto &e : msh.elements)
+            if (e.dim == 2 && (e.type == 3 || e.type == 16))
+              {
+                std::array<VertexId, 4> c;
+                std::copy(e.nodes.begin(), e.nodes.begin() + 4, c.begin());
+                std::sort(c.begin(), c.end());
+                for (int s = 0; s < 3; ++s)
+                  if (has_tag(e, msh.tag(2, stage_names[s])))
+                    in_stage[s].insert(quad_of.at(c));
+              }
+          for (int s = 0; s < 3; ++s)
+            EXPECT_EQ(in_stage[s], std::set<Index>(m.stages[s].quads.begin(), m.stages[s].quads.end())) << stage_names[s];
+
+          // .vtu: removed_by_stage / added_by_stage over triangles, then quads.
+          write_vtu(mesh, m.stages, dir + "/a.vtu");
+          const std::string vtu   = read_file(dir + "/a.vtu");
+          auto              array = [&](const std::string &name) { return vtu_array(vtu, name); };
+          std::vector<long long> want_removed(n_t + n_q, -1), want_added(n_t + n_q, -1);
+          for (int st = 0; st < 3; ++st)
+            {
+              std::vector<long long> &want = st < 2 ? want_removed : want_added;
+              for (TriangleId t : m.stages[st].elements)
+                want[t] = st;
+              for (Index q : m.stages[st].quads)
+                want[n_t + q] = st;
+            }
+          EXPECT_EQ(array("removed_by_stage"), want_removed);
+          EXPECT_EQ(array("added_by_stage"), want_added);
+
+          // The analysis model: elements numbered triangles then quads, in the sets too.
+          const AnalysisModel model = interpolate_analysis(mesh, m.domain, m.input.analysis);
+          write_analysis(mesh, m.domain, m.input.analysis, model, dir + "/a.json");
+          const nlohmann::json doc = nlohmann::json::parse(read_file(dir + "/a.json"));
+          ASSERT_EQ(doc["elements"].size(), n_t + n_q);
+          for (int st = 0; st < 3; ++st)
+            {
+              const auto &cells = doc["stages"][st]["elements"];
+              EXPECT_EQ(cells.size(), m.stages[st].elements.size() + m.stages[st].quads.size());
+              for (const auto &c : cells)
+                {
+                  const std::size_t i = c.get<std::size_t>();
+                  ASSERT_LT(i, n_t + n_q);
+                  EXPECT_EQ(doc["elements"][i].value(st < 2 ? "removed_by_stage" : "added_by_stage", -1), st);
+                }
+            }
+          std::cout << element_kind_name(kind) << " order " << order << ": " << n_t << " triangles, " << n_q
+                    << " quads; stage quads " << m.stages[0].quads.size() << ", " << m.stages[1].quads.size() << ", "
+                    << m.stages[2].quads.size() << "\n";
+        }
   }
 
   // meshio reads the groups (cell sets by name) and the quadratic cells.

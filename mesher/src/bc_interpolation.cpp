@@ -289,14 +289,21 @@ namespace afd
     model.stages = compute_stage_sets(mesh, input.stages);
     model.removed_by.assign(n_tri, -1);
     model.added_by.assign(n_tri, -1);
+    model.quad_removed_by.assign(mesh.n_quads(), -1);
+    model.quad_added_by.assign(mesh.n_quads(), -1);
     for (std::size_t s = 0; s < model.stages.size(); ++s)
-      for (TriangleId t : model.stages[s].elements)
-        {
-          // The first stage that removes (adds) an element is the one that does.
-          int &slot = model.stages[s].action == StageSpec::Action::excavate ? model.removed_by[t] : model.added_by[t];
+      {
+        // The first stage that removes (adds) an element is the one that does.
+        const bool excavate = model.stages[s].action == StageSpec::Action::excavate;
+        auto       first    = [&](int &slot) {
           if (slot < 0)
             slot = static_cast<int>(s);
-        }
+        };
+        for (TriangleId t : model.stages[s].elements)
+          first(excavate ? model.removed_by[t] : model.added_by[t]);
+        for (Index q : model.stages[s].quads)
+          first(excavate ? model.quad_removed_by[q] : model.quad_added_by[q]);
+      }
     return model;
   }
 } // namespace afd

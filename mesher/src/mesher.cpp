@@ -785,10 +785,15 @@ namespace afd
     if (options_.quads.any_quads())
       {
         progress("quads", 0.0);
-        // The caller's curve midpoints know the input's curves and coordinates.
+        // The curve midpoints know the input's curves and coordinates: the caller's, or
+        // else those of the domain's own curves, so that split points on a curved
+        // boundary are on the curve.
         QuadOptions quads = options_.quads;
-        if (quads.curve_midpoint)
-          quads.curve_midpoint = [this, input = options_.quads.curve_midpoint](Index curve, Point a, Point b) {
+        auto        input = quads.curve_midpoint;
+        if (!input && !domain_.curves.empty())
+          input = curve_midpoints(domain_);
+        if (input)
+          quads.curve_midpoint = [this, input](Index curve, Point a, Point b) {
             return frame_.to_canonical(input(curve < input_curve_.size() ? input_curve_[curve] : curve,
                                              frame_.to_input(a), frame_.to_input(b)));
           };

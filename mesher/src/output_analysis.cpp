@@ -94,6 +94,10 @@ namespace afd
           for (int k = 0; k < 4; ++k)
             n.push_back(mesh.quad_midside[4 * q + k]);
         e["nodes"] = std::move(n);
+        if (q < model.quad_removed_by.size() && model.quad_removed_by[q] >= 0)
+          e["removed_by_stage"] = model.quad_removed_by[q];
+        if (q < model.quad_added_by.size() && model.quad_added_by[q] >= 0)
+          e["added_by_stage"] = model.quad_added_by[q];
         elements.push_back(std::move(e));
       }
     doc["elements"] = std::move(elements);
@@ -148,9 +152,13 @@ namespace afd
     json stages = json::array();
     for (const StageSet &s : model.stages)
       {
+        // Element numbers as in "elements": the triangles, then the quads.
+        std::vector<std::size_t> cells(s.elements.begin(), s.elements.end());
+        for (const Index q : s.quads)
+          cells.push_back(mesh.n_triangles() + q);
         json st = {{"name", s.name},
                    {"action", s.action == StageSpec::Action::excavate ? "excavate" : "construct"},
-                   {"elements", s.elements},
+                   {"elements", cells},
                    {"nodes", s.nodes}};
         if (s.material)
           st["material"] = *s.material;

@@ -207,15 +207,21 @@ namespace afd
     // Surfaces: one per (region, stages holding the element); without stages, one per
     // region in increasing id order.
     std::vector<std::vector<bool>> member(n_triangles, std::vector<bool>(stages.size(), false));
+    std::vector<std::vector<bool>> quad_member(n_quads, std::vector<bool>(stages.size(), false));
     for (std::size_t i = 0; i < stages.size(); ++i)
-      for (TriangleId t : stages[i].elements)
-        if (t < n_triangles)
-          member[t][i] = true;
+      {
+        for (TriangleId t : stages[i].elements)
+          if (t < n_triangles)
+            member[t][i] = true;
+        for (Index q : stages[i].quads)
+          if (q < n_quads)
+            quad_member[q][i] = true;
+      }
     std::map<std::pair<int, std::vector<bool>>, std::size_t> surface_index;
     for (std::size_t t = 0; t < n_triangles; ++t)
       surface_index.emplace(std::make_pair(region_of(t), member[t]), 0);
     for (std::size_t q = 0; q < n_quads; ++q)
-      surface_index.emplace(std::make_pair(region_of_quad(q), std::vector<bool>(stages.size(), false)), 0);
+      surface_index.emplace(std::make_pair(region_of_quad(q), quad_member[q]), 0);
     std::vector<std::pair<int, std::vector<bool>>> surfaces;
     for (auto &[key, index] : surface_index)
       {
@@ -225,9 +231,8 @@ namespace afd
     std::vector<std::size_t> triangle_surface(n_triangles), quad_surface(n_quads);
     for (std::size_t t = 0; t < n_triangles; ++t)
       triangle_surface[t] = surface_index.at({region_of(t), member[t]});
-    const std::vector<bool> no_stage(stages.size(), false);
     for (std::size_t q = 0; q < n_quads; ++q)
-      quad_surface[q] = surface_index.at({region_of_quad(q), no_stage});
+      quad_surface[q] = surface_index.at({region_of_quad(q), quad_member[q]});
     auto surface_of      = [&](std::size_t t) { return triangle_surface[t]; };
     auto surface_of_quad = [&](std::size_t q) { return quad_surface[q]; };
     int next_surface_tag = 1;

@@ -130,14 +130,20 @@ namespace afd
       {
         // §7: the first stage that removes (adds) an element is the one that does.
         std::vector<int> removed(n_cells, -1), added(n_cells, -1);
+        auto mark = [&](std::size_t i, std::size_t cell) {
+          int &slot = stages[i].action == StageSpec::Action::excavate ? removed[cell] : added[cell];
+          if (slot < 0)
+            slot = static_cast<int>(i);
+        };
         for (std::size_t i = 0; i < stages.size(); ++i)
-          for (TriangleId t : stages[i].elements)
-            if (t < n_tri)
-              {
-                int &slot = stages[i].action == StageSpec::Action::excavate ? removed[t] : added[t];
-                if (slot < 0)
-                  slot = static_cast<int>(i);
-              }
+          {
+            for (TriangleId t : stages[i].elements)
+              if (t < n_tri)
+                mark(i, t);
+            for (Index q : stages[i].quads)
+              if (n_tri + q < n_cells)
+                mark(i, n_tri + q);
+          }
         for (const auto &[name, values] : {std::make_pair("removed_by_stage", &removed), std::make_pair("added_by_stage", &added)})
           {
             s += "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"";

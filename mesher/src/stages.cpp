@@ -8,7 +8,11 @@
 //   are joined into closed cycles of mesh vertices and the centroid located in each
 //   with locate_in_loop (geometry.h: crossing number, A.2, with the exact orient2d),
 //   on the chords the mesh holds, so the answer agrees with the mesh even where the
-//   outline is curved. Inside means inside an odd number of cycles.
+//   outline is curved. Inside means inside an odd number of cycles. Quads (mixed and
+//   all-quad meshes) are cells like the triangles: the flood fill crosses the edges
+//   they share with triangles and with each other (an edge map when the mesh has
+//   quads; Mesh::neighbors otherwise), and their vertex average, strictly inside a
+//   convex quad, is the point tested.
 // - points_inside_parts gives hole seeds for the parts excavated for good: per part
 //   (selected triangles connected across edges on no segment) the incentre of the
 //   triangle with the largest inscribed circle, the point farthest from the part's
@@ -84,10 +88,45 @@ namespace afd
 
   std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages)
   {
-    const std::size_t     n_tri = mesh.n_triangles();
+    const std::size_t n_tri = mesh.n_triangles(), n_quad = mesh.n_quads(), n_cell = n_tri + n_quad;
+    // Cells: the triangles, then the quads. corner(c, k) is corner k of cell c, and
+    // across[slot(c) + k] the cell across its edge (corner k, corner k+1).
+    auto n_corners = [&](std::size_t c) { return c < n_tri ? 3 : 4; };
+    auto slot      = [&](std::size_t c) { return c < n_tri ? 3 * c : 3 * n_tri + 4 * (c - n_tri); };
+    auto corner    = [&](std::size_t c, int k) {
+      return c < n_tri ? mesh.triangles[3 * c + k] : mesh.quads[4 * (c - n_tri) + k];
+    };
+    std::vector<Index> across(3 * n_tri + 4 * n_quad, invalid_index);
+    if (n_quad == 0 && mesh.neighbors.size() == 3 * n_tri)
+      across.assign(mesh.neighbors.begin(), mesh.neighbors.end());
+    else
+      {
+        std::unordered_map<std::uint64_t, std::size_t> open; // edge → the slot that has it
+        open.reserve(across.size());
+        for (std::size_t c = 0; c < n_cell; ++c)
+          for (int k = 0; k < n_corners(c); ++k)
+            {
+              const std::size_t i        = slot(c) + k;
+              const auto [it, inserted] = open.emplace(edge_key(corner(c, k), corner(c, (k + 1) % n_corners(c))), i);
+              if (inserted)
+                continue;
+              const std::size_t j = it->second;
+              const std::size_t d = j < 3 * n_tri ? j / 3 : n_tri + (j - 3 * n_tri) / 4;
+              across[i]           = static_cast<Index>(d);
+              across[j]           = static_cast<Index>(c);
+              open.erase(it);
+            }
+      }
+    auto centroid = [&](std::size_t c) {
+      Point sum{0, 0};
+      for (int k = 0; k < n_corners(c); ++k)
+        sum = sum + mesh.points[corner(c, k)];
+      return (1.0 / n_corners(c)) * sum; // strictly inside: the cells are convex
+    };
+
     std::vector<StageSet> out;
-    std::vector<Index>    comp(n_tri);
-    std::vector<TriangleId> stack;
+    std::vector<Index>    comp(n_cell);
+    std::vector<Index>    stack;
     for (const StageSpec &stage : stages)
       {
         StageSet set;
@@ -106,48 +145,59 @@ namespace afd
         const std::vector<std::vector<Point>> cycles = outline_cycles(mesh, edges);
         std::fill(comp.begin(), comp.end(), invalid_index);
         std::vector<std::uint8_t> comp_inside;
-        for (TriangleId seed = 0; seed < n_tri; ++seed)
+        for (std::size_t seed = 0; seed < n_cell; ++seed)
           {
             if (comp[seed] != invalid_index)
               continue;
             const Index c = static_cast<Index>(comp_inside.size());
-            const Point centroid = (1.0 / 3.0) * (mesh.vertex(seed, 0) + mesh.vertex(seed, 1) + mesh.vertex(seed, 2));
-            comp_inside.push_back(inside_cycles(cycles, centroid));
+            comp_inside.push_back(inside_cycles(cycles, centroid(seed)));
             comp[seed] = c;
-            stack.assign(1, seed);
+            stack.assign(1, static_cast<Index>(seed));
             while (!stack.empty())
               {
-                const TriangleId t = stack.back();
+                const std::size_t t = stack.back();
                 stack.pop_back();
-                for (int k = 0; k < 3; ++k)
+                for (int k = 0; k < n_corners(t); ++k)
                   {
-                    const TriangleId u = mesh.neighbors.empty() ? invalid_index : mesh.neighbors[3 * t + k];
+                    const Index u = across[slot(t) + k];
                     if (u == invalid_index || comp[u] != invalid_index)
                       continue;
-                    if (cut.count(edge_key(mesh.triangles[3 * t + k], mesh.triangles[3 * t + (k + 1) % 3])))
+                    if (cut.count(edge_key(corner(t, k), corner(t, (k + 1) % n_corners(t)))))
                       continue;
                     comp[u] = c;
                     stack.push_back(u);
                   }
               }
           }
-        for (TriangleId t = 0; t < n_tri; ++t)
-          if (comp_inside[comp[t]])
-            {
-              set.elements.push_back(t);
-              for (int k = 0; k < 3; ++k)
-                {
-                  set.nodes.push_back(mesh.triangles[3 * t + k]);
-                  if (!mesh.triangle_midside.empty() && mesh.triangle_midside[3 * t + k] != invalid_index)
-                    set.nodes.push_back(mesh.triangle_midside[3 * t + k]);
-                }
-            }
+        for (std::size_t c = 0; c < n_cell; ++c)
+          {
+            if (!comp_inside[comp[c]])
+              continue;
+            for (int k = 0; k < n_corners(c); ++k)
+              set.nodes.push_back(corner(c, k));
+            if (c < n_tri)
+              {
+                set.elements.push_back(static_cast<TriangleId>(c));
+                for (int k = 0; k < 3; ++k)
+                  if (!mesh.triangle_midside.empty() && mesh.triangle_midside[3 * c + k] != invalid_index)
+                    set.nodes.push_back(mesh.triangle_midside[3 * c + k]);
+                continue;
+              }
+            const std::size_t q = c - n_tri;
+            set.quads.push_back(static_cast<Index>(q));
+            for (int k = 0; k < 4; ++k)
+              if (!mesh.quad_midside.empty() && mesh.quad_midside[4 * q + k] != invalid_index)
+                set.nodes.push_back(mesh.quad_midside[4 * q + k]);
+            if (q < mesh.quad_centre.size() && mesh.quad_centre[q] != invalid_index)
+              set.nodes.push_back(mesh.quad_centre[q]);
+          }
         std::sort(set.nodes.begin(), set.nodes.end());
         set.nodes.erase(std::unique(set.nodes.begin(), set.nodes.end()), set.nodes.end());
         out.push_back(std::move(set));
       }
     return out;
   }
+
 
   std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected)
   {

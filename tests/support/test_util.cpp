@@ -6,12 +6,22 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace afd::test
 {
+  bool in_small_tunnel_stage(int s, Point c)
+  {
+    if (s == 0)
+      return c.y > -3 && std::hypot(c.x, c.y + 3) < 1;
+    if (s == 1)
+      return c.x > -1 && c.x < 1 && c.y < -3 && c.y > -4;
+    return c.x > 2 && c.x < 4 && c.y > -1;
+  }
+
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
   {
     for (const std::string &problem : check_mesh(mesh, domain, options))

@@ -14,6 +14,12 @@
 
 namespace afd::test
 {
+  /// Whether point c is inside stage s of the small tunnel of the stage tests (a
+  /// ground block [-5, 5] × [-6, 0]; stage 0 the top heading, the upper half of the
+  /// unit disk about (0, -3); 1 the bench [-1, 1] × [-4, -3]; 2 an embankment
+  /// [2, 4] × [-1, 0]). @pre c on no outline (a centroid).
+  bool in_small_tunnel_stage(int s, Point c);
+
   /// Runs check_mesh and adds one GoogleTest failure per problem found.
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options = {});
 

@@ -136,11 +136,12 @@ namespace afd
     std::string             name;
     StageSpec::Action       action = StageSpec::Action::excavate;
     std::vector<TriangleId> elements; ///< triangles inside the outline
-    std::vector<VertexId>   nodes;    ///< their nodes (corners and midside), sorted
+    std::vector<Index>      quads;    ///< quads inside the outline (Mesh::quads numbering)
+    std::vector<VertexId>   nodes;    ///< their nodes (corners, midside, centre), sorted
     std::optional<int>      material; ///< StageSpec::material
   };
 
-  /// Stage membership of every triangle: the triangles are split into connected
+  /// Stage membership of every triangle and quad: the cells are split into connected
   /// components by the outline's mesh edges, and one centroid per component is tested
   /// against the outline's edges (crossing number with the exact orient2d).
   std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages);
@@ -188,6 +189,8 @@ namespace afd
     std::vector<StageSet>                           stages;
     /// Per triangle: the stage that removes / adds it, or -1.
     std::vector<int> removed_by, added_by;
+    /// The same per quad (empty for meshes without quads).
+    std::vector<int> quad_removed_by, quad_added_by;
     /// Totals: ∫ of the distributed loads over the geometry (exact, from the domain),
     /// the point loads, and the sum of the nodal forces (equals the two together).
     Point distributed_total, point_total, nodal_total;

@@ -89,8 +89,10 @@ namespace afd
     unsigned presplit_shape_iterations = 4;
     unsigned resmooth_shape_iterations = 4;
     /// Where a split edge lies on a curve (both ends have the same Mesh::vertex_curve),
-    /// the new node is this function of (curve, a, b); empty = the straight midpoint.
-    /// Hook for the curve projection of the geometry stage.
+    /// the new node is this function of (curve, a, b); empty = the straight midpoint
+    /// for convert_to_quads, and the point on the domain's own curve
+    /// (curve_midpoints) for Mesher::generate. Hook for the curve projection of the
+    /// geometry stage.
     std::function<Point(Index curve, Point a, Point b)> curve_midpoint;
 
     /// Splitting halves every edge, so the triangles of an all-quad mesh are made at
