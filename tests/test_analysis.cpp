@@ -5,6 +5,7 @@
 #include <afd/io.h>
 #include <afd/mesh_check.h>
 #include <afd/mesher.h>
+#include <afd/predicates.h>
 
 #include "support/test_util.h"
 
@@ -239,6 +240,89 @@ TEST(InitialStress, GeostaticThroughLayers)
   EXPECT_EQ(b[2], 0.0);
 }
 
+// Quads get initial stresses too (once only triangles did): at the image of the
+// reference centre and of the 2 × 2 (4-node) or 3 × 3 (8-node) Gauss points, inside
+// the quad, where a straight-sided 8-node quad maps them as the bilinear map does; the
+// model file numbers them after the triangles.
+TEST(AnalysisOutput, QuadsGetInitialStressesAtTheirGaussPoints)
+{
+  for (const ElementKind kind : {ElementKind::mixed, ElementKind::quads})
+    for (int order : {1, 2})
+      {
+        Meshed m;
+        m.input = read_json_string(plate(order));
+        MeshOptions options;
+        options.quads.kind = kind;
+        const Mesher mesher(m.input.domain, options);
+        m.domain = mesher.domain();
+        m.result = mesher.generate(UniformSizeField(0.2));
+        Mesh &mesh = m.result.mesh;
+        make_higher_order(mesh, m.domain, m.input.analysis);
+        test::expect_valid(mesh, m.domain);
+        InitialStressSpec &spec = m.input.analysis.initial_stress;
+        spec.kind               = InitialStressSpec::Kind::points;
+        spec.points             = {{0, 0, -1, -2, 0}, {4, 2, -3, -4, 0.5}, {1, 2, -2, -1, -0.5}};
+        const AnalysisModel model = interpolate_analysis(mesh, m.domain, m.input.analysis);
+        const std::size_t n_t = mesh.n_triangles(), n_q = mesh.n_quads();
+        ASSERT_GT(n_q, 50u);
+        ASSERT_EQ(model.element_stress.size(), n_t + n_q);
+        ASSERT_EQ(model.gauss_points.size(), n_t + n_q);
+        std::size_t n_straight = 0;
+        for (std::size_t q = 0; q < n_q; ++q)
+          {
+            const std::size_t e = n_t + q;
+            Point             c[4];
+            for (int k = 0; k < 4; ++k)
+              c[k] = mesh.points[mesh.quads[4 * q + k]];
+            const std::vector<Point> &g = model.gauss_points[e];
+            ASSERT_EQ(g.size(), order == 2 ? 9u : 4u);
+            ASSERT_EQ(model.gauss_stress[e].size(), g.size());
+            for (std::size_t i = 0; i < g.size(); ++i)
+              {
+                for (int k = 0; k < 4; ++k)
+                  EXPECT_GT(orient2d(c[k], c[(k + 1) % 4], g[i]), 0.0) << "quad " << q << " point " << i;
+                EXPECT_EQ(model.gauss_stress[e][i], spec.at(g[i]));
+              }
+            bool straight = order == 2;
+            for (int k = 0; k < 4 && straight; ++k)
+              straight = distance(mesh.points[mesh.quad_midside[4 * q + k]], 0.5 * (c[k] + c[(k + 1) % 4])) < 1e-14;
+            auto bilinear = [&](double xi, double eta) {
+              return 0.25 * ((1 - xi) * (1 - eta) * c[0] + (1 + xi) * (1 - eta) * c[1] + (1 + xi) * (1 + eta) * c[2] +
+                             (1 - xi) * (1 + eta) * c[3]);
+            };
+            if (order == 1)
+              {
+                const double a = 1 / std::sqrt(3.0);
+                EXPECT_LT(distance(g[1], bilinear(a, -a)), 1e-12);
+                EXPECT_LT(distance(g[2], bilinear(-a, a)), 1e-12);
+                EXPECT_EQ(model.element_stress[e], spec.at(bilinear(0, 0)));
+              }
+            else if (straight)
+              {
+                ++n_straight;
+                const double a = std::sqrt(0.6);
+                EXPECT_LT(distance(g[0], bilinear(-a, -a)), 1e-12);
+                EXPECT_LT(distance(g[5], bilinear(a, 0)), 1e-12);
+                EXPECT_LT(distance(g[4], bilinear(0, 0)), 1e-12);
+              }
+          }
+        if (order == 2)
+          {
+            EXPECT_GT(n_straight, n_q / 2);
+          }
+        const std::string path = ::testing::TempDir() + "afd_analysis_quads.json";
+        write_analysis(mesh, m.domain, m.input.analysis, model, path);
+        std::ifstream        in(path);
+        const nlohmann::json j = nlohmann::json::parse(in);
+        std::remove(path.c_str());
+        const auto &stress = j["initial_stress"]["elements"];
+        ASSERT_EQ(stress.size(), n_t + n_q);
+        EXPECT_EQ(stress[n_t + n_q - 1]["element"], n_t + n_q - 1);
+        EXPECT_EQ(stress[n_t + n_q - 1]["gauss"].size(), order == 2 ? 9u : 4u);
+        EXPECT_EQ(j["elements"][n_t + n_q - 1]["type"], order == 2 ? "quad8" : "quad4");
+      }
+}
+
 TEST(AnalysisOutput, TheFileHoldsWhatASolverNeeds)
 {
   Meshed              m     = mesh_json(plate(2), 0.3);
@@ -464,7 +548,9 @@ TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
       for (std::size_t s = 0; s < n_stages; ++s)
         EXPECT_TRUE(again_sets[s].elements.empty()) << "stage " << s;
       if (n_stages == 1)
-        EXPECT_FALSE(again_sets[1].elements.empty());
+        {
+          EXPECT_FALSE(again_sets[1].elements.empty());
+        }
       // Everything else is still meshed: the same area up to the chords of the arcs
       // (each mesh cuts the arcs at its own nodes: less than 0.02 m² here).
       EXPECT_NEAR(total_area(again.mesh), total_area(mesh) - removed_area, 0.02);

@@ -283,6 +283,43 @@ namespace afd
             for (const Point &x : model.gauss_points[t])
               model.gauss_stress[t].push_back(input.initial_stress.at(x));
           }
+        // Quads: the bilinear (4-node) or serendipity (8-node) map of the Gauss–Legendre
+        // points of [−1, 1]², corners (−1, −1), (1, −1), (1, 1), (−1, 1) in order, the
+        // midside node k on the edge from corner k to k + 1.
+        const std::size_t n_quad = mesh.n_quads();
+        model.element_stress.resize(n_tri + n_quad);
+        model.gauss_stress.resize(n_tri + n_quad);
+        model.gauss_points.resize(n_tri + n_quad);
+        static const double xi_c[4] = {-1, 1, 1, -1}, eta_c[4] = {-1, -1, 1, 1};
+        static const double xi_m[4] = {0, 1, 0, -1}, eta_m[4] = {-1, 0, 1, 0};
+        for (std::size_t q = 0; q < n_quad; ++q)
+          {
+            const bool quadratic = !mesh.quad_order.empty() && mesh.quad_order[q] == 2;
+            auto       map       = [&](double xi, double eta) {
+              Point x{0, 0};
+              for (int k = 0; k < 4; ++k)
+                {
+                  const double a = 1 + xi * xi_c[k], b = 1 + eta * eta_c[k];
+                  const double n = quadratic ? 0.25 * a * b * (xi * xi_c[k] + eta * eta_c[k] - 1) : 0.25 * a * b;
+                  x              = x + n * mesh.points[mesh.quads[4 * q + k]];
+                  if (!quadratic)
+                    continue;
+                  const double m = xi_m[k] == 0 ? 0.5 * (1 - xi * xi) * (1 + eta * eta_m[k])
+                                                : 0.5 * (1 + xi * xi_m[k]) * (1 - eta * eta);
+                  x = x + m * mesh.points[mesh.quad_midside[4 * q + k]];
+                }
+              return x;
+            };
+            const std::size_t e = n_tri + q;
+            model.element_stress[e] = input.initial_stress.at(map(0, 0));
+            const std::vector<double> g = quadratic ? std::vector<double>{-std::sqrt(0.6), 0.0, std::sqrt(0.6)}
+                                                    : std::vector<double>{-1 / std::sqrt(3.0), 1 / std::sqrt(3.0)};
+            for (const double eta : g)
+              for (const double xi : g)
+                model.gauss_points[e].push_back(map(xi, eta));
+            for (const Point &x : model.gauss_points[e])
+              model.gauss_stress[e].push_back(input.initial_stress.at(x));
+          }
       }
 
     // Stages.

@@ -181,8 +181,10 @@ namespace afd
     std::vector<NodalFixity> fixities;      ///< sorted by node, one per node
     std::vector<Point>       nodal_forces;  ///< one per mesh node (zero if unloaded)
     std::vector<LoadedEdge>  loaded_edges;
-    /// Per triangle: stress at the centroid, and at the integration points (1 point
-    /// for 3-node, 3 for 6-node triangles); empty without initial stress.
+    /// Per element, the triangles then the quads: stress at the centroid (the image of
+    /// the reference centre), and at the integration points (1 point for 3-node, 3
+    /// for 6-node triangles; 2 × 2 Gauss points for 4-node, 3 × 3 for 8-node quads,
+    /// ξ fastest); empty without initial stress.
     std::vector<std::array<double, 3>>              element_stress;
     std::vector<std::vector<std::array<double, 3>>> gauss_stress;
     std::vector<std::vector<Point>>                 gauss_points;
