@@ -130,8 +130,8 @@ namespace afd
       {
         // §7: the first stage that removes (adds) an element is the one that does.
         std::vector<int> removed(n_cells, -1), added(n_cells, -1);
-        auto mark = [&](std::size_t i, std::size_t cell) {
-          int &slot = stages[i].action == StageSpec::Action::excavate ? removed[cell] : added[cell];
+        auto mark = [&](std::size_t i, std::size_t c) {
+          int &slot = stages[i].action == StageSpec::Action::excavate ? removed[c] : added[c];
           if (slot < 0)
             slot = static_cast<int>(i);
         };

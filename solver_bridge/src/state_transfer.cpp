@@ -349,21 +349,37 @@ namespace afd
     return out;
   }
 
+  namespace
+  {
+    /// in_model_after over the cells a set lists in `member` (its triangles or quads).
+    template <typename Cells>
+    std::vector<bool> cells_in_model_after(const std::vector<StageSet> &stages, Cells StageSet::*member,
+                                           std::size_t n_cells, std::size_t n_done)
+    {
+      std::vector<bool> in(n_cells, true), seen(n_cells, false);
+      for (const StageSet &s : stages) // void from the start: first named by a construct stage
+        for (const auto c : s.*member)
+          {
+            assert(c < n_cells);
+            if (!seen[c])
+              in[c] = s.action == StageSpec::Action::excavate;
+            seen[c] = true;
+          }
+      for (std::size_t k = 0; k < std::min(n_done, stages.size()); ++k)
+        for (const auto c : stages[k].*member)
+          in[c] = stages[k].action == StageSpec::Action::construct;
+      return in;
+    }
+  } // namespace
+
   std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles, std::size_t n_done)
   {
-    std::vector<bool> in(n_triangles, true), seen(n_triangles, false);
-    for (const StageSet &s : stages) // void from the start: first named by a construct stage
-      for (const TriangleId t : s.elements)
-        {
-          assert(t < n_triangles);
-          if (!seen[t])
-            in[t] = s.action == StageSpec::Action::excavate;
-          seen[t] = true;
-        }
-    for (std::size_t k = 0; k < std::min(n_done, stages.size()); ++k)
-      for (const TriangleId t : stages[k].elements)
-        in[t] = stages[k].action == StageSpec::Action::construct;
-    return in;
+    return cells_in_model_after(stages, &StageSet::elements, n_triangles, n_done);
+  }
+
+  std::vector<bool> quads_in_model_after(const std::vector<StageSet> &stages, std::size_t n_quads, std::size_t n_done)
+  {
+    return cells_in_model_after(stages, &StageSet::quads, n_quads, n_done);
   }
 
   MeshSubset remove_cells(const Mesh &mesh, const std::vector<bool> &remove_triangle, const std::vector<bool> &remove_quad)

@@ -58,7 +58,9 @@ namespace
           for (const unsigned f : cell->face_indices())
             {
               if (cell->face(f)->at_boundary())
-                EXPECT_GE(cell->face(f)->boundary_id(), 1u);
+                {
+                  EXPECT_GE(cell->face(f)->boundary_id(), 1u);
+                }
             }
         }
     // METIS gives every rank a share, and the shares add up to the mesh.

@@ -377,6 +377,57 @@ TEST(Staging, ConstructStagesAddExactlyTheirSetsStressFree)
     }
 }
 
+// The same block meshed with quads only: the stage sets hold quads, the model after
+// each stage is the block less exactly the excavated rectangles, and a gravity solve
+// on it balances.
+TEST(Staging, AllQuadStagesRemoveTheirQuads)
+{
+  const InputModel in = read_json_string(block_input());
+  MeshOptions      options;
+  options.quads.kind = ElementKind::quads;
+  const Mesher mesher(in.domain, options);
+  Mesh         mesh = mesher.generate(UniformSizeField(0.4)).mesh;
+  ASSERT_EQ(mesh.n_triangles(), 0u);
+  make_higher_order(mesh, mesher.domain(), in.analysis);
+  const AnalysisModel model = interpolate_analysis(mesh, mesher.domain(), in.analysis);
+  ASSERT_EQ(model.stages.size(), 2u);
+  auto quad_area = [](const Mesh &m) {
+    double a = 0;
+    for (std::size_t q = 0; q < m.n_quads(); ++q)
+      {
+        const VertexId *v = &m.quads[4 * q];
+        a += 0.5 * (cross(m.points[v[1]] - m.points[v[0]], m.points[v[2]] - m.points[v[0]]) +
+                    cross(m.points[v[2]] - m.points[v[0]], m.points[v[3]] - m.points[v[0]]));
+      }
+    return a;
+  };
+  for (std::size_t n_done = 0; n_done <= 2; ++n_done)
+    {
+      const std::vector<bool> in_q = quads_in_model_after(model.stages, mesh.n_quads(), n_done);
+      std::vector<bool>       drop(in_q.size());
+      for (std::size_t q = 0; q < drop.size(); ++q)
+        drop[q] = !in_q[q];
+      EXPECT_EQ(std::size_t(std::count(drop.begin(), drop.end(), true)),
+                n_done == 0 ? 0 : model.stages[0].quads.size() + (n_done == 2 ? model.stages[1].quads.size() : 0));
+      const MeshSubset sub = remove_cells(mesh, std::vector<bool>(mesh.n_triangles(), false), drop);
+      EXPECT_NEAR(quad_area(sub.mesh), 80.0 - 2.0 * double(n_done), 1e-9) << "after " << n_done << " stages";
+      if (n_done < 2)
+        continue;
+      Generation g;
+      g.mesh    = mesh;
+      g.model   = model;
+      g.problem = problem_from_analysis(in.analysis, model);
+      dealii::Triangulation<2> tria;
+      to_dealii(sub.mesh, tria);
+      const ElasticitySolver solver(tria, 2, &sub.mesh);
+      const ElasticSolution  s = solver.solve(subset_problem(g, sub, {{1, 20.0}}));
+      EXPECT_LT(s.relative_residual, 1e-9);
+      EXPECT_NEAR(s.applied_total.y, -20.0 * 76.0 - 10.0, 1e-9);
+      EXPECT_LT(norm(s.reaction_total + s.applied_total), 1e-9 * norm(s.applied_total));
+    }
+  EXPECT_GT(model.stages[0].quads.size(), 8u);
+}
+
 TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
 {
   // The block of the first test with gravity and its geostatic stress: stage 0, the
@@ -507,9 +558,9 @@ TEST(Staging, InModelAfterFollowsTheStagesInOrder)
   // Triangle 0: ground; 1: excavated by stage 0; 2: excavated by 0, lined by 2
   // (a lining where ground was); 3: a fill, void until stage 1 builds it.
   using Action = StageSpec::Action;
-  const std::vector<StageSet> stages = {{"dig", Action::excavate, {1, 2}, {}, {}},
-                                        {"fill", Action::construct, {3}, {}, {}},
-                                        {"line", Action::construct, {2}, {}, {}}};
+  const std::vector<StageSet> stages = {{"dig", Action::excavate, {1, 2}, {}, {}, {}},
+                                        {"fill", Action::construct, {3}, {}, {}, {}},
+                                        {"line", Action::construct, {2}, {}, {}, {}}};
   const std::vector<std::vector<bool>> expected = {{true, true, true, false},
                                                    {true, false, false, false},
                                                    {true, false, false, true},

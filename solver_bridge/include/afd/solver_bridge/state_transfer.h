@@ -122,6 +122,8 @@ namespace afd
   /// set: ground first, void in between, lining after.
   /// @pre every set numbers triangles below n_triangles (compute_stage_sets).
   std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles, std::size_t n_done);
+  /// The same for the quads of a mixed or all-quad mesh (StageSet::quads).
+  std::vector<bool> quads_in_model_after(const std::vector<StageSet> &stages, std::size_t n_quads, std::size_t n_done);
 
   /// A mesh with some cells removed (excavation), and how it maps to the original.
   struct MeshSubset
