@@ -23,6 +23,10 @@ cp examples/*.txt examples/*.density "$BUILD"/seeds/density/ 2>/dev/null || true
 printf '0 0 0.1\n1 0 0.2 2\n0.5 0.5 0.05\n' > "$BUILD"/seeds/density/small.txt
 printf '\x1f\x08\x00\x00\xff\x00\xff\xff\x00\xff\xff\x40\x40\x80\x40\x80\x80\xfe\x10\x10\xf0\xf0' \
   > "$BUILD"/seeds/mesher/square-hole-constraint.bin
+# A square with a constraint circle, its horizontal diameter and a hole seed on each
+# side of it (the diameter then lies in no meshed part).
+printf '\x1f\x08\x00\x00\xfa\x00\xfa\xfa\x00\xfa\xfc\x80\x80\xf0\xfe\x43\x80\xbd\x80\xfd\x80\xa0\xfd\x80\x60' \
+  > "$BUILD"/seeds/mesher/circle-diameter-two-holes.bin
 # The inputs fuzz_mesher found (each a regression test in tests/test_validate.cpp)
 # start every run, so a change that brings one back fails at once.
 for f in tests/fuzz/regressions/mesher-*; do

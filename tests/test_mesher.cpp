@@ -211,4 +211,48 @@ namespace afd
                              std::string n = example.param.file;
                              return n.substr(0, n.find('.'));
                            });
+
+// Found by fuzz_mesher once it made hole seeds and circles (every repair on): a square
+// (0, 0)–(250, 250) with a constraint circle and the open constraint (35, 0) → (189, 50)
+// → (0, 10) on two of its sides; the hole seed (96.25, 0.25) lies in the largest part,
+// so the corners (250, 0), (250, 250) and (0, 250) are in no element. The mesh was right
+// and the checker wrong: it wanted a vertex for every input point under the loops rule.
+// Now a point (and a segment's midpoint) may be left out when hole seeds exist, if no
+// element holds it.
+TEST(MesherFuzz, HoleSeedRemovesThePartWithTheCorners)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{0, 0}, {250, 0}, {250, 250}, {0, 250}}, LoopKind::region, 0);
+  b.add_polyline({{35, 0}, {189, 50}, {0, 10}});
+  const Point              c{128, 128};
+  std::vector<CurvedPiece> circle(4);
+  const Point              quarter[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  for (int k = 0; k < 4; ++k)
+    circle[k].start = c + 61.0 * quarter[k];
+  for (int k = 0; k < 4; ++k)
+    circle[k].curve = {Curve::arc(circle[k].start, circle[(k + 1) % 4].start, c, true)};
+  b.add_curved_polyline(circle, true);
+  b.add_hole_seed({96.25, 0.25});
+  MeshOptions o;
+  o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
+  const Mesher     mesher(b.build(), o);
+  const MeshResult r = mesher.generate(UniformSizeField(256.0 / 12));
+  test::expect_valid(r.mesh, mesher.domain());
+  // What is left: the disk (less what its chords cut off: at h = 21 on a radius of 61,
+  // about 2 %) and the part (0, 0), (35, 0), (189, 50), (0, 10) below the constraint.
+  const double corner = 0.5 * (cross(Point{35, 0}, Point{189, 50}) + cross(Point{189, 50}, Point{0, 10}));
+  const double disk   = M_PI * 61.0 * 61.0;
+  EXPECT_GT(r.mesh.total_area(), corner + 0.95 * disk);
+  EXPECT_LT(r.mesh.total_area(), corner + disk);
+  std::size_t n_left_out = 0;
+  for (std::size_t i = 0; i < mesher.domain().points.size(); ++i)
+    n_left_out += r.mesh.input_vertex[i] == invalid_index;
+  EXPECT_EQ(n_left_out, 3u);
+  // A point left out that an element still holds is refused.
+  Mesh holed = r.mesh;
+  const VertexId v = holed.input_vertex[0];
+  ASSERT_NE(v, invalid_index);
+  holed.input_vertex[0] = invalid_index;
+  EXPECT_FALSE(check_mesh(holed, mesher.domain()).empty());
+}
 } // namespace afd

@@ -148,6 +148,31 @@ namespace afd
       return orient2d(a, b, p) >= 0 && orient2d(b, c, p) >= 0 && orient2d(c, a, p) >= 0;
     }
 
+    /// For each point, a triangle that holds it (inside or on), or invalid_index: the
+    /// points sorted by x, each triangle tests those in its bounding box. For the few
+    /// points a mesh may leave out (in holes, outside a bare PSLG).
+    std::vector<TriangleId> holders(const Mesh &m, const std::vector<Point> &points)
+    {
+      std::vector<TriangleId>  out(points.size(), invalid_index);
+      std::vector<std::size_t> order(points.size());
+      for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+      std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return points[i].x < points[j].x; });
+      for (TriangleId t = 0; t < m.n_triangles() && !points.empty(); ++t)
+        {
+          const Point  a = m.vertex(t, 0), b = m.vertex(t, 1), c = m.vertex(t, 2);
+          const double x0 = std::min({a.x, b.x, c.x}), x1 = std::max({a.x, b.x, c.x});
+          const double y0 = std::min({a.y, b.y, c.y}), y1 = std::max({a.y, b.y, c.y});
+          auto         it = std::lower_bound(order.begin(), order.end(), x0,
+                                             [&](std::size_t i, double x) { return points[i].x < x; });
+          for (; it != order.end() && points[*it].x <= x1; ++it)
+            if (out[*it] == invalid_index && points[*it].y >= y0 && points[*it].y <= y1 &&
+                triangle_contains(m, t, points[*it]))
+              out[*it] = t;
+        }
+      return out;
+    }
+
     /// The triangle's centroid, for classification against the loops.
     Point centroid(const Mesh &m, TriangleId t)
     {
@@ -755,13 +780,30 @@ namespace afd
 
     // ----- input points ---------------------------------------------------------------
     const bool inputs_ok = mesh.input_vertex.size() == domain.points.size();
+    // Outside the meshed part of a bare PSLG (even-odd or exterior rule) or in a part
+    // hole seeds remove, a point may lie in no element: it then has no vertex, and no
+    // element may hold it.
+    const bool may_be_left_out = domain.fill_rule != FillRule::loops || !domain.hole_seeds.empty();
+    if (inputs_ok && may_be_left_out)
+      {
+        std::vector<Point>       left_out;
+        std::vector<std::size_t> which;
+        for (std::size_t i = 0; i < domain.points.size(); ++i)
+          if (mesh.input_vertex[i] == invalid_index)
+            left_out.push_back(domain.points[i]), which.push_back(i);
+        const std::vector<TriangleId> held = holders(mesh, left_out);
+        for (std::size_t k = 0; k < held.size(); ++k)
+          if (held[k] != invalid_index)
+            report.add(c_input_point, [&] {
+              return "input point " + std::to_string(which[k]) + " at " + pt(left_out[k]) +
+                     " has no mesh vertex, but triangle " + std::to_string(held[k]) + " holds it";
+            });
+      }
     if (inputs_ok)
       for (std::size_t i = 0; i < domain.points.size(); ++i)
         {
           const VertexId v = mesh.input_vertex[i];
-          // Outside the meshed part of a bare PSLG (even-odd or exterior rule), a
-          // point may lie in no element: it then has no vertex.
-          if (v == invalid_index && domain.fill_rule != FillRule::loops)
+          if (v == invalid_index && may_be_left_out)
             continue;
           if (v >= n_v)
             report.add(c_input_point, [&] {
@@ -858,6 +900,7 @@ namespace afd
     // The mesh vertices along each curved segment, from its a to its b (when they form
     // a chain): the loops' chords for classification, the chords for the area.
     std::vector<std::vector<VertexId>> curved_chain(domain.segments.size());
+    std::vector<SegmentId>             edgeless; // segments with no edge, where that may be
     if (inputs_ok)
       {
         std::size_t first = 0;
@@ -875,18 +918,9 @@ namespace afd
             // exterior components), one between two parts that hole seeds remove
             // lies in no meshed part: it then has no edge, and no element may hold
             // its midpoint.
-            if (last == first && (domain.fill_rule != FillRule::loops || !domain.hole_seeds.empty()))
+            if (last == first && may_be_left_out)
               {
-                const Point mid = domain.segment_point(s, 0.5 * domain.segment_length(s));
-                for (TriangleId t = 0; t < n_t; ++t)
-                  if (triangle_contains(mesh, t, mid))
-                    {
-                      report.add(c_segment, [&] {
-                        return "input segment " + std::to_string(s) + " has no boundary edge, but triangle " +
-                               std::to_string(t) + " holds its midpoint " + pt(mid);
-                      });
-                      break;
-                    }
+                edgeless.push_back(s);
                 continue;
               }
             VertexId              v     = from;
@@ -941,6 +975,19 @@ namespace afd
               });
           }
       }
+    // A segment with no edge lies in no meshed part: no element holds its midpoint.
+    {
+      std::vector<Point> mids;
+      for (const SegmentId s : edgeless)
+        mids.push_back(domain.segment_point(s, 0.5 * domain.segment_length(s)));
+      const std::vector<TriangleId> held = holders(mesh, mids);
+      for (std::size_t k = 0; k < held.size(); ++k)
+        if (held[k] != invalid_index)
+          report.add(c_segment, [&] {
+            return "input segment " + std::to_string(edgeless[k]) + " has no boundary edge, but triangle " +
+                   std::to_string(held[k]) + " holds its midpoint " + pt(mids[k]);
+          });
+    }
     // constrained_edge flags agree with boundary_edges.
     if (mesh.constrained_edge.size() == 3 * n_t)
       for (Index i = 0; i < 3 * n_t; ++i)
