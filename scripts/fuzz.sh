@@ -27,7 +27,8 @@ printf '\x1f\x08\x00\x00\xff\x00\xff\xff\x00\xff\xff\x40\x40\x80\x40\x80\x80\xfe
 # side of it (the diameter then lies in no meshed part).
 printf '\x1f\x08\x00\x00\xfa\x00\xfa\xfa\x00\xfa\xfc\x80\x80\xf0\xfe\x43\x80\xbd\x80\xfd\x80\xa0\xfd\x80\x60' \
   > "$BUILD"/seeds/mesher/circle-diameter-two-holes.bin
-# The inputs fuzz_mesher found (each a regression test in tests/test_validate.cpp)
+# The inputs fuzz_mesher found (each a regression test in tests/test_validate.cpp or
+# tests/test_mesher.cpp)
 # start every run, so a change that brings one back fails at once.
 for f in tests/fuzz/regressions/mesher-*; do
   [ -e "$f" ] && cp "$f" "$BUILD"/seeds/mesher/
