@@ -568,6 +568,41 @@ TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
   EXPECT_TRUE(points_inside_parts(mesh, std::vector<bool>(mesh.n_triangles(), false)).empty());
 }
 
+// The same on an all-quad mesh: the heading's quads give one seed, inside the true
+// outline, and an all-quad remesh with it has no quad in the heading.
+TEST(Stages, PointsInsideQuadPartsKeepAnAllQuadRemeshOutOfThem)
+{
+  InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/analysis_tunnel/input.json");
+  model.mesh_options.quads.kind = ElementKind::quads;
+  const Mesher           mesher(model.domain, model.mesh_options);
+  const DensitySizeField size(model.density, bounded(model));
+  const Mesh             mesh = mesher.generate(size).mesh;
+  ASSERT_EQ(mesh.n_triangles(), 0u);
+  const std::vector<StageSet> sets = compute_stage_sets(mesh, model.analysis.stages);
+  ASSERT_GT(sets[0].quads.size(), 50u);
+  std::vector<bool> heading(mesh.n_quads(), false);
+  for (const Index q : sets[0].quads)
+    heading[q] = true;
+  const std::vector<Point> seeds = points_inside_parts(mesh, {}, heading);
+  ASSERT_EQ(seeds.size(), 1u);
+  const Domain outline = true_outline(mesher.domain(), model.analysis.stages[0]);
+  EXPECT_EQ(locate_in_loop(outline, outline.loops[0], seeds[0]), LoopSide::inside);
+
+  Domain holed = model.domain;
+  holed.hole_seeds = seeds;
+  const Mesher remesher(holed, model.mesh_options);
+  const Mesh   again = remesher.generate(size).mesh;
+  test::expect_valid(again, remesher.domain());
+  const std::vector<StageSet> again_sets = compute_stage_sets(again, model.analysis.stages);
+  EXPECT_TRUE(again_sets[0].quads.empty());
+  EXPECT_FALSE(again_sets[1].quads.empty());
+  EXPECT_LT(again.n_quads(), mesh.n_quads() - sets[0].quads.size() / 2);
+  // One quad of the heading alone is not a whole part.
+  std::vector<bool> one(mesh.n_quads(), false);
+  one[sets[0].quads.front()] = true;
+  EXPECT_THROW(points_inside_parts(mesh, {}, one), std::invalid_argument);
+}
+
 namespace
 {
   /// Element types of a .msh file's blocks, with their element counts.

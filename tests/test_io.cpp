@@ -1251,7 +1251,9 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
           const std::size_t n_t = mesh.n_triangles(), n_q = mesh.n_quads();
           ASSERT_GT(n_q, 100u);
           if (kind == ElementKind::quads)
-            ASSERT_EQ(n_t, 0u);
+            {
+              ASSERT_EQ(n_t, 0u);
+            }
           auto quad_area = [&](Index q) {
             const VertexId *v = &mesh.quads[4 * q];
             return 0.5 * (cross(mesh.points[v[1]] - mesh.points[v[0]], mesh.points[v[2]] - mesh.points[v[0]]) +

@@ -14,13 +14,16 @@
 //   quads; Mesh::neighbors otherwise), and their vertex average, strictly inside a
 //   convex quad, is the point tested.
 // - points_inside_parts gives hole seeds for the parts excavated for good: per part
-//   (selected triangles connected across edges on no segment) the incentre of the
-//   triangle with the largest inscribed circle, the point farthest from the part's
-//   chords that a single triangle offers, so that a new mesh's chords, which differ
-//   from these by their sagitta, still leave it inside the same part.
+//   (selected cells connected across edges on no segment) the incentre of the
+//   triangle with the largest inscribed circle (for a quad, its vertex average and the
+//   distance to its nearest edge), the point farthest from the part's chords that a
+//   single cell offers, so that a new mesh's chords, which differ from these by their
+//   sagitta, still leave it inside the same part.
 #include <afd/analysis.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -84,46 +87,85 @@ namespace afd
           inside = !inside;
       return inside;
     }
-  } // namespace
 
-  std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages)
-  {
-    const std::size_t n_tri = mesh.n_triangles(), n_quad = mesh.n_quads(), n_cell = n_tri + n_quad;
-    // Cells: the triangles, then the quads. corner(c, k) is corner k of cell c, and
-    // across[slot(c) + k] the cell across its edge (corner k, corner k+1).
-    auto n_corners = [&](std::size_t c) { return c < n_tri ? 3 : 4; };
-    auto slot      = [&](std::size_t c) { return c < n_tri ? 3 * c : 3 * n_tri + 4 * (c - n_tri); };
-    auto corner    = [&](std::size_t c, int k) {
-      return c < n_tri ? mesh.triangles[3 * c + k] : mesh.quads[4 * (c - n_tri) + k];
-    };
-    std::vector<Index> across(3 * n_tri + 4 * n_quad, invalid_index);
-    if (n_quad == 0 && mesh.neighbors.size() == 3 * n_tri)
-      across.assign(mesh.neighbors.begin(), mesh.neighbors.end());
-    else
+    /// The cells of a mesh, the triangles then the quads, and their adjacency:
+    /// across[slot(c) + k] is the cell across the edge (corner k, corner k + 1) of c.
+    struct Cells
+    {
+      const Mesh        &mesh;
+      std::size_t        n_tri, n_quad;
+      std::vector<Index> across;
+
+      explicit Cells(const Mesh &m)
+        : mesh(m)
+        , n_tri(m.n_triangles())
+        , n_quad(m.n_quads())
+        , across(3 * n_tri + 4 * n_quad, invalid_index)
       {
+        if (n_quad == 0 && m.neighbors.size() == 3 * n_tri)
+          {
+            across.assign(m.neighbors.begin(), m.neighbors.end());
+            return;
+          }
         std::unordered_map<std::uint64_t, std::size_t> open; // edge → the slot that has it
         open.reserve(across.size());
-        for (std::size_t c = 0; c < n_cell; ++c)
+        for (std::size_t c = 0; c < size(); ++c)
           for (int k = 0; k < n_corners(c); ++k)
             {
               const std::size_t i        = slot(c) + k;
-              const auto [it, inserted] = open.emplace(edge_key(corner(c, k), corner(c, (k + 1) % n_corners(c))), i);
+              const auto [it, inserted] = open.emplace(edge(c, k), i);
               if (inserted)
                 continue;
               const std::size_t j = it->second;
-              const std::size_t d = j < 3 * n_tri ? j / 3 : n_tri + (j - 3 * n_tri) / 4;
-              across[i]           = static_cast<Index>(d);
+              across[i]           = static_cast<Index>(j < 3 * n_tri ? j / 3 : n_tri + (j - 3 * n_tri) / 4);
               across[j]           = static_cast<Index>(c);
               open.erase(it);
             }
       }
-    auto centroid = [&](std::size_t c) {
-      Point sum{0, 0};
-      for (int k = 0; k < n_corners(c); ++k)
-        sum = sum + mesh.points[corner(c, k)];
-      return (1.0 / n_corners(c)) * sum; // strictly inside: the cells are convex
+      std::size_t size() const { return n_tri + n_quad; }
+      int         n_corners(std::size_t c) const { return c < n_tri ? 3 : 4; }
+      std::size_t slot(std::size_t c) const { return c < n_tri ? 3 * c : 3 * n_tri + 4 * (c - n_tri); }
+      VertexId    corner(std::size_t c, int k) const
+      {
+        return c < n_tri ? mesh.triangles[3 * c + k] : mesh.quads[4 * (c - n_tri) + k];
+      }
+      Point         point(std::size_t c, int k) const { return mesh.points[corner(c, k)]; }
+      std::uint64_t edge(std::size_t c, int k) const { return edge_key(corner(c, k), corner(c, (k + 1) % n_corners(c))); }
+      /// The vertex average: strictly inside, the cells being convex.
+      Point centroid(std::size_t c) const
+      {
+        Point sum{0, 0};
+        for (int k = 0; k < n_corners(c); ++k)
+          sum = sum + point(c, k);
+        return (1.0 / n_corners(c)) * sum;
+      }
+      /// A point well inside cell c and its distance to the cell's edges: the incentre
+      /// and inradius of a triangle; the vertex average of a quad and its distance to
+      /// the nearest edge line.
+      std::pair<Point, double> inner_point(std::size_t c) const
+      {
+        if (c < n_tri)
+          {
+            const Point  a = point(c, 0), b = point(c, 1), d = point(c, 2);
+            const double la = norm(b - d), lb = norm(d - a), lc = norm(a - b), perimeter = la + lb + lc;
+            return {(1.0 / perimeter) * (la * a + lb * b + lc * d), std::abs(cross(b - a, d - a)) / perimeter};
+          }
+        const Point x = centroid(c);
+        double      r = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 4; ++k)
+          {
+            const Point p = point(c, k), q = point(c, (k + 1) % 4);
+            r             = std::min(r, std::abs(cross(q - p, x - p)) / norm(q - p));
+          }
+        return {x, r};
+      }
     };
+  } // namespace
 
+  std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages)
+  {
+    const Cells       cells(mesh);
+    const std::size_t n_tri = cells.n_tri, n_cell = cells.size();
     std::vector<StageSet> out;
     std::vector<Index>    comp(n_cell);
     std::vector<Index>    stack;
@@ -150,19 +192,19 @@ namespace afd
             if (comp[seed] != invalid_index)
               continue;
             const Index c = static_cast<Index>(comp_inside.size());
-            comp_inside.push_back(inside_cycles(cycles, centroid(seed)));
+            comp_inside.push_back(inside_cycles(cycles, cells.centroid(seed)));
             comp[seed] = c;
             stack.assign(1, static_cast<Index>(seed));
             while (!stack.empty())
               {
                 const std::size_t t = stack.back();
                 stack.pop_back();
-                for (int k = 0; k < n_corners(t); ++k)
+                for (int k = 0; k < cells.n_corners(t); ++k)
                   {
-                    const Index u = across[slot(t) + k];
+                    const Index u = cells.across[cells.slot(t) + k];
                     if (u == invalid_index || comp[u] != invalid_index)
                       continue;
-                    if (cut.count(edge_key(corner(t, k), corner(t, (k + 1) % n_corners(t)))))
+                    if (cut.count(cells.edge(t, k)))
                       continue;
                     comp[u] = c;
                     stack.push_back(u);
@@ -173,8 +215,8 @@ namespace afd
           {
             if (!comp_inside[comp[c]])
               continue;
-            for (int k = 0; k < n_corners(c); ++k)
-              set.nodes.push_back(corner(c, k));
+            for (int k = 0; k < cells.n_corners(c); ++k)
+              set.nodes.push_back(cells.corner(c, k));
             if (c < n_tri)
               {
                 set.elements.push_back(static_cast<TriangleId>(c));
@@ -199,63 +241,58 @@ namespace afd
   }
 
 
-  std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected)
+  std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected,
+                                         const std::vector<bool> &selected_quads)
   {
-    const std::size_t n_tri = mesh.n_triangles();
-    if (selected.size() != n_tri)
-      throw std::invalid_argument("points_inside_parts: " + std::to_string(selected.size()) +
-                                  " flags for a mesh of " + std::to_string(n_tri) + " triangles");
+    const Cells cells(mesh);
+    if (selected.size() != cells.n_tri || (!selected_quads.empty() && selected_quads.size() != cells.n_quad))
+      throw std::invalid_argument("points_inside_parts: " + std::to_string(selected.size()) + " triangle and " +
+                                  std::to_string(selected_quads.size()) + " quad flags for a mesh of " +
+                                  std::to_string(cells.n_tri) + " triangles and " + std::to_string(cells.n_quad) +
+                                  " quads");
+    auto is_selected = [&](std::size_t c) {
+      return c < cells.n_tri ? bool(selected[c]) : !selected_quads.empty() && selected_quads[c - cells.n_tri];
+    };
     std::unordered_set<std::uint64_t> cut;
     for (const BoundaryEdge &e : mesh.boundary_edges)
       cut.insert(edge_key(e.a, e.b));
-    Mesh with_neighbours;
-    const Mesh *m = &mesh;
-    if (mesh.neighbors.size() != 3 * n_tri)
-      {
-        with_neighbours = mesh;
-        compute_neighbors(with_neighbours);
-        m = &with_neighbours;
-      }
-    std::vector<std::uint8_t> seen(n_tri, 0);
-    std::vector<TriangleId>   stack;
+    auto name = [&](std::size_t c) {
+      return c < cells.n_tri ? "triangle " + std::to_string(c) : "quad " + std::to_string(c - cells.n_tri);
+    };
+    std::vector<std::uint8_t> seen(cells.size(), 0);
+    std::vector<std::size_t>  stack;
     std::vector<Point>        out;
-    for (TriangleId seed = 0; seed < n_tri; ++seed)
+    for (std::size_t seed = 0; seed < cells.size(); ++seed)
       {
-        if (!selected[seed] || seen[seed])
+        if (!is_selected(seed) || seen[seed])
           continue;
         seen[seed] = 1;
         stack.assign(1, seed);
-        double best_r = -1.0;
-        Point  best;
+        std::pair<Point, double> best{Point{0, 0}, -1.0};
         while (!stack.empty())
           {
-            const TriangleId t = stack.back();
+            const std::size_t c = stack.back();
             stack.pop_back();
-            const Point  a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
-            const double la = norm(b - c), lb = norm(c - a), lc = norm(a - b), perimeter = la + lb + lc;
-            const double r  = 2.0 * std::abs(mesh.triangle_area(t)) / perimeter;
-            if (r > best_r)
+            if (const auto inner = cells.inner_point(c); inner.second > best.second)
+              best = inner;
+            for (int k = 0; k < cells.n_corners(c); ++k)
               {
-                best_r = r;
-                best   = (1.0 / perimeter) * (la * a + lb * b + lc * c);
-              }
-            for (int k = 0; k < 3; ++k)
-              {
-                if (cut.count(edge_key(mesh.triangles[3 * t + k], mesh.triangles[3 * t + (k + 1) % 3])))
+                if (cut.count(cells.edge(c, k)))
                   continue;
-                const TriangleId u = m->neighbors[3 * t + k];
+                const Index u = cells.across[cells.slot(c) + k];
                 if (u == invalid_index || seen[u])
                   continue;
-                if (!selected[u])
-                  throw std::invalid_argument(
-                    "points_inside_parts: selected triangle " + std::to_string(t) + " and unselected triangle " +
-                    std::to_string(u) + " share an edge on no segment: the selection is not made of whole parts");
+                if (!is_selected(u))
+                  throw std::invalid_argument("points_inside_parts: selected " + name(c) + " and unselected " +
+                                              name(u) +
+                                              " share an edge on no segment: the selection is not made of whole parts");
                 seen[u] = 1;
                 stack.push_back(u);
               }
           }
-        out.push_back(best);
+        out.push_back(best.first);
       }
     return out;
   }
+
 } // namespace afd

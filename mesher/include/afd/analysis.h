@@ -147,17 +147,20 @@ namespace afd
   std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages);
 
   /// One point strictly inside each part of the domain that the `selected` triangles
-  /// cover, a part being selected triangles connected across edges on no domain
-  /// segment (Mesh::boundary_edges): the incentre of the part's triangle with the
-  /// largest inscribed circle, so the point is at least that radius away from the
-  /// part's mesh edges. As hole seeds of the same domain (DomainBuilder::add_hole_seed)
+  /// (and `selected_quads`, empty = none) cover, a part being selected cells connected
+  /// across edges on no domain segment (Mesh::boundary_edges): the incentre of the
+  /// part's triangle with the largest inscribed circle (or a quad's vertex average,
+  /// when it is farther from the quad's edges), so the point is at least that radius
+  /// away from the part's mesh edges. As hole seeds of the same domain (DomainBuilder::add_hole_seed)
   /// they keep a new mesh out of those parts: what a remesh between stages gives the
   /// parts excavated for good, so that it does not mesh what is void. Parts come in the
   /// order of their lowest triangle.
-  /// @throws std::invalid_argument when `selected` is not one flag per triangle, or a
-  ///         selected triangle shares an edge on no segment with an unselected one
-  ///         (the selection is then not made of whole parts: a seed would remove more).
-  std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected);
+  /// @throws std::invalid_argument when the flags are not one per triangle (and per
+  ///         quad), or a selected cell shares an edge on no segment with an unselected
+  ///         one (the selection is then not made of whole parts: a seed would remove
+  ///         more).
+  std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected,
+                                         const std::vector<bool> &selected_quads = {});
 
   struct NodalFixity
   {
