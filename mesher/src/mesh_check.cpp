@@ -281,10 +281,12 @@ namespace afd
       };
       const bool tri = !mesh.element_order.empty() || !mesh.triangle_midside.empty();
       const bool quad = !mesh.quad_order.empty() || !mesh.quad_midside.empty();
-      if ((tri && !(sizes("element_order", mesh.element_order.size(), n_t) &
-                    sizes("triangle_midside", mesh.triangle_midside.size(), 3 * n_t))) ||
-          (quad && !(sizes("quad_order", mesh.quad_order.size(), n_q) &
-                     sizes("quad_midside", mesh.quad_midside.size(), 4 * n_q))))
+      // Both sizes of a kind are checked (and reported) before giving up.
+      const bool tri_ok  = !tri || (int(sizes("element_order", mesh.element_order.size(), n_t)) &
+                                   int(sizes("triangle_midside", mesh.triangle_midside.size(), 3 * n_t)));
+      const bool quad_ok = !quad || (int(sizes("quad_order", mesh.quad_order.size(), n_q)) &
+                                     int(sizes("quad_midside", mesh.quad_midside.size(), 4 * n_q)));
+      if (!tri_ok || !quad_ok)
         return problems;
 
       std::vector<std::uint8_t> corner(n_v, 0);
