@@ -501,18 +501,18 @@ namespace
     density.bounds    = in.domain.bounding_box();
     // The parts excavated for good become holes of the new mesh: those the old mesh
     // left out already and those it still has.
-    const std::vector<bool>  gone  = void_for_good(g, done);
-    const std::vector<afd::Point> seeds = afd::points_inside_parts(g.mesh, gone);
-    r.n_void_triangles_old          = std::size_t(std::count(gone.begin(), gone.end(), true));
-    r.n_void_parts                  = g.hole_seeds.size() + seeds.size();
-    afd::Domain holed               = mesher.domain();
-    holed.hole_seeds.insert(holed.hole_seeds.end(), g.hole_seeds.begin(), g.hole_seeds.end());
+    const std::vector<bool> gone  = void_for_good(g, done);
+    std::vector<afd::Point> seeds = g.hole_seeds;
+    for (const afd::Point &p : afd::points_inside_parts(g.mesh, gone))
+      seeds.push_back(p);
+    r.n_void_triangles_old = std::size_t(std::count(gone.begin(), gone.end(), true));
+    r.n_void_parts         = seeds.size();
+    afd::Domain holed      = mesher.domain();
     holed.hole_seeds.insert(holed.hole_seeds.end(), seeds.begin(), seeds.end());
     const afd::Mesher remesher(holed, mesher.options());
     Generation        next_g = make_generation(
       remesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, remesher, in);
-    next_g.hole_seeds = g.hole_seeds;
-    next_g.hole_seeds.insert(next_g.hole_seeds.end(), seeds.begin(), seeds.end());
+    next_g.hole_seeds = std::move(seeds);
     StageState next = model_after(next_g, done);
     r.area_old      = area(state.mesh, all_triangles(state.mesh));
     r.area_new      = area(next.mesh, all_triangles(next.mesh));
