@@ -9,10 +9,10 @@
 // re-smoothing included), mixed and all-quad, right after the run it is compared with:
 // on a shared machine the ratio of neighbouring runs is steadier than either time.
 
-#include <afd/geometry.h>
+#include <afd/domain/geometry.h>
 #include <afd/mesher.h>
-#include <afd/quads.h>
-#include <afd/size_field.h>
+#include <afd/quads/quads.h>
+#include <afd/sizing/size_field.h>
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -41,17 +41,17 @@ namespace
     b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, afd::LoopKind::region, 1);
     const afd::Mesher mesher(b.build());
     // Area per equilateral triangle of edge h: √3/4 h².
-    const double           h = std::sqrt(1.0 / (0.4330127018922193 * target));
-    afd::UniformSizeField  size(h);
-    std::vector<double>    total, bnd, btri, front, tri, smooth, qual;
+    const double          h = std::sqrt(1.0 / (0.4330127018922193 * target));
+    afd::UniformSizeField size(h);
+    std::vector<double>   total, bnd, btri, front, tri, smooth, qual;
     // Conversion times (mixed, all-quad) and their ratios to the CDT stage and to the
     // whole triangle pipeline of the same repetition.
-    std::vector<double>    conv[2], per_cdt[2], per_total[2];
-    std::vector<double>    matching[2], assembly[2], resmoothing[2]; // the conversion's stages
-    std::size_t            n_quads[2] = {0, 0};
-    std::size_t            n_tri = 0;
-    double                 mean_ft = 0, min_angle = 0;
-    rusage                 usage{};
+    std::vector<double> conv[2], per_cdt[2], per_total[2];
+    std::vector<double> matching[2], assembly[2], resmoothing[2]; // the conversion's stages
+    std::size_t         n_quads[2] = {0, 0};
+    std::size_t         n_tri      = 0;
+    double              mean_ft = 0, min_angle = 0;
+    rusage              usage{};
     for (int r = 0; r < repeat; ++r)
       {
         const afd::MeshResult res = mesher.generate(size);
@@ -72,14 +72,14 @@ namespace
           {
             afd::Mesh        m = res.mesh;
             afd::QuadOptions o;
-            o.kind            = k == 0 ? afd::ElementKind::mixed : afd::ElementKind::quads;
-            const auto start  = std::chrono::steady_clock::now();
-            const afd::QuadReport qr = afd::convert_to_quads(m, o);
+            o.kind                      = k == 0 ? afd::ElementKind::mixed : afd::ElementKind::quads;
+            const auto            start = std::chrono::steady_clock::now();
+            const afd::QuadReport qr    = afd::convert_to_quads(m, o);
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             matching[k].push_back(qr.seconds_matching);
             assembly[k].push_back(qr.seconds_assembly);
             resmoothing[k].push_back(qr.seconds_smoothing);
-            n_quads[k]     = m.n_quads();
+            n_quads[k] = m.n_quads();
             conv[k].push_back(s);
             per_cdt[k].push_back(s / res.times.triangulation);
             per_total[k].push_back(s / res.times.total);
@@ -89,13 +89,14 @@ namespace
     const double t          = median(total);
     std::printf("%9zu %8.4f %9.0f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %9.3f %8.1f %7.4f %6.1f\n", n_tri, t,
                 static_cast<double>(n_tri) / t, median(bnd), median(btri), median(front), median(tri),
-                median(smooth), median(qual), t / (static_cast<double>(n_tri) * std::log(static_cast<double>(n_tri))) * 1e9,
+                median(smooth), median(qual),
+                t / (static_cast<double>(n_tri) * std::log(static_cast<double>(n_tri))) * 1e9,
                 peak_bytes / static_cast<double>(n_tri), mean_ft, min_angle);
     for (int k = 0; k < 2; ++k)
       std::printf("#   %s: %zu quads in %.4f s = %.2f x cdt, %.3f x total (medians of the per-run ratios); "
                   "matching %.4f, assembly %.4f, re-smoothing %.4f s\n",
-                  k == 0 ? "mixed   " : "all-quad", n_quads[k], median(conv[k]), median(per_cdt[k]), median(per_total[k]),
-                  median(matching[k]), median(assembly[k]), median(resmoothing[k]));
+                  k == 0 ? "mixed   " : "all-quad", n_quads[k], median(conv[k]), median(per_cdt[k]),
+                  median(per_total[k]), median(matching[k]), median(assembly[k]), median(resmoothing[k]));
     std::fflush(stdout);
   }
 } // namespace
@@ -115,8 +116,8 @@ int main(int argc, char **argv)
   if (sizes.empty())
     sizes = {1e4, 3e4, 1e5, 3e5, 1e6};
   std::printf("# unit square, uniform h; medians of %d runs; seconds per stage\n", repeat);
-  std::printf("%9s %8s %9s %8s %8s %8s %8s %8s %8s %9s %8s %7s %6s\n", "triangles", "total", "tri/s", "bnodes",
-              "btri", "front", "cdt", "smooth", "quality", "ns/nlogn", "B/tri", "meanFT", "minAng");
+  std::printf("%9s %8s %9s %8s %8s %8s %8s %8s %8s %9s %8s %7s %6s\n", "triangles", "total", "tri/s",
+              "bnodes", "btri", "front", "cdt", "smooth", "quality", "ns/nlogn", "B/tri", "meanFT", "minAng");
   std::fflush(stdout); // or each child flushes the header again with its own lines
   for (double n : sizes)
     {

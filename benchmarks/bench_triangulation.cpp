@@ -6,8 +6,9 @@
 // 2. The pipeline's pattern: 4,000 boundary nodes on a circle inserted and constrained,
 //    components labelled, then 250,000 interior points inserted as a second batch.
 // 3. PointLocator on the resulting mesh: coherent (row by row) and random queries.
-#include <afd/point_locator.h>
-#include <afd/triangulation.h>
+#include <afd/core/point_locator.h>
+#include <afd/core/timer.h>
+#include <afd/pipeline/triangulation.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,13 +22,6 @@ using namespace afd;
 
 namespace
 {
-  using Clock = std::chrono::steady_clock;
-
-  double seconds_since(Clock::time_point t0)
-  {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-  }
-
   double median(std::vector<double> v)
   {
     std::sort(v.begin(), v.end());
@@ -58,8 +52,8 @@ namespace
     std::printf("%10s %6s %12s %14s\n", "points", "runs", "seconds", "points/s");
     for (std::size_t n = 10'000; n <= max_points; n *= 10)
       {
-        const auto points = random_points(n, 1);
-        const int  runs   = n >= 1'000'000 ? 5 : 9;
+        const auto          points = random_points(n, 1);
+        const int           runs   = n >= 1'000'000 ? 5 : 9;
         std::vector<double> times;
         for (int r = 0; r < runs; ++r)
           {
@@ -75,7 +69,7 @@ namespace
 
   Mesh bench_constrained()
   {
-    const std::size_t n_boundary = 4000, n_interior = 250'000;
+    const std::size_t  n_boundary = 4000, n_interior = 250'000;
     std::vector<Point> boundary(n_boundary);
     for (std::size_t i = 0; i < n_boundary; ++i)
       {

@@ -2,40 +2,42 @@ find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# Sources in the order of the paper's Figure 1, then the support files.
+# Sources by room (the README's Layout section), the pipeline's stages in the order
+# mesher.cpp runs them.
 add_library(afd_mesher
-  src/geometry.cpp
-  src/validate.cpp
-  src/size_field.cpp
-  src/boundary_nodes.cpp
-  src/boundary_size.cpp
-  src/interior_front.cpp
-  src/predicates.cpp
-  src/triangulation.cpp
-  src/smoothing.cpp
-  src/quality.cpp
-  src/quads.cpp
+  src/core/errors.cpp
+  src/core/mesh.cpp
+  src/core/predicates.cpp
+  src/core/point_locator.cpp
+  src/domain/geometry.cpp
+  src/domain/validate.cpp
+  src/sizing/size_field.cpp
+  src/sizing/boundary_size.cpp
+  src/pipeline/boundary_nodes.cpp
+  src/pipeline/triangulation.cpp
+  src/pipeline/interior_front.cpp
+  src/pipeline/smoothing.cpp
+  src/pipeline/quality.cpp
+  src/quads/quads.cpp
   src/mesher.cpp
-  src/mesh.cpp
-  src/mesh_check.cpp
-  src/point_locator.cpp
-  src/errors.cpp
-  src/io_poly.cpp
-  src/io_json.cpp
-  src/io_density.cpp
-  src/output_msh.cpp
-  src/output_vtu.cpp
-  src/output_svg.cpp
-  src/output_report.cpp
-  src/higher_order.cpp
-  src/stages.cpp
-  src/bc_interpolation.cpp
-  src/output_analysis.cpp
+  src/check/mesh_check.cpp
+  src/analysis/higher_order.cpp
+  src/analysis/stages.cpp
+  src/analysis/bc_interpolation.cpp
+  src/io/read_poly.cpp
+  src/io/read_json.cpp
+  src/io/read_density.cpp
+  src/io/write_msh.cpp
+  src/io/write_vtu.cpp
+  src/io/write_svg.cpp
+  src/io/write_report.cpp
+  src/io/write_analysis.cpp
 )
 add_library(afd::mesher ALIAS afd_mesher)
 target_include_directories(afd_mesher PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(afd_mesher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(afd_mesher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json)
 target_compile_features(afd_mesher PUBLIC cxx_std_17)
 set_target_properties(afd_mesher PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mesher)

@@ -1,19 +1,19 @@
 // The analysis model: boundary conditions, loads and stresses interpolated onto the
 // mesh, stage sets, and the analysis-model file.
-#include <afd/analysis.h>
-#include <afd/errors.h>
-#include <afd/io.h>
-#include <afd/mesh_check.h>
+#include <afd/analysis/analysis.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
-#include <afd/predicates.h>
 
 #include "support/test_util.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -65,7 +65,8 @@ namespace
 } // namespace
 
 class LoadsArePreserved : public ::testing::TestWithParam<int>
-{};
+{
+};
 
 TEST_P(LoadsArePreserved, SumOfNodalForcesEqualsTheIntegralOfTheLoad)
 {
@@ -92,8 +93,8 @@ INSTANTIATE_TEST_SUITE_P(Orders, LoadsArePreserved, ::testing::Values(1, 2));
 
 TEST(Fixities, EveryNodeOfTheMarkedSegmentsIsFixed)
 {
-  Meshed              m     = mesh_json(plate(2), 0.2);
-  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  Meshed              m      = mesh_json(plate(2), 0.2);
+  const AnalysisModel model  = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
   std::size_t         n_left = 0, n_bottom = 0;
   for (const NodalFixity &f : model.fixities)
     {
@@ -119,10 +120,10 @@ TEST(Fixities, EveryNodeOfTheMarkedSegmentsIsFixed)
 
 TEST(PointLoads, ALoadInsideAnEdgeIsSplitByTheShapeFunctions)
 {
-  Meshed m = mesh_json(plate(1), 0.25);
+  Meshed        m = mesh_json(plate(1), 0.25);
   AnalysisInput in;
   in.loads.push_back({0, Point{2.7, 2.0}, {}, {}, {0, -5}});
-  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, in);
+  const AnalysisModel model    = interpolate_analysis(m.result.mesh, m.domain, in);
   int                 n_loaded = 0;
   double              moment   = 0;
   for (VertexId v = 0; v < model.nodal_forces.size(); ++v)
@@ -152,7 +153,7 @@ TEST(Stages, AnOutlineOfTwoPointsIsRefused)
 
 TEST(Stages, StageSetsOfATunnel)
 {
-  const std::string text = R"({
+  const std::string   text  = R"({
     "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, 0], [4, 0], [2, 0], [-5, 0]],
                  "markers": [1, 2, 3, 3, 3, 2] } ],
     "stages": [
@@ -163,8 +164,8 @@ TEST(Stages, StageSetsOfATunnel)
   Meshed              m     = mesh_json(text, 0.2);
   const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
   ASSERT_EQ(model.stages.size(), 3u);
-  const Mesh &mesh = m.result.mesh;
-  const auto inside = test::in_small_tunnel_stage;
+  const Mesh &mesh   = m.result.mesh;
+  const auto  inside = test::in_small_tunnel_stage;
   for (int s = 0; s < 3; ++s)
     {
       std::vector<std::uint8_t> in(mesh.n_triangles(), 0);
@@ -192,14 +193,14 @@ TEST(Stages, StageSetsOfATunnel)
 
 TEST(Stages, AConstructStageNamesTheMaterialOfWhatItAdds)
 {
-  const std::string head = R"({
+  const std::string   head    = R"({
     "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, 0], [-5, 0]], "markers": [1, 2, 3, 2] } ],
     "materials": [ { "region": 1, "properties": { "E": 1e4 } }, { "region": 7, "name": "lining", "properties": { "E": 1e7 } } ],
     "stages": [ { "name": "heading", "points": [[-1, -4], [1, -4], [1, -2], [-1, -2]] },
                 { "name": "lining", )";
-  const std::string outline = R"("points": [[-1, -4], [1, -4], [1, -2], [-1, -2]] } ] })";
-  Meshed              m     = mesh_json(head + R"("action": "construct", "material": 7, )" + outline, 0.5);
-  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  const std::string   outline = R"("points": [[-1, -4], [1, -4], [1, -2], [-1, -2]] } ] })";
+  Meshed              m       = mesh_json(head + R"("action": "construct", "material": 7, )" + outline, 0.5);
+  const AnalysisModel model   = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
   ASSERT_EQ(model.stages.size(), 2u);
   EXPECT_FALSE(model.stages[0].material);
   ASSERT_TRUE(model.stages[1].material);
@@ -228,9 +229,9 @@ TEST(Stages, AConstructStageNamesTheMaterialOfWhatItAdds)
 TEST(InitialStress, GeostaticThroughLayers)
 {
   InitialStressSpec s;
-  s.kind    = InitialStressSpec::Kind::geostatic;
-  s.surface = 20;
-  s.layers  = {{20, 18, 0.5}, {12, 20, 0.6}, {5, 22, 0.8}};
+  s.kind       = InitialStressSpec::Kind::geostatic;
+  s.surface    = 20;
+  s.layers     = {{20, 18, 0.5}, {12, 20, 0.6}, {5, 22, 0.8}};
   const auto a = s.at({0, 15});
   EXPECT_DOUBLE_EQ(a[1], -18 * 5.0);
   EXPECT_DOUBLE_EQ(a[0], 0.5 * a[1]);
@@ -254,16 +255,16 @@ TEST(AnalysisOutput, QuadsGetInitialStressesAtTheirGaussPoints)
         MeshOptions options;
         options.quads.kind = kind;
         const Mesher mesher(m.input.domain, options);
-        m.domain = mesher.domain();
-        m.result = mesher.generate(UniformSizeField(0.2));
+        m.domain   = mesher.domain();
+        m.result   = mesher.generate(UniformSizeField(0.2));
         Mesh &mesh = m.result.mesh;
         make_higher_order(mesh, m.domain, m.input.analysis);
         test::expect_valid(mesh, m.domain);
-        InitialStressSpec &spec = m.input.analysis.initial_stress;
-        spec.kind               = InitialStressSpec::Kind::points;
-        spec.points             = {{0, 0, -1, -2, 0}, {4, 2, -3, -4, 0.5}, {1, 2, -2, -1, -0.5}};
+        InitialStressSpec &spec   = m.input.analysis.initial_stress;
+        spec.kind                 = InitialStressSpec::Kind::points;
+        spec.points               = {{0, 0, -1, -2, 0}, {4, 2, -3, -4, 0.5}, {1, 2, -2, -1, -0.5}};
         const AnalysisModel model = interpolate_analysis(mesh, m.domain, m.input.analysis);
-        const std::size_t n_t = mesh.n_triangles(), n_q = mesh.n_quads();
+        const std::size_t   n_t = mesh.n_triangles(), n_q = mesh.n_quads();
         ASSERT_GT(n_q, 50u);
         ASSERT_EQ(model.element_stress.size(), n_t + n_q);
         ASSERT_EQ(model.gauss_points.size(), n_t + n_q);
@@ -285,10 +286,11 @@ TEST(AnalysisOutput, QuadsGetInitialStressesAtTheirGaussPoints)
               }
             bool straight = order == 2;
             for (int k = 0; k < 4 && straight; ++k)
-              straight = distance(mesh.points[mesh.quad_midside[4 * q + k]], 0.5 * (c[k] + c[(k + 1) % 4])) < 1e-14;
+              straight =
+                  distance(mesh.points[mesh.quad_midside[4 * q + k]], 0.5 * (c[k] + c[(k + 1) % 4])) < 1e-14;
             auto bilinear = [&](double xi, double eta) {
-              return 0.25 * ((1 - xi) * (1 - eta) * c[0] + (1 + xi) * (1 - eta) * c[1] + (1 + xi) * (1 + eta) * c[2] +
-                             (1 - xi) * (1 + eta) * c[3]);
+              return 0.25 * ((1 - xi) * (1 - eta) * c[0] + (1 + xi) * (1 - eta) * c[1] +
+                             (1 + xi) * (1 + eta) * c[2] + (1 - xi) * (1 + eta) * c[3]);
             };
             if (order == 1)
               {
@@ -325,11 +327,11 @@ TEST(AnalysisOutput, QuadsGetInitialStressesAtTheirGaussPoints)
 
 TEST(AnalysisOutput, TheFileHoldsWhatASolverNeeds)
 {
-  Meshed              m     = mesh_json(plate(2), 0.3);
+  Meshed m                               = mesh_json(plate(2), 0.3);
   m.input.analysis.initial_stress.kind   = InitialStressSpec::Kind::points;
   m.input.analysis.initial_stress.points = {{0, 0, -1, -2, 0}, {4, 2, -3, -4, 0.5}};
-  const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
-  const std::string   path  = ::testing::TempDir() + "afd_analysis_test.json";
+  const AnalysisModel model              = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+  const std::string   path               = ::testing::TempDir() + "afd_analysis_test.json";
   write_analysis(m.result.mesh, m.domain, m.input.analysis, model, path);
   std::ifstream        in(path);
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -370,7 +372,7 @@ TEST(AnalysisOutput, TheFileHoldsWhatASolverNeeds)
 
 TEST(AnalysisInputErrors, UnknownMarkerIsReported)
 {
-  Meshed m = mesh_json(plate(1), 0.5);
+  Meshed        m = mesh_json(plate(1), 0.5);
   AnalysisInput in;
   in.fixities.push_back({42, std::nullopt, fix_x, {}});
   EXPECT_THROW(interpolate_analysis(m.result.mesh, m.domain, in), InputError);
@@ -388,9 +390,10 @@ namespace
     std::vector<Point> pts;
     for (std::size_t i = 0; i < stage.segments.size(); ++i)
       {
-        const Segment     &sg = d.segments[stage.segments[i]];
-        std::vector<Point> piece =
-          sg.curve == invalid_index ? std::vector<Point>{d.points[sg.a], d.points[sg.b]} : d.curves[sg.curve].polyline(tol);
+        const Segment     &sg    = d.segments[stage.segments[i]];
+        std::vector<Point> piece = sg.curve == invalid_index
+                                       ? std::vector<Point>{d.points[sg.a], d.points[sg.b]}
+                                       : d.curves[sg.curve].polyline(tol);
         if (i == 0)
           {
             const Segment &next = d.segments[stage.segments[1]];
@@ -448,7 +451,7 @@ TEST(Stages, TunnelExampleSetsAreExactlyTheElementsInsideEachOutline)
   std::vector<int> owner(mesh.n_triangles(), -1);
   for (int s = 0; s < 2; ++s)
     {
-      const Domain outline = true_outline(d, model.analysis.stages[s]);
+      const Domain              outline = true_outline(d, model.analysis.stages[s]);
       std::vector<std::uint8_t> in(mesh.n_triangles(), 0);
       double                    area = 0.0;
       for (TriangleId t : sets[s].elements)
@@ -479,12 +482,14 @@ TEST(Stages, TunnelExampleSetsAreExactlyTheElementsInsideEachOutline)
           const auto    &os = model.analysis.stages[s].segments;
           if (sg.curve == invalid_index || std::find(os.begin(), os.end(), e.segment) == os.end())
             continue;
-          cut += std::abs(curve_piece_bulge(d.curves[sg.curve], arc_length_on_segment(d, e.segment, mesh.points[e.a]),
+          cut += std::abs(curve_piece_bulge(d.curves[sg.curve],
+                                            arc_length_on_segment(d, e.segment, mesh.points[e.a]),
                                             arc_length_on_segment(d, e.segment, mesh.points[e.b])));
         }
       EXPECT_NEAR(area + cut, 4.5 * M_PI, 1e-9) << "stage " << s;
-      std::cout << "tunnel stage " << s << " \"" << sets[s].name << "\": " << sets[s].elements.size() << " elements, "
-                << n_interior << " interior nodes, area " << area << " (half disk " << 4.5 * M_PI << ")\n";
+      std::cout << "tunnel stage " << s << " \"" << sets[s].name << "\": " << sets[s].elements.size()
+                << " elements, " << n_interior << " interior nodes, area " << area << " (half disk "
+                << 4.5 * M_PI << ")\n";
     }
 }
 
@@ -497,10 +502,11 @@ TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
   const InputModel       &model = tunnel.model;
   const DensitySizeField &size  = tunnel.size;
   ASSERT_EQ(model.analysis.stages.size(), 2u);
-  const Domain               &d    = tunnel.mesher.domain();
-  const Mesh                 &mesh = tunnel.result.mesh;
-  const std::vector<StageSet> sets = compute_stage_sets(mesh, model.analysis.stages);
-  const Domain outline[2] = {true_outline(d, model.analysis.stages[0]), true_outline(d, model.analysis.stages[1])};
+  const Domain               &d          = tunnel.mesher.domain();
+  const Mesh                 &mesh       = tunnel.result.mesh;
+  const std::vector<StageSet> sets       = compute_stage_sets(mesh, model.analysis.stages);
+  const Domain                outline[2] = {true_outline(d, model.analysis.stages[0]),
+                                            true_outline(d, model.analysis.stages[1])};
   auto in_outline = [&](int s, Point p) { return locate_in_loop(outline[s], outline[s].loops[0], p); };
   auto total_area = [](const Mesh &m) {
     double a = 0.0;
@@ -528,7 +534,7 @@ TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
       for (std::size_t s = 0; s < n_stages; ++s)
         for (int o = 0; o < 2; ++o)
           EXPECT_EQ(in_outline(o, seeds[s]), std::size_t(o) == s ? LoopSide::inside : LoopSide::outside)
-            << "seed " << s << " against outline " << o;
+              << "seed " << s << " against outline " << o;
 
       Domain holed = model.domain;
       for (const Point &p : seeds)
@@ -537,10 +543,11 @@ TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
       const MeshResult again = remesher.generate(size);
       test::expect_valid(again.mesh, remesher.domain());
       const std::vector<StageSet> again_sets = compute_stage_sets(again.mesh, model.analysis.stages);
-      std::size_t                 n_inside = 0;
+      std::size_t                 n_inside   = 0;
       for (TriangleId t = 0; t < again.mesh.n_triangles(); ++t)
         {
-          const Point c = (1.0 / 3) * (again.mesh.vertex(t, 0) + again.mesh.vertex(t, 1) + again.mesh.vertex(t, 2));
+          const Point c =
+              (1.0 / 3) * (again.mesh.vertex(t, 0) + again.mesh.vertex(t, 1) + again.mesh.vertex(t, 2));
           for (std::size_t s = 0; s < n_stages; ++s)
             n_inside += in_outline(int(s), c) == LoopSide::inside;
         }
@@ -588,7 +595,7 @@ TEST(Stages, PointsInsideQuadPartsKeepAnAllQuadRemeshOutOfThem)
   const Domain outline = true_outline(mesher.domain(), model.analysis.stages[0]);
   EXPECT_EQ(locate_in_loop(outline, outline.loops[0], seeds[0]), LoopSide::inside);
 
-  Domain holed = model.domain;
+  Domain holed     = model.domain;
   holed.hole_seeds = seeds;
   const Mesher remesher(holed, model.mesh_options);
   const Mesh   again = remesher.generate(size).mesh;
@@ -646,26 +653,28 @@ TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
     const char *input, *flags;
     bool        quadratic;
   };
-  for (const Case &c : {Case{"examples/analysis_plate/input.json", "", true},          // material order 2
+  for (const Case &c : {Case{"examples/analysis_plate/input.json", "", true},           // material order 2
                         Case{"examples/analysis_tunnel/input.json", "--order 2", true}, // materials say 1
                         Case{"examples/analysis_plate/input.json", "--order 1", false}})
     {
       // The process id keeps concurrent runs of the suite apart.
       const std::string base = dir + "/afd_order_" + std::to_string(::getpid());
-      const std::string cmd  = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR + "/" + c.input + " " + c.flags +
-                              " --quiet --check -o " + base + ".msh -o " + base + ".vtu --analysis " + base + ".json";
+      const std::string cmd  = std::string(AFD_CLI_PATH) + " " + AFD_SOURCE_DIR + "/" + c.input + " " +
+                              c.flags + " --quiet --check -o " + base + ".msh -o " + base +
+                              ".vtu --analysis " + base + ".json";
       ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
       const auto           types = msh_element_types(base + ".msh");
       std::ifstream        in(base + ".json");
-      const nlohmann::json j = nlohmann::json::parse(in);
-      const std::size_t    n = j["elements"].size();
+      const nlohmann::json j      = nlohmann::json::parse(in);
+      const std::size_t    n      = j["elements"].size();
       std::size_t          n_tri6 = 0;
       for (const auto &e : j["elements"])
         n_tri6 += e["type"] == "tri6";
-      const std::string vtu   = slurp(base + ".vtu");
-      const std::size_t from  = vtu.find("Name=\"types\"");
-      std::istringstream cells(vtu.substr(vtu.find('>', from) + 1, vtu.find("</DataArray>", from) - vtu.find('>', from) - 1));
-      std::size_t        n22 = 0;
+      const std::string  vtu  = slurp(base + ".vtu");
+      const std::size_t  from = vtu.find("Name=\"types\"");
+      std::istringstream cells(
+          vtu.substr(vtu.find('>', from) + 1, vtu.find("</DataArray>", from) - vtu.find('>', from) - 1));
+      std::size_t n22 = 0;
       for (int type; cells >> type;)
         n22 += type == 22;
       if (c.quadratic)
@@ -676,7 +685,8 @@ TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
           EXPECT_EQ(types.count(1), 0u) << cmd; // boundary lines are 3-node lines
           EXPECT_GT(types.at(8), 0u) << cmd;
           EXPECT_EQ(n22, n) << cmd;
-          EXPECT_EQ(j["nodes"].size(), static_cast<std::size_t>(std::stoul(vtu.substr(vtu.find("NumberOfPoints=\"") + 16))));
+          EXPECT_EQ(j["nodes"].size(),
+                    static_cast<std::size_t>(std::stoul(vtu.substr(vtu.find("NumberOfPoints=\"") + 16))));
         }
       else
         {

@@ -1,6 +1,6 @@
 // Tests of the boundary node placement (§3.2, eqs. (3)–(4)).
-#include <afd/boundary_nodes.h>
-#include <afd/errors.h>
+#include <afd/core/errors.h>
+#include <afd/pipeline/boundary_nodes.h>
 
 #include <gtest/gtest.h>
 
@@ -17,11 +17,12 @@ namespace
   {
   public:
     LinearField(double c0, double c1, double lo, double hi)
-      : c0_(c0)
-      , c1_(c1)
-      , lo_(lo)
-      , hi_(hi)
-    {}
+        : c0_(c0)
+        , c1_(c1)
+        , lo_(lo)
+        , hi_(hi)
+    {
+    }
     double h(Point p) const override { return c0_ + c1_ * p.x; }
     double h_min() const override { return lo_; }
     double h_max() const override { return hi_; }
@@ -50,7 +51,7 @@ namespace
   void expect_chains(const Domain &d, const BoundaryNodes &nodes)
   {
     std::map<SegmentId, std::vector<BoundaryNodes::Piece>> by_segment;
-    SegmentId                                                last = 0;
+    SegmentId                                              last = 0;
     for (const auto &p : nodes.pieces)
       {
         EXPECT_GE(p.segment, last) << "pieces not in segment order";
@@ -89,7 +90,7 @@ namespace
 
 TEST(BoundaryNodes, UniformTenthGivesTenEqualPieces)
 {
-  const Domain        d = segment_domain({0, 0}, {1, 0});
+  const Domain        d     = segment_domain({0, 0}, {1, 0});
   const BoundaryNodes nodes = place_boundary_nodes(d, UniformSizeField(0.1));
   ASSERT_EQ(nodes.pieces.size(), 10u);
   ASSERT_EQ(nodes.points.size(), 11u);
@@ -116,7 +117,7 @@ TEST(BoundaryNodes, GradedFieldPiecesFollowH)
   // h grows from 0.01 to 1.01 along a segment of length 10, marched from either end.
   for (const bool reversed : {false, true})
     {
-      const Domain d = reversed ? segment_domain({10, 0}, {0, 0}) : segment_domain({0, 0}, {10, 0});
+      const Domain        d = reversed ? segment_domain({10, 0}, {0, 0}) : segment_domain({0, 0}, {10, 0});
       const LinearField   field(0.01, 0.1, 0.01, 1.01);
       const BoundaryNodes nodes = place_boundary_nodes(d, field);
       expect_chains(d, nodes);

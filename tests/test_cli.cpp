@@ -20,7 +20,7 @@ namespace
   CliRun afdmesh(const std::string &args)
   {
     const std::string cmd = std::string(AFD_CLI_PATH) + " " + args + " 2>&1";
-    CliRun               r;
+    CliRun            r;
     FILE             *pipe = popen(cmd.c_str(), "r");
     if (!pipe)
       return r;
@@ -60,15 +60,16 @@ TEST(Cli, HelpListsTheOptions)
 {
   const CliRun r = afdmesh("--help");
   EXPECT_EQ(r.code, 0);
-  for (const char *flag : {"--h", "--density", "--report", "--quiet", "--output", "--max-elements", "--check"})
+  for (const char *flag :
+       {"--h", "--density", "--report", "--quiet", "--output", "--max-elements", "--check"})
     EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
 }
 
 TEST(Cli, WritesEveryRequestedFormatAndTheReport)
 {
   const std::string dir = temp_dir();
-  const CliRun r = afdmesh(examples + "unit_square.json --h 0.1 -o " + dir + "/m.msh -o " + dir + "/m.vtu -o " + dir +
-                        "/m.svg --report " + dir + "/r.json --check");
+  const CliRun      r   = afdmesh(examples + "unit_square.json --h 0.1 -o " + dir + "/m.msh -o " + dir +
+                                  "/m.vtu -o " + dir + "/m.svg --report " + dir + "/r.json --check");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(read_file(dir + "/m.msh").find("$MeshFormat\n4.1"), std::string::npos);
   EXPECT_NE(read_file(dir + "/m.vtu").find("UnstructuredGrid"), std::string::npos);
@@ -83,7 +84,7 @@ TEST(Cli, WritesEveryRequestedFormatAndTheReport)
 TEST(Cli, QuietIsQuiet)
 {
   const std::string dir = temp_dir();
-  const CliRun         r   = afdmesh(examples + "unit_square.json --h 0.2 -q -o " + dir + "/q.msh");
+  const CliRun      r   = afdmesh(examples + "unit_square.json --h 0.2 -q -o " + dir + "/q.msh");
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(r.output.empty()) << r.output;
 }
@@ -137,7 +138,7 @@ TEST(Cli, JsonRepairKeyAndRepairFlag)
   const std::string dir = temp_dir();
   // A constraint ending on the interior of the bottom side (a T-junction).
   const std::string geometry =
-    R"("loops": [{"points": [[0,0],[4,0],[4,4],[0,4]]}], "constraints": [{"points": [[2,2],[2,0]]}], "h": 0.5)";
+      R"("loops": [{"points": [[0,0],[4,0],[4,4],[0,4]]}], "constraints": [{"points": [[2,2],[2,0]]}], "h": 0.5)";
   write_file(dir + "/t.json", "{" + geometry + "}");
   write_file(dir + "/t_repair.json", "{" + geometry + R"(, "options": {"repair": ["on-segment"]}})");
   CliRun r = afdmesh(dir + "/t.json -o " + dir + "/t.msh");
@@ -155,7 +156,8 @@ TEST(Cli, DensityFile)
 {
   const std::string dir = temp_dir();
   write_file(dir + "/d.txt", "# x y h\n0 0 0.05\n1 0 0.2\n1 1 0.2\n0 1 0.2\n");
-  const CliRun r = afdmesh(examples + "unit_square.json --density " + dir + "/d.txt --check -o " + dir + "/d.msh");
+  const CliRun r =
+      afdmesh(examples + "unit_square.json --density " + dir + "/d.txt --check -o " + dir + "/d.msh");
   EXPECT_EQ(r.code, 0) << r.output;
   // Every density point 1000 units away from the unit square: other units, refused.
   write_file(dir + "/far.txt", "1000 1000 0.1\n1001 1000 0.1\n");

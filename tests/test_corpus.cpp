@@ -1,9 +1,9 @@
 // The external corpus (shared/corpus, inputs nobody on this project wrote): every valid
 // input is meshed and passes the invariant checker; every invalid one is rejected with
 // an InputError whose message names the offending item. Nothing may crash or hang.
-#include <afd/errors.h>
+#include <afd/core/errors.h>
+#include <afd/domain/validate.h>
 #include <afd/mesher.h>
-#include <afd/validate.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -42,11 +42,13 @@ namespace afd
 
     /// Inputs that are invalid by construction (self-intersecting boundaries, crossing
     /// constraints): they must be rejected, not meshed.
-    const std::set<std::string> must_reject = {"crossing-edges.txt", "issue-148-crossing-edges.txt", "bad-hole.json"};
+    const std::set<std::string> must_reject = {"crossing-edges.txt", "issue-148-crossing-edges.txt",
+                                               "bad-hole.json"};
   } // namespace
 
   class Corpus : public ::testing::TestWithParam<CorpusCase>
-  {};
+  {
+  };
 
   TEST_P(Corpus, MeshedAndValidOrRejectedWithAClearMessage)
   {
@@ -67,8 +69,8 @@ namespace afd
         EXPECT_GT(r.mesh.n_triangles(), 0u);
         EXPECT_FALSE(must_reject.count(name)) << name << " is invalid but was meshed";
         char buf[160];
-        std::snprintf(buf, sizeof buf, "meshed: %zu triangles, min angle %.1f, mean f_T %.3f", r.mesh.n_triangles(),
-                      r.quality.min_angle_deg, r.quality.triangles.mean);
+        std::snprintf(buf, sizeof buf, "meshed: %zu triangles, min angle %.1f, mean f_T %.3f",
+                      r.mesh.n_triangles(), r.quality.min_angle_deg, r.quality.triangles.mean);
         outcome = buf;
       }
     catch (const InputError &e)
@@ -79,7 +81,7 @@ namespace afd
         const Location &l = e.location();
         EXPECT_TRUE(l.loop >= 0 || l.segment >= 0 || l.vertex >= 0 || l.line >= 0 || l.where.has_value() ||
                     !l.file.empty())
-          << name << ": the error does not say where: " << e.what();
+            << name << ": the error does not say where: " << e.what();
       }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("[corpus] %-8s %-55s %6.3fs %s\n", c.folder.c_str(), name.c_str(), seconds, outcome.c_str());
@@ -111,7 +113,7 @@ namespace afd
       }
     MeshOptions options;
     options.merge_duplicates = options.drop_zero_length = options.split_on_segment = options.merge_overlaps =
-      options.split_crossings = true;
+        options.split_crossings                                                    = true;
     const auto  t0 = std::chrono::steady_clock::now();
     std::string outcome;
     try
@@ -124,8 +126,9 @@ namespace afd
         EXPECT_GT(r.mesh.n_triangles(), 0u);
         char buf[160];
         std::snprintf(buf, sizeof buf, "meshed after %zu repairs (first: %s): %zu triangles, min angle %.1f",
-                      mesher.repairs().size(), mesher.repairs().empty() ? "-" : mesher.repairs()[0].what.c_str(),
-                      r.mesh.n_triangles(), r.quality.min_angle_deg);
+                      mesher.repairs().size(),
+                      mesher.repairs().empty() ? "-" : mesher.repairs()[0].what.c_str(), r.mesh.n_triangles(),
+                      r.quality.min_angle_deg);
         outcome = buf;
       }
     catch (const InputError &e)
@@ -134,16 +137,15 @@ namespace afd
         const Location &l = e.location();
         EXPECT_TRUE(l.loop >= 0 || l.segment >= 0 || l.vertex >= 0 || l.line >= 0 || l.where.has_value() ||
                     !l.file.empty())
-          << name << ": the error does not say where: " << e.what();
+            << name << ": the error does not say where: " << e.what();
       }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("[corpus-repair] %-8s %-48s %6.3fs %s\n", c.folder.c_str(), name.c_str(), seconds, outcome.c_str());
+    std::printf("[corpus-repair] %-8s %-48s %6.3fs %s\n", c.folder.c_str(), name.c_str(), seconds,
+                outcome.c_str());
     EXPECT_LT(seconds, 30.0) << name << " took too long";
   }
 
-  INSTANTIATE_TEST_SUITE_P(External,
-                           Corpus,
-                           ::testing::ValuesIn(all_cases()),
+  INSTANTIATE_TEST_SUITE_P(External, Corpus, ::testing::ValuesIn(all_cases()),
                            [](const ::testing::TestParamInfo<CorpusCase> &param_info) {
                              std::string n = param_info.param.folder + "_" + base_name(param_info.param.file);
                              for (char &ch : n)

@@ -1,12 +1,12 @@
 // Curved boundaries: arcs and Catmull–Rom splines in the domain, boundary nodes on the
 // true curve by arc length (eqs. (3)–(4)), inside tests on the boundary nodes' chords,
 // 6-node triangles with midside nodes on the curve.
-#include <afd/analysis.h>
-#include <afd/boundary_nodes.h>
-#include <afd/errors.h>
-#include <afd/io.h>
-#include <afd/mesh_check.h>
+#include <afd/analysis/analysis.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
+#include <afd/pipeline/boundary_nodes.h>
 
 #include "support/test_util.h"
 
@@ -28,8 +28,8 @@ namespace
 {
   MeshResult mesh_json(const std::string &text, double h, Domain *domain = nullptr)
   {
-    InputModel      model = read_json_string(text);
-    Mesher          mesher(model.domain);
+    InputModel       model = read_json_string(text);
+    Mesher           mesher(model.domain);
     UniformSizeField size(h);
     if (domain)
       *domain = mesher.domain();
@@ -42,7 +42,8 @@ namespace
       { "kind": "hole", "circle": { "centre": [0.25, 0.125], "radius": 0.75 }, "markers": 5 }
     ] })";
 
-  std::string disk(double r) {
+  std::string disk(double r)
+  {
     return R"({ "loops": [ { "region": 3, "circle": { "centre": [0, 0], "radius": )" + std::to_string(r) +
            R"(, "arcs": 5 } } ] })";
   }
@@ -121,7 +122,7 @@ TEST(CurvedDomain, MeshedAreaConvergesToTheCurvedAreaAtSecondOrder)
 {
   // Chords of length h cut h³/(12 R) per chord: the deficit is O(h²).
   const double R = 1.0, exact = M_PI * R * R;
-  Domain       d  = read_json_string(disk(R)).domain;
+  Domain       d = read_json_string(disk(R)).domain;
   EXPECT_NEAR(d.curved_area_from_loops(), exact, 1e-12);
   // Least-squares slope of log(error) against log(h) over four sizes.
   std::vector<double> lx, ly;
@@ -155,8 +156,8 @@ TEST(CurvedDomain, SplineBoundaryNodesAreOnTheSpline)
 {
   const std::string text = R"({ "loops": [ { "region": 1, "points": [[0, 0], [4, 0], [4, 2], [0, 2]],
       "curves": [null, null, { "type": "spline", "through": [[3, 2.6], [2, 1.6], [1, 2.4]] }, null] } ] })";
-  Domain     d;
-  MeshResult r = mesh_json(text, 0.15, &d);
+  Domain            d;
+  MeshResult        r = mesh_json(text, 0.15, &d);
   ASSERT_EQ(d.curves.size(), 1u);
   std::size_t n = 0;
   for (VertexId v = 0; v < r.mesh.n_vertices(); ++v)
@@ -178,8 +179,8 @@ TEST(CurvedDomain, CurvedInterfaceConforms)
   const std::string text = R"({ "loops": [
       { "region": 1, "points": [[-2, -2], [2, -2], [2, 2], [-2, 2]] },
       { "region": 2, "circle": { "centre": [0, 0], "radius": 1 }, "markers": 7 } ] })";
-  Domain     d;
-  MeshResult r = mesh_json(text, 0.15, &d);
+  Domain            d;
+  MeshResult        r = mesh_json(text, 0.15, &d);
   test::expect_valid(r.mesh, d);
   EXPECT_NEAR(r.mesh.total_area(), 16.0, 1e-9);
   // Every mesh edge on the circle has a triangle of each material on its two sides.
@@ -222,8 +223,8 @@ TEST(CurvedDomain, NodesOfASegmentBetweenTwoHolesAreDroppedAndTheCurvesKept)
                                     { "type": "arc", "centre": [0, 0] }, { "type": "arc", "centre": [0, 0] }] },
                        { "points": [[-1, 0], [1, 0]] } ],
       "seeds": { "holes": [[0, 0.5], [0, -0.5]] } })";
-  Domain     d;
-  MeshResult r = mesh_json(text, 0.1, &d);
+  Domain            d;
+  MeshResult        r = mesh_json(text, 0.1, &d);
   test::expect_valid(r.mesh, d);
   ASSERT_EQ(r.mesh.vertex_curve.size(), r.mesh.n_vertices());
   std::size_t n_on_circle = 0;
@@ -245,12 +246,13 @@ TEST(CurvedDomain, NodesOfASegmentBetweenTwoHolesAreDroppedAndTheCurvesKept)
   MeshResult half = mesh_json(std::string(text).replace(text.find("[0, -0.5]"), 9, "[0, 0.75]"), 0.1, &one);
   test::expect_valid(half.mesh, one);
   EXPECT_NEAR(half.mesh.total_area(), 16.0 - M_PI / 2, 0.01);
-  Mesh lost = half.mesh;
+  Mesh       lost        = half.mesh;
   const auto on_diameter = [&](const BoundaryEdge &e) {
     return std::abs(lost.points[e.a].y) < 1e-12 && std::abs(lost.points[e.b].y) < 1e-12;
   };
-  lost.boundary_edges.erase(std::remove_if(lost.boundary_edges.begin(), lost.boundary_edges.end(), on_diameter),
-                            lost.boundary_edges.end());
+  lost.boundary_edges.erase(
+      std::remove_if(lost.boundary_edges.begin(), lost.boundary_edges.end(), on_diameter),
+      lost.boundary_edges.end());
   EXPECT_FALSE(check_mesh(lost, one).empty());
 }
 
@@ -285,7 +287,8 @@ TEST(CurvedDomain, QuadraticTrianglesHaveTheirMidsideNodesOnTheCurve)
   EXPECT_GT(n_curved, 15u);
   // Euler: one midside node per edge, shared (E = V + T − 1 for a domain with 1 hole: V − E + T = 0).
   const std::size_t n_mid = r.mesh.n_vertices() - n_linear;
-  EXPECT_EQ(static_cast<long>(n_linear) - static_cast<long>(n_mid) + static_cast<long>(r.mesh.n_triangles()), 0);
+  EXPECT_EQ(static_cast<long>(n_linear) - static_cast<long>(n_mid) + static_cast<long>(r.mesh.n_triangles()),
+            0);
 }
 
 TEST(CurvedDomain, SharedSegmentWithADifferentCurveIsRefused)
@@ -323,7 +326,8 @@ namespace
 } // namespace
 
 class CurvedExamples : public ::testing::TestWithParam<const char *>
-{};
+{
+};
 
 // The curved example inputs pass the checker in their own element order and in the
 // other: nodes on the true curves, chains along them, area up to what the chords cut
@@ -333,7 +337,7 @@ TEST_P(CurvedExamples, PassTheCheckerAtBothOrders)
   InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/" + GetParam());
   ASSERT_FALSE(model.domain.curves.empty());
   const Mesher mesher(model.domain, model.mesh_options);
-  MeshResult   r = mesher.generate(*input_size(model));
+  MeshResult   r      = mesher.generate(*input_size(model));
   const Mesh   linear = r.mesh;
   test::expect_valid(linear, mesher.domain());
   for (int order : {1, 2})
@@ -356,7 +360,8 @@ TEST_P(CurvedExamples, PassTheCheckerAtBothOrders)
     }
 }
 INSTANTIATE_TEST_SUITE_P(Inputs, CurvedExamples,
-                         ::testing::Values("examples/analysis_tunnel/input.json", "examples/analysis_plate/input.json",
+                         ::testing::Values("examples/analysis_tunnel/input.json",
+                                           "examples/analysis_plate/input.json",
                                            "examples/analysis_fig18/input.json"));
 
 // `afdmesh --check` on curved inputs: it failed before the checker knew curves, and

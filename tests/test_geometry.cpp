@@ -1,6 +1,6 @@
 // Tests of DomainBuilder and the Domain's loop bookkeeping (geometry.cpp).
-#include <afd/errors.h>
-#include <afd/geometry.h>
+#include <afd/core/errors.h>
+#include <afd/domain/geometry.h>
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // Tests of the advancing front of points (interior_front.cpp, §3.3, eq. (5)).
-#include <afd/boundary_nodes.h>
-#include <afd/interior_front.h>
 #include <afd/mesher.h>
-#include <afd/triangulation.h>
+#include <afd/pipeline/boundary_nodes.h>
+#include <afd/pipeline/interior_front.h>
+#include <afd/pipeline/triangulation.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -73,8 +73,8 @@ namespace afd
   {
     const double           h = 0.1;
     const UniformSizeField size(h);
-    const Domain           d   = square_with_hole(true);
-    const Triangulation    cdt = boundary_triangulation(d, size, 3);
+    const Domain           d     = square_with_hole(true);
+    const Triangulation    cdt   = boundary_triangulation(d, size, 3);
     const auto             nodes = generate_interior_nodes(cdt, size, FrontOptions{});
     ASSERT_FALSE(nodes.empty());
     for (const Point &p : nodes)
@@ -112,9 +112,9 @@ namespace afd
   // equal-legs candidate (FrontOptions::equal_legs) keeps the rows to the centre.
   TEST(InteriorFront, RowsStayRegularFarFromTheBoundary)
   {
-    const Domain        square = test::rectangle_domain();
+    const Domain           square = test::rectangle_domain();
     const UniformSizeField size(0.005); // 100 layers from each side to the centre
-    MeshOptions         options;
+    MeshOptions            options;
     options.front.equal_legs = true;
     const MeshResult stable  = Mesher(square, options).generate(size);
     test::expect_valid(stable.mesh, square);

@@ -2,11 +2,11 @@
 // malformed case with its exception type and line, random bytes) and the .msh, .vtu,
 // .svg and report writers (read back and checked).
 
-#include <afd/analysis.h>
-#include <afd/errors.h>
-#include <afd/io.h>
+#include <afd/analysis/analysis.h>
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
-#include <afd/quality.h>
+#include <afd/pipeline/quality.h>
 
 #include "support/test_util.h"
 
@@ -90,7 +90,7 @@ namespace
             const std::size_t k  = what.find(at);
             EXPECT_TRUE(k != std::string::npos && k + at.size() < what.size() &&
                         (what[k + at.size()] == ':' || what[k + at.size()] == ','))
-              << "message '" << what << "' does not show line " << line;
+                << "message '" << what << "' does not show line " << line;
           }
         for (const std::string &frag : fragments)
           EXPECT_NE(what.find(frag), std::string::npos) << "message '" << what << "' lacks '" << frag << "'";
@@ -159,14 +159,14 @@ namespace
   {
     const std::string dir = temp_dir();
     const InputModel  m   = read_poly(write_file(dir + "/b.poly", "3 2 1 0\n"
-                                                                 "1 0 0 9.5\n"
-                                                                 "2 1 0 9.5\n"
-                                                                 "3 0 1 9.5\n"
-                                                                 "3 0\n"
-                                                                 "1 1 2\n"
-                                                                 "2 2 3\n"
-                                                                 "3 3 1\n"
-                                                                 "0\n"));
+                                                                     "1 0 0 9.5\n"
+                                                                     "2 1 0 9.5\n"
+                                                                     "3 0 1 9.5\n"
+                                                                     "3 0\n"
+                                                                     "1 1 2\n"
+                                                                     "2 2 3\n"
+                                                                     "3 3 1\n"
+                                                                     "0\n"));
     ASSERT_EQ(m.domain.points.size(), 3u);
     ASSERT_EQ(m.domain.segments.size(), 3u);
     // 1-based: segment "3 3 1" joins the third and the first vertex.
@@ -182,7 +182,7 @@ namespace
     const std::string dir = temp_dir();
     write_file(dir + "/c.node", "# nodes\n4 2 0 0\n1 0 0\n2 2 0\n3 2 2\n4 0 2\n");
     const InputModel m =
-      read_poly(write_file(dir + "/c.poly", "0 2 0 0\n4 1\n1 1 2 1\n2 2 3 1\n3 3 4 2\n4 4 1 2\n0\n"));
+        read_poly(write_file(dir + "/c.poly", "0 2 0 0\n4 1\n1 1 2 1\n2 2 3 1\n3 3 4 2\n4 4 1 2\n0\n"));
     ASSERT_EQ(m.domain.points.size(), 4u);
     EXPECT_EQ(m.domain.points[2].x, 2.0);
     EXPECT_EQ(m.domain.segments[3].marker, 2);
@@ -200,43 +200,48 @@ namespace
     const std::string square_vertices = "4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n";
 
     // Truncated: the header promises 5 vertices, 4 follow and then the segment header.
-    expect_error<ParseError>(poly("count", "5 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n"), 1, {"count.poly", "5 vertices"});
-    expect_error<ParseError>(poly("truncated", square_vertices + "4 0\n0 0 1\n1 1 2\n"),
-                             6, {"truncated.poly", "4 segments"});
-    expect_error<ParseError>(poly("noholes", square_vertices + "4 0\n0 0 1\n1 1 2\n2 2 3\n3 3 0\n"),
-                             10, {"noholes.poly", "hole header"});
+    expect_error<ParseError>(poly("count", "5 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n"), 1,
+                             {"count.poly", "5 vertices"});
+    expect_error<ParseError>(poly("truncated", square_vertices + "4 0\n0 0 1\n1 1 2\n"), 6,
+                             {"truncated.poly", "4 segments"});
+    expect_error<ParseError>(poly("noholes", square_vertices + "4 0\n0 0 1\n1 1 2\n2 2 3\n3 3 0\n"), 10,
+                             {"noholes.poly", "hole header"});
     expect_error<ParseError>(poly("badcount", "four 2 0 0\n"), 1, {"badcount.poly", "'four'"});
     expect_error<ParseError>(poly("negcount", "-4 2 0 0\n"), 1, {"negcount.poly", "negative"});
     expect_error<ParseError>(poly("dim", "4 3 0 0\n"), 1, {"dim.poly", "dimension"});
     expect_error<ParseError>(poly("markers", "4 2 0 2\n"), 1, {"markers.poly", "0 or 1"});
-    expect_error<ParseError>(poly("firstid", "4 2 0 0\n2 0 0\n3 1 0\n4 1 1\n5 0 1\n"), 2, {"firstid.poly", "0 or 1"});
-    expect_error<ParseError>(poly("gap", "4 2 0 0\n0 0 0\n1 1 0\n3 1 1\n4 0 1\n"), 4, {"gap.poly", "consecutive"});
-    expect_error<ParseError>(poly("notnum", "4 2 0 0\n0 0 0\n1 1 0\n2 1 y\n3 0 1\n"), 4, {"notnum.poly", "'y'"});
-    expect_error<ParseError>(poly("missing", "4 2 0 0\n0 0 0\n1 1\n2 1 1\n3 0 1\n"), 3, {"missing.poly", "y coordinate"});
+    expect_error<ParseError>(poly("firstid", "4 2 0 0\n2 0 0\n3 1 0\n4 1 1\n5 0 1\n"), 2,
+                             {"firstid.poly", "0 or 1"});
+    expect_error<ParseError>(poly("gap", "4 2 0 0\n0 0 0\n1 1 0\n3 1 1\n4 0 1\n"), 4,
+                             {"gap.poly", "consecutive"});
+    expect_error<ParseError>(poly("notnum", "4 2 0 0\n0 0 0\n1 1 0\n2 1 y\n3 0 1\n"), 4,
+                             {"notnum.poly", "'y'"});
+    expect_error<ParseError>(poly("missing", "4 2 0 0\n0 0 0\n1 1\n2 1 1\n3 0 1\n"), 3,
+                             {"missing.poly", "y coordinate"});
     expect_error<NonFiniteError>(poly("nan", "4 2 0 0\n0 0 0\n1 nan 0\n2 1 1\n3 0 1\n"), 3, {"nan.poly"});
     expect_error<NonFiniteError>(poly("inf", "4 2 0 0\n0 0 0\n1 1 -inf\n2 1 1\n3 0 1\n"), 3, {"inf.poly"});
     // Segment endpoint out of range: names the segment and its line.
-    expect_error<ParseError>(poly("range", square_vertices + "4 0\n0 0 1\n1 1 2\n2 2 4\n3 3 0\n0\n"),
-                             9, {"range.poly", "segment 2", "vertex 4", "0 to 3"});
-    expect_error<ParseError>(poly("selfseg", square_vertices + "2 0\n0 0 1\n1 2 2\n0\n"),
-                             8, {"selfseg.poly", "segment 1"});
+    expect_error<ParseError>(poly("range", square_vertices + "4 0\n0 0 1\n1 1 2\n2 2 4\n3 3 0\n0\n"), 9,
+                             {"range.poly", "segment 2", "vertex 4", "0 to 3"});
+    expect_error<ParseError>(poly("selfseg", square_vertices + "2 0\n0 0 1\n1 2 2\n0\n"), 8,
+                             {"selfseg.poly", "segment 1"});
     expect_error<ParseError>(poly("segmark", square_vertices + "4 3\n"), 6, {"segmark.poly", "0 or 1"});
-    expect_error<ParseError>(poly("hole", square_vertices + square_segments.substr(0, square_segments.size() - 2) +
-                                            "1\n0 0.5\n"),
-                             12, {"hole.poly", "y coordinate"});
-    expect_error<ParseError>(poly("region", square_vertices + square_segments + "1\n0 0.5 0.5\n"),
-                             13, {"region.poly", "regional attribute"});
-    expect_error<ParseError>(poly("trailing", square_vertices + square_segments + "0\nextra stuff\n"),
-                             13, {"trailing.poly", "unexpected"});
+    expect_error<ParseError>(
+        poly("hole", square_vertices + square_segments.substr(0, square_segments.size() - 2) + "1\n0 0.5\n"),
+        12, {"hole.poly", "y coordinate"});
+    expect_error<ParseError>(poly("region", square_vertices + square_segments + "1\n0 0.5 0.5\n"), 13,
+                             {"region.poly", "regional attribute"});
+    expect_error<ParseError>(poly("trailing", square_vertices + square_segments + "0\nextra stuff\n"), 13,
+                             {"trailing.poly", "unexpected"});
     expect_error<ParseError>(poly("empty", "# nothing\n"), -1, {"empty.poly"});
     expect_error<ParseError>(poly("nonode", "0 2 0 0\n"), -1, {"nonode.node", "cannot open"});
-    expect_error<ParseError>([&] { read_poly(dir + "/does-not-exist.poly"); }, -1, {"does-not-exist.poly", "cannot open"});
+    expect_error<ParseError>([&] { read_poly(dir + "/does-not-exist.poly"); }, -1,
+                             {"does-not-exist.poly", "cannot open"});
   }
 
   // Random bytes and mutations of a valid file: an afd::Error or a model, never a crash
   // or another exception type.
-  template <class Read>
-  void fuzz(const std::string &valid, const std::string &ext, Read read)
+  template <class Read> void fuzz(const std::string &valid, const std::string &ext, Read read)
   {
     const std::string dir = temp_dir();
     std::mt19937      rng(12345);
@@ -250,9 +255,14 @@ namespace
             const std::size_t at = rng() % text.size();
             switch (rng() % 3)
               {
-                case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
-                case 1: text.erase(at, 1 + rng() % 8); break;
-                default: text.insert(at, 1, alphabet[rng() % alphabet.size()]);
+              case 0:
+                text[at] = alphabet[rng() % alphabet.size()];
+                break;
+              case 1:
+                text.erase(at, 1 + rng() % 8);
+                break;
+              default:
+                text.insert(at, 1, alphabet[rng() % alphabet.size()]);
               }
           }
         if (round % 10 == 0)
@@ -267,7 +277,8 @@ namespace
             read(path);
           }
         catch (const afd::Error &)
-          {}
+          {
+          }
         catch (const std::exception &e)
           {
             ADD_FAILURE() << "round " << round << ": not an afd::Error: " << e.what();
@@ -360,10 +371,11 @@ namespace
     EXPECT_TRUE(m.density.empty());
     EXPECT_EQ(m.mesh_options.front.spacing, MeshOptions{}.front.spacing);
     for (const auto &[name, rule] : std::map<std::string, FillRule>{
-           {"loops", FillRule::loops}, {"even_odd", FillRule::even_odd}, {"exterior", FillRule::exterior}})
-      EXPECT_EQ(read_json_string(R"({"constraints": [{"points": [[0,0],[1,0]]}], "fill_rule": ")" + name + "\"}")
-                  .domain.fill_rule,
-                rule);
+             {"loops", FillRule::loops}, {"even_odd", FillRule::even_odd}, {"exterior", FillRule::exterior}})
+      EXPECT_EQ(
+          read_json_string(R"({"constraints": [{"points": [[0,0],[1,0]]}], "fill_rule": ")" + name + "\"}")
+              .domain.fill_rule,
+          rule);
     // Clockwise region loops are normalised and the repair is reported.
     const InputModel cw = read_json_string(R"({"loops": [{"points": [[0,0],[0,1],[1,0]]}]})");
     ASSERT_EQ(cw.repairs.size(), 1u);
@@ -375,37 +387,48 @@ namespace
     auto read = [](const std::string &text) { return [text]() { read_json_string(text, "in.json"); }; };
     const std::string tri = R"("points": [[0,0],[1,0],[0,1]])";
 
-    expect_error<ParseError>(read("{\n  \"loop\": []\n}"), 2, {"in.json", "unknown key 'loop'", "did you mean 'loops'"});
-    expect_error<ParseError>(read("{\"loops\": [\n {" + tri + ",\n  \"marker\": 3}]}"),
-                             3, {"in.json", "loops[0].marker", "did you mean 'markers'"});
-    expect_error<ParseError>(read("{\"loops\": [{\"points\": \"square\"}]}"), -1, {"loops[0].points", "expected an array"});
-    expect_error<ParseError>(read("{\"loops\": [{\"points\": [\n[0,0],\n[1,0],\n[0,\"one\"]]}]}"),
-                             4, {"in.json", "loops[0].points[2][1]", "expected a number, got a string"});
-    expect_error<ParseError>(read("{\"loops\": [{\"points\": [[0,0],[1,0],[0,1,2]]}]}"),
-                             -1, {"loops[0].points[2]", "[x, y]"});
+    expect_error<ParseError>(read("{\n  \"loop\": []\n}"), 2,
+                             {"in.json", "unknown key 'loop'", "did you mean 'loops'"});
+    expect_error<ParseError>(read("{\"loops\": [\n {" + tri + ",\n  \"marker\": 3}]}"), 3,
+                             {"in.json", "loops[0].marker", "did you mean 'markers'"});
+    expect_error<ParseError>(read("{\"loops\": [{\"points\": \"square\"}]}"), -1,
+                             {"loops[0].points", "expected an array"});
+    expect_error<ParseError>(read("{\"loops\": [{\"points\": [\n[0,0],\n[1,0],\n[0,\"one\"]]}]}"), 4,
+                             {"in.json", "loops[0].points[2][1]", "expected a number, got a string"});
+    expect_error<ParseError>(read("{\"loops\": [{\"points\": [[0,0],[1,0],[0,1,2]]}]}"), -1,
+                             {"loops[0].points[2]", "[x, y]"});
     expect_error<ParseError>(read("{\"loops\": {}}"), -1, {"loops", "expected an array"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"kind\": \"island\"}]}"), -1, {"loops[0].kind", "hole"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"kind\": \"hole\", \"region\": 3}]}"),
-                             -1, {"loops[0].region"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"region\": 1.5}]}"), -1, {"loops[0].region", "integer"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"markers\": [1, 2]}]}"),
-                             -1, {"loops[0].markers", "3", "got 2"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"markers\": \"x\"}]}"), -1, {"loops[0].markers"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"kind\": \"island\"}]}"), -1,
+                             {"loops[0].kind", "hole"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"kind\": \"hole\", \"region\": 3}]}"), -1,
+                             {"loops[0].region"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"region\": 1.5}]}"), -1,
+                             {"loops[0].region", "integer"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"markers\": [1, 2]}]}"), -1,
+                             {"loops[0].markers", "3", "got 2"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + ", \"markers\": \"x\"}]}"), -1,
+                             {"loops[0].markers"});
     expect_error<ParseError>(read("{\"loops\": [{\"kind\": \"hole\"}]}"), -1, {"loops[0]", "\"points\""});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"fill_rule\": \"nonzero\"}"), -1, {"fill_rule", "even_odd"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"fill_rule\": \"nonzero\"}"), -1,
+                             {"fill_rule", "even_odd"});
     expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"version\": 2}"), -1, {"version 2"});
     expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"format\": \"gmsh\"}"), -1, {"format"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"size\": {\"n_nearest\": 0}}"), -1, {"size.n_nearest"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"flips\": 1}}"),
-                             -1, {"options.flips", "true or false"});
-    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"seeds\": {\"regions\": [{\"point\": [0,0]}]}}"),
-                             -1, {"seeds.regions[0]", "\"region\""});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"size\": {\"n_nearest\": 0}}"), -1,
+                             {"size.n_nearest"});
+    expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"flips\": 1}}"), -1,
+                             {"options.flips", "true or false"});
+    expect_error<ParseError>(
+        read("{\"loops\": [{" + tri + "}], \"seeds\": {\"regions\": [{\"point\": [0,0]}]}}"), -1,
+        {"seeds.regions[0]", "\"region\""});
     expect_error<ParseError>(read("{\"loops\": [], \"h\": 1}"), -1, {"no geometry"});
     expect_error<ParseError>(read("[1, 2]"), -1, {"top level", "object"});
-    expect_error<ParseError>(read("{\"h\": 1,\n\"h\": 2, \"loops\": [{" + tri + "}]}"), 2, {"in.json", "h", "twice"});
-    expect_error<ParseError>(read("{\"constraints\": [{\"points\": [[0,0]]}]}"), -1, {"constraints[0].points", "2 points"});
+    expect_error<ParseError>(read("{\"h\": 1,\n\"h\": 2, \"loops\": [{" + tri + "}]}"), 2,
+                             {"in.json", "h", "twice"});
+    expect_error<ParseError>(read("{\"constraints\": [{\"points\": [[0,0]]}]}"), -1,
+                             {"constraints[0].points", "2 points"});
     // Syntax errors: the line and column of nlohmann's report.
-    expect_error<ParseError>(read("{\n\"loops\": [\n  {\"points\": [[0,0] [1,0]]}\n]}"), 3, {"in.json", "column"});
+    expect_error<ParseError>(read("{\n\"loops\": [\n  {\"points\": [[0,0] [1,0]]}\n]}"), 3,
+                             {"in.json", "column"});
     expect_error<ParseError>(read("{\"loops\": ["), 1, {"in.json"});
     expect_error<ParseError>(read(""), -1, {"in.json"});
 
@@ -413,22 +436,28 @@ namespace
     expect_error<UnclosedLoopError>(read("{\"loops\": [{" + tri + "},\n {\"points\": [[0,0],[1,0],[0,0]]}]}"),
                                     2, {"in.json", "loop 1", "3 distinct"});
     // NaN and infinity.
-    expect_error<NonFiniteError>(read("{\"loops\": [{\"points\": [[0,0],\n[NaN,0],[0,1]]}]}"), 2, {"in.json", "NaN"});
+    expect_error<NonFiniteError>(read("{\"loops\": [{\"points\": [[0,0],\n[NaN,0],[0,1]]}]}"), 2,
+                                 {"in.json", "NaN"});
     expect_error<NonFiniteError>(read("{\"loops\": [{" + tri + "}],\n\"h\": Infinity}"), 2, {"in.json"});
-    expect_error<NonFiniteError>(read("{\"loops\": [{\"points\": [[0,0],[1,0],\n[0,1e400]]}]}"), 2, {"in.json", "1e400"});
+    expect_error<NonFiniteError>(read("{\"loops\": [{\"points\": [[0,0],[1,0],\n[0,1e400]]}]}"), 2,
+                                 {"in.json", "1e400"});
     // Sizes.
     expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"h\": 0}"), -1, {"h", "positive"});
     expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"h\": -0.1}"), -1, {"h"});
     expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}],\n \"density\": [[0,0,0.1],\n[1,1,-1]]}"),
                                  3, {"in.json", "density[1][2]"});
-    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"density\": [[0,0,0.1,-1]]}"), -1, {"density[0][3]"});
+    expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"density\": [[0,0,0.1,-1]]}"), -1,
+                                 {"density[0][3]"});
     expect_error<ParseError>(read("{\"loops\": [{" + tri + "}], \"density\": [[0,0]]}"), -1, {"density[0]"});
     expect_error<SizeFieldError>(read("{\"loops\": [{" + tri + "}], \"size\": {\"h_min\": 2, \"h_max\": 1}}"),
                                  -1, {"size.h_min"});
-    expect_error<OptionError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"spacing\": 0}}"), -1, {"options.spacing"});
+    expect_error<OptionError>(read("{\"loops\": [{" + tri + "}], \"options\": {\"spacing\": 0}}"), -1,
+                              {"options.spacing"});
     // A UTF-8 byte order mark does not shift the lines.
-    expect_error<ParseError>(read("\xEF\xBB\xBF{\"loops\": [{" + tri + "}],\n\"hh\": 1}"), 2, {"unknown key 'hh'"});
-    expect_error<ParseError>([] { read_json("/nonexistent/x.json"); }, -1, {"/nonexistent/x.json", "cannot open"});
+    expect_error<ParseError>(read("\xEF\xBB\xBF{\"loops\": [{" + tri + "}],\n\"hh\": 1}"), 2,
+                             {"unknown key 'hh'"});
+    expect_error<ParseError>([] { read_json("/nonexistent/x.json"); }, -1,
+                             {"/nonexistent/x.json", "cannot open"});
   }
 
   TEST(ReadJson, RandomBytesNeverCrash)
@@ -462,7 +491,8 @@ namespace
       }
     EXPECT_GE(n_examples, 6);
 
-    const auto schema = nlohmann::json::parse(read_file(std::string(AFD_SOURCE_DIR) + "/docs/afdmesh-input.schema.json"));
+    const auto schema =
+        nlohmann::json::parse(read_file(std::string(AFD_SOURCE_DIR) + "/docs/afdmesh-input.schema.json"));
     ASSERT_TRUE(schema.contains("properties"));
     for (const auto &item : schema["properties"].items())
       try
@@ -471,7 +501,8 @@ namespace
         }
       catch (const ParseError &e)
         {
-          EXPECT_EQ(std::string(e.what()).find("unknown key"), std::string::npos) << item.key() << ": " << e.what();
+          EXPECT_EQ(std::string(e.what()).find("unknown key"), std::string::npos)
+              << item.key() << ": " << e.what();
         }
   }
 
@@ -495,9 +526,10 @@ bad = [{"loop": []}, {"loops": []}, {"loops": [{"points": [[0, 0], [1, 0]]}]},
        {"loops": [{"points": [[0, 0], [1, 0], [0, 1]]}], "options": {"flip": True}}]
 print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b in bad), len(bad))
 )");
-    const std::string log = dir + "/out.txt";
-    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + AFD_SOURCE_DIR + " > " + log + " 2>&1").c_str()), 0)
-      << read_file(log);
+    const std::string log    = dir + "/out.txt";
+    ASSERT_EQ(
+        std::system(("/usr/bin/python3 " + script + " " + AFD_SOURCE_DIR + " > " + log + " 2>&1").c_str()), 0)
+        << read_file(log);
     std::istringstream in(read_file(log));
     int                n_good_valid = -1, n_good = -1, n_bad_invalid = -1, n_bad = -1;
     in >> n_good_valid >> n_good >> n_bad_invalid >> n_bad;
@@ -535,7 +567,8 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
     const std::string dir = temp_dir();
     EXPECT_EQ(read_input(write_file(dir + "/a.poly", poly_0_based)).domain.points.size(), 8u);
     EXPECT_EQ(read_input(write_file(dir + "/a.JSON", json_full)).domain.loops.size(), 3u);
-    expect_error<ParseError>([&] { read_input(write_file(dir + "/a.txt", "")); }, -1, {"a.txt", ".poly", ".json"});
+    expect_error<ParseError>([&] { read_input(write_file(dir + "/a.txt", "")); }, -1,
+                             {"a.txt", ".poly", ".json"});
   }
 
   // --- density files ---------------------------------------------------------------
@@ -543,7 +576,8 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
   TEST(ReadDensity, ValidAndMalformed)
   {
     const std::string dir = temp_dir();
-    const auto        pts = read_density(write_file(dir + "/d.txt", "# x y h [w]\n\n0 0 0.1\n1.5, 2, 0.25, 3 # csv\n"));
+    const auto        pts =
+        read_density(write_file(dir + "/d.txt", "# x y h [w]\n\n0 0 0.1\n1.5, 2, 0.25, 3 # csv\n"));
     ASSERT_EQ(pts.size(), 2u);
     EXPECT_EQ(pts[1].point.x, 1.5);
     EXPECT_EQ(pts[1].h, 0.25);
@@ -574,8 +608,8 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
   Mesh two_region_mesh(int left_region = 1, int right_region = 2)
   {
     Mesh m;
-    m.points    = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}};
-    m.triangles = {0, 1, 4, 0, 4, 5, 1, 2, 3, 1, 3, 4};
+    m.points          = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}};
+    m.triangles       = {0, 1, 4, 0, 4, 5, 1, 2, 3, 1, 3, 4};
     m.triangle_region = {left_region, left_region, right_region, right_region};
     m.vertex_flags.assign(6, vertex_boundary);
     m.boundary_edges = {{0, 1, 0, 1}, {1, 2, 0, 1}, {2, 3, 1, 2}, {3, 4, 2, 3},
@@ -588,11 +622,11 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
   /// elements per (dimension, physical tag).
   struct Msh
   {
-    std::map<std::pair<int, int>, std::string>       names;    // (dim, tag) → name
-    std::map<std::pair<int, int>, int>               physical; // (dim, entity) → physical tag
-    std::map<std::size_t, Point>                     nodes;
+    std::map<std::pair<int, int>, std::string> names;    // (dim, tag) → name
+    std::map<std::pair<int, int>, int>         physical; // (dim, entity) → physical tag
+    std::map<std::size_t, Point>               nodes;
     std::map<std::pair<int, int>, std::vector<std::vector<std::size_t>>> elements; // (dim, physical)
-    std::size_t n_elements_header = 0;
+    std::size_t                                                          n_elements_header = 0;
   };
 
   /// The body of a $PhysicalNames section: (dim, tag) → name without its quotes.
@@ -749,8 +783,8 @@ print(sum(v.is_valid(g) for g in good), len(good), sum(not v.is_valid(b) for b i
       GTEST_SKIP() << "gmsh not installed";
     const std::string dir = temp_dir();
     write_msh(two_region_mesh(), dir + "/g.msh");
-    const std::string log = dir + "/gmsh.log";
-    const int code = std::system(("gmsh -check " + dir + "/g.msh > " + log + " 2>&1").c_str());
+    const std::string log  = dir + "/gmsh.log";
+    const int         code = std::system(("gmsh -check " + dir + "/g.msh > " + log + " 2>&1").c_str());
     EXPECT_EQ(code, 0);
     const std::string out = read_file(log);
     EXPECT_EQ(out.find("Error"), std::string::npos) << out;
@@ -775,12 +809,14 @@ phys = sorted(int(t) for c, d in zip(m.cells, m.cell_data["gmsh:physical"]) if c
 v = meshio.read(sys.argv[1] + "/m.vtu")
 print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["region"][0]), len(v.cell_data["quality"][0]))
 )");
-    const std::string log = dir + "/out.txt";
-    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir + " > " + log + " 2>&1").c_str()), 0) << read_file(log);
-    EXPECT_NE(read_file(log).find("6 4 6 [1, 1, 2, 2] ['boundary_1', 'boundary_2', 'boundary_3', 'boundary_4', 'region_1', "
-                              "'region_2'] [1, 1, 2, 2] 4\n"),
+    const std::string log    = dir + "/out.txt";
+    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir + " > " + log + " 2>&1").c_str()), 0)
+        << read_file(log);
+    EXPECT_NE(read_file(log).find(
+                  "6 4 6 [1, 1, 2, 2] ['boundary_1', 'boundary_2', 'boundary_3', 'boundary_4', 'region_1', "
+                  "'region_2'] [1, 1, 2, 2] 4\n"),
               std::string::npos)
-      << read_file(log);
+        << read_file(log);
   }
 
   TEST(WriteVtu, CellsAndData)
@@ -791,7 +827,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     const std::string s = read_file(dir + "/m.vtu");
     EXPECT_EQ(s.rfind("<?xml", 0), 0u);
     EXPECT_NE(s.find("NumberOfPoints=\"6\" NumberOfCells=\"4\""), std::string::npos);
-    EXPECT_NE(s.find("Name=\"connectivity\" format=\"ascii\">\n0 1 4\n0 4 5\n1 2 3\n1 3 4\n"), std::string::npos);
+    EXPECT_NE(s.find("Name=\"connectivity\" format=\"ascii\">\n0 1 4\n0 4 5\n1 2 3\n1 3 4\n"),
+              std::string::npos);
     EXPECT_NE(s.find("Name=\"region\" format=\"ascii\">\n1\n1\n2\n2\n"), std::string::npos);
     // f_T of the right isosceles triangle (90°, 45°, 45°): sqrt(30² + 15² + 15²) degrees.
     const double f = triangle_quality(mesh.points[0], mesh.points[1], mesh.points[4]);
@@ -840,7 +877,7 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
         ASSERT_NE(end, std::string::npos);
         longest = std::max(longest, end - at - 4);
         n_moves += static_cast<std::size_t>(std::count(s.begin() + static_cast<std::ptrdiff_t>(at),
-                                                      s.begin() + static_cast<std::ptrdiff_t>(end), 'M'));
+                                                       s.begin() + static_cast<std::ptrdiff_t>(end), 'M'));
         ++n_paths;
       }
     EXPECT_GT(n_paths, 3u); // the fill and the edges did not fit one piece each
@@ -889,16 +926,16 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
   {
     const std::string dir = temp_dir();
     MeshResult        r;
-    r.mesh                       = two_region_mesh();
-    r.n_boundary_nodes           = 6;
-    r.n_interior_nodes           = 0;
-    r.quality                    = measure_quality(r.mesh);
-    r.times.total                = 0.5;
-    r.times.triangulation        = 0.25;
-    r.smoothing.iterations       = 3;
-    r.smoothing.n_flips          = 2;
-    r.conformity.share_in_range  = 0.75;
-    r.repairs                    = {{"loop 0: orientation reversed"}};
+    r.mesh                      = two_region_mesh();
+    r.n_boundary_nodes          = 6;
+    r.n_interior_nodes          = 0;
+    r.quality                   = measure_quality(r.mesh);
+    r.times.total               = 0.5;
+    r.times.triangulation       = 0.25;
+    r.smoothing.iterations      = 3;
+    r.smoothing.n_flips         = 2;
+    r.conformity.share_in_range = 0.75;
+    r.repairs                   = {{"loop 0: orientation reversed"}};
     write_report(r, dir + "/r.json");
     const auto j = nlohmann::json::parse(read_file(dir + "/r.json"));
     EXPECT_EQ(j["counts"]["vertices"], 6);
@@ -935,7 +972,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     EXPECT_EQ(read_file(dir + "/a.msh").rfind("$MeshFormat", 0), 0u);
     EXPECT_NE(read_file(dir + "/a.vtu").find("VTKFile"), std::string::npos);
     EXPECT_EQ(read_file(dir + "/a.SVG").rfind("<svg", 0), 0u);
-    expect_error<OptionError>([&] { write_mesh(mesh, dir + "/a.obj"); }, -1, {"a.obj", ".msh", ".vtu", ".svg"});
+    expect_error<OptionError>([&] { write_mesh(mesh, dir + "/a.obj"); }, -1,
+                              {"a.obj", ".msh", ".vtu", ".svg"});
     expect_error<OptionError>([&] { write_mesh(mesh, dir + "/no/such/dir/a.msh"); }, -1, {"cannot open"});
   }
 
@@ -958,8 +996,10 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
       "loops": [ { "region": 1, "points": [[-5, -6], [5, -6], [5, -4.5], [-5, -4.5]], "markers": [1, 2, 0, 2] },
                  { "region": 2, "points": [[-5, -4.5], [5, -4.5], [5, 0], [4, 0], [2, 0], [-5, 0]],
                    "markers": [0, 2, 3, 5, 3, 2] } ],
-      "materials": [ { "region": 1, "name": "dense sand", "order": )" + std::to_string(order) + R"( },
-                     { "region": 2, "name": "clay", "order": )" + std::to_string(order) + R"( } ],
+      "materials": [ { "region": 1, "name": "dense sand", "order": )" +
+                               std::to_string(order) + R"( },
+                     { "region": 2, "name": "clay", "order": )" +
+                               std::to_string(order) + R"( } ],
       "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" },
                                { "point": [0.1, -5.9], "fix": "y" } ],
       "loads": [ { "marker": 5, "traction": [0, -20] }, { "point": [-3, 0], "force": [0, -7] } ],
@@ -1004,20 +1044,29 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
 
   MshGroups read_msh_groups(const std::string &path)
   {
-    std::ifstream in(path);
-    MshGroups     msh;
+    std::ifstream                                   in(path);
+    MshGroups                                       msh;
     std::map<std::pair<int, int>, std::vector<int>> entity_tags;
-    std::string section;
-    auto node_count = [](int type) {
+    std::string                                     section;
+    auto                                            node_count = [](int type) {
       switch (type)
         {
-          case 15: return 1;
-          case 1: return 2;
-          case 8: case 2: return 3;
-          case 3: return 4;
-          case 9: return 6;
-          case 16: return 8;
-          default: ADD_FAILURE() << "element type " << type; return 0;
+        case 15:
+          return 1;
+        case 1:
+          return 2;
+        case 8:
+        case 2:
+          return 3;
+        case 3:
+          return 4;
+        case 9:
+          return 6;
+        case 16:
+          return 8;
+        default:
+          ADD_FAILURE() << "element type " << type;
+          return 0;
         }
     };
     while (in >> section)
@@ -1098,7 +1147,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     EXPECT_NE(at, std::string::npos) << name;
     if (at == std::string::npos)
       return {};
-    std::istringstream in(vtu.substr(vtu.find('>', at) + 1, vtu.find("</DataArray>", at) - vtu.find('>', at) - 1));
+    std::istringstream in(
+        vtu.substr(vtu.find('>', at) + 1, vtu.find("</DataArray>", at) - vtu.find('>', at) - 1));
     std::vector<long long> v;
     for (long long x; in >> x;)
       v.push_back(x);
@@ -1157,7 +1207,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
         for (int s = 0; s < 3; ++s)
           {
             ASSERT_GE(msh.tag(2, stage_names[s]), 3) << stage_names[s]; // above the region tags
-            EXPECT_EQ(in_stage[s], std::set<TriangleId>(m.stages[s].elements.begin(), m.stages[s].elements.end()));
+            EXPECT_EQ(in_stage[s],
+                      std::set<TriangleId>(m.stages[s].elements.begin(), m.stages[s].elements.end()));
             EXPECT_GT(in_stage[s].size(), 5u);
           }
 
@@ -1186,7 +1237,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
             EXPECT_EQ(have, want) << name;
           }
         // Point groups: one point element on the node nearest the given point.
-        for (const auto &[name, where] : {std::make_pair("fixity_2", Point{0.1, -5.9}), std::make_pair("load_1", Point{-3, 0})})
+        for (const auto &[name, where] :
+             {std::make_pair("fixity_2", Point{0.1, -5.9}), std::make_pair("load_1", Point{-3, 0})})
           {
             const int tag = msh.tag(0, name);
             ASSERT_GT(tag, 0) << name;
@@ -1211,7 +1263,7 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     write_vtu(m.mesh, m.stages, dir + "/a.vtu");
     const std::string s     = read_file(dir + "/a.vtu");
     auto              array = [&](const std::string &name) { return vtu_array(s, name); };
-    const std::size_t n_t = m.mesh.n_triangles();
+    const std::size_t n_t   = m.mesh.n_triangles();
     EXPECT_EQ(array("types"), std::vector<long long>(n_t, 22)); // VTK_QUADRATIC_TRIANGLE
     const auto conn = array("connectivity");
     ASSERT_EQ(conn.size(), 6 * n_t);
@@ -1245,7 +1297,7 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
     for (const ElementKind kind : {ElementKind::mixed, ElementKind::quads})
       for (int order : {1, 2})
         {
-          const AnalysisMesh m = analysis_mesh(order, kind);
+          const AnalysisMesh m    = analysis_mesh(order, kind);
           const Mesh        &mesh = m.mesh;
           test::expect_valid(mesh, m.domain);
           const std::size_t n_t = mesh.n_triangles(), n_q = mesh.n_quads();
@@ -1256,8 +1308,9 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
             }
           auto quad_area = [&](Index q) {
             const VertexId *v = &mesh.quads[4 * q];
-            return 0.5 * (cross(mesh.points[v[1]] - mesh.points[v[0]], mesh.points[v[2]] - mesh.points[v[0]]) +
-                          cross(mesh.points[v[2]] - mesh.points[v[0]], mesh.points[v[3]] - mesh.points[v[0]]));
+            return 0.5 *
+                   (cross(mesh.points[v[1]] - mesh.points[v[0]], mesh.points[v[2]] - mesh.points[v[0]]) +
+                    cross(mesh.points[v[2]] - mesh.points[v[0]], mesh.points[v[3]] - mesh.points[v[0]]));
           };
           // Sets: every cell inside its outline and no other; the rectangles' areas exact.
           ASSERT_EQ(m.stages.size(), 3u);
@@ -1271,7 +1324,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
                 in_q[q] = 1, area += quad_area(q);
               EXPECT_GT(m.stages[s].quads.size(), 5u) << "stage " << s;
               for (TriangleId t = 0; t < n_t; ++t)
-                EXPECT_EQ(in_t[t] != 0, inside(s, (1.0 / 3) * (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2))));
+                EXPECT_EQ(in_t[t] != 0,
+                          inside(s, (1.0 / 3) * (mesh.vertex(t, 0) + mesh.vertex(t, 1) + mesh.vertex(t, 2))));
               for (Index q = 0; q < n_q; ++q)
                 {
                   Point c{0, 0};
@@ -1280,7 +1334,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
                   EXPECT_EQ(in_q[q] != 0, inside(s, c)) << "stage " << s << " quad " << q;
                   for (int k = 0; k < 4 && in_q[q]; ++k)
                     EXPECT_TRUE(std::binary_search(m.stages[s].nodes.begin(), m.stages[s].nodes.end(),
-                                                   order == 2 ? mesh.quad_midside[4 * q + k] : mesh.quads[4 * q + k]));
+                                                   order == 2 ? mesh.quad_midside[4 * q + k]
+                                                              : mesh.quads[4 * q + k]));
                 }
               // The half disk less what its chords cut off, exactly; the rectangles exact.
               double cut = 0.0;
@@ -1289,9 +1344,10 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
                   const Segment &sg = m.domain.segments[e.segment];
                   const auto    &os = m.input.analysis.stages[s].segments;
                   if (sg.curve != invalid_index && std::find(os.begin(), os.end(), e.segment) != os.end())
-                    cut += std::abs(curve_piece_bulge(m.domain.curves[sg.curve],
-                                                      arc_length_on_segment(m.domain, e.segment, mesh.points[e.a]),
-                                                      arc_length_on_segment(m.domain, e.segment, mesh.points[e.b])));
+                    cut += std::abs(
+                        curve_piece_bulge(m.domain.curves[sg.curve],
+                                          arc_length_on_segment(m.domain, e.segment, mesh.points[e.a]),
+                                          arc_length_on_segment(m.domain, e.segment, mesh.points[e.b])));
                 }
               EXPECT_NEAR(area + cut, s == 0 ? M_PI / 2 : 2.0, 1e-9) << "stage " << s;
             }
@@ -1299,7 +1355,7 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
           // .msh: the quads of each set carry its stage group.
           const std::string dir = temp_dir();
           write_msh(mesh, m.input.analysis, m.stages, dir + "/a.msh");
-          const MshGroups msh = read_msh_groups(dir + "/a.msh");
+          const MshGroups msh           = read_msh_groups(dir + "/a.msh");
           const char     *stage_names[] = {"stage_0_top_heading", "stage_1_bench", "stage_2_embankment"};
           std::map<std::array<VertexId, 4>, Index> quad_of;
           for (Index q = 0; q < n_q; ++q)
@@ -1321,12 +1377,13 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
                     in_stage[s].insert(quad_of.at(c));
               }
           for (int s = 0; s < 3; ++s)
-            EXPECT_EQ(in_stage[s], std::set<Index>(m.stages[s].quads.begin(), m.stages[s].quads.end())) << stage_names[s];
+            EXPECT_EQ(in_stage[s], std::set<Index>(m.stages[s].quads.begin(), m.stages[s].quads.end()))
+                << stage_names[s];
 
           // .vtu: removed_by_stage / added_by_stage over triangles, then quads.
           write_vtu(mesh, m.stages, dir + "/a.vtu");
-          const std::string vtu   = read_file(dir + "/a.vtu");
-          auto              array = [&](const std::string &name) { return vtu_array(vtu, name); };
+          const std::string      vtu   = read_file(dir + "/a.vtu");
+          auto                   array = [&](const std::string &name) { return vtu_array(vtu, name); };
           std::vector<long long> want_removed(n_t + n_q, -1), want_added(n_t + n_q, -1);
           for (int st = 0; st < 3; ++st)
             {
@@ -1356,8 +1413,8 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
                 }
             }
           std::cout << element_kind_name(kind) << " order " << order << ": " << n_t << " triangles, " << n_q
-                    << " quads; stage quads " << m.stages[0].quads.size() << ", " << m.stages[1].quads.size() << ", "
-                    << m.stages[2].quads.size() << "\n";
+                    << " quads; stage quads " << m.stages[0].quads.size() << ", " << m.stages[1].quads.size()
+                    << ", " << m.stages[2].quads.size() << "\n";
         }
   }
 
@@ -1379,9 +1436,10 @@ for name in ["stage_0_top_heading", "stage_1_bench", "stage_2_embankment", "fixi
 v = meshio.read(sys.argv[1] + "/a.vtu")
 print("vtu", v.cells[0].type, sum(1 for x in v.cell_data["removed_by_stage"][0] if x >= 0))
 )");
-    const std::string log = dir + "/out.txt";
-    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir + " > " + log + " 2>&1").c_str()), 0) << read_file(log);
-    const std::string out = read_file(log);
+    const std::string log    = dir + "/out.txt";
+    ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir + " > " + log + " 2>&1").c_str()), 0)
+        << read_file(log);
+    const std::string out    = read_file(log);
     std::size_t       n_clay = 0, n_fix0 = 0, n_load0 = 0;
     for (TriangleId t = 0; t < m.mesh.n_triangles(); ++t)
       n_clay += m.mesh.triangle_region[t] == 2;
@@ -1399,9 +1457,10 @@ print("vtu", v.cells[0].type, sum(1 for x in v.cell_data["removed_by_stage"][0] 
     EXPECT_NE(out.find(line("load_0", n_load0)), std::string::npos) << out;
     EXPECT_NE(out.find(line("load_1", 1)), std::string::npos) << out;
     EXPECT_NE(out.find(line("clay", n_clay)), std::string::npos) << out;
-    EXPECT_NE(out.find("vtu triangle6 " + std::to_string(m.stages[0].elements.size() + m.stages[1].elements.size())),
+    EXPECT_NE(out.find("vtu triangle6 " +
+                       std::to_string(m.stages[0].elements.size() + m.stages[1].elements.size())),
               std::string::npos)
-      << out;
+        << out;
   }
 
   // deal.II 9.4 refuses entities with several physical tags: one_tag_per_entity keeps

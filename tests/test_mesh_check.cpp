@@ -1,9 +1,9 @@
 // Tests of check_mesh: a valid mesh passes, and each kind of defect, made on purpose
 // in a small mesh, is reported.
-#include <afd/analysis.h>
-#include <afd/geometry.h>
-#include <afd/io.h>
-#include <afd/mesh_check.h>
+#include <afd/analysis/analysis.h>
+#include <afd/check/mesh_check.h>
+#include <afd/domain/geometry.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
 
 #include "support/test_util.h"
@@ -156,7 +156,7 @@ TEST(MeshCheck, HangingNodeIsReported)
   // neighbour (0, 3, 2): vertex 4 hangs on the neighbour's edge.
   mesh.points.push_back({0.5, 0.5});
   mesh.vertex_flags.push_back(0);
-  mesh.triangles = {0, 1, 4, 4, 1, 3, 0, 3, 2};
+  mesh.triangles       = {0, 1, 4, 4, 1, 3, 0, 3, 2};
   mesh.triangle_region = {0, 0, 0};
   test::attach_domain(mesh, domain);
   const auto problems = check_mesh(mesh, domain);
@@ -168,8 +168,8 @@ TEST(MeshCheck, HangingNodeIsReported)
 
 TEST(MeshCheck, MissingSegmentIsReported)
 {
-  const Domain domain = test::rectangle_domain();
-  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  const Domain              domain = test::rectangle_domain();
+  Mesh                      mesh   = test::make_grid_mesh(2, 2);
   std::vector<BoundaryEdge> kept;
   for (const BoundaryEdge &e : mesh.boundary_edges)
     if (e.segment != 1)
@@ -182,8 +182,8 @@ TEST(MeshCheck, MissingSegmentIsReported)
 
 TEST(MeshCheck, WrongMarkerAndMisorientedBoundaryEdgeAreReported)
 {
-  const Domain domain = test::rectangle_domain();
-  Mesh         mesh   = test::make_grid_mesh(2, 2);
+  const Domain domain           = test::rectangle_domain();
+  Mesh         mesh             = test::make_grid_mesh(2, 2);
   mesh.boundary_edges[0].marker = 9;
   EXPECT_TRUE(reports(check_mesh(mesh, domain), "has marker 9, the segment has 1"));
   mesh = test::make_grid_mesh(2, 2);
@@ -200,8 +200,8 @@ TEST(MeshCheck, WrongRegionIsReported)
   no_regions.check_regions = false;
   EXPECT_EQ(check_mesh(mesh, domain, no_regions), std::vector<std::string>{});
 
-  mesh                     = test::make_grid_mesh(2, 2, {0, 0}, {1, 1}, 3);
-  mesh.triangle_region[5]  = 2;
+  mesh                    = test::make_grid_mesh(2, 2, {0, 0}, {1, 1}, 3);
+  mesh.triangle_region[5] = 2;
   EXPECT_TRUE(reports(check_mesh(mesh, domain), "triangle 5 at"));
 }
 
@@ -248,8 +248,8 @@ TEST(MeshCheck, BadArraysAndIndicesAreReported)
   mesh              = test::make_grid_mesh(2, 2);
   mesh.triangles[0] = 99;
   EXPECT_TRUE(reports(check_mesh(mesh, domain), "refers to vertex 99"));
-  mesh               = test::make_grid_mesh(2, 2);
-  mesh.points[0].x   = 1e-3; // input point 0 moved
+  mesh             = test::make_grid_mesh(2, 2);
+  mesh.points[0].x = 1e-3; // input point 0 moved
   EXPECT_TRUE(reports(check_mesh(mesh, domain), "input point 0 at (0, 0)"));
 }
 
@@ -266,9 +266,9 @@ TEST(MeshCheck, ManyProblemsAreCapped)
 
 TEST(MeshCheck, LargeMeshIsCheckedQuickly)
 {
-  const Domain domain = test::rectangle_domain({0, 0}, {3, 1});
-  const Mesh   mesh   = test::make_grid_mesh(387, 130, {0, 0}, {3, 1}); // 100 620 triangles
-  const auto   start  = std::chrono::steady_clock::now();
+  const Domain domain   = test::rectangle_domain({0, 0}, {3, 1});
+  const Mesh   mesh     = test::make_grid_mesh(387, 130, {0, 0}, {3, 1}); // 100 620 triangles
+  const auto   start    = std::chrono::steady_clock::now();
   const auto   problems = check_mesh(mesh, domain);
   const double seconds  = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(problems, std::vector<std::string>{});
@@ -331,10 +331,10 @@ namespace
         { "kind": "hole", "circle": { "centre": [0.25, 0.125], "radius": 0.75 }, "markers": 5 },
         { "region": 1, "points": [[3, -2], [7, -2], [7, 2], [3, 2]], "markers": 2 },
         { "region": 2, "circle": { "centre": [5, 0], "radius": 1.2, "arcs": 5 }, "markers": 7 } ] })";
-    InputModel in = read_json_string(text);
-    Mesher     mesher(in.domain);
-    CurvedMesh out{mesher.domain(), mesher.generate(UniformSizeField(h)).mesh};
-    AnalysisInput a;
+    InputModel        in   = read_json_string(text);
+    Mesher            mesher(in.domain);
+    CurvedMesh        out{mesher.domain(), mesher.generate(UniformSizeField(h)).mesh};
+    AnalysisInput     a;
     a.default_order = order;
     make_higher_order(out.mesh, out.domain, a);
     return out;
@@ -373,20 +373,22 @@ TEST(MeshCheck, CurvedMeshesAreValidAtEveryOrderAndSize)
 TEST(MeshCheck, CurvePieceBulgeIsExactForArcsAndAddsUpForSplines)
 {
   // Arc of radius R over angle θ: the circular segment R²/2 (θ − sin θ).
-  const double R = 1.7;
+  const double R   = 1.7;
   const Curve  arc = Curve::arc({R, 0}, {0, R}, {0, 0}, true);
   for (double th : {0.1, 0.8, 1.5})
-    EXPECT_NEAR(curve_piece_bulge(arc, 0.05 * R, 0.05 * R + th * R), 0.5 * R * R * (th - std::sin(th)), 1e-13);
+    EXPECT_NEAR(curve_piece_bulge(arc, 0.05 * R, 0.05 * R + th * R), 0.5 * R * R * (th - std::sin(th)),
+                1e-13);
   // Pieces of a spline: their bulges plus the polygon through their ends make the
   // whole curve's bulge.
   const Curve spline = Curve::catmull_rom({0, 0}, {{1, 1}, {2, 0.5}, {3.5, 1.5}}, {5, 0});
   const int   n      = 9;
-  double      sum    = 0.0, polygon = 0.0;
+  double      sum = 0.0, polygon = 0.0;
   for (int i = 0; i < n; ++i)
     {
       const double s0 = spline.length() * i / n, s1 = spline.length() * (i + 1) / n;
       sum += curve_piece_bulge(spline, s0, s1);
-      polygon += 0.5 * cross(spline.point_at(s0) - spline.point_at(0), spline.point_at(s1) - spline.point_at(0));
+      polygon +=
+          0.5 * cross(spline.point_at(s0) - spline.point_at(0), spline.point_at(s1) - spline.point_at(0));
     }
   EXPECT_NEAR(sum + polygon, spline.bulge_area(), 1e-9);
 }
@@ -399,9 +401,10 @@ TEST(MeshCheck, BoundaryNodeOffTheCurveIsReported)
   ASSERT_NE(v, invalid_index);
   // Moved 1e-4 towards the centre of the hole: still a valid triangulation, but no
   // longer on the curve.
-  const Point c = m.domain.curves[m.domain.segments[s].curve].centre();
+  const Point c    = m.domain.curves[m.domain.segments[s].curve].centre();
   m.mesh.points[v] = m.mesh.points[v] + 1e-4 * (c - m.mesh.points[v]);
-  EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "vertex " + std::to_string(v) + " at")) << joined(check_mesh(m.mesh, m.domain));
+  EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "vertex " + std::to_string(v) + " at"))
+      << joined(check_mesh(m.mesh, m.domain));
   EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "away from the curve of segment " + std::to_string(s)));
 }
 
@@ -423,8 +426,8 @@ TEST(MeshCheck, MissingTriangleOnACurvedBoundaryIsReportedAsArea)
   TriangleId drop = invalid_index;
   for (TriangleId t = 0; t < m.mesh.n_triangles() && drop == invalid_index; ++t)
     for (int k = 0; k < 3; ++k)
-      if (m.mesh.constrained_edge[3 * t + k] && m.mesh.vertex_curve[m.mesh.triangles[3 * t + k]] != invalid_index &&
-          m.mesh.triangle_region[t] == 1)
+      if (m.mesh.constrained_edge[3 * t + k] &&
+          m.mesh.vertex_curve[m.mesh.triangles[3 * t + k]] != invalid_index && m.mesh.triangle_region[t] == 1)
         drop = t;
   ASSERT_NE(drop, invalid_index);
   Mesh cut = m.mesh;
@@ -475,7 +478,7 @@ TEST(MeshCheck, MidsideNodeDefectsAreReported)
   // Two triangles of one edge with different midside nodes (a new node at the same
   // place would also be a duplicate vertex).
   {
-    CurvedMesh m = good;
+    CurvedMesh  m    = good;
     std::size_t slot = 0;
     while (m.mesh.neighbors[slot] == invalid_index)
       ++slot;
@@ -483,19 +486,19 @@ TEST(MeshCheck, MidsideNodeDefectsAreReported)
     m.mesh.vertex_flags.push_back(0);
     m.mesh.vertex_curve.push_back(invalid_index);
     m.mesh.triangle_midside[slot] = static_cast<VertexId>(m.mesh.points.size() - 1);
-    const auto problems = check_mesh(m.mesh, m.domain);
+    const auto problems           = check_mesh(m.mesh, m.domain);
     EXPECT_TRUE(reports(problems, "(not shared)")) << joined(problems);
     EXPECT_TRUE(reports(problems, "are both at"));
   }
   // A linear element with a midside node, a missing one, a corner used as one.
   {
-    CurvedMesh m = good;
+    CurvedMesh m            = good;
     m.mesh.element_order[0] = 1;
     EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "triangle 0 is linear but has midside node"));
-    m = good;
+    m                          = good;
     m.mesh.triangle_midside[4] = invalid_index;
     EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "is missing"));
-    m = good;
+    m                          = good;
     m.mesh.triangle_midside[4] = m.mesh.triangles[0];
     EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "is also an element corner"));
     m = good;

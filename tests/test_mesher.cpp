@@ -1,9 +1,9 @@
 // Tests of the whole pipeline (mesher.cpp): every mesh made here passes the invariant
 // checker, and the quality and size figures the core issue asks for are met.
-#include <afd/errors.h>
-#include <afd/io.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
-#include <afd/predicates.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -33,8 +33,8 @@ namespace afd
 
     MeshResult mesh_and_check(const Domain &domain, const SizeField &size, MeshOptions options = {})
     {
-      const Mesher     mesher(domain, options);
-      MeshResult       result = mesher.generate(size);
+      const Mesher mesher(domain, options);
+      MeshResult   result = mesher.generate(size);
       test::expect_valid(result.mesh, mesher.domain());
       EXPECT_NEAR(result.mesh.total_area(), result.domain_area, 1e-9 * result.domain_area);
       return result;
@@ -89,8 +89,8 @@ namespace afd
     const Domain d = b.build();
     // The shared edge (0,1)-(3,1) is stored once.
     EXPECT_EQ(d.segments.size(), 7u);
-    const MeshResult r = mesh_and_check(d, UniformSizeField(0.1));
-    double area1 = 0, area2 = 0;
+    const MeshResult r     = mesh_and_check(d, UniformSizeField(0.1));
+    double           area1 = 0, area2 = 0;
     for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
       (r.mesh.triangle_region[t] == 1 ? area1 : area2) += r.mesh.triangle_area(t);
     EXPECT_NEAR(area1, 3.0, 1e-9);
@@ -102,8 +102,8 @@ namespace afd
     DomainBuilder b("square with crack");
     b.add_loop(rectangle(0, 0, 2, 2), LoopKind::region, 0, {1});
     b.add_polyline({{0.5, 0.7}, {1.5, 1.3}}, 9);
-    const MeshResult r = mesh_and_check(b.build(), UniformSizeField(0.1));
-    double crack = 0;
+    const MeshResult r     = mesh_and_check(b.build(), UniformSizeField(0.1));
+    double           crack = 0;
     for (const BoundaryEdge &e : r.mesh.boundary_edges)
       if (e.marker == 9)
         crack += distance(r.mesh.points[e.a], r.mesh.points[e.b]);
@@ -117,11 +117,11 @@ namespace afd
     const Mesher     mesher(b.build());
     const MeshResult coarse = mesher.generate(UniformSizeField(0.2));
     test::expect_valid(coarse.mesh, mesher.domain());
-    std::vector<DensityPoint> pts = {{{1, 1}, 0.02}, {{0, 0}, 0.2}, {{2, 0}, 0.2}, {{0, 2}, 0.2}, {{2, 1}, 0.2},
-                                     {{1, 2}, 0.2}};
+    std::vector<DensityPoint> pts = {{{1, 1}, 0.02}, {{0, 0}, 0.2}, {{2, 0}, 0.2},
+                                     {{0, 2}, 0.2},  {{2, 1}, 0.2}, {{1, 2}, 0.2}};
     DensityFieldOptions       opt;
-    opt.gradation = 0.3;
-    opt.bounds    = mesher.domain().bounding_box();
+    opt.gradation         = 0.3;
+    opt.bounds            = mesher.domain().bounding_box();
     const MeshResult fine = mesher.generate(DensitySizeField(pts, opt));
     test::expect_valid(fine.mesh, mesher.domain());
     EXPECT_GT(fine.mesh.n_triangles(), coarse.mesh.n_triangles());
@@ -175,12 +175,13 @@ namespace afd
   };
 
   class Examples : public ::testing::TestWithParam<ExampleCase>
-  {};
+  {
+  };
 
   TEST_P(Examples, MeetQualityAndSizeTargets)
   {
-    const ExampleCase c     = GetParam();
-    InputModel        model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
+    const ExampleCase          c     = GetParam();
+    InputModel                 model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
     std::unique_ptr<SizeField> size;
     if (model.h)
       size = std::make_unique<UniformSizeField>(*model.h);
@@ -196,13 +197,13 @@ namespace afd
     EXPECT_GE(r.quality.min_angle_deg, 30.0) << c.file;
     EXPECT_LE(r.quality.triangles.mean, c.max_mean_ft) << c.file;
     EXPECT_GE(r.conformity.share_in_range, 0.95) << c.file;
-    std::printf("%s: %zu triangles, f_T min/mean/max %.3f/%.3f/%.3f, angles %.1f..%.1f, in-range %.3f\n", c.file,
-                r.mesh.n_triangles(), r.quality.triangles.min, r.quality.triangles.mean, r.quality.triangles.max,
-                r.quality.min_angle_deg, r.quality.max_angle_deg, r.conformity.share_in_range);
+    std::printf("%s: %zu triangles, f_T min/mean/max %.3f/%.3f/%.3f, angles %.1f..%.1f, in-range %.3f\n",
+                c.file, r.mesh.n_triangles(), r.quality.triangles.min, r.quality.triangles.mean,
+                r.quality.triangles.max, r.quality.min_angle_deg, r.quality.max_angle_deg,
+                r.conformity.share_in_range);
   }
 
-  INSTANTIATE_TEST_SUITE_P(Core,
-                           Examples,
+  INSTANTIATE_TEST_SUITE_P(Core, Examples,
                            ::testing::Values(ExampleCase{"plate_two_holes.json", 0.10},
                                              ExampleCase{"fig8_part.json", 0.20},
                                              ExampleCase{"tunnel_layers.json", 0.20},
@@ -212,47 +213,48 @@ namespace afd
                              return n.substr(0, n.find('.'));
                            });
 
-// Found by fuzz_mesher once it made hole seeds and circles (every repair on): a square
-// (0, 0)–(250, 250) with a constraint circle and the open constraint (35, 0) → (189, 50)
-// → (0, 10) on two of its sides; the hole seed (96.25, 0.25) lies in the largest part,
-// so the corners (250, 0), (250, 250) and (0, 250) are in no element. The mesh was right
-// and the checker wrong: it wanted a vertex for every input point under the loops rule.
-// Now a point (and a segment's midpoint) may be left out when hole seeds exist, if no
-// element holds it.
-TEST(MesherFuzz, HoleSeedRemovesThePartWithTheCorners)
-{
-  DomainBuilder b("fuzz");
-  b.add_loop({{0, 0}, {250, 0}, {250, 250}, {0, 250}}, LoopKind::region, 0);
-  b.add_polyline({{35, 0}, {189, 50}, {0, 10}});
-  const Point              c{128, 128};
-  std::vector<CurvedPiece> circle(4);
-  const Point              quarter[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-  for (int k = 0; k < 4; ++k)
-    circle[k].start = c + 61.0 * quarter[k];
-  for (int k = 0; k < 4; ++k)
-    circle[k].curve = {Curve::arc(circle[k].start, circle[(k + 1) % 4].start, c, true)};
-  b.add_curved_polyline(circle, true);
-  b.add_hole_seed({96.25, 0.25});
-  MeshOptions o;
-  o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
-  const Mesher     mesher(b.build(), o);
-  const MeshResult r = mesher.generate(UniformSizeField(256.0 / 12));
-  test::expect_valid(r.mesh, mesher.domain());
-  // What is left: the disk (less what its chords cut off: at h = 21 on a radius of 61,
-  // about 2 %) and the part (0, 0), (35, 0), (189, 50), (0, 10) below the constraint.
-  const double corner = 0.5 * (cross(Point{35, 0}, Point{189, 50}) + cross(Point{189, 50}, Point{0, 10}));
-  const double disk   = M_PI * 61.0 * 61.0;
-  EXPECT_GT(r.mesh.total_area(), corner + 0.95 * disk);
-  EXPECT_LT(r.mesh.total_area(), corner + disk);
-  std::size_t n_left_out = 0;
-  for (std::size_t i = 0; i < mesher.domain().points.size(); ++i)
-    n_left_out += r.mesh.input_vertex[i] == invalid_index;
-  EXPECT_EQ(n_left_out, 3u);
-  // A point left out that an element still holds is refused.
-  Mesh holed = r.mesh;
-  const VertexId v = holed.input_vertex[0];
-  ASSERT_NE(v, invalid_index);
-  holed.input_vertex[0] = invalid_index;
-  EXPECT_FALSE(check_mesh(holed, mesher.domain()).empty());
-}
+  // Found by fuzz_mesher once it made hole seeds and circles (every repair on): a square
+  // (0, 0)–(250, 250) with a constraint circle and the open constraint (35, 0) → (189, 50)
+  // → (0, 10) on two of its sides; the hole seed (96.25, 0.25) lies in the largest part,
+  // so the corners (250, 0), (250, 250) and (0, 250) are in no element. The mesh was right
+  // and the checker wrong: it wanted a vertex for every input point under the loops rule.
+  // Now a point (and a segment's midpoint) may be left out when hole seeds exist, if no
+  // element holds it.
+  TEST(MesherFuzz, HoleSeedRemovesThePartWithTheCorners)
+  {
+    DomainBuilder b("fuzz");
+    b.add_loop({{0, 0}, {250, 0}, {250, 250}, {0, 250}}, LoopKind::region, 0);
+    b.add_polyline({{35, 0}, {189, 50}, {0, 10}});
+    const Point              c{128, 128};
+    std::vector<CurvedPiece> circle(4);
+    const Point              quarter[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+    for (int k = 0; k < 4; ++k)
+      circle[k].start = c + 61.0 * quarter[k];
+    for (int k = 0; k < 4; ++k)
+      circle[k].curve = {Curve::arc(circle[k].start, circle[(k + 1) % 4].start, c, true)};
+    b.add_curved_polyline(circle, true);
+    b.add_hole_seed({96.25, 0.25});
+    MeshOptions o;
+    o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings =
+        true;
+    const Mesher     mesher(b.build(), o);
+    const MeshResult r = mesher.generate(UniformSizeField(256.0 / 12));
+    test::expect_valid(r.mesh, mesher.domain());
+    // What is left: the disk (less what its chords cut off: at h = 21 on a radius of 61,
+    // about 2 %) and the part (0, 0), (35, 0), (189, 50), (0, 10) below the constraint.
+    const double corner = 0.5 * (cross(Point{35, 0}, Point{189, 50}) + cross(Point{189, 50}, Point{0, 10}));
+    const double disk   = M_PI * 61.0 * 61.0;
+    EXPECT_GT(r.mesh.total_area(), corner + 0.95 * disk);
+    EXPECT_LT(r.mesh.total_area(), corner + disk);
+    std::size_t n_left_out = 0;
+    for (std::size_t i = 0; i < mesher.domain().points.size(); ++i)
+      n_left_out += r.mesh.input_vertex[i] == invalid_index;
+    EXPECT_EQ(n_left_out, 3u);
+    // A point left out that an element still holds is refused.
+    Mesh           holed = r.mesh;
+    const VertexId v     = holed.input_vertex[0];
+    ASSERT_NE(v, invalid_index);
+    holed.input_vertex[0] = invalid_index;
+    EXPECT_FALSE(check_mesh(holed, mesher.domain()).empty());
+  }
 } // namespace afd

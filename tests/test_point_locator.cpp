@@ -1,8 +1,8 @@
 // Tests of PointLocator on meshes built by the triangulation: a square with a
 // square hole (so walks get blocked) and random interior nodes.
-#include <afd/point_locator.h>
-#include <afd/predicates.h>
-#include <afd/triangulation.h>
+#include <afd/core/point_locator.h>
+#include <afd/core/predicates.h>
+#include <afd/pipeline/triangulation.h>
 
 #include <gtest/gtest.h>
 
@@ -19,10 +19,14 @@ namespace
     auto ring = [](double lo, double hi, int n) {
       std::vector<Point> r;
       const double       h = (hi - lo) / n;
-      for (int i = 0; i < n; ++i) r.push_back({lo + i * h, lo});
-      for (int i = 0; i < n; ++i) r.push_back({hi, lo + i * h});
-      for (int i = 0; i < n; ++i) r.push_back({hi - i * h, hi});
-      for (int i = 0; i < n; ++i) r.push_back({lo, hi - i * h});
+      for (int i = 0; i < n; ++i)
+        r.push_back({lo + i * h, lo});
+      for (int i = 0; i < n; ++i)
+        r.push_back({hi, lo + i * h});
+      for (int i = 0; i < n; ++i)
+        r.push_back({hi - i * h, hi});
+      for (int i = 0; i < n; ++i)
+        r.push_back({lo, hi - i * h});
       return r;
     };
     const auto  outer = ring(0, 4, 40), hole = ring(1.5, 2.5, 10);
@@ -53,7 +57,10 @@ namespace
     return tri.extract({});
   }
 
-  double f(Point p) { return 2.0 * p.x - 3.0 * p.y + 0.5; }
+  double f(Point p)
+  {
+    return 2.0 * p.x - 3.0 * p.y + 0.5;
+  }
 
   double interpolate(const Mesh &mesh, const Location2D &loc)
   {
@@ -104,7 +111,7 @@ TEST(PointLocator, BarycentricsReproduceLinearFunctions)
   PointLocator                           locator(mesh);
   std::mt19937_64                        rng(3);
   std::uniform_real_distribution<double> u(0.0, 4.0);
-  TriangleId                             hint = invalid_index;
+  TriangleId                             hint     = invalid_index;
   int                                    n_inside = 0;
   for (int n = 0; n < 20000; ++n)
     {

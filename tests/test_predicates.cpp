@@ -1,6 +1,6 @@
 // Tests of the exact predicates against exact integer arithmetic on inputs that
 // are integers times a power of two (so __int128 evaluates the determinants exactly).
-#include <afd/predicates.h>
+#include <afd/core/predicates.h>
 
 #include <gtest/gtest.h>
 
@@ -13,8 +13,14 @@ namespace
 {
   __extension__ typedef __int128 i128; // exact reference arithmetic (GCC/Clang)
 
-  int sign(i128 v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
-  int sign(double v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
+  int sign(i128 v)
+  {
+    return v > 0 ? 1 : (v < 0 ? -1 : 0);
+  }
+  int sign(double v)
+  {
+    return v > 0 ? 1 : (v < 0 ? -1 : 0);
+  }
 
   /// Integer coordinates of p scaled by 2^e (must be exact integers).
   i128 scaled(double v, int e)
@@ -26,8 +32,8 @@ namespace
 
   int orient_reference(Point a, Point b, Point c, int e)
   {
-    const i128 ax = scaled(a.x, e), ay = scaled(a.y, e), bx = scaled(b.x, e),
-               by = scaled(b.y, e), cx = scaled(c.x, e), cy = scaled(c.y, e);
+    const i128 ax = scaled(a.x, e), ay = scaled(a.y, e), bx = scaled(b.x, e), by = scaled(b.y, e),
+               cx = scaled(c.x, e), cy = scaled(c.y, e);
     return sign((ax - cx) * (by - cy) - (ay - cy) * (bx - cx));
   }
 
@@ -37,8 +43,7 @@ namespace
     const i128 bdx = scaled(b.x, e) - scaled(d.x, e), bdy = scaled(b.y, e) - scaled(d.y, e);
     const i128 cdx = scaled(c.x, e) - scaled(d.x, e), cdy = scaled(c.y, e) - scaled(d.y, e);
     const i128 al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
-    return sign(al * (bdx * cdy - cdx * bdy) + bl * (cdx * ady - adx * cdy) +
-                cl * (adx * bdy - bdx * ady));
+    return sign(al * (bdx * cdy - cdx * bdy) + bl * (cdx * ady - adx * cdy) + cl * (adx * bdy - bdx * ady));
   }
 
   int orient_naive(Point a, Point b, Point c)
@@ -48,8 +53,8 @@ namespace
 
   int incircle_naive(Point a, Point b, Point c, Point d)
   {
-    const double adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y,
-                 cdx = c.x - d.x, cdy = c.y - d.y;
+    const double adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x,
+                 cdy = c.y - d.y;
     return sign((adx * adx + ady * ady) * (bdx * cdy - cdx * bdy) +
                 (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy) +
                 (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady));
@@ -102,9 +107,9 @@ TEST(Predicates, Orient2dRandomNearDegenerateVsReference)
   std::uniform_int_distribution<int>       jitter(-2, 2);
   for (int n = 0; n < 20000; ++n)
     {
-      const double s = std::ldexp(1.0, -40);
-      const Point  a{coord(rng) * s, coord(rng) * s};
-      const Point  b{coord(rng) * s, coord(rng) * s};
+      const double    s = std::ldexp(1.0, -40);
+      const Point     a{coord(rng) * s, coord(rng) * s};
+      const Point     b{coord(rng) * s, coord(rng) * s};
       const long long k = coord(rng) % 64;
       // c = a + k (b - a) / 64 + jitter: integer coordinates times s/64
       const double s64 = s / 64;
@@ -172,13 +177,13 @@ TEST(Predicates, IncirclePerturbedCocircularVsReference)
 {
   // Co-circular points at offset 2^27 moved by a few ulps (2^-25 there): the exact sign
   // comes from an __int128 evaluation on coordinates scaled by 2^25.
-  const Point     circle[] = {{5, 0}, {3, 4}, {-4, 3}, {0, -5}, {-3, -4}, {4, -3}};
-  const double    offset   = std::ldexp(1.0, 27);
-  const double    u        = std::ldexp(1.0, -25);
-  std::mt19937_64 rng(7);
+  const Point                        circle[] = {{5, 0}, {3, 4}, {-4, 3}, {0, -5}, {-3, -4}, {4, -3}};
+  const double                       offset   = std::ldexp(1.0, 27);
+  const double                       u        = std::ldexp(1.0, -25);
+  std::mt19937_64                    rng(7);
   std::uniform_int_distribution<int> jitter(-3, 3);
   std::uniform_int_distribution<int> pick(0, 5);
-  int naive_wrong = 0, n_zero = 0;
+  int                                naive_wrong = 0, n_zero = 0;
   for (int n = 0; n < 20000; ++n)
     {
       Point p[4];
@@ -218,10 +223,10 @@ TEST(Predicates, SegmentIntersectionCases)
 {
   using SI = SegmentIntersection;
   EXPECT_EQ(intersect_segments({0, 0}, {2, 2}, {0, 2}, {2, 0}), SI::proper);
-  EXPECT_EQ(intersect_segments({0, 0}, {1, 1}, {0, 2}, {2, 0}), SI::touch);  // endpoint on cd
-  EXPECT_EQ(intersect_segments({0, 0}, {1, 0}, {1, 0}, {2, 5}), SI::touch);  // shared endpoint
-  EXPECT_EQ(intersect_segments({0, 0}, {1, 0}, {2, 0}, {3, 0}), SI::none);   // collinear apart
-  EXPECT_EQ(intersect_segments({0, 0}, {2, 0}, {2, 0}, {3, 0}), SI::touch);  // collinear, one point
+  EXPECT_EQ(intersect_segments({0, 0}, {1, 1}, {0, 2}, {2, 0}), SI::touch); // endpoint on cd
+  EXPECT_EQ(intersect_segments({0, 0}, {1, 0}, {1, 0}, {2, 5}), SI::touch); // shared endpoint
+  EXPECT_EQ(intersect_segments({0, 0}, {1, 0}, {2, 0}, {3, 0}), SI::none);  // collinear apart
+  EXPECT_EQ(intersect_segments({0, 0}, {2, 0}, {2, 0}, {3, 0}), SI::touch); // collinear, one point
   EXPECT_EQ(intersect_segments({0, 0}, {2, 0}, {1, 0}, {3, 0}), SI::overlap);
   EXPECT_EQ(intersect_segments({0, 0}, {0, 2}, {0, 3}, {0, 1}), SI::overlap); // vertical
   EXPECT_EQ(intersect_segments({0, 0}, {1, 0}, {0, 1}, {1, 1}), SI::none);

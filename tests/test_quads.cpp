@@ -1,15 +1,15 @@
 // Tests of the conversion to quadrilaterals (quads.cpp), the mixed smoothing and the
 // quad checks: every mesh made here passes the invariant checker, which cuts quads
 // along a diagonal and so sees a hanging node or a non-convex quad.
-#include <afd/analysis.h>
-#include <afd/errors.h>
-#include <afd/io.h>
-#include <afd/mesh_check.h>
+#include <afd/analysis/analysis.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
-#include <afd/predicates.h>
-#include <afd/quads.h>
-#include <afd/quality.h>
-#include <afd/smoothing.h>
+#include <afd/pipeline/quality.h>
+#include <afd/pipeline/smoothing.h>
+#include <afd/quads/quads.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -34,10 +34,10 @@ namespace afd
       for (int k = 0; k < 4; ++k)
         {
           const Point p = m.points[m.quads[4 * q + k]], a = m.points[m.quads[4 * q + (k + 1) % 4]],
-                      b = m.points[m.quads[4 * q + (k + 3) % 4]];
-          const Point u = a - p, w = b - p;
+                      b  = m.points[m.quads[4 * q + (k + 3) % 4]];
+          const Point  u = a - p, w = b - p;
           const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
-          worst = std::max(worst, std::abs(theta - pi / 2) * 180.0 / pi);
+          worst              = std::max(worst, std::abs(theta - pi / 2) * 180.0 / pi);
         }
       return worst;
     }
@@ -75,7 +75,7 @@ namespace afd
     /// A domain [0, 2] × [0, 1] cut by the interface x = 1: region 1 left, 2 right.
     Domain two_regions()
     {
-      DomainBuilder b("two regions");
+      DomainBuilder            b("two regions");
       const std::vector<Point> left  = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
       const std::vector<Point> right = {{1, 0}, {2, 0}, {2, 1}, {1, 1}};
       b.add_loop(left, LoopKind::region, 1, {1});
@@ -138,7 +138,7 @@ namespace afd
     const Domain d = test::rectangle_domain({0, 0}, {4, 3});
     Mesh         m = test::make_grid_mesh(4, 3, {0, 0}, {4, 3});
     QuadOptions  o;
-    o.kind = ElementKind::mixed;
+    o.kind             = ElementKind::mixed;
     const QuadReport r = convert_to_quads(m, o);
     EXPECT_EQ(m.n_triangles(), 0u);
     EXPECT_EQ(m.n_quads(), 12u);
@@ -150,9 +150,9 @@ namespace afd
 
   TEST(ConvertToQuads, TrianglesOnlyLeavesTheMeshAlone)
   {
-    Mesh             m = test::make_grid_mesh(3, 3);
+    Mesh             m      = test::make_grid_mesh(3, 3);
     const Mesh       before = m;
-    const QuadReport r = convert_to_quads(m, QuadOptions{});
+    const QuadReport r      = convert_to_quads(m, QuadOptions{});
     EXPECT_EQ(r.n_merged, 0u);
     EXPECT_EQ(m.triangles, before.triangles);
     EXPECT_TRUE(m.quads.empty());
@@ -160,10 +160,10 @@ namespace afd
 
   TEST(ConvertToQuads, AllQuadSplitsBoundaryEdgesWithTheirMarkers)
   {
-    const Domain d = test::rectangle_domain({0, 0}, {3, 2});
-    Mesh         m = test::make_grid_mesh(3, 2, {0, 0}, {3, 2});
+    const Domain      d          = test::rectangle_domain({0, 0}, {3, 2});
+    Mesh              m          = test::make_grid_mesh(3, 2, {0, 0}, {3, 2});
     const std::size_t n_boundary = m.boundary_edges.size();
-    QuadOptions  o;
+    QuadOptions       o;
     o.kind = ElementKind::quads;
     convert_to_quads(m, o);
     EXPECT_EQ(m.n_triangles(), 0u);
@@ -185,8 +185,8 @@ namespace afd
     // A strip of six equilateral triangles: every pair is a 60°/120° rhombus, outside
     // ± 20° (the limit of all-quad regions, split_max_angle_deviation_deg), so every
     // triangle becomes three quads.
-    const double       h = std::sqrt(3.0) / 2;
-    DomainBuilder      b("strip");
+    const double  h = std::sqrt(3.0) / 2;
+    DomainBuilder b("strip");
     b.add_loop({{0, 0}, {3, 0}, {3.5, h}, {0.5, h}}, LoopKind::region, 0, {1, 2, 3, 4});
     const Domain d = b.build();
     Mesh         m;
@@ -204,7 +204,7 @@ namespace afd
     o.kind                          = ElementKind::quads;
     o.split_max_angle_deviation_deg = 20.0;
     o.patches                       = false;
-    const QuadReport r        = convert_to_quads(m, o);
+    const QuadReport r              = convert_to_quads(m, o);
     EXPECT_EQ(r.n_candidates, 0u);
     EXPECT_EQ(r.n_merged, 0u);
     EXPECT_EQ(r.n_split_triangles, 6u);
@@ -232,9 +232,9 @@ namespace afd
     m.vertex_flags.assign(6, 0);
     compute_neighbors(m);
     QuadOptions o;
-    o.kind                    = ElementKind::mixed;
-    o.max_angle_deviation_deg = 31;
-    o.augment                 = false;
+    o.kind                     = ElementKind::mixed;
+    o.max_angle_deviation_deg  = 31;
+    o.augment                  = false;
     o.smoothing.max_iterations = 0;
     // First: pairs win (each rhombus is acceptable) → one pair, two triangles left.
     Mesh             pairs = m;
@@ -244,7 +244,7 @@ namespace afd
     // Pairs forbidden by a tighter per-angle limit than the kites need is impossible
     // here (both are 30° off), so forbid them by f_Q: rhombus f_Q = 2·π/6 = 1.047,
     // kite f_Q = √2·π/6 = 0.740.
-    o.max_quality    = 0.9;
+    o.max_quality          = 0.9;
     Mesh             patch = m;
     const QuadReport r2    = convert_to_quads(patch, o);
     EXPECT_EQ(r2.n_merged, 0u);
@@ -259,8 +259,8 @@ namespace afd
 
   TEST(ConvertToQuads, AugmentingPathsMatchAtLeastAsManyAsGreedy)
   {
-    InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/fig8_part.json");
-    auto       size  = size_of(model);
+    InputModel       model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/fig8_part.json");
+    auto             size  = size_of(model);
     const Mesher     mesher(model.domain, model.mesh_options);
     const MeshResult tri = mesher.generate(*size);
     QuadOptions      o;
@@ -280,9 +280,10 @@ namespace afd
     // Each merge takes two triangles: counts add up.
     EXPECT_EQ(matched.n_triangles() + 2 * matched.n_quads(), tri.mesh.n_triangles());
     test::expect_valid(matched, mesher.domain());
-    std::printf("fig8 at +-45: %zu triangles, %zu candidates, greedy %zu pairs, matched %zu (+%zu), %zu left\n",
-                tri.mesh.n_triangles(), rm.n_candidates, rg.n_merged, rm.n_merged, rm.n_augmentations,
-                matched.n_triangles());
+    std::printf(
+        "fig8 at +-45: %zu triangles, %zu candidates, greedy %zu pairs, matched %zu (+%zu), %zu left\n",
+        tri.mesh.n_triangles(), rm.n_candidates, rg.n_merged, rm.n_merged, rm.n_augmentations,
+        matched.n_triangles());
   }
 
   TEST(ConvertToQuads, MixedPerRegionIsConformingAcrossTheInterface)
@@ -332,11 +333,11 @@ namespace afd
     const Domain d = test::rectangle_domain({0, 0}, {2, 1});
     // Two unit squares (0, 1, 4, 5) and (1, 2, 3, 4).
     Mesh m;
-    m.points       = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}};
-    m.vertex_flags = {3, 2, 3, 3, 2, 3};
-    m.quads        = {0, 1, 4, 5, 1, 2, 3, 4};
-    m.quad_region  = {0, 0};
-    m.input_vertex = {0, 2, 3, 5};
+    m.points         = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}};
+    m.vertex_flags   = {3, 2, 3, 3, 2, 3};
+    m.quads          = {0, 1, 4, 5, 1, 2, 3, 4};
+    m.quad_region    = {0, 0};
+    m.input_vertex   = {0, 2, 3, 5};
     m.boundary_edges = {{0, 1, 0, 1}, {1, 2, 0, 1}, {2, 3, 1, 2}, {3, 4, 2, 3}, {4, 5, 2, 3}, {5, 0, 3, 4}};
     for (const std::string &p : check_mesh(m, d))
       ADD_FAILURE() << p;
@@ -358,7 +359,7 @@ namespace afd
     Mesh dart = m;
     dart.points.push_back({0.3, 0.3});
     dart.vertex_flags.push_back(0);
-    dart.quads[2]                  = 6; // (0, 1, 6, 5)
+    dart.quads[2]                           = 6; // (0, 1, 6, 5)
     const std::vector<std::string> problems = check_mesh(dart, d);
     bool                           named    = false;
     for (const std::string &p : problems)
@@ -375,9 +376,9 @@ namespace afd
     for (std::size_t v = 0; v < m.n_vertices(); ++v)
       if (!(m.vertex_flags[v] & vertex_boundary))
         m.points[v] = m.points[v] + Point{0.12 * std::sin(7.0 * v), 0.12 * std::cos(5.0 * v)};
-    const QualityReport before = measure_quality(m);
-    const SmoothingReport s    = smooth_mixed(m, SmoothingOptions{});
-    const QualityReport after  = measure_quality(m);
+    const QualityReport   before = measure_quality(m);
+    const SmoothingReport s      = smooth_mixed(m, SmoothingOptions{});
+    const QualityReport   after  = measure_quality(m);
     EXPECT_GT(s.iterations, 0u);
     EXPECT_LT(after.quads.mean, before.quads.mean);
     EXPECT_LT(after.quads.max, before.quads.max);
@@ -401,8 +402,9 @@ namespace afd
     Mesh         m = unsmoothed_quad_grid(4, 3);
     for (std::size_t v = 0; v < m.n_vertices(); ++v)
       {
-        const Point p = m.points[v];
-        const bool  side_x = p.y > 0 && p.y < 3 && (p.x == 0 || p.x == 4), side_y = p.x > 0 && p.x < 4 && (p.y == 0 || p.y == 3);
+        const Point p      = m.points[v];
+        const bool  side_x = p.y > 0 && p.y < 3 && (p.x == 0 || p.x == 4),
+                   side_y  = p.x > 0 && p.x < 4 && (p.y == 0 || p.y == 3);
         const double dx = 0.15 * std::sin(7.0 * v), dy = 0.15 * std::cos(5.0 * v);
         if (!(m.vertex_flags[v] & vertex_boundary))
           m.points[v] = p + Point{dx, dy};
@@ -418,14 +420,14 @@ namespace afd
         w = std::max(w, max_deviation_deg(mesh, q));
       return w;
     };
-    const double start = worst_deviation(m);
+    const double start    = worst_deviation(m);
     Mesh         centroid = m;
     smooth_mixed(centroid, SmoothingOptions{10});
     const double after_centroid = worst_deviation(centroid);
-    Mesh         shaped = m;
+    Mesh         shaped         = m;
     smooth_mixed(shaped, SmoothingOptions{2});
-    const SmoothingReport s = smooth_mixed_shapes(shaped, 8, SmoothingOptions{});
-    const double after_shapes = worst_deviation(shaped);
+    const SmoothingReport s            = smooth_mixed_shapes(shaped, 8, SmoothingOptions{});
+    const double          after_shapes = worst_deviation(shaped);
     EXPECT_GT(s.iterations, 0u);
     EXPECT_LT(after_shapes, after_centroid);
     EXPECT_LT(after_shapes, 0.5 * start);
@@ -456,8 +458,8 @@ namespace afd
       }
     EXPECT_GT(n_slid, 0u);
     test::expect_valid(shaped, d);
-    std::printf("perturbed grid: worst |angle - 90| %.1f -> %.1f (eq. (9) alone) / %.1f (shape passes)\n", start,
-                after_centroid, after_shapes);
+    std::printf("perturbed grid: worst |angle - 90| %.1f -> %.1f (eq. (9) alone) / %.1f (shape passes)\n",
+                start, after_centroid, after_shapes);
 
     // What convert_to_quads runs: both smoothings on one adjacency, the same nodes as
     // the two calls one after the other (the shared adjacency is topology only).
@@ -484,9 +486,9 @@ namespace afd
     const MeshResult tri = mesher.generate(UniformSizeField(0.08));
     Mesh             m   = tri.mesh;
     QuadOptions      o;
-    o.kind                     = ElementKind::quads;
-    o.smoothing.max_iterations = 0;
-    o.shape_iterations         = 0;
+    o.kind                      = ElementKind::quads;
+    o.smoothing.max_iterations  = 0;
+    o.shape_iterations          = 0;
     const QuadReport conversion = convert_to_quads(m, o);
     ASSERT_GT(conversion.n_split_triangles, 0u);
     test::expect_valid(m, mesher.domain());
@@ -570,7 +572,7 @@ namespace afd
     // The same triangles converted both ways (the mesher's own conversion is the first).
     model.mesh_options.quads.kind = ElementKind::triangles;
     const Mesher     tri_only(model.domain, model.mesh_options);
-    const MeshResult base = tri_only.generate(ScaledSizeField(*size, 2.0));
+    const MeshResult base     = tri_only.generate(ScaledSizeField(*size, 2.0));
     double           worst[2] = {0, 0};
     for (int way = 0; way < 2; ++way)
       {
@@ -592,8 +594,8 @@ namespace afd
       }
     EXPECT_LE(worst[0], worst[1] + 1.0);
     EXPECT_LE(worst[0], 60.0);
-    std::printf("tunnel all-quad worst |angle - 90|: %.1f smoothed before the split, %.1f the split mesh\n", worst[0],
-                worst[1]);
+    std::printf("tunnel all-quad worst |angle - 90|: %.1f smoothed before the split, %.1f the split mesh\n",
+                worst[0], worst[1]);
   }
 
   // All-quad on curved boundaries: with curve_midpoints the split puts the new boundary
@@ -604,13 +606,13 @@ namespace afd
   {
     InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/analysis_plate/input.json");
     ASSERT_FALSE(model.domain.curves.empty());
-    auto             size = size_of(model);
-    const Mesher     mesher(model.domain, model.mesh_options);
-    const MeshResult tri  = mesher.generate(*size);
-    Mesh             m    = tri.mesh;
+    auto              size = size_of(model);
+    const Mesher      mesher(model.domain, model.mesh_options);
+    const MeshResult  tri      = mesher.generate(*size);
+    Mesh              m        = tri.mesh;
     const std::size_t n_linear = m.n_vertices();
     QuadOptions       o;
-    o.kind          = ElementKind::quads;
+    o.kind           = ElementKind::quads;
     o.curve_midpoint = curve_midpoints(mesher.domain());
     convert_to_quads(m, o);
     EXPECT_EQ(m.n_triangles(), 0u);
@@ -626,7 +628,7 @@ namespace afd
     EXPECT_GT(n_on_curve, 10u);
     test::expect_valid(m, mesher.domain());
     // Without the hook the midpoints stay on the chords, and the checker sees it.
-    Mesh straight = tri.mesh;
+    Mesh straight    = tri.mesh;
     o.curve_midpoint = nullptr;
     convert_to_quads(straight, o);
     EXPECT_FALSE(check_mesh(straight, mesher.domain()).empty());
@@ -657,7 +659,7 @@ namespace afd
 
   TEST(Quality, QuadStatisticsAndSizeConformityCountQuads)
   {
-    Mesh m = test::make_grid_mesh(2, 1, {0, 0}, {2, 1});
+    Mesh        m = test::make_grid_mesh(2, 1, {0, 0}, {2, 1});
     QuadOptions o;
     o.kind = ElementKind::mixed;
     convert_to_quads(m, o);
@@ -682,13 +684,14 @@ namespace afd
   };
 
   class AllQuadExamples : public ::testing::TestWithParam<AllQuadCase>
-  {};
+  {
+  };
 
   TEST_P(AllQuadExamples, NoTriangleConvexAndWithinAngles)
   {
-    const AllQuadCase c     = GetParam();
-    InputModel        model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
-    auto              size  = size_of(model);
+    const AllQuadCase c           = GetParam();
+    InputModel        model       = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
+    auto              size        = size_of(model);
     model.mesh_options.quads.kind = ElementKind::quads;
     model.mesh_options.quads.region_kind.clear();
     const Mesher     mesher(model.domain, model.mesh_options);
@@ -711,14 +714,14 @@ namespace afd
     EXPECT_GE(r.conformity.share_in_range, c.min_edges_in_range) << c.file;
     EXPECT_NEAR(total_area(m), mesher.domain().area_from_loops(), 1e-9 * r.domain_area);
     test::expect_valid(m, mesher.domain());
-    std::printf("%s all-quad: %zu quads, f_Q min/mean/max %.3f/%.3f/%.3f, worst deviation %.1f, within 45: %.4f, "
-                "edges in [0.7,1.4]h: %.3f, conversion %.3f s of %.3f s\n",
-                c.file, m.n_quads(), r.quality.quads.min, r.quality.quads.mean, r.quality.quads.max, worst, share,
-                r.conformity.share_in_range, r.times.quads, r.times.total);
+    std::printf(
+        "%s all-quad: %zu quads, f_Q min/mean/max %.3f/%.3f/%.3f, worst deviation %.1f, within 45: %.4f, "
+        "edges in [0.7,1.4]h: %.3f, conversion %.3f s of %.3f s\n",
+        c.file, m.n_quads(), r.quality.quads.min, r.quality.quads.mean, r.quality.quads.max, worst, share,
+        r.conformity.share_in_range, r.times.quads, r.times.total);
   }
 
-  INSTANTIATE_TEST_SUITE_P(Core,
-                           AllQuadExamples,
+  INSTANTIATE_TEST_SUITE_P(Core, AllQuadExamples,
                            ::testing::Values(AllQuadCase{"plate_two_holes.json", 0.99, 0.90},
                                              AllQuadCase{"fig8_part.json", 0.99, 0.90},
                                              AllQuadCase{"tunnel_layers.json", 0.99, 0.90},
@@ -777,7 +780,8 @@ namespace afd
               }
             catch (const std::exception &e)
               {
-                ADD_FAILURE() << file << ": meshes as triangles but the all-quad pipeline throws: " << e.what();
+                ADD_FAILURE() << file
+                              << ": meshes as triangles but the all-quad pipeline throws: " << e.what();
                 continue;
               }
             ++n_converted;
@@ -793,7 +797,7 @@ namespace afd
                       break;
                     }
                 const std::vector<std::string> problems =
-                  check_mesh(*m, m == &converted ? mesher.domain() : quad_mesher.domain());
+                    check_mesh(*m, m == &converted ? mesher.domain() : quad_mesher.domain());
                 for (std::size_t i = 0; i < problems.size() && i < 5; ++i)
                   ADD_FAILURE() << file << how << ": " << problems[i];
               }

@@ -1,6 +1,6 @@
 // Tests of the quality measures (§5, eqs. (6)–(8)) and of the size conformity.
-#include <afd/mesh.h>
-#include <afd/quality.h>
+#include <afd/core/mesh.h>
+#include <afd/pipeline/quality.h>
 
 #include <gtest/gtest.h>
 
@@ -82,9 +82,9 @@ TEST(EquivalentAngle, PaperTable1Values)
 TEST(MeasureQuality, StatisticsAndHistograms)
 {
   Mesh         m;
-  const double s3 = std::sqrt(3.0);
-  m.points        = {{0, 0}, {1, 0}, {0.5, s3 / 2}, {2, 0}, {3, 0}, {2, 1}};
-  m.triangles     = {0, 1, 2, 3, 4, 5}; // equilateral, right isosceles
+  const double s3       = std::sqrt(3.0);
+  m.points              = {{0, 0}, {1, 0}, {0.5, s3 / 2}, {2, 0}, {3, 0}, {2, 1}};
+  m.triangles           = {0, 1, 2, 3, 4, 5}; // equilateral, right isosceles
   const QualityReport r = measure_quality(m);
   EXPECT_EQ(r.triangles.n, 2u);
   EXPECT_NEAR(r.triangles.min, 0.0, 1e-15);

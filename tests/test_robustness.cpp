@@ -6,11 +6,11 @@
 //
 // The maps are exact in floating point (dyadic coordinates, powers of two), so any
 // difference between the two meshes comes from the mesher, not from the test.
-#include <afd/boundary_nodes.h>
-#include <afd/errors.h>
-#include <afd/io.h>
+#include <afd/core/errors.h>
+#include <afd/domain/validate.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
-#include <afd/validate.h>
+#include <afd/pipeline/boundary_nodes.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -41,7 +41,10 @@ namespace afd
     {
       return {{0, 0}, {4, 0}, {4, 1.5}, {3, 1.5}, {3, 2.5}, {4, 2.5}, {4, 4}, {0, 4}, {0, 2.25}};
     }
-    std::vector<Point> hole_points() { return {{1, 1}, {1, 2}, {2, 2}, {2, 1}}; }
+    std::vector<Point> hole_points()
+    {
+      return {{1, 1}, {1, 2}, {2, 2}, {2, 1}};
+    }
 
     Domain plate(const Map &f)
     {
@@ -59,15 +62,15 @@ namespace afd
     /// The same plate as a PSLG whose points are listed in the order `order` (a
     /// permutation of outer then hole points) and whose segments are listed in the
     /// order `segment_order`, those with `flip` set running backwards.
-    Domain plate_pslg(const std::vector<std::size_t> &order, const std::vector<std::size_t> &segment_order = {},
-                      const std::vector<bool> &flip = {})
+    Domain plate_pslg(const std::vector<std::size_t> &order,
+                      const std::vector<std::size_t> &segment_order = {}, const std::vector<bool> &flip = {})
     {
-      std::vector<Point> all = outer_points();
+      std::vector<Point> all     = outer_points();
       const std::size_t  n_outer = all.size();
       for (Point p : hole_points())
         all.push_back(p);
-      DomainBuilder          b("plate.poly");
-      std::vector<VertexId>  id(all.size());
+      DomainBuilder         b("plate.poly");
+      std::vector<VertexId> id(all.size());
       for (std::size_t i : order)
         id[i] = b.add_point(all[i]);
       struct Piece
@@ -126,14 +129,16 @@ namespace afd
       BoundingBox box;
       for (Point p : b.points)
         box.add(p);
-      const double big = std::max({std::abs(box.lo.x), std::abs(box.lo.y), std::abs(box.hi.x), std::abs(box.hi.y)});
+      const double big =
+          std::max({std::abs(box.lo.x), std::abs(box.lo.y), std::abs(box.hi.x), std::abs(box.hi.y)});
       const double tol = std::max(rel * box.diagonal(), 4.0 * big * std::numeric_limits<double>::epsilon());
       // Match by a grid of cells of size ≥ 2 tol: a point's match is in its cell or a
       // neighbour.
       const double cell = std::max(4.0 * tol, box.diagonal() / std::sqrt(double(b.n_vertices()) + 1.0));
       std::map<std::pair<long, long>, std::vector<VertexId>> grid;
-      auto key = [&](Point p) {
-        return std::pair<long, long>{long(std::floor((p.x - box.lo.x) / cell)), long(std::floor((p.y - box.lo.y) / cell))};
+      auto                                                   key = [&](Point p) {
+        return std::pair<long, long>{long(std::floor((p.x - box.lo.x) / cell)),
+                                     long(std::floor((p.y - box.lo.y) / cell))};
       };
       for (VertexId v = 0; v < b.n_vertices(); ++v)
         grid[key(b.points[v])].push_back(v);
@@ -141,8 +146,8 @@ namespace afd
       std::size_t           n_unmatched = 0;
       for (VertexId v = 0; v < a.n_vertices(); ++v)
         {
-          const Point p = f(a.points[v]);
-          const auto  k = key(p);
+          const Point p    = f(a.points[v]);
+          const auto  k    = key(p);
           double      best = tol;
           for (long dx = -1; dx <= 1; ++dx)
             for (long dy = -1; dy <= 1; ++dy)
@@ -189,7 +194,8 @@ namespace afd
     }
 
     /// Boundary edges by input segment, marker and mapped end points (as a set).
-    std::set<std::tuple<SegmentId, int, double, double, double, double>> boundary_of(const Mesh &m, const Map &f)
+    std::set<std::tuple<SegmentId, int, double, double, double, double>> boundary_of(const Mesh &m,
+                                                                                     const Map  &f)
     {
       std::set<std::tuple<SegmentId, int, double, double, double, double>> out;
       for (const BoundaryEdge &e : m.boundary_edges)
@@ -291,7 +297,8 @@ namespace afd
         std::shuffle(order.begin(), order.end(), rng);
         SCOPED_TRACE("permutation " + std::to_string(trial));
         const MeshResult b = mesh_of(plate_pslg(order), h_plate);
-        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
+        expect_same_up_to(
+            a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
         expect_same_figures(a, b);
       }
   }
@@ -300,8 +307,8 @@ namespace afd
   {
     std::vector<std::size_t> order(outer_points().size() + hole_points().size());
     std::iota(order.begin(), order.end(), std::size_t(0));
-    const Domain     d0 = plate_pslg(order);
-    const MeshResult a  = mesh_of(d0, h_plate);
+    const Domain             d0 = plate_pslg(order);
+    const MeshResult         a  = mesh_of(d0, h_plate);
     std::vector<std::size_t> segments(d0.segments.size());
     std::iota(segments.begin(), segments.end(), std::size_t(0));
     std::mt19937 rng(11);
@@ -314,7 +321,8 @@ namespace afd
           flip[i] = (rng() & 1) != 0;
         SCOPED_TRACE("permutation " + std::to_string(trial));
         const MeshResult b = mesh_of(plate_pslg(order, segments, flip), h_plate);
-        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
+        expect_same_up_to(
+            a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
         expect_same_figures(a, b);
         // Boundary edges follow their own input segment's direction.
         const Domain d = plate_pslg(order, segments, flip);
@@ -334,7 +342,8 @@ namespace afd
       {
         SCOPED_TRACE("loops start at vertex " + std::to_string(shift));
         const MeshResult b = mesh_of(plate_shifted(shift), h_plate);
-        expect_same_up_to(a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
+        expect_same_up_to(
+            a.mesh, b.mesh, [](Point p) { return p; }, 0.0);
         expect_same_figures(a, b);
       }
   }
@@ -418,7 +427,8 @@ namespace afd
   {
     // Offsets of 10^8 (and of 10^-4 at scale 10^-12: the same relative offset) are
     // meshed in the canonical frame, near the origin and at unit size.
-    const std::vector<std::pair<double, double>> cases{{0.0, 1e-12}, {0.0, 1e12}, {1e8, 1.0}, {1e8 * 1e-12, 1e-12}};
+    const std::vector<std::pair<double, double>> cases{
+        {0.0, 1e-12}, {0.0, 1e12}, {1e8, 1.0}, {1e8 * 1e-12, 1e-12}};
     for (auto [offset, scale] : cases)
       {
         SCOPED_TRACE("offset " + std::to_string(offset) + ", scale " + std::to_string(scale));
@@ -449,8 +459,9 @@ namespace afd
       for (Point p : {Point{0, 0}, Point{4, 0}, Point{4, 4}, Point{0, 4}, Point{2, 0}, Point{2, 4}})
         b.add_point(p);
       // Two squares side by side (ids 0 1 4 ... ): the outline and the middle line.
-      const std::vector<std::pair<VertexId, VertexId>> sides{{0, 4}, {4, 1}, {1, 2}, {2, 5}, {5, 3}, {3, 0}, {4, 5}};
-      int k = 0;
+      const std::vector<std::pair<VertexId, VertexId>> sides{{0, 4}, {4, 1}, {1, 2}, {2, 5},
+                                                             {5, 3}, {3, 0}, {4, 5}};
+      int                                              k = 0;
       for (auto [a, c] : sides)
         b.add_segment(a, c, 1, k++);
       for (const RegionSeed &s : seeds)
@@ -472,8 +483,9 @@ namespace afd
     {
     public:
       explicit BadCornerField(double value)
-        : value_(value)
-      {}
+          : value_(value)
+      {
+      }
       double h(Point p) const override { return p.x > 3.5 && p.y > 3.5 ? value_ : 0.5; }
       double h_min() const override { return 0.5; }
       double h_max() const override { return 0.5; }
@@ -484,87 +496,109 @@ namespace afd
 
     std::vector<MesherBadCase> mesher_bad_cases()
     {
-      using V = std::vector<std::string>;
+      using V          = std::vector<std::string>;
       const double nan = std::nan("");
       return {
-        {"RegionSeedOutsideTheDomain", [] { mesh_square_with_seeds({{{1, 1}, 1}, {{5, 1}, 2}}); }, typeid(InputError),
-         V{"seeds.poly", "region seed 1 at (5, 1)", "region 2", "outside the domain"}},
-        {"ConflictingRegionSeeds", [] { mesh_square_with_seeds({{{1, 1}, 1}, {{3, 1}, 2}, {{1, 3}, 3}}); },
-         typeid(InputError), V{"seeds.poly", "region 3", "region 1", "different region ids"}},
-        {"RegionSeedInAHole", [] { mesh_square_with_seeds({{{3, 3}, 2}}, {{3, 1}}); }, typeid(InputError),
-         V{"region seed 0 at (3, 3)", "same part of the domain as a hole seed"}},
-        {"ZeroH", [] { UniformSizeField f(0.0); }, typeid(SizeFieldError), V{"h"}},
-        {"NegativeH", [] { UniformSizeField f(-1.0); }, typeid(SizeFieldError), V{"h"}},
-        {"NaNH", [nan] { UniformSizeField f(nan); }, typeid(SizeFieldError), V{"h"}},
-        {"SizeFieldNaNSomewhere",
-         [nan] {
-           const Mesher m(test::rectangle_domain({0, 0}, {4, 4}));
-           m.generate(BadCornerField(nan));
-         },
-         typeid(SizeFieldError), V{"the size field returned h = nan at ("}},
-        {"SizeFieldNegativeSomewhere",
-         [] {
-           const Mesher m(test::rectangle_domain({0, 0}, {4, 4}));
-           m.generate(BadCornerField(-0.25));
-         },
-         typeid(SizeFieldError), V{"the size field returned h = -0.25 at ("}},
-        {"DensityPointNegativeH", [] { DensitySizeField f({{{0, 0}, 0.1}, {{1, 1}, -0.2}}); }, typeid(SizeFieldError),
-         V{"h must be positive"}},
-        {"DensityPointNaNCoordinates", [nan] { DensitySizeField f({{{0, 0}, 0.1}, {{nan, 1}, 0.2}}); },
-         typeid(SizeFieldError), V{"non-finite"}},
-        {"DensityPointsAllFarOutsideTheBox",
-         [] {
-           check_density_points({{{1000, 1000}, 0.1}, {{-900, 2000}, 0.1}}, test::rectangle_domain().bounding_box(),
-                                "d.txt");
-         },
-         typeid(SizeFieldError), V{"d.txt", "density point 0 at (1000, 1000)", "outside the domain's box"}},
-        {"DensityPointZeroHAgainstTheDomain",
-         [] { check_density_points({{{0.5, 0.5}, 0.0}}, test::rectangle_domain().bounding_box(), "d.txt"); },
-         typeid(SizeFieldError), V{"density point 0 at (0.5, 0.5) has h = 0"}},
-        {"JsonDensityPointsFarAway",
-         [] {
-           read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "density": [[500, 500, 0.1]]})",
-                            "far.json");
-         },
-         typeid(SizeFieldError), V{"far.json", "density point 0 at (500, 500)"}},
-        {"JsonNegativeH",
-         [] { read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "h": -2})", "h.json"); },
-         typeid(SizeFieldError), V{"h.json", "must be positive"}},
-        {"JsonUnknownRepair",
-         [] {
-           read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "options": {"repair": ["glue"]}})",
-                            "r.json");
-         },
-         typeid(OptionError), V{"r.json", "unknown repair 'glue'", "duplicates"}},
-        {"FrontIterationBudget",
-         [] {
-           MeshOptions o;
-           o.front.budget_factor = 0.0; // the fixed allowance only
-           const Mesher m(test::rectangle_domain(), o);
-           m.generate(UniformSizeField(0.004));
-         },
-         typeid(BudgetError), V{"interior node generation exceeded its budget"}},
-        {"BoundaryNodeBudget",
-         [] {
-           BoundaryNodeOptions o;
-           o.max_nodes_per_segment = 10;
-           place_boundary_nodes(test::rectangle_domain(), UniformSizeField(0.01), o);
-         },
-         typeid(BudgetError), V{"segment 0"}},
-        {"ElementBudget",
-         [] {
-           MeshOptions o;
-           o.max_elements = 1000;
-           const Mesher m(test::rectangle_domain(), o);
-           m.generate(UniformSizeField(0.01));
-         },
-         typeid(BudgetError), V{"asks for about 2", "more than the element budget of 1000"}},
+          {"RegionSeedOutsideTheDomain",
+           [] {
+             mesh_square_with_seeds({{{1, 1}, 1}, {{5, 1}, 2}});
+           },
+           typeid(InputError), V{"seeds.poly", "region seed 1 at (5, 1)", "region 2", "outside the domain"}},
+          {"ConflictingRegionSeeds",
+           [] {
+             mesh_square_with_seeds({{{1, 1}, 1}, {{3, 1}, 2}, {{1, 3}, 3}});
+           },
+           typeid(InputError), V{"seeds.poly", "region 3", "region 1", "different region ids"}},
+          {"RegionSeedInAHole",
+           [] {
+             mesh_square_with_seeds({{{3, 3}, 2}}, {{3, 1}});
+           },
+           typeid(InputError), V{"region seed 0 at (3, 3)", "same part of the domain as a hole seed"}},
+          {"ZeroH", [] { UniformSizeField f(0.0); }, typeid(SizeFieldError), V{"h"}},
+          {"NegativeH", [] { UniformSizeField f(-1.0); }, typeid(SizeFieldError), V{"h"}},
+          {"NaNH", [nan] { UniformSizeField f(nan); }, typeid(SizeFieldError), V{"h"}},
+          {"SizeFieldNaNSomewhere",
+           [nan] {
+             const Mesher m(test::rectangle_domain({0, 0}, {4, 4}));
+             m.generate(BadCornerField(nan));
+           },
+           typeid(SizeFieldError), V{"the size field returned h = nan at ("}},
+          {"SizeFieldNegativeSomewhere",
+           [] {
+             const Mesher m(test::rectangle_domain({0, 0}, {4, 4}));
+             m.generate(BadCornerField(-0.25));
+           },
+           typeid(SizeFieldError), V{"the size field returned h = -0.25 at ("}},
+          {"DensityPointNegativeH",
+           [] {
+             DensitySizeField f({{{0, 0}, 0.1}, {{1, 1}, -0.2}});
+           },
+           typeid(SizeFieldError), V{"h must be positive"}},
+          {"DensityPointNaNCoordinates",
+           [nan] {
+             DensitySizeField f({{{0, 0}, 0.1}, {{nan, 1}, 0.2}});
+           },
+           typeid(SizeFieldError), V{"non-finite"}},
+          {"DensityPointsAllFarOutsideTheBox",
+           [] {
+             check_density_points({{{1000, 1000}, 0.1}, {{-900, 2000}, 0.1}},
+                                  test::rectangle_domain().bounding_box(), "d.txt");
+           },
+           typeid(SizeFieldError), V{"d.txt", "density point 0 at (1000, 1000)", "outside the domain's box"}},
+          {"DensityPointZeroHAgainstTheDomain",
+           [] {
+             check_density_points({{{0.5, 0.5}, 0.0}}, test::rectangle_domain().bounding_box(), "d.txt");
+           },
+           typeid(SizeFieldError), V{"density point 0 at (0.5, 0.5) has h = 0"}},
+          {"JsonDensityPointsFarAway",
+           [] {
+             read_json_string(
+                 R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "density": [[500, 500, 0.1]]})",
+                 "far.json");
+           },
+           typeid(SizeFieldError), V{"far.json", "density point 0 at (500, 500)"}},
+          {"JsonNegativeH",
+           [] {
+             read_json_string(R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "h": -2})", "h.json");
+           },
+           typeid(SizeFieldError), V{"h.json", "must be positive"}},
+          {"JsonUnknownRepair",
+           [] {
+             read_json_string(
+                 R"({"loops": [{"points": [[0,0],[1,0],[1,1],[0,1]]}], "options": {"repair": ["glue"]}})",
+                 "r.json");
+           },
+           typeid(OptionError), V{"r.json", "unknown repair 'glue'", "duplicates"}},
+          {"FrontIterationBudget",
+           [] {
+             MeshOptions o;
+             o.front.budget_factor = 0.0; // the fixed allowance only
+             const Mesher m(test::rectangle_domain(), o);
+             m.generate(UniformSizeField(0.004));
+           },
+           typeid(BudgetError), V{"interior node generation exceeded its budget"}},
+          {"BoundaryNodeBudget",
+           [] {
+             BoundaryNodeOptions o;
+             o.max_nodes_per_segment = 10;
+             place_boundary_nodes(test::rectangle_domain(), UniformSizeField(0.01), o);
+           },
+           typeid(BudgetError), V{"segment 0"}},
+          {"ElementBudget",
+           [] {
+             MeshOptions o;
+             o.max_elements = 1000;
+             const Mesher m(test::rectangle_domain(), o);
+             m.generate(UniformSizeField(0.01));
+           },
+           typeid(BudgetError), V{"asks for about 2", "more than the element budget of 1000"}},
       };
     }
   } // namespace
 
   class MesherBadInput : public ::testing::TestWithParam<MesherBadCase>
-  {};
+  {
+  };
 
   TEST_P(MesherBadInput, RejectedWithItsTypeNamingTheItem)
   {
@@ -593,9 +627,10 @@ namespace afd
   TEST(Robustness, JsonRepairKeysTurnOnTheRepairs)
   {
     const std::string square = R"("loops": [{"points": [[0,0],[4,0],[4,4],[0,4]]}])";
-    InputModel        all    = read_json_string("{" + square + R"(, "options": {"repair": ["all"]}})", "a.json");
+    InputModel        all = read_json_string("{" + square + R"(, "options": {"repair": ["all"]}})", "a.json");
     EXPECT_TRUE(all.mesh_options.merge_duplicates && all.mesh_options.drop_zero_length &&
-                all.mesh_options.split_on_segment && all.mesh_options.merge_overlaps && all.mesh_options.split_crossings);
+                all.mesh_options.split_on_segment && all.mesh_options.merge_overlaps &&
+                all.mesh_options.split_crossings);
     // One repair by name: a T-junction is split and reported, the mesh is valid.
     InputModel one = read_json_string("{" + square + R"(, "constraints": [{"points": [[2,2],[2,0]]}],
                                       "options": {"repair": ["on-segment"]}})",
@@ -605,11 +640,13 @@ namespace afd
                  one.mesh_options.merge_overlaps || one.mesh_options.split_crossings);
     const Mesher m(one.domain, one.mesh_options);
     ASSERT_EQ(m.repairs().size(), 1u);
-    EXPECT_NE(m.repairs()[0].what.find("split segment 0 of loop 0"), std::string::npos) << m.repairs()[0].what;
+    EXPECT_NE(m.repairs()[0].what.find("split segment 0 of loop 0"), std::string::npos)
+        << m.repairs()[0].what;
     const MeshResult r = m.generate(UniformSizeField(0.5));
     test::expect_valid(r.mesh, m.domain());
     // Without it the same input is rejected.
-    InputModel none = read_json_string("{" + square + R"(, "constraints": [{"points": [[2,2],[2,0]]}]})", "t.json");
+    InputModel none =
+        read_json_string("{" + square + R"(, "constraints": [{"points": [[2,2],[2,0]]}]})", "t.json");
     EXPECT_THROW(Mesher(none.domain, none.mesh_options), IntersectionError);
   }
 } // namespace afd

@@ -1,6 +1,6 @@
 // Tests of the size field (§3.1): eqs. (1)–(2), clamps, gradation limit, errors.
-#include <afd/errors.h>
-#include <afd/size_field.h>
+#include <afd/core/errors.h>
+#include <afd/sizing/size_field.h>
 
 #include <gtest/gtest.h>
 
@@ -16,7 +16,10 @@ namespace
   // Four points around the query (0.5, 0.5) plus a far one that the 4-NN must ignore.
   std::vector<DensityPoint> square_points()
   {
-    return {{{0, 0}, 1.0, 0.0}, {{2, 0}, 2.0, 1.0}, {{0, 2}, 3.0, 0.0}, {{2, 2}, 4.0, 3.0},
+    return {{{0, 0}, 1.0, 0.0},
+            {{2, 0}, 2.0, 1.0},
+            {{0, 2}, 3.0, 0.0},
+            {{2, 2}, 4.0, 3.0},
             {{10, 10}, 100.0, 0.0}};
   }
 } // namespace
@@ -104,9 +107,9 @@ TEST(DensitySizeField, GradationLimitsTheGrowth)
 {
   // A fine spot in a coarse field: without a limit h jumps from 0.01 to ~1 within a
   // short distance.
-  std::vector<DensityPoint> pts = {{{0.5, 0.5}, 0.01}, {{0, 0}, 1.0}, {{1, 0}, 1.0},
-                                   {{0, 1}, 1.0},      {{1, 1}, 1.0}};
-  DensityFieldOptions options;
+  std::vector<DensityPoint> pts = {
+      {{0.5, 0.5}, 0.01}, {{0, 0}, 1.0}, {{1, 0}, 1.0}, {{0, 1}, 1.0}, {{1, 1}, 1.0}};
+  DensityFieldOptions    options;
   const DensitySizeField raw(pts, options);
   options.gradation = 0.3;
   options.bounds.add({0, 0});
@@ -144,8 +147,8 @@ TEST(DensitySizeField, GradationLeavesASlowFieldAlone)
   // A field whose slope stays far below the limit: the limit changes nothing (up to
   // the bilinear interpolation of the grid).
   std::vector<DensityPoint> pts = {{{0, 0}, 1.0}, {{10, 0}, 2.0}};
-  DensityFieldOptions options;
-  const DensitySizeField raw(pts, options);
+  DensityFieldOptions       options;
+  const DensitySizeField    raw(pts, options);
   options.gradation = 5.0;
   options.bounds.add({0, 0});
   options.bounds.add({10, 1});

@@ -1,8 +1,8 @@
 // Tests of the smoothing (§5, eqs. (9)–(11)) and of the Delaunay flips between passes.
-#include <afd/mesh.h>
-#include <afd/predicates.h>
-#include <afd/quality.h>
-#include <afd/smoothing.h>
+#include <afd/core/mesh.h>
+#include <afd/core/predicates.h>
+#include <afd/pipeline/quality.h>
+#include <afd/pipeline/smoothing.h>
 
 #include <gtest/gtest.h>
 
@@ -33,9 +33,9 @@ namespace
   Mesh perturbed_grid(int n, double jitter, unsigned seed)
   {
     Mesh         m;
-    const double h = 1.0 / n;
+    const double h  = 1.0 / n;
     auto         id = [n](int i, int j) { return static_cast<VertexId>(j * (n + 1) + i); };
-    std::mt19937                           rng(seed);
+    std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-jitter * h, jitter * h);
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i <= n; ++i)
@@ -64,7 +64,10 @@ namespace
     return m;
   }
 
-  double mean_quality(const Mesh &m) { return measure_quality(m).triangles.mean; }
+  double mean_quality(const Mesh &m)
+  {
+    return measure_quality(m).triangles.mean;
+  }
 
   void expect_positive(const Mesh &m)
   {
@@ -112,7 +115,8 @@ namespace
           if (m.triangles[3 * u + k] != a && m.triangles[3 * u + k] != b)
             d = m.triangles[3 * u + k];
         ASSERT_NE(d, invalid_index);
-        EXPECT_LE(incircle(m.points[a], m.points[b], m.points[c], m.points[d]), 0) << "edge " << a << "-" << b;
+        EXPECT_LE(incircle(m.points[a], m.points[b], m.points[c], m.points[d]), 0)
+            << "edge " << a << "-" << b;
       }
   }
 
@@ -131,8 +135,8 @@ namespace
 
 TEST(PolygonAreaCentroid, Equations10And11)
 {
-  const Point square[4] = {{1, 1}, {3, 1}, {3, 3}, {1, 3}};
-  AreaCentroid r        = polygon_area_centroid(square, 4);
+  const Point  square[4] = {{1, 1}, {3, 1}, {3, 3}, {1, 3}};
+  AreaCentroid r         = polygon_area_centroid(square, 4);
   EXPECT_NEAR(r.area, 4.0, 1e-14);
   EXPECT_NEAR(r.centroid.x, 2.0, 1e-14);
   EXPECT_NEAR(r.centroid.y, 2.0, 1e-14);
@@ -161,10 +165,10 @@ TEST(Smooth, ImprovesAPerturbedGrid)
     {
       Mesh m = perturbed_grid(12, 0.3, 42);
       expect_positive(m);
-      const Mesh   before    = m;
-      const double q_before  = mean_quality(m);
-      SmoothingOptions options = paper_options();
-      options.flips = flips;
+      const Mesh       before      = m;
+      const double     q_before    = mean_quality(m);
+      SmoothingOptions options     = paper_options();
+      options.flips                = flips;
       const SmoothingReport report = smooth(m, options);
       EXPECT_GE(report.iterations, 1u);
       EXPECT_LE(report.iterations, options.max_iterations);
@@ -196,11 +200,11 @@ TEST(Smooth, ImprovesAPerturbedGrid)
 TEST(Smooth, StopsWhenTheNodesStopMoving)
 {
   // Run to convergence; a second call then finds nothing to do after one pass.
-  Mesh             m = perturbed_grid(8, 0.25, 1);
-  SmoothingOptions options = paper_options();
-  options.flips          = false; // the converged grid has co-circular quads
-  options.max_iterations = 500;
-  options.tolerance      = 1e-6;
+  Mesh             m          = perturbed_grid(8, 0.25, 1);
+  SmoothingOptions options    = paper_options();
+  options.flips               = false; // the converged grid has co-circular quads
+  options.max_iterations      = 500;
+  options.tolerance           = 1e-6;
   const SmoothingReport first = smooth(m, options);
   EXPECT_LT(first.last_max_move, 1e-6);
   EXPECT_LT(first.iterations, 500u);
@@ -227,8 +231,8 @@ TEST(Smooth, RejectsAMoveThatWouldInvert)
   const AreaCentroid c       = polygon_area_centroid(dart, 4);
   ASSERT_LT(orient2d(c.centroid, m.points[2], m.points[3]), 0) << "the naive move would not invert";
 
-  SmoothingOptions options = paper_options();
-  options.flips = false;
+  SmoothingOptions options     = paper_options();
+  options.flips                = false;
   const SmoothingReport report = smooth(m, options);
   EXPECT_GE(report.n_rejected, 1u);
   EXPECT_EQ(m.points[0], (Point{0, 1.2}));
@@ -244,10 +248,10 @@ TEST(Smooth, HalfMoveIsTriedBeforeGivingUp)
   m.vertex_flags = {0, vertex_boundary, vertex_boundary, vertex_boundary, vertex_boundary};
   m.triangles    = {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1};
   compute_neighbors(m);
-  SmoothingOptions options = paper_options();
-  options.flips            = false;
-  options.max_iterations   = 1;
-  options.keep_worst_shape = false; // the half move is valid but narrows the notch triangles
+  SmoothingOptions options     = paper_options();
+  options.flips                = false;
+  options.max_iterations       = 1;
+  options.keep_worst_shape     = false; // the half move is valid but narrows the notch triangles
   const SmoothingReport report = smooth(m, options);
   EXPECT_EQ(report.n_rejected, 0u);
   EXPECT_NEAR(m.points[0].x, 0.0, 1e-12);
@@ -302,10 +306,10 @@ TEST(FlipToDelaunay, RegionsAreNotMixed)
 
 TEST(Smooth, FlipsKeepConstraintsAndDelaunay)
 {
-  Mesh m = perturbed_grid(20, 0.3, 11);
-  const auto before = constrained_pairs(m);
-  SmoothingOptions options = paper_options();
-  const SmoothingReport report = smooth(m, options);
+  Mesh                  m       = perturbed_grid(20, 0.3, 11);
+  const auto            before  = constrained_pairs(m);
+  SmoothingOptions      options = paper_options();
+  const SmoothingReport report  = smooth(m, options);
   EXPECT_GT(report.n_flips, 0u);
   expect_positive(m);
   expect_consistent(m);
@@ -324,16 +328,16 @@ TEST(Smooth, WorstShapeNeverGetsWorse)
       {
         const Point u = m.vertex(t, 1) - m.vertex(t, 0), v = m.vertex(t, 2) - m.vertex(t, 0);
         const Point e = m.vertex(t, 2) - m.vertex(t, 1);
-        w             = std::min(w, 4 * std::sqrt(3.0) * 0.5 * cross(u, v) / (dot(u, u) + dot(v, v) + dot(e, e)));
+        w = std::min(w, 4 * std::sqrt(3.0) * 0.5 * cross(u, v) / (dot(u, u) + dot(v, v) + dot(e, e)));
       }
     return w;
   };
   for (const unsigned seed : {3u, 4u, 5u})
     {
-      Mesh             m = perturbed_grid(10, 0.35, seed);
-      const double     before = worst(m);
+      Mesh             m       = perturbed_grid(10, 0.35, seed);
+      const double     before  = worst(m);
       SmoothingOptions options = paper_options();
-      options.flips = false;
+      options.flips            = false;
       smooth(m, options);
       ASSERT_LT(before, 0.8);
       EXPECT_GE(worst(m), before);

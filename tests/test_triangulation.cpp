@@ -1,8 +1,8 @@
 // Tests of the constrained Delaunay triangulation (triangulation.cpp). Every
 // triangulation a test builds goes through check_valid() and check_constrained_delaunay().
-#include <afd/errors.h>
-#include <afd/predicates.h>
-#include <afd/triangulation.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/pipeline/triangulation.h>
 
 #include <gtest/gtest.h>
 
@@ -29,7 +29,7 @@ namespace
             ASSERT_EQ(orient2d(tri.point(tri.vertex(t, 0)), tri.point(tri.vertex(t, 1)),
                                tri.point(tri.vertex(t, 2))),
                       1)
-              << "triangle " << t;
+                << "triangle " << t;
           }
         for (int k = 0; k < 3; ++k)
           {
@@ -73,7 +73,7 @@ namespace
             EXPECT_LE(incircle(tri.point(tri.vertex(t, 0)), tri.point(tri.vertex(t, 1)),
                                tri.point(tri.vertex(t, 2)), d),
                       0)
-              << "edge " << k << " of triangle " << t << " is not locally Delaunay";
+                << "edge " << k << " of triangle " << t << " is not locally Delaunay";
             ++checked;
           }
       }
@@ -263,14 +263,18 @@ TEST(Triangulation, SquareWithHoleComponentsAndDepths)
   auto               ring = [&](double lo, double hi, int n) {
     std::vector<Point> r;
     const double       h = (hi - lo) / n;
-    for (int i = 0; i < n; ++i) r.push_back({lo + i * h, lo});
-    for (int i = 0; i < n; ++i) r.push_back({hi, lo + i * h});
-    for (int i = 0; i < n; ++i) r.push_back({hi - i * h, hi});
-    for (int i = 0; i < n; ++i) r.push_back({lo, hi - i * h});
+    for (int i = 0; i < n; ++i)
+      r.push_back({lo + i * h, lo});
+    for (int i = 0; i < n; ++i)
+      r.push_back({hi, lo + i * h});
+    for (int i = 0; i < n; ++i)
+      r.push_back({hi - i * h, hi});
+    for (int i = 0; i < n; ++i)
+      r.push_back({lo, hi - i * h});
     return r;
   };
   const auto o = ring(0, 4, 8), h = ring(1, 3, 4);
-  points       = o;
+  points = o;
   points.insert(points.end(), h.begin(), h.end());
   Triangulation tri(box_of(points));
   const auto    ids = tri.insert_points(points);
@@ -292,7 +296,8 @@ TEST(Triangulation, SquareWithHoleComponentsAndDepths)
           EXPECT_EQ(depth[comp[t]], 0);
           continue;
         }
-      const Point p = tri.point(tri.vertex(t, 0)), q = tri.point(tri.vertex(t, 1)), r = tri.point(tri.vertex(t, 2));
+      const Point p = tri.point(tri.vertex(t, 0)), q = tri.point(tri.vertex(t, 1)),
+                  r = tri.point(tri.vertex(t, 2));
       area_by_depth[depth[comp[t]]] += 0.5 * cross(q - p, r - p);
     }
   EXPECT_NEAR(area_by_depth[1], 16.0 - 4.0, 1e-12);
@@ -341,10 +346,14 @@ TEST(Triangulation, LabelsInheritedAfterSecondBatch)
   // them exactly on the constrained sides (which must split, keeping the tag).
   std::vector<Point> boundary;
   const int          m = 40;
-  for (int i = 0; i < m; ++i) boundary.push_back({double(i) / m, 0});
-  for (int i = 0; i < m; ++i) boundary.push_back({1, double(i) / m});
-  for (int i = 0; i < m; ++i) boundary.push_back({1 - double(i) / m, 1});
-  for (int i = 0; i < m; ++i) boundary.push_back({0, 1 - double(i) / m});
+  for (int i = 0; i < m; ++i)
+    boundary.push_back({double(i) / m, 0});
+  for (int i = 0; i < m; ++i)
+    boundary.push_back({1, double(i) / m});
+  for (int i = 0; i < m; ++i)
+    boundary.push_back({1 - double(i) / m, 1});
+  for (int i = 0; i < m; ++i)
+    boundary.push_back({0, 1 - double(i) / m});
   BoundingBox box;
   box.add({-1, -1});
   box.add({2, 2});
@@ -376,8 +385,9 @@ TEST(Triangulation, LabelsInheritedAfterSecondBatch)
           EXPECT_EQ(tri.label(t), Triangulation::no_label);
           continue;
         }
-      const Point p = tri.point(tri.vertex(t, 0)), q = tri.point(tri.vertex(t, 1)), r = tri.point(tri.vertex(t, 2));
-      const Point c = (1.0 / 3.0) * (p + q + r);
+      const Point p = tri.point(tri.vertex(t, 0)), q = tri.point(tri.vertex(t, 1)),
+                  r         = tri.point(tri.vertex(t, 2));
+      const Point c         = (1.0 / 3.0) * (p + q + r);
       const bool  in_square = c.x > 0 && c.x < 1 && c.y > 0 && c.y < 1;
       EXPECT_EQ(tri.label(t), in_square ? 9 : Triangulation::no_label);
       if (tri.label(t) == 9)
@@ -434,14 +444,15 @@ TEST(Triangulation, ExtractGivesCcwTrianglesNeighboursAndBoundaryEdges)
             found = found || (mesh.triangles[3 * u + j] == b && mesh.triangles[3 * u + (j + 1) % 3] == a &&
                               mesh.neighbors[3 * u + j] == t);
           EXPECT_TRUE(found);
-          EXPECT_EQ(mesh.triangle_region[u] != mesh.triangle_region[t], bool(mesh.constrained_edge[3 * t + k]));
+          EXPECT_EQ(mesh.triangle_region[u] != mesh.triangle_region[t],
+                    bool(mesh.constrained_edge[3 * t + k]));
         }
     }
   EXPECT_NEAR(area_left, 2.0, 1e-12);
 
   // Six unit outer sides + the interface of length 2, each edge once, oriented along
   // its constraint (outer sides counter-clockwise, interface upwards).
-  std::map<SegmentId, double> length;
+  std::map<SegmentId, double>             length;
   std::set<std::pair<VertexId, VertexId>> seen;
   for (const BoundaryEdge &e : mesh.boundary_edges)
     {

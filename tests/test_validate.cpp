@@ -1,10 +1,10 @@
 // Tests of validate_domain: each check raises its typed error naming what and where,
 // the repairs do what they say, the crossing search scales, and the whole external
 // corpus is classified without crashes.
-#include <afd/errors.h>
-#include <afd/geometry.h>
-#include <afd/predicates.h>
-#include <afd/validate.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/domain/geometry.h>
+#include <afd/domain/validate.h>
 
 #include "support/test_util.h"
 
@@ -45,8 +45,7 @@ namespace
 
   /// The message of the error `f` throws as E, or a failure if it throws nothing or
   /// something else.
-  template <class E, class F>
-  std::string message_of(F &&f)
+  template <class E, class F> std::string message_of(F &&f)
   {
     try
       {
@@ -84,7 +83,7 @@ TEST(Validate, AcceptsASquareUnchanged)
 TEST(Validate, TooFewPointsAndNoSegments)
 {
   Domain d;
-  d.points = {{0, 0}, {1, 0}};
+  d.points   = {{0, 0}, {1, 0}};
   d.segments = {{0, 1, 0}};
   EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "at least 3"));
   d.points.push_back({0, 1});
@@ -102,7 +101,10 @@ TEST(Validate, ZeroLengthSegmentIsRejectedOrDropped)
   b.add_segment(2, 2, 0, 4);
   b.set_fill_rule(FillRule::even_odd);
   Domain            d = b.build();
-  const std::string m = message_of<InputError>([&] { Domain c = d; validate(c); });
+  const std::string m = message_of<InputError>([&] {
+    Domain c = d;
+    validate(c);
+  });
   EXPECT_TRUE(contains(m, "constraint segment 4 has zero length")) << m;
   std::vector<Repair> repairs;
   validate(d, true, &repairs);
@@ -117,7 +119,11 @@ TEST(Validate, RepeatedSegmentIsAnOverlap)
   d.segments.push_back({1, 0, 0});
   d.segment_loop.push_back(-1);
   d.segment_index.push_back(0);
-  EXPECT_TRUE(contains(message_of<IntersectionError>([&] { Domain c = d; validate(c); }), "repeats segment 0 of loop 0"));
+  EXPECT_TRUE(contains(message_of<IntersectionError>([&] {
+                         Domain c = d;
+                         validate(c);
+                       }),
+                       "repeats segment 0 of loop 0"));
   validate(d, true);
   EXPECT_EQ(d.segments.size(), 4u);
 }
@@ -126,12 +132,15 @@ TEST(Validate, NearDuplicatePointsAreRejectedOrMerged)
 {
   // A square whose corner 2 appears twice, 1e-14 apart, as a PSLG may give it.
   Domain d;
-  d.source     = "near.poly";
-  d.points     = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {1, 1 + 1e-14}};
-  d.point_line = {2, 3, 4, 5, 6};
-  d.segments   = {{0, 1, 1}, {1, 2, 2}, {4, 3, 3}, {3, 0, 4}};
-  d.fill_rule  = FillRule::exterior;
-  const std::string m = message_of<DuplicatePointError>([&] { Domain c = d; validate(c); });
+  d.source            = "near.poly";
+  d.points            = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {1, 1 + 1e-14}};
+  d.point_line        = {2, 3, 4, 5, 6};
+  d.segments          = {{0, 1, 1}, {1, 2, 2}, {4, 3, 3}, {3, 0, 4}};
+  d.fill_rule         = FillRule::exterior;
+  const std::string m = message_of<DuplicatePointError>([&] {
+    Domain c = d;
+    validate(c);
+  });
   EXPECT_TRUE(contains(m, "near.poly:6")) << m;
   EXPECT_TRUE(contains(m, "point 4")) << m;
   EXPECT_TRUE(contains(m, "point 2")) << m;
@@ -153,8 +162,8 @@ TEST(Validate, NearDuplicatePointsAreRejectedOrMerged)
 TEST(Validate, MergingThatCollapsesASegmentDropsIt)
 {
   Domain d;
-  d.points   = {{0, 0}, {1, 0}, {1, 1e-15}, {1, 1}, {0, 1}};
-  d.segments = {{0, 1, 0}, {1, 2, 0}, {2, 3, 0}, {3, 4, 0}, {4, 0, 0}};
+  d.points    = {{0, 0}, {1, 0}, {1, 1e-15}, {1, 1}, {0, 1}};
+  d.segments  = {{0, 1, 0}, {1, 2, 0}, {2, 3, 0}, {3, 4, 0}, {4, 0, 0}};
   d.fill_rule = FillRule::exterior;
   std::vector<Repair> repairs;
   validate(d, true, &repairs);
@@ -195,7 +204,12 @@ TEST(Validate, TouchingAtAVertexIsAccepted)
   b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 2);
   Domain d = b.build();
   // The outer square overlaps the first square's sides: rejected. Without it, fine.
-  EXPECT_THROW({ Domain c = d; validate(c); }, IntersectionError);
+  EXPECT_THROW(
+      {
+        Domain c = d;
+        validate(c);
+      },
+      IntersectionError);
   DomainBuilder b2;
   b2.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
   b2.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::region, 1);
@@ -211,7 +225,10 @@ TEST(Validate, HoleInsideIsAcceptedOutsideIsRejected)
   b.add_loop({{2, 2}, {4, 2}, {4, 4}, {2, 4}}, LoopKind::hole, 0);
   b.add_loop({{0, 0}, {1.5, 0.5}, {0.5, 1.5}}, LoopKind::hole, 0); // touches the outer loop at a corner
   Domain d = b.build();
-  EXPECT_NO_THROW({ Domain c = d; validate(c); });
+  EXPECT_NO_THROW({
+    Domain c = d;
+    validate(c);
+  });
 
   b.add_loop({{12, 2}, {14, 2}, {14, 4}}, LoopKind::hole, 0);
   d                   = b.build();
@@ -224,9 +241,16 @@ TEST(Validate, HoleSeeds)
 {
   Domain d = square(4);
   d.hole_seeds.push_back({1, 1});
-  EXPECT_NO_THROW({ Domain c = d; validate(c); });
+  EXPECT_NO_THROW({
+    Domain c = d;
+    validate(c);
+  });
   d.hole_seeds.push_back({5, 1});
-  EXPECT_TRUE(contains(message_of<HoleOutsideError>([&] { Domain c = d; validate(c); }), "hole seed 1 at (5, 1)"));
+  EXPECT_TRUE(contains(message_of<HoleOutsideError>([&] {
+                         Domain c = d;
+                         validate(c);
+                       }),
+                       "hole seed 1 at (5, 1)"));
   d.hole_seeds.back() = {4, 1};
   EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "lies on a segment"));
 }
@@ -237,11 +261,13 @@ namespace
   Domain many_squares(int n_x, int n_y)
   {
     DomainBuilder b;
-    b.add_loop({{-1, -1}, {2.0 * n_x + 1, -1}, {2.0 * n_x + 1, 2.0 * n_y + 1}, {-1, 2.0 * n_y + 1}}, LoopKind::region, 0);
+    b.add_loop({{-1, -1}, {2.0 * n_x + 1, -1}, {2.0 * n_x + 1, 2.0 * n_y + 1}, {-1, 2.0 * n_y + 1}},
+               LoopKind::region, 0);
     for (int j = 0; j < n_y; ++j)
       for (int i = 0; i < n_x; ++i)
-        b.add_loop({{2.0 * i, 2.0 * j}, {2.0 * i + 1, 2.0 * j}, {2.0 * i + 1, 2.0 * j + 1}, {2.0 * i, 2.0 * j + 1}},
-                   LoopKind::hole, 0);
+        b.add_loop(
+            {{2.0 * i, 2.0 * j}, {2.0 * i + 1, 2.0 * j}, {2.0 * i + 1, 2.0 * j + 1}, {2.0 * i, 2.0 * j + 1}},
+            LoopKind::hole, 0);
     return b.build();
   }
 
@@ -262,13 +288,13 @@ TEST(Validate, HundredThousandSegmentsQuickly)
     circle.push_back({std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n)});
   DomainBuilder b;
   b.add_loop(circle, LoopKind::region, 0);
-  Domain       d       = b.build();
+  Domain       d        = b.build();
   const double t_circle = seconds_to_validate(d);
 
   Domain       squares   = many_squares(158, 158); // 99 860 segments, 24 965 holes
   const double t_squares = seconds_to_validate(squares);
-  std::cout << "validate_domain: circle of " << n << " segments " << t_circle << " s, " << squares.segments.size()
-            << " segments in squares " << t_squares << " s\n";
+  std::cout << "validate_domain: circle of " << n << " segments " << t_circle << " s, "
+            << squares.segments.size() << " segments in squares " << t_squares << " s\n";
 #ifdef NDEBUG
   EXPECT_LT(t_circle, 1.0);
   EXPECT_LT(t_squares, 1.0);
@@ -282,7 +308,8 @@ TEST(Validate, OneCrossingAmongManyIsFound)
   // left side only? No: a diagonal through many squares; it must be found.
   d.points.push_back({20.5, 10.5});
   d.points.push_back({23.5, 10.5});
-  d.segments.push_back({static_cast<VertexId>(d.points.size() - 2), static_cast<VertexId>(d.points.size() - 1), 0});
+  d.segments.push_back(
+      {static_cast<VertexId>(d.points.size() - 2), static_cast<VertexId>(d.points.size() - 1), 0});
   d.segment_loop.push_back(-1);
   d.segment_index.push_back(0);
   const std::string m = message_of<IntersectionError>([&] { validate(d); });
@@ -300,8 +327,7 @@ namespace
     std::string message;
   };
 
-  template <class Load>
-  Verdict classify(const std::string &path, Load &&load)
+  template <class Load> Verdict classify(const std::string &path, Load &&load)
   {
     Verdict v{std::filesystem::path(path).filename().string(), "accepted", {}};
     try
@@ -309,8 +335,8 @@ namespace
         Domain              d = load(path);
         std::vector<Repair> repairs;
         validate_domain(d, ValidationOptions{}, repairs);
-        v.message = std::to_string(d.points.size()) + " points, " + std::to_string(d.segments.size()) + " segments, " +
-                    std::to_string(d.loops.size()) + " loops";
+        v.message = std::to_string(d.points.size()) + " points, " + std::to_string(d.segments.size()) +
+                    " segments, " + std::to_string(d.loops.size()) + " loops";
       }
     catch (const InputError &e)
       {
@@ -350,26 +376,27 @@ TEST(Validate, WholeCorpusIsClassified)
     by_name[v.file] = &v;
   // Invalid ones (checked by hand: exact crossings, overlaps, a hole equal to the
   // outer ring): each must be rejected with a message that names a loop or a segment.
-  for (const char *name : {"bad-hole.json", "degenerate.json", "empty-square.json", "water.json",
-                           "simplified-us-border.json", "crossing-edges.txt", "issue-148-crossing-edges.txt",
-                           "overlapping constraints.txt", "overlapping constraints2.txt", "HangingIntersection.txt",
-                           "issue-42-hole-overlaps-bondary.txt"})
+  for (const char *name :
+       {"bad-hole.json", "degenerate.json", "empty-square.json", "water.json", "simplified-us-border.json",
+        "crossing-edges.txt", "issue-148-crossing-edges.txt", "overlapping constraints.txt",
+        "overlapping constraints2.txt", "HangingIntersection.txt", "issue-42-hole-overlaps-bondary.txt"})
     {
       ASSERT_TRUE(by_name.count(name)) << name;
       const Verdict &v = *by_name[name];
       EXPECT_NE(v.outcome, "accepted") << name;
       EXPECT_TRUE(contains(v.message, "loop") || contains(v.message, "segment")) << name << ": " << v.message;
     }
-  for (const char *name : {"bad-hole.json", "water.json", "crossing-edges.txt", "issue-148-crossing-edges.txt",
-                           "HangingIntersection.txt"})
+  for (const char *name : {"bad-hole.json", "water.json", "crossing-edges.txt",
+                           "issue-148-crossing-edges.txt", "HangingIntersection.txt"})
     EXPECT_TRUE(contains(by_name[name]->message, " crosses ")) << name << ": " << by_name[name]->message;
   // Valid ones, whose rings touch only at shared vertices. "hourglass" is a loop
   // through one vertex twice whose two lobes are both counter-clockwise (two
   // triangles touching at (7, 15)), and both "holes" of "outside-ring" lie inside
   // the outer ring (touching it at vertices): both are valid despite their names.
-  for (const char *name : {"water-huge3.json", "building.json", "hole-touching-outer.json", "touching-holes.json",
-                           "touching-holes6.json", "self-touching.json", "steiner.json", "hourglass.json",
-                           "outside-ring.json", "unit square.txt", "Constrained Sweden.txt", "square with crack.txt"})
+  for (const char *name :
+       {"water-huge3.json", "building.json", "hole-touching-outer.json", "touching-holes.json",
+        "touching-holes6.json", "self-touching.json", "steiner.json", "hourglass.json", "outside-ring.json",
+        "unit square.txt", "Constrained Sweden.txt", "square with crack.txt"})
     {
       ASSERT_TRUE(by_name.count(name)) << name;
       EXPECT_EQ(by_name[name]->outcome, "accepted") << name << ": " << by_name[name]->message;
@@ -389,7 +416,7 @@ TEST(Validate, GridSearchAgreesWithAllPairs)
       Domain d;
       d.fill_rule = FillRule::exterior;
       std::map<std::pair<int, int>, VertexId> ids;
-      auto id = [&](int x, int y) {
+      auto                                    id = [&](int x, int y) {
         auto it = ids.find({x, y});
         if (it != ids.end())
           return it->second;
@@ -414,10 +441,9 @@ TEST(Validate, GridSearchAgreesWithAllPairs)
         for (std::size_t t = s + 1; t < d.segments.size() && !expected; ++t)
           {
             const Segment &u = d.segments[s], &w = d.segments[t];
-            const auto     kind =
-              intersect_segments(d.points[u.a], d.points[u.b], d.points[w.a], d.points[w.b]);
+            const auto kind = intersect_segments(d.points[u.a], d.points[u.b], d.points[w.a], d.points[w.b]);
             const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
-            expected          = kind != SegmentIntersection::none && !(kind == SegmentIntersection::touch && shared);
+            expected = kind != SegmentIntersection::none && !(kind == SegmentIntersection::touch && shared);
           }
       bool rejected = false;
       try
@@ -475,7 +501,12 @@ TEST(ValidateRepair, ZeroLengthSegmentDroppedOnItsOwnOption)
   Domain            d = b.build();
   ValidationOptions o;
   o.split_on_segment = o.merge_overlaps = o.split_crossings = true; // not these
-  EXPECT_THROW({ Domain c = d; repair(c, o); }, InputError);
+  EXPECT_THROW(
+      {
+        Domain c = d;
+        repair(c, o);
+      },
+      InputError);
   o.drop_zero_length                = true;
   const std::vector<Repair> repairs = repair(d, o);
   EXPECT_EQ(d.segments.size(), 4u);
@@ -490,7 +521,12 @@ TEST(ValidateRepair, TJunctionSplitsTheLoopEdgeAndTheLoop)
   Domain            d = b.build();
   ValidationOptions o;
   o.merge_overlaps = o.split_crossings = true; // not the right repair: still rejected
-  EXPECT_THROW({ Domain c = d; repair(c, o); }, IntersectionError);
+  EXPECT_THROW(
+      {
+        Domain c = d;
+        repair(c, o);
+      },
+      IntersectionError);
   o.split_on_segment                = true;
   const double              area0   = d.area_from_loops();
   const std::vector<Repair> repairs = repair(d, o);
@@ -539,12 +575,21 @@ TEST(ValidateRepair, OverlappingConstraintsAreMergedIntoPieces)
   Domain            d = b.build();
   ValidationOptions o;
   o.split_on_segment = true; // a T-junction repair does not merge overlaps
-  EXPECT_THROW({ Domain c = d; repair(c, o); }, IntersectionError);
+  EXPECT_THROW(
+      {
+        Domain c = d;
+        repair(c, o);
+      },
+      IntersectionError);
   o.merge_overlaps                  = true;
   const std::vector<Repair> repairs = repair(d, o);
   EXPECT_GE(count_containing(repairs, "merged the overlapping"), 2u);
-  for (auto [p, q] : {std::pair{Point{1, 2}, Point{2, 2}}, {Point{2, 2}, Point{3, 2}}, {Point{3, 2}, Point{5, 2}},
-                      {Point{0, 0}, Point{1, 0}}, {Point{1, 0}, Point{3, 0}}, {Point{3, 0}, Point{6, 0}}})
+  for (auto [p, q] : {std::pair{Point{1, 2}, Point{2, 2}},
+                      {Point{2, 2}, Point{3, 2}},
+                      {Point{3, 2}, Point{5, 2}},
+                      {Point{0, 0}, Point{1, 0}},
+                      {Point{1, 0}, Point{3, 0}},
+                      {Point{3, 0}, Point{6, 0}}})
     EXPECT_TRUE(has_segment(d, p, q)) << p.x << "," << p.y << " - " << q.x << "," << q.y;
   EXPECT_EQ(d.segments.size(), 3u + 3u + 3u); // 3 pieces on y = 2, 3 on the bottom, 3 other sides
   EXPECT_FALSE(has_segment(d, {1, 2}, {3, 2}));
@@ -560,7 +605,12 @@ TEST(ValidateRepair, CrossingConstraintsAreSplitAtTheirCrossing)
   b.add_polyline({{1, 1}, {9, 8}}, 3);
   b.add_polyline({{1, 7}, {8, 2}}, 4);
   Domain d = b.build();
-  EXPECT_THROW({ Domain c = d; repair(c, {}); }, IntersectionError);
+  EXPECT_THROW(
+      {
+        Domain c = d;
+        repair(c, {});
+      },
+      IntersectionError);
   ValidationOptions o;
   o.split_crossings                 = true;
   const std::vector<Repair> repairs = repair(d, o);
@@ -681,7 +731,8 @@ TEST(Validate, FuzzMesherSpikeOutOfTheDomain)
 TEST(Validate, FuzzMesherLoopWindingTwiceAlongAPiece)
 {
   DomainBuilder b("fuzz");
-  b.add_loop({{196, 196}, {196, 36}, {0, 196}, {196, 196}, {196, 36}, {0, 95}, {240, 8}}, LoopKind::region, 0);
+  b.add_loop({{196, 196}, {196, 36}, {0, 196}, {196, 196}, {196, 36}, {0, 95}, {240, 8}}, LoopKind::region,
+             0);
   Domain            d = b.build();
   const std::string m = message_of<InputError>([&] {
     ValidationOptions o;
@@ -701,7 +752,8 @@ TEST(Validate, FuzzMesherLoopWindingTwiceAlongAPiece)
 TEST(ValidateRepair, FuzzMesherFigureEightAfterSplittingAtAVertex)
 {
   DomainBuilder b("fuzz");
-  b.add_loop({{0, 159}, {115, 115}, {115, 63}, {0, 0}, {0, 0}, {159, 8}, {63, 128}, {0, 12}}, LoopKind::region, 0);
+  b.add_loop({{0, 159}, {115, 115}, {115, 63}, {0, 0}, {0, 0}, {159, 8}, {63, 128}, {0, 12}},
+             LoopKind::region, 0);
   Domain            d = b.build();
   ValidationOptions o;
   o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
@@ -749,8 +801,8 @@ namespace
   {
     const char *name;
     /// Builds the domain (the builder may throw already) and validates it.
-    std::function<void()> run;
-    std::type_index       type;
+    std::function<void()>    run;
+    std::type_index          type;
     std::vector<std::string> parts; ///< the message must contain each
   };
 
@@ -758,7 +810,8 @@ namespace
   {
     Domain            d = b.build();
     ValidationOptions o;
-    o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = repairs;
+    o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings =
+        repairs;
     std::vector<Repair> r;
     validate_domain(d, o, r);
   }
@@ -768,222 +821,228 @@ namespace
     using V = std::vector<std::string>;
     const std::vector<Point> sq4{{0, 0}, {4, 0}, {4, 4}, {0, 4}};
     return {
-      {"NonFinitePoint",
-       [] {
-         Domain d      = square();
-         d.points[2].y = std::nan("");
-         d.point_line  = {3, 4, 5, 6};
-         validate(d);
-       },
-       typeid(NonFiniteError), V{"square.json:5", "point 2"}},
-      {"NonFiniteCoordinateGivenToTheBuilder",
-       [] {
-         DomainBuilder b("inf.json");
-         b.add_loop({{0, 0}, {1, 0}, {std::numeric_limits<double>::infinity(), 1}}, LoopKind::region, 0, {}, 7);
-       },
-       typeid(NonFiniteError), V{"inf.json:7", "not finite"}},
-      {"NonFiniteRegionSeed",
-       [] {
-         Domain d = square();
-         d.region_seeds.push_back({{std::nan(""), 0.5}, 3});
-         validate(d);
-       },
-       typeid(NonFiniteError), V{"region seed 0"}},
-      {"FewerThanThreePoints",
-       [] {
-         Domain d;
-         d.points   = {{0, 0}, {1, 0}};
-         d.segments = {{0, 1, 0}};
-         validate(d);
-       },
-       typeid(InputError), V{"2 points", "at least 3"}},
-      {"NoSegments",
-       [] {
-         Domain d;
-         d.points = {{0, 0}, {1, 0}, {0, 1}};
-         validate(d);
-       },
-       typeid(InputError), V{"no segments"}},
-      {"UnclosedLoopOfTwoPoints",
-       [] {
-         DomainBuilder b("two.json");
-         b.add_loop({{0, 0}, {1, 0}, {0, 0}}, LoopKind::region, 0, {}, 4);
-       },
-       typeid(UnclosedLoopError), V{"two.json:4", "loop 0", "at least 3 distinct points"}},
-      {"SegmentIndexOutOfRange",
-       [] {
-         Domain d        = square();
-         d.segments[1].b = 17;
-         validate(d);
-       },
-       typeid(InputError), V{"segment 1 of loop 0 refers to point 17"}},
-      {"LoopIndexOutOfRange",
-       [] {
-         Domain d                = square();
-         d.loops[0].vertices[2] = 9;
-         validate(d);
-       },
-       typeid(InputError), V{"loop 0 refers to point 9"}},
-      {"ZeroLengthSegment",
-       [] {
-         Domain d = square();
-         d.segments.push_back({2, 2, 0});
-         d.segment_loop.push_back(-1);
-         d.segment_index.push_back(0);
-         validate(d);
-       },
-       typeid(InputError), V{"constraint segment 0 has zero length"}},
-      {"DuplicatePoint",
-       [] {
-         Domain d = square();
-         d.points.push_back({1, 1});
-         validate(d);
-       },
-       typeid(DuplicatePointError), V{"point 4", "repeats point 2"}},
-      {"SelfIntersectingLoop",
-       [] {
-         DomainBuilder b("bowtie.json");
-         b.add_loop({{0, 0}, {2, 2}, {2, 0}, {0, 2}}, LoopKind::region, 0);
-         validate_built(b, true); // never repaired
-       },
-       typeid(IntersectionError), V{"bowtie.json", "segment 0 of loop 0 crosses segment 2 of loop 0", "(1, 1)"}},
-      {"CrossingLoops",
-       [sq4] {
-         DomainBuilder b("two.json");
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_loop({{2, 2}, {6, 2}, {6, 6}, {2, 6}}, LoopKind::region, 1);
-         validate_built(b);
-       },
-       typeid(IntersectionError), V{"of loop 0 crosses", "of loop 1"}},
-      {"OverlappingSegments",
-       [sq4] {
-         DomainBuilder b;
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_polyline({{1, 0}, {3, 0}});
-         validate_built(b);
-       },
-       typeid(IntersectionError), V{"overlaps", "constraint segment 0"}},
-      {"TJunction",
-       [sq4] {
-         DomainBuilder b;
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_polyline({{2, 2}, {2, 0}});
-         validate_built(b);
-       },
-       typeid(IntersectionError), V{"at (2, 0)", "lies on the interior of segment 0 of loop 0"}},
-      {"IsolatedPointOnASegment",
-       [sq4] {
-         DomainBuilder b;
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_point({4, 1}, 12);
-         validate_built(b);
-       },
-       typeid(IntersectionError), V{"point 4 (line 12) at (4, 1) lies on the interior of segment 1 of loop 0"}},
-      {"FreePointOutsideTheDomain",
-       [] {
-         Domain d = square(2);
-         d.points.push_back({3, 1});
-         d.point_line.push_back(10);
-         validate(d);
-       },
-       typeid(InputError), V{"point 4 (line 10) at (3, 1) is on no segment and outside every region loop"}},
-      {"HoleCrossingTheOuterLoop",
-       [] {
-         DomainBuilder b;
-         b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
-         b.add_loop({{8, 2}, {12, 2}, {12, 4}, {8, 4}}, LoopKind::hole, 0);
-         validate_built(b);
-       },
-       typeid(IntersectionError), V{"of loop 0", "of loop 1"}},
-      {"HoleOutsideTheOuterLoop",
-       [] {
-         DomainBuilder b("holes.json");
-         b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
-         b.add_loop({{12, 2}, {14, 2}, {14, 4}}, LoopKind::hole, 0);
-         validate_built(b);
-       },
-       typeid(HoleOutsideError), V{"holes.json, loop 1", "hole loop 1 lies outside every region loop"}},
-      {"HoleEqualToTheOuterLoop",
-       [] {
-         DomainBuilder b;
-         b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
-         b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::hole, 0);
-         validate_built(b);
-       },
-       typeid(InputError), V{"hole loop 1 runs along region loop 0"}},
-      {"HoleSeedOutside",
-       [] {
-         Domain d = square(4);
-         d.hole_seeds.push_back({5, 1});
-         validate(d);
-       },
-       typeid(HoleOutsideError), V{"hole seed 0 at (5, 1)", "outside every region loop"}},
-      {"HoleSeedOnTheBoundary",
-       [] {
-         Domain d = square(4);
-         d.hole_seeds.push_back({4, 1});
-         validate(d);
-       },
-       typeid(InputError), V{"hole seed 0 at (4, 1)", "lies on a segment"}},
-      {"RegionSeedOnASegment",
-       [sq4] {
-         DomainBuilder b("seeds.json");
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_polyline({{1, 1}, {3, 3}});
-         b.add_region_seed({2, 2}, 5);
-         validate_built(b);
-       },
-       typeid(InputError), V{"seeds.json", "region seed 0 at (2, 2) lies on constraint segment 0"}},
-      {"HoleSeedOnAConstraintOfAPslg",
-       [] {
-         DomainBuilder b("c.poly");
-         for (Point p : {Point{0, 0}, Point{4, 0}, Point{4, 4}, Point{0, 4}, Point{1, 1}, Point{3, 1}})
-           b.add_point(p);
-         for (VertexId i = 0; i < 4; ++i)
-           b.add_segment(i, (i + 1) % 4, 0, static_cast<int>(i));
-         b.add_segment(4, 5, 0, 4);
-         b.add_hole_seed({2, 1});
-         b.set_fill_rule(FillRule::exterior);
-         validate_built(b);
-       },
-       typeid(InputError), V{"hole seed 0 at (2, 1) lies on constraint segment 4"}},
-      {"ConstraintOutsideTheDomain",
-       [sq4] {
-         DomainBuilder b("c.json");
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_polyline({{5, 1}, {6, 2}});
-         validate_built(b);
-       },
-       typeid(InputError), V{"constraint segment 0 from (5, 1) to (6, 2) lies outside every region loop"}},
-      {"ConstraintInsideAHole",
-       [sq4] {
-         DomainBuilder b("c.json");
-         b.add_loop(sq4, LoopKind::region, 0);
-         b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
-         b.add_polyline({{1.2, 1.2}, {1.8, 1.5}});
-         validate_built(b);
-       },
-       typeid(InputError), V{"constraint segment 0", "lies inside a hole"}},
-      {"FigureEightThroughAVertex",
-       [] {
-         DomainBuilder b("eight.json");
-         b.add_loop({{0, 0}, {2, 1}, {4, 2}, {4, 0}, {2, 1}, {0, 2}}, LoopKind::region, 0); // a bowtie through its crossing
-         validate_built(b);
-       },
-       typeid(IntersectionError), V{"eight.json, loop 0", "passes twice through point 1", "figure eight"}},
-      {"LoopWindingTwiceAlongAPiece",
-       [] {
-         DomainBuilder b("fuzz");
-         b.add_loop({{196, 196}, {196, 36}, {0, 196}, {196, 196}, {196, 36}, {0, 95}, {240, 8}}, LoopKind::region, 0);
-         validate_built(b, true);
-       },
-       typeid(IntersectionError), V{"passes twice along the piece"}},
+        {"NonFinitePoint",
+         [] {
+           Domain d      = square();
+           d.points[2].y = std::nan("");
+           d.point_line  = {3, 4, 5, 6};
+           validate(d);
+         },
+         typeid(NonFiniteError), V{"square.json:5", "point 2"}},
+        {"NonFiniteCoordinateGivenToTheBuilder",
+         [] {
+           DomainBuilder b("inf.json");
+           b.add_loop({{0, 0}, {1, 0}, {std::numeric_limits<double>::infinity(), 1}}, LoopKind::region, 0, {},
+                      7);
+         },
+         typeid(NonFiniteError), V{"inf.json:7", "not finite"}},
+        {"NonFiniteRegionSeed",
+         [] {
+           Domain d = square();
+           d.region_seeds.push_back({{std::nan(""), 0.5}, 3});
+           validate(d);
+         },
+         typeid(NonFiniteError), V{"region seed 0"}},
+        {"FewerThanThreePoints",
+         [] {
+           Domain d;
+           d.points   = {{0, 0}, {1, 0}};
+           d.segments = {{0, 1, 0}};
+           validate(d);
+         },
+         typeid(InputError), V{"2 points", "at least 3"}},
+        {"NoSegments",
+         [] {
+           Domain d;
+           d.points = {{0, 0}, {1, 0}, {0, 1}};
+           validate(d);
+         },
+         typeid(InputError), V{"no segments"}},
+        {"UnclosedLoopOfTwoPoints",
+         [] {
+           DomainBuilder b("two.json");
+           b.add_loop({{0, 0}, {1, 0}, {0, 0}}, LoopKind::region, 0, {}, 4);
+         },
+         typeid(UnclosedLoopError), V{"two.json:4", "loop 0", "at least 3 distinct points"}},
+        {"SegmentIndexOutOfRange",
+         [] {
+           Domain d        = square();
+           d.segments[1].b = 17;
+           validate(d);
+         },
+         typeid(InputError), V{"segment 1 of loop 0 refers to point 17"}},
+        {"LoopIndexOutOfRange",
+         [] {
+           Domain d               = square();
+           d.loops[0].vertices[2] = 9;
+           validate(d);
+         },
+         typeid(InputError), V{"loop 0 refers to point 9"}},
+        {"ZeroLengthSegment",
+         [] {
+           Domain d = square();
+           d.segments.push_back({2, 2, 0});
+           d.segment_loop.push_back(-1);
+           d.segment_index.push_back(0);
+           validate(d);
+         },
+         typeid(InputError), V{"constraint segment 0 has zero length"}},
+        {"DuplicatePoint",
+         [] {
+           Domain d = square();
+           d.points.push_back({1, 1});
+           validate(d);
+         },
+         typeid(DuplicatePointError), V{"point 4", "repeats point 2"}},
+        {"SelfIntersectingLoop",
+         [] {
+           DomainBuilder b("bowtie.json");
+           b.add_loop({{0, 0}, {2, 2}, {2, 0}, {0, 2}}, LoopKind::region, 0);
+           validate_built(b, true); // never repaired
+         },
+         typeid(IntersectionError),
+         V{"bowtie.json", "segment 0 of loop 0 crosses segment 2 of loop 0", "(1, 1)"}},
+        {"CrossingLoops",
+         [sq4] {
+           DomainBuilder b("two.json");
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_loop({{2, 2}, {6, 2}, {6, 6}, {2, 6}}, LoopKind::region, 1);
+           validate_built(b);
+         },
+         typeid(IntersectionError), V{"of loop 0 crosses", "of loop 1"}},
+        {"OverlappingSegments",
+         [sq4] {
+           DomainBuilder b;
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_polyline({{1, 0}, {3, 0}});
+           validate_built(b);
+         },
+         typeid(IntersectionError), V{"overlaps", "constraint segment 0"}},
+        {"TJunction",
+         [sq4] {
+           DomainBuilder b;
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_polyline({{2, 2}, {2, 0}});
+           validate_built(b);
+         },
+         typeid(IntersectionError), V{"at (2, 0)", "lies on the interior of segment 0 of loop 0"}},
+        {"IsolatedPointOnASegment",
+         [sq4] {
+           DomainBuilder b;
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_point({4, 1}, 12);
+           validate_built(b);
+         },
+         typeid(IntersectionError),
+         V{"point 4 (line 12) at (4, 1) lies on the interior of segment 1 of loop 0"}},
+        {"FreePointOutsideTheDomain",
+         [] {
+           Domain d = square(2);
+           d.points.push_back({3, 1});
+           d.point_line.push_back(10);
+           validate(d);
+         },
+         typeid(InputError), V{"point 4 (line 10) at (3, 1) is on no segment and outside every region loop"}},
+        {"HoleCrossingTheOuterLoop",
+         [] {
+           DomainBuilder b;
+           b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+           b.add_loop({{8, 2}, {12, 2}, {12, 4}, {8, 4}}, LoopKind::hole, 0);
+           validate_built(b);
+         },
+         typeid(IntersectionError), V{"of loop 0", "of loop 1"}},
+        {"HoleOutsideTheOuterLoop",
+         [] {
+           DomainBuilder b("holes.json");
+           b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 0);
+           b.add_loop({{12, 2}, {14, 2}, {14, 4}}, LoopKind::hole, 0);
+           validate_built(b);
+         },
+         typeid(HoleOutsideError), V{"holes.json, loop 1", "hole loop 1 lies outside every region loop"}},
+        {"HoleEqualToTheOuterLoop",
+         [] {
+           DomainBuilder b;
+           b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 0);
+           b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::hole, 0);
+           validate_built(b);
+         },
+         typeid(InputError), V{"hole loop 1 runs along region loop 0"}},
+        {"HoleSeedOutside",
+         [] {
+           Domain d = square(4);
+           d.hole_seeds.push_back({5, 1});
+           validate(d);
+         },
+         typeid(HoleOutsideError), V{"hole seed 0 at (5, 1)", "outside every region loop"}},
+        {"HoleSeedOnTheBoundary",
+         [] {
+           Domain d = square(4);
+           d.hole_seeds.push_back({4, 1});
+           validate(d);
+         },
+         typeid(InputError), V{"hole seed 0 at (4, 1)", "lies on a segment"}},
+        {"RegionSeedOnASegment",
+         [sq4] {
+           DomainBuilder b("seeds.json");
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_polyline({{1, 1}, {3, 3}});
+           b.add_region_seed({2, 2}, 5);
+           validate_built(b);
+         },
+         typeid(InputError), V{"seeds.json", "region seed 0 at (2, 2) lies on constraint segment 0"}},
+        {"HoleSeedOnAConstraintOfAPslg",
+         [] {
+           DomainBuilder b("c.poly");
+           for (Point p : {Point{0, 0}, Point{4, 0}, Point{4, 4}, Point{0, 4}, Point{1, 1}, Point{3, 1}})
+             b.add_point(p);
+           for (VertexId i = 0; i < 4; ++i)
+             b.add_segment(i, (i + 1) % 4, 0, static_cast<int>(i));
+           b.add_segment(4, 5, 0, 4);
+           b.add_hole_seed({2, 1});
+           b.set_fill_rule(FillRule::exterior);
+           validate_built(b);
+         },
+         typeid(InputError), V{"hole seed 0 at (2, 1) lies on constraint segment 4"}},
+        {"ConstraintOutsideTheDomain",
+         [sq4] {
+           DomainBuilder b("c.json");
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_polyline({{5, 1}, {6, 2}});
+           validate_built(b);
+         },
+         typeid(InputError), V{"constraint segment 0 from (5, 1) to (6, 2) lies outside every region loop"}},
+        {"ConstraintInsideAHole",
+         [sq4] {
+           DomainBuilder b("c.json");
+           b.add_loop(sq4, LoopKind::region, 0);
+           b.add_loop({{1, 1}, {2, 1}, {2, 2}, {1, 2}}, LoopKind::hole, 0);
+           b.add_polyline({{1.2, 1.2}, {1.8, 1.5}});
+           validate_built(b);
+         },
+         typeid(InputError), V{"constraint segment 0", "lies inside a hole"}},
+        {"FigureEightThroughAVertex",
+         [] {
+           DomainBuilder b("eight.json");
+           b.add_loop({{0, 0}, {2, 1}, {4, 2}, {4, 0}, {2, 1}, {0, 2}}, LoopKind::region,
+                      0); // a bowtie through its crossing
+           validate_built(b);
+         },
+         typeid(IntersectionError), V{"eight.json, loop 0", "passes twice through point 1", "figure eight"}},
+        {"LoopWindingTwiceAlongAPiece",
+         [] {
+           DomainBuilder b("fuzz");
+           b.add_loop({{196, 196}, {196, 36}, {0, 196}, {196, 196}, {196, 36}, {0, 95}, {240, 8}},
+                      LoopKind::region, 0);
+           validate_built(b, true);
+         },
+         typeid(IntersectionError), V{"passes twice along the piece"}},
     };
   }
 } // namespace
 
 class BadInput : public ::testing::TestWithParam<BadInputCase>
-{};
+{
+};
 
 TEST_P(BadInput, RejectedWithItsTypeNamingTheItem)
 {
@@ -992,7 +1051,9 @@ TEST_P(BadInput, RejectedWithItsTypeNamingTheItem)
 }
 
 INSTANTIATE_TEST_SUITE_P(Validate, BadInput, ::testing::ValuesIn(bad_input_cases()),
-                         [](const ::testing::TestParamInfo<BadInputCase> &param_info) { return std::string(param_info.param.name); });
+                         [](const ::testing::TestParamInfo<BadInputCase> &param_info) {
+                           return std::string(param_info.param.name);
+                         });
 
 // Found by fuzz_mesher (every repair on): the loop (28, 1) → (22, 0) → (0, 0) →
 // (28, 28) → (28, 5) → (0, 0) → (0, 28) → (227, 28) passes twice through (0, 0), and
@@ -1034,7 +1095,8 @@ TEST(ValidateRepair, FuzzMesherFlatHolePokingOutThroughAVertex)
     }
   catch (const InputError &e)
     {
-      EXPECT_TRUE(dynamic_cast<const HoleOutsideError *>(&e) || dynamic_cast<const IntersectionError *>(&e)) << e.what();
+      EXPECT_TRUE(dynamic_cast<const HoleOutsideError *>(&e) || dynamic_cast<const IntersectionError *>(&e))
+          << e.what();
       EXPECT_TRUE(contains(e.what(), "hole loop 1") || contains(e.what(), "loop 1")) << e.what();
     }
 }

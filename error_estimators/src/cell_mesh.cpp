@@ -2,8 +2,8 @@
 // Mesh, validation and per-cell measures.
 #include <afd/error_estimators/cell_mesh.h>
 
-#include <afd/errors.h>
-#include <afd/predicates.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
 
 #include <string>
 
@@ -34,12 +34,12 @@ namespace afd
     {
       Location where;
       if (c < mesh.n_cells() && mesh.cell_offsets[c] < mesh.cell_vertices.size())
-      {
-        const VertexId v = mesh.cell_vertices[mesh.cell_offsets[c]];
-        where.vertex     = static_cast<int>(v);
-        if (v < mesh.points.size())
-          where.where = mesh.points[v];
-      }
+        {
+          const VertexId v = mesh.cell_vertices[mesh.cell_offsets[c]];
+          where.vertex     = static_cast<int>(v);
+          if (v < mesh.points.size())
+            where.where = mesh.points[v];
+        }
       throw InputError("cell " + std::to_string(c) + ": " + why, where);
     }
   } // namespace
@@ -49,58 +49,57 @@ namespace afd
     if (mesh.cell_offsets.empty() || mesh.cell_offsets.front() != 0)
       throw InputError("cell mesh: cell_offsets must start with 0");
     if (mesh.cell_offsets.back() != mesh.cell_vertices.size())
-      throw InputError("cell mesh: the last cell offset (" +
-                       std::to_string(mesh.cell_offsets.back()) +
+      throw InputError("cell mesh: the last cell offset (" + std::to_string(mesh.cell_offsets.back()) +
                        ") must equal the number of cell vertices (" +
                        std::to_string(mesh.cell_vertices.size()) + ")");
     for (std::size_t i = 0; i < mesh.points.size(); ++i)
       if (!is_finite(mesh.points[i]))
-      {
-        Location where;
-        where.vertex = static_cast<int>(i);
-        throw NonFiniteError("cell mesh: point " + std::to_string(i) +
-                               " has a non-finite coordinate",
-                             where);
-      }
+        {
+          Location where;
+          where.vertex = static_cast<int>(i);
+          throw NonFiniteError("cell mesh: point " + std::to_string(i) + " has a non-finite coordinate",
+                               where);
+        }
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
-    {
-      if (mesh.cell_offsets[c + 1] < mesh.cell_offsets[c])
-        throw InputError("cell mesh: cell_offsets decrease at cell " + std::to_string(c));
-      const unsigned n = mesh.n_cell_vertices(c);
-      if (n != 3 && n != 4)
-        fail_cell(mesh, c, "has " + std::to_string(n) +
-                             " vertices; only triangles (3) and quadrilaterals (4) are supported");
-      for (unsigned k = 0; k < n; ++k)
-        if (mesh.cell_vertex(c, k) >= mesh.points.size())
-          fail_cell(mesh, c, "vertex id " + std::to_string(mesh.cell_vertex(c, k)) +
-                               " is out of range (" + std::to_string(mesh.points.size()) +
-                               " points)");
-      // Every corner turning left means counter-clockwise and, for four vertices,
-      // strictly convex: the bilinear map is then invertible on the whole cell.
-      for (unsigned k = 0; k < n; ++k)
       {
-        const Point a = mesh.points[mesh.cell_vertex(c, k)];
-        const Point b = mesh.points[mesh.cell_vertex(c, (k + 1) % n)];
-        const Point d = mesh.points[mesh.cell_vertex(c, (k + 2) % n)];
-        if (orient2d(a, b, d) <= 0)
-          fail_cell(mesh, c, n == 3 ? "is degenerate or clockwise; give the vertices counter-clockwise"
-                                    : "is not strictly convex and counter-clockwise");
+        if (mesh.cell_offsets[c + 1] < mesh.cell_offsets[c])
+          throw InputError("cell mesh: cell_offsets decrease at cell " + std::to_string(c));
+        const unsigned n = mesh.n_cell_vertices(c);
+        if (n != 3 && n != 4)
+          fail_cell(mesh, c,
+                    "has " + std::to_string(n) +
+                        " vertices; only triangles (3) and quadrilaterals (4) are supported");
+        for (unsigned k = 0; k < n; ++k)
+          if (mesh.cell_vertex(c, k) >= mesh.points.size())
+            fail_cell(mesh, c,
+                      "vertex id " + std::to_string(mesh.cell_vertex(c, k)) + " is out of range (" +
+                          std::to_string(mesh.points.size()) + " points)");
+        // Every corner turning left means counter-clockwise and, for four vertices,
+        // strictly convex: the bilinear map is then invertible on the whole cell.
+        for (unsigned k = 0; k < n; ++k)
+          {
+            const Point a = mesh.points[mesh.cell_vertex(c, k)];
+            const Point b = mesh.points[mesh.cell_vertex(c, (k + 1) % n)];
+            const Point d = mesh.points[mesh.cell_vertex(c, (k + 2) % n)];
+            if (orient2d(a, b, d) <= 0)
+              fail_cell(mesh, c,
+                        n == 3 ? "is degenerate or clockwise; give the vertices counter-clockwise"
+                               : "is not strictly convex and counter-clockwise");
+          }
       }
-    }
   }
 
   std::vector<double> cell_areas(const CellMesh &mesh)
   {
     std::vector<double> areas(mesh.n_cells());
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
-    {
-      const unsigned n = mesh.n_cell_vertices(c);
-      double         twice = 0.0;
-      for (unsigned k = 0; k < n; ++k)
-        twice += cross(mesh.points[mesh.cell_vertex(c, k)],
-                       mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
-      areas[c] = 0.5 * twice;
-    }
+      {
+        const unsigned n     = mesh.n_cell_vertices(c);
+        double         twice = 0.0;
+        for (unsigned k = 0; k < n; ++k)
+          twice += cross(mesh.points[mesh.cell_vertex(c, k)], mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
+        areas[c] = 0.5 * twice;
+      }
     return areas;
   }
 
@@ -108,14 +107,13 @@ namespace afd
   {
     std::vector<double> sizes(mesh.n_cells());
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
-    {
-      const unsigned n   = mesh.n_cell_vertices(c);
-      double         sum = 0.0;
-      for (unsigned k = 0; k < n; ++k)
-        sum += distance(mesh.points[mesh.cell_vertex(c, k)],
-                        mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
-      sizes[c] = n > 0 ? sum / n : 0.0;
-    }
+      {
+        const unsigned n   = mesh.n_cell_vertices(c);
+        double         sum = 0.0;
+        for (unsigned k = 0; k < n; ++k)
+          sum += distance(mesh.points[mesh.cell_vertex(c, k)], mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
+        sizes[c] = n > 0 ? sum / n : 0.0;
+      }
     return sizes;
   }
 
@@ -123,25 +121,25 @@ namespace afd
   {
     std::vector<Point> centroids(mesh.n_cells());
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
-    {
-      const unsigned n = mesh.n_cell_vertices(c);
-      if (n == 0)
-        continue;
-      // Fan of triangles from vertex 0, relative to it for accuracy far from the
-      // origin: centre of area = Σ A_i g_i / Σ A_i.
-      const Point o = mesh.points[mesh.cell_vertex(c, 0)];
-      double      area = 0.0;
-      Point       moment{0.0, 0.0};
-      for (unsigned k = 1; k + 1 < n; ++k)
       {
-        const Point  b = mesh.points[mesh.cell_vertex(c, k)] - o;
-        const Point  d = mesh.points[mesh.cell_vertex(c, k + 1)] - o;
-        const double a = 0.5 * cross(b, d);
-        area += a;
-        moment = moment + (a / 3.0) * (b + d);
+        const unsigned n = mesh.n_cell_vertices(c);
+        if (n == 0)
+          continue;
+        // Fan of triangles from vertex 0, relative to it for accuracy far from the
+        // origin: centre of area = Σ A_i g_i / Σ A_i.
+        const Point o    = mesh.points[mesh.cell_vertex(c, 0)];
+        double      area = 0.0;
+        Point       moment{0.0, 0.0};
+        for (unsigned k = 1; k + 1 < n; ++k)
+          {
+            const Point  b = mesh.points[mesh.cell_vertex(c, k)] - o;
+            const Point  d = mesh.points[mesh.cell_vertex(c, k + 1)] - o;
+            const double a = 0.5 * cross(b, d);
+            area += a;
+            moment = moment + (a / 3.0) * (b + d);
+          }
+        centroids[c] = o + (1.0 / area) * moment;
       }
-      centroids[c] = o + (1.0 / area) * moment;
-    }
     return centroids;
   }
 } // namespace afd

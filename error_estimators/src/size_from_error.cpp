@@ -11,7 +11,7 @@
 // bisection on log t over the bracket where some cell is not clamped.
 #include <afd/error_estimators/size_from_error.h>
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 
 #include <algorithm>
 #include <cmath>
@@ -26,10 +26,10 @@ namespace afd
 
     struct Prepared
     {
-      std::vector<double> log_g; // log g_K (−∞… unused when η_K = 0)
-      std::vector<double> lo, hi; // admissible range of h'_K
+      std::vector<double>       log_g;  // log g_K (−∞… unused when η_K = 0)
+      std::vector<double>       lo, hi; // admissible range of h'_K
       std::vector<std::uint8_t> zero_error;
-      double q = 2.0;
+      double                    q = 2.0;
     };
 
     double new_size(const Prepared &p, std::size_t k, double log_t)
@@ -44,8 +44,8 @@ namespace afd
     {
       for (std::size_t k = 0; k < a.size(); ++k)
         if (!std::isfinite(a[k]) || a[k] < 0.0 || (!allow_zero && a[k] == 0.0))
-          throw InputError(std::string("size_from_error: ") + name + " of cell " +
-                           std::to_string(k) + " is " + std::to_string(a[k]) + "; expected " +
+          throw InputError(std::string("size_from_error: ") + name + " of cell " + std::to_string(k) +
+                           " is " + std::to_string(a[k]) + "; expected " +
                            (allow_zero ? "a finite value ≥ 0" : "a finite value > 0"));
     }
   } // namespace
@@ -59,10 +59,10 @@ namespace afd
     const std::size_t n = cell_error.size();
     if (n == 0 || cell_size.size() != n || cell_area.size() != n || cell_centre.size() != n)
       throw InputError("size_from_error: the per-cell arrays must be non-empty and of equal "
-                       "length (errors " + std::to_string(n) + ", sizes " +
-                       std::to_string(cell_size.size()) + ", areas " +
-                       std::to_string(cell_area.size()) + ", centres " +
-                       std::to_string(cell_centre.size()) + ")");
+                       "length (errors " +
+                       std::to_string(n) + ", sizes " + std::to_string(cell_size.size()) + ", areas " +
+                       std::to_string(cell_area.size()) + ", centres " + std::to_string(cell_centre.size()) +
+                       ")");
     check_array(cell_error, "the error", true);
     check_array(cell_size, "the size", false);
     check_array(cell_area, "the area", false);
@@ -76,13 +76,11 @@ namespace afd
       throw OptionError("size_from_error: the element order must be at least 1");
     if (!(options.max_refine >= 1.0) || !(options.max_coarsen >= 1.0))
       throw OptionError("size_from_error: max_refine and max_coarsen must be ≥ 1 (got " +
-                        std::to_string(options.max_refine) + ", " +
-                        std::to_string(options.max_coarsen) + ")");
-    if (options.h_min < 0.0 || options.h_max < 0.0 ||
-        (options.h_max > 0.0 && options.h_min > options.h_max))
-      throw OptionError("size_from_error: need 0 ≤ h_min ≤ h_max (got " +
-                        std::to_string(options.h_min) + ", " + std::to_string(options.h_max) +
+                        std::to_string(options.max_refine) + ", " + std::to_string(options.max_coarsen) +
                         ")");
+    if (options.h_min < 0.0 || options.h_max < 0.0 || (options.h_max > 0.0 && options.h_min > options.h_max))
+      throw OptionError("size_from_error: need 0 ≤ h_min ≤ h_max (got " + std::to_string(options.h_min) +
+                        ", " + std::to_string(options.h_max) + ")");
 
     const double p    = options.order;
     const double c    = equilateral_area_per_edge2;
@@ -93,80 +91,78 @@ namespace afd
     prep.lo.resize(n);
     prep.hi.resize(n);
     prep.zero_error.resize(n);
-    const double h_min = options.h_min > 0.0 ? options.h_min : 0.0;
-    const double h_max = options.h_max > 0.0 ? options.h_max : infinity;
+    const double h_min    = options.h_min > 0.0 ? options.h_min : 0.0;
+    const double h_max    = options.h_max > 0.0 ? options.h_max : infinity;
     double       log_t_lo = infinity, log_t_hi = -infinity; // where some cell is free
     for (std::size_t k = 0; k < n; ++k)
-    {
-      // Step range intersected with the clamps; when they do not meet, the clamp on
-      // the side of the step range wins.
-      double lo = cell_size[k] / options.max_refine, hi = cell_size[k] * options.max_coarsen;
-      if (lo > h_max)
-        lo = hi = h_max;
-      else if (hi < h_min)
-        lo = hi = h_min;
-      else
       {
-        lo = std::max(lo, h_min);
-        hi = std::min(hi, h_max);
+        // Step range intersected with the clamps; when they do not meet, the clamp on
+        // the side of the step range wins.
+        double lo = cell_size[k] / options.max_refine, hi = cell_size[k] * options.max_coarsen;
+        if (lo > h_max)
+          lo = hi = h_max;
+        else if (hi < h_min)
+          lo = hi = h_min;
+        else
+          {
+            lo = std::max(lo, h_min);
+            hi = std::min(hi, h_max);
+          }
+        prep.lo[k]         = lo;
+        prep.hi[k]         = hi;
+        prep.zero_error[k] = cell_error[k] == 0.0;
+        if (prep.zero_error[k])
+          continue;
+        const double log_h = std::log(cell_size[k]), log_e2 = 2.0 * std::log(cell_error[k]);
+        // equidistribution: h' = h_K (λ A_K / (c h_K² η_K²))^{1/(2p+2)}
+        // ZZ 1987:          h' = h_K (ē² / η_K²)^{1/(2p)}
+        prep.log_g[k] = equi ? log_h + (std::log(cell_area[k] / c) - 2.0 * log_h - log_e2) / prep.q
+                             : log_h - log_e2 / prep.q;
+        log_t_lo      = std::min(log_t_lo, prep.q * (std::log(lo) - prep.log_g[k]));
+        log_t_hi      = std::max(log_t_hi, prep.q * (std::log(hi) - prep.log_g[k]));
       }
-      prep.lo[k]         = lo;
-      prep.hi[k]         = hi;
-      prep.zero_error[k] = cell_error[k] == 0.0;
-      if (prep.zero_error[k])
-        continue;
-      const double log_h = std::log(cell_size[k]), log_e2 = 2.0 * std::log(cell_error[k]);
-      // equidistribution: h' = h_K (λ A_K / (c h_K² η_K²))^{1/(2p+2)}
-      // ZZ 1987:          h' = h_K (ē² / η_K²)^{1/(2p)}
-      prep.log_g[k] = equi ? log_h + (std::log(cell_area[k] / c) - 2.0 * log_h - log_e2) / prep.q
-                           : log_h - log_e2 / prep.q;
-      log_t_lo = std::min(log_t_lo, prep.q * (std::log(lo) - prep.log_g[k]));
-      log_t_hi = std::max(log_t_hi, prep.q * (std::log(hi) - prep.log_g[k]));
-    }
 
     auto predicted = [&](double log_t, double &error2, double &n_cells) {
       error2  = 0.0;
       n_cells = 0.0;
       for (std::size_t k = 0; k < n; ++k)
-      {
-        const double h = new_size(prep, k, log_t);
-        error2 += cell_error[k] * cell_error[k] * std::pow(h / cell_size[k], 2.0 * p);
-        n_cells += cell_area[k] / (c * h * h);
-      }
+        {
+          const double h = new_size(prep, k, log_t);
+          error2 += cell_error[k] * cell_error[k] * std::pow(h / cell_size[k], 2.0 * p);
+          n_cells += cell_area[k] / (c * h * h);
+        }
     };
 
     SizeFromErrorResult result;
-    double              log_t = 0.0;
+    double              log_t    = 0.0;
     const bool          all_zero = !(log_t_lo < infinity);
     if (all_zero)
       log_t = 0.0; // every cell takes its upper bound whatever t is
     else if (!equi && by_tolerance)
       log_t = 2.0 * std::log(options.tolerance / std::sqrt(static_cast<double>(n)));
     else
-    {
-      // f(log t) = (predicted quantity) − target, increasing in log t.
-      auto f = [&](double lt) {
-        double e2, nc;
-        predicted(lt, e2, nc);
-        return by_tolerance ? e2 - options.tolerance * options.tolerance
-                            : options.target_n_cells - nc;
-      };
-      double a = log_t_lo, b = log_t_hi;
-      if (f(a) >= 0.0)
-        log_t = a; // even the finest admissible mesh is at or above the target
-      else if (f(b) <= 0.0)
-        log_t = b; // even the coarsest admissible mesh is at or below it
-      else
       {
-        for (int it = 0; it < 200 && b - a > 1e-13 * std::max(1.0, std::abs(a) + std::abs(b));
-             ++it)
-        {
-          const double m = 0.5 * (a + b);
-          (f(m) < 0.0 ? a : b) = m;
-        }
-        log_t = 0.5 * (a + b);
+        // f(log t) = (predicted quantity) − target, increasing in log t.
+        auto f = [&](double lt) {
+          double e2, nc;
+          predicted(lt, e2, nc);
+          return by_tolerance ? e2 - options.tolerance * options.tolerance : options.target_n_cells - nc;
+        };
+        double a = log_t_lo, b = log_t_hi;
+        if (f(a) >= 0.0)
+          log_t = a; // even the finest admissible mesh is at or above the target
+        else if (f(b) <= 0.0)
+          log_t = b; // even the coarsest admissible mesh is at or below it
+        else
+          {
+            for (int it = 0; it < 200 && b - a > 1e-13 * std::max(1.0, std::abs(a) + std::abs(b)); ++it)
+              {
+                const double m       = 0.5 * (a + b);
+                (f(m) < 0.0 ? a : b) = m;
+              }
+            log_t = 0.5 * (a + b);
+          }
       }
-    }
 
     double error2, n_cells;
     predicted(log_t, error2, n_cells);
@@ -177,30 +173,26 @@ namespace afd
     if (by_tolerance)
       result.target_met = result.predicted_error <= options.tolerance * (1.0 + rel_tol);
     else
-      result.target_met =
-        std::abs(n_cells - options.target_n_cells) <= rel_tol * options.target_n_cells;
+      result.target_met = std::abs(n_cells - options.target_n_cells) <= rel_tol * options.target_n_cells;
     result.h.resize(n);
     result.density_points.resize(n);
     for (std::size_t k = 0; k < n; ++k)
-    {
-      const double h = new_size(prep, k, log_t);
-      result.h[k]    = h;
-      result.density_points[k] = DensityPoint{cell_centre[k], h, 0.0};
-      const bool free = !prep.zero_error[k] &&
-                        std::exp(prep.log_g[k] + log_t / prep.q) > prep.lo[k] &&
-                        std::exp(prep.log_g[k] + log_t / prep.q) < prep.hi[k];
-      if (!free)
-        ++result.n_limited;
-    }
+      {
+        const double h           = new_size(prep, k, log_t);
+        result.h[k]              = h;
+        result.density_points[k] = DensityPoint{cell_centre[k], h, 0.0};
+        const bool free = !prep.zero_error[k] && std::exp(prep.log_g[k] + log_t / prep.q) > prep.lo[k] &&
+                          std::exp(prep.log_g[k] + log_t / prep.q) < prep.hi[k];
+        if (!free)
+          ++result.n_limited;
+      }
     return result;
   }
 
-  SizeFromErrorResult size_from_error(const CellMesh             &mesh,
-                                      const std::vector<double>  &cell_error,
+  SizeFromErrorResult size_from_error(const CellMesh &mesh, const std::vector<double> &cell_error,
                                       const SizeFromErrorOptions &options)
   {
     validate_cell_mesh(mesh);
-    return size_from_error(cell_error, cell_sizes(mesh), cell_areas(mesh),
-                           cell_centroids(mesh), options);
+    return size_from_error(cell_error, cell_sizes(mesh), cell_areas(mesh), cell_centroids(mesh), options);
   }
 } // namespace afd

@@ -41,7 +41,7 @@
 /// afd::FieldEvaluator against deal.II's RemotePointEvaluation + VectorTools::point_values.
 
 #include <afd/error_estimators/recovery_estimator.h>
-#include <afd/quads.h>
+#include <afd/quads/quads.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/field_transfer.h>
@@ -50,19 +50,19 @@
 #include <deal.II/base/function.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/mpi_remote_point_evaluation.h>
+#include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_refinement.h>
 #include <deal.II/grid/tria.h>
-#include <deal.II/base/quadrature_lib.h>
 #include <deal.II/hp/fe_values.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -78,8 +78,14 @@ namespace
   using Clock = std::chrono::steady_clock;
   /// Process CPU time (all threads): the benchmark's measure, robust to other load on
   /// the machine.
-  double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
-  double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  double cpu_seconds()
+  {
+    return double(std::clock()) / CLOCKS_PER_SEC;
+  }
+  double seconds_since(Clock::time_point t0)
+  {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
 
   // The exact solution u = r^{2/3} sin(2θ/3) and the L-shape with one boundary marker
   // per side (1..6): afd::LShapeSolution and afd::l_shape_domain() (l_shape_solution.h).
@@ -107,10 +113,11 @@ namespace
       {
         // deal.II's quad vertices are lexicographic: draw them in the order 0 1 3 2.
         const std::vector<unsigned> order =
-          cell->n_vertices() == 3 ? std::vector<unsigned>{0, 1, 2} : std::vector<unsigned>{0, 1, 3, 2};
+            cell->n_vertices() == 3 ? std::vector<unsigned>{0, 1, 2} : std::vector<unsigned>{0, 1, 3, 2};
         out << "<polygon points=\"";
         for (const unsigned v : order)
-          out << margin + (cell->vertex(v)[0] + 1) * scale << ',' << margin + (1 - cell->vertex(v)[1]) * scale << ' ';
+          out << margin + (cell->vertex(v)[0] + 1) * scale << ',' << margin + (1 - cell->vertex(v)[1]) * scale
+              << ' ';
         out << "\"/>\n";
       }
     out << "</g>\n</svg>\n";
@@ -119,7 +126,7 @@ namespace
   /// Least-squares slope of log(h1) against log(n_dofs) over the last `n` rows.
   double fitted_slope(const std::vector<Row> &rows, std::size_t n)
   {
-    n = std::min(n, rows.size());
+    n         = std::min(n, rows.size());
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (std::size_t i = rows.size() - n; i < rows.size(); ++i)
       {
@@ -150,8 +157,8 @@ namespace
   /// Our loop: remesh from density points each cycle.
   struct LoopSettings
   {
-    double   growth    = 1.8;
-    unsigned n_nearest = 4;
+    double   growth     = 1.8;
+    unsigned n_nearest  = 4;
     double   max_refine = 4.0;
     /// Per-cell error the sizes come from: "zz" (the loop's Zienkiewicz–Zhu
     /// recovery), "kelly" (deal.II's KellyErrorEstimator, triangle or quad meshes) or
@@ -168,9 +175,9 @@ namespace
       quadrature.push_back(dealii::QGaussSimplex<2>(4));
     if (space.has_quads())
       quadrature.push_back(dealii::QGauss<2>(4));
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), quadrature,
-                                      dealii::update_gradients | dealii::update_quadrature_points |
-                                        dealii::update_JxW_values);
+    dealii::hp::FEValues<2>           hp_values(space.mapping(), space.fe(), quadrature,
+                                                dealii::update_gradients | dealii::update_quadrature_points |
+                                                    dealii::update_JxW_values);
     std::vector<double>               error(space.dof_handler().get_triangulation().n_active_cells());
     std::vector<dealii::Tensor<1, 2>> gradients;
     for (const auto &cell : space.dof_handler().active_cell_iterators())
@@ -190,21 +197,21 @@ namespace
   /// How the remeshing loop makes its cells.
   enum class Cells
   {
-    triangles,     ///< the mesher's triangles
-    mesher_quads,  ///< the mesher's all-quad meshes (§5: merged pairs, then every cell split)
-    split_quads    ///< the mesher's triangles, each split into three quads
+    triangles,    ///< the mesher's triangles
+    mesher_quads, ///< the mesher's all-quad meshes (§5: merged pairs, then every cell split)
+    split_quads   ///< the mesher's triangles, each split into three quads
   };
 
   std::vector<Row> run_remesh(const std::string &method, Cells cells, std::size_t max_cells,
                               const std::string &out_dir, const LoopSettings &settings)
   {
     afd::AdaptiveLoopOptions options;
-    options.initial_h  = 0.25;
-    options.max_cycles = 30;
-    options.growth     = settings.growth;
+    options.initial_h         = 0.25;
+    options.max_cycles        = 30;
+    options.growth            = settings.growth;
     options.density.n_nearest = settings.n_nearest;
     options.sizing.max_refine = settings.max_refine;
-    options.max_cells  = max_cells;
+    options.max_cells         = max_cells;
     if (cells == Cells::split_quads)
       options.post_process = [](afd::Mesh m) { return afd::split_into_quads(m); };
     afd::MeshOptions mesh_options;
@@ -212,52 +219,54 @@ namespace
       mesh_options.quads.kind = afd::ElementKind::quads;
     afd::AdaptiveLoop loop(afd::l_shape_domain(), options, mesh_options);
 
-    std::vector<Row> rows;
-    double           picture_cells = 0;
+    std::vector<Row>          rows;
+    double                    picture_cells = 0;
     const afd::LShapeSolution exact;
     loop.run(
-      [&](const afd::CycleInput &in) {
-        // Boundary ids come from the geometry's markers, so the Dirichlet data are
-        // exact on every new mesh; nothing is interpolated from the old one.
-        dealii::Triangulation<2> tria;
-        afd::to_dealii(*in.mesh, tria);
-        const afd::NodalSpace space(tria);
-        const auto            u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-        const auto            e = afd::compute_errors(space, u, exact);
-        Row                   row;
-        row.method  = method;
-        row.cycle   = in.cycle;
-        row.n_cells = tria.n_active_cells();
-        row.n_dofs  = space.n_dofs();
-        row.h1      = e.h1;
-        row.l2      = e.l2;
-        rows.push_back(row);
-        if (std::abs(double(row.n_cells) - 3000) < std::abs(picture_cells - 3000))
-          {
-            picture_cells = double(row.n_cells);
-            write_mesh_svg(tria, out_dir + "/mesh_" + method + ".svg",
-                           method + ", cycle " + std::to_string(in.cycle) + ", " + std::to_string(row.n_cells) + " cells");
-          }
-        afd::CycleSolution sol;
-        sol.nodal = space.to_nodal(u);
-        if (settings.estimator == "kelly")
-          sol.cell_error = afd::kelly_cell_error(space, u);
-        else if (settings.estimator == "exact")
-          sol.cell_error = exact_cell_errors(space, u, exact);
-        return sol;
-      },
-      [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
-        rows.back().estimate = report.estimate;
-        rows.back().seconds  = report.mesh_seconds + report.solve_seconds + report.estimate_seconds +
-                              report.transfer_seconds;
-      });
+        [&](const afd::CycleInput &in) {
+          // Boundary ids come from the geometry's markers, so the Dirichlet data are
+          // exact on every new mesh; nothing is interpolated from the old one.
+          dealii::Triangulation<2> tria;
+          afd::to_dealii(*in.mesh, tria);
+          const afd::NodalSpace space(tria);
+          const auto u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+          const auto e = afd::compute_errors(space, u, exact);
+          Row        row;
+          row.method  = method;
+          row.cycle   = in.cycle;
+          row.n_cells = tria.n_active_cells();
+          row.n_dofs  = space.n_dofs();
+          row.h1      = e.h1;
+          row.l2      = e.l2;
+          rows.push_back(row);
+          if (std::abs(double(row.n_cells) - 3000) < std::abs(picture_cells - 3000))
+            {
+              picture_cells = double(row.n_cells);
+              write_mesh_svg(tria, out_dir + "/mesh_" + method + ".svg",
+                             method + ", cycle " + std::to_string(in.cycle) + ", " +
+                                 std::to_string(row.n_cells) + " cells");
+            }
+          afd::CycleSolution sol;
+          sol.nodal = space.to_nodal(u);
+          if (settings.estimator == "kelly")
+            sol.cell_error = afd::kelly_cell_error(space, u);
+          else if (settings.estimator == "exact")
+            sol.cell_error = exact_cell_errors(space, u, exact);
+          return sol;
+        },
+        [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
+          rows.back().estimate = report.estimate;
+          rows.back().seconds =
+              report.mesh_seconds + report.solve_seconds + report.estimate_seconds + report.transfer_seconds;
+        });
     return rows;
   }
 
   /// The L-shape as three unit squares for deal.II.
   void coarse_l_shape(dealii::Triangulation<2> &tria)
   {
-    const std::vector<dealii::Point<2>> v = {{-1, -1}, {0, -1}, {-1, 0}, {0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    const std::vector<dealii::Point<2>> v = {{-1, -1}, {0, -1}, {-1, 0}, {0, 0},
+                                             {1, 0},   {-1, 1}, {0, 1},  {1, 1}};
     std::vector<dealii::CellData<2>>    cells(3);
     const unsigned                      ids[3][4] = {{0, 1, 2, 3}, {2, 3, 5, 6}, {3, 4, 6, 7}};
     for (int c = 0; c < 3; ++c)
@@ -273,33 +282,34 @@ namespace
     coarse_l_shape(tria);
     tria.refine_global(2);
     const afd::LShapeSolution exact;
-    std::vector<Row> rows;
-    double           picture_cells = 0;
+    std::vector<Row>          rows;
+    double                    picture_cells = 0;
     for (unsigned cycle = 0; cycle < 40; ++cycle)
       {
         const auto            t0 = Clock::now();
         const afd::NodalSpace space(tria);
-        const auto            u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-        const auto            kelly = afd::kelly_cell_error(space, u);
-        const double          seconds = seconds_since(t0);
-        const auto            e = afd::compute_errors(space, u, exact);
-        double                sum = 0;
+        const auto   u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+        const auto   kelly   = afd::kelly_cell_error(space, u);
+        const double seconds = seconds_since(t0);
+        const auto   e       = afd::compute_errors(space, u, exact);
+        double       sum     = 0;
         for (const double k : kelly)
           sum += k * k;
-        rows.push_back({"dealii_refine", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, std::sqrt(sum), 0});
+        rows.push_back(
+            {"dealii_refine", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, std::sqrt(sum), 0});
         if (std::abs(double(tria.n_active_cells()) - 3000) < std::abs(picture_cells - 3000))
           {
             picture_cells = double(tria.n_active_cells());
             write_mesh_svg(tria, out_dir + "/mesh_dealii_refine.svg",
                            "dealii_refine, cycle " + std::to_string(cycle) + ", " +
-                             std::to_string(tria.n_active_cells()) + " cells");
+                               std::to_string(tria.n_active_cells()) + " cells");
           }
         if (tria.n_active_cells() >= max_cells)
           {
             rows.back().seconds = seconds;
             break;
           }
-        const auto t1 = Clock::now();
+        const auto            t1 = Clock::now();
         dealii::Vector<float> indicators(kelly.begin(), kelly.end());
         // Refine the cells holding 60% of the estimated error, coarsen those holding
         // the last 3% (Dörfler marking; step-6's fractions are 0.3/0.03 of the cells).
@@ -313,22 +323,24 @@ namespace
   /// Uniform afdmesh triangle meshes, h divided by √2 each cycle.
   std::vector<Row> run_uniform(std::size_t max_cells, const std::string &)
   {
-    const afd::Mesher mesher(afd::l_shape_domain());
+    const afd::Mesher         mesher(afd::l_shape_domain());
     const afd::LShapeSolution exact;
-    std::vector<Row>  rows;
-    double            h = 0.25;
+    std::vector<Row>          rows;
+    double                    h = 0.25;
     for (unsigned cycle = 0;; ++cycle, h /= std::sqrt(2.0))
       {
-        const auto      t0   = Clock::now();
-        const afd::Mesh mesh = mesher.generate(afd::UniformSizeField(h)).mesh;
+        const auto               t0   = Clock::now();
+        const afd::Mesh          mesh = mesher.generate(afd::UniformSizeField(h)).mesh;
         dealii::Triangulation<2> tria;
         afd::to_dealii(mesh, tria);
         const afd::NodalSpace space(tria);
-        const auto            u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-        const auto estimate = afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh), space.to_nodal(u)).global_error;
+        const auto u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+        const auto estimate =
+            afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh), space.to_nodal(u)).global_error;
         const double seconds = seconds_since(t0);
         const auto   e       = afd::compute_errors(space, u, exact);
-        rows.push_back({"uniform", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, estimate, seconds});
+        rows.push_back(
+            {"uniform", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, estimate, seconds});
         if (tria.n_active_cells() >= max_cells)
           break;
       }
@@ -346,29 +358,32 @@ namespace
           xmin = std::min(xmin, double(r.n_dofs)), xmax = std::max(xmax, double(r.n_dofs));
           ymin = std::min(ymin, r.h1), ymax = std::max(ymax, r.h1);
         }
-    const double lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax));
-    const double ly0 = std::floor(std::log10(ymin)), ly1 = std::ceil(std::log10(ymax));
-    const double W = 720, H = 520, L = 80, R = 180, T = 30, B = 60;
-    auto         px = [&](double x) { return L + (std::log10(x) - lx0) / (lx1 - lx0) * (W - L - R); };
-    auto         py = [&](double y) { return T + (ly1 - std::log10(y)) / (ly1 - ly0) * (H - T - B); };
+    const double  lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax));
+    const double  ly0 = std::floor(std::log10(ymin)), ly1 = std::ceil(std::log10(ymax));
+    const double  W = 720, H = 520, L = 80, R = 180, T = 30, B = 60;
+    auto          px = [&](double x) { return L + (std::log10(x) - lx0) / (lx1 - lx0) * (W - L - R); };
+    auto          py = [&](double y) { return T + (ly1 - std::log10(y)) / (ly1 - ly0) * (H - T - B); };
     std::ofstream out(path);
     out << std::fixed << std::setprecision(2);
     out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-        << "\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+        << "\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" "
+           "fill=\"white\"/>\n";
     for (double e = lx0; e <= lx1; ++e)
-      out << "<line x1=\"" << px(std::pow(10, e)) << "\" y1=\"" << T << "\" x2=\"" << px(std::pow(10, e)) << "\" y2=\""
-          << H - B << "\" stroke=\"#ddd\"/><text x=\"" << px(std::pow(10, e)) - 14 << "\" y=\"" << H - B + 18
-          << "\">1e" << int(e) << "</text>\n";
+      out << "<line x1=\"" << px(std::pow(10, e)) << "\" y1=\"" << T << "\" x2=\"" << px(std::pow(10, e))
+          << "\" y2=\"" << H - B << "\" stroke=\"#ddd\"/><text x=\"" << px(std::pow(10, e)) - 14 << "\" y=\""
+          << H - B + 18 << "\">1e" << int(e) << "</text>\n";
     for (double e = ly0; e <= ly1; ++e)
       out << "<line x1=\"" << L << "\" y1=\"" << py(std::pow(10, e)) << "\" x2=\"" << W - R << "\" y2=\""
-          << py(std::pow(10, e)) << "\" stroke=\"#ddd\"/><text x=\"" << L - 40 << "\" y=\"" << py(std::pow(10, e)) + 4
-          << "\">1e" << int(e) << "</text>\n";
-    out << "<text x=\"" << (W - R) / 2 << "\" y=\"" << H - 15 << "\">n_dofs</text>\n<text x=\"10\" y=\"" << T - 10
-        << "\">H1 error |u - u_h|</text>\n";
-    const std::map<std::string, std::string> colour = {
-      {"remesh_tri", "#d62728"}, {"remesh_quad", "#ff7f0e"}, {"remesh_quad_split", "#2ca02c"},
-      {"dealii_refine", "#1f77b4"}, {"uniform", "#7f7f7f"}};
-    int legend = 0;
+          << py(std::pow(10, e)) << "\" stroke=\"#ddd\"/><text x=\"" << L - 40 << "\" y=\""
+          << py(std::pow(10, e)) + 4 << "\">1e" << int(e) << "</text>\n";
+    out << "<text x=\"" << (W - R) / 2 << "\" y=\"" << H - 15 << "\">n_dofs</text>\n<text x=\"10\" y=\""
+        << T - 10 << "\">H1 error |u - u_h|</text>\n";
+    const std::map<std::string, std::string> colour = {{"remesh_tri", "#d62728"},
+                                                       {"remesh_quad", "#ff7f0e"},
+                                                       {"remesh_quad_split", "#2ca02c"},
+                                                       {"dealii_refine", "#1f77b4"},
+                                                       {"uniform", "#7f7f7f"}};
+    int                                      legend = 0;
     for (const auto &[name, rows] : runs)
       {
         const std::string c = colour.count(name) ? colour.at(name) : "black";
@@ -377,10 +392,12 @@ namespace
           out << px(double(r.n_dofs)) << ',' << py(r.h1) << ' ';
         out << "\"/>\n";
         for (const Row &r : rows)
-          out << "<circle cx=\"" << px(double(r.n_dofs)) << "\" cy=\"" << py(r.h1) << "\" r=\"3\" fill=\"" << c << "\"/>\n";
-        out << "<line x1=\"" << W - R + 15 << "\" y1=\"" << T + 20 + 20 * legend << "\" x2=\"" << W - R + 40 << "\" y2=\""
-            << T + 20 + 20 * legend << "\" stroke=\"" << c << "\" stroke-width=\"2\"/><text x=\"" << W - R + 45
-            << "\" y=\"" << T + 24 + 20 * legend << "\">" << name << "</text>\n";
+          out << "<circle cx=\"" << px(double(r.n_dofs)) << "\" cy=\"" << py(r.h1) << "\" r=\"3\" fill=\""
+              << c << "\"/>\n";
+        out << "<line x1=\"" << W - R + 15 << "\" y1=\"" << T + 20 + 20 * legend << "\" x2=\"" << W - R + 40
+            << "\" y2=\"" << T + 20 + 20 * legend << "\" stroke=\"" << c
+            << "\" stroke-width=\"2\"/><text x=\"" << W - R + 45 << "\" y=\"" << T + 24 + 20 * legend << "\">"
+            << name << "</text>\n";
         ++legend;
       }
     // Reference slopes −1/2 and −1/3 through the first point of the first method.
@@ -388,9 +405,10 @@ namespace
     for (const double s : {-0.5, -1.0 / 3.0})
       {
         const double x1 = xmax, y1 = r0.h1 * std::pow(x1 / double(r0.n_dofs), s);
-        out << "<line x1=\"" << px(double(r0.n_dofs)) << "\" y1=\"" << py(r0.h1) << "\" x2=\"" << px(x1) << "\" y2=\""
-            << py(y1) << "\" stroke=\"black\" stroke-dasharray=\"5,4\"/><text x=\"" << px(x1) + 4 << "\" y=\""
-            << py(y1) + 4 << "\">slope " << (s == -0.5 ? "-1/2" : "-1/3") << "</text>\n";
+        out << "<line x1=\"" << px(double(r0.n_dofs)) << "\" y1=\"" << py(r0.h1) << "\" x2=\"" << px(x1)
+            << "\" y2=\"" << py(y1) << "\" stroke=\"black\" stroke-dasharray=\"5,4\"/><text x=\""
+            << px(x1) + 4 << "\" y=\"" << py(y1) + 4 << "\">slope " << (s == -0.5 ? "-1/2" : "-1/3")
+            << "</text>\n";
       }
     out << "</svg>\n";
   }
@@ -423,9 +441,9 @@ namespace
 
     double                                           t0 = cpu_seconds();
     dealii::Utilities::MPI::RemotePointEvaluation<2> rpe;
-    const auto   ref   = dealii::VectorTools::point_values<1>(mapping, dof_handler, vec, dpoints, rpe);
-    const double t_rpe = cpu_seconds() - t0;
-    t0                 = cpu_seconds();
+    const auto   ref        = dealii::VectorTools::point_values<1>(mapping, dof_handler, vec, dpoints, rpe);
+    const double t_rpe      = cpu_seconds() - t0;
+    t0                      = cpu_seconds();
     const auto   again      = dealii::VectorTools::point_values<1>(rpe, dof_handler, vec);
     const double t_rpe_eval = cpu_seconds() - t0;
 
@@ -433,9 +451,9 @@ namespace
     const afd::FieldEvaluator evaluator(mesh);
     const double              t_build = cpu_seconds() - t0;
     t0                                = cpu_seconds();
-    const auto   ours   = evaluator.values(nodal, points);
-    const double t_ours = cpu_seconds() - t0;
-    double       diff   = 0;
+    const auto   ours                 = evaluator.values(nodal, points);
+    const double t_ours               = cpu_seconds() - t0;
+    double       diff                 = 0;
     for (std::size_t i = 0; i < points.size(); ++i)
       diff = std::max({diff, std::abs(ours[i] - ref[i]), std::abs(again[i] - ref[i])});
     const double us = 1e6 / double(points.size());
@@ -448,8 +466,8 @@ namespace
 
   int benchmark_transfer(std::size_t n_points)
   {
-    const afd::Mesher mesher(afd::l_shape_domain());
-    std::mt19937      rng(5);
+    const afd::Mesher                      mesher(afd::l_shape_domain());
+    std::mt19937                           rng(5);
     std::uniform_real_distribution<double> d(-1.0, 1.0);
     std::vector<afd::Point>                random;
     while (random.size() < n_points)
@@ -464,7 +482,8 @@ namespace
         const afd::Mesh mesh = afd::split_into_quads(mesher.generate(afd::UniformSizeField(2 * h)).mesh);
         time_transfer(mesh, random, "random points");
         // The case of remeshing: the vertices of another mesh, in the mesher's order.
-        time_transfer(mesh, mesher.generate(afd::UniformSizeField(0.9 * h)).mesh.points, "vertices of a new mesh");
+        time_transfer(mesh, mesher.generate(afd::UniformSizeField(0.9 * h)).mesh.points,
+                      "vertices of a new mesh");
       }
     return 0;
   }
@@ -473,9 +492,9 @@ namespace
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  std::string  out_dir   = "lshape_out";
-  std::size_t  max_cells = 60000;
-  std::string  methods   = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,uniform";
+  std::string                              out_dir   = "lshape_out";
+  std::size_t                              max_cells = 60000;
+  std::string  methods = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,uniform";
   LoopSettings settings;
   for (int i = 1; i < argc; ++i)
     {
@@ -498,22 +517,26 @@ int main(int argc, char **argv)
         return benchmark_transfer(i + 1 < argc ? std::stoul(argv[++i]) : 200000);
       else
         {
-          std::cerr << "usage: lshape_adaptive [--out DIR] [--max-cells N] [--methods a,b,...] [--growth G]\n"
-                       "                       [--n-nearest K] [--max-refine R] [--estimator zz|kelly|exact]\n"
-                       "                       [--benchmark-transfer [N_POINTS]]\n";
+          std::cerr
+              << "usage: lshape_adaptive [--out DIR] [--max-cells N] [--methods a,b,...] [--growth G]\n"
+                 "                       [--n-nearest K] [--max-refine R] [--estimator zz|kelly|exact]\n"
+                 "                       [--benchmark-transfer [N_POINTS]]\n";
           return 2;
         }
     }
   std::filesystem::create_directories(out_dir);
 
   std::map<std::string, std::vector<Row>> runs;
-  auto wanted = [&](const std::string &m) { return ("," + methods + ",").find("," + m + ",") != std::string::npos; };
+  auto                                    wanted = [&](const std::string &m) {
+    return ("," + methods + ",").find("," + m + ",") != std::string::npos;
+  };
   if (wanted("remesh_tri"))
     runs["remesh_tri"] = run_remesh("remesh_tri", Cells::triangles, max_cells, out_dir, settings);
   if (wanted("remesh_quad"))
     runs["remesh_quad"] = run_remesh("remesh_quad", Cells::mesher_quads, max_cells, out_dir, settings);
   if (wanted("remesh_quad_split"))
-    runs["remesh_quad_split"] = run_remesh("remesh_quad_split", Cells::split_quads, max_cells, out_dir, settings);
+    runs["remesh_quad_split"] =
+        run_remesh("remesh_quad_split", Cells::split_quads, max_cells, out_dir, settings);
   if (wanted("dealii_refine"))
     runs["dealii_refine"] = run_dealii_refine(max_cells, out_dir);
   if (wanted("uniform"))
@@ -528,8 +551,8 @@ int main(int argc, char **argv)
   csv << "method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds\n" << std::setprecision(8);
   for (const auto &[name, rows] : runs)
     for (const Row &r : rows)
-      csv << r.method << ',' << r.cycle << ',' << r.n_cells << ',' << r.n_dofs << ',' << r.h1 << ',' << r.l2 << ','
-          << r.estimate << ',' << r.seconds << '\n';
+      csv << r.method << ',' << r.cycle << ',' << r.n_cells << ',' << r.n_dofs << ',' << r.h1 << ',' << r.l2
+          << ',' << r.estimate << ',' << r.seconds << '\n';
   write_convergence_svg(runs, out_dir + "/convergence.svg");
 
   std::ostringstream summary;
@@ -554,6 +577,7 @@ int main(int argc, char **argv)
       summary << "\n";
     }
   std::ofstream(out_dir + "/summary.txt") << summary.str();
-  std::cout << summary.str() << "wrote " << out_dir << "/convergence.csv, convergence.svg, summary.txt, mesh_*.svg\n";
+  std::cout << summary.str() << "wrote " << out_dir
+            << "/convergence.csv, convergence.svg, summary.txt, mesh_*.svg\n";
   return 0;
 }

@@ -56,10 +56,13 @@
 namespace
 {
   using Clock = std::chrono::steady_clock;
-  double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  double seconds_since(Clock::time_point t0)
+  {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
 
   // Geometry markers.
-  constexpr int bottom = 1, right = 2, top = 3, left = 4, hole = 5;
+  constexpr int                        bottom = 1, right = 2, top = 3, left = 4, hole = 5;
   constexpr dealii::types::manifold_id circle_manifold = 1;
 
   struct Settings
@@ -75,10 +78,13 @@ namespace
   /// The quarter plate [0, L]² minus the quarter disc of radius a.
   afd::Domain quarter_plate(const Settings &s)
   {
-    afd::DomainBuilder builder("plate with a hole");
+    afd::DomainBuilder            builder("plate with a hole");
     std::vector<afd::CurvedPiece> pieces = {
-      {{s.a, 0}, {}, bottom}, {{s.L, 0}, {}, right}, {{s.L, s.L}, {}, top}, {{0, s.L}, {}, left},
-      {{0, s.a}, {afd::Curve::arc({0, s.a}, {s.a, 0}, {0, 0}, false)}, hole}};
+        {{s.a, 0}, {}, bottom},
+        {{s.L, 0}, {}, right},
+        {{s.L, s.L}, {}, top},
+        {{0, s.L}, {}, left},
+        {{0, s.a}, {afd::Curve::arc({0, s.a}, {s.a, 0}, {0, 0}, false)}, hole}};
     builder.add_curved_loop(pieces, afd::LoopKind::region, 1);
     return builder.build();
   }
@@ -152,7 +158,7 @@ namespace
       }
     // Zienkiewicz–Zhu: quadratic patch fits of the stresses, their conjoint field σ*
     // at the quadrature points against σ_h, in the energy norm.
-    const afd::PatchRecovery recovery(afd::make_mixed_cell_mesh(mesh), out.stress, {2});
+    const afd::PatchRecovery    recovery(afd::make_mixed_cell_mesh(mesh), out.stress, {2});
     const afd::ElasticMaterial &m = p.materials.at(1);
     out.cell_error.resize(sol.stress.size());
     double total = 0;
@@ -163,13 +169,14 @@ namespace
           {
             afd::Stress star;
             recovery.evaluate_in_cell(c, solver.quadrature_points()[c][q], star.data());
-            const afd::Stress d{{star[0] - sol.stress[c][q][0], star[1] - sol.stress[c][q][1], star[2] - sol.stress[c][q][2]}};
+            const afd::Stress d{{star[0] - sol.stress[c][q][0], star[1] - sol.stress[c][q][1],
+                                 star[2] - sol.stress[c][q][2]}};
             e2 += m.energy_product(d) * solver.quadrature_weights()[c][q];
           }
         out.cell_error[c] = std::sqrt(e2);
         total += e2;
       }
-    const auto   nodal = recovery.nodal();
+    const auto nodal = recovery.nodal();
     // The top of the hole is an input point, so a mesh vertex on every mesh.
     std::size_t top_of_hole = 0;
     for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
@@ -181,8 +188,8 @@ namespace
     out.row.error_energy = std::sqrt(total);
     if (s.kirsch_load)
       out.row.exact_error = solver.energy_error(p, sol.stress, [&](afd::Point x) { return kirsch(s, x); });
-    out.row.seconds          = seconds_since(t0);
-    out.nodal_displacement   = solver.vertex_displacements(sol.displacement);
+    out.row.seconds        = seconds_since(t0);
+    out.nodal_displacement = solver.vertex_displacements(sol.displacement);
     out.sigma_xx.resize(mesh.n_vertices());
     for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
       out.sigma_xx[v] = nodal[3 * v] / s.S;
@@ -191,22 +198,24 @@ namespace
 
   /// The mesh coloured by σ_xx / S (vertex average per cell) within the window
   /// [0, w]², with a colour bar from 0 to 3.
-  void write_mesh_svg(const afd::Mesh &mesh, const std::vector<double> &sxx, double w, const std::string &path,
-                      const std::string &title)
+  void write_mesh_svg(const afd::Mesh &mesh, const std::vector<double> &sxx, double w,
+                      const std::string &path, const std::string &title)
   {
     const double  size = 700, margin = 20, scale = (size - 2 * margin) / w;
     std::ofstream out(path);
     out << std::fixed << std::setprecision(2);
     out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size + 90 << "\" height=\"" << size + 30
-        << "\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+        << "\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" "
+           "fill=\"white\"/>\n"
         << "<text x=\"" << margin << "\" y=\"20\">" << title << "</text>\n<g transform=\"translate(0,30)\">\n"
-        << "<clipPath id=\"c\"><rect x=\"" << margin << "\" y=\"" << margin << "\" width=\"" << size - 2 * margin
-        << "\" height=\"" << size - 2 * margin << "\"/></clipPath>\n<g clip-path=\"url(#c)\" stroke=\"#222\" stroke-width=\"0.3\">\n";
+        << "<clipPath id=\"c\"><rect x=\"" << margin << "\" y=\"" << margin << "\" width=\""
+        << size - 2 * margin << "\" height=\"" << size - 2 * margin
+        << "\"/></clipPath>\n<g clip-path=\"url(#c)\" stroke=\"#222\" stroke-width=\"0.3\">\n";
     auto colour = [](double v) {
       // Blue (0) → white (1.5) → red (3).
-      const double t = std::clamp(v / 3.0, 0.0, 1.0);
-      const int    r = int(255 * std::min(1.0, 2 * t)), b = int(255 * std::min(1.0, 2 * (1 - t)));
-      const int    g = int(255 * (1 - std::abs(2 * t - 1)));
+      const double       t = std::clamp(v / 3.0, 0.0, 1.0);
+      const int          r = int(255 * std::min(1.0, 2 * t)), b = int(255 * std::min(1.0, 2 * (1 - t)));
+      const int          g = int(255 * (1 - std::abs(2 * t - 1)));
       std::ostringstream c;
       c << "rgb(" << r << ',' << g << ',' << b << ')';
       return c.str();
@@ -217,7 +226,9 @@ namespace
                          p2 = mesh.vertex(afd::TriangleId(t), 2);
         if (std::min({p0.x, p1.x, p2.x}) > w || std::min({p0.y, p1.y, p2.y}) > w)
           continue;
-        const double v = (sxx[mesh.triangles[3 * t]] + sxx[mesh.triangles[3 * t + 1]] + sxx[mesh.triangles[3 * t + 2]]) / 3;
+        const double v =
+            (sxx[mesh.triangles[3 * t]] + sxx[mesh.triangles[3 * t + 1]] + sxx[mesh.triangles[3 * t + 2]]) /
+            3;
         out << "<polygon fill=\"" << colour(v) << "\" points=\"";
         for (const afd::Point &p : {p0, p1, p2})
           out << margin + p.x * scale << ',' << size - margin - p.y * scale << ' ';
@@ -229,8 +240,8 @@ namespace
           << "\" width=\"20\" height=\"" << (size - 2 * margin) / 31 + 0.5 << "\" fill=\"" << colour(i / 10.0)
           << "\"/>\n";
     for (int i = 0; i <= 3; ++i)
-      out << "<text x=\"" << size + 35 << "\" y=\"" << size - margin - i * (size - 2 * margin) / 3.1 << "\">" << i
-          << "</text>\n";
+      out << "<text x=\"" << size + 35 << "\" y=\"" << size - margin - i * (size - 2 * margin) / 3.1 << "\">"
+          << i << "</text>\n";
     out << "<text x=\"" << size + 5 << "\" y=\"" << margin - 5 << "\">σxx/S</text>\n</g>\n</svg>\n";
   }
 
@@ -247,7 +258,8 @@ namespace
   long dofs_for(const std::vector<Row> &rows, double tol)
   {
     for (std::size_t i = 0; i < rows.size(); ++i)
-      if (std::all_of(rows.begin() + long(i), rows.end(), [&](const Row &r) { return std::abs(r.scf / 3 - 1) <= tol; }))
+      if (std::all_of(rows.begin() + long(i), rows.end(),
+                      [&](const Row &r) { return std::abs(r.scf / 3 - 1) <= tol; }))
         return long(rows[i].n_dofs);
     return -1;
   }
@@ -256,9 +268,9 @@ namespace
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  std::string out_dir = "plate_hole_out";
-  Settings    s;
-  bool        uniform = true;
+  std::string                              out_dir = "plate_hole_out";
+  Settings                                 s;
+  bool                                     uniform = true;
   for (int i = 1; i < argc; ++i)
     {
       const std::string arg = argv[i];
@@ -284,8 +296,9 @@ int main(int argc, char **argv)
         }
       else
         {
-          std::cerr << "usage: plate_hole [--out DIR] [--max-cells N] [--uniform-max-cells N] [--no-uniform]\n"
-                       "                  [--width W (in hole radii, default 40)] [--load uniform|kirsch]\n";
+          std::cerr
+              << "usage: plate_hole [--out DIR] [--max-cells N] [--uniform-max-cells N] [--no-uniform]\n"
+                 "                  [--width W (in hole radii, default 40)] [--load uniform|kirsch]\n";
           return 2;
         }
     }
@@ -294,71 +307,77 @@ int main(int argc, char **argv)
 
   // --- adaptive remeshing ------------------------------------------------------------
   afd::AdaptiveLoopOptions options;
-  options.initial_h    = s.initial_h;
-  options.max_cycles   = s.max_cycles;
-  options.max_cells    = s.max_cells;
-  options.growth       = s.growth;
-  options.sizing.order = 2;
+  options.initial_h         = s.initial_h;
+  options.max_cycles        = s.max_cycles;
+  options.max_cells         = s.max_cells;
+  options.growth            = s.growth;
+  options.sizing.order      = 2;
   options.sizing.max_refine = 4.0;
   options.density.gradation = 0.4;
   afd::AdaptiveLoop loop(domain, options);
 
   std::vector<Row> rows;
   std::ofstream    transfer_csv(out_dir + "/transfer.csv");
-  transfer_csv << "cycle,n_points,rel_stress_difference,rel_residual,reaction_balance\n" << std::setprecision(6);
+  transfer_csv << "cycle,n_points,rel_stress_difference,rel_residual,reaction_balance\n"
+               << std::setprecision(6);
   afd::Mesh           previous_mesh;
   afd::CellPointField previous_stress;
   std::vector<double> last_sxx;
   loop.run(
-    [&](const afd::CycleInput &in) {
-      Solved solved  = solve_on(*in.mesh, s);
-      solved.row.cycle = in.cycle;
-      if (in.cycle > 0)
-        {
-          // Carry the previous cycle's stresses to this mesh's quadrature points and
-          // compare with the stresses solved here; check their equilibrium here.
-          dealii::Triangulation<2> tria;
-          afd::DealiiMeshOptions   mo;
-          mo.marker_manifold[hole] = circle_manifold;
-          afd::to_dealii(*in.mesh, tria, mo);
-          tria.set_manifold(circle_manifold, dealii::SphericalManifold<2>(dealii::Point<2>(0, 0)));
-          const afd::ElasticitySolver solver(tria, 2, in.mesh);
-          const auto moved = afd::transfer_point_field(previous_mesh, previous_stress, solved.stress.points, {2});
-          std::vector<std::vector<afd::Stress>> stress(solver.quadrature_points().size());
-          double diff2 = 0, norm2 = 0;
-          const afd::ElasticMaterial m{s.E, s.nu};
-          for (std::size_t c = 0, i = 0; c < stress.size(); ++c)
-            for (std::size_t q = 0; q < solver.quadrature_points()[c].size(); ++q, ++i)
-              {
-                const afd::Stress t{{moved[3 * i], moved[3 * i + 1], moved[3 * i + 2]}};
-                const afd::Stress n{{solved.stress.values[3 * i], solved.stress.values[3 * i + 1], solved.stress.values[3 * i + 2]}};
-                stress[c].push_back(t);
-                const double w = solver.quadrature_weights()[c][q];
-                diff2 += m.energy_product({{t[0] - n[0], t[1] - n[1], t[2] - n[2]}}) * w;
-                norm2 += m.energy_product(n) * w;
-              }
-          const afd::EquilibriumReport eq = solver.equilibrium(problem(s), stress);
-          transfer_csv << in.cycle << ',' << solved.stress.n_points() << ',' << std::sqrt(diff2 / norm2) << ','
-                       << eq.residual_norm / eq.load_norm << ','
-                       << std::hypot(eq.reaction_total.x + eq.applied_total.x, eq.reaction_total.y + eq.applied_total.y) /
-                            std::hypot(eq.applied_total.x, eq.applied_total.y)
-                       << '\n';
-        }
-      previous_mesh   = *in.mesh;
-      previous_stress = solved.stress;
-      last_sxx        = solved.sigma_xx;
-      rows.push_back(solved.row);
-      std::cout << "adaptive cycle " << in.cycle << ": " << solved.row.n_cells << " cells, " << solved.row.n_dofs
-                << " dofs, SCF " << solved.row.scf << ", estimate " << solved.row.error_energy << std::endl;
-      afd::CycleSolution out;
-      out.nodal        = solved.nodal_displacement;
-      out.n_components = 2;
-      out.cell_error   = solved.cell_error;
-      return out;
-    },
-    [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
-      rows.back().seconds = report.mesh_seconds + report.solve_seconds + report.estimate_seconds + report.transfer_seconds;
-    });
+      [&](const afd::CycleInput &in) {
+        Solved solved    = solve_on(*in.mesh, s);
+        solved.row.cycle = in.cycle;
+        if (in.cycle > 0)
+          {
+            // Carry the previous cycle's stresses to this mesh's quadrature points and
+            // compare with the stresses solved here; check their equilibrium here.
+            dealii::Triangulation<2> tria;
+            afd::DealiiMeshOptions   mo;
+            mo.marker_manifold[hole] = circle_manifold;
+            afd::to_dealii(*in.mesh, tria, mo);
+            tria.set_manifold(circle_manifold, dealii::SphericalManifold<2>(dealii::Point<2>(0, 0)));
+            const afd::ElasticitySolver solver(tria, 2, in.mesh);
+            const auto                  moved =
+                afd::transfer_point_field(previous_mesh, previous_stress, solved.stress.points, {2});
+            std::vector<std::vector<afd::Stress>> stress(solver.quadrature_points().size());
+            double                                diff2 = 0, norm2 = 0;
+            const afd::ElasticMaterial            m{s.E, s.nu};
+            for (std::size_t c = 0, i = 0; c < stress.size(); ++c)
+              for (std::size_t q = 0; q < solver.quadrature_points()[c].size(); ++q, ++i)
+                {
+                  const afd::Stress t{{moved[3 * i], moved[3 * i + 1], moved[3 * i + 2]}};
+                  const afd::Stress n{{solved.stress.values[3 * i], solved.stress.values[3 * i + 1],
+                                       solved.stress.values[3 * i + 2]}};
+                  stress[c].push_back(t);
+                  const double w = solver.quadrature_weights()[c][q];
+                  diff2 += m.energy_product({{t[0] - n[0], t[1] - n[1], t[2] - n[2]}}) * w;
+                  norm2 += m.energy_product(n) * w;
+                }
+            const afd::EquilibriumReport eq = solver.equilibrium(problem(s), stress);
+            transfer_csv << in.cycle << ',' << solved.stress.n_points() << ',' << std::sqrt(diff2 / norm2)
+                         << ',' << eq.residual_norm / eq.load_norm << ','
+                         << std::hypot(eq.reaction_total.x + eq.applied_total.x,
+                                       eq.reaction_total.y + eq.applied_total.y) /
+                                std::hypot(eq.applied_total.x, eq.applied_total.y)
+                         << '\n';
+          }
+        previous_mesh   = *in.mesh;
+        previous_stress = solved.stress;
+        last_sxx        = solved.sigma_xx;
+        rows.push_back(solved.row);
+        std::cout << "adaptive cycle " << in.cycle << ": " << solved.row.n_cells << " cells, "
+                  << solved.row.n_dofs << " dofs, SCF " << solved.row.scf << ", estimate "
+                  << solved.row.error_energy << std::endl;
+        afd::CycleSolution out;
+        out.nodal        = solved.nodal_displacement;
+        out.n_components = 2;
+        out.cell_error   = solved.cell_error;
+        return out;
+      },
+      [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
+        rows.back().seconds =
+            report.mesh_seconds + report.solve_seconds + report.estimate_seconds + report.transfer_seconds;
+      });
   write_csv(rows, out_dir + "/convergence.csv");
   write_mesh_svg(loop.mesh(), last_sxx, s.L, out_dir + "/mesh.svg",
                  "last adaptive mesh, " + std::to_string(rows.back().n_cells) + " cells, σxx/S");
@@ -389,8 +408,8 @@ int main(int argc, char **argv)
   std::ostringstream summary;
   summary << std::setprecision(5) << "plate " << 2 * s.L << " x " << 2 * s.L << " hole radii, "
           << (s.kirsch_load ? "Kirsch tractions" : "uniform tension") << ", 6-node triangles\n";
-  summary << "adaptive: last SCF " << rows.back().scf << " with " << rows.back().n_dofs << " dofs; within 1 % of 3 from "
-          << dofs_for(rows, 0.01) << " dofs on\n";
+  summary << "adaptive: last SCF " << rows.back().scf << " with " << rows.back().n_dofs
+          << " dofs; within 1 % of 3 from " << dofs_for(rows, 0.01) << " dofs on\n";
   if (uniform)
     summary << "uniform:  last SCF " << (uniform_rows.empty() ? 0.0 : uniform_rows.back().scf) << " with "
             << (uniform_rows.empty() ? 0 : uniform_rows.back().n_dofs) << " dofs; within 1 % of 3 from "
@@ -403,6 +422,7 @@ int main(int argc, char **argv)
                 << r.error_energy / r.exact_error << "\n";
     }
   std::ofstream(out_dir + "/summary.txt") << summary.str();
-  std::cout << summary.str() << "wrote " << out_dir << "/convergence.csv, uniform.csv, transfer.csv, summary.txt, mesh.svg, mesh_zoom.svg\n";
+  std::cout << summary.str() << "wrote " << out_dir
+            << "/convergence.csv, uniform.csv, transfer.csv, summary.txt, mesh.svg, mesh_zoom.svg\n";
   return 0;
 }

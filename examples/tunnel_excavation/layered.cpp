@@ -69,9 +69,9 @@
 /// void_parts the parts excavated for good that the new mesh leaves out) and
 /// DIR/<scenario>_remesh<k>_{mesh,mesh_near,reequilibration,reequilibration_near}.svg.
 
-#include <afd/analysis.h>
+#include <afd/analysis/analysis.h>
 #include <afd/error_estimators/size_from_error.h>
-#include <afd/io.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
@@ -94,10 +94,10 @@
 #include <vector>
 
 #ifndef AFD_LAYERED_TUNNEL_INPUT
-#  define AFD_LAYERED_TUNNEL_INPUT "examples/analysis_tunnel/input.json"
+#define AFD_LAYERED_TUNNEL_INPUT "examples/analysis_tunnel/input.json"
 #endif
 #ifndef AFD_LINED_TUNNEL_INPUT
-#  define AFD_LINED_TUNNEL_INPUT "examples/tunnel_excavation/lined_tunnel.json"
+#define AFD_LINED_TUNNEL_INPUT "examples/tunnel_excavation/lined_tunnel.json"
 #endif
 
 namespace
@@ -117,8 +117,8 @@ namespace
   /// What a staged run is made of.
   struct StagedRun
   {
-    std::string input;  ///< the JSON input
-    std::string name;   ///< scenario, the prefix of the pictures
+    std::string input; ///< the JSON input
+    std::string name;  ///< scenario, the prefix of the pictures
     unsigned    degree = 2;
     bool        remesh = false;
   };
@@ -190,9 +190,10 @@ namespace
 
   /// Fixities and loads of the analysis model on the mesh of a stage, and gravity of
   /// every material as a body force.
-  afd::ElasticityProblem stage_problem(const Generation &g, const StageState &s, const std::map<int, double> &gamma)
+  afd::ElasticityProblem stage_problem(const Generation &g, const StageState &s,
+                                       const std::map<int, double> &gamma)
   {
-    afd::ElasticityProblem     p;
+    afd::ElasticityProblem        p;
     const afd::ElasticityProblem &full = g.problem;
     p.materials                        = full.materials;
     std::vector<afd::VertexId> local(g.mesh.n_vertices(), afd::invalid_index);
@@ -243,8 +244,8 @@ namespace
   }
 
   /// The quadrature points of all cells in one list, with the region of their cell.
-  std::pair<std::vector<afd::Point>, std::vector<int>> flat_points(const std::vector<std::vector<afd::Point>> &points,
-                                                                   const afd::Mesh                          &mesh)
+  std::pair<std::vector<afd::Point>, std::vector<int>>
+  flat_points(const std::vector<std::vector<afd::Point>> &points, const afd::Mesh &mesh)
   {
     std::pair<std::vector<afd::Point>, std::vector<int>> out;
     for (std::size_t c = 0; c < points.size(); ++c)
@@ -260,9 +261,10 @@ namespace
   /// A blue – white – red scale for t in [0, 1].
   std::string colour(double t)
   {
-    t = std::clamp(t, 0.0, 1.0);
-    const double r = t < 0.5 ? 2 * t : 1.0, g = t < 0.5 ? 2 * t : 2 * (1 - t), b = t < 0.5 ? 1.0 : 2 * (1 - t);
-    auto to = [](double x) { return int(std::lround(40 + 215 * x)); };
+    t              = std::clamp(t, 0.0, 1.0);
+    const double r = t < 0.5 ? 2 * t : 1.0, g = t < 0.5 ? 2 * t : 2 * (1 - t),
+                 b        = t < 0.5 ? 1.0 : 2 * (1 - t);
+    auto               to = [](double x) { return int(std::lround(40 + 215 * x)); };
     std::ostringstream s;
     s << "rgb(" << to(r) << ',' << to(g) << ',' << to(b) << ')';
     return s.str();
@@ -288,7 +290,8 @@ namespace
       for (int k = 0; k < 3; ++k)
         {
           const afd::Point p = mesh.vertex(afd::TriangleId(t), k);
-          x_lo = std::min(x_lo, p.x), x_hi = std::max(x_hi, p.x), y_lo = std::min(y_lo, p.y), y_hi = std::max(y_hi, p.y);
+          x_lo = std::min(x_lo, p.x), x_hi = std::max(x_hi, p.x), y_lo = std::min(y_lo, p.y),
+          y_hi = std::max(y_hi, p.y);
         }
       return x_hi >= w.x0 && x_lo <= w.x0 + w.width && y_hi >= w.y0 && y_lo <= w.y0 + w.height;
     };
@@ -298,20 +301,22 @@ namespace
         lo = std::min(lo, values[t]), hi = std::max(hi, values[t]);
     std::ofstream out(path);
     out << std::fixed << std::setprecision(2) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\""
-        << w.width * scale + 2 * margin << "\" height=\"" << w.height * scale + top + margin + (values.empty() ? 0 : 30)
-        << "\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-        << "<clipPath id=\"window\"><rect x=\"" << margin << "\" y=\"" << top << "\" width=\"" << w.width * scale
-        << "\" height=\"" << w.height * scale << "\"/></clipPath>\n"
-        << "<text x=\"" << margin << "\" y=\"24\">" << title << "</text>\n<g clip-path=\"url(#window)\" stroke=\"#1f3b5a\" stroke-width=\""
+        << w.width * scale + 2 * margin << "\" height=\""
+        << w.height * scale + top + margin + (values.empty() ? 0 : 30)
+        << "\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" "
+           "fill=\"white\"/>\n"
+        << "<clipPath id=\"window\"><rect x=\"" << margin << "\" y=\"" << top << "\" width=\""
+        << w.width * scale << "\" height=\"" << w.height * scale << "\"/></clipPath>\n"
+        << "<text x=\"" << margin << "\" y=\"24\">" << title
+        << "</text>\n<g clip-path=\"url(#window)\" stroke=\"#1f3b5a\" stroke-width=\""
         << (values.empty() ? 0.4 : 0.15) << "\">\n";
     const char *region_fill[] = {"#ffffff", "#d9c27a", "#a9876b", "#c9b8a0", "#6e7f8f"}; // 4: lining
     for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
       {
         if (!shown(t))
           continue;
-        const std::string fill =
-          values.empty() ? region_fill[std::clamp(mesh.triangle_region[t], 0, 4)]
-                         : colour(hi > lo ? (values[t] - lo) / (hi - lo) : 0.5);
+        const std::string fill = values.empty() ? region_fill[std::clamp(mesh.triangle_region[t], 0, 4)]
+                                                : colour(hi > lo ? (values[t] - lo) / (hi - lo) : 0.5);
         out << "<polygon fill=\"" << fill << "\" points=\"";
         for (int k = 0; k < 3; ++k)
           {
@@ -325,11 +330,11 @@ namespace
       {
         const double y = top + w.height * scale + 8;
         for (int i = 0; i < 20; ++i)
-          out << "<rect x=\"" << margin + 160 + 12 * i << "\" y=\"" << y << "\" width=\"12\" height=\"14\" fill=\""
-              << colour((i + 0.5) / 20) << "\"/>\n";
-        out << std::setprecision(4) << std::defaultfloat << "<text x=\"" << margin << "\" y=\"" << y + 12 << "\">"
-            << lo << "</text><text x=\"" << margin + 410 << "\" y=\"" << y + 12 << "\">" << hi << ' ' << unit
-            << "</text>\n";
+          out << "<rect x=\"" << margin + 160 + 12 * i << "\" y=\"" << y
+              << "\" width=\"12\" height=\"14\" fill=\"" << colour((i + 0.5) / 20) << "\"/>\n";
+        out << std::setprecision(4) << std::defaultfloat << "<text x=\"" << margin << "\" y=\"" << y + 12
+            << "\">" << lo << "</text><text x=\"" << margin + 410 << "\" y=\"" << y + 12 << "\">" << hi << ' '
+            << unit << "</text>\n";
       }
     out << "</svg>\n";
   }
@@ -341,8 +346,8 @@ namespace
   {
     const std::string base = base_name + "_stage" + std::to_string(stage) + "_";
     write_stage_svg(s.mesh, {}, base + "mesh.svg",
-                    "stage " + std::to_string(stage) + " (" + label + "): " + std::to_string(s.mesh.n_triangles()) +
-                      " triangles",
+                    "stage " + std::to_string(stage) + " (" + label +
+                        "): " + std::to_string(s.mesh.n_triangles()) + " triangles",
                     "");
     std::vector<double> magnitude(s.mesh.n_triangles()), syy(s.mesh.n_triangles());
     for (std::size_t t = 0; t < s.mesh.n_triangles(); ++t)
@@ -354,19 +359,20 @@ namespace
       }
     write_stage_svg(s.mesh, magnitude, base + "displacement.svg",
                     "stage " + std::to_string(stage) + ": |u| " +
-                      (stage == 0 ? "of the in-situ solve (reset to zero afterwards)" : "since stage 0"),
+                        (stage == 0 ? "of the in-situ solve (reset to zero afterwards)" : "since stage 0"),
                     "m");
     write_stage_svg(s.mesh, syy, base + "stress.svg",
-                    "stage " + std::to_string(stage) + ": total vertical stress sigma_yy (tension positive)", "kPa");
-    write_stage_svg(s.mesh, {}, base + "mesh_near.svg", "stage " + std::to_string(stage) + " (" + label + ") near the tunnel",
-                    "", near_tunnel);
+                    "stage " + std::to_string(stage) + ": total vertical stress sigma_yy (tension positive)",
+                    "kPa");
+    write_stage_svg(s.mesh, {}, base + "mesh_near.svg",
+                    "stage " + std::to_string(stage) + " (" + label + ") near the tunnel", "", near_tunnel);
     write_stage_svg(s.mesh, syy, base + "stress_near.svg",
                     "stage " + std::to_string(stage) + ": sigma_yy near the tunnel", "kPa", near_tunnel);
   }
 
   /// Displacement of every mesh node (corners and midside nodes).
-  std::vector<afd::Point> node_displacements(const afd::ElasticitySolver &solver, const dealii::Vector<double> &u,
-                                             const afd::Mesh &mesh)
+  std::vector<afd::Point> node_displacements(const afd::ElasticitySolver  &solver,
+                                             const dealii::Vector<double> &u, const afd::Mesh &mesh)
   {
     std::vector<afd::Point> out(mesh.n_vertices(), afd::Point{0, 0});
     std::vector<bool>       used(mesh.n_vertices(), false);
@@ -402,7 +408,8 @@ namespace
         const afd::CellLocation loc = evaluator.locate(to.points[v], hint);
         hint                        = loc.hint;
         const std::size_t t         = loc.cell;
-        const bool quadratic = !m.element_order.empty() && m.element_order[t] == 2 && !m.triangle_midside.empty();
+        const bool        quadratic =
+            !m.element_order.empty() && m.element_order[t] == 2 && !m.triangle_midside.empty();
         for (int k = 0; k < 3; ++k)
           {
             const double l = loc.weights[k], l1 = loc.weights[(k + 1) % 3];
@@ -417,15 +424,15 @@ namespace
   /// What a remesh between stages did.
   struct RemeshReport
   {
-    std::size_t n_triangles = 0, n_dofs = 0;
-    double      estimate = 0, predicted_cells = 0;
-    afd::EquilibriumReport transferred;      ///< of σ̃ on the new mesh
-    afd::EquilibriumReport recovered;        ///< of σ* on the old mesh (the fit alone)
-    double      residual_after = 0;          ///< after re-equilibration
-    afd::Point  reaction_total, applied_total;
-    double      du_max = 0, du_surface_max = 0; ///< the re-equilibration displacement
-    double      area_old = 0, area_new = 0;
-    double      seconds = 0;
+    std::size_t            n_triangles = 0, n_dofs = 0;
+    double                 estimate = 0, predicted_cells = 0;
+    afd::EquilibriumReport transferred;        ///< of σ̃ on the new mesh
+    afd::EquilibriumReport recovered;          ///< of σ* on the old mesh (the fit alone)
+    double                 residual_after = 0; ///< after re-equilibration
+    afd::Point             reaction_total, applied_total;
+    double                 du_max = 0, du_surface_max = 0; ///< the re-equilibration displacement
+    double                 area_old = 0, area_new = 0;
+    double                 seconds = 0;
     /// The parts excavated for good the new mesh leaves out, and the void triangles
     /// the old mesh had in them (none in the parts it left out already).
     std::size_t n_void_parts = 0, n_void_triangles_old = 0;
@@ -453,15 +460,15 @@ namespace
                       const afd::ElasticitySolver &old_solver, const afd::ElasticityProblem &old_problem,
                       Generation &g, StageState &state, const std::string &base_name)
   {
-    const auto   start = std::chrono::steady_clock::now();
-    RemeshReport r;
+    const auto                                 start = std::chrono::steady_clock::now();
+    RemeshReport                               r;
     const std::map<int, afd::ElasticMaterial> &materials = g.problem.materials;
 
     // Error: η_K² = ∫_K (σ* − σ_h) : C⁻¹ (σ* − σ_h), σ* the patch recovery of the
     // total stress fitted region by region (it jumps at the interfaces).
-    const auto [points, regions] = flat_points(state.points, state.mesh);
-    const std::vector<double> star =
-      afd::transfer_point_field_by_region(state.mesh, point_field(state.points, state.stress), points, regions, {run.degree});
+    const auto [points, regions]   = flat_points(state.points, state.mesh);
+    const std::vector<double> star = afd::transfer_point_field_by_region(
+        state.mesh, point_field(state.points, state.stress), points, regions, {run.degree});
     std::vector<double> eta(state.mesh.n_triangles(), 0.0);
     std::size_t         i = 0;
     for (std::size_t c = 0; c < eta.size(); ++c)
@@ -494,8 +501,9 @@ namespace
     sizing.target_n_cells = double(state.mesh.n_triangles());
     sizing.h_min          = 0.1; // the springline corners are re-entrant: a stress singularity
     sizing.h_max          = 3.0;
-    const afd::SizeFromErrorResult sizes = afd::size_from_error(afd::make_mixed_cell_mesh(state.mesh), eta, sizing);
-    r.predicted_cells                    = sizes.predicted_n_cells;
+    const afd::SizeFromErrorResult sizes =
+        afd::size_from_error(afd::make_mixed_cell_mesh(state.mesh), eta, sizing);
+    r.predicted_cells = sizes.predicted_n_cells;
     afd::DensityFieldOptions density;
     density.gradation = in.density_options.gradation;
     density.bounds    = in.domain.bounding_box();
@@ -511,11 +519,11 @@ namespace
     holed.hole_seeds.insert(holed.hole_seeds.end(), seeds.begin(), seeds.end());
     const afd::Mesher remesher(holed, mesher.options());
     Generation        next_g = make_generation(
-      remesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, remesher, in);
+               remesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, remesher, in);
     next_g.hole_seeds = std::move(seeds);
-    StageState next = model_after(next_g, done);
-    r.area_old      = area(state.mesh, all_triangles(state.mesh));
-    r.area_new      = area(next.mesh, all_triangles(next.mesh));
+    StageState next   = model_after(next_g, done);
+    r.area_old        = area(state.mesh, all_triangles(state.mesh));
+    r.area_new        = area(next.mesh, all_triangles(next.mesh));
 
     dealii::Triangulation<2> tria;
     afd::to_dealii(next.mesh, tria);
@@ -525,8 +533,8 @@ namespace
 
     // σ̃: the total stress at the new quadrature points, region by region.
     const auto [new_points, new_regions] = flat_points(solver.quadrature_points(), next.mesh);
-    const std::vector<double> sigma =
-      afd::transfer_point_field_by_region(state.mesh, point_field(state.points, state.stress), new_points, new_regions, {run.degree});
+    const std::vector<double> sigma      = afd::transfer_point_field_by_region(
+             state.mesh, point_field(state.points, state.stress), new_points, new_regions, {run.degree});
     afd::ElasticityProblem p = stage_problem(next_g, next, gamma);
     i                        = 0;
     for (const std::vector<afd::Point> &cell : solver.quadrature_points())
@@ -538,11 +546,11 @@ namespace
     next.displacement = transfer_displacement(state, next.mesh);
 
     // Re-equilibration: K Δu = f − ∫ B^T σ̃ with the same fixities.
-    r.transferred                  = solver.equilibrium(p, p.initial_stress);
-    const afd::ElasticSolution sol = solver.solve(p);
-    r.residual_after               = sol.relative_residual;
-    r.reaction_total               = sol.reaction_total;
-    r.applied_total                = sol.applied_total;
+    r.transferred                    = solver.equilibrium(p, p.initial_stress);
+    const afd::ElasticSolution sol   = solver.solve(p);
+    r.residual_after                 = sol.relative_residual;
+    r.reaction_total                 = sol.reaction_total;
+    r.applied_total                  = sol.applied_total;
     const std::vector<afd::Point> du = node_displacements(solver, sol.displacement, next.mesh);
     std::vector<double>           du_cell(next.mesh.n_triangles(), 0.0);
     for (std::size_t v = 0; v < du.size(); ++v)
@@ -555,23 +563,24 @@ namespace
     for (std::size_t t = 0; t < du_cell.size(); ++t)
       for (int k = 0; k < 3; ++k)
         du_cell[t] += afd::norm(du[next.mesh.triangles[3 * t + k]]) / 3;
-    next.stress  = sol.stress;
-    next.points  = solver.quadrature_points();
-    next.weights = solver.quadrature_weights();
+    next.stress            = sol.stress;
+    next.points            = solver.quadrature_points();
+    next.weights           = solver.quadrature_weights();
     const std::string base = base_name + "_remesh" + std::to_string(done) + "_";
     write_stage_svg(next.mesh, {}, base + "mesh.svg",
                     "remeshed after stage " + std::to_string(done) + ": " + std::to_string(r.n_triangles) +
-                      " triangles (was " + std::to_string(state.mesh.n_triangles()) + ")",
+                        " triangles (was " + std::to_string(state.mesh.n_triangles()) + ")",
                     "");
     write_stage_svg(next.mesh, {}, base + "mesh_near.svg",
                     "remeshed after stage " + std::to_string(done) + ", near the tunnel", "", near_tunnel);
     write_stage_svg(next.mesh, du_cell, base + "reequilibration.svg",
                     "|du| of the re-equilibration after the remesh of stage " + std::to_string(done), "m");
     write_stage_svg(next.mesh, du_cell, base + "reequilibration_near.svg",
-                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done) + ", near the tunnel",
+                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done) +
+                        ", near the tunnel",
                     "m", near_tunnel);
-    g     = std::move(next_g);
-    state = std::move(next);
+    g         = std::move(next_g);
+    state     = std::move(next);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
   }
@@ -591,7 +600,8 @@ namespace
     afd::DensityFieldOptions size_options = in.density_options;
     size_options.bounds                   = in.domain.bounding_box();
     const afd::Mesher mesher(in.domain);
-    Generation        g = make_generation(mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh, mesher, in);
+    Generation        g =
+        make_generation(mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh, mesher, in);
     const std::size_t n_stages = g.model.stages.size();
     StageState        state    = model_after(g, 0);
 
@@ -605,7 +615,8 @@ namespace
     if (run.remesh)
       {
         remesh_csv.open(out_dir + "/remesh.csv");
-        remesh_csv << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_surface_max,"
+        remesh_csv << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_"
+                      "surface_max,"
                       "seconds,residual_recovered,void_parts\n"
                    << std::setprecision(6);
       }
@@ -613,11 +624,12 @@ namespace
     notes << std::setprecision(5) << run.name << " ground, " << g.mesh.n_triangles() << " triangles, degree "
           << run.degree << (run.remesh ? ", remeshed between stages" : "") << "; stages: 0 in situ";
     for (const afd::StageSet &set : g.model.stages)
-      notes << ", " << set.name << " (" << (set.action == afd::StageSpec::Action::construct ? "construct, " : "")
-            << set.elements.size() << " elements)";
+      notes << ", " << set.name << " ("
+            << (set.action == afd::StageSpec::Action::construct ? "construct, " : "") << set.elements.size()
+            << " elements)";
     notes << "\n";
-    int         failures = 0;
-    const auto  base     = out_dir + "/" + run.name;
+    int        failures = 0;
+    const auto base     = out_dir + "/" + run.name;
 
     for (unsigned stage = 0; stage <= n_stages; ++stage)
       {
@@ -636,14 +648,16 @@ namespace
             std::size_t n_removed = 0, n_added = 0;
             for (std::size_t t = 0; t < was.size(); ++t)
               n_removed += was[t] && !is[t], n_added += is[t] && !was[t];
-            const bool construct = set.action == afd::StageSpec::Action::construct;
-            const double d_area  = area(next.mesh, all_triangles(next.mesh)) - area(state.mesh, all_triangles(state.mesh));
+            const bool   construct = set.action == afd::StageSpec::Action::construct;
+            const double d_area =
+                area(next.mesh, all_triangles(next.mesh)) - area(state.mesh, all_triangles(state.mesh));
             set_note << std::setprecision(5) << "  " << (construct ? "adds " : "removes ")
-                  << (construct ? n_added : n_removed) << " elements of its set's " << set.elements.size()
-                  << " (and " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
-                  << "); area " << (d_area >= 0 ? "+" : "") << d_area << " m2, the set's " << area(g.mesh, set.elements)
-                  << "\n";
-            if ((construct ? n_added : n_removed) != set.elements.size() || (construct ? n_removed : n_added) != 0)
+                     << (construct ? n_added : n_removed) << " elements of its set's " << set.elements.size()
+                     << " (and " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
+                     << "); area " << (d_area >= 0 ? "+" : "") << d_area << " m2, the set's "
+                     << area(g.mesh, set.elements) << "\n";
+            if ((construct ? n_added : n_removed) != set.elements.size() ||
+                (construct ? n_removed : n_added) != 0)
               ++failures;
             std::vector<afd::VertexId> local(g.mesh.n_vertices(), afd::invalid_index);
             for (std::size_t v = 0; v < state.full_vertex.size(); ++v)
@@ -661,7 +675,7 @@ namespace
         afd::ElasticityProblem      p = stage_problem(g, state, gamma);
         if (stage == 0)
           p.initial_stress = afd::initial_stress_from(
-            solver, [&](afd::Point x) { return afd::Stress(in.analysis.initial_stress.at(x)); });
+              solver, [&](afd::Point x) { return afd::Stress(in.analysis.initial_stress.at(x)); });
         else
           {
             // Kept cells: the same quadrature, matched point by point within each cell
@@ -695,15 +709,16 @@ namespace
             afd::ElasticityProblem gravity_only = p;
             std::fill(gravity_only.nodal_forces.begin(), gravity_only.nodal_forces.end(), afd::Point{0, 0});
             const afd::EquilibriumReport gr = solver.equilibrium(gravity_only, p.initial_stress);
-            gravity_note << std::setprecision(5) << "  geostatic stress against gravity alone: relative residual "
+            gravity_note << std::setprecision(5)
+                         << "  geostatic stress against gravity alone: relative residual "
                          << gr.relative_residual << "\n";
           }
         const afd::ElasticSolution    sol = solver.solve(p);
         const std::vector<afd::Point> du  = node_displacements(solver, sol.displacement, state.mesh);
-        state.stress  = sol.stress;
-        state.points  = solver.quadrature_points();
-        state.weights = solver.quadrature_weights();
-        double du_max = 0;
+        state.stress                      = sol.stress;
+        state.points                      = solver.quadrature_points();
+        state.weights                     = solver.quadrature_weights();
+        double du_max                     = 0;
         for (const afd::Point &d : du)
           du_max = std::max(du_max, afd::norm(d));
         if (stage == 0)
@@ -717,7 +732,8 @@ namespace
         for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
           if (std::abs(state.mesh.points[v].y - surface) < 1e-9 * surface)
             trough.emplace_back(state.mesh.points[v].x, state.displacement[v]);
-        std::sort(trough.begin(), trough.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
+        std::sort(trough.begin(), trough.end(),
+                  [](const auto &a, const auto &b) { return a.first < b.first; });
         double max_settlement = 0, x_max = 0;
         for (const auto &[x, u] : trough)
           {
@@ -733,26 +749,30 @@ namespace
         const std::string label = stage == 0 ? "in situ" : g.model.stages[stage - 1].name;
         notes << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles() << " triangles, "
               << solver.n_dofs() << " dofs\n"
-              << set_note.str() << gravity_note.str() << "  before the solve: relative residual " << before.relative_residual
-              << " (|r| " << before.residual_norm << " kN/m against |f| " << before.load_norm << ")\n"
-              << "  after: relative residual " << sol.relative_residual << "; applied (" << sol.applied_total.x
-              << ", " << sol.applied_total.y << ") kN/m, reactions (" << sol.reaction_total.x << ", "
-              << sol.reaction_total.y << "), |sum| / |applied| = " << balance << "\n"
-              << "  largest displacement of the solve " << du_max << " m" << (stage == 0 ? " (reset to zero)" : "")
-              << "; surface: " << trough.size() << " nodes, max settlement " << max_settlement << " m at x = " << x_max
-              << "\n";
+              << set_note.str() << gravity_note.str() << "  before the solve: relative residual "
+              << before.relative_residual << " (|r| " << before.residual_norm << " kN/m against |f| "
+              << before.load_norm << ")\n"
+              << "  after: relative residual " << sol.relative_residual << "; applied ("
+              << sol.applied_total.x << ", " << sol.applied_total.y << ") kN/m, reactions ("
+              << sol.reaction_total.x << ", " << sol.reaction_total.y << "), |sum| / |applied| = " << balance
+              << "\n"
+              << "  largest displacement of the solve " << du_max << " m"
+              << (stage == 0 ? " (reset to zero)" : "") << "; surface: " << trough.size()
+              << " nodes, max settlement " << max_settlement << " m at x = " << x_max << "\n";
         std::cout << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles()
-                  << " triangles, max settlement " << max_settlement << " m at x = " << x_max << ", reaction balance "
-                  << balance << std::endl;
+                  << " triangles, max settlement " << max_settlement << " m at x = " << x_max
+                  << ", reaction balance " << balance << std::endl;
         write_stage_pictures(state, stage == 0 ? du : state.displacement, stage, label, base);
 
         if (run.remesh && stage >= 1 && stage < n_stages)
           {
             const RemeshReport r = remesh(mesher, in, run, gamma, stage, surface, solver, p, g, state, base);
-            const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
+            const double       balance_r =
+                afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
             // The ground keeps its area (a hole seed in ground would lose a part of it;
             // the chords of the arcs differ by less than 10^-3 m² between meshes).
-            if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8) || !(std::abs(r.area_new - r.area_old) < 1e-2))
+            if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8) ||
+                !(std::abs(r.area_new - r.area_old) < 1e-2))
               ++failures;
             double settlement = 0;
             for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
@@ -771,15 +791,17 @@ namespace
                   << " (|r| " << r.recovered.residual_norm << " kN/m)\n"
                   << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "
                   << r.transferred.residual_norm << " kN/m against |f| " << r.transferred.load_norm << ")\n"
-                  << "  re-equilibrated: relative residual " << r.residual_after << ", |sum of reactions + applied| / |applied| = "
-                  << balance_r << "; |du| up to " << r.du_max << " m, at the surface " << r.du_surface_max
-                  << " m; max settlement now " << settlement << " m; " << r.seconds << " s\n";
-            std::cout << "remesh after stage " << stage << ": " << r.n_triangles << " triangles, transferred residual "
-                      << r.transferred.relative_residual << ", after " << r.residual_after << ", |du| max " << r.du_max
-                      << std::endl;
+                  << "  re-equilibrated: relative residual " << r.residual_after
+                  << ", |sum of reactions + applied| / |applied| = " << balance_r << "; |du| up to "
+                  << r.du_max << " m, at the surface " << r.du_surface_max << " m; max settlement now "
+                  << settlement << " m; " << r.seconds << " s\n";
+            std::cout << "remesh after stage " << stage << ": " << r.n_triangles
+                      << " triangles, transferred residual " << r.transferred.relative_residual << ", after "
+                      << r.residual_after << ", |du| max " << r.du_max << std::endl;
           }
       }
-    notes << "total " << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
+    notes << "total " << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+          << " s\n";
     std::ofstream(out_dir + "/stages.txt") << notes.str();
     std::cout << notes.str();
     return failures == 0 ? 0 : 1;

@@ -64,10 +64,10 @@ namespace
   /// Command-line settings shared by the scenarios.
   struct Options
   {
-    std::string out_dir = "tunnel_out";
-    unsigned    cycles  = 5;
-    unsigned    degree  = 2;
-    double      half_width = 20.0; ///< of the modelled quadrant, in tunnel radii
+    std::string out_dir    = "tunnel_out";
+    unsigned    cycles     = 5;
+    unsigned    degree     = 2;
+    double      half_width = 20.0;  ///< of the modelled quadrant, in tunnel radii
     bool        remesh     = false; ///< staged scenarios: adaptive remeshing between stages
   };
 
@@ -83,12 +83,14 @@ namespace
       options.marker_manifold[arc_markers[i].first] = dealii::types::manifold_id(1 + i);
     afd::to_dealii(mesh, tria, options);
     for (std::size_t i = 0; i < arc_markers.size(); ++i)
-      tria.set_manifold(dealii::types::manifold_id(1 + i),
-                        dealii::SphericalManifold<2>(dealii::Point<2>(arc_markers[i].second.x, arc_markers[i].second.y)));
+      tria.set_manifold(
+          dealii::types::manifold_id(1 + i),
+          dealii::SphericalManifold<2>(dealii::Point<2>(arc_markers[i].second.x, arc_markers[i].second.y)));
   }
 
   /// The flags of the triangles (and quads) of the given regions.
-  std::pair<std::vector<bool>, std::vector<bool>> cells_of_regions(const afd::Mesh &mesh, const std::vector<int> &regions)
+  std::pair<std::vector<bool>, std::vector<bool>> cells_of_regions(const afd::Mesh        &mesh,
+                                                                   const std::vector<int> &regions)
   {
     auto in = [&](int r) { return std::find(regions.begin(), regions.end(), r) != regions.end(); };
     std::vector<bool> tri(mesh.n_triangles()), quad(mesh.n_quads());
@@ -138,7 +140,7 @@ namespace
         const double h = std::min(2.0, h_wall + 0.3 * (r - g.a));
         for (int i = 0; i <= 6; ++i)
           {
-            const double t = 0.5 * M_PI * i / 6;
+            const double     t = 0.5 * M_PI * i / 6;
             const afd::Point p{r * std::cos(t), r * std::sin(t)};
             if (p.x <= g.L && p.y <= g.L)
               density.push_back({p, h, 0});
@@ -158,8 +160,8 @@ namespace
     std::ofstream out(path);
     out << std::fixed << std::setprecision(2) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size
         << "\" height=\"" << size + 30 << "\" font-family=\"sans-serif\" font-size=\"14\">\n"
-        << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"" << margin << "\" y=\"20\">" << title
-        << "</text>\n<g transform=\"translate(0,30)\" stroke=\"#1f3b5a\" stroke-width=\"0.4\">\n";
+        << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"" << margin << "\" y=\"20\">"
+        << title << "</text>\n<g transform=\"translate(0,30)\" stroke=\"#1f3b5a\" stroke-width=\"0.4\">\n";
     for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
       {
         out << "<polygon fill=\"" << (mesh.triangle_region[t] == 1 ? "#e8dcc4" : "#ffffff") << "\" points=\"";
@@ -192,33 +194,35 @@ namespace
 
         // In situ: σ0 on the full mesh is in equilibrium (no displacement to start from).
         afd::ElasticityProblem in_situ;
-        in_situ.materials[1] = {g.E, g.nu};
-        in_situ.materials[2] = {g.E, g.nu};
-        in_situ.boundary_fixities = {{bottom, afd::fix_y, {}}, {left, afd::fix_x, {}},
-                                     {far_right, afd::fix_x | afd::fix_y, {}}, {far_top, afd::fix_x | afd::fix_y, {}}};
-        const auto sigma0 = [&](afd::Point) { return afd::Stress{{-g.p0, -g.p0, 0}}; };
+        in_situ.materials[1]            = {g.E, g.nu};
+        in_situ.materials[2]            = {g.E, g.nu};
+        in_situ.boundary_fixities       = {{bottom, afd::fix_y, {}},
+                                           {left, afd::fix_x, {}},
+                                           {far_right, afd::fix_x | afd::fix_y, {}},
+                                           {far_top, afd::fix_x | afd::fix_y, {}}};
+        const auto               sigma0 = [&](afd::Point) { return afd::Stress{{-g.p0, -g.p0, 0}}; };
         dealii::Triangulation<2> full_tria;
         make_triangulation(full, {{wall, {0, 0}}}, full_tria);
         const afd::ElasticitySolver  full_solver(full_tria, opt.degree, &full);
         const afd::EquilibriumReport before =
-          full_solver.equilibrium(in_situ, afd::initial_stress_from(full_solver, sigma0));
+            full_solver.equilibrium(in_situ, afd::initial_stress_from(full_solver, sigma0));
 
         // Excavation: the tunnel's elements go, σ0 stays in the rest.
-        const auto [tri, quad]     = cells_of_regions(full, {2});
-        const afd::MeshSubset sub  = afd::remove_cells(full, tri, quad);
+        const auto [tri, quad]       = cells_of_regions(full, {2});
+        const afd::MeshSubset    sub = afd::remove_cells(full, tri, quad);
         dealii::Triangulation<2> tria;
         make_triangulation(sub.mesh, {{wall, {0, 0}}}, tria);
         const afd::ElasticitySolver solver(tria, opt.degree, &sub.mesh);
         afd::ElasticityProblem      p = in_situ;
         p.materials.erase(2);
-        p.initial_stress                 = afd::initial_stress_from(solver, sigma0);
+        p.initial_stress                            = afd::initial_stress_from(solver, sigma0);
         const afd::EquilibriumReport out_of_balance = solver.equilibrium(p, p.initial_stress);
         const afd::ElasticSolution   sol            = solver.solve(p);
 
         // Mean inward radial displacement of the wall's nodes.
-        const auto u = solver.vertex_displacements(sol.displacement);
-        double     sum = 0, worst = 0;
-        std::size_t n   = 0;
+        const auto  u   = solver.vertex_displacements(sol.displacement);
+        double      sum = 0, worst = 0;
+        std::size_t n = 0;
         for (std::size_t v = 0; v < sub.mesh.n_vertices(); ++v)
           {
             const afd::Point x = sub.mesh.points[v];
@@ -231,21 +235,22 @@ namespace
           }
         const double u_wall = sum / double(n), rel = std::abs(u_wall / u_exact - 1);
         csv << cycle << ',' << solver.n_dofs() << ',' << u_wall << ',' << u_exact << ',' << rel << '\n';
-        std::cout << "cycle " << cycle << ": h_wall " << h_wall << ", " << sub.mesh.n_triangles() << " cells, "
-                  << solver.n_dofs() << " dofs, u_wall " << u_wall << " (exact " << u_exact << ", error "
-                  << 100 * rel << " %)" << std::endl;
+        std::cout << "cycle " << cycle << ": h_wall " << h_wall << ", " << sub.mesh.n_triangles()
+                  << " cells, " << solver.n_dofs() << " dofs, u_wall " << u_wall << " (exact " << u_exact
+                  << ", error " << 100 * rel << " %)" << std::endl;
         notes << "cycle " << cycle << ": h_wall " << h_wall << ", " << sub.mesh.n_triangles() << " cells, "
-              << solver.n_dofs() << " dofs; wall nodes " << n << ", u_wall " << u_wall << ", rel. error " << rel
-              << " (worst node " << worst << ")\n"
+              << solver.n_dofs() << " dofs; wall nodes " << n << ", u_wall " << u_wall << ", rel. error "
+              << rel << " (worst node " << worst << ")\n"
               << "  in situ on the full mesh: relative residual " << before.relative_residual
               << "; after removing the tunnel: " << out_of_balance.relative_residual
               << " (the excavation forces); after the solve: " << sol.relative_residual << "\n"
               << "  reactions of the supports after the solve: (" << sol.reaction_total.x << ", "
-              << sol.reaction_total.y << "), applied loads (" << sol.applied_total.x << ", " << sol.applied_total.y
-              << ")\n";
+              << sol.reaction_total.y << "), applied loads (" << sol.applied_total.x << ", "
+              << sol.applied_total.y << ")\n";
         if (cycle == 1)
           write_mesh_svg(full, 6 * g.a, opt.out_dir + "/mesh.svg",
-                         "cycle 1 near the tunnel (white: excavated), " + std::to_string(full.n_triangles()) + " triangles");
+                         "cycle 1 near the tunnel (white: excavated), " + std::to_string(full.n_triangles()) +
+                             " triangles");
       }
     std::ofstream(opt.out_dir + "/closed_form.txt") << notes.str();
     std::cout << notes.str();
@@ -256,9 +261,9 @@ namespace
   const std::map<std::string, std::function<int(const Options &)>> &scenarios()
   {
     static const std::map<std::string, std::function<int(const Options &)>> all = {
-      {"closed_form", run_closed_form},
-      {"layered", [](const Options &o) { return run_layered(o.out_dir, o.degree, o.remesh); }},
-      {"lined", [](const Options &o) { return run_lined(o.out_dir, o.degree, o.remesh); }}};
+        {"closed_form", run_closed_form},
+        {"layered", [](const Options &o) { return run_layered(o.out_dir, o.degree, o.remesh); }},
+        {"lined", [](const Options &o) { return run_lined(o.out_dir, o.degree, o.remesh); }}};
     return all;
   }
 } // namespace
@@ -285,9 +290,11 @@ int main(int argc, char **argv)
         opt.remesh = true;
       else
         {
-          std::cerr << "usage: tunnel_excavation [--out DIR] [--scenario NAME] [--cycles N] [--degree 1|2]\n                         [--half-width L (quadrant size in tunnel radii, default 20)]\n"
-                       "                         [--remesh (layered, lined: adaptive remeshing between stages)]\n"
-                       "scenarios:";
+          std::cerr
+              << "usage: tunnel_excavation [--out DIR] [--scenario NAME] [--cycles N] [--degree 1|2]\n       "
+                 "                  [--half-width L (quadrant size in tunnel radii, default 20)]\n"
+                 "                         [--remesh (layered, lined: adaptive remeshing between stages)]\n"
+                 "scenarios:";
           for (const auto &[name, run] : scenarios())
             std::cerr << ' ' << name;
           std::cerr << '\n';

@@ -5,12 +5,12 @@
 /// 2 bad command line; 3 a budget was exceeded; 4 the mesh failed its own check
 /// (--check) or an unexpected internal error.
 
-#include <afd/errors.h>
-#include <afd/io.h>
-#include <afd/mesh_check.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
+#include <afd/domain/validate.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
-#include <afd/size_field.h>
-#include <afd/validate.h>
+#include <afd/sizing/size_field.h>
 
 #include <CLI/CLI.hpp>
 
@@ -26,34 +26,34 @@ namespace
 {
   struct Arguments
   {
-    std::string              input;
-    std::vector<std::string> outputs;
-    std::optional<double>    h;
-    std::string              density_file;
-    std::string              report;
-    std::string              analysis;
-    std::string              analysis_svg;
-    bool                     paper_h  = false;
-    bool                     quiet    = false;
-    bool                     check    = false;
-    std::string              colour   = "region";
-    std::optional<double>    h_min, h_max, gradation;
-    std::optional<unsigned>  n_nearest;
-    bool                     weighted = false;
-    std::optional<unsigned>  smoothing_iterations;
-    bool                     no_flips = false;
-    std::optional<double>    spacing;
+    std::string                input;
+    std::vector<std::string>   outputs;
+    std::optional<double>      h;
+    std::string                density_file;
+    std::string                report;
+    std::string                analysis;
+    std::string                analysis_svg;
+    bool                       paper_h = false;
+    bool                       quiet   = false;
+    bool                       check   = false;
+    std::string                colour  = "region";
+    std::optional<double>      h_min, h_max, gradation;
+    std::optional<unsigned>    n_nearest;
+    bool                       weighted = false;
+    std::optional<unsigned>    smoothing_iterations;
+    bool                       no_flips = false;
+    std::optional<double>      spacing;
     std::optional<std::size_t> max_elements;
-    bool                     merge_duplicates = false;
-    std::vector<std::string> repairs; ///< --repair: names of validation repairs to apply
-    std::optional<unsigned>  improvement_rounds;
-    std::optional<unsigned>  equilateral_iterations;
-    std::optional<double>    min_angle;
-    std::string              elements; ///< tri | mixed | quad (empty: the input's choice)
-    std::optional<double>    quad_angle;
-    std::optional<double>    quad_quality;
-    std::optional<int>       order; ///< --order: element order of every region
-    bool                     msh_one_tag = false; ///< --msh-one-tag: .msh for deal.II 9.4
+    bool                       merge_duplicates = false;
+    std::vector<std::string>   repairs; ///< --repair: names of validation repairs to apply
+    std::optional<unsigned>    improvement_rounds;
+    std::optional<unsigned>    equilateral_iterations;
+    std::optional<double>      min_angle;
+    std::string                elements; ///< tri | mixed | quad (empty: the input's choice)
+    std::optional<double>      quad_angle;
+    std::optional<double>      quad_quality;
+    std::optional<int>         order;               ///< --order: element order of every region
+    bool                       msh_one_tag = false; ///< --msh-one-tag: .msh for deal.II 9.4
   };
 
   int run(const Arguments &args)
@@ -64,7 +64,7 @@ namespace
         std::cerr << "afdmesh: repaired: " << r.what << '\n';
 
     // Command-line settings override the file's.
-    afd::MeshOptions          &mo = model.mesh_options;
+    afd::MeshOptions         &mo = model.mesh_options;
     afd::DensityFieldOptions &so = model.density_options;
     if (args.smoothing_iterations)
       mo.smoothing.max_iterations = *args.smoothing_iterations;
@@ -128,7 +128,7 @@ namespace
         std::fprintf(stderr, "afdmesh: %-24s %3.0f%%\n", stage.c_str(), 100.0 * fraction);
       };
 
-    const double scale = args.paper_h ? 1.0 / afd::paper_h_per_edge : 1.0;
+    const double                    scale = args.paper_h ? 1.0 / afd::paper_h_per_edge : 1.0;
     std::unique_ptr<afd::SizeField> size;
     if (!args.density_file.empty())
       {
@@ -148,15 +148,16 @@ namespace
     else if (model.h)
       size = std::make_unique<afd::UniformSizeField>(*model.h * scale);
     else
-      throw afd::OptionError("no element size given: use --h H, --density FILE, or \"h\" / \"density\" in the input");
+      throw afd::OptionError(
+          "no element size given: use --h H, --density FILE, or \"h\" / \"density\" in the input");
 
-    const afd::Domain  domain = model.domain;
+    const afd::Domain domain = model.domain;
     // All-quad splits put their new boundary nodes on the true curves (the checker
     // wants them there); `domain` outlives the mesher.
     if (!mo.quads.curve_midpoint && !domain.curves.empty())
       mo.quads.curve_midpoint = afd::curve_midpoints(domain);
-    const afd::Mesher  mesher(std::move(model.domain), mo);
-    afd::MeshResult    result = mesher.generate(*size);
+    const afd::Mesher mesher(std::move(model.domain), mo);
+    afd::MeshResult   result = mesher.generate(*size);
     for (const afd::Repair &r : mesher.repairs())
       if (!args.quiet)
         std::cerr << "afdmesh: repaired: " << r.what << '\n';
@@ -183,7 +184,8 @@ namespace
         if (ext == ".svg")
           {
             afd::SvgOptions svg;
-            svg.colour = args.colour == "quality" ? afd::SvgOptions::Colour::quality : afd::SvgOptions::Colour::region;
+            svg.colour =
+                args.colour == "quality" ? afd::SvgOptions::Colour::quality : afd::SvgOptions::Colour::region;
             afd::write_svg(result.mesh, out, svg);
           }
         else if (ext == ".msh") // materials, boundary-condition groups, stage sets as physical groups
@@ -220,9 +222,11 @@ namespace
         if (result.mesh.n_quads() > 0)
           {
             const auto &fq = result.quality.quads;
-            std::fprintf(stderr, "afdmesh: %zu quads in %.3f s; f_Q min/mean/max %.3f/%.3f/%.3f, angles %.1f..%.1f deg\n",
-                         result.mesh.n_quads(), result.times.quads, fq.min, fq.mean, fq.max,
-                         result.quality.quad_min_angle_deg, result.quality.quad_max_angle_deg);
+            std::fprintf(
+                stderr,
+                "afdmesh: %zu quads in %.3f s; f_Q min/mean/max %.3f/%.3f/%.3f, angles %.1f..%.1f deg\n",
+                result.mesh.n_quads(), result.times.quads, fq.min, fq.mean, fq.max,
+                result.quality.quad_min_angle_deg, result.quality.quad_max_angle_deg);
           }
       }
     return 0;
@@ -231,61 +235,74 @@ namespace
 
 int main(int argc, char **argv)
 {
-  CLI::App app{"afdmesh: 2D triangle meshes by the combined advancing-front / Delaunay scheme.\n"
-               "Sizes h are target edge lengths (--paper-h reads them as circumscribed-circle diameters)."};
+  CLI::App  app{"afdmesh: 2D triangle meshes by the combined advancing-front / Delaunay scheme.\n"
+                "Sizes h are target edge lengths (--paper-h reads them as circumscribed-circle diameters)."};
   Arguments args;
   app.add_option("input", args.input, "Domain file: Triangle .poly or afdmesh .json")->required();
-  app.add_option("-o,--output", args.outputs, "Output file(s), format by extension: .msh (Gmsh 4.1), .vtu, .svg")
-    ->take_all();
+  app.add_option("-o,--output", args.outputs,
+                 "Output file(s), format by extension: .msh (Gmsh 4.1), .vtu, .svg")
+      ->take_all();
   auto *h_opt = app.add_option("--h", args.h, "Uniform target edge length")->check(CLI::PositiveNumber);
   app.add_option("--density", args.density_file, "Density points file: lines 'x y h [w]'")->excludes(h_opt);
-  app.add_option("--report", args.report, "Write a JSON report: counts, quality, size conformity, stage times");
-  app.add_option("--analysis", args.analysis,
-                 "Write the analysis model (JSON): nodes, elements with material and order, interpolated boundary "
-                 "conditions and loads, initial stresses, stage sets");
-  app.add_option("--analysis-svg", args.analysis_svg,
-                 "With --analysis: a picture of the model (materials, supports, nodal forces, stage outlines)");
+  app.add_option("--report", args.report,
+                 "Write a JSON report: counts, quality, size conformity, stage times");
+  app.add_option(
+      "--analysis", args.analysis,
+      "Write the analysis model (JSON): nodes, elements with material and order, interpolated boundary "
+      "conditions and loads, initial stresses, stage sets");
+  app.add_option(
+      "--analysis-svg", args.analysis_svg,
+      "With --analysis: a picture of the model (materials, supports, nodal forces, stage outlines)");
   app.add_option("--svg-colour,--svg-color", args.colour, "Colour SVG triangles by 'region' or 'quality'")
-    ->check(CLI::IsMember({"region", "quality"}));
+      ->check(CLI::IsMember({"region", "quality"}));
   app.add_flag("--paper-h", args.paper_h, "Read h values as the paper's h (circumscribed-circle diameter)");
   app.add_option("--h-min", args.h_min, "Clamp the density field from below")->check(CLI::PositiveNumber);
   app.add_option("--h-max", args.h_max, "Clamp the density field from above")->check(CLI::PositiveNumber);
   app.add_option("--gradation", args.gradation, "Limit |grad h| (growth of h per unit length)")
-    ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber);
   app.add_option("--n-nearest", args.n_nearest, "Density points used by eq. (1) (default 4)")
-    ->check(CLI::Range(1u, 64u));
+      ->check(CLI::Range(1u, 64u));
   app.add_flag("--weighted", args.weighted, "Use the weighted interpolation of eq. (2)");
-  app.add_option("--smoothing-iterations", args.smoothing_iterations, "Passes of the centroid smoothing, eq. (9) (default 2)");
+  app.add_option("--smoothing-iterations", args.smoothing_iterations,
+                 "Passes of the centroid smoothing, eq. (9) (default 2)");
   app.add_option("--equilateral-iterations", args.equilateral_iterations,
                  "Smoothing passes towards equilateral targets after the centroid passes (default 8)");
   app.add_flag("--no-flips", args.no_flips, "No Delaunay edge flips between smoothing passes");
-  app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")->check(CLI::Range(0.3, 0.99));
+  app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")
+      ->check(CLI::Range(0.3, 0.99));
   app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles");
-  app.add_flag("--merge-duplicates", args.merge_duplicates, "Merge (near-)duplicate input points instead of failing");
-  app.add_option("--repair", args.repairs,
-                 "Repairs of the input instead of failing, comma-separated: duplicates, zero-length, on-segment "
-                 "(split segments at points on them), overlaps (merge collinear overlaps), crossings (split "
-                 "crossing constraints), all; each applied repair is reported")
-    ->delimiter(',')
-    ->check(CLI::IsMember({"duplicates", "zero-length", "on-segment", "overlaps", "crossings", "all"}));
+  app.add_flag("--merge-duplicates", args.merge_duplicates,
+               "Merge (near-)duplicate input points instead of failing");
+  app.add_option(
+         "--repair", args.repairs,
+         "Repairs of the input instead of failing, comma-separated: duplicates, zero-length, on-segment "
+         "(split segments at points on them), overlaps (merge collinear overlaps), crossings (split "
+         "crossing constraints), all; each applied repair is reported")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"duplicates", "zero-length", "on-segment", "overlaps", "crossings", "all"}));
   app.add_option("--improvement-rounds", args.improvement_rounds,
                  "Re-triangulation rounds that remove nodes making angles below --min-angle (default 3)");
-  app.add_option("--min-angle", args.min_angle, "Angle target of the improvement rounds, degrees (default 30)")
-    ->check(CLI::Range(0.0, 40.0));
-  app.add_option("--elements", args.elements, "Element kind of every region: tri, mixed (merged quads) or quad (all quads)")
-    ->check(CLI::IsMember({"tri", "mixed", "quad"}));
-  app.add_option("--quad-angle", args.quad_angle,
-                 "Merge triangles into quads only if every quad angle is within 90 +- DEG degrees (default 45)")
-    ->check(CLI::Range(1.0, 90.0));
+  app.add_option("--min-angle", args.min_angle,
+                 "Angle target of the improvement rounds, degrees (default 30)")
+      ->check(CLI::Range(0.0, 40.0));
+  app.add_option("--elements", args.elements,
+                 "Element kind of every region: tri, mixed (merged quads) or quad (all quads)")
+      ->check(CLI::IsMember({"tri", "mixed", "quad"}));
+  app.add_option(
+         "--quad-angle", args.quad_angle,
+         "Merge triangles into quads only if every quad angle is within 90 +- DEG degrees (default 45)")
+      ->check(CLI::Range(1.0, 90.0));
   app.add_option("--quad-quality", args.quad_quality, "Also require the quad factor f_Q (eq. 7) <= this")
-    ->check(CLI::PositiveNumber);
-  app.add_option("--order", args.order,
-                 "Element order of every region: 1 (3-node triangles) or 2 (6-node triangles, 8-node quads) in every "
-                 "output; default: each material's \"order\" in the input, else 1")
-    ->check(CLI::IsMember({1, 2}));
-  app.add_flag("--msh-one-tag", args.msh_one_tag,
-               "One physical tag per .msh entity (region / marker only, no stage or boundary-condition groups): "
-               "deal.II 9.4's GridIn::read_msh refuses more");
+      ->check(CLI::PositiveNumber);
+  app.add_option(
+         "--order", args.order,
+         "Element order of every region: 1 (3-node triangles) or 2 (6-node triangles, 8-node quads) in every "
+         "output; default: each material's \"order\" in the input, else 1")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_flag(
+      "--msh-one-tag", args.msh_one_tag,
+      "One physical tag per .msh entity (region / marker only, no stage or boundary-condition groups): "
+      "deal.II 9.4's GridIn::read_msh refuses more");
   app.add_flag("--check", args.check, "Run the mesh invariant checker on the result (exit 4 if it fails)");
   app.add_flag("-q,--quiet", args.quiet, "No progress or summary on stderr");
   try

@@ -10,18 +10,19 @@
 /// processed, tie-breaks): the mesh of a translated, scaled, quarter-turned or
 /// renumbered input is still the map of the mesh.
 
-#include <afd/boundary_nodes.h>
-#include <afd/boundary_size.h>
-#include <afd/errors.h>
-#include <afd/interior_front.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/core/timer.h>
+#include <afd/domain/validate.h>
 #include <afd/mesher.h>
-#include <afd/predicates.h>
-#include <afd/triangulation.h>
-#include <afd/validate.h>
+#include <afd/pipeline/boundary_nodes.h>
+#include <afd/pipeline/interior_front.h>
+#include <afd/pipeline/triangulation.h>
+#include <afd/sizing/boundary_size.h>
 
 #include <algorithm>
-#include <chrono>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -33,12 +34,6 @@ namespace afd
 {
   namespace
   {
-    using Clock = std::chrono::steady_clock;
-    double seconds_since(Clock::time_point t0)
-    {
-      return std::chrono::duration<double>(Clock::now() - t0).count();
-    }
-
     /// The region of a point strictly inside one part of the plane cut by the
     /// segments, by FillRule::loops: the innermost loop containing it decides.
     int region_by_loops(const Domain &d, const std::vector<double> &loop_area, Point p,
@@ -49,7 +44,7 @@ namespace afd
       for (std::size_t l = 0; l < d.loops.size(); ++l)
         if ((best < 0 || loop_area[l] < best_area) &&
             (polygons.empty() ? locate_in_loop(d, d.loops[l], p) : locate_in_loop(polygons[l], p)) ==
-              LoopSide::inside)
+                LoopSide::inside)
           {
             best      = static_cast<int>(l);
             best_area = loop_area[l];
@@ -57,14 +52,6 @@ namespace afd
       if (best < 0 || d.loops[best].kind == LoopKind::hole)
         return Triangulation::no_label;
       return d.loops[best].region_id;
-    }
-
-    std::string format_point(Point p)
-    {
-      std::ostringstream out;
-      out.precision(17);
-      out << '(' << p.x << ", " << p.y << ')';
-      return out.str();
     }
 
     /// Labels every component of the boundary triangulation with its region id (or
@@ -79,10 +66,10 @@ namespace afd
       if (!d.curves.empty())
         for (std::size_t l = 0; l < d.loops.size(); ++l)
           polygons.push_back(loop_node_polygon(d, bn, l));
-      std::vector<int>   depth;
-      std::vector<Index> comp = cdt.components(&depth);
-      const std::size_t  n_comp = depth.size();
-      std::vector<int>   region(n_comp, Triangulation::no_label);
+      std::vector<int>        depth;
+      std::vector<Index>      comp   = cdt.components(&depth);
+      const std::size_t       n_comp = depth.size();
+      std::vector<int>        region(n_comp, Triangulation::no_label);
       std::vector<TriangleId> sample(n_comp, invalid_index);
       for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
         if (cdt.is_live(t) && comp[t] != invalid_index && sample[comp[t]] == invalid_index)
@@ -97,20 +84,20 @@ namespace afd
             continue; // connected to the exterior without crossing a segment
           switch (d.fill_rule)
             {
-              case FillRule::loops:
-                {
-                  const TriangleId t = sample[c];
-                  const Point      p = (1.0 / 3.0) * (cdt.point(cdt.vertex(t, 0)) + cdt.point(cdt.vertex(t, 1)) +
-                                                 cdt.point(cdt.vertex(t, 2)));
-                  region[c] = region_by_loops(d, loop_area, p, polygons);
-                  break;
-                }
-              case FillRule::even_odd:
-                region[c] = depth[c] % 2 == 1 ? 0 : Triangulation::no_label;
+            case FillRule::loops:
+              {
+                const TriangleId t = sample[c];
+                const Point p = (1.0 / 3.0) * (cdt.point(cdt.vertex(t, 0)) + cdt.point(cdt.vertex(t, 1)) +
+                                               cdt.point(cdt.vertex(t, 2)));
+                region[c]     = region_by_loops(d, loop_area, p, polygons);
                 break;
-              case FillRule::exterior:
-                region[c] = 0;
-                break;
+              }
+            case FillRule::even_odd:
+              region[c] = depth[c] % 2 == 1 ? 0 : Triangulation::no_label;
+              break;
+            case FillRule::exterior:
+              region[c] = 0;
+              break;
             }
         }
       // Seeds override (Triangle's semantics): holes first remove, region seeds label.
@@ -135,25 +122,26 @@ namespace afd
           const Point       at = in < input.region_seeds.size() ? input.region_seeds[in].point : s.point;
           const Index       c  = seed_component(s.point);
           Location          where;
-          where.file  = input.source;
-          where.where = at;
+          where.file             = input.source;
+          where.where            = at;
           const std::string name = "region seed " + std::to_string(in) + " at " + format_point(at);
           if (c == invalid_index || depth[c] == 0)
-            throw InputError(name + " (region " + std::to_string(s.region_id) +
-                               ") lies outside the domain, so that region would be missing; put the seed inside "
-                               "the part of the domain it names",
-                             where);
+            throw InputError(
+                name + " (region " + std::to_string(s.region_id) +
+                    ") lies outside the domain, so that region would be missing; put the seed inside "
+                    "the part of the domain it names",
+                where);
           if (seeded[c] == -2)
             throw InputError(name + " (region " + std::to_string(s.region_id) +
-                               ") lies in the same part of the domain as a hole seed; remove one of them",
+                                 ") lies in the same part of the domain as a hole seed; remove one of them",
                              where);
           if (seeded[c] >= 0 && d.region_seeds[seeded[c]].region_id != s.region_id)
             {
               const Index other = input_region_seed.empty() ? Index(seeded[c]) : input_region_seed[seeded[c]];
               throw InputError(name + " (region " + std::to_string(s.region_id) + ") and region seed " +
-                                 std::to_string(other) + " (region " +
-                                 std::to_string(d.region_seeds[seeded[c]].region_id) +
-                                 ") mark the same part of the domain with different region ids; keep one",
+                                   std::to_string(other) + " (region " +
+                                   std::to_string(d.region_seeds[seeded[c]].region_id) +
+                                   ") mark the same part of the domain with different region ids; keep one",
                                where);
             }
           region[c] = s.region_id;
@@ -187,12 +175,12 @@ namespace afd
         {
           if (!cdt.is_live(t) || cdt.label(t) == Triangulation::no_label)
             continue;
-          const Point  a = cdt.point(cdt.vertex(t, 0)), b = cdt.point(cdt.vertex(t, 1)),
-                      c = cdt.point(cdt.vertex(t, 2));
+          const Point a = cdt.point(cdt.vertex(t, 0)), b = cdt.point(cdt.vertex(t, 1)),
+                      c     = cdt.point(cdt.vertex(t, 2));
           const double area = 0.5 * std::abs(cross(b - a, c - a));
           const Point  ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
           const Point  sub[4] = {(1.0 / 3.0) * (a + ab + ca), (1.0 / 3.0) * (ab + b + bc),
-                                (1.0 / 3.0) * (ca + bc + c), (1.0 / 3.0) * (ab + bc + ca)};
+                                 (1.0 / 3.0) * (ca + bc + c), (1.0 / 3.0) * (ab + bc + ca)};
           for (const Point &p : sub)
             {
               const double h = size.h(p);
@@ -277,7 +265,10 @@ namespace afd
     }
 
     // -0.0 and 0.0 compare equal but not in every function (atan2): one of them only.
-    double without_negative_zero(double x) { return x == 0.0 ? 0.0 : x; }
+    double without_negative_zero(double x)
+    {
+      return x == 0.0 ? 0.0 : x;
+    }
 
     /// a − b is exact: the error term of Knuth's TwoSum of a and −b is zero.
     bool exact_difference(double a, double b)
@@ -286,7 +277,10 @@ namespace afd
       return std::isfinite(s) && err == 0.0;
     }
 
-    bool point_less(Point p, Point q) { return p.x != q.x ? p.x < q.x : p.y < q.y; }
+    bool point_less(Point p, Point q)
+    {
+      return p.x != q.x ? p.x < q.x : p.y < q.y;
+    }
 
     /// The input's size field seen from the canonical frame; checks every value, so a
     /// bad one is reported where the user's field gave it.
@@ -294,10 +288,11 @@ namespace afd
     {
     public:
       CanonicalSizeField(const SizeField &input, const CoordinateFrame &frame, const std::string &source)
-        : input_(input)
-        , frame_(frame)
-        , source_(source)
-      {}
+          : input_(input)
+          , frame_(frame)
+          , source_(source)
+      {
+      }
       double h(Point q) const override
       {
         const Point  p = frame_.to_input(q);
@@ -327,8 +322,8 @@ namespace afd
 
   Point CoordinateFrame::to_canonical(Point p) const
   {
-    const Point q = quarter_turn({std::ldexp(p.x - origin.x, -exponent), std::ldexp(p.y - origin.y, -exponent)},
-                                 quarter_turns);
+    const Point q = quarter_turn(
+        {std::ldexp(p.x - origin.x, -exponent), std::ldexp(p.y - origin.y, -exponent)}, quarter_turns);
     return {without_negative_zero(q.x), without_negative_zero(q.y)};
   }
 
@@ -359,22 +354,23 @@ namespace afd
         else
           defining.insert(defining.end(), c.through().begin(), c.through().end());
       }
-    const Point centre = box.center();
+    const Point centre  = box.center();
     bool        exact_x = std::isfinite(centre.x), exact_y = std::isfinite(centre.y);
     for (const Point &p : defining)
       {
         exact_x = exact_x && exact_difference(p.x, centre.x);
         exact_y = exact_y && exact_difference(p.y, centre.y);
       }
-    frame_.origin = {exact_x ? without_negative_zero(centre.x) : 0.0, exact_y ? without_negative_zero(centre.y) : 0.0};
+    frame_.origin = {exact_x ? without_negative_zero(centre.x) : 0.0,
+                     exact_y ? without_negative_zero(centre.y) : 0.0};
 
     // Quarter turn: the one whose image comes last in a fixed order (points sorted by
     // y, then x, compared lexicographically; then the segments), so every quarter turn
     // of the input picks the same image. Comparing the lowest points first keeps a
     // landscape input landscape, and most inputs drawn the usual way as they are.
-    auto yx_less        = [](Point p, Point q) { return p.y != q.y ? p.y < q.y : p.x < q.x; };
-    const std::size_t n = d.points.size();
-    auto sorted_points  = [&](int k) {
+    auto              yx_less       = [](Point p, Point q) { return p.y != q.y ? p.y < q.y : p.x < q.x; };
+    const std::size_t n             = d.points.size();
+    auto              sorted_points = [&](int k) {
       CoordinateFrame f = frame_;
       f.quarter_turns   = k;
       std::vector<Point> out(n);
@@ -402,9 +398,10 @@ namespace afd
     for (int k = 1; k < 4; ++k)
       {
         const std::vector<Point> image = sorted_points(k);
-        const bool later = std::lexicographical_compare(best.begin(), best.end(), image.begin(), image.end(), yx_less);
-        const bool tie   = !later && !std::lexicographical_compare(image.begin(), image.end(), best.begin(), best.end(),
-                                                                   yx_less);
+        const bool               later =
+            std::lexicographical_compare(best.begin(), best.end(), image.begin(), image.end(), yx_less);
+        const bool tie = !later && !std::lexicographical_compare(image.begin(), image.end(), best.begin(),
+                                                                 best.end(), yx_less);
         if (later || (tie && sorted_segments(frame_.quarter_turns) < sorted_segments(k)))
           {
             best                 = image;
@@ -413,10 +410,10 @@ namespace afd
       }
 
     // Points in lexicographic order of their canonical coordinates.
-    Domain            &c = canonical_;
-    c                    = Domain{};
-    c.source             = d.source;
-    c.fill_rule          = d.fill_rule;
+    Domain &c   = canonical_;
+    c           = Domain{};
+    c.source    = d.source;
+    c.fill_rule = d.fill_rule;
     std::vector<Point> image(n);
     for (std::size_t i = 0; i < n; ++i)
       image[i] = frame_.to_canonical(d.points[i]);
@@ -435,7 +432,7 @@ namespace afd
       }
 
     // Segments from the lower to the higher id, sorted; curves follow their segment.
-    const std::size_t     m = d.segments.size();
+    const std::size_t      m = d.segments.size();
     std::vector<SegmentId> seg_order(m);
     std::iota(seg_order.begin(), seg_order.end(), SegmentId(0));
     auto ends = [&](SegmentId s) {
@@ -444,15 +441,15 @@ namespace afd
     };
     std::sort(seg_order.begin(), seg_order.end(),
               [&](SegmentId s, SegmentId t) { return ends(s) < ends(t) || (ends(s) == ends(t) && s < t); });
-    input_segment_    = seg_order;
+    input_segment_ = seg_order;
     segment_reversed_.assign(m, false);
     input_curve_.clear();
     for (std::size_t i = 0; i < m; ++i)
       {
-        const Segment &in  = d.segments[seg_order[i]];
-        Segment        out = in;
-        out.a              = canonical_of_point_[in.a];
-        out.b              = canonical_of_point_[in.b];
+        const Segment &in    = d.segments[seg_order[i]];
+        Segment        out   = in;
+        out.a                = canonical_of_point_[in.a];
+        out.b                = canonical_of_point_[in.b];
         segment_reversed_[i] = out.a > out.b;
         if (segment_reversed_[i])
           std::swap(out.a, out.b);
@@ -532,7 +529,7 @@ namespace afd
         const VertexId c = canonical_of_point_[i];
         if (c < mesh.input_vertex.size() && mesh.input_vertex[c] != invalid_index)
           {
-            input_vertex[i]                      = mesh.input_vertex[c];
+            input_vertex[i]                   = mesh.input_vertex[c];
             mesh.points[mesh.input_vertex[c]] = domain_.points[i];
           }
       }
@@ -558,8 +555,9 @@ namespace afd
       {
         if (e.segment >= domain_.segments.size() || domain_.segments[e.segment].curve != invalid_index)
           continue;
-        const Point a = domain_.points[domain_.segments[e.segment].a], b = domain_.points[domain_.segments[e.segment].b];
-        const Point d  = b - a;
+        const Point a   = domain_.points[domain_.segments[e.segment].a],
+                    b   = domain_.points[domain_.segments[e.segment].b];
+        const Point  d  = b - a;
         const double dd = dot(d, d);
         if (!(dd > 0.0))
           continue;
@@ -574,7 +572,8 @@ namespace afd
       }
   }
 
-  std::size_t Mesher::remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const
+  std::size_t Mesher::remove_bad_nodes(const Mesh &mesh, double min_angle_deg,
+                                       std::vector<Point> &interior) const
   {
     // A triangle whose smallest angle is below the target has a short edge opposite
     // that angle. If both ends of the edge are free nodes, they merge at its midpoint;
@@ -584,17 +583,18 @@ namespace afd
     const double              limit = min_angle_deg * M_PI / 180.0;
     const std::size_t         n     = mesh.n_vertices();
     std::vector<std::uint8_t> state(n, 0); // 1 = removed, 2 = moved (fixed this round)
-    std::vector<Point>        pos = mesh.points;
+    std::vector<Point>        pos       = mesh.points;
     std::size_t               n_changed = 0;
     for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
       {
-        int          k = 0;
+        int          k     = 0;
         const double angle = smallest_angle(mesh, t, k);
         if (angle >= limit)
           continue;
         // The short edge is opposite vertex k: (k+1, k+2).
         const VertexId p = mesh.triangles[3 * t + (k + 1) % 3], q = mesh.triangles[3 * t + (k + 2) % 3];
-        const bool     p_free = !(mesh.vertex_flags[p] & vertex_boundary), q_free = !(mesh.vertex_flags[q] & vertex_boundary);
+        const bool     p_free = !(mesh.vertex_flags[p] & vertex_boundary),
+                   q_free     = !(mesh.vertex_flags[q] & vertex_boundary);
         if (state[p] || state[q])
           continue;
         if (p_free && q_free)
@@ -629,8 +629,8 @@ namespace afd
   }
 
   Mesher::Mesher(Domain domain, MeshOptions options)
-    : domain_(std::move(domain))
-    , options_(std::move(options))
+      : domain_(std::move(domain))
+      , options_(std::move(options))
   {
     ValidationOptions v;
     v.merge_duplicates = options_.merge_duplicates;
@@ -639,7 +639,7 @@ namespace afd
     v.split_on_segment = options_.split_on_segment;
     v.merge_overlaps   = options_.merge_overlaps;
     v.split_crossings  = options_.split_crossings;
-    const auto t0 = Clock::now();
+    const auto t0      = Clock::now();
     validate_domain(domain_, v, repairs_);
     make_canonical();
     validation_seconds_ = seconds_since(t0);
@@ -662,16 +662,17 @@ namespace afd
   {
     // All-quad meshes: splitting halves every edge, so the triangles are made coarser.
     const ScaledSizeField coarser(requested, options_.quads.triangle_size_factor());
-    const SizeField      &size_input = coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested;
+    const SizeField      &size_input =
+        coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested;
     // Every stage runs in the canonical frame (CoordinateFrame).
     const CanonicalSizeField size(size_input, frame_, domain_.source);
     const Domain            &domain = canonical_;
-    MeshResult result;
+    MeshResult               result;
     result.repairs          = repairs_;
     result.times.validation = validation_seconds_;
-    const auto t0   = Clock::now();
-    auto       tick = Clock::now();
-    auto       lap  = [&]() {
+    const auto t0           = Clock::now();
+    auto       tick         = Clock::now();
+    auto       lap          = [&]() {
       const double s = seconds_since(tick);
       tick           = Clock::now();
       return s;
@@ -686,7 +687,7 @@ namespace afd
     BoundaryNodes bn = place_boundary_nodes(domain, size);
     // Where the input's own vertices are closer than h, the size follows them.
     const BoundaryGradedSizeField graded(size, bn, options_.front.boundary_growth);
-    const SizeField              &h_eff = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : size;
+    const SizeField &h_eff      = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : size;
     result.times.boundary_nodes = lap();
     result.n_boundary_nodes     = bn.points.size();
 
@@ -700,9 +701,10 @@ namespace afd
       {
         Location where;
         where.file = domain_.source;
-        throw InputError("the input encloses no area to mesh: no closed loop of segments (or every enclosed part "
-                         "is a hole); close the outer boundary or give region loops",
-                         where);
+        throw InputError(
+            "the input encloses no area to mesh: no closed loop of segments (or every enclosed part "
+            "is a hole); close the outer boundary or give region loops",
+            where);
       }
     result.times.boundary_triangulation = lap();
 
@@ -710,10 +712,10 @@ namespace afd
       {
         const double estimate = estimate_triangles(cdt, h_eff);
         if (estimate > static_cast<double>(options_.max_elements))
-          throw BudgetError("the size field asks for about " + std::to_string(static_cast<long long>(estimate)) +
-                            " triangles, more than the element budget of " +
-                            std::to_string(options_.max_elements) +
-                            " (--max-elements); use a larger h or raise the budget");
+          throw BudgetError(
+              "the size field asks for about " + std::to_string(static_cast<long long>(estimate)) +
+              " triangles, more than the element budget of " + std::to_string(options_.max_elements) +
+              " (--max-elements); use a larger h or raise the budget");
       }
 
     // Stage 3 (§3.3): interior nodes by the advancing front, eq. (5).
@@ -776,10 +778,10 @@ namespace afd
         result.n_improved_nodes += n_changed;
         interior = std::move(improved);
       }
-    result.mesh = std::move(best);
+    result.mesh             = std::move(best);
     result.n_interior_nodes = static_cast<std::size_t>(
-      std::count_if(result.mesh.vertex_flags.begin(), result.mesh.vertex_flags.end(),
-                    [](std::uint8_t f) { return !(f & vertex_boundary); }));
+        std::count_if(result.mesh.vertex_flags.begin(), result.mesh.vertex_flags.end(),
+                      [](std::uint8_t f) { return !(f & vertex_boundary); }));
 
     // Stage 7 (§5, Figure 7): quadrilaterals where the regions ask for them.
     if (options_.quads.any_quads())
@@ -803,14 +805,14 @@ namespace afd
 
     // Stage 5 (§5): quality, eqs. (6)–(8), and size conformity.
     progress("quality", 0.0);
-    result.quality         = measure_quality(result.mesh);
-    result.conformity      = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()));
-    result.times.quality   = lap();
+    result.quality    = measure_quality(result.mesh);
+    result.conformity = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()));
+    result.times.quality = lap();
     // Back to the input's coordinates (measured in the canonical frame, the quality
     // and size figures are the same for every translation, scaling and quarter turn).
     map_to_input(result.mesh);
     result.domain_area = frame_.length_to_input(frame_.length_to_input(result.domain_area));
-    result.times.total     = seconds_since(t0);
+    result.times.total = seconds_since(t0);
     progress("done", 1.0);
     return result;
   }

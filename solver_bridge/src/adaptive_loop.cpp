@@ -10,7 +10,8 @@
 /// edge h. Budgets and growth thus count the cells the solver sees, whatever the
 /// element kind.
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
+#include <afd/core/timer.h>
 #include <afd/error_estimators/recovery_estimator.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/field_transfer.h>
@@ -22,14 +23,6 @@
 
 namespace afd
 {
-  namespace
-  {
-    double seconds_since(std::chrono::steady_clock::time_point t0)
-    {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-  } // namespace
-
   CellMesh make_mixed_cell_mesh(const Mesh &mesh)
   {
     CellMesh cm;
@@ -50,7 +43,7 @@ namespace afd
     out.points       = mesh.points;
     out.vertex_flags = mesh.vertex_flags;
     out.vertex_flags.resize(mesh.points.size(), 0);
-    out.input_vertex = mesh.input_vertex;
+    out.input_vertex     = mesh.input_vertex;
     const std::size_t nt = mesh.n_triangles();
     out.points.reserve(mesh.points.size() + 3 * nt);
     // One midpoint per undirected edge, keyed by (min, max) vertex.
@@ -58,7 +51,7 @@ namespace afd
     midpoint.reserve(3 * nt);
     auto mid = [&](VertexId a, VertexId b) {
       const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-      const auto [it, fresh] = midpoint.try_emplace(key, VertexId(out.points.size()));
+      const auto [it, fresh]  = midpoint.try_emplace(key, VertexId(out.points.size()));
       if (fresh)
         {
           out.points.push_back(0.5 * (mesh.points[a] + mesh.points[b]));
@@ -94,11 +87,12 @@ namespace afd
   }
 
   AdaptiveLoop::AdaptiveLoop(Domain domain, AdaptiveLoopOptions options, MeshOptions mesh_options)
-    : mesher_(std::move(domain), std::move(mesh_options))
-    , options_(std::move(options))
+      : mesher_(std::move(domain), std::move(mesh_options))
+      , options_(std::move(options))
   {
     if (!(options_.initial_h > 0.0) || !std::isfinite(options_.initial_h))
-      throw OptionError("adaptive loop: initial_h must be positive, got " + std::to_string(options_.initial_h));
+      throw OptionError("adaptive loop: initial_h must be positive, got " +
+                        std::to_string(options_.initial_h));
     if (!(options_.growth > 1.0))
       throw OptionError("adaptive loop: growth must exceed 1, got " + std::to_string(options_.growth));
     options_.density.bounds = mesher_.domain().bounding_box();
@@ -114,23 +108,23 @@ namespace afd
   std::vector<CycleReport> AdaptiveLoop::run(const Solver &solve, const Monitor &monitor)
   {
     std::vector<CycleReport> reports;
-    auto                     t0 = std::chrono::steady_clock::now();
-    Mesh generated              = mesher_.generate(UniformSizeField(options_.initial_h)).mesh;
-    auto finish_mesh = [&](Mesh m) {
+    auto                     t0          = Clock::now();
+    Mesh                     generated   = mesher_.generate(UniformSizeField(options_.initial_h)).mesh;
+    auto                     finish_mesh = [&](Mesh m) {
       mesh_ = options_.post_process ? options_.post_process(std::move(m)) : std::move(m);
     };
     finish_mesh(std::move(generated));
     // Cells made per model cell (see the file comment), first from the uniform mesh.
     double cells_per_model_cell = 0.0;
     {
-      const std::vector<double> area = cell_areas(make_mixed_cell_mesh(mesh_));
+      const std::vector<double> area  = cell_areas(make_mixed_cell_mesh(mesh_));
       double                    total = 0.0;
       for (const double a : area)
         total += a;
-      const double model = total / (equilateral_area_per_edge2 * options_.initial_h * options_.initial_h);
+      const double model   = total / (equilateral_area_per_edge2 * options_.initial_h * options_.initial_h);
       cells_per_model_cell = double(area.size()) / model;
     }
-    double              mesh_seconds = seconds_since(t0);
+    double              mesh_seconds     = seconds_since(t0);
     double              transfer_seconds = 0.0;
     std::vector<double> transferred;
 
@@ -143,12 +137,12 @@ namespace afd
         report.n_vertices       = mesh_.n_vertices();
         report.n_cells          = mesh_.n_triangles() + mesh_.n_quads();
 
-        t0                       = std::chrono::steady_clock::now();
-        const CycleSolution sol  = solve(CycleInput{cycle, &mesh_, &transferred});
-        report.solve_seconds     = seconds_since(t0);
+        t0                      = Clock::now();
+        const CycleSolution sol = solve(CycleInput{cycle, &mesh_, &transferred});
+        report.solve_seconds    = seconds_since(t0);
 
-        t0                 = std::chrono::steady_clock::now();
-        const CellMesh cm  = make_mixed_cell_mesh(mesh_);
+        t0                        = Clock::now();
+        const CellMesh      cm    = make_mixed_cell_mesh(mesh_);
         std::vector<double> error = sol.cell_error;
         if (error.empty())
           error = zienkiewicz_zhu_estimate(cm, sol.nodal, sol.n_components).cell_error;
@@ -160,11 +154,11 @@ namespace afd
           sum += e * e;
         report.estimate = std::sqrt(sum);
 
-        const bool converged   = options_.tolerance > 0.0 && report.estimate <= options_.tolerance;
-        const bool last        = cycle + 1 == options_.max_cycles;
+        const bool converged = options_.tolerance > 0.0 && report.estimate <= options_.tolerance;
+        const bool last      = cycle + 1 == options_.max_cycles;
         // Within 20% of the budget a further step would only remesh at the same size.
         const bool over_budget =
-          options_.max_cells > 0 && 1.2 * double(report.n_cells) >= double(options_.max_cells);
+            options_.max_cells > 0 && 1.2 * double(report.n_cells) >= double(options_.max_cells);
         if (converged || last || over_budget)
           {
             report.estimate_seconds = seconds_since(t0);
@@ -205,7 +199,7 @@ namespace afd
         if (monitor)
           monitor(report, mesh_, sol);
 
-        t0                      = std::chrono::steady_clock::now();
+        t0 = Clock::now();
         const DensitySizeField field(sizes.density_points, options_.density);
         Mesh                   next = mesher_.generate(field).mesh;
         const Mesh             old  = std::move(mesh_);
@@ -214,8 +208,8 @@ namespace afd
         // The mesher's size field predicted predicted_n_cells / k model cells.
         cells_per_model_cell *= double(mesh_.n_triangles() + mesh_.n_quads()) / sizes.predicted_n_cells;
 
-        t0          = std::chrono::steady_clock::now();
-        transferred = FieldEvaluator(old).values(sol.nodal, mesh_.points, sol.n_components);
+        t0               = Clock::now();
+        transferred      = FieldEvaluator(old).values(sol.nodal, mesh_.points, sol.n_components);
         transfer_seconds = seconds_since(t0);
       }
     return reports;

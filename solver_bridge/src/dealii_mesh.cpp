@@ -4,8 +4,9 @@
 /// distributed.cpp one of the three translation units of the bridge that include
 /// deal.II (each costs 10–40 s to compile).
 
-#include <afd/errors.h>
-#include <afd/predicates.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/core/topology.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 
 #include "nodal_assembly.h"
@@ -39,12 +40,11 @@ namespace afd
 {
   namespace
   {
-    Point to_point(const dealii::Point<2> &p) { return {p[0], p[1]}; }
-
-    std::uint64_t edge_key(unsigned a, unsigned b)
+    Point to_point(const dealii::Point<2> &p)
     {
-      return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+      return {p[0], p[1]};
     }
+
   } // namespace
 
   void to_dealii(const Mesh &mesh, dealii::Triangulation<2> &tria, const DealiiMeshOptions &options)
@@ -63,7 +63,7 @@ namespace afd
           Location loc;
           loc.where = where;
           throw InputError("to_dealii: region id " + std::to_string(r) +
-                             " cannot be a deal.II material id (must be ≥ 0)",
+                               " cannot be a deal.II material id (must be ≥ 0)",
                            loc);
         }
       return dealii::types::material_id(r);
@@ -110,14 +110,14 @@ namespace afd
           const auto face = cell->face(f);
           if (!face->at_boundary())
             continue;
-          const auto it = edge_marker.find(edge_key(face->vertex_index(0), face->vertex_index(1)));
+          const auto it     = edge_marker.find(edge_key(face->vertex_index(0), face->vertex_index(1)));
           const int  marker = it == edge_marker.end() ? 0 : it->second;
           if (marker < 0)
             {
               Location loc;
               loc.where = to_point(face->center());
               throw InputError("to_dealii: boundary marker " + std::to_string(marker) +
-                                 " cannot be a deal.II boundary id (must be ≥ 0)",
+                                   " cannot be a deal.II boundary id (must be ≥ 0)",
                                loc);
             }
           face->set_boundary_id(dealii::types::boundary_id(marker));
@@ -161,8 +161,14 @@ namespace afd
     class CurveManifold : public dealii::Manifold<2>
     {
     public:
-      explicit CurveManifold(Curve curve) : curve_(std::move(curve)) {}
-      std::unique_ptr<dealii::Manifold<2>> clone() const override { return std::make_unique<CurveManifold>(curve_); }
+      explicit CurveManifold(Curve curve)
+          : curve_(std::move(curve))
+      {
+      }
+      std::unique_ptr<dealii::Manifold<2>> clone() const override
+      {
+        return std::make_unique<CurveManifold>(curve_);
+      }
       dealii::Point<2> get_new_point(const dealii::ArrayView<const dealii::Point<2>> &points,
                                      const dealii::ArrayView<const double>           &weights) const override
       {
@@ -186,7 +192,8 @@ namespace afd
         const Curve &curve = domain.curves[c];
         const auto   id    = dealii::types::manifold_id(first_curve_manifold + c);
         if (curve.kind() == Curve::Kind::arc)
-          tria.set_manifold(id, dealii::SphericalManifold<2>(dealii::Point<2>(curve.centre().x, curve.centre().y)));
+          tria.set_manifold(
+              id, dealii::SphericalManifold<2>(dealii::Point<2>(curve.centre().x, curve.centre().y)));
         else
           tria.set_manifold(id, CurveManifold(curve));
       }
@@ -214,15 +221,15 @@ namespace afd
             Location loc;
             loc.where = to_point(cell->center());
             throw InputError("deal.II cell " + std::to_string(cell->active_cell_index()) +
-                               (cell->n_vertices() == 3 ? " (triangle)" : " (quadrilateral)") +
-                               " is inverted or not convex: its Jacobian is not positive at every vertex",
+                                 (cell->n_vertices() == 3 ? " (triangle)" : " (quadrilateral)") +
+                                 " is inverted or not convex: its Jacobian is not positive at every vertex",
                              loc);
           }
       }
   }
 
   NodalSpace::NodalSpace(const dealii::Triangulation<2> &tria, unsigned quadrature_points_1d)
-    : dof_handler_(tria)
+      : dof_handler_(tria)
   {
     for (const auto &cell : tria.active_cell_iterators())
       (cell->reference_cell() == dealii::ReferenceCells::Triangle ? has_triangles_ : has_quads_) = true;
@@ -260,8 +267,7 @@ namespace afd
     return solution;
   }
 
-  dealii::Vector<double> solve_poisson(const NodalSpace                           &space,
-                                       const dealii::Function<2>                  &f,
+  dealii::Vector<double> solve_poisson(const NodalSpace &space, const dealii::Function<2> &f,
                                        const dealii::Function<2>                  &g,
                                        const std::set<dealii::types::boundary_id> &dirichlet_ids)
   {
@@ -283,7 +289,7 @@ namespace afd
     direct.initialize(matrix);
     direct.vmult(solution, rhs);
 #else
-    dealii::SolverControl           control(10 * dof_handler.n_dofs() + 100, 1e-12 * rhs.l2_norm());
+    dealii::SolverControl                    control(10 * dof_handler.n_dofs() + 100, 1e-12 * rhs.l2_norm());
     dealii::SolverCG<dealii::Vector<double>> cg(control);
     dealii::PreconditionSSOR<dealii::SparseMatrix<double>> ssor;
     ssor.initialize(matrix, 1.2);
@@ -293,10 +299,8 @@ namespace afd
     return solution;
   }
 
-  ErrorNorms compute_errors(const NodalSpace             &space,
-                            const dealii::Vector<double> &solution,
-                            const dealii::Function<2>    &exact,
-                            unsigned                      quadrature_points_1d)
+  ErrorNorms compute_errors(const NodalSpace &space, const dealii::Vector<double> &solution,
+                            const dealii::Function<2> &exact, unsigned quadrature_points_1d)
   {
     const auto sums = internal::squared_errors(space, solution, exact, quadrature_points_1d);
     return {std::sqrt(sums[0]), std::sqrt(sums[1])};
@@ -308,8 +312,8 @@ namespace afd
       throw InputError("kelly_cell_error: deal.II 9.4's KellyErrorEstimator takes one mapping, which "
                        "cannot map both triangles and quadrilaterals; use zienkiewicz_zhu_estimate "
                        "on mixed meshes");
-    const auto            &tria = space.dof_handler().get_triangulation();
-    dealii::Vector<float>  error(tria.n_active_cells());
+    const auto           &tria = space.dof_handler().get_triangulation();
+    dealii::Vector<float> error(tria.n_active_cells());
     dealii::KellyErrorEstimator<2>::estimate(space.mapping()[0], space.dof_handler(), space.face_quadrature(),
                                              {}, solution, error);
     return std::vector<double>(error.begin(), error.end());

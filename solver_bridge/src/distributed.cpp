@@ -4,7 +4,7 @@
 /// norms and the adaptive loop with distributed solves. The one translation unit of
 /// the library that includes deal.II's parallel headers.
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 #include <afd/solver_bridge/distributed.h>
 
 #include "nodal_assembly.h"
@@ -48,7 +48,10 @@ namespace afd
     };
     struct PointKeyHash
     {
-      std::size_t operator()(const PointKey &k) const { return std::size_t(k.x * 0x9E3779B97F4A7C15ull ^ k.y); }
+      std::size_t operator()(const PointKey &k) const
+      {
+        return std::size_t(k.x * 0x9E3779B97F4A7C15ull ^ k.y);
+      }
     };
     PointKey key_of(double x, double y)
     {
@@ -89,8 +92,8 @@ namespace afd
   void to_distributed(const Mesh &mesh, dealii::parallel::fullydistributed::Triangulation<2> &tria,
                       const DealiiMeshOptions &options)
   {
-    const MPI_Comm comm    = tria.get_communicator();
-    const unsigned n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+    const MPI_Comm           comm    = tria.get_communicator();
+    const unsigned           n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
     dealii::Triangulation<2> serial;
     to_dealii(mesh, serial, options);
     // METIS runs on rank 0 only and its partition is broadcast, so that every rank
@@ -98,7 +101,8 @@ namespace afd
     std::vector<unsigned> owner(serial.n_active_cells(), 0);
     if (dealii::Utilities::MPI::this_mpi_process(comm) == 0 && n_ranks > 1)
       {
-        dealii::GridTools::partition_triangulation(n_ranks, serial, dealii::SparsityTools::Partitioner::metis);
+        dealii::GridTools::partition_triangulation(n_ranks, serial,
+                                                   dealii::SparsityTools::Partitioner::metis);
         for (const auto &cell : serial.active_cell_iterators())
           owner[cell->active_cell_index()] = cell->subdomain_id();
       }
@@ -106,15 +110,16 @@ namespace afd
     for (const auto &cell : serial.active_cell_iterators())
       cell->set_subdomain_id(owner[cell->active_cell_index()]);
     const auto description =
-      dealii::TriangulationDescription::Utilities::create_description_from_triangulation(serial, comm);
+        dealii::TriangulationDescription::Utilities::create_description_from_triangulation(serial, comm);
     tria.create_triangulation(description);
   }
 
-  DistributedNodalSpace::DistributedNodalSpace(const dealii::parallel::fullydistributed::Triangulation<2> &tria,
-                                               const Mesh &mesh, unsigned quadrature_points_1d)
-    : comm_(tria.get_communicator())
-    , dof_handler_(tria)
-    , n_mesh_vertices_(mesh.points.size())
+  DistributedNodalSpace::DistributedNodalSpace(
+      const dealii::parallel::fullydistributed::Triangulation<2> &tria, const Mesh &mesh,
+      unsigned quadrature_points_1d)
+      : comm_(tria.get_communicator())
+      , dof_handler_(tria)
+      , n_mesh_vertices_(mesh.points.size())
   {
     // Both kinds are decided over all ranks: the collections must agree everywhere.
     bool local_tri = false, local_quad = false;
@@ -147,18 +152,21 @@ namespace afd
               {
                 Location loc;
                 loc.where = Point{p[0], p[1]};
-                throw InputError("DistributedNodalSpace: a vertex of the triangulation is not a vertex of the "
-                                 "mesh (was the triangulation made from this mesh by to_distributed?)",
-                                 loc);
+                throw InputError(
+                    "DistributedNodalSpace: a vertex of the triangulation is not a vertex of the "
+                    "mesh (was the triangulation made from this mesh by to_distributed?)",
+                    loc);
               }
             owned_vertex_dof_.emplace_back(it->second, dof);
           }
       }
     std::sort(owned_vertex_dof_.begin(), owned_vertex_dof_.end());
-    owned_vertex_dof_.erase(std::unique(owned_vertex_dof_.begin(), owned_vertex_dof_.end()), owned_vertex_dof_.end());
+    owned_vertex_dof_.erase(std::unique(owned_vertex_dof_.begin(), owned_vertex_dof_.end()),
+                            owned_vertex_dof_.end());
   }
 
-  std::vector<double> DistributedNodalSpace::gather_nodal(const dealii::TrilinosWrappers::MPI::Vector &solution) const
+  std::vector<double>
+  DistributedNodalSpace::gather_nodal(const dealii::TrilinosWrappers::MPI::Vector &solution) const
   {
     // Each DoF has one owner and each vertex one DoF: the sum over the ranks puts
     // every value in place exactly (the others add zeros), bitwise equal everywhere.
@@ -169,7 +177,8 @@ namespace afd
     return nodal;
   }
 
-  dealii::TrilinosWrappers::MPI::Vector DistributedNodalSpace::from_nodal(const std::vector<double> &nodal) const
+  dealii::TrilinosWrappers::MPI::Vector
+  DistributedNodalSpace::from_nodal(const std::vector<double> &nodal) const
   {
     if (nodal.size() != n_mesh_vertices_)
       throw InputError("DistributedNodalSpace::from_nodal: " + std::to_string(nodal.size()) + " values for " +
@@ -181,12 +190,10 @@ namespace afd
     return vector;
   }
 
-  dealii::TrilinosWrappers::MPI::Vector solve_poisson(const DistributedNodalSpace                &space,
-                                                      const dealii::Function<2>                  &f,
-                                                      const dealii::Function<2>                  &g,
-                                                      const std::set<dealii::types::boundary_id> &dirichlet_ids,
-                                                      const DistributedSolveOptions              &options,
-                                                      unsigned                                   *iterations)
+  dealii::TrilinosWrappers::MPI::Vector
+  solve_poisson(const DistributedNodalSpace &space, const dealii::Function<2> &f,
+                const dealii::Function<2> &g, const std::set<dealii::types::boundary_id> &dirichlet_ids,
+                const DistributedSolveOptions &options, unsigned *iterations)
   {
     const auto    &dof_handler = space.dof_handler();
     const MPI_Comm comm        = space.mpi_communicator();
@@ -228,15 +235,15 @@ namespace afd
       *iterations = control.last_step();
     constraints.distribute(solution);
 
-    dealii::TrilinosWrappers::MPI::Vector ghosted(space.locally_owned_dofs(), space.locally_relevant_dofs(), comm);
+    dealii::TrilinosWrappers::MPI::Vector ghosted(space.locally_owned_dofs(), space.locally_relevant_dofs(),
+                                                  comm);
     ghosted = solution;
     return ghosted;
   }
 
   ErrorNorms compute_errors(const DistributedNodalSpace                 &space,
                             const dealii::TrilinosWrappers::MPI::Vector &solution,
-                            const dealii::Function<2>                   &exact,
-                            unsigned                                     quadrature_points_1d)
+                            const dealii::Function<2> &exact, unsigned quadrature_points_1d)
   {
     auto sums = internal::squared_errors(space, solution, exact, quadrature_points_1d);
     MPI_Allreduce(MPI_IN_PLACE, sums.data(), 2, MPI_DOUBLE, MPI_SUM, space.mpi_communicator());
@@ -256,17 +263,17 @@ namespace afd
         throw OptionError("run_poisson_loop: PoissonProblem needs a right-hand side and boundary values");
       std::vector<PoissonCycle> cycles;
       loop.run(
-        [&](const CycleInput &in) {
-          PoissonCycle c;
-          c.cycle = in.cycle;
-          CycleSolution sol;
-          sol.nodal = solve(in, c);
-          cycles.push_back(c);
-          return sol;
-        },
-        [&](const CycleReport &report, const Mesh &, const CycleSolution &) {
-          cycles.back().estimate = report.estimate;
-        });
+          [&](const CycleInput &in) {
+            PoissonCycle c;
+            c.cycle = in.cycle;
+            CycleSolution sol;
+            sol.nodal = solve(in, c);
+            cycles.push_back(c);
+            return sol;
+          },
+          [&](const CycleReport &report, const Mesh &, const CycleSolution &) {
+            cycles.back().estimate = report.estimate;
+          });
       return cycles;
     }
 
@@ -304,8 +311,7 @@ namespace afd
       dealii::Triangulation<2> tria;
       to_dealii(*in.mesh, tria);
       const NodalSpace space(tria);
-      const auto       u = solve_poisson(space, *problem.rhs, *problem.boundary_values,
-                                         problem.dirichlet_ids);
+      const auto u = solve_poisson(space, *problem.rhs, *problem.boundary_values, problem.dirichlet_ids);
       record(space, tria.n_active_cells(), u, problem, c);
       return space.to_nodal(u);
     });

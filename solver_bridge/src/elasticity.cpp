@@ -4,7 +4,8 @@
 /// and forces mapped to degrees of freedom by topology, reactions from the internal
 /// forces of the stresses.
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
+#include <afd/core/topology.h>
 #include <afd/solver_bridge/elasticity.h>
 
 #include <deal.II/base/function.h>
@@ -38,15 +39,16 @@ namespace afd
     using dealii::types::global_dof_index;
     constexpr global_dof_index no_dof = dealii::numbers::invalid_dof_index;
 
-    Point to_point(const dealii::Point<2> &p) { return {p[0], p[1]}; }
-
-    std::uint64_t edge_key(unsigned a, unsigned b)
+    Point to_point(const dealii::Point<2> &p)
     {
-      return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+      return {p[0], p[1]};
     }
 
     /// Voigt form of a symmetric tensor.
-    Stress voigt(const dealii::SymmetricTensor<2, 2> &t) { return {{t[0][0], t[1][1], t[0][1]}}; }
+    Stress voigt(const dealii::SymmetricTensor<2, 2> &t)
+    {
+      return {{t[0][0], t[1][1], t[0][1]}};
+    }
     dealii::SymmetricTensor<2, 2> tensor(const Stress &s)
     {
       dealii::SymmetricTensor<2, 2> t;
@@ -65,7 +67,11 @@ namespace afd
     class ConstantVector : public dealii::Function<2>
     {
     public:
-      explicit ConstantVector(Point v) : dealii::Function<2>(2), v_(v) {}
+      explicit ConstantVector(Point v)
+          : dealii::Function<2>(2)
+          , v_(v)
+      {
+      }
       double value(const dealii::Point<2> &, unsigned c) const override { return c == 0 ? v_.x : v_.y; }
 
     private:
@@ -90,9 +96,11 @@ namespace afd
 
   void ElasticMaterial::validate(int region) const
   {
-    if (!(youngs_modulus > 0 && std::isfinite(youngs_modulus)) || !(poisson_ratio > -1 && poisson_ratio < 0.5))
-      throw InputError("material of region " + std::to_string(region) + ": need E > 0 and -1 < nu < 0.5 (got E = " +
-                       std::to_string(youngs_modulus) + ", nu = " + std::to_string(poisson_ratio) + ")");
+    if (!(youngs_modulus > 0 && std::isfinite(youngs_modulus)) ||
+        !(poisson_ratio > -1 && poisson_ratio < 0.5))
+      throw InputError("material of region " + std::to_string(region) +
+                       ": need E > 0 and -1 < nu < 0.5 (got E = " + std::to_string(youngs_modulus) +
+                       ", nu = " + std::to_string(poisson_ratio) + ")");
   }
 
   std::map<int, ElasticMaterial> elastic_materials(const AnalysisInput &input)
@@ -100,11 +108,11 @@ namespace afd
     std::map<int, ElasticMaterial> out;
     for (const MaterialSpec &m : input.materials)
       {
-        const auto props = nlohmann::json::parse(m.properties_json, nullptr, false);
+        const auto props  = nlohmann::json::parse(m.properties_json, nullptr, false);
         auto       number = [&](const char *key) {
           if (!props.is_object() || !props.contains(key) || !props[key].is_number())
             throw InputError("material \"" + m.name + "\" of region " + std::to_string(m.region) +
-                             ": \"properties\" needs a number \"" + key + "\" for elasticity");
+                                   ": \"properties\" needs a number \"" + key + "\" for elasticity");
           return props[key].get<double>();
         };
         ElasticMaterial e{number("E"), number("nu")};
@@ -124,9 +132,9 @@ namespace afd
   }
 
   ElasticitySolver::ElasticitySolver(const dealii::Triangulation<2> &tria, unsigned degree, const Mesh *mesh)
-    : degree_(degree)
-    , mesh_(mesh)
-    , dof_handler_(tria)
+      : degree_(degree)
+      , mesh_(mesh)
+      , dof_handler_(tria)
   {
     if (degree < 1 || degree > 2)
       throw OptionError("ElasticitySolver: degree must be 1 or 2 (got " + std::to_string(degree) + ")");
@@ -162,7 +170,7 @@ namespace afd
     for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         hp_values.reinit(cell);
-        const auto &fv = hp_values.get_present_fe_values();
+        const auto &fv  = hp_values.get_present_fe_values();
         auto       &pts = points_[cell->active_cell_index()];
         auto       &w   = weights_[cell->active_cell_index()];
         for (const unsigned q : fv.quadrature_point_indices())
@@ -182,13 +190,14 @@ namespace afd
         const unsigned fi = cell->active_fe_index();
         for (const unsigned v : cell->vertex_indices())
           if (cell->vertex_index(v) < node_dofs_.size())
-            node_dofs_[cell->vertex_index(v)] = {{cell->vertex_dof_index(v, 0, fi), cell->vertex_dof_index(v, 1, fi)}};
+            node_dofs_[cell->vertex_index(v)] = {
+                {cell->vertex_dof_index(v, 0, fi), cell->vertex_dof_index(v, 1, fi)}};
         if (degree == 2)
           for (const unsigned f : cell->face_indices())
             {
-              const auto face = cell->face(f);
-              line_dofs[edge_key(face->vertex_index(0), face->vertex_index(1))] = {{face->dof_index(0, fi),
-                                                                                   face->dof_index(1, fi)}};
+              const auto face                                                   = cell->face(f);
+              line_dofs[edge_key(face->vertex_index(0), face->vertex_index(1))] = {
+                  {face->dof_index(0, fi), face->dof_index(1, fi)}};
             }
       }
     if (mesh && degree == 2 && !mesh->triangle_midside.empty())
@@ -197,7 +206,7 @@ namespace afd
           {
             const VertexId m = mesh->triangle_midside[3 * t + k];
             const auto     it =
-              line_dofs.find(edge_key(mesh->triangles[3 * t + k], mesh->triangles[3 * t + (k + 1) % 3]));
+                line_dofs.find(edge_key(mesh->triangles[3 * t + k], mesh->triangles[3 * t + (k + 1) % 3]));
             if (m != invalid_index && m < node_dofs_.size() && it != line_dofs.end())
               node_dofs_[m] = it->second;
           }
@@ -205,8 +214,9 @@ namespace afd
       for (std::size_t q = 0; q < mesh->n_quads(); ++q)
         for (int k = 0; k < 4; ++k)
           {
-            const VertexId m  = mesh->quad_midside[4 * q + k];
-            const auto     it = line_dofs.find(edge_key(mesh->quads[4 * q + k], mesh->quads[4 * q + (k + 1) % 4]));
+            const VertexId m = mesh->quad_midside[4 * q + k];
+            const auto     it =
+                line_dofs.find(edge_key(mesh->quads[4 * q + k], mesh->quads[4 * q + (k + 1) % 4]));
             if (m != invalid_index && m < node_dofs_.size() && it != line_dofs.end())
               node_dofs_[m] = it->second;
           }
@@ -215,8 +225,9 @@ namespace afd
   std::array<global_dof_index, 2> ElasticitySolver::node_dofs(VertexId n) const
   {
     if (n >= node_dofs_.size() || node_dofs_[n][0] == no_dof)
-      throw InputError("elasticity: mesh node " + std::to_string(n) +
-                       " has no degree of freedom (a midside node with linear elements, or not a node of a cell)");
+      throw InputError(
+          "elasticity: mesh node " + std::to_string(n) +
+          " has no degree of freedom (a midside node with linear elements, or not a node of a cell)");
     return node_dofs_[n];
   }
 
@@ -232,8 +243,9 @@ namespace afd
     for (const auto &[region, m] : problem.materials)
       m.validate(region);
     if (!problem.initial_stress.empty() && problem.initial_stress.size() != points_.size())
-      throw InputError("elasticity: initial stress given for " + std::to_string(problem.initial_stress.size()) +
-                       " cells, the mesh has " + std::to_string(points_.size()));
+      throw InputError("elasticity: initial stress given for " +
+                       std::to_string(problem.initial_stress.size()) + " cells, the mesh has " +
+                       std::to_string(points_.size()));
     for (std::size_t c = 0; c < problem.initial_stress.size(); ++c)
       if (problem.initial_stress[c].size() != points_[c].size())
         throw InputError("elasticity: initial stress of cell " + std::to_string(c) + " has " +
@@ -250,10 +262,8 @@ namespace afd
     /// (the first one wins where they meet).
     template <typename NodeDofs>
     void make_constraints(const dealii::DoFHandler<2>            &dof_handler,
-                          const dealii::hp::MappingCollection<2> &mapping,
-                          const ElasticityProblem                &problem,
-                          const NodeDofs                         &node_dofs,
-                          dealii::AffineConstraints<double>      &constraints)
+                          const dealii::hp::MappingCollection<2> &mapping, const ElasticityProblem &problem,
+                          const NodeDofs &node_dofs, dealii::AffineConstraints<double> &constraints)
     {
       constraints.clear();
       dealii::DoFTools::make_hanging_node_constraints(dof_handler, constraints);
@@ -261,7 +271,8 @@ namespace afd
         {
           const ConstantVector                                              value(f.value);
           std::map<dealii::types::boundary_id, const dealii::Function<2> *> boundary{{f.boundary, &value}};
-          const dealii::ComponentMask mask(std::vector<bool>{(f.components & fix_x) != 0, (f.components & fix_y) != 0});
+          const dealii::ComponentMask                                       mask(
+                                                    std::vector<bool>{(f.components & fix_x) != 0, (f.components & fix_y) != 0});
           dealii::VectorTools::interpolate_boundary_values(mapping, dof_handler, boundary, constraints, mask);
         }
       for (const NodalFixity &f : problem.nodal_fixities)
@@ -283,16 +294,17 @@ namespace afd
   {
     check_materials(problem);
     if (stress.size() != points_.size())
-      throw InputError("elasticity: stress given for " + std::to_string(stress.size()) + " cells, the mesh has " +
-                       std::to_string(points_.size()));
+      throw InputError("elasticity: stress given for " + std::to_string(stress.size()) +
+                       " cells, the mesh has " + std::to_string(points_.size()));
     const global_dof_index n = dof_handler_.n_dofs();
     dealii::Vector<double> internal(n), applied(n);
 
     // Internal forces ∫ B^T σ, and the body forces ∫ N^T b with them.
-    dealii::hp::FEValues<2>                   hp_values(mapping_, fe_, quadrature_,
-                                      dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
-    const dealii::FEValuesExtractors::Vector  u(0);
-    std::vector<global_dof_index>             dofs;
+    dealii::hp::FEValues<2>                  hp_values(mapping_, fe_, quadrature_,
+                                                       dealii::update_values | dealii::update_gradients |
+                                                           dealii::update_JxW_values);
+    const dealii::FEValuesExtractors::Vector u(0);
+    std::vector<global_dof_index>            dofs;
     for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         hp_values.reinit(cell);
@@ -318,7 +330,7 @@ namespace afd
     // Applied loads: tractions on faces, then nodal forces.
     dealii::hp::FEFaceValues<2> hp_face(mapping_, fe_, face_quadrature_,
                                         dealii::update_values | dealii::update_quadrature_points |
-                                          dealii::update_normal_vectors | dealii::update_JxW_values);
+                                            dealii::update_normal_vectors | dealii::update_JxW_values);
     if (!problem.tractions.empty())
       for (const auto &cell : dof_handler_.active_cell_iterators())
         for (const unsigned f : cell->face_indices())
@@ -335,7 +347,8 @@ namespace afd
                 cell->get_dof_indices(dofs);
                 for (const unsigned q : fv.quadrature_point_indices())
                   {
-                    const Point tq = t.traction(to_point(fv.quadrature_point(q)), to_point(dealii::Point<2>(fv.normal_vector(q))));
+                    const Point          tq = t.traction(to_point(fv.quadrature_point(q)),
+                                                         to_point(dealii::Point<2>(fv.normal_vector(q))));
                     dealii::Tensor<1, 2> tv;
                     tv[0] = tq.x, tv[1] = tq.y;
                     for (unsigned i = 0; i < fv.dofs_per_cell; ++i)
@@ -354,7 +367,8 @@ namespace afd
       }
 
     dealii::AffineConstraints<double> constraints;
-    make_constraints(dof_handler_, mapping_, problem, [this](VertexId v) { return node_dofs(v); }, constraints);
+    make_constraints(
+        dof_handler_, mapping_, problem, [this](VertexId v) { return node_dofs(v); }, constraints);
     // x or y component of each dof, for the totals.
     std::vector<unsigned> component(n, 0);
     for (const auto &cell : dof_handler_.active_cell_iterators())
@@ -391,7 +405,8 @@ namespace afd
     check_materials(problem);
     const global_dof_index            n = dof_handler_.n_dofs();
     dealii::AffineConstraints<double> constraints;
-    make_constraints(dof_handler_, mapping_, problem, [this](VertexId v) { return node_dofs(v); }, constraints);
+    make_constraints(
+        dof_handler_, mapping_, problem, [this](VertexId v) { return node_dofs(v); }, constraints);
 
     dealii::DynamicSparsityPattern dsp(n);
     dealii::DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints, false);
@@ -400,28 +415,30 @@ namespace afd
     dealii::SparseMatrix<double> matrix(pattern);
     dealii::Vector<double>       rhs(n);
 
-    dealii::hp::FEValues<2> hp_values(mapping_, fe_, quadrature_,
-                                      dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
-    dealii::hp::FEFaceValues<2> hp_face(mapping_, fe_, face_quadrature_,
-                                        dealii::update_values | dealii::update_quadrature_points |
-                                          dealii::update_normal_vectors | dealii::update_JxW_values);
-    const dealii::FEValuesExtractors::Vector u(0);
-    dealii::FullMatrix<double>               cell_matrix;
-    dealii::Vector<double>                   cell_rhs;
-    std::vector<global_dof_index>            dofs;
+    dealii::hp::FEValues<2>                    hp_values(mapping_, fe_, quadrature_,
+                                                         dealii::update_values | dealii::update_gradients |
+                                                             dealii::update_JxW_values);
+    dealii::hp::FEFaceValues<2>                hp_face(mapping_, fe_, face_quadrature_,
+                                                       dealii::update_values | dealii::update_quadrature_points |
+                                                           dealii::update_normal_vectors | dealii::update_JxW_values);
+    const dealii::FEValuesExtractors::Vector   u(0);
+    dealii::FullMatrix<double>                 cell_matrix;
+    dealii::Vector<double>                     cell_rhs;
+    std::vector<global_dof_index>              dofs;
     std::vector<dealii::SymmetricTensor<2, 2>> eps;
     for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         hp_values.reinit(cell);
-        const auto            &fv  = hp_values.get_present_fe_values();
-        const unsigned         nd  = fv.dofs_per_cell;
-        const ElasticMaterial &mat = problem.materials.at(int(cell->material_id()));
+        const auto            &fv     = hp_values.get_present_fe_values();
+        const unsigned         nd     = fv.dofs_per_cell;
+        const ElasticMaterial &mat    = problem.materials.at(int(cell->material_id()));
         const double           lambda = mat.lame_lambda(), mu = mat.shear_modulus();
         cell_matrix.reinit(nd, nd);
         cell_rhs.reinit(nd);
         eps.resize(nd);
-        const auto *sigma0 = problem.initial_stress.empty() ? nullptr : &problem.initial_stress[cell->active_cell_index()];
-        const auto  body   = problem.body_forces.find(int(cell->material_id()));
+        const auto *sigma0 =
+            problem.initial_stress.empty() ? nullptr : &problem.initial_stress[cell->active_cell_index()];
+        const auto body = problem.body_forces.find(int(cell->material_id()));
         for (const unsigned q : fv.quadrature_point_indices())
           {
             if (body != problem.body_forces.end())
@@ -432,7 +449,8 @@ namespace afd
             for (unsigned i = 0; i < nd; ++i)
               for (unsigned j = 0; j < nd; ++j)
                 cell_matrix(i, j) +=
-                  (lambda * dealii::trace(eps[i]) * dealii::trace(eps[j]) + 2 * mu * (eps[i] * eps[j])) * fv.JxW(q);
+                    (lambda * dealii::trace(eps[i]) * dealii::trace(eps[j]) + 2 * mu * (eps[i] * eps[j])) *
+                    fv.JxW(q);
             // step-18: the initial stress enters as the internal force −∫ ε(v) : σ0.
             if (sigma0)
               {
@@ -450,8 +468,8 @@ namespace afd
                   const auto &ff = hp_face.get_present_fe_values();
                   for (const unsigned q : ff.quadrature_point_indices())
                     {
-                      const Point tq =
-                        t.traction(to_point(ff.quadrature_point(q)), to_point(dealii::Point<2>(ff.normal_vector(q))));
+                      const Point          tq = t.traction(to_point(ff.quadrature_point(q)),
+                                                           to_point(dealii::Point<2>(ff.normal_vector(q))));
                       dealii::Tensor<1, 2> tv;
                       tv[0] = tq.x, tv[1] = tq.y;
                       for (unsigned i = 0; i < nd; ++i)
@@ -472,7 +490,7 @@ namespace afd
         const auto d = node_dofs(VertexId(node));
         for (int c = 0; c < 2; ++c)
           {
-            dealii::Vector<double>              local(1);
+            dealii::Vector<double>        local(1);
             std::vector<global_dof_index> index{d[c]};
             local(0) = c == 0 ? F.x : F.y;
             constraints.distribute_local_to_global(local, index, rhs);
@@ -487,7 +505,8 @@ namespace afd
     constraints.distribute(out.displacement);
 
     // Stresses at the quadrature points and the strain energy of the increment.
-    dealii::hp::FEValues<2> hp_grad(mapping_, fe_, quadrature_, dealii::update_gradients | dealii::update_JxW_values);
+    dealii::hp::FEValues<2>                    hp_grad(mapping_, fe_, quadrature_,
+                                                       dealii::update_gradients | dealii::update_JxW_values);
     std::vector<dealii::SymmetricTensor<2, 2>> strain;
     out.stress.resize(points_.size());
     for (const auto &cell : dof_handler_.active_cell_iterators())
@@ -502,7 +521,9 @@ namespace afd
         for (const unsigned q : fv.quadrature_point_indices())
           {
             const Stress ds = mat.stress(voigt(strain[q]));
-            out.strain_energy += 0.5 * (ds[0] * strain[q][0][0] + ds[1] * strain[q][1][1] + 2 * ds[2] * strain[q][0][1]) * fv.JxW(q);
+            out.strain_energy +=
+                0.5 * (ds[0] * strain[q][0][0] + ds[1] * strain[q][1][1] + 2 * ds[2] * strain[q][0][1]) *
+                fv.JxW(q);
             s[q] = ds;
             if (!problem.initial_stress.empty())
               for (int k = 0; k < 3; ++k)
@@ -523,7 +544,8 @@ namespace afd
     for (const auto &cell : dof_handler_.active_cell_iterators())
       for (const unsigned v : cell->vertex_indices())
         for (unsigned c = 0; c < 2; ++c)
-          out[2 * cell->vertex_index(v) + c] = displacement[cell->vertex_dof_index(v, c, cell->active_fe_index())];
+          out[2 * cell->vertex_index(v) + c] =
+              displacement[cell->vertex_dof_index(v, c, cell->active_fe_index())];
     return out;
   }
 
@@ -546,7 +568,8 @@ namespace afd
         for (std::size_t q = 0; q < points_[c].size(); ++q)
           {
             const Stress ex = exact(points_[c][q]);
-            e2 += mat.energy_product({{stress[c][q][0] - ex[0], stress[c][q][1] - ex[1], stress[c][q][2] - ex[2]}}) *
+            e2 += mat.energy_product(
+                      {{stress[c][q][0] - ex[0], stress[c][q][1] - ex[1], stress[c][q][2] - ex[2]}}) *
                   weights_[c][q];
           }
       }

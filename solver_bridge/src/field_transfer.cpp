@@ -1,7 +1,7 @@
 /// @file field_transfer.cpp
 /// Nodal field transfer between unrelated meshes (see field_transfer.h).
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 #include <afd/solver_bridge/field_transfer.h>
 
 #include <cmath>
@@ -13,19 +13,19 @@ namespace afd
   {
     // The old mesh's cells plus a triangles-only copy for the locator: triangle t of
     // `aux` is triangle t of the mesh for t < n_tri, then quad halves 2q, 2q+1.
-    std::vector<Point>    points;
-    std::vector<VertexId> triangles;
-    std::vector<VertexId> quads;
-    std::size_t           n_tri = 0;
-    Mesh                  aux;
+    std::vector<Point>            points;
+    std::vector<VertexId>         triangles;
+    std::vector<VertexId>         quads;
+    std::size_t                   n_tri = 0;
+    Mesh                          aux;
     std::unique_ptr<PointLocator> locator;
     double                        near2 = 0.0; ///< (2 typical cell sizes)²: "close" for hints
 
     explicit Impl(const Mesh &mesh)
-      : points(mesh.points)
-      , triangles(mesh.triangles)
-      , quads(mesh.quads)
-      , n_tri(mesh.n_triangles())
+        : points(mesh.points)
+        , triangles(mesh.triangles)
+        , quads(mesh.quads)
+        , n_tri(mesh.n_triangles())
     {
       if (mesh.n_triangles() + mesh.n_quads() == 0)
         throw InputError("field transfer: the old mesh has no cell");
@@ -49,8 +49,8 @@ namespace afd
     {
       const Location2D loc = locator->locate(p, hint);
       CellLocation     out;
-      out.inside = loc.inside;
-      out.hint   = loc.triangle;
+      out.inside         = loc.inside;
+      out.hint           = loc.triangle;
       const TriangleId t = loc.triangle;
       const auto      &b = loc.barycentric;
       if (t < n_tri)
@@ -65,14 +65,13 @@ namespace afd
           out.weights         = {b[0], b[1], b[2], 0.0};
           out.shape_gradients = {Point{-e0.y / two_area, e0.x / two_area},
                                  Point{-e1.y / two_area, e1.x / two_area},
-                                 Point{-e2.y / two_area, e2.x / two_area},
-                                 Point{}};
+                                 Point{-e2.y / two_area, e2.x / two_area}, Point{}};
           return out;
         }
       const std::size_t half = t - n_tri, q = half / 2;
-      out.cell       = Index(n_tri + q);
-      out.n_vertices = 4;
-      const VertexId *v = &quads[4 * q];
+      out.cell           = Index(n_tri + q);
+      out.n_vertices     = 4;
+      const VertexId *v  = &quads[4 * q];
       const Point     x0 = points[v[0]], x1 = points[v[1]], x2 = points[v[2]], x3 = points[v[3]];
       // Reference square (0,0),(1,0),(1,1),(0,1) for v0..v3. Start from the
       // barycentric coordinates in half (v0 v1 v2) → (b1+b2, b2) or (v0 v2 v3) →
@@ -85,32 +84,32 @@ namespace afd
       Point dxi, deta;
       for (int it = 0; it < 8; ++it)
         {
-          const Point x = (1 - xi) * (1 - eta) * x0 + xi * (1 - eta) * x1 + xi * eta * x2 +
-                          (1 - xi) * eta * x3;
-          dxi  = (1 - eta) * (x1 - x0) + eta * (x2 - x3);
-          deta = (1 - xi) * (x3 - x0) + xi * (x2 - x1);
+          const Point x =
+              (1 - xi) * (1 - eta) * x0 + xi * (1 - eta) * x1 + xi * eta * x2 + (1 - xi) * eta * x3;
+          dxi              = (1 - eta) * (x1 - x0) + eta * (x2 - x3);
+          deta             = (1 - xi) * (x3 - x0) + xi * (x2 - x1);
           const Point  r   = target - x;
           const double det = cross(dxi, deta);
-          const double dx = (r.x * deta.y - r.y * deta.x) / det;
-          const double de = (dxi.x * r.y - dxi.y * r.x) / det;
+          const double dx  = (r.x * deta.y - r.y * deta.x) / det;
+          const double de  = (dxi.x * r.y - dxi.y * r.x) / det;
           xi += dx;
           eta += de;
           // Converged to round-off relative to the reference square.
           if (std::abs(dx) + std::abs(de) < 1e-14)
             break;
         }
-      xi  = std::clamp(xi, 0.0, 1.0);
-      eta = std::clamp(eta, 0.0, 1.0);
-      dxi  = (1 - eta) * (x1 - x0) + eta * (x2 - x3);
-      deta = (1 - xi) * (x3 - x0) + xi * (x2 - x1);
+      xi          = std::clamp(xi, 0.0, 1.0);
+      eta         = std::clamp(eta, 0.0, 1.0);
+      dxi         = (1 - eta) * (x1 - x0) + eta * (x2 - x3);
+      deta        = (1 - xi) * (x3 - x0) + xi * (x2 - x1);
       out.weights = {(1 - xi) * (1 - eta), xi * (1 - eta), xi * eta, (1 - xi) * eta};
       // ∇N = J^{-T} ∇_ref N with J = [dxi deta] (columns).
-      const double det = cross(dxi, deta);
+      const double det       = cross(dxi, deta);
       const double ref[4][2] = {{-(1 - eta), -(1 - xi)}, {1 - eta, -xi}, {eta, xi}, {-eta, 1 - xi}};
       for (int k = 0; k < 4; ++k)
         {
-          const double gx = (deta.y * ref[k][0] - dxi.y * ref[k][1]) / det;
-          const double gy = (-deta.x * ref[k][0] + dxi.x * ref[k][1]) / det;
+          const double gx        = (deta.y * ref[k][0] - dxi.y * ref[k][1]) / det;
+          const double gy        = (-deta.x * ref[k][0] + dxi.x * ref[k][1]) / det;
           out.shape_gradients[k] = {gx, gy};
         }
       return out;
@@ -131,16 +130,26 @@ namespace afd
   };
 
   FieldEvaluator::FieldEvaluator(const Mesh &mesh)
-    : impl_(std::make_unique<Impl>(mesh))
-  {}
-  FieldEvaluator::~FieldEvaluator()                                  = default;
+      : impl_(std::make_unique<Impl>(mesh))
+  {
+  }
+  FieldEvaluator::~FieldEvaluator()                                     = default;
   FieldEvaluator::FieldEvaluator(FieldEvaluator &&) noexcept            = default;
   FieldEvaluator &FieldEvaluator::operator=(FieldEvaluator &&) noexcept = default;
 
-  std::size_t FieldEvaluator::n_vertices() const { return impl_->points.size(); }
-  std::size_t FieldEvaluator::n_cells() const { return impl_->n_tri + impl_->quads.size() / 4; }
+  std::size_t FieldEvaluator::n_vertices() const
+  {
+    return impl_->points.size();
+  }
+  std::size_t FieldEvaluator::n_cells() const
+  {
+    return impl_->n_tri + impl_->quads.size() / 4;
+  }
 
-  CellLocation FieldEvaluator::locate(Point p, TriangleId hint) const { return impl_->locate(p, hint); }
+  CellLocation FieldEvaluator::locate(Point p, TriangleId hint) const
+  {
+    return impl_->locate(p, hint);
+  }
 
   namespace
   {
@@ -148,14 +157,13 @@ namespace afd
     {
       if (n_components == 0 || nodal.size() != std::size_t(n_components) * n_vertices)
         throw InputError("field transfer: " + std::to_string(nodal.size()) + " nodal values for " +
-                         std::to_string(n_vertices) + " vertices and " +
-                         std::to_string(n_components) + " components");
+                         std::to_string(n_vertices) + " vertices and " + std::to_string(n_components) +
+                         " components");
     }
   } // namespace
 
   std::vector<double> FieldEvaluator::values(const std::vector<double> &nodal,
-                                             const std::vector<Point>  &points,
-                                             unsigned                   n_components) const
+                                             const std::vector<Point> &points, unsigned n_components) const
   {
     check_size(nodal, n_vertices(), n_components);
     std::vector<double> out(points.size() * n_components, 0.0);
@@ -177,10 +185,8 @@ namespace afd
   }
 
   void FieldEvaluator::values_and_gradients(const std::vector<double> &nodal,
-                                            const std::vector<Point>  &points,
-                                            std::vector<double>       &values,
-                                            std::vector<double>       &gradients,
-                                            unsigned                   n_components) const
+                                            const std::vector<Point> &points, std::vector<double> &values,
+                                            std::vector<double> &gradients, unsigned n_components) const
   {
     check_size(nodal, n_vertices(), n_components);
     values.assign(points.size() * n_components, 0.0);
@@ -201,18 +207,16 @@ namespace afd
                 gx += loc.shape_gradients[k].x * u;
                 gy += loc.shape_gradients[k].y * u;
               }
-            const std::size_t o = std::size_t(n_components) * i + j;
-            values[o]           = s;
-            gradients[2 * o]    = gx;
+            const std::size_t o  = std::size_t(n_components) * i + j;
+            values[o]            = s;
+            gradients[2 * o]     = gx;
             gradients[2 * o + 1] = gy;
           }
       }
   }
 
-  std::vector<double> transfer_nodal_field(const Mesh                &old_mesh,
-                                           const std::vector<double> &old_nodal,
-                                           const Mesh                &new_mesh,
-                                           unsigned                   n_components)
+  std::vector<double> transfer_nodal_field(const Mesh &old_mesh, const std::vector<double> &old_nodal,
+                                           const Mesh &new_mesh, unsigned n_components)
   {
     const FieldEvaluator evaluator(old_mesh);
     return evaluator.values(old_nodal, new_mesh.points, n_components);

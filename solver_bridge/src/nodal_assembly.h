@@ -89,9 +89,9 @@ namespace afd::internal
                         const dealii::AffineConstraints<double> &constraints, MatrixType &matrix,
                         VectorType &rhs)
   {
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), space.quadrature(),
-                                      dealii::update_values | dealii::update_gradients |
-                                        dealii::update_quadrature_points | dealii::update_JxW_values);
+    dealii::hp::FEValues<2>                      hp_values(space.mapping(), space.fe(), space.quadrature(),
+                                                           dealii::update_values | dealii::update_gradients |
+                                                               dealii::update_quadrature_points | dealii::update_JxW_values);
     dealii::FullMatrix<double>                   cell_matrix;
     dealii::Vector<double>                       cell_rhs;
     std::vector<dealii::types::global_dof_index> dofs;
@@ -132,9 +132,9 @@ namespace afd::internal
       quadrature.push_back(dealii::QGaussSimplex<2>(quadrature_points_1d));
     if (space.has_quads())
       quadrature.push_back(dealii::QGauss<2>(quadrature_points_1d));
-    dealii::hp::FEValues<2> hp_values(space.mapping(), space.fe(), quadrature,
-                                      dealii::update_values | dealii::update_gradients |
-                                        dealii::update_quadrature_points | dealii::update_JxW_values);
+    dealii::hp::FEValues<2>           hp_values(space.mapping(), space.fe(), quadrature,
+                                                dealii::update_values | dealii::update_gradients |
+                                                    dealii::update_quadrature_points | dealii::update_JxW_values);
     std::vector<double>               values;
     std::vector<dealii::Tensor<1, 2>> gradients;
     std::array<double, 2>             sums{}; // L2, H1

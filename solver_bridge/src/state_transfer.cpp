@@ -2,7 +2,8 @@
 /// Patch recovery of point samples, their transfer to new points, and the removal of
 /// cells from a mesh (see state_transfer.h).
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
+#include <afd/core/topology.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/state_transfer.h>
 
@@ -18,7 +19,10 @@ namespace afd
   {
     constexpr unsigned max_basis = 6;
 
-    unsigned n_basis(unsigned degree) { return degree == 0 ? 1 : degree == 1 ? 3 : 6; }
+    unsigned n_basis(unsigned degree)
+    {
+      return degree == 0 ? 1 : degree == 1 ? 3 : 6;
+    }
 
     /// 1, ξ, η, ξ², ξη, η² at local coordinates (ξ, η).
     void basis(Point d, double *b)
@@ -29,7 +33,8 @@ namespace afd
     /// Solves the symmetric positive semi-definite n×n system A x = B (m right-hand
     /// sides, column-major in B) by Cholesky; false when a pivot falls below `tol`
     /// times the largest diagonal entry (the samples do not determine the fit).
-    bool cholesky_solve(std::array<double, max_basis * max_basis> A, unsigned n, double *B, unsigned m, double tol)
+    bool cholesky_solve(std::array<double, max_basis * max_basis> A, unsigned n, double *B, unsigned m,
+                        double tol)
     {
       double dmax = 0;
       for (unsigned i = 0; i < n; ++i)
@@ -90,7 +95,8 @@ namespace afd
       double      xi = 0.5, eta = 0.5;
       for (int it = 0; it < 12; ++it)
         {
-          const Point  y    = (1 - xi) * (1 - eta) * p0 + xi * (1 - eta) * p1 + xi * eta * p2 + (1 - xi) * eta * p3;
+          const Point y =
+              (1 - xi) * (1 - eta) * p0 + xi * (1 - eta) * p1 + xi * eta * p2 + (1 - xi) * eta * p3;
           const Point  dxi  = (1 - eta) * (p1 - p0) + eta * (p2 - p3);
           const Point  deta = (1 - xi) * (p3 - p0) + xi * (p2 - p1);
           const Point  r    = x - y;
@@ -118,18 +124,20 @@ namespace afd
     offsets.push_back(Index(points.size()));
   }
 
-  PatchRecovery::PatchRecovery(const CellMesh &mesh, const CellPointField &field, const PatchRecoveryOptions &options)
-    : mesh_(mesh)
-    , n_components_(field.n_components)
-    , degree_(options.degree)
+  PatchRecovery::PatchRecovery(const CellMesh &mesh, const CellPointField &field,
+                               const PatchRecoveryOptions &options)
+      : mesh_(mesh)
+      , n_components_(field.n_components)
+      , degree_(options.degree)
   {
     if (degree_ < 1 || degree_ > 2)
       throw OptionError("patch recovery: degree must be 1 or 2 (got " + std::to_string(degree_) + ")");
     if (field.n_cells() != mesh.n_cells() || field.n_components == 0 ||
-        field.values.size() != field.n_components * field.points.size() || field.offsets.back() != field.points.size())
+        field.values.size() != field.n_components * field.points.size() ||
+        field.offsets.back() != field.points.size())
       throw InputError("patch recovery: the field has " + std::to_string(field.n_cells()) + " cells and " +
-                       std::to_string(field.values.size()) + " values, the mesh " + std::to_string(mesh.n_cells()) +
-                       " cells");
+                       std::to_string(field.values.size()) + " values, the mesh " +
+                       std::to_string(mesh.n_cells()) + " cells");
     for (std::size_t i = 0; i < field.values.size(); ++i)
       if (!std::isfinite(field.values[i]))
         {
@@ -271,8 +279,7 @@ namespace afd
     evaluate(loc, x, out);
   }
 
-  std::vector<double> transfer_point_field(const Mesh                 &old_mesh,
-                                           const CellPointField       &old_field,
+  std::vector<double> transfer_point_field(const Mesh &old_mesh, const CellPointField &old_field,
                                            const std::vector<Point>   &new_points,
                                            const PatchRecoveryOptions &options)
   {
@@ -290,19 +297,19 @@ namespace afd
     return out;
   }
 
-  std::vector<double> transfer_point_field_by_region(const Mesh                 &old_mesh,
-                                                     const CellPointField       &old_field,
+  std::vector<double> transfer_point_field_by_region(const Mesh &old_mesh, const CellPointField &old_field,
                                                      const std::vector<Point>   &new_points,
                                                      const std::vector<int>     &new_point_region,
                                                      const PatchRecoveryOptions &options)
   {
     if (new_point_region.size() != new_points.size())
-      throw InputError("transfer_point_field_by_region: " + std::to_string(new_point_region.size()) + " regions for " +
-                       std::to_string(new_points.size()) + " points");
+      throw InputError("transfer_point_field_by_region: " + std::to_string(new_point_region.size()) +
+                       " regions for " + std::to_string(new_points.size()) + " points");
     const std::size_t n_tri = old_mesh.n_triangles(), n_quad = old_mesh.n_quads();
     if (old_field.n_cells() != n_tri + n_quad)
-      throw InputError("transfer_point_field_by_region: the field has " + std::to_string(old_field.n_cells()) +
-                       " cells, the mesh " + std::to_string(n_tri + n_quad));
+      throw InputError("transfer_point_field_by_region: the field has " +
+                       std::to_string(old_field.n_cells()) + " cells, the mesh " +
+                       std::to_string(n_tri + n_quad));
     auto region_of = [&](std::size_t c) {
       return c < n_tri ? (old_mesh.triangle_region.empty() ? 0 : old_mesh.triangle_region[c])
                        : (old_mesh.quad_region.empty() ? 0 : old_mesh.quad_region[c - n_tri]);
@@ -319,19 +326,21 @@ namespace afd
         bool              any = false;
         for (std::size_t c = 0; c < n_tri + n_quad; ++c)
           {
-            const bool keep = region_of(c) == r;
-            any             = any || keep;
+            const bool keep                                  = region_of(c) == r;
+            any                                              = any || keep;
             (c < n_tri ? drop_tri[c] : drop_quad[c - n_tri]) = !keep;
           }
         if (!any)
-          throw InputError("transfer_point_field_by_region: region " + std::to_string(r) + " has new points but no old cell");
+          throw InputError("transfer_point_field_by_region: region " + std::to_string(r) +
+                           " has new points but no old cell");
         const MeshSubset sub = remove_cells(old_mesh, drop_tri, drop_quad);
         CellPointField   field;
         field.n_components = nc;
-        auto add = [&](std::size_t c) {
+        auto add           = [&](std::size_t c) {
           const Index b = old_field.offsets[c], e = old_field.offsets[c + 1];
           field.add_cell({old_field.points.begin() + b, old_field.points.begin() + e},
-                         {old_field.values.begin() + std::ptrdiff_t(nc) * b, old_field.values.begin() + std::ptrdiff_t(nc) * e});
+                                   {old_field.values.begin() + std::ptrdiff_t(nc) * b,
+                          old_field.values.begin() + std::ptrdiff_t(nc) * e});
         };
         for (const TriangleId t : sub.triangle_origin)
           add(t);
@@ -344,7 +353,8 @@ namespace afd
             points.push_back(new_points[i]), where.push_back(i);
         const std::vector<double> values = transfer_point_field(sub.mesh, field, points, options);
         for (std::size_t i = 0; i < where.size(); ++i)
-          std::copy_n(values.begin() + std::ptrdiff_t(nc * i), nc, out.begin() + std::ptrdiff_t(nc * where[i]));
+          std::copy_n(values.begin() + std::ptrdiff_t(nc * i), nc,
+                      out.begin() + std::ptrdiff_t(nc * where[i]));
       }
     return out;
   }
@@ -372,26 +382,30 @@ namespace afd
     }
   } // namespace
 
-  std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles, std::size_t n_done)
+  std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles,
+                                   std::size_t n_done)
   {
     return cells_in_model_after(stages, &StageSet::elements, n_triangles, n_done);
   }
 
-  std::vector<bool> quads_in_model_after(const std::vector<StageSet> &stages, std::size_t n_quads, std::size_t n_done)
+  std::vector<bool> quads_in_model_after(const std::vector<StageSet> &stages, std::size_t n_quads,
+                                         std::size_t n_done)
   {
     return cells_in_model_after(stages, &StageSet::quads, n_quads, n_done);
   }
 
-  MeshSubset remove_cells(const Mesh &mesh, const std::vector<bool> &remove_triangle, const std::vector<bool> &remove_quad)
+  MeshSubset remove_cells(const Mesh &mesh, const std::vector<bool> &remove_triangle,
+                          const std::vector<bool> &remove_quad)
   {
-    if (remove_triangle.size() != mesh.n_triangles() || (!remove_quad.empty() && remove_quad.size() != mesh.n_quads()))
+    if (remove_triangle.size() != mesh.n_triangles() ||
+        (!remove_quad.empty() && remove_quad.size() != mesh.n_quads()))
       throw InputError("remove_cells: " + std::to_string(remove_triangle.size()) + " triangle and " +
                        std::to_string(remove_quad.size()) + " quad flags for a mesh of " +
-                       std::to_string(mesh.n_triangles()) + " triangles and " + std::to_string(mesh.n_quads()) +
-                       " quads");
+                       std::to_string(mesh.n_triangles()) + " triangles and " +
+                       std::to_string(mesh.n_quads()) + " quads");
     MeshSubset out;
     out.vertex_map.assign(mesh.n_vertices(), invalid_index);
-    Mesh &m = out.mesh;
+    Mesh &m   = out.mesh;
     auto  use = [&](VertexId v) {
       if (v == invalid_index)
         return invalid_index;
@@ -446,10 +460,7 @@ namespace afd
     compute_neighbors(m);
 
     // A boundary edge survives when a remaining cell has it.
-    std::vector<std::uint8_t> has_edge;
-    auto                      key = [](VertexId a, VertexId b) {
-      return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-    };
+    std::vector<std::uint8_t>  has_edge;
     std::vector<std::uint64_t> edges;
     for (std::size_t t = 0; t < m.n_triangles(); ++t)
       for (int k = 0; k < 3; ++k)
@@ -461,7 +472,8 @@ namespace afd
     for (const BoundaryEdge &e : mesh.boundary_edges)
       {
         const VertexId a = out.vertex_map[e.a], b = out.vertex_map[e.b];
-        if (a == invalid_index || b == invalid_index || !std::binary_search(edges.begin(), edges.end(), key(a, b)))
+        if (a == invalid_index || b == invalid_index ||
+            !std::binary_search(edges.begin(), edges.end(), edge_key(a, b)))
           continue;
         m.boundary_edges.push_back({a, b, e.segment, e.marker});
       }

@@ -1,7 +1,7 @@
 // The adaptive loop with a stand-in solver (the interpolant of the L-shape's singular
 // function), so the driver is tested without deal.II; test_dealii_mesh.cpp runs it
 // with a deal.II solve.
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/l_shape_domain.h>
 
@@ -26,7 +26,7 @@ namespace
   {
     std::vector<CycleReport> reports;
     std::vector<double>      smallest_cell_near_corner; // per cycle
-    std::vector<double>      transfer_error; // per cycle from cycle 1
+    std::vector<double>      transfer_error;            // per cycle from cycle 1
   };
 
   LoopRun run_loop(bool quads)
@@ -39,30 +39,30 @@ namespace
     if (quads)
       options.post_process = [](Mesh m) { return split_into_quads(m); };
     AdaptiveLoop loop(l_shape_domain(), options);
-    LoopRun          run;
+    LoopRun      run;
     run.reports = loop.run(
-      [&](const CycleInput &in) {
-        if (in.cycle > 0)
-          {
-            double e = 0.0;
-            for (std::size_t v = 0; v < in.mesh->n_vertices(); ++v)
-              e = std::max(e, std::abs((*in.transferred)[v] - singular(in.mesh->points[v])));
-            run.transfer_error.push_back(e);
-          }
-        CycleSolution sol;
-        sol.nodal.resize(in.mesh->n_vertices());
-        for (std::size_t v = 0; v < sol.nodal.size(); ++v)
-          sol.nodal[v] = singular(in.mesh->points[v]);
-        return sol;
-      },
-      [&](const CycleReport &, const Mesh &mesh, const CycleSolution &) {
-        const CellMesh cm   = make_mixed_cell_mesh(mesh);
-        const auto     area = cell_areas(cm);
-        double         a    = 1e300;
-        for (std::size_t c = 0; c < area.size(); ++c)
-          a = std::min(a, area[c]);
-        run.smallest_cell_near_corner.push_back(a);
-      });
+        [&](const CycleInput &in) {
+          if (in.cycle > 0)
+            {
+              double e = 0.0;
+              for (std::size_t v = 0; v < in.mesh->n_vertices(); ++v)
+                e = std::max(e, std::abs((*in.transferred)[v] - singular(in.mesh->points[v])));
+              run.transfer_error.push_back(e);
+            }
+          CycleSolution sol;
+          sol.nodal.resize(in.mesh->n_vertices());
+          for (std::size_t v = 0; v < sol.nodal.size(); ++v)
+            sol.nodal[v] = singular(in.mesh->points[v]);
+          return sol;
+        },
+        [&](const CycleReport &, const Mesh &mesh, const CycleSolution &) {
+          const CellMesh cm   = make_mixed_cell_mesh(mesh);
+          const auto     area = cell_areas(cm);
+          double         a    = 1e300;
+          for (std::size_t c = 0; c < area.size(); ++c)
+            a = std::min(a, area[c]);
+          run.smallest_cell_near_corner.push_back(a);
+        });
     return run;
   }
 } // namespace

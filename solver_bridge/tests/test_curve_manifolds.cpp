@@ -3,7 +3,7 @@
 // second-order mapping then follows the curve, so the area of a disc converges
 // like h^4 instead of the h^2 of straight faces.
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 
@@ -82,7 +82,7 @@ namespace
   {
     MeshOptions mesh_options;
     mesh_options.quads.kind = ElementKind::quads;
-    Mesh mesh = Mesher(domain, mesh_options).generate(UniformSizeField(h)).mesh;
+    Mesh mesh               = Mesher(domain, mesh_options).generate(UniformSizeField(h)).mesh;
     // The all-quad split puts the midpoints of boundary edges on the chords (by
     // default): put every vertex of a curve back on it, so that both meshes have the
     // same boundary vertices on the circle and differ only in the faces between them.
@@ -92,8 +92,8 @@ namespace
           const Curve &curve = domain.curves[mesh.vertex_curve[v]];
           mesh.points[v]     = curve.point_at(curve.project(mesh.points[v]));
         }
-    const double exact = M_PI;
-    AreaErrors   e;
+    const double             exact = M_PI;
+    AreaErrors               e;
     dealii::Triangulation<2> straight;
     to_dealii(mesh, straight);
     e.straight = std::abs(mapped_area(straight) - exact);
@@ -150,8 +150,8 @@ namespace
   {
     const Domain     domain = disc();
     const AreaErrors coarse = area_errors(domain, 0.2), fine = area_errors(domain, 0.1);
-    std::cout << "  quads: area error straight " << coarse.straight << " -> " << fine.straight << ", on the arcs "
-              << coarse.curved << " -> " << fine.curved << "\n";
+    std::cout << "  quads: area error straight " << coarse.straight << " -> " << fine.straight
+              << ", on the arcs " << coarse.curved << " -> " << fine.curved << "\n";
     // Straight faces: the area error of the inscribed polygon, O(h^2).
     EXPECT_GT(coarse.straight / fine.straight, 2.5);
     EXPECT_LT(coarse.straight / fine.straight, 6.5);

@@ -2,9 +2,9 @@
 // space, a Poisson solve that is exact for linear solutions and converges at the
 // expected order for smooth ones, the Kelly wrapper, and the adaptive loop on a small
 // case with a deal.II solve; and the mesher's .msh read back by deal.II's GridIn.
-#include <afd/analysis.h>
-#include <afd/errors.h>
-#include <afd/io.h>
+#include <afd/analysis/analysis.h>
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/l_shape_solution.h>
@@ -33,15 +33,23 @@ namespace
   int expected_marker(Point p)
   {
     const double eps = 1e-12;
-    if (std::abs(p.x) < eps && p.y < 0) return 1;
-    if (std::abs(p.y + 1) < eps) return 2;
-    if (std::abs(p.x + 1) < eps) return 3;
-    if (std::abs(p.y - 1) < eps) return 4;
-    if (std::abs(p.x - 1) < eps) return 5;
+    if (std::abs(p.x) < eps && p.y < 0)
+      return 1;
+    if (std::abs(p.y + 1) < eps)
+      return 2;
+    if (std::abs(p.x + 1) < eps)
+      return 3;
+    if (std::abs(p.y - 1) < eps)
+      return 4;
+    if (std::abs(p.x - 1) < eps)
+      return 5;
     return 6; // y = 0, x > 0
   }
 
-  Mesh mesh_of(const Domain &domain, double h) { return Mesher(domain).generate(UniformSizeField(h)).mesh; }
+  Mesh mesh_of(const Domain &domain, double h)
+  {
+    return Mesher(domain).generate(UniformSizeField(h)).mesh;
+  }
 
   /// Two regions (ids 3 and 7) side by side in the unit square, split at x = 0.5.
   Domain two_regions()
@@ -56,19 +64,22 @@ namespace
   Mesh mixed_square()
   {
     Mesh m;
-    m.points         = {{0, 0}, {0.5, 0}, {0.5, 1}, {0, 1}, {1, 0}, {1, 1}};
-    m.quads          = {0, 1, 2, 3};
-    m.quad_region    = {0};
-    m.triangles      = {1, 4, 5, 1, 5, 2};
+    m.points          = {{0, 0}, {0.5, 0}, {0.5, 1}, {0, 1}, {1, 0}, {1, 1}};
+    m.quads           = {0, 1, 2, 3};
+    m.quad_region     = {0};
+    m.triangles       = {1, 4, 5, 1, 5, 2};
     m.triangle_region = {0, 0};
-    m.boundary_edges = {{0, 1, 0, 1}, {1, 4, 0, 1}, {4, 5, 0, 2}, {5, 2, 0, 3}, {2, 3, 0, 3}, {3, 0, 0, 4}};
+    m.boundary_edges  = {{0, 1, 0, 1}, {1, 4, 0, 1}, {4, 5, 0, 2}, {5, 2, 0, 3}, {2, 3, 0, 3}, {3, 0, 0, 4}};
     return m;
   }
 
   class Linear : public dealii::Function<2>
   {
   public:
-    double value(const dealii::Point<2> &p, unsigned = 0) const override { return 1.0 + 2.0 * p[0] - 3.0 * p[1]; }
+    double value(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      return 1.0 + 2.0 * p[0] - 3.0 * p[1];
+    }
     dealii::Tensor<1, 2> gradient(const dealii::Point<2> &, unsigned = 0) const override
     {
       dealii::Tensor<1, 2> g;
@@ -97,7 +108,10 @@ namespace
   class SmoothRhs : public dealii::Function<2>
   {
   public:
-    double value(const dealii::Point<2> &p, unsigned = 0) const override { return 2 * M_PI * M_PI * Smooth().value(p); }
+    double value(const dealii::Point<2> &p, unsigned = 0) const override
+    {
+      return 2 * M_PI * M_PI * Smooth().value(p);
+    }
   };
 
   double total_measure(const dealii::Triangulation<2> &tria)
@@ -135,7 +149,7 @@ TEST(ToDealii, TrianglesAndQuadsKeepCellsAreaAndIds)
                 ++n_boundary_faces;
                 const auto c = cell->face(f)->center();
                 EXPECT_EQ(int(cell->face(f)->boundary_id()), expected_marker({c[0], c[1]}))
-                  << "face at " << c;
+                    << "face at " << c;
               }
         }
       EXPECT_EQ(n_boundary_faces, mesh.boundary_edges.size());
@@ -201,7 +215,7 @@ TEST(ToDealii, RejectsClockwiseTrianglesAndBowTieQuads)
   bow.quads = {0, 1, 3, 2}; // lexicographic order given as if it were counter-clockwise
   EXPECT_THROW(to_dealii(bow, tria), InputError);
 
-  Mesh negative = mixed_square();
+  Mesh negative            = mixed_square();
   negative.triangle_region = {-1, 0};
   EXPECT_THROW(to_dealii(negative, tria), InputError);
 }
@@ -221,8 +235,8 @@ TEST(NodalSpace, NodalVectorsRoundTripAndLinearSolutionsAreExact)
       EXPECT_EQ(space.to_nodal(space.from_nodal(nodal)), nodal);
 
       const Linear exact;
-      const auto   u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {0, 1, 2, 3, 4, 5, 6});
-      const auto   e = compute_errors(space, u, exact);
+      const auto u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {0, 1, 2, 3, 4, 5, 6});
+      const auto e = compute_errors(space, u, exact);
       EXPECT_LT(e.l2, 1e-10);
       EXPECT_LT(e.h1, 1e-9);
       const auto solved = space.to_nodal(u);
@@ -246,7 +260,8 @@ TEST(NodalSpace, LocallyRefinedQuadMeshesWithHangingNodesSolveLinearSolutionsExa
   const NodalSpace space(tria);
   EXPECT_GT(space.hanging_node_constraints().n_constraints(), 0u);
   const Linear exact;
-  const auto   e = compute_errors(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}), exact);
+  const auto   e = compute_errors(
+        space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}), exact);
   EXPECT_LT(e.h1, 1e-9);
   EXPECT_LT(e.l2, 1e-10);
 }
@@ -293,7 +308,8 @@ TEST(Kelly, OneValuePerCellAndMixedMeshesAreRefused)
         }
       EXPECT_GT(sum, 0.0);
       // A linear solution has no gradient jumps.
-      const auto linear = kelly_cell_error(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), Linear(), {1, 2, 3, 4, 5, 6}));
+      const auto linear = kelly_cell_error(
+          space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), Linear(), {1, 2, 3, 4, 5, 6}));
       for (const double e : linear)
         EXPECT_LT(e, 1e-8);
     }
@@ -313,14 +329,16 @@ TEST(AdaptiveLoopWithDealii, LShapeErrorFallsAndTheEstimateTracksIt)
     double value(const dealii::Point<2> &p, unsigned = 0) const override
     {
       double t = std::atan2(p[1], p[0]);
-      if (t < 0) t += 2 * M_PI;
+      if (t < 0)
+        t += 2 * M_PI;
       return std::pow(p.norm(), 2.0 / 3.0) * std::sin(2.0 * t / 3.0);
     }
     dealii::Tensor<1, 2> gradient(const dealii::Point<2> &p, unsigned = 0) const override
     {
       double t = std::atan2(p[1], p[0]);
-      if (t < 0) t += 2 * M_PI;
-      const double         r = std::max(p.norm(), 1e-300);
+      if (t < 0)
+        t += 2 * M_PI;
+      const double         r  = std::max(p.norm(), 1e-300);
       const double         ur = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::sin(2 * t / 3);
       const double         ut = 2.0 / 3.0 * std::pow(r, -1.0 / 3.0) * std::cos(2 * t / 3); // (1/r) ∂u/∂θ
       dealii::Tensor<1, 2> g;
@@ -340,7 +358,7 @@ TEST(AdaptiveLoopWithDealii, LShapeErrorFallsAndTheEstimateTracksIt)
     to_dealii(*in.mesh, tria);
     const NodalSpace space(tria);
     const Singular   exact;
-    const auto       u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6});
+    const auto u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6});
     h1.push_back(compute_errors(space, u, exact).h1);
     CycleSolution sol;
     sol.nodal = space.to_nodal(u);
@@ -377,7 +395,9 @@ TEST(ToDealii, MesherMixedAndAllQuadMeshesConvertAndSolve)
       EXPECT_NEAR(total_measure(tria), 3.0, 1e-12);
       const NodalSpace space(tria);
       const Linear     exact;
-      const auto       e = compute_errors(space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}), exact);
+      const auto       e = compute_errors(
+                space, solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, {1, 2, 3, 4, 5, 6}),
+                exact);
       EXPECT_LT(e.h1, 1e-9);
     }
 }
@@ -414,8 +434,8 @@ namespace
     // boundary (an edge of one cell).
     std::map<std::vector<VertexId>, int>         region_of;
     std::map<std::pair<VertexId, VertexId>, int> n_cells_at;
-    double                                       area = 0.0;
-    auto add_cell = [&](const VertexId *v, unsigned n, int region) {
+    double                                       area     = 0.0;
+    auto                                         add_cell = [&](const VertexId *v, unsigned n, int region) {
       std::vector<VertexId> corners(v, v + n);
       for (unsigned k = 0; k < n; ++k)
         {
@@ -437,7 +457,7 @@ namespace
     for (const auto &[edge, n] : n_cells_at)
       n_mesh_boundary_edges += n == 1;
 
-    double      measure = 0.0;
+    double      measure          = 0.0;
     std::size_t n_boundary_faces = 0;
     for (const auto &cell : tria.active_cell_iterators())
       {
@@ -475,7 +495,7 @@ TEST(ReadMsh, OneTagPerEntityReadsBackWithRegionsAndMarkers)
 {
   // Two regions (1, 2) meeting at x = 2 (marker 7, inside: not written), markers 1..4
   // on the outside, a fixity on two markers and a point, a load on a marker, a stage.
-  const InputModel model = read_json_string(R"({
+  const InputModel            model  = read_json_string(R"({
     "loops": [ { "region": 1, "points": [[0, 0], [2, 0], [2, 2], [0, 2]], "markers": [1, 7, 3, 4] },
                { "region": 2, "points": [[2, 0], [4, 0], [4, 2], [2, 2]], "markers": [1, 2, 3, 7] } ],
     "materials": [ { "region": 1, "name": "sand" }, { "region": 2, "name": "clay" } ],
@@ -491,7 +511,7 @@ TEST(ReadMsh, OneTagPerEntityReadsBackWithRegionsAndMarkers)
   one_tag.one_tag_per_entity = true;
 
   const std::filesystem::path dir =
-    std::filesystem::temp_directory_path() / ("afd_bridge_msh_" + std::to_string(::getpid()));
+      std::filesystem::temp_directory_path() / ("afd_bridge_msh_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "analysis.msh").string();
   write_msh(mesh, model.analysis, stages, path, one_tag);

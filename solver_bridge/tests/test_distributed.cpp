@@ -6,7 +6,7 @@
 // Its own main (MPI must be initialised before any test): every rank runs every
 // test; only rank 0 prints, every rank's result goes into the exit code.
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 #include <afd/solver_bridge/distributed.h>
 #include <afd/solver_bridge/l_shape_solution.h>
 
@@ -36,10 +36,19 @@ namespace
 
   const std::set<dealii::types::boundary_id> all_sides = {0, 1, 2, 3, 4, 5, 6};
 
-  MPI_Comm     world() { return MPI_COMM_WORLD; }
-  unsigned     n_ranks() { return dealii::Utilities::MPI::n_mpi_processes(world()); }
+  MPI_Comm world()
+  {
+    return MPI_COMM_WORLD;
+  }
+  unsigned n_ranks()
+  {
+    return dealii::Utilities::MPI::n_mpi_processes(world());
+  }
 
-  double relative_difference(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+  double relative_difference(double a, double b)
+  {
+    return std::abs(a - b) / std::max(std::abs(b), 1e-300);
+  }
 
   TEST(Distributed, PartitionCoversTheMesh)
   {
@@ -95,7 +104,8 @@ namespace
         DistributedSolveOptions options;
         options.preconditioner = preconditioner;
         unsigned   iterations  = 0;
-        const auto u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides, options, &iterations);
+        const auto u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides, options,
+                                     &iterations);
         const auto e = compute_errors(space, u, exact);
         EXPECT_LT(e.l2, 1e-9);
         EXPECT_LT(e.h1, 1e-8);
@@ -105,14 +115,14 @@ namespace
 
   TEST(Distributed, PoissonMatchesTheSerialSolve)
   {
-    const Mesh mesh = Mesher(l_shape_domain()).generate(UniformSizeField(0.06)).mesh;
+    const Mesh           mesh = Mesher(l_shape_domain()).generate(UniformSizeField(0.06)).mesh;
     const LShapeSolution exact;
     dealii::parallel::fullydistributed::Triangulation<2> tria(world());
     to_distributed(mesh, tria);
     const DistributedNodalSpace space(tria, mesh);
-    const auto                  u = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-    const auto                  e = compute_errors(space, u, exact);
-    const auto                  nodal = space.gather_nodal(u);
+    const auto u     = solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
+    const auto e     = compute_errors(space, u, exact);
+    const auto nodal = space.gather_nodal(u);
 
     dealii::Triangulation<2> serial_tria;
     to_dealii(mesh, serial_tria);
@@ -136,9 +146,9 @@ namespace
     options.max_cycles = 8;
     options.growth     = 1.8;
     options.max_cells  = 6000;
-    const LShapeSolution                    exact;
+    const LShapeSolution                     exact;
     const dealii::Functions::ZeroFunction<2> zero;
-    PoissonProblem                          problem;
+    PoissonProblem                           problem;
     problem.rhs             = &zero;
     problem.boundary_values = &exact;
     problem.dirichlet_ids   = all_sides;
@@ -163,8 +173,9 @@ namespace
       }
     if (dealii::Utilities::MPI::this_mpi_process(world()) == 0)
       for (const PoissonCycle &c : distributed)
-        std::cout << "  cycle " << c.cycle << ": " << c.n_dofs << " dofs, H1 error " << c.errors.h1 << " (serial "
-                  << serial[c.cycle].errors.h1 << "), " << c.cg_iterations << " CG iterations\n";
+        std::cout << "  cycle " << c.cycle << ": " << c.n_dofs << " dofs, H1 error " << c.errors.h1
+                  << " (serial " << serial[c.cycle].errors.h1 << "), " << c.cg_iterations
+                  << " CG iterations\n";
     // Adaptivity pays: the error falls at about the optimal rate n_dofs^{-1/2}.
     const double slope = std::log(serial.back().errors.h1 / serial[1].errors.h1) /
                          std::log(double(serial.back().n_dofs) / double(serial[1].n_dofs));
@@ -178,7 +189,7 @@ int main(int argc, char **argv)
   ::testing::InitGoogleTest(&argc, argv);
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
     delete ::testing::UnitTest::GetInstance()->listeners().Release(
-      ::testing::UnitTest::GetInstance()->listeners().default_result_printer());
+        ::testing::UnitTest::GetInstance()->listeners().default_result_printer());
   const int local  = RUN_ALL_TESTS();
   const int global = int(dealii::Utilities::MPI::max(unsigned(local), MPI_COMM_WORLD));
   return global;

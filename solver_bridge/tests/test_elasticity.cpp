@@ -3,9 +3,9 @@
 // with quadratic elements, the analysis model's nodal fixities and consistent forces on
 // 6-node triangles, initial stress relaxed on free sides, reactions balancing the
 // applied loads, and typed errors for bad input.
-#include <afd/errors.h>
-#include <afd/io.h>
-#include <afd/mesh_check.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/elasticity.h>
@@ -75,7 +75,14 @@ TEST(Elasticity, UniformTensionIsExactForBothDegrees)
     {
       const ElasticitySolver solver(tria, degree, &mesh);
       const ElasticSolution  s = solver.solve(uniaxial(S, m));
-      EXPECT_LT(max_stress_deviation(s, [&](Point) { return Stress{{S, 0, 0}}; }, solver), 1e-10 * S) << degree;
+      EXPECT_LT(max_stress_deviation(
+                    s,
+                    [&](Point) {
+                      return Stress{{S, 0, 0}};
+                    },
+                    solver),
+                1e-10 * S)
+          << degree;
       // Plane strain: ε_xx = (1 − ν²) S / E.
       const auto   u     = solver.vertex_displacements(s.displacement);
       const double exx   = (1 - 0.09) * S / 200.0;
@@ -133,7 +140,13 @@ TEST(Elasticity, PureBendingIsExactWithQuadraticElements)
   p.tractions.push_back({2, [k](Point x, Point) { return Point{k * x.y, 0}; }});
   const ElasticitySolver solver(tria, 2, &mesh);
   const ElasticSolution  s = solver.solve(p);
-  EXPECT_LT(max_stress_deviation(s, [k](Point x) { return Stress{{k * x.y, 0, 0}}; }, solver), 1e-9 * k);
+  EXPECT_LT(max_stress_deviation(
+                s,
+                [k](Point x) {
+                  return Stress{{k * x.y, 0, 0}};
+                },
+                solver),
+            1e-9 * k);
   // A pure moment: no net force anywhere.
   EXPECT_NEAR(s.applied_total.x, 0.0, 1e-12);
   EXPECT_NEAR(s.reaction_total.x, 0.0, 1e-10);
@@ -141,25 +154,31 @@ TEST(Elasticity, PureBendingIsExactWithQuadraticElements)
   // Linear elements cannot represent it: their stress is visibly off.
   const ElasticitySolver linear(tria, 1, &mesh);
   const ElasticSolution  s1 = linear.solve(p);
-  EXPECT_GT(max_stress_deviation(s1, [k](Point x) { return Stress{{k * x.y, 0, 0}}; }, linear), 1e-3 * k);
+  EXPECT_GT(max_stress_deviation(
+                s1,
+                [k](Point x) {
+                  return Stress{{k * x.y, 0, 0}};
+                },
+                linear),
+            1e-3 * k);
 }
 
 TEST(Elasticity, AnalysisModelOnSixNodeTriangles)
 {
   // The analysis input of the JSON format: rollers by marker, a distributed load, the
   // material's E and nu; 6-node triangles around an exact circular hole.
-  const InputModel in = read_json_string(R"({
+  const InputModel in   = read_json_string(R"({
     "format": "afdmesh", "version": 1,
     "loops": [ { "region": 1, "points": [[0, 0], [4, 0], [4, 2], [0, 2]], "markers": [1, 2, 3, 4] },
                { "kind": "hole", "circle": { "centre": [2, 1], "radius": 0.4 }, "markers": 5 } ],
     "materials": [ { "region": 1, "name": "steel", "order": 2, "properties": { "E": 210, "nu": 0.3 } } ],
     "boundary_conditions": [ { "marker": 4, "fix": "x" }, { "point": [0, 0], "fix": "xy" } ],
     "loads": [ { "marker": 2, "traction": [2, 0], "traction_end": [4, 0] } ] })");
-  Mesh mesh = Mesher(in.domain).generate(UniformSizeField(0.25)).mesh;
+  Mesh             mesh = Mesher(in.domain).generate(UniformSizeField(0.25)).mesh;
   for (const std::string &problem : check_mesh(mesh, in.domain))
     ADD_FAILURE() << problem;
   make_higher_order(mesh, in.domain, in.analysis);
-  const AnalysisModel model = interpolate_analysis(mesh, in.domain, in.analysis);
+  const AnalysisModel      model = interpolate_analysis(mesh, in.domain, in.analysis);
   dealii::Triangulation<2> tria;
   to_dealii(mesh, tria);
   const ElasticitySolver  solver(tria, 2, &mesh);
@@ -189,8 +208,8 @@ TEST(Elasticity, AnalysisModelOnSixNodeTriangles)
     moved = solver.node_displacement(s.displacement, mesh.triangle_midside[3 * t]).x != 0.0;
   EXPECT_TRUE(moved);
   // The plate is stretched: the right edge moves right.
-  double right = 0;
-  const auto u = solver.vertex_displacements(s.displacement);
+  double     right = 0;
+  const auto u     = solver.vertex_displacements(s.displacement);
   for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
     if (mesh.points[v].x == 4.0)
       right = std::max(right, u[2 * v]);
@@ -214,7 +233,13 @@ TEST(Elasticity, InitialStressRelaxesOnFreeSides)
       const ElasticitySolver solver(tria, degree, &mesh);
       p.initial_stress        = initial_stress_from(solver, [pr](Point) { return Stress{{-pr, -pr, 0}}; });
       const ElasticSolution s = solver.solve(p);
-      EXPECT_LT(max_stress_deviation(s, [](Point) { return Stress{{0, 0, 0}}; }, solver), 1e-10 * pr);
+      EXPECT_LT(max_stress_deviation(
+                    s,
+                    [](Point) {
+                      return Stress{{0, 0, 0}};
+                    },
+                    solver),
+                1e-10 * pr);
       const auto   u   = solver.vertex_displacements(s.displacement);
       const double exx = (1 + nu) * (1 - 2 * nu) * pr / E;
       for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
@@ -258,15 +283,20 @@ TEST(Elasticity, ExcavationUnderHydrostaticStressMatchesTheClosedForm)
   // stiffen it by ~(a/L)²).
   DomainBuilder builder("tunnel");
   const double  a = 1, L = 12;
-  builder.add_curved_loop({{{a, 0}, {}, 1}, {{L, 0}, {}, 2}, {{L, L}, {}, 3}, {{0, L}, {}, 4},
+  builder.add_curved_loop({{{a, 0}, {}, 1},
+                           {{L, 0}, {}, 2},
+                           {{L, L}, {}, 3},
+                           {{0, L}, {}, 4},
                            {{0, a}, {Curve::arc({0, a}, {a, 0}, {0, 0}, false)}, 5}},
                           LoopKind::region, 1);
-  builder.add_curved_loop({{{0, 0}, {}, 1}, {{a, 0}, {Curve::arc({a, 0}, {0, a}, {0, 0}, true)}, 5}, {{0, a}, {}, 4}},
-                          LoopKind::region, 2);
-  const Domain domain = builder.build();
-  std::vector<DensityPoint> density = {{{0, 0}, 0.1, 0}, {{a, 0}, 0.1, 0}, {{0, a}, 0.1, 0}, {{0.7, 0.7}, 0.1, 0},
-                                       {{L, 0}, 2, 0},   {{0, L}, 2, 0},   {{L, L}, 2, 0},   {{4, 4}, 1.2, 0}};
-  DensityFieldOptions options;
+  builder.add_curved_loop(
+      {{{0, 0}, {}, 1}, {{a, 0}, {Curve::arc({a, 0}, {0, a}, {0, 0}, true)}, 5}, {{0, a}, {}, 4}},
+      LoopKind::region, 2);
+  const Domain              domain  = builder.build();
+  std::vector<DensityPoint> density = {{{0, 0}, 0.1, 0},     {{a, 0}, 0.1, 0}, {{0, a}, 0.1, 0},
+                                       {{0.7, 0.7}, 0.1, 0}, {{L, 0}, 2, 0},   {{0, L}, 2, 0},
+                                       {{L, L}, 2, 0},       {{4, 4}, 1.2, 0}};
+  DensityFieldOptions       options;
   options.gradation = 0.3;
   options.bounds    = domain.bounding_box();
   const Mesh full   = Mesher(domain).generate(DensitySizeField(density, options)).mesh;
@@ -283,10 +313,10 @@ TEST(Elasticity, ExcavationUnderHydrostaticStressMatchesTheClosedForm)
   tria.set_manifold(1, dealii::SphericalManifold<2>(dealii::Point<2>(0, 0)));
   const double      p0 = 100, E = 1000, nu = 0.25, G = E / (2 * (1 + nu));
   ElasticityProblem p;
-  p.materials[1]        = {E, nu};
-  p.boundary_fixities   = {{1, fix_y, {}}, {4, fix_x, {}}, {2, fix_x | fix_y, {}}, {3, fix_x | fix_y, {}}};
+  p.materials[1]      = {E, nu};
+  p.boundary_fixities = {{1, fix_y, {}}, {4, fix_x, {}}, {2, fix_x | fix_y, {}}, {3, fix_x | fix_y, {}}};
   const ElasticitySolver solver(tria, 2, &sub.mesh);
-  p.initial_stress      = initial_stress_from(solver, [p0](Point) { return Stress{{-p0, -p0, 0}}; });
+  p.initial_stress = initial_stress_from(solver, [p0](Point) { return Stress{{-p0, -p0, 0}}; });
   EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-3); // the wall is unloaded
   const ElasticSolution s = solver.solve(p);
   EXPECT_LT(s.relative_residual, 1e-10);
@@ -301,7 +331,7 @@ TEST(Elasticity, ExcavationUnderHydrostaticStressMatchesTheClosedForm)
       }
   ASSERT_GT(n, 10);
   const double exact = p0 * a / (2 * G), u_wall = sum / n;
-  EXPECT_LT(u_wall, exact);               // the fixed far edges make it stiffer...
-  EXPECT_GT(u_wall, 0.97 * exact);        // ...by little
+  EXPECT_LT(u_wall, exact);        // the fixed far edges make it stiffer...
+  EXPECT_GT(u_wall, 0.97 * exact); // ...by little
   EXPECT_NEAR(s.reaction_total.x, 0.0, 1e-9 * p0 * L);
 }

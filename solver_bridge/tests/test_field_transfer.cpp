@@ -1,7 +1,7 @@
 // Field transfer between unrelated meshes, and the all-quad split it is tested on.
-#include <afd/errors.h>
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
 #include <afd/mesher.h>
-#include <afd/predicates.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/field_transfer.h>
 #include <afd/solver_bridge/l_shape_domain.h>
@@ -20,8 +20,7 @@ namespace
     return Mesher(domain).generate(UniformSizeField(h)).mesh;
   }
 
-  template <typename F>
-  std::vector<double> sample(const Mesh &mesh, F f)
+  template <typename F> std::vector<double> sample(const Mesh &mesh, F f)
   {
     std::vector<double> u(mesh.n_vertices());
     for (std::size_t v = 0; v < u.size(); ++v)
@@ -29,8 +28,14 @@ namespace
     return u;
   }
 
-  double linear_field(Point p) { return 1.0 + 2.0 * p.x - 3.0 * p.y; }
-  double smooth_field(Point p) { return std::sin(2.0 * p.x) * std::cos(3.0 * p.y); }
+  double linear_field(Point p)
+  {
+    return 1.0 + 2.0 * p.x - 3.0 * p.y;
+  }
+  double smooth_field(Point p)
+  {
+    return std::sin(2.0 * p.x) * std::cos(3.0 * p.y);
+  }
 
   /// Random points inside the L-shape.
   std::vector<Point> random_points(std::size_t n, unsigned seed)
@@ -50,7 +55,7 @@ namespace
 
 TEST(FieldTransfer, ReproducesALinearFieldExactlyOnTriangles)
 {
-  const Domain domain = l_shape_domain();
+  const Domain domain   = l_shape_domain();
   const Mesh   old_mesh = mesh_of(domain, 0.1), new_mesh = mesh_of(domain, 0.067);
   const auto   moved = transfer_nodal_field(old_mesh, sample(old_mesh, linear_field), new_mesh);
   ASSERT_EQ(moved.size(), new_mesh.n_vertices());
@@ -97,10 +102,10 @@ TEST(FieldTransfer, VectorFieldsKeepTheirComponentsApart)
 // divide the largest value error by about 4 and the gradient error by about 2.
 TEST(FieldTransfer, SmoothFieldsConvergeAtTheExpectedOrder)
 {
-  const Domain domain = l_shape_domain();
-  const auto   points = random_points(4000, 11);
+  const Domain domain         = l_shape_domain();
+  const auto   points         = random_points(4000, 11);
   double       value_error[2] = {0, 0}, gradient_error[2] = {0, 0};
-  const double h[2]           = {0.1, 0.05};
+  const double h[2] = {0.1, 0.05};
   for (int level = 0; level < 2; ++level)
     {
       for (const bool quads : {false, true})
@@ -114,11 +119,11 @@ TEST(FieldTransfer, SmoothFieldsConvergeAtTheExpectedOrder)
           double ve = 0, ge = 0;
           for (std::size_t i = 0; i < points.size(); ++i)
             {
-              const Point p = points[i];
-              ve            = std::max(ve, std::abs(values[i] - smooth_field(p)));
+              const Point p   = points[i];
+              ve              = std::max(ve, std::abs(values[i] - smooth_field(p)));
               const double gx = 2.0 * std::cos(2.0 * p.x) * std::cos(3.0 * p.y);
               const double gy = -3.0 * std::sin(2.0 * p.x) * std::sin(3.0 * p.y);
-              ge = std::max(ge, std::hypot(gradients[2 * i] - gx, gradients[2 * i + 1] - gy));
+              ge              = std::max(ge, std::hypot(gradients[2 * i] - gx, gradients[2 * i + 1] - gy));
             }
           if (!quads)
             {
@@ -181,9 +186,9 @@ TEST(SplitIntoQuads, KeepsAreaRegionsAndBoundaryWithConvexCounterClockwiseQuads)
 TEST(MixedCellMesh, NumbersTrianglesThenQuads)
 {
   Mesh mesh;
-  mesh.points    = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {2, 0}};
-  mesh.triangles = {1, 4, 2};
-  mesh.quads     = {0, 1, 2, 3};
+  mesh.points       = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {2, 0}};
+  mesh.triangles    = {1, 4, 2};
+  mesh.quads        = {0, 1, 2, 3};
   const CellMesh cm = make_mixed_cell_mesh(mesh);
   ASSERT_EQ(cm.n_cells(), 2u);
   EXPECT_EQ(cm.n_cell_vertices(0), 3u);

@@ -8,9 +8,9 @@
 /// a remesh leaves a state in equilibrium on which the next stage's set is exact; and
 /// the two library pieces staging adds: in_model_after and the region-wise transfer.
 
-#include <afd/analysis.h>
-#include <afd/errors.h>
-#include <afd/io.h>
+#include <afd/analysis/analysis.h>
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/elasticity.h>
@@ -57,7 +57,8 @@ namespace
     "materials": [ { "region": 1, "order": 2, "properties": { "E": 1000, "nu": 0.3 } } ],
     "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" } ],
     "loads": [ { "marker": 5, "traction": [0, -5] } ],
-    )" + extra + R"(
+    )" + extra +
+           R"(
     "stages": [ { "name": "upper", "points": [[4, 4], [6, 4], [6, 5], [4, 5]] },
                 { "name": "lower", "points": [[4, 3], [6, 3], [6, 4], [4, 4]] } ] })";
   }
@@ -82,7 +83,8 @@ namespace
 
   /// The elements in the model after n_done stages; `region_of_stage` gives the
   /// material of what a construct stage adds (by stage index).
-  MeshSubset model_after(const Generation &g, std::size_t n_done, const std::map<std::size_t, int> &region_of_stage = {})
+  MeshSubset model_after(const Generation &g, std::size_t n_done,
+                         const std::map<std::size_t, int> &region_of_stage = {})
   {
     const std::vector<bool> in = in_model_after(g.model.stages, g.mesh.n_triangles(), n_done);
     std::vector<bool>       drop(in.size());
@@ -97,7 +99,8 @@ namespace
   }
 
   /// Fixities and loads of the generation renumbered to a subset, gravity as body force.
-  ElasticityProblem subset_problem(const Generation &g, const MeshSubset &sub, const std::map<int, double> &gamma)
+  ElasticityProblem subset_problem(const Generation &g, const MeshSubset &sub,
+                                   const std::map<int, double> &gamma)
   {
     ElasticityProblem p;
     p.materials = g.problem.materials;
@@ -115,10 +118,11 @@ namespace
 
   /// The stress of the cells of `from` that `to` keeps (same generation, matched
   /// point by point), zero in the cells it adds; `added` flags those cells.
-  std::vector<std::vector<Stress>> carry_stress(const MeshSubset &from, const std::vector<std::vector<Stress>> &stress,
-                                                const std::vector<std::vector<Point>> &points, const MeshSubset &to,
-                                                const ElasticitySolver &solver, std::size_t n_full,
-                                                std::vector<bool> &added)
+  std::vector<std::vector<Stress>> carry_stress(const MeshSubset                       &from,
+                                                const std::vector<std::vector<Stress>> &stress,
+                                                const std::vector<std::vector<Point>>  &points,
+                                                const MeshSubset &to, const ElasticitySolver &solver,
+                                                std::size_t n_full, std::vector<bool> &added)
   {
     std::vector<Index> old_cell(n_full, invalid_index);
     for (std::size_t c = 0; c < from.triangle_origin.size(); ++c)
@@ -148,7 +152,8 @@ namespace
   }
 
   /// A CellPointField of stresses at quadrature points.
-  CellPointField stress_field(const std::vector<std::vector<Point>> &points, const std::vector<std::vector<Stress>> &stress)
+  CellPointField stress_field(const std::vector<std::vector<Point>>  &points,
+                              const std::vector<std::vector<Stress>> &stress)
   {
     CellPointField f;
     f.n_components = 3;
@@ -168,18 +173,18 @@ TEST(Staging, StageSetsRemovedAsDeclaredAndReactionsBalance)
   // A block under hydrostatic in-situ stress and a load on part of its top; two
   // rectangular stages one above the other (straight outlines: areas are exact).
   const InputModel in = read_json_string(block_input());
-  const Mesher mesher(in.domain);
-  Mesh         mesh = mesher.generate(UniformSizeField(0.4)).mesh;
+  const Mesher     mesher(in.domain);
+  Mesh             mesh = mesher.generate(UniformSizeField(0.4)).mesh;
   make_higher_order(mesh, mesher.domain(), in.analysis);
   const AnalysisModel     model = interpolate_analysis(mesh, mesher.domain(), in.analysis);
   const ElasticityProblem full  = problem_from_analysis(in.analysis, model);
   ASSERT_EQ(model.stages.size(), 2u);
 
   // Current mesh, its triangles' and vertices' numbers in the first mesh, stresses.
-  std::vector<TriangleId>               origin(mesh.n_triangles());
-  std::vector<VertexId>                 vertex_origin(mesh.n_vertices());
-  std::vector<std::vector<Stress>>      stress;
-  std::vector<std::vector<Point>>       points;
+  std::vector<TriangleId>          origin(mesh.n_triangles());
+  std::vector<VertexId>            vertex_origin(mesh.n_vertices());
+  std::vector<std::vector<Stress>> stress;
+  std::vector<std::vector<Point>>  points;
   for (std::size_t t = 0; t < origin.size(); ++t)
     origin[t] = TriangleId(t);
   for (std::size_t v = 0; v < vertex_origin.size(); ++v)
@@ -192,7 +197,7 @@ TEST(Staging, StageSetsRemovedAsDeclaredAndReactionsBalance)
       std::vector<std::vector<Stress>> carried;
       if (stage > 0)
         {
-          const StageSet   &set = model.stages[stage - 1];
+          const StageSet &set = model.stages[stage - 1];
           EXPECT_GT(set.elements.size(), 4u) << set.name;
           std::vector<bool> remove(mesh.n_triangles(), false);
           for (std::size_t t = 0; t < remove.size(); ++t)
@@ -309,7 +314,7 @@ TEST(Staging, ConstructStagesAddExactlyTheirSetsStressFree)
   const Generation g = make_generation(mesher, in, 0.4);
   ASSERT_EQ(g.model.stages.size(), 3u);
   const std::map<std::size_t, int> backfill_material{{1, 3}};
-  const std::size_t                n_full = g.mesh.n_triangles();
+  const std::size_t                n_full     = g.mesh.n_triangles();
   const double                     set_area[] = {2.0, 1.0, 2.0};
   for (std::size_t k = 0; k < 3; ++k)
     EXPECT_NEAR(area(g.mesh, g.model.stages[k].elements), set_area[k], 1e-9) << g.model.stages[k].name;
@@ -330,33 +335,35 @@ TEST(Staging, ConstructStagesAddExactlyTheirSetsStressFree)
       const ElasticitySolver solver(tria, 2, &current.mesh);
       ElasticityProblem      p = subset_problem(g, current, block_gamma);
       if (stage == 0)
-        p.initial_stress = initial_stress_from(solver, [&](Point x) { return Stress(in.analysis.initial_stress.at(x)); });
+        p.initial_stress =
+            initial_stress_from(solver, [&](Point x) { return Stress(in.analysis.initial_stress.at(x)); });
       else
         {
           const StageSet   &set       = g.model.stages[stage - 1];
           const bool        construct = set.action == StageSpec::Action::construct;
           std::vector<bool> added;
-          p.initial_stress = carry_stress(previous, stress, points, current, solver, n_full, added);
+          p.initial_stress          = carry_stress(previous, stress, points, current, solver, n_full, added);
           const std::size_t n_added = std::size_t(std::count(added.begin(), added.end(), true));
           // Exactly the set comes or goes: the count, and the area by the set's.
           EXPECT_EQ(n_added, construct ? set.elements.size() : 0u) << set.name;
           EXPECT_EQ(current.mesh.n_triangles() + (construct ? 0 : set.elements.size()),
                     previous.mesh.n_triangles() + (construct ? set.elements.size() : 0))
-            << set.name;
-          EXPECT_NEAR(area(current.mesh) - area(previous.mesh), (construct ? 1 : -1) * set_area[stage - 1], 1e-9)
-            << set.name;
+              << set.name;
+          EXPECT_NEAR(area(current.mesh) - area(previous.mesh), (construct ? 1 : -1) * set_area[stage - 1],
+                      1e-9)
+              << set.name;
           if (construct)
             {
               // Every added cell is of the stage's material, and it comes in stress-free:
               // without its gravity, the carried stresses balance what is there to
               // round-off; with it they do not.
-              const auto first  = std::size_t(std::find(added.begin(), added.end(), true) - added.begin());
+              const auto first = std::size_t(std::find(added.begin(), added.end(), true) - added.begin());
               ASSERT_LT(first, added.size()) << set.name;
               const int region = current.mesh.triangle_region[first];
               for (std::size_t c = 0; c < added.size(); ++c)
                 EXPECT_TRUE(!added[c] || current.mesh.triangle_region[c] == region) << "cell " << c;
               EXPECT_EQ(region, stage == 2 ? 3 : 2);
-              ElasticityProblem without = p;
+              ElasticityProblem without   = p;
               without.body_forces[region] = Point{0, 0};
               EXPECT_LT(solver.equilibrium(without, p.initial_stress).relative_residual, 1e-12) << set.name;
               EXPECT_GT(solver.equilibrium(p, p.initial_stress).relative_residual, 1e-4) << set.name;
@@ -407,8 +414,9 @@ TEST(Staging, AllQuadStagesRemoveTheirQuads)
       std::vector<bool>       drop(in_q.size());
       for (std::size_t q = 0; q < drop.size(); ++q)
         drop[q] = !in_q[q];
-      EXPECT_EQ(std::size_t(std::count(drop.begin(), drop.end(), true)),
-                n_done == 0 ? 0 : model.stages[0].quads.size() + (n_done == 2 ? model.stages[1].quads.size() : 0));
+      EXPECT_EQ(
+          std::size_t(std::count(drop.begin(), drop.end(), true)),
+          n_done == 0 ? 0 : model.stages[0].quads.size() + (n_done == 2 ? model.stages[1].quads.size() : 0));
       const MeshSubset sub = remove_cells(mesh, std::vector<bool>(mesh.n_triangles(), false), drop);
       EXPECT_NEAR(quad_area(sub.mesh), 80.0 - 2.0 * double(n_done), 1e-9) << "after " << n_done << " stages";
       if (n_done < 2)
@@ -432,8 +440,8 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
 {
   // The block of the first test with gravity and its geostatic stress: stage 0, the
   // upper stage on the first mesh, then a new mesh before the lower stage.
-  const InputModel in = read_json_string(block_input(
-    R"("initial_stress": { "geostatic": { "surface": 8, "layers": [ { "top": 8, "gamma": 20, "K0": 0.5 } ] } },)"));
+  const InputModel            in = read_json_string(block_input(
+                 R"("initial_stress": { "geostatic": { "surface": 8, "layers": [ { "top": 8, "gamma": 20, "K0": 0.5 } ] } },)"));
   const std::map<int, double> gamma{{1, 20.0}};
   const Mesher                mesher(in.domain);
   const Generation            g0 = make_generation(mesher, in, 0.4);
@@ -452,8 +460,9 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
       ElasticityProblem      p = subset_problem(g0, current, gamma);
       std::vector<bool>      added;
       p.initial_stress =
-        stage == 0 ? initial_stress_from(solver, [&](Point x) { return Stress(in.analysis.initial_stress.at(x)); })
-                   : carry_stress(previous, stress, points, current, solver, g0.mesh.n_triangles(), added);
+          stage == 0
+              ? initial_stress_from(solver, [&](Point x) { return Stress(in.analysis.initial_stress.at(x)); })
+              : carry_stress(previous, stress, points, current, solver, g0.mesh.n_triangles(), added);
       const ElasticSolution s = solver.solve(p);
       ASSERT_LT(s.relative_residual, 1e-9);
       for (std::size_t v = 0; v < current.mesh.n_vertices() && stage == 1; ++v)
@@ -477,7 +486,7 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
     std::vector<bool> gone(g0.mesh.n_triangles(), false);
     for (const TriangleId t : g0.model.stages[0].elements)
       gone[t] = true;
-    Domain holed = mesher.domain();
+    Domain holed     = mesher.domain();
     holed.hole_seeds = points_inside_parts(g0.mesh, gone);
     ASSERT_EQ(holed.hole_seeds.size(), 1u);
     const Mesher     holed_mesher(holed);
@@ -502,8 +511,8 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
   std::vector<std::vector<Stress>> uniform(points.size());
   for (std::size_t c = 0; c < points.size(); ++c)
     uniform[c].assign(points[c].size(), constant);
-  const std::vector<double> moved =
-    transfer_point_field_by_region(previous.mesh, stress_field(points, uniform), new_points, new_regions, {2});
+  const std::vector<double> moved = transfer_point_field_by_region(
+      previous.mesh, stress_field(points, uniform), new_points, new_regions, {2});
   for (std::size_t i = 0; i < new_points.size(); ++i)
     for (int k = 0; k < 3; ++k)
       ASSERT_NEAR(moved[3 * i + k], constant[k], 1e-12) << "point " << i;
@@ -511,8 +520,8 @@ TEST(Staging, RemeshBetweenStagesReequilibratesAndKeepsTheNextStageExact)
   // The state: transferred, out of balance by the transfer error, re-equilibrated
   // with the same fixities to round-off, at a displacement much smaller than the
   // stage's own.
-  const std::vector<double> sigma =
-    transfer_point_field_by_region(previous.mesh, stress_field(points, stress), new_points, new_regions, {2});
+  const std::vector<double> sigma = transfer_point_field_by_region(
+      previous.mesh, stress_field(points, stress), new_points, new_regions, {2});
   ElasticityProblem p = subset_problem(g1, current, gamma);
   std::size_t       i = 0;
   for (const std::vector<Point> &cell : solver.quadrature_points())
@@ -557,10 +566,10 @@ TEST(Staging, InModelAfterFollowsTheStagesInOrder)
 {
   // Triangle 0: ground; 1: excavated by stage 0; 2: excavated by 0, lined by 2
   // (a lining where ground was); 3: a fill, void until stage 1 builds it.
-  using Action = StageSpec::Action;
-  const std::vector<StageSet> stages = {{"dig", Action::excavate, {1, 2}, {}, {}, {}},
-                                        {"fill", Action::construct, {3}, {}, {}, {}},
-                                        {"line", Action::construct, {2}, {}, {}, {}}};
+  using Action                                  = StageSpec::Action;
+  const std::vector<StageSet>          stages   = {{"dig", Action::excavate, {1, 2}, {}, {}, {}},
+                                                   {"fill", Action::construct, {3}, {}, {}, {}},
+                                                   {"line", Action::construct, {2}, {}, {}, {}}};
   const std::vector<std::vector<bool>> expected = {{true, true, true, false},
                                                    {true, false, false, false},
                                                    {true, false, false, true},
@@ -575,13 +584,13 @@ TEST(Staging, RegionWiseTransferKeepsAJumpAtAnInterface)
   // Two layers meeting at y = 4, a field linear in each with a jump at the interface
   // (as K0 makes σ_xx jump): region by region the transfer is exact, across the
   // interface the patches smear the jump.
-  const InputModel in   = read_json_string(R"({
+  const InputModel in = read_json_string(R"({
     "format": "afdmesh", "version": 1,
     "loops": [ { "region": 1, "points": [[0, 0], [10, 0], [10, 4], [0, 4]] },
                { "region": 2, "points": [[0, 4], [10, 4], [10, 8], [0, 8]] } ] })");
   const Mesher     mesher(in.domain);
-  const Mesh       from = mesher.generate(UniformSizeField(0.5)).mesh;
-  const Mesh       to   = mesher.generate(UniformSizeField(0.35)).mesh;
+  const Mesh       from  = mesher.generate(UniformSizeField(0.5)).mesh;
+  const Mesh       to    = mesher.generate(UniformSizeField(0.35)).mesh;
   auto             field = [](Point x, int region) {
     return region == 1 ? 2.0 + 0.5 * x.x - 1.5 * x.y : -7.0 + 0.25 * x.x + 3.0 * x.y;
   };
@@ -589,7 +598,8 @@ TEST(Staging, RegionWiseTransferKeepsAJumpAtAnInterface)
     std::vector<Point> p;
     for (int k = 0; k < 3; ++k) // the 3-point rule's points: 2/3 towards each corner
       p.push_back((2.0 / 3.0) * m.vertex(TriangleId(t), k) +
-                  (1.0 / 6.0) * (m.vertex(TriangleId(t), (k + 1) % 3) + m.vertex(TriangleId(t), (k + 2) % 3)));
+                  (1.0 / 6.0) *
+                      (m.vertex(TriangleId(t), (k + 1) % 3) + m.vertex(TriangleId(t), (k + 2) % 3)));
     return p;
   };
   CellPointField old;
@@ -606,9 +616,9 @@ TEST(Staging, RegionWiseTransferKeepsAJumpAtAnInterface)
   for (std::size_t t = 0; t < to.n_triangles(); ++t)
     for (const Point &x : inner_points(to, t))
       points.push_back(x), regions.push_back(to.triangle_region[t]);
-  const std::vector<double> by_region = transfer_point_field_by_region(from, old, points, regions, {1});
-  const std::vector<double> across    = transfer_point_field(from, old, points, {1});
-  double worst_by_region = 0, worst_across = 0;
+  const std::vector<double> by_region       = transfer_point_field_by_region(from, old, points, regions, {1});
+  const std::vector<double> across          = transfer_point_field(from, old, points, {1});
+  double                    worst_by_region = 0, worst_across = 0;
   for (std::size_t i = 0; i < points.size(); ++i)
     {
       worst_by_region = std::max(worst_by_region, std::abs(by_region[i] - field(points[i], regions[i])));
@@ -616,5 +626,6 @@ TEST(Staging, RegionWiseTransferKeepsAJumpAtAnInterface)
     }
   EXPECT_LT(worst_by_region, 1e-10);
   EXPECT_GT(worst_across, 0.1); // the jump is 9 − 0.25 x + 4.5 ≥ 11 at y = 4
-  EXPECT_THROW(transfer_point_field_by_region(from, old, points, std::vector<int>(points.size(), 3), {1}), InputError);
+  EXPECT_THROW(transfer_point_field_by_region(from, old, points, std::vector<int>(points.size(), 3), {1}),
+               InputError);
 }

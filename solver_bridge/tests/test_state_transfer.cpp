@@ -2,8 +2,8 @@
 // with quadratic fits, quadratic) fields exactly on triangles and quads; a smooth field
 // to the fit's order; a real stress field of a solve carried to a new mesh and found in
 // equilibrium there, its reactions balancing the applied loads; removal of cells.
-#include <afd/errors.h>
-#include <afd/mesh_check.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
@@ -88,9 +88,11 @@ TEST(StateTransfer, ConstantAndLinearFieldsAreTransferredExactly)
 {
   const Domain domain = rectangle(3, 2);
   const Mesh   coarse = checked_mesh(domain, 0.3), fine = checked_mesh(domain, 0.17);
-  const Mesh   quads  = checked_mesh(domain, 0.25, true);
+  const Mesh   quads    = checked_mesh(domain, 0.25, true);
   const Field  constant = [](Point) { return std::array<double, 2>{{-4.5, 1.25}}; };
-  const Field  linear   = [](Point p) { return std::array<double, 2>{{3 * p.x - 2 * p.y + 1, -p.x + 0.5 * p.y}}; };
+  const Field  linear   = [](Point p) {
+    return std::array<double, 2>{{3 * p.x - 2 * p.y + 1, -p.x + 0.5 * p.y}};
+  };
   for (unsigned degree : {1u, 2u})
     {
       EXPECT_LT(max_transfer_error(coarse, fine, constant, degree), 1e-12) << degree;
@@ -111,8 +113,10 @@ TEST(StateTransfer, QuadraticFitsTransferQuadraticsAndConvergeOnSmoothFields)
   // Linear fits cannot: a visible error that halves (at least) with h.
   const double e1 = max_transfer_error(a, b, quadratic, 1);
   EXPECT_GT(e1, 1e-3);
-  const Field smooth = [](Point p) { return std::array<double, 2>{{std::sin(2 * p.x) * std::cos(3 * p.y), p.x * p.y}}; };
-  const Mesh  a2 = checked_mesh(domain, 0.1);
+  const Field smooth = [](Point p) {
+    return std::array<double, 2>{{std::sin(2 * p.x) * std::cos(3 * p.y), p.x * p.y}};
+  };
+  const Mesh   a2     = checked_mesh(domain, 0.1);
   const double coarse = max_transfer_error(a, b, smooth, 2), finer = max_transfer_error(a2, b, smooth, 2);
   EXPECT_LT(finer, coarse / 3.0) << coarse << " " << finer;
 }
@@ -124,8 +128,8 @@ TEST(StateTransfer, TransferredStressIsInEquilibriumOnTheNewMesh)
   // equilibrium with the same loads, the reactions balancing them.
   DomainBuilder builder("beam");
   builder.add_loop({{0, -0.5}, {4, -0.5}, {4, 0.5}, {0, 0.5}, {0, 0}}, LoopKind::region, 1, {1, 2, 3, 4, 4});
-  const Domain domain = builder.build();
-  const double k      = 5.0;
+  const Domain domain     = builder.build();
+  const double k          = 5.0;
   auto         problem_on = [&](const Mesh &mesh) {
     ElasticityProblem p;
     p.materials[1] = {1000.0, 0.25};
@@ -153,15 +157,16 @@ TEST(StateTransfer, TransferredStressIsInEquilibriumOnTheNewMesh)
   std::vector<Point> new_points;
   for (const auto &cell : new_solver.quadrature_points())
     new_points.insert(new_points.end(), cell.begin(), cell.end());
-  const auto moved = transfer_point_field(old_mesh, field, new_points, {1});
+  const auto                       moved = transfer_point_field(old_mesh, field, new_points, {1});
   std::vector<std::vector<Stress>> stress(new_solver.quadrature_points().size());
-  std::size_t                      i = 0;
+  std::size_t                      i     = 0;
   double                           worst = 0;
   for (std::size_t c = 0; c < stress.size(); ++c)
     for (const Point &x : new_solver.quadrature_points()[c])
       {
         stress[c].push_back({{moved[3 * i], moved[3 * i + 1], moved[3 * i + 2]}});
-        worst = std::max({worst, std::abs(moved[3 * i] - k * x.y), std::abs(moved[3 * i + 1]), std::abs(moved[3 * i + 2])});
+        worst = std::max({worst, std::abs(moved[3 * i] - k * x.y), std::abs(moved[3 * i + 1]),
+                          std::abs(moved[3 * i + 2])});
         ++i;
       }
   EXPECT_LT(worst, 1e-9 * k);

@@ -4,7 +4,7 @@
 /// crash, sanitizer report or mesh failing the invariant checker is a finding.
 #pragma once
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 
 #include <cstdint>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // libFuzzer target: the density-point reader (lines "x y h [w]").
-#include <afd/io.h>
+#include <afd/io/io.h>
 
 #include "fuzz_common.h"
 

@@ -1,6 +1,6 @@
 // libFuzzer target: the JSON input reader. Any input is either read or rejected with
 // an afd::Error.
-#include <afd/io.h>
+#include <afd/io/io.h>
 
 #include "fuzz_common.h"
 

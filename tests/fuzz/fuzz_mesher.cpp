@@ -6,7 +6,7 @@
 // about (x, y) with radius 1 + r / 4 (seeds and arcs together make parts between
 // curves that no element holds). Every input is meshed (and the mesh must pass the
 // invariant checker) or rejected with an afd::Error.
-#include <afd/mesh_check.h>
+#include <afd/check/mesh_check.h>
 #include <afd/mesher.h>
 
 #include "fuzz_common.h"
@@ -77,8 +77,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
         }
       for (const afd::Point &p : seeds)
         builder.add_hole_seed(p);
-      const afd::Mesher     mesher(builder.build(), options);
-      const afd::MeshResult r = mesher.generate(afd::UniformSizeField(h));
+      const afd::Mesher              mesher(builder.build(), options);
+      const afd::MeshResult          r        = mesher.generate(afd::UniformSizeField(h));
       const std::vector<std::string> problems = afd::check_mesh(r.mesh, mesher.domain());
       if (!problems.empty())
         afd::fuzz::fail("invalid mesh: " + problems.front());

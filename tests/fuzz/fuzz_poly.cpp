@@ -1,6 +1,6 @@
 // libFuzzer target: Triangle's .poly reader (it reads files, so the input goes through
 // a temporary file).
-#include <afd/io.h>
+#include <afd/io/io.h>
 
 #include "fuzz_common.h"
 

@@ -1,6 +1,6 @@
 #include "support/test_util.h"
 
-#include <afd/errors.h>
+#include <afd/core/errors.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -28,7 +28,8 @@ namespace afd::test
       ADD_FAILURE() << (domain.source.empty() ? std::string() : domain.source + ": ") << problem;
   }
 
-  void expect_rejected(const std::function<void()> &run, std::type_index type, const std::vector<std::string> &parts)
+  void expect_rejected(const std::function<void()> &run, std::type_index type,
+                       const std::vector<std::string> &parts)
   {
     try
       {
@@ -39,7 +40,8 @@ namespace afd::test
       {
         EXPECT_EQ(std::type_index(typeid(e)), type) << "thrown: " << typeid(e).name() << ": " << e.what();
         for (const std::string &part : parts)
-          EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message lacks '" << part << "': " << e.what();
+          EXPECT_NE(std::string(e.what()).find(part), std::string::npos)
+              << "message lacks '" << part << "': " << e.what();
       }
   }
 
@@ -60,11 +62,11 @@ namespace afd::test
 
   std::vector<std::string> corpus_files(const std::string &folder, const std::string &extension)
   {
-    std::vector<std::string> files;
-    std::error_code          error;
+    std::vector<std::string>    files;
+    std::error_code             error;
     const std::filesystem::path dir = std::filesystem::path(corpus_dir()) / folder;
-    for (auto it = std::filesystem::directory_iterator(dir, error); !error && it != std::filesystem::directory_iterator();
-         it.increment(error))
+    for (auto it = std::filesystem::directory_iterator(dir, error);
+         !error && it != std::filesystem::directory_iterator(); it.increment(error))
       {
         const std::string name = it->path().filename().string();
         if (it->is_regular_file() && name.front() != '_' && name.size() > extension.size() &&
@@ -122,7 +124,8 @@ namespace afd::test
         for (std::size_t i = 0; i < rings[r].size(); ++i)
           ring.push_back(read_point(rings[r][i], path, r, i));
         std::vector<Point> distinct = ring;
-        std::sort(distinct.begin(), distinct.end(), [](Point a, Point b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+        std::sort(distinct.begin(), distinct.end(),
+                  [](Point a, Point b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
         distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
         if (r > 0 && distinct.size() == 1)
           {
@@ -191,7 +194,8 @@ namespace afd::test
         if (!next_line(fields) || !(fields >> a >> b))
           fail("expected \"v1 v2\" of edge " + std::to_string(e));
         if (a < 0 || b < 0 || a >= n_vertices || b >= n_vertices)
-          fail("edge " + std::to_string(e) + " refers to a vertex out of range 0.." + std::to_string(n_vertices - 1));
+          fail("edge " + std::to_string(e) + " refers to a vertex out of range 0.." +
+               std::to_string(n_vertices - 1));
         builder.add_segment(ids[a], ids[b], 0, static_cast<int>(e));
       }
     builder.set_fill_rule(FillRule::even_odd);
@@ -218,7 +222,8 @@ namespace afd::test
           mesh.points.push_back({x, y});
           const bool side   = i == 0 || i == nx || j == 0 || j == ny;
           const bool corner = (i == 0 || i == nx) && (j == 0 || j == ny);
-          mesh.vertex_flags.push_back(static_cast<std::uint8_t>((side ? vertex_boundary : 0) | (corner ? vertex_input : 0)));
+          mesh.vertex_flags.push_back(
+              static_cast<std::uint8_t>((side ? vertex_boundary : 0) | (corner ? vertex_input : 0)));
         }
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
@@ -248,7 +253,7 @@ namespace afd::test
   }
 } // namespace afd::test
 
-#include <afd/predicates.h>
+#include <afd/core/predicates.h>
 
 namespace afd::test
 {

@@ -3,9 +3,9 @@
 /// external corpus and its loaders, and small hand-made meshes and domains.
 #pragma once
 
-#include <afd/geometry.h>
-#include <afd/mesh.h>
-#include <afd/mesh_check.h>
+#include <afd/check/mesh_check.h>
+#include <afd/core/mesh.h>
+#include <afd/domain/geometry.h>
 
 #include <functional>
 #include <string>
@@ -25,7 +25,8 @@ namespace afd::test
 
   /// Runs `run` and adds GoogleTest failures unless it throws an afd::Error of exactly
   /// `type` whose message contains each of `parts` (the bad-input tables' check).
-  void expect_rejected(const std::function<void()> &run, std::type_index type, const std::vector<std::string> &parts);
+  void expect_rejected(const std::function<void()> &run, std::type_index type,
+                       const std::vector<std::string> &parts);
 
   /// The external corpus (AFD_CORPUS_DIR). Tests skip with GTEST_SKIP() when
   /// corpus_available() is false.

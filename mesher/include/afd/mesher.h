@@ -5,12 +5,12 @@
 /// can generate many meshes from different size fields: the adaptive remeshing loop.
 #pragma once
 
-#include <afd/geometry.h>
-#include <afd/mesh.h>
-#include <afd/quality.h>
-#include <afd/quads.h>
-#include <afd/size_field.h>
-#include <afd/smoothing.h>
+#include <afd/core/mesh.h>
+#include <afd/domain/geometry.h>
+#include <afd/pipeline/quality.h>
+#include <afd/pipeline/smoothing.h>
+#include <afd/quads/quads.h>
+#include <afd/sizing/size_field.h>
 
 #include <cmath>
 #include <functional>
@@ -93,16 +93,16 @@ namespace afd
 
   struct MeshResult
   {
-    Mesh                mesh;
-    StageTimes          times;
-    QualityReport       quality;
-    SizeConformity      conformity;
-    SmoothingReport     smoothing;
-    QuadReport          quads; ///< the conversion to quadrilaterals (empty for triangles)
-    std::size_t         n_boundary_nodes = 0;
-    std::size_t         n_interior_nodes = 0;
+    Mesh            mesh;
+    StageTimes      times;
+    QualityReport   quality;
+    SizeConformity  conformity;
+    SmoothingReport smoothing;
+    QuadReport      quads; ///< the conversion to quadrilaterals (empty for triangles)
+    std::size_t     n_boundary_nodes = 0;
+    std::size_t     n_interior_nodes = 0;
     /// Free nodes merged or removed by the quality improvement.
-    std::size_t         n_improved_nodes = 0;
+    std::size_t n_improved_nodes = 0;
     /// Area of the meshed domain from the boundary triangulation (the mesh's total
     /// area must equal it).
     double              domain_area = 0.0;
@@ -168,7 +168,7 @@ namespace afd
 
   private:
     Triangulation boundary_triangulation(const BoundaryNodes &bn, std::vector<VertexId> &ids) const;
-    std::size_t   remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const;
+    std::size_t remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior) const;
 
     Domain              domain_;
     MeshOptions         options_;
@@ -182,10 +182,10 @@ namespace afd
 
     CoordinateFrame        frame_;
     Domain                 canonical_;
-    std::vector<VertexId>  canonical_of_point_;  ///< domain_ point → canonical point
-    std::vector<SegmentId> input_segment_;       ///< canonical segment → domain_ segment
-    std::vector<bool>      segment_reversed_;    ///< canonical segment runs b → a of its input
-    std::vector<Index>     input_curve_;         ///< canonical curve → domain_ curve
-    std::vector<Index>     input_region_seed_;   ///< canonical region seed → domain_ seed
+    std::vector<VertexId>  canonical_of_point_; ///< domain_ point → canonical point
+    std::vector<SegmentId> input_segment_;      ///< canonical segment → domain_ segment
+    std::vector<bool>      segment_reversed_;   ///< canonical segment runs b → a of its input
+    std::vector<Index>     input_curve_;        ///< canonical curve → domain_ curve
+    std::vector<Index>     input_region_seed_;  ///< canonical region seed → domain_ seed
   };
 } // namespace afd

@@ -4,8 +4,8 @@
 /// mesh and a nodal solution; `make_cell_mesh` turns the mesher's afd::Mesh into one.
 #pragma once
 
-#include <afd/mesh.h>
-#include <afd/types.h>
+#include <afd/core/mesh.h>
+#include <afd/core/types.h>
 
 #include <vector>
 
@@ -22,14 +22,8 @@ namespace afd
 
     std::size_t n_points() const { return points.size(); }
     std::size_t n_cells() const { return cell_offsets.empty() ? 0 : cell_offsets.size() - 1; }
-    unsigned    n_cell_vertices(std::size_t c) const
-    {
-      return cell_offsets[c + 1] - cell_offsets[c];
-    }
-    VertexId cell_vertex(std::size_t c, unsigned k) const
-    {
-      return cell_vertices[cell_offsets[c] + k];
-    }
+    unsigned    n_cell_vertices(std::size_t c) const { return cell_offsets[c + 1] - cell_offsets[c]; }
+    VertexId    cell_vertex(std::size_t c, unsigned k) const { return cell_vertices[cell_offsets[c] + k]; }
     /// Appends a cell with the given vertices (3 or 4, counter-clockwise).
     void add_cell(std::initializer_list<VertexId> vertices);
   };

@@ -106,16 +106,13 @@ namespace afd
   /// @param u one value per point.
   /// @throws InputError if the mesh is invalid, `u` has the wrong size or a
   ///         non-finite value.
-  ErrorEstimate zienkiewicz_zhu_estimate(const CellMesh            &mesh,
-                                         const std::vector<double> &u,
-                                         const RecoveryOptions     &options = {});
+  ErrorEstimate zienkiewicz_zhu_estimate(const CellMesh &mesh, const std::vector<double> &u,
+                                         const RecoveryOptions &options = {});
 
   /// The same for a vector field of `n_components` components stored interleaved
   /// (`u[n_components*i + j]` is component j at point i); the cell error sums the
   /// components: @f$\eta_K^2 = \sum_j \int_K |G_j^* - \nabla u_{h,j}|^2 dx@f$.
   /// @pre n_components ≥ 1 (throws InputError otherwise).
-  ErrorEstimate zienkiewicz_zhu_estimate(const CellMesh            &mesh,
-                                         const std::vector<double> &u,
-                                         unsigned                   n_components,
-                                         const RecoveryOptions     &options = {});
+  ErrorEstimate zienkiewicz_zhu_estimate(const CellMesh &mesh, const std::vector<double> &u,
+                                         unsigned n_components, const RecoveryOptions &options = {});
 } // namespace afd

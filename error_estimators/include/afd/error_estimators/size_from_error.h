@@ -22,7 +22,7 @@
 #pragma once
 
 #include <afd/error_estimators/cell_mesh.h>
-#include <afd/size_field.h>
+#include <afd/sizing/size_field.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -106,14 +106,13 @@ namespace afd
   ///      options consistent (throws OptionError otherwise).
   /// @post every h'_K lies within the clamps, and within the step bounds unless a
   ///       clamp overrides them.
-  SizeFromErrorResult size_from_error(const std::vector<double> &cell_error,
-                                      const std::vector<double> &cell_size,
-                                      const std::vector<double> &cell_area,
-                                      const std::vector<Point>  &cell_centre,
+  SizeFromErrorResult size_from_error(const std::vector<double>  &cell_error,
+                                      const std::vector<double>  &cell_size,
+                                      const std::vector<double>  &cell_area,
+                                      const std::vector<Point>   &cell_centre,
                                       const SizeFromErrorOptions &options);
 
   /// The same with @f$h_K@f$, @f$A_K@f$ and the centres computed from `mesh`.
-  SizeFromErrorResult size_from_error(const CellMesh             &mesh,
-                                      const std::vector<double>  &cell_error,
+  SizeFromErrorResult size_from_error(const CellMesh &mesh, const std::vector<double> &cell_error,
                                       const SizeFromErrorOptions &options);
 } // namespace afd

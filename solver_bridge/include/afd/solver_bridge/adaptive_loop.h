@@ -85,8 +85,7 @@ namespace afd
     double estimate = 0.0;
     /// Predicted cell count of the next mesh (0 in the last cycle).
     double predicted_n_cells = 0.0;
-    double mesh_seconds = 0.0, solve_seconds = 0.0, estimate_seconds = 0.0,
-           transfer_seconds = 0.0;
+    double mesh_seconds = 0.0, solve_seconds = 0.0, estimate_seconds = 0.0, transfer_seconds = 0.0;
   };
 
   /// The cells of a mixed mesh as a CellMesh: triangles first, then quads (the
@@ -101,7 +100,7 @@ namespace afd
   class AdaptiveLoop
   {
   public:
-    using Solver  = std::function<CycleSolution(const CycleInput &)>;
+    using Solver = std::function<CycleSolution(const CycleInput &)>;
     /// Called after each cycle's estimate with the mesh and the solution.
     using Monitor = std::function<void(const CycleReport &, const Mesh &, const CycleSolution &)>;
 

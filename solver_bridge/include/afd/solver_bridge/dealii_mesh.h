@@ -26,8 +26,8 @@
 ///   estimator of error_estimators/ there, which works on any mix).
 #pragma once
 
-#include <afd/geometry.h>
-#include <afd/mesh.h>
+#include <afd/core/mesh.h>
+#include <afd/domain/geometry.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -58,7 +58,7 @@ namespace afd
     /// are both input vertices stays straight (it could be a chord: a curve meshed
     /// with a single edge cannot be told from a straight segment between two curves).
     /// Curve ids win over marker_manifold.
-    bool curve_manifolds = false;
+    bool                       curve_manifolds      = false;
     dealii::types::manifold_id first_curve_manifold = 1;
   };
 
@@ -91,15 +91,15 @@ namespace afd
     /// @param quadrature_points_1d Gauss points per direction of the cell quadratures.
     explicit NodalSpace(const dealii::Triangulation<2> &tria, unsigned quadrature_points_1d = 2);
 
-    const dealii::DoFHandler<2>              &dof_handler() const { return dof_handler_; }
-    const dealii::hp::FECollection<2>        &fe() const { return fe_; }
-    const dealii::hp::MappingCollection<2>   &mapping() const { return mapping_; }
-    const dealii::hp::QCollection<2>         &quadrature() const { return quadrature_; }
-    const dealii::hp::QCollection<1>         &face_quadrature() const { return face_quadrature_; }
-    const dealii::AffineConstraints<double>  &hanging_node_constraints() const { return hanging_; }
-    bool has_triangles() const { return has_triangles_; }
-    bool has_quads() const { return has_quads_; }
-    dealii::types::global_dof_index n_dofs() const { return dof_handler_.n_dofs(); }
+    const dealii::DoFHandler<2>             &dof_handler() const { return dof_handler_; }
+    const dealii::hp::FECollection<2>       &fe() const { return fe_; }
+    const dealii::hp::MappingCollection<2>  &mapping() const { return mapping_; }
+    const dealii::hp::QCollection<2>        &quadrature() const { return quadrature_; }
+    const dealii::hp::QCollection<1>        &face_quadrature() const { return face_quadrature_; }
+    const dealii::AffineConstraints<double> &hanging_node_constraints() const { return hanging_; }
+    bool                                     has_triangles() const { return has_triangles_; }
+    bool                                     has_quads() const { return has_quads_; }
+    dealii::types::global_dof_index          n_dofs() const { return dof_handler_.n_dofs(); }
 
     /// The degree of freedom of each triangulation vertex (invalid for unused ones).
     const std::vector<dealii::types::global_dof_index> &vertex_dof() const { return vertex_dof_; }
@@ -121,9 +121,8 @@ namespace afd
 
   /// Solves −Δu = f with u = g on the faces with the given boundary ids (and the
   /// natural condition ∂u/∂n = 0 elsewhere), the hanging nodes constrained.
-  dealii::Vector<double> solve_poisson(const NodalSpace                          &space,
-                                       const dealii::Function<2>                 &f,
-                                       const dealii::Function<2>                 &g,
+  dealii::Vector<double> solve_poisson(const NodalSpace &space, const dealii::Function<2> &f,
+                                       const dealii::Function<2>                  &g,
                                        const std::set<dealii::types::boundary_id> &dirichlet_ids);
 
   struct ErrorNorms
@@ -134,10 +133,8 @@ namespace afd
 
   /// Errors against an exact solution that implements value() and gradient(), with a
   /// Gauss rule of `quadrature_points_1d` points per direction.
-  ErrorNorms compute_errors(const NodalSpace            &space,
-                            const dealii::Vector<double> &solution,
-                            const dealii::Function<2>   &exact,
-                            unsigned                     quadrature_points_1d = 4);
+  ErrorNorms compute_errors(const NodalSpace &space, const dealii::Vector<double> &solution,
+                            const dealii::Function<2> &exact, unsigned quadrature_points_1d = 4);
 
   /// deal.II's KellyErrorEstimator (gradient jumps across faces), one value per active
   /// cell (active_cell_index order).

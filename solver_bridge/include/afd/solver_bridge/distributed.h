@@ -23,7 +23,7 @@
 ///   it.
 #pragma once
 
-#include <afd/mesh.h>
+#include <afd/core/mesh.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 
@@ -68,10 +68,10 @@ namespace afd
     const dealii::IndexSet                 &locally_owned_dofs() const { return owned_; }
     const dealii::IndexSet                 &locally_relevant_dofs() const { return relevant_; }
     MPI_Comm                                mpi_communicator() const { return comm_; }
-    bool has_triangles() const { return has_triangles_; }
-    bool has_quads() const { return has_quads_; }
-    dealii::types::global_dof_index n_dofs() const { return dof_handler_.n_dofs(); }
-    std::size_t                     n_mesh_vertices() const { return n_mesh_vertices_; }
+    bool                                    has_triangles() const { return has_triangles_; }
+    bool                                    has_quads() const { return has_quads_; }
+    dealii::types::global_dof_index         n_dofs() const { return dof_handler_.n_dofs(); }
+    std::size_t                             n_mesh_vertices() const { return n_mesh_vertices_; }
 
     /// The whole solution as one value per mesh vertex, the same on every rank.
     /// Collective. `solution` may be ghosted or not.
@@ -81,16 +81,16 @@ namespace afd
     dealii::TrilinosWrappers::MPI::Vector from_nodal(const std::vector<double> &nodal) const;
 
   private:
-    MPI_Comm                                       comm_;
-    dealii::hp::FECollection<2>                    fe_;
-    dealii::hp::MappingCollection<2>               mapping_;
-    dealii::hp::QCollection<2>                     quadrature_;
-    dealii::DoFHandler<2>                          dof_handler_;
-    dealii::IndexSet                               owned_, relevant_;
+    MPI_Comm                         comm_;
+    dealii::hp::FECollection<2>      fe_;
+    dealii::hp::MappingCollection<2> mapping_;
+    dealii::hp::QCollection<2>       quadrature_;
+    dealii::DoFHandler<2>            dof_handler_;
+    dealii::IndexSet                 owned_, relevant_;
     /// (mesh vertex, its DoF) for the locally owned DoFs.
     std::vector<std::pair<VertexId, dealii::types::global_dof_index>> owned_vertex_dof_;
-    std::size_t                                    n_mesh_vertices_ = 0;
-    bool                                           has_triangles_ = false, has_quads_ = false;
+    std::size_t                                                       n_mesh_vertices_ = 0;
+    bool has_triangles_ = false, has_quads_ = false;
   };
 
   enum class DistributedPreconditioner
@@ -112,20 +112,17 @@ namespace afd
   /// preconditioner. Collective.
   /// @param iterations if not null, receives the number of CG iterations.
   /// @return the solution, ghosted (locally relevant entries readable).
-  dealii::TrilinosWrappers::MPI::Vector solve_poisson(const DistributedNodalSpace               &space,
-                                                      const dealii::Function<2>                 &f,
-                                                      const dealii::Function<2>                 &g,
-                                                      const std::set<dealii::types::boundary_id> &dirichlet_ids,
-                                                      const DistributedSolveOptions &options    = {},
-                                                      unsigned                      *iterations = nullptr);
+  dealii::TrilinosWrappers::MPI::Vector
+  solve_poisson(const DistributedNodalSpace &space, const dealii::Function<2> &f,
+                const dealii::Function<2> &g, const std::set<dealii::types::boundary_id> &dirichlet_ids,
+                const DistributedSolveOptions &options = {}, unsigned *iterations = nullptr);
 
   /// Errors against an exact solution, summed over the locally owned cells of every
   /// rank (the same on every rank). Collective.
   /// @param solution ghosted, as solve_poisson returns it.
   ErrorNorms compute_errors(const DistributedNodalSpace                 &space,
                             const dealii::TrilinosWrappers::MPI::Vector &solution,
-                            const dealii::Function<2>                   &exact,
-                            unsigned                                     quadrature_points_1d = 4);
+                            const dealii::Function<2> &exact, unsigned quadrature_points_1d = 4);
 
   /// A Poisson problem for run_poisson_loop: −Δu = rhs, u = boundary_values on the
   /// faces with the given ids (from the geometry's markers), errors against `exact`
@@ -144,7 +141,7 @@ namespace afd
     unsigned                        cycle   = 0;
     std::size_t                     n_cells = 0;
     dealii::types::global_dof_index n_dofs  = 0;
-    ErrorNorms                      errors; ///< zero without PoissonProblem::exact
+    ErrorNorms                      errors;              ///< zero without PoissonProblem::exact
     double                          estimate      = 0.0; ///< the loop's estimate
     unsigned                        cg_iterations = 0;   ///< 0 for the serial direct solve
   };

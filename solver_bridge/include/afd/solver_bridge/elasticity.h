@@ -31,8 +31,8 @@
 ///   how far a transferred stress field is from equilibrium on a new mesh).
 #pragma once
 
-#include <afd/analysis.h>
-#include <afd/mesh.h>
+#include <afd/analysis/analysis.h>
+#include <afd/core/mesh.h>
 
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
@@ -89,7 +89,7 @@ namespace afd
   /// boundary id, as a function of the point and the outward unit normal there.
   struct BoundaryTraction
   {
-    dealii::types::boundary_id                 boundary = 0;
+    dealii::types::boundary_id                  boundary = 0;
     std::function<Point(Point x, Point normal)> traction;
   };
 
@@ -161,8 +161,8 @@ namespace afd
     ///        null when the problem has none.
     ElasticitySolver(const dealii::Triangulation<2> &tria, unsigned degree, const Mesh *mesh = nullptr);
 
-    unsigned                               degree() const { return degree_; }
-    dealii::types::global_dof_index        n_dofs() const { return dof_handler_.n_dofs(); }
+    unsigned                                degree() const { return degree_; }
+    dealii::types::global_dof_index         n_dofs() const { return dof_handler_.n_dofs(); }
     const dealii::DoFHandler<2>            &dof_handler() const { return dof_handler_; }
     const dealii::hp::MappingCollection<2> &mapping() const { return mapping_; }
 
@@ -179,7 +179,8 @@ namespace afd
 
     /// The residual @f$\int B^T\sigma - f@f$ of a given stress field (laid out as
     /// ElasticSolution::stress) against the problem's loads and constraints.
-    EquilibriumReport equilibrium(const ElasticityProblem &problem, const std::vector<std::vector<Stress>> &stress) const;
+    EquilibriumReport equilibrium(const ElasticityProblem                &problem,
+                                  const std::vector<std::vector<Stress>> &stress) const;
 
     /// Displacement at every triangulation vertex, interleaved (u_x, u_y) per vertex
     /// (zero at unused vertices): the layout FieldEvaluator and CellPointField read.
@@ -193,9 +194,8 @@ namespace afd
     /// Energy norm of the difference to an exact stress field,
     /// @f$(\int (\sigma_h - \sigma)\!:\!C^{-1}(\sigma_h - \sigma)\,dx)^{1/2}@f$, on the
     /// solver's quadrature.
-    double energy_error(const ElasticityProblem             &problem,
-                        const std::vector<std::vector<Stress>> &stress,
-                        const std::function<Stress(Point)>     &exact) const;
+    double energy_error(const ElasticityProblem &problem, const std::vector<std::vector<Stress>> &stress,
+                        const std::function<Stress(Point)> &exact) const;
 
   private:
     void check_materials(const ElasticityProblem &problem) const;
@@ -217,6 +217,6 @@ namespace afd
 
   /// @f$\sigma_0@f$ at every quadrature point of the solver from a function of the
   /// position (e.g. AnalysisInput::initial_stress.at).
-  std::vector<std::vector<Stress>> initial_stress_from(const ElasticitySolver                &solver,
+  std::vector<std::vector<Stress>> initial_stress_from(const ElasticitySolver             &solver,
                                                        const std::function<Stress(Point)> &sigma0);
 } // namespace afd

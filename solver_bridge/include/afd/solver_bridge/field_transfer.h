@@ -13,8 +13,8 @@
 /// one or two steps suffice on the mesher's quads).
 #pragma once
 
-#include <afd/mesh.h>
-#include <afd/point_locator.h>
+#include <afd/core/mesh.h>
+#include <afd/core/point_locator.h>
 
 #include <array>
 #include <memory>
@@ -59,17 +59,14 @@ namespace afd
     /// Values of a field at `points`. `nodal[n_components*v + j]` is component j at
     /// vertex v of the old mesh; the result is laid out the same way per point.
     /// @throws InputError if `nodal` has the wrong size.
-    std::vector<double> values(const std::vector<double> &nodal,
-                               const std::vector<Point>  &points,
-                               unsigned                   n_components = 1) const;
+    std::vector<double> values(const std::vector<double> &nodal, const std::vector<Point> &points,
+                               unsigned n_components = 1) const;
 
     /// Values and gradients: `gradients[2*(n_components*i + j) + d]` is
     /// ∂u_j/∂x_d at point i.
-    void values_and_gradients(const std::vector<double> &nodal,
-                              const std::vector<Point>  &points,
-                              std::vector<double>       &values,
-                              std::vector<double>       &gradients,
-                              unsigned                   n_components = 1) const;
+    void values_and_gradients(const std::vector<double> &nodal, const std::vector<Point> &points,
+                              std::vector<double> &values, std::vector<double> &gradients,
+                              unsigned n_components = 1) const;
 
     std::size_t n_vertices() const;
     std::size_t n_cells() const;
@@ -81,8 +78,6 @@ namespace afd
 
   /// The nodal field of `old_mesh` interpolated at the vertices of `new_mesh`
   /// (layout as in FieldEvaluator::values).
-  std::vector<double> transfer_nodal_field(const Mesh                &old_mesh,
-                                           const std::vector<double> &old_nodal,
-                                           const Mesh                &new_mesh,
-                                           unsigned                   n_components = 1);
+  std::vector<double> transfer_nodal_field(const Mesh &old_mesh, const std::vector<double> &old_nodal,
+                                           const Mesh &new_mesh, unsigned n_components = 1);
 } // namespace afd

@@ -3,7 +3,7 @@
 /// deal.II (l_shape_solution.h adds the singular solution on it).
 #pragma once
 
-#include <afd/geometry.h>
+#include <afd/domain/geometry.h>
 
 namespace afd
 {

@@ -9,7 +9,7 @@
 /// (−1,1)² \ [0,1]², with the angle measured clockwise.)
 #pragma once
 
-#include <afd/geometry.h>
+#include <afd/domain/geometry.h>
 #include <afd/solver_bridge/l_shape_domain.h>
 
 #include <deal.II/base/function.h>

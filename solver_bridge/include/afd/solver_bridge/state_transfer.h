@@ -30,9 +30,9 @@
 /// on the new mesh: ElasticitySolver::equilibrium measures by how much.
 #pragma once
 
-#include <afd/analysis.h>
+#include <afd/analysis/analysis.h>
+#include <afd/core/mesh.h>
 #include <afd/error_estimators/cell_mesh.h>
-#include <afd/mesh.h>
 #include <afd/solver_bridge/field_transfer.h>
 
 #include <vector>
@@ -69,7 +69,8 @@ namespace afd
     /// @param mesh the cells of `field` (e.g. make_mixed_cell_mesh of the old mesh).
     /// @throws InputError if the field's cells do not match the mesh, a value is
     ///         not finite, or the degree is not 1 or 2 (OptionError).
-    PatchRecovery(const CellMesh &mesh, const CellPointField &field, const PatchRecoveryOptions &options = {});
+    PatchRecovery(const CellMesh &mesh, const CellPointField &field,
+                  const PatchRecoveryOptions &options = {});
 
     unsigned n_components() const { return n_components_; }
     /// @f$p_v(x_v)@f$ for every vertex, n_components per vertex (a nodal P1/Q1 field).
@@ -95,8 +96,7 @@ namespace afd
 
   /// The field of the old mesh at the new points (n_components values per point, in
   /// the order of `new_points`). `old_mesh` is the afd::Mesh of the field's cells.
-  std::vector<double> transfer_point_field(const Mesh                 &old_mesh,
-                                           const CellPointField       &old_field,
+  std::vector<double> transfer_point_field(const Mesh &old_mesh, const CellPointField &old_field,
                                            const std::vector<Point>   &new_points,
                                            const PatchRecoveryOptions &options = {});
 
@@ -108,8 +108,7 @@ namespace afd
   /// that region's old cells (up to the chords of curved interfaces).
   /// @throws InputError if a region of new_point_region has no old cell, or the sizes
   ///         of new_points and new_point_region differ.
-  std::vector<double> transfer_point_field_by_region(const Mesh                 &old_mesh,
-                                                     const CellPointField       &old_field,
+  std::vector<double> transfer_point_field_by_region(const Mesh &old_mesh, const CellPointField &old_field,
                                                      const std::vector<Point>   &new_points,
                                                      const std::vector<int>     &new_point_region,
                                                      const PatchRecoveryOptions &options = {});
@@ -121,9 +120,11 @@ namespace afd
   /// lining built where ground was excavated is in an excavate and a later construct
   /// set: ground first, void in between, lining after.
   /// @pre every set numbers triangles below n_triangles (compute_stage_sets).
-  std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles, std::size_t n_done);
+  std::vector<bool> in_model_after(const std::vector<StageSet> &stages, std::size_t n_triangles,
+                                   std::size_t n_done);
   /// The same for the quads of a mixed or all-quad mesh (StageSet::quads).
-  std::vector<bool> quads_in_model_after(const std::vector<StageSet> &stages, std::size_t n_quads, std::size_t n_done);
+  std::vector<bool> quads_in_model_after(const std::vector<StageSet> &stages, std::size_t n_quads,
+                                         std::size_t n_done);
 
   /// A mesh with some cells removed (excavation), and how it maps to the original.
   struct MeshSubset

@@ -1,0 +1,217 @@
+/// @file analysis.h
+/// From a mesh to an analysis model (§2, §7 of the paper): materials with element type
+/// and order per region, boundary conditions and loads given on the geometry and
+/// interpolated onto the mesh, initial stresses, and excavation/construction stages.
+///
+/// The geometry-side description (AnalysisInput) comes from the JSON input; after
+/// meshing, make_higher_order adds midside nodes (on the true curve for curved
+/// segments), compute_stage_sets finds the elements of each stage, and
+/// interpolate_analysis turns fixities into nodal constraints, distributed loads into
+/// consistent nodal forces (their sum equals the integral of the load), point loads
+/// into nodal forces and stresses into element and integration-point values.
+#pragma once
+
+#include <afd/core/mesh.h>
+#include <afd/domain/geometry.h>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace afd
+{
+  /// Bits of a fixity's components.
+  enum FixComponent : std::uint8_t
+  {
+    fix_x = 1,
+    fix_y = 2
+  };
+
+  /// A material: the element type and order of a region, and properties passed on to
+  /// the solver unread.
+  struct MaterialSpec
+  {
+    int         region = 0;
+    std::string name;
+    int         order           = 1;    ///< 1: 3-node triangles, 2: 6-node (quads: 4 / 8)
+    std::string properties_json = "{}"; ///< the input's "properties" object, verbatim
+  };
+
+  /// A prescribed displacement on all nodes of the segments with `marker`, or on the
+  /// node nearest `point`.
+  struct FixitySpec
+  {
+    int                  marker = 0;
+    std::optional<Point> point;
+    std::uint8_t         components = fix_x | fix_y;
+    Point                value; ///< prescribed value of each fixed component
+  };
+
+  /// A distributed load on the segments with `marker` (force per unit length of the
+  /// curve, global x/y components, varying linearly with arc length from each
+  /// segment's a to its b), or a point load at `point`.
+  struct LoadSpec
+  {
+    int                  marker = 0;
+    std::optional<Point> point;
+    Point                traction_start, traction_end; ///< distributed: at a and at b
+    Point                force;                        ///< point load
+  };
+
+  /// Initial stress: geostatic (σ_v = −Σ γ_i Δz_i below the surface, σ_h = K0 σ_v,
+  /// compression negative) or scattered values interpolated by inverse distance.
+  struct InitialStressSpec
+  {
+    struct Layer
+    {
+      double top = 0.0, gamma = 0.0, k0 = 1.0;
+    };
+    enum class Kind : std::uint8_t
+    {
+      none,
+      geostatic,
+      points
+    } kind                     = Kind::none;
+    double             surface = 0.0;
+    std::vector<Layer> layers; ///< sorted by decreasing top; the last extends downwards
+    /// Scattered stresses: x, y, σ_xx, σ_yy, σ_xy.
+    std::vector<std::array<double, 5>> points;
+
+    /// σ_xx, σ_yy, σ_xy at p.
+    std::array<double, 3> at(Point p) const;
+  };
+
+  /// A stage domain: a closed outline whose segments are mesh constraints.
+  struct StageSpec
+  {
+    enum class Action : std::uint8_t
+    {
+      excavate, ///< the stage removes the elements inside
+      construct ///< the stage adds them
+    };
+    std::string            name;
+    Action                 action = Action::excavate;
+    std::vector<SegmentId> segments; ///< the outline (Domain::segments)
+    /// Construct stages: the material (a MaterialSpec::region) of the elements the
+    /// stage adds, e.g. a lining built where ground was excavated; none = the region
+    /// the elements lie in.
+    std::optional<int> material;
+  };
+
+  struct AnalysisInput
+  {
+    std::vector<MaterialSpec> materials;
+    std::vector<FixitySpec>   fixities;
+    std::vector<LoadSpec>     loads;
+    InitialStressSpec         initial_stress;
+    std::vector<StageSpec>    stages;
+    /// Element order of the regions no material names (afdmesh --order sets it and
+    /// every material's order).
+    int default_order = 1;
+
+    bool empty() const
+    {
+      return materials.empty() && fixities.empty() && loads.empty() && stages.empty() &&
+             initial_stress.kind == InitialStressSpec::Kind::none;
+    }
+    /// Element order of a region: its material's, else default_order.
+    int order_of(int region) const;
+  };
+
+  /// Arc length from segment s's a to p, a point on the segment (projection onto the
+  /// curve when curved); exactly 0 and the length at its end points.
+  double arc_length_on_segment(const Domain &domain, SegmentId s, Point p);
+
+  /// Adds midside nodes to the triangles (and quads) of the regions whose order is 2:
+  /// fills Mesh::triangle_midside / element_order (quad_midside / quad_order /
+  /// quad_centre). A midside node on a curved segment is put on the curve at the
+  /// arc-length midpoint of the edge's ends; on a straight one at the midpoint.
+  /// @post Every new node is shared by the elements of its edge.
+  void make_higher_order(Mesh &mesh, const Domain &domain, const AnalysisInput &input);
+
+  /// The elements and nodes of one stage, numbered as in the mesh.
+  struct StageSet
+  {
+    std::string             name;
+    StageSpec::Action       action = StageSpec::Action::excavate;
+    std::vector<TriangleId> elements; ///< triangles inside the outline
+    std::vector<Index>      quads;    ///< quads inside the outline (Mesh::quads numbering)
+    std::vector<VertexId>   nodes;    ///< their nodes (corners, midside, centre), sorted
+    std::optional<int>      material; ///< StageSpec::material
+  };
+
+  /// Stage membership of every triangle and quad: the cells are split into connected
+  /// components by the outline's mesh edges, and one centroid per component is tested
+  /// against the outline's edges (crossing number with the exact orient2d).
+  std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages);
+
+  /// One point strictly inside each part of the domain that the `selected` triangles
+  /// (and `selected_quads`, empty = none) cover, a part being selected cells connected
+  /// across edges on no domain segment (Mesh::boundary_edges): the incentre of the
+  /// part's triangle with the largest inscribed circle (or a quad's vertex average,
+  /// when it is farther from the quad's edges), so the point is at least that radius
+  /// away from the part's mesh edges. As hole seeds of the same domain (DomainBuilder::add_hole_seed)
+  /// they keep a new mesh out of those parts: what a remesh between stages gives the
+  /// parts excavated for good, so that it does not mesh what is void. Parts come in the
+  /// order of their lowest triangle.
+  /// @throws std::invalid_argument when the flags are not one per triangle (and per
+  ///         quad), or a selected cell shares an edge on no segment with an unselected
+  ///         one (the selection is then not made of whole parts: a seed would remove
+  ///         more).
+  std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected,
+                                         const std::vector<bool> &selected_quads = {});
+
+  struct NodalFixity
+  {
+    VertexId     node       = invalid_index;
+    std::uint8_t components = 0;
+    Point        value;
+  };
+
+  /// A mesh edge carrying a distributed load: its nodes (ends, then midside if any) and
+  /// the traction at its ends.
+  struct LoadedEdge
+  {
+    std::vector<VertexId> nodes;
+    int                   marker = 0;
+    Point                 traction_a, traction_b;
+    double                length = 0.0; ///< along the curve
+  };
+
+  struct AnalysisModel
+  {
+    std::vector<NodalFixity> fixities;     ///< sorted by node, one per node
+    std::vector<Point>       nodal_forces; ///< one per mesh node (zero if unloaded)
+    std::vector<LoadedEdge>  loaded_edges;
+    /// Per element, the triangles then the quads: stress at the centroid (the image of
+    /// the reference centre), and at the integration points (1 point for 3-node, 3
+    /// for 6-node triangles; 2 × 2 Gauss points for 4-node, 3 × 3 for 8-node quads,
+    /// ξ fastest); empty without initial stress.
+    std::vector<std::array<double, 3>>              element_stress;
+    std::vector<std::vector<std::array<double, 3>>> gauss_stress;
+    std::vector<std::vector<Point>>                 gauss_points;
+    std::vector<StageSet>                           stages;
+    /// Per triangle: the stage that removes / adds it, or -1.
+    std::vector<int> removed_by, added_by;
+    /// The same per quad (empty for meshes without quads).
+    std::vector<int> quad_removed_by, quad_added_by;
+    /// Totals: ∫ of the distributed loads over the geometry (exact, from the domain),
+    /// the point loads, and the sum of the nodal forces (equals the two together).
+    Point distributed_total, point_total, nodal_total;
+  };
+
+  /// Interpolates the analysis input onto the mesh (after make_higher_order).
+  /// Throws InputError when a marker has no mesh edge or a point is outside the mesh.
+  AnalysisModel interpolate_analysis(const Mesh &mesh, const Domain &domain, const AnalysisInput &input);
+
+  /// The analysis model file (docs/input-format.md, "Analysis model output").
+  void write_analysis(const Mesh &mesh, const Domain &domain, const AnalysisInput &input,
+                      const AnalysisModel &model, const std::string &path);
+
+  /// A picture of the analysis model: elements coloured by material, supports as
+  /// triangles (pointing along each fixed direction), nodal forces as arrows, stage
+  /// outlines as dashed lines.
+  void write_analysis_svg(const Mesh &mesh, const AnalysisInput &input, const AnalysisModel &model,
+                          const std::string &path, double width_px = 1200);
+} // namespace afd

@@ -1,0 +1,49 @@
+/// @file boundary_nodes.h
+/// Stage 2 of Figure 1 (§3.2): nodes along every input segment, by the
+/// predictor–corrector of eq. (3) and the discrepancy distribution of eq. (4).
+/// Input vertices are kept; a segment shared by two sub-domains is discretised once.
+#pragma once
+
+#include <afd/domain/geometry.h>
+#include <afd/sizing/size_field.h>
+
+#include <vector>
+
+namespace afd
+{
+  struct BoundaryNodes
+  {
+    /// Domain::points first (same ids), then the new nodes.
+    std::vector<Point> points;
+    /// For each point: the input segment it lies inside, or invalid_index for input points.
+    std::vector<SegmentId> point_segment;
+    /// For each point: the curve (Domain::curves index) it lies on, or invalid_index
+    /// (straight segments; an input point gets the curve of the first curved segment
+    /// that ends at it). Empty when the domain has no curves. Mesh::vertex_curve.
+    std::vector<Index> point_curve;
+
+    /// The pieces between consecutive nodes of each input segment, in segment order and
+    /// along each segment from its a to its b.
+    struct Piece
+    {
+      VertexId  a, b;
+      SegmentId segment;
+    };
+    std::vector<Piece> pieces;
+  };
+
+  struct BoundaryNodeOptions
+  {
+    /// Safety cap on the nodes of one segment (iteration budget); exceeding it throws
+    /// BudgetError naming the segment.
+    std::size_t max_nodes_per_segment = 50'000'000;
+  };
+
+  /// Loop l of the domain as the polygon of its boundary nodes (the chords the
+  /// triangulation holds): the inside test that agrees exactly with the boundary
+  /// triangulation's components when segments are curved.
+  std::vector<Point> loop_node_polygon(const Domain &domain, const BoundaryNodes &nodes, std::size_t l);
+
+  BoundaryNodes place_boundary_nodes(const Domain &domain, const SizeField &size,
+                                     const BoundaryNodeOptions &options = {});
+} // namespace afd

@@ -1,0 +1,103 @@
+/// @file smoothing.h
+/// Stage 6 of Figure 1 (§5): area-weighted centroid smoothing of the interior nodes,
+/// eqs. (9)–(11), with Delaunay edge flips between passes.
+#pragma once
+
+#include <afd/core/mesh.h>
+
+namespace afd
+{
+  struct SmoothingOptions
+  {
+    /// Passes of eq. (9) (the paper found three to four sufficient). Followed by the
+    /// equilateral passes below, two are enough: more of eq. (9) only drifts nodes of
+    /// graded meshes towards the larger elements.
+    unsigned max_iterations = 2;
+    /// Stop when the largest move is below this fraction of the local edge length.
+    double tolerance = 1e-3;
+    /// Restore the (constrained) Delaunay property by edge flips between passes.
+    bool flips = true;
+    /// Accept a move only if the worst triangle around the node does not get worse
+    /// (mean ratio 4√3·A/Σl²), unless it stays above 0.8. Plain centroid smoothing
+    /// (false: the paper's eq. (9) alone) drifts nodes towards the larger elements of
+    /// graded meshes and can lower the minimum angle after a few passes.
+    bool keep_worst_shape = true;
+    /// Passes after those of eq. (9) that move each node to the mean of the apexes of
+    /// the equilateral triangles on the opposite edges of its star (0 = the paper's
+    /// smoothing alone).
+    unsigned equilateral_iterations = 8;
+    /// Boundary nodes strictly inside straight input segments slide along their
+    /// segment (input points and nodes on curves never move).
+    bool slide_boundary = true;
+  };
+
+  struct SmoothingReport
+  {
+    unsigned    iterations    = 0;
+    double      last_max_move = 0.0; ///< relative to the local mean edge length
+    std::size_t n_flips       = 0;
+    std::size_t n_rejected    = 0; ///< moves refused because they would invert an element
+    /// Moves refused because they would worsen the worst triangle (keep_worst_shape).
+    std::size_t n_not_improving = 0;
+  };
+
+  /// Moves every vertex without vertex_boundary to the area-weighted centroid of its
+  /// surrounding elements (eq. (9)), never inverting an element. Keeps topology except
+  /// for flips of unconstrained edges; keeps `neighbors` valid.
+  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options = {});
+
+  /// Area and centroid of a simple polygon.
+  struct AreaCentroid
+  {
+    double area = 0.0; ///< positive for counter-clockwise vertices
+    Point  centroid;
+  };
+
+  /// eqs. (10)–(11): area and centroid of the polygon with `n` vertices, for any n ≥ 3
+  /// (triangles and quads alike). @pre the vertices are counter-clockwise and the area
+  /// is not zero (the centroid is not finite otherwise).
+  AreaCentroid polygon_area_centroid(const Point *vertices, std::size_t n);
+
+  /// Lawson flips until every unconstrained interior edge (constrained_edge == 0, a
+  /// neighbour on both sides, both triangles in the same region) is locally Delaunay
+  /// (exact incircle). Never flips into an inverted triangle. Keeps `triangles`
+  /// counter-clockwise and `neighbors` and `constrained_edge` consistent.
+  /// @pre `neighbors` is valid. @return the number of flips.
+  std::size_t flip_to_delaunay(Mesh &mesh);
+
+  /// The smoothing of eq. (9) for a mixed mesh (triangles and quads), as the paper
+  /// applies it a second time after converting to quadrilaterals (§5): every free vertex
+  /// (not vertex_boundary, not on the mesh border) moves to the area-weighted centroid of
+  /// its elements, never inverting a triangle nor making a quad non-convex (exact
+  /// orient2d); with `keep_worst_shape`, never making the worst element of its star
+  /// worse unless it stays good. No flips (`flips` and `equilateral_iterations` are
+  /// ignored). Topology is unchanged.
+  SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options = {});
+
+  /// Shape passes for a mixed mesh, after smooth_mixed (what the equilateral passes are
+  /// to smooth()): every free vertex moves to the mean of its elements' ideal positions
+  /// for it — for a triangle the apex of the equilateral triangle on the opposite edge,
+  /// for a quad the corner of the square whose diagonal joins the vertex's two
+  /// neighbours in the quad, blended 0.55 : 0.45 with the corner that makes the quad a
+  /// parallelogram (which keeps its size). With `slide_boundary`, nodes strictly inside
+  /// straight input segments slide along them. Never inverts a triangle nor makes a quad non-convex
+  /// (exact orient2d); with `keep_worst_shape`, a move never makes the worst element of
+  /// the star worse (quads by their worst angle, min sin θ; triangles by mean ratio)
+  /// unless it stays ≥ 0.8. `n_passes` passes at most, fewer once the largest move is
+  /// below `tolerance`; `max_iterations`, `flips` and `equilateral_iterations` are
+  /// ignored. Topology is unchanged.
+  SmoothingReport smooth_mixed_shapes(Mesh &mesh, unsigned n_passes, const SmoothingOptions &options = {});
+
+  /// smooth_mixed, then smooth_mixed_shapes with `n_shape_passes` passes, on one vertex
+  /// adjacency (what convert_to_quads re-smooths with). Both visit only the vertices
+  /// whose star changed since their last visit, which gives the same result as
+  /// visiting all of them.
+  SmoothingReport smooth_mixed_all(Mesh &mesh, unsigned n_shape_passes, const SmoothingOptions &options = {});
+
+  /// smooth_mixed_all on the sub-mesh of the listed quads and triangles: for a
+  /// smoothed mesh after a local change. Vertices with an element outside the list stay
+  /// where they are; the cost is that of the list, not of the mesh.
+  SmoothingReport smooth_mixed_region(Mesh &mesh, const std::vector<Index> &quads,
+                                      const std::vector<TriangleId> &triangles, unsigned n_shape_passes,
+                                      const SmoothingOptions &options = {});
+} // namespace afd

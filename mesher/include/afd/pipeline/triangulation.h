@@ -1,0 +1,108 @@
+/// @file triangulation.h
+/// Stage 4 of Figure 1 (§4): the constrained Delaunay triangulation of all nodes.
+///
+/// The paper builds it frontally (Lo's method with fronts Γ_d and Γ_nd); afdmesh
+/// computes the same constrained Delaunay triangulation incrementally, which is
+/// O(n log n): points are inserted in a spatially coherent order (biased randomised
+/// insertion along a Hilbert curve), located by walking from the last triangle, and
+/// the Delaunay property is restored by Lawson flips that never cross a constraint;
+/// constraints are recovered by removing the triangles they cross and
+/// re-triangulating both sides. Topology is apart from geometry: points are only
+/// compared through orient2d and incircle (predicates.h).
+#pragma once
+
+#include <afd/core/mesh.h>
+#include <afd/core/types.h>
+
+#include <memory>
+#include <vector>
+
+namespace afd
+{
+  class Triangulation
+  {
+  public:
+    /// Label of triangles outside the meshed domain (and of new triangles until
+    /// labelled).
+    static constexpr int no_label = -1;
+
+    /// Prepares a triangulation for points inside `box` (enclosed by a super-triangle
+    /// whose three vertices are not counted as vertices). Reserves for `expected` points.
+    explicit Triangulation(const BoundingBox &box, std::size_t expected = 0);
+
+    /// Inserts all points in a spatially coherent order (BRIO along a Hilbert curve) and
+    /// returns the vertex id of each input point, in input order. A point equal to an
+    /// existing vertex gets that vertex's id. Vertex ids are 0, 1, 2, ... in order of
+    /// first appearance; they do not count the super-triangle.
+    std::vector<VertexId> insert_points(const std::vector<Point> &points);
+
+    /// Inserts one point, starting the walk at `hint` if given. A point exactly on a
+    /// constrained edge splits it; both halves keep the tag and the direction.
+    /// Throws NonFiniteError for NaN/inf and InputError (with the coordinates) for a
+    /// point outside the super-triangle.
+    VertexId insert_point(Point p, TriangleId hint = invalid_index);
+
+    /// Makes a–b an edge (a chain of edges if vertices lie on it) and marks it
+    /// constrained with `tag` (e.g. the input segment id). Throws IntersectionError if
+    /// it crosses a constrained edge (naming both tags).
+    void insert_constraint(VertexId a, VertexId b, Index tag);
+
+    /// A triangle containing p (on its boundary counts), by walking from `hint`
+    /// (default: the triangle of the last insertion); invalid_index if p lies outside
+    /// the super-triangle. Not thread-safe: the walk remembers its last position.
+    TriangleId locate(Point p, TriangleId hint = invalid_index) const;
+
+    std::size_t n_vertices() const;
+    /// Number of triangle slots (some may be deleted: see is_live()).
+    std::size_t n_triangles() const;
+    bool        is_live(TriangleId t) const;
+    Point       point(VertexId v) const;
+    /// Vertex k of t; super-triangle vertices are reported as invalid_index.
+    VertexId vertex(TriangleId t, int k) const;
+    /// The triangle across edge (v_k, v_{k+1}) of t, or invalid_index.
+    TriangleId neighbor(TriangleId t, int k) const;
+    /// True if t touches a super-triangle vertex.
+    bool touches_super(TriangleId t) const;
+    /// Tag of the constraint on edge k of t, or invalid_index if not constrained.
+    Index constraint_tag(TriangleId t, int k) const;
+
+    /// Connected components of live triangles, two triangles being connected when they
+    /// share an unconstrained edge. component[t] for every slot (invalid_index if dead).
+    /// `depth[c]` (optional) is the least number of constrained edges crossed from the
+    /// component touching the super-triangle (depth 0) to component c.
+    std::vector<Index> components(std::vector<int> *depth = nullptr) const;
+
+    int  label(TriangleId t) const;
+    void set_label(TriangleId t, int label);
+    /// Triangles created by inserting a point, by flips and by constraint recovery take
+    /// the label of the triangles they replace (which never differ: constrained edges
+    /// are never flipped and points are inserted inside one labelled area).
+
+    /// The triangles with label != no_label as a Mesh: points in vertex-id order,
+    /// triangles counter-clockwise, region = label, neighbours (invalid_index across the
+    /// boundary of the labelled area), constrained_edge, and boundary_edges from the
+    /// constraint tags (`tag_marker[tag]` gives the marker, `tag` becomes
+    /// BoundaryEdge::segment; edges oriented as `tag_direction`: each boundary edge is
+    /// listed once, oriented so that it runs in the direction of its constraint's
+    /// first vertex → second vertex as inserted).
+    Mesh extract(const std::vector<int> &tag_marker) const;
+
+    /// Inserts the points in the order given (no reordering): for small batches
+    /// whose order is already coherent, e.g. boundary nodes along their segments.
+    /// Same ids and duplicate rule as insert_points().
+    std::vector<VertexId> insert_points_in_order(const std::vector<Point> &points);
+
+    /// Number of constrained edges (each counted once).
+    std::size_t n_constrained_edges() const;
+
+    ~Triangulation();
+    Triangulation(const Triangulation &)            = delete;
+    Triangulation &operator=(const Triangulation &) = delete;
+    Triangulation(Triangulation &&) noexcept;
+    Triangulation &operator=(Triangulation &&) noexcept;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_; // pimpl keeps the hot data layout private
+  };
+} // namespace afd

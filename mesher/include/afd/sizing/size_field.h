@@ -1,0 +1,95 @@
+/// @file size_field.h
+/// Stage 1 of the paper's Figure 1: the element size h(x) (§3.1).
+///
+/// Convention: in afdmesh, h is the target EDGE LENGTH of the elements. The paper's h
+/// is the diameter of the smallest circle containing the element; for an equilateral
+/// triangle of edge a that circle is the circumcircle, of diameter 2a/√3 ≈ 1.155 a.
+/// `paper_h_to_edge_length` converts paper-h values given by a user.
+#pragma once
+
+#include <afd/core/types.h>
+
+#include <memory>
+#include <vector>
+
+namespace afd
+{
+  /// Circumscribed-circle diameter of the equilateral triangle of edge 1.
+  inline constexpr double paper_h_per_edge = 1.1547005383792515; // 2/sqrt(3)
+  inline double           paper_h_to_edge_length(double h_paper)
+  {
+    return h_paper / paper_h_per_edge;
+  }
+
+  /// A size field answers h(x), the target edge length at x.
+  class SizeField
+  {
+  public:
+    virtual ~SizeField()            = default;
+    virtual double h(Point p) const = 0;
+    /// A lower bound of h over the plane (used to size search grids and budgets).
+    virtual double h_min() const = 0;
+    /// An upper bound of h over the plane.
+    virtual double h_max() const = 0;
+  };
+
+  /// The special case of one value everywhere.
+  class UniformSizeField : public SizeField
+  {
+  public:
+    /// @pre h > 0 and finite (throws SizeFieldError otherwise).
+    explicit UniformSizeField(double h);
+    double h(Point) const override { return h_; }
+    double h_min() const override { return h_; }
+    double h_max() const override { return h_; }
+
+  private:
+    double h_;
+  };
+
+  /// A scattered density point: at `point` the target edge length is `h`, and `weight`
+  /// is the ω_j of eq. (2) (0 for eq. (1)).
+  struct DensityPoint
+  {
+    Point  point;
+    double h      = 0.0;
+    double weight = 0.0;
+  };
+
+  struct DensityFieldOptions
+  {
+    /// Number of nearest density points in eq. (1)/(2); the paper uses 4.
+    unsigned n_nearest = 4;
+    /// Use eq. (2) (weights ω_j) instead of eq. (1).
+    bool weighted = false;
+    /// Clamps applied after interpolation (0 = none).
+    double h_min = 0.0;
+    double h_max = 0.0;
+    /// Gradation limit: |∇h| ≤ gradation (how much h may grow per unit length);
+    /// 0 = no limit. Applied on a background grid over `bounds` (must then be set).
+    double      gradation = 0.0;
+    BoundingBox bounds;
+  };
+
+  /// Inverse-distance weighting of the n nearest density points, eqs. (1)–(2), with a
+  /// kd-tree (nanoflann) for the nearest-point search.
+  class DensitySizeField : public SizeField
+  {
+  public:
+    /// @pre at least one point; every h > 0 and finite; coordinates finite
+    /// (throws SizeFieldError naming the offending point otherwise).
+    DensitySizeField(std::vector<DensityPoint> points, DensityFieldOptions options = {});
+    ~DensitySizeField() override;
+    double h(Point p) const override;
+    double h_min() const override;
+    double h_max() const override;
+
+    /// Node spacing of the background grid of the gradation limit (0 without a limit).
+    /// Between nodes h is bilinear, so |h(x) − h(y)| ≤ g·|x − y| holds up to O(g·spacing).
+    double gradation_grid_spacing() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+  };
+} // namespace afd

@@ -1,0 +1,123 @@
+// Higher-order elements (§7): 6-node triangles and 8-node quadrilaterals from a linear
+// mesh, by one midside node per edge.
+//
+// Specificities of this implementation:
+// - Edges are found through a hash of their sorted end points, so a midside node is
+//   made once and shared by both elements of the edge (the mesh stays conforming).
+// - A midside node on an input segment that follows a curve goes on the curve at the
+//   arc-length midpoint of the edge's ends (their arc lengths by projection), so the
+//   element edge interpolates the true boundary; elsewhere it is the chord midpoint.
+// - Regions choose their order (AnalysisInput::order_of); an edge between a linear and
+//   a quadratic element gets a node only on the quadratic side (the usual transition
+//   is left to the solver).
+#include <afd/analysis/analysis.h>
+#include <afd/core/topology.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace afd
+{
+  namespace
+  {
+  } // namespace
+
+  int AnalysisInput::order_of(int region) const
+  {
+    for (const MaterialSpec &m : materials)
+      if (m.region == region)
+        return m.order;
+    return default_order;
+  }
+
+  /// Arc length of point p along segment s from its a (p is on the segment).
+  double arc_length_on_segment(const Domain &domain, SegmentId s, Point p)
+  {
+    const Segment &sg = domain.segments[s];
+    const Point    A = domain.points[sg.a], B = domain.points[sg.b];
+    if (p == A)
+      return 0.0;
+    const double L = domain.segment_length(s);
+    if (p == B)
+      return L;
+    if (sg.curve != invalid_index)
+      return domain.curves[sg.curve].project(p);
+    return std::clamp(dot(p - A, B - A) / distance(A, B), 0.0, L);
+  }
+
+  void make_higher_order(Mesh &mesh, const Domain &domain, const AnalysisInput &input)
+  {
+    const std::size_t n_tri = mesh.n_triangles(), n_quad = mesh.n_quads();
+    bool              any = false;
+    for (std::size_t t = 0; t < n_tri && !any; ++t)
+      any = input.order_of(mesh.triangle_region.empty() ? 0 : mesh.triangle_region[t]) == 2;
+    for (std::size_t q = 0; q < n_quad && !any; ++q)
+      any = input.order_of(mesh.quad_region.empty() ? 0 : mesh.quad_region[q]) == 2;
+    if (!any)
+      return;
+
+    std::unordered_map<std::uint64_t, SegmentId> edge_segment;
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      edge_segment.emplace(edge_key(e.a, e.b), e.segment);
+    std::unordered_map<std::uint64_t, VertexId> midside;
+    midside.reserve(3 * n_tri + 4 * n_quad);
+    const bool curves = !domain.curves.empty();
+    if (curves && mesh.vertex_curve.size() != mesh.points.size())
+      mesh.vertex_curve.resize(mesh.points.size(), invalid_index);
+    if (mesh.vertex_flags.size() != mesh.points.size())
+      mesh.vertex_flags.resize(mesh.points.size(), 0);
+
+    auto node_on = [&](VertexId a, VertexId b) {
+      const std::uint64_t key = edge_key(a, b);
+      if (const auto it = midside.find(key); it != midside.end())
+        return it->second;
+      Point        p     = 0.5 * (mesh.points[a] + mesh.points[b]);
+      Index        curve = invalid_index;
+      std::uint8_t flags = 0;
+      if (const auto it = edge_segment.find(key); it != edge_segment.end())
+        {
+          flags             = vertex_boundary;
+          const SegmentId s = it->second;
+          if (s < domain.segments.size() && domain.segments[s].curve != invalid_index)
+            {
+              curve           = domain.segments[s].curve;
+              const double sa = arc_length_on_segment(domain, s, mesh.points[a]);
+              const double sb = arc_length_on_segment(domain, s, mesh.points[b]);
+              p               = domain.curves[curve].point_at(0.5 * (sa + sb));
+            }
+        }
+      const VertexId v = static_cast<VertexId>(mesh.points.size());
+      mesh.points.push_back(p);
+      mesh.vertex_flags.push_back(flags);
+      if (curves)
+        mesh.vertex_curve.push_back(curve);
+      midside.emplace(key, v);
+      return v;
+    };
+
+    mesh.element_order.assign(n_tri, 1);
+    mesh.triangle_midside.assign(3 * n_tri, invalid_index);
+    for (std::size_t t = 0; t < n_tri; ++t)
+      if (input.order_of(mesh.triangle_region.empty() ? 0 : mesh.triangle_region[t]) == 2)
+        {
+          mesh.element_order[t] = 2;
+          for (int k = 0; k < 3; ++k)
+            mesh.triangle_midside[3 * t + k] =
+                node_on(mesh.triangles[3 * t + k], mesh.triangles[3 * t + (k + 1) % 3]);
+        }
+    if (n_quad > 0)
+      {
+        mesh.quad_order.assign(n_quad, 1);
+        mesh.quad_midside.assign(4 * n_quad, invalid_index);
+        mesh.quad_centre.assign(n_quad, invalid_index);
+        for (std::size_t q = 0; q < n_quad; ++q)
+          if (input.order_of(mesh.quad_region.empty() ? 0 : mesh.quad_region[q]) == 2)
+            {
+              mesh.quad_order[q] = 2;
+              for (int k = 0; k < 4; ++k)
+                mesh.quad_midside[4 * q + k] =
+                    node_on(mesh.quads[4 * q + k], mesh.quads[4 * q + (k + 1) % 4]);
+            }
+      }
+  }
+} // namespace afd

@@ -1,0 +1,1216 @@
+// Input validation: the checks every domain passes before the pipeline of Figure 1
+// starts, with typed errors (errors.h) that say what and where.
+//
+// Specificities of this implementation:
+// - Crossing segments are found with a uniform grid of cells the size of the mean
+//   segment length; each segment is entered in the cells its line passes through (not
+//   its whole bounding box, so a long diagonal does not fill the grid), and pairs are
+//   tested once each with the exact intersect_segments (A.3, Figure A.1).
+// - Near-duplicate points are found with a grid of cells the size of the tolerance.
+// - Point-in-loop tests are crossing-number tests (A.2) whose edge test is the exact
+//   orient2d, so a point on the loop is recognised as such instead of being counted.
+// - A segment end (or an isolated point) on the interior of another segment (a
+//   T-junction) is rejected: the mesher would have to split the segment.
+// - Repairs (ValidationOptions, all off by default) run before the final crossing
+//   check, in rounds: a split at a rounded crossing point can make a new crossing, which
+//   the next round splits or the final check reports. Every repair is reported.
+#include <afd/core/errors.h>
+#include <afd/core/predicates.h>
+#include <afd/domain/validate.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace afd
+{
+  namespace
+  {
+    int loop_of(const Domain &d, std::size_t s)
+    {
+      return s < d.segment_loop.size() ? d.segment_loop[s] : -1;
+    }
+
+    int index_of(const Domain &d, std::size_t s)
+    {
+      return s < d.segment_index.size() ? d.segment_index[s] : static_cast<int>(s);
+    }
+
+    /// "segment 3 of loop 1" or "constraint segment 7": the user's numbering.
+    std::string describe_segment(const Domain &d, std::size_t s)
+    {
+      const int loop = loop_of(d, s);
+      if (loop >= 0)
+        return "segment " + std::to_string(index_of(d, s)) + " of loop " + std::to_string(loop);
+      if (s < d.segment_loop.size())
+        return "constraint segment " + std::to_string(index_of(d, s));
+      return "segment " + std::to_string(s);
+    }
+
+    Location segment_location(const Domain &d, std::size_t s)
+    {
+      Location where;
+      where.file    = d.source;
+      where.loop    = loop_of(d, s);
+      where.segment = index_of(d, s);
+      return where;
+    }
+
+    Location point_location(const Domain &d, std::size_t v)
+    {
+      Location where;
+      where.file   = d.source;
+      where.line   = v < d.point_line.size() ? d.point_line[v] : -1;
+      where.vertex = static_cast<int>(v);
+      if (v < d.points.size())
+        where.where = d.points[v];
+      return where;
+    }
+
+    std::string describe_point(const Domain &d, std::size_t v)
+    {
+      std::string text = "point " + std::to_string(v);
+      if (v < d.point_line.size() && d.point_line[v] >= 0)
+        text += " (line " + std::to_string(d.point_line[v]) + ")";
+      return text + " at " + format_point(d.points[v]);
+    }
+
+    // ----- union-find, for merging points -------------------------------------------
+    VertexId find_root(std::vector<VertexId> &parent, VertexId v)
+    {
+      while (parent[v] != v)
+        {
+          parent[v] = parent[parent[v]]; // path halving keeps the trees flat
+          v         = parent[v];
+        }
+      return v;
+    }
+
+    void check_finite(const Domain &d)
+    {
+      for (std::size_t v = 0; v < d.points.size(); ++v)
+        if (!is_finite(d.points[v]))
+          throw NonFiniteError("point " + std::to_string(v) +
+                                   " has coordinates that are not finite numbers (NaN or infinity)",
+                               point_location(d, v));
+      for (std::size_t h = 0; h < d.hole_seeds.size(); ++h)
+        if (!is_finite(d.hole_seeds[h]))
+          {
+            Location where;
+            where.file = d.source;
+            throw NonFiniteError(
+                "hole seed " + std::to_string(h) + " has coordinates that are not finite numbers", where);
+          }
+      for (std::size_t r = 0; r < d.region_seeds.size(); ++r)
+        if (!is_finite(d.region_seeds[r].point))
+          {
+            Location where;
+            where.file = d.source;
+            throw NonFiniteError(
+                "region seed " + std::to_string(r) + " has coordinates that are not finite numbers", where);
+          }
+    }
+
+    void check_indices(const Domain &d)
+    {
+      if (d.points.size() < 3)
+        {
+          Location where;
+          where.file = d.source;
+          throw InputError(
+              "the domain has " + std::to_string(d.points.size()) + " points; at least 3 are needed", where);
+        }
+      if (d.segments.empty())
+        {
+          Location where;
+          where.file = d.source;
+          throw InputError(
+              "the domain has no segments: give at least one closed loop of segments that bounds it", where);
+        }
+      const std::size_t n = d.points.size();
+      for (std::size_t s = 0; s < d.segments.size(); ++s)
+        {
+          const Segment &seg = d.segments[s];
+          if (seg.a >= n || seg.b >= n)
+            throw InputError(describe_segment(d, s) + " refers to point " +
+                                 std::to_string(seg.a >= n ? seg.a : seg.b) + ", but there are only " +
+                                 std::to_string(n) + " points (0-based)",
+                             segment_location(d, s));
+        }
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        for (VertexId v : d.loops[l].vertices)
+          if (v >= n)
+            {
+              Location where;
+              where.file = d.source;
+              where.loop = static_cast<int>(l);
+              throw InputError("loop " + std::to_string(l) + " refers to point " + std::to_string(v) +
+                                   ", but there are only " + std::to_string(n) + " points",
+                               where);
+            }
+    }
+
+    /// Removes segment s from the domain (and its provenance).
+    void erase_segments(Domain &d, const std::vector<bool> &drop)
+    {
+      std::size_t out = 0;
+      for (std::size_t s = 0; s < d.segments.size(); ++s)
+        {
+          if (drop[s])
+            continue;
+          d.segments[out] = d.segments[s];
+          if (s < d.segment_loop.size())
+            d.segment_loop[out] = d.segment_loop[s];
+          if (s < d.segment_index.size())
+            d.segment_index[out] = d.segment_index[s];
+          ++out;
+        }
+      d.segments.resize(out);
+      if (d.segment_loop.size() > out)
+        d.segment_loop.resize(out);
+      if (d.segment_index.size() > out)
+        d.segment_index.resize(out);
+    }
+
+    /// Zero-length and repeated segments: errors, or dropped when repairs are allowed.
+    void check_segments(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+    {
+      std::vector<bool> drop(d.segments.size(), false);
+      bool              any = false;
+      for (std::size_t s = 0; s < d.segments.size(); ++s)
+        if (d.segments[s].a == d.segments[s].b)
+          {
+            if (!options.merge_duplicates && !options.drop_zero_length)
+              {
+                Location where = segment_location(d, s);
+                where.where    = d.points[d.segments[s].a];
+                throw InputError(describe_segment(d, s) + " has zero length (both ends are point " +
+                                     std::to_string(d.segments[s].a) +
+                                     "); remove it or ask for dropping zero-length segments",
+                                 where);
+              }
+            repairs.push_back({"dropped zero-length " + describe_segment(d, s)});
+            drop[s] = any = true;
+          }
+      // The same pair of points twice (a PSLG may list a segment twice).
+      std::vector<std::pair<std::pair<VertexId, VertexId>, std::size_t>> keys;
+      keys.reserve(d.segments.size());
+      for (std::size_t s = 0; s < d.segments.size(); ++s)
+        if (!drop[s])
+          keys.push_back(
+              {{std::min(d.segments[s].a, d.segments[s].b), std::max(d.segments[s].a, d.segments[s].b)}, s});
+      std::sort(keys.begin(), keys.end());
+      for (std::size_t i = 1; i < keys.size(); ++i)
+        if (keys[i].first == keys[i - 1].first)
+          {
+            const std::size_t first = keys[i - 1].second, s = keys[i].second;
+            if (!options.merge_duplicates && !options.merge_overlaps)
+              {
+                Location where = segment_location(d, s);
+                where.where    = d.points[d.segments[s].a];
+                throw IntersectionError(describe_segment(d, s) + " repeats " + describe_segment(d, first) +
+                                            " (same two points); remove one or ask for duplicate merging",
+                                        where, index_of(d, first), d.points[d.segments[s].a]);
+              }
+            repairs.push_back(
+                {"dropped " + describe_segment(d, s) + ", a repeat of " + describe_segment(d, first)});
+            if (d.segments[first].marker == 0)
+              d.segments[first].marker = d.segments[s].marker;
+            drop[s] = any = true;
+          }
+      if (any)
+        erase_segments(d, drop);
+    }
+
+    /// Points closer than tolerance × bounding-box diagonal: error or merge.
+    void check_duplicates(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+    {
+      const std::size_t n    = d.points.size();
+      const BoundingBox box  = d.bounding_box();
+      const double      eps  = std::max(0.0, options.tolerance) * box.diagonal();
+      const double      eps2 = eps * eps;
+      // Cells of size eps: near pairs are in the same or adjacent cells. With eps = 0
+      // only exact repeats count and one cell per coordinate pair does.
+      const double inv     = eps > 0.0 ? 1.0 / eps : 0.0;
+      auto         cell_of = [&](double x, double lo) -> std::int64_t {
+        if (inv == 0.0)
+          return 0;
+        const double c = std::floor((x - lo) * inv);
+        return static_cast<std::int64_t>(std::min(c, 4.0e18)); // clamped: collisions only cost time
+      };
+      struct Entry
+      {
+        std::int64_t cx, cy;
+        VertexId     v;
+      };
+      std::vector<Entry> entries(n);
+      for (VertexId v = 0; v < n; ++v)
+        entries[v] = {cell_of(d.points[v].x, box.lo.x), cell_of(d.points[v].y, box.lo.y), v};
+      auto less = [](const Entry &p, const Entry &q) {
+        return p.cx != q.cx ? p.cx < q.cx : p.cy != q.cy ? p.cy < q.cy : p.v < q.v;
+      };
+      std::sort(entries.begin(), entries.end(), less);
+
+      std::vector<VertexId> parent(n);
+      std::iota(parent.begin(), parent.end(), VertexId(0));
+      bool any  = false;
+      auto near = [&](VertexId u, VertexId v) {
+        return inv == 0.0 ? d.points[u] == d.points[v] : squared_distance(d.points[u], d.points[v]) <= eps2;
+      };
+      for (const Entry &e : entries)
+        {
+          // Visit the cell itself and the neighbours "after" it, so each pair once.
+          const std::int64_t offsets[5][2] = {{0, 0}, {0, 1}, {1, -1}, {1, 0}, {1, 1}};
+          const int          n_off         = inv == 0.0 ? 1 : 5;
+          for (int o = 0; o < n_off; ++o)
+            {
+              const Entry key{e.cx + offsets[o][0], e.cy + offsets[o][1], o == 0 ? e.v + 1 : 0};
+              for (auto it = std::lower_bound(entries.begin(), entries.end(), key, less);
+                   it != entries.end() && it->cx == key.cx && it->cy == key.cy; ++it)
+                {
+                  if (!near(e.v, it->v))
+                    continue;
+                  const VertexId a = std::min(e.v, it->v), b = std::max(e.v, it->v);
+                  if (!options.merge_duplicates)
+                    {
+                      if (d.points[a] == d.points[b])
+                        throw DuplicatePointError(describe_point(d, b) + " repeats " + describe_point(d, a) +
+                                                      "; remove one or ask for duplicate merging",
+                                                  point_location(d, b));
+                      std::ostringstream tol;
+                      tol.precision(3);
+                      tol << eps;
+                      throw DuplicatePointError(describe_point(d, b) + " is closer than the tolerance (" +
+                                                    tol.str() + ") to " + describe_point(d, a) +
+                                                    "; move or remove one, or ask for duplicate merging",
+                                                point_location(d, b));
+                    }
+                  const VertexId ra = find_root(parent, a), rb = find_root(parent, b);
+                  if (ra != rb)
+                    parent[std::max(ra, rb)] = std::min(ra, rb); // the lowest id survives
+                  any = true;
+                }
+            }
+        }
+      if (!any)
+        return;
+
+      // Merge: compact the points, remap segments and loops, then drop what collapsed.
+      std::vector<VertexId> new_id(n, invalid_index);
+      std::vector<Point>    points;
+      std::vector<int>      lines;
+      for (VertexId v = 0; v < n; ++v)
+        {
+          const VertexId r = find_root(parent, v);
+          if (r == v)
+            {
+              new_id[v] = static_cast<VertexId>(points.size());
+              points.push_back(d.points[v]);
+              if (v < d.point_line.size())
+                lines.push_back(d.point_line[v]);
+            }
+          else
+            repairs.push_back({"merged " + describe_point(d, v) + " into " + describe_point(d, r)});
+        }
+      for (VertexId v = 0; v < n; ++v)
+        new_id[v] = new_id[find_root(parent, v)];
+      d.points = std::move(points);
+      if (!d.point_line.empty())
+        d.point_line = std::move(lines);
+      for (Segment &s : d.segments)
+        {
+          s.a = new_id[s.a];
+          s.b = new_id[s.b];
+        }
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          std::vector<VertexId> kept;
+          for (VertexId v : d.loops[l].vertices)
+            if (kept.empty() || kept.back() != new_id[v])
+              kept.push_back(new_id[v]);
+          while (kept.size() > 1 && kept.front() == kept.back())
+            kept.pop_back();
+          if (kept.size() < 3)
+            {
+              Location where;
+              where.file = d.source;
+              where.loop = static_cast<int>(l);
+              throw UnclosedLoopError("after merging near-duplicate points, loop " + std::to_string(l) +
+                                          " has only " + std::to_string(kept.size()) + " distinct points",
+                                      where);
+            }
+          d.loops[l].vertices = std::move(kept);
+        }
+      check_segments(d, options, repairs);
+    }
+
+    void check_loops(const Domain &d)
+    {
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          std::vector<VertexId> v = d.loops[l].vertices;
+          std::sort(v.begin(), v.end());
+          const auto n_distinct = std::unique(v.begin(), v.end()) - v.begin();
+          if (n_distinct < 3)
+            {
+              Location where;
+              where.file = d.source;
+              where.loop = static_cast<int>(l);
+              if (!d.loops[l].vertices.empty())
+                where.where = d.points[d.loops[l].vertices.front()];
+              throw UnclosedLoopError("loop " + std::to_string(l) + " has " + std::to_string(n_distinct) +
+                                          " distinct points; a loop needs at least 3",
+                                      where);
+            }
+        }
+    }
+
+    // ----- crossing segments ---------------------------------------------------------
+
+    /// Where the lines through ab and cd meet (only for messages; inexact is fine).
+    Point crossing_point(Point a, Point b, Point c, Point d)
+    {
+      const Point  r = b - a, s = d - c;
+      const double den = cross(r, s);
+      if (!(std::abs(den) > 0.0))
+        return a;
+      return a + (cross(c - a, s) / den) * r;
+    }
+
+    [[noreturn]] void throw_intersection(const Domain &d, std::size_t s, std::size_t t,
+                                         SegmentIntersection kind)
+    {
+      const Segment &u = d.segments[s], &w = d.segments[t];
+      const Point    a = d.points[u.a], b = d.points[u.b], c = d.points[w.a], e = d.points[w.b];
+      Location       where = segment_location(d, s);
+      if (kind == SegmentIntersection::proper)
+        {
+          const Point x = crossing_point(a, b, c, e);
+          where.where   = x;
+          throw IntersectionError(describe_segment(d, s) + " crosses " + describe_segment(d, t) +
+                                      " at about " + format_point(x) +
+                                      "; segments may only meet at shared end points",
+                                  where, index_of(d, t), x);
+        }
+      if (kind == SegmentIntersection::overlap)
+        {
+          // A point of the common part: an end of one lying on the other.
+          Point x     = on_segment(a, b, c) ? c : on_segment(a, b, e) ? e : on_segment(c, e, a) ? a : b;
+          where.where = x;
+          throw IntersectionError(describe_segment(d, s) + " overlaps " + describe_segment(d, t) +
+                                      " (collinear, sharing more than one point, e.g. " + format_point(x) +
+                                      "); merge them into one segment",
+                                  where, index_of(d, t), x);
+        }
+      // A T-junction: an end of one lies inside the other.
+      VertexId    v;
+      std::size_t on, other;
+      if (on_segment(c, e, a) && u.a != w.a && u.a != w.b)
+        v = u.a, on = t, other = s;
+      else if (on_segment(c, e, b) && u.b != w.a && u.b != w.b)
+        v = u.b, on = t, other = s;
+      else if (on_segment(a, b, c))
+        v = w.a, on = s, other = t;
+      else
+        v = w.b, on = s, other = t;
+      where       = segment_location(d, on);
+      where.where = d.points[v];
+      throw IntersectionError(describe_point(d, v) + ", an end of " + describe_segment(d, other) +
+                                  ", lies on the interior of " + describe_segment(d, on) + "; split " +
+                                  describe_segment(d, on) + " at that point",
+                              where, index_of(d, other), d.points[v]);
+    }
+
+    /// Grid of cells covering the segments' bounding box.
+    struct SegmentGrid
+    {
+      Point  lo;
+      double cell = 1.0;
+      /// Margin covering the rounding of cell borders and of the x-range (a few ulps
+      /// of the coordinates, and a sliver of a cell).
+      double sliver = 0.0;
+      long   nx = 1, ny = 1;
+      // CSR: cell c holds items[start[c] .. start[c+1]).
+      std::vector<Index> start, items;
+
+      long cx(double x) const
+      {
+        return std::clamp(static_cast<long>(std::floor((x - lo.x) / cell)), 0L, nx - 1);
+      }
+      long cy(double y) const
+      {
+        return std::clamp(static_cast<long>(std::floor((y - lo.y) / cell)), 0L, ny - 1);
+      }
+
+      /// Calls f(cell) for every cell the segment pq may pass through: per row of
+      /// cells, the x-range of the segment within that row, widened by a sliver so
+      /// rounding cannot miss one.
+      template <class F> void for_cells(Point p, Point q, F &&f) const
+      {
+        const long r0 = cy(std::min(p.y, q.y) - sliver), r1 = cy(std::max(p.y, q.y) + sliver);
+        for (long r = r0; r <= r1; ++r)
+          {
+            double xa = std::min(p.x, q.x), xb = std::max(p.x, q.x);
+            if (r0 != r1 && p.y != q.y) // a horizontal segment spans its x-range in every row
+              {
+                const double y0 = lo.y + r * cell - sliver, y1 = lo.y + (r + 1) * cell + sliver;
+                const double ya = std::max(y0, std::min(p.y, q.y)), yb = std::min(y1, std::max(p.y, q.y));
+                const double t0 = (ya - p.y) / (q.y - p.y), t1 = (yb - p.y) / (q.y - p.y);
+                const double x0 = p.x + t0 * (q.x - p.x), x1 = p.x + t1 * (q.x - p.x);
+                xa = std::max(xa, std::min(x0, x1));
+                xb = std::min(xb, std::max(x0, x1));
+              }
+            const long c0 = cx(xa - sliver), c1 = cx(xb + sliver);
+            for (long c = c0; c <= c1; ++c)
+              f(static_cast<Index>(r * nx + c));
+          }
+      }
+    };
+
+    SegmentGrid build_grid(const Domain &d)
+    {
+      SegmentGrid       grid;
+      const BoundingBox box   = d.bounding_box();
+      const std::size_t m     = d.segments.size();
+      double            total = 0.0;
+      for (const Segment &s : d.segments)
+        total += distance(d.points[s.a], d.points[s.b]);
+      grid.lo   = box.lo;
+      grid.cell = std::max(total / m, 1e-300);
+      // At most about 8 cells per segment: a few very short segments must not make
+      // the grid explode.
+      const double max_cells = 8.0 * m + 16.0;
+      while ((box.width() / grid.cell + 1.0) * (box.height() / grid.cell + 1.0) > max_cells)
+        grid.cell *= 2.0;
+      grid.sliver =
+          1e-9 * grid.cell + 1e-14 * (std::abs(box.lo.x) + std::abs(box.lo.y) + box.width() + box.height());
+      grid.nx                   = static_cast<long>(box.width() / grid.cell) + 1;
+      grid.ny                   = static_cast<long>(box.height() / grid.cell) + 1;
+      const std::size_t n_cells = static_cast<std::size_t>(grid.nx * grid.ny);
+      grid.start.assign(n_cells + 1, 0);
+      for (const Segment &s : d.segments)
+        grid.for_cells(d.points[s.a], d.points[s.b], [&](Index c) { ++grid.start[c + 1]; });
+      for (std::size_t c = 0; c < n_cells; ++c)
+        grid.start[c + 1] += grid.start[c];
+      grid.items.resize(grid.start.back());
+      std::vector<Index> fill(grid.start.begin(), grid.start.end() - 1);
+      for (Index s = 0; s < m; ++s)
+        grid.for_cells(d.points[d.segments[s].a], d.points[d.segments[s].b],
+                       [&](Index c) { grid.items[fill[c]++] = s; });
+      return grid;
+    }
+
+    void check_crossings(const Domain &d)
+    {
+      const SegmentGrid grid = build_grid(d);
+      const std::size_t m    = d.segments.size();
+      // tested[t] == s once pair (s, t) was tested, so a pair sharing several cells is
+      // tested once.
+      std::vector<Index> tested(m, invalid_index);
+      for (Index s = 0; s < m; ++s)
+        {
+          const Segment &u = d.segments[s];
+          const Point    a = d.points[u.a], b = d.points[u.b];
+          grid.for_cells(a, b, [&](Index c) {
+            for (Index i = grid.start[c]; i < grid.start[c + 1]; ++i)
+              {
+                const Index t = grid.items[i];
+                if (t <= s || tested[t] == s)
+                  continue;
+                tested[t]                      = s;
+                const Segment            &w    = d.segments[t];
+                const SegmentIntersection kind = intersect_segments(a, b, d.points[w.a], d.points[w.b]);
+                if (kind == SegmentIntersection::none)
+                  continue;
+                const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
+                if (kind == SegmentIntersection::touch && shared)
+                  continue; // meeting at a common end point is how segments connect
+                throw_intersection(d, s, t, kind);
+              }
+          });
+        }
+
+      // Isolated points (ends of no segment) on a segment: the same T-junction.
+      std::vector<bool> is_end(d.points.size(), false);
+      for (const Segment &s : d.segments)
+        is_end[s.a] = is_end[s.b] = true;
+      std::vector<Index> seen(m, invalid_index);
+      for (VertexId v = 0; v < d.points.size(); ++v)
+        {
+          if (is_end[v])
+            continue;
+          const Point p = d.points[v];
+          grid.for_cells(p, p, [&](Index c) {
+            for (Index i = grid.start[c]; i < grid.start[c + 1]; ++i)
+              {
+                const Index t = grid.items[i];
+                if (seen[t] == v)
+                  continue;
+                seen[t] = v;
+                if (on_segment(d.points[d.segments[t].a], d.points[d.segments[t].b], p))
+                  {
+                    Location where = segment_location(d, t);
+                    where.where    = p;
+                    throw IntersectionError(describe_point(d, v) + " lies on the interior of " +
+                                                describe_segment(d, t) + "; split the segment at that point",
+                                            where, -1, p);
+                  }
+              }
+          });
+        }
+    }
+
+    using Side = LoopSide;
+    Side point_in_loop(const Domain &d, const Loop &loop, Point p)
+    {
+      return locate_in_loop(d, loop, p);
+    }
+
+    // ----- splitting repairs ---------------------------------------------------------
+
+    /// Orders points lying on segment ab from a to b. Exact for points on the segment:
+    /// along its dominant axis the coordinates are monotone.
+    struct AlongSegment
+    {
+      Point a, b;
+      bool  operator()(Point p, Point q) const
+      {
+        const bool   by_x = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
+        const bool   up   = by_x ? b.x > a.x : b.y > a.y;
+        const double pk = by_x ? p.x : p.y, qk = by_x ? q.x : q.y;
+        return up ? pk < qk : pk > qk;
+      }
+    };
+
+    bool in_box_of(Point a, Point b, Point p)
+    {
+      return p.x >= std::min(a.x, b.x) && p.x <= std::max(a.x, b.x) && p.y >= std::min(a.y, b.y) &&
+             p.y <= std::max(a.y, b.y);
+    }
+
+    /// True if the line through ab passes within about `tol` of p: the exact orient2d
+    /// of the two points p ± tol·n (n the unit normal of ab) differ, or p is on it.
+    bool near_line(Point a, Point b, Point p, double tol)
+    {
+      const Point  r   = b - a;
+      const double len = norm(r);
+      if (!std::isfinite(len) || !(len > 0.0))
+        return false;
+      const Point n{-r.y / len * tol, r.x / len * tol};
+      const int   o = orient2d(a, b, p);
+      return o == 0 || orient2d(a, b, p + n) != o || orient2d(a, b, p - n) != o;
+    }
+
+    /// The crossing of the properly crossing segments ab and ce, computed in floating
+    /// point from the end nearer to it, then checked: inside both bounding boxes and
+    /// within `tol` of both lines. Returns false if the check fails.
+    bool checked_crossing(Point a, Point b, Point c, Point e, double tol, Point &x)
+    {
+      const Point  r = b - a, s = e - c;
+      const double t = cross(c - a, s) / cross(r, s); // a non-finite t fails below
+      x              = t <= 0.5 ? a + t * r : b + (t - 1.0) * r;
+      return is_finite(x) && in_box_of(a, b, x) && in_box_of(c, e, x) && near_line(a, b, x, tol) &&
+             near_line(c, e, x, tol);
+    }
+
+    /// Replaces each segment s with splits[s] non-empty by the chain from its a through
+    /// the split points (ordered along it) to its b, with the same marker and
+    /// provenance, and inserts the split points into every loop that has the segment
+    /// as an edge.
+    void apply_splits(Domain &d, std::vector<std::vector<VertexId>> &splits)
+    {
+      const std::size_t    m = d.segments.size();
+      std::vector<Segment> segments;
+      std::vector<int>     seg_loop, seg_index;
+      // Chains keyed by the segment's (min, max) end points, stored from min to max.
+      std::map<std::pair<VertexId, VertexId>, std::vector<VertexId>> chains;
+      for (std::size_t s = 0; s < m; ++s)
+        {
+          const Segment          seg = d.segments[s];
+          std::vector<VertexId> &on  = splits[s];
+          std::vector<VertexId>  chain{seg.a};
+          if (!on.empty())
+            {
+              const AlongSegment along{d.points[seg.a], d.points[seg.b]};
+              std::sort(on.begin(), on.end(), [&](VertexId p, VertexId q) {
+                return along(d.points[p], d.points[q]) || (!along(d.points[q], d.points[p]) && p < q);
+              });
+              on.erase(std::unique(on.begin(), on.end()), on.end());
+              for (VertexId v : on)
+                if (v != seg.a && v != seg.b)
+                  chain.push_back(v);
+              std::vector<VertexId> key_chain(chain.begin() + 1, chain.end());
+              if (seg.a > seg.b)
+                std::reverse(key_chain.begin(), key_chain.end());
+              chains[{std::min(seg.a, seg.b), std::max(seg.a, seg.b)}] = key_chain;
+            }
+          chain.push_back(seg.b);
+          for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+            {
+              Segment piece = seg; // marker and any other per-segment data
+              piece.a       = chain[i];
+              piece.b       = chain[i + 1];
+              segments.push_back(piece);
+              if (s < d.segment_loop.size())
+                seg_loop.push_back(d.segment_loop[s]);
+              if (s < d.segment_index.size())
+                seg_index.push_back(d.segment_index[s]);
+            }
+        }
+      d.segments = std::move(segments);
+      if (!d.segment_loop.empty())
+        d.segment_loop = std::move(seg_loop);
+      if (!d.segment_index.empty())
+        d.segment_index = std::move(seg_index);
+      for (Loop &loop : d.loops)
+        {
+          std::vector<VertexId> out;
+          const auto           &v = loop.vertices;
+          for (std::size_t i = 0; i < v.size(); ++i)
+            {
+              const VertexId p = v[i], q = v[(i + 1) % v.size()];
+              out.push_back(p);
+              const auto it = chains.find({std::min(p, q), std::max(p, q)});
+              if (it == chains.end())
+                continue;
+              if (p < q)
+                out.insert(out.end(), it->second.begin(), it->second.end());
+              else
+                out.insert(out.end(), it->second.rbegin(), it->second.rend());
+            }
+          loop.vertices = std::move(out);
+        }
+    }
+
+    /// After splitting, a piece of boundary may be an edge of a hole loop and of
+    /// another loop (a hole running along the outer boundary or another hole for a
+    /// while), or twice an edge of one loop (a loop doubling back on itself): there is
+    /// no domain on one side, or on either, so the piece could not be in the mesh.
+    /// Rejected rather than meshed without it.
+    void check_shared_pieces(const Domain &d)
+    {
+      // The first loop with each piece, and whether it walked it from the lower id.
+      std::map<std::pair<VertexId, VertexId>, std::pair<std::size_t, bool>> first_loop;
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          const auto &v = d.loops[l].vertices;
+          for (std::size_t i = 0; i < v.size(); ++i)
+            {
+              const VertexId p = v[i], q = v[(i + 1) % v.size()];
+              const auto [it, fresh] =
+                  first_loop.emplace(std::pair{std::min(p, q), std::max(p, q)}, std::pair{l, p < q});
+              if (fresh)
+                continue;
+              const std::size_t k = it->second.first;
+              if (k == l && it->second.second == (p < q))
+                {
+                  Location where;
+                  where.file  = d.source;
+                  where.loop  = static_cast<int>(l);
+                  where.where = d.points[p];
+                  throw IntersectionError(
+                      "loop " + std::to_string(l) + " passes twice along the piece from " +
+                          format_point(d.points[p]) + " to " + format_point(d.points[q]) +
+                          " in the same direction (it winds round twice); a loop must be simple",
+                      where, -1, d.points[p]);
+                }
+              if (k != l && d.loops[k].kind == LoopKind::region && d.loops[l].kind == LoopKind::region)
+                continue; // an interface between two regions
+              if (k == l)
+                {
+                  // A spike: its two edges cancel in the crossing number, so a point
+                  // just beside it tells which side of the rest of the loop it is on.
+                  // Into the domain it is a dangling boundary (fine); out of it, nothing.
+                  const Point a = d.points[p], b = d.points[q], m = 0.5 * (a + b);
+                  const Point n{-(b.y - a.y) * 1e-6, (b.x - a.x) * 1e-6};
+                  const bool  inside = point_in_loop(d, d.loops[l], m + n) == Side::inside;
+                  if (inside == (d.loops[l].kind == LoopKind::region))
+                    continue;
+                }
+              Location where;
+              where.file  = d.source;
+              where.loop  = static_cast<int>(l);
+              where.where = d.points[p];
+              throw IntersectionError(
+                  k == l ? "loop " + std::to_string(l) + " runs back along itself from " +
+                               format_point(d.points[p]) + " to " + format_point(d.points[q]) +
+                               " (a zero-width spike out of the domain); remove the spike"
+                         : (d.loops[l].kind == LoopKind::hole ? "hole loop " : "loop ") + std::to_string(l) +
+                               " runs along " + (d.loops[k].kind == LoopKind::hole ? "hole loop " : "loop ") +
+                               std::to_string(k) + " from " + format_point(d.points[p]) + " to " +
+                               format_point(d.points[q]) +
+                               ": there is no domain on one side of that piece; join the two loops into one",
+                  where, -1, d.points[p]);
+            }
+        }
+    }
+
+    /// The splitting repairs (split_on_segment, merge_overlaps, split_crossings), in
+    /// rounds until nothing is left to split; what they cannot repair is left for
+    /// check_crossings to report.
+    void repair_intersections(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+    {
+      if (!options.split_on_segment && !options.merge_overlaps && !options.split_crossings)
+        return;
+      bool changed = false;
+      for (unsigned round = 0; round < options.max_repair_rounds; ++round)
+        {
+          const SegmentGrid grid = build_grid(d);
+          const std::size_t m    = d.segments.size();
+          const BoundingBox box  = d.bounding_box();
+          double            big =
+              std::max({std::abs(box.lo.x), std::abs(box.hi.x), std::abs(box.lo.y), std::abs(box.hi.y)});
+          // The crossing is trusted within tolerance × diagonal of both lines, and never
+          // asked to be closer than rounding allows (a few ulps of the coordinates).
+          const double tol = std::max(options.tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
+          std::vector<std::vector<VertexId>> splits(m);
+          bool                               any   = false;
+          auto                               split = [&](std::size_t s, VertexId v) {
+            splits[s].push_back(v);
+            any = true;
+          };
+          std::vector<Index> tested(m, invalid_index);
+          for (Index s = 0; s < m; ++s)
+            {
+              const Segment u = d.segments[s];
+              const Point   a = d.points[u.a], b = d.points[u.b];
+              grid.for_cells(a, b, [&](Index cell) {
+                for (Index i = grid.start[cell]; i < grid.start[cell + 1]; ++i)
+                  {
+                    const Index t = grid.items[i];
+                    if (t <= s || tested[t] == s)
+                      continue;
+                    tested[t]                   = s;
+                    const Segment             w = d.segments[t];
+                    const Point               c = d.points[w.a], e = d.points[w.b];
+                    const SegmentIntersection kind = intersect_segments(a, b, c, e);
+                    if (kind == SegmentIntersection::none)
+                      continue;
+                    const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
+                    if (kind == SegmentIntersection::touch && !shared && options.split_on_segment)
+                      {
+                        // One end lies on the other's interior (coincident ends were
+                        // merged or rejected before).
+                        for (auto [v, on, other] :
+                             {std::tuple{u.a, t, s}, std::tuple{u.b, t, s}, std::tuple{w.a, Index(s), t},
+                              std::tuple{w.b, Index(s), t}})
+                          {
+                            const Segment &g = d.segments[on];
+                            if (v != g.a && v != g.b && on_segment(d.points[g.a], d.points[g.b], d.points[v]))
+                              {
+                                repairs.push_back({"split " + describe_segment(d, on) + " at " +
+                                                   describe_point(d, v) + ", an end of " +
+                                                   describe_segment(d, other)});
+                                split(on, v);
+                              }
+                          }
+                      }
+                    else if (kind == SegmentIntersection::overlap && options.merge_overlaps)
+                      {
+                        bool split_any = false;
+                        for (auto [v, on] : {std::pair{u.a, t}, std::pair{u.b, t}, std::pair{w.a, Index(s)},
+                                             std::pair{w.b, Index(s)}})
+                          {
+                            const Segment &g = d.segments[on];
+                            if (v != g.a && v != g.b && on_segment(d.points[g.a], d.points[g.b], d.points[v]))
+                              {
+                                split(on, v);
+                                split_any = true;
+                              }
+                          }
+                        if (split_any)
+                          repairs.push_back({"merged the overlapping " + describe_segment(d, s) + " and " +
+                                             describe_segment(d, t) + " (split at each other's end points)"});
+                      }
+                    else if (kind == SegmentIntersection::proper && options.split_crossings &&
+                             (loop_of(d, s) < 0 || loop_of(d, t) < 0))
+                      {
+                        Point x;
+                        if (!checked_crossing(a, b, c, e, tol, x))
+                          {
+                            Location where = segment_location(d, s);
+                            where.where    = x;
+                            throw IntersectionError(
+                                describe_segment(d, s) + " crosses " + describe_segment(d, t) + " at about " +
+                                    format_point(x) +
+                                    ", but the crossing cannot be computed reliably (nearly "
+                                    "parallel segments); split them by hand",
+                                where, index_of(d, t), x);
+                          }
+                        // The rounded crossing may be an end point, or a crossing of a
+                        // third segment found before: reuse it rather than make a
+                        // near-duplicate.
+                        VertexId v = invalid_index;
+                        for (VertexId end : {u.a, u.b, w.a, w.b})
+                          if (d.points[end] == x)
+                            v = end;
+                        for (const auto *list : {&splits[s], &splits[t]})
+                          for (VertexId p : *list)
+                            if (v == invalid_index && distance(d.points[p], x) <= tol)
+                              v = p;
+                        if (v == invalid_index)
+                          {
+                            v = static_cast<VertexId>(d.points.size());
+                            d.points.push_back(x);
+                            if (!d.point_line.empty())
+                              d.point_line.push_back(-1);
+                          }
+                        repairs.push_back({"split the crossing " + describe_segment(d, s) + " and " +
+                                           describe_segment(d, t) + " at their crossing, new point " +
+                                           std::to_string(v) + " at " + format_point(d.points[v])});
+                        if (v != u.a && v != u.b)
+                          split(s, v);
+                        if (v != w.a && v != w.b)
+                          split(t, v);
+                      }
+                  }
+              });
+            }
+          if (options.split_on_segment)
+            {
+              // Free points (ends of no segment) on a segment.
+              std::vector<bool> is_end(d.points.size(), false);
+              for (const Segment &g : d.segments)
+                is_end[g.a] = is_end[g.b] = true;
+              std::vector<Index> seen(m, invalid_index);
+              for (VertexId v = 0; v < d.points.size(); ++v)
+                {
+                  if (is_end[v])
+                    continue;
+                  const Point p = d.points[v];
+                  grid.for_cells(p, p, [&](Index cell) {
+                    for (Index i = grid.start[cell]; i < grid.start[cell + 1]; ++i)
+                      {
+                        const Index t = grid.items[i];
+                        if (seen[t] == v)
+                          continue;
+                        seen[t] = v;
+                        if (on_segment(d.points[d.segments[t].a], d.points[d.segments[t].b], p))
+                          {
+                            repairs.push_back({"split " + describe_segment(d, t) + " at " +
+                                               describe_point(d, v) + ", which lay on it"});
+                            split(t, v);
+                          }
+                      }
+                  });
+                }
+            }
+          if (!any)
+            break;
+          changed = true;
+          apply_splits(d, splits);
+          // Overlaps leave repeated pieces (dropped when merge_overlaps is on); new
+          // crossing points may be near other points (merged only when asked).
+          check_segments(d, options, repairs);
+          check_duplicates(d, options, repairs);
+        }
+      (void)changed; // check_shared_pieces runs for every domain (validate_domain)
+    }
+
+    // ----- holes ---------------------------------------------------------------------
+
+    BoundingBox loop_box(const Domain &d, const Loop &loop)
+    {
+      BoundingBox box;
+      for (VertexId v : loop.vertices)
+        box.add(d.points[v]);
+      return box;
+    }
+
+    bool in_box(const BoundingBox &box, Point p)
+    {
+      return p.x >= box.lo.x && p.x <= box.hi.x && p.y >= box.lo.y && p.y <= box.hi.y;
+    }
+
+    void check_holes(const Domain &d)
+    {
+      if (d.fill_rule != FillRule::loops)
+        return;
+      std::vector<std::size_t> regions;
+      std::vector<BoundingBox> boxes(d.loops.size());
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          boxes[l] = loop_box(d, d.loops[l]);
+          if (d.loops[l].kind == LoopKind::region)
+            regions.push_back(l);
+        }
+      for (std::size_t h = 0; h < d.loops.size(); ++h)
+        {
+          const Loop &hole = d.loops[h];
+          if (hole.kind != LoopKind::hole)
+            continue;
+          bool inside = false, coincides = false;
+          int  region_of = -1;
+          for (std::size_t r : regions)
+            {
+              const Loop &region = d.loops[r];
+              // Segments do not cross (checked before), so one hole point off the
+              // region loop decides; vertices first, then edge midpoints.
+              Side side = Side::on;
+              for (VertexId v : hole.vertices)
+                if ((side = point_in_loop(d, region, d.points[v])) != Side::on)
+                  break;
+              for (std::size_t i = 0; side == Side::on && i < hole.vertices.size(); ++i)
+                {
+                  const Point a = d.points[hole.vertices[i]],
+                              b = d.points[hole.vertices[(i + 1) % hole.vertices.size()]];
+                  side          = point_in_loop(d, region, 0.5 * (a + b));
+                }
+              if (side == Side::inside)
+                {
+                  // Found by fuzz_mesher: a degenerate hole through a vertex of the
+                  // region loop can poke out of it without crossing it; every vertex
+                  // must be inside or on the region loop.
+                  for (VertexId v : hole.vertices)
+                    if (point_in_loop(d, region, d.points[v]) == Side::outside)
+                      {
+                        Location where = point_location(d, v);
+                        where.loop     = static_cast<int>(h);
+                        throw HoleOutsideError("hole loop " + std::to_string(h) + " reaches " +
+                                                   describe_point(d, v) + ", outside region loop " +
+                                                   std::to_string(r) + "; a hole must lie inside the domain",
+                                               where);
+                      }
+                  inside = true;
+                  break;
+                }
+              if (side == Side::on)
+                coincides = true, region_of = static_cast<int>(r);
+            }
+          if (inside)
+            continue;
+          Location where;
+          where.file  = d.source;
+          where.loop  = static_cast<int>(h);
+          where.where = d.points[hole.vertices.front()];
+          if (coincides)
+            throw InputError("hole loop " + std::to_string(h) + " runs along region loop " +
+                                 std::to_string(region_of) +
+                                 " all the way round: the hole leaves nothing to mesh there",
+                             where);
+          throw HoleOutsideError("hole loop " + std::to_string(h) +
+                                     " lies outside every region loop; a hole must be inside the domain",
+                                 where);
+        }
+      // Free points (ends of no segment) outside every region loop would be mesh
+      // vertices outside the domain.
+      std::vector<bool> is_end(d.points.size(), false);
+      for (const Segment &s : d.segments)
+        is_end[s.a] = is_end[s.b] = true;
+      for (VertexId v = 0; v < d.points.size(); ++v)
+        {
+          if (is_end[v])
+            continue;
+          bool inside = false;
+          for (std::size_t r : regions)
+            if (in_box(boxes[r], d.points[v]) && point_in_loop(d, d.loops[r], d.points[v]) == Side::inside)
+              {
+                inside = true;
+                break;
+              }
+          if (!inside)
+            throw InputError(describe_point(d, v) +
+                                 " is on no segment and outside every region loop; remove it",
+                             point_location(d, v));
+        }
+      // Interior constraints must lie in the meshed part: one outside every region
+      // loop, or in a hole, would be left out of the mesh. Segments do not cross or
+      // overlap (checked before), so the midpoint decides for the whole segment.
+      for (std::size_t s = 0; s < d.segments.size(); ++s)
+        {
+          if (s >= d.segment_loop.size() || d.segment_loop[s] >= 0)
+            continue; // a loop edge (or no provenance: cannot tell)
+          const Point a = d.points[d.segments[s].a], b = d.points[d.segments[s].b], m = 0.5 * (a + b);
+          double      best_area = -1.0;
+          LoopKind    kind      = LoopKind::hole;
+          for (std::size_t l = 0; l < d.loops.size(); ++l)
+            if (in_box(boxes[l], m) && point_in_loop(d, d.loops[l], m) == Side::inside)
+              {
+                const double area = std::abs(d.loop_signed_area(l));
+                if (best_area < 0.0 || area < best_area)
+                  best_area = area, kind = d.loops[l].kind;
+              }
+          if (best_area < 0.0 || kind == LoopKind::hole)
+            {
+              Location where = segment_location(d, s);
+              where.where    = m;
+              throw InputError(
+                  describe_segment(d, s) + " from " + format_point(a) + " to " + format_point(b) +
+                      (best_area < 0.0 ? " lies outside every region loop" : " lies inside a hole") +
+                      "; a constraint must be inside the meshed domain",
+                  where);
+            }
+        }
+      for (std::size_t s = 0; s < d.hole_seeds.size(); ++s)
+        {
+          const Point p      = d.hole_seeds[s];
+          bool        inside = false, on = false;
+          for (std::size_t r : regions)
+            {
+              if (!in_box(boxes[r], p))
+                continue;
+              const Side side = point_in_loop(d, d.loops[r], p);
+              inside          = inside || side == Side::inside;
+              on              = on || side == Side::on;
+            }
+          Location where;
+          where.file  = d.source;
+          where.where = p;
+          if (on)
+            throw InputError("hole seed " + std::to_string(s) + " at " + format_point(p) +
+                                 " lies on a segment; put it strictly inside the hole",
+                             where);
+          if (!inside)
+            throw HoleOutsideError("hole seed " + std::to_string(s) + " at " + format_point(p) +
+                                       " lies outside every region loop",
+                                   where);
+        }
+    }
+    /// A loop through one of its points twice (after splitting repairs, or as given)
+    /// is made of pieces that meet there. The mesh covers what the crossing number
+    /// (A.2) says is inside; the loop's area counts every piece with the sign of its
+    /// orientation. The two agree only when every edge has the inside of the loop on
+    /// the side its orientation says (left for a counter-clockwise loop). Segments do
+    /// not cross, so that side is the same along each chain of edges between repeated
+    /// points: the edges at repeated points are tested, with a point just beside their
+    /// midpoint. A figure eight (a loop crossing itself at a vertex: one piece turns
+    /// the other way) or a piece wound twice fails; a loop pinched at a vertex passes.
+    void check_loop_lobes(const Domain &d)
+    {
+      std::vector<int> count(d.points.size(), 0);
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          const auto &v = d.loops[l].vertices;
+          for (VertexId p : v)
+            ++count[p];
+          bool repeated = false;
+          for (VertexId p : v)
+            repeated = repeated || count[p] > 1;
+          if (repeated)
+            {
+              const double area = d.loop_signed_area(l);
+              const bool   ccw  = area > 0.0;
+              for (std::size_t i = 0; i < v.size(); ++i)
+                {
+                  const VertexId p = v[i], q = v[(i + 1) % v.size()];
+                  if (count[p] < 2 && count[q] < 2)
+                    continue;
+                  const Point a = d.points[p], b = d.points[q], m = 0.5 * (a + b);
+                  const Point left{-(b.y - a.y) * 1e-6, (b.x - a.x) * 1e-6};
+                  const bool  in_left  = point_in_loop(d, d.loops[l], m + left) == Side::inside;
+                  const bool  in_right = point_in_loop(d, d.loops[l], m - left) == Side::inside;
+                  if (in_left == ccw && in_right == !ccw)
+                    continue;
+                  if (in_left == in_right)
+                    continue; // a spike (out and back along the piece): check_shared_pieces
+                  const VertexId at    = count[p] > 1 ? p : q;
+                  Location       where = point_location(d, at);
+                  where.loop           = static_cast<int>(l);
+                  throw IntersectionError(
+                      "loop " + std::to_string(l) + " passes twice through " + describe_point(d, at) +
+                          " and its edge from " + format_point(a) + " to " + format_point(b) +
+                          " has the loop's inside on the wrong side: the loop crosses itself there "
+                          "(a figure eight) or is wound twice; a loop must be simple: give each part "
+                          "as its own loop",
+                      where, -1, d.points[at]);
+                }
+            }
+          for (VertexId p : v)
+            count[p] = 0;
+        }
+    }
+
+    /// A seed on a segment marks the parts on both sides, or neither: rejected for
+    /// every fill rule (check_holes also covers hole seeds of FillRule::loops).
+    void check_seeds_on_segments(const Domain &d)
+    {
+      auto check = [&](Point p, const std::string &name) {
+        for (std::size_t s = 0; s < d.segments.size(); ++s)
+          if (on_segment(d.points[d.segments[s].a], d.points[d.segments[s].b], p))
+            {
+              Location where = segment_location(d, s);
+              where.where    = p;
+              throw InputError(name + " at " + format_point(p) + " lies on " + describe_segment(d, s) +
+                                   ", between two parts of the domain; move it into the part it is meant for",
+                               where);
+            }
+      };
+      for (std::size_t r = 0; r < d.region_seeds.size(); ++r)
+        check(d.region_seeds[r].point, "region seed " + std::to_string(r));
+      for (std::size_t h = 0; h < d.hole_seeds.size(); ++h)
+        check(d.hole_seeds[h], "hole seed " + std::to_string(h));
+    }
+  } // namespace
+
+  void check_density_points(const std::vector<DensityPoint> &points, const BoundingBox &domain_box,
+                            const std::string &source)
+  {
+    auto fail = [&](std::size_t i, const std::string &what) {
+      Location where;
+      where.file  = source;
+      where.where = points[i].point;
+      throw SizeFieldError(
+          "density point " + std::to_string(i) + " at " + format_point(points[i].point) + " " + what, where);
+    };
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        if (!is_finite(points[i].point))
+          fail(i, "has coordinates that are not finite numbers");
+        if (!(std::isfinite(points[i].h) && points[i].h > 0.0))
+          fail(i, "has h = " + std::to_string(points[i].h) + "; h must be positive and finite");
+        if (!(std::isfinite(points[i].weight) && points[i].weight > -1.0))
+          fail(i,
+               "has weight " + std::to_string(points[i].weight) + "; eq. (2) needs a finite weight above -1");
+      }
+    if (points.empty() || domain_box.empty())
+      return;
+    const double reach   = std::max(domain_box.diagonal(), std::numeric_limits<double>::min());
+    std::size_t  nearest = 0;
+    double       best    = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        const Point  p  = points[i].point;
+        const double dx = std::max({domain_box.lo.x - p.x, 0.0, p.x - domain_box.hi.x});
+        const double dy = std::max({domain_box.lo.y - p.y, 0.0, p.y - domain_box.hi.y});
+        const double d  = std::hypot(dx, dy);
+        if (d < best)
+          best = d, nearest = i;
+      }
+    if (best > reach)
+      fail(nearest,
+           "is the nearest density point to the domain, and it lies " + std::to_string(best / reach) +
+               " bounding-box diagonals outside the domain's box " + format_point(domain_box.lo) + " - " +
+               format_point(domain_box.hi) +
+               ": every h would be extrapolated from far away (density points in other units or with "
+               "another origin?)");
+  }
+
+  void validate_domain(Domain &domain, const ValidationOptions &options, std::vector<Repair> &repairs)
+  {
+    check_finite(domain);
+    check_indices(domain);
+    check_segments(domain, options, repairs);
+    check_duplicates(domain, options, repairs);
+    if (domain.segments.empty())
+      {
+        Location where;
+        where.file = domain.source;
+        throw InputError("no segment of non-zero length is left after merging duplicate points", where);
+      }
+    check_loops(domain);
+    repair_intersections(domain, options, repairs);
+    check_crossings(domain);
+    check_holes(domain);
+    check_seeds_on_segments(domain);
+    check_shared_pieces(domain);
+    check_loop_lobes(domain);
+  }
+} // namespace afd

@@ -1,0 +1,346 @@
+// Stage 7 of Figure 1, input side: Triangle's .poly (and .node) files.
+//
+// Reference: J. R. Shewchuk, "Triangle: A Two-Dimensional Quality Mesh Generator",
+// file format pages for .poly and .node.
+//
+// Specificities of this implementation:
+// - The file is read as records: one record per line, '#' starts a comment, blank
+//   lines are skipped (as Triangle does). Every count is checked against what is left
+//   in the file before anything is allocated, so a wrong count is a "file ends after
+//   N of M vertices" error rather than a huge allocation.
+// - Vertex ids may start at 0 or 1 (decided by the first vertex, like Triangle), but
+//   unlike Triangle they must then be consecutive: segments refer to vertices by id,
+//   and a gap would silently connect the wrong points.
+// - Missing trailing attributes or markers default to 0 (Triangle's reading); extra
+//   columns are ignored.
+// - Vertex markers and attributes have no counterpart in a Domain and are dropped;
+//   regional attributes become region ids (rounded), area constraints are ignored.
+// - The fill rule is FillRule::exterior: Triangle's semantics for a bare PSLG.
+
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace afd
+{
+  namespace
+  {
+    struct Record
+    {
+      int                      line = 0;
+      std::vector<std::string> tokens;
+    };
+
+    class RecordReader
+    {
+    public:
+      explicit RecordReader(const std::string &path)
+          : path_(path)
+      {
+        std::ifstream in(path, std::ios::binary);
+        if (!in)
+          throw ParseError("cannot open the file (does it exist and is it readable?)", where(-1));
+        std::string text;
+        int         line_no = 0;
+        while (std::getline(in, text))
+          {
+            ++line_no;
+            const auto hash = text.find('#');
+            if (hash != std::string::npos)
+              text.resize(hash);
+            Record r;
+            r.line        = line_no;
+            std::size_t i = 0;
+            while (i < text.size())
+              {
+                // Whitespace as Triangle sees it; any other byte belongs to a token
+                // (and a token that is not a number is reported with its line).
+                while (i < text.size() && is_space(text[i]))
+                  ++i;
+                const std::size_t start = i;
+                while (i < text.size() && !is_space(text[i]))
+                  ++i;
+                if (i > start)
+                  r.tokens.push_back(text.substr(start, i - start));
+              }
+            if (!r.tokens.empty())
+              records_.push_back(std::move(r));
+          }
+        last_line_ = line_no;
+      }
+
+      bool          at_end() const { return next_ >= records_.size(); }
+      std::size_t   remaining() const { return records_.size() - next_; }
+      const Record &peek() const { return records_[next_]; }
+
+      /// The next record; `what` names what was expected, for the truncation message.
+      const Record &next(const std::string &what)
+      {
+        if (at_end())
+          throw ParseError("the file ends where " + what +
+                               " was expected (truncated file, or a count too large?)",
+                           where(last_line_));
+        return records_[next_++];
+      }
+
+      Location where(int line) const
+      {
+        Location loc;
+        loc.file = path_;
+        loc.line = line;
+        return loc;
+      }
+
+      const std::string &path() const { return path_; }
+
+      double number(const Record &r, std::size_t k, const std::string &what) const
+      {
+        if (k >= r.tokens.size())
+          throw ParseError("missing " + what + " (the line has only " + std::to_string(r.tokens.size()) +
+                               " values)",
+                           where(r.line));
+        const std::string &tok = r.tokens[k];
+        errno                  = 0;
+        char        *end       = nullptr;
+        const double v         = std::strtod(tok.c_str(), &end);
+        if (end == tok.c_str() || *end != '\0')
+          throw ParseError(what + " is not a number: '" + printable(tok) + "'", where(r.line));
+        if (!std::isfinite(v))
+          throw NonFiniteError(what + " is not finite: '" + printable(tok) + "'", where(r.line));
+        return v;
+      }
+
+      long long integer(const Record &r, std::size_t k, const std::string &what) const
+      {
+        const double v = number(r, k, what);
+        if (v != std::floor(v) || std::abs(v) > 9.0e15)
+          throw ParseError(what + " must be an integer, got '" + printable(r.tokens[k]) + "'", where(r.line));
+        return static_cast<long long>(v);
+      }
+
+      /// A count from a header line; at most `limit` (what the file can still hold).
+      std::size_t count(const Record &r, std::size_t k, const std::string &what) const
+      {
+        const long long v = integer(r, k, what);
+        if (v < 0)
+          throw ParseError(what + " must not be negative, got " + std::to_string(v), where(r.line));
+        return static_cast<std::size_t>(v);
+      }
+
+      /// Shortens a token for messages (it may be a long run of binary bytes).
+      static std::string printable(const std::string &tok)
+      {
+        std::string out;
+        for (char c : tok.substr(0, 40))
+          out += (static_cast<unsigned char>(c) >= 32 && static_cast<unsigned char>(c) < 127) ? c : '?';
+        if (tok.size() > 40)
+          out += "...";
+        return out;
+      }
+
+    private:
+      static bool is_space(char c)
+      {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+      }
+
+      std::string         path_;
+      std::vector<Record> records_;
+      std::size_t         next_      = 0;
+      int                 last_line_ = 0;
+    };
+
+    struct VertexTable
+    {
+      std::vector<VertexId> ids; ///< domain vertex of the i-th file vertex
+      int                   first_id = 0;
+    };
+
+    /// Reads the vertex section (header + vertices) of a .node or .poly file.
+    VertexTable read_vertices(RecordReader &in, DomainBuilder &builder, std::vector<Repair> &repairs,
+                              const Record &header)
+    {
+      const std::size_t n_vertices = in.count(header, 0, "the number of vertices");
+      const long long   dim        = header.tokens.size() > 1 ? in.integer(header, 1, "the dimension") : 2;
+      const std::size_t n_attributes =
+          header.tokens.size() > 2 ? in.count(header, 2, "the number of attributes") : 0;
+      const long long n_markers =
+          header.tokens.size() > 3 ? in.integer(header, 3, "the number of boundary markers") : 0;
+      if (dim != 2)
+        throw ParseError("the dimension must be 2, got " + std::to_string(dim), in.where(header.line));
+      if (n_markers != 0 && n_markers != 1)
+        throw ParseError("the number of vertex boundary markers must be 0 or 1, got " +
+                             std::to_string(n_markers),
+                         in.where(header.line));
+      if (n_vertices > in.remaining())
+        throw ParseError("the header announces " + std::to_string(n_vertices) +
+                             " vertices but the file has only " + std::to_string(in.remaining()) +
+                             " more lines (wrong count, or truncated file?)",
+                         in.where(header.line));
+      (void)n_attributes; // attributes and vertex markers have no counterpart in a Domain
+
+      VertexTable table;
+      table.ids.reserve(n_vertices);
+      VertexId n_distinct = 0;
+      for (std::size_t i = 0; i < n_vertices; ++i)
+        {
+          const Record   &r  = in.next("vertex " + std::to_string(i));
+          const long long id = in.integer(r, 0, "the vertex id");
+          if (i == 0)
+            {
+              if (id != 0 && id != 1)
+                throw ParseError("the first vertex id must be 0 or 1, got " + std::to_string(id),
+                                 in.where(r.line));
+              table.first_id = static_cast<int>(id);
+            }
+          else if (id != table.first_id + static_cast<long long>(i))
+            throw ParseError("vertex ids must be consecutive: expected " +
+                                 std::to_string(table.first_id + static_cast<long long>(i)) + ", got " +
+                                 std::to_string(id),
+                             in.where(r.line));
+          const Point p{in.number(r, 1, "the x coordinate"), in.number(r, 2, "the y coordinate")};
+          // The builder numbers new points consecutively, so a smaller id is a merge.
+          const VertexId v = builder.add_point(p, r.line);
+          if (v < n_distinct)
+            repairs.push_back({"vertex " + std::to_string(id) + " (line " + std::to_string(r.line) +
+                               ") has the same coordinates as an earlier vertex: merged"});
+          else
+            ++n_distinct;
+          table.ids.push_back(v);
+        }
+      return table;
+    }
+
+    std::string replace_extension(const std::string &path, const std::string &ext)
+    {
+      const auto slash = path.find_last_of("/\\");
+      const auto dot   = path.find_last_of('.');
+      if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+        return path + ext;
+      return path.substr(0, dot) + ext;
+    }
+  } // namespace
+
+  InputModel read_poly(const std::string &path)
+  {
+    RecordReader        in(path);
+    DomainBuilder       builder(path);
+    std::vector<Repair> repairs;
+
+    // Vertices: "<#vertices> <dim> <#attributes> <#markers>"; 0 vertices → the .node file.
+    const Record &header = in.next("the vertex header '<#vertices> 2 <#attributes> <0|1>'");
+    VertexTable   vertices;
+    if (in.count(header, 0, "the number of vertices") == 0)
+      {
+        RecordReader  node(replace_extension(path, ".node"));
+        const Record &node_header = node.next("the vertex header '<#vertices> 2 <#attributes> <0|1>'");
+        vertices                  = read_vertices(node, builder, repairs, node_header);
+        if (!node.at_end())
+          throw ParseError("unexpected content after the last vertex", node.where(node.peek().line));
+      }
+    else
+      vertices = read_vertices(in, builder, repairs, header);
+    const std::size_t n_vertices = vertices.ids.size();
+    if (n_vertices == 0)
+      throw ParseError("the file has no vertices", in.where(header.line));
+
+    // Segments: "<#segments> <#markers>", then "id a b [marker]".
+    const Record     &seg_header = in.next("the segment header '<#segments> <0|1>'");
+    const std::size_t n_segments = in.count(seg_header, 0, "the number of segments");
+    const long long   n_seg_markers =
+        seg_header.tokens.size() > 1 ? in.integer(seg_header, 1, "the number of segment markers") : 0;
+    if (n_seg_markers != 0 && n_seg_markers != 1)
+      throw ParseError("the number of segment boundary markers must be 0 or 1, got " +
+                           std::to_string(n_seg_markers),
+                       in.where(seg_header.line));
+    if (n_segments > in.remaining())
+      throw ParseError("the header announces " + std::to_string(n_segments) +
+                           " segments but the file has only " + std::to_string(in.remaining()) +
+                           " more lines (wrong count, or truncated file?)",
+                       in.where(seg_header.line));
+    for (std::size_t i = 0; i < n_segments; ++i)
+      {
+        const Record   &r        = in.next("segment " + std::to_string(i));
+        const long long id       = in.integer(r, 0, "the segment id");
+        auto            endpoint = [&](std::size_t k) {
+          const long long v = in.integer(r, k, k == 1 ? "the first endpoint" : "the second endpoint");
+          const long long local = v - vertices.first_id;
+          if (local < 0 || local >= static_cast<long long>(n_vertices))
+            {
+              Location loc = in.where(r.line);
+              loc.segment  = static_cast<int>(id);
+              throw ParseError("segment " + std::to_string(id) + " refers to vertex " + std::to_string(v) +
+                                              ", but vertex ids run from " + std::to_string(vertices.first_id) + " to " +
+                                              std::to_string(vertices.first_id + static_cast<long long>(n_vertices) - 1),
+                                          loc);
+            }
+          return vertices.ids[static_cast<std::size_t>(local)];
+        };
+        const VertexId a = endpoint(1), b = endpoint(2);
+        long long      marker = 0;
+        if (n_seg_markers == 1 && r.tokens.size() > 3)
+          marker = in.integer(r, 3, "the segment marker");
+        if (std::abs(marker) > std::numeric_limits<int>::max())
+          throw ParseError("the segment marker is out of range", in.where(r.line));
+        if (a == b)
+          {
+            Location loc = in.where(r.line);
+            loc.segment  = static_cast<int>(id);
+            throw ParseError("segment " + std::to_string(id) + " joins a point to itself (zero length)", loc);
+          }
+        builder.add_segment(a, b, static_cast<int>(marker), static_cast<int>(id));
+      }
+
+    // Holes: "<#holes>", then "id x y".
+    const Record     &hole_header = in.next("the hole header '<#holes>'");
+    const std::size_t n_holes     = in.count(hole_header, 0, "the number of holes");
+    if (n_holes > in.remaining())
+      throw ParseError("the header announces " + std::to_string(n_holes) + " holes but the file has only " +
+                           std::to_string(in.remaining()) + " more lines",
+                       in.where(hole_header.line));
+    for (std::size_t i = 0; i < n_holes; ++i)
+      {
+        const Record &r = in.next("hole " + std::to_string(i));
+        builder.add_hole_seed(
+            {in.number(r, 1, "the hole's x coordinate"), in.number(r, 2, "the hole's y coordinate")});
+      }
+
+    // Optional regional attributes: "<#regions>", then "id x y attribute [maxarea]".
+    if (!in.at_end())
+      {
+        const Record     &region_header = in.next("the region header '<#regions>'");
+        const std::size_t n_regions     = in.count(region_header, 0, "the number of regions");
+        if (n_regions > in.remaining())
+          throw ParseError("the header announces " + std::to_string(n_regions) +
+                               " regions but the file has only " + std::to_string(in.remaining()) +
+                               " more lines",
+                           in.where(region_header.line));
+        for (std::size_t i = 0; i < n_regions; ++i)
+          {
+            const Record &r = in.next("region " + std::to_string(i));
+            const Point   p{in.number(r, 1, "the region's x coordinate"),
+                          in.number(r, 2, "the region's y coordinate")};
+            const double  attribute = in.number(r, 3, "the regional attribute");
+            if (std::abs(attribute) > std::numeric_limits<int>::max())
+              throw ParseError("the regional attribute is too large for a region id", in.where(r.line));
+            builder.add_region_seed(p, static_cast<int>(std::lround(attribute)));
+          }
+      }
+    if (!in.at_end())
+      throw ParseError("unexpected content after the last section (a count too small?)",
+                       in.where(in.peek().line));
+
+    builder.set_fill_rule(FillRule::exterior);
+    InputModel model;
+    model.domain  = builder.build();
+    model.repairs = repairs;
+    model.repairs.insert(model.repairs.end(), builder.repairs().begin(), builder.repairs().end());
+    return model;
+  }
+} // namespace afd

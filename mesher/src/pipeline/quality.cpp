@@ -1,0 +1,215 @@
+// Stage 5 of the paper's Figure 1: element quality (§5).
+//
+// Reference: El-Hamalawi §5 (after El-Hamalawi 2000): the angle deviations of eq. (6),
+// δθ = |π/3 − θ| for triangles and |π/2 − θ| for quadrilaterals, combined into the
+// shape factors f_T (eq. (8)) and f_Q (eq. (7)); 0 is the equilateral / the square.
+//
+// Specificities of this implementation:
+// - Interior angles come from atan2(cross, dot) of the two edge vectors, which is
+//   accurate for every angle, including those near 0 and π where acos(dot/|a||b|)
+//   loses half its digits.
+// - The paper reports a factor f as an "angle range" 60° ± δ; δ = f/√n is the
+//   deviation that, shared equally by the n angles, gives f.
+// - Size conformity counts every mesh edge once and compares its length with h at its
+//   midpoint; the percentiles use nth_element (O(n)), not a full sort.
+#include <afd/core/errors.h>
+#include <afd/pipeline/quality.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace afd
+{
+  namespace
+  {
+    constexpr double pi = 3.14159265358979323846;
+
+    // The angle at vertex p between the edges to q and r, in [0, π].
+    double angle_at(Point p, Point q, Point r)
+    {
+      const Point u = q - p, v = r - p;
+      return std::atan2(std::abs(cross(u, v)), dot(u, v));
+    }
+
+    void triangle_angles(Point a, Point b, Point c, double theta[3])
+    {
+      theta[0] = angle_at(a, b, c);
+      theta[1] = angle_at(b, c, a);
+      // The angles sum to π: one atan2 fewer, which is a third of the quality stage.
+      theta[2] = std::max(0.0, pi - theta[0] - theta[1]);
+    }
+
+    // f_Q (eq. (7)) statistics, angle range and deviation histogram of the quads.
+    void measure_quads(const Mesh &mesh, QualityReport &report)
+    {
+      const std::size_t n = mesh.n_quads();
+      report.quads.n      = n;
+      if (n == 0)
+        return;
+      double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
+      double a_min = 2 * pi, a_max = 0.0;
+      for (std::size_t q = 0; q < n; ++q)
+        {
+          const VertexId *v   = &mesh.quads[4 * q];
+          double          sum = 0.0, dev_max = 0.0;
+          for (int k = 0; k < 4; ++k)
+            {
+              const Point p = mesh.points[v[k]], next = mesh.points[v[(k + 1) % 4]],
+                          prev = mesh.points[v[(k + 3) % 4]];
+              const Point  u = next - p, w = prev - p;
+              const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
+              sum += (pi / 2 - theta) * (pi / 2 - theta); // eqs. (6), (7)
+              dev_max = std::max(dev_max, std::abs(pi / 2 - theta));
+              a_min   = std::min(a_min, theta);
+              a_max   = std::max(a_max, theta);
+            }
+          const double f = std::sqrt(sum);
+          f_min          = std::min(f_min, f);
+          f_max          = std::max(f_max, f);
+          f_sum += f;
+          const double dev_deg = dev_max * (180.0 / pi);
+          report
+              .quad_deviation_histogram[std::min<std::size_t>(static_cast<std::size_t>(dev_deg / 15.0), 6)]++;
+        }
+      report.quads.min          = f_min;
+      report.quads.max          = f_max;
+      report.quads.mean         = f_sum / static_cast<double>(n);
+      report.quad_min_angle_deg = a_min * (180.0 / pi);
+      report.quad_max_angle_deg = a_max * (180.0 / pi);
+    }
+  } // namespace
+
+  double triangle_quality(Point a, Point b, Point c)
+  {
+    double theta[3];
+    triangle_angles(a, b, c, theta);
+    // eq. (6) and (8)
+    double sum = 0.0;
+    for (const double t : theta)
+      sum += (pi / 3 - t) * (pi / 3 - t);
+    return std::sqrt(sum);
+  }
+
+  double quad_quality(Point a, Point b, Point c, Point d)
+  {
+    const Point v[4] = {a, b, c, d};
+    double      sum  = 0.0;
+    for (int k = 0; k < 4; ++k)
+      {
+        const Point p = v[k], next = v[(k + 1) % 4], prev = v[(k + 3) % 4];
+        // The signed turn from the edge to `next` to the edge to `prev`, mapped to
+        // [0, 2π): for a counter-clockwise quad this is the interior angle, reflex ones
+        // (> π) included, so a non-convex quad scores as badly as it is.
+        const Point  u = next - p, w = prev - p;
+        const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
+        // eq. (6) and (7)
+        sum += (pi / 2 - theta) * (pi / 2 - theta);
+      }
+    return std::sqrt(sum);
+  }
+
+  double equivalent_angle_deviation_deg(double f, int n_angles)
+  {
+    AFD_ASSERT(n_angles > 0);
+    return f / std::sqrt(static_cast<double>(n_angles)) * (180.0 / pi);
+  }
+
+  QualityReport measure_quality(const Mesh &mesh)
+  {
+    QualityReport     report;
+    const std::size_t n = mesh.n_triangles();
+    report.triangles.n  = n;
+    measure_quads(mesh, report);
+    if (n == 0)
+      return report;
+    double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
+    double a_min = pi, a_max = 0.0;
+    for (TriangleId t = 0; t < n; ++t)
+      {
+        const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
+        double      theta[3];
+        triangle_angles(a, b, c, theta);
+        double sum = 0.0;
+        for (const double th : theta)
+          sum += (pi / 3 - th) * (pi / 3 - th);
+        const double f = std::sqrt(sum); // eq. (8), angles computed once for both uses
+        f_min          = std::min(f_min, f);
+        f_max          = std::max(f_max, f);
+        f_sum += f;
+        const double lo = std::min({theta[0], theta[1], theta[2]});
+        const double hi = std::max({theta[0], theta[1], theta[2]});
+        a_min           = std::min(a_min, lo);
+        a_max           = std::max(a_max, hi);
+        report.histogram[std::min<std::size_t>(static_cast<std::size_t>(f / 0.1), 10)]++;
+        const double lo_deg = lo * (180.0 / pi);
+        report.min_angle_histogram[std::min<std::size_t>(static_cast<std::size_t>(lo_deg / 10.0), 5)]++;
+      }
+    report.triangles.min  = f_min;
+    report.triangles.max  = f_max;
+    report.triangles.mean = f_sum / static_cast<double>(n);
+    report.min_angle_deg  = a_min * (180.0 / pi);
+    report.max_angle_deg  = a_max * (180.0 / pi);
+    return report;
+  }
+
+  SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size)
+  {
+    SizeConformity      result;
+    std::vector<double> ratio;
+    const std::size_t   n_half = mesh.triangles.size();
+    ratio.reserve(n_half / 2 + n_half / 6 + 1);
+    auto add = [&](VertexId u, VertexId v) {
+      const Point p = mesh.points[u], q = mesh.points[v];
+      ratio.push_back(distance(p, q) / size.h(0.5 * (p + q)));
+    };
+    if (mesh.neighbors.size() == n_half && mesh.quads.empty())
+      {
+        // An interior edge is seen from both triangles: count it from the lower id.
+        for (Index i = 0; i < n_half; ++i)
+          {
+            const TriangleId t = i / 3, nb = mesh.neighbors[i];
+            if (nb == invalid_index || t < nb)
+              add(mesh.triangles[i], mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]);
+          }
+      }
+    else
+      {
+        // No neighbours (or quads, which have none): deduplicate the edges by sorting
+        // their vertex pairs.
+        std::vector<std::pair<VertexId, VertexId>> edges(n_half);
+        for (Index i = 0; i < n_half; ++i)
+          {
+            const VertexId a = mesh.triangles[i], b = mesh.triangles[i % 3 == 2 ? i - 2 : i + 1];
+            edges[i] = {std::min(a, b), std::max(a, b)};
+          }
+        for (Index i = 0; i < mesh.quads.size(); ++i)
+          {
+            const VertexId a = mesh.quads[i], b = mesh.quads[i % 4 == 3 ? i - 3 : i + 1];
+            edges.emplace_back(std::min(a, b), std::max(a, b));
+          }
+        std::sort(edges.begin(), edges.end());
+        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+        for (const auto &[a, b] : edges)
+          add(a, b);
+      }
+
+    result.n_edges = ratio.size();
+    if (ratio.empty())
+      return result;
+    std::size_t in_range = 0;
+    for (const double r : ratio)
+      in_range += (r >= 0.7 && r <= 1.4) ? 1 : 0;
+    result.share_in_range = static_cast<double>(in_range) / static_cast<double>(ratio.size());
+    // Nearest-rank percentiles: the element at index round(q·(n − 1)).
+    auto percentile = [&](double q) {
+      const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(ratio.size() - 1)));
+      std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(k), ratio.end());
+      return ratio[k];
+    };
+    result.median = percentile(0.5);
+    result.p05    = percentile(0.05);
+    result.p95    = percentile(0.95);
+    return result;
+  }
+} // namespace afd

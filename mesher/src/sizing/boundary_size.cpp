@@ -1,0 +1,104 @@
+/// @file boundary_size.cpp
+/// The size field extended from the boundary nodes (boundary_size.h).
+
+#include <afd/sizing/boundary_size.h>
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace afd
+{
+  namespace
+  {
+    struct Source
+    {
+      Point  mid;
+      double length;
+    };
+
+    struct SourceCloud
+    {
+      const std::vector<Source> *sources = nullptr;
+      std::size_t                kdtree_get_point_count() const { return sources->size(); }
+      double                     kdtree_get_pt(std::size_t i, std::size_t dim) const
+      {
+        return dim == 0 ? (*sources)[i].mid.x : (*sources)[i].mid.y;
+      }
+      template <class BBox> bool kdtree_get_bbox(BBox &) const { return false; }
+    };
+
+    using SourceTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SourceCloud>,
+                                                           SourceCloud, 2, std::uint32_t>;
+    constexpr unsigned max_neighbours = 32;
+  } // namespace
+
+  struct BoundaryGradedSizeField::Impl
+  {
+    std::vector<Source>         sources;
+    SourceCloud                 cloud;
+    std::unique_ptr<SourceTree> tree;
+    double                      growth    = 0.3;
+    unsigned                    n_nearest = 8;
+    double                      lower     = 0.0;
+  };
+
+  BoundaryGradedSizeField::BoundaryGradedSizeField(const SizeField &base, const BoundaryNodes &nodes,
+                                                   double growth, unsigned n_nearest)
+      : base_(base)
+      , impl_(std::make_unique<Impl>())
+  {
+    impl_->growth    = growth;
+    impl_->n_nearest = std::clamp(n_nearest, 1u, max_neighbours);
+    impl_->lower     = base.h_min();
+    for (const BoundaryNodes::Piece &piece : nodes.pieces)
+      {
+        const Point  a = nodes.points[piece.a], b = nodes.points[piece.b];
+        const Point  m = 0.5 * (a + b);
+        const double l = distance(a, b);
+        // Pieces close to h are what eq. (3)-(4) made: no source. Only pieces the input
+        // forced below h (by its own vertices) pull the size down.
+        if (l > 0.0 && l < 0.8 * base.h(m))
+          {
+            impl_->sources.push_back({m, l});
+            impl_->lower = std::min(impl_->lower, l);
+          }
+      }
+    if (!impl_->sources.empty())
+      {
+        impl_->cloud.sources = &impl_->sources;
+        impl_->tree =
+            std::make_unique<SourceTree>(2, impl_->cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        impl_->tree->buildIndex();
+      }
+  }
+
+  BoundaryGradedSizeField::~BoundaryGradedSizeField() = default;
+
+  std::size_t BoundaryGradedSizeField::n_sources() const
+  {
+    return impl_->sources.size();
+  }
+
+  double BoundaryGradedSizeField::h_min() const
+  {
+    return impl_->lower;
+  }
+
+  double BoundaryGradedSizeField::h(Point p) const
+  {
+    double h = base_.h(p);
+    if (!impl_->tree)
+      return h;
+    std::array<std::uint32_t, max_neighbours> idx;
+    std::array<double, max_neighbours>        d2;
+    const double                              q[2] = {p.x, p.y};
+    const std::size_t                         n    = impl_->tree->knnSearch(
+                                   q, std::min<std::size_t>(impl_->n_nearest, impl_->sources.size()), idx.data(), d2.data());
+    for (std::size_t i = 0; i < n; ++i)
+      h = std::min(h, impl_->sources[idx[i]].length + impl_->growth * std::sqrt(d2[i]));
+    return h;
+  }
+} // namespace afd
