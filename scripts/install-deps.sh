@@ -2,14 +2,14 @@
 # Installs the Debian 12 packages afdmesh needs (as root, or with sudo). Idempotent:
 # packages already present are not fetched again.
 set -euo pipefail
-packages=(build-essential cmake libgtest-dev libbenchmark-dev libnanoflann-dev nlohmann-json3-dev
+packages=(build-essential cmake libgtest-dev libnanoflann-dev nlohmann-json3-dev
           libcli11-dev libeigen3-dev librsvg2-bin python3 clang libclang-rt-14-dev
           gmsh python3-meshio python3-jsonschema)
 # gmsh, meshio and jsonschema are only used by tests (Gmsh and meshio load our .msh and
 # .vtu, the JSON schema agrees with the documented examples); without them those tests
 # are skipped, so CI installs them.
 # The deal.II bridge (solver_bridge/, examples/lshape_adaptive) when asked for:
-# AFD_WITH_DEALII=1 bash scripts/install-deps.sh (about 330 packages).
+# AFD_WITH_DEALII=1 bash scripts/install-deps.sh (deal.II pulls in many packages).
 if [ "${AFD_WITH_DEALII:-0}" = 1 ]; then
   packages+=(libdeal.ii-dev)
 fi
