@@ -170,3 +170,62 @@ TEST(Cli, DensityFile)
   EXPECT_EQ(bad.code, 1) << bad.output;
   EXPECT_NE(bad.output.find(":2"), std::string::npos) << bad.output;
 }
+
+TEST(Cli, NumericOptionsStateTheirRule)
+{
+  // The rule as a person would state it, not CLI11's range up to the largest double.
+  CliRun r = afdmesh(examples + "plate_two_holes.json --h -1");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--h: must be > 0 (got -1)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("179769"), std::string::npos) << r.output;
+  r = afdmesh(examples + "unit_square.json --h 0.1 --n-nearest 0");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--n-nearest: must be from 1 to 64 (got 0)"), std::string::npos) << r.output;
+  r = afdmesh(examples + "unit_square.json --h 0.1 --smoothing-iterations -1");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--smoothing-iterations: must be a whole number >= 0 (got -1)"), std::string::npos)
+      << r.output;
+  r = afdmesh(examples + "unit_square.json --h 0.1 --spacing 2");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--spacing: must be between 0.3 and 0.99 (got 2)"), std::string::npos) << r.output;
+}
+
+TEST(Cli, UnknownOutputExtensionIsRefusedBeforeAnythingIsWritten)
+{
+  const std::string dir = temp_dir() + "/ext";
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  // The valid output comes first: it must not be written either.
+  const CliRun r = afdmesh(examples + "unit_square.json --h 0.1 -q -o " + dir + "/good.msh -o " + dir +
+                           "/bad.xyz --report " + dir + "/r.json");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("'.xyz'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(".msh"), std::string::npos) << r.output;
+  for (const char *name : {"/good.msh", "/bad.xyz", "/r.json"})
+    EXPECT_FALSE(std::ifstream(dir + name).good()) << name;
+}
+
+TEST(Cli, MissingOutputDirectoryIsRefusedBeforeMeshing)
+{
+  const std::string dir = temp_dir() + "/dir";
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  // The element budget would refuse this size field (exit 3): the path is checked first.
+  const CliRun r = afdmesh(examples + "unit_square.json --h 0.001 --max-elements 10 -o " + dir +
+                           "/m.msh -o " + dir + "/no/such/dir/m.vtu");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("no/such/dir' does not exist"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("interior nodes"), std::string::npos) << r.output; // no progress: nothing meshed
+  EXPECT_FALSE(std::ifstream(dir + "/m.msh").good());
+  // A report or analysis model into a missing directory too.
+  const CliRun report = afdmesh(examples + "unit_square.json --h 0.1 --report " + dir + "/none/r.json");
+  EXPECT_EQ(report.code, 1) << report.output;
+  EXPECT_NE(report.output.find("none' does not exist"), std::string::npos) << report.output;
+}
+
+TEST(Cli, MissingDensityFileIsRefusedBeforeReadingTheInput)
+{
+  const std::string dir = temp_dir();
+  write_file(dir + "/broken.json", "{ not json");
+  const CliRun r = afdmesh(dir + "/broken.json --density " + dir + "/no-such-density.txt");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("no-such-density.txt"), std::string::npos) << r.output;
+}
