@@ -13,10 +13,14 @@ add_library(afd_mesher
   src/domain/validate.cpp
   src/sizing/size_field.cpp
   src/sizing/boundary_size.cpp
+  src/sizing/derived_size.cpp
+  src/pipeline/canonical_frame.cpp
   src/pipeline/boundary_nodes.cpp
+  src/pipeline/regions.cpp
   src/pipeline/triangulation.cpp
   src/pipeline/interior_front.cpp
   src/pipeline/smoothing.cpp
+  src/pipeline/improvement.cpp
   src/pipeline/quality.cpp
   src/quads/quads.cpp
   src/mesher.cpp

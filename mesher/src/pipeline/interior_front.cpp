@@ -1,5 +1,6 @@
 /// @file interior_front.cpp
-/// Interior nodes by an advancing front of points: the paper's §3.3 with eq. (5).
+/// Stage 3 of the pipeline: interior nodes by an advancing front of points, the
+/// paper's §3.3 with eq. (5).
 ///
 /// Reference: A. El-Hamalawi, "A 2D combined advancing front–Delaunay mesh generation
 /// scheme", §3.3 and Appendix A.
@@ -34,6 +35,12 @@ namespace afd
 {
   namespace
   {
+    /// √3/4 to seven digits: the area per h² of the node estimate that sets the front's
+    /// iteration budget (and its reservations). It differs from
+    /// equilateral_area_per_edge2 (size_field.h) in the eighth digit and is kept so that
+    /// BudgetError fires exactly where it always did.
+    constexpr double budget_area_per_edge2 = 0.4330127;
+
     /// Buckets of items (points or short segments) on several grid levels: an item of
     /// size s sits on the coarsest-needed level with cell ≥ s, in the cell of its
     /// position. Intrusive doubly linked lists: insert and remove are O(1), no
@@ -160,10 +167,8 @@ namespace afd
 
     /// The front segments seen so far, keyed by the undirected edge {a, b}: a list per
     /// smaller end vertex, in arrays. A new segment always ends at the newest nodes, so
-    /// the lists touched are in cache; an open-addressing hash table over all edges was
-    /// probed at random and cost a cache miss per update (with the single node query
-    /// below, the front took 0.6× the time, alternating runs at 10^6 triangles).
-    /// A vertex has about three edges listed: each lookup walks a handful of entries.
+    /// the lists touched are in cache, where a hash table over all edges would be probed
+    /// at random. A vertex has few edges listed: each lookup walks a handful of entries.
     class EdgeTable
     {
     public:
@@ -225,9 +230,28 @@ namespace afd
       {
       }
 
+      /// The interior nodes, in the order they were made.
       std::vector<Point> run();
 
     private:
+      /// The boundary nodes, their triangle hints and the boundary pieces (constrained
+      /// edges of labelled triangles); grows `box` over the nodes. Returns the
+      /// estimated number of interior nodes, or −1 when nothing is labelled.
+      double read_boundary(BoundingBox &box);
+      /// The boundary nodes and pieces (each once) into their grids.
+      void insert_boundary(std::size_t expected_nodes);
+      /// The initial front: the constrained edges of labelled triangles,
+      /// counter-clockwise in their triangle (domain on the left).
+      void start_front(std::size_t expected_segments, std::size_t expected_nodes);
+      /// The candidate node on the left bisector of AB (eq. (5) or equal legs).
+      Point candidate(Point pa, Point pb) const;
+      /// The interior node `near` takes the candidate c's place (moves towards c by
+      /// merge_move, where that stays inside and clear of the boundary).
+      void merge_into(VertexId near, Point c, int region);
+      /// Processes front segment s: its candidate becomes a new node, merges with an
+      /// interior node or is discarded; the new segments join the front.
+      void advance(std::size_t s);
+
       /// Adds front segment a → b unless it or its twin was seen; a live twin means
       /// two fronts met: the twin dies and a → b is not added.
       void add_segment(VertexId a, VertexId b, int region)
@@ -344,15 +368,12 @@ namespace afd
       return ok;
     }
 
-    std::vector<Point> Front::run()
+    double Front::read_boundary(BoundingBox &box)
     {
-      // The boundary nodes and the initial front: constrained edges of labelled
-      // triangles, counter-clockwise in their triangle (domain on the left).
       n_boundary_ = cdt_.n_vertices();
       nodes_.resize(n_boundary_);
       node_h_.resize(n_boundary_);
       node_hint_.assign(n_boundary_, invalid_index);
-      BoundingBox box;
       for (VertexId v = 0; v < n_boundary_; ++v)
         {
           nodes_[v] = cdt_.point(v);
@@ -377,47 +398,45 @@ namespace afd
           const double at = 0.5 * std::abs(cross(b - a, c - a));
           const double hc = size_.h((1.0 / 3.0) * (a + b + c));
           area += at;
-          est_nodes += at / (0.4330127 * hc * hc) * 0.5;
+          // Nodes ≈ triangles / 2, each triangle of area budget_area_per_edge2 · h².
+          est_nodes += at / (budget_area_per_edge2 * hc * hc) * 0.5;
         }
-      if (area == 0.0)
-        return {};
+      return area == 0.0 ? -1.0 : est_nodes;
+    }
 
-      // Grids: nodes by their exclusion radius, boundary pieces by their length.
-      const double h_lo = std::max(size_.h_min(), box.diagonal() * 1e-9);
-      LevelGrid    node_grid(box, options_.spacing * h_lo, std::size_t(1) << 22);
-      LevelGrid    piece_grid(box, h_lo, std::size_t(1) << 20);
-      node_grid_  = &node_grid;
-      piece_grid_ = &piece_grid;
-      node_grid.reserve(n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
+    void Front::insert_boundary(std::size_t expected_nodes)
+    {
+      node_grid_->reserve(expected_nodes);
       for (VertexId v = 0; v < n_boundary_; ++v)
         {
           node_h_[v] = size_.h(nodes_[v]);
-          node_grid.insert(v, nodes_[v], options_.spacing * node_h_[v]);
+          node_grid_->insert(v, nodes_[v], options_.spacing * node_h_[v]);
         }
       // Each constrained edge was seen from both sides (or once on the outer boundary):
       // pieces only need to be stored once for the geometric checks.
-      {
-        std::vector<std::pair<VertexId, VertexId>> unique;
-        unique.reserve(piece_a_.size());
-        for (std::size_t i = 0; i < piece_a_.size(); ++i)
-          unique.emplace_back(std::min(piece_a_[i], piece_b_[i]), std::max(piece_a_[i], piece_b_[i]));
-        std::sort(unique.begin(), unique.end());
-        unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
-        piece_a_.clear();
-        piece_b_.clear();
-        for (auto [p, q] : unique)
-          {
-            const Index id = static_cast<Index>(piece_a_.size());
-            piece_a_.push_back(p);
-            piece_b_.push_back(q);
-            piece_grid.insert(id, 0.5 * (nodes_[p] + nodes_[q]), distance(nodes_[p], nodes_[q]));
-          }
-      }
+      std::vector<std::pair<VertexId, VertexId>> unique;
+      unique.reserve(piece_a_.size());
+      for (std::size_t i = 0; i < piece_a_.size(); ++i)
+        unique.emplace_back(std::min(piece_a_[i], piece_b_[i]), std::max(piece_a_[i], piece_b_[i]));
+      std::sort(unique.begin(), unique.end());
+      unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+      piece_a_.clear();
+      piece_b_.clear();
+      for (auto [p, q] : unique)
+        {
+          const Index id = static_cast<Index>(piece_a_.size());
+          piece_a_.push_back(p);
+          piece_b_.push_back(q);
+          piece_grid_->insert(id, 0.5 * (nodes_[p] + nodes_[q]), distance(nodes_[p], nodes_[q]));
+        }
+    }
 
-      edges_ = EdgeTable(static_cast<std::size_t>(est_nodes * 3.5) + 1024);
-      detail::reserve_huge(segments_, static_cast<std::size_t>(est_nodes * 3.5) + 1024);
-      detail::reserve_huge(nodes_, n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
-      detail::reserve_huge(node_h_, n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
+    void Front::start_front(std::size_t expected_segments, std::size_t expected_nodes)
+    {
+      edges_ = EdgeTable(expected_segments);
+      detail::reserve_huge(segments_, expected_segments);
+      detail::reserve_huge(nodes_, expected_nodes);
+      detail::reserve_huge(node_h_, expected_nodes);
       for (TriangleId t = 0; t < cdt_.n_triangles(); ++t)
         {
           if (!cdt_.is_live(t) || cdt_.label(t) == Triangulation::no_label)
@@ -430,12 +449,104 @@ namespace afd
               // coincide with these.
               segments_.push_back({cdt_.vertex(t, k), cdt_.vertex(t, (k + 1) % 3), cdt_.label(t), true});
         }
+    }
+
+    Point Front::candidate(Point pa, Point pb) const
+    {
+      const Point  m  = 0.5 * (pa + pb);
+      const double ab = distance(pa, pb);
+      // eq. (5): the paper's h is the circumscribed-circle diameter.
+      const double h_m = size_.h(m);
+      double       d_mc;
+      if (options_.equal_legs)
+        // The isosceles triangle with legs h_m (see FrontOptions::equal_legs).
+        d_mc = std::max(std::sqrt(std::max(h_m * h_m - 0.25 * ab * ab, 0.0)), 0.5 * ab);
+      else
+        {
+          const double h_paper = paper_h_per_edge * h_m;
+          const double arg     = std::clamp(1.0 - 2.0 * ab * ab / (h_paper * h_paper), -1.0, 1.0);
+          // α = ½ acos(arg) and d_MC = AB / (2 tan(α/2)), by half-angle formulas:
+          // cos α = √((1+arg)/2), sin α = √((1−arg)/2), tan(α/2) = sin α / (1 + cos α).
+          const double cos_a = std::sqrt(0.5 * (1.0 + arg)), sin_a = std::sqrt(0.5 * (1.0 - arg));
+          d_mc = ab * (1.0 + cos_a) / (2.0 * sin_a);
+        }
+      // Left perpendicular bisector of AB.
+      const Point left{-(pb.y - pa.y) / ab, (pb.x - pa.x) / ab};
+      return m + d_mc * left;
+    }
+
+    void Front::merge_into(VertexId near, Point c, int region)
+    {
+      // §3.3: the replacement node sits at the average position of C and P_i, if that
+      // position is still inside and clear of the boundary.
+      const Point moved = nodes_[near] + options_.merge_move * (c - nodes_[near]);
+      TriangleId  mhint = node_hint_[near];
+      if (options_.merge_move > 0.0 && region_at(moved, mhint) == region &&
+          clear_of_boundary(moved, size_.h(moved), invalid_index, invalid_index))
+        {
+          node_grid_->remove(near);
+          nodes_[near]     = moved;
+          node_h_[near]    = size_.h(moved);
+          node_hint_[near] = mhint;
+          node_grid_->insert(near, moved, options_.spacing * node_h_[near]);
+        }
+    }
+
+    void Front::advance(std::size_t s)
+    {
+      const VertexId a = segments_[s].a, b = segments_[s].b;
+      const int      region = segments_[s].region;
+      const Point    c      = candidate(nodes_[a], nodes_[b]);
+
+      TriangleId hint = node_hint_[a];
+      if (region_at(c, hint) != region)
+        return; // A.2: outside the sub-domain being meshed
+      const double hc = size_.h(c);
+      // Spacing (A.4): the nearest interior node closer than spacing·h merges.
+      VertexId near = invalid_index;
+      if (!clear_of_boundary_nodes(c, hc, near) || !clear_of_pieces(c, hc, a, b))
+        return;
+
+      VertexId apex;
+      if (near != invalid_index)
+        {
+          merge_into(near, c, region);
+          apex = near;
+        }
+      else
+        {
+          apex = static_cast<VertexId>(nodes_.size());
+          nodes_.push_back(c);
+          node_h_.push_back(hc);
+          node_hint_.push_back(hint);
+          node_grid_->insert(apex, c, options_.spacing * hc);
+        }
+      // Γ_f^new = Γ_f^old ∪ {AC, CB}
+      add_segment(a, apex, region);
+      add_segment(apex, b, region);
+    }
+
+    std::vector<Point> Front::run()
+    {
+      BoundingBox  box;
+      const double est_nodes = read_boundary(box);
+      if (est_nodes < 0.0)
+        return {}; // no labelled area
+
+      // Grids: nodes by their exclusion radius, boundary pieces by their length.
+      const double h_lo = std::max(size_.h_min(), box.diagonal() * 1e-9);
+      LevelGrid    node_grid(box, options_.spacing * h_lo, std::size_t(1) << 22);
+      LevelGrid    piece_grid(box, h_lo, std::size_t(1) << 20);
+      node_grid_  = &node_grid;
+      piece_grid_ = &piece_grid;
+      insert_boundary(n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
+      start_front(static_cast<std::size_t>(est_nodes * 3.5) + 1024,
+                  n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
 
       const std::size_t budget =
           static_cast<std::size_t>(options_.budget_factor * (est_nodes + static_cast<double>(n_boundary_))) +
           10000;
       std::size_t processed = 0;
-
       // First in, first out: segments_ is itself the queue.
       for (std::size_t s = 0; s < segments_.size(); ++s)
         {
@@ -446,69 +557,10 @@ namespace afd
             throw BudgetError("interior node generation exceeded its budget of " + std::to_string(budget) +
                               " front segments (" + std::to_string(nodes_.size() - n_boundary_) +
                               " nodes made); the size field may be too fine or inconsistent for this domain");
-          const VertexId a = segments_[s].a, b = segments_[s].b;
-          const int      region = segments_[s].region;
-          const Point    pa = nodes_[a], pb = nodes_[b];
-          const Point    m  = 0.5 * (pa + pb);
-          const double   ab = distance(pa, pb);
-          // eq. (5): the paper's h is the circumscribed-circle diameter.
-          const double h_m = size_.h(m);
-          double       d_mc;
-          if (options_.equal_legs)
-            // The isosceles triangle with legs h_m (see FrontOptions::equal_legs).
-            d_mc = std::max(std::sqrt(std::max(h_m * h_m - 0.25 * ab * ab, 0.0)), 0.5 * ab);
-          else
-            {
-              const double h_paper = paper_h_per_edge * h_m;
-              const double arg     = std::clamp(1.0 - 2.0 * ab * ab / (h_paper * h_paper), -1.0, 1.0);
-              // α = ½ acos(arg) and d_MC = AB / (2 tan(α/2)), by half-angle formulas:
-              // cos α = √((1+arg)/2), sin α = √((1−arg)/2), tan(α/2) = sin α / (1 + cos α).
-              const double cos_a = std::sqrt(0.5 * (1.0 + arg)), sin_a = std::sqrt(0.5 * (1.0 - arg));
-              d_mc = ab * (1.0 + cos_a) / (2.0 * sin_a);
-            }
-          // Left perpendicular bisector of AB.
-          const Point left{-(pb.y - pa.y) / ab, (pb.x - pa.x) / ab};
-          Point       c = m + d_mc * left;
-
-          TriangleId hint = node_hint_[a];
-          if (region_at(c, hint) != region)
-            continue; // A.2: outside the sub-domain being meshed
-          const double hc = size_.h(c);
-          // Spacing (A.4): the nearest interior node closer than spacing·h merges.
-          VertexId near = invalid_index;
-          if (!clear_of_boundary_nodes(c, hc, near) || !clear_of_pieces(c, hc, a, b))
-            continue;
-
-          VertexId apex;
-          if (near != invalid_index)
-            {
-              // §3.3: the replacement node sits at the average position of C and P_i,
-              // if that position is still inside and clear of the boundary.
-              const Point moved = nodes_[near] + options_.merge_move * (c - nodes_[near]);
-              TriangleId  mhint = node_hint_[near];
-              if (options_.merge_move > 0.0 && region_at(moved, mhint) == region &&
-                  clear_of_boundary(moved, size_.h(moved), invalid_index, invalid_index))
-                {
-                  node_grid.remove(near);
-                  nodes_[near]     = moved;
-                  node_h_[near]    = size_.h(moved);
-                  node_hint_[near] = mhint;
-                  node_grid.insert(near, moved, options_.spacing * node_h_[near]);
-                }
-              apex = near;
-            }
-          else
-            {
-              apex = static_cast<VertexId>(nodes_.size());
-              nodes_.push_back(c);
-              node_h_.push_back(hc);
-              node_hint_.push_back(hint);
-              node_grid.insert(apex, c, options_.spacing * hc);
-            }
-          // Γ_f^new = Γ_f^old ∪ {AC, CB}
-          add_segment(a, apex, region);
-          add_segment(apex, b, region);
+          advance(s);
         }
+      node_grid_  = nullptr;
+      piece_grid_ = nullptr;
       return std::vector<Point>(nodes_.begin() + static_cast<std::ptrdiff_t>(n_boundary_), nodes_.end());
     }
   } // namespace

@@ -1,4 +1,4 @@
-// Stage 5 of the paper's Figure 1: element quality (§5).
+// Stage 8 of the pipeline: element quality (the paper's §5).
 //
 // Reference: El-Hamalawi §5 (after El-Hamalawi 2000): the angle deviations of eq. (6),
 // δθ = |π/3 − θ| for triangles and |π/2 − θ| for quadrilaterals, combined into the
@@ -36,8 +36,26 @@ namespace afd
     {
       theta[0] = angle_at(a, b, c);
       theta[1] = angle_at(b, c, a);
-      // The angles sum to π: one atan2 fewer, which is a third of the quality stage.
+      // The angles sum to π: one atan2 fewer per triangle.
       theta[2] = std::max(0.0, pi - theta[0] - theta[1]);
+    }
+
+    // eqs. (6) and (8): f_T from the three interior angles.
+    double triangle_factor(const double theta[3])
+    {
+      double sum = 0.0;
+      for (int k = 0; k < 3; ++k)
+        sum += (pi / 3 - theta[k]) * (pi / 3 - theta[k]);
+      return std::sqrt(sum);
+    }
+
+    // The signed turn at p from the edge to `next` to the edge to `prev`, mapped to
+    // [0, 2π): for a counter-clockwise quad this is the interior angle, reflex ones
+    // (> π) included, so a non-convex quad scores as badly as it is.
+    double quad_angle(Point p, Point next, Point prev)
+    {
+      const Point u = next - p, w = prev - p;
+      return std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
     }
 
     // f_Q (eq. (7)) statistics, angle range and deviation histogram of the quads.
@@ -55,10 +73,8 @@ namespace afd
           double          sum = 0.0, dev_max = 0.0;
           for (int k = 0; k < 4; ++k)
             {
-              const Point p = mesh.points[v[k]], next = mesh.points[v[(k + 1) % 4]],
-                          prev = mesh.points[v[(k + 3) % 4]];
-              const Point  u = next - p, w = prev - p;
-              const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
+              const double theta =
+                  quad_angle(mesh.points[v[k]], mesh.points[v[(k + 1) % 4]], mesh.points[v[(k + 3) % 4]]);
               sum += (pi / 2 - theta) * (pi / 2 - theta); // eqs. (6), (7)
               dev_max = std::max(dev_max, std::abs(pi / 2 - theta));
               a_min   = std::min(a_min, theta);
@@ -84,11 +100,7 @@ namespace afd
   {
     double theta[3];
     triangle_angles(a, b, c, theta);
-    // eq. (6) and (8)
-    double sum = 0.0;
-    for (const double t : theta)
-      sum += (pi / 3 - t) * (pi / 3 - t);
-    return std::sqrt(sum);
+    return triangle_factor(theta);
   }
 
   double quad_quality(Point a, Point b, Point c, Point d)
@@ -97,16 +109,26 @@ namespace afd
     double      sum  = 0.0;
     for (int k = 0; k < 4; ++k)
       {
-        const Point p = v[k], next = v[(k + 1) % 4], prev = v[(k + 3) % 4];
-        // The signed turn from the edge to `next` to the edge to `prev`, mapped to
-        // [0, 2π): for a counter-clockwise quad this is the interior angle, reflex ones
-        // (> π) included, so a non-convex quad scores as badly as it is.
-        const Point  u = next - p, w = prev - p;
-        const double theta = std::fmod(std::atan2(cross(u, w), dot(u, w)) + 2 * pi, 2 * pi);
-        // eq. (6) and (7)
-        sum += (pi / 2 - theta) * (pi / 2 - theta);
+        const double theta = quad_angle(v[k], v[(k + 1) % 4], v[(k + 3) % 4]);
+        sum += (pi / 2 - theta) * (pi / 2 - theta); // eqs. (6), (7)
       }
     return std::sqrt(sum);
+  }
+
+  double smallest_angle(const Mesh &mesh, TriangleId t, int &k_min)
+  {
+    double best = 10.0;
+    for (int k = 0; k < 3; ++k)
+      {
+        const double angle =
+            angle_at(mesh.vertex(t, k), mesh.vertex(t, (k + 1) % 3), mesh.vertex(t, (k + 2) % 3));
+        if (angle < best)
+          {
+            best  = angle;
+            k_min = k;
+          }
+      }
+    return best;
   }
 
   double equivalent_angle_deviation_deg(double f, int n_angles)
@@ -130,10 +152,7 @@ namespace afd
         const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
         double      theta[3];
         triangle_angles(a, b, c, theta);
-        double sum = 0.0;
-        for (const double th : theta)
-          sum += (pi / 3 - th) * (pi / 3 - th);
-        const double f = std::sqrt(sum); // eq. (8), angles computed once for both uses
+        const double f = triangle_factor(theta); // eq. (8), angles computed once for both uses
         f_min          = std::min(f_min, f);
         f_max          = std::max(f_max, f);
         f_sum += f;

@@ -1,4 +1,4 @@
-// Stage 1 of the paper's Figure 1: the element size h(x) (§3.1).
+// The element size h(x) of the paper's §3.1, which every stage of the pipeline reads.
 //
 // Reference: El-Hamalawi's §3.1, eqs. (1) and (2): inverse-distance weighting of the
 // n nearest density points (n = 4 in the paper), optionally with the weights ω_j of
@@ -32,6 +32,20 @@
 
 namespace afd
 {
+  double add_expected_triangles(double n, Point a, Point b, Point c, const SizeField &size)
+  {
+    const double area = 0.5 * std::abs(cross(b - a, c - a));
+    const Point  ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
+    const Point  sub[4] = {(1.0 / 3.0) * (a + ab + ca), (1.0 / 3.0) * (ab + b + bc),
+                           (1.0 / 3.0) * (ca + bc + c), (1.0 / 3.0) * (ab + bc + ca)};
+    for (const Point &p : sub)
+      {
+        const double h = size.h(p);
+        n += 0.25 * area / (equilateral_area_per_edge2 * h * h);
+      }
+    return n;
+  }
+
   UniformSizeField::UniformSizeField(double h)
       : h_(h)
   {

@@ -30,8 +30,8 @@
 
 namespace afd
 {
-  /// Area of the equilateral triangle of unit edge: a new cell of edge h has area c h².
-  inline constexpr double equilateral_area_per_edge2 = 0.43301270189221932; // √3/4
+  // c = equilateral_area_per_edge2 (√3/4, in <afd/sizing/size_field.h>): a new cell of
+  // edge h has area c h².
 
   enum class SizeRule : std::uint8_t
   {

@@ -10,7 +10,10 @@
 
 namespace afd
 {
-  struct ValidationOptions
+  /// The repairs validation may make, each off by default and reported (as a Repair)
+  /// when applied. MeshOptions derives from it, so a Mesher passes its options on to
+  /// validate_domain as they are.
+  struct RepairOptions
   {
     /// Merge points closer than tolerance × bounding-box diagonal (and drop the
     /// zero-length segments this makes) instead of throwing DuplicatePointError.
@@ -42,6 +45,9 @@ namespace afd
       return merge_duplicates || drop_zero_length || split_on_segment || merge_overlaps || split_crossings;
     }
   };
+
+  /// The options of validate_domain: the repairs.
+  using ValidationOptions = RepairOptions;
 
   /// Checks: finite coordinates, ≥ 3 points, segment indices in range, zero-length
   /// segments, duplicate points, loops with fewer than 3 distinct vertices, crossing

@@ -1,5 +1,5 @@
 /// @file quality.h
-/// Stage 5 of Figure 1 (§5): the shape factors f_T (eq. (8)) and f_Q (eq. (7)) built
+/// Stage 8 of the pipeline (the paper's §5): the shape factors f_T (eq. (8)) and f_Q (eq. (7)) built
 /// from the angle deviations of eq. (6), their statistics as in the paper's Table 1,
 /// angles, a histogram, and size conformity against the size field.
 #pragma once
@@ -17,6 +17,11 @@ namespace afd
   double triangle_quality(Point a, Point b, Point c);
   /// eq. (7): sqrt(Σ (π/2 − θ_i)²) over the four interior angles of the quad abcd.
   double quad_quality(Point a, Point b, Point c, Point d);
+
+  /// The smallest interior angle (radians) of triangle t, each angle atan2(|u × v|,
+  /// u · v) of its two edge vectors; `k_min` receives the slot of its vertex (the first
+  /// one on ties). The improvement rounds (stage 6) judge triangles by it.
+  double smallest_angle(const Mesh &mesh, TriangleId t, int &k_min);
 
   /// The angle range ±δ (degrees) equivalent to a factor f: the δ for which every
   /// angle deviating by δ gives f, i.e. δ = f/√n (n = 3 triangles, 4 quads), as the

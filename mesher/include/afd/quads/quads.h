@@ -10,6 +10,7 @@
 
 #include <afd/core/mesh.h>
 #include <afd/pipeline/smoothing.h>
+#include <afd/sizing/derived_size.h>
 #include <afd/sizing/size_field.h>
 
 #include <cstdint>
@@ -111,25 +112,6 @@ namespace afd
     }
     /// True if some region may get quads.
     bool any_quads() const;
-  };
-
-  /// factor · h(x) of another size field (the field outlives this object).
-  class ScaledSizeField : public SizeField
-  {
-  public:
-    ScaledSizeField(const SizeField &base, double factor)
-        : base_(base)
-        , factor_(factor)
-    {
-    }
-    double h(Point p) const override { return factor_ * base_.h(p); }
-    double h_min() const override { return factor_ * base_.h_min(); }
-    double h_max() const override { return factor_ * base_.h_max(); }
-    double factor() const { return factor_; }
-
-  private:
-    const SizeField &base_;
-    double           factor_;
   };
 
   struct QuadReport

@@ -1,5 +1,5 @@
 /// @file size_field.h
-/// Stage 1 of the paper's Figure 1: the element size h(x) (§3.1).
+/// The element size h(x) of the paper's §3.1, which every stage of the pipeline reads.
 ///
 /// Convention: in afdmesh, h is the target EDGE LENGTH of the elements. The paper's h
 /// is the diameter of the smallest circle containing the element; for an equilateral
@@ -21,6 +21,10 @@ namespace afd
     return h_paper / paper_h_per_edge;
   }
 
+  /// √3/4, the area of the equilateral triangle of unit edge: an element of edge h
+  /// covers about equilateral_area_per_edge2 · h² (the "triangles per h²" model).
+  inline constexpr double equilateral_area_per_edge2 = 0.4330127018922193;
+
   /// A size field answers h(x), the target edge length at x.
   class SizeField
   {
@@ -32,6 +36,12 @@ namespace afd
     /// An upper bound of h over the plane.
     virtual double h_max() const = 0;
   };
+
+  /// Adds to `n` the expected number of triangles of the field over the triangle abc,
+  /// \f$\int dA / (\frac{\sqrt3}{4} h^2)\f$ sampled at the centroids of its four
+  /// midpoint sub-triangles, and returns the sum. The four terms are added to `n` one
+  /// by one, so a sum over many triangles is one running sum.
+  double add_expected_triangles(double n, Point a, Point b, Point c, const SizeField &size);
 
   /// The special case of one value everywhere.
   class UniformSizeField : public SizeField
