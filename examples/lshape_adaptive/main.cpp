@@ -7,30 +7,30 @@
 /// at the re-entrant corner, so uniform meshes converge slowly: the H1 error falls
 /// like n_dofs^{-1/3} instead of the n_dofs^{-1/2} linear elements achieve on smooth
 /// solutions. Adaptivity restores the optimal rate by grading the mesh towards the
-/// corner. Four methods are compared:
+/// corner. The program is the class LShapeAdaptive; its run() runs each method asked
+/// for, then writes the results. The methods:
 ///
-/// - `remesh_tri`: afd::AdaptiveLoop. Each cycle solves on a fresh triangle mesh
-///   (afdmesh's advancing front / Delaunay mesher), estimates the error with the
-///   Zienkiewicz–Zhu recovery estimator, turns the per-cell errors into new element
-///   sizes at the cell centroids (equidistribution, Li & Bettess), and remeshes the
-///   whole domain from those density points. Boundary values are rebuilt from the
+/// - `remesh_tri`: afd::AdaptiveLoop (run_remesh()). Each cycle solves on a fresh
+///   triangle mesh (afdmesh's advancing front / Delaunay mesher), estimates the error
+///   with the Zienkiewicz–Zhu recovery estimator, turns the per-cell errors into new
+///   element sizes at the cell centroids (equidistribution, Li & Bettess), and remeshes
+///   the whole domain from those density points. Boundary values are rebuilt from the
 ///   geometry's markers on every mesh; the previous solution is transferred.
 /// - `remesh_quad`: the same loop on the mesher's all-quad meshes (§5: triangles
 ///   merged into quads by a matching, then every cell split through its midpoints).
 /// - `remesh_quad_split`: all-quad meshes made by splitting each triangle into three
 ///   quads (afd::split_into_quads), for comparison.
-/// - `dealii_refine`: deal.II's step-6 recipe on quads: Kelly's estimator,
-///   GridRefinement::refine_and_coarsen_fixed_fraction, hanging nodes.
-/// - `uniform`: afdmesh's triangle meshes of uniform size, h/√2 per cycle.
+/// - `dealii_refine`: deal.II's step-6 recipe on quads (run_dealii_refine()): Kelly's
+///   estimator, GridRefinement::refine_and_coarsen_fixed_fraction, hanging nodes.
+/// - `uniform`: afdmesh's triangle meshes of uniform size, h/√2 per cycle
+///   (run_uniform()).
 ///
 /// Output (in --out DIR): convergence.csv with the columns
 /// `method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds`, summary.txt
 /// (fitted rates and the degrees of freedom each method needs for a given error),
 /// convergence.svg (log–log H1 error against n_dofs), and mesh_<method>.svg, the
-/// mesh of a cycle with about 3000 cells.
-///
-/// What to expect (Release build, 2 cores): the adaptive methods fit slopes of about
-/// −0.5, uniform about −1/3; see summary.txt.
+/// mesh of a cycle with about 3000 cells. The adaptive methods should fit slopes near
+/// the optimal −1/2, uniform meshes near −1/3; the README lists the figures.
 ///
 /// `--estimator zz|kelly|exact` picks the per-cell error the remeshing loops size
 /// from: the loop's Zienkiewicz–Zhu estimate (default), deal.II's Kelly estimator, or
@@ -39,7 +39,12 @@
 ///
 /// `--benchmark-transfer` times the transfer of a field to scattered points:
 /// afd::FieldEvaluator against deal.II's RemotePointEvaluation + VectorTools::point_values.
+///
+/// Exit status: 0 on success, 2 for bad arguments, 1 when the library reports an
+/// error (afd::Error), 4 for any other exception.
 
+#include <afd/core/errors.h>
+#include <afd/core/timer.h>
 #include <afd/error_estimators/recovery_estimator.h>
 #include <afd/quads/quads.h>
 #include <afd/solver_bridge/adaptive_loop.h>
@@ -59,8 +64,9 @@
 #include <deal.II/hp/fe_values.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -75,21 +81,42 @@
 
 namespace
 {
-  using Clock = std::chrono::steady_clock;
   /// Process CPU time (all threads): the benchmark's measure, robust to other load on
   /// the machine.
   double cpu_seconds()
   {
     return double(std::clock()) / CLOCKS_PER_SEC;
   }
-  double seconds_since(Clock::time_point t0)
-  {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-  }
 
   // The exact solution u = r^{2/3} sin(2θ/3) and the L-shape with one boundary marker
   // per side (1..6): afd::LShapeSolution and afd::l_shape_domain() (l_shape_solution.h).
   const std::set<dealii::types::boundary_id> all_sides = {0, 1, 2, 3, 4, 5, 6};
+
+  /// The methods, in the order they run.
+  const std::vector<std::string> all_methods = {"remesh_tri", "remesh_quad", "remesh_quad_split",
+                                                "dealii_refine", "uniform"};
+
+  /// The parameters of a run (the command line sets them).
+  struct Settings
+  {
+    std::string out_dir   = "lshape_out";
+    std::size_t max_cells = 60000;
+    /// Comma-separated names of all_methods.
+    std::string methods = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,uniform";
+    // The remeshing loops' size rule.
+    double   growth     = 1.8;
+    unsigned n_nearest  = 4;
+    double   max_refine = 4.0;
+    /// Per-cell error the sizes come from: "zz" (the loop's Zienkiewicz–Zhu
+    /// recovery), "kelly" (deal.II's KellyErrorEstimator, triangle or quad meshes) or
+    /// "exact" (the true H1 error of each cell: a diagnostic of the size rule alone).
+    std::string estimator = "zz";
+
+    bool wanted(const std::string &method) const
+    {
+      return ("," + methods + ",").find("," + method + ",") != std::string::npos;
+    }
+  };
 
   struct Row
   {
@@ -99,7 +126,9 @@ namespace
     double      h1 = 0, l2 = 0, estimate = 0, seconds = 0;
   };
 
-  /// The mesh as an SVG picture (cells outlined, triangles and quads alike).
+  /// The mesh as an SVG picture (cells outlined, triangles and quads alike). Not
+  /// afd::write_svg: that draws an afd::Mesh, and dealii_refine's meshes are deal.II
+  /// triangulations with hanging nodes.
   void write_mesh_svg(const dealii::Triangulation<2> &tria, const std::string &path, const std::string &title)
   {
     const double  size = 800, margin = 20, scale = (size - 2 * margin) / 2.0;
@@ -122,6 +151,46 @@ namespace
       }
     out << "</g>\n</svg>\n";
   }
+
+  /// Writes the picture of the cycle whose mesh is closest to 3000 cells (each
+  /// offer closer than the ones before overwrites the file).
+  class MeshPicture
+  {
+  public:
+    MeshPicture(const std::string &out_dir, const std::string &method)
+        : path_(out_dir + "/mesh_" + method + ".svg")
+        , method_(method)
+    {
+    }
+    void offer(const dealii::Triangulation<2> &tria, unsigned cycle)
+    {
+      const double n_cells = double(tria.n_active_cells());
+      if (std::abs(n_cells - 3000) < std::abs(picture_cells_ - 3000))
+        {
+          picture_cells_ = n_cells;
+          write_mesh_svg(tria, path_,
+                         method_ + ", cycle " + std::to_string(cycle) + ", " +
+                             std::to_string(tria.n_active_cells()) + " cells");
+        }
+    }
+
+  private:
+    std::string path_, method_;
+    double      picture_cells_ = 0;
+  };
+
+  /// The P1/Q1 solution of the Poisson problem on a triangulation, u = the exact
+  /// solution on every side.
+  struct PoissonSolution
+  {
+    PoissonSolution(const dealii::Triangulation<2> &tria, const afd::LShapeSolution &exact)
+        : space(tria)
+        , u(afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides))
+    {
+    }
+    const afd::NodalSpace        space;
+    const dealii::Vector<double> u;
+  };
 
   /// Least-squares slope of log(h1) against log(n_dofs) over the last `n` rows.
   double fitted_slope(const std::vector<Row> &rows, std::size_t n)
@@ -151,20 +220,6 @@ namespace
       }
     return std::nan("");
   }
-
-  // --- the four methods --------------------------------------------------------------
-
-  /// Our loop: remesh from density points each cycle.
-  struct LoopSettings
-  {
-    double   growth     = 1.8;
-    unsigned n_nearest  = 4;
-    double   max_refine = 4.0;
-    /// Per-cell error the sizes come from: "zz" (the loop's Zienkiewicz–Zhu
-    /// recovery), "kelly" (deal.II's KellyErrorEstimator, triangle or quad meshes) or
-    /// "exact" (the true H1 error of each cell: a diagnostic of the size rule alone).
-    std::string estimator = "zz";
-  };
 
   /// The true |u − u_h|_{H1(K)} of every active cell (a diagnostic, not an estimate).
   std::vector<double> exact_cell_errors(const afd::NodalSpace &space, const dealii::Vector<double> &u,
@@ -202,66 +257,6 @@ namespace
     split_quads   ///< the mesher's triangles, each split into three quads
   };
 
-  std::vector<Row> run_remesh(const std::string &method, Cells cells, std::size_t max_cells,
-                              const std::string &out_dir, const LoopSettings &settings)
-  {
-    afd::AdaptiveLoopOptions options;
-    options.initial_h         = 0.25;
-    options.max_cycles        = 30;
-    options.growth            = settings.growth;
-    options.density.n_nearest = settings.n_nearest;
-    options.sizing.max_refine = settings.max_refine;
-    options.max_cells         = max_cells;
-    if (cells == Cells::split_quads)
-      options.post_process = [](afd::Mesh m) { return afd::split_into_quads(m); };
-    afd::MeshOptions mesh_options;
-    if (cells == Cells::mesher_quads)
-      mesh_options.quads.kind = afd::ElementKind::quads;
-    afd::AdaptiveLoop loop(afd::l_shape_domain(), options, mesh_options);
-
-    std::vector<Row>          rows;
-    double                    picture_cells = 0;
-    const afd::LShapeSolution exact;
-    loop.run(
-        [&](const afd::CycleInput &in) {
-          // Boundary ids come from the geometry's markers, so the Dirichlet data are
-          // exact on every new mesh; nothing is interpolated from the old one.
-          dealii::Triangulation<2> tria;
-          afd::to_dealii(*in.mesh, tria);
-          const afd::NodalSpace space(tria);
-          const auto u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-          const auto e = afd::compute_errors(space, u, exact);
-          Row        row;
-          row.method  = method;
-          row.cycle   = in.cycle;
-          row.n_cells = tria.n_active_cells();
-          row.n_dofs  = space.n_dofs();
-          row.h1      = e.h1;
-          row.l2      = e.l2;
-          rows.push_back(row);
-          if (std::abs(double(row.n_cells) - 3000) < std::abs(picture_cells - 3000))
-            {
-              picture_cells = double(row.n_cells);
-              write_mesh_svg(tria, out_dir + "/mesh_" + method + ".svg",
-                             method + ", cycle " + std::to_string(in.cycle) + ", " +
-                                 std::to_string(row.n_cells) + " cells");
-            }
-          afd::CycleSolution sol;
-          sol.nodal = space.to_nodal(u);
-          if (settings.estimator == "kelly")
-            sol.cell_error = afd::kelly_cell_error(space, u);
-          else if (settings.estimator == "exact")
-            sol.cell_error = exact_cell_errors(space, u, exact);
-          return sol;
-        },
-        [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
-          rows.back().estimate = report.estimate;
-          rows.back().seconds =
-              report.mesh_seconds + report.solve_seconds + report.estimate_seconds + report.transfer_seconds;
-        });
-    return rows;
-  }
-
   /// The L-shape as three unit squares for deal.II.
   void coarse_l_shape(dealii::Triangulation<2> &tria)
   {
@@ -275,76 +270,13 @@ namespace
     tria.create_triangulation(v, cells, dealii::SubCellData());
   }
 
-  /// deal.II's step-6 recipe: Kelly + fixed-fraction marking + hanging nodes.
-  std::vector<Row> run_dealii_refine(std::size_t max_cells, const std::string &out_dir)
+  /// Refine the cells holding 60% of the estimated error, coarsen those holding the
+  /// last 3% (Dörfler marking; step-6's fractions are 0.3/0.03 of the cells).
+  void refine_fixed_fraction(dealii::Triangulation<2> &tria, const std::vector<double> &kelly)
   {
-    dealii::Triangulation<2> tria;
-    coarse_l_shape(tria);
-    tria.refine_global(2);
-    const afd::LShapeSolution exact;
-    std::vector<Row>          rows;
-    double                    picture_cells = 0;
-    for (unsigned cycle = 0; cycle < 40; ++cycle)
-      {
-        const auto            t0 = Clock::now();
-        const afd::NodalSpace space(tria);
-        const auto   u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-        const auto   kelly   = afd::kelly_cell_error(space, u);
-        const double seconds = seconds_since(t0);
-        const auto   e       = afd::compute_errors(space, u, exact);
-        double       sum     = 0;
-        for (const double k : kelly)
-          sum += k * k;
-        rows.push_back(
-            {"dealii_refine", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, std::sqrt(sum), 0});
-        if (std::abs(double(tria.n_active_cells()) - 3000) < std::abs(picture_cells - 3000))
-          {
-            picture_cells = double(tria.n_active_cells());
-            write_mesh_svg(tria, out_dir + "/mesh_dealii_refine.svg",
-                           "dealii_refine, cycle " + std::to_string(cycle) + ", " +
-                               std::to_string(tria.n_active_cells()) + " cells");
-          }
-        if (tria.n_active_cells() >= max_cells)
-          {
-            rows.back().seconds = seconds;
-            break;
-          }
-        const auto            t1 = Clock::now();
-        dealii::Vector<float> indicators(kelly.begin(), kelly.end());
-        // Refine the cells holding 60% of the estimated error, coarsen those holding
-        // the last 3% (Dörfler marking; step-6's fractions are 0.3/0.03 of the cells).
-        dealii::GridRefinement::refine_and_coarsen_fixed_fraction(tria, indicators, 0.6, 0.03);
-        tria.execute_coarsening_and_refinement();
-        rows.back().seconds = seconds + seconds_since(t1);
-      }
-    return rows;
-  }
-
-  /// Uniform afdmesh triangle meshes, h divided by √2 each cycle.
-  std::vector<Row> run_uniform(std::size_t max_cells, const std::string &)
-  {
-    const afd::Mesher         mesher(afd::l_shape_domain());
-    const afd::LShapeSolution exact;
-    std::vector<Row>          rows;
-    double                    h = 0.25;
-    for (unsigned cycle = 0;; ++cycle, h /= std::sqrt(2.0))
-      {
-        const auto               t0   = Clock::now();
-        const afd::Mesh          mesh = mesher.generate(afd::UniformSizeField(h)).mesh;
-        dealii::Triangulation<2> tria;
-        afd::to_dealii(mesh, tria);
-        const afd::NodalSpace space(tria);
-        const auto u = afd::solve_poisson(space, dealii::Functions::ZeroFunction<2>(), exact, all_sides);
-        const auto estimate =
-            afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh), space.to_nodal(u)).global_error;
-        const double seconds = seconds_since(t0);
-        const auto   e       = afd::compute_errors(space, u, exact);
-        rows.push_back(
-            {"uniform", cycle, tria.n_active_cells(), space.n_dofs(), e.h1, e.l2, estimate, seconds});
-        if (tria.n_active_cells() >= max_cells)
-          break;
-      }
-    return rows;
+    dealii::Vector<float> indicators(kelly.begin(), kelly.end());
+    dealii::GridRefinement::refine_and_coarsen_fixed_fraction(tria, indicators, 0.6, 0.03);
+    tria.execute_coarsening_and_refinement();
   }
 
   // --- the convergence plot ----------------------------------------------------------
@@ -487,97 +419,277 @@ namespace
       }
     return 0;
   }
+  /// The L-shape program: the convergence of each method, the table, the plot, the
+  /// summary.
+  class LShapeAdaptive
+  {
+  public:
+    explicit LShapeAdaptive(const Settings &settings);
+    void run();
+
+  private:
+    /// Our loop: remesh from density points each cycle.
+    std::vector<Row> run_remesh(const std::string &method, Cells cells) const;
+    /// deal.II's step-6 recipe: Kelly + fixed-fraction marking + hanging nodes.
+    std::vector<Row> run_dealii_refine() const;
+    /// Uniform afdmesh triangle meshes, h divided by √2 each cycle.
+    std::vector<Row> run_uniform() const;
+    /// A row of the table: the cell and dof counts and the errors of a solution.
+    Row error_row(const std::string &method, unsigned cycle, const dealii::Triangulation<2> &tria,
+                  const PoissonSolution &solution) const;
+    /// convergence.csv and convergence.svg.
+    void output_results() const;
+    /// summary.txt: fitted slopes, degrees of freedom at given errors.
+    void write_summary() const;
+
+    const Settings                          settings_;
+    const afd::LShapeSolution               exact_;
+    std::map<std::string, std::vector<Row>> runs_;
+  };
+
+  LShapeAdaptive::LShapeAdaptive(const Settings &settings)
+      : settings_(settings)
+  {
+  }
+
+  Row LShapeAdaptive::error_row(const std::string &method, unsigned cycle,
+                                const dealii::Triangulation<2> &tria, const PoissonSolution &solution) const
+  {
+    const auto e = afd::compute_errors(solution.space, solution.u, exact_);
+    Row        row;
+    row.method  = method;
+    row.cycle   = cycle;
+    row.n_cells = tria.n_active_cells();
+    row.n_dofs  = solution.space.n_dofs();
+    row.h1      = e.h1;
+    row.l2      = e.l2;
+    return row;
+  }
+
+  std::vector<Row> LShapeAdaptive::run_remesh(const std::string &method, Cells cells) const
+  {
+    afd::AdaptiveLoopOptions options;
+    options.initial_h         = 0.25;
+    options.max_cycles        = 30;
+    options.growth            = settings_.growth;
+    options.density.n_nearest = settings_.n_nearest;
+    options.sizing.max_refine = settings_.max_refine;
+    options.max_cells         = settings_.max_cells;
+    if (cells == Cells::split_quads)
+      options.post_process = [](afd::Mesh m) { return afd::split_into_quads(m); };
+    afd::MeshOptions mesh_options;
+    if (cells == Cells::mesher_quads)
+      mesh_options.quads.kind = afd::ElementKind::quads;
+    afd::AdaptiveLoop loop(afd::l_shape_domain(), options, mesh_options);
+
+    std::vector<Row> rows;
+    MeshPicture      picture(settings_.out_dir, method);
+    loop.run(
+        [&](const afd::CycleInput &in) {
+          // Boundary ids come from the geometry's markers, so the Dirichlet data are
+          // exact on every new mesh; nothing is interpolated from the old one.
+          dealii::Triangulation<2> tria;
+          afd::to_dealii(*in.mesh, tria);
+          const PoissonSolution solution(tria, exact_);
+          rows.push_back(error_row(method, in.cycle, tria, solution));
+          picture.offer(tria, in.cycle);
+          afd::CycleSolution sol;
+          sol.nodal = solution.space.to_nodal(solution.u);
+          if (settings_.estimator == "kelly")
+            sol.cell_error = afd::kelly_cell_error(solution.space, solution.u);
+          else if (settings_.estimator == "exact")
+            sol.cell_error = exact_cell_errors(solution.space, solution.u, exact_);
+          return sol;
+        },
+        [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
+          rows.back().estimate = report.estimate;
+          rows.back().seconds =
+              report.mesh_seconds + report.solve_seconds + report.estimate_seconds + report.transfer_seconds;
+        });
+    return rows;
+  }
+
+  std::vector<Row> LShapeAdaptive::run_dealii_refine() const
+  {
+    dealii::Triangulation<2> tria;
+    coarse_l_shape(tria);
+    tria.refine_global(2);
+    std::vector<Row> rows;
+    MeshPicture      picture(settings_.out_dir, "dealii_refine");
+    for (unsigned cycle = 0; cycle < 40; ++cycle)
+      {
+        const auto            t0 = afd::Clock::now();
+        const PoissonSolution solution(tria, exact_);
+        const auto            kelly   = afd::kelly_cell_error(solution.space, solution.u);
+        const double          seconds = afd::seconds_since(t0);
+        double                sum     = 0;
+        for (const double k : kelly)
+          sum += k * k;
+        rows.push_back(error_row("dealii_refine", cycle, tria, solution));
+        rows.back().estimate = std::sqrt(sum);
+        picture.offer(tria, cycle);
+        if (tria.n_active_cells() >= settings_.max_cells)
+          {
+            rows.back().seconds = seconds;
+            break;
+          }
+        const auto t1 = afd::Clock::now();
+        refine_fixed_fraction(tria, kelly);
+        rows.back().seconds = seconds + afd::seconds_since(t1);
+      }
+    return rows;
+  }
+
+  std::vector<Row> LShapeAdaptive::run_uniform() const
+  {
+    const afd::Mesher mesher(afd::l_shape_domain());
+    std::vector<Row>  rows;
+    double            h = 0.25;
+    for (unsigned cycle = 0;; ++cycle, h /= std::sqrt(2.0))
+      {
+        const auto               t0   = afd::Clock::now();
+        const afd::Mesh          mesh = mesher.generate(afd::UniformSizeField(h)).mesh;
+        dealii::Triangulation<2> tria;
+        afd::to_dealii(mesh, tria);
+        const PoissonSolution solution(tria, exact_);
+        const double          estimate = afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh),
+                                                                       solution.space.to_nodal(solution.u))
+                                    .global_error;
+        const double seconds = afd::seconds_since(t0);
+        rows.push_back(error_row("uniform", cycle, tria, solution));
+        rows.back().estimate = estimate;
+        rows.back().seconds  = seconds;
+        if (tria.n_active_cells() >= settings_.max_cells)
+          break;
+      }
+    return rows;
+  }
+
+  void LShapeAdaptive::output_results() const
+  {
+    std::ofstream csv(settings_.out_dir + "/convergence.csv");
+    csv << "method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds\n" << std::setprecision(8);
+    for (const auto &[name, rows] : runs_)
+      for (const Row &r : rows)
+        csv << r.method << ',' << r.cycle << ',' << r.n_cells << ',' << r.n_dofs << ',' << r.h1 << ',' << r.l2
+            << ',' << r.estimate << ',' << r.seconds << '\n';
+    write_convergence_svg(runs_, settings_.out_dir + "/convergence.svg");
+  }
+
+  void LShapeAdaptive::write_summary() const
+  {
+    std::ostringstream summary;
+    summary << std::setprecision(4);
+    summary << "fitted slope of log(H1 error) against log(n_dofs), last 4 cycles (optimal -0.5):\n";
+    for (const auto &[name, rows] : runs_)
+      summary << "  " << std::setw(18) << std::left << name << fitted_slope(rows, 4) << "   (" << rows.size()
+              << " cycles, last: " << rows.back().n_dofs << " dofs, H1 error " << rows.back().h1 << ")\n";
+    summary << "n_dofs needed for a given H1 error (ratio to dealii_refine):\n";
+    const std::vector<Row> ref =
+        runs_.count("dealii_refine") ? runs_.at("dealii_refine") : std::vector<Row>{};
+    for (const double e : {3e-2, 2e-2, 1e-2, 7e-3, 5e-3})
+      {
+        summary << "  error " << e << ":";
+        const double base = dofs_at_error(ref, e);
+        for (const auto &[name, rows] : runs_)
+          {
+            const double n = dofs_at_error(rows, e);
+            summary << "  " << name << " " << (std::isnan(n) ? std::string("-") : std::to_string(long(n)));
+            if (!std::isnan(n) && !std::isnan(base))
+              summary << " (" << std::setprecision(3) << n / base << std::setprecision(4) << ")";
+          }
+        summary << "\n";
+      }
+    std::ofstream(settings_.out_dir + "/summary.txt") << summary.str();
+    std::cout << summary.str() << "wrote " << settings_.out_dir
+              << "/convergence.csv, convergence.svg, summary.txt, mesh_*.svg\n";
+  }
+
+  void LShapeAdaptive::run()
+  {
+    std::filesystem::create_directories(settings_.out_dir);
+    if (settings_.wanted("remesh_tri"))
+      runs_["remesh_tri"] = run_remesh("remesh_tri", Cells::triangles);
+    if (settings_.wanted("remesh_quad"))
+      runs_["remesh_quad"] = run_remesh("remesh_quad", Cells::mesher_quads);
+    if (settings_.wanted("remesh_quad_split"))
+      runs_["remesh_quad_split"] = run_remesh("remesh_quad_split", Cells::split_quads);
+    if (settings_.wanted("dealii_refine"))
+      runs_["dealii_refine"] = run_dealii_refine();
+    if (settings_.wanted("uniform"))
+      runs_["uniform"] = run_uniform();
+    output_results();
+    write_summary();
+  }
 } // namespace
 
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  std::string                              out_dir   = "lshape_out";
-  std::size_t                              max_cells = 60000;
-  std::string  methods = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,uniform";
-  LoopSettings settings;
-  for (int i = 1; i < argc; ++i)
+  Settings                                 settings;
+  std::size_t                              n_benchmark_points = 200000;
+  CLI::App app{"lshape_adaptive: Poisson on the L-shape, afdmesh's adaptive remeshing against deal.II's "
+               "adaptive refinement"};
+  app.add_option("--out", settings.out_dir, "Output directory (default lshape_out)");
+  app.add_option("--max-cells", settings.max_cells, "Cell budget of every method (default 60000)");
+  app.add_option("--methods", settings.methods,
+                 "Comma-separated methods: remesh_tri, remesh_quad, remesh_quad_split, dealii_refine, "
+                 "uniform (default all)")
+      ->check(
+          [](const std::string &methods) {
+            std::stringstream list(methods);
+            std::string       name;
+            bool              any = false;
+            while (std::getline(list, name, ','))
+              {
+                if (std::find(all_methods.begin(), all_methods.end(), name) == all_methods.end())
+                  return "no method " + name +
+                         " (known: remesh_tri, remesh_quad, remesh_quad_split, "
+                         "dealii_refine, uniform)";
+                any = true;
+              }
+            return any ? std::string() : std::string("no method given");
+          },
+          "METHOD,...");
+  app.add_option("--growth", settings.growth,
+                 "Largest factor of the cell count from one cycle to the next (default 1.8)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--n-nearest", settings.n_nearest, "Density points used by eq. (1) (default 4)")
+      ->check(CLI::Range(1u, 64u));
+  app.add_option("--max-refine", settings.max_refine,
+                 "Largest factor by which a cell size shrinks per cycle (default 4)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--estimator", settings.estimator,
+                 "Per-cell error the remeshing sizes come from (default zz)")
+      ->check(CLI::IsMember({"zz", "kelly", "exact"}));
+  auto *benchmark = app.add_option("--benchmark-transfer", n_benchmark_points,
+                                   "Only time the field transfer to N_POINTS points (default 200000)")
+                        ->expected(0, 1)
+                        ->default_str("200000");
+  try
     {
-      const std::string arg = argv[i];
-      if (arg == "--out" && i + 1 < argc)
-        out_dir = argv[++i];
-      else if (arg == "--max-cells" && i + 1 < argc)
-        max_cells = std::stoul(argv[++i]);
-      else if (arg == "--methods" && i + 1 < argc)
-        methods = argv[++i];
-      else if (arg == "--growth" && i + 1 < argc)
-        settings.growth = std::stod(argv[++i]);
-      else if (arg == "--n-nearest" && i + 1 < argc)
-        settings.n_nearest = unsigned(std::stoul(argv[++i]));
-      else if (arg == "--max-refine" && i + 1 < argc)
-        settings.max_refine = std::stod(argv[++i]);
-      else if (arg == "--estimator" && i + 1 < argc)
-        settings.estimator = argv[++i];
-      else if (arg == "--benchmark-transfer")
-        return benchmark_transfer(i + 1 < argc ? std::stoul(argv[++i]) : 200000);
-      else
-        {
-          std::cerr
-              << "usage: lshape_adaptive [--out DIR] [--max-cells N] [--methods a,b,...] [--growth G]\n"
-                 "                       [--n-nearest K] [--max-refine R] [--estimator zz|kelly|exact]\n"
-                 "                       [--benchmark-transfer [N_POINTS]]\n";
-          return 2;
-        }
+      app.parse(argc, argv);
     }
-  std::filesystem::create_directories(out_dir);
-
-  std::map<std::string, std::vector<Row>> runs;
-  auto                                    wanted = [&](const std::string &m) {
-    return ("," + methods + ",").find("," + m + ",") != std::string::npos;
-  };
-  if (wanted("remesh_tri"))
-    runs["remesh_tri"] = run_remesh("remesh_tri", Cells::triangles, max_cells, out_dir, settings);
-  if (wanted("remesh_quad"))
-    runs["remesh_quad"] = run_remesh("remesh_quad", Cells::mesher_quads, max_cells, out_dir, settings);
-  if (wanted("remesh_quad_split"))
-    runs["remesh_quad_split"] =
-        run_remesh("remesh_quad_split", Cells::split_quads, max_cells, out_dir, settings);
-  if (wanted("dealii_refine"))
-    runs["dealii_refine"] = run_dealii_refine(max_cells, out_dir);
-  if (wanted("uniform"))
-    runs["uniform"] = run_uniform(max_cells, out_dir);
-  if (runs.empty())
+  catch (const CLI::ParseError &e)
     {
-      std::cerr << "no known method in --methods " << methods << "\n";
-      return 2;
+      const int code = app.exit(e);
+      return code == 0 ? 0 : 2;
     }
-
-  std::ofstream csv(out_dir + "/convergence.csv");
-  csv << "method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds\n" << std::setprecision(8);
-  for (const auto &[name, rows] : runs)
-    for (const Row &r : rows)
-      csv << r.method << ',' << r.cycle << ',' << r.n_cells << ',' << r.n_dofs << ',' << r.h1 << ',' << r.l2
-          << ',' << r.estimate << ',' << r.seconds << '\n';
-  write_convergence_svg(runs, out_dir + "/convergence.svg");
-
-  std::ostringstream summary;
-  summary << std::setprecision(4);
-  summary << "fitted slope of log(H1 error) against log(n_dofs), last 4 cycles (optimal -0.5):\n";
-  for (const auto &[name, rows] : runs)
-    summary << "  " << std::setw(18) << std::left << name << fitted_slope(rows, 4) << "   (" << rows.size()
-            << " cycles, last: " << rows.back().n_dofs << " dofs, H1 error " << rows.back().h1 << ")\n";
-  summary << "n_dofs needed for a given H1 error (ratio to dealii_refine):\n";
-  const std::vector<Row> ref = runs.count("dealii_refine") ? runs["dealii_refine"] : std::vector<Row>{};
-  for (const double e : {3e-2, 2e-2, 1e-2, 7e-3, 5e-3})
+  try
     {
-      summary << "  error " << e << ":";
-      const double base = dofs_at_error(ref, e);
-      for (const auto &[name, rows] : runs)
-        {
-          const double n = dofs_at_error(rows, e);
-          summary << "  " << name << " " << (std::isnan(n) ? std::string("-") : std::to_string(long(n)));
-          if (!std::isnan(n) && !std::isnan(base))
-            summary << " (" << std::setprecision(3) << n / base << std::setprecision(4) << ")";
-        }
-      summary << "\n";
+      if (benchmark->count() > 0)
+        return benchmark_transfer(n_benchmark_points);
+      LShapeAdaptive(settings).run();
+      return 0;
     }
-  std::ofstream(out_dir + "/summary.txt") << summary.str();
-  std::cout << summary.str() << "wrote " << out_dir
-            << "/convergence.csv, convergence.svg, summary.txt, mesh_*.svg\n";
-  return 0;
+  catch (const afd::Error &e)
+    {
+      std::cerr << "lshape_adaptive: error: " << e.what() << '\n';
+      return 1;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "lshape_adaptive: internal error: " << e.what() << '\n';
+      return 4;
+    }
 }
