@@ -70,6 +70,7 @@
 /// DIR/<scenario>_remesh<k>_{mesh,mesh_near,reequilibration,reequilibration_near}.svg.
 
 #include <afd/analysis/analysis.h>
+#include <afd/core/timer.h>
 #include <afd/error_estimators/size_from_error.h>
 #include <afd/io/io.h>
 #include <afd/mesher.h>
@@ -82,7 +83,6 @@
 #include <deal.II/grid/tria.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -452,23 +452,359 @@ namespace
     return out;
   }
 
-  /// After stage `done` was solved on (g, state): estimate, remesh, transfer,
-  /// re-equilibrate (see the file comment).
-  /// g and state are replaced by the new generation and the state on it.
-  RemeshReport remesh(const afd::Mesher &mesher, const afd::InputModel &in, const StagedRun &run,
-                      const std::map<int, double> &gamma, std::size_t done, double surface,
-                      const afd::ElasticitySolver &old_solver, const afd::ElasticityProblem &old_problem,
-                      Generation &g, StageState &state, const std::string &base_name)
+  /// Pictures of the mesh after a remesh, and of |du| (mean of the corners) of its
+  /// re-equilibration.
+  void write_remesh_pictures(const afd::Mesh &mesh, const std::vector<double> &du_cell, std::size_t done,
+                             std::size_t n_old_triangles, const std::string &base_name)
   {
-    const auto                                 start = std::chrono::steady_clock::now();
-    RemeshReport                               r;
-    const std::map<int, afd::ElasticMaterial> &materials = g.problem.materials;
+    const std::string base = base_name + "_remesh" + std::to_string(done) + "_";
+    write_stage_svg(mesh, {}, base + "mesh.svg",
+                    "remeshed after stage " + std::to_string(done) + ": " +
+                        std::to_string(mesh.n_triangles()) + " triangles (was " +
+                        std::to_string(n_old_triangles) + ")",
+                    "");
+    write_stage_svg(mesh, {}, base + "mesh_near.svg",
+                    "remeshed after stage " + std::to_string(done) + ", near the tunnel", "", near_tunnel);
+    write_stage_svg(mesh, du_cell, base + "reequilibration.svg",
+                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done), "m");
+    write_stage_svg(mesh, du_cell, base + "reequilibration_near.svg",
+                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done) +
+                        ", near the tunnel",
+                    "m", near_tunnel);
+  }
 
-    // Error: η_K² = ∫_K (σ* − σ_h) : C⁻¹ (σ* − σ_h), σ* the patch recovery of the
-    // total stress fitted region by region (it jumps at the interfaces).
-    const auto [points, regions]   = flat_points(state.points, state.mesh);
-    const std::vector<double> star = afd::transfer_point_field_by_region(
-        state.mesh, point_field(state.points, state.stress), points, regions, {run.degree});
+  /// The ground surface after a stage.
+  struct Trough
+  {
+    std::size_t n_nodes        = 0;
+    double      max_settlement = 0, x_max = 0; ///< the largest settlement and where
+  };
+
+  /// A staged run (see the file comment): the stages one after the other, each solved
+  /// on the mesh of the elements in the model then, with a remesh between them when
+  /// asked. run() goes through the stages; solve_stage() is one of them.
+  class StagedExcavation
+  {
+  public:
+    StagedExcavation(const std::string &out_dir, const StagedRun &run);
+    /// 0 when every check passed, 1 otherwise.
+    int run();
+
+  private:
+    /// The input, its element order following the solver's degree (as afdmesh
+    /// --order does).
+    static afd::InputModel read_input(const StagedRun &run);
+    /// Unit weight of every material, by region.
+    static std::map<int, double> unit_weights(const afd::InputModel &in);
+    /// The first mesh, from the input's density points.
+    static afd::Mesh first_mesh(const afd::Mesher &mesher, const afd::InputModel &in);
+
+    /// stages.csv and remesh.csv with their headers, the head of stages.txt.
+    void open_outputs();
+    /// Stage k ≥ 1: its set goes (or comes); checks that exactly it does and carries
+    /// the displacement of the nodes that stay. Returns the state before the stage.
+    StageState advance_to(unsigned stage, std::ostringstream &set_note);
+    /// The stress at the solver's quadrature points at the start of a stage: the
+    /// input's σ0 in stage 0, the previous stage's stress in the cells that stay.
+    std::vector<std::vector<afd::Stress>> start_stress(unsigned stage, const afd::ElasticitySolver &solver,
+                                                       const StageState &previous) const;
+    /// Stage 0: how well the geostatic σ0 balances gravity alone (no strip load).
+    std::string gravity_note(const afd::ElasticitySolver &solver, const afd::ElasticityProblem &p) const;
+    /// Solve a stage, add its displacement to the total, write its results.
+    void solve_stage(unsigned stage);
+    /// The surface nodes (x, total displacement) sorted by x, as stages.csv rows
+    /// after stage 0.
+    Trough write_trough(unsigned stage);
+    /// Remesh after a stage and write what the remesh did.
+    void remesh_after(unsigned stage, const afd::ElasticitySolver &solver, const afd::ElasticityProblem &p);
+
+    // The steps of a remesh.
+    /// η_K of every element of the state; the global η and the equilibrium of the
+    /// recovered σ* on the old mesh go into r.
+    std::vector<double> estimate_error(const afd::ElasticitySolver  &old_solver,
+                                       const afd::ElasticityProblem &old_problem, RemeshReport &r) const;
+    /// The new generation: sizes from η, the mesh of the domain less the parts
+    /// excavated for good after stage `done`.
+    Generation new_generation(const std::vector<double> &eta, std::size_t done, RemeshReport &r) const;
+    /// After stage `done`: estimate, remesh, transfer, re-equilibrate (see the file
+    /// comment); g_ and state_ are replaced by the new generation and the state on it.
+    RemeshReport remesh(std::size_t done, const afd::ElasticitySolver &old_solver,
+                        const afd::ElasticityProblem &old_problem);
+
+    const StagedRun              run_;
+    const std::string            out_dir_, base_; ///< base_: out_dir_/name, the prefix of the pictures
+    const afd::Clock::time_point start_;
+    const afd::InputModel        in_;
+    const std::map<int, double>  gamma_;
+    const afd::Mesher            mesher_;
+    Generation                   g_;
+    const std::size_t            n_stages_;
+    StageState                   state_;
+    double             surface_ = -std::numeric_limits<double>::infinity(); ///< y of the ground surface
+    std::ofstream      csv_, remesh_csv_;
+    std::ostringstream notes_;
+    int                failures_ = 0;
+  };
+
+  StagedExcavation::StagedExcavation(const std::string &out_dir, const StagedRun &run)
+      : run_(run)
+      , out_dir_(out_dir)
+      , base_(out_dir + "/" + run.name)
+      , start_(afd::Clock::now())
+      , in_(read_input(run))
+      , gamma_(unit_weights(in_))
+      , mesher_(in_.domain)
+      , g_(make_generation(first_mesh(mesher_, in_), mesher_, in_))
+      , n_stages_(g_.model.stages.size())
+      , state_(model_after(g_, 0))
+  {
+    for (const afd::Point &p : g_.mesh.points)
+      surface_ = std::max(surface_, p.y);
+  }
+
+  afd::InputModel StagedExcavation::read_input(const StagedRun &run)
+  {
+    afd::InputModel in        = afd::read_json(run.input);
+    in.analysis.default_order = int(run.degree);
+    for (afd::MaterialSpec &m : in.analysis.materials)
+      m.order = int(run.degree);
+    return in;
+  }
+
+  std::map<int, double> StagedExcavation::unit_weights(const afd::InputModel &in)
+  {
+    std::map<int, double> gamma;
+    for (const afd::MaterialSpec &m : in.analysis.materials)
+      gamma[m.region] = unit_weight(m);
+    return gamma;
+  }
+
+  afd::Mesh StagedExcavation::first_mesh(const afd::Mesher &mesher, const afd::InputModel &in)
+  {
+    afd::DensityFieldOptions size_options = in.density_options;
+    size_options.bounds                   = in.domain.bounding_box();
+    return mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh;
+  }
+
+  void StagedExcavation::open_outputs()
+  {
+    csv_.open(out_dir_ + "/stages.csv");
+    csv_ << "stage,x,u_x,u_y,settlement\n" << std::setprecision(8);
+    if (run_.remesh)
+      {
+        remesh_csv_.open(out_dir_ + "/remesh.csv");
+        remesh_csv_
+            << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_"
+               "surface_max,"
+               "seconds,residual_recovered,void_parts\n"
+            << std::setprecision(6);
+      }
+    notes_ << std::setprecision(5) << run_.name << " ground, " << g_.mesh.n_triangles()
+           << " triangles, degree " << run_.degree << (run_.remesh ? ", remeshed between stages" : "")
+           << "; stages: 0 in situ";
+    for (const afd::StageSet &set : g_.model.stages)
+      notes_ << ", " << set.name << " ("
+             << (set.action == afd::StageSpec::Action::construct ? "construct, " : "") << set.elements.size()
+             << " elements)";
+    notes_ << "\n";
+  }
+
+  StageState StagedExcavation::advance_to(unsigned stage, std::ostringstream &set_note)
+  {
+    const afd::StageSet &set  = g_.model.stages[stage - 1];
+    StageState           next = model_after(g_, stage);
+    std::vector<bool>    was(g_.mesh.n_triangles(), false), is(g_.mesh.n_triangles(), false);
+    for (const afd::TriangleId t : state_.full_triangle)
+      was[t] = true;
+    for (const afd::TriangleId t : next.full_triangle)
+      is[t] = true;
+    std::size_t n_removed = 0, n_added = 0;
+    for (std::size_t t = 0; t < was.size(); ++t)
+      n_removed += was[t] && !is[t], n_added += is[t] && !was[t];
+    const bool   construct = set.action == afd::StageSpec::Action::construct;
+    const double d_area =
+        area(next.mesh, all_triangles(next.mesh)) - area(state_.mesh, all_triangles(state_.mesh));
+    set_note << std::setprecision(5) << "  " << (construct ? "adds " : "removes ")
+             << (construct ? n_added : n_removed) << " elements of its set's " << set.elements.size()
+             << " (and " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
+             << "); area " << (d_area >= 0 ? "+" : "") << d_area << " m2, the set's "
+             << area(g_.mesh, set.elements) << "\n";
+    if ((construct ? n_added : n_removed) != set.elements.size() || (construct ? n_removed : n_added) != 0)
+      ++failures_;
+    std::vector<afd::VertexId> local(g_.mesh.n_vertices(), afd::invalid_index);
+    for (std::size_t v = 0; v < state_.full_vertex.size(); ++v)
+      local[state_.full_vertex[v]] = afd::VertexId(v);
+    for (std::size_t v = 0; v < next.full_vertex.size(); ++v)
+      if (local[next.full_vertex[v]] != afd::invalid_index)
+        next.displacement[v] = state_.displacement[local[next.full_vertex[v]]];
+    StageState previous = std::move(state_);
+    state_              = std::move(next);
+    return previous;
+  }
+
+  std::vector<std::vector<afd::Stress>> StagedExcavation::start_stress(unsigned                     stage,
+                                                                       const afd::ElasticitySolver &solver,
+                                                                       const StageState &previous) const
+  {
+    if (stage == 0)
+      return afd::initial_stress_from(
+          solver, [&](afd::Point x) { return afd::Stress(in_.analysis.initial_stress.at(x)); });
+    // Kept cells: the same quadrature, matched point by point within each cell (the
+    // cell's vertex order, hence its point order, may differ on the new mesh). Added
+    // cells: stress-free.
+    std::vector<afd::Index> old_cell(g_.mesh.n_triangles(), afd::invalid_index);
+    for (std::size_t c = 0; c < previous.full_triangle.size(); ++c)
+      old_cell[previous.full_triangle[c]] = afd::Index(c);
+    std::vector<std::vector<afd::Stress>> stress(state_.mesh.n_triangles());
+    for (std::size_t c = 0; c < state_.mesh.n_triangles(); ++c)
+      for (const afd::Point &x : solver.quadrature_points()[c])
+        {
+          const afd::Index o = old_cell[state_.full_triangle[c]];
+          if (o == afd::invalid_index)
+            {
+              stress[c].push_back({{0, 0, 0}});
+              continue;
+            }
+          std::size_t best = 0;
+          for (std::size_t q = 1; q < previous.points[o].size(); ++q)
+            if (afd::norm(previous.points[o][q] - x) < afd::norm(previous.points[o][best] - x))
+              best = q;
+          stress[c].push_back(previous.stress[o][best]);
+        }
+    return stress;
+  }
+
+  std::string StagedExcavation::gravity_note(const afd::ElasticitySolver  &solver,
+                                             const afd::ElasticityProblem &p) const
+  {
+    afd::ElasticityProblem gravity_only = p;
+    std::fill(gravity_only.nodal_forces.begin(), gravity_only.nodal_forces.end(), afd::Point{0, 0});
+    const afd::EquilibriumReport gr = solver.equilibrium(gravity_only, p.initial_stress);
+    std::ostringstream           note;
+    note << std::setprecision(5) << "  geostatic stress against gravity alone: relative residual "
+         << gr.relative_residual << "\n";
+    return note.str();
+  }
+
+  Trough StagedExcavation::write_trough(unsigned stage)
+  {
+    std::vector<std::pair<double, afd::Point>> trough;
+    for (std::size_t v = 0; v < state_.mesh.n_vertices(); ++v)
+      if (std::abs(state_.mesh.points[v].y - surface_) < 1e-9 * surface_)
+        trough.emplace_back(state_.mesh.points[v].x, state_.displacement[v]);
+    std::sort(trough.begin(), trough.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
+    double max_settlement = 0, x_max = 0;
+    for (const auto &[x, u] : trough)
+      {
+        if (stage > 0)
+          csv_ << stage << ',' << x << ',' << u.x << ',' << u.y << ',' << -u.y << '\n';
+        if (-u.y > max_settlement)
+          max_settlement = -u.y, x_max = x;
+      }
+    return {trough.size(), max_settlement, x_max};
+  }
+
+  void StagedExcavation::solve_stage(unsigned stage)
+  {
+    StageState         previous;
+    std::ostringstream set_note;
+    if (stage > 0)
+      previous = advance_to(stage, set_note);
+
+    dealii::Triangulation<2> tria;
+    afd::to_dealii(state_.mesh, tria);
+    const afd::ElasticitySolver solver(tria, run_.degree, &state_.mesh);
+    afd::ElasticityProblem      p         = stage_problem(g_, state_, gamma_);
+    p.initial_stress                      = start_stress(stage, solver, previous);
+    const afd::EquilibriumReport  before  = solver.equilibrium(p, p.initial_stress);
+    const std::string             gravity = stage == 0 ? gravity_note(solver, p) : std::string();
+    const afd::ElasticSolution    sol     = solver.solve(p);
+    const std::vector<afd::Point> du      = node_displacements(solver, sol.displacement, state_.mesh);
+    state_.stress                         = sol.stress;
+    state_.points                         = solver.quadrature_points();
+    state_.weights                        = solver.quadrature_weights();
+    double du_max                         = 0;
+    for (const afd::Point &d : du)
+      du_max = std::max(du_max, afd::norm(d));
+    if (stage == 0)
+      state_.displacement.assign(state_.mesh.n_vertices(), afd::Point{0, 0}); // reset: the survey's zero
+    else
+      for (std::size_t v = 0; v < du.size(); ++v)
+        state_.displacement[v] = state_.displacement[v] + du[v];
+
+    // The surface trough, and the balance of the supports against the loads.
+    const Trough     trough    = write_trough(stage);
+    const afd::Point imbalance = sol.reaction_total + sol.applied_total;
+    const double     balance   = afd::norm(imbalance) / afd::norm(sol.applied_total);
+    if (!(balance < 1e-8))
+      ++failures_;
+    const std::string label = stage == 0 ? "in situ" : g_.model.stages[stage - 1].name;
+    notes_ << "stage " << stage << " (" << label << "): " << state_.mesh.n_triangles() << " triangles, "
+           << solver.n_dofs() << " dofs\n"
+           << set_note.str() << gravity << "  before the solve: relative residual "
+           << before.relative_residual << " (|r| " << before.residual_norm << " kN/m against |f| "
+           << before.load_norm << ")\n"
+           << "  after: relative residual " << sol.relative_residual << "; applied (" << sol.applied_total.x
+           << ", " << sol.applied_total.y << ") kN/m, reactions (" << sol.reaction_total.x << ", "
+           << sol.reaction_total.y << "), |sum| / |applied| = " << balance << "\n"
+           << "  largest displacement of the solve " << du_max << " m"
+           << (stage == 0 ? " (reset to zero)" : "") << "; surface: " << trough.n_nodes
+           << " nodes, max settlement " << trough.max_settlement << " m at x = " << trough.x_max << "\n";
+    std::cout << "stage " << stage << " (" << label << "): " << state_.mesh.n_triangles()
+              << " triangles, max settlement " << trough.max_settlement << " m at x = " << trough.x_max
+              << ", reaction balance " << balance << std::endl;
+    write_stage_pictures(state_, stage == 0 ? du : state_.displacement, stage, label, base_);
+
+    if (run_.remesh && stage >= 1 && stage < n_stages_)
+      remesh_after(stage, solver, p);
+  }
+
+  void StagedExcavation::remesh_after(unsigned stage, const afd::ElasticitySolver &solver,
+                                      const afd::ElasticityProblem &p)
+  {
+    const RemeshReport r         = remesh(stage, solver, p);
+    const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
+    // The ground keeps its area (a hole seed in ground would lose a part of it; the
+    // chords of the arcs differ by less than 10^-3 m² between meshes).
+    if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8) || !(std::abs(r.area_new - r.area_old) < 1e-2))
+      ++failures_;
+    double settlement = 0;
+    for (std::size_t v = 0; v < state_.mesh.n_vertices(); ++v)
+      if (std::abs(state_.mesh.points[v].y - surface_) < 1e-9 * surface_)
+        settlement = std::max(settlement, -state_.displacement[v].y);
+    remesh_csv_ << stage << ',' << r.n_triangles << ',' << r.n_dofs << ',' << r.estimate << ','
+                << r.transferred.relative_residual << ',' << r.residual_after << ',' << r.du_max << ','
+                << r.du_surface_max << ',' << r.seconds << ',' << r.recovered.relative_residual << ','
+                << r.n_void_parts << '\n';
+    notes_ << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm), "
+           << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
+           << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2; " << r.n_void_parts
+           << " part(s) excavated for good left unmeshed (" << r.n_void_triangles_old
+           << " void triangles of the old mesh there)\n"
+           << "  recovered stress on the old mesh: relative residual " << r.recovered.relative_residual
+           << " (|r| " << r.recovered.residual_norm << " kN/m)\n"
+           << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "
+           << r.transferred.residual_norm << " kN/m against |f| " << r.transferred.load_norm << ")\n"
+           << "  re-equilibrated: relative residual " << r.residual_after
+           << ", |sum of reactions + applied| / |applied| = " << balance_r << "; |du| up to " << r.du_max
+           << " m, at the surface " << r.du_surface_max << " m; max settlement now " << settlement << " m; "
+           << r.seconds << " s\n";
+    std::cout << "remesh after stage " << stage << ": " << r.n_triangles
+              << " triangles, transferred residual " << r.transferred.relative_residual << ", after "
+              << r.residual_after << ", |du| max " << r.du_max << std::endl;
+  }
+
+  std::vector<double> StagedExcavation::estimate_error(const afd::ElasticitySolver  &old_solver,
+                                                       const afd::ElasticityProblem &old_problem,
+                                                       RemeshReport                 &r) const
+  {
+    // η_K² = ∫_K (σ* − σ_h) : C⁻¹ (σ* − σ_h), σ* the patch recovery of the total
+    // stress fitted region by region (it jumps at the interfaces).
+    const std::map<int, afd::ElasticMaterial> &materials = g_.problem.materials;
+    const StageState                          &state     = state_;
+    const auto [points, regions]                         = flat_points(state.points, state.mesh);
+    const std::vector<double> star                       = afd::transfer_point_field_by_region(
+                              state.mesh, point_field(state.points, state.stress), points, regions, {run_.degree});
     std::vector<double> eta(state.mesh.n_triangles(), 0.0);
     std::size_t         i = 0;
     for (std::size_t c = 0; c < eta.size(); ++c)
@@ -493,57 +829,72 @@ namespace
       for (std::size_t q = 0; q < state.points[c].size(); ++q, ++i)
         recovered[c].push_back({{star[3 * i], star[3 * i + 1], star[3 * i + 2]}});
     r.recovered = old_solver.equilibrium(old_problem, recovered);
+    return eta;
+  }
 
+  Generation StagedExcavation::new_generation(const std::vector<double> &eta, std::size_t done,
+                                              RemeshReport &r) const
+  {
     // Sizes for as many elements as now (a like-for-like comparison with the run
-    // without remeshing), the mesh of the whole domain, the state on it.
+    // without remeshing), the mesh of the whole domain.
     afd::SizeFromErrorOptions sizing;
-    sizing.order          = run.degree;
-    sizing.target_n_cells = double(state.mesh.n_triangles());
+    sizing.order          = run_.degree;
+    sizing.target_n_cells = double(state_.mesh.n_triangles());
     sizing.h_min          = 0.1; // the springline corners are re-entrant: a stress singularity
     sizing.h_max          = 3.0;
     const afd::SizeFromErrorResult sizes =
-        afd::size_from_error(afd::make_mixed_cell_mesh(state.mesh), eta, sizing);
+        afd::size_from_error(afd::make_mixed_cell_mesh(state_.mesh), eta, sizing);
     r.predicted_cells = sizes.predicted_n_cells;
     afd::DensityFieldOptions density;
-    density.gradation = in.density_options.gradation;
-    density.bounds    = in.domain.bounding_box();
+    density.gradation = in_.density_options.gradation;
+    density.bounds    = in_.domain.bounding_box();
     // The parts excavated for good become holes of the new mesh: those the old mesh
     // left out already and those it still has.
-    const std::vector<bool> gone  = void_for_good(g, done);
-    std::vector<afd::Point> seeds = g.hole_seeds;
-    for (const afd::Point &p : afd::points_inside_parts(g.mesh, gone))
+    const std::vector<bool> gone  = void_for_good(g_, done);
+    std::vector<afd::Point> seeds = g_.hole_seeds;
+    for (const afd::Point &p : afd::points_inside_parts(g_.mesh, gone))
       seeds.push_back(p);
     r.n_void_triangles_old = std::size_t(std::count(gone.begin(), gone.end(), true));
     r.n_void_parts         = seeds.size();
-    afd::Domain holed      = mesher.domain();
+    afd::Domain holed      = mesher_.domain();
     holed.hole_seeds.insert(holed.hole_seeds.end(), seeds.begin(), seeds.end());
-    const afd::Mesher remesher(holed, mesher.options());
+    const afd::Mesher remesher(holed, mesher_.options());
     Generation        next_g = make_generation(
-               remesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, remesher, in);
+               remesher.generate(afd::DensitySizeField(sizes.density_points, density)).mesh, remesher, in_);
     next_g.hole_seeds = std::move(seeds);
-    StageState next   = model_after(next_g, done);
-    r.area_old        = area(state.mesh, all_triangles(state.mesh));
-    r.area_new        = area(next.mesh, all_triangles(next.mesh));
+    return next_g;
+  }
+
+  RemeshReport StagedExcavation::remesh(std::size_t done, const afd::ElasticitySolver &old_solver,
+                                        const afd::ElasticityProblem &old_problem)
+  {
+    const auto                start = afd::Clock::now();
+    RemeshReport              r;
+    const std::vector<double> eta    = estimate_error(old_solver, old_problem, r);
+    Generation                next_g = new_generation(eta, done, r);
+    StageState                next   = model_after(next_g, done);
+    r.area_old                       = area(state_.mesh, all_triangles(state_.mesh));
+    r.area_new                       = area(next.mesh, all_triangles(next.mesh));
 
     dealii::Triangulation<2> tria;
     afd::to_dealii(next.mesh, tria);
-    const afd::ElasticitySolver solver(tria, run.degree, &next.mesh);
+    const afd::ElasticitySolver solver(tria, run_.degree, &next.mesh);
     r.n_triangles = next.mesh.n_triangles();
     r.n_dofs      = solver.n_dofs();
 
     // σ̃: the total stress at the new quadrature points, region by region.
     const auto [new_points, new_regions] = flat_points(solver.quadrature_points(), next.mesh);
     const std::vector<double> sigma      = afd::transfer_point_field_by_region(
-             state.mesh, point_field(state.points, state.stress), new_points, new_regions, {run.degree});
-    afd::ElasticityProblem p = stage_problem(next_g, next, gamma);
-    i                        = 0;
+             state_.mesh, point_field(state_.points, state_.stress), new_points, new_regions, {run_.degree});
+    afd::ElasticityProblem p = stage_problem(next_g, next, gamma_);
+    std::size_t            i = 0;
     for (const std::vector<afd::Point> &cell : solver.quadrature_points())
       {
         p.initial_stress.emplace_back();
         for (std::size_t q = 0; q < cell.size(); ++q, ++i)
           p.initial_stress.back().push_back({{sigma[3 * i], sigma[3 * i + 1], sigma[3 * i + 2]}});
       }
-    next.displacement = transfer_displacement(state, next.mesh);
+    next.displacement = transfer_displacement(state_, next.mesh);
 
     // Re-equilibration: K Δu = f − ∫ B^T σ̃ with the same fixities.
     r.transferred                    = solver.equilibrium(p, p.initial_stress);
@@ -557,260 +908,37 @@ namespace
       {
         next.displacement[v] = next.displacement[v] + du[v];
         r.du_max             = std::max(r.du_max, afd::norm(du[v]));
-        if (std::abs(next.mesh.points[v].y - surface) < 1e-9 * surface)
+        if (std::abs(next.mesh.points[v].y - surface_) < 1e-9 * surface_)
           r.du_surface_max = std::max(r.du_surface_max, afd::norm(du[v]));
       }
     for (std::size_t t = 0; t < du_cell.size(); ++t)
       for (int k = 0; k < 3; ++k)
         du_cell[t] += afd::norm(du[next.mesh.triangles[3 * t + k]]) / 3;
-    next.stress            = sol.stress;
-    next.points            = solver.quadrature_points();
-    next.weights           = solver.quadrature_weights();
-    const std::string base = base_name + "_remesh" + std::to_string(done) + "_";
-    write_stage_svg(next.mesh, {}, base + "mesh.svg",
-                    "remeshed after stage " + std::to_string(done) + ": " + std::to_string(r.n_triangles) +
-                        " triangles (was " + std::to_string(state.mesh.n_triangles()) + ")",
-                    "");
-    write_stage_svg(next.mesh, {}, base + "mesh_near.svg",
-                    "remeshed after stage " + std::to_string(done) + ", near the tunnel", "", near_tunnel);
-    write_stage_svg(next.mesh, du_cell, base + "reequilibration.svg",
-                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done), "m");
-    write_stage_svg(next.mesh, du_cell, base + "reequilibration_near.svg",
-                    "|du| of the re-equilibration after the remesh of stage " + std::to_string(done) +
-                        ", near the tunnel",
-                    "m", near_tunnel);
-    g         = std::move(next_g);
-    state     = std::move(next);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    next.stress  = sol.stress;
+    next.points  = solver.quadrature_points();
+    next.weights = solver.quadrature_weights();
+    write_remesh_pictures(next.mesh, du_cell, done, state_.mesh.n_triangles(), base_);
+    g_        = std::move(next_g);
+    state_    = std::move(next);
+    r.seconds = afd::seconds_since(start);
     return r;
   }
 
-  int run_staged(const std::string &out_dir, const StagedRun &run)
+  int StagedExcavation::run()
   {
-    afd::InputModel in = afd::read_json(run.input);
-    // The element order follows the solver's degree (as afdmesh --order does).
-    in.analysis.default_order = int(run.degree);
-    for (afd::MaterialSpec &m : in.analysis.materials)
-      m.order = int(run.degree);
-    std::map<int, double> gamma;
-    for (const afd::MaterialSpec &m : in.analysis.materials)
-      gamma[m.region] = unit_weight(m);
-
-    const auto               start        = std::chrono::steady_clock::now();
-    afd::DensityFieldOptions size_options = in.density_options;
-    size_options.bounds                   = in.domain.bounding_box();
-    const afd::Mesher mesher(in.domain);
-    Generation        g =
-        make_generation(mesher.generate(afd::DensitySizeField(in.density, size_options)).mesh, mesher, in);
-    const std::size_t n_stages = g.model.stages.size();
-    StageState        state    = model_after(g, 0);
-
-    double surface = -std::numeric_limits<double>::infinity();
-    for (const afd::Point &p : g.mesh.points)
-      surface = std::max(surface, p.y);
-
-    std::ofstream csv(out_dir + "/stages.csv");
-    csv << "stage,x,u_x,u_y,settlement\n" << std::setprecision(8);
-    std::ofstream remesh_csv;
-    if (run.remesh)
-      {
-        remesh_csv.open(out_dir + "/remesh.csv");
-        remesh_csv << "after_stage,n_triangles,n_dofs,estimate,residual_transferred,residual_after,du_max,du_"
-                      "surface_max,"
-                      "seconds,residual_recovered,void_parts\n"
-                   << std::setprecision(6);
-      }
-    std::ostringstream notes;
-    notes << std::setprecision(5) << run.name << " ground, " << g.mesh.n_triangles() << " triangles, degree "
-          << run.degree << (run.remesh ? ", remeshed between stages" : "") << "; stages: 0 in situ";
-    for (const afd::StageSet &set : g.model.stages)
-      notes << ", " << set.name << " ("
-            << (set.action == afd::StageSpec::Action::construct ? "construct, " : "") << set.elements.size()
-            << " elements)";
-    notes << "\n";
-    int        failures = 0;
-    const auto base     = out_dir + "/" + run.name;
-
-    for (unsigned stage = 0; stage <= n_stages; ++stage)
-      {
-        StageState         previous;
-        std::ostringstream set_note;
-        if (stage > 0)
-          {
-            // The stage set goes (or comes); check that exactly it does.
-            const afd::StageSet &set  = g.model.stages[stage - 1];
-            StageState           next = model_after(g, stage);
-            std::vector<bool>    was(g.mesh.n_triangles(), false), is(g.mesh.n_triangles(), false);
-            for (const afd::TriangleId t : state.full_triangle)
-              was[t] = true;
-            for (const afd::TriangleId t : next.full_triangle)
-              is[t] = true;
-            std::size_t n_removed = 0, n_added = 0;
-            for (std::size_t t = 0; t < was.size(); ++t)
-              n_removed += was[t] && !is[t], n_added += is[t] && !was[t];
-            const bool   construct = set.action == afd::StageSpec::Action::construct;
-            const double d_area =
-                area(next.mesh, all_triangles(next.mesh)) - area(state.mesh, all_triangles(state.mesh));
-            set_note << std::setprecision(5) << "  " << (construct ? "adds " : "removes ")
-                     << (construct ? n_added : n_removed) << " elements of its set's " << set.elements.size()
-                     << " (and " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
-                     << "); area " << (d_area >= 0 ? "+" : "") << d_area << " m2, the set's "
-                     << area(g.mesh, set.elements) << "\n";
-            if ((construct ? n_added : n_removed) != set.elements.size() ||
-                (construct ? n_removed : n_added) != 0)
-              ++failures;
-            std::vector<afd::VertexId> local(g.mesh.n_vertices(), afd::invalid_index);
-            for (std::size_t v = 0; v < state.full_vertex.size(); ++v)
-              local[state.full_vertex[v]] = afd::VertexId(v);
-            for (std::size_t v = 0; v < next.full_vertex.size(); ++v)
-              if (local[next.full_vertex[v]] != afd::invalid_index)
-                next.displacement[v] = state.displacement[local[next.full_vertex[v]]];
-            previous = std::move(state);
-            state    = std::move(next);
-          }
-
-        dealii::Triangulation<2> tria;
-        afd::to_dealii(state.mesh, tria);
-        const afd::ElasticitySolver solver(tria, run.degree, &state.mesh);
-        afd::ElasticityProblem      p = stage_problem(g, state, gamma);
-        if (stage == 0)
-          p.initial_stress = afd::initial_stress_from(
-              solver, [&](afd::Point x) { return afd::Stress(in.analysis.initial_stress.at(x)); });
-        else
-          {
-            // Kept cells: the same quadrature, matched point by point within each cell
-            // (the cell's vertex order, hence its point order, may differ on the new
-            // mesh). Added cells: stress-free.
-            std::vector<afd::Index> old_cell(g.mesh.n_triangles(), afd::invalid_index);
-            for (std::size_t c = 0; c < previous.full_triangle.size(); ++c)
-              old_cell[previous.full_triangle[c]] = afd::Index(c);
-            p.initial_stress.resize(state.mesh.n_triangles());
-            for (std::size_t c = 0; c < state.mesh.n_triangles(); ++c)
-              for (const afd::Point &x : solver.quadrature_points()[c])
-                {
-                  const afd::Index o = old_cell[state.full_triangle[c]];
-                  if (o == afd::invalid_index)
-                    {
-                      p.initial_stress[c].push_back({{0, 0, 0}});
-                      continue;
-                    }
-                  std::size_t best = 0;
-                  for (std::size_t q = 1; q < previous.points[o].size(); ++q)
-                    if (afd::norm(previous.points[o][q] - x) < afd::norm(previous.points[o][best] - x))
-                      best = q;
-                  p.initial_stress[c].push_back(previous.stress[o][best]);
-                }
-          }
-        const afd::EquilibriumReport before = solver.equilibrium(p, p.initial_stress);
-        std::ostringstream           gravity_note;
-        if (stage == 0)
-          {
-            // How well the geostatic σ0 balances gravity alone (no strip load).
-            afd::ElasticityProblem gravity_only = p;
-            std::fill(gravity_only.nodal_forces.begin(), gravity_only.nodal_forces.end(), afd::Point{0, 0});
-            const afd::EquilibriumReport gr = solver.equilibrium(gravity_only, p.initial_stress);
-            gravity_note << std::setprecision(5)
-                         << "  geostatic stress against gravity alone: relative residual "
-                         << gr.relative_residual << "\n";
-          }
-        const afd::ElasticSolution    sol = solver.solve(p);
-        const std::vector<afd::Point> du  = node_displacements(solver, sol.displacement, state.mesh);
-        state.stress                      = sol.stress;
-        state.points                      = solver.quadrature_points();
-        state.weights                     = solver.quadrature_weights();
-        double du_max                     = 0;
-        for (const afd::Point &d : du)
-          du_max = std::max(du_max, afd::norm(d));
-        if (stage == 0)
-          state.displacement.assign(state.mesh.n_vertices(), afd::Point{0, 0}); // reset: the survey's zero
-        else
-          for (std::size_t v = 0; v < du.size(); ++v)
-            state.displacement[v] = state.displacement[v] + du[v];
-
-        // The surface trough, and the balance of the supports against the loads.
-        std::vector<std::pair<double, afd::Point>> trough;
-        for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
-          if (std::abs(state.mesh.points[v].y - surface) < 1e-9 * surface)
-            trough.emplace_back(state.mesh.points[v].x, state.displacement[v]);
-        std::sort(trough.begin(), trough.end(),
-                  [](const auto &a, const auto &b) { return a.first < b.first; });
-        double max_settlement = 0, x_max = 0;
-        for (const auto &[x, u] : trough)
-          {
-            if (stage > 0)
-              csv << stage << ',' << x << ',' << u.x << ',' << u.y << ',' << -u.y << '\n';
-            if (-u.y > max_settlement)
-              max_settlement = -u.y, x_max = x;
-          }
-        const afd::Point imbalance = sol.reaction_total + sol.applied_total;
-        const double     balance   = afd::norm(imbalance) / afd::norm(sol.applied_total);
-        if (!(balance < 1e-8))
-          ++failures;
-        const std::string label = stage == 0 ? "in situ" : g.model.stages[stage - 1].name;
-        notes << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles() << " triangles, "
-              << solver.n_dofs() << " dofs\n"
-              << set_note.str() << gravity_note.str() << "  before the solve: relative residual "
-              << before.relative_residual << " (|r| " << before.residual_norm << " kN/m against |f| "
-              << before.load_norm << ")\n"
-              << "  after: relative residual " << sol.relative_residual << "; applied ("
-              << sol.applied_total.x << ", " << sol.applied_total.y << ") kN/m, reactions ("
-              << sol.reaction_total.x << ", " << sol.reaction_total.y << "), |sum| / |applied| = " << balance
-              << "\n"
-              << "  largest displacement of the solve " << du_max << " m"
-              << (stage == 0 ? " (reset to zero)" : "") << "; surface: " << trough.size()
-              << " nodes, max settlement " << max_settlement << " m at x = " << x_max << "\n";
-        std::cout << "stage " << stage << " (" << label << "): " << state.mesh.n_triangles()
-                  << " triangles, max settlement " << max_settlement << " m at x = " << x_max
-                  << ", reaction balance " << balance << std::endl;
-        write_stage_pictures(state, stage == 0 ? du : state.displacement, stage, label, base);
-
-        if (run.remesh && stage >= 1 && stage < n_stages)
-          {
-            const RemeshReport r = remesh(mesher, in, run, gamma, stage, surface, solver, p, g, state, base);
-            const double       balance_r =
-                afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
-            // The ground keeps its area (a hole seed in ground would lose a part of it;
-            // the chords of the arcs differ by less than 10^-3 m² between meshes).
-            if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8) ||
-                !(std::abs(r.area_new - r.area_old) < 1e-2))
-              ++failures;
-            double settlement = 0;
-            for (std::size_t v = 0; v < state.mesh.n_vertices(); ++v)
-              if (std::abs(state.mesh.points[v].y - surface) < 1e-9 * surface)
-                settlement = std::max(settlement, -state.displacement[v].y);
-            remesh_csv << stage << ',' << r.n_triangles << ',' << r.n_dofs << ',' << r.estimate << ','
-                       << r.transferred.relative_residual << ',' << r.residual_after << ',' << r.du_max << ','
-                       << r.du_surface_max << ',' << r.seconds << ',' << r.recovered.relative_residual << ','
-                       << r.n_void_parts << '\n';
-            notes << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm), "
-                  << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
-                  << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2; "
-                  << r.n_void_parts << " part(s) excavated for good left unmeshed (" << r.n_void_triangles_old
-                  << " void triangles of the old mesh there)\n"
-                  << "  recovered stress on the old mesh: relative residual " << r.recovered.relative_residual
-                  << " (|r| " << r.recovered.residual_norm << " kN/m)\n"
-                  << "  transferred stress: relative residual " << r.transferred.relative_residual << " (|r| "
-                  << r.transferred.residual_norm << " kN/m against |f| " << r.transferred.load_norm << ")\n"
-                  << "  re-equilibrated: relative residual " << r.residual_after
-                  << ", |sum of reactions + applied| / |applied| = " << balance_r << "; |du| up to "
-                  << r.du_max << " m, at the surface " << r.du_surface_max << " m; max settlement now "
-                  << settlement << " m; " << r.seconds << " s\n";
-            std::cout << "remesh after stage " << stage << ": " << r.n_triangles
-                      << " triangles, transferred residual " << r.transferred.relative_residual << ", after "
-                      << r.residual_after << ", |du| max " << r.du_max << std::endl;
-          }
-      }
-    notes << "total " << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
-          << " s\n";
-    std::ofstream(out_dir + "/stages.txt") << notes.str();
-    std::cout << notes.str();
-    return failures == 0 ? 0 : 1;
+    open_outputs();
+    for (unsigned stage = 0; stage <= n_stages_; ++stage)
+      solve_stage(stage);
+    notes_ << "total " << afd::seconds_since(start_) << " s\n";
+    std::ofstream(out_dir_ + "/stages.txt") << notes_.str();
+    std::cout << notes_.str();
+    return failures_ == 0 ? 0 : 1;
   }
 } // namespace
 
 int run_layered(const std::string &out_dir, unsigned degree, bool remesh)
 {
-  return run_staged(out_dir, {AFD_LAYERED_TUNNEL_INPUT, "layered", degree, remesh});
+  return StagedExcavation(out_dir, {AFD_LAYERED_TUNNEL_INPUT, "layered", degree, remesh}).run();
 }
 
 int run_lined(const std::string &out_dir, unsigned degree, bool remesh)
@@ -818,5 +946,5 @@ int run_lined(const std::string &out_dir, unsigned degree, bool remesh)
   // The crown lining and the invert lining are of the lining's material: their stages
   // say "material": 4 in lined_tunnel.json (a region no loop has: the elements they
   // add are where the heading and the bench removed the clay).
-  return run_staged(out_dir, {AFD_LINED_TUNNEL_INPUT, "lined", degree, remesh});
+  return StagedExcavation(out_dir, {AFD_LINED_TUNNEL_INPUT, "lined", degree, remesh}).run();
 }

@@ -27,10 +27,16 @@
 /// form. Output: DIR/closed_form.csv (`cycle,n_dofs,u_wall,u_exact,rel_error`),
 /// DIR/closed_form.txt (equilibrium and reaction figures), DIR/mesh.svg.
 ///
-/// Scenarios are functions `int run_<name>(const Options &)` registered in
-/// `scenarios()`; the staged ones in layered ground (`layered`, `lined`) are in
-/// layered.cpp.
+/// The closed-form scenario is the class TunnelExcavation: its run() goes through the
+/// cycles, each of which meshes (graded_mesh()), checks the in-situ state on the full
+/// mesh, excavates and solves (solve_cycle()) and writes its figures
+/// (output_cycle()). Scenarios are registered by name in `scenarios()`; the staged
+/// ones in layered ground (`layered`, `lined`) are in layered.cpp.
+///
+/// Exit status: 0 on success, 1 when a staged scenario's checks fail or the library
+/// reports an error (afd::Error), 2 for bad arguments, 4 for any other exception.
 
+#include <afd/core/errors.h>
 #include <afd/mesher.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/elasticity.h>
@@ -39,6 +45,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
+
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -111,48 +119,17 @@ namespace
     double shear_modulus() const { return E / (2 * (1 + nu)); }
   };
 
-  /// The quadrant: ground (region 1) outside the wall arc, tunnel (region 2) inside.
-  afd::Domain quadrant(const Ground &g)
+  /// What one cycle of the closed-form scenario measured.
+  struct CycleResult
   {
-    afd::DomainBuilder builder("tunnel quadrant");
-    builder.add_curved_loop({{{g.a, 0}, {}, bottom},
-                             {{g.L, 0}, {}, far_right},
-                             {{g.L, g.L}, {}, far_top},
-                             {{0, g.L}, {}, left},
-                             {{0, g.a}, {afd::Curve::arc({0, g.a}, {g.a, 0}, {0, 0}, false)}, wall}},
-                            afd::LoopKind::region, 1);
-    builder.add_curved_loop({{{0, 0}, {}, bottom},
-                             {{g.a, 0}, {afd::Curve::arc({g.a, 0}, {0, g.a}, {0, 0}, true)}, wall},
-                             {{0, g.a}, {}, left}},
-                            afd::LoopKind::region, 2);
-    return builder.build();
-  }
-
-  /// Element size h_wall on the wall, growing by 0.3 per unit length away from it (up
-  /// to 2): density points on rings about the tunnel, so that the four nearest ones of
-  /// eq. (1) are always at about the same distance from the wall as the point.
-  afd::Mesh graded_mesh(const afd::Mesher &mesher, const Ground &g, double h_wall)
-  {
-    std::vector<afd::DensityPoint> density;
-    density.push_back({{0, 0}, h_wall, 0});
-    for (double r = g.a;; r = std::max(1.3 * r, r + h_wall))
-      {
-        const double h = std::min(2.0, h_wall + 0.3 * (r - g.a));
-        for (int i = 0; i <= 6; ++i)
-          {
-            const double     t = 0.5 * M_PI * i / 6;
-            const afd::Point p{r * std::cos(t), r * std::sin(t)};
-            if (p.x <= g.L && p.y <= g.L)
-              density.push_back({p, h, 0});
-          }
-        if (r > std::sqrt(2.0) * g.L)
-          break;
-      }
-    afd::DensityFieldOptions options;
-    options.gradation = 0.3;
-    options.bounds    = mesher.domain().bounding_box();
-    return mesher.generate(afd::DensitySizeField(density, options)).mesh;
-  }
+    std::size_t            n_triangles = 0, n_dofs = 0;
+    afd::EquilibriumReport before;         ///< σ0 on the full mesh
+    afd::EquilibriumReport out_of_balance; ///< σ0 once the tunnel is removed
+    double                 residual_after = 0;
+    afd::Point             reaction_total, applied_total;
+    std::size_t            n_wall_nodes = 0;
+    double                 u_wall = 0, worst = 0; ///< mean inward displacement, worst node's rel. error
+  };
 
   void write_mesh_svg(const afd::Mesh &mesh, double w, const std::string &path, const std::string &title)
   {
@@ -175,93 +152,200 @@ namespace
     out << "</g>\n</svg>\n";
   }
 
-  int run_closed_form(const Options &opt)
+  /// The closed-form scenario: one stage excavated in a homogeneous ground, against
+  /// u = p0 a / (2G).
+  class TunnelExcavation
+  {
+  public:
+    explicit TunnelExcavation(const Options &options);
+    void run();
+
+  private:
+    /// The quadrant: ground (region 1) outside the wall arc, tunnel (region 2) inside.
+    afd::Domain quadrant() const;
+    /// Element size h_wall on the wall, growing by 0.3 per unit length away from it (up
+    /// to 2): density points on rings about the tunnel, so that the four nearest ones of
+    /// eq. (1) are always at about the same distance from the wall as the point.
+    afd::Mesh graded_mesh(double h_wall) const;
+    /// Both regions, rollers on the symmetry lines, the far edges fixed.
+    afd::ElasticityProblem in_situ_problem() const;
+    /// In situ on the full mesh, excavation, the solve and the wall's displacement.
+    CycleResult solve_cycle(const afd::Mesh &full) const;
+    /// The cycle's row of closed_form.csv, its lines of closed_form.txt.
+    void output_cycle(unsigned cycle, double h_wall, const CycleResult &c);
+
+    const Options      options_;
+    Ground             ground_;
+    const afd::Mesher  mesher_;
+    const double       u_exact_;
+    std::ofstream      csv_;
+    std::ostringstream notes_;
+  };
+
+  /// The ground of a quadrant of the given half width (in tunnel radii).
+  Ground ground_of(double half_width)
   {
     Ground g;
-    g.L = opt.half_width * g.a;
-    const afd::Mesher mesher(quadrant(g));
-    const double      u_exact = g.p0 * g.a / (2 * g.shear_modulus());
-    std::ofstream     csv(opt.out_dir + "/closed_form.csv");
-    csv << "cycle,n_dofs,u_wall,u_exact,rel_error\n" << std::setprecision(10);
-    std::ostringstream notes;
-    notes << std::setprecision(6) << "tunnel radius " << g.a << ", quadrant " << g.L << " x " << g.L
-          << ", p0 = " << g.p0 << ", E = " << g.E << ", nu = " << g.nu << ", degree " << opt.degree
-          << "; closed form u = p0 a / (2G) = " << u_exact << "\n";
-    double h_wall = 0.4;
-    for (unsigned cycle = 0; cycle < opt.cycles; ++cycle, h_wall /= 2)
+    g.L = half_width * g.a;
+    return g;
+  }
+
+  TunnelExcavation::TunnelExcavation(const Options &options)
+      : options_(options)
+      , ground_(ground_of(options.half_width))
+      , mesher_(quadrant())
+      , u_exact_(ground_.p0 * ground_.a / (2 * ground_.shear_modulus()))
+  {
+  }
+
+  afd::Domain TunnelExcavation::quadrant() const
+  {
+    const Ground      &g = ground_;
+    afd::DomainBuilder builder("tunnel quadrant");
+    builder.add_curved_loop({{{g.a, 0}, {}, bottom},
+                             {{g.L, 0}, {}, far_right},
+                             {{g.L, g.L}, {}, far_top},
+                             {{0, g.L}, {}, left},
+                             {{0, g.a}, {afd::Curve::arc({0, g.a}, {g.a, 0}, {0, 0}, false)}, wall}},
+                            afd::LoopKind::region, 1);
+    builder.add_curved_loop({{{0, 0}, {}, bottom},
+                             {{g.a, 0}, {afd::Curve::arc({g.a, 0}, {0, g.a}, {0, 0}, true)}, wall},
+                             {{0, g.a}, {}, left}},
+                            afd::LoopKind::region, 2);
+    return builder.build();
+  }
+
+  afd::Mesh TunnelExcavation::graded_mesh(double h_wall) const
+  {
+    const Ground                  &g = ground_;
+    std::vector<afd::DensityPoint> density;
+    density.push_back({{0, 0}, h_wall, 0});
+    for (double r = g.a;; r = std::max(1.3 * r, r + h_wall))
       {
-        const afd::Mesh full = graded_mesh(mesher, g, h_wall);
-
-        // In situ: σ0 on the full mesh is in equilibrium (no displacement to start from).
-        afd::ElasticityProblem in_situ;
-        in_situ.materials[1]            = {g.E, g.nu};
-        in_situ.materials[2]            = {g.E, g.nu};
-        in_situ.boundary_fixities       = {{bottom, afd::fix_y, {}},
-                                           {left, afd::fix_x, {}},
-                                           {far_right, afd::fix_x | afd::fix_y, {}},
-                                           {far_top, afd::fix_x | afd::fix_y, {}}};
-        const auto               sigma0 = [&](afd::Point) { return afd::Stress{{-g.p0, -g.p0, 0}}; };
-        dealii::Triangulation<2> full_tria;
-        make_triangulation(full, {{wall, {0, 0}}}, full_tria);
-        const afd::ElasticitySolver  full_solver(full_tria, opt.degree, &full);
-        const afd::EquilibriumReport before =
-            full_solver.equilibrium(in_situ, afd::initial_stress_from(full_solver, sigma0));
-
-        // Excavation: the tunnel's elements go, σ0 stays in the rest.
-        const auto [tri, quad]       = cells_of_regions(full, {2});
-        const afd::MeshSubset    sub = afd::remove_cells(full, tri, quad);
-        dealii::Triangulation<2> tria;
-        make_triangulation(sub.mesh, {{wall, {0, 0}}}, tria);
-        const afd::ElasticitySolver solver(tria, opt.degree, &sub.mesh);
-        afd::ElasticityProblem      p = in_situ;
-        p.materials.erase(2);
-        p.initial_stress                            = afd::initial_stress_from(solver, sigma0);
-        const afd::EquilibriumReport out_of_balance = solver.equilibrium(p, p.initial_stress);
-        const afd::ElasticSolution   sol            = solver.solve(p);
-
-        // Mean inward radial displacement of the wall's nodes.
-        const auto  u   = solver.vertex_displacements(sol.displacement);
-        double      sum = 0, worst = 0;
-        std::size_t n = 0;
-        for (std::size_t v = 0; v < sub.mesh.n_vertices(); ++v)
+        const double h = std::min(2.0, h_wall + 0.3 * (r - g.a));
+        for (int i = 0; i <= 6; ++i)
           {
-            const afd::Point x = sub.mesh.points[v];
-            if (std::abs(afd::norm(x) - g.a) > 1e-9 * g.a)
-              continue;
-            const double ur = -(u[2 * v] * x.x + u[2 * v + 1] * x.y) / afd::norm(x);
-            sum += ur;
-            worst = std::max(worst, std::abs(ur / u_exact - 1));
-            ++n;
+            const double     t = 0.5 * M_PI * i / 6;
+            const afd::Point p{r * std::cos(t), r * std::sin(t)};
+            if (p.x <= g.L && p.y <= g.L)
+              density.push_back({p, h, 0});
           }
-        const double u_wall = sum / double(n), rel = std::abs(u_wall / u_exact - 1);
-        csv << cycle << ',' << solver.n_dofs() << ',' << u_wall << ',' << u_exact << ',' << rel << '\n';
-        std::cout << "cycle " << cycle << ": h_wall " << h_wall << ", " << sub.mesh.n_triangles()
-                  << " cells, " << solver.n_dofs() << " dofs, u_wall " << u_wall << " (exact " << u_exact
-                  << ", error " << 100 * rel << " %)" << std::endl;
-        notes << "cycle " << cycle << ": h_wall " << h_wall << ", " << sub.mesh.n_triangles() << " cells, "
-              << solver.n_dofs() << " dofs; wall nodes " << n << ", u_wall " << u_wall << ", rel. error "
-              << rel << " (worst node " << worst << ")\n"
-              << "  in situ on the full mesh: relative residual " << before.relative_residual
-              << "; after removing the tunnel: " << out_of_balance.relative_residual
-              << " (the excavation forces); after the solve: " << sol.relative_residual << "\n"
-              << "  reactions of the supports after the solve: (" << sol.reaction_total.x << ", "
-              << sol.reaction_total.y << "), applied loads (" << sol.applied_total.x << ", "
-              << sol.applied_total.y << ")\n";
+        if (r > std::sqrt(2.0) * g.L)
+          break;
+      }
+    afd::DensityFieldOptions options;
+    options.gradation = 0.3;
+    options.bounds    = mesher_.domain().bounding_box();
+    return mesher_.generate(afd::DensitySizeField(density, options)).mesh;
+  }
+
+  afd::ElasticityProblem TunnelExcavation::in_situ_problem() const
+  {
+    afd::ElasticityProblem in_situ;
+    in_situ.materials[1]      = {ground_.E, ground_.nu};
+    in_situ.materials[2]      = {ground_.E, ground_.nu};
+    in_situ.boundary_fixities = {{bottom, afd::fix_y, {}},
+                                 {left, afd::fix_x, {}},
+                                 {far_right, afd::fix_x | afd::fix_y, {}},
+                                 {far_top, afd::fix_x | afd::fix_y, {}}};
+    return in_situ;
+  }
+
+  CycleResult TunnelExcavation::solve_cycle(const afd::Mesh &full) const
+  {
+    CycleResult   c;
+    const Ground &g = ground_;
+    // In situ: σ0 on the full mesh is in equilibrium (no displacement to start from).
+    const afd::ElasticityProblem in_situ = in_situ_problem();
+    const auto                   sigma0  = [&](afd::Point) { return afd::Stress{{-g.p0, -g.p0, 0}}; };
+    dealii::Triangulation<2>     full_tria;
+    make_triangulation(full, {{wall, {0, 0}}}, full_tria);
+    const afd::ElasticitySolver full_solver(full_tria, options_.degree, &full);
+    c.before = full_solver.equilibrium(in_situ, afd::initial_stress_from(full_solver, sigma0));
+
+    // Excavation: the tunnel's elements go, σ0 stays in the rest.
+    const auto [tri, quad]       = cells_of_regions(full, {2});
+    const afd::MeshSubset    sub = afd::remove_cells(full, tri, quad);
+    dealii::Triangulation<2> tria;
+    make_triangulation(sub.mesh, {{wall, {0, 0}}}, tria);
+    const afd::ElasticitySolver solver(tria, options_.degree, &sub.mesh);
+    afd::ElasticityProblem      p = in_situ;
+    p.materials.erase(2);
+    p.initial_stress               = afd::initial_stress_from(solver, sigma0);
+    c.out_of_balance               = solver.equilibrium(p, p.initial_stress);
+    const afd::ElasticSolution sol = solver.solve(p);
+    c.n_triangles                  = sub.mesh.n_triangles();
+    c.n_dofs                       = solver.n_dofs();
+    c.residual_after               = sol.relative_residual;
+    c.reaction_total               = sol.reaction_total;
+    c.applied_total                = sol.applied_total;
+
+    // Mean inward radial displacement of the wall's nodes.
+    const auto u   = solver.vertex_displacements(sol.displacement);
+    double     sum = 0;
+    for (std::size_t v = 0; v < sub.mesh.n_vertices(); ++v)
+      {
+        const afd::Point x = sub.mesh.points[v];
+        if (std::abs(afd::norm(x) - g.a) > 1e-9 * g.a)
+          continue;
+        const double ur = -(u[2 * v] * x.x + u[2 * v + 1] * x.y) / afd::norm(x);
+        sum += ur;
+        c.worst = std::max(c.worst, std::abs(ur / u_exact_ - 1));
+        ++c.n_wall_nodes;
+      }
+    c.u_wall = sum / double(c.n_wall_nodes);
+    return c;
+  }
+
+  void TunnelExcavation::output_cycle(unsigned cycle, double h_wall, const CycleResult &c)
+  {
+    const double rel = std::abs(c.u_wall / u_exact_ - 1);
+    csv_ << cycle << ',' << c.n_dofs << ',' << c.u_wall << ',' << u_exact_ << ',' << rel << '\n';
+    std::cout << "cycle " << cycle << ": h_wall " << h_wall << ", " << c.n_triangles << " cells, " << c.n_dofs
+              << " dofs, u_wall " << c.u_wall << " (exact " << u_exact_ << ", error " << 100 * rel << " %)"
+              << std::endl;
+    notes_ << "cycle " << cycle << ": h_wall " << h_wall << ", " << c.n_triangles << " cells, " << c.n_dofs
+           << " dofs; wall nodes " << c.n_wall_nodes << ", u_wall " << c.u_wall << ", rel. error " << rel
+           << " (worst node " << c.worst << ")\n"
+           << "  in situ on the full mesh: relative residual " << c.before.relative_residual
+           << "; after removing the tunnel: " << c.out_of_balance.relative_residual
+           << " (the excavation forces); after the solve: " << c.residual_after << "\n"
+           << "  reactions of the supports after the solve: (" << c.reaction_total.x << ", "
+           << c.reaction_total.y << "), applied loads (" << c.applied_total.x << ", " << c.applied_total.y
+           << ")\n";
+  }
+
+  void TunnelExcavation::run()
+  {
+    const Ground &g = ground_;
+    csv_.open(options_.out_dir + "/closed_form.csv");
+    csv_ << "cycle,n_dofs,u_wall,u_exact,rel_error\n" << std::setprecision(10);
+    notes_ << std::setprecision(6) << "tunnel radius " << g.a << ", quadrant " << g.L << " x " << g.L
+           << ", p0 = " << g.p0 << ", E = " << g.E << ", nu = " << g.nu << ", degree " << options_.degree
+           << "; closed form u = p0 a / (2G) = " << u_exact_ << "\n";
+    double h_wall = 0.4;
+    for (unsigned cycle = 0; cycle < options_.cycles; ++cycle, h_wall /= 2)
+      {
+        const afd::Mesh full = graded_mesh(h_wall);
+        output_cycle(cycle, h_wall, solve_cycle(full));
         if (cycle == 1)
-          write_mesh_svg(full, 6 * g.a, opt.out_dir + "/mesh.svg",
+          write_mesh_svg(full, 6 * g.a, options_.out_dir + "/mesh.svg",
                          "cycle 1 near the tunnel (white: excavated), " + std::to_string(full.n_triangles()) +
                              " triangles");
       }
-    std::ofstream(opt.out_dir + "/closed_form.txt") << notes.str();
-    std::cout << notes.str();
-    return 0;
+    std::ofstream(options_.out_dir + "/closed_form.txt") << notes_.str();
+    std::cout << notes_.str();
   }
 
   /// The scenarios by name.
   const std::map<std::string, std::function<int(const Options &)>> &scenarios()
   {
     static const std::map<std::string, std::function<int(const Options &)>> all = {
-        {"closed_form", run_closed_form},
+        {"closed_form",
+         [](const Options &o) {
+           TunnelExcavation(o).run();
+           return 0;
+         }},
         {"layered", [](const Options &o) { return run_layered(o.out_dir, o.degree, o.remesh); }},
         {"lined", [](const Options &o) { return run_lined(o.out_dir, o.degree, o.remesh); }}};
     return all;
@@ -271,42 +355,44 @@ namespace
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  Options                                  opt;
-  std::string                              which = "closed_form";
-  for (int i = 1; i < argc; ++i)
+  Options                                  options;
+  std::string                              scenario = "closed_form";
+  std::vector<std::string>                 names;
+  for (const auto &[name, run] : scenarios())
+    names.push_back(name);
+  CLI::App app{"tunnel_excavation: a tunnel excavated in an elastic ground under in-situ stress"};
+  app.add_option("--out", options.out_dir, "Output directory (default tunnel_out)");
+  app.add_option("--scenario", scenario, "closed_form (default), layered or lined")
+      ->check(CLI::IsMember(names));
+  app.add_option("--cycles", options.cycles,
+                 "closed_form: mesh cycles, h halved on the wall each (default 5)");
+  app.add_option("--degree", options.degree, "Element degree (default 2)")->check(CLI::IsMember({1u, 2u}));
+  app.add_option("--half-width", options.half_width,
+                 "closed_form: quadrant size in tunnel radii (default 20)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--remesh", options.remesh, "layered, lined: adaptive remeshing between stages");
+  try
     {
-      const std::string arg = argv[i];
-      if (arg == "--out" && i + 1 < argc)
-        opt.out_dir = argv[++i];
-      else if (arg == "--scenario" && i + 1 < argc)
-        which = argv[++i];
-      else if (arg == "--cycles" && i + 1 < argc)
-        opt.cycles = unsigned(std::stoul(argv[++i]));
-      else if (arg == "--half-width" && i + 1 < argc)
-        opt.half_width = std::stod(argv[++i]);
-      else if (arg == "--degree" && i + 1 < argc)
-        opt.degree = unsigned(std::stoul(argv[++i]));
-      else if (arg == "--remesh")
-        opt.remesh = true;
-      else
-        {
-          std::cerr
-              << "usage: tunnel_excavation [--out DIR] [--scenario NAME] [--cycles N] [--degree 1|2]\n       "
-                 "                  [--half-width L (quadrant size in tunnel radii, default 20)]\n"
-                 "                         [--remesh (layered, lined: adaptive remeshing between stages)]\n"
-                 "scenarios:";
-          for (const auto &[name, run] : scenarios())
-            std::cerr << ' ' << name;
-          std::cerr << '\n';
-          return 2;
-        }
+      app.parse(argc, argv);
     }
-  const auto it = scenarios().find(which);
-  if (it == scenarios().end())
+  catch (const CLI::ParseError &e)
     {
-      std::cerr << "tunnel_excavation: no scenario " << which << '\n';
-      return 2;
+      const int code = app.exit(e);
+      return code == 0 ? 0 : 2;
     }
-  std::filesystem::create_directories(opt.out_dir);
-  return it->second(opt);
+  try
+    {
+      std::filesystem::create_directories(options.out_dir);
+      return scenarios().at(scenario)(options);
+    }
+  catch (const afd::Error &e)
+    {
+      std::cerr << "tunnel_excavation: error: " << e.what() << '\n';
+      return 1;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "tunnel_excavation: internal error: " << e.what() << '\n';
+      return 4;
+    }
 }
