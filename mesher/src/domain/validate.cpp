@@ -230,12 +230,29 @@ namespace afd
         erase_segments(d, drop);
     }
 
-    /// Points closer than tolerance × bounding-box diagonal: error or merge.
-    void check_duplicates(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+    /// Refuses the near-duplicate pair a < b (merging not requested).
+    [[noreturn]] void throw_duplicate(const Domain &d, VertexId a, VertexId b, double eps)
+    {
+      if (d.points[a] == d.points[b])
+        throw DuplicatePointError(describe_point(d, b) + " repeats " + describe_point(d, a) +
+                                      "; remove one or ask for duplicate merging",
+                                  point_location(d, b));
+      std::ostringstream tol;
+      tol.precision(3);
+      tol << eps;
+      throw DuplicatePointError(describe_point(d, b) + " is closer than the tolerance (" + tol.str() +
+                                    ") to " + describe_point(d, a) +
+                                    "; move or remove one, or ask for duplicate merging",
+                                point_location(d, b));
+    }
+
+    /// Union-find forest of the points closer than `eps` (exact repeats when eps = 0),
+    /// the lowest id of each group its root; throws on the first pair unless merging
+    /// was asked for. Empty if no pair is near.
+    std::vector<VertexId> near_duplicate_groups(const Domain &d, const ValidationOptions &options, double eps)
     {
       const std::size_t n    = d.points.size();
       const BoundingBox box  = d.bounding_box();
-      const double      eps  = std::max(0.0, options.tolerance) * box.diagonal();
       const double      eps2 = eps * eps;
       // Cells of size eps: near pairs are in the same or adjacent cells. With eps = 0
       // only exact repeats count and one cell per coordinate pair does.
@@ -280,19 +297,7 @@ namespace afd
                     continue;
                   const VertexId a = std::min(e.v, it->v), b = std::max(e.v, it->v);
                   if (!options.merge_duplicates)
-                    {
-                      if (d.points[a] == d.points[b])
-                        throw DuplicatePointError(describe_point(d, b) + " repeats " + describe_point(d, a) +
-                                                      "; remove one or ask for duplicate merging",
-                                                  point_location(d, b));
-                      std::ostringstream tol;
-                      tol.precision(3);
-                      tol << eps;
-                      throw DuplicatePointError(describe_point(d, b) + " is closer than the tolerance (" +
-                                                    tol.str() + ") to " + describe_point(d, a) +
-                                                    "; move or remove one, or ask for duplicate merging",
-                                                point_location(d, b));
-                    }
+                    throw_duplicate(d, a, b, eps);
                   const VertexId ra = find_root(parent, a), rb = find_root(parent, b);
                   if (ra != rb)
                     parent[std::max(ra, rb)] = std::min(ra, rb); // the lowest id survives
@@ -301,9 +306,15 @@ namespace afd
             }
         }
       if (!any)
-        return;
+        parent.clear();
+      return parent;
+    }
 
-      // Merge: compact the points, remap segments and loops, then drop what collapsed.
+    /// Merges each group of `parent` into its root: compacts the points, remaps
+    /// segments and loops (refusing a loop left with fewer than three points).
+    void merge_groups(Domain &d, std::vector<VertexId> &parent, std::vector<Repair> &repairs)
+    {
+      const std::size_t     n = d.points.size();
       std::vector<VertexId> new_id(n, invalid_index);
       std::vector<Point>    points;
       std::vector<int>      lines;
@@ -349,6 +360,17 @@ namespace afd
             }
           d.loops[l].vertices = std::move(kept);
         }
+    }
+
+    /// Points closer than tolerance × bounding-box diagonal: error or merge (then the
+    /// segments that collapsed are dropped).
+    void check_duplicates(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+    {
+      const double          eps    = std::max(0.0, options.tolerance) * d.bounding_box().diagonal();
+      std::vector<VertexId> parent = near_duplicate_groups(d, options, eps);
+      if (parent.empty())
+        return;
+      merge_groups(d, parent, repairs);
       check_segments(d, options, repairs);
     }
 
@@ -508,41 +530,37 @@ namespace afd
       return grid;
     }
 
-    void check_crossings(const Domain &d)
+    /// Calls f(s, t) once for every pair s < t of segments that share a cell of `grid`.
+    template <class F> void for_segment_pairs(const Domain &d, const SegmentGrid &grid, F &&f)
     {
-      const SegmentGrid grid = build_grid(d);
-      const std::size_t m    = d.segments.size();
+      const std::size_t m = d.segments.size();
       // tested[t] == s once pair (s, t) was tested, so a pair sharing several cells is
       // tested once.
       std::vector<Index> tested(m, invalid_index);
       for (Index s = 0; s < m; ++s)
         {
-          const Segment &u = d.segments[s];
-          const Point    a = d.points[u.a], b = d.points[u.b];
-          grid.for_cells(a, b, [&](Index c) {
+          const Segment u = d.segments[s];
+          grid.for_cells(d.points[u.a], d.points[u.b], [&](Index c) {
             for (Index i = grid.start[c]; i < grid.start[c + 1]; ++i)
               {
                 const Index t = grid.items[i];
                 if (t <= s || tested[t] == s)
                   continue;
-                tested[t]                      = s;
-                const Segment            &w    = d.segments[t];
-                const SegmentIntersection kind = intersect_segments(a, b, d.points[w.a], d.points[w.b]);
-                if (kind == SegmentIntersection::none)
-                  continue;
-                const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
-                if (kind == SegmentIntersection::touch && shared)
-                  continue; // meeting at a common end point is how segments connect
-                throw_intersection(d, s, t, kind);
+                tested[t] = s;
+                f(s, t);
               }
           });
         }
+    }
 
-      // Isolated points (ends of no segment) on a segment: the same T-junction.
+    /// Calls f(v, t) for every free point v (an end of no segment) that lies on
+    /// segment t.
+    template <class F> void for_free_points_on_segments(const Domain &d, const SegmentGrid &grid, F &&f)
+    {
       std::vector<bool> is_end(d.points.size(), false);
       for (const Segment &s : d.segments)
         is_end[s.a] = is_end[s.b] = true;
-      std::vector<Index> seen(m, invalid_index);
+      std::vector<Index> seen(d.segments.size(), invalid_index);
       for (VertexId v = 0; v < d.points.size(); ++v)
         {
           if (is_end[v])
@@ -556,16 +574,36 @@ namespace afd
                   continue;
                 seen[t] = v;
                 if (on_segment(d.points[d.segments[t].a], d.points[d.segments[t].b], p))
-                  {
-                    Location where = segment_location(d, t);
-                    where.where    = p;
-                    throw IntersectionError(describe_point(d, v) + " lies on the interior of " +
-                                                describe_segment(d, t) + "; split the segment at that point",
-                                            where, -1, p);
-                  }
+                  f(v, t);
               }
           });
         }
+    }
+
+    void check_crossings(const Domain &d)
+    {
+      const SegmentGrid grid = build_grid(d);
+      for_segment_pairs(d, grid, [&](Index s, Index t) {
+        const Segment            &u = d.segments[s];
+        const Segment            &w = d.segments[t];
+        const SegmentIntersection kind =
+            intersect_segments(d.points[u.a], d.points[u.b], d.points[w.a], d.points[w.b]);
+        if (kind == SegmentIntersection::none)
+          return;
+        const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
+        if (kind == SegmentIntersection::touch && shared)
+          return; // meeting at a common end point is how segments connect
+        throw_intersection(d, s, t, kind);
+      });
+
+      // Isolated points (ends of no segment) on a segment: the same T-junction.
+      for_free_points_on_segments(d, grid, [&](VertexId v, Index t) {
+        Location where = segment_location(d, t);
+        where.where    = d.points[v];
+        throw IntersectionError(describe_point(d, v) + " lies on the interior of " + describe_segment(d, t) +
+                                    "; split the segment at that point",
+                                where, -1, d.points[v]);
+      });
     }
 
     using Side = LoopSide;
@@ -753,6 +791,152 @@ namespace afd
         }
     }
 
+    /// One round of the splitting repairs: finds where segments must be split
+    /// (splits[s]: the points to split segment s at), adding crossing points to the
+    /// domain and each repair to `repairs`.
+    class SplitRound
+    {
+    public:
+      SplitRound(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
+          : d_(d)
+          , options_(options)
+          , repairs_(repairs)
+          , splits_(d.segments.size())
+      {
+        const BoundingBox box = d.bounding_box();
+        double            big =
+            std::max({std::abs(box.lo.x), std::abs(box.hi.x), std::abs(box.lo.y), std::abs(box.hi.y)});
+        // The crossing is trusted within tolerance × diagonal of both lines, and never
+        // asked to be closer than rounding allows (a few ulps of the coordinates).
+        tol_ = std::max(options.tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
+      }
+
+      /// Finds every split of the round; false if there is none.
+      bool find(const SegmentGrid &grid)
+      {
+        for_segment_pairs(d_, grid, [&](Index s, Index t) { pair(s, t); });
+        if (options_.split_on_segment)
+          for_free_points_on_segments(d_, grid, [&](VertexId v, Index t) {
+            repairs_.push_back(
+                {"split " + describe_segment(d_, t) + " at " + describe_point(d_, v) + ", which lay on it"});
+            split(t, v);
+          });
+        return any_;
+      }
+
+      std::vector<std::vector<VertexId>> &splits() { return splits_; }
+
+    private:
+      void split(std::size_t s, VertexId v)
+      {
+        splits_[s].push_back(v);
+        any_ = true;
+      }
+
+      /// The repair (if asked for) of segments s < t that meet.
+      void pair(Index s, Index t)
+      {
+        const Segment u = d_.segments[s], w = d_.segments[t];
+        const Point   a = d_.points[u.a], b = d_.points[u.b], c = d_.points[w.a], e = d_.points[w.b];
+        const SegmentIntersection kind = intersect_segments(a, b, c, e);
+        if (kind == SegmentIntersection::none)
+          return;
+        const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
+        if (kind == SegmentIntersection::touch && !shared && options_.split_on_segment)
+          split_touching(s, t, u, w);
+        else if (kind == SegmentIntersection::overlap && options_.merge_overlaps)
+          split_overlapping(s, t, u, w);
+        else if (kind == SegmentIntersection::proper && options_.split_crossings &&
+                 (loop_of(d_, s) < 0 || loop_of(d_, t) < 0))
+          split_crossing(s, t, u, w);
+      }
+
+      /// One end lies on the other's interior (coincident ends were merged or
+      /// rejected before): split there.
+      void split_touching(Index s, Index t, const Segment &u, const Segment &w)
+      {
+        for (auto [v, on, other] : {std::tuple{u.a, t, s}, std::tuple{u.b, t, s},
+                                    std::tuple{w.a, Index(s), t}, std::tuple{w.b, Index(s), t}})
+          {
+            const Segment &g = d_.segments[on];
+            if (v != g.a && v != g.b && on_segment(d_.points[g.a], d_.points[g.b], d_.points[v]))
+              {
+                repairs_.push_back({"split " + describe_segment(d_, on) + " at " + describe_point(d_, v) +
+                                    ", an end of " + describe_segment(d_, other)});
+                split(on, v);
+              }
+          }
+      }
+
+      /// Collinear overlap: each split at the other's end points inside it.
+      void split_overlapping(Index s, Index t, const Segment &u, const Segment &w)
+      {
+        bool split_any = false;
+        for (auto [v, on] :
+             {std::pair{u.a, t}, std::pair{u.b, t}, std::pair{w.a, Index(s)}, std::pair{w.b, Index(s)}})
+          {
+            const Segment &g = d_.segments[on];
+            if (v != g.a && v != g.b && on_segment(d_.points[g.a], d_.points[g.b], d_.points[v]))
+              {
+                split(on, v);
+                split_any = true;
+              }
+          }
+        if (split_any)
+          repairs_.push_back({"merged the overlapping " + describe_segment(d_, s) + " and " +
+                              describe_segment(d_, t) + " (split at each other's end points)"});
+      }
+
+      /// A proper crossing (one of them an interior constraint): both split at the
+      /// crossing point, new or reused.
+      void split_crossing(Index s, Index t, const Segment &u, const Segment &w)
+      {
+        const Point a = d_.points[u.a], b = d_.points[u.b], c = d_.points[w.a], e = d_.points[w.b];
+        Point       x;
+        if (!checked_crossing(a, b, c, e, tol_, x))
+          {
+            Location where = segment_location(d_, s);
+            where.where    = x;
+            throw IntersectionError(describe_segment(d_, s) + " crosses " + describe_segment(d_, t) +
+                                        " at about " + format_point(x) +
+                                        ", but the crossing cannot be computed reliably (nearly "
+                                        "parallel segments); split them by hand",
+                                    where, index_of(d_, t), x);
+          }
+        // The rounded crossing may be an end point, or a crossing of a third segment
+        // found before: reuse it rather than make a near-duplicate.
+        VertexId v = invalid_index;
+        for (VertexId end : {u.a, u.b, w.a, w.b})
+          if (d_.points[end] == x)
+            v = end;
+        for (const auto *list : {&splits_[s], &splits_[t]})
+          for (VertexId p : *list)
+            if (v == invalid_index && distance(d_.points[p], x) <= tol_)
+              v = p;
+        if (v == invalid_index)
+          {
+            v = static_cast<VertexId>(d_.points.size());
+            d_.points.push_back(x);
+            if (!d_.point_line.empty())
+              d_.point_line.push_back(-1);
+          }
+        repairs_.push_back({"split the crossing " + describe_segment(d_, s) + " and " +
+                            describe_segment(d_, t) + " at their crossing, new point " + std::to_string(v) +
+                            " at " + format_point(d_.points[v])});
+        if (v != u.a && v != u.b)
+          split(s, v);
+        if (v != w.a && v != w.b)
+          split(t, v);
+      }
+
+      Domain                            &d_;
+      const ValidationOptions           &options_;
+      std::vector<Repair>               &repairs_;
+      std::vector<std::vector<VertexId>> splits_;
+      double                             tol_ = 0.0;
+      bool                               any_ = false;
+    };
+
     /// The splitting repairs (split_on_segment, merge_overlaps, split_crossings), in
     /// rounds until nothing is left to split; what they cannot repair is left for
     /// check_crossings to report.
@@ -760,159 +944,18 @@ namespace afd
     {
       if (!options.split_on_segment && !options.merge_overlaps && !options.split_crossings)
         return;
-      bool changed = false;
       for (unsigned round = 0; round < options.max_repair_rounds; ++round)
         {
           const SegmentGrid grid = build_grid(d);
-          const std::size_t m    = d.segments.size();
-          const BoundingBox box  = d.bounding_box();
-          double            big =
-              std::max({std::abs(box.lo.x), std::abs(box.hi.x), std::abs(box.lo.y), std::abs(box.hi.y)});
-          // The crossing is trusted within tolerance × diagonal of both lines, and never
-          // asked to be closer than rounding allows (a few ulps of the coordinates).
-          const double tol = std::max(options.tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
-          std::vector<std::vector<VertexId>> splits(m);
-          bool                               any   = false;
-          auto                               split = [&](std::size_t s, VertexId v) {
-            splits[s].push_back(v);
-            any = true;
-          };
-          std::vector<Index> tested(m, invalid_index);
-          for (Index s = 0; s < m; ++s)
-            {
-              const Segment u = d.segments[s];
-              const Point   a = d.points[u.a], b = d.points[u.b];
-              grid.for_cells(a, b, [&](Index cell) {
-                for (Index i = grid.start[cell]; i < grid.start[cell + 1]; ++i)
-                  {
-                    const Index t = grid.items[i];
-                    if (t <= s || tested[t] == s)
-                      continue;
-                    tested[t]                   = s;
-                    const Segment             w = d.segments[t];
-                    const Point               c = d.points[w.a], e = d.points[w.b];
-                    const SegmentIntersection kind = intersect_segments(a, b, c, e);
-                    if (kind == SegmentIntersection::none)
-                      continue;
-                    const bool shared = u.a == w.a || u.a == w.b || u.b == w.a || u.b == w.b;
-                    if (kind == SegmentIntersection::touch && !shared && options.split_on_segment)
-                      {
-                        // One end lies on the other's interior (coincident ends were
-                        // merged or rejected before).
-                        for (auto [v, on, other] :
-                             {std::tuple{u.a, t, s}, std::tuple{u.b, t, s}, std::tuple{w.a, Index(s), t},
-                              std::tuple{w.b, Index(s), t}})
-                          {
-                            const Segment &g = d.segments[on];
-                            if (v != g.a && v != g.b && on_segment(d.points[g.a], d.points[g.b], d.points[v]))
-                              {
-                                repairs.push_back({"split " + describe_segment(d, on) + " at " +
-                                                   describe_point(d, v) + ", an end of " +
-                                                   describe_segment(d, other)});
-                                split(on, v);
-                              }
-                          }
-                      }
-                    else if (kind == SegmentIntersection::overlap && options.merge_overlaps)
-                      {
-                        bool split_any = false;
-                        for (auto [v, on] : {std::pair{u.a, t}, std::pair{u.b, t}, std::pair{w.a, Index(s)},
-                                             std::pair{w.b, Index(s)}})
-                          {
-                            const Segment &g = d.segments[on];
-                            if (v != g.a && v != g.b && on_segment(d.points[g.a], d.points[g.b], d.points[v]))
-                              {
-                                split(on, v);
-                                split_any = true;
-                              }
-                          }
-                        if (split_any)
-                          repairs.push_back({"merged the overlapping " + describe_segment(d, s) + " and " +
-                                             describe_segment(d, t) + " (split at each other's end points)"});
-                      }
-                    else if (kind == SegmentIntersection::proper && options.split_crossings &&
-                             (loop_of(d, s) < 0 || loop_of(d, t) < 0))
-                      {
-                        Point x;
-                        if (!checked_crossing(a, b, c, e, tol, x))
-                          {
-                            Location where = segment_location(d, s);
-                            where.where    = x;
-                            throw IntersectionError(
-                                describe_segment(d, s) + " crosses " + describe_segment(d, t) + " at about " +
-                                    format_point(x) +
-                                    ", but the crossing cannot be computed reliably (nearly "
-                                    "parallel segments); split them by hand",
-                                where, index_of(d, t), x);
-                          }
-                        // The rounded crossing may be an end point, or a crossing of a
-                        // third segment found before: reuse it rather than make a
-                        // near-duplicate.
-                        VertexId v = invalid_index;
-                        for (VertexId end : {u.a, u.b, w.a, w.b})
-                          if (d.points[end] == x)
-                            v = end;
-                        for (const auto *list : {&splits[s], &splits[t]})
-                          for (VertexId p : *list)
-                            if (v == invalid_index && distance(d.points[p], x) <= tol)
-                              v = p;
-                        if (v == invalid_index)
-                          {
-                            v = static_cast<VertexId>(d.points.size());
-                            d.points.push_back(x);
-                            if (!d.point_line.empty())
-                              d.point_line.push_back(-1);
-                          }
-                        repairs.push_back({"split the crossing " + describe_segment(d, s) + " and " +
-                                           describe_segment(d, t) + " at their crossing, new point " +
-                                           std::to_string(v) + " at " + format_point(d.points[v])});
-                        if (v != u.a && v != u.b)
-                          split(s, v);
-                        if (v != w.a && v != w.b)
-                          split(t, v);
-                      }
-                  }
-              });
-            }
-          if (options.split_on_segment)
-            {
-              // Free points (ends of no segment) on a segment.
-              std::vector<bool> is_end(d.points.size(), false);
-              for (const Segment &g : d.segments)
-                is_end[g.a] = is_end[g.b] = true;
-              std::vector<Index> seen(m, invalid_index);
-              for (VertexId v = 0; v < d.points.size(); ++v)
-                {
-                  if (is_end[v])
-                    continue;
-                  const Point p = d.points[v];
-                  grid.for_cells(p, p, [&](Index cell) {
-                    for (Index i = grid.start[cell]; i < grid.start[cell + 1]; ++i)
-                      {
-                        const Index t = grid.items[i];
-                        if (seen[t] == v)
-                          continue;
-                        seen[t] = v;
-                        if (on_segment(d.points[d.segments[t].a], d.points[d.segments[t].b], p))
-                          {
-                            repairs.push_back({"split " + describe_segment(d, t) + " at " +
-                                               describe_point(d, v) + ", which lay on it"});
-                            split(t, v);
-                          }
-                      }
-                  });
-                }
-            }
-          if (!any)
+          SplitRound        splits(d, options, repairs);
+          if (!splits.find(grid))
             break;
-          changed = true;
-          apply_splits(d, splits);
+          apply_splits(d, splits.splits());
           // Overlaps leave repeated pieces (dropped when merge_overlaps is on); new
           // crossing points may be near other points (merged only when asked).
           check_segments(d, options, repairs);
           check_duplicates(d, options, repairs);
         }
-      (void)changed; // check_shared_pieces runs for every domain (validate_domain)
     }
 
     // ----- holes ---------------------------------------------------------------------
@@ -930,18 +973,9 @@ namespace afd
       return p.x >= box.lo.x && p.x <= box.hi.x && p.y >= box.lo.y && p.y <= box.hi.y;
     }
 
-    void check_holes(const Domain &d)
+    /// Every hole loop inside a region loop (not merely along one).
+    void check_hole_loops(const Domain &d, const std::vector<std::size_t> &regions)
     {
-      if (d.fill_rule != FillRule::loops)
-        return;
-      std::vector<std::size_t> regions;
-      std::vector<BoundingBox> boxes(d.loops.size());
-      for (std::size_t l = 0; l < d.loops.size(); ++l)
-        {
-          boxes[l] = loop_box(d, d.loops[l]);
-          if (d.loops[l].kind == LoopKind::region)
-            regions.push_back(l);
-        }
       for (std::size_t h = 0; h < d.loops.size(); ++h)
         {
           const Loop &hole = d.loops[h];
@@ -1000,8 +1034,13 @@ namespace afd
                                      " lies outside every region loop; a hole must be inside the domain",
                                  where);
         }
-      // Free points (ends of no segment) outside every region loop would be mesh
-      // vertices outside the domain.
+    }
+
+    /// Free points (ends of no segment) outside every region loop would be mesh
+    /// vertices outside the domain.
+    void check_free_points_inside(const Domain &d, const std::vector<std::size_t> &regions,
+                                  const std::vector<BoundingBox> &boxes)
+    {
       std::vector<bool> is_end(d.points.size(), false);
       for (const Segment &s : d.segments)
         is_end[s.a] = is_end[s.b] = true;
@@ -1021,9 +1060,13 @@ namespace afd
                                  " is on no segment and outside every region loop; remove it",
                              point_location(d, v));
         }
-      // Interior constraints must lie in the meshed part: one outside every region
-      // loop, or in a hole, would be left out of the mesh. Segments do not cross or
-      // overlap (checked before), so the midpoint decides for the whole segment.
+    }
+
+    /// Interior constraints must lie in the meshed part: one outside every region
+    /// loop, or in a hole, would be left out of the mesh. Segments do not cross or
+    /// overlap (checked before), so the midpoint decides for the whole segment.
+    void check_constraints_inside(const Domain &d, const std::vector<BoundingBox> &boxes)
+    {
       for (std::size_t s = 0; s < d.segments.size(); ++s)
         {
           if (s >= d.segment_loop.size() || d.segment_loop[s] >= 0)
@@ -1049,6 +1092,12 @@ namespace afd
                   where);
             }
         }
+    }
+
+    /// Every hole seed strictly inside a region loop.
+    void check_hole_seeds(const Domain &d, const std::vector<std::size_t> &regions,
+                          const std::vector<BoundingBox> &boxes)
+    {
       for (std::size_t s = 0; s < d.hole_seeds.size(); ++s)
         {
           const Point p      = d.hole_seeds[s];
@@ -1074,6 +1123,27 @@ namespace afd
                                    where);
         }
     }
+
+    /// Holes, free points, interior constraints and hole seeds inside the domain
+    /// (FillRule::loops).
+    void check_holes(const Domain &d)
+    {
+      if (d.fill_rule != FillRule::loops)
+        return;
+      std::vector<std::size_t> regions;
+      std::vector<BoundingBox> boxes(d.loops.size());
+      for (std::size_t l = 0; l < d.loops.size(); ++l)
+        {
+          boxes[l] = loop_box(d, d.loops[l]);
+          if (d.loops[l].kind == LoopKind::region)
+            regions.push_back(l);
+        }
+      check_hole_loops(d, regions);
+      check_free_points_inside(d, regions, boxes);
+      check_constraints_inside(d, boxes);
+      check_hole_seeds(d, regions, boxes);
+    }
+
     /// A loop through one of its points twice (after splitting repairs, or as given)
     /// is made of pieces that meet there. The mesh covers what the crossing number
     /// (A.2) says is inside; the loop's area counts every piece with the sign of its
