@@ -25,6 +25,7 @@ add_library(afd_mesher
   src/quads/quads.cpp
   src/mesher.cpp
   src/check/mesh_check.cpp
+  src/check/triangle_check.cpp
   src/analysis/higher_order.cpp
   src/analysis/stages.cpp
   src/analysis/bc_interpolation.cpp

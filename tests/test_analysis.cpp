@@ -570,8 +570,8 @@ TEST(Stages, PointsInsideStagePartsKeepARemeshOutOfThem)
   // Not whole parts, or not one flag per triangle: refused.
   std::vector<bool> one(mesh.n_triangles(), false);
   one[sets[0].elements.front()] = true;
-  EXPECT_THROW(points_inside_parts(mesh, one), std::invalid_argument);
-  EXPECT_THROW(points_inside_parts(mesh, std::vector<bool>(3, true)), std::invalid_argument);
+  EXPECT_THROW(points_inside_parts(mesh, one), InputError);
+  EXPECT_THROW(points_inside_parts(mesh, std::vector<bool>(3, true)), InputError);
   EXPECT_TRUE(points_inside_parts(mesh, std::vector<bool>(mesh.n_triangles(), false)).empty());
 }
 
@@ -607,7 +607,7 @@ TEST(Stages, PointsInsideQuadPartsKeepAnAllQuadRemeshOutOfThem)
   // One quad of the heading alone is not a whole part.
   std::vector<bool> one(mesh.n_quads(), false);
   one[sets[0].quads.front()] = true;
-  EXPECT_THROW(points_inside_parts(mesh, {}, one), std::invalid_argument);
+  EXPECT_THROW(points_inside_parts(mesh, {}, one), InputError);
 }
 
 namespace

@@ -20,12 +20,12 @@
 //   single cell offers, so that a new mesh's chords, which differ from these by their
 //   sagitta, still leave it inside the same part.
 #include <afd/analysis/analysis.h>
+#include <afd/core/errors.h>
 #include <afd/core/topology.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -247,7 +247,7 @@ namespace afd
   {
     const Cells cells(mesh);
     if (selected.size() != cells.n_tri || (!selected_quads.empty() && selected_quads.size() != cells.n_quad))
-      throw std::invalid_argument("points_inside_parts: " + std::to_string(selected.size()) +
+      throw InputError("points_inside_parts: " + std::to_string(selected.size()) +
                                   " triangle and " + std::to_string(selected_quads.size()) +
                                   " quad flags for a mesh of " + std::to_string(cells.n_tri) +
                                   " triangles and " + std::to_string(cells.n_quad) + " quads");
@@ -284,7 +284,7 @@ namespace afd
                 if (u == invalid_index || seen[u])
                   continue;
                 if (!is_selected(u))
-                  throw std::invalid_argument(
+                  throw InputError(
                       "points_inside_parts: selected " + name(c) + " and unselected " + name(u) +
                       " share an edge on no segment: the selection is not made of whole parts");
                 seen[u] = 1;

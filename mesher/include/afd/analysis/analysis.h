@@ -155,7 +155,7 @@ namespace afd
   /// they keep a new mesh out of those parts: what a remesh between stages gives the
   /// parts excavated for good, so that it does not mesh what is void. Parts come in the
   /// order of their lowest triangle.
-  /// @throws std::invalid_argument when the flags are not one per triangle (and per
+  /// @throws InputError when the flags are not one per triangle (and per
   ///         quad), or a selected cell shares an edge on no segment with an unselected
   ///         one (the selection is then not made of whole parts: a seed would remove
   ///         more).
