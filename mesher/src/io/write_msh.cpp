@@ -1,4 +1,4 @@
-// Stage 7 of Figure 1, output side: Gmsh MSH 4.1 ASCII.
+// Output: Gmsh MSH 4.1 ASCII.
 //
 // Reference: Gmsh reference manual, "MSH file format" (version 4.1).
 //
@@ -27,6 +27,8 @@
 // - Coordinates in shortest round-trip form (std::to_chars), so they read back
 //   bit-identical.
 
+#include "io/output.h"
+
 #include <afd/core/errors.h>
 #include <afd/core/topology.h>
 #include <afd/io/io.h>
@@ -51,15 +53,9 @@ namespace afd
     {
     public:
       explicit TextOut(const std::string &path)
-          : out_(path, std::ios::binary)
+          : out_(io_detail::open_output(path))
           , path_(path)
       {
-        if (!out_)
-          {
-            Location loc;
-            loc.file = path;
-            throw OptionError("cannot open the output file for writing (does the directory exist?)", loc);
-          }
         buffer_.reserve(1 << 20);
       }
       ~TextOut() { flush(); }
@@ -83,13 +79,7 @@ namespace afd
       void finish()
       {
         flush();
-        out_.close();
-        if (!out_)
-          {
-            Location loc;
-            loc.file = path_;
-            throw OptionError("writing the output file failed (disk full?)", loc);
-          }
+        io_detail::close_output(out_, path_);
       }
 
     private:
@@ -129,25 +119,6 @@ namespace afd
           }
       return tag;
     }
-
-    /// Edge keys (min, max) of all triangle edges, sorted, to tell boundary from interior.
-    std::vector<std::pair<VertexId, VertexId>> sorted_edges(const Mesh &mesh)
-    {
-      std::vector<std::pair<VertexId, VertexId>> e;
-      e.reserve(mesh.triangles.size() + mesh.quads.size());
-      for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
-        {
-          const VertexId a = mesh.triangles[i], b = mesh.triangles[i % 3 == 2 ? i - 2 : i + 1];
-          e.emplace_back(std::min(a, b), std::max(a, b));
-        }
-      for (std::size_t i = 0; i < mesh.quads.size(); ++i)
-        {
-          const VertexId a = mesh.quads[i], b = mesh.quads[i % 4 == 3 ? i - 3 : i + 1];
-          e.emplace_back(std::min(a, b), std::max(a, b));
-        }
-      std::sort(e.begin(), e.end());
-      return e;
-    }
   } // namespace
 
   void write_msh(const Mesh &mesh, const std::string &path)
@@ -174,308 +145,385 @@ namespace afd
 
   } // namespace
 
+  namespace
+  {
+    using namespace io_detail;
+
+    /// One .msh file: the entities and physical groups gathered in the constructor
+    /// (one member function each), then written section by section.
+    class MshWriter
+    {
+    public:
+      MshWriter(const Mesh &mesh, const AnalysisInput &analysis, const std::vector<StageSet> &stages,
+                const MshOptions &options)
+          : mesh_(mesh)
+          , analysis_(analysis)
+          , stages_(stages)
+          , options_(options)
+          , n_triangles_(mesh.n_triangles())
+          , n_quads_(mesh.n_quads())
+      {
+        collect_regions();
+        collect_surfaces();
+        collect_curves();
+        collect_groups();
+        compute_boxes();
+      }
+
+      void write(const std::string &path) const
+      {
+        TextOut out(path);
+        out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+        write_physical_names(out);
+        write_entities(out);
+        write_nodes(out);
+        write_elements(out);
+        out.finish();
+      }
+
+    private:
+      /// A boundary-condition group: 1D on a marker's curve, or 0D at one node.
+      struct Group
+      {
+        std::string name;
+        int         marker = 0;             ///< 1D groups
+        VertexId    node   = invalid_index; ///< 0D groups
+        int         tag    = 0;
+      };
+
+      /// Regions, in increasing id order, and their physical tags.
+      void collect_regions()
+      {
+        std::vector<int> regions;
+        for (std::size_t t = 0; t < n_triangles_; ++t)
+          regions.push_back(region_of_triangle(mesh_, t));
+        for (std::size_t q = 0; q < n_quads_; ++q)
+          regions.push_back(region_of_quad(mesh_, q));
+        regions_    = sorted_distinct(std::move(regions));
+        region_tag_ = physical_tags(regions_);
+      }
+
+      /// Surfaces: one per (region, stages holding the element); without stages, one
+      /// per region in increasing id order. Stage tags follow the largest region tag.
+      void collect_surfaces()
+      {
+        std::vector<std::vector<bool>> member(n_triangles_, std::vector<bool>(stages_.size(), false));
+        std::vector<std::vector<bool>> quad_member(n_quads_, std::vector<bool>(stages_.size(), false));
+        for (std::size_t i = 0; i < stages_.size(); ++i)
+          {
+            for (TriangleId t : stages_[i].elements)
+              if (t < n_triangles_)
+                member[t][i] = true;
+            for (Index q : stages_[i].quads)
+              if (q < n_quads_)
+                quad_member[q][i] = true;
+          }
+        std::map<std::pair<int, std::vector<bool>>, std::size_t> surface_index;
+        for (std::size_t t = 0; t < n_triangles_; ++t)
+          surface_index.emplace(std::make_pair(region_of_triangle(mesh_, t), member[t]), 0);
+        for (std::size_t q = 0; q < n_quads_; ++q)
+          surface_index.emplace(std::make_pair(region_of_quad(mesh_, q), quad_member[q]), 0);
+        for (auto &[key, index] : surface_index)
+          {
+            index = surfaces_.size();
+            surfaces_.push_back(key);
+          }
+        triangle_surface_.resize(n_triangles_);
+        quad_surface_.resize(n_quads_);
+        for (std::size_t t = 0; t < n_triangles_; ++t)
+          triangle_surface_[t] = surface_index.at({region_of_triangle(mesh_, t), member[t]});
+        for (std::size_t q = 0; q < n_quads_; ++q)
+          quad_surface_[q] = surface_index.at({region_of_quad(mesh_, q), quad_member[q]});
+        int next_surface_tag = 1;
+        for (const auto &[r, t] : region_tag_)
+          next_surface_tag = std::max(next_surface_tag, t + 1);
+        stage_tag_.resize(stages_.size());
+        for (std::size_t i = 0; i < stages_.size(); ++i)
+          stage_tag_[i] = next_surface_tag++;
+      }
+
+      /// Marked edges → curves. An edge of one element only is on the mesh boundary.
+      void collect_curves()
+      {
+        const auto edges = sorted_element_edges(mesh_);
+        for (const BoundaryEdge &e : mesh_.boundary_edges)
+          {
+            const auto key   = std::make_pair(std::min(e.a, e.b), std::max(e.a, e.b));
+            const auto range = std::equal_range(edges.begin(), edges.end(), key);
+            if (range.second - range.first == 1 || options_.interior_edges)
+              written_.push_back(e);
+          }
+        std::vector<int> markers;
+        for (const BoundaryEdge &e : written_)
+          markers.push_back(e.marker);
+        markers_    = sorted_distinct(std::move(markers));
+        marker_tag_ = physical_tags(markers_);
+      }
+
+      /// The curve (1-based) of a marker's edges.
+      std::size_t curve_of(int marker) const
+      {
+        return 1 + (std::lower_bound(markers_.begin(), markers_.end(), marker) - markers_.begin());
+      }
+
+      /// The element corner nearest to p (invalid_index when there is none).
+      VertexId nearest_corner(Point p) const
+      {
+        VertexId best = invalid_index;
+        double   d2   = std::numeric_limits<double>::infinity();
+        auto     try_ = [&](VertexId v) {
+          const double d = squared_distance(mesh_.points[v], p);
+          if (d < d2)
+            {
+              d2   = d;
+              best = v;
+            }
+        };
+        for (VertexId v : mesh_.triangles)
+          try_(v);
+        for (VertexId v : mesh_.quads)
+          try_(v);
+        return best;
+      }
+
+      /// Boundary-condition groups: a 1D group per fixity / load on a marker that has
+      /// written edges (on that marker's curve), a 0D group per one at a point (on a
+      /// point entity holding the nearest node). 1D tags follow the largest marker tag.
+      void collect_groups()
+      {
+        int next_curve_tag = 1;
+        for (const auto &[m, t] : marker_tag_)
+          next_curve_tag = std::max(next_curve_tag, t + 1);
+        auto add_group = [&](const std::string &name, int marker, const std::optional<Point> &point) {
+          if (point)
+            {
+              const VertexId v = nearest_corner(*point);
+              if (v != invalid_index)
+                point_groups_.push_back({name, 0, v, static_cast<int>(point_groups_.size()) + 1});
+            }
+          else if (!options_.one_tag_per_entity &&
+                   std::binary_search(markers_.begin(), markers_.end(), marker))
+            line_groups_.push_back({name, marker, invalid_index, next_curve_tag++});
+        };
+        for (std::size_t i = 0; i < analysis_.fixities.size(); ++i)
+          add_group("fixity_" + std::to_string(i), analysis_.fixities[i].marker, analysis_.fixities[i].point);
+        for (std::size_t i = 0; i < analysis_.loads.size(); ++i)
+          add_group("load_" + std::to_string(i), analysis_.loads[i].marker, analysis_.loads[i].point);
+      }
+
+      /// The bounding box of each surface and curve.
+      void compute_boxes()
+      {
+        surface_box_.resize(surfaces_.size());
+        curve_box_.resize(markers_.size());
+        for (std::size_t t = 0; t < n_triangles_; ++t)
+          for (int k = 0; k < 3; ++k)
+            surface_box_[triangle_surface_[t]].add(mesh_.vertex(static_cast<TriangleId>(t), k));
+        for (std::size_t q = 0; q < n_quads_; ++q)
+          for (int k = 0; k < 4; ++k)
+            surface_box_[quad_surface_[q]].add(mesh_.points[mesh_.quads[4 * q + k]]);
+        for (const BoundaryEdge &e : written_)
+          {
+            curve_box_[curve_of(e.marker) - 1].add(mesh_.points[e.a]);
+            curve_box_[curve_of(e.marker) - 1].add(mesh_.points[e.b]);
+          }
+      }
+
+      std::string material_name(int region) const
+      {
+        for (const MaterialSpec &m : analysis_.materials)
+          if (m.region == region && !m.name.empty())
+            return name_token(m.name);
+        return "region_" + std::to_string(region);
+      }
+
+      void write_physical_names(TextOut &out) const
+      {
+        out << "$PhysicalNames\n"
+            << point_groups_.size() + markers_.size() + line_groups_.size() + regions_.size() + stages_.size()
+            << '\n';
+        for (const Group &g : point_groups_)
+          out << "0 " << g.tag << " \"" << g.name << "\"\n";
+        for (int m : markers_)
+          out << "1 " << marker_tag_.at(m) << " \"boundary_" << m << "\"\n";
+        for (const Group &g : line_groups_)
+          out << "1 " << g.tag << " \"" << g.name << "\"\n";
+        for (int r : regions_)
+          out << "2 " << region_tag_.at(r) << " \"" << material_name(r) << "\"\n";
+        for (std::size_t i = 0; i < stages_.size(); ++i)
+          out << "2 " << stage_tag_[i] << " \"stage_" << i << (stages_[i].name.empty() ? "" : "_")
+              << name_token(stages_[i].name) << "\"\n";
+        out << "$EndPhysicalNames\n";
+      }
+
+      /// One curve or surface entity: its tag, bounding box, physical tags and (none)
+      /// bounding entities.
+      static void write_entity(TextOut &out, std::size_t tag, const BoundingBox &b,
+                               const std::vector<int> &tags)
+      {
+        out << tag << ' ';
+        out << b.lo.x << ' ' << b.lo.y << " 0 " << b.hi.x << ' ' << b.hi.y << " 0 ";
+        out << tags.size();
+        for (int t : tags)
+          out << ' ' << t;
+        out << " 0\n";
+      }
+
+      /// $Entities: numPoints numCurves numSurfaces numVolumes, then each entity with its
+      /// bounding box (points: coordinates), its physical tags and (none) bounding
+      /// entities.
+      void write_entities(TextOut &out) const
+      {
+        out << "$Entities\n"
+            << point_groups_.size() << ' ' << markers_.size() << ' ' << surfaces_.size() << " 0\n";
+        for (std::size_t p = 0; p < point_groups_.size(); ++p)
+          {
+            const Point x = mesh_.points[point_groups_[p].node];
+            out << p + 1 << ' ' << x.x << ' ' << x.y << " 0 1 " << point_groups_[p].tag << '\n';
+          }
+        for (std::size_t c = 0; c < markers_.size(); ++c)
+          {
+            std::vector<int> tags{marker_tag_.at(markers_[c])};
+            for (const Group &g : line_groups_)
+              if (g.marker == markers_[c])
+                tags.push_back(g.tag);
+            write_entity(out, c + 1, curve_box_[c], tags);
+          }
+        for (std::size_t s = 0; s < surfaces_.size(); ++s)
+          {
+            std::vector<int> tags{region_tag_.at(surfaces_[s].first)};
+            for (std::size_t i = 0; i < stages_.size(); ++i)
+              if (surfaces_[s].second[i])
+                tags.push_back(stage_tag_[i]);
+            write_entity(out, s + 1, surface_box_[s], tags);
+          }
+        out << "$EndEntities\n";
+      }
+
+      /// $Nodes: numEntityBlocks numNodes minNodeTag maxNodeTag; one block (tags 1..N),
+      /// midside nodes included.
+      void write_nodes(TextOut &out) const
+      {
+        const std::size_t n_nodes = mesh_.n_vertices();
+        const bool        block   = n_nodes > 0;
+        out << "$Nodes\n"
+            << (block ? 1 : 0) << ' ' << n_nodes << ' ' << (block ? 1 : 0) << ' ' << n_nodes << '\n';
+        if (block)
+          {
+            out << (surfaces_.empty() ? 0 : 2) << " 1 0 " << n_nodes << '\n';
+            for (std::size_t i = 0; i < n_nodes; ++i)
+              out << i + 1 << '\n';
+            for (const Point &p : mesh_.points)
+              out << p.x << ' ' << p.y << " 0\n";
+          }
+        out << "$EndNodes\n";
+      }
+
+      /// The midside node of each element edge that has one, by edge key.
+      std::unordered_map<std::uint64_t, VertexId> edge_midside() const
+      {
+        std::unordered_map<std::uint64_t, VertexId> out;
+        for (std::size_t i = 0; i < mesh_.triangle_midside.size() && i < 3 * n_triangles_; ++i)
+          if (mesh_.triangle_midside[i] != invalid_index)
+            out.emplace(edge_key(mesh_.triangles[i], mesh_.triangles[next_triangle_slot(i)]),
+                        mesh_.triangle_midside[i]);
+        for (std::size_t i = 0; i < mesh_.quad_midside.size() && i < 4 * n_quads_; ++i)
+          if (mesh_.quad_midside[i] != invalid_index)
+            out.emplace(edge_key(mesh_.quads[i], mesh_.quads[next_quad_slot(i)]), mesh_.quad_midside[i]);
+        return out;
+      }
+
+      /// Appends the node tags of an element: its corners, then its midside nodes.
+      static void write_cell_nodes(TextOut &out, const VertexId *corners, const VertexId *midside, int n)
+      {
+        for (int k = 0; k < n; ++k)
+          out << ' ' << corners[k] + 1;
+        if (midside != nullptr)
+          for (int k = 0; k < n; ++k)
+            out << ' ' << midside[k] + 1;
+      }
+
+      /// $Elements: per surface its triangles (type 2, or 9 when quadratic) and quads
+      /// (3, or 16), then per curve its lines (1, or 8 on the edge of a quadratic
+      /// element), then the point elements (15); empty blocks are left out.
+      void write_elements(TextOut &out) const
+      {
+        const auto midsides   = edge_midside();
+        auto       midside_of = [&](const BoundaryEdge &e) {
+          const auto it = midsides.find(edge_key(e.a, e.b));
+          return it == midsides.end() ? invalid_index : it->second;
+        };
+        // Blocks: (entity dim, entity tag, element type) → items.
+        std::map<std::tuple<int, std::size_t, int>, std::vector<std::size_t>> blocks;
+        for (std::size_t t = 0; t < n_triangles_; ++t)
+          blocks[{2, triangle_surface_[t] + 1, quadratic_triangle(mesh_, t) ? 9 : 2}].push_back(t);
+        for (std::size_t q = 0; q < n_quads_; ++q)
+          blocks[{2, quad_surface_[q] + 1, quadratic_quad(mesh_, q) ? 16 : 3}].push_back(q);
+        for (std::size_t i = 0; i < written_.size(); ++i)
+          blocks[{1, curve_of(written_[i].marker), midside_of(written_[i]) == invalid_index ? 1 : 8}]
+              .push_back(i);
+        for (std::size_t p = 0; p < point_groups_.size(); ++p)
+          blocks[{0, p + 1, 15}].push_back(p);
+        const std::size_t n_elements = n_triangles_ + n_quads_ + written_.size() + point_groups_.size();
+        out << "$Elements\n"
+            << blocks.size() << ' ' << n_elements << ' ' << (n_elements ? 1 : 0) << ' ' << n_elements << '\n';
+        std::size_t tag = 1;
+        // Surfaces first, then curves, then points (the order of the element tags so far).
+        for (int dim : {2, 1, 0})
+          for (const auto &[key, items] : blocks)
+            {
+              if (std::get<0>(key) != dim)
+                continue;
+              const auto [d, entity, type] = key;
+              out << d << ' ' << entity << ' ' << type << ' ' << items.size() << '\n';
+              for (std::size_t i : items)
+                {
+                  out << tag++;
+                  if (type == 2 || type == 9)
+                    write_cell_nodes(out, &mesh_.triangles[3 * i],
+                                     type == 9 ? &mesh_.triangle_midside[3 * i] : nullptr, 3);
+                  else if (type == 3 || type == 16)
+                    write_cell_nodes(out, &mesh_.quads[4 * i],
+                                     type == 16 ? &mesh_.quad_midside[4 * i] : nullptr, 4);
+                  else if (type == 1 || type == 8)
+                    {
+                      out << ' ' << written_[i].a + 1 << ' ' << written_[i].b + 1;
+                      if (type == 8)
+                        out << ' ' << midside_of(written_[i]) + 1;
+                    }
+                  else
+                    out << ' ' << point_groups_[i].node + 1;
+                  out << '\n';
+                }
+            }
+        out << "$EndElements\n";
+      }
+
+      const Mesh                                    &mesh_;
+      const AnalysisInput                           &analysis_;
+      const std::vector<StageSet>                   &stages_;
+      const MshOptions                              &options_;
+      const std::size_t                              n_triangles_, n_quads_;
+      std::vector<int>                               regions_;
+      std::map<int, int>                             region_tag_;
+      std::vector<std::pair<int, std::vector<bool>>> surfaces_; ///< (region, stage membership)
+      std::vector<std::size_t>                       triangle_surface_, quad_surface_;
+      std::vector<int>                               stage_tag_;
+      std::vector<BoundaryEdge>                      written_; ///< the boundary edges written as lines
+      std::vector<int>                               markers_;
+      std::map<int, int>                             marker_tag_;
+      std::vector<Group>                             line_groups_, point_groups_;
+      std::vector<BoundingBox>                       surface_box_, curve_box_;
+    };
+  } // namespace
+
   void write_msh(const Mesh &mesh, const AnalysisInput &analysis, const std::vector<StageSet> &all_stages,
                  const std::string &path, const MshOptions &options)
   {
     // One tag per entity: no stage surfaces and no groups on marker curves; deal.II
     // reads point entities with one tag, so the point groups stay.
-    const std::vector<StageSet>  no_stages;
-    const std::vector<StageSet> &stages      = options.one_tag_per_entity ? no_stages : all_stages;
-    const std::size_t            n_triangles = mesh.n_triangles(), n_quads = mesh.n_quads();
-    auto                         region_of = [&](std::size_t t) {
-      return t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0;
-    };
-    auto region_of_quad = [&](std::size_t q) {
-      return q < mesh.quad_region.size() ? mesh.quad_region[q] : 0;
-    };
-    auto quadratic = [&](std::size_t t) {
-      return t < mesh.element_order.size() && mesh.element_order[t] == 2;
-    };
-    auto quadratic_quad = [&](std::size_t q) {
-      return q < mesh.quad_order.size() && mesh.quad_order[q] == 2;
-    };
-
-    // Regions, in increasing id order.
-    std::vector<int> regions;
-    for (std::size_t t = 0; t < n_triangles; ++t)
-      regions.push_back(region_of(t));
-    for (std::size_t q = 0; q < n_quads; ++q)
-      regions.push_back(region_of_quad(q));
-    std::sort(regions.begin(), regions.end());
-    regions.erase(std::unique(regions.begin(), regions.end()), regions.end());
-    const std::map<int, int> region_tag = physical_tags(regions);
-
-    // Surfaces: one per (region, stages holding the element); without stages, one per
-    // region in increasing id order.
-    std::vector<std::vector<bool>> member(n_triangles, std::vector<bool>(stages.size(), false));
-    std::vector<std::vector<bool>> quad_member(n_quads, std::vector<bool>(stages.size(), false));
-    for (std::size_t i = 0; i < stages.size(); ++i)
-      {
-        for (TriangleId t : stages[i].elements)
-          if (t < n_triangles)
-            member[t][i] = true;
-        for (Index q : stages[i].quads)
-          if (q < n_quads)
-            quad_member[q][i] = true;
-      }
-    std::map<std::pair<int, std::vector<bool>>, std::size_t> surface_index;
-    for (std::size_t t = 0; t < n_triangles; ++t)
-      surface_index.emplace(std::make_pair(region_of(t), member[t]), 0);
-    for (std::size_t q = 0; q < n_quads; ++q)
-      surface_index.emplace(std::make_pair(region_of_quad(q), quad_member[q]), 0);
-    std::vector<std::pair<int, std::vector<bool>>> surfaces;
-    for (auto &[key, index] : surface_index)
-      {
-        index = surfaces.size();
-        surfaces.push_back(key);
-      }
-    std::vector<std::size_t> triangle_surface(n_triangles), quad_surface(n_quads);
-    for (std::size_t t = 0; t < n_triangles; ++t)
-      triangle_surface[t] = surface_index.at({region_of(t), member[t]});
-    for (std::size_t q = 0; q < n_quads; ++q)
-      quad_surface[q] = surface_index.at({region_of_quad(q), quad_member[q]});
-    auto surface_of       = [&](std::size_t t) { return triangle_surface[t]; };
-    auto surface_of_quad  = [&](std::size_t q) { return quad_surface[q]; };
-    int  next_surface_tag = 1;
-    for (const auto &[r, t] : region_tag)
-      next_surface_tag = std::max(next_surface_tag, t + 1);
-    std::vector<int> stage_tag(stages.size());
-    for (std::size_t i = 0; i < stages.size(); ++i)
-      stage_tag[i] = next_surface_tag++;
-
-    // Marked edges → curves. An edge of one triangle only is on the mesh boundary.
-    const auto                edges = sorted_edges(mesh);
-    std::vector<BoundaryEdge> written;
-    for (const BoundaryEdge &e : mesh.boundary_edges)
-      {
-        const auto key   = std::make_pair(std::min(e.a, e.b), std::max(e.a, e.b));
-        const auto range = std::equal_range(edges.begin(), edges.end(), key);
-        if (range.second - range.first == 1 || options.interior_edges)
-          written.push_back(e);
-      }
-    std::vector<int> markers;
-    for (const BoundaryEdge &e : written)
-      markers.push_back(e.marker);
-    std::sort(markers.begin(), markers.end());
-    markers.erase(std::unique(markers.begin(), markers.end()), markers.end());
-    const std::map<int, int> marker_tag = physical_tags(markers);
-    auto                     curve_of   = [&](int marker) {
-      return 1 + (std::lower_bound(markers.begin(), markers.end(), marker) - markers.begin());
-    };
-
-    // Boundary-condition groups: a 1D group per fixity / load on a marker that has
-    // written edges (on that marker's curve), a 0D group per one at a point (on a
-    // point entity holding the nearest node).
-    struct Group
-    {
-      std::string name;
-      int         marker = 0;             ///< 1D groups
-      VertexId    node   = invalid_index; ///< 0D groups
-      int         tag    = 0;
-    };
-    std::vector<Group> line_groups, point_groups;
-    int                next_curve_tag = 1;
-    for (const auto &[m, t] : marker_tag)
-      next_curve_tag = std::max(next_curve_tag, t + 1);
-    auto nearest_corner = [&](Point p) {
-      VertexId best = invalid_index;
-      double   d2   = std::numeric_limits<double>::infinity();
-      auto     try_ = [&](VertexId v) {
-        const double d = squared_distance(mesh.points[v], p);
-        if (d < d2)
-          {
-            d2   = d;
-            best = v;
-          }
-      };
-      for (VertexId v : mesh.triangles)
-        try_(v);
-      for (VertexId v : mesh.quads)
-        try_(v);
-      return best;
-    };
-    auto add_group = [&](const std::string &name, int marker, const std::optional<Point> &point) {
-      if (point)
-        {
-          const VertexId v = nearest_corner(*point);
-          if (v != invalid_index)
-            point_groups.push_back({name, 0, v, static_cast<int>(point_groups.size()) + 1});
-        }
-      else if (!options.one_tag_per_entity && std::binary_search(markers.begin(), markers.end(), marker))
-        line_groups.push_back({name, marker, invalid_index, next_curve_tag++});
-    };
-    for (std::size_t i = 0; i < analysis.fixities.size(); ++i)
-      add_group("fixity_" + std::to_string(i), analysis.fixities[i].marker, analysis.fixities[i].point);
-    for (std::size_t i = 0; i < analysis.loads.size(); ++i)
-      add_group("load_" + std::to_string(i), analysis.loads[i].marker, analysis.loads[i].point);
-
-    std::vector<BoundingBox> surface_box(surfaces.size()), curve_box(markers.size());
-    for (std::size_t t = 0; t < n_triangles; ++t)
-      for (int k = 0; k < 3; ++k)
-        surface_box[surface_of(t)].add(mesh.vertex(static_cast<TriangleId>(t), k));
-    for (std::size_t q = 0; q < n_quads; ++q)
-      for (int k = 0; k < 4; ++k)
-        surface_box[surface_of_quad(q)].add(mesh.points[mesh.quads[4 * q + k]]);
-    for (const BoundaryEdge &e : written)
-      {
-        curve_box[curve_of(e.marker) - 1].add(mesh.points[e.a]);
-        curve_box[curve_of(e.marker) - 1].add(mesh.points[e.b]);
-      }
-
-    TextOut out(path);
-    out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
-
-    auto material_name = [&](int region) {
-      for (const MaterialSpec &m : analysis.materials)
-        if (m.region == region && !m.name.empty())
-          return name_token(m.name);
-      return "region_" + std::to_string(region);
-    };
-    out << "$PhysicalNames\n"
-        << point_groups.size() + markers.size() + line_groups.size() + regions.size() + stages.size() << '\n';
-    for (const Group &g : point_groups)
-      out << "0 " << g.tag << " \"" << g.name << "\"\n";
-    for (int m : markers)
-      out << "1 " << marker_tag.at(m) << " \"boundary_" << m << "\"\n";
-    for (const Group &g : line_groups)
-      out << "1 " << g.tag << " \"" << g.name << "\"\n";
-    for (int r : regions)
-      out << "2 " << region_tag.at(r) << " \"" << material_name(r) << "\"\n";
-    for (std::size_t i = 0; i < stages.size(); ++i)
-      out << "2 " << stage_tag[i] << " \"stage_" << i << (stages[i].name.empty() ? "" : "_")
-          << name_token(stages[i].name) << "\"\n";
-    out << "$EndPhysicalNames\n";
-
-    // $Entities: numPoints numCurves numSurfaces numVolumes, then each entity with its
-    // bounding box (points: coordinates), its physical tags and (none) bounding entities.
-    out << "$Entities\n" << point_groups.size() << ' ' << markers.size() << ' ' << surfaces.size() << " 0\n";
-    auto box = [&](const BoundingBox &b) {
-      out << b.lo.x << ' ' << b.lo.y << " 0 " << b.hi.x << ' ' << b.hi.y << " 0 ";
-    };
-    for (std::size_t p = 0; p < point_groups.size(); ++p)
-      {
-        const Point x = mesh.points[point_groups[p].node];
-        out << p + 1 << ' ' << x.x << ' ' << x.y << " 0 1 " << point_groups[p].tag << '\n';
-      }
-    for (std::size_t c = 0; c < markers.size(); ++c)
-      {
-        out << c + 1 << ' ';
-        box(curve_box[c]);
-        std::vector<int> tags{marker_tag.at(markers[c])};
-        for (const Group &g : line_groups)
-          if (g.marker == markers[c])
-            tags.push_back(g.tag);
-        out << tags.size();
-        for (int t : tags)
-          out << ' ' << t;
-        out << " 0\n";
-      }
-    for (std::size_t s = 0; s < surfaces.size(); ++s)
-      {
-        out << s + 1 << ' ';
-        box(surface_box[s]);
-        std::vector<int> tags{region_tag.at(surfaces[s].first)};
-        for (std::size_t i = 0; i < stages.size(); ++i)
-          if (surfaces[s].second[i])
-            tags.push_back(stage_tag[i]);
-        out << tags.size();
-        for (int t : tags)
-          out << ' ' << t;
-        out << " 0\n";
-      }
-    out << "$EndEntities\n";
-
-    // $Nodes: numEntityBlocks numNodes minNodeTag maxNodeTag; one block (tags 1..N),
-    // midside nodes included.
-    const std::size_t n_nodes = mesh.n_vertices();
-    const bool        block   = n_nodes > 0;
-    out << "$Nodes\n"
-        << (block ? 1 : 0) << ' ' << n_nodes << ' ' << (block ? 1 : 0) << ' ' << n_nodes << '\n';
-    if (block)
-      {
-        out << (surfaces.empty() ? 0 : 2) << " 1 0 " << n_nodes << '\n';
-        for (std::size_t i = 0; i < n_nodes; ++i)
-          out << i + 1 << '\n';
-        for (const Point &p : mesh.points)
-          out << p.x << ' ' << p.y << " 0\n";
-      }
-    out << "$EndNodes\n";
-
-    // $Elements: per surface its triangles (type 2, or 9 when quadratic) and quads
-    // (3, or 16), then per curve its lines (1, or 8 on the edge of a quadratic
-    // element), then the point elements (15); empty blocks are left out.
-    std::unordered_map<std::uint64_t, VertexId> edge_midside;
-    for (std::size_t i = 0; i < mesh.triangle_midside.size() && i < 3 * n_triangles; ++i)
-      if (mesh.triangle_midside[i] != invalid_index)
-        edge_midside.emplace(edge_key(mesh.triangles[i], mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]),
-                             mesh.triangle_midside[i]);
-    for (std::size_t i = 0; i < mesh.quad_midside.size() && i < 4 * n_quads; ++i)
-      if (mesh.quad_midside[i] != invalid_index)
-        edge_midside.emplace(edge_key(mesh.quads[i], mesh.quads[i % 4 == 3 ? i - 3 : i + 1]),
-                             mesh.quad_midside[i]);
-    auto midside_of = [&](const BoundaryEdge &e) {
-      const auto it = edge_midside.find(edge_key(e.a, e.b));
-      return it == edge_midside.end() ? invalid_index : it->second;
-    };
-
-    // Blocks: (entity dim, entity tag, element type) → items.
-    std::map<std::tuple<int, std::size_t, int>, std::vector<std::size_t>> blocks;
-    for (std::size_t t = 0; t < n_triangles; ++t)
-      blocks[{2, surface_of(t) + 1, quadratic(t) ? 9 : 2}].push_back(t);
-    for (std::size_t q = 0; q < n_quads; ++q)
-      blocks[{2, surface_of_quad(q) + 1, quadratic_quad(q) ? 16 : 3}].push_back(q);
-    for (std::size_t i = 0; i < written.size(); ++i)
-      blocks[{1, static_cast<std::size_t>(curve_of(written[i].marker)),
-              midside_of(written[i]) == invalid_index ? 1 : 8}]
-          .push_back(i);
-    for (std::size_t p = 0; p < point_groups.size(); ++p)
-      blocks[{0, p + 1, 15}].push_back(p);
-    const std::size_t n_elements = n_triangles + n_quads + written.size() + point_groups.size();
-    out << "$Elements\n"
-        << blocks.size() << ' ' << n_elements << ' ' << (n_elements ? 1 : 0) << ' ' << n_elements << '\n';
-    std::size_t tag = 1;
-    // Surfaces first, then curves, then points (the order of the element tags so far).
-    std::vector<const std::pair<const std::tuple<int, std::size_t, int>, std::vector<std::size_t>> *> order;
-    for (int dim : {2, 1, 0})
-      for (const auto &b : blocks)
-        if (std::get<0>(b.first) == dim)
-          order.push_back(&b);
-    for (const auto *b : order)
-      {
-        const auto [dim, entity, type] = b->first;
-        out << dim << ' ' << entity << ' ' << type << ' ' << b->second.size() << '\n';
-        for (std::size_t i : b->second)
-          {
-            out << tag++;
-            if (type == 2 || type == 9)
-              {
-                for (int k = 0; k < 3; ++k)
-                  out << ' ' << mesh.triangles[3 * i + k] + 1;
-                if (type == 9)
-                  for (int k = 0; k < 3; ++k)
-                    out << ' ' << mesh.triangle_midside[3 * i + k] + 1;
-              }
-            else if (type == 3 || type == 16)
-              {
-                for (int k = 0; k < 4; ++k)
-                  out << ' ' << mesh.quads[4 * i + k] + 1;
-                if (type == 16)
-                  for (int k = 0; k < 4; ++k)
-                    out << ' ' << mesh.quad_midside[4 * i + k] + 1;
-              }
-            else if (type == 1 || type == 8)
-              {
-                out << ' ' << written[i].a + 1 << ' ' << written[i].b + 1;
-                if (type == 8)
-                  out << ' ' << midside_of(written[i]) + 1;
-              }
-            else
-              out << ' ' << point_groups[i].node + 1;
-            out << '\n';
-          }
-      }
-    out << "$EndElements\n";
-    out.finish();
+    const std::vector<StageSet> no_stages;
+    MshWriter(mesh, analysis, options.one_tag_per_entity ? no_stages : all_stages, options).write(path);
   }
 } // namespace afd
 

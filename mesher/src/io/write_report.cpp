@@ -1,8 +1,10 @@
-// Stage 7 of Figure 1, output side: the JSON report of one meshing run.
+// Output: the JSON report of one meshing run.
 //
 // Specificities of this implementation: every f_T statistic (eq. (8)) is given with
 // the equivalent angle range the paper quotes ("60° ± 12.4°" for 0.376, §6), so a
 // report reads like the paper's Table 1; times are per stage of Figure 1.
+
+#include "io/output.h"
 
 #include <afd/core/errors.h>
 #include <afd/io/io.h>
@@ -48,84 +50,130 @@ namespace afd
       std::sort(ids.begin(), ids.end());
       return static_cast<std::size_t>(std::unique(ids.begin(), ids.end()) - ids.begin());
     }
+
+    /// Elements per region id, as a JSON object keyed by the id.
+    json per_region(const std::vector<int> &region_of_element)
+    {
+      std::map<int, std::size_t> count;
+      for (int r : region_of_element)
+        ++count[r];
+      json out = json::object();
+      for (const auto &[id, n] : count)
+        out[std::to_string(id)] = n;
+      return out;
+    }
+
+    /// Histogram bins as {label key: "[lo, hi)", "count": n}; the last bin is open.
+    template <class Counts, class Label> json histogram(const Counts &counts, const char *key, Label label)
+    {
+      json bins = json::array();
+      for (std::size_t b = 0; b < counts.size(); ++b)
+        bins.push_back({{key, label(b, b + 1 == counts.size())}, {"count", counts[b]}});
+      return bins;
+    }
+
+    /// Counts of vertices, elements, nodes and edges, triangles per region.
+    json counts_json(const MeshResult &result)
+    {
+      const Mesh      &mesh = result.mesh;
+      std::vector<int> triangle_regions(mesh.n_triangles());
+      for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
+        triangle_regions[t] = io_detail::region_of_triangle(mesh, t);
+      json counts     = {{"vertices", mesh.n_vertices()},
+                         {"triangles", mesh.n_triangles()},
+                         {"boundary_nodes", result.n_boundary_nodes},
+                         {"interior_nodes", result.n_interior_nodes},
+                         {"boundary_edges", mesh.boundary_edges.size()},
+                         {"regions", regions_of(mesh)},
+                         {"triangles_per_region", per_region(triangle_regions)}};
+      counts["quads"] = mesh.n_quads();
+      return counts;
+    }
+
+    /// The triangles' shape factors, angles and histograms.
+    json triangle_quality_json(const QualityReport &q)
+    {
+      const json f_t    = histogram(q.histogram, "range", [](std::size_t b, bool last) {
+        char label[32];
+        if (!last)
+          std::snprintf(label, sizeof label, "[%.1f, %.1f)", b / 10.0, (b + 1) / 10.0);
+        else
+          std::snprintf(label, sizeof label, "[%.1f, inf)", b / 10.0);
+        return std::string(label);
+      });
+      const json angles = histogram(q.min_angle_histogram, "range_deg", [](std::size_t b, bool) {
+        char label[32];
+        std::snprintf(label, sizeof label, "[%zu, %zu)", 10 * b, 10 * (b + 1));
+        return std::string(label);
+      });
+      return {{"f_T", stats(q.triangles, 3)},
+              {"min_angle_deg", q.min_angle_deg},
+              {"max_angle_deg", q.max_angle_deg},
+              {"f_T_histogram", f_t},
+              {"min_angle_histogram", angles}};
+    }
+
+    /// The quads' quality (into report["quality"]), counts per region and the
+    /// recombination's counts.
+    void add_quads(json &report, const MeshResult &result)
+    {
+      const Mesh          &mesh               = result.mesh;
+      const QualityReport &q                  = result.quality;
+      report["quality"]["f_Q"]                = stats(q.quads, 4);
+      report["quality"]["quad_min_angle_deg"] = q.quad_min_angle_deg;
+      report["quality"]["quad_max_angle_deg"] = q.quad_max_angle_deg;
+      report["quality"]["quad_max_deviation_histogram"] =
+          histogram(q.quad_deviation_histogram, "range_deg", [](std::size_t b, bool last) {
+            char label[32];
+            if (!last)
+              std::snprintf(label, sizeof label, "[%zu, %zu)", 15 * b, 15 * (b + 1));
+            else
+              std::snprintf(label, sizeof label, "[%zu, inf)", 15 * b);
+            return std::string(label);
+          });
+      std::vector<int> quad_regions(mesh.n_quads());
+      for (std::size_t k = 0; k < mesh.n_quads(); ++k)
+        quad_regions[k] = io_detail::region_of_quad(mesh, k);
+      report["counts"]["quads_per_region"] = per_region(quad_regions);
+      const QuadReport &c                  = result.quads;
+      report["quads"]                      = {{"candidates", c.n_candidates},
+                                              {"greedy_pairs", c.n_greedy},
+                                              {"augmentations", c.n_augmentations},
+                                              {"merged_pairs", c.n_merged},
+                                              {"patches", c.n_patches},
+                                              {"split_triangles", c.n_split_triangles},
+                                              {"split_quads", c.n_split_quads},
+                                              {"bisected_triangles", c.n_bisected},
+                                              {"smoothing_iterations", c.smoothing.iterations}};
+    }
+
+    /// Seconds per stage of Figure 1, in the order they run.
+    json times_json(const StageTimes &t)
+    {
+      const std::pair<const char *, double> times[] = {{"validation", t.validation},
+                                                       {"boundary_nodes", t.boundary_nodes},
+                                                       {"boundary_triangulation", t.boundary_triangulation},
+                                                       {"interior_nodes", t.interior_nodes},
+                                                       {"triangulation", t.triangulation},
+                                                       {"smoothing", t.smoothing},
+                                                       {"quality", t.quality},
+                                                       {"quads", t.quads},
+                                                       {"total", t.total}};
+      json                                  out     = json::object();
+      for (const auto &[name, seconds] : times)
+        out[name] = seconds;
+      return out;
+    }
   } // namespace
 
   void write_report(const MeshResult &result, const std::string &path)
   {
-    const Mesh                &mesh = result.mesh;
-    std::map<int, std::size_t> per_region;
-    for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
-      ++per_region[t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0];
-    json regions = json::object();
-    for (const auto &[id, n] : per_region)
-      regions[std::to_string(id)] = n;
-
-    json report;
-    report["counts"] = {{"vertices", mesh.n_vertices()},
-                        {"triangles", mesh.n_triangles()},
-                        {"boundary_nodes", result.n_boundary_nodes},
-                        {"interior_nodes", result.n_interior_nodes},
-                        {"boundary_edges", mesh.boundary_edges.size()},
-                        {"regions", regions_of(mesh)},
-                        {"triangles_per_region", regions}};
-
-    const QualityReport &q              = result.quality;
-    json                 histogram_bins = json::array(), angle_bins = json::array();
-    for (std::size_t b = 0; b < q.histogram.size(); ++b)
-      {
-        char label[32];
-        if (b + 1 < q.histogram.size())
-          std::snprintf(label, sizeof label, "[%.1f, %.1f)", b / 10.0, (b + 1) / 10.0);
-        else
-          std::snprintf(label, sizeof label, "[%.1f, inf)", b / 10.0);
-        histogram_bins.push_back({{"range", label}, {"count", q.histogram[b]}});
-      }
-    for (std::size_t b = 0; b < q.min_angle_histogram.size(); ++b)
-      {
-        char label[32];
-        std::snprintf(label, sizeof label, "[%zu, %zu)", 10 * b, 10 * (b + 1));
-        angle_bins.push_back({{"range_deg", label}, {"count", q.min_angle_histogram[b]}});
-      }
-    report["quality"]         = {{"f_T", stats(q.triangles, 3)},
-                                 {"min_angle_deg", q.min_angle_deg},
-                                 {"max_angle_deg", q.max_angle_deg},
-                                 {"f_T_histogram", histogram_bins},
-                                 {"min_angle_histogram", angle_bins}};
-    report["counts"]["quads"] = mesh.n_quads();
-    if (q.quads.n > 0)
-      {
-        report["quality"]["f_Q"]                = stats(q.quads, 4);
-        report["quality"]["quad_min_angle_deg"] = q.quad_min_angle_deg;
-        report["quality"]["quad_max_angle_deg"] = q.quad_max_angle_deg;
-        json dev_bins                           = json::array();
-        for (std::size_t b = 0; b < q.quad_deviation_histogram.size(); ++b)
-          {
-            char label[32];
-            if (b + 1 < q.quad_deviation_histogram.size())
-              std::snprintf(label, sizeof label, "[%zu, %zu)", 15 * b, 15 * (b + 1));
-            else
-              std::snprintf(label, sizeof label, "[%zu, inf)", 15 * b);
-            dev_bins.push_back({{"range_deg", label}, {"count", q.quad_deviation_histogram[b]}});
-          }
-        report["quality"]["quad_max_deviation_histogram"] = dev_bins;
-        std::map<int, std::size_t> quads_per_region;
-        for (std::size_t k = 0; k < mesh.n_quads(); ++k)
-          ++quads_per_region[k < mesh.quad_region.size() ? mesh.quad_region[k] : 0];
-        json qr = json::object();
-        for (const auto &[id, n] : quads_per_region)
-          qr[std::to_string(id)] = n;
-        report["counts"]["quads_per_region"] = qr;
-        const QuadReport &c                  = result.quads;
-        report["quads"]                      = {{"candidates", c.n_candidates},
-                                                {"greedy_pairs", c.n_greedy},
-                                                {"augmentations", c.n_augmentations},
-                                                {"merged_pairs", c.n_merged},
-                                                {"patches", c.n_patches},
-                                                {"split_triangles", c.n_split_triangles},
-                                                {"split_quads", c.n_split_quads},
-                                                {"bisected_triangles", c.n_bisected},
-                                                {"smoothing_iterations", c.smoothing.iterations}};
-      }
+    const Mesh &mesh = result.mesh;
+    json        report;
+    report["counts"]  = counts_json(result);
+    report["quality"] = triangle_quality_json(result.quality);
+    if (result.quality.quads.n > 0)
+      add_quads(report, result);
 
     const SizeConformity &c   = result.conformity;
     report["size_conformity"] = {{"n_edges", c.n_edges},
@@ -147,26 +195,12 @@ namespace afd
     report["repairs"] = repairs;
 
     const StageTimes &t            = result.times;
-    report["times_s"]              = {{"validation", t.validation},
-                                      {"boundary_nodes", t.boundary_nodes},
-                                      {"boundary_triangulation", t.boundary_triangulation},
-                                      {"interior_nodes", t.interior_nodes},
-                                      {"triangulation", t.triangulation},
-                                      {"smoothing", t.smoothing},
-                                      {"quality", t.quality},
-                                      {"quads", t.quads},
-                                      {"total", t.total}};
+    report["times_s"]              = times_json(t);
     report["triangles_per_second"] = t.total > 0 ? static_cast<double>(mesh.n_triangles()) / t.total : 0.0;
 
-    std::ofstream out(path, std::ios::binary);
-    Location      loc;
-    loc.file = path;
-    if (!out)
-      throw OptionError("cannot open the report file for writing (does the directory exist?)", loc);
+    std::ofstream out = io_detail::open_output(path, "report file");
     // Non-finite values (an empty mesh's statistics) are written as null, never as NaN.
     out << report.dump(2) << '\n';
-    out.close();
-    if (!out)
-      throw OptionError("writing the report file failed (disk full?)", loc);
+    io_detail::close_output(out, path, "report file");
   }
 } // namespace afd

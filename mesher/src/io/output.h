@@ -1,0 +1,119 @@
+// Pieces the writers share (private to mesher/src/io): opening and closing an output
+// file with typed errors, numbers in shortest round-trip form, and what each writer
+// reads off every cell (region, order, edges).
+#pragma once
+
+#include <afd/core/errors.h>
+#include <afd/core/mesh.h>
+#include <afd/core/topology.h>
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace afd
+{
+  namespace io_detail
+  {
+    /// The Location of an output file, for messages.
+    inline Location file_location(const std::string &path)
+    {
+      Location loc;
+      loc.file = path;
+      return loc;
+    }
+
+    /// `path` opened for writing (binary); an OptionError when it cannot be. `what`
+    /// names the file in the message ("output file", "report file").
+    inline std::ofstream open_output(const std::string &path, const std::string &what = "output file")
+    {
+      std::ofstream out(path, std::ios::binary);
+      if (!out)
+        throw OptionError("cannot open the " + what + " for writing (does the directory exist?)",
+                          file_location(path));
+      return out;
+    }
+
+    /// Closes `out`; an OptionError when something written did not reach the file.
+    inline void close_output(std::ofstream &out, const std::string &path,
+                             const std::string &what = "output file")
+    {
+      out.close();
+      if (!out)
+        throw OptionError("writing the " + what + " failed (disk full?)", file_location(path));
+    }
+
+    /// Writes `text` to `out` and closes it (see close_output).
+    inline void write_and_close(std::ofstream &out, const std::string &text, const std::string &path)
+    {
+      out.write(text.data(), static_cast<std::streamsize>(text.size()));
+      close_output(out, path);
+    }
+
+    /// Appends v in shortest round-trip form (std::to_chars), so it reads back
+    /// bit-identical.
+    inline void append_number(std::string &s, double v)
+    {
+      char       buf[32];
+      const auto r = std::to_chars(buf, buf + sizeof buf, v);
+      s.append(buf, static_cast<std::size_t>(r.ptr - buf));
+    }
+    inline void append_number(std::string &s, long long v)
+    {
+      char       buf[24];
+      const auto r = std::to_chars(buf, buf + sizeof buf, v);
+      s.append(buf, static_cast<std::size_t>(r.ptr - buf));
+    }
+
+    /// The region of triangle t, or of quad q; 0 where the mesh has no regions.
+    inline int region_of_triangle(const Mesh &mesh, std::size_t t)
+    {
+      return t < mesh.triangle_region.size() ? mesh.triangle_region[t] : 0;
+    }
+    inline int region_of_quad(const Mesh &mesh, std::size_t q)
+    {
+      return q < mesh.quad_region.size() ? mesh.quad_region[q] : 0;
+    }
+
+    /// Triangle t, or quad q, has midside nodes (order 2).
+    inline bool quadratic_triangle(const Mesh &mesh, std::size_t t)
+    {
+      return t < mesh.element_order.size() && mesh.element_order[t] == 2;
+    }
+    inline bool quadratic_quad(const Mesh &mesh, std::size_t q)
+    {
+      return q < mesh.quad_order.size() && mesh.quad_order[q] == 2;
+    }
+
+    /// Every element edge as (min, max), of the triangles and then the quads, sorted;
+    /// an edge of two elements appears twice.
+    inline std::vector<std::pair<VertexId, VertexId>> sorted_element_edges(const Mesh &mesh)
+    {
+      std::vector<std::pair<VertexId, VertexId>> e;
+      e.reserve(mesh.triangles.size() + mesh.quads.size());
+      for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+        {
+          const VertexId a = mesh.triangles[i], b = mesh.triangles[next_triangle_slot(i)];
+          e.emplace_back(std::min(a, b), std::max(a, b));
+        }
+      for (std::size_t i = 0; i < mesh.quads.size(); ++i)
+        {
+          const VertexId a = mesh.quads[i], b = mesh.quads[next_quad_slot(i)];
+          e.emplace_back(std::min(a, b), std::max(a, b));
+        }
+      std::sort(e.begin(), e.end());
+      return e;
+    }
+
+    /// The distinct values of `ids`, in increasing order.
+    inline std::vector<int> sorted_distinct(std::vector<int> ids)
+    {
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      return ids;
+    }
+  } // namespace io_detail
+} // namespace afd
