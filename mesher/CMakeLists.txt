@@ -23,6 +23,10 @@ add_library(afd_mesher
   src/pipeline/improvement.cpp
   src/pipeline/quality.cpp
   src/quads/quads.cpp
+  src/quads/matching.cpp
+  src/quads/assembly.cpp
+  src/quads/split.cpp
+  src/quads/mixed_smoothing.cpp
   src/mesher.cpp
   src/check/mesh_check.cpp
   src/check/triangle_check.cpp

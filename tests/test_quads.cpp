@@ -9,6 +9,7 @@
 #include <afd/mesher.h>
 #include <afd/pipeline/quality.h>
 #include <afd/pipeline/smoothing.h>
+#include <afd/quads/mixed_smoothing.h>
 #include <afd/quads/quads.h>
 
 #include <gtest/gtest.h>

@@ -1,9 +1,13 @@
 /// @file smoothing.h
-/// Stage 6 of Figure 1 (§5): area-weighted centroid smoothing of the interior nodes,
-/// eqs. (9)–(11), with Delaunay edge flips between passes.
+/// Stage 5 of the pipeline (the paper's §5): area-weighted centroid smoothing of the
+/// interior nodes, eqs. (9)–(11), with Delaunay edge flips between passes. The smoothing
+/// of mixed meshes after the quad conversion is in <afd/quads/mixed_smoothing.h>.
 #pragma once
 
 #include <afd/core/mesh.h>
+
+#include <functional>
+#include <vector>
 
 namespace afd
 {
@@ -65,39 +69,77 @@ namespace afd
   /// @pre `neighbors` is valid. @return the number of flips.
   std::size_t flip_to_delaunay(Mesh &mesh);
 
-  /// The smoothing of eq. (9) for a mixed mesh (triangles and quads), as the paper
-  /// applies it a second time after converting to quadrilaterals (§5): every free vertex
-  /// (not vertex_boundary, not on the mesh border) moves to the area-weighted centroid of
-  /// its elements, never inverting a triangle nor making a quad non-convex (exact
-  /// orient2d); with `keep_worst_shape`, never making the worst element of its star
-  /// worse unless it stays good. No flips (`flips` and `equilateral_iterations` are
-  /// ignored). Topology is unchanged.
-  SmoothingReport smooth_mixed(Mesh &mesh, const SmoothingOptions &options = {});
+  /// Helpers shared by smooth() and the mixed smoothing of the quad conversion
+  /// (<afd/quads/mixed_smoothing.h>); not meant for other callers.
+  namespace detail
+  {
+    /// Mean ratio 4√3·A / Σ l² of triangle abc: 1 for the equilateral, → 0 for slivers.
+    /// A cheap stand-in for f_T (no trigonometry) to compare shapes.
+    inline double mean_ratio(Point a, Point b, Point c)
+    {
+      const Point u = b - a, v = c - a, w = c - b;
+      return 2 * 1.7320508075688772 * cross(u, v) / (dot(u, u) + dot(v, v) + dot(w, w));
+    }
 
-  /// Shape passes for a mixed mesh, after smooth_mixed (what the equilateral passes are
-  /// to smooth()): every free vertex moves to the mean of its elements' ideal positions
-  /// for it — for a triangle the apex of the equilateral triangle on the opposite edge,
-  /// for a quad the corner of the square whose diagonal joins the vertex's two
-  /// neighbours in the quad, blended 0.55 : 0.45 with the corner that makes the quad a
-  /// parallelogram (which keeps its size). With `slide_boundary`, nodes strictly inside
-  /// straight input segments slide along them. Never inverts a triangle nor makes a quad non-convex
-  /// (exact orient2d); with `keep_worst_shape`, a move never makes the worst element of
-  /// the star worse (quads by their worst angle, min sin θ; triangles by mean ratio)
-  /// unless it stays ≥ 0.8. `n_passes` passes at most, fewer once the largest move is
-  /// below `tolerance`; `max_iterations`, `flips` and `equilateral_iterations` are
-  /// ignored. Topology is unchanged.
-  SmoothingReport smooth_mixed_shapes(Mesh &mesh, unsigned n_passes, const SmoothingOptions &options = {});
+    /// The slot 3t + k of triangle t whose corner is vertex v. @pre v is a corner of t.
+    inline Index corner_slot(const Mesh &mesh, TriangleId t, VertexId v)
+    {
+      const VertexId *corner = &mesh.triangles[3 * t];
+      return 3 * t + (corner[0] == v ? 0 : (corner[1] == v ? 1 : 2));
+    }
 
-  /// smooth_mixed, then smooth_mixed_shapes with `n_shape_passes` passes, on one vertex
-  /// adjacency (what convert_to_quads re-smooths with). Both visit only the vertices
-  /// whose star changed since their last visit, which gives the same result as
-  /// visiting all of them.
-  SmoothingReport smooth_mixed_all(Mesh &mesh, unsigned n_shape_passes, const SmoothingOptions &options = {});
+    /// Vertex → element adjacency as CSR arrays: the elements of v are
+    /// list[offset[v] .. offset[v + 1]), in increasing order. Elements e < n_t are the
+    /// triangles, e ≥ n_t the quads e − n_t (when built with quads).
+    struct VertexElements
+    {
+      std::size_t        n_t = 0;
+      std::vector<Index> offset, list;
 
-  /// smooth_mixed_all on the sub-mesh of the listed quads and triangles: for a
-  /// smoothed mesh after a local change. Vertices with an element outside the list stay
-  /// where they are; the cost is that of the list, not of the mesh.
-  SmoothingReport smooth_mixed_region(Mesh &mesh, const std::vector<Index> &quads,
-                                      const std::vector<TriangleId> &triangles, unsigned n_shape_passes,
-                                      const SmoothingOptions &options = {});
+      unsigned n_corners(Index e) const { return e < n_t ? 3u : 4u; }
+      VertexId corner(const Mesh &mesh, Index e, Index k) const
+      {
+        return e < n_t ? mesh.triangles[3 * e + k] : mesh.quads[4 * (e - n_t) + k];
+      }
+      /// The adjacency of the triangles of `mesh`, and of its quads too if `with_quads`.
+      void build(const Mesh &mesh, bool with_quads);
+    };
+
+    /// A node that may slide along a straight input segment: the line p0 + t d through
+    /// the segment's input end points, and the node's two neighbours on the segment.
+    struct Slide
+    {
+      Point    p0, d;
+      VertexId a = invalid_index, b = invalid_index;
+    };
+
+    /// The slide lines of a mesh: only boundary nodes have one, so they are kept apart
+    /// from the per-vertex index (4 bytes a vertex instead of a Slide a vertex: all-quad
+    /// meshes have many more interior nodes than boundary nodes).
+    struct SlideLines
+    {
+      std::vector<Index> index; ///< per vertex: into `lines`, or invalid_index
+      std::vector<Slide> lines;
+
+      const Slide *of(VertexId v) const
+      {
+        return index.empty() || index[v] == invalid_index ? nullptr : &lines[index[v]];
+      }
+    };
+
+    /// Slide lines for the boundary nodes strictly inside straight input segments (not
+    /// input points, not on curves, exactly two boundary edges, both of one segment).
+    /// `local` maps a vertex to its local index (invalid_index if not local; `n_local`
+    /// local vertices): the lines are indexed and linked by local index, and a node with
+    /// a neighbour on the segment that is not local gets none.
+    SlideLines slide_lines(const Mesh &mesh, const std::function<VertexId(VertexId)> &local,
+                           std::size_t n_local);
+    /// The slide lines of the whole mesh (every vertex local, by its own index).
+    SlideLines slide_lines(const Mesh &mesh);
+
+    /// The move `target` (relative to the node's position p) of a node that slides along
+    /// `sl`: projected on the line and kept between the node's two neighbours there (a
+    /// quarter of the way from each), so the segment's nodes keep their order.
+    Point slide_target(const Slide &sl, const std::vector<Point> &pts, Point p, Point target);
+  } // namespace detail
 } // namespace afd
