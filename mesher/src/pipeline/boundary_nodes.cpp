@@ -1,4 +1,4 @@
-// Stage 2 of the paper's Figure 1: nodes along the input segments (§3.2).
+// Stage 2 of the pipeline: nodes along the input segments (§3.2).
 //
 // Reference: El-Hamalawi §3.2 (after Cescotto and Wu): from the end of segment AB with
 // the smaller h, the predictor–corrector of eq. (3) marches along the segment until
@@ -14,7 +14,7 @@
 //   (the input vertex itself is used there, not a computed copy).
 // - A curved segment (Domain::curves) is marched along its arc length s, the nodes
 //   put on the curve at s (eq. (3) with the curve's length as L_AB); a straight
-//   segment is marched exactly as before, by linear interpolation.
+//   segment is marched by linear interpolation between its ends.
 // - A segment shared by two sub-domains is stored once in the Domain, so it is
 //   discretised once and both sides conform; nodes are reported from a to b whichever
 //   end the march started from.

@@ -14,9 +14,9 @@
 ///   also tells the region), started from the triangle of the segment's first node.
 /// - Spacing checks (A.4) and the intersection check (A.3) against the boundary use
 ///   multi-level bucket grids, so each check is O(1) on average for graded fields.
-/// - Front segments are edges in a hash table: when a segment's twin (b → a)
-///   is still on the front, both fronts have met and neither is processed; an edge is
-///   never processed twice. That, and the spacing rule, bound the work.
+/// - Front segments are kept in a table keyed by the undirected edge (EdgeTable): when
+///   a segment's twin (b → a) is still on the front, both fronts have met and neither
+///   is processed; an edge is never processed twice. That, and the spacing rule, bound the work.
 /// - The front is processed first in, first out, so the nodes grow in layers and a
 ///   uniform field gives rows of near-equilateral triangles.
 

@@ -1,5 +1,5 @@
 /// @file triangulation.cpp
-/// Stage 4 of Figure 1 (§4): constrained Delaunay triangulation of the nodes.
+/// Stage 4 of the pipeline (§4): constrained Delaunay triangulation of the nodes.
 ///
 /// The paper triangulates frontally (Lo's method, Appendix A.5–A.6); afdmesh builds
 /// the same constrained Delaunay triangulation incrementally:
@@ -566,10 +566,27 @@ namespace afd
     /// vertex exactly on the segment) and returns that vertex.
     VertexId recover_piece(VertexId v, VertexId b, Index tag)
     {
+      TriangleId t = invalid_index;
+      int        i = 0;
+      if (const VertexId reached = leave_vertex(v, b, tag, t, i); reached != invalid_index)
+        return reached;
+      const VertexId end = collect_crossed_edges(v, b, tag, t, i);
+      flip_crossed_edges(v, end);
+      const auto [tc, kc] = find_halfedge(v, end);
+      mark(tc, kc, tag);
+      restore_delaunay_around_constraint();
+      return end;
+    }
+
+    /// Turns around v for the direction of b. If an edge of the star already runs
+    /// along v→b (to b or to a vertex on the segment), marks it and returns its other
+    /// end; else sets t (corner i at v) to the triangle whose opposite edge the segment
+    /// crosses and returns invalid_index.
+    VertexId leave_vertex(VertexId v, VertexId b, Index tag, TriangleId &t, int &i)
+    {
       const Point      pv = P(v), pb = P(b);
       const TriangleId start = vtri[v];
-      TriangleId       t     = start;
-      int              i     = 0;
+      t                      = start;
       for (;;)
         {
           i                = index_of_vertex(t, v);
@@ -586,14 +603,20 @@ namespace afd
               return q;
             }
           if (oq < 0 && r != b && orient2d(pv, pb, P(r)) > 0)
-            break; // the segment leaves v through edge q–r of t
+            return invalid_index; // the segment leaves v through edge q–r of t
           t = tn[3 * t + prev(i)];
           if (t == start || t == invalid_index)
             throw Error("triangulation: constraint direction not found around a vertex");
         }
+    }
 
-      // Walk across the triangles the segment crosses, collecting crossed edges as
-      // (right, left) pairs seen from v→b.
+    /// Walks from triangle t (corner i at v) across the triangles the segment v→b
+    /// crosses, collecting the crossed edges in edge_queue as (right, left) pairs seen
+    /// from v→b, up to the first vertex on the segment, which it returns.
+    /// @throws IntersectionError when a crossed edge is constrained.
+    VertexId collect_crossed_edges(VertexId v, VertexId b, Index tag, TriangleId t, int i)
+    {
+      const Point pv = P(v), pb = P(b);
       edge_queue.clear();
       VertexId   R = tv[3 * t + next(i)], L = tv[3 * t + prev(i)];
       TriangleId cur = t;
@@ -636,10 +659,15 @@ namespace afd
             }
           cur = u;
         }
+      return end;
+    }
 
-      // Sloan's recovery: flip crossed edges whose quadrilateral is strictly convex;
-      // a new edge that still crosses goes back into the queue.
-      const Point pe = P(end);
+    /// Sloan's recovery: flips the crossed edges of edge_queue whose quadrilateral is
+    /// strictly convex; a new edge that still crosses v→end goes back into the queue,
+    /// the others onto edge_stack for the Delaunay restoration.
+    void flip_crossed_edges(VertexId v, VertexId end)
+    {
+      const Point pv = P(v), pe = P(end);
       edge_stack.clear();
       std::size_t head = 0;
       while (head < edge_queue.size())
@@ -666,10 +694,12 @@ namespace afd
               head = 0;
             }
         }
-      const auto [tc, kc] = find_halfedge(v, end);
-      mark(tc, kc, tag);
+    }
 
-      // Lawson flips from the new edges until the constrained Delaunay property holds.
+    /// Lawson flips from the new edges on edge_stack until the constrained Delaunay
+    /// property holds.
+    void restore_delaunay_around_constraint()
+    {
       while (!edge_stack.empty())
         {
           const auto [x, y] = edge_stack.back();
@@ -691,7 +721,6 @@ namespace afd
               edge_stack.push_back({c, x});
             }
         }
-      return end;
     }
   };
 
@@ -868,9 +897,7 @@ namespace afd
 
     // Output triangles are numbered by their smallest vertex (a counting sort): the
     // vertices come in front order, so a vertex's star then sits in a few nearby cache
-    // lines (with the other changes made at the same time, smoothing took 0.55× and
-    // quality 0.57× the time of the insertion order, alternating runs at 10^6
-    // triangles).
+    // lines for the stages that walk the mesh (smoothing, quality).
     std::vector<TriangleId> compact;
     detail::assign_huge(compact, nt, invalid_index);
     const std::size_t  nv = mesh.points.size();

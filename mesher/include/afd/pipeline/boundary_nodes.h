@@ -1,5 +1,5 @@
 /// @file boundary_nodes.h
-/// Stage 2 of Figure 1 (§3.2): nodes along every input segment, by the
+/// Stage 2 of the pipeline (§3.2): nodes along every input segment, by the
 /// predictor–corrector of eq. (3) and the discrepancy distribution of eq. (4).
 /// Input vertices are kept; a segment shared by two sub-domains is discretised once.
 #pragma once

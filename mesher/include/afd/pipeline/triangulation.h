@@ -1,14 +1,15 @@
 /// @file triangulation.h
-/// Stage 4 of Figure 1 (§4): the constrained Delaunay triangulation of all nodes.
+/// Stage 4 of the pipeline (§4): the constrained Delaunay triangulation of all nodes.
+/// The boundary triangulation of stage 2 (regions.h) is one too.
 ///
 /// The paper builds it frontally (Lo's method with fronts Γ_d and Γ_nd); afdmesh
-/// computes the same constrained Delaunay triangulation incrementally, which is
-/// O(n log n): points are inserted in a spatially coherent order (biased randomised
-/// insertion along a Hilbert curve), located by walking from the last triangle, and
-/// the Delaunay property is restored by Lawson flips that never cross a constraint;
-/// constraints are recovered by removing the triangles they cross and
-/// re-triangulating both sides. Topology is apart from geometry: points are only
-/// compared through orient2d and incircle (predicates.h).
+/// computes the same constrained Delaunay triangulation incrementally: points are
+/// inserted in a spatially coherent order (biased randomised insertion along a Hilbert
+/// curve), located by walking from the last triangle, and the Delaunay property is
+/// restored by Lawson flips that never flip a constrained edge; a constraint is
+/// recovered by flipping away the edges it crosses (Sloan 1993), then Lawson flips
+/// restore the constrained Delaunay property around it. Topology is apart from
+/// geometry: points are only compared through orient2d and incircle (predicates.h).
 #pragma once
 
 #include <afd/core/mesh.h>
@@ -53,10 +54,13 @@ namespace afd
     TriangleId locate(Point p, TriangleId hint = invalid_index) const;
 
     std::size_t n_vertices() const;
-    /// Number of triangle slots (some may be deleted: see is_live()).
+    /// Number of triangles, super-triangle ones included. Triangles are never deleted
+    /// (every operation is a split or a flip), so ids 0 .. n_triangles() − 1 are all
+    /// in use.
     std::size_t n_triangles() const;
-    bool        is_live(TriangleId t) const;
-    Point       point(VertexId v) const;
+    /// True for every id below n_triangles() (no triangle is ever deleted).
+    bool  is_live(TriangleId t) const;
+    Point point(VertexId v) const;
     /// Vertex k of t; super-triangle vertices are reported as invalid_index.
     VertexId vertex(TriangleId t, int k) const;
     /// The triangle across edge (v_k, v_{k+1}) of t, or invalid_index.
@@ -66,25 +70,25 @@ namespace afd
     /// Tag of the constraint on edge k of t, or invalid_index if not constrained.
     Index constraint_tag(TriangleId t, int k) const;
 
-    /// Connected components of live triangles, two triangles being connected when they
-    /// share an unconstrained edge. component[t] for every slot (invalid_index if dead).
+    /// Connected components of the triangles, two triangles being connected when they
+    /// share an unconstrained edge: component[t] for every triangle t.
     /// `depth[c]` (optional) is the least number of constrained edges crossed from the
     /// component touching the super-triangle (depth 0) to component c.
     std::vector<Index> components(std::vector<int> *depth = nullptr) const;
 
+    /// The label of t (its region id, or no_label). Triangles made by inserting a point
+    /// take the label of the triangle they split, and a flip keeps the labels of its
+    /// two triangles (which never differ: constrained edges are never flipped and points
+    /// are inserted inside one labelled area).
     int  label(TriangleId t) const;
     void set_label(TriangleId t, int label);
-    /// Triangles created by inserting a point, by flips and by constraint recovery take
-    /// the label of the triangles they replace (which never differ: constrained edges
-    /// are never flipped and points are inserted inside one labelled area).
 
     /// The triangles with label != no_label as a Mesh: points in vertex-id order,
     /// triangles counter-clockwise, region = label, neighbours (invalid_index across the
     /// boundary of the labelled area), constrained_edge, and boundary_edges from the
     /// constraint tags (`tag_marker[tag]` gives the marker, `tag` becomes
-    /// BoundaryEdge::segment; edges oriented as `tag_direction`: each boundary edge is
-    /// listed once, oriented so that it runs in the direction of its constraint's
-    /// first vertex → second vertex as inserted).
+    /// BoundaryEdge::segment): each constrained edge is listed once, oriented in the
+    /// direction of its constraint as inserted (insert_constraint's a → b).
     Mesh extract(const std::vector<int> &tag_marker) const;
 
     /// Inserts the points in the order given (no reordering): for small batches
