@@ -1,4 +1,4 @@
-// Stage 6 of the paper's Figure 1: smoothing (§5).
+// Stage 5 of the pipeline: smoothing (the paper's §5).
 //
 // Reference: El-Hamalawi §5, the centroid smoothing of Sezer and Zeid with slight
 // modifications: every interior node moves to the area-weighted mean of the centroids
@@ -14,10 +14,8 @@
 //   The centroid of a non-convex star can lie outside its kernel, so this does happen.
 // - By default (keep_worst_shape) a move must also not make the worst triangle of the
 //   star worse, unless it stays good (mean ratio 4√3·A/Σl² ≥ 0.8; cheaper than f_T):
-//   on graded meshes the plain
-//   area-weighted centroid drifts nodes towards the larger elements, and after three or
-//   four passes the minimum angle drops again (measured on the tunnel example: 22.9° →
-//   18.2° after 8 passes without the guard, 23.4° with it).
+//   on graded meshes the plain area-weighted centroid drifts nodes towards the larger
+//   elements, and after three or four passes the minimum angle drops again.
 // - Vertices flagged vertex_boundary, and defensively any vertex on a constrained
 //   edge or on the border of the mesh, never move.
 // - After the passes of eq. (9), `equilateral_iterations` passes move each node to the
@@ -27,8 +25,10 @@
 // - Between passes, Lawson flips of the unconstrained interior edges restore the
 //   (constrained) Delaunay property that moving the nodes may have broken; an explicit
 //   stack replaces recursion.
-// - The vertex → triangle adjacency is held as CSR arrays, rebuilt once per pass
-//   because the flips change it.
+// - The vertex → triangle adjacency is held as CSR arrays (detail::VertexElements,
+//   shared with the mixed smoothing), rebuilt after a pass whose flips changed it.
+// - The smoothing of mixed meshes after the quad conversion (stage 7) is in
+//   quads/mixed_smoothing.cpp; it shares the slide lines and the adjacency above.
 #include <afd/core/errors.h>
 #include <afd/core/predicates.h>
 #include <afd/core/topology.h>

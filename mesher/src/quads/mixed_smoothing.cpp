@@ -1,4 +1,4 @@
-// Part of stage 7 of the paper's Figure 1 (quadrilaterals, §5): the smoothing of mixed
+// Part of stage 7 of the pipeline (quadrilaterals, the paper's §5): the smoothing of mixed
 // meshes of triangles and quads after the conversion.
 //
 // Reference: El-Hamalawi §5 smooths hybrid meshes a second time after the conversion,
@@ -61,10 +61,9 @@ namespace afd
         // A vertex is inside the mesh if its elements close a fan: each corner after
         // it in one element (edge v → b) is the corner before it in another (b → v).
         // An unmatched one is a border edge, and both its ends are fixed. Per vertex,
-        // a comparison of its few neighbours, where looking each edge's twin up among
-        // the elements of its first end cost five times as much, and sorting all edge
-        // keys as much as two smoothing passes. Both ends of a border edge are fixed;
-        // one that is not on the true boundary is a cut.
+        // a comparison of its few neighbours: cheaper than looking each edge's twin up
+        // among the elements of its first end, or sorting all edge keys. One that is
+        // not on the true boundary is a cut.
         auto border_edge = [&](VertexId a, VertexId b) {
           fixed[a] = fixed[b] = 1;
           if (boundary && !std::binary_search(boundary->begin(), boundary->end(), edge_key(a, b)))
@@ -237,8 +236,8 @@ namespace afd
           double max_move = 0.0;
           for (VertexId v = 0; v < nv; ++v)
             {
-              // Eight clean vertices at a time: after the first pass most are (the scan
-              // of every flag was a sixth of a shape pass).
+              // Eight clean vertices at a time: after the first pass most are, and the
+              // flags are scanned in every pass.
               if (v % 8 == 0 && v + 8 <= nv)
                 {
                   std::uint64_t eight;
@@ -342,9 +341,9 @@ namespace afd
       constexpr double sqrt3 = 1.7320508075688772;
       // A quad's ideal node: this share of the parallelogram corner b + c − o (o the
       // opposite corner), the rest the square's. The square alone makes right angles but
-      // ignores the quad's size and shrinks the edges around split triangles (all-quad
-      // tunnel example: edges in [0.7, 1.4] h 82 % with it alone, 90 % blended, quads
-      // within 90° ± 45° 99.2 % and 99.4 %; a larger share trades angles for lengths).
+      // ignores the quad's size and shrinks the edges around split triangles; the blend
+      // keeps the edge lengths closer to h, and a larger share trades angles for
+      // lengths.
       constexpr double parallelogram = 0.45;
       auto             propose       = [](const MixedStar &star, Point p) {
         Proposal pr;

@@ -51,7 +51,7 @@ namespace afd
     namespace
     {
       // arctan on [0, ∞): Abramowitz & Stegun 4.4.49 on [0, 1] (|error| ≤ 2·10⁻⁸) and
-      // atan x = π/2 − atan(1/x) above; several times cheaper than std::atan2, for
+      // atan x = π/2 − atan(1/x) above; cheaper than std::atan, for
       // ranking the candidates.
       inline double fast_atan(double x)
       {

@@ -1,5 +1,5 @@
 /// @file quads.h
-/// Stage 7 of Figure 1 (§5, Figure 7): triangles into quadrilaterals. Pairs of
+/// Stage 7 of the pipeline (the paper's §5, Figure 7): triangles into quadrilaterals. Pairs of
 /// adjacent triangles are merged where the quad's shape is within a limit (Figure 7(a)),
 /// chosen by a matching on the dual graph rather than first come first served; patches
 /// of four triangles become three quads around a centroidal node (Figure 7(b)); and,
@@ -49,9 +49,8 @@ namespace afd
     /// The limit of the pairs merged in all-quad regions, which are split into four and
     /// smoothed again afterwards (so the limit above does not bound them; max_quality
     /// does not apply). Looser, because every triangle left unpaired becomes three quads
-    /// with inner edges of 0.58 h: on the tunnel example 75° leaves 3 % of the triangles
-    /// unpaired, 60° 7 %, 45° 23 %; the smoothing before the split straightens the
-    /// pairs (its worst all-quad angle ± 47.6° at 75°, ± 56.4° at 60°).
+    /// with inner edges of 0.58 h, and a looser limit leaves fewer unpaired; the
+    /// smoothing before the split straightens the pairs.
     double split_max_angle_deviation_deg = 75.0;
     /// Improve the greedy matching by augmenting paths (more quads); false = greedy
     /// by best f_Q only.
@@ -63,19 +62,17 @@ namespace afd
     bool patches = true;
     /// Re-smoothing after the conversion (the paper smooths mixed meshes twice: after
     /// the triangulation and after the conversion); `smoothing.max_iterations = 0` skips
-    /// it. Two passes: on the shipped examples eight improve the worst quad angle by at
-    /// most 1.5° and the share within 90° ± 45° by < 0.1 %, at four times the cost.
-    /// Moves below 1 % of the local edge length are not made (tolerance 10⁻², where
-    /// the triangle smoothing has 10⁻³): on the shipped examples the quads' angles and
-    /// edge lengths come out the same or better (tunnel all-quad: 99.27 % within ± 45°
-    /// either way, edges in [0.7, 1.4] h 90.4 → 90.8 %), and a third fewer nodes move.
+    /// it. Two passes: the shape passes below do the rest, and more passes of eq. (9)
+    /// barely change the quads. Moves below 1 % of the local edge length are not made
+    /// (tolerance 10⁻², where the triangle smoothing has 10⁻³): the quads come out as
+    /// good, and fewer nodes move.
     SmoothingOptions smoothing{2, 1e-2};
     /// Then this many passes of smooth_mixed_shapes (0 = eq. (9) alone): each node moves
     /// towards the right-angled corner its quads ask for, boundary nodes sliding along
     /// straight segments (`smoothing.slide_boundary`).
     unsigned shape_iterations = 8;
-    /// All-quad regions: smooth the merged mesh before the split (five times fewer
-    /// nodes), then after it only around what the split makes anew: the three quads of
+    /// All-quad regions: smooth the merged mesh before the split (far fewer nodes),
+    /// then after it only around what the split makes anew: the three quads of
     /// each triangle left over, bisected triangles, midpoints on curves and the four
     /// quads of a quad with a corner outside 90° ± resmooth_angle_deviation_deg.
     /// false = smooth the whole split mesh.
@@ -83,10 +80,8 @@ namespace afd
     double resmooth_angle_deviation_deg = 37.0;
     /// The shape passes (after `smoothing`'s eq. (9) passes) of the smoothing before the
     /// split and of the one after it, at most shape_iterations (0 turns the shape
-    /// passes off everywhere). Four instead of eight: on the shipped examples the
-    /// same worst angles and shares within 90° ± 45° (to 0.1 %) and edges in range, a
-    /// mean f_Q 0.01–0.04 higher (plate 0.615 against 0.583), at 10⁶ triangles 0.05 s
-    /// less.
+    /// passes off everywhere). Fewer than shape_iterations: the worst angles and the
+    /// edge lengths come out the same, at a slightly higher mean f_Q, for less time.
     unsigned presplit_shape_iterations = 4;
     unsigned resmooth_shape_iterations = 4;
     /// Where a split edge lies on a curve (both ends have the same Mesh::vertex_curve),
