@@ -146,6 +146,17 @@ namespace afd
           }
       return total;
     }
+
+    /// Where a loop or polyline of the input is: its file, line and first point.
+    Location first_point_location(const std::string &file, int line, const std::vector<Point> &points)
+    {
+      Location where;
+      where.file = file;
+      where.line = line;
+      if (!points.empty())
+        where.where = points.front();
+      return where;
+    }
   } // namespace
 
   DomainBuilder::DomainBuilder(std::string source)
@@ -271,12 +282,8 @@ namespace afd
       }
     if (unique_ids.size() < 3)
       {
-        Location where;
-        where.file = domain_.source;
-        where.line = line;
-        where.loop = loop_index;
-        if (!pts.empty())
-          where.where = pts.front();
+        Location where = first_point_location(domain_.source, line, pts);
+        where.loop     = loop_index;
         throw UnclosedLoopError("a loop needs at least 3 distinct points, this one has " +
                                     std::to_string(unique_ids.size()),
                                 where);
@@ -319,12 +326,8 @@ namespace afd
       }
     if (piece == 0)
       {
-        Location where;
-        where.file    = domain_.source;
-        where.line    = line;
-        where.segment = index;
-        if (!points.empty())
-          where.where = points.front();
+        Location where = first_point_location(domain_.source, line, points);
+        where.segment  = index;
         throw ParseError(
             "constraint polyline " + std::to_string(index) + " has no segment of non-zero length", where);
       }

@@ -145,15 +145,21 @@ namespace afd
 
   struct Domain
   {
-    std::vector<Point>   points;
+    /// The input points; segments and loops index them.
+    std::vector<Point> points;
+    /// Every boundary and constraint segment, straight or curved.
     std::vector<Segment> segments;
     /// Geometry of curved segments (Segment::curve indexes it); empty for
     /// straight-line domains.
-    std::vector<Curve>      curves;
-    std::vector<Loop>       loops;
-    std::vector<Point>      hole_seeds;
+    std::vector<Curve> curves;
+    /// Closed loops of points: region boundaries and holes.
+    std::vector<Loop> loops;
+    /// Which parts the loops and seeds make the domain.
+    FillRule fill_rule = FillRule::loops;
+    /// Points inside holes (the part around each is not meshed).
+    std::vector<Point> hole_seeds;
+    /// Points that give the part around each its region id.
     std::vector<RegionSeed> region_seeds;
-    FillRule                fill_rule = FillRule::loops;
 
     /// Provenance for error messages: the file, and for each segment the loop it came
     /// from (-1 for interior constraints) and its index in that loop (or in the list of
