@@ -153,15 +153,6 @@ namespace afd
       return mesh;
     }
 
-    /// Adds one smoothing pass to the report of all of them.
-    void add_smoothing(SmoothingReport &total, const SmoothingReport &s)
-    {
-      total.iterations += s.iterations;
-      total.last_max_move = s.last_max_move;
-      total.n_flips += s.n_flips;
-      total.n_rejected += s.n_rejected;
-    }
-
     /// Stages 4 to 6, repeated while elements worse than the angle target remain: the
     /// constrained Delaunay triangulation of all nodes (§4), smoothing (§5, eqs.
     /// (9)–(11)), then the nodes that make bad elements are merged or removed and the
@@ -183,7 +174,11 @@ namespace afd
           result.times.triangulation += clock.lap();
 
           clock.start("smoothing");
-          add_smoothing(result.smoothing, smooth(mesh, options.smoothing));
+          const SmoothingReport s = smooth(mesh, options.smoothing);
+          result.smoothing.iterations += s.iterations;
+          result.smoothing.last_max_move = s.last_max_move;
+          result.smoothing.n_flips += s.n_flips;
+          result.smoothing.n_rejected += s.n_rejected;
           result.times.smoothing += clock.lap();
 
           // A round is kept only if it leaves fewer bad elements than the best so far.
@@ -228,6 +223,7 @@ namespace afd
   Mesher::Mesher(Domain domain, MeshOptions options)
       : options_(std::move(options))
   {
+    // Stage 1: validation (and the requested repairs), then the canonical frame.
     const auto t0 = Clock::now();
     validate_domain(domain, options_, repairs_);
     domain_             = CanonicalDomain(std::move(domain));
