@@ -371,6 +371,95 @@ namespace afd
       return mixed_passes(mesh, adj, fixed, slide, n_passes, options, true, 0.8, propose);
     }
 
+    // Global → local vertex numbers of a sub-mesh, in order of first use, by open
+    // addressing at most half full: a table the size of the sub-mesh, not of the mesh.
+    class LocalNumbering
+    {
+    public:
+      explicit LocalNumbering(std::size_t n_elements)
+      {
+        while (capacity_ < 2 * n_elements + 8)
+          capacity_ *= 2, --shift_;
+        key_.assign(capacity_, invalid_index);
+        value_.resize(capacity_);
+      }
+
+      // The local number of v, numbered now if it has none.
+      Index local(VertexId v)
+      {
+        std::size_t i = find(v);
+        if (key_[i] == invalid_index)
+          {
+            if (2 * (global_.size() + 1) > capacity_) // grow: a star of many elements
+              {
+                std::vector<VertexId> old_key(2 * capacity_, invalid_index);
+                old_key.swap(key_);
+                value_.assign(2 * capacity_, 0);
+                capacity_ *= 2, --shift_;
+                for (Index l = 0; l < global_.size(); ++l)
+                  {
+                    const std::size_t j = find(global_[l]);
+                    key_[j] = global_[l], value_[j] = l;
+                  }
+                i = find(v);
+              }
+            key_[i] = v, value_[i] = static_cast<Index>(global_.size());
+            global_.push_back(v);
+          }
+        return value_[i];
+      }
+      // The local number of v, or invalid_index.
+      Index local_of(VertexId v) const
+      {
+        const std::size_t i = find(v);
+        return key_[i] == invalid_index ? invalid_index : value_[i];
+      }
+      // The global number of each local vertex.
+      const std::vector<VertexId> &global() const { return global_; }
+
+    private:
+      std::size_t find(VertexId v) const
+      {
+        std::size_t i = static_cast<std::size_t>((v * std::uint64_t(0x9E3779B97F4A7C15)) >> shift_);
+        while (key_[i] != invalid_index && key_[i] != v)
+          i = (i + 1) & (capacity_ - 1);
+        return i;
+      }
+
+      std::size_t           capacity_ = 64;
+      unsigned              shift_    = 64 - 6; // 64 − log2(capacity): the hash's top bits index
+      std::vector<VertexId> key_;
+      std::vector<Index>    value_;
+      std::vector<VertexId> global_;
+    };
+
+    // The listed triangles and quads of `mesh` as a mesh of their own (points and
+    // flags), numbered by `numbering`.
+    Mesh sub_mesh(const Mesh &mesh, const std::vector<Index> &quads, const std::vector<TriangleId> &triangles,
+                  LocalNumbering &numbering)
+    {
+      Mesh sub;
+      sub.triangles.reserve(3 * triangles.size());
+      for (const TriangleId t : triangles)
+        for (Index k = 0; k < 3; ++k)
+          sub.triangles.push_back(numbering.local(mesh.triangles[3 * t + k]));
+      sub.quads.reserve(4 * quads.size());
+      for (const Index q : quads)
+        for (Index k = 0; k < 4; ++k)
+          sub.quads.push_back(numbering.local(mesh.quads[4 * q + k]));
+      const std::vector<VertexId> &global  = numbering.global();
+      const std::size_t            n_local = global.size();
+      sub.points.resize(n_local);
+      sub.vertex_flags.assign(n_local, 0);
+      for (std::size_t i = 0; i < n_local; ++i)
+        {
+          sub.points[i] = mesh.points[global[i]];
+          if (global[i] < mesh.vertex_flags.size())
+            sub.vertex_flags[i] = mesh.vertex_flags[global[i]];
+        }
+      return sub;
+    }
+
     void add_report(SmoothingReport &into, const SmoothingReport &s)
     {
       into.iterations += s.iterations;
@@ -423,66 +512,10 @@ namespace afd
     SmoothingReport report;
     if (quads.size() + triangles.size() == 0 || (options.max_iterations == 0 && n_shape_passes == 0))
       return report;
-    // The sub-mesh of the listed elements, its vertices numbered in order of first use
-    // (global → local by open addressing, at most half full: a table the size of the
-    // sub-mesh, not of the mesh).
-    std::size_t capacity = 64;
-    unsigned    shift    = 64 - 6; // 64 − log2(capacity): the hash's top bits index
-    while (capacity < 2 * (quads.size() + triangles.size()) + 8)
-      capacity *= 2, --shift;
-    std::vector<VertexId> key(capacity, invalid_index);
-    std::vector<Index>    value(capacity);
-    auto                  find = [&](VertexId v) {
-      std::size_t i = static_cast<std::size_t>((v * std::uint64_t(0x9E3779B97F4A7C15)) >> shift);
-      while (key[i] != invalid_index && key[i] != v)
-        i = (i + 1) & (capacity - 1);
-      return i;
-    };
-    std::vector<VertexId> global;
-    Mesh                  sub;
-    auto                  local = [&](VertexId v) {
-      std::size_t i = find(v);
-      if (key[i] == invalid_index)
-        {
-          if (2 * (global.size() + 1) > capacity) // grow: a star of many elements
-            {
-              std::vector<VertexId> old_key(2 * capacity, invalid_index);
-              old_key.swap(key);
-              value.assign(2 * capacity, 0);
-              capacity *= 2, --shift;
-              for (Index l = 0; l < global.size(); ++l)
-                {
-                  const std::size_t j = find(global[l]);
-                  key[j] = global[l], value[j] = l;
-                }
-              i = find(v);
-            }
-          key[i] = v, value[i] = static_cast<Index>(global.size());
-          global.push_back(v);
-        }
-      return value[i];
-    };
-    auto local_of = [&](VertexId v) {
-      const std::size_t i = find(v);
-      return key[i] == invalid_index ? invalid_index : value[i];
-    };
-    sub.triangles.reserve(3 * triangles.size());
-    for (const TriangleId t : triangles)
-      for (Index k = 0; k < 3; ++k)
-        sub.triangles.push_back(local(mesh.triangles[3 * t + k]));
-    sub.quads.reserve(4 * quads.size());
-    for (const Index q : quads)
-      for (Index k = 0; k < 4; ++k)
-        sub.quads.push_back(local(mesh.quads[4 * q + k]));
-    const std::size_t n_local = global.size();
-    sub.points.resize(n_local);
-    sub.vertex_flags.assign(n_local, 0);
-    for (std::size_t i = 0; i < n_local; ++i)
-      {
-        sub.points[i] = mesh.points[global[i]];
-        if (global[i] < mesh.vertex_flags.size())
-          sub.vertex_flags[i] = mesh.vertex_flags[global[i]];
-      }
+    LocalNumbering    numbering(quads.size() + triangles.size());
+    Mesh              sub      = sub_mesh(mesh, quads, triangles, numbering);
+    const std::size_t n_local  = sub.points.size();
+    auto              local_of = [&](VertexId v) { return numbering.local_of(v); };
     // The true boundary among the sub-mesh's edges: its border elsewhere is a cut,
     // whose vertices have elements outside and never move (nor slide).
     std::vector<std::uint64_t> boundary;
@@ -503,7 +536,7 @@ namespace afd
     if (n_shape_passes > 0)
       add_report(report, shape_passes(sub, adj, n_shape_passes, options, slide));
     for (std::size_t i = 0; i < n_local; ++i)
-      mesh.points[global[i]] = sub.points[i];
+      mesh.points[numbering.global()[i]] = sub.points[i];
     return report;
   }
 } // namespace afd
