@@ -89,17 +89,24 @@ namespace afd
       }
   }
 
+  namespace
+  {
+    /// The sum of f(p_k, p_{k+1}) over the edges of cell c, in vertex order.
+    template <class F> double sum_over_edges(const CellMesh &mesh, std::size_t c, F &&f)
+    {
+      const unsigned n   = mesh.n_cell_vertices(c);
+      double         sum = 0.0;
+      for (unsigned k = 0; k < n; ++k)
+        sum += f(mesh.points[mesh.cell_vertex(c, k)], mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
+      return sum;
+    }
+  } // namespace
+
   std::vector<double> cell_areas(const CellMesh &mesh)
   {
     std::vector<double> areas(mesh.n_cells());
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
-      {
-        const unsigned n     = mesh.n_cell_vertices(c);
-        double         twice = 0.0;
-        for (unsigned k = 0; k < n; ++k)
-          twice += cross(mesh.points[mesh.cell_vertex(c, k)], mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
-        areas[c] = 0.5 * twice;
-      }
+      areas[c] = 0.5 * sum_over_edges(mesh, c, [](Point p, Point q) { return cross(p, q); });
     return areas;
   }
 
@@ -109,10 +116,8 @@ namespace afd
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
       {
         const unsigned n   = mesh.n_cell_vertices(c);
-        double         sum = 0.0;
-        for (unsigned k = 0; k < n; ++k)
-          sum += distance(mesh.points[mesh.cell_vertex(c, k)], mesh.points[mesh.cell_vertex(c, (k + 1) % n)]);
-        sizes[c] = n > 0 ? sum / n : 0.0;
+        const double   sum = sum_over_edges(mesh, c, [](Point p, Point q) { return distance(p, q); });
+        sizes[c]           = n > 0 ? sum / n : 0.0;
       }
     return sizes;
   }

@@ -17,6 +17,7 @@
 #include <afd/error_estimators/recovery_estimator.h>
 
 #include <afd/core/errors.h>
+#include <afd/core/topology.h>
 
 #include <Eigen/Dense>
 
@@ -185,10 +186,7 @@ namespace afd
         {
           const unsigned n = mesh.n_cell_vertices(c);
           for (unsigned k = 0; k < n; ++k)
-            {
-              const std::uint64_t a = mesh.cell_vertex(c, k), b = mesh.cell_vertex(c, (k + 1) % n);
-              edges.push_back(std::min(a, b) << 32 | std::max(a, b));
-            }
+            edges.push_back(edge_key(mesh.cell_vertex(c, k), mesh.cell_vertex(c, (k + 1) % n)));
         }
       // Sorting brings the two copies of an interior edge together.
       std::sort(edges.begin(), edges.end());
@@ -200,8 +198,8 @@ namespace afd
             ++j;
           if (j - i == 1)
             {
-              boundary[edges[i] >> 32]         = 1;
-              boundary[edges[i] & 0xffffffffu] = 1;
+              boundary[edge_key_first(edges[i])]  = 1;
+              boundary[edge_key_second(edges[i])] = 1;
             }
           i = j;
         }
@@ -219,6 +217,227 @@ namespace afd
     };
   } // namespace
 
+  namespace
+  {
+    /// Refuses a field that is not n_c finite values per point.
+    void check_field(const CellMesh &mesh, const std::vector<double> &u, unsigned nc)
+    {
+      const std::size_t n_pts = mesh.n_points();
+      if (u.size() != nc * n_pts)
+        throw InputError("zienkiewicz_zhu_estimate: the field has " + std::to_string(u.size()) +
+                         " values; expected " + std::to_string(nc) + " per point × " + std::to_string(n_pts) +
+                         " points");
+      for (std::size_t i = 0; i < u.size(); ++i)
+        if (!std::isfinite(u[i]))
+          {
+            Location where;
+            where.vertex = static_cast<int>(i / nc);
+            where.where  = mesh.points[i / nc];
+            throw NonFiniteError(
+                "zienkiewicz_zhu_estimate: non-finite field value at point " + std::to_string(i / nc), where);
+          }
+    }
+
+    /// Vertex → cells, compressed rows: the cells of vertex v are cells[offsets[v] .. offsets[v+1]).
+    struct VertexCells
+    {
+      std::vector<Index> offsets, cells;
+
+      explicit VertexCells(const CellMesh &mesh)
+          : offsets(mesh.n_points() + 1, 0)
+          , cells(mesh.cell_vertices.size())
+      {
+        for (VertexId v : mesh.cell_vertices)
+          ++offsets[v + 1];
+        for (std::size_t i = 0; i < mesh.n_points(); ++i)
+          offsets[i + 1] += offsets[i];
+        std::vector<Index> fill(offsets.begin(), offsets.end() - 1);
+        for (std::size_t c = 0; c < mesh.n_cells(); ++c)
+          for (unsigned k = 0; k < mesh.n_cell_vertices(c); ++k)
+            cells[fill[mesh.cell_vertex(c, k)]++] = static_cast<Index>(c);
+      }
+    };
+
+    /// Least-squares fit over the patch of every vertex (Zienkiewicz & Zhu 1992, Part 1);
+    /// a patch of fewer than three samples, or of (nearly) collinear ones, is not fitted.
+    std::vector<PatchFit> fit_patches(const CellMesh &mesh, const Samples &samples, const VertexCells &vc,
+                                      std::size_t stride)
+    {
+      const std::size_t     n_pts = mesh.n_points();
+      std::vector<PatchFit> fits(n_pts);
+      Eigen::MatrixXd       a, b; // reused scratch: samples × 3, samples × 2n_c
+      for (std::size_t v = 0; v < n_pts; ++v)
+        {
+          Index n_samples = 0;
+          for (Index i = vc.offsets[v]; i < vc.offsets[v + 1]; ++i)
+            n_samples += samples.offsets[vc.cells[i] + 1] - samples.offsets[vc.cells[i]];
+          if (n_samples < 3)
+            continue;
+          PatchFit &fit = fits[v];
+          fit.centre    = mesh.points[v];
+          double r2     = 0.0;
+          for (Index i = vc.offsets[v]; i < vc.offsets[v + 1]; ++i)
+            for (Index s = samples.offsets[vc.cells[i]]; s < samples.offsets[vc.cells[i] + 1]; ++s)
+              r2 = std::max(r2, squared_distance(samples.x[s], fit.centre));
+          fit.scale = std::sqrt(r2);
+          a.resize(n_samples, 3);
+          b.resize(n_samples, stride);
+          Index row = 0;
+          for (Index i = vc.offsets[v]; i < vc.offsets[v + 1]; ++i)
+            for (Index s = samples.offsets[vc.cells[i]]; s < samples.offsets[vc.cells[i] + 1]; ++s, ++row)
+              {
+                a(row, 0) = 1.0;
+                a(row, 1) = (samples.x[s].x - fit.centre.x) / fit.scale;
+                a(row, 2) = (samples.x[s].y - fit.centre.y) / fit.scale;
+                for (std::size_t k = 0; k < stride; ++k)
+                  b(row, k) = samples.grad[stride * s + k];
+              }
+          Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+          // Scaled coordinates are O(1), so a pivot below 1e-8 of the largest one tells
+          // a patch whose samples are (nearly) collinear.
+          qr.setThreshold(1e-8);
+          if (qr.rank() < 3)
+            continue;
+          fit.coef = qr.solve(b);
+          fit.ok   = true;
+        }
+      return fits;
+    }
+
+    /// The recovered gradient G* at every vertex: its own patch's fit (interior
+    /// vertices, or every vertex with BoundaryRecovery::own_patch), else the mean of
+    /// the fits of the interior patches around it, else its own fit, else the
+    /// weighted mean of the samples around it.
+    void recover_gradients(const CellMesh &mesh, const Samples &samples, const VertexCells &vc,
+                           const std::vector<PatchFit> &fits, const RecoveryOptions &options,
+                           ErrorEstimate &result)
+    {
+      const std::size_t               n_pts    = mesh.n_points();
+      const std::size_t               stride   = 2 * result.n_components;
+      const std::vector<std::uint8_t> boundary = boundary_vertices(mesh);
+      result.recovered_gradient.assign(stride * n_pts, 0.0);
+      result.vertex_recovery.assign(n_pts, VertexRecovery::area_average);
+      std::vector<std::size_t> stamp(n_pts, static_cast<std::size_t>(-1));
+      for (std::size_t v = 0; v < n_pts; ++v)
+        {
+          double *g = &result.recovered_gradient[stride * v];
+          if (vc.offsets[v] == vc.offsets[v + 1])
+            continue; // a point of no cell: nothing to recover, leave 0
+          const bool use_own =
+              fits[v].ok && (!boundary[v] || options.boundary == BoundaryRecovery::own_patch);
+          if (use_own)
+            {
+              for (std::size_t k = 0; k < stride; ++k)
+                g[k] = fits[v].coef(0, k); // p(x_v): the constant term in centred coordinates
+              result.vertex_recovery[v] = VertexRecovery::own_patch;
+              continue;
+            }
+          // Average the polynomials of the interior patches that contain v.
+          unsigned n_used = 0;
+          for (Index i = vc.offsets[v]; i < vc.offsets[v + 1]; ++i)
+            {
+              const Index c = vc.cells[i];
+              for (unsigned k = 0; k < mesh.n_cell_vertices(c); ++k)
+                {
+                  const VertexId w = mesh.cell_vertex(c, k);
+                  if (w == v || boundary[w] || !fits[w].ok || stamp[w] == v)
+                    continue;
+                  stamp[w]           = v;
+                  const PatchFit &f  = fits[w];
+                  const double    px = (mesh.points[v].x - f.centre.x) / f.scale;
+                  const double    py = (mesh.points[v].y - f.centre.y) / f.scale;
+                  for (std::size_t m = 0; m < stride; ++m)
+                    g[m] += f.coef(0, m) + f.coef(1, m) * px + f.coef(2, m) * py;
+                  ++n_used;
+                }
+            }
+          if (n_used > 0)
+            {
+              for (std::size_t m = 0; m < stride; ++m)
+                g[m] /= n_used;
+              result.vertex_recovery[v] = VertexRecovery::interior_neighbors;
+              continue;
+            }
+          if (fits[v].ok)
+            {
+              for (std::size_t m = 0; m < stride; ++m)
+                g[m] = fits[v].coef(0, m);
+              result.vertex_recovery[v] = VertexRecovery::own_patch;
+              continue;
+            }
+          double total = 0.0;
+          for (Index i = vc.offsets[v]; i < vc.offsets[v + 1]; ++i)
+            for (Index s = samples.offsets[vc.cells[i]]; s < samples.offsets[vc.cells[i] + 1]; ++s)
+              {
+                total += samples.weight[s];
+                for (std::size_t m = 0; m < stride; ++m)
+                  g[m] += samples.weight[s] * samples.grad[stride * s + m];
+              }
+          for (std::size_t m = 0; m < stride; ++m)
+            g[m] /= total;
+        }
+    }
+
+    /// η_K² of triangle c: G* linear between the vertex values against the constant
+    /// ∇u_h, by the edge-midpoint rule.
+    double triangle_error2(const CellMesh &mesh, const Samples &samples, const std::vector<double> &gs,
+                           std::size_t stride, std::size_t c)
+    {
+      double                  e2 = 0.0;
+      std::array<Point, 3>    v;
+      std::array<VertexId, 3> id;
+      for (unsigned k = 0; k < 3; ++k)
+        v[k] = mesh.points[id[k] = mesh.cell_vertex(c, k)];
+      const double         *gh = &samples.grad[stride * samples.offsets[c]];
+      double                area;
+      std::array<double, 3> dx, dy;
+      triangle_gradients(v, dx, dy, area);
+      // Edge midpoints: G* there is the mean of the two end values.
+      for (unsigned k = 0; k < 3; ++k)
+        for (std::size_t m = 0; m < stride; ++m)
+          {
+            const double d = 0.5 * (gs[stride * id[k] + m] + gs[stride * id[(k + 1) % 3] + m]) - gh[m];
+            e2 += d * d;
+          }
+      e2 *= area / 3.0;
+      return e2;
+    }
+
+    /// η_K² of quadrilateral c: bilinear G* against the bilinear ∇u_h, by 3 × 3 Gauss points.
+    double quad_error2(const CellMesh &mesh, const std::vector<double> &u, unsigned nc,
+                       const std::vector<double> &gs, std::size_t stride, std::size_t c)
+    {
+      double                  e2 = 0.0;
+      std::array<Point, 4>    v;
+      std::array<VertexId, 4> id;
+      for (unsigned k = 0; k < 4; ++k)
+        v[k] = mesh.points[id[k] = mesh.cell_vertex(c, k)];
+      static constexpr double g3[3] = {-0.77459666924148338, 0.0, 0.77459666924148338};
+      static constexpr double w3[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+      for (int qi = 0; qi < 3; ++qi)
+        for (int qj = 0; qj < 3; ++qj)
+          {
+            const QuadPoint q     = quad_point(v, g3[qi], g3[qj]);
+            double          local = 0.0;
+            for (unsigned j = 0; j < nc; ++j)
+              {
+                double gx = 0, gy = 0, rx = 0, ry = 0;
+                for (unsigned k = 0; k < 4; ++k)
+                  {
+                    const double uk = u[nc * id[k] + j];
+                    gx += q.dx[k] * uk;
+                    gy += q.dy[k] * uk;
+                    rx += q.n[k] * gs[stride * id[k] + 2 * j];
+                    ry += q.n[k] * gs[stride * id[k] + 2 * j + 1];
+                  }
+                local += (rx - gx) * (rx - gx) + (ry - gy) * (ry - gy);
+              }
+            e2 += w3[qi] * w3[qj] * q.det_j * local;
+          }
+      return e2;
+    }
+  } // namespace
+
   ErrorEstimate zienkiewicz_zhu_estimate(const CellMesh &mesh, const std::vector<double> &u,
                                          unsigned n_components, const RecoveryOptions &options)
   {
@@ -227,139 +446,14 @@ namespace afd
     validate_cell_mesh(mesh);
     const unsigned    nc     = n_components;
     const std::size_t stride = 2 * nc;
-    const std::size_t n_pts  = mesh.n_points();
-    if (u.size() != nc * n_pts)
-      throw InputError("zienkiewicz_zhu_estimate: the field has " + std::to_string(u.size()) +
-                       " values; expected " + std::to_string(nc) + " per point × " + std::to_string(n_pts) +
-                       " points");
-    for (std::size_t i = 0; i < u.size(); ++i)
-      if (!std::isfinite(u[i]))
-        {
-          Location where;
-          where.vertex = static_cast<int>(i / nc);
-          where.where  = mesh.points[i / nc];
-          throw NonFiniteError(
-              "zienkiewicz_zhu_estimate: non-finite field value at point " + std::to_string(i / nc), where);
-        }
+    check_field(mesh, u, nc);
 
-    const Samples samples = sample_gradients(mesh, u, nc, options.quad_sampling);
-
-    // Vertex → cells, compressed rows.
-    std::vector<Index> v_offsets(n_pts + 1, 0);
-    for (VertexId v : mesh.cell_vertices)
-      ++v_offsets[v + 1];
-    for (std::size_t i = 0; i < n_pts; ++i)
-      v_offsets[i + 1] += v_offsets[i];
-    std::vector<Index> v_cells(mesh.cell_vertices.size());
-    {
-      std::vector<Index> fill(v_offsets.begin(), v_offsets.end() - 1);
-      for (std::size_t c = 0; c < mesh.n_cells(); ++c)
-        for (unsigned k = 0; k < mesh.n_cell_vertices(c); ++k)
-          v_cells[fill[mesh.cell_vertex(c, k)]++] = static_cast<Index>(c);
-    }
-    const std::vector<std::uint8_t> boundary = boundary_vertices(mesh);
-
-    // Least-squares fit over the patch of every vertex (Zienkiewicz & Zhu 1992, Part 1).
-    std::vector<PatchFit> fits(n_pts);
-    Eigen::MatrixXd       a, b; // reused scratch: samples × 3, samples × 2n_c
-    for (std::size_t v = 0; v < n_pts; ++v)
-      {
-        Index n_samples = 0;
-        for (Index i = v_offsets[v]; i < v_offsets[v + 1]; ++i)
-          n_samples += samples.offsets[v_cells[i] + 1] - samples.offsets[v_cells[i]];
-        if (n_samples < 3)
-          continue;
-        PatchFit &fit = fits[v];
-        fit.centre    = mesh.points[v];
-        double r2     = 0.0;
-        for (Index i = v_offsets[v]; i < v_offsets[v + 1]; ++i)
-          for (Index s = samples.offsets[v_cells[i]]; s < samples.offsets[v_cells[i] + 1]; ++s)
-            r2 = std::max(r2, squared_distance(samples.x[s], fit.centre));
-        fit.scale = std::sqrt(r2);
-        a.resize(n_samples, 3);
-        b.resize(n_samples, stride);
-        Index row = 0;
-        for (Index i = v_offsets[v]; i < v_offsets[v + 1]; ++i)
-          for (Index s = samples.offsets[v_cells[i]]; s < samples.offsets[v_cells[i] + 1]; ++s, ++row)
-            {
-              a(row, 0) = 1.0;
-              a(row, 1) = (samples.x[s].x - fit.centre.x) / fit.scale;
-              a(row, 2) = (samples.x[s].y - fit.centre.y) / fit.scale;
-              for (std::size_t k = 0; k < stride; ++k)
-                b(row, k) = samples.grad[stride * s + k];
-            }
-        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-        // Scaled coordinates are O(1), so a pivot below 1e-8 of the largest one tells
-        // a patch whose samples are (nearly) collinear.
-        qr.setThreshold(1e-8);
-        if (qr.rank() < 3)
-          continue;
-        fit.coef = qr.solve(b);
-        fit.ok   = true;
-      }
-
-    ErrorEstimate result;
+    const Samples               samples = sample_gradients(mesh, u, nc, options.quad_sampling);
+    const VertexCells           vc(mesh);
+    const std::vector<PatchFit> fits = fit_patches(mesh, samples, vc, stride);
+    ErrorEstimate               result;
     result.n_components = nc;
-    result.recovered_gradient.assign(stride * n_pts, 0.0);
-    result.vertex_recovery.assign(n_pts, VertexRecovery::area_average);
-    std::vector<std::size_t> stamp(n_pts, static_cast<std::size_t>(-1));
-    for (std::size_t v = 0; v < n_pts; ++v)
-      {
-        double *g = &result.recovered_gradient[stride * v];
-        if (v_offsets[v] == v_offsets[v + 1])
-          continue; // a point of no cell: nothing to recover, leave 0
-        const bool use_own = fits[v].ok && (!boundary[v] || options.boundary == BoundaryRecovery::own_patch);
-        if (use_own)
-          {
-            for (std::size_t k = 0; k < stride; ++k)
-              g[k] = fits[v].coef(0, k); // p(x_v): the constant term in centred coordinates
-            result.vertex_recovery[v] = VertexRecovery::own_patch;
-            continue;
-          }
-        // Average the polynomials of the interior patches that contain v.
-        unsigned n_used = 0;
-        for (Index i = v_offsets[v]; i < v_offsets[v + 1]; ++i)
-          {
-            const Index c = v_cells[i];
-            for (unsigned k = 0; k < mesh.n_cell_vertices(c); ++k)
-              {
-                const VertexId w = mesh.cell_vertex(c, k);
-                if (w == v || boundary[w] || !fits[w].ok || stamp[w] == v)
-                  continue;
-                stamp[w]           = v;
-                const PatchFit &f  = fits[w];
-                const double    px = (mesh.points[v].x - f.centre.x) / f.scale;
-                const double    py = (mesh.points[v].y - f.centre.y) / f.scale;
-                for (std::size_t m = 0; m < stride; ++m)
-                  g[m] += f.coef(0, m) + f.coef(1, m) * px + f.coef(2, m) * py;
-                ++n_used;
-              }
-          }
-        if (n_used > 0)
-          {
-            for (std::size_t m = 0; m < stride; ++m)
-              g[m] /= n_used;
-            result.vertex_recovery[v] = VertexRecovery::interior_neighbors;
-            continue;
-          }
-        if (fits[v].ok)
-          {
-            for (std::size_t m = 0; m < stride; ++m)
-              g[m] = fits[v].coef(0, m);
-            result.vertex_recovery[v] = VertexRecovery::own_patch;
-            continue;
-          }
-        double total = 0.0;
-        for (Index i = v_offsets[v]; i < v_offsets[v + 1]; ++i)
-          for (Index s = samples.offsets[v_cells[i]]; s < samples.offsets[v_cells[i] + 1]; ++s)
-            {
-              total += samples.weight[s];
-              for (std::size_t m = 0; m < stride; ++m)
-                g[m] += samples.weight[s] * samples.grad[stride * s + m];
-            }
-        for (std::size_t m = 0; m < stride; ++m)
-          g[m] /= total;
-      }
+    recover_gradients(mesh, samples, vc, fits, options, result);
 
     // η_K² = ∫_K |G* − ∇u_h|² dx (Zienkiewicz & Zhu 1992, Part 2).
     result.cell_error.resize(mesh.n_cells());
@@ -367,55 +461,8 @@ namespace afd
     double                     sum = 0.0;
     for (std::size_t c = 0; c < mesh.n_cells(); ++c)
       {
-        double e2 = 0.0;
-        if (mesh.n_cell_vertices(c) == 3)
-          {
-            std::array<Point, 3>    v;
-            std::array<VertexId, 3> id;
-            for (unsigned k = 0; k < 3; ++k)
-              v[k] = mesh.points[id[k] = mesh.cell_vertex(c, k)];
-            const double         *gh = &samples.grad[stride * samples.offsets[c]];
-            double                area;
-            std::array<double, 3> dx, dy;
-            triangle_gradients(v, dx, dy, area);
-            // Edge midpoints: G* there is the mean of the two end values.
-            for (unsigned k = 0; k < 3; ++k)
-              for (std::size_t m = 0; m < stride; ++m)
-                {
-                  const double d = 0.5 * (gs[stride * id[k] + m] + gs[stride * id[(k + 1) % 3] + m]) - gh[m];
-                  e2 += d * d;
-                }
-            e2 *= area / 3.0;
-          }
-        else
-          {
-            std::array<Point, 4>    v;
-            std::array<VertexId, 4> id;
-            for (unsigned k = 0; k < 4; ++k)
-              v[k] = mesh.points[id[k] = mesh.cell_vertex(c, k)];
-            static constexpr double g3[3] = {-0.77459666924148338, 0.0, 0.77459666924148338};
-            static constexpr double w3[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
-            for (int qi = 0; qi < 3; ++qi)
-              for (int qj = 0; qj < 3; ++qj)
-                {
-                  const QuadPoint q     = quad_point(v, g3[qi], g3[qj]);
-                  double          local = 0.0;
-                  for (unsigned j = 0; j < nc; ++j)
-                    {
-                      double gx = 0, gy = 0, rx = 0, ry = 0;
-                      for (unsigned k = 0; k < 4; ++k)
-                        {
-                          const double uk = u[nc * id[k] + j];
-                          gx += q.dx[k] * uk;
-                          gy += q.dy[k] * uk;
-                          rx += q.n[k] * gs[stride * id[k] + 2 * j];
-                          ry += q.n[k] * gs[stride * id[k] + 2 * j + 1];
-                        }
-                      local += (rx - gx) * (rx - gx) + (ry - gy) * (ry - gy);
-                    }
-                  e2 += w3[qi] * w3[qj] * q.det_j * local;
-                }
-          }
+        const double e2      = mesh.n_cell_vertices(c) == 3 ? triangle_error2(mesh, samples, gs, stride, c)
+                                                            : quad_error2(mesh, u, nc, gs, stride, c);
         result.cell_error[c] = std::sqrt(e2);
         sum += e2;
       }
