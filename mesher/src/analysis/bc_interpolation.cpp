@@ -92,250 +92,297 @@ namespace afd
     return {0, 0, 0};
   }
 
-  AnalysisModel interpolate_analysis(const Mesh &mesh, const Domain &domain, const AnalysisInput &input)
+  namespace
   {
-    AnalysisModel     model;
-    const std::size_t n_v = mesh.n_vertices(), n_tri = mesh.n_triangles();
-    model.nodal_forces.assign(n_v, Point{});
+    using EdgeMidside = std::unordered_map<std::uint64_t, VertexId>;
 
-    std::unordered_map<std::uint64_t, VertexId> edge_mid;
-    if (!mesh.triangle_midside.empty())
-      for (TriangleId t = 0; t < n_tri; ++t)
-        for (int k = 0; k < 3; ++k)
-          if (mesh.triangle_midside[3 * t + k] != invalid_index)
-            edge_mid.emplace(edge_key(mesh.triangles[3 * t + k], mesh.triangles[3 * t + (k + 1) % 3]),
-                             mesh.triangle_midside[3 * t + k]);
-    if (!mesh.quad_midside.empty())
-      for (std::size_t q = 0; q < mesh.n_quads(); ++q)
-        for (int k = 0; k < 4; ++k)
-          if (mesh.quad_midside[4 * q + k] != invalid_index)
-            edge_mid.emplace(edge_key(mesh.quads[4 * q + k], mesh.quads[4 * q + (k + 1) % 4]),
-                             mesh.quad_midside[4 * q + k]);
-    auto midside_of = [&](VertexId a, VertexId b) {
+    /// The midside node of each element edge that has one, by edge key.
+    EdgeMidside edge_midside(const Mesh &mesh)
+    {
+      const std::size_t n_tri = mesh.n_triangles();
+      EdgeMidside       edge_mid;
+      if (!mesh.triangle_midside.empty())
+        for (TriangleId t = 0; t < n_tri; ++t)
+          for (int k = 0; k < 3; ++k)
+            if (mesh.triangle_midside[3 * t + k] != invalid_index)
+              edge_mid.emplace(
+                  edge_key(mesh.triangles[3 * t + k], mesh.triangles[next_triangle_slot(3 * t + k)]),
+                  mesh.triangle_midside[3 * t + k]);
+      if (!mesh.quad_midside.empty())
+        for (std::size_t q = 0; q < mesh.n_quads(); ++q)
+          for (int k = 0; k < 4; ++k)
+            if (mesh.quad_midside[4 * q + k] != invalid_index)
+              edge_mid.emplace(edge_key(mesh.quads[4 * q + k], mesh.quads[next_quad_slot(4 * q + k)]),
+                               mesh.quad_midside[4 * q + k]);
+      return edge_mid;
+    }
+
+    /// The midside node of edge {a, b}, or invalid_index.
+    VertexId midside_of(const EdgeMidside &edge_mid, VertexId a, VertexId b)
+    {
       const auto it = edge_mid.find(edge_key(a, b));
       return it == edge_mid.end() ? invalid_index : it->second;
-    };
+    }
 
-    // Fixities: every node of the marked segments' edges, or the nearest node.
-    std::map<VertexId, NodalFixity> fix;
-    auto                            add_fix = [&](VertexId v, const FixitySpec &f) {
-      NodalFixity &n = fix[v];
-      n.node         = v;
-      n.components |= f.components;
-      if (f.components & fix_x)
-        n.value.x = f.value.x;
-      if (f.components & fix_y)
-        n.value.y = f.value.y;
-    };
-    for (const FixitySpec &f : input.fixities)
-      {
-        if (f.point)
-          {
-            add_fix(nearest_node(mesh, *f.point), f);
+    /// Fixities: every node of the marked segments' edges, or the nearest node.
+    void interpolate_fixities(const Mesh &mesh, const AnalysisInput &input, const EdgeMidside &mids,
+                              AnalysisModel &model)
+    {
+      std::map<VertexId, NodalFixity> fix;
+      auto                            add_fix = [&](VertexId v, const FixitySpec &f) {
+        NodalFixity &n = fix[v];
+        n.node         = v;
+        n.components |= f.components;
+        if (f.components & fix_x)
+          n.value.x = f.value.x;
+        if (f.components & fix_y)
+          n.value.y = f.value.y;
+      };
+      for (const FixitySpec &f : input.fixities)
+        {
+          if (f.point)
+            {
+              add_fix(nearest_node(mesh, *f.point), f);
+              continue;
+            }
+          bool found = false;
+          for (const BoundaryEdge &e : mesh.boundary_edges)
+            if (e.marker == f.marker)
+              {
+                found = true;
+                add_fix(e.a, f);
+                add_fix(e.b, f);
+                if (const VertexId m = midside_of(mids, e.a, e.b); m != invalid_index)
+                  add_fix(m, f);
+              }
+          if (!found)
+            throw InputError("a boundary condition names marker " + std::to_string(f.marker) +
+                             ", but no segment of the domain carries it");
+        }
+      for (const auto &[v, n] : fix)
+        model.fixities.push_back(n);
+    }
+
+    /// Distributed loads: consistent nodal forces edge by edge.
+    void interpolate_distributed_loads(const Mesh &mesh, const Domain &domain, const AnalysisInput &input,
+                                       const EdgeMidside &mids, AnalysisModel &model)
+    {
+      for (const LoadSpec &l : input.loads)
+        {
+          if (l.point)
             continue;
-          }
-        bool found = false;
-        for (const BoundaryEdge &e : mesh.boundary_edges)
-          if (e.marker == f.marker)
+          bool found = false;
+          for (SegmentId s = 0; s < domain.segments.size(); ++s)
+            if (domain.segments[s].marker == l.marker)
+              {
+                found          = true;
+                const double L = domain.segment_length(s);
+                model.distributed_total =
+                    model.distributed_total + (0.5 * L) * (l.traction_start + l.traction_end);
+              }
+          if (!found)
+            throw InputError("a load names marker " + std::to_string(l.marker) +
+                             ", but no segment of the domain carries it");
+          for (const BoundaryEdge &e : mesh.boundary_edges)
             {
-              found = true;
-              add_fix(e.a, f);
-              add_fix(e.b, f);
-              if (const VertexId m = midside_of(e.a, e.b); m != invalid_index)
-                add_fix(m, f);
+              if (e.marker != l.marker || e.segment >= domain.segments.size())
+                continue;
+              const double L  = domain.segment_length(e.segment);
+              const double sa = arc_length_on_segment(domain, e.segment, mesh.points[e.a]);
+              const double sb = arc_length_on_segment(domain, e.segment, mesh.points[e.b]);
+              const Point  ta = l.traction_start + (sa / L) * (l.traction_end - l.traction_start);
+              const Point  tb = l.traction_start + (sb / L) * (l.traction_end - l.traction_start);
+              const double le = sb - sa; // signed: edges run a → b along the segment
+              LoadedEdge   edge;
+              edge.marker     = l.marker;
+              edge.traction_a = ta;
+              edge.traction_b = tb;
+              edge.length     = std::abs(le);
+              edge.nodes      = {e.a, e.b};
+              if (const VertexId m = midside_of(mids, e.a, e.b); m != invalid_index)
+                {
+                  edge.nodes.push_back(m);
+                  model.nodal_forces[e.a] = model.nodal_forces[e.a] + (le / 6.0) * ta;
+                  model.nodal_forces[e.b] = model.nodal_forces[e.b] + (le / 6.0) * tb;
+                  model.nodal_forces[m]   = model.nodal_forces[m] + (le / 3.0) * (ta + tb);
+                }
+              else
+                {
+                  model.nodal_forces[e.a] = model.nodal_forces[e.a] + (le / 6.0) * (2.0 * ta + tb);
+                  model.nodal_forces[e.b] = model.nodal_forces[e.b] + (le / 6.0) * (ta + 2.0 * tb);
+                }
+              model.loaded_edges.push_back(std::move(edge));
             }
-        if (!found)
-          throw InputError("a boundary condition names marker " + std::to_string(f.marker) +
-                           ", but no segment of the domain carries it");
-      }
-    for (const auto &[v, n] : fix)
-      model.fixities.push_back(n);
+        }
+    }
 
-    // Distributed loads: consistent nodal forces edge by edge.
-    for (const LoadSpec &l : input.loads)
-      {
-        if (l.point)
-          continue;
-        bool found = false;
-        for (SegmentId s = 0; s < domain.segments.size(); ++s)
-          if (domain.segments[s].marker == l.marker)
+    /// Point loads: split inside a mesh edge on an input segment, else the nearest node.
+    void interpolate_point_loads(const Mesh &mesh, const Domain &domain, const AnalysisInput &input,
+                                 const EdgeMidside &mids, AnalysisModel &model)
+    {
+      const double tol = 1e-9 * std::max(domain.bounding_box().diagonal(), 1e-300);
+      for (const LoadSpec &l : input.loads)
+        {
+          if (!l.point)
+            continue;
+          const Point p     = *l.point;
+          model.point_total = model.point_total + l.force;
+          bool split        = false;
+          for (const BoundaryEdge &e : mesh.boundary_edges)
             {
-              found          = true;
-              const double L = domain.segment_length(s);
-              model.distributed_total =
-                  model.distributed_total + (0.5 * L) * (l.traction_start + l.traction_end);
+              const Point  a = mesh.points[e.a], b = mesh.points[e.b], ab = b - a;
+              const double len2 = dot(ab, ab);
+              if (!(len2 > 0))
+                continue;
+              const double xi = dot(p - a, ab) / len2;
+              if (xi <= 0.0 || xi >= 1.0 || std::abs(cross(ab, p - a)) / std::sqrt(len2) > tol)
+                continue;
+              if (distance(p, a) <= tol || distance(p, b) <= tol)
+                break; // at a node: the nearest node takes it
+              if (const VertexId m = midside_of(mids, e.a, e.b); m != invalid_index)
+                {
+                  model.nodal_forces[e.a] = model.nodal_forces[e.a] + ((1 - xi) * (1 - 2 * xi)) * l.force;
+                  model.nodal_forces[e.b] = model.nodal_forces[e.b] + (xi * (2 * xi - 1)) * l.force;
+                  model.nodal_forces[m]   = model.nodal_forces[m] + (4 * xi * (1 - xi)) * l.force;
+                }
+              else
+                {
+                  model.nodal_forces[e.a] = model.nodal_forces[e.a] + (1 - xi) * l.force;
+                  model.nodal_forces[e.b] = model.nodal_forces[e.b] + xi * l.force;
+                }
+              split = true;
+              break;
             }
-        if (!found)
-          throw InputError("a load names marker " + std::to_string(l.marker) +
-                           ", but no segment of the domain carries it");
-        for (const BoundaryEdge &e : mesh.boundary_edges)
-          {
-            if (e.marker != l.marker || e.segment >= domain.segments.size())
-              continue;
-            const double L  = domain.segment_length(e.segment);
-            const double sa = arc_length_on_segment(domain, e.segment, mesh.points[e.a]);
-            const double sb = arc_length_on_segment(domain, e.segment, mesh.points[e.b]);
-            const Point  ta = l.traction_start + (sa / L) * (l.traction_end - l.traction_start);
-            const Point  tb = l.traction_start + (sb / L) * (l.traction_end - l.traction_start);
-            const double le = sb - sa; // signed: edges run a → b along the segment
-            LoadedEdge   edge;
-            edge.marker     = l.marker;
-            edge.traction_a = ta;
-            edge.traction_b = tb;
-            edge.length     = std::abs(le);
-            edge.nodes      = {e.a, e.b};
-            if (const VertexId m = midside_of(e.a, e.b); m != invalid_index)
-              {
-                edge.nodes.push_back(m);
-                model.nodal_forces[e.a] = model.nodal_forces[e.a] + (le / 6.0) * ta;
-                model.nodal_forces[e.b] = model.nodal_forces[e.b] + (le / 6.0) * tb;
-                model.nodal_forces[m]   = model.nodal_forces[m] + (le / 3.0) * (ta + tb);
-              }
-            else
-              {
-                model.nodal_forces[e.a] = model.nodal_forces[e.a] + (le / 6.0) * (2.0 * ta + tb);
-                model.nodal_forces[e.b] = model.nodal_forces[e.b] + (le / 6.0) * (ta + 2.0 * tb);
-              }
-            model.loaded_edges.push_back(std::move(edge));
-          }
-      }
+          if (!split)
+            {
+              const VertexId v = nearest_node(mesh, p);
+              if (v == invalid_index)
+                throw InputError("a point load at " + format_point(p) + " has no mesh node to go to");
+              model.nodal_forces[v] = model.nodal_forces[v] + l.force;
+            }
+        }
+    }
 
-    // Point loads: split inside a mesh edge on an input segment, else the nearest node.
-    const double tol = 1e-9 * std::max(domain.bounding_box().diagonal(), 1e-300);
-    for (const LoadSpec &l : input.loads)
-      {
-        if (!l.point)
-          continue;
-        const Point p     = *l.point;
-        model.point_total = model.point_total + l.force;
-        bool split        = false;
-        for (const BoundaryEdge &e : mesh.boundary_edges)
-          {
-            const Point  a = mesh.points[e.a], b = mesh.points[e.b], ab = b - a;
-            const double len2 = dot(ab, ab);
-            if (!(len2 > 0))
-              continue;
-            const double xi = dot(p - a, ab) / len2;
-            if (xi <= 0.0 || xi >= 1.0 || std::abs(cross(ab, p - a)) / std::sqrt(len2) > tol)
-              continue;
-            if (distance(p, a) <= tol || distance(p, b) <= tol)
-              break; // at a node: the nearest node takes it
-            if (const VertexId m = midside_of(e.a, e.b); m != invalid_index)
+    /// Initial stresses of the triangles at centroids and integration points
+    /// (isoparametric mapping).
+    void triangle_initial_stress(const Mesh &mesh, const AnalysisInput &input, AnalysisModel &model)
+    {
+      const std::size_t n_tri = mesh.n_triangles();
+      model.element_stress.resize(n_tri);
+      model.gauss_stress.resize(n_tri);
+      model.gauss_points.resize(n_tri);
+      for (TriangleId t = 0; t < n_tri; ++t)
+        {
+          const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
+          model.element_stress[t] = input.initial_stress.at((1.0 / 3.0) * (a + b + c));
+          const bool quadratic    = !mesh.element_order.empty() && mesh.element_order[t] == 2;
+          if (!quadratic)
+            model.gauss_points[t] = {(1.0 / 3.0) * (a + b + c)};
+          else
+            {
+              const Point  m[3]     = {mesh.points[mesh.triangle_midside[3 * t]],
+                                       mesh.points[mesh.triangle_midside[3 * t + 1]],
+                                       mesh.points[mesh.triangle_midside[3 * t + 2]]};
+              const double gp[3][2] = {{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}};
+              for (const auto &g : gp)
+                {
+                  const double r = g[0], s = g[1], l0 = 1 - r - s;
+                  // 6-node shape functions: corners l(2l − 1), midsides 4 l_i l_j.
+                  const Point x = (l0 * (2 * l0 - 1)) * a + (r * (2 * r - 1)) * b + (s * (2 * s - 1)) * c +
+                                  (4 * l0 * r) * m[0] + (4 * r * s) * m[1] + (4 * s * l0) * m[2];
+                  model.gauss_points[t].push_back(x);
+                }
+            }
+          for (const Point &x : model.gauss_points[t])
+            model.gauss_stress[t].push_back(input.initial_stress.at(x));
+        }
+    }
+
+    // Quads: the bilinear (4-node) or serendipity (8-node) map of the Gauss–Legendre
+    // points of [−1, 1]², corners (−1, −1), (1, −1), (1, 1), (−1, 1) in order, the
+    // midside node k on the edge from corner k to k + 1.
+    void quad_initial_stress(const Mesh &mesh, const AnalysisInput &input, AnalysisModel &model)
+    {
+      const std::size_t n_tri  = mesh.n_triangles();
+      const std::size_t n_quad = mesh.n_quads();
+      model.element_stress.resize(n_tri + n_quad);
+      model.gauss_stress.resize(n_tri + n_quad);
+      model.gauss_points.resize(n_tri + n_quad);
+      static const double xi_c[4] = {-1, 1, 1, -1}, eta_c[4] = {-1, -1, 1, 1};
+      static const double xi_m[4] = {0, 1, 0, -1}, eta_m[4] = {-1, 0, 1, 0};
+      for (std::size_t q = 0; q < n_quad; ++q)
+        {
+          const bool quadratic = !mesh.quad_order.empty() && mesh.quad_order[q] == 2;
+          auto       map       = [&](double xi, double eta) {
+            Point x{0, 0};
+            for (int k = 0; k < 4; ++k)
               {
-                model.nodal_forces[e.a] = model.nodal_forces[e.a] + ((1 - xi) * (1 - 2 * xi)) * l.force;
-                model.nodal_forces[e.b] = model.nodal_forces[e.b] + (xi * (2 * xi - 1)) * l.force;
-                model.nodal_forces[m]   = model.nodal_forces[m] + (4 * xi * (1 - xi)) * l.force;
+                const double a = 1 + xi * xi_c[k], b = 1 + eta * eta_c[k];
+                const double n =
+                    quadratic ? 0.25 * a * b * (xi * xi_c[k] + eta * eta_c[k] - 1) : 0.25 * a * b;
+                x = x + n * mesh.points[mesh.quads[4 * q + k]];
+                if (!quadratic)
+                  continue;
+                const double m = xi_m[k] == 0 ? 0.5 * (1 - xi * xi) * (1 + eta * eta_m[k])
+                                                          : 0.5 * (1 + xi * xi_m[k]) * (1 - eta * eta);
+                x              = x + m * mesh.points[mesh.quad_midside[4 * q + k]];
               }
-            else
-              {
-                model.nodal_forces[e.a] = model.nodal_forces[e.a] + (1 - xi) * l.force;
-                model.nodal_forces[e.b] = model.nodal_forces[e.b] + xi * l.force;
-              }
-            split = true;
-            break;
-          }
-        if (!split)
-          {
-            const VertexId v = nearest_node(mesh, p);
-            if (v == invalid_index)
-              throw InputError("a point load at " + format_point(p) + " has no mesh node to go to");
-            model.nodal_forces[v] = model.nodal_forces[v] + l.force;
-          }
-      }
+            return x;
+          };
+          const std::size_t e         = n_tri + q;
+          model.element_stress[e]     = input.initial_stress.at(map(0, 0));
+          const std::vector<double> g = quadratic
+                                            ? std::vector<double>{-std::sqrt(0.6), 0.0, std::sqrt(0.6)}
+                                            : std::vector<double>{-1 / std::sqrt(3.0), 1 / std::sqrt(3.0)};
+          for (const double eta : g)
+            for (const double xi : g)
+              model.gauss_points[e].push_back(map(xi, eta));
+          for (const Point &x : model.gauss_points[e])
+            model.gauss_stress[e].push_back(input.initial_stress.at(x));
+        }
+    }
+
+    /// Stages: the sets, and the first stage that removes (adds) each element.
+    void assign_stages(const Mesh &mesh, const AnalysisInput &input, AnalysisModel &model)
+    {
+      const std::size_t n_tri = mesh.n_triangles();
+      model.stages            = compute_stage_sets(mesh, input.stages);
+      model.removed_by.assign(n_tri, -1);
+      model.added_by.assign(n_tri, -1);
+      model.quad_removed_by.assign(mesh.n_quads(), -1);
+      model.quad_added_by.assign(mesh.n_quads(), -1);
+      for (std::size_t s = 0; s < model.stages.size(); ++s)
+        {
+          // The first stage that removes (adds) an element is the one that does.
+          const bool excavate = model.stages[s].action == StageSpec::Action::excavate;
+          auto       first    = [&](int &slot) {
+            if (slot < 0)
+              slot = static_cast<int>(s);
+          };
+          for (TriangleId t : model.stages[s].elements)
+            first(excavate ? model.removed_by[t] : model.added_by[t]);
+          for (Index q : model.stages[s].quads)
+            first(excavate ? model.quad_removed_by[q] : model.quad_added_by[q]);
+        }
+    }
+  } // namespace
+
+  AnalysisModel interpolate_analysis(const Mesh &mesh, const Domain &domain, const AnalysisInput &input)
+  {
+    AnalysisModel model;
+    model.nodal_forces.assign(mesh.n_vertices(), Point{});
+    const EdgeMidside mids = edge_midside(mesh);
+    interpolate_fixities(mesh, input, mids, model);
+    interpolate_distributed_loads(mesh, domain, input, mids, model);
+    interpolate_point_loads(mesh, domain, input, mids, model);
     for (const Point &f : model.nodal_forces)
       model.nodal_total = model.nodal_total + f;
-
-    // Initial stresses at centroids and integration points (isoparametric mapping).
     if (input.initial_stress.kind != InitialStressSpec::Kind::none)
       {
-        model.element_stress.resize(n_tri);
-        model.gauss_stress.resize(n_tri);
-        model.gauss_points.resize(n_tri);
-        for (TriangleId t = 0; t < n_tri; ++t)
-          {
-            const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
-            model.element_stress[t] = input.initial_stress.at((1.0 / 3.0) * (a + b + c));
-            const bool quadratic    = !mesh.element_order.empty() && mesh.element_order[t] == 2;
-            if (!quadratic)
-              model.gauss_points[t] = {(1.0 / 3.0) * (a + b + c)};
-            else
-              {
-                const Point  m[3]     = {mesh.points[mesh.triangle_midside[3 * t]],
-                                         mesh.points[mesh.triangle_midside[3 * t + 1]],
-                                         mesh.points[mesh.triangle_midside[3 * t + 2]]};
-                const double gp[3][2] = {{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}};
-                for (const auto &g : gp)
-                  {
-                    const double r = g[0], s = g[1], l0 = 1 - r - s;
-                    // 6-node shape functions: corners l(2l − 1), midsides 4 l_i l_j.
-                    const Point x = (l0 * (2 * l0 - 1)) * a + (r * (2 * r - 1)) * b + (s * (2 * s - 1)) * c +
-                                    (4 * l0 * r) * m[0] + (4 * r * s) * m[1] + (4 * s * l0) * m[2];
-                    model.gauss_points[t].push_back(x);
-                  }
-              }
-            for (const Point &x : model.gauss_points[t])
-              model.gauss_stress[t].push_back(input.initial_stress.at(x));
-          }
-        // Quads: the bilinear (4-node) or serendipity (8-node) map of the Gauss–Legendre
-        // points of [−1, 1]², corners (−1, −1), (1, −1), (1, 1), (−1, 1) in order, the
-        // midside node k on the edge from corner k to k + 1.
-        const std::size_t n_quad = mesh.n_quads();
-        model.element_stress.resize(n_tri + n_quad);
-        model.gauss_stress.resize(n_tri + n_quad);
-        model.gauss_points.resize(n_tri + n_quad);
-        static const double xi_c[4] = {-1, 1, 1, -1}, eta_c[4] = {-1, -1, 1, 1};
-        static const double xi_m[4] = {0, 1, 0, -1}, eta_m[4] = {-1, 0, 1, 0};
-        for (std::size_t q = 0; q < n_quad; ++q)
-          {
-            const bool quadratic = !mesh.quad_order.empty() && mesh.quad_order[q] == 2;
-            auto       map       = [&](double xi, double eta) {
-              Point x{0, 0};
-              for (int k = 0; k < 4; ++k)
-                {
-                  const double a = 1 + xi * xi_c[k], b = 1 + eta * eta_c[k];
-                  const double n =
-                      quadratic ? 0.25 * a * b * (xi * xi_c[k] + eta * eta_c[k] - 1) : 0.25 * a * b;
-                  x = x + n * mesh.points[mesh.quads[4 * q + k]];
-                  if (!quadratic)
-                    continue;
-                  const double m = xi_m[k] == 0 ? 0.5 * (1 - xi * xi) * (1 + eta * eta_m[k])
-                                                            : 0.5 * (1 + xi * xi_m[k]) * (1 - eta * eta);
-                  x              = x + m * mesh.points[mesh.quad_midside[4 * q + k]];
-                }
-              return x;
-            };
-            const std::size_t e         = n_tri + q;
-            model.element_stress[e]     = input.initial_stress.at(map(0, 0));
-            const std::vector<double> g = quadratic
-                                              ? std::vector<double>{-std::sqrt(0.6), 0.0, std::sqrt(0.6)}
-                                              : std::vector<double>{-1 / std::sqrt(3.0), 1 / std::sqrt(3.0)};
-            for (const double eta : g)
-              for (const double xi : g)
-                model.gauss_points[e].push_back(map(xi, eta));
-            for (const Point &x : model.gauss_points[e])
-              model.gauss_stress[e].push_back(input.initial_stress.at(x));
-          }
+        triangle_initial_stress(mesh, input, model);
+        quad_initial_stress(mesh, input, model);
       }
-
-    // Stages.
-    model.stages = compute_stage_sets(mesh, input.stages);
-    model.removed_by.assign(n_tri, -1);
-    model.added_by.assign(n_tri, -1);
-    model.quad_removed_by.assign(mesh.n_quads(), -1);
-    model.quad_added_by.assign(mesh.n_quads(), -1);
-    for (std::size_t s = 0; s < model.stages.size(); ++s)
-      {
-        // The first stage that removes (adds) an element is the one that does.
-        const bool excavate = model.stages[s].action == StageSpec::Action::excavate;
-        auto       first    = [&](int &slot) {
-          if (slot < 0)
-            slot = static_cast<int>(s);
-        };
-        for (TriangleId t : model.stages[s].elements)
-          first(excavate ? model.removed_by[t] : model.added_by[t]);
-        for (Index q : model.stages[s].quads)
-          first(excavate ? model.quad_removed_by[q] : model.quad_added_by[q]);
-      }
+    assign_stages(mesh, input, model);
     return model;
   }
 } // namespace afd

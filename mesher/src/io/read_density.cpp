@@ -1,4 +1,4 @@
-// Stage 7 of Figure 1, input side: scattered density points for the size field of
+// Input: scattered density points for the size field of
 // §3.1, eqs. (1)–(2).
 //
 // Specificities of this implementation: one point per line, "x y h" or "x y h w"

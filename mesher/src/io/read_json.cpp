@@ -1,4 +1,4 @@
-// Stage 7 of Figure 1, input side: afdmesh's own JSON format (docs/input-format.md,
+// Input: afdmesh's own JSON format (docs/input-format.md,
 // schema in docs/afdmesh-input.schema.json).
 //
 // Specificities of this implementation:

@@ -1,4 +1,4 @@
-// Stage 7 of Figure 1, input side: Triangle's .poly (and .node) files.
+// Input: Triangle's .poly (and .node) files.
 //
 // Reference: J. R. Shewchuk, "Triangle: A Two-Dimensional Quality Mesh Generator",
 // file format pages for .poly and .node.

@@ -1,5 +1,5 @@
 /// @file io.h
-/// Stage 7 of Figure 1: input files (Triangle's .poly, our JSON, density files) and
+/// Input and output: input files (Triangle's .poly, our JSON, density files) and
 /// output files (Gmsh .msh 4.1, VTK .vtu, .svg pictures, the JSON report).
 /// Readers throw ParseError with file and line (or JSON path) on malformed input.
 #pragma once
