@@ -247,10 +247,10 @@ namespace afd
   {
     const Cells cells(mesh);
     if (selected.size() != cells.n_tri || (!selected_quads.empty() && selected_quads.size() != cells.n_quad))
-      throw InputError("points_inside_parts: " + std::to_string(selected.size()) +
-                                  " triangle and " + std::to_string(selected_quads.size()) +
-                                  " quad flags for a mesh of " + std::to_string(cells.n_tri) +
-                                  " triangles and " + std::to_string(cells.n_quad) + " quads");
+      throw InputError("points_inside_parts: " + std::to_string(selected.size()) + " triangle and " +
+                       std::to_string(selected_quads.size()) + " quad flags for a mesh of " +
+                       std::to_string(cells.n_tri) + " triangles and " + std::to_string(cells.n_quad) +
+                       " quads");
     auto is_selected = [&](std::size_t c) {
       return c < cells.n_tri ? bool(selected[c]) : !selected_quads.empty() && selected_quads[c - cells.n_tri];
     };
@@ -284,9 +284,8 @@ namespace afd
                 if (u == invalid_index || seen[u])
                   continue;
                 if (!is_selected(u))
-                  throw InputError(
-                      "points_inside_parts: selected " + name(c) + " and unselected " + name(u) +
-                      " share an edge on no segment: the selection is not made of whole parts");
+                  throw InputError("points_inside_parts: selected " + name(c) + " and unselected " + name(u) +
+                                   " share an edge on no segment: the selection is not made of whole parts");
                 seen[u] = 1;
                 stack.push_back(u);
               }
