@@ -24,7 +24,7 @@
 namespace afd
 {
   /// The options of the pipeline. The repairs of validation (RepairOptions in
-  /// validate.h: merge_duplicates, tolerance, drop_zero_length, split_on_segment,
+  /// validate.h: merge_duplicates, duplicate_tolerance, drop_zero_length, split_on_segment,
   /// merge_overlaps, split_crossings) are its own fields, each off by default and
   /// reported in MeshResult::repairs.
   struct MeshOptions : RepairOptions

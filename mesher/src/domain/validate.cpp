@@ -366,7 +366,7 @@ namespace afd
     /// segments that collapsed are dropped).
     void check_duplicates(Domain &d, const ValidationOptions &options, std::vector<Repair> &repairs)
     {
-      const double          eps    = std::max(0.0, options.tolerance) * d.bounding_box().diagonal();
+      const double          eps    = std::max(0.0, options.duplicate_tolerance) * d.bounding_box().diagonal();
       std::vector<VertexId> parent = near_duplicate_groups(d, options, eps);
       if (parent.empty())
         return;
@@ -808,7 +808,7 @@ namespace afd
             std::max({std::abs(box.lo.x), std::abs(box.hi.x), std::abs(box.lo.y), std::abs(box.hi.y)});
         // The crossing is trusted within tolerance × diagonal of both lines, and never
         // asked to be closer than rounding allows (a few ulps of the coordinates).
-        tol_ = std::max(options.tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
+        tol_ = std::max(options.duplicate_tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
       }
 
       /// Finds every split of the round; false if there is none.

@@ -15,10 +15,10 @@ namespace afd
   /// validate_domain as they are.
   struct RepairOptions
   {
-    /// Merge points closer than tolerance × bounding-box diagonal (and drop the
+    /// Merge points closer than duplicate_tolerance × bounding-box diagonal (and drop the
     /// zero-length segments this makes) instead of throwing DuplicatePointError.
-    bool   merge_duplicates = false;
-    double tolerance        = 1e-12;
+    bool   merge_duplicates    = false;
+    double duplicate_tolerance = 1e-12;
     /// Drop zero-length segments (both ends the same point) instead of rejecting them
     /// (merge_duplicates implies it: merging makes such segments).
     bool drop_zero_length = false;
@@ -32,7 +32,7 @@ namespace afd
     /// interior constraint (not a loop edge): insert the crossing as a new point and
     /// split both there. The point is computed in floating point and inserted only
     /// if it lies in both segments' bounding boxes and, by exact orient2d, within
-    /// `tolerance` × bounding-box diagonal (at least a few ulps) of both lines.
+    /// `duplicate_tolerance` × bounding-box diagonal (at least a few ulps) of both lines.
     /// Crossing loops are never repaired: which side is inside would be a guess.
     bool split_crossings = false;
     /// Rounds of the splitting repairs (a split can make a new crossing); when they
