@@ -12,6 +12,7 @@
 
 #include <afd/core/errors.h>
 #include <afd/core/timer.h>
+#include <afd/core/topology.h>
 #include <afd/error_estimators/recovery_estimator.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/field_transfer.h>
@@ -50,8 +51,7 @@ namespace afd
     std::unordered_map<std::uint64_t, VertexId> midpoint;
     midpoint.reserve(3 * nt);
     auto mid = [&](VertexId a, VertexId b) {
-      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-      const auto [it, fresh]  = midpoint.try_emplace(key, VertexId(out.points.size()));
+      const auto [it, fresh] = midpoint.try_emplace(edge_key(a, b), VertexId(out.points.size()));
       if (fresh)
         {
           out.points.push_back(0.5 * (mesh.points[a] + mesh.points[b]));

@@ -200,26 +200,22 @@ namespace afd
                   {face->dof_index(0, fi), face->dof_index(1, fi)}};
             }
       }
+    // Midside node of edge (v_k, v_{k+1}) of each cell of `n` corners: the dofs of that line.
+    auto map_midsides = [&](const std::vector<VertexId> &cells, const std::vector<VertexId> &midside,
+                            std::size_t n) {
+      for (std::size_t c = 0; c < cells.size() / n; ++c)
+        for (std::size_t k = 0; k < n; ++k)
+          {
+            const VertexId m  = midside[n * c + k];
+            const auto     it = line_dofs.find(edge_key(cells[n * c + k], cells[n * c + (k + 1) % n]));
+            if (m != invalid_index && m < node_dofs_.size() && it != line_dofs.end())
+              node_dofs_[m] = it->second;
+          }
+    };
     if (mesh && degree == 2 && !mesh->triangle_midside.empty())
-      for (std::size_t t = 0; t < mesh->n_triangles(); ++t)
-        for (int k = 0; k < 3; ++k)
-          {
-            const VertexId m = mesh->triangle_midside[3 * t + k];
-            const auto     it =
-                line_dofs.find(edge_key(mesh->triangles[3 * t + k], mesh->triangles[3 * t + (k + 1) % 3]));
-            if (m != invalid_index && m < node_dofs_.size() && it != line_dofs.end())
-              node_dofs_[m] = it->second;
-          }
+      map_midsides(mesh->triangles, mesh->triangle_midside, 3);
     if (mesh && degree == 2 && !mesh->quad_midside.empty())
-      for (std::size_t q = 0; q < mesh->n_quads(); ++q)
-        for (int k = 0; k < 4; ++k)
-          {
-            const VertexId m = mesh->quad_midside[4 * q + k];
-            const auto     it =
-                line_dofs.find(edge_key(mesh->quads[4 * q + k], mesh->quads[4 * q + (k + 1) % 4]));
-            if (m != invalid_index && m < node_dofs_.size() && it != line_dofs.end())
-              node_dofs_[m] = it->second;
-          }
+      map_midsides(mesh->quads, mesh->quad_midside, 4);
   }
 
   std::array<global_dof_index, 2> ElasticitySolver::node_dofs(VertexId n) const

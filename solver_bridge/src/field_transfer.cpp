@@ -127,6 +127,19 @@ namespace afd
     {
       return c < n_tri ? &triangles[3 * c] : &quads[4 * (c - n_tri)];
     }
+
+    /// Locates every point in turn (each search started from the previous answer when
+    /// that is near) and calls f(i, location, vertices of its cell).
+    template <class F> void for_each_location(const std::vector<Point> &points, F &&f) const
+    {
+      TriangleId hint = invalid_index;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        {
+          const CellLocation loc = locate(points[i], hint_for(points, i, hint));
+          hint                   = loc.hint;
+          f(i, loc, cell_vertices(loc.cell));
+        }
+    }
   };
 
   FieldEvaluator::FieldEvaluator(const Mesh &mesh)
@@ -167,20 +180,15 @@ namespace afd
   {
     check_size(nodal, n_vertices(), n_components);
     std::vector<double> out(points.size() * n_components, 0.0);
-    TriangleId          hint = invalid_index;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      {
-        const CellLocation loc = impl_->locate(points[i], impl_->hint_for(points, i, hint));
-        hint                   = loc.hint;
-        const VertexId *v      = impl_->cell_vertices(loc.cell);
-        for (unsigned j = 0; j < n_components; ++j)
-          {
-            double s = 0.0;
-            for (unsigned k = 0; k < loc.n_vertices; ++k)
-              s += loc.weights[k] * nodal[std::size_t(n_components) * v[k] + j];
-            out[std::size_t(n_components) * i + j] = s;
-          }
-      }
+    impl_->for_each_location(points, [&](std::size_t i, const CellLocation &loc, const VertexId *v) {
+      for (unsigned j = 0; j < n_components; ++j)
+        {
+          double s = 0.0;
+          for (unsigned k = 0; k < loc.n_vertices; ++k)
+            s += loc.weights[k] * nodal[std::size_t(n_components) * v[k] + j];
+          out[std::size_t(n_components) * i + j] = s;
+        }
+    });
     return out;
   }
 
@@ -191,28 +199,23 @@ namespace afd
     check_size(nodal, n_vertices(), n_components);
     values.assign(points.size() * n_components, 0.0);
     gradients.assign(2 * points.size() * n_components, 0.0);
-    TriangleId hint = invalid_index;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      {
-        const CellLocation loc = impl_->locate(points[i], impl_->hint_for(points, i, hint));
-        hint                   = loc.hint;
-        const VertexId *v      = impl_->cell_vertices(loc.cell);
-        for (unsigned j = 0; j < n_components; ++j)
-          {
-            double s = 0.0, gx = 0.0, gy = 0.0;
-            for (unsigned k = 0; k < loc.n_vertices; ++k)
-              {
-                const double u = nodal[std::size_t(n_components) * v[k] + j];
-                s += loc.weights[k] * u;
-                gx += loc.shape_gradients[k].x * u;
-                gy += loc.shape_gradients[k].y * u;
-              }
-            const std::size_t o  = std::size_t(n_components) * i + j;
-            values[o]            = s;
-            gradients[2 * o]     = gx;
-            gradients[2 * o + 1] = gy;
-          }
-      }
+    impl_->for_each_location(points, [&](std::size_t i, const CellLocation &loc, const VertexId *v) {
+      for (unsigned j = 0; j < n_components; ++j)
+        {
+          double s = 0.0, gx = 0.0, gy = 0.0;
+          for (unsigned k = 0; k < loc.n_vertices; ++k)
+            {
+              const double u = nodal[std::size_t(n_components) * v[k] + j];
+              s += loc.weights[k] * u;
+              gx += loc.shape_gradients[k].x * u;
+              gy += loc.shape_gradients[k].y * u;
+            }
+          const std::size_t o  = std::size_t(n_components) * i + j;
+          values[o]            = s;
+          gradients[2 * o]     = gx;
+          gradients[2 * o + 1] = gy;
+        }
+    });
   }
 
   std::vector<double> transfer_nodal_field(const Mesh &old_mesh, const std::vector<double> &old_nodal,

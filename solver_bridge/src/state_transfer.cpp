@@ -464,10 +464,10 @@ namespace afd
     std::vector<std::uint64_t> edges;
     for (std::size_t t = 0; t < m.n_triangles(); ++t)
       for (int k = 0; k < 3; ++k)
-        edges.push_back(key(m.triangles[3 * t + k], m.triangles[3 * t + (k + 1) % 3]));
+        edges.push_back(edge_key(m.triangles[3 * t + k], m.triangles[3 * t + (k + 1) % 3]));
     for (std::size_t q = 0; q < m.n_quads(); ++q)
       for (int k = 0; k < 4; ++k)
-        edges.push_back(key(m.quads[4 * q + k], m.quads[4 * q + (k + 1) % 4]));
+        edges.push_back(edge_key(m.quads[4 * q + k], m.quads[4 * q + (k + 1) % 4]));
     std::sort(edges.begin(), edges.end());
     for (const BoundaryEdge &e : mesh.boundary_edges)
       {

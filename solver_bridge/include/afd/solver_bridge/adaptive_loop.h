@@ -109,6 +109,7 @@ namespace afd
     AdaptiveLoop(Domain domain, AdaptiveLoopOptions options, MeshOptions mesh_options = {});
 
     /// Runs the loop from a uniform mesh of size initial_h.
+    /// @throws InputError if `solve` returns cell errors that are not one per cell.
     std::vector<CycleReport> run(const Solver &solve, const Monitor &monitor = {});
 
     /// One remesh of the domain for the given density points (with post_process).
