@@ -21,6 +21,8 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 
 include(AfdWarnings)
+include(AfdLibrary)
+include(GNUInstallDirs)
 
 if(AFD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

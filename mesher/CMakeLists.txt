@@ -42,15 +42,9 @@ add_library(afd_mesher
   src/io/write_report.cpp
   src/io/write_analysis.cpp
 )
-add_library(afd::mesher ALIAS afd_mesher)
-target_include_directories(afd_mesher PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+afd_library(afd_mesher mesher)
 target_include_directories(afd_mesher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(afd_mesher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json)
-target_compile_features(afd_mesher PUBLIC cxx_std_17)
-set_target_properties(afd_mesher PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mesher)
-afd_set_warnings(afd_mesher)
 
 add_executable(afdmesh cli/main.cpp)
 target_link_libraries(afdmesh PRIVATE afd::mesher CLI11::CLI11)

@@ -11,24 +11,14 @@ add_library(afd_bridge_core
   src/adaptive_loop.cpp
   src/state_transfer.cpp
 )
-add_library(afd::bridge_core ALIAS afd_bridge_core)
-target_include_directories(afd_bridge_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+afd_library(afd_bridge_core bridge_core)
 target_link_libraries(afd_bridge_core PUBLIC afd::mesher afd::error_estimators)
-target_compile_features(afd_bridge_core PUBLIC cxx_std_17)
-set_target_properties(afd_bridge_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME bridge_core)
-afd_set_warnings(afd_bridge_core)
 
 add_library(afd_solver_bridge src/dealii_mesh.cpp src/elasticity.cpp)
-add_library(afd::solver_bridge ALIAS afd_solver_bridge)
-target_include_directories(afd_solver_bridge PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+afd_library(afd_solver_bridge solver_bridge)
 # deal_ii_setup_target links with the plain signature, so this target uses it too.
 deal_ii_setup_target(afd_solver_bridge)
 target_link_libraries(afd_solver_bridge afd_bridge_core)
-set_target_properties(afd_solver_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME solver_bridge)
 # MPI: fully distributed triangulations, Trilinos solves, the loop under mpirun.
 target_sources(afd_solver_bridge PRIVATE src/distributed.cpp)
 
