@@ -95,29 +95,29 @@ namespace afd
       return v;
     };
 
+    // Order 2 where the cell's region asks for it: the order, and one node on each
+    // edge (v_k, v_{k+1}) of the cells with `corners` corners.
+    auto make_quadratic = [&](std::size_t n, std::size_t corners, const std::vector<VertexId> &cells,
+                              const std::vector<int> &region, std::vector<std::uint8_t> &order,
+                              std::vector<VertexId> &midsides) {
+      for (std::size_t c = 0; c < n; ++c)
+        if (input.order_of(region.empty() ? 0 : region[c]) == 2)
+          {
+            order[c] = 2;
+            for (std::size_t k = 0; k < corners; ++k)
+              midsides[corners * c + k] =
+                  node_on(cells[corners * c + k], cells[corners * c + (k + 1) % corners]);
+          }
+    };
     mesh.element_order.assign(n_tri, 1);
     mesh.triangle_midside.assign(3 * n_tri, invalid_index);
-    for (std::size_t t = 0; t < n_tri; ++t)
-      if (input.order_of(mesh.triangle_region.empty() ? 0 : mesh.triangle_region[t]) == 2)
-        {
-          mesh.element_order[t] = 2;
-          for (int k = 0; k < 3; ++k)
-            mesh.triangle_midside[3 * t + k] =
-                node_on(mesh.triangles[3 * t + k], mesh.triangles[3 * t + (k + 1) % 3]);
-        }
+    make_quadratic(n_tri, 3, mesh.triangles, mesh.triangle_region, mesh.element_order, mesh.triangle_midside);
     if (n_quad > 0)
       {
         mesh.quad_order.assign(n_quad, 1);
         mesh.quad_midside.assign(4 * n_quad, invalid_index);
         mesh.quad_centre.assign(n_quad, invalid_index);
-        for (std::size_t q = 0; q < n_quad; ++q)
-          if (input.order_of(mesh.quad_region.empty() ? 0 : mesh.quad_region[q]) == 2)
-            {
-              mesh.quad_order[q] = 2;
-              for (int k = 0; k < 4; ++k)
-                mesh.quad_midside[4 * q + k] =
-                    node_on(mesh.quads[4 * q + k], mesh.quads[4 * q + (k + 1) % 4]);
-            }
+        make_quadratic(n_quad, 4, mesh.quads, mesh.quad_region, mesh.quad_order, mesh.quad_midside);
       }
   }
 } // namespace afd

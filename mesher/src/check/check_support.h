@@ -50,6 +50,29 @@ namespace afd
       std::size_t               cap_ = 10;
     };
 
+    /// What every check run holds: the mesh, domain and options it checks, and the
+    /// messages found so far with the Report that caps them. Check classes derive
+    /// from it (it refers to its own members, so it is neither copied nor moved).
+    class CheckState
+    {
+    protected:
+      CheckState(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
+          : mesh_(mesh)
+          , domain_(domain)
+          , options_(options)
+          , report_(problems_)
+      {
+      }
+      CheckState(const CheckState &)            = delete;
+      CheckState &operator=(const CheckState &) = delete;
+
+      const Mesh              &mesh_;
+      const Domain            &domain_;
+      const MeshCheckOptions  &options_;
+      std::vector<std::string> problems_;
+      Report                   report_;
+    };
+
     /// The scale of curve_tolerance for segment s: its length or its ends' magnitude.
     double curve_scale(const Domain &domain, SegmentId s);
 

@@ -67,14 +67,11 @@ namespace afd
     /// element corner, at the chord midpoint, or on a curved segment on the curve at the
     /// mean of the ends' arc lengths (make_higher_order); boundary flag and curve id.
     /// One member function per phase, in the order run() calls them.
-    class MidsideCheck
+    class MidsideCheck : private check_detail::CheckState
     {
     public:
       MidsideCheck(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
-          : mesh_(mesh)
-          , domain_(domain)
-          , options_(options)
-          , report_(problems_)
+          : CheckState(mesh, domain, options)
           , n_t_(mesh.n_triangles())
           , n_q_(mesh.n_quads())
           , n_v_(mesh.n_vertices())
@@ -279,11 +276,6 @@ namespace afd
             });
       }
 
-      const Mesh               &mesh_;
-      const Domain             &domain_;
-      const MeshCheckOptions   &options_;
-      std::vector<std::string>  problems_;
-      Report                    report_;
       const std::size_t         n_t_, n_q_, n_v_;
       const bool                tri_, quad_; ///< the mesh has quadratic triangles / quads
       std::vector<std::uint8_t> corner_;

@@ -194,14 +194,11 @@ namespace afd
 
     /// One run of the checks on a triangle mesh: the state the phases share, and one
     /// member function per phase, in the order run() calls them.
-    class TriangleCheck
+    class TriangleCheck : private check_detail::CheckState
     {
     public:
       TriangleCheck(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
-          : mesh_(mesh)
-          , domain_(domain)
-          , options_(options)
-          , report_(problems_)
+          : CheckState(mesh, domain, options)
           , n_v_(mesh.n_vertices())
           , curved_chain_(domain.segments.size())
       {
@@ -999,11 +996,6 @@ namespace afd
         });
       }
 
-      const Mesh                                &mesh_;
-      const Domain                              &domain_;
-      const MeshCheckOptions                    &options_;
-      std::vector<std::string>                   problems_;
-      Report                                     report_;
       const std::size_t                          n_v_;
       std::size_t                                n_t_ = 0;
       std::vector<HalfEdge>                      edges_;         ///< all half-edges, sorted by (lo, hi, slot)

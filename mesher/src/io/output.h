@@ -78,6 +78,17 @@ namespace afd
       return q < mesh.quad_region.size() ? mesh.quad_region[q] : 0;
     }
 
+    /// The region of every cell: the triangles' and then the quads'.
+    inline std::vector<int> cell_regions(const Mesh &mesh)
+    {
+      std::vector<int> regions;
+      for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
+        regions.push_back(region_of_triangle(mesh, t));
+      for (std::size_t q = 0; q < mesh.n_quads(); ++q)
+        regions.push_back(region_of_quad(mesh, q));
+      return regions;
+    }
+
     /// Triangle t, or quad q, has midside nodes (order 2).
     inline bool quadratic_triangle(const Mesh &mesh, std::size_t t)
     {

@@ -9,8 +9,9 @@
 #include <afd/core/errors.h>
 #include <afd/io/io.h>
 
+#include "line_parsing.h"
+
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 
 namespace afd
@@ -28,53 +29,26 @@ namespace afd
       throw ParseError("cannot open the density file (does it exist and is it readable?)", where(-1));
 
     std::vector<DensityPoint> points;
-    std::string               text;
     int                       line = 0;
-    while (std::getline(in, text))
+    for (const io_detail::TokenLine &record : io_detail::read_token_lines(in, true, line))
       {
-        ++line;
-        const auto hash = text.find('#');
-        if (hash != std::string::npos)
-          text.resize(hash);
-        std::vector<std::string> tokens;
-        std::size_t              i      = 0;
-        auto                     is_sep = [](char c) {
-          return c == ' ' || c == '\t' || c == '\r' || c == ',' || c == '\v' || c == '\f';
-        };
-        while (i < text.size())
-          {
-            while (i < text.size() && is_sep(text[i]))
-              ++i;
-            const std::size_t start = i;
-            while (i < text.size() && !is_sep(text[i]))
-              ++i;
-            if (i > start)
-              tokens.push_back(text.substr(start, i - start));
-          }
-        if (tokens.empty())
-          continue;
+        const std::vector<std::string> &tokens = record.tokens;
         if (tokens.size() < 3 || tokens.size() > 4)
           throw ParseError("a density line holds 'x y h' or 'x y h w', this one has " +
                                std::to_string(tokens.size()) + " values",
-                           where(line));
+                           where(record.line));
         double             v[4]     = {0, 0, 0, 0};
         static const char *names[4] = {"x", "y", "h", "w"};
         for (std::size_t k = 0; k < tokens.size(); ++k)
           {
-            char *end = nullptr;
-            v[k]      = std::strtod(tokens[k].c_str(), &end);
-            if (end == tokens[k].c_str() || *end != '\0')
-              {
-                std::string shown = tokens[k].substr(0, 40);
-                for (char &c : shown)
-                  if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) >= 127)
-                    c = '?';
-                throw ParseError(std::string(names[k]) + " is not a number: '" + shown + "'", where(line));
-              }
+            if (!io_detail::parse_number(tokens[k], v[k]))
+              throw ParseError(std::string(names[k]) + " is not a number: '" +
+                                   io_detail::printable_token(tokens[k], false) + "'",
+                               where(record.line));
             if (!std::isfinite(v[k]))
-              throw NonFiniteError(std::string(names[k]) + " is not finite", where(line));
+              throw NonFiniteError(std::string(names[k]) + " is not finite", where(record.line));
           }
-        Location loc = where(line);
+        Location loc = where(record.line);
         loc.where    = Point{v[0], v[1]};
         if (v[2] <= 0.0)
           throw SizeFieldError("the element size h must be positive, got " + tokens[2], loc);

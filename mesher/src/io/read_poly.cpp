@@ -20,9 +20,9 @@
 #include <afd/core/errors.h>
 #include <afd/io/io.h>
 
-#include <cerrno>
+#include "line_parsing.h"
+
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -31,11 +31,7 @@ namespace afd
 {
   namespace
   {
-    struct Record
-    {
-      int                      line = 0;
-      std::vector<std::string> tokens;
-    };
+    using Record = io_detail::TokenLine;
 
     class RecordReader
     {
@@ -46,33 +42,7 @@ namespace afd
         std::ifstream in(path, std::ios::binary);
         if (!in)
           throw ParseError("cannot open the file (does it exist and is it readable?)", where(-1));
-        std::string text;
-        int         line_no = 0;
-        while (std::getline(in, text))
-          {
-            ++line_no;
-            const auto hash = text.find('#');
-            if (hash != std::string::npos)
-              text.resize(hash);
-            Record r;
-            r.line        = line_no;
-            std::size_t i = 0;
-            while (i < text.size())
-              {
-                // Whitespace as Triangle sees it; any other byte belongs to a token
-                // (and a token that is not a number is reported with its line).
-                while (i < text.size() && is_space(text[i]))
-                  ++i;
-                const std::size_t start = i;
-                while (i < text.size() && !is_space(text[i]))
-                  ++i;
-                if (i > start)
-                  r.tokens.push_back(text.substr(start, i - start));
-              }
-            if (!r.tokens.empty())
-              records_.push_back(std::move(r));
-          }
-        last_line_ = line_no;
+        records_ = io_detail::read_token_lines(in, false, last_line_);
       }
 
       bool          at_end() const { return next_ >= records_.size(); }
@@ -106,10 +76,8 @@ namespace afd
                                " values)",
                            where(r.line));
         const std::string &tok = r.tokens[k];
-        errno                  = 0;
-        char        *end       = nullptr;
-        const double v         = std::strtod(tok.c_str(), &end);
-        if (end == tok.c_str() || *end != '\0')
+        double             v   = 0.0;
+        if (!io_detail::parse_number(tok, v))
           throw ParseError(what + " is not a number: '" + printable(tok) + "'", where(r.line));
         if (!std::isfinite(v))
           throw NonFiniteError(what + " is not finite: '" + printable(tok) + "'", where(r.line));
@@ -133,28 +101,35 @@ namespace afd
         return static_cast<std::size_t>(v);
       }
 
-      /// Shortens a token for messages (it may be a long run of binary bytes).
-      static std::string printable(const std::string &tok)
+      /// A count of `what` (plural) from the header `r` must fit in the lines left;
+      /// `hint` ends the message.
+      void check_fits(std::size_t n, const std::string &what, const Record &r, const std::string &hint) const
       {
-        std::string out;
-        for (char c : tok.substr(0, 40))
-          out += (static_cast<unsigned char>(c) >= 32 && static_cast<unsigned char>(c) < 127) ? c : '?';
-        if (tok.size() > 40)
-          out += "...";
-        return out;
+        if (n > remaining())
+          throw ParseError("the header announces " + std::to_string(n) + " " + what +
+                               " but the file has only " + std::to_string(remaining()) + " more lines" + hint,
+                           where(r.line));
       }
+
+      /// A number of boundary markers (`what`) from the header `r` must be 0 or 1.
+      void check_zero_or_one(long long n, const std::string &what, const Record &r) const
+      {
+        if (n != 0 && n != 1)
+          throw ParseError(what + " must be 0 or 1, got " + std::to_string(n), where(r.line));
+      }
+
+      /// Shortens a token for messages (it may be a long run of binary bytes).
+      static std::string printable(const std::string &tok) { return io_detail::printable_token(tok, true); }
 
     private:
-      static bool is_space(char c)
-      {
-        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
-      }
-
       std::string         path_;
       std::vector<Record> records_;
       std::size_t         next_      = 0;
       int                 last_line_ = 0;
     };
+
+    /// The end of a count message for the vertex and segment sections.
+    const char *const truncation_hint = " (wrong count, or truncated file?)";
 
     struct VertexTable
     {
@@ -174,15 +149,8 @@ namespace afd
           header.tokens.size() > 3 ? in.integer(header, 3, "the number of boundary markers") : 0;
       if (dim != 2)
         throw ParseError("the dimension must be 2, got " + std::to_string(dim), in.where(header.line));
-      if (n_markers != 0 && n_markers != 1)
-        throw ParseError("the number of vertex boundary markers must be 0 or 1, got " +
-                             std::to_string(n_markers),
-                         in.where(header.line));
-      if (n_vertices > in.remaining())
-        throw ParseError("the header announces " + std::to_string(n_vertices) +
-                             " vertices but the file has only " + std::to_string(in.remaining()) +
-                             " more lines (wrong count, or truncated file?)",
-                         in.where(header.line));
+      in.check_zero_or_one(n_markers, "the number of vertex boundary markers", header);
+      in.check_fits(n_vertices, "vertices", header, truncation_hint);
       (void)n_attributes; // attributes and vertex markers have no counterpart in a Domain
 
       VertexTable table;
@@ -225,6 +193,107 @@ namespace afd
         return path + ext;
       return path.substr(0, dot) + ext;
     }
+
+    /// The vertex section of the .poly file, or of the .node file beside it when the
+    /// .poly file announces 0 vertices.
+    VertexTable read_vertex_section(RecordReader &in, const std::string &path, DomainBuilder &builder,
+                                    std::vector<Repair> &repairs)
+    {
+      // Vertices: "<#vertices> <dim> <#attributes> <#markers>"; 0 vertices → the .node file.
+      const Record &header = in.next("the vertex header '<#vertices> 2 <#attributes> <0|1>'");
+      VertexTable   vertices;
+      if (in.count(header, 0, "the number of vertices") == 0)
+        {
+          RecordReader  node(replace_extension(path, ".node"));
+          const Record &node_header = node.next("the vertex header '<#vertices> 2 <#attributes> <0|1>'");
+          vertices                  = read_vertices(node, builder, repairs, node_header);
+          if (!node.at_end())
+            throw ParseError("unexpected content after the last vertex", node.where(node.peek().line));
+        }
+      else
+        vertices = read_vertices(in, builder, repairs, header);
+      if (vertices.ids.empty())
+        throw ParseError("the file has no vertices", in.where(header.line));
+      return vertices;
+    }
+
+    /// The segment section: "<#segments> <#markers>", then "id a b [marker]".
+    void read_segments(RecordReader &in, const VertexTable &vertices, DomainBuilder &builder)
+    {
+      const std::size_t n_vertices = vertices.ids.size();
+      const Record     &seg_header = in.next("the segment header '<#segments> <0|1>'");
+      const std::size_t n_segments = in.count(seg_header, 0, "the number of segments");
+      const long long   n_seg_markers =
+          seg_header.tokens.size() > 1 ? in.integer(seg_header, 1, "the number of segment markers") : 0;
+      in.check_zero_or_one(n_seg_markers, "the number of segment boundary markers", seg_header);
+      in.check_fits(n_segments, "segments", seg_header, truncation_hint);
+      for (std::size_t i = 0; i < n_segments; ++i)
+        {
+          const Record   &r        = in.next("segment " + std::to_string(i));
+          const long long id       = in.integer(r, 0, "the segment id");
+          auto            endpoint = [&](std::size_t k) {
+            const long long v = in.integer(r, k, k == 1 ? "the first endpoint" : "the second endpoint");
+            const long long local = v - vertices.first_id;
+            if (local < 0 || local >= static_cast<long long>(n_vertices))
+              {
+                Location loc = in.where(r.line);
+                loc.segment  = static_cast<int>(id);
+                throw ParseError(
+                               "segment " + std::to_string(id) + " refers to vertex " + std::to_string(v) +
+                                   ", but vertex ids run from " + std::to_string(vertices.first_id) + " to " +
+                                   std::to_string(vertices.first_id + static_cast<long long>(n_vertices) - 1),
+                               loc);
+              }
+            return vertices.ids[static_cast<std::size_t>(local)];
+          };
+          const VertexId a = endpoint(1), b = endpoint(2);
+          long long      marker = 0;
+          if (n_seg_markers == 1 && r.tokens.size() > 3)
+            marker = in.integer(r, 3, "the segment marker");
+          if (std::abs(marker) > std::numeric_limits<int>::max())
+            throw ParseError("the segment marker is out of range", in.where(r.line));
+          if (a == b)
+            {
+              Location loc = in.where(r.line);
+              loc.segment  = static_cast<int>(id);
+              throw ParseError("segment " + std::to_string(id) + " joins a point to itself (zero length)",
+                               loc);
+            }
+          builder.add_segment(a, b, static_cast<int>(marker), static_cast<int>(id));
+        }
+    }
+
+    /// The hole section: "<#holes>", then "id x y".
+    void read_holes(RecordReader &in, DomainBuilder &builder)
+    {
+      const Record     &hole_header = in.next("the hole header '<#holes>'");
+      const std::size_t n_holes     = in.count(hole_header, 0, "the number of holes");
+      in.check_fits(n_holes, "holes", hole_header, "");
+      for (std::size_t i = 0; i < n_holes; ++i)
+        {
+          const Record &r = in.next("hole " + std::to_string(i));
+          builder.add_hole_seed(
+              {in.number(r, 1, "the hole's x coordinate"), in.number(r, 2, "the hole's y coordinate")});
+        }
+    }
+
+    /// The optional regional attributes: "<#regions>", then "id x y attribute [maxarea]".
+    void read_regions(RecordReader &in, DomainBuilder &builder)
+    {
+      const Record     &region_header = in.next("the region header '<#regions>'");
+      const std::size_t n_regions     = in.count(region_header, 0, "the number of regions");
+      in.check_fits(n_regions, "regions", region_header, "");
+      for (std::size_t i = 0; i < n_regions; ++i)
+        {
+          const Record &r = in.next("region " + std::to_string(i));
+          const Point   p{in.number(r, 1, "the region's x coordinate"),
+                        in.number(r, 2, "the region's y coordinate")};
+          const double  attribute = in.number(r, 3, "the regional attribute");
+          if (std::abs(attribute) > std::numeric_limits<int>::max())
+            throw ParseError("the regional attribute is too large for a region id", in.where(r.line));
+          builder.add_region_seed(p, static_cast<int>(std::lround(attribute)));
+        }
+    }
   } // namespace
 
   InputModel read_poly(const std::string &path)
@@ -233,105 +302,11 @@ namespace afd
     DomainBuilder       builder(path);
     std::vector<Repair> repairs;
 
-    // Vertices: "<#vertices> <dim> <#attributes> <#markers>"; 0 vertices → the .node file.
-    const Record &header = in.next("the vertex header '<#vertices> 2 <#attributes> <0|1>'");
-    VertexTable   vertices;
-    if (in.count(header, 0, "the number of vertices") == 0)
-      {
-        RecordReader  node(replace_extension(path, ".node"));
-        const Record &node_header = node.next("the vertex header '<#vertices> 2 <#attributes> <0|1>'");
-        vertices                  = read_vertices(node, builder, repairs, node_header);
-        if (!node.at_end())
-          throw ParseError("unexpected content after the last vertex", node.where(node.peek().line));
-      }
-    else
-      vertices = read_vertices(in, builder, repairs, header);
-    const std::size_t n_vertices = vertices.ids.size();
-    if (n_vertices == 0)
-      throw ParseError("the file has no vertices", in.where(header.line));
-
-    // Segments: "<#segments> <#markers>", then "id a b [marker]".
-    const Record     &seg_header = in.next("the segment header '<#segments> <0|1>'");
-    const std::size_t n_segments = in.count(seg_header, 0, "the number of segments");
-    const long long   n_seg_markers =
-        seg_header.tokens.size() > 1 ? in.integer(seg_header, 1, "the number of segment markers") : 0;
-    if (n_seg_markers != 0 && n_seg_markers != 1)
-      throw ParseError("the number of segment boundary markers must be 0 or 1, got " +
-                           std::to_string(n_seg_markers),
-                       in.where(seg_header.line));
-    if (n_segments > in.remaining())
-      throw ParseError("the header announces " + std::to_string(n_segments) +
-                           " segments but the file has only " + std::to_string(in.remaining()) +
-                           " more lines (wrong count, or truncated file?)",
-                       in.where(seg_header.line));
-    for (std::size_t i = 0; i < n_segments; ++i)
-      {
-        const Record   &r        = in.next("segment " + std::to_string(i));
-        const long long id       = in.integer(r, 0, "the segment id");
-        auto            endpoint = [&](std::size_t k) {
-          const long long v = in.integer(r, k, k == 1 ? "the first endpoint" : "the second endpoint");
-          const long long local = v - vertices.first_id;
-          if (local < 0 || local >= static_cast<long long>(n_vertices))
-            {
-              Location loc = in.where(r.line);
-              loc.segment  = static_cast<int>(id);
-              throw ParseError("segment " + std::to_string(id) + " refers to vertex " + std::to_string(v) +
-                                              ", but vertex ids run from " + std::to_string(vertices.first_id) + " to " +
-                                              std::to_string(vertices.first_id + static_cast<long long>(n_vertices) - 1),
-                                          loc);
-            }
-          return vertices.ids[static_cast<std::size_t>(local)];
-        };
-        const VertexId a = endpoint(1), b = endpoint(2);
-        long long      marker = 0;
-        if (n_seg_markers == 1 && r.tokens.size() > 3)
-          marker = in.integer(r, 3, "the segment marker");
-        if (std::abs(marker) > std::numeric_limits<int>::max())
-          throw ParseError("the segment marker is out of range", in.where(r.line));
-        if (a == b)
-          {
-            Location loc = in.where(r.line);
-            loc.segment  = static_cast<int>(id);
-            throw ParseError("segment " + std::to_string(id) + " joins a point to itself (zero length)", loc);
-          }
-        builder.add_segment(a, b, static_cast<int>(marker), static_cast<int>(id));
-      }
-
-    // Holes: "<#holes>", then "id x y".
-    const Record     &hole_header = in.next("the hole header '<#holes>'");
-    const std::size_t n_holes     = in.count(hole_header, 0, "the number of holes");
-    if (n_holes > in.remaining())
-      throw ParseError("the header announces " + std::to_string(n_holes) + " holes but the file has only " +
-                           std::to_string(in.remaining()) + " more lines",
-                       in.where(hole_header.line));
-    for (std::size_t i = 0; i < n_holes; ++i)
-      {
-        const Record &r = in.next("hole " + std::to_string(i));
-        builder.add_hole_seed(
-            {in.number(r, 1, "the hole's x coordinate"), in.number(r, 2, "the hole's y coordinate")});
-      }
-
-    // Optional regional attributes: "<#regions>", then "id x y attribute [maxarea]".
+    const VertexTable vertices = read_vertex_section(in, path, builder, repairs);
+    read_segments(in, vertices, builder);
+    read_holes(in, builder);
     if (!in.at_end())
-      {
-        const Record     &region_header = in.next("the region header '<#regions>'");
-        const std::size_t n_regions     = in.count(region_header, 0, "the number of regions");
-        if (n_regions > in.remaining())
-          throw ParseError("the header announces " + std::to_string(n_regions) +
-                               " regions but the file has only " + std::to_string(in.remaining()) +
-                               " more lines",
-                           in.where(region_header.line));
-        for (std::size_t i = 0; i < n_regions; ++i)
-          {
-            const Record &r = in.next("region " + std::to_string(i));
-            const Point   p{in.number(r, 1, "the region's x coordinate"),
-                          in.number(r, 2, "the region's y coordinate")};
-            const double  attribute = in.number(r, 3, "the regional attribute");
-            if (std::abs(attribute) > std::numeric_limits<int>::max())
-              throw ParseError("the regional attribute is too large for a region id", in.where(r.line));
-            builder.add_region_seed(p, static_cast<int>(std::lround(attribute)));
-          }
-      }
+      read_regions(in, builder);
     if (!in.at_end())
       throw ParseError("unexpected content after the last section (a count too small?)",
                        in.where(in.peek().line));

@@ -194,12 +194,7 @@ namespace afd
       /// Regions, in increasing id order, and their physical tags.
       void collect_regions()
       {
-        std::vector<int> regions;
-        for (std::size_t t = 0; t < n_triangles_; ++t)
-          regions.push_back(region_of_triangle(mesh_, t));
-        for (std::size_t q = 0; q < n_quads_; ++q)
-          regions.push_back(region_of_quad(mesh_, q));
-        regions_    = sorted_distinct(std::move(regions));
+        regions_    = sorted_distinct(cell_regions(mesh_));
         region_tag_ = physical_tags(regions_);
       }
 

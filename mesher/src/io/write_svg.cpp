@@ -147,13 +147,9 @@ namespace afd
       /// The class of each element (region, or f_T bin) and one fill path per class.
       void collect_fills()
       {
-        std::vector<int> regions;
-        for (std::size_t t = 0; t < n_triangles_; ++t)
-          regions.push_back(region_of_triangle(mesh_, t));
-        for (std::size_t q = 0; q < n_quads_; ++q)
-          regions.push_back(region_of_quad(mesh_, q));
-        region_ids_                 = sorted_distinct(regions);
-        const std::size_t n_classes = by_quality_ ? n_quality_bins : region_ids_.size();
+        const std::vector<int> regions = cell_regions(mesh_);
+        region_ids_                    = sorted_distinct(regions);
+        const std::size_t n_classes    = by_quality_ ? n_quality_bins : region_ids_.size();
         fill_.assign(n_classes, std::string());
         count_.assign(n_classes, 0);
         auto region_class = [&](int region) {
