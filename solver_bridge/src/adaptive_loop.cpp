@@ -147,8 +147,8 @@ namespace afd
         if (error.empty())
           error = zienkiewicz_zhu_estimate(cm, sol.nodal, sol.n_components).cell_error;
         if (error.size() != cm.n_cells())
-          throw InputError("adaptive loop: the solver returned " + std::to_string(error.size()) +
-                           " cell errors for " + std::to_string(cm.n_cells()) + " cells");
+          throw ContractError("adaptive loop: the solver returned " + std::to_string(error.size()) +
+                              " cell errors for " + std::to_string(cm.n_cells()) + " cells");
         double sum = 0.0;
         for (const double e : error)
           sum += e * e;

@@ -420,21 +420,25 @@ namespace afd
       return out.vertex_map[v];
     };
     const bool higher_tri = !mesh.triangle_midside.empty(), higher_quad = !mesh.quad_midside.empty();
+    // The n renumbered vertices of cell c of `from`, appended to `to`.
+    auto copy_corners = [&](const std::vector<VertexId> &from, std::vector<VertexId> &to, std::size_t c,
+                            int n) {
+      for (int k = 0; k < n; ++k)
+        to.push_back(use(from[n * c + k]));
+    };
     for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
       {
         if (remove_triangle[t])
           continue;
         out.triangle_origin.push_back(TriangleId(t));
-        for (int k = 0; k < 3; ++k)
-          m.triangles.push_back(use(mesh.triangles[3 * t + k]));
+        copy_corners(mesh.triangles, m.triangles, t, 3);
         if (!mesh.triangle_region.empty())
           m.triangle_region.push_back(mesh.triangle_region[t]);
         if (!mesh.constrained_edge.empty())
           for (int k = 0; k < 3; ++k)
             m.constrained_edge.push_back(mesh.constrained_edge[3 * t + k]);
         if (higher_tri)
-          for (int k = 0; k < 3; ++k)
-            m.triangle_midside.push_back(use(mesh.triangle_midside[3 * t + k]));
+          copy_corners(mesh.triangle_midside, m.triangle_midside, t, 3);
         if (!mesh.element_order.empty())
           m.element_order.push_back(mesh.element_order[t]);
       }
@@ -443,13 +447,11 @@ namespace afd
         if (!remove_quad.empty() && remove_quad[q])
           continue;
         out.quad_origin.push_back(Index(q));
-        for (int k = 0; k < 4; ++k)
-          m.quads.push_back(use(mesh.quads[4 * q + k]));
+        copy_corners(mesh.quads, m.quads, q, 4);
         if (!mesh.quad_region.empty())
           m.quad_region.push_back(mesh.quad_region[q]);
         if (higher_quad)
-          for (int k = 0; k < 4; ++k)
-            m.quad_midside.push_back(use(mesh.quad_midside[4 * q + k]));
+          copy_corners(mesh.quad_midside, m.quad_midside, q, 4);
         if (!mesh.quad_centre.empty())
           m.quad_centre.push_back(use(mesh.quad_centre[q]));
         if (!mesh.quad_order.empty())

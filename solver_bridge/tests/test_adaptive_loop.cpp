@@ -2,8 +2,8 @@
 // function), so the driver is tested without deal.II; test_dealii_mesh.cpp runs it
 // with a deal.II solve.
 #include <afd/core/errors.h>
+#include <afd/problems/l_shape_domain.h>
 #include <afd/solver_bridge/adaptive_loop.h>
-#include <afd/solver_bridge/l_shape_domain.h>
 
 #include <gtest/gtest.h>
 
@@ -134,5 +134,5 @@ TEST(AdaptiveLoop, RejectsBadOptionsAndWrongErrorCounts)
     sol.cell_error = {1.0};
     return sol;
   }),
-               InputError);
+               ContractError);
 }

@@ -116,6 +116,15 @@ namespace afd
     using InputError::InputError;
   };
 
+  /// A caller's code broke the library's contract: a callback returned arrays of the
+  /// wrong size, a field of another mesh was passed, ... — a bug in the calling program,
+  /// not in its input files.
+  class ContractError : public Error
+  {
+  public:
+    using Error::Error;
+  };
+
   /// An iteration or element budget ran out: the input asks for more work than allowed.
   class BudgetError : public Error
   {
