@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
@@ -68,113 +69,48 @@ namespace afd
       /// stops when visit returns true. On a duplicate key, sets duplicate_path/line.
       template <class Visit> void scan(std::size_t max_depth, Visit visit)
       {
-        struct Frame
-        {
-          bool                  object = false;
-          std::size_t           index  = 0;
-          std::string           key;
-          std::set<std::string> keys; // seen so far, for duplicates
-        };
-        std::vector<Frame> stack;
-        std::size_t        i    = t_.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0; // UTF-8 byte order mark
-        int                line = 1;
-        auto               skip = [&]() {
-          while (i < t_.size() && (t_[i] == ' ' || t_[i] == '\t' || t_[i] == '\n' || t_[i] == '\r'))
-            {
-              if (t_[i] == '\n')
-                ++line;
-              ++i;
-            }
-        };
-        auto read_string = [&]() {
-          const std::size_t start = i++;
-          while (i < t_.size() && t_[i] != '"')
-            i += t_[i] == '\\' ? 2 : 1;
-          ++i;
-          const std::string raw = t_.substr(start, std::min(i, t_.size()) - start);
-          if (raw.find('\\') == std::string::npos)
-            return raw.size() >= 2 ? raw.substr(1, raw.size() - 2) : std::string();
-          try
-            {
-              return json::parse(raw).get<std::string>();
-            }
-          catch (const json::exception &)
-            {
-              return raw;
-            }
-        };
-        auto path_of = [&]() {
-          std::string p;
-          for (const Frame &f : stack)
-            p = f.object ? child(p, f.key) : child(p, f.index);
-          return p;
-        };
-        auto read_key = [&]() -> bool {
-          skip();
-          if (i >= t_.size() || t_[i] != '"')
-            return false;
-          Frame &f = stack.back();
-          f.key    = read_string();
-          if (!f.keys.insert(f.key).second && duplicate_line < 0)
-            {
-              duplicate_path = path_of();
-              duplicate_line = line;
-            }
-          skip();
-          if (i < t_.size() && t_[i] == ':')
-            ++i;
-          return true;
-        };
+        stack_.clear();
+        i_                = t_.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0; // UTF-8 byte order mark
+        line_             = 1;
         bool expect_value = true;
         while (true)
           {
             skip();
-            if (i >= t_.size())
+            if (i_ >= t_.size())
               return;
-            const char c = t_[i];
+            const char c = t_[i_];
             if (expect_value)
               {
-                if (stack.size() <= max_depth && visit(path_of(), line))
+                if (stack_.size() <= max_depth && visit(path_of(), line_))
                   return;
                 expect_value = false;
                 if (c == '{' || c == '[')
                   {
-                    ++i;
-                    stack.emplace_back();
-                    stack.back().object = c == '{';
-                    skip();
-                    if (i < t_.size() && (t_[i] == '}' || t_[i] == ']'))
-                      {
-                        ++i;
-                        stack.pop_back();
-                      }
-                    else if (c == '[' || read_key())
-                      expect_value = true;
-                    else
+                    if (!open_container(c, expect_value))
                       return;
                   }
                 else if (c == '"')
                   read_string();
                 else
-                  while (i < t_.size() && std::string(" \t\r\n,]}").find(t_[i]) == std::string::npos)
-                    ++i;
+                  while (i_ < t_.size() && std::string(" \t\r\n,]}").find(t_[i_]) == std::string::npos)
+                    ++i_;
               }
-            else if (c == ',' && !stack.empty())
+            else if (c == ',' && !stack_.empty())
               {
-                ++i;
-                if (stack.back().object)
+                ++i_;
+                if (stack_.back().object)
                   {
                     if (!read_key())
                       return;
                   }
                 else
-                  ++stack.back().index;
+                  ++stack_.back().index;
                 expect_value = true;
               }
-            else if ((c == '}' || c == ']') && !stack.empty())
+            else if ((c == '}' || c == ']') && !stack_.empty())
               {
-                ++i;
-                stack.pop_back();
+                ++i_;
+                stack_.pop_back();
               }
             else
               return;
@@ -185,7 +121,99 @@ namespace afd
       int         duplicate_line = -1;
 
     private:
+      /// One open object or array on the way to the current value.
+      struct Frame
+      {
+        bool                  object = false;
+        std::size_t           index  = 0;
+        std::string           key;
+        std::set<std::string> keys; // seen so far, for duplicates
+      };
+
+      /// Skips whitespace, counting lines.
+      void skip()
+      {
+        while (i_ < t_.size() && (t_[i_] == ' ' || t_[i_] == '\t' || t_[i_] == '\n' || t_[i_] == '\r'))
+          {
+            if (t_[i_] == '\n')
+              ++line_;
+            ++i_;
+          }
+      }
+
+      /// The string starting at the quote at i_, unescaped where it can be.
+      std::string read_string()
+      {
+        const std::size_t start = i_++;
+        while (i_ < t_.size() && t_[i_] != '"')
+          i_ += t_[i_] == '\\' ? 2 : 1;
+        ++i_;
+        const std::string raw = t_.substr(start, std::min(i_, t_.size()) - start);
+        if (raw.find('\\') == std::string::npos)
+          return raw.size() >= 2 ? raw.substr(1, raw.size() - 2) : std::string();
+        try
+          {
+            return json::parse(raw).get<std::string>();
+          }
+        catch (const json::exception &)
+          {
+            return raw;
+          }
+      }
+
+      /// The path of the current value, spelt as `child` spells it.
+      std::string path_of() const
+      {
+        std::string p;
+        for (const Frame &f : stack_)
+          p = f.object ? child(p, f.key) : child(p, f.index);
+        return p;
+      }
+
+      /// Reads an object key and its ':'; false when there is no key. Records the
+      /// first duplicate key.
+      bool read_key()
+      {
+        skip();
+        if (i_ >= t_.size() || t_[i_] != '"')
+          return false;
+        Frame &f = stack_.back();
+        f.key    = read_string();
+        if (!f.keys.insert(f.key).second && duplicate_line < 0)
+          {
+            duplicate_path = path_of();
+            duplicate_line = line_;
+          }
+        skip();
+        if (i_ < t_.size() && t_[i_] == ':')
+          ++i_;
+        return true;
+      }
+
+      /// Enters the object or array `c` opens at i_ (or steps over it when empty);
+      /// sets expect_value when a member follows; false when an object's key is missing.
+      bool open_container(char c, bool &expect_value)
+      {
+        ++i_;
+        stack_.emplace_back();
+        stack_.back().object = c == '{';
+        skip();
+        if (i_ < t_.size() && (t_[i_] == '}' || t_[i_] == ']'))
+          {
+            ++i_;
+            stack_.pop_back();
+          }
+        else if (c == '[' || read_key())
+          expect_value = true;
+        else
+          return false;
+        return true;
+      }
+
       const std::string &t_;
+      std::vector<Frame> stack_;
+      std::size_t        i_    = 0;
+      int                line_ = 1;
     };
 
     int line_at_byte(const std::string &text, std::size_t byte)
@@ -237,6 +265,27 @@ namespace afd
         default:
           return "an unsupported value";
         }
+    }
+
+    /// "unknown key 'k'", with the closest allowed name (edit distance below 3) as a
+    /// guess, and the list of the allowed names.
+    template <class Allowed> std::string unknown_key_message(const std::string &key, const Allowed &allowed)
+    {
+      std::string list, guess;
+      std::size_t best = 3;
+      for (const char *a : allowed)
+        {
+          list += list.empty() ? "" : ", ";
+          list += a;
+          const std::size_t d = edit_distance(key, a);
+          if (d < best)
+            {
+              best  = d;
+              guess = a;
+            }
+        }
+      return "unknown key '" + key + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+             "; allowed here: " + list;
     }
 
     /// The state of one read: the text (for lines), the builder and the model.
@@ -312,30 +361,17 @@ namespace afd
       void check_keys(const json &j, const std::string &path,
                       std::initializer_list<const char *> allowed) const
       {
+        check_keys_in(j, path, allowed);
+      }
+
+      /// check_keys for any range of allowed key names.
+      template <class Allowed>
+      void check_keys_in(const json &j, const std::string &path, const Allowed &allowed) const
+      {
         for (const auto &item : j.items())
-          {
-            bool ok = false;
-            for (const char *a : allowed)
-              ok = ok || item.key() == a;
-            if (ok)
-              continue;
-            std::string list, guess;
-            std::size_t best = 3;
-            for (const char *a : allowed)
-              {
-                list += list.empty() ? "" : ", ";
-                list += a;
-                const std::size_t d = edit_distance(item.key(), a);
-                if (d < best)
-                  {
-                    best  = d;
-                    guess = a;
-                  }
-              }
-            fail(child(path, item.key()), "unknown key '" + item.key() + "'" +
-                                              (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-                                              "; allowed here: " + list);
-          }
+          if (std::none_of(std::begin(allowed), std::end(allowed),
+                           [&](const char *a) { return item.key() == a; }))
+            fail(child(path, item.key()), unknown_key_message(item.key(), allowed));
       }
 
       double number(const json &j, const std::string &path) const
@@ -1062,62 +1098,68 @@ namespace afd
         m = m.substr(colon + 2);
       return m;
     }
+    /// `text` parsed; a NonFiniteError for NaN, infinity or a number beyond a double,
+    /// a ParseError with line and column for any other syntax error.
+    json parse_document(const std::string &text, const std::string &source)
+    {
+      Location loc;
+      loc.file = source;
+      json doc;
+      try
+        {
+          doc = json::parse(text);
+        }
+      catch (const json::parse_error &e)
+        {
+          // The offending token: NaN/Infinity from other writers is a NonFiniteError.
+          const std::size_t at = e.byte == 0 ? 0 : std::min<std::size_t>(e.byte - 1, text.size());
+          std::size_t       lo = at, hi = at;
+          auto delimiter = [](char c) { return std::string(" \t\r\n,[]{}:").find(c) != std::string::npos; };
+          while (lo > 0 && !delimiter(text[lo - 1]))
+            --lo;
+          while (hi < text.size() && !delimiter(text[hi]))
+            ++hi;
+          std::string token = text.substr(lo, std::min<std::size_t>(hi - lo, 40));
+          std::transform(token.begin(), token.end(), token.begin(),
+                         [](unsigned char c) { return std::tolower(c); });
+          loc.line = line_at_byte(text, at);
+          for (const char *bad : {"nan", "-nan", "infinity", "-infinity", "+infinity", "inf", "-inf", "+inf"})
+            if (token == bad)
+              throw NonFiniteError("JSON has no NaN or infinity; give a finite number instead of '" +
+                                       text.substr(lo, hi - lo) + "'",
+                                   loc);
+          const std::size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
+          const std::size_t column     = line_start == std::string::npos ? at + 1 : at - line_start;
+          throw ParseError(
+              "JSON syntax error at column " + std::to_string(column) + ": " + strip_nlohmann(e.what()), loc);
+        }
+      catch (const json::out_of_range &e)
+        {
+          // 406: a number too large for a double (it would be infinite).
+          const std::string what = e.what();
+          const auto        q    = what.find('\'');
+          const auto        q2   = what.rfind('\'');
+          const std::string token =
+              q != std::string::npos && q2 > q ? what.substr(q + 1, q2 - q - 1) : std::string();
+          if (!token.empty())
+            {
+              const auto pos = text.find(token);
+              if (pos != std::string::npos)
+                loc.line = line_at_byte(text, pos);
+            }
+          throw NonFiniteError("the number " + token + " does not fit a double (it would be infinite)", loc);
+        }
+      catch (const json::exception &e)
+        {
+          throw ParseError(strip_nlohmann(e.what()), loc);
+        }
+      return doc;
+    }
   } // namespace
 
   InputModel read_json_string(const std::string &text, const std::string &source)
   {
-    Location loc;
-    loc.file = source;
-    json doc;
-    try
-      {
-        doc = json::parse(text);
-      }
-    catch (const json::parse_error &e)
-      {
-        // The offending token: NaN/Infinity from other writers is a NonFiniteError.
-        const std::size_t at = e.byte == 0 ? 0 : std::min<std::size_t>(e.byte - 1, text.size());
-        std::size_t       lo = at, hi = at;
-        auto delimiter = [](char c) { return std::string(" \t\r\n,[]{}:").find(c) != std::string::npos; };
-        while (lo > 0 && !delimiter(text[lo - 1]))
-          --lo;
-        while (hi < text.size() && !delimiter(text[hi]))
-          ++hi;
-        std::string token = text.substr(lo, std::min<std::size_t>(hi - lo, 40));
-        std::transform(token.begin(), token.end(), token.begin(),
-                       [](unsigned char c) { return std::tolower(c); });
-        loc.line = line_at_byte(text, at);
-        for (const char *bad : {"nan", "-nan", "infinity", "-infinity", "+infinity", "inf", "-inf", "+inf"})
-          if (token == bad)
-            throw NonFiniteError("JSON has no NaN or infinity; give a finite number instead of '" +
-                                     text.substr(lo, hi - lo) + "'",
-                                 loc);
-        const std::size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
-        const std::size_t column     = line_start == std::string::npos ? at + 1 : at - line_start;
-        throw ParseError(
-            "JSON syntax error at column " + std::to_string(column) + ": " + strip_nlohmann(e.what()), loc);
-      }
-    catch (const json::out_of_range &e)
-      {
-        // 406: a number too large for a double (it would be infinite).
-        const std::string what = e.what();
-        const auto        q    = what.find('\'');
-        const auto        q2   = what.rfind('\'');
-        const std::string token =
-            q != std::string::npos && q2 > q ? what.substr(q + 1, q2 - q - 1) : std::string();
-        if (!token.empty())
-          {
-            const auto pos = text.find(token);
-            if (pos != std::string::npos)
-              loc.line = line_at_byte(text, pos);
-          }
-        throw NonFiniteError("the number " + token + " does not fit a double (it would be infinite)", loc);
-      }
-    catch (const json::exception &e)
-      {
-        throw ParseError(strip_nlohmann(e.what()), loc);
-      }
-
+    json   doc = parse_document(text, source);
     Reader r(text, source);
     r.index_shallow_lines();
     r.expect_object(doc, "");
@@ -1125,26 +1167,7 @@ namespace afd
       std::vector<const char *> names;
       for (const KeyEntry &k : top_level_keys)
         names.push_back(k.key);
-      for (const auto &item : doc.items())
-        if (std::none_of(names.begin(), names.end(), [&](const char *n) { return item.key() == n; }))
-          {
-            std::string list, guess;
-            std::size_t best = 3;
-            for (const char *n : names)
-              {
-                list += list.empty() ? "" : ", ";
-                list += n;
-                const std::size_t d = edit_distance(item.key(), n);
-                if (d < best)
-                  {
-                    best  = d;
-                    guess = n;
-                  }
-              }
-            r.fail(item.key(), "unknown key '" + item.key() + "'" +
-                                   (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-                                   "; allowed here: " + list);
-          }
+      r.check_keys_in(doc, "", names);
     }
     for (const KeyEntry &k : top_level_keys)
       if (doc.contains(k.key))
