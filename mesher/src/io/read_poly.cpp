@@ -263,36 +263,38 @@ namespace afd
         }
     }
 
+    /// A section of seed points: the header "<#items>" (`item` is "hole" or
+    /// "region"), then one record per item, passed to read_item.
+    template <class ReadItem>
+    void read_seed_section(RecordReader &in, const std::string &item, ReadItem read_item)
+    {
+      const Record     &header = in.next("the " + item + " header '<#" + item + "s>'");
+      const std::size_t n      = in.count(header, 0, "the number of " + item + "s");
+      in.check_fits(n, item + "s", header, "");
+      for (std::size_t i = 0; i < n; ++i)
+        read_item(in.next(item + " " + std::to_string(i)));
+    }
+
     /// The hole section: "<#holes>", then "id x y".
     void read_holes(RecordReader &in, DomainBuilder &builder)
     {
-      const Record     &hole_header = in.next("the hole header '<#holes>'");
-      const std::size_t n_holes     = in.count(hole_header, 0, "the number of holes");
-      in.check_fits(n_holes, "holes", hole_header, "");
-      for (std::size_t i = 0; i < n_holes; ++i)
-        {
-          const Record &r = in.next("hole " + std::to_string(i));
-          builder.add_hole_seed(
-              {in.number(r, 1, "the hole's x coordinate"), in.number(r, 2, "the hole's y coordinate")});
-        }
+      read_seed_section(in, "hole", [&](const Record &r) {
+        builder.add_hole_seed(
+            {in.number(r, 1, "the hole's x coordinate"), in.number(r, 2, "the hole's y coordinate")});
+      });
     }
 
     /// The optional regional attributes: "<#regions>", then "id x y attribute [maxarea]".
     void read_regions(RecordReader &in, DomainBuilder &builder)
     {
-      const Record     &region_header = in.next("the region header '<#regions>'");
-      const std::size_t n_regions     = in.count(region_header, 0, "the number of regions");
-      in.check_fits(n_regions, "regions", region_header, "");
-      for (std::size_t i = 0; i < n_regions; ++i)
-        {
-          const Record &r = in.next("region " + std::to_string(i));
-          const Point   p{in.number(r, 1, "the region's x coordinate"),
-                        in.number(r, 2, "the region's y coordinate")};
-          const double  attribute = in.number(r, 3, "the regional attribute");
-          if (std::abs(attribute) > std::numeric_limits<int>::max())
-            throw ParseError("the regional attribute is too large for a region id", in.where(r.line));
-          builder.add_region_seed(p, static_cast<int>(std::lround(attribute)));
-        }
+      read_seed_section(in, "region", [&](const Record &r) {
+        const Point  p{in.number(r, 1, "the region's x coordinate"),
+                      in.number(r, 2, "the region's y coordinate")};
+        const double attribute = in.number(r, 3, "the regional attribute");
+        if (std::abs(attribute) > std::numeric_limits<int>::max())
+          throw ParseError("the regional attribute is too large for a region id", in.where(r.line));
+        builder.add_region_seed(p, static_cast<int>(std::lround(attribute)));
+      });
     }
   } // namespace
 
