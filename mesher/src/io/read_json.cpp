@@ -357,6 +357,22 @@ namespace afd
           fail(path, std::string("expected an array [...], got ") + type_name(j));
       }
 
+      /// visit(element, its path, its index) for every element of the array `j` at `path`,
+      /// each checked first to be an object with only the `allowed` keys.
+      template <class Visit>
+      void each_object(const json &j, const std::string &path, std::initializer_list<const char *> allowed,
+                       Visit visit)
+      {
+        expect_array(j, path);
+        for (std::size_t i = 0; i < j.size(); ++i)
+          {
+            const std::string p = child(path, i);
+            expect_object(j[i], p);
+            check_keys(j[i], p, allowed);
+            visit(j[i], p, i);
+          }
+      }
+
       /// Unknown keys are errors (typos); the message lists the keys allowed here.
       void check_keys(const json &j, const std::string &path,
                       std::initializer_list<const char *> allowed) const
@@ -651,25 +667,21 @@ namespace afd
 
     void read_constraints(Reader &r, const json &j, const std::string &path)
     {
-      r.expect_array(j, path);
-      for (std::size_t i = 0; i < j.size(); ++i)
-        {
-          const std::string p = child(path, i);
-          r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"points", "marker", "curves"});
-          if (!j[i].contains("points"))
-            r.fail(p, "a constraint needs \"points\": [[x, y], [x, y], ...]");
-          const std::vector<Point> pts = r.points(j[i]["points"], child(p, "points"));
-          if (pts.size() < 2)
-            r.fail(child(p, "points"), "a constraint polyline needs at least 2 points");
-          const int marker = j[i].contains("marker") ? r.int_id(j[i]["marker"], child(p, "marker")) : 0;
-          if (j[i].contains("curves"))
-            r.builder().add_curved_polyline(
-                curved_pieces(r, pts, j[i]["curves"], child(p, "curves"), {marker}, false), false,
-                r.line_of(p));
-          else
-            r.builder().add_polyline(pts, marker, r.line_of(p));
-        }
+      r.each_object(j, path, {"points", "marker", "curves"},
+                    [&](const json &e, const std::string &p, std::size_t) {
+                      if (!e.contains("points"))
+                        r.fail(p, "a constraint needs \"points\": [[x, y], [x, y], ...]");
+                      const std::vector<Point> pts = r.points(e["points"], child(p, "points"));
+                      if (pts.size() < 2)
+                        r.fail(child(p, "points"), "a constraint polyline needs at least 2 points");
+                      const int marker = e.contains("marker") ? r.int_id(e["marker"], child(p, "marker")) : 0;
+                      if (e.contains("curves"))
+                        r.builder().add_curved_polyline(
+                            curved_pieces(r, pts, e["curves"], child(p, "curves"), {marker}, false), false,
+                            r.line_of(p));
+                      else
+                        r.builder().add_polyline(pts, marker, r.line_of(p));
+                    });
     }
 
     void read_seeds(Reader &r, const json &j, const std::string &path)
@@ -853,90 +865,89 @@ namespace afd
 
     void read_materials(Reader &r, const json &j, const std::string &path)
     {
-      r.expect_array(j, path);
-      for (std::size_t i = 0; i < j.size(); ++i)
-        {
-          const std::string p = child(path, i);
-          r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"region", "name", "order", "properties"});
-          if (!j[i].contains("region"))
-            r.fail(p, "a material needs \"region\": the region id it applies to");
-          MaterialSpec m;
-          m.region = r.int_id(j[i]["region"], child(p, "region"));
-          if (j[i].contains("name"))
-            m.name = r.string(j[i]["name"], child(p, "name"));
-          if (j[i].contains("order"))
-            m.order = static_cast<int>(r.integer(j[i]["order"], child(p, "order"), 1, 2));
-          if (j[i].contains("properties"))
-            {
-              r.expect_object(j[i]["properties"], child(p, "properties"));
-              m.properties_json = j[i]["properties"].dump();
-            }
-          r.model().analysis.materials.push_back(m);
-        }
+      r.each_object(j, path, {"region", "name", "order", "properties"},
+                    [&](const json &e, const std::string &p, std::size_t) {
+                      if (!e.contains("region"))
+                        r.fail(p, "a material needs \"region\": the region id it applies to");
+                      MaterialSpec m;
+                      m.region = r.int_id(e["region"], child(p, "region"));
+                      if (e.contains("name"))
+                        m.name = r.string(e["name"], child(p, "name"));
+                      if (e.contains("order"))
+                        m.order = static_cast<int>(r.integer(e["order"], child(p, "order"), 1, 2));
+                      if (e.contains("properties"))
+                        {
+                          r.expect_object(e["properties"], child(p, "properties"));
+                          m.properties_json = e["properties"].dump();
+                        }
+                      r.model().analysis.materials.push_back(m);
+                    });
+    }
+
+    /// Whether a boundary condition or load at `p` applies to its "marker" (segments)
+    /// rather than its "point"; exactly one of the two must be given, else `message`.
+    bool applies_to_marker(Reader &r, const json &e, const std::string &p, const std::string &message)
+    {
+      if (e.contains("marker") == e.contains("point"))
+        r.fail(p, message);
+      return e.contains("marker");
     }
 
     void read_boundary_conditions(Reader &r, const json &j, const std::string &path)
     {
-      r.expect_array(j, path);
-      for (std::size_t i = 0; i < j.size(); ++i)
-        {
-          const std::string p = child(path, i);
-          r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"marker", "point", "fix", "value"});
-          FixitySpec f;
-          if (j[i].contains("marker") == j[i].contains("point"))
-            r.fail(p, "a boundary condition applies to a \"marker\" (segments) or a \"point\", give one");
-          if (j[i].contains("marker"))
-            f.marker = r.int_id(j[i]["marker"], child(p, "marker"));
-          else
-            f.point = r.point(j[i]["point"], child(p, "point"));
-          const std::string fix = j[i].contains("fix") ? r.string(j[i]["fix"], child(p, "fix")) : "xy";
-          if (fix == "x")
-            f.components = fix_x;
-          else if (fix == "y")
-            f.components = fix_y;
-          else if (fix == "xy")
-            f.components = fix_x | fix_y;
-          else
-            r.fail(child(p, "fix"), "expected \"x\", \"y\" or \"xy\", got \"" + fix + "\"");
-          if (j[i].contains("value"))
-            f.value = r.point(j[i]["value"], child(p, "value"));
-          r.model().analysis.fixities.push_back(f);
-        }
+      r.each_object(
+          j, path, {"marker", "point", "fix", "value"},
+          [&](const json &e, const std::string &p, std::size_t) {
+            FixitySpec f;
+            if (applies_to_marker(
+                    r, e, p,
+                    "a boundary condition applies to a \"marker\" (segments) or a \"point\", give one"))
+              f.marker = r.int_id(e["marker"], child(p, "marker"));
+            else
+              f.point = r.point(e["point"], child(p, "point"));
+            const std::string fix = e.contains("fix") ? r.string(e["fix"], child(p, "fix")) : "xy";
+            if (fix == "x")
+              f.components = fix_x;
+            else if (fix == "y")
+              f.components = fix_y;
+            else if (fix == "xy")
+              f.components = fix_x | fix_y;
+            else
+              r.fail(child(p, "fix"), "expected \"x\", \"y\" or \"xy\", got \"" + fix + "\"");
+            if (e.contains("value"))
+              f.value = r.point(e["value"], child(p, "value"));
+            r.model().analysis.fixities.push_back(f);
+          });
     }
 
     void read_loads(Reader &r, const json &j, const std::string &path)
     {
-      r.expect_array(j, path);
-      for (std::size_t i = 0; i < j.size(); ++i)
-        {
-          const std::string p = child(path, i);
-          r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"marker", "point", "traction", "traction_end", "force"});
-          LoadSpec l;
-          if (j[i].contains("marker") == j[i].contains("point"))
-            r.fail(p, "a load applies to a \"marker\" (distributed) or a \"point\" (point load), give one");
-          if (j[i].contains("marker"))
-            {
-              l.marker = r.int_id(j[i]["marker"], child(p, "marker"));
-              if (!j[i].contains("traction") || j[i].contains("force"))
-                r.fail(p, "a distributed load needs \"traction\": [qx, qy] (force per length), optionally "
-                          "\"traction_end\" at the segments' far ends");
-              l.traction_start = r.point(j[i]["traction"], child(p, "traction"));
-              l.traction_end   = j[i].contains("traction_end")
-                                     ? r.point(j[i]["traction_end"], child(p, "traction_end"))
-                                     : l.traction_start;
-            }
-          else
-            {
-              l.point = r.point(j[i]["point"], child(p, "point"));
-              if (!j[i].contains("force") || j[i].contains("traction"))
-                r.fail(p, "a point load needs \"force\": [fx, fy]");
-              l.force = r.point(j[i]["force"], child(p, "force"));
-            }
-          r.model().analysis.loads.push_back(l);
-        }
+      r.each_object(
+          j, path, {"marker", "point", "traction", "traction_end", "force"},
+          [&](const json &e, const std::string &p, std::size_t) {
+            LoadSpec l;
+            if (applies_to_marker(
+                    r, e, p,
+                    "a load applies to a \"marker\" (distributed) or a \"point\" (point load), give one"))
+              {
+                l.marker = r.int_id(e["marker"], child(p, "marker"));
+                if (!e.contains("traction") || e.contains("force"))
+                  r.fail(p, "a distributed load needs \"traction\": [qx, qy] (force per length), optionally "
+                            "\"traction_end\" at the segments' far ends");
+                l.traction_start = r.point(e["traction"], child(p, "traction"));
+                l.traction_end   = e.contains("traction_end")
+                                       ? r.point(e["traction_end"], child(p, "traction_end"))
+                                       : l.traction_start;
+              }
+            else
+              {
+                l.point = r.point(e["point"], child(p, "point"));
+                if (!e.contains("force") || e.contains("traction"))
+                  r.fail(p, "a point load needs \"force\": [fx, fy]");
+                l.force = r.point(e["force"], child(p, "force"));
+              }
+            r.model().analysis.loads.push_back(l);
+          });
     }
 
     void read_initial_stress(Reader &r, const json &j, const std::string &path)
@@ -1001,63 +1012,59 @@ namespace afd
 
     void read_stages(Reader &r, const json &j, const std::string &path)
     {
-      r.expect_array(j, path);
-      for (std::size_t i = 0; i < j.size(); ++i)
-        {
-          const std::string p = child(path, i);
-          r.expect_object(j[i], p);
-          r.check_keys(j[i], p, {"name", "action", "material", "points", "curves", "circle"});
-          StageSpec st;
-          st.name =
-              j[i].contains("name") ? r.string(j[i]["name"], child(p, "name")) : "stage " + std::to_string(i);
-          const std::string action =
-              j[i].contains("action") ? r.string(j[i]["action"], child(p, "action")) : "excavate";
-          if (action == "construct")
-            st.action = StageSpec::Action::construct;
-          else if (action != "excavate")
-            r.fail(child(p, "action"), "expected \"excavate\" or \"construct\", got \"" + action + "\"");
-          if (j[i].contains("material"))
-            {
-              const std::string mp = child(p, "material");
-              if (st.action != StageSpec::Action::construct)
-                r.fail(
-                    mp,
-                    "\"material\" is for construct stages (the elements an excavation removes keep theirs)");
-              const int   id        = r.int_id(j[i]["material"], mp);
-              const auto &materials = r.model().analysis.materials;
-              if (std::none_of(materials.begin(), materials.end(),
-                               [&](const MaterialSpec &m) { return m.region == id; }))
-                {
-                  std::string known;
-                  for (const MaterialSpec &m : materials)
-                    known += (known.empty() ? "" : ", ") + std::to_string(m.region);
-                  r.fail(mp,
-                         "no material has region " + std::to_string(id) +
-                             (known.empty() ? " (\"materials\" is empty)" : " (materials: " + known + ")"));
-                }
-              st.material = id;
-            }
-          std::vector<CurvedPiece> pieces;
-          if (j[i].contains("circle"))
-            pieces = read_circle(r, j[i]["circle"], child(p, "circle"), 0);
-          else
-            {
-              if (!j[i].contains("points"))
-                r.fail(p, "a stage needs its outline: \"points\" (with optional \"curves\") or \"circle\"");
-              std::vector<Point> pts = r.points(j[i]["points"], child(p, "points"));
-              if (pts.size() >= 2 && pts.front() == pts.back())
-                pts.pop_back();
-              if (pts.size() < 3)
-                r.fail(child(p, "points"), "a stage outline needs at least 3 points");
-              if (j[i].contains("curves"))
-                pieces = curved_pieces(r, pts, j[i]["curves"], child(p, "curves"), {}, true);
-              else
-                for (const Point &q : pts)
-                  pieces.push_back({q, {}, 0});
-            }
-          st.segments = r.builder().add_curved_polyline(pieces, true, r.line_of(p));
-          r.model().analysis.stages.push_back(st);
-        }
+      r.each_object(
+          j, path, {"name", "action", "material", "points", "curves", "circle"},
+          [&](const json &e, const std::string &p, std::size_t i) {
+            StageSpec st;
+            st.name =
+                e.contains("name") ? r.string(e["name"], child(p, "name")) : "stage " + std::to_string(i);
+            const std::string action =
+                e.contains("action") ? r.string(e["action"], child(p, "action")) : "excavate";
+            if (action == "construct")
+              st.action = StageSpec::Action::construct;
+            else if (action != "excavate")
+              r.fail(child(p, "action"), "expected \"excavate\" or \"construct\", got \"" + action + "\"");
+            if (e.contains("material"))
+              {
+                const std::string mp = child(p, "material");
+                if (st.action != StageSpec::Action::construct)
+                  r.fail(mp, "\"material\" is for construct stages (the elements an excavation removes keep "
+                             "theirs)");
+                const int   id        = r.int_id(e["material"], mp);
+                const auto &materials = r.model().analysis.materials;
+                if (std::none_of(materials.begin(), materials.end(),
+                                 [&](const MaterialSpec &m) { return m.region == id; }))
+                  {
+                    std::string known;
+                    for (const MaterialSpec &m : materials)
+                      known += (known.empty() ? "" : ", ") + std::to_string(m.region);
+                    r.fail(mp,
+                           "no material has region " + std::to_string(id) +
+                               (known.empty() ? " (\"materials\" is empty)" : " (materials: " + known + ")"));
+                  }
+                st.material = id;
+              }
+            std::vector<CurvedPiece> pieces;
+            if (e.contains("circle"))
+              pieces = read_circle(r, e["circle"], child(p, "circle"), 0);
+            else
+              {
+                if (!e.contains("points"))
+                  r.fail(p, "a stage needs its outline: \"points\" (with optional \"curves\") or \"circle\"");
+                std::vector<Point> pts = r.points(e["points"], child(p, "points"));
+                if (pts.size() >= 2 && pts.front() == pts.back())
+                  pts.pop_back();
+                if (pts.size() < 3)
+                  r.fail(child(p, "points"), "a stage outline needs at least 3 points");
+                if (e.contains("curves"))
+                  pieces = curved_pieces(r, pts, e["curves"], child(p, "curves"), {}, true);
+                else
+                  for (const Point &q : pts)
+                    pieces.push_back({q, {}, 0});
+              }
+            st.segments = r.builder().add_curved_polyline(pieces, true, r.line_of(p));
+            r.model().analysis.stages.push_back(st);
+          });
     }
 
     using KeyReader = void (*)(Reader &, const json &, const std::string &);
