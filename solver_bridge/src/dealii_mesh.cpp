@@ -1,8 +1,8 @@
 /// @file dealii_mesh.cpp
 /// afd::Mesh → dealii::Triangulation<2>, the nodal P1/Q1 space, a Poisson solve, error
 /// norms and the Kelly wrapper (see dealii_mesh.h). With elasticity.cpp and
-/// distributed.cpp one of the three translation units of the bridge that include
-/// deal.II (each costs 10–40 s to compile).
+/// distributed.cpp one of the few translation units of the bridge that include
+/// deal.II (they are slow to compile, so deal.II stays out of the other sources).
 
 #include <afd/core/errors.h>
 #include <afd/core/predicates.h>

@@ -1,14 +1,11 @@
 /// @file huge_pages.h
 /// Large work arrays backed by transparent huge pages where the system offers them.
 ///
-/// The first touch of fresh memory costs a page fault per 4 KiB page; on virtual
-/// machines that is dear (at 10^6 triangles the quad conversion spent more time in page
-/// faults of its new arrays than in its matching). Linux gives an anonymous range 2 MiB
-/// pages when asked with madvise(MADV_HUGEPAGE), which its default transparent huge
-/// page setting ("madvise") honours: a 512th of the faults. Measured with glibc's
-/// equivalent tunable on the 10^6-triangle benchmark: conversion 1.35 → 0.74 s, the
-/// triangle pipeline 2.2 → 1.8 s. Elsewhere (or with huge pages off) these calls only
-/// reserve.
+/// The first touch of fresh memory costs a page fault per 4 KiB page, which is dear on
+/// virtual machines (the README's Quadrilaterals section has the figures). Linux gives
+/// an anonymous range 2 MiB pages when asked with madvise(MADV_HUGEPAGE), which its
+/// default transparent huge page setting ("madvise") honours: a 512th of the faults.
+/// Elsewhere (or with huge pages off, -DAFD_NO_HUGE_PAGES) these calls only reserve.
 #pragma once
 
 #include <cstddef>

@@ -52,8 +52,8 @@ namespace afd
     return a.x * b.y - a.y * b.x;
   }
   /// |a|: the plain square root where x² + y² neither overflows nor underflows
-  /// (std::hypot was 3 % of the whole pipeline's time at 10^6 triangles: the front and
-  /// the quality stage call it per edge), hypot beyond that.
+  /// (std::hypot is much dearer, and the front and the quality stage call this per
+  /// edge), hypot beyond that.
   inline double norm(Point a)
   {
     const double s = a.x * a.x + a.y * a.y;

@@ -6,8 +6,8 @@
 /// so that an analysis runs with `mpirun -np N`.
 ///
 /// Specificities of this implementation:
-/// - Meshes are small next to the systems solved on them (the mesher makes ~400 k
-///   triangles/s), so every rank holds the whole afd::Mesh: every rank builds the
+/// - Meshes are cheap next to the systems solved on them, so every rank holds the
+///   whole afd::Mesh: every rank builds the
 ///   serial triangulation (to_dealii), partitions it with METIS
 ///   (GridTools::partition_triangulation) and keeps its own part
 ///   (TriangulationDescription::Utilities::create_description_from_triangulation).
