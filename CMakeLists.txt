@@ -4,7 +4,7 @@ project(afdmesh VERSION 0.1.0 DESCRIPTION "Combined advancing-front / Delaunay 2
 option(AFD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AFD_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(AFD_BUILD_EXAMPLES "Build the example programs" ON)
-option(AFD_WITH_DEALII "Build error_estimators and solver_bridge (needs deal.II 9.4)" OFF)
+option(AFD_WITH_DEALII "Build solver_bridge (the package component bridge) and the deal.II examples (needs deal.II 9.4)" OFF)
 option(AFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AFD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; everything gets -fsanitize=fuzzer-no-link,address,undefined)" OFF)
 
@@ -52,11 +52,45 @@ if(AFD_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 
+# The installed package: find_package(afdmesh 0.1 CONFIG REQUIRED [COMPONENTS bridge])
+# (docs/using-from-cpp.md; scripts/test.sh builds tests/install against it).
 include(CMakePackageConfigHelpers)
-include(GNUInstallDirs)
 install(EXPORT afdmeshTargets NAMESPACE afd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afdmesh)
 configure_package_config_file(cmake/afdmeshConfig.cmake.in
   ${PROJECT_BINARY_DIR}/afdmeshConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afdmesh)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/afdmeshConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+# Below 1.0 a minor version may break the API (semantic versioning's 0.y), so a request
+# for 0.1 accepts 0.1.x only (x at least the patch asked for); SameMajorVersion would
+# accept any 0.y. From 1.0 on: SameMajorVersion.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/afdmeshConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/afdmeshConfig.cmake ${PROJECT_BINARY_DIR}/afdmeshConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afdmesh)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/afdmesh)
+
+# The API reference: cmake --build build --target doc (HTML in build/doc/html), from the
+# public headers and docs/using-from-cpp.md, when Doxygen is installed.
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(DOXYGEN_PROJECT_NAME afdmesh)
+  set(DOXYGEN_PROJECT_NUMBER ${PROJECT_VERSION})
+  set(DOXYGEN_PROJECT_BRIEF "${PROJECT_DESCRIPTION}")
+  set(DOXYGEN_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/doc)
+  set(DOXYGEN_USE_MDFILE_AS_MAINPAGE ${PROJECT_SOURCE_DIR}/docs/using-from-cpp.md)
+  # Headers named as they are included: <afd/mesher.h>.
+  set(DOXYGEN_FULL_PATH_NAMES YES)
+  set(DOXYGEN_STRIP_FROM_INC_PATH ${PROJECT_SOURCE_DIR}/mesher/include ${PROJECT_SOURCE_DIR}/error_estimators/include
+      ${PROJECT_SOURCE_DIR}/solver_bridge/include ${PROJECT_BINARY_DIR}/mesher/include)
+  set(DOXYGEN_STRIP_FROM_PATH ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  # The headers' formulas are LaTeX; MathJax renders them without a LaTeX installation.
+  set(DOXYGEN_USE_MATHJAX YES)
+  set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
+  set(DOXYGEN_EXCLUDE_SYMBOLS "detail" "*::detail")
+  doxygen_add_docs(doc
+    ${PROJECT_SOURCE_DIR}/mesher/include
+    ${PROJECT_BINARY_DIR}/mesher/include/afd/version.h
+    ${PROJECT_SOURCE_DIR}/error_estimators/include
+    ${PROJECT_SOURCE_DIR}/solver_bridge/include
+    ${PROJECT_SOURCE_DIR}/docs/using-from-cpp.md
+    COMMENT "API reference (HTML) in ${PROJECT_BINARY_DIR}/doc/html")
+else()
+  message(STATUS "Doxygen not found: no 'doc' target (Debian: apt-get install doxygen)")
+endif()

@@ -44,6 +44,12 @@ add_library(afd_mesher
 )
 afd_library(afd_mesher mesher)
 target_include_directories(afd_mesher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# <afd/version.h>, generated from the project's version, beside the public headers.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/afd/version.h @ONLY)
+target_include_directories(afd_mesher PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+# nanoflann and nlohmann_json are header-only and used in the sources only; as this is a
+# static library they still appear in its exported link interface ($<LINK_ONLY:...>),
+# so the package config finds them (cmake/afdmeshConfig.cmake.in).
 target_link_libraries(afd_mesher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json)
 
 add_executable(afdmesh cli/main.cpp)
@@ -55,4 +61,5 @@ install(TARGETS afd_mesher afdmesh EXPORT afdmeshTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/afd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/afd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/afd/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/afd)

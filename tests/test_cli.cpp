@@ -1,4 +1,6 @@
 // Tests of the afdmesh command line: outputs written, exit codes, messages.
+#include <afd/version.h>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -63,6 +65,15 @@ TEST(Cli, HelpListsTheOptions)
   for (const char *flag :
        {"--h", "--density", "--report", "--quiet", "--output", "--max-elements", "--check"})
     EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
+}
+
+TEST(Cli, VersionPrintsTheProjectVersion)
+{
+  const CliRun r = afdmesh("--version");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output, std::string("afdmesh ") + AFD_VERSION_STRING + "\n");
+  EXPECT_EQ(r.output, "afdmesh " + std::to_string(AFD_VERSION_MAJOR) + "." +
+                          std::to_string(AFD_VERSION_MINOR) + "." + std::to_string(AFD_VERSION_PATCH) + "\n");
 }
 
 TEST(Cli, WritesEveryRequestedFormatAndTheReport)

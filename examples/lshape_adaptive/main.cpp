@@ -46,11 +46,11 @@
 #include <afd/core/errors.h>
 #include <afd/core/timer.h>
 #include <afd/error_estimators/recovery_estimator.h>
+#include <afd/problems/l_shape_solution.h>
 #include <afd/quads/quads.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/field_transfer.h>
-#include <afd/solver_bridge/l_shape_solution.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/mpi.h>

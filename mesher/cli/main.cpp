@@ -16,6 +16,7 @@
 #include <afd/io/io.h>
 #include <afd/mesher.h>
 #include <afd/sizing/size_field.h>
+#include <afd/version.h>
 
 #include <CLI/CLI.hpp>
 
@@ -428,6 +429,7 @@ int main(int argc, char **argv)
                 "Sizes h are target edge lengths (--paper-h reads them as circumscribed-circle diameters)."};
   Arguments args;
   add_options(app, args);
+  app.set_version_flag("--version", std::string("afdmesh ") + afd::version_string());
   try
     {
       app.parse(argc, argv);

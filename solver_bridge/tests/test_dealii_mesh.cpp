@@ -5,9 +5,9 @@
 #include <afd/analysis/analysis.h>
 #include <afd/core/errors.h>
 #include <afd/io/io.h>
+#include <afd/problems/l_shape_solution.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
-#include <afd/solver_bridge/l_shape_solution.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/grid/grid_in.h>

@@ -7,8 +7,8 @@
 // test; only rank 0 prints, every rank's result goes into the exit code.
 
 #include <afd/core/errors.h>
+#include <afd/problems/l_shape_solution.h>
 #include <afd/solver_bridge/distributed.h>
-#include <afd/solver_bridge/l_shape_solution.h>
 
 #include <deal.II/base/mpi.h>
 

@@ -2,9 +2,9 @@
 #include <afd/core/errors.h>
 #include <afd/core/predicates.h>
 #include <afd/mesher.h>
+#include <afd/problems/l_shape_domain.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/field_transfer.h>
-#include <afd/solver_bridge/l_shape_domain.h>
 
 #include <gtest/gtest.h>
 

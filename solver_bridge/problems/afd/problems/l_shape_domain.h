@@ -1,6 +1,7 @@
 /// @file l_shape_domain.h
 /// The L-shaped domain Ω = (−1,1)² \ [0,1)×(−1,0] of the adaptive benchmark, without
-/// deal.II (l_shape_solution.h adds the singular solution on it).
+/// deal.II (l_shape_solution.h adds the singular solution on it). A test problem of the
+/// bridge's tests and examples/lshape_adaptive, not part of the installed API.
 #pragma once
 
 #include <afd/domain/geometry.h>

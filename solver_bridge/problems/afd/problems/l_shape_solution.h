@@ -6,11 +6,12 @@
 /// vanishes on the two sides that meet at the corner, so u is the exact solution of
 /// the Dirichlet problem with its own boundary values. (deal.II's
 /// Functions::LSingularityFunction is its counterpart on GridGenerator::hyper_L's L,
-/// (−1,1)² \ [0,1]², with the angle measured clockwise.)
+/// (−1,1)² \ [0,1]², with the angle measured clockwise.) A test problem of the
+/// bridge's tests and examples/lshape_adaptive, not part of the installed API.
 #pragma once
 
 #include <afd/domain/geometry.h>
-#include <afd/solver_bridge/l_shape_domain.h>
+#include <afd/problems/l_shape_domain.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/point.h>
