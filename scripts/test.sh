@@ -23,6 +23,36 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DAFD_WITH_DEALII="$dealii"
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
+# The installed package, used from outside the tree as a user would: install into
+# build/install-test/prefix, check that only public headers went there, build
+# tests/install against it (find_package(afdmesh), COMPONENTS bridge with deal.II) and
+# run its programs. A program added to tests/install/CMakeLists.txt (a deal.II
+# tutorial with afdmesh remeshing, examples/step6_remesh) is added to the list here.
+prefix="$PWD/build/install-test/prefix"
+rm -rf build/install-test
+cmake --install build --prefix "$prefix"
+(cd "$prefix/include" && find afd -type f) | while read -r header; do
+  [ "$header" = afd/version.h ] && continue
+  public=0
+  for lib in mesher error_estimators solver_bridge; do
+    [ -f "$lib/include/$header" ] && public=1
+  done
+  [ "$public" = 1 ] || { echo "installed header is not a public header: $header" >&2; exit 1; }
+done
+cmake -S tests/install -B build/install-test/build -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$prefix" -DAFD_INSTALL_TEST_BRIDGE="$dealii"
+cmake --build build/install-test/build -j"$(nproc)"
+(
+  cd build/install-test
+  build/mesh_domain
+  build/mesh_domain ../../examples/inputs/unit_square.json unit_square.msh
+  if [ "$dealii" = ON ]; then
+    for program in remesh_loop to_triangulation; do
+      build/"$program"
+    done
+  fi
+)
+
 # Robustness, both with AddressSanitizer and UndefinedBehaviorSanitizer:
 # - the libFuzzer targets (clang) of the three input readers and of the whole mesher on
 #   random polygons, a fixed 2000 runs each with a fixed seed (scripts/fuzz.sh);
