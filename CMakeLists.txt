@@ -82,7 +82,9 @@ if(DOXYGEN_FOUND)
   set(DOXYGEN_STRIP_FROM_PATH ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   # The headers' formulas are LaTeX; MathJax renders them without a LaTeX installation.
   set(DOXYGEN_USE_MATHJAX YES)
+  # Parameters are documented where they need words (@param on some, not all).
   set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
+  set(DOXYGEN_WARN_IF_INCOMPLETE_DOC NO)
   set(DOXYGEN_EXCLUDE_SYMBOLS "detail" "*::detail")
   doxygen_add_docs(doc
     ${PROJECT_SOURCE_DIR}/mesher/include
@@ -90,6 +92,7 @@ if(DOXYGEN_FOUND)
     ${PROJECT_SOURCE_DIR}/error_estimators/include
     ${PROJECT_SOURCE_DIR}/solver_bridge/include
     ${PROJECT_SOURCE_DIR}/docs/using-from-cpp.md
+    ${PROJECT_SOURCE_DIR}/docs/input-format.md
     COMMENT "API reference (HTML) in ${PROJECT_BINARY_DIR}/doc/html")
 else()
   message(STATUS "Doxygen not found: no 'doc' target (Debian: apt-get install doxygen)")
