@@ -22,7 +22,7 @@ add_library(afd_bridge_core
 afd_library(afd_bridge_core bridge_core)
 target_link_libraries(afd_bridge_core PUBLIC afd::mesher afd::error_estimators)
 
-add_library(afd_solver_bridge src/dealii_mesh.cpp src/elasticity.cpp)
+add_library(afd_solver_bridge src/dealii_mesh.cpp src/elasticity.cpp src/remesh_transfer.cpp)
 afd_library(afd_solver_bridge solver_bridge)
 target_link_libraries(afd_solver_bridge PUBLIC afd::dealii afd::bridge_core)
 # deal.II's compiler flags on the bridge's own sources, as deal_ii_setup_target sets them
@@ -53,6 +53,7 @@ if(AFD_BUILD_TESTS)
     tests/test_elasticity.cpp
     tests/test_state_transfer.cpp
     tests/test_staging.cpp
+    tests/test_remesh_transfer.cpp
   )
   deal_ii_setup_target(afd_bridge_tests)
   target_link_libraries(afd_bridge_tests afd_solver_bridge afd_bridge_problems GTest::gtest GTest::gtest_main)

@@ -1,0 +1,210 @@
+/// @file remesh_transfer.h
+/// Remeshing and solution transfer on deal.II's own types, in the spirit of
+/// dealii::SolutionTransfer: a deal.II program holds one RemeshTransfer across its
+/// cycles, gives it the old triangulation and the cell error (as KellyErrorEstimator
+/// produces it) and gets a new, unrelated triangulation made by afdmesh; then it
+/// carries its solution vectors from the old DoFHandler to the new one, for any
+/// element it chose (FE_SimplexP, FE_Q, FESystem of them, hp collections on mixed
+/// meshes).
+///
+/// Specificities of this implementation:
+/// - Generations. RemeshTransfer keeps the afd::Mesh it made last (mesh()) and the one
+///   that mesh was made from (old_mesh()). A triangulation handed to it must be one of
+///   them: same number of active cells and vertices, the same vertex coordinates
+///   (compared exactly, which also accepts a copy made with copy_triangulation). The
+///   triangulation is not converted back: the afd::Mesh keeps what deal.II has no
+///   place for (input vertices, curve of each vertex).
+/// - Sizes. The cell error goes through size_from_error on the old cells (h_K the edge
+///   of the equilateral triangle of the cell's area), the sizes become density points,
+///   and the mesher's h is scaled by the cells it made per cell the model predicted on
+///   the last mesh (as AdaptiveLoop does, adaptive_loop.cpp), so budgets count cells
+///   of the kind asked for.
+/// - Transfer. For every new cell, the element's generalised support points are mapped
+///   to real space by the cell's straight-sided map (affine for triangles, bilinear for
+///   quads: what MappingFE(FE_SimplexP(1)) and MappingQ(1) do), located in the old mesh
+///   by afdmesh's PointLocator (FieldEvaluator), and the old function is evaluated on
+///   the old deal.II cell at the reference point derived from the locator's weights;
+///   convert_generalized_support_point_values_to_dof_values gives the new cell's dof
+///   values. Polynomials the old and new elements contain (total degree p for FE_Q(p)
+///   on bilinear quads, FE_SimplexP(p) on triangles) are carried over to round-off.
+///   Curved cells (MappingQ(p ≥ 2) on curve manifolds) are treated as straight: the
+///   transfer is then interpolation of the old field, not exact.
+/// - Vectors. dealii::Vector<double> only, serial triangulations only. Distributed
+///   vectors (LinearAlgebra::distributed::Vector, Trilinos/PETSc) on a
+///   parallel::fullydistributed triangulation are not done yet and are refused with a
+///   ContractError.
+/// - Errors. Bad calls throw afd::ContractError (a vector of the wrong size, a
+///   DoFHandler on another triangulation, mismatched components), bad data
+///   afd::InputError (a cell error with a negative or non-finite value, an empty
+///   domain); on an error nothing the caller passed is changed.
+#pragma once
+
+#include <afd/core/errors.h>
+#include <afd/core/mesh.h>
+#include <afd/domain/geometry.h>
+#include <afd/error_estimators/size_from_error.h>
+#include <afd/io/io.h>
+#include <afd/mesher.h>
+#include <afd/quads/quads.h>
+#include <afd/sizing/size_field.h>
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/vector.h>
+
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace afd
+{
+  class FieldEvaluator;
+
+  /// What RemeshTransfer meshes with and how it sizes.
+  struct RemeshParameters
+  {
+    /// Triangles, quads (all-quad) or mixed, for every region.
+    ElementKind element_kind = ElementKind::triangles;
+    /// Polynomial degree p of the solver's element: the error model of size_from_error
+    /// (error density like h^{2p}).
+    unsigned degree = 1;
+    /// Aim of the next mesh: the estimate @f$(\sum_K\eta_K^2)^{1/2}@f$ it should reach
+    /// (0 = none) ...
+    double target_error = 0.0;
+    /// ... or its number of cells (0 = none). With neither, growth × the current
+    /// number of cells.
+    double target_n_cells = 0.0;
+    /// At most growth × the current number of cells in one step (> 1).
+    double growth = 2.0;
+    /// Rule, clamps h_min / h_max and step bounds max_refine / max_coarsen; `order`,
+    /// `tolerance` and `target_n_cells` are set from the fields above.
+    SizeFromErrorOptions sizing;
+    /// Interpolation of the sizes (n_nearest, weighted, gradation); `bounds` is set to
+    /// the domain's bounding box.
+    DensityFieldOptions density;
+    /// Uniform target edge length of make_initial_mesh (> 0).
+    double initial_h = 0.1;
+
+    /// Declares the entries of subsection "Remeshing" with these defaults.
+    static void declare_parameters(dealii::ParameterHandler &prm);
+    /// Reads subsection "Remeshing".
+    /// @throws OptionError for an unknown element kind or size rule.
+    void parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// Remeshes a domain from deal.II cell errors and carries deal.II vectors over (see
+  /// the file comment).
+  class RemeshTransfer
+  {
+  public:
+    /// @throws InputError (a subclass) from the domain's validation, e.g. an empty
+    ///         domain; OptionError for bad parameters.
+    explicit RemeshTransfer(const Domain &domain, const RemeshParameters &parameters = {});
+    /// The domain of an input file (afd::read_input: .json or .poly, with regions,
+    /// markers and curves) meshed with the file's mesh options, the element kind of
+    /// `parameters` replacing the file's default kind.
+    explicit RemeshTransfer(const InputModel &model, const RemeshParameters &parameters = {});
+    /// The same, reading the file at `input_path`.
+    explicit RemeshTransfer(const std::string &input_path, const RemeshParameters &parameters = {});
+    ~RemeshTransfer();
+
+    /// The first mesh, of uniform size initial_h, into `tria` (cleared first).
+    /// @post mesh() is its afd::Mesh; there is no old mesh.
+    void make_initial_mesh(dealii::Triangulation<2> &tria);
+
+    /// A new mesh from the error of `old_tria`'s cells, into `new_tria`: material ids
+    /// from regions, boundary ids from markers, manifold ids on curved segments (the
+    /// curve manifolds attached; see attach_curve_manifolds).
+    /// @param old_tria mesh() or old_mesh() as a triangulation (see the file comment).
+    /// @param cell_error @f$\eta_K \ge 0@f$ per active cell, in active cell order.
+    /// @pre &old_tria != &new_tria.
+    /// @post old_mesh() is old_tria's mesh, mesh() new_tria's; interpolate() maps
+    ///       from old_tria to new_tria.
+    /// @throws ContractError for a triangulation not made by this object or a cell
+    ///         error of the wrong length; InputError for negative or non-finite errors;
+    ///         new_tria is then untouched.
+    void remesh(const dealii::Triangulation<2> &old_tria, const dealii::Vector<float> &cell_error,
+                dealii::Triangulation<2> &new_tria);
+    void remesh(const dealii::Triangulation<2> &old_tria, const dealii::Vector<double> &cell_error,
+                dealii::Triangulation<2> &new_tria);
+    void remesh(const dealii::Triangulation<2> &old_tria, const std::vector<double> &cell_error,
+                dealii::Triangulation<2> &new_tria);
+
+    /// `old_vector` on `old_dof` (a DoFHandler on old_tria of the last remesh) as a
+    /// vector on `new_dof` (on new_tria), by evaluation at the new element's
+    /// generalised support points (see the file comment).
+    /// @pre new_vector.size() == new_dof.n_dofs(); the elements of both handlers have
+    ///      the same number of vector components.
+    /// @throws ContractError otherwise, or for a distributed vector type (not done
+    ///         yet); new_vector is then untouched.
+    template <typename VectorType>
+    void interpolate(const dealii::DoFHandler<2> &old_dof, const VectorType &old_vector,
+                     const dealii::DoFHandler<2> &new_dof, VectorType &new_vector) const
+    {
+      if constexpr (std::is_same_v<VectorType, dealii::Vector<double>>)
+        interpolate_vectors(old_dof, {&old_vector}, new_dof, {&new_vector});
+      else
+        refuse_vector_type();
+    }
+
+    /// Several vectors on the same pair of handlers at once (each support point is
+    /// located once). @pre old_vectors.size() == new_vectors.size().
+    template <typename VectorType>
+    void interpolate(const dealii::DoFHandler<2> &old_dof, const std::vector<VectorType> &old_vectors,
+                     const dealii::DoFHandler<2> &new_dof, std::vector<VectorType> &new_vectors) const
+    {
+      if constexpr (std::is_same_v<VectorType, dealii::Vector<double>>)
+        {
+          std::vector<const dealii::Vector<double> *> in;
+          std::vector<dealii::Vector<double> *>       out;
+          for (const VectorType &v : old_vectors)
+            in.push_back(&v);
+          for (VectorType &v : new_vectors)
+            out.push_back(&v);
+          interpolate_vectors(old_dof, in, new_dof, out);
+        }
+      else
+        refuse_vector_type();
+    }
+
+    /// The afd::Mesh of the last mesh made (check it with afd::check_mesh).
+    /// @throws ContractError before make_initial_mesh.
+    const Mesh &mesh() const;
+    /// The mesh the last remesh started from. @throws ContractError before a remesh.
+    const Mesh             &old_mesh() const;
+    const Domain           &domain() const { return mesher_.domain(); }
+    const RemeshParameters &parameters() const { return parameters_; }
+    /// The size model's prediction of the last remesh (size_from_error).
+    const SizeFromErrorResult &last_sizes() const { return sizes_; }
+
+  private:
+    /// Distributed vectors are a later step: throws ContractError saying so.
+    [[noreturn]] static void refuse_vector_type();
+
+    /// The vector-valued core of interpolate (checks everything, then writes).
+    void interpolate_vectors(const dealii::DoFHandler<2>                       &old_dof,
+                             const std::vector<const dealii::Vector<double> *> &old_vectors,
+                             const dealii::DoFHandler<2>                       &new_dof,
+                             const std::vector<dealii::Vector<double> *>       &new_vectors) const;
+    /// The sizes of the next mesh from the error of `old`'s cells (not yet scaled).
+    SizeFromErrorResult sizes_for(const Mesh &old, const std::vector<double> &cell_error) const;
+    /// The mesher's output for `size` as a Triangulation (strong guarantee).
+    Mesh generate_into(const SizeField &size, dealii::Triangulation<2> &tria) const;
+    /// ContractError for any argument of interpolate that does not fit.
+    void check_transfer_arguments(const dealii::DoFHandler<2>                       &old_dof,
+                                  const std::vector<const dealii::Vector<double> *> &old_vectors,
+                                  const dealii::DoFHandler<2>                       &new_dof,
+                                  const std::vector<dealii::Vector<double> *>       &new_vectors) const;
+
+    RemeshParameters      parameters_;
+    Mesher                mesher_;
+    std::unique_ptr<Mesh> mesh_, old_mesh_;
+    /// Locator on old_mesh_, built by remesh.
+    std::unique_ptr<FieldEvaluator> old_evaluator_;
+    /// Cells the mesher makes per cell the size model predicts (see the file comment).
+    double              cells_per_model_cell_ = 1.0;
+    SizeFromErrorResult sizes_;
+  };
+} // namespace afd

@@ -1,0 +1,492 @@
+// Tests of RemeshTransfer (remesh_transfer.h): remeshing from deal.II cell errors
+// with ids carried over, the transfer of deal.II vectors for each element (a
+// polynomial of the element's degree carried over to round-off), parameters through
+// ParameterHandler, and bad input refused with nothing changed.
+
+#include <afd/check/mesh_check.h>
+#include <afd/core/errors.h>
+#include <afd/io/io.h>
+#include <afd/solver_bridge/remesh_transfer.h>
+
+#include <deal.II/base/function.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/hp/fe_collection.h>
+#include <deal.II/hp/mapping_collection.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <set>
+
+namespace
+{
+  using namespace afd;
+
+  /// The L-shape (−1,1)² \ [0,1)×(−1,0], one region, markers 1..6: the domain of
+  /// afd::l_shape_domain(), built here so that this file needs no test-problem target.
+  Domain l_shape_domain()
+  {
+    DomainBuilder builder("L-shape");
+    builder.add_loop({{0, 0}, {0, -1}, {-1, -1}, {-1, 1}, {1, 1}, {1, 0}}, LoopKind::region, 0,
+                     {1, 2, 3, 4, 5, 6});
+    return builder.build();
+  }
+
+  /// Every mesh a test makes goes through the invariant checker.
+  void expect_valid(const RemeshTransfer &remesher)
+  {
+    for (const std::string &problem : check_mesh(remesher.mesh(), remesher.domain()))
+      ADD_FAILURE() << problem;
+  }
+
+  /// A polynomial of total degree `degree` per component (contained in FE_SimplexP
+  /// and in FE_Q on bilinear quads), a different one for each component.
+  class Polynomial : public dealii::Function<2>
+  {
+  public:
+    Polynomial(unsigned degree, unsigned n_components)
+        : dealii::Function<2>(n_components)
+        , degree_(degree)
+    {
+    }
+    double value(const dealii::Point<2> &p, const unsigned c) const override
+    {
+      double s = 0.0;
+      for (unsigned i = 0; i <= degree_; ++i)
+        for (unsigned j = 0; i + j <= degree_; ++j)
+          s += (1.0 + i + 2.0 * j + 3.0 * c) * std::pow(p[0], i) * std::pow(p[1], j) * (c % 2 == 0 ? 1 : -1);
+      return s;
+    }
+
+  private:
+    unsigned degree_;
+  };
+
+  /// A non-uniform cell error: large near the re-entrant corner at the origin.
+  dealii::Vector<float> corner_error(const dealii::Triangulation<2> &tria)
+  {
+    dealii::Vector<float> error(tria.n_active_cells());
+    for (const auto &cell : tria.active_cell_iterators())
+      error[cell->active_cell_index()] = float(cell->measure() / (0.05 + cell->center().norm()));
+    return error;
+  }
+
+  /// Elements (one per cell kind, or an hp pair on mixed meshes) and their mappings.
+  struct Space
+  {
+    dealii::hp::FECollection<2>      fe;
+    dealii::hp::MappingCollection<2> mapping;
+  };
+
+  /// The collection of `make(kind)` for the kinds the mesh has, in the order
+  /// triangle, quad; each cell gets the element of its kind.
+  using ElementMaker = std::function<std::unique_ptr<dealii::FiniteElement<2>>(bool simplex)>;
+  Space make_space(const ElementMaker &make, bool triangles, bool quads)
+  {
+    Space space;
+    if (triangles)
+      {
+        space.fe.push_back(*make(true));
+        space.mapping.push_back(dealii::MappingFE<2>(dealii::FE_SimplexP<2>(1)));
+      }
+    if (quads)
+      {
+        space.fe.push_back(*make(false));
+        space.mapping.push_back(dealii::MappingQ<2>(1));
+      }
+    return space;
+  }
+
+  /// Distributes the dofs of `space` on `dof`, each cell with the element of its kind.
+  void distribute(dealii::DoFHandler<2> &dof, const Space &space)
+  {
+    const bool mixed = space.fe.size() == 2;
+    for (const auto &cell : dof.active_cell_iterators())
+      cell->set_active_fe_index(mixed && cell->n_vertices() == 4 ? 1 : 0);
+    dof.distribute_dofs(space.fe);
+  }
+
+  bool has_kind(const dealii::Triangulation<2> &tria, unsigned n_vertices)
+  {
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->n_vertices() == n_vertices)
+        return true;
+    return false;
+  }
+
+  /// max |a − b| / max |b|.
+  double relative_difference(const dealii::Vector<double> &a, const dealii::Vector<double> &b)
+  {
+    dealii::Vector<double> d(a);
+    d -= b;
+    return d.linfty_norm() / b.linfty_norm();
+  }
+
+  /// Interpolates the polynomial on the initial mesh, remeshes twice with a
+  /// non-uniform error and checks each transferred vector against interpolation of
+  /// the same polynomial on the new mesh.
+  void expect_exact_transfer(ElementKind kind, const ElementMaker &make, unsigned degree,
+                             unsigned n_components)
+  {
+    RemeshParameters parameters;
+    parameters.element_kind = kind;
+    parameters.degree       = degree;
+    parameters.initial_h    = 0.3;
+    RemeshTransfer remesher(l_shape_domain(), parameters);
+
+    dealii::Triangulation<2> tria[2];
+    remesher.make_initial_mesh(tria[0]);
+    expect_valid(remesher);
+    const Polynomial polynomial(degree, n_components);
+    for (int generation = 0; generation < 2; ++generation)
+      {
+        dealii::Triangulation<2> &old_tria = tria[generation % 2], &new_tria = tria[(generation + 1) % 2];
+        const Space               old_space = make_space(make, has_kind(old_tria, 3), has_kind(old_tria, 4));
+        dealii::DoFHandler<2>     old_dof(old_tria);
+        distribute(old_dof, old_space);
+        dealii::Vector<double> old_vector(old_dof.n_dofs());
+        dealii::VectorTools::interpolate(old_space.mapping, old_dof, polynomial, old_vector);
+
+        remesher.remesh(old_tria, corner_error(old_tria), new_tria);
+        expect_valid(remesher);
+        EXPECT_GT(new_tria.n_active_cells(), old_tria.n_active_cells());
+        if (kind == ElementKind::mixed)
+          {
+            EXPECT_TRUE(has_kind(new_tria, 3) && has_kind(new_tria, 4));
+          }
+
+        const Space           new_space = make_space(make, has_kind(new_tria, 3), has_kind(new_tria, 4));
+        dealii::DoFHandler<2> new_dof(new_tria);
+        distribute(new_dof, new_space);
+        dealii::Vector<double> transferred(new_dof.n_dofs()), expected(new_dof.n_dofs());
+        remesher.interpolate(old_dof, old_vector, new_dof, transferred);
+        dealii::VectorTools::interpolate(new_space.mapping, new_dof, polynomial, expected);
+        EXPECT_LT(relative_difference(transferred, expected), 1e-10)
+            << new_space.fe[0].get_name() << ", generation " << generation;
+        old_dof.clear(); // before its triangulation is remeshed into
+      }
+  }
+
+  template <class FE> ElementMaker scalar(unsigned p)
+  {
+    return [p](bool simplex) -> std::unique_ptr<dealii::FiniteElement<2>> {
+      if (simplex)
+        return std::make_unique<dealii::FE_SimplexP<2>>(p);
+      return std::make_unique<dealii::FE_Q<2>>(p);
+    };
+  }
+
+  ElementMaker system(unsigned p)
+  {
+    return [p](bool simplex) -> std::unique_ptr<dealii::FiniteElement<2>> {
+      if (simplex)
+        return std::make_unique<dealii::FESystem<2>>(dealii::FE_SimplexP<2>(p), 2);
+      return std::make_unique<dealii::FESystem<2>>(dealii::FE_Q<2>(p), 2);
+    };
+  }
+} // namespace
+
+TEST(RemeshTransfer, SimplexP1CarriesLinearFunctionsExactly)
+{
+  expect_exact_transfer(ElementKind::triangles, scalar<dealii::FE_SimplexP<2>>(1), 1, 1);
+}
+
+TEST(RemeshTransfer, SimplexP2CarriesQuadraticsExactly)
+{
+  expect_exact_transfer(ElementKind::triangles, scalar<dealii::FE_SimplexP<2>>(2), 2, 1);
+}
+
+TEST(RemeshTransfer, FEQCarriesPolynomialsOfItsDegreeExactly)
+{
+  for (unsigned p = 1; p <= 3; ++p)
+    expect_exact_transfer(ElementKind::quads, scalar<dealii::FE_Q<2>>(p), p, 1);
+}
+
+TEST(RemeshTransfer, FESystemCarriesTwoDifferentComponentsExactly)
+{
+  expect_exact_transfer(ElementKind::quads, system(2), 2, 2);
+  expect_exact_transfer(ElementKind::triangles, system(2), 2, 2);
+}
+
+TEST(RemeshTransfer, HpCollectionOnMixedMeshesCarriesQuadraticsExactly)
+{
+  expect_exact_transfer(ElementKind::mixed, scalar<dealii::FE_Q<2>>(2), 2, 1);
+  expect_exact_transfer(ElementKind::mixed, system(1), 1, 2);
+}
+
+TEST(RemeshTransfer, SeveralVectorsAtOnce)
+{
+  RemeshParameters parameters;
+  parameters.element_kind = ElementKind::quads;
+  parameters.initial_h    = 0.3;
+  RemeshTransfer           remesher(l_shape_domain(), parameters);
+  dealii::Triangulation<2> old_tria, new_tria;
+  remesher.make_initial_mesh(old_tria);
+  const dealii::FE_Q<2> fe(1);
+  dealii::DoFHandler<2> old_dof(old_tria);
+  old_dof.distribute_dofs(fe);
+  std::vector<dealii::Vector<double>> old_vectors(2, dealii::Vector<double>(old_dof.n_dofs()));
+  dealii::VectorTools::interpolate(old_dof, Polynomial(1, 1), old_vectors[0]);
+  dealii::VectorTools::interpolate(old_dof, dealii::Functions::ConstantFunction<2>(3.0), old_vectors[1]);
+
+  remesher.remesh(old_tria, corner_error(old_tria), new_tria);
+  expect_valid(remesher);
+  dealii::DoFHandler<2> new_dof(new_tria);
+  new_dof.distribute_dofs(fe);
+  std::vector<dealii::Vector<double>> new_vectors(2, dealii::Vector<double>(new_dof.n_dofs()));
+  remesher.interpolate(old_dof, old_vectors, new_dof, new_vectors);
+  dealii::Vector<double> expected(new_dof.n_dofs());
+  dealii::VectorTools::interpolate(new_dof, Polynomial(1, 1), expected);
+  EXPECT_LT(relative_difference(new_vectors[0], expected), 1e-10);
+  for (const double v : new_vectors[1])
+    EXPECT_NEAR(v, 3.0, 1e-12);
+}
+
+namespace
+{
+  /// A circle of radius r about the origin as four quarter arcs.
+  std::vector<CurvedPiece> circle(double r, int marker)
+  {
+    const Point              corner[4] = {{r, 0}, {0, r}, {-r, 0}, {0, -r}};
+    std::vector<CurvedPiece> pieces(4);
+    for (int k = 0; k < 4; ++k)
+      {
+        pieces[k].start  = corner[k];
+        pieces[k].curve  = {Curve::arc(corner[k], corner[(k + 1) % 4], {0, 0}, true)};
+        pieces[k].marker = marker;
+      }
+    return pieces;
+  }
+
+  /// A square of region 1 (markers 1..4) around a disc of region 2 (marker 5).
+  Domain square_with_disc()
+  {
+    DomainBuilder builder("square with a disc");
+    builder.add_loop({{-2, -2}, {2, -2}, {2, 2}, {-2, 2}}, LoopKind::region, 1, {1, 2, 3, 4});
+    builder.add_curved_loop(circle(1.0, 5), LoopKind::region, 2);
+    return builder.build();
+  }
+} // namespace
+
+TEST(RemeshTransfer, NewMeshHasMaterialBoundaryAndManifoldIds)
+{
+  for (const ElementKind kind : {ElementKind::triangles, ElementKind::mixed, ElementKind::quads})
+    {
+      RemeshParameters parameters;
+      parameters.element_kind = kind;
+      parameters.initial_h    = 0.5;
+      RemeshTransfer           remesher(square_with_disc(), parameters);
+      dealii::Triangulation<2> old_tria, new_tria;
+      remesher.make_initial_mesh(old_tria);
+      expect_valid(remesher);
+      remesher.remesh(old_tria, corner_error(old_tria), new_tria);
+      expect_valid(remesher);
+
+      std::set<unsigned> materials, boundaries, manifolds;
+      for (const auto &cell : new_tria.active_cell_iterators())
+        {
+          materials.insert(cell->material_id());
+          for (const unsigned f : cell->face_indices())
+            {
+              if (cell->face(f)->at_boundary())
+                boundaries.insert(cell->face(f)->boundary_id());
+              if (cell->face(f)->manifold_id() != dealii::numbers::flat_manifold_id)
+                manifolds.insert(cell->face(f)->manifold_id());
+            }
+        }
+      EXPECT_EQ(materials, (std::set<unsigned>{1, 2}));
+      EXPECT_EQ(boundaries, (std::set<unsigned>{1, 2, 3, 4}));
+      EXPECT_EQ(manifolds, (std::set<unsigned>{1, 2, 3, 4})); // one per quarter arc
+      for (const unsigned id : manifolds)
+        EXPECT_NO_THROW(new_tria.get_manifold(id));
+    }
+}
+
+TEST(RemeshTransfer, BuiltFromAnInputFile)
+{
+  const std::string text = R"({"format": "afdmesh", "version": 1, "loops": [{"kind": "region", "region": 3,
+      "points": [[0, 0], [1, 0], [1, 1], [0, 1]], "markers": [1, 2, 3, 4]}]})";
+  const auto        path = std::filesystem::temp_directory_path() / "afd_remesh_transfer_square.json";
+  std::ofstream(path) << text;
+  RemeshParameters parameters;
+  parameters.initial_h = 0.2;
+  RemeshTransfer           remesher(path.string(), parameters);
+  dealii::Triangulation<2> tria;
+  remesher.make_initial_mesh(tria);
+  expect_valid(remesher);
+  EXPECT_EQ(tria.begin_active()->material_id(), 3u);
+  std::filesystem::remove(path);
+}
+
+TEST(RemeshTransfer, ParametersFromAPrmFile)
+{
+  dealii::ParameterHandler prm;
+  RemeshParameters::declare_parameters(prm);
+  prm.parse_input_from_string(R"(
+subsection Remeshing
+  set Element kind           = quad
+  set Polynomial degree      = 2
+  set Target error           = 1e-3
+  set Target number of cells = 5000
+  set Growth                 = 3
+  set Initial size           = 0.05
+  set Size rule              = zienkiewicz_zhu_1987
+  set Minimum size           = 0.001
+  set Maximum size           = 0.5
+  set Maximum refinement     = 8
+  set Maximum coarsening     = 1.5
+  set Gradation              = 0.4
+  set Nearest density points = 6
+end
+)");
+  RemeshParameters p;
+  p.parse_parameters(prm);
+  EXPECT_EQ(p.element_kind, ElementKind::quads);
+  EXPECT_EQ(p.degree, 2u);
+  EXPECT_EQ(p.target_error, 1e-3);
+  EXPECT_EQ(p.target_n_cells, 5000.0);
+  EXPECT_EQ(p.growth, 3.0);
+  EXPECT_EQ(p.initial_h, 0.05);
+  EXPECT_EQ(p.sizing.rule, SizeRule::zienkiewicz_zhu_1987);
+  EXPECT_EQ(p.sizing.h_min, 0.001);
+  EXPECT_EQ(p.sizing.h_max, 0.5);
+  EXPECT_EQ(p.sizing.max_refine, 8.0);
+  EXPECT_EQ(p.sizing.max_coarsen, 1.5);
+  EXPECT_EQ(p.density.gradation, 0.4);
+  EXPECT_EQ(p.density.n_nearest, 6u);
+
+  // The defaults parse back to the defaults.
+  dealii::ParameterHandler defaults;
+  RemeshParameters::declare_parameters(defaults);
+  RemeshParameters d;
+  d.parse_parameters(defaults);
+  EXPECT_EQ(d.element_kind, RemeshParameters{}.element_kind);
+  EXPECT_EQ(d.initial_h, RemeshParameters{}.initial_h);
+  EXPECT_EQ(d.sizing.max_refine, RemeshParameters{}.sizing.max_refine);
+}
+
+// ------------------------------------------------------------------ bad input
+
+namespace
+{
+  /// Two generations on the L-shape with P1 dofs on both, for the bad-input tests.
+  struct TwoGenerations
+  {
+    RemeshTransfer           remesher{l_shape_domain(), [] {
+                              RemeshParameters p;
+                              p.initial_h = 0.3;
+                              return p;
+                            }()};
+    dealii::Triangulation<2> old_tria, new_tria;
+    dealii::FE_SimplexP<2>   fe{1};
+    dealii::DoFHandler<2>    old_dof, new_dof;
+    dealii::Vector<double>   old_vector, new_vector;
+
+    TwoGenerations()
+    {
+      remesher.make_initial_mesh(old_tria);
+      remesher.remesh(old_tria, corner_error(old_tria), new_tria);
+      old_dof.reinit(old_tria);
+      old_dof.distribute_dofs(fe);
+      new_dof.reinit(new_tria);
+      new_dof.distribute_dofs(fe);
+      old_vector.reinit(old_dof.n_dofs());
+      old_vector = 1.0;
+      new_vector.reinit(new_dof.n_dofs());
+      new_vector = 7.0;
+    }
+
+    /// new_vector and new_tria as the fixture left them.
+    void expect_untouched() const
+    {
+      for (const double v : new_vector)
+        ASSERT_EQ(v, 7.0);
+      EXPECT_EQ(new_tria.n_active_cells(), remesher.mesh().n_triangles() + remesher.mesh().n_quads());
+    }
+  };
+} // namespace
+
+TEST(RemeshTransferBadInput, VectorOfTheWrongSize)
+{
+  TwoGenerations         g;
+  dealii::Vector<double> short_old(g.old_dof.n_dofs() - 1);
+  EXPECT_THROW(g.remesher.interpolate(g.old_dof, short_old, g.new_dof, g.new_vector), ContractError);
+  g.expect_untouched();
+  dealii::Vector<double> short_new(g.new_dof.n_dofs() - 1);
+  short_new = 7.0;
+  EXPECT_THROW(g.remesher.interpolate(g.old_dof, g.old_vector, g.new_dof, short_new), ContractError);
+  for (const double v : short_new)
+    EXPECT_EQ(v, 7.0);
+}
+
+TEST(RemeshTransferBadInput, DoFHandlerOfAnotherTriangulation)
+{
+  TwoGenerations g;
+  // Swapped handlers: each is on the other generation's triangulation.
+  dealii::Vector<double> v(g.new_dof.n_dofs());
+  EXPECT_THROW(g.remesher.interpolate(g.new_dof, v, g.new_dof, g.new_vector), ContractError);
+  g.expect_untouched();
+  // A triangulation this object never made.
+  RemeshParameters p;
+  p.initial_h = 0.25;
+  RemeshTransfer           other(l_shape_domain(), p);
+  dealii::Triangulation<2> foreign;
+  other.make_initial_mesh(foreign);
+  dealii::DoFHandler<2> foreign_dof(foreign);
+  foreign_dof.distribute_dofs(g.fe);
+  dealii::Vector<double> fv(foreign_dof.n_dofs());
+  EXPECT_THROW(g.remesher.interpolate(foreign_dof, fv, g.new_dof, g.new_vector), ContractError);
+  g.expect_untouched();
+  EXPECT_THROW(g.remesher.remesh(foreign, corner_error(foreign), g.new_tria), ContractError);
+  g.expect_untouched();
+  // A handler without dofs.
+  dealii::DoFHandler<2> empty;
+  EXPECT_THROW(g.remesher.interpolate(empty, g.old_vector, g.new_dof, g.new_vector), ContractError);
+  g.expect_untouched();
+}
+
+TEST(RemeshTransferBadInput, CellErrorOfTheWrongLengthNegativeOrNaN)
+{
+  TwoGenerations           g;
+  const std::size_t        n_cells = g.new_tria.n_active_cells();
+  dealii::Triangulation<2> next;
+  dealii::Vector<float>    short_error(n_cells - 1);
+  EXPECT_THROW(g.remesher.remesh(g.new_tria, short_error, next), ContractError);
+  std::vector<double> negative(n_cells, 1.0);
+  negative[3] = -1.0;
+  EXPECT_THROW(g.remesher.remesh(g.new_tria, negative, next), InputError);
+  dealii::Vector<double> nan(n_cells);
+  nan    = 1.0;
+  nan[5] = std::nan("");
+  EXPECT_THROW(g.remesher.remesh(g.new_tria, nan, next), InputError);
+  EXPECT_EQ(next.n_active_cells(), 0u);
+  // The object still works: the same new_tria is remeshed from a good error.
+  g.remesher.remesh(g.new_tria, corner_error(g.new_tria), next);
+  expect_valid(g.remesher);
+}
+
+TEST(RemeshTransferBadInput, DistributedVectorsAreNotSupportedYet)
+{
+  TwoGenerations                                     g;
+  dealii::LinearAlgebra::distributed::Vector<double> old_v(g.old_dof.n_dofs()), new_v(g.new_dof.n_dofs());
+  EXPECT_THROW(g.remesher.interpolate(g.old_dof, old_v, g.new_dof, new_v), ContractError);
+}
+
+TEST(RemeshTransferBadInput, EmptyDomain)
+{
+  EXPECT_THROW(RemeshTransfer(Domain{}), InputError);
+  RemeshParameters p;
+  p.initial_h = 0.0;
+  EXPECT_THROW(RemeshTransfer(l_shape_domain(), p), OptionError);
+}
