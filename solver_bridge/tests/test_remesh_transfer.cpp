@@ -253,6 +253,40 @@ TEST(RemeshTransfer, SeveralVectorsAtOnce)
     EXPECT_NEAR(v, 3.0, 1e-12);
 }
 
+TEST(RemeshTransfer, RemeshingTheSameOldMeshAgain)
+{
+  // A second remesh of the same old triangulation (e.g. with another error) starts
+  // from old_mesh() again, and the transfer then maps to the latest new mesh.
+  RemeshParameters parameters;
+  parameters.initial_h = 0.3;
+  parameters.degree    = 2;
+  RemeshTransfer           remesher(l_shape_domain(), parameters);
+  dealii::Triangulation<2> old_tria, first, second;
+  remesher.make_initial_mesh(old_tria);
+  remesher.remesh(old_tria, corner_error(old_tria), first);
+  dealii::Vector<double> uniform(old_tria.n_active_cells());
+  uniform = 1.0;
+  remesher.remesh(old_tria, uniform, second);
+  expect_valid(remesher);
+  EXPECT_EQ(remesher.mesh().n_triangles(), second.n_active_cells());
+
+  const dealii::FE_SimplexP<2> fe(2);
+  const dealii::MappingFE<2>   mapping(dealii::FE_SimplexP<2>(1));
+  dealii::DoFHandler<2>        old_dof(old_tria), new_dof(second), first_dof(first);
+  old_dof.distribute_dofs(fe);
+  new_dof.distribute_dofs(fe);
+  first_dof.distribute_dofs(fe);
+  dealii::Vector<double> old_vector(old_dof.n_dofs()), transferred(new_dof.n_dofs()),
+      expected(new_dof.n_dofs());
+  dealii::VectorTools::interpolate(mapping, old_dof, Polynomial(2, 1), old_vector);
+  remesher.interpolate(old_dof, old_vector, new_dof, transferred);
+  dealii::VectorTools::interpolate(mapping, new_dof, Polynomial(2, 1), expected);
+  EXPECT_LT(relative_difference(transferred, expected), 1e-10);
+  // The first new mesh is no longer a generation of this object.
+  dealii::Vector<double> on_first(first_dof.n_dofs());
+  EXPECT_THROW(remesher.interpolate(old_dof, old_vector, first_dof, on_first), ContractError);
+}
+
 namespace
 {
   /// A circle of radius r about the origin as four quarter arcs.
