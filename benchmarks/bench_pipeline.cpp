@@ -9,6 +9,8 @@
 // re-smoothing included), mixed and all-quad, right after the run it is compared with:
 // on a shared machine the ratio of neighbouring runs is steadier than either time.
 
+#include "rules.h"
+
 #include <afd/domain/geometry.h>
 #include <afd/mesher.h>
 #include <afd/quads/quads.h>
@@ -105,14 +107,13 @@ int main(int argc, char **argv)
 {
   int                 repeat = 5;
   std::vector<double> sizes;
-  for (int i = 1; i < argc; ++i)
-    {
-      const std::string a = argv[i];
-      if (a == "--repeat" && i + 1 < argc)
-        repeat = std::atoi(argv[++i]);
-      else
-        sizes.push_back(std::atof(argv[i]));
-    }
+  CLI::App app{"bench_pipeline: the whole pipeline on the unit square at uniform h, stage by stage, "
+               "one child process a size"};
+  app.add_option("--repeat", repeat, "runs per size (the median is reported)")
+      ->check(afd::must_be<int>("> 0", [](int n) { return n > 0; }));
+  app.add_option("sizes", sizes, "target numbers of triangles (default 1e4 3e4 1e5 3e5 1e6)")
+      ->check(afd::positive_number());
+  CLI11_PARSE(app, argc, argv);
   if (sizes.empty())
     sizes = {1e4, 3e4, 1e5, 3e5, 1e6};
   std::printf("# unit square, uniform h; medians of %d runs; seconds per stage\n", repeat);

@@ -6,6 +6,8 @@
 // 2. The pipeline's pattern: 4,000 boundary nodes on a circle inserted and constrained,
 //    components labelled, then 250,000 interior points inserted as a second batch.
 // 3. PointLocator on the resulting mesh: coherent (row by row) and random queries.
+#include "rules.h"
+
 #include <afd/core/point_locator.h>
 #include <afd/core/timer.h>
 #include <afd/pipeline/triangulation.h>
@@ -146,7 +148,11 @@ namespace
 
 int main(int argc, char **argv)
 {
-  const std::size_t max_points = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 1'000'000;
+  std::size_t max_points = 1'000'000;
+  CLI::App    app{"bench_triangulation: incremental CDT insertion, constrained insertion and point location"};
+  app.add_option("max_points", max_points, "largest number of random points inserted")
+      ->check(afd::must_be<std::size_t>("> 0", [](std::size_t n) { return n > 0; }));
+  CLI11_PARSE(app, argc, argv);
   bench_random(max_points);
   const Mesh mesh = bench_constrained();
   bench_locator(mesh);

@@ -52,8 +52,15 @@ target_include_directories(afd_mesher PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_B
 # so the package config finds them (cmake/afdmeshConfig.cmake.in).
 target_link_libraries(afd_mesher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json)
 
+# Option checks shared by the command-line programs (afdmesh, examples, benchmarks);
+# header-only, not installed.
+add_library(afd_cli_rules INTERFACE)
+add_library(afd::cli_rules ALIAS afd_cli_rules)
+target_include_directories(afd_cli_rules INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(afd_cli_rules INTERFACE CLI11::CLI11)
+
 add_executable(afdmesh cli/main.cpp)
-target_link_libraries(afdmesh PRIVATE afd::mesher CLI11::CLI11)
+target_link_libraries(afdmesh PRIVATE afd::mesher afd::cli_rules)
 afd_set_warnings(afdmesh)
 
 include(GNUInstallDirs)

@@ -56,6 +56,8 @@
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
 
+#include "rules.h"
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -486,7 +488,7 @@ int main(int argc, char **argv)
   app.add_option("--uniform-max-cells", settings.uniform_max_cells,
                  "Cell budget of the uniform meshes (default 30000)");
   app.add_flag("--no-uniform", no_uniform, "No uniform meshes");
-  app.add_option("--width", width, "Plate width in hole radii (default 40)")->check(CLI::PositiveNumber);
+  app.add_option("--width", width, "Plate width in hole radii (default 40)")->check(afd::positive_number());
   app.add_option("--load", load, "Load on the outer edges: uniform (tension) or kirsch (Kirsch's stresses)")
       ->check(CLI::IsMember({"uniform", "kirsch"}));
   try

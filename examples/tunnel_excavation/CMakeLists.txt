@@ -7,4 +7,4 @@ target_compile_definitions(tunnel_excavation PRIVATE
   AFD_LAYERED_TUNNEL_INPUT="${PROJECT_SOURCE_DIR}/examples/analysis_tunnel/input.json"
   AFD_LINED_TUNNEL_INPUT="${CMAKE_CURRENT_SOURCE_DIR}/lined_tunnel.json")
 deal_ii_setup_target(tunnel_excavation)
-target_link_libraries(tunnel_excavation afd_solver_bridge CLI11::CLI11)
+target_link_libraries(tunnel_excavation afd_solver_bridge afd::cli_rules)

@@ -46,6 +46,8 @@
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
 
+#include "rules.h"
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -369,7 +371,7 @@ int main(int argc, char **argv)
   app.add_option("--degree", options.degree, "Element degree (default 2)")->check(CLI::IsMember({1u, 2u}));
   app.add_option("--half-width", options.half_width,
                  "closed_form: quadrant size in tunnel radii (default 20)")
-      ->check(CLI::PositiveNumber);
+      ->check(afd::positive_number());
   app.add_flag("--remesh", options.remesh, "layered, lined: adaptive remeshing between stages");
   try
     {

@@ -18,6 +18,8 @@
 #include <afd/sizing/size_field.h>
 #include <afd/version.h>
 
+#include "rules.h"
+
 #include <CLI/CLI.hpp>
 
 #include <cctype>
@@ -34,6 +36,8 @@
 
 namespace
 {
+  using afd::must_be;
+
   struct Arguments
   {
     std::string                input;
@@ -323,26 +327,6 @@ namespace
     if (!args.quiet)
       print_summary(result);
     return 0;
-  }
-
-  /// A check that states its rule as a person would: "--h: must be > 0 (got -1)"
-  /// (CLI11 prefixes the option's name). The text is converted as CLI11 converts
-  /// it for a `T`; unsigned options refuse a minus sign (CLI11 would wrap it).
-  template <typename T, typename Rule> CLI::Validator must_be(const std::string &rule, Rule ok)
-  {
-    const std::string kind = std::is_integral_v<T> ? "a whole number " : "a number ";
-    return CLI::Validator(
-        [rule, ok, kind](std::string &text) -> std::string {
-          T          value{};
-          const bool negative = std::is_unsigned_v<T> && text.find('-') != std::string::npos;
-          if (negative || !CLI::detail::lexical_cast(text, value))
-            return "must be " + kind + rule + " (got " + text + ")";
-          if constexpr (std::is_floating_point_v<T>)
-            if (!std::isfinite(value))
-              return "must be a finite number " + rule + " (got " + text + ")";
-          return ok(value) ? std::string() : "must be " + rule + " (got " + text + ")";
-        },
-        rule);
   }
 
   /// Declares every option and flag of afdmesh, each stored in `args`.
