@@ -35,12 +35,6 @@ namespace afd
 {
   namespace
   {
-    /// √3/4 to seven digits: the area per h² of the node estimate that sets the front's
-    /// iteration budget (and its reservations). It differs from
-    /// equilateral_area_per_edge2 (size_field.h) in the eighth digit and is kept so that
-    /// BudgetError fires exactly where it always did.
-    constexpr double budget_area_per_edge2 = 0.4330127;
-
     /// Buckets of items (points or short segments) on several grid levels: an item of
     /// size s sits on the coarsest-needed level with cell ≥ s, in the cell of its
     /// position. Intrusive doubly linked lists: insert and remove are O(1), no
@@ -398,8 +392,8 @@ namespace afd
           const double at = 0.5 * std::abs(cross(b - a, c - a));
           const double hc = size_.h((1.0 / 3.0) * (a + b + c));
           area += at;
-          // Nodes ≈ triangles / 2, each triangle of area budget_area_per_edge2 · h².
-          est_nodes += at / (budget_area_per_edge2 * hc * hc) * 0.5;
+          // Nodes ≈ triangles / 2, each triangle equilateral of edge h (size_field.h).
+          est_nodes += at / (equilateral_area_per_edge2 * hc * hc) * 0.5;
         }
       return area == 0.0 ? -1.0 : est_nodes;
     }
