@@ -34,6 +34,8 @@
 #include <afd/core/topology.h>
 #include <afd/pipeline/smoothing.h>
 
+#include "pipeline/smoothing_support.h"
+
 #include "core/huge_pages.h"
 
 #include <algorithm>

@@ -30,6 +30,8 @@
 #include <afd/core/topology.h>
 #include <afd/quads/mixed_smoothing.h>
 
+#include "pipeline/smoothing_support.h"
+
 #include "core/huge_pages.h"
 
 #include <algorithm>

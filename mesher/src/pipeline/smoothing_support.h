@@ -1,0 +1,85 @@
+/// @file smoothing_support.h
+/// Private to the mesher: the pieces the triangle smoothing (stage 5, smoothing.cpp)
+/// and the mixed-mesh smoothing of the quad conversion (stage 7,
+/// quads/mixed_smoothing.cpp) share. Not installed.
+#pragma once
+
+#include <afd/core/mesh.h>
+
+#include <functional>
+#include <vector>
+
+namespace afd
+{
+  namespace detail
+  {
+    /// Mean ratio 4√3·A / Σ l² of triangle abc: 1 for the equilateral, → 0 for slivers.
+    /// A cheap stand-in for f_T (no trigonometry) to compare shapes.
+    inline double mean_ratio(Point a, Point b, Point c)
+    {
+      const Point u = b - a, v = c - a, w = c - b;
+      return 2 * 1.7320508075688772 * cross(u, v) / (dot(u, u) + dot(v, v) + dot(w, w));
+    }
+
+    /// The slot 3t + k of triangle t whose corner is vertex v. @pre v is a corner of t.
+    inline Index corner_slot(const Mesh &mesh, TriangleId t, VertexId v)
+    {
+      const VertexId *corner = &mesh.triangles[3 * t];
+      return 3 * t + (corner[0] == v ? 0 : (corner[1] == v ? 1 : 2));
+    }
+
+    /// Vertex → element adjacency as CSR arrays: the elements of v are
+    /// list[offset[v] .. offset[v + 1]), in increasing order. Elements e < n_t are the
+    /// triangles, e ≥ n_t the quads e − n_t (when built with quads).
+    struct VertexElements
+    {
+      std::size_t        n_t = 0;
+      std::vector<Index> offset, list;
+
+      unsigned n_corners(Index e) const { return e < n_t ? 3u : 4u; }
+      VertexId corner(const Mesh &mesh, Index e, Index k) const
+      {
+        return e < n_t ? mesh.triangles[3 * e + k] : mesh.quads[4 * (e - n_t) + k];
+      }
+      /// The adjacency of the triangles of `mesh`, and of its quads too if `with_quads`.
+      void build(const Mesh &mesh, bool with_quads);
+    };
+
+    /// A node that may slide along a straight input segment: the line p0 + t d through
+    /// the segment's input end points, and the node's two neighbours on the segment.
+    struct Slide
+    {
+      Point    p0, d;
+      VertexId a = invalid_index, b = invalid_index;
+    };
+
+    /// The slide lines of a mesh: only boundary nodes have one, so they are kept apart
+    /// from the per-vertex index (4 bytes a vertex instead of a Slide a vertex: all-quad
+    /// meshes have many more interior nodes than boundary nodes).
+    struct SlideLines
+    {
+      std::vector<Index> index; ///< per vertex: into `lines`, or invalid_index
+      std::vector<Slide> lines;
+
+      const Slide *of(VertexId v) const
+      {
+        return index.empty() || index[v] == invalid_index ? nullptr : &lines[index[v]];
+      }
+    };
+
+    /// Slide lines for the boundary nodes strictly inside straight input segments (not
+    /// input points, not on curves, exactly two boundary edges, both of one segment).
+    /// `local` maps a vertex to its local index (invalid_index if not local; `n_local`
+    /// local vertices): the lines are indexed and linked by local index, and a node with
+    /// a neighbour on the segment that is not local gets none.
+    SlideLines slide_lines(const Mesh &mesh, const std::function<VertexId(VertexId)> &local,
+                           std::size_t n_local);
+    /// The slide lines of the whole mesh (every vertex local, by its own index).
+    SlideLines slide_lines(const Mesh &mesh);
+
+    /// The move `target` (relative to the node's position p) of a node that slides along
+    /// `sl`: projected on the line and kept between the node's two neighbours there (a
+    /// quarter of the way from each), so the segment's nodes keep their order.
+    Point slide_target(const Slide &sl, const std::vector<Point> &pts, Point p, Point target);
+  } // namespace detail
+} // namespace afd
