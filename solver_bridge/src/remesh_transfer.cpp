@@ -3,20 +3,28 @@
 /// unrelated meshes (see remesh_transfer.h).
 
 #include <afd/core/errors.h>
+#include <afd/core/topology.h>
 #include <afd/error_estimators/cell_mesh.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 #include <afd/solver_bridge/field_transfer.h>
 #include <afd/solver_bridge/remesh_transfer.h>
 
+#include <deal.II/base/function.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/dofs/dof_accessor.h>
 #include <deal.II/fe/fe.h>
+#include <deal.II/fe/fe_values_extractors.h>
 #include <deal.II/hp/fe_collection.h>
+#include <deal.II/hp/fe_values.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <unordered_map>
 
 namespace afd
 {
@@ -189,6 +197,7 @@ namespace afd
   RemeshTransfer::RemeshTransfer(const InputModel &model, const RemeshParameters &parameters)
       : parameters_(checked(parameters))
       , mesher_(model.domain, with_kind(model.mesh_options, parameters))
+      , analysis_(model.analysis)
   {
     parameters_.density.bounds = mesher_.domain().bounding_box();
   }
@@ -332,6 +341,16 @@ namespace afd
       return {x[0], x[1]};
     }
 
+    /// The active cells of `dof` by active index: the locator's cell number (triangles,
+    /// then quads).
+    std::vector<DofCell> cells_by_active_index(const dealii::DoFHandler<2> &dof)
+    {
+      std::vector<DofCell> cells(dof.get_triangulation().n_active_cells());
+      for (const auto &cell : dof.active_cell_iterators())
+        cells[cell->active_cell_index()] = cell;
+      return cells;
+    }
+
     /// The vertices of cell c of `mesh` in the order of Mesh::triangles / quads (the
     /// order of CellLocation::weights).
     const VertexId *cell_vertices(const Mesh &mesh, Index c)
@@ -425,10 +444,7 @@ namespace afd
                                            const std::vector<dealii::Vector<double> *> &new_vectors) const
   {
     check_transfer_arguments(old_dof, old_vectors, new_dof, new_vectors);
-    // Old cells by active index: the locator's cell number (triangles, then quads).
-    std::vector<DofCell> old_cells(old_dof.get_triangulation().n_active_cells());
-    for (const auto &cell : old_dof.active_cell_iterators())
-      old_cells[cell->active_cell_index()] = cell;
+    const std::vector<DofCell> old_cells = cells_by_active_index(old_dof);
     // Written aside and swapped in at the end (nothing below throws for valid input).
     std::vector<dealii::Vector<double>> result(new_vectors.size(), dealii::Vector<double>(new_dof.n_dofs()));
     const unsigned                      n_components = new_dof.get_fe_collection().n_components();
@@ -462,5 +478,380 @@ namespace afd
       }
     for (std::size_t v = 0; v < new_vectors.size(); ++v)
       new_vectors[v]->swap(result[v]);
+  }
+} // namespace afd
+
+namespace afd
+{
+  // ---------------------------------------------------------------- quadrature data
+
+  namespace
+  {
+    /// ContractError unless a collection has one entry or one per element of `dof`.
+    void check_collection_size(std::size_t size, const dealii::DoFHandler<2> &dof, const std::string &what)
+    {
+      const std::size_t n_fe = dof.get_fe_collection().size();
+      if (size != 1 && size != n_fe)
+        throw ContractError(what + "a mapping or quadrature collection of " + std::to_string(size) +
+                            " entries for " + std::to_string(n_fe) + " elements (give 1 or one per element)");
+    }
+
+    /// The real quadrature points of every active cell of `dof`, by active cell index.
+    std::vector<std::vector<Point>> quadrature_points(const dealii::DoFHandler<2>            &dof,
+                                                      const dealii::hp::MappingCollection<2> &mapping,
+                                                      const dealii::hp::QCollection<2>       &quadrature)
+    {
+      std::vector<std::vector<Point>> points(dof.get_triangulation().n_active_cells());
+      dealii::hp::FEValues<2>         values(mapping, dof.get_fe_collection(), quadrature,
+                                             dealii::update_quadrature_points);
+      for (const auto &cell : dof.active_cell_iterators())
+        {
+          values.reinit(cell);
+          const auto &fv = values.get_present_fe_values();
+          for (const unsigned q : fv.quadrature_point_indices())
+            points[cell->active_cell_index()].push_back(
+                {fv.quadrature_point(q)[0], fv.quadrature_point(q)[1]});
+        }
+      return points;
+    }
+
+    /// The region of cell c of `mesh` (triangles, then quads).
+    int cell_region(const Mesh &mesh, std::size_t c)
+    {
+      const std::size_t nt      = mesh.n_triangles();
+      const auto       &regions = c < nt ? mesh.triangle_region : mesh.quad_region;
+      const std::size_t i       = c < nt ? c : c - nt;
+      return i < regions.size() ? regions[i] : 0;
+    }
+  } // namespace
+
+  QuadratureData RemeshTransfer::transfer_point_data(const std::vector<std::vector<Point>> &old_points,
+                                                     const QuadratureData &old_data, unsigned n_components,
+                                                     const std::vector<std::vector<Point>> &new_points,
+                                                     const PatchRecoveryOptions            &options) const
+  {
+    const std::string what = "RemeshTransfer::transfer_quadrature_data: ";
+    if (!old_evaluator_)
+      throw ContractError(what + "no remesh yet");
+    if (n_components == 0)
+      throw ContractError(what + "the data needs at least one component");
+    const std::size_t n_old = old_mesh_->n_triangles() + old_mesh_->n_quads();
+    const std::size_t n_new = mesh_->n_triangles() + mesh_->n_quads();
+    if (old_points.size() != n_old || old_data.size() != n_old || new_points.size() != n_new)
+      throw ContractError(what + std::to_string(old_data.size()) + " cells of data, " +
+                          std::to_string(old_points.size()) + " / " + std::to_string(new_points.size()) +
+                          " cells of old / new points for meshes of " + std::to_string(n_old) + " / " +
+                          std::to_string(n_new) + " cells");
+    CellPointField field;
+    field.n_components = n_components;
+    for (std::size_t c = 0; c < n_old; ++c)
+      {
+        if (old_data[c].size() != n_components * old_points[c].size())
+          throw ContractError(what + "old cell " + std::to_string(c) + " has " +
+                              std::to_string(old_data[c].size()) + " values for " +
+                              std::to_string(old_points[c].size()) + " points of " +
+                              std::to_string(n_components) + " components");
+        field.add_cell(old_points[c], old_data[c]);
+      }
+    std::vector<Point> points;
+    std::vector<int>   regions;
+    for (std::size_t c = 0; c < n_new; ++c)
+      for (const Point &p : new_points[c])
+        {
+          points.push_back(p);
+          regions.push_back(cell_region(*mesh_, c));
+        }
+    const std::vector<double> values =
+        transfer_point_field_by_region(*old_mesh_, field, points, regions, options);
+    QuadratureData out(n_new);
+    auto           next = values.begin();
+    for (std::size_t c = 0; c < n_new; ++c)
+      {
+        const auto end = next + std::ptrdiff_t(n_components * new_points[c].size());
+        out[c].assign(next, end);
+        next = end;
+      }
+    return out;
+  }
+
+  QuadratureData RemeshTransfer::transfer_quadrature_data(
+      const dealii::DoFHandler<2> &old_dof, const dealii::hp::MappingCollection<2> &old_mapping,
+      const dealii::hp::QCollection<2> &old_quadrature, const QuadratureData &old_data, unsigned n_components,
+      const dealii::DoFHandler<2> &new_dof, const dealii::hp::MappingCollection<2> &new_mapping,
+      const dealii::hp::QCollection<2> &new_quadrature, const PatchRecoveryOptions &options) const
+  {
+    const std::string what = "RemeshTransfer::transfer_quadrature_data: ";
+    if (!old_evaluator_)
+      throw ContractError(what + "no remesh yet");
+    if (old_dof.get_fe_collection().size() == 0 || !same_mesh(*old_mesh_, old_dof.get_triangulation()))
+      throw ContractError(what + "the old DoFHandler is not on the old triangulation of the last remesh");
+    check_new_handler(new_dof, new_mapping, what);
+    check_collection_size(old_mapping.size(), old_dof, what);
+    check_collection_size(old_quadrature.size(), old_dof, what);
+    check_collection_size(new_quadrature.size(), new_dof, what);
+    return transfer_point_data(quadrature_points(old_dof, old_mapping, old_quadrature), old_data,
+                               n_components, quadrature_points(new_dof, new_mapping, new_quadrature),
+                               options);
+  }
+
+  // ---------------------------------------------------------------- boundary conditions
+
+  void RemeshTransfer::check_new_handler(const dealii::DoFHandler<2>            &dof,
+                                         const dealii::hp::MappingCollection<2> &mapping,
+                                         const std::string                      &what) const
+  {
+    // Before get_triangulation(): a handler without elements may have none.
+    if (dof.get_fe_collection().size() == 0 || !mesh_ || !same_mesh(*mesh_, dof.get_triangulation()))
+      throw ContractError(what + "the DoFHandler is not on the triangulation of the last mesh made");
+    check_collection_size(mapping.size(), dof, what);
+  }
+
+  namespace
+  {
+    /// A fixity's prescribed value on an element of n components: value.x in
+    /// component `first`, value.y in first + 1, 0 elsewhere.
+    class FixityValue : public dealii::Function<2>
+    {
+    public:
+      FixityValue(Point value, unsigned first, unsigned n_components)
+          : dealii::Function<2>(n_components)
+          , value_(value)
+          , first_(first)
+      {
+      }
+      double value(const dealii::Point<2> &, unsigned c) const override
+      {
+        return c == first_ ? value_.x : c == first_ + 1 ? value_.y : 0.0;
+      }
+
+    private:
+      Point    value_;
+      unsigned first_;
+    };
+
+    /// Whether a fixity fixes element component c (displacements at first, first + 1).
+    bool fixes_component(const FixitySpec &f, unsigned c, unsigned first)
+    {
+      return (c == first && (f.components & fix_x)) || (c == first + 1 && (f.components & fix_y));
+    }
+
+    /// ContractError unless every fixed component is one of the element's n.
+    void check_fixity_components(const std::vector<FixitySpec> &fixities, unsigned first, unsigned n)
+    {
+      for (const FixitySpec &f : fixities)
+        if (((f.components & fix_x) && first >= n) || ((f.components & fix_y) && first + 1 >= n))
+          throw ContractError(
+              "RemeshTransfer::make_fixity_constraints: a fixity " +
+              (f.point ? "at " + format_point(*f.point) : "of marker " + std::to_string(f.marker)) +
+              " fixes " + ((f.components & fix_y) ? "y" : "x") + ", component " +
+              std::to_string((f.components & fix_y) ? first + 1 : first) + ", but the element has " +
+              std::to_string(n) + " component(s) (a scalar element takes x fixities only)");
+    }
+
+    /// The vertex of `mesh` nearest p (the node interpolate_analysis gives a point fixity).
+    VertexId nearest_vertex(const Mesh &mesh, Point p)
+    {
+      VertexId best = 0;
+      for (VertexId v = 1; v < mesh.n_vertices(); ++v)
+        if (distance(mesh.points[v], p) < distance(mesh.points[best], p))
+          best = v;
+      return best;
+    }
+
+    /// Constrains the fixed components' dofs at triangulation vertex v (vertex dofs
+    /// come first in a cell's numbering, dofs_per_vertex per vertex); dofs already
+    /// constrained keep their constraint.
+    void constrain_vertex(const dealii::DoFHandler<2> &dof, VertexId v, const FixitySpec &f, unsigned first,
+                          dealii::AffineConstraints<double> &constraints)
+    {
+      for (const auto &cell : dof.active_cell_iterators())
+        for (const unsigned k : cell->vertex_indices())
+          {
+            if (cell->vertex_index(k) != v)
+              continue;
+            const auto &fe = cell->get_fe();
+            for (unsigned j = 0; j < fe.n_dofs_per_vertex(); ++j)
+              {
+                const unsigned c = fe.system_to_component_index(k * fe.n_dofs_per_vertex() + j).first;
+                const auto     g = cell->vertex_dof_index(k, j, cell->active_fe_index());
+                if (!fixes_component(f, c, first) || constraints.is_constrained(g))
+                  continue;
+                constraints.add_line(g);
+                constraints.set_inhomogeneity(g, c == first ? f.value.x : f.value.y);
+              }
+          }
+    }
+  } // namespace
+
+  void RemeshTransfer::make_fixity_constraints(const dealii::DoFHandler<2>            &dof,
+                                               const dealii::hp::MappingCollection<2> &mapping,
+                                               dealii::AffineConstraints<double>      &constraints,
+                                               unsigned                                first_component) const
+  {
+    check_new_handler(dof, mapping, "RemeshTransfer::make_fixity_constraints: ");
+    const unsigned n = dof.get_fe_collection().n_components();
+    check_fixity_components(analysis_.fixities, first_component, n);
+    for (const FixitySpec &f : analysis_.fixities)
+      {
+        if (f.point)
+          {
+            constrain_vertex(dof, nearest_vertex(*mesh_, *f.point), f, first_component, constraints);
+            continue;
+          }
+        std::vector<bool> mask(n, false);
+        for (unsigned c = 0; c < n; ++c)
+          mask[c] = fixes_component(f, c, first_component);
+        const FixityValue                                                 value(f.value, first_component, n);
+        std::map<dealii::types::boundary_id, const dealii::Function<2> *> boundary{
+            {dealii::types::boundary_id(f.marker), &value}};
+        dealii::VectorTools::interpolate_boundary_values(mapping, dof, boundary, constraints,
+                                                         dealii::ComponentMask(mask));
+      }
+  }
+
+  // ---------------------------------------------------------------- loads
+
+  std::map<int, Point> unit_weight_body_forces(const AnalysisInput &analysis)
+  {
+    std::map<int, Point> out;
+    for (const MaterialSpec &m : analysis.materials)
+      {
+        const auto props = nlohmann::json::parse(m.properties_json, nullptr, false);
+        if (!props.is_object() || !props.contains("gamma"))
+          continue;
+        if (!props["gamma"].is_number())
+          throw InputError("material \"" + m.name + "\" of region " + std::to_string(m.region) +
+                           ": \"gamma\" (unit weight) must be a number");
+        out[m.region] = Point{0.0, -props["gamma"].get<double>()};
+      }
+    return out;
+  }
+
+  namespace
+  {
+    using dealii::types::global_dof_index;
+
+    dealii::Tensor<1, 2> tensor1(Point p)
+    {
+      dealii::Tensor<1, 2> t;
+      t[0] = p.x, t[1] = p.y;
+      return t;
+    }
+
+    /// ∫ N_i · b over the cells of each material with a body force b.
+    void add_body_forces(const dealii::DoFHandler<2> &dof, const dealii::hp::MappingCollection<2> &mapping,
+                         const dealii::hp::QCollection<2> &quadrature,
+                         const std::map<int, Point> &body_forces, unsigned first,
+                         dealii::Vector<double> &load)
+    {
+      dealii::hp::FEValues<2>                  values(mapping, dof.get_fe_collection(), quadrature,
+                                                      dealii::update_values | dealii::update_JxW_values);
+      const dealii::FEValuesExtractors::Vector u(first);
+      std::vector<global_dof_index>            dofs;
+      for (const auto &cell : dof.active_cell_iterators())
+        {
+          const auto body = body_forces.find(int(cell->material_id()));
+          if (body == body_forces.end())
+            continue;
+          values.reinit(cell);
+          const auto &fv = values.get_present_fe_values();
+          dofs.resize(fv.dofs_per_cell);
+          cell->get_dof_indices(dofs);
+          for (const unsigned q : fv.quadrature_point_indices())
+            for (unsigned i = 0; i < fv.dofs_per_cell; ++i)
+              load[dofs[i]] += (fv[u].value(i, q) * tensor1(body->second)) * fv.JxW(q);
+        }
+    }
+
+    /// ∫ N_i · t over the boundary faces of the loaded mesh edges, t linear along each
+    /// face between the traction at its ends (LoadedEdge).
+    void add_tractions(const dealii::DoFHandler<2> &dof, const dealii::hp::MappingCollection<2> &mapping,
+                       const dealii::hp::QCollection<1> &face_quadrature, const Mesh &mesh,
+                       const std::vector<LoadedEdge> &edges, unsigned first, dealii::Vector<double> &load)
+    {
+      std::unordered_multimap<std::uint64_t, const LoadedEdge *> by_edge;
+      for (const LoadedEdge &e : edges)
+        by_edge.emplace(edge_key(e.nodes[0], e.nodes[1]), &e);
+      dealii::hp::FEFaceValues<2>              values(mapping, dof.get_fe_collection(), face_quadrature,
+                                                      dealii::update_values | dealii::update_quadrature_points |
+                                                          dealii::update_JxW_values);
+      const dealii::FEValuesExtractors::Vector u(first);
+      std::vector<global_dof_index>            dofs;
+      for (const auto &cell : dof.active_cell_iterators())
+        for (const unsigned f : cell->face_indices())
+          {
+            if (!cell->face(f)->at_boundary())
+              continue;
+            const auto range =
+                by_edge.equal_range(edge_key(cell->face(f)->vertex_index(0), cell->face(f)->vertex_index(1)));
+            if (range.first == range.second)
+              continue;
+            values.reinit(cell, f);
+            const auto &fv = values.get_present_fe_values();
+            dofs.resize(fv.dofs_per_cell);
+            cell->get_dof_indices(dofs);
+            for (auto it = range.first; it != range.second; ++it)
+              {
+                const LoadedEdge &e = *it->second;
+                const Point       a = mesh.points[e.nodes[0]], ab = mesh.points[e.nodes[1]] - a;
+                for (const unsigned q : fv.quadrature_point_indices())
+                  {
+                    const Point  x = {fv.quadrature_point(q)[0], fv.quadrature_point(q)[1]};
+                    const double s = dot(x - a, ab) / dot(ab, ab);
+                    const auto   t = tensor1(e.traction_a + s * (e.traction_b - e.traction_a));
+                    for (unsigned i = 0; i < fv.dofs_per_cell; ++i)
+                      load[dofs[i]] += (fv[u].value(i, q) * t) * fv.JxW(q);
+                  }
+              }
+          }
+    }
+  } // namespace
+
+  void RemeshTransfer::assemble_loads(const dealii::DoFHandler<2>            &dof,
+                                      const dealii::hp::MappingCollection<2> &mapping,
+                                      const dealii::hp::QCollection<2>       &quadrature,
+                                      const dealii::hp::QCollection<1>       &face_quadrature,
+                                      const std::map<int, Point> &body_forces, dealii::Vector<double> &rhs,
+                                      unsigned first_component) const
+  {
+    const std::string what = "RemeshTransfer::assemble_loads: ";
+    check_new_handler(dof, mapping, what);
+    check_collection_size(quadrature.size(), dof, what);
+    check_collection_size(face_quadrature.size(), dof, what);
+    const unsigned n = dof.get_fe_collection().n_components();
+    if (first_component + 2 > n)
+      throw ContractError(what + "displacements are components " + std::to_string(first_component) + " and " +
+                          std::to_string(first_component + 1) + ", but the element has " + std::to_string(n));
+    if (rhs.size() != dof.n_dofs())
+      throw ContractError(what + "the load vector has " + std::to_string(rhs.size()) + " entries for " +
+                          std::to_string(dof.n_dofs()) + " degrees of freedom");
+    const AnalysisModel    model = interpolate_analysis(*mesh_, domain(), analysis_);
+    dealii::Vector<double> load(dof.n_dofs());
+    add_body_forces(dof, mapping, quadrature, body_forces, first_component, load);
+    add_tractions(dof, mapping, face_quadrature, *mesh_, model.loaded_edges, first_component, load);
+    // Point loads: F·N_i at the point, located as the transfer locates support points.
+    const std::vector<DofCell>      cells = cells_by_active_index(dof);
+    std::unique_ptr<FieldEvaluator> locator;
+    std::vector<global_dof_index>   dofs;
+    for (const LoadSpec &l : analysis_.loads)
+      {
+        if (!l.point)
+          continue;
+        if (!locator)
+          locator = std::make_unique<FieldEvaluator>(*mesh_);
+        const CellLocation     loc  = locator->locate(*l.point);
+        const DofCell         &cell = cells[loc.cell];
+        const dealii::Point<2> ref  = reference_point(loc, cell_vertices(*mesh_, loc.cell), cell);
+        const auto            &fe   = cell->get_fe();
+        dofs.resize(fe.n_dofs_per_cell());
+        cell->get_dof_indices(dofs);
+        for (unsigned i = 0; i < fe.n_dofs_per_cell(); ++i)
+          {
+            const unsigned c = fe.system_to_component_index(i).first;
+            if (c == first_component || c == first_component + 1)
+              load[dofs[i]] += (c == first_component ? l.force.x : l.force.y) * fe.shape_value(i, ref);
+          }
+      }
+    rhs += load;
   }
 } // namespace afd

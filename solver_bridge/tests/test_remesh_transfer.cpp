@@ -1,7 +1,9 @@
 // Tests of RemeshTransfer (remesh_transfer.h): remeshing from deal.II cell errors
 // with ids carried over, the transfer of deal.II vectors for each element (a
 // polynomial of the element's degree carried over to round-off), parameters through
-// ParameterHandler, and bad input refused with nothing changed.
+// ParameterHandler, quadrature-point data carried by patch recovery, fixities and loads
+// of the analysis model rebuilt for the user's element, and bad input refused with
+// nothing changed.
 
 #include <afd/check/mesh_check.h>
 #include <afd/core/errors.h>
@@ -9,6 +11,7 @@
 #include <afd/solver_bridge/remesh_transfer.h>
 
 #include <deal.II/base/function.h>
+#include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_simplex_p.h>
@@ -16,16 +19,21 @@
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/hp/fe_collection.h>
+#include <deal.II/hp/fe_values.h>
 #include <deal.II/hp/mapping_collection.h>
+#include <deal.II/hp/q_collection.h>
+#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <deal.II/numerics/vector_tools.h>
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <set>
 
@@ -523,4 +531,317 @@ TEST(RemeshTransferBadInput, EmptyDomain)
   RemeshParameters p;
   p.initial_h = 0.0;
   EXPECT_THROW(RemeshTransfer(l_shape_domain(), p), OptionError);
+}
+
+// ---------------------------------------------------------------- quadrature data,
+// boundary conditions and loads on the new mesh
+
+namespace
+{
+  /// The L-shape of l_shape_domain() as an input file with an analysis model: fixities
+  /// on markers 3 (x = −1, length 2) and 1, a uniform traction on marker 4 (y = 1,
+  /// length 2), a linear one on marker 3, a point load, unit weight 20.
+  std::string l_shape_model(const std::string &fixities)
+  {
+    return R"({"format": "afdmesh", "version": 1, "loops": [{"kind": "region", "region": 0,
+      "points": [[0, 0], [0, -1], [-1, -1], [-1, 1], [1, 1], [1, 0]], "markers": [1, 2, 3, 4, 5, 6]}],
+      "materials": [{"region": 0, "name": "soil", "properties": {"E": 1000, "nu": 0.3, "gamma": 20}}],
+      "boundary_conditions": )" +
+           fixities + R"(,
+      "loads": [{"marker": 4, "traction": [0, -10]}, {"marker": 3, "traction": [1, 0], "traction_end": [5, 2]},
+                {"point": [0.5, 0.5], "force": [3, -4]}]})";
+  }
+  const std::string vector_fixities =
+      R"([{"marker": 3, "fix": "xy", "value": [0.1, -0.2]}, {"marker": 1, "fix": "y", "value": [0, 0.3]}])";
+  const std::string scalar_fixities =
+      R"([{"marker": 3, "fix": "x", "value": [0.7, 0]}, {"marker": 1, "fix": "x", "value": [-0.4, 0]}])";
+
+  /// A remesher of `model` that has remeshed once: tria[0] old, tria[1] new.
+  struct Remeshed
+  {
+    Remeshed(const InputModel &model, ElementKind kind)
+        : remesher(model, parameters(kind))
+    {
+      remesher.make_initial_mesh(tria[0]);
+      expect_valid(remesher);
+      remesher.remesh(tria[0], corner_error(tria[0]), tria[1]);
+      expect_valid(remesher);
+      for (const std::string &problem : check_mesh(remesher.old_mesh(), remesher.domain()))
+        ADD_FAILURE() << problem;
+    }
+    static RemeshParameters parameters(ElementKind kind)
+    {
+      RemeshParameters p;
+      p.element_kind = kind;
+      p.initial_h    = 0.3;
+      return p;
+    }
+    RemeshTransfer           remesher;
+    dealii::Triangulation<2> tria[2];
+  };
+
+  /// Gauss rules of n points per direction for the kinds of `tria` (triangle, quad).
+  dealii::hp::QCollection<2> gauss_rules(const dealii::Triangulation<2> &tria, unsigned n)
+  {
+    dealii::hp::QCollection<2> q;
+    if (has_kind(tria, 3))
+      q.push_back(dealii::QGaussSimplex<2>(n));
+    if (has_kind(tria, 4))
+      q.push_back(dealii::QGauss<2>(n));
+    return q;
+  }
+
+  /// A constant and a linear component (a stress field and a linear history variable).
+  std::array<double, 2> state_at(const dealii::Point<2> &x)
+  {
+    return {{-3.5, 1.0 + 2.0 * x[0] - 3.0 * x[1]}};
+  }
+
+  /// The field of state_at at the quadrature points of `dof`.
+  QuadratureData state_field(const dealii::DoFHandler<2> &dof, const Space &space,
+                             const dealii::hp::QCollection<2> &q)
+  {
+    QuadratureData          data(dof.get_triangulation().n_active_cells());
+    dealii::hp::FEValues<2> values(space.mapping, space.fe, q, dealii::update_quadrature_points);
+    for (const auto &cell : dof.active_cell_iterators())
+      {
+        values.reinit(cell);
+        for (const dealii::Point<2> &x : values.get_present_fe_values().get_quadrature_points())
+          for (const double v : state_at(x))
+            data[cell->active_cell_index()].push_back(v);
+      }
+    return data;
+  }
+
+  void expect_exact_state_transfer(ElementKind kind)
+  {
+    Remeshed              r(read_json_string(l_shape_model(vector_fixities)), kind);
+    const Space           old_space = make_space(system(1), has_kind(r.tria[0], 3), has_kind(r.tria[0], 4));
+    const Space           new_space = make_space(system(2), has_kind(r.tria[1], 3), has_kind(r.tria[1], 4));
+    dealii::DoFHandler<2> old_dof(r.tria[0]), new_dof(r.tria[1]);
+    distribute(old_dof, old_space);
+    distribute(new_dof, new_space);
+    // 3 points per triangle, 4 per quad: every vertex patch determines a linear fit.
+    const auto           old_q = gauss_rules(r.tria[0], 2), new_q = gauss_rules(r.tria[1], 3);
+    const QuadratureData moved    = r.remesher.transfer_quadrature_data(old_dof, old_space.mapping, old_q,
+                                                                        state_field(old_dof, old_space, old_q),
+                                                                        2, new_dof, new_space.mapping, new_q);
+    const QuadratureData expected = state_field(new_dof, new_space, new_q);
+    ASSERT_EQ(moved.size(), expected.size());
+    double worst = 0.0;
+    for (std::size_t c = 0; c < moved.size(); ++c)
+      {
+        ASSERT_EQ(moved[c].size(), expected[c].size()) << "cell " << c;
+        for (std::size_t k = 0; k < moved[c].size(); ++k)
+          worst = std::max(worst, std::abs(moved[c][k] - expected[c][k]));
+      }
+    EXPECT_LT(worst, 1e-10) << element_kind_name(kind);
+  }
+
+  /// Compares two sets of constraints dof by dof: same constrained dofs, no
+  /// entries, same inhomogeneities.
+  void expect_same_constraints(const dealii::AffineConstraints<double> &built,
+                               const dealii::AffineConstraints<double> &direct, std::size_t n_dofs,
+                               const std::string &what)
+  {
+    EXPECT_GT(direct.n_constraints(), 0u) << what;
+    EXPECT_EQ(built.n_constraints(), direct.n_constraints()) << what;
+    for (dealii::types::global_dof_index i = 0; i < n_dofs; ++i)
+      {
+        ASSERT_EQ(built.is_constrained(i), direct.is_constrained(i)) << what << ", dof " << i;
+        if (!direct.is_constrained(i))
+          continue;
+        EXPECT_TRUE(built.is_inhomogeneously_constrained(i) == direct.is_inhomogeneously_constrained(i));
+        EXPECT_EQ(built.get_inhomogeneity(i), direct.get_inhomogeneity(i)) << what << ", dof " << i;
+        EXPECT_TRUE(built.get_constraint_entries(i)->empty());
+      }
+  }
+
+  /// A constant vector of n components with `x` in component 0 and `y` in 1.
+  class Constant : public dealii::Function<2>
+  {
+  public:
+    Constant(double x, double y, unsigned n)
+        : dealii::Function<2>(n)
+        , x_(x)
+        , y_(y)
+    {
+    }
+    double value(const dealii::Point<2> &, unsigned c) const override { return c == 0 ? x_ : y_; }
+
+  private:
+    double x_, y_;
+  };
+
+  /// make_fixity_constraints against interpolate_boundary_values on markers 3 then 1.
+  void expect_constraints_as_dealii(ElementKind kind, const ElementMaker &make, bool vector)
+  {
+    Remeshed    r(read_json_string(l_shape_model(vector ? vector_fixities : scalar_fixities)), kind);
+    const Space space = make_space(make, has_kind(r.tria[1], 3), has_kind(r.tria[1], 4));
+    dealii::DoFHandler<2> dof(r.tria[1]);
+    distribute(dof, space);
+    dealii::AffineConstraints<double> built, direct;
+    r.remesher.make_fixity_constraints(dof, space.mapping, built);
+    const unsigned          n = vector ? 2 : 1;
+    const Constant          on3(vector ? 0.1 : 0.7, -0.2, n), on1(vector ? 0.0 : -0.4, 0.3, n);
+    const std::vector<bool> mask3(n, true), mask1 = vector ? std::vector<bool>{false, true} : mask3;
+    const std::map<dealii::types::boundary_id, const dealii::Function<2> *> marker3{{3, &on3}},
+        marker1{{1, &on1}};
+    dealii::VectorTools::interpolate_boundary_values(space.mapping, dof, marker3, direct,
+                                                     dealii::ComponentMask(mask3));
+    dealii::VectorTools::interpolate_boundary_values(space.mapping, dof, marker1, direct,
+                                                     dealii::ComponentMask(mask1));
+    expect_same_constraints(built, direct, dof.n_dofs(), space.fe[0].get_name());
+  }
+
+  /// The sums of the x and of the y entries of a load vector of a 2-component element.
+  Point resultant(const dealii::DoFHandler<2> &dof, const dealii::Vector<double> &rhs)
+  {
+    std::vector<int>                             component(dof.n_dofs(), -1);
+    std::vector<dealii::types::global_dof_index> dofs;
+    for (const auto &cell : dof.active_cell_iterators())
+      {
+        dofs.resize(cell->get_fe().n_dofs_per_cell());
+        cell->get_dof_indices(dofs);
+        for (unsigned i = 0; i < dofs.size(); ++i)
+          component[dofs[i]] = int(cell->get_fe().system_to_component_index(i).first);
+      }
+    Point sum;
+    for (std::size_t i = 0; i < rhs.size(); ++i)
+      (component[i] == 0 ? sum.x : sum.y) += rhs[i];
+    return sum;
+  }
+
+  /// Resultants of the loads against the exact ones: uniform (0, −10) on length 2,
+  /// linear (1, 0) → (5, 2) on length 2, the point load (3, −4), γ = 20 on area 3.
+  void expect_exact_resultant(ElementKind kind, unsigned p)
+  {
+    const InputModel      model = read_json_string(l_shape_model(vector_fixities));
+    Remeshed              r(model, kind);
+    const Space           space = make_space(system(p), has_kind(r.tria[1], 3), has_kind(r.tria[1], 4));
+    dealii::DoFHandler<2> dof(r.tria[1]);
+    distribute(dof, space);
+    const auto                 q = gauss_rules(r.tria[1], p + 1);
+    dealii::hp::QCollection<1> face_q(dealii::QGauss<1>(p + 1));
+    dealii::Vector<double>     surface(dof.n_dofs()), total(dof.n_dofs());
+    r.remesher.assemble_loads(dof, space.mapping, q, face_q, {}, surface);
+    const auto body = unit_weight_body_forces(model.analysis);
+    r.remesher.assemble_loads(dof, space.mapping, q, face_q, body, total);
+    const Point       s = resultant(dof, surface), t = resultant(dof, total);
+    const double      exact_x = 6.0 + 3.0, exact_y = -20.0 + 2.0 - 4.0;
+    const std::string what = space.fe[0].get_name();
+    EXPECT_NEAR(s.x, exact_x, 1e-10 * std::abs(exact_x)) << what;
+    EXPECT_NEAR(s.y, exact_y, 1e-10 * std::abs(exact_y)) << what;
+    EXPECT_NEAR(t.x - s.x, 0.0, 1e-10 * 60.0) << what;
+    EXPECT_NEAR(t.y - s.y, -60.0, 1e-10 * 60.0) << what;
+  }
+} // namespace
+
+TEST(RemeshTransferState, ConstantAndLinearFieldsAtQuadraturePointsCarriedExactly)
+{
+  expect_exact_state_transfer(ElementKind::triangles);
+  expect_exact_state_transfer(ElementKind::quads);
+  expect_exact_state_transfer(ElementKind::mixed);
+}
+
+TEST(RemeshTransferConditions, ConstraintsEqualInterpolateBoundaryValues)
+{
+  expect_constraints_as_dealii(ElementKind::triangles, scalar<dealii::FE_SimplexP<2>>(1), false);
+  expect_constraints_as_dealii(ElementKind::triangles, scalar<dealii::FE_SimplexP<2>>(2), false);
+  expect_constraints_as_dealii(ElementKind::quads, scalar<dealii::FE_Q<2>>(1), false);
+  expect_constraints_as_dealii(ElementKind::quads, scalar<dealii::FE_Q<2>>(2), false);
+  expect_constraints_as_dealii(ElementKind::quads, system(2), true);
+  expect_constraints_as_dealii(ElementKind::triangles, system(2), true);
+  expect_constraints_as_dealii(ElementKind::mixed, system(1), true);
+}
+
+TEST(RemeshTransferConditions, PointFixityConstrainsTheNearestVertex)
+{
+  Remeshed    r(read_json_string(l_shape_model(R"([{"point": [-1, 1], "fix": "y", "value": [0, 0.25]}])")),
+                ElementKind::triangles);
+  const Space space = make_space(system(2), true, false);
+  dealii::DoFHandler<2> dof(r.tria[1]);
+  distribute(dof, space);
+  dealii::AffineConstraints<double> constraints;
+  r.remesher.make_fixity_constraints(dof, space.mapping, constraints);
+  ASSERT_EQ(constraints.n_constraints(), 1u);
+  for (const auto &cell : dof.active_cell_iterators())
+    for (const unsigned k : cell->vertex_indices())
+      if (cell->vertex(k).distance(dealii::Point<2>(-1, 1)) < 1e-12)
+        {
+          EXPECT_TRUE(constraints.is_constrained(cell->vertex_dof_index(k, 1)));
+          EXPECT_EQ(constraints.get_inhomogeneity(cell->vertex_dof_index(k, 1)), 0.25);
+        }
+}
+
+TEST(RemeshTransferConditions, LoadResultantsAreExact)
+{
+  expect_exact_resultant(ElementKind::triangles, 1);
+  expect_exact_resultant(ElementKind::triangles, 2);
+  expect_exact_resultant(ElementKind::quads, 1);
+  expect_exact_resultant(ElementKind::quads, 2);
+  expect_exact_resultant(ElementKind::mixed, 2);
+}
+
+TEST(RemeshTransferConditionsBadInput, HandlerOfAnotherTriangulationOrComponentsThatDoNotFit)
+{
+  Remeshed              r(read_json_string(l_shape_model(vector_fixities)), ElementKind::triangles);
+  const Space           old_space = make_space(system(1), true, false);
+  dealii::DoFHandler<2> old_dof(r.tria[0]);
+  distribute(old_dof, old_space);
+  dealii::AffineConstraints<double> constraints;
+  constraints.add_line(0);
+  const auto                 q = gauss_rules(r.tria[1], 2);
+  dealii::hp::QCollection<1> face_q(dealii::QGauss<1>(2));
+  // The old mesh's handler given where the new one is expected.
+  EXPECT_THROW(r.remesher.make_fixity_constraints(old_dof, old_space.mapping, constraints), ContractError);
+  dealii::Vector<double> rhs(old_dof.n_dofs());
+  EXPECT_THROW(r.remesher.assemble_loads(old_dof, old_space.mapping, q, face_q, {}, rhs), ContractError);
+  EXPECT_EQ(rhs.linfty_norm(), 0.0);
+  // A scalar element with an xy fixity; loads need two components.
+  const Space           scalar_space = make_space(scalar<dealii::FE_SimplexP<2>>(2), true, false);
+  dealii::DoFHandler<2> scalar_dof(r.tria[1]);
+  distribute(scalar_dof, scalar_space);
+  EXPECT_THROW(r.remesher.make_fixity_constraints(scalar_dof, scalar_space.mapping, constraints),
+               ContractError);
+  dealii::Vector<double> scalar_rhs(scalar_dof.n_dofs());
+  EXPECT_THROW(r.remesher.assemble_loads(scalar_dof, scalar_space.mapping, q, face_q, {}, scalar_rhs),
+               ContractError);
+  EXPECT_EQ(scalar_rhs.linfty_norm(), 0.0);
+  // A load vector of the wrong size.
+  const Space           space = make_space(system(1), true, false);
+  dealii::DoFHandler<2> dof(r.tria[1]);
+  distribute(dof, space);
+  dealii::Vector<double> short_rhs(dof.n_dofs() - 1);
+  EXPECT_THROW(r.remesher.assemble_loads(dof, space.mapping, q, face_q, {}, short_rhs), ContractError);
+  EXPECT_EQ(short_rhs.linfty_norm(), 0.0);
+  EXPECT_EQ(constraints.n_constraints(), 1u);
+  EXPECT_TRUE(constraints.is_constrained(0));
+}
+
+TEST(RemeshTransferStateBadInput, QuadratureFieldOfTheWrongSize)
+{
+  Remeshed    r(read_json_string(l_shape_model(vector_fixities)), ElementKind::quads);
+  const Space old_space = make_space(system(1), false, true), new_space = make_space(system(1), false, true);
+  dealii::DoFHandler<2> old_dof(r.tria[0]), new_dof(r.tria[1]);
+  distribute(old_dof, old_space);
+  distribute(new_dof, new_space);
+  const auto     old_q = gauss_rules(r.tria[0], 2), new_q = gauss_rules(r.tria[1], 2);
+  QuadratureData data     = state_field(old_dof, old_space, old_q);
+  auto           transfer = [&](const QuadratureData &d, unsigned n) {
+    return r.remesher.transfer_quadrature_data(old_dof, old_space.mapping, old_q, d, n, new_dof,
+                                                         new_space.mapping, new_q);
+  };
+  EXPECT_EQ(transfer(data, 2).size(), r.tria[1].n_active_cells());
+  EXPECT_THROW(transfer(data, 3), ContractError); // 2 values per point given
+  QuadratureData short_data(data.begin(), data.end() - 1);
+  EXPECT_THROW(transfer(short_data, 2), ContractError);
+  data[4].pop_back();
+  EXPECT_THROW(transfer(data, 2), ContractError);
+  // Handlers swapped.
+  EXPECT_THROW(r.remesher.transfer_quadrature_data(new_dof, new_space.mapping, new_q, data, 2, old_dof,
+                                                   old_space.mapping, old_q),
+               ContractError);
+  data[4].push_back(std::nan(""));
+  EXPECT_THROW(transfer(data, 2), InputError);
 }

@@ -33,12 +33,38 @@
 ///   vectors (LinearAlgebra::distributed::Vector, Trilinos/PETSc) on a
 ///   parallel::fullydistributed triangulation are not done yet and are refused with a
 ///   ContractError.
+/// - Quadrature-point data (stresses, history variables) is carried by the patch
+///   recovery of state_transfer.h (transfer_point_field_by_region: fits per region,
+///   so that jumps at material interfaces stay sharp), from the old cells' quadrature
+///   points to the new ones'. Polynomials of the fit degree are carried to round-off
+///   where every patch has enough samples (PatchRecovery::n_lowered() == 0), e.g.
+///   linear fields with 3 points per triangle or 4 per quad. The equilibrium
+///   residual of a transferred stress field: transfer it with transfer_point_data onto
+///   ElasticitySolver::quadrature_points() of the new mesh and call
+///   ElasticitySolver::equilibrium (degree 1 or 2 displacement elements); for other
+///   elements this class does not compute it.
+/// - Boundary conditions and loads of the analysis model (the input file's
+///   boundary_conditions and loads) on the new mesh for the user's element: boundary
+///   ids are the geometry's markers (to_dealii), so a marker fixity is
+///   VectorTools::interpolate_boundary_values on that id with the fixed components'
+///   mask; a point fixity constrains the vertex dofs at the mesh vertex nearest the
+///   point (the node interpolate_analysis picks). Displacements are the components
+///   first_component (x) and first_component + 1 (y) of the element; a scalar element
+///   takes fixities of x only (its value.x), a fixity of y on it is a ContractError.
+///   Tractions come from interpolate_analysis on the new mesh (LoadedEdge: the
+///   traction at both ends of each loaded mesh edge, linear in arc length along the
+///   segment) and are integrated with FEFaceValues, linear along each face; point
+///   loads are F·N_i(x) at the point itself (located by PointLocator); body forces
+///   per material id are integrated with FEValues. Each is consistent: the sum of
+///   the x (y) entries is the exact resultant when the quadrature integrates the
+///   integrand (straight-sided cells).
 /// - Errors. Bad calls throw afd::ContractError (a vector of the wrong size, a
 ///   DoFHandler on another triangulation, mismatched components), bad data
 ///   afd::InputError (a cell error with a negative or non-finite value, an empty
 ///   domain); on an error nothing the caller passed is changed.
 #pragma once
 
+#include <afd/analysis/analysis.h>
 #include <afd/core/errors.h>
 #include <afd/core/mesh.h>
 #include <afd/domain/geometry.h>
@@ -47,12 +73,17 @@
 #include <afd/mesher.h>
 #include <afd/quads/quads.h>
 #include <afd/sizing/size_field.h>
+#include <afd/solver_bridge/state_transfer.h>
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/hp/mapping_collection.h>
+#include <deal.II/hp/q_collection.h>
+#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/vector.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -61,6 +92,16 @@
 namespace afd
 {
   class FieldEvaluator;
+
+  /// Values at the quadrature points of every active cell:
+  /// data[active_cell_index][n_components * q + j] is component j at point q.
+  using QuadratureData = std::vector<std::vector<double>>;
+
+  /// Body forces (0, −γ) per region from the unit weight "gamma" of each material's
+  /// properties (regions without one get none): gravity for ElasticityProblem::
+  /// body_forces and RemeshTransfer::assemble_loads.
+  /// @throws InputError for a "gamma" that is not a number.
+  std::map<int, Point> unit_weight_body_forces(const AnalysisInput &analysis);
 
   /// What RemeshTransfer meshes with and how it sizes.
   struct RemeshParameters
@@ -169,6 +210,60 @@ namespace afd
         refuse_vector_type();
     }
 
+    /// Quadrature data of the old cells carried to the new cells' quadrature points
+    /// by patch recovery (see the file comment). Each handler's cells use the mapping
+    /// and quadrature of their active fe index (or the only one of a collection).
+    /// @param old_data on old_dof's triangulation (old_tria of the last remesh), laid
+    ///        out as QuadratureData with n_components values per point.
+    /// @return the data at new_dof's quadrature points, same layout.
+    /// @throws ContractError before a remesh, for handlers on other triangulations,
+    ///         collections that do not fit the elements, or old_data of the wrong size;
+    ///         InputError for non-finite values.
+    QuadratureData transfer_quadrature_data(const dealii::DoFHandler<2>            &old_dof,
+                                            const dealii::hp::MappingCollection<2> &old_mapping,
+                                            const dealii::hp::QCollection<2>       &old_quadrature,
+                                            const QuadratureData &old_data, unsigned n_components,
+                                            const dealii::DoFHandler<2>            &new_dof,
+                                            const dealii::hp::MappingCollection<2> &new_mapping,
+                                            const dealii::hp::QCollection<2>       &new_quadrature,
+                                            const PatchRecoveryOptions             &options = {}) const;
+    /// The same with the points given: old_points[c] for old cell c (of old_mesh()),
+    /// new_points[c] for new cell c (of mesh()), e.g. ElasticitySolver::
+    /// quadrature_points() to measure the equilibrium of transferred stresses.
+    QuadratureData transfer_point_data(const std::vector<std::vector<Point>> &old_points,
+                                       const QuadratureData &old_data, unsigned n_components,
+                                       const std::vector<std::vector<Point>> &new_points,
+                                       const PatchRecoveryOptions            &options = {}) const;
+
+    /// Adds the fixities of the analysis model (see the file comment) to
+    /// `constraints` for the dofs of `dof` (on the triangulation of mesh()); a dof
+    /// already constrained keeps its constraint (as interpolate_boundary_values).
+    /// @pre constraints is not closed.
+    /// @throws ContractError for a handler on another triangulation, a mapping
+    ///         collection that does not fit, or a fixed component the element does not
+    ///         have (see the file comment); constraints are then unchanged.
+    void make_fixity_constraints(const dealii::DoFHandler<2>            &dof,
+                                 const dealii::hp::MappingCollection<2> &mapping,
+                                 dealii::AffineConstraints<double>      &constraints,
+                                 unsigned                                first_component = 0) const;
+
+    /// Adds the loads of the analysis model (tractions, point loads) and
+    /// `body_forces` (force per unit area by material id, e.g.
+    /// unit_weight_body_forces) to `rhs` as consistent nodal forces of `dof`'s element.
+    /// @pre rhs.size() == dof.n_dofs(); the element has components first_component
+    ///      and first_component + 1.
+    /// @throws ContractError otherwise or for a handler on another triangulation;
+    ///         InputError from interpolate_analysis for a load marker no segment
+    ///         carries; rhs is then unchanged.
+    void assemble_loads(const dealii::DoFHandler<2> &dof, const dealii::hp::MappingCollection<2> &mapping,
+                        const dealii::hp::QCollection<2> &quadrature,
+                        const dealii::hp::QCollection<1> &face_quadrature,
+                        const std::map<int, Point> &body_forces, dealii::Vector<double> &rhs,
+                        unsigned first_component = 0) const;
+
+    /// The analysis model of the input (empty when built from a Domain).
+    const AnalysisInput &analysis() const { return analysis_; }
+
     /// The afd::Mesh of the last mesh made (check it with afd::check_mesh).
     /// @throws ContractError before make_initial_mesh.
     const Mesh &mesh() const;
@@ -198,8 +293,14 @@ namespace afd
                                   const dealii::DoFHandler<2>                       &new_dof,
                                   const std::vector<dealii::Vector<double> *>       &new_vectors) const;
 
+    /// ContractError unless `dof` is on the triangulation of mesh() and `mapping` has
+    /// one entry or one per element.
+    void check_new_handler(const dealii::DoFHandler<2> &dof, const dealii::hp::MappingCollection<2> &mapping,
+                           const std::string &what) const;
+
     RemeshParameters      parameters_;
     Mesher                mesher_;
+    AnalysisInput         analysis_;
     std::unique_ptr<Mesh> mesh_, old_mesh_;
     /// Locator on old_mesh_, built by remesh.
     std::unique_ptr<FieldEvaluator> old_evaluator_;
