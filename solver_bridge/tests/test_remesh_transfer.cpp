@@ -8,6 +8,7 @@
 #include <afd/check/mesh_check.h>
 #include <afd/core/errors.h>
 #include <afd/io/io.h>
+#include <afd/solver_bridge/elasticity.h>
 #include <afd/solver_bridge/remesh_transfer.h>
 
 #include <deal.II/base/function.h>
@@ -844,4 +845,45 @@ TEST(RemeshTransferStateBadInput, QuadratureFieldOfTheWrongSize)
                ContractError);
   data[4].push_back(std::nan(""));
   EXPECT_THROW(transfer(data, 2), InputError);
+}
+
+TEST(RemeshTransferState, EquilibriumOfTransferredStressesThroughTheElasticitySolver)
+{
+  Remeshed               r(read_json_string(l_shape_model(vector_fixities)), ElementKind::triangles);
+  const ElasticitySolver old_solver(r.tria[0], 2, &r.remesher.old_mesh()),
+      new_solver(r.tria[1], 2, &r.remesher.mesh());
+  // σ = (−2, 1, 0.5) everywhere, and a field with div σ = (1, 0) ≠ 0.
+  auto field_at = [](const Point &x, bool uniform) -> Stress {
+    return uniform ? Stress{{-2.0, 1.0, 0.5}} : Stress{{x.x, 0.0, 0.0}};
+  };
+  for (const bool uniform : {true, false})
+    {
+      QuadratureData old_data;
+      for (const auto &points : old_solver.quadrature_points())
+        {
+          old_data.emplace_back();
+          for (const Point &x : points)
+            for (const double s : field_at(x, uniform))
+              old_data.back().push_back(s);
+        }
+      const QuadratureData moved = r.remesher.transfer_point_data(old_solver.quadrature_points(), old_data, 3,
+                                                                  new_solver.quadrature_points());
+      std::vector<std::vector<Stress>> stress(moved.size());
+      for (std::size_t c = 0; c < moved.size(); ++c)
+        for (std::size_t q = 0; q < moved[c].size(); q += 3)
+          stress[c].push_back({{moved[c][q], moved[c][q + 1], moved[c][q + 2]}});
+      // The tractions σ·n of the field on the whole boundary (markers 1..6), no supports.
+      ElasticityProblem problem;
+      problem.materials[0] = ElasticMaterial{1000.0, 0.3};
+      for (dealii::types::boundary_id b = 1; b <= 6; ++b)
+        problem.tractions.push_back({b, [&, uniform](Point x, Point n) {
+                                       const Stress s = field_at(x, uniform);
+                                       return Point{s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y};
+                                     }});
+      const EquilibriumReport report = new_solver.equilibrium(problem, stress);
+      if (uniform)
+        EXPECT_LT(report.relative_residual, 1e-10);
+      else
+        EXPECT_GT(report.relative_residual, 1e-3); // out of equilibrium without a body force
+    }
 }
