@@ -20,17 +20,31 @@
 ///   merged into quads by a matching, then every cell split through its midpoints).
 /// - `remesh_quad_split`: all-quad meshes made by splitting each triangle into three
 ///   quads (afd::split_into_quads), for comparison.
-/// - `dealii_refine`: deal.II's step-6 recipe on quads (run_dealii_refine()): Kelly's
-///   estimator, GridRefinement::refine_and_coarsen_fixed_fraction, hanging nodes.
+/// - deal.II's own refinement on quads with hanging nodes (run_dealii_refine()),
+///   Kelly's estimator and one of GridRefinement's markings (refine_grid()):
+///   `dealii_fixed_number` (refine_and_coarsen_fixed_number 0.3/0.03, step-6's),
+///   `dealii_fixed_fraction_0.3` and `dealii_fixed_fraction_0.6`
+///   (refine_and_coarsen_fixed_fraction 0.3/0.03 and 0.6/0.03), `dealii_optimize`
+///   (refine_and_coarsen_optimize). `dealii_refine` is the older name of
+///   `dealii_fixed_fraction_0.6` on Q1, kept for readers of earlier tables.
 /// - `uniform`: afdmesh's triangle meshes of uniform size, h/√2 per cycle
-///   (run_uniform()).
+///   (run_uniform()), P1.
+///
+/// `--degrees 1,2` (default both) runs the remeshing and deal.II methods with linear
+/// elements (P1 triangles, Q1 quads: the bridge's NodalSpace) and quadratic ones (P2,
+/// Q2: QuadraticSolution). Quadratic remeshing sizes from Kelly's estimator (the
+/// loop's own recovery works on vertex values) with the size rule's order p = 2.
 ///
 /// Output (in --out DIR): convergence.csv with the columns
-/// `method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds`, summary.txt
-/// (fitted rates and the degrees of freedom each method needs for a given error),
-/// convergence.svg (log–log H1 error against n_dofs), and mesh_<method>.svg, the
-/// mesh of a cycle with about 3000 cells. The adaptive methods should fit slopes near
-/// the optimal −1/2, uniform meshes near −1/3; the README lists the figures.
+/// `method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds,element`
+/// (element P1, P2, Q1 or Q2), comparison.csv (at H1 errors from 3e-2 down to
+/// 3e-5, the DoFs each method needs against the best deal.II marking on quads of the
+/// same degree: log(n_dofs) interpolated linearly in log(H1 error)), summary.txt
+/// (fitted rates and the comparison), convergence.svg (log–log H1 error against
+/// n_dofs, degree 2 dashed), and mesh_<method>.svg, the mesh of a cycle with about
+/// 3000 cells (mesh_<method>_deg2.svg for degree 2). The adaptive methods should fit
+/// slopes near the optimal −1/2 (degree 1) and −1 (degree 2), uniform meshes near
+/// −1/3; the README lists the figures.
 ///
 /// `--estimator zz|kelly|exact` picks the per-cell error the remeshing loops size
 /// from: the loop's Zienkiewicz–Zhu estimate (default), deal.II's Kelly estimator, or
@@ -57,12 +71,25 @@
 #include <deal.II/base/mpi_remote_point_evaluation.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_refinement.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/hp/fe_values.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/precondition.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/numerics/error_estimator.h>
+#include <deal.II/numerics/vector_tools_boundary.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
+#include <deal.II/numerics/vector_tools_integrate_difference.h>
 
 #include <CLI/CLI.hpp>
 
@@ -74,6 +101,8 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -92,9 +121,33 @@ namespace
   // per side (1..6): afd::LShapeSolution and afd::l_shape_domain() (l_shape_solution.h).
   const std::set<dealii::types::boundary_id> all_sides = {0, 1, 2, 3, 4, 5, 6};
 
-  /// The methods, in the order they run.
-  const std::vector<std::string> all_methods = {"remesh_tri", "remesh_quad", "remesh_quad_split",
-                                                "dealii_refine", "uniform"};
+  /// The methods, in the order they run. `dealii_refine` is the historical name of
+  /// `dealii_fixed_fraction_0.6` on Q1 (the same rows under both names).
+  const std::vector<std::string> all_methods = {"remesh_tri",
+                                                "remesh_quad",
+                                                "remesh_quad_split",
+                                                "dealii_refine",
+                                                "dealii_fixed_number",
+                                                "dealii_fixed_fraction_0.3",
+                                                "dealii_fixed_fraction_0.6",
+                                                "dealii_optimize",
+                                                "uniform"};
+
+  /// How deal.II's own refinement marks cells (GridRefinement, deal.II 9.4).
+  enum class Marking
+  {
+    fixed_number_03,   ///< refine_and_coarsen_fixed_number(0.3, 0.03): step-6's
+    fixed_fraction_03, ///< refine_and_coarsen_fixed_fraction(0.3, 0.03)
+    fixed_fraction_06, ///< refine_and_coarsen_fixed_fraction(0.6, 0.03)
+    optimize           ///< refine_and_coarsen_optimize (Richter's N^{order/d} η)
+  };
+
+  /// The deal.II methods and their marking.
+  const std::vector<std::pair<std::string, Marking>> dealii_methods = {
+      {"dealii_fixed_number", Marking::fixed_number_03},
+      {"dealii_fixed_fraction_0.3", Marking::fixed_fraction_03},
+      {"dealii_fixed_fraction_0.6", Marking::fixed_fraction_06},
+      {"dealii_optimize", Marking::optimize}};
 
   /// The parameters of a run (the command line sets them).
   struct Settings
@@ -102,7 +155,11 @@ namespace
     std::string out_dir   = "lshape_out";
     std::size_t max_cells = 60000;
     /// Comma-separated names of all_methods.
-    std::string methods = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,uniform";
+    std::string methods = "remesh_tri,remesh_quad,remesh_quad_split,dealii_refine,dealii_fixed_number,"
+                          "dealii_fixed_fraction_0.3,dealii_fixed_fraction_0.6,dealii_optimize,uniform";
+    /// Polynomial degrees of the remeshing and deal.II methods (`uniform` is P1 only):
+    /// 1 gives P1 triangles and Q1 quads, 2 gives P2 and Q2.
+    std::vector<unsigned> degrees = {1, 2};
     // The remeshing loops' size rule.
     double   growth     = 1.8;
     unsigned n_nearest  = 4;
@@ -110,6 +167,8 @@ namespace
     /// Per-cell error the sizes come from: "zz" (the loop's Zienkiewicz–Zhu
     /// recovery), "kelly" (deal.II's KellyErrorEstimator, triangle or quad meshes) or
     /// "exact" (the true H1 error of each cell: a diagnostic of the size rule alone).
+    /// The loop's recovery works on vertex values, so degree 2 sizes from Kelly with
+    /// "zz" too.
     std::string estimator = "zz";
 
     bool wanted(const std::string &method) const
@@ -121,6 +180,8 @@ namespace
   struct Row
   {
     std::string method;
+    /// P1, P2 (triangles), Q1, Q2 (quads).
+    std::string element;
     unsigned    cycle   = 0;
     std::size_t n_cells = 0, n_dofs = 0;
     double      h1 = 0, l2 = 0, estimate = 0, seconds = 0;
@@ -249,6 +310,187 @@ namespace
     return error;
   }
 
+  /// The P2/Q2 solution of the same problem (NodalSpace is P1/Q1 only): FE_SimplexP(2)
+  /// on triangles, FE_Q(2) on quads, straight-sided mappings (the domain is a
+  /// polygon), hanging nodes constrained for deal.II's refined meshes. deal.II's
+  /// step-6 in a few lines: set up, assemble, solve.
+  class QuadraticSolution
+  {
+  public:
+    QuadraticSolution(const dealii::Triangulation<2> &tria, const dealii::Function<2> &exact);
+    std::size_t n_dofs() const { return dof_handler_.n_dofs(); }
+    /// |u − u_h|_{H1} and ‖u − u_h‖_{L2}; with cell_h1, |u − u_h|_{H1(K)} per cell.
+    afd::ErrorNorms errors(const dealii::Function<2> &exact, std::vector<double> *cell_h1 = nullptr) const;
+    /// deal.II's KellyErrorEstimator, one value per active cell.
+    std::vector<double> kelly() const;
+    /// u_h at every triangulation vertex (what the remeshing loop transfers).
+    std::vector<double> vertex_values() const;
+
+  private:
+    /// Degrees of freedom, hanging-node and Dirichlet constraints (u = exact on every side).
+    void setup_system(const dealii::Function<2> &exact);
+    /// The Laplace matrix (f = 0) with the constraints eliminated, solved directly.
+    void assemble_and_solve();
+
+    const bool                                      triangles_;
+    const std::unique_ptr<dealii::FiniteElement<2>> fe_;
+    const std::unique_ptr<dealii::Mapping<2>>       mapping_;
+    const std::unique_ptr<dealii::Quadrature<2>>    quadrature_;
+    dealii::DoFHandler<2>                           dof_handler_;
+    dealii::AffineConstraints<double>               constraints_;
+    dealii::Vector<double>                          u_;
+  };
+
+  QuadraticSolution::QuadraticSolution(const dealii::Triangulation<2> &tria, const dealii::Function<2> &exact)
+      : triangles_(tria.begin_active()->n_vertices() == 3)
+      , fe_(triangles_ ? std::unique_ptr<dealii::FiniteElement<2>>(new dealii::FE_SimplexP<2>(2))
+                       : std::unique_ptr<dealii::FiniteElement<2>>(new dealii::FE_Q<2>(2)))
+      , mapping_(triangles_ ? std::unique_ptr<dealii::Mapping<2>>(
+                                  new dealii::MappingFE<2>(dealii::FE_SimplexP<2>(1)))
+                            : std::unique_ptr<dealii::Mapping<2>>(new dealii::MappingQ<2>(1)))
+      // Four points per direction: exact for the degree-2 stiffness, and the error
+      // integrals of the singular solution use the same rule.
+      , quadrature_(triangles_ ? std::unique_ptr<dealii::Quadrature<2>>(new dealii::QGaussSimplex<2>(4))
+                               : std::unique_ptr<dealii::Quadrature<2>>(new dealii::QGauss<2>(4)))
+      , dof_handler_(tria)
+  {
+    setup_system(exact);
+    assemble_and_solve();
+  }
+
+  void QuadraticSolution::setup_system(const dealii::Function<2> &exact)
+  {
+    dof_handler_.distribute_dofs(*fe_);
+    dealii::DoFTools::make_hanging_node_constraints(dof_handler_, constraints_);
+    for (const auto id : all_sides)
+      dealii::VectorTools::interpolate_boundary_values(*mapping_, dof_handler_, id, exact, constraints_);
+    constraints_.close();
+  }
+
+  void QuadraticSolution::assemble_and_solve()
+  {
+    dealii::DynamicSparsityPattern dsp(dof_handler_.n_dofs());
+    dealii::DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+    dealii::SparsityPattern pattern;
+    pattern.copy_from(dsp);
+    dealii::SparseMatrix<double>                 matrix(pattern);
+    dealii::Vector<double>                       rhs(dof_handler_.n_dofs());
+    dealii::FEValues<2>                          fe_values(*mapping_, *fe_, *quadrature_,
+                                                           dealii::update_gradients | dealii::update_JxW_values);
+    const unsigned                               n = fe_->n_dofs_per_cell();
+    dealii::FullMatrix<double>                   cell_matrix(n, n);
+    dealii::Vector<double>                       cell_rhs(n);
+    std::vector<dealii::types::global_dof_index> dofs(n);
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell_matrix = 0;
+        cell_rhs    = 0;
+        for (const unsigned q : fe_values.quadrature_point_indices())
+          for (unsigned i = 0; i < n; ++i)
+            for (unsigned j = 0; j < n; ++j)
+              cell_matrix(i, j) += fe_values.shape_grad(i, q) * fe_values.shape_grad(j, q) * fe_values.JxW(q);
+        cell->get_dof_indices(dofs);
+        constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
+      }
+    u_.reinit(dof_handler_.n_dofs());
+#ifdef DEAL_II_WITH_UMFPACK
+    dealii::SparseDirectUMFPACK direct;
+    direct.initialize(matrix);
+    direct.vmult(u_, rhs);
+#else
+    dealii::SolverControl                    control(10 * dof_handler_.n_dofs() + 100, 1e-12 * rhs.l2_norm());
+    dealii::SolverCG<dealii::Vector<double>> cg(control);
+    dealii::PreconditionSSOR<dealii::SparseMatrix<double>> ssor;
+    ssor.initialize(matrix, 1.2);
+    cg.solve(matrix, u_, rhs, ssor);
+#endif
+    constraints_.distribute(u_);
+  }
+
+  afd::ErrorNorms QuadraticSolution::errors(const dealii::Function<2> &exact,
+                                            std::vector<double>       *cell_h1) const
+  {
+    const auto           &tria = dof_handler_.get_triangulation();
+    dealii::Vector<float> cells(tria.n_active_cells());
+    afd::ErrorNorms       norms;
+    dealii::VectorTools::integrate_difference(*mapping_, dof_handler_, u_, exact, cells, *quadrature_,
+                                              dealii::VectorTools::L2_norm);
+    norms.l2 = dealii::VectorTools::compute_global_error(tria, cells, dealii::VectorTools::L2_norm);
+    dealii::VectorTools::integrate_difference(*mapping_, dof_handler_, u_, exact, cells, *quadrature_,
+                                              dealii::VectorTools::H1_seminorm);
+    norms.h1 = dealii::VectorTools::compute_global_error(tria, cells, dealii::VectorTools::H1_seminorm);
+    if (cell_h1)
+      cell_h1->assign(cells.begin(), cells.end());
+    return norms;
+  }
+
+  std::vector<double> QuadraticSolution::kelly() const
+  {
+    dealii::Vector<float> error(dof_handler_.get_triangulation().n_active_cells());
+    dealii::KellyErrorEstimator<2>::estimate(*mapping_, dof_handler_, dealii::QGauss<1>(3), {}, u_, error);
+    return std::vector<double>(error.begin(), error.end());
+  }
+
+  std::vector<double> QuadraticSolution::vertex_values() const
+  {
+    std::vector<double> nodal(dof_handler_.get_triangulation().n_vertices(), 0.0);
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      for (const unsigned v : cell->vertex_indices())
+        nodal[cell->vertex_index(v)] = u_[cell->vertex_dof_index(v, 0)];
+    return nodal;
+  }
+
+  /// The solution of either degree, and what the methods read off it: the degree-1
+  /// path is the bridge's NodalSpace (PoissonSolution), the degree-2 path
+  /// QuadraticSolution.
+  class Solution
+  {
+  public:
+    Solution(const dealii::Triangulation<2> &tria, unsigned degree, const afd::LShapeSolution &exact)
+        : exact_(exact)
+    {
+      if (degree == 1)
+        linear_.emplace(tria, exact);
+      else
+        quadratic_.emplace(tria, exact);
+    }
+    std::size_t     n_dofs() const { return linear_ ? linear_->space.n_dofs() : quadratic_->n_dofs(); }
+    afd::ErrorNorms errors() const
+    {
+      return linear_ ? afd::compute_errors(linear_->space, linear_->u, exact_) : quadratic_->errors(exact_);
+    }
+    std::vector<double> kelly() const
+    {
+      return linear_ ? afd::kelly_cell_error(linear_->space, linear_->u) : quadratic_->kelly();
+    }
+    /// The true |u − u_h|_{H1(K)} of every active cell.
+    std::vector<double> exact_cell_errors() const
+    {
+      if (linear_)
+        return ::exact_cell_errors(linear_->space, linear_->u, exact_);
+      std::vector<double> cells;
+      quadratic_->errors(exact_, &cells);
+      return cells;
+    }
+    /// u_h at every triangulation vertex.
+    std::vector<double> nodal() const
+    {
+      return linear_ ? linear_->space.to_nodal(linear_->u) : quadratic_->vertex_values();
+    }
+
+  private:
+    const afd::LShapeSolution       &exact_;
+    std::optional<PoissonSolution>   linear_;
+    std::optional<QuadraticSolution> quadratic_;
+  };
+
+  /// P1/P2 on triangles, Q1/Q2 on quads.
+  std::string element_name(const dealii::Triangulation<2> &tria, unsigned degree)
+  {
+    return (tria.begin_active()->n_vertices() == 3 ? "P" : "Q") + std::to_string(degree);
+  }
+
   /// How the remeshing loop makes its cells.
   enum class Cells
   {
@@ -270,12 +512,36 @@ namespace
     tria.create_triangulation(v, cells, dealii::SubCellData());
   }
 
-  /// Refine the cells holding 60% of the estimated error, coarsen those holding the
-  /// last 3% (Dörfler marking; step-6's fractions are 0.3/0.03 of the cells).
-  void refine_fixed_fraction(dealii::Triangulation<2> &tria, const std::vector<double> &kelly)
+  /// Marks and refines (and coarsens) the cells by Kelly's indicators η_K:
+  /// - fixed_number: the 30% of the cells with the largest η_K refined, the 3% with
+  ///   the smallest coarsened (step-6);
+  /// - fixed_fraction: the cells holding the first 30% or 60% of Σ η_K refined, those
+  ///   holding the last 3% coarsened (Dörfler marking);
+  /// - optimize: the number of refined cells that minimises N^{order/d} Σ η_K^2 under
+  ///   the model that refining a cell multiplies its η_K^2 by 2^{-order}. With η_K^2
+  ///   of elements of degree p, the H1 error squared falls like N^{-p} (d = 2), so
+  ///   order = 2p (deal.II's default order 2 for p = 1).
+  void refine_grid(dealii::Triangulation<2> &tria, const std::vector<double> &kelly, Marking marking,
+                   unsigned degree)
   {
     dealii::Vector<float> indicators(kelly.begin(), kelly.end());
-    dealii::GridRefinement::refine_and_coarsen_fixed_fraction(tria, indicators, 0.6, 0.03);
+    switch (marking)
+      {
+      case Marking::fixed_number_03:
+        dealii::GridRefinement::refine_and_coarsen_fixed_number(tria, indicators, 0.3, 0.03);
+        break;
+      case Marking::fixed_fraction_03:
+        dealii::GridRefinement::refine_and_coarsen_fixed_fraction(tria, indicators, 0.3, 0.03);
+        break;
+      case Marking::fixed_fraction_06:
+        dealii::GridRefinement::refine_and_coarsen_fixed_fraction(tria, indicators, 0.6, 0.03);
+        break;
+      case Marking::optimize:
+        for (float &eta : indicators)
+          eta *= eta;
+        dealii::GridRefinement::refine_and_coarsen_optimize(tria, indicators, 2 * degree);
+        break;
+      }
     tria.execute_coarsening_and_refinement();
   }
 
@@ -292,7 +558,7 @@ namespace
         }
     const double  lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax));
     const double  ly0 = std::floor(std::log10(ymin)), ly1 = std::ceil(std::log10(ymax));
-    const double  W = 720, H = 520, L = 80, R = 180, T = 30, B = 60;
+    const double  W = 780, H = 520, L = 80, R = 240, T = 30, B = 60;
     auto          px = [&](double x) { return L + (std::log10(x) - lx0) / (lx1 - lx0) * (W - L - R); };
     auto          py = [&](double y) { return T + (ly1 - std::log10(y)) / (ly1 - ly0) * (H - T - B); };
     std::ofstream out(path);
@@ -314,12 +580,19 @@ namespace
                                                        {"remesh_quad", "#ff7f0e"},
                                                        {"remesh_quad_split", "#2ca02c"},
                                                        {"dealii_refine", "#1f77b4"},
+                                                       {"dealii_fixed_number", "#9467bd"},
+                                                       {"dealii_fixed_fraction_0.3", "#17becf"},
+                                                       {"dealii_fixed_fraction_0.6", "#1f77b4"},
+                                                       {"dealii_optimize", "#8c564b"},
                                                        {"uniform", "#7f7f7f"}};
     int                                      legend = 0;
     for (const auto &[name, rows] : runs)
       {
-        const std::string c = colour.count(name) ? colour.at(name) : "black";
-        out << "<polyline fill=\"none\" stroke=\"" << c << "\" stroke-width=\"2\" points=\"";
+        // One colour per method; degree 2 dashed.
+        const std::string &method = rows.front().method;
+        const std::string  c      = colour.count(method) ? colour.at(method) : "black";
+        const std::string  dash   = rows.front().element.back() == '2' ? "\" stroke-dasharray=\"6,3" : "";
+        out << "<polyline fill=\"none\" stroke=\"" << c << dash << "\" stroke-width=\"2\" points=\"";
         for (const Row &r : rows)
           out << px(double(r.n_dofs)) << ',' << py(r.h1) << ' ';
         out << "\"/>\n";
@@ -327,19 +600,22 @@ namespace
           out << "<circle cx=\"" << px(double(r.n_dofs)) << "\" cy=\"" << py(r.h1) << "\" r=\"3\" fill=\""
               << c << "\"/>\n";
         out << "<line x1=\"" << W - R + 15 << "\" y1=\"" << T + 20 + 20 * legend << "\" x2=\"" << W - R + 40
-            << "\" y2=\"" << T + 20 + 20 * legend << "\" stroke=\"" << c
+            << "\" y2=\"" << T + 20 + 20 * legend << "\" stroke=\"" << c << dash
             << "\" stroke-width=\"2\"/><text x=\"" << W - R + 45 << "\" y=\"" << T + 24 + 20 * legend << "\">"
             << name << "</text>\n";
         ++legend;
       }
-    // Reference slopes −1/2 and −1/3 through the first point of the first method.
+    // Reference slopes −1/2, −1/3 and −1 through the first point of the first method.
     const Row &r0 = runs.begin()->second.front();
-    for (const double s : {-0.5, -1.0 / 3.0})
+    for (const double s : {-0.5, -1.0 / 3.0, -1.0})
       {
         const double x1 = xmax, y1 = r0.h1 * std::pow(x1 / double(r0.n_dofs), s);
         out << "<line x1=\"" << px(double(r0.n_dofs)) << "\" y1=\"" << py(r0.h1) << "\" x2=\"" << px(x1)
             << "\" y2=\"" << py(y1) << "\" stroke=\"black\" stroke-dasharray=\"5,4\"/><text x=\""
-            << px(x1) + 4 << "\" y=\"" << py(y1) + 4 << "\">slope " << (s == -0.5 ? "-1/2" : "-1/3")
+            << px(x1) + 4 << "\" y=\"" << py(y1) + 4 << "\">slope "
+            << (s == -0.5   ? "-1/2"
+                : s == -1.0 ? "-1"
+                            : "-1/3")
             << "</text>\n";
       }
     out << "</svg>\n";
@@ -428,22 +704,29 @@ namespace
     void run();
 
   private:
-    /// Our loop: remesh from density points each cycle.
-    std::vector<Row> run_remesh(const std::string &method, Cells cells) const;
-    /// deal.II's step-6 recipe: Kelly + fixed-fraction marking + hanging nodes.
-    std::vector<Row> run_dealii_refine() const;
+    /// Our loop with elements of the given degree: remesh from density points each cycle.
+    std::vector<Row> run_remesh(const std::string &method, Cells cells, unsigned degree) const;
+    /// deal.II's step-6 recipe on quads of the given degree: Kelly, the marking,
+    /// hanging nodes.
+    std::vector<Row> run_dealii_refine(const std::string &method, Marking marking, unsigned degree) const;
     /// Uniform afdmesh triangle meshes, h divided by √2 each cycle.
     std::vector<Row> run_uniform() const;
     /// A row of the table: the cell and dof counts and the errors of a solution.
     Row error_row(const std::string &method, unsigned cycle, const dealii::Triangulation<2> &tria,
-                  const PoissonSolution &solution) const;
+                  unsigned degree, const Solution &solution) const;
+    /// Runs `method` for every degree asked for, each under its key in runs_.
+    void run_degrees(const std::string &method, const std::function<std::vector<Row>(unsigned)> &run_one);
     /// convergence.csv and convergence.svg.
     void output_results() const;
+    /// comparison.csv: at given H1 errors, the DoFs of each remeshing method against
+    /// the best deal.II method on the same element.
+    void write_comparison() const;
     /// summary.txt: fitted slopes, degrees of freedom at given errors.
     void write_summary() const;
 
-    const Settings                          settings_;
-    const afd::LShapeSolution               exact_;
+    const Settings            settings_;
+    const afd::LShapeSolution exact_;
+    /// Rows of each run, keyed "method" for degree 1 and "method Q2" (or P2) for degree 2.
     std::map<std::string, std::vector<Row>> runs_;
   };
 
@@ -453,20 +736,22 @@ namespace
   }
 
   Row LShapeAdaptive::error_row(const std::string &method, unsigned cycle,
-                                const dealii::Triangulation<2> &tria, const PoissonSolution &solution) const
+                                const dealii::Triangulation<2> &tria, unsigned degree,
+                                const Solution &solution) const
   {
-    const auto e = afd::compute_errors(solution.space, solution.u, exact_);
+    const auto e = solution.errors();
     Row        row;
     row.method  = method;
+    row.element = element_name(tria, degree);
     row.cycle   = cycle;
     row.n_cells = tria.n_active_cells();
-    row.n_dofs  = solution.space.n_dofs();
+    row.n_dofs  = solution.n_dofs();
     row.h1      = e.h1;
     row.l2      = e.l2;
     return row;
   }
 
-  std::vector<Row> LShapeAdaptive::run_remesh(const std::string &method, Cells cells) const
+  std::vector<Row> LShapeAdaptive::run_remesh(const std::string &method, Cells cells, unsigned degree) const
   {
     afd::AdaptiveLoopOptions options;
     options.initial_h         = 0.25;
@@ -474,7 +759,9 @@ namespace
     options.growth            = settings_.growth;
     options.density.n_nearest = settings_.n_nearest;
     options.sizing.max_refine = settings_.max_refine;
-    options.max_cells         = settings_.max_cells;
+    // The error model of the size rule: the H1 error density of degree p falls like h^p.
+    options.sizing.order = degree;
+    options.max_cells    = settings_.max_cells;
     if (cells == Cells::split_quads)
       options.post_process = [](afd::Mesh m) { return afd::split_into_quads(m); };
     afd::MeshOptions mesh_options;
@@ -483,22 +770,24 @@ namespace
     afd::AdaptiveLoop loop(afd::l_shape_domain(), options, mesh_options);
 
     std::vector<Row> rows;
-    MeshPicture      picture(settings_.out_dir, method);
+    MeshPicture picture(settings_.out_dir, degree == 1 ? method : method + "_deg" + std::to_string(degree));
     loop.run(
         [&](const afd::CycleInput &in) {
           // Boundary ids come from the geometry's markers, so the Dirichlet data are
           // exact on every new mesh; nothing is interpolated from the old one.
           dealii::Triangulation<2> tria;
           afd::to_dealii(*in.mesh, tria);
-          const PoissonSolution solution(tria, exact_);
-          rows.push_back(error_row(method, in.cycle, tria, solution));
+          const Solution solution(tria, degree, exact_);
+          rows.push_back(error_row(method, in.cycle, tria, degree, solution));
           picture.offer(tria, in.cycle);
           afd::CycleSolution sol;
-          sol.nodal = solution.space.to_nodal(solution.u);
-          if (settings_.estimator == "kelly")
-            sol.cell_error = afd::kelly_cell_error(solution.space, solution.u);
-          else if (settings_.estimator == "exact")
-            sol.cell_error = exact_cell_errors(solution.space, solution.u, exact_);
+          sol.nodal = solution.nodal();
+          // Without a cell error the loop recovers one from the vertex values, which
+          // suits degree 1 only.
+          if (settings_.estimator == "exact")
+            sol.cell_error = solution.exact_cell_errors();
+          else if (settings_.estimator == "kelly" || degree > 1)
+            sol.cell_error = solution.kelly();
           return sol;
         },
         [&](const afd::CycleReport &report, const afd::Mesh &, const afd::CycleSolution &) {
@@ -509,23 +798,24 @@ namespace
     return rows;
   }
 
-  std::vector<Row> LShapeAdaptive::run_dealii_refine() const
+  std::vector<Row> LShapeAdaptive::run_dealii_refine(const std::string &method, Marking marking,
+                                                     unsigned degree) const
   {
     dealii::Triangulation<2> tria;
     coarse_l_shape(tria);
     tria.refine_global(2);
     std::vector<Row> rows;
-    MeshPicture      picture(settings_.out_dir, "dealii_refine");
+    MeshPicture picture(settings_.out_dir, degree == 1 ? method : method + "_deg" + std::to_string(degree));
     for (unsigned cycle = 0; cycle < 40; ++cycle)
       {
-        const auto            t0 = afd::Clock::now();
-        const PoissonSolution solution(tria, exact_);
-        const auto            kelly   = afd::kelly_cell_error(solution.space, solution.u);
-        const double          seconds = afd::seconds_since(t0);
-        double                sum     = 0;
+        const auto     t0 = afd::Clock::now();
+        const Solution solution(tria, degree, exact_);
+        const auto     kelly   = solution.kelly();
+        const double   seconds = afd::seconds_since(t0);
+        double         sum     = 0;
         for (const double k : kelly)
           sum += k * k;
-        rows.push_back(error_row("dealii_refine", cycle, tria, solution));
+        rows.push_back(error_row(method, cycle, tria, degree, solution));
         rows.back().estimate = std::sqrt(sum);
         picture.offer(tria, cycle);
         if (tria.n_active_cells() >= settings_.max_cells)
@@ -534,7 +824,7 @@ namespace
             break;
           }
         const auto t1 = afd::Clock::now();
-        refine_fixed_fraction(tria, kelly);
+        refine_grid(tria, kelly, marking, degree);
         rows.back().seconds = seconds + afd::seconds_since(t1);
       }
     return rows;
@@ -551,12 +841,11 @@ namespace
         const afd::Mesh          mesh = mesher.generate(afd::UniformSizeField(h)).mesh;
         dealii::Triangulation<2> tria;
         afd::to_dealii(mesh, tria);
-        const PoissonSolution solution(tria, exact_);
-        const double          estimate = afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh),
-                                                                       solution.space.to_nodal(solution.u))
-                                    .global_error;
+        const Solution solution(tria, 1, exact_);
+        const double   estimate =
+            afd::zienkiewicz_zhu_estimate(afd::make_mixed_cell_mesh(mesh), solution.nodal()).global_error;
         const double seconds = afd::seconds_since(t0);
-        rows.push_back(error_row("uniform", cycle, tria, solution));
+        rows.push_back(error_row("uniform", cycle, tria, 1, solution));
         rows.back().estimate = estimate;
         rows.back().seconds  = seconds;
         if (tria.n_active_cells() >= settings_.max_cells)
@@ -568,57 +857,127 @@ namespace
   void LShapeAdaptive::output_results() const
   {
     std::ofstream csv(settings_.out_dir + "/convergence.csv");
-    csv << "method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds\n" << std::setprecision(8);
+    // `element` is the last column so that readers of the older eight columns still work.
+    csv << "method,cycle,n_cells,n_dofs,h1_error,l2_error,estimate,seconds,element\n" << std::setprecision(8);
     for (const auto &[name, rows] : runs_)
       for (const Row &r : rows)
         csv << r.method << ',' << r.cycle << ',' << r.n_cells << ',' << r.n_dofs << ',' << r.h1 << ',' << r.l2
-            << ',' << r.estimate << ',' << r.seconds << '\n';
+            << ',' << r.estimate << ',' << r.seconds << ',' << r.element << '\n';
     write_convergence_svg(runs_, settings_.out_dir + "/convergence.svg");
+  }
+
+  /// One line of the comparison: a method's DoFs at an H1 error against the fewest
+  /// any deal.II marking needs there on quads of the same degree.
+  struct Comparison
+  {
+    std::string element, method, dealii_element, best_dealii;
+    double      h1 = 0, n_dofs = 0, best_dealii_n_dofs = 0;
+  };
+
+  /// The comparisons at the H1 errors `levels` of every run that is not deal.II's.
+  std::vector<Comparison> compare_with_dealii(const std::map<std::string, std::vector<Row>> &runs,
+                                              const std::vector<double>                     &levels)
+  {
+    std::vector<Comparison> table;
+    for (const auto &[name, rows] : runs)
+      {
+        if (rows.empty() || rows.front().method.rfind("dealii_", 0) == 0)
+          continue;
+        const std::string quads = "Q" + rows.front().element.substr(1);
+        for (const double e : levels)
+          {
+            Comparison c;
+            c.element = rows.front().element, c.method = rows.front().method, c.dealii_element = quads;
+            c.h1 = e, c.n_dofs = dofs_at_error(rows, e), c.best_dealii_n_dofs = std::nan("");
+            for (const auto &[peer, peer_rows] : runs)
+              if (peer_rows.front().method.rfind("dealii_", 0) == 0 && peer_rows.front().element == quads)
+                {
+                  const double n = dofs_at_error(peer_rows, e);
+                  if (!std::isnan(n) && !(n >= c.best_dealii_n_dofs))
+                    c.best_dealii_n_dofs = n, c.best_dealii = peer_rows.front().method;
+                }
+            if (!std::isnan(c.n_dofs) && !std::isnan(c.best_dealii_n_dofs))
+              table.push_back(c);
+          }
+      }
+    return table;
+  }
+
+  /// H1 errors the comparison is made at (each where both sides reach it).
+  const std::vector<double> comparison_levels = {3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5};
+
+  void LShapeAdaptive::write_comparison() const
+  {
+    std::ofstream csv(settings_.out_dir + "/comparison.csv");
+    csv << "element,h1_error,method,n_dofs,dealii_element,best_dealii_method,best_dealii_n_dofs,ratio\n";
+    for (const Comparison &c : compare_with_dealii(runs_, comparison_levels))
+      csv << c.element << ',' << c.h1 << ',' << c.method << ',' << long(c.n_dofs) << ',' << c.dealii_element
+          << ',' << c.best_dealii << ',' << long(c.best_dealii_n_dofs) << ',' << std::setprecision(3)
+          << c.n_dofs / c.best_dealii_n_dofs << std::setprecision(6) << '\n';
   }
 
   void LShapeAdaptive::write_summary() const
   {
     std::ostringstream summary;
     summary << std::setprecision(4);
-    summary << "fitted slope of log(H1 error) against log(n_dofs), last 4 cycles (optimal -0.5):\n";
+    summary << "fitted slope of log(H1 error) against log(n_dofs), last 4 cycles (optimal -0.5 for degree 1, "
+               "-1 for degree 2):\n";
     for (const auto &[name, rows] : runs_)
-      summary << "  " << std::setw(18) << std::left << name << fitted_slope(rows, 4) << "   (" << rows.size()
+      summary << "  " << std::setw(30) << std::left << name << fitted_slope(rows, 4) << "   (" << rows.size()
               << " cycles, last: " << rows.back().n_dofs << " dofs, H1 error " << rows.back().h1 << ")\n";
-    summary << "n_dofs needed for a given H1 error (ratio to dealii_refine):\n";
-    const std::vector<Row> ref =
-        runs_.count("dealii_refine") ? runs_.at("dealii_refine") : std::vector<Row>{};
-    for (const double e : {3e-2, 2e-2, 1e-2, 7e-3, 5e-3})
-      {
-        summary << "  error " << e << ":";
-        const double base = dofs_at_error(ref, e);
-        for (const auto &[name, rows] : runs_)
-          {
-            const double n = dofs_at_error(rows, e);
-            summary << "  " << name << " " << (std::isnan(n) ? std::string("-") : std::to_string(long(n)));
-            if (!std::isnan(n) && !std::isnan(base))
-              summary << " (" << std::setprecision(3) << n / base << std::setprecision(4) << ")";
-          }
-        summary << "\n";
-      }
+    summary << "n_dofs needed for a given H1 error, against the best deal.II marking on quads of the same "
+               "degree (log-log interpolation):\n";
+    for (const Comparison &c : compare_with_dealii(runs_, comparison_levels))
+      summary << "  " << c.element << " error " << std::setw(7) << c.h1 << std::setw(18) << c.method << " "
+              << std::setw(8) << long(c.n_dofs) << " vs " << std::setw(32)
+              << c.best_dealii + " (" + c.dealii_element + ")" << std::setw(8) << long(c.best_dealii_n_dofs)
+              << "  ratio " << std::setprecision(3) << c.n_dofs / c.best_dealii_n_dofs << std::setprecision(4)
+              << "\n";
     std::ofstream(settings_.out_dir + "/summary.txt") << summary.str();
     std::cout << summary.str() << "wrote " << settings_.out_dir
-              << "/convergence.csv, convergence.svg, summary.txt, mesh_*.svg\n";
+              << "/convergence.csv, comparison.csv, convergence.svg, summary.txt, mesh_*.svg\n";
+  }
+
+  void LShapeAdaptive::run_degrees(const std::string                               &method,
+                                   const std::function<std::vector<Row>(unsigned)> &run_one)
+  {
+    if (!settings_.wanted(method))
+      return;
+    for (const unsigned degree : settings_.degrees)
+      {
+        std::vector<Row> rows                                             = run_one(degree);
+        runs_[degree == 1 ? method : method + " " + rows.front().element] = std::move(rows);
+      }
   }
 
   void LShapeAdaptive::run()
   {
     std::filesystem::create_directories(settings_.out_dir);
-    if (settings_.wanted("remesh_tri"))
-      runs_["remesh_tri"] = run_remesh("remesh_tri", Cells::triangles);
-    if (settings_.wanted("remesh_quad"))
-      runs_["remesh_quad"] = run_remesh("remesh_quad", Cells::mesher_quads);
-    if (settings_.wanted("remesh_quad_split"))
-      runs_["remesh_quad_split"] = run_remesh("remesh_quad_split", Cells::split_quads);
+    run_degrees("remesh_tri", [&](unsigned p) { return run_remesh("remesh_tri", Cells::triangles, p); });
+    run_degrees("remesh_quad", [&](unsigned p) { return run_remesh("remesh_quad", Cells::mesher_quads, p); });
+    run_degrees("remesh_quad_split",
+                [&](unsigned p) { return run_remesh("remesh_quad_split", Cells::split_quads, p); });
+    for (const auto &[method, marking] : dealii_methods)
+      run_degrees(method, [&](unsigned p) { return run_dealii_refine(method, marking, p); });
+    // dealii_refine: the older name of fixed_fraction 0.6/0.03 on Q1, kept for its readers.
     if (settings_.wanted("dealii_refine"))
-      runs_["dealii_refine"] = run_dealii_refine();
+      {
+        std::vector<Row> rows = runs_.count("dealii_fixed_fraction_0.6")
+                                    ? runs_.at("dealii_fixed_fraction_0.6")
+                                    : run_dealii_refine("dealii_refine", Marking::fixed_fraction_06, 1);
+        for (Row &r : rows)
+          r.method = "dealii_refine";
+        runs_["dealii_refine"] = std::move(rows);
+        const std::string dir  = settings_.out_dir + "/";
+        if (std::filesystem::exists(dir + "mesh_dealii_fixed_fraction_0.6.svg"))
+          std::filesystem::copy_file(dir + "mesh_dealii_fixed_fraction_0.6.svg",
+                                     dir + "mesh_dealii_refine.svg",
+                                     std::filesystem::copy_options::overwrite_existing);
+      }
     if (settings_.wanted("uniform"))
       runs_["uniform"] = run_uniform();
     output_results();
+    write_comparison();
     write_summary();
   }
 } // namespace
@@ -632,9 +991,11 @@ int main(int argc, char **argv)
                "adaptive refinement"};
   app.add_option("--out", settings.out_dir, "Output directory (default lshape_out)");
   app.add_option("--max-cells", settings.max_cells, "Cell budget of every method (default 60000)");
-  app.add_option("--methods", settings.methods,
-                 "Comma-separated methods: remesh_tri, remesh_quad, remesh_quad_split, dealii_refine, "
-                 "uniform (default all)")
+  app.add_option(
+         "--methods", settings.methods,
+         "Comma-separated methods: remesh_tri, remesh_quad, remesh_quad_split, dealii_refine, "
+         "dealii_fixed_number, dealii_fixed_fraction_0.3, dealii_fixed_fraction_0.6, dealii_optimize, "
+         "uniform (default all)")
       ->check(
           [](const std::string &methods) {
             std::stringstream list(methods);
@@ -644,13 +1005,19 @@ int main(int argc, char **argv)
               {
                 if (std::find(all_methods.begin(), all_methods.end(), name) == all_methods.end())
                   return "no method " + name +
-                         " (known: remesh_tri, remesh_quad, remesh_quad_split, "
-                         "dealii_refine, uniform)";
+                         " (known: remesh_tri, remesh_quad, remesh_quad_split, dealii_refine, "
+                         "dealii_fixed_number, dealii_fixed_fraction_0.3, dealii_fixed_fraction_0.6, "
+                         "dealii_optimize, uniform)";
                 any = true;
               }
             return any ? std::string() : std::string("no method given");
           },
           "METHOD,...");
+  app.add_option("--degrees", settings.degrees,
+                 "Comma-separated element degrees of the remeshing and deal.II methods: 1 (P1, Q1), "
+                 "2 (P2, Q2) (default 1,2)")
+      ->delimiter(',')
+      ->check(CLI::Range(1u, 2u));
   app.add_option("--growth", settings.growth,
                  "Largest factor of the cell count from one cycle to the next (default 1.8)")
       ->check(CLI::PositiveNumber);
