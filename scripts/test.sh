@@ -26,8 +26,9 @@ ctest --test-dir build --output-on-failure -j"$(nproc)"
 # The installed package, used from outside the tree as a user would: install into
 # build/install-test/prefix, check that only public headers went there, build
 # tests/install against it (find_package(afdmesh), COMPONENTS bridge with deal.II) and
-# run its programs. A program added to tests/install/CMakeLists.txt (a deal.II
-# tutorial with afdmesh remeshing, examples/step6_remesh) is added to the list here.
+# run its programs. With deal.II, the tutorial examples/step6_remesh is also built on
+# its own against the package, as a user's copy of it would be, and run with a short
+# parameter file (two cycles of every method on every element).
 prefix="$PWD/build/install-test/prefix"
 rm -rf build/install-test
 cmake --install build --prefix "$prefix"
@@ -52,6 +53,21 @@ cmake --build build/install-test/build -j"$(nproc)"
     done
   fi
 )
+if [ "$dealii" = ON ]; then
+  step6=build/install-test/step6_remesh
+  cmake -S examples/step6_remesh -B "$step6/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix"
+  cmake --build "$step6/build" -j"$(nproc)"
+  printf 'subsection Tutorial\n  set Number of cycles = 2\nend\n' > "$step6/short.prm"
+  "$step6/build/step6_remesh" --out "$step6/out" --prm "$step6/short.prm" > "$step6/out.log"
+  csv="$step6/out/convergence.csv"
+  [ "$(head -n 1 "$csv")" = method,element,cycle,n_cells,n_dofs,h1_error,l2_error ] ||
+    { echo "step6_remesh: bad header in $csv" >&2; exit 1; }
+  for run in remesh,P1 remesh,P2 remesh,Q1 remesh,Q2 dealii_fixed_number,Q1 dealii_fixed_number,Q2 \
+    dealii_fixed_fraction_0.3,Q1 dealii_fixed_fraction_0.3,Q2 dealii_fixed_fraction_0.6,Q1 \
+    dealii_fixed_fraction_0.6,Q2 dealii_optimize,Q1 dealii_optimize,Q2; do
+    [ "$(grep -c "^$run,[01]," "$csv")" = 2 ] || { echo "step6_remesh: no 2 cycles of $run in $csv" >&2; exit 1; }
+  done
+fi
 
 # Robustness, both with AddressSanitizer and UndefinedBehaviorSanitizer:
 # - the libFuzzer targets (clang) of the three input readers and of the whole mesher on

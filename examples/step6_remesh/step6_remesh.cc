@@ -542,6 +542,8 @@ int main(int argc, char **argv)
       Settings::declare_parameters(prm);
       if (prm_file.empty() && std::filesystem::exists("step6_remesh.prm"))
         prm_file = "step6_remesh.prm";
+      if (!prm_file.empty() && !std::ifstream(prm_file))
+        throw std::invalid_argument("cannot read the parameter file '" + prm_file + "'");
       if (!prm_file.empty())
         prm.parse_input(prm_file);
       settings.parse_parameters(prm);

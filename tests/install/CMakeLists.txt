@@ -37,5 +37,7 @@ if(AFD_INSTALL_TEST_BRIDGE)
   target_link_libraries(to_triangulation afd::solver_bridge)
 endif()
 
-# Programs built the same way later (a deal.II tutorial with afdmesh remeshing,
-# examples/step6_remesh) go here, under if(AFD_INSTALL_TEST_BRIDGE).
+# The deal.II tutorial examples/step6_remesh is a project of its own, built the same
+# way against the package (find_package(afdmesh 0.1 CONFIG REQUIRED COMPONENTS bridge),
+# deal_ii_setup_target): scripts/test.sh configures that folder directly, as a user who
+# copies the tutorial would.
