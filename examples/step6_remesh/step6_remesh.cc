@@ -282,7 +282,7 @@ Step6Remesh::Step6Remesh(const std::string &method, const std::string &element, 
     {
       afd::RemeshParameters parameters = settings.remeshing;
       parameters.element_kind          = simplex ? afd::ElementKind::triangles : afd::ElementKind::quads;
-      parameters.degree                = degree;
+      parameters.sizing.order          = degree;
       remesher                         = std::make_unique<afd::RemeshTransfer>(l_shape_domain(), parameters);
     }
 }

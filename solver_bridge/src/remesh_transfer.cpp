@@ -45,8 +45,8 @@ namespace afd
     std::vector<DoubleEntry> double_entries(RemeshParameters &p)
     {
       return {
-          {"Target error", &p.target_error, 0, "Estimate the next mesh should reach (0 = none)"},
-          {"Target number of cells", &p.target_n_cells, 0,
+          {"Target error", &p.sizing.tolerance, 0, "Estimate the next mesh should reach (0 = none)"},
+          {"Target number of cells", &p.sizing.target_n_cells, 0,
            "Cells of the next mesh when no target error is set (0 = growth x current)"},
           {"Growth", &p.growth, 1, "At most this many times the current cells per step"},
           {"Initial size", &p.initial_h, 0, "Edge length of the first mesh"},
@@ -67,7 +67,7 @@ namespace afd
     prm.declare_entry("Element kind", element_kind_name(defaults.element_kind),
                       dealii::Patterns::Selection("tri|triangles|mixed|quad|quads"),
                       "Cells of the new meshes: tri, mixed or quad (all quadrilaterals)");
-    prm.declare_entry("Polynomial degree", to_string(defaults.degree), dealii::Patterns::Integer(1),
+    prm.declare_entry("Polynomial degree", to_string(defaults.sizing.order), dealii::Patterns::Integer(1),
                       "Degree p of the solver's element (error density like h^(2p))");
     prm.declare_entry("Size rule", "equidistribution",
                       dealii::Patterns::Selection("equidistribution|zienkiewicz_zhu_1987"),
@@ -86,7 +86,7 @@ namespace afd
     const std::string kind = prm.get("Element kind");
     if (!parse_element_kind(kind, element_kind))
       throw OptionError("Remeshing: unknown element kind '" + kind + "'");
-    degree            = unsigned(prm.get_integer("Polynomial degree"));
+    sizing.order      = unsigned(prm.get_integer("Polynomial degree"));
     sizing.rule       = prm.get("Size rule") == "equidistribution" ? SizeRule::equidistribution
                                                                    : SizeRule::zienkiewicz_zhu_1987;
     density.n_nearest = unsigned(prm.get_integer("Nearest density points"));
@@ -104,7 +104,7 @@ namespace afd
         throw OptionError("RemeshTransfer: initial_h must be positive, got " + std::to_string(p.initial_h));
       if (!(p.growth > 1.0))
         throw OptionError("RemeshTransfer: growth must exceed 1, got " + std::to_string(p.growth));
-      if (p.degree == 0)
+      if (p.sizing.order == 0)
         throw OptionError("RemeshTransfer: the polynomial degree must be at least 1");
       return p;
     }
@@ -273,11 +273,9 @@ namespace afd
       size[c] = std::sqrt(area[c] / equilateral_area_per_edge2);
     const double         cap    = parameters_.growth * double(area.size());
     SizeFromErrorOptions sizing = parameters_.sizing;
-    sizing.order                = parameters_.degree;
-    SizeFromErrorResult result;
-    if (parameters_.target_error > 0.0)
+    SizeFromErrorResult  result;
+    if (parameters_.sizing.tolerance > 0.0)
       {
-        sizing.tolerance      = parameters_.target_error;
         sizing.target_n_cells = 0.0;
         result                = size_from_error(error, size, area, cell_centroids(cells), sizing);
         if (result.predicted_n_cells <= cap)
@@ -286,7 +284,7 @@ namespace afd
     // A budget: the target number of cells, or growth × the current, at most the cap.
     sizing.tolerance = 0.0;
     sizing.target_n_cells =
-        parameters_.target_n_cells > 0.0 ? std::min(parameters_.target_n_cells, cap) : cap;
+        parameters_.sizing.target_n_cells > 0.0 ? std::min(parameters_.sizing.target_n_cells, cap) : cap;
     return size_from_error(error, size, area, cell_centroids(cells), sizing);
   }
 

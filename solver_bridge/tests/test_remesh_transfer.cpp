@@ -150,7 +150,7 @@ namespace
   {
     RemeshParameters parameters;
     parameters.element_kind = kind;
-    parameters.degree       = degree;
+    parameters.sizing.order = degree;
     parameters.initial_h    = 0.3;
     RemeshTransfer remesher(l_shape_domain(), parameters);
 
@@ -267,8 +267,8 @@ TEST(RemeshTransfer, RemeshingTheSameOldMeshAgain)
   // A second remesh of the same old triangulation (e.g. with another error) starts
   // from old_mesh() again, and the transfer then maps to the latest new mesh.
   RemeshParameters parameters;
-  parameters.initial_h = 0.3;
-  parameters.degree    = 2;
+  parameters.initial_h    = 0.3;
+  parameters.sizing.order = 2;
   RemeshTransfer           remesher(l_shape_domain(), parameters);
   dealii::Triangulation<2> old_tria, first, second;
   remesher.make_initial_mesh(old_tria);
@@ -396,9 +396,9 @@ end
   RemeshParameters p;
   p.parse_parameters(prm);
   EXPECT_EQ(p.element_kind, ElementKind::quads);
-  EXPECT_EQ(p.degree, 2u);
-  EXPECT_EQ(p.target_error, 1e-3);
-  EXPECT_EQ(p.target_n_cells, 5000.0);
+  EXPECT_EQ(p.sizing.order, 2u);
+  EXPECT_EQ(p.sizing.tolerance, 1e-3);
+  EXPECT_EQ(p.sizing.target_n_cells, 5000.0);
   EXPECT_EQ(p.growth, 3.0);
   EXPECT_EQ(p.initial_h, 0.05);
   EXPECT_EQ(p.sizing.rule, SizeRule::zienkiewicz_zhu_1987);

@@ -108,19 +108,14 @@ namespace afd
   {
     /// Triangles, quads (all-quad) or mixed, for every region.
     ElementKind element_kind = ElementKind::triangles;
-    /// Polynomial degree p of the solver's element: the error model of size_from_error
-    /// (error density like h^{2p}).
-    unsigned degree = 1;
-    /// Aim of the next mesh: the estimate @f$(\sum_K\eta_K^2)^{1/2}@f$ it should reach
-    /// (0 = none) ...
-    double target_error = 0.0;
-    /// ... or its number of cells (0 = none). With neither, growth × the current
-    /// number of cells.
-    double target_n_cells = 0.0;
     /// At most growth × the current number of cells in one step (> 1).
     double growth = 2.0;
-    /// Rule, clamps h_min / h_max and step bounds max_refine / max_coarsen; `order`,
-    /// `tolerance` and `target_n_cells` are set from the fields above.
+    /// The size model: `order` is the polynomial degree p of the solver's element
+    /// (error density like h^{2p}); the next mesh aims at the estimate `tolerance`
+    /// (0 = none) or else at `target_n_cells` cells (0 = none; with neither, growth ×
+    /// the current number), never more than growth × the current; the rule, the clamps
+    /// h_min / h_max and the step bounds max_refine / max_coarsen as size_from_error
+    /// takes them.
     SizeFromErrorOptions sizing;
     /// Interpolation of the sizes (n_nearest, weighted, gradation); `bounds` is set to
     /// the domain's bounding box.
