@@ -63,6 +63,18 @@ namespace afd
       return out;
     }
 
+    /// A bin's label "[lo, hi)", or "[lo, inf)" for an open last bin, with `decimals`
+    /// digits after the point.
+    std::string range_label(double lo, double hi, bool open, int decimals)
+    {
+      char label[64];
+      if (open)
+        std::snprintf(label, sizeof label, "[%.*f, inf)", decimals, lo);
+      else
+        std::snprintf(label, sizeof label, "[%.*f, %.*f)", decimals, lo, decimals, hi);
+      return std::string(label);
+    }
+
     /// Histogram bins as {label key: "[lo, hi)", "count": n}; the last bin is open.
     template <class Counts, class Label> json histogram(const Counts &counts, const char *key, Label label)
     {
@@ -94,17 +106,10 @@ namespace afd
     json triangle_quality_json(const QualityReport &q)
     {
       const json f_t    = histogram(q.histogram, "range", [](std::size_t b, bool last) {
-        char label[32];
-        if (!last)
-          std::snprintf(label, sizeof label, "[%.1f, %.1f)", b / 10.0, (b + 1) / 10.0);
-        else
-          std::snprintf(label, sizeof label, "[%.1f, inf)", b / 10.0);
-        return std::string(label);
+        return range_label(b / 10.0, (b + 1) / 10.0, last, 1);
       });
       const json angles = histogram(q.min_angle_histogram, "range_deg", [](std::size_t b, bool) {
-        char label[32];
-        std::snprintf(label, sizeof label, "[%zu, %zu)", 10 * b, 10 * (b + 1));
-        return std::string(label);
+        return range_label(10.0 * b, 10.0 * (b + 1), false, 0);
       });
       return {{"f_T", stats(q.triangles, 3)},
               {"min_angle_deg", q.min_angle_deg},
@@ -123,14 +128,8 @@ namespace afd
       report["quality"]["quad_min_angle_deg"] = q.quad_min_angle_deg;
       report["quality"]["quad_max_angle_deg"] = q.quad_max_angle_deg;
       report["quality"]["quad_max_deviation_histogram"] =
-          histogram(q.quad_deviation_histogram, "range_deg", [](std::size_t b, bool last) {
-            char label[32];
-            if (!last)
-              std::snprintf(label, sizeof label, "[%zu, %zu)", 15 * b, 15 * (b + 1));
-            else
-              std::snprintf(label, sizeof label, "[%zu, inf)", 15 * b);
-            return std::string(label);
-          });
+          histogram(q.quad_deviation_histogram, "range_deg",
+                    [](std::size_t b, bool last) { return range_label(15.0 * b, 15.0 * (b + 1), last, 0); });
       std::vector<int> quad_regions(mesh.n_quads());
       for (std::size_t k = 0; k < mesh.n_quads(); ++k)
         quad_regions[k] = io_detail::region_of_quad(mesh, k);
