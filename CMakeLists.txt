@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 cmake_minimum_required(VERSION 3.18)
 project(afdmesh VERSION 0.1.0 DESCRIPTION "Combined advancing-front / Delaunay 2D mesh generator" LANGUAGES CXX)
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Benchmark programs: plain timing CLIs that report medians (kept apart from the tests),
 # arguments parsed by CLI11 as the command line does.
 

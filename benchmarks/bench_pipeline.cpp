@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Benchmark of the whole pipeline on the unit square at uniform h, from 10^4 to 10^6
 // triangles: median stage times over repeated runs, triangles per second and peak
 // memory per triangle. Each size runs in its own child process, so the peak resident

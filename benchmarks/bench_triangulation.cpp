@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // bench_triangulation: timings of the geometric kernel, medians of several runs.
 //
 //   bench_triangulation [max_points]     (default 1000000)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # afd_dealii_target(flavour): the imported INTERFACE target afd::dealii, what a target
 # that includes deal.II headers needs from the deal.II found before (deal.II 9.4's
 # configuration variables): its include directories (MPI's among them), its user

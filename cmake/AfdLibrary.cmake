@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # afd_library(target export_name): what every afdmesh library shares once add_library has
 # named its sources: the afd::<export_name> alias, its include/ folder as the public
 # include path (installed to the include directory), C++17, position-independent code,

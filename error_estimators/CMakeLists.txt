@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Error estimators on plain per-cell arrays: no deal.II here (only solver_bridge links
 # it). Eigen is header-only and used inside the sources only (no public header includes
 # it); as this is a static library it still appears in the exported link interface

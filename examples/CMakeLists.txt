@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Example programs and inputs (added with the pipeline).
 
 # The deal.II examples (adaptive remeshing with solver_bridge).

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Fails if any tracked C++ file differs from what clang-format (the root .clang-format)
 # makes of it, naming the files. `bash scripts/check-format.sh --fix` reformats them.
 set -euo pipefail

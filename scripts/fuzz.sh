@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Builds the libFuzzer targets with clang (AddressSanitizer and UndefinedBehaviorSanitizer
 # on) in build-fuzz/ and runs each for a fixed number of executions.
 #   bash scripts/fuzz.sh            # 2000 runs per target (what CI runs)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Installs the Debian 12 packages afdmesh needs (as root, or with sudo). Idempotent:
 # packages already present are not fetched again.
 set -euo pipefail

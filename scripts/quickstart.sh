@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Installs what is missing, builds afdmesh and meshes the built-in example (the 10 x 6
 # plate with a round and a square hole at h = 0.05): writes out/plate.msh, .vtu, .svg,
 # .png and the quality report out/plate_report.json.

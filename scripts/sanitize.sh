@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Builds the library, the CLI and the test suite with AddressSanitizer and
 # UndefinedBehaviorSanitizer (AFD_SANITIZE=ON) in build-asan/ and runs the tests.
 #   bash scripts/sanitize.sh               # the whole suite

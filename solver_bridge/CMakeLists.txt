@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # The deal.II bridge. Two libraries so that deal.II stays where it is needed:
 # - afd_bridge_core: field transfer and the adaptive loop, on afd::Mesh only;
 # - afd_solver_bridge: afd::Mesh -> dealii::Triangulation<2>, the nodal P1/Q1 space,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 find_package(GTest REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 include(GoogleTest)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The analysis model: boundary conditions, loads and stresses interpolated onto the
 // mesh, stage sets, and the analysis-model file.
 #include <afd/analysis/analysis.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the boundary node placement (§3.2, eqs. (3)–(4)).
 #include <afd/core/errors.h>
 #include <afd/pipeline/boundary_nodes.h>

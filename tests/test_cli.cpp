@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the afdmesh command line: outputs written, exit codes, messages.
 #include <afd/version.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The external corpus (shared/corpus, inputs nobody on this project wrote): every valid
 // input is meshed and passes the invariant checker; every invalid one is rejected with
 // an InputError whose message names the offending item. Nothing may crash or hang.

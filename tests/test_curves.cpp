@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Curved boundaries: arcs and Catmull–Rom splines in the domain, boundary nodes on the
 // true curve by arc length (eqs. (3)–(4)), inside tests on the boundary nodes' chords,
 // 6-node triangles with midside nodes on the curve.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of error_estimators/: the plain-array mesh, the Zienkiewicz–Zhu recovery
 // estimator (exactness on linear fields, effectivity against known solutions on
 // structured, perturbed, quadrilateral and mixed meshes) and the error → size rule.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of DomainBuilder and the Domain's loop bookkeeping (geometry.cpp).
 #include <afd/core/errors.h>
 #include <afd/domain/geometry.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the advancing front of points (interior_front.cpp, §3.3, eq. (5)).
 #include <afd/mesher.h>
 #include <afd/pipeline/boundary_nodes.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of stage 7 (io.h): the .poly, JSON and density readers (valid inputs, every
 // malformed case with its exception type and line, random bytes) and the .msh, .vtu,
 // .svg and report writers (read back and checked).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of check_mesh: a valid mesh passes, and each kind of defect, made on purpose
 // in a small mesh, is reported.
 #include <afd/analysis/analysis.h>

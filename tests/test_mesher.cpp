@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the whole pipeline (mesher.cpp): every mesh made here passes the invariant
 // checker, and the quality and size figures the core issue asks for are met.
 #include <afd/core/errors.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of PointLocator on meshes built by the triangulation: a square with a
 // square hole (so walks get blocked) and random interior nodes.
 #include <afd/core/point_locator.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the exact predicates against exact integer arithmetic on inputs that
 // are integers times a power of two (so __int128 evaluates the determinants exactly).
 #include <afd/core/predicates.h>

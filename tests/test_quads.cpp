@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the conversion to quadrilaterals (quads.cpp), the mixed smoothing and the
 // quad checks: every mesh made here passes the invariant checker, which cuts quads
 // along a diagonal and so sees a hanging node or a non-convex quad.

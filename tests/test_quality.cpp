@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the quality measures (§5, eqs. (6)–(8)) and of the size conformity.
 #include <afd/core/mesh.h>
 #include <afd/pipeline/quality.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Robustness properties of the whole pipeline: the mesh of a mapped input is the map of
 // the mesh (rotation by multiples of 90°, translation by 2^27, scaling by 2^±30,
 // permutation of the input vertices), the same input gives the same mesh bit for bit,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the size field (§3.1): eqs. (1)–(2), clamps, gradation limit, errors.
 #include <afd/core/errors.h>
 #include <afd/sizing/size_field.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the smoothing (§5, eqs. (9)–(11)) and of the Delaunay flips between passes.
 #include <afd/core/mesh.h>
 #include <afd/core/predicates.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the constrained Delaunay triangulation (triangulation.cpp). Every
 // triangulation a test builds goes through check_valid() and check_constrained_delaunay().
 #include <afd/core/errors.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of validate_domain: each check raises its typed error naming what and where,
 // the repairs do what they say, the crossing search scales, and the whole external
 // corpus is classified without crashes.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # SPDX-License-Identifier: see the repository's LICENSE
 """FreeFEM's adaptmesh on the L-shape of examples/lshape_adaptive, and the comparison
 with afdmesh's triangle remeshing at equal H1 error.

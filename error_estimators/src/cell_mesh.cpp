@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Plain-array mixed meshes for the error estimators: conversion from the mesher's
 // Mesh, validation and per-cell measures.
 #include <afd/error_estimators/cell_mesh.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Zienkiewicz–Zhu recovery estimator with superconvergent patch recovery (SPR).
 //
 // Reference: O. C. Zienkiewicz, J. Z. Zhu, "The superconvergent patch recovery and a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Error → size: the next mesh's element sizes from per-cell error estimates.
 //
 // References: Zienkiewicz & Zhu, Int. J. Numer. Meth. Engng 24 (1987); Li & Bettess,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 """Writes the example domains of examples/inputs/ (JSON, docs/input-format.md).
 
 Run from anywhere: python3 examples/inputs/make_inputs.py. The JSON files are committed;

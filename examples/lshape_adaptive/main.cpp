@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file main.cpp
 /// Poisson's equation on the L-shaped domain Ω = (−1,1)² \ [0,1)×(−1,0] with the exact
 /// singular solution u = r^{2/3} sin(2θ/3): adaptive REMESHING with afdmesh against

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file main.cpp
 /// An elastic plate with a circular hole under uniaxial tension: the stress
 /// concentration factor by adaptive remeshing, against Kirsch's 3.

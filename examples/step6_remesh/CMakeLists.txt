@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # step6_remesh: deal.II's step-6 with afdmesh's remeshing (README.md in this folder).
 # Inside afdmesh's tree (AFD_WITH_DEALII=ON) it links the in-tree bridge. On its own,
 # as a user's project, it finds the installed package:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file layered.cpp
 /// Staged excavation and construction in layered ground: scenarios `layered` and
 /// `lined`, with or without adaptive remeshing between the stages (`--remesh`).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file main.cpp
 /// Tunnel excavation in an elastic medium under in-situ stress (the paper's §7:
 /// excavation stages as superimposed domains whose elements are removed).

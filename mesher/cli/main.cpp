@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file main.cpp
 /// The afdmesh command-line tool: read a domain, build the size field, mesh, write.
 ///

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file rules.h
 /// Option checks for the command-line programs (afdmesh, the examples, the
 /// benchmarks) that state their rule as a person would: "--h: must be > 0 (got -1)",

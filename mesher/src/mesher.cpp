@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file mesher.cpp
 /// The pipeline, stage by stage in the order it runs, with timing and progress: 1
 /// validation and the canonical frame (canonical_frame.h), 2 boundary nodes and their

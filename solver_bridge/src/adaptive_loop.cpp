@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file adaptive_loop.cpp
 /// The adaptive remeshing driver (see adaptive_loop.h).
 ///

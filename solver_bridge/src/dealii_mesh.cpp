@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file dealii_mesh.cpp
 /// afd::Mesh → dealii::Triangulation<2>, the nodal P1/Q1 space, a Poisson solve, error
 /// norms and the Kelly wrapper (see dealii_mesh.h). With elasticity.cpp and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file distributed.cpp
 /// The bridge over MPI (see distributed.h): METIS-partitioned fully distributed
 /// triangulations, the distributed nodal space, the Trilinos Poisson solve, error

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file elasticity.cpp
 /// Plane-strain linear elasticity with initial stresses (see elasticity.h): deal.II's
 /// step-8 assembly with the σ0 term of step-18, the analysis model's nodal fixities

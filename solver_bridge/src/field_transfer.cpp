@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file field_transfer.cpp
 /// Nodal field transfer between unrelated meshes (see field_transfer.h).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file nodal_assembly.h
 /// What the serial nodal space (dealii_mesh.cpp) and the distributed one
 /// (distributed.cpp) share: the element, mapping and quadrature collections, the

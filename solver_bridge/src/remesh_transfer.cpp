@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file remesh_transfer.cpp
 /// Remeshing from deal.II cell errors and the transfer of deal.II vectors between
 /// unrelated meshes (see remesh_transfer.h).

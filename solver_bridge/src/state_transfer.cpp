@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file state_transfer.cpp
 /// Patch recovery of point samples, their transfer to new points, and the removal of
 /// cells from a mesh (see state_transfer.h).

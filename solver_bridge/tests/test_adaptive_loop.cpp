@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The adaptive loop with a stand-in solver (the interpolant of the L-shape's singular
 // function), so the driver is tested without deal.II; test_dealii_mesh.cpp runs it
 // with a deal.II solve.

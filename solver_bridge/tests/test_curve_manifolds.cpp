@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the curve manifolds of dealii_mesh.h (DealiiMeshOptions::curve_manifolds,
 // attach_curve_manifolds): faces on curves get the curve's manifold, and a
 // second-order mapping then follows the curve, so the area of a disc converges

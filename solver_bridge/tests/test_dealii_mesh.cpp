@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // afd::Mesh → deal.II: round trips (cells, area, ids), orientation checks, the nodal
 // space, a Poisson solve that is exact for linear solutions and converges at the
 // expected order for smooth ones, the Kelly wrapper, and the adaptive loop on a small

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of distributed.h, run under MPI (ctest runs them with 1 and 2 processes):
 // the partition covers the mesh, the Trilinos solve agrees with the serial direct
 // solve, and the adaptive loop with distributed solves gives the serial loop's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Plane-strain elasticity: patch tests (uniform stress exact for degrees 1 and 2,
 // displacement of the plane-strain law), two materials in series, pure bending exact
 // with quadratic elements, the analysis model's nodal fixities and consistent forces on

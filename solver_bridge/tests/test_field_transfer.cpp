@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Field transfer between unrelated meshes, and the all-quad split it is tested on.
 #include <afd/core/errors.h>
 #include <afd/core/predicates.h>

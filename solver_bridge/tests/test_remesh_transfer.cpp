@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of RemeshTransfer (remesh_transfer.h): remeshing from deal.II cell errors
 // with ids carried over, the transfer of deal.II vectors for each element (a
 // polynomial of the element's degree carried over to round-off), parameters through

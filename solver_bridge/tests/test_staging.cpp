@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file test_staging.cpp
 /// Staged excavation and construction as examples/tunnel_excavation's `layered` and
 /// `lined` scenarios do it: stage sets removed from (or added to) the mesh with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Transfer of quadrature-point fields between unrelated meshes: constant, linear (and,
 // with quadratic fits, quadratic) fields exactly on triangles and quads; a smooth field
 // to the fit's order; a real stress field of a solve carried to a new mesh and found in

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # libFuzzer targets (AFD_FUZZ=ON, clang only): one per input reader and one for the
 # whole pipeline on random polygons. The library is built with
 # -fsanitize=fuzzer-no-link,address,undefined by the top-level CMakeLists; these link

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file fuzz_common.h
 /// Shared by the libFuzzer targets: the contract they check is that afdmesh either
 /// succeeds or throws an afd::Error (a typed, located message); any other exception,

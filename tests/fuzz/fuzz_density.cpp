@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // libFuzzer target: the density-point reader (lines "x y h [w]").
 #include <afd/io/io.h>
 

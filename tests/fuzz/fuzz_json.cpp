@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // libFuzzer target: the JSON input reader. Any input is either read or rejected with
 // an afd::Error.
 #include <afd/io/io.h>

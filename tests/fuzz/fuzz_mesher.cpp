@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // libFuzzer target: the whole pipeline on random polygons. The bytes give the options
 // (repairs on or off, h) and then vertices on a 256 × 256 grid (so collinear runs,
 // duplicates, touching and crossing edges are frequent): the first loop is the outer

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // libFuzzer target: Triangle's .poly reader (it reads files, so the input goes through
 // a temporary file).
 #include <afd/io/io.h>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # A project outside afdmesh's tree that uses the installed package, as a user's would:
 #   cmake -S tests/install -B build/install-test/build -DCMAKE_PREFIX_PATH=<prefix>
 # scripts/test.sh installs afdmesh into build/install-test/prefix, builds this against

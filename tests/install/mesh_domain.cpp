@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Uses the installed afdmesh: mesh a domain, check the mesh, write it.
 //   mesh_domain                  a plate with a hole (DomainBuilder), h = 0.1
 //   mesh_domain INPUT [OUT.msh]  a .json or .poly input at its own sizes (h = 0.1 if none)

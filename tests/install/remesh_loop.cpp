@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Uses the installed afdmesh (component bridge, no deal.II header): adaptive remeshing
 // in a loop of one's own: solve -> estimate -> sizes -> remesh -> transfer.
 // The "solver" interpolates a function with a steep front; a real one would solve

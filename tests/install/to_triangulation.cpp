@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Uses the installed afdmesh (component bridge): an afd::Mesh as a
 // dealii::Triangulation<2>, triangles and then the same mesh turned into quads.
 // Exits 1 if the triangulation does not have the mesh's cells.

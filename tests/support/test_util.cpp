@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 #include "support/test_util.h"
 
 #include <afd/core/errors.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file test_util.h
 /// Helpers shared by the tests: the invariant checker as GoogleTest failures, the
 /// external corpus and its loaders, and small hand-made meshes and domains.

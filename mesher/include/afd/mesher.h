@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file mesher.h
 /// The whole pipeline for one domain, in the order it runs: 1 validation and the
 /// canonical frame, 2 boundary nodes (and the boundary triangulation that gives the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Boundary conditions, loads and initial stresses from the geometry onto the mesh
 // (§2, §7): the step between the mesh and the analysis.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Higher-order elements (§7): 6-node triangles and 8-node quadrilaterals from a linear
 // mesh, by one midside node per edge.
 //

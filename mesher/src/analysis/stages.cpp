@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Excavation and construction stages (§7): which elements each stage removes or adds.
 //
 // Specificities of this implementation:

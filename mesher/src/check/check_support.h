@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Pieces the checker's files share (private to mesher/src/check): the message report
 // with a cap per category, the scale of the curve tolerance, and the checks on a
 // triangle mesh that check_mesh and the mixed-mesh check both run.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The mesh invariant checker (after artem-ogre/CDT's VerifyTopology), run by the tests
 // on every mesh they make. Each check reports in words, with ids and coordinates.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The checker's checks on a triangle mesh (check_triangles, see check_support.h): one
 // phase per invariant, run in order by TriangleCheck::run on state they share (the
 // mesh, its sorted half-edges, the report). The approach is described at the top of

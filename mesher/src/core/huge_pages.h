@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file huge_pages.h
 /// Large work arrays backed by transparent huge pages where the system offers them.
 ///

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file point_locator.cpp
 /// Point location in a finished mesh, for transferring fields between meshes.
 ///

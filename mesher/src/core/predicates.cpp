@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file predicates.cpp
 /// Exact orient2d and incircle (the paper's eqs. (A1) and (A3), A.6), after
 /// J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust

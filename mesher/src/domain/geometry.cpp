@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The domain of §2: points, segments (straight or curved), loops and seeds.
 //
 // Specificities of this implementation:

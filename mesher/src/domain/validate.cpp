@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Input validation: the checks every domain passes before the pipeline of Figure 1
 // starts, with typed errors (errors.h) that say what and where.
 //

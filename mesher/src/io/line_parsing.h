@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Pieces the line-based readers share (private to mesher/src/io): a file read as
 // records of tokens, one record per non-blank line with '#' comments cut off, and
 // the parsing of one token as a number.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Pieces the writers share (private to mesher/src/io): opening and closing an output
 // file with typed errors, numbers in shortest round-trip form, and what each writer
 // reads off every cell (region, order, edges).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Input: scattered density points for the size field of
 // §3.1, eqs. (1)–(2).
 //

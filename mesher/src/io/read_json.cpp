@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Input: afdmesh's own JSON format (docs/input-format.md,
 // schema in docs/afdmesh-input.schema.json).
 //

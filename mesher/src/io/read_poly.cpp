@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Input: Triangle's .poly (and .node) files.
 //
 // Reference: J. R. Shewchuk, "Triangle: A Two-Dimensional Quality Mesh Generator",

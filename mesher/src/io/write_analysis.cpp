@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The analysis model file: what a solver reads to start an analysis from our output
 // alone (nodes, elements with material, type and order, the interpolated boundary
 // conditions and loads, initial stresses and stage sets). Format in

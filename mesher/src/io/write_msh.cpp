@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Output: Gmsh MSH 4.1 ASCII.
 //
 // Reference: Gmsh reference manual, "MSH file format" (version 4.1).

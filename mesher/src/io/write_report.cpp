@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Output: the JSON report of one meshing run.
 //
 // Specificities of this implementation: every f_T statistic (eq. (8)) is given with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Output: an SVG picture of the mesh.
 //
 // Specificities of this implementation:

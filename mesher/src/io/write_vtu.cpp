@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Output: VTK XML UnstructuredGrid (.vtu), ASCII, for
 // ParaView and VisIt.
 //

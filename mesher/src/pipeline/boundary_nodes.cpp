@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Stage 2 of the pipeline: nodes along the input segments (§3.2).
 //
 // Reference: El-Hamalawi §3.2 (after Cescotto and Wu): from the end of segment AB with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file canonical_frame.cpp
 /// Stage 1 of the pipeline, after validation: the canonical copy of the domain
 /// (CoordinateFrame, CanonicalDomain in canonical_frame.h) and the map of a mesh back.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file improvement.cpp
 /// Stage 6 of the pipeline: the quality-improvement rounds (improvement.h).
 ///

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file interior_front.cpp
 /// Stage 3 of the pipeline: interior nodes by an advancing front of points, the
 /// paper's §3.3 with eq. (5).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Stage 8 of the pipeline: element quality (the paper's §5).
 //
 // Reference: El-Hamalawi §5 (after El-Hamalawi 2000): the angle deviations of eq. (6),

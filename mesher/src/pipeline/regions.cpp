@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file regions.cpp
 /// Stage 2 of the pipeline, after the boundary nodes: the constrained triangulation of
 /// the boundary nodes and its regions.

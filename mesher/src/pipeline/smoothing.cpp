@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Stage 5 of the pipeline: smoothing (the paper's §5).
 //
 // Reference: El-Hamalawi §5, the centroid smoothing of Sezer and Zeid with slight

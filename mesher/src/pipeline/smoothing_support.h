@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file smoothing_support.h
 /// Private to the mesher: the pieces the triangle smoothing (stage 5, smoothing.cpp)
 /// and the mixed-mesh smoothing of the quad conversion (stage 7,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file triangulation.cpp
 /// Stage 4 of the pipeline (§4): constrained Delaunay triangulation of the nodes.
 ///

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Part of stage 7 of the pipeline (quadrilaterals, the paper's §5): the merged mesh.
 // Each matched pair becomes a quad (Figure 7(a)); a triangle whose three neighbours are
 // all free becomes, with them, three quads around the centroid of their hexagon

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file conversion.h
 /// The internals of convert_to_quads (stage 7 of the pipeline), shared by the files of
 /// the quads room: quads.cpp (the driver, the preparation, the smoothing and the

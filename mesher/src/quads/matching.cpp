@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Part of stage 7 of the pipeline (quadrilaterals, the paper's §5): the pairs of
 // triangles merged into quads, Figure 7(a).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Stage 7 of the pipeline: triangles into quadrilaterals (the paper's §5, Figure 7).
 //
 // Reference: El-Hamalawi §5: adjacent triangles are merged into quadrilaterals when the

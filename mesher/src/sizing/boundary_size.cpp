@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file boundary_size.cpp
 /// The size field extended from the boundary nodes (boundary_size.h).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file derived_size.cpp
 /// The size fields made from another one (derived_size.h).
 #include <afd/core/errors.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // The element size h(x) of the paper's §3.1, which every stage of the pipeline reads.
 //
 // Reference: El-Hamalawi's §3.1, eqs. (1) and (2): inverse-distance weighting of the

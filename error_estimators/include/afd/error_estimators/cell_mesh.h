@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file cell_mesh.h
 /// A mixed triangle/quadrilateral mesh on plain index arrays, the input of the error
 /// estimators. It carries no deal.II type, so a solver of any kind can hand over its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file recovery_estimator.h
 /// The Zienkiewicz–Zhu recovery error estimator with superconvergent patch recovery
 /// (SPR) for nodal P1/Q1 fields on mixed triangle/quadrilateral meshes.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file size_from_error.h
 /// From a per-cell error estimate to the element sizes of the next mesh, given to the
 /// mesher as density points (the paper's §7: "the element densities h_i are generated

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file analysis.h
 /// From a mesh to an analysis model (§2, §7 of the paper): materials with element type
 /// and order per region, boundary conditions and loads given on the geometry and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file mesh_check.h
 /// The invariant checker every test runs on every mesh it makes (after
 /// artem-ogre/CDT's VerifyTopology): orientation, conformity, boundary preserved,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file errors.h
 /// Typed errors. Bad user input raises an InputError (or a subclass) that carries
 /// what and where: file and line, loop and segment ids, coordinates. Internal

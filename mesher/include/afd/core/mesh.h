@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file mesh.h
 /// The output mesh: a struct of index arrays (no pointers), as every later stage
 /// (smoothing, quality, quads, output, the deal.II bridge, field transfer) reads it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file point_locator.h
 /// A fast point locator over a finished Mesh: which triangle contains x, and its
 /// barycentric coordinates. Used to transfer fields from an old mesh to a new one.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file predicates.h
 /// Exact geometric predicates (A.1, A.3, A.6 of the paper, made exact): adaptive
 /// floating-point expansions after J. R. Shewchuk, "Adaptive Precision Floating-Point

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file timer.h
 /// Wall-clock time of the stages, as the pipeline, the bridge, the examples and the
 /// benchmarks report it.

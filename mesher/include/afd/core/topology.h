@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file topology.h
 /// Small mesh-topology helpers shared by the mesher, the checker, the analysis model and
 /// the deal.II bridge: undirected edge keys and the corner slots of a cell.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file types.h
 /// Index types and the 2D point shared by every stage of the pipeline.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file geometry.h
 /// The domain to be meshed (the paper's §2: Ω = ∪ Ω_i with boundary Γ = Γ_out ∪ Γ_int).
 ///

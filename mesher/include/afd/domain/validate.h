@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file validate.h
 /// Input validation with typed errors (errors.h) naming what and where, and the
 /// documented repairs, each off by default and reported when applied.

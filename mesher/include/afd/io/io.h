@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file io.h
 /// Input and output: input files (Triangle's .poly, our JSON, density files) and
 /// output files (Gmsh .msh 4.1, VTK .vtu, .svg pictures, the JSON report).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file boundary_nodes.h
 /// Stage 2 of the pipeline (§3.2): nodes along every input segment, by the
 /// predictor–corrector of eq. (3) and the discrepancy distribution of eq. (4).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file canonical_frame.h
 /// Stage 1 of the pipeline, after validation: the canonical frame the other stages run
 /// in, and the map of their mesh back to the input.

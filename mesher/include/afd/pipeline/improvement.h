@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file improvement.h
 /// Stage 6 of the pipeline: the quality-improvement rounds. After a triangulation
 /// (stage 4) and smoothing (stage 5), the free nodes that make triangles with a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file interior_front.h
 /// Stage 3 of the pipeline (§3.3): interior nodes by an advancing front of points.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file quality.h
 /// Stage 8 of the pipeline (the paper's §5): the shape factors f_T (eq. (8)) and f_Q (eq. (7)) built
 /// from the angle deviations of eq. (6), their statistics as in the paper's Table 1,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file regions.h
 /// Stage 2 of the pipeline, after the boundary nodes: their constrained triangulation,
 /// its triangles labelled by region (fill rule, then hole and region seeds). It gives

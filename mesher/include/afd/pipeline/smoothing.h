@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file smoothing.h
 /// Stage 5 of the pipeline (the paper's §5): area-weighted centroid smoothing of the
 /// interior nodes, eqs. (9)–(11), with Delaunay edge flips between passes. The smoothing

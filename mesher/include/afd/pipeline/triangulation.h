@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file triangulation.h
 /// Stage 4 of the pipeline (§4): the constrained Delaunay triangulation of all nodes.
 /// The boundary triangulation of stage 2 (regions.h) is one too.

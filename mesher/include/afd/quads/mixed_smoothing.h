@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file mixed_smoothing.h
 /// Part of stage 7 of the pipeline (quadrilaterals, the paper's §5): the smoothing of
 /// eq. (9) for mixed meshes of triangles and quads, which the paper applies a second

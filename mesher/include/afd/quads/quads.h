@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file quads.h
 /// Stage 7 of the pipeline (the paper's §5, Figure 7): triangles into quadrilaterals. Pairs of
 /// adjacent triangles are merged where the quad's shape is within a limit (Figure 7(a)),

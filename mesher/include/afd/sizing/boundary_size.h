@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file boundary_size.h
 /// The size field as the boundary nodes leave it: where the input puts boundary
 /// vertices closer than h (fine polygons of curves, small features), the elements next

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file derived_size.h
 /// Size fields made from another size field, which must outlive them: a scaled copy
 /// (ScaledSizeField), the input's field seen from the canonical frame

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file size_field.h
 /// The element size h(x) of the paper's §3.1, which every stage of the pipeline reads.
 ///

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file adaptive_loop.h
 /// The adaptive remeshing loop: solve → estimate → sizes → remesh → transfer, until a
 /// tolerance on the estimate or a budget of cells is reached (the paper's §7: the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file dealii_mesh.h
 /// afd::Mesh → dealii::Triangulation<2> (triangles, quads or both), and the nodal
 /// P1/Q1 space a solver builds on it: one degree of freedom per vertex, so a nodal

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file distributed.h
 /// The bridge over MPI: an afd::Mesh handed to a
 /// dealii::parallel::fullydistributed::Triangulation<2> partitioned with METIS, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file elasticity.h
 /// Plane-strain linear elasticity on a triangulation made by to_dealii() (deal.II's
 /// step-8, with the initial stresses of step-18): per-material E and ν, fixities and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file field_transfer.h
 /// Transfer of nodal finite element fields (P1 triangles, Q1 quadrilaterals) from an
 /// old mesh to a new, unrelated one: values and gradients at arbitrary points, with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file remesh_transfer.h
 /// Remeshing and solution transfer on deal.II's own types, in the spirit of
 /// dealii::SolutionTransfer: a deal.II program holds one RemeshTransfer across its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file state_transfer.h
 /// Quadrature-point history (stresses, as deal.II's step-18 keeps in its
 /// CellDataStorage) carried from an old mesh to a new, unrelated one, and the removal

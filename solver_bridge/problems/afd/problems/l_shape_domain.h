@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file l_shape_domain.h
 /// The L-shaped domain Ω = (−1,1)² \ [0,1)×(−1,0] of the adaptive benchmark, without
 /// deal.II (l_shape_solution.h adds the singular solution on it). A test problem of the

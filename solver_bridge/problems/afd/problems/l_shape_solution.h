@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 /// @file l_shape_solution.h
 /// The L-shape benchmark of adaptive finite elements: the domain
 /// Ω = (−1,1)² \ [0,1)×(−1,0] and the singular harmonic function
