@@ -92,6 +92,8 @@
 #include <deal.II/numerics/vector_tools_evaluate.h>
 #include <deal.II/numerics/vector_tools_integrate_difference.h>
 
+#include "rules.h"
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -1018,15 +1020,15 @@ int main(int argc, char **argv)
                  "Comma-separated element degrees of the remeshing and deal.II methods: 1 (P1, Q1), "
                  "2 (P2, Q2) (default 1,2)")
       ->delimiter(',')
-      ->check(CLI::Range(1u, 2u));
+      ->check(afd::must_be<unsigned>("1 or 2", [](unsigned d) { return d == 1 || d == 2; }));
   app.add_option("--growth", settings.growth,
                  "Largest factor of the cell count from one cycle to the next (default 1.8)")
-      ->check(CLI::PositiveNumber);
+      ->check(afd::positive_number());
   app.add_option("--n-nearest", settings.n_nearest, "Density points used by eq. (1) (default 4)")
-      ->check(CLI::Range(1u, 64u));
+      ->check(afd::must_be<unsigned>("from 1 to 64", [](unsigned n) { return n >= 1 && n <= 64; }));
   app.add_option("--max-refine", settings.max_refine,
                  "Largest factor by which a cell size shrinks per cycle (default 4)")
-      ->check(CLI::PositiveNumber);
+      ->check(afd::positive_number());
   app.add_option("--estimator", settings.estimator,
                  "Per-cell error the remeshing sizes come from (default zz)")
       ->check(CLI::IsMember({"zz", "kelly", "exact"}));
