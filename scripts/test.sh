@@ -24,6 +24,16 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DAFD_WITH_DEALII="$dealii"
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
+# The Python module (python/), by pytest on the interpreter CMake built it for (Debian's
+# /usr/bin/python3, with numpy, rather than a pyenv or venv python3 without it); the
+# command line for the tests that compare its output bit for bit.
+python_exe="$(sed -n 's/^Python_EXECUTABLE:[A-Z]*=//p' build/CMakeCache.txt)"
+if [ -z "$python_exe" ] || [ ! -d build/python/afdmesh ]; then
+  echo "the Python module was not built (see the 'afdmesh Python module' line of the cmake output)" >&2
+  exit 1
+fi
+PYTHONPATH="$PWD/build/python" AFDMESH_CLI="$PWD/build/bin/afdmesh" "$python_exe" -m pytest -q python/tests
+
 # The installed package, used from outside the tree as a user would: install into
 # build/install-test/prefix, check that only public headers went there, build
 # tests/install against it (find_package(afdmesh), COMPONENTS bridge with deal.II) and
@@ -33,6 +43,12 @@ ctest --test-dir build --output-on-failure -j"$(nproc)"
 prefix="$PWD/build/install-test/prefix"
 rm -rf build/install-test
 cmake --install build --prefix "$prefix"
+# The installed Python package imports and meshes from outside the tree.
+python_dir="$(sed -n 's/^AFD_PYTHON_INSTALL_DIR:[A-Z]*=//p' build/CMakeCache.txt)"
+(cd / && PYTHONPATH="$prefix/$python_dir" "$python_exe" -c "
+import afdmesh
+m = afdmesh.mesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1], [1, 2], [2, 3], [3, 0]], h=0.1)
+assert afdmesh.__file__.startswith('$prefix') and m.n_triangles > 200 and m.check() == []")
 (cd "$prefix/include" && find afd -type f) | while read -r header; do
   [ "$header" = afd/version.h ] && continue
   public=0
@@ -72,7 +88,7 @@ fi
 
 # Robustness, both with AddressSanitizer and UndefinedBehaviorSanitizer:
 # - the libFuzzer targets (clang) of the three input readers and of the whole mesher on
-#   random polygons, a fixed 2000 runs each with a fixed seed (scripts/fuzz.sh);
+#   random polygons, a fixed 20000 runs each with a fixed seed (scripts/fuzz.sh);
 # - the core test suite (library, CLI and afd_tests; not the deal.II bridge) in its own
 #   build directory, build-asan (scripts/sanitize.sh), without the all-quad pass over
 #   the external corpus (90 s of the suite's 150 s, three times that under the
