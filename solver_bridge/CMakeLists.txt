@@ -23,7 +23,8 @@ add_library(afd_bridge_core
 afd_library(afd_bridge_core bridge_core)
 target_link_libraries(afd_bridge_core PUBLIC afd::mesher afd::error_estimators)
 
-add_library(afd_solver_bridge src/dealii_mesh.cpp src/elasticity.cpp src/remesh_transfer.cpp)
+add_library(afd_solver_bridge src/dealii_mesh.cpp src/elasticity.cpp src/lagrange_evaluation.cpp src/remesh_transfer.cpp
+  src/remesh_transfer_distributed.cpp)
 afd_library(afd_solver_bridge solver_bridge)
 target_link_libraries(afd_solver_bridge PUBLIC afd::dealii afd::bridge_core)
 # deal.II's compiler flags on the bridge's own sources, as deal_ii_setup_target sets them
@@ -55,14 +56,17 @@ if(AFD_BUILD_TESTS)
     tests/test_state_transfer.cpp
     tests/test_staging.cpp
     tests/test_remesh_transfer.cpp
+    tests/test_lagrange_evaluation.cpp
   )
   deal_ii_setup_target(afd_bridge_tests)
   target_link_libraries(afd_bridge_tests afd_solver_bridge afd_bridge_problems GTest::gtest GTest::gtest_main)
+  # test_lagrange_evaluation tests a private header of the bridge.
+  target_include_directories(afd_bridge_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   gtest_discover_tests(afd_bridge_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 
   # The MPI suite has its own main (MPI is initialised before the tests) and runs
-  # under mpiexec with 1 and 2 processes. As root (CI) Open MPI needs
-  # --allow-run-as-root, and --oversubscribe lets 2 ranks run on any machine; the
+  # under mpiexec with 1, 2 and 4 processes. As root (CI) Open MPI needs
+  # --allow-run-as-root, and --oversubscribe lets 4 ranks run on any machine; the
   # environment also disables the single-copy transport, which containers often
   # forbid. TIMEOUT: a rank that fails while the other waits in a collective must
   # not hang the suite.
@@ -73,7 +77,7 @@ if(AFD_BUILD_TESTS)
   if(NOT AFD_MPIEXEC)
     set(AFD_MPIEXEC "${DEAL_II_MPIEXEC}")
   endif()
-  foreach(n_ranks 1 2)
+  foreach(n_ranks 1 2 4)
     add_test(NAME Distributed.np${n_ranks}
       COMMAND ${AFD_MPIEXEC} -np ${n_ranks} --allow-run-as-root --oversubscribe
               $<TARGET_FILE:afd_distributed_tests>)

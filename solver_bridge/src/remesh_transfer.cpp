@@ -8,8 +8,12 @@
 #include <afd/error_estimators/cell_mesh.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
+#include <afd/solver_bridge/distributed.h>
 #include <afd/solver_bridge/field_transfer.h>
 #include <afd/solver_bridge/remesh_transfer.h>
+
+#include "lagrange_evaluation.h"
+#include "transfer_support.h"
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/utilities.h>
@@ -23,12 +27,15 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <unordered_map>
 
 namespace afd
 {
+  using namespace transfer_support;
   // ---------------------------------------------------------------- parameters
 
   namespace
@@ -118,23 +125,23 @@ namespace afd
       return base;
     }
 
-    /// The cells of one afd::Mesh cell (triangle, then quad numbering) sorted, to
-    /// compare with a deal.II cell whose vertex order differs.
-    std::vector<unsigned> sorted_cell_vertices(const Mesh &mesh, std::size_t c)
+    /// The vertices of one afd::Mesh cell (triangle, then quad numbering) sorted, to
+    /// compare with a deal.II cell whose vertex order differs (unused entries 0).
+    std::array<unsigned, 4> sorted_cell_vertices(const Mesh &mesh, std::size_t c)
     {
-      const std::size_t     nt = mesh.n_triangles();
-      std::vector<unsigned> v;
-      if (c < nt)
-        v.assign(mesh.triangles.begin() + 3 * c, mesh.triangles.begin() + 3 * c + 3);
-      else
-        v.assign(mesh.quads.begin() + 4 * (c - nt), mesh.quads.begin() + 4 * (c - nt) + 4);
-      std::sort(v.begin(), v.end());
+      const std::size_t       nt = mesh.n_triangles();
+      std::array<unsigned, 4> v{};
+      const unsigned          n = c < nt ? 3 : 4;
+      const VertexId         *u = c < nt ? &mesh.triangles[3 * c] : &mesh.quads[4 * (c - nt)];
+      std::copy(u, u + n, v.begin());
+      std::sort(v.begin(), v.begin() + n);
       return v;
     }
 
     /// Whether `tria` is `mesh` as to_dealii made it: same vertices (bitwise) and the
     /// same cells in the same order (what the cell errors and the locator rely on).
-    bool same_mesh(const Mesh &mesh, const dealii::Triangulation<2> &tria)
+    /// Without allocations: it runs on both meshes at every interpolate.
+    bool same_serial_mesh(const Mesh &mesh, const dealii::Triangulation<2> &tria)
     {
       if (tria.n_vertices() != mesh.n_vertices() ||
           tria.n_active_cells() != mesh.n_triangles() + mesh.n_quads() || tria.n_levels() != 1)
@@ -145,14 +152,25 @@ namespace afd
           return false;
       for (const auto &cell : tria.active_cell_iterators())
         {
-          std::vector<unsigned> v;
-          for (const unsigned k : cell->vertex_indices())
-            v.push_back(cell->vertex_index(k));
-          std::sort(v.begin(), v.end());
-          if (v != sorted_cell_vertices(mesh, cell->active_cell_index()))
+          std::array<unsigned, 4> v{};
+          const unsigned          n = cell->n_vertices();
+          for (unsigned k = 0; k < n; ++k)
+            v[k] = cell->vertex_index(k);
+          std::sort(v.begin(), v.begin() + n);
+          const std::size_t c = cell->active_cell_index();
+          if ((n == 3) != (c < mesh.n_triangles()) || v != sorted_cell_vertices(mesh, c))
             return false;
         }
       return true;
+    }
+
+    /// same_serial_mesh, or same_distributed_mesh (collective) on a fully distributed
+    /// triangulation.
+    bool same_mesh(const Mesh &mesh, const dealii::Triangulation<2> &tria)
+    {
+      if (const auto *d = dynamic_cast<const dealii::parallel::fullydistributed::Triangulation<2> *>(&tria))
+        return same_distributed_mesh(mesh, *d);
+      return same_serial_mesh(mesh, tria);
     }
 
     /// A cell error of the wrong length is the caller's bug (ContractError); a
@@ -212,8 +230,10 @@ namespace afd
 
   [[noreturn]] void RemeshTransfer::refuse_vector_type()
   {
-    throw ContractError("RemeshTransfer::interpolate: only dealii::Vector<double> on a serial triangulation "
-                        "is supported so far (distributed vectors are not done yet)");
+    throw ContractError(
+        "RemeshTransfer::interpolate: takes dealii::Vector<double> on a serial triangulation, "
+        "or LinearAlgebra::distributed::Vector<double>, TrilinosWrappers::MPI::Vector or "
+        "PETScWrappers::MPI::Vector on a parallel::fullydistributed triangulation");
   }
 
   const Mesh &RemeshTransfer::mesh() const
@@ -232,11 +252,19 @@ namespace afd
 
   Mesh RemeshTransfer::generate_into(const SizeField &size, dealii::Triangulation<2> &tria) const
   {
-    Mesh mesh = mesher_.generate(size).mesh;
+    Mesh              mesh = mesher_.generate(size).mesh;
+    DealiiMeshOptions options;
+    options.curve_manifolds = true;
+    if (auto *distributed = dynamic_cast<dealii::parallel::fullydistributed::Triangulation<2> *>(&tria))
+      {
+        // Every rank made the same mesh; each builds its part of it.
+        distributed->clear();
+        to_distributed(mesh, *distributed, options);
+        attach_curve_manifolds(mesher_.domain(), *distributed, options.first_curve_manifold);
+        return mesh;
+      }
     // Built aside and copied, so that a failure leaves `tria` as it was.
     dealii::Triangulation<2> built;
-    DealiiMeshOptions        options;
-    options.curve_manifolds = true;
     to_dealii(mesh, built, options);
     tria.clear();
     tria.copy_triangulation(built);
@@ -300,9 +328,19 @@ namespace afd
     if (&old_tria == &new_tria)
       throw ContractError("RemeshTransfer::remesh: the old and the new triangulation must differ");
     const Mesh &old = from_current ? *mesh_ : *old_mesh_;
-    check_cell_error(cell_error, old);
+    const auto *distributed =
+        dynamic_cast<const dealii::parallel::fullydistributed::Triangulation<2> *>(&old_tria);
+    if ((distributed != nullptr) !=
+        (dynamic_cast<const dealii::parallel::fullydistributed::Triangulation<2> *>(&new_tria) != nullptr))
+      throw ContractError("RemeshTransfer::remesh: the old and the new triangulation must both be "
+                          "parallel::fullydistributed or both serial");
+    // In parallel each rank has its own cells' errors: the whole field by coarse cell id.
+    const std::vector<double> error =
+        distributed ? gathered_cell_error(*distributed, cell_error, old.n_triangles() + old.n_quads())
+                    : cell_error;
+    check_cell_error(error, old);
 
-    SizeFromErrorResult sizes = sizes_for(old, cell_error);
+    SizeFromErrorResult sizes = sizes_for(old, error);
     // Scaled so that the mesher makes the number of cells the model predicts.
     for (DensityPoint &p : sizes.density_points)
       p.h *= std::sqrt(cells_per_model_cell_);
@@ -323,23 +361,6 @@ namespace afd
 
   namespace
   {
-    using DofCell = dealii::DoFHandler<2>::active_cell_iterator;
-
-    /// Unit point `u` of `cell` in real space by the straight-sided map: affine on
-    /// deal.II's simplex (vertices at (0,0), (1,0), (0,1)), bilinear on the quad
-    /// (vertices lexicographic: (0,0), (1,0), (0,1), (1,1)).
-    Point map_to_real(const DofCell &cell, const dealii::Point<2> &u)
-    {
-      const dealii::Point<2> v0 = cell->vertex(0), v1 = cell->vertex(1), v2 = cell->vertex(2);
-      dealii::Point<2>       x;
-      if (cell->n_vertices() == 3)
-        x = v0 + u[0] * (v1 - v0) + u[1] * (v2 - v0);
-      else
-        x = (1 - u[0]) * (1 - u[1]) * v0 + u[0] * (1 - u[1]) * v1 + (1 - u[0]) * u[1] * v2 +
-            u[0] * u[1] * cell->vertex(3);
-      return {x[0], x[1]};
-    }
-
     /// The active cells of `dof` by active index: the locator's cell number (triangles,
     /// then quads).
     std::vector<DofCell> cells_by_active_index(const dealii::DoFHandler<2> &dof)
@@ -348,14 +369,6 @@ namespace afd
       for (const auto &cell : dof.active_cell_iterators())
         cells[cell->active_cell_index()] = cell;
       return cells;
-    }
-
-    /// The vertices of cell c of `mesh` in the order of Mesh::triangles / quads (the
-    /// order of CellLocation::weights).
-    const VertexId *cell_vertices(const Mesh &mesh, Index c)
-    {
-      const std::size_t nt = mesh.n_triangles();
-      return c < nt ? &mesh.triangles[3 * c] : &mesh.quads[4 * (c - nt)];
     }
 
     /// The reference point on the deal.II cell `cell` of a located point. The
@@ -415,6 +428,12 @@ namespace afd
     // Before get_triangulation(): a handler without elements may have none.
     if (old_dof.get_fe_collection().size() == 0 || new_dof.get_fe_collection().size() == 0)
       throw ContractError(what + "call distribute_dofs on both DoFHandlers first");
+    if (dynamic_cast<const dealii::parallel::TriangulationBase<2> *>(&old_dof.get_triangulation()) ||
+        dynamic_cast<const dealii::parallel::TriangulationBase<2> *>(&new_dof.get_triangulation()))
+      throw ContractError(what +
+                          "dealii::Vector<double> on a parallel triangulation: use a distributed vector "
+                          "(LinearAlgebra::distributed::Vector<double>, TrilinosWrappers::MPI::Vector, "
+                          "PETScWrappers::MPI::Vector)");
     if (!same_mesh(*old_mesh_, old_dof.get_triangulation()))
       throw ContractError(what + "the old DoFHandler is not on the old triangulation of the last remesh");
     if (!same_mesh(*mesh_, new_dof.get_triangulation()))
@@ -437,23 +456,122 @@ namespace afd
                             " degrees of freedom (size the new vector with new_dof.n_dofs())");
   }
 
+  namespace
+  {
+    /// What the fast transfer reads of each old cell, by active cell index: its dof
+    /// indices (flat), fe index and deal.II vertex indices.
+    struct OldCellTable
+    {
+      std::vector<std::size_t>                     offset;
+      std::vector<dealii::types::global_dof_index> dofs;
+      std::vector<unsigned>                        fe_index;
+      std::vector<std::array<unsigned, 4>>         vertices;
+      std::vector<unsigned char>                   n_vertices;
+
+      explicit OldCellTable(const dealii::DoFHandler<2> &dof)
+      {
+        const std::size_t n = dof.get_triangulation().n_active_cells();
+        offset.assign(n + 1, 0);
+        fe_index.resize(n);
+        vertices.resize(n);
+        n_vertices.resize(n);
+        for (const auto &cell : dof.active_cell_iterators())
+          offset[cell->active_cell_index() + 1] = cell->get_fe().n_dofs_per_cell();
+        for (std::size_t c = 0; c < n; ++c)
+          offset[c + 1] += offset[c];
+        dofs.resize(offset[n]);
+        std::vector<dealii::types::global_dof_index> local;
+        for (const auto &cell : dof.active_cell_iterators())
+          {
+            const std::size_t c = cell->active_cell_index();
+            local.resize(cell->get_fe().n_dofs_per_cell());
+            cell->get_dof_indices(local);
+            std::copy(local.begin(), local.end(), dofs.begin() + std::ptrdiff_t(offset[c]));
+            fe_index[c]   = cell->active_fe_index();
+            n_vertices[c] = static_cast<unsigned char>(cell->n_vertices());
+            for (unsigned k = 0; k < cell->n_vertices(); ++k)
+              vertices[c][k] = cell->vertex_index(k);
+          }
+      }
+
+      /// reference_point() on the cached vertex indices.
+      dealii::Point<2> reference_point(const CellLocation &loc, const VertexId *afd_vertices,
+                                       std::size_t c) const
+      {
+        auto weight = [&](unsigned k) {
+          for (unsigned j = 0; j < loc.n_vertices; ++j)
+            if (afd_vertices[j] == vertices[c][k])
+              return loc.weights[j];
+          return 0.0;
+        };
+        if (n_vertices[c] == 3)
+          return {weight(1), weight(2)};
+        return {weight(1) + weight(3), weight(2) + weight(3)};
+      }
+    };
+  } // namespace
+
   void RemeshTransfer::interpolate_vectors(const dealii::DoFHandler<2>                       &old_dof,
                                            const std::vector<const dealii::Vector<double> *> &old_vectors,
                                            const dealii::DoFHandler<2>                       &new_dof,
                                            const std::vector<dealii::Vector<double> *> &new_vectors) const
   {
     check_transfer_arguments(old_dof, old_vectors, new_dof, new_vectors);
-    const std::vector<DofCell> old_cells = cells_by_active_index(old_dof);
     // Written aside and swapped in at the end (nothing below throws for valid input).
     std::vector<dealii::Vector<double>> result(new_vectors.size(), dealii::Vector<double>(new_dof.n_dofs()));
-    const unsigned                      n_components = new_dof.get_fe_collection().n_components();
+    const std::unique_ptr<ComponentEvaluation> fast = ComponentEvaluation::make(old_dof.get_fe_collection());
+    if (fast && nodal_elements(new_dof.get_fe_collection()))
+      interpolate_nodal(*fast, old_dof, old_vectors, new_dof, result);
+    else
+      interpolate_generalised(old_dof, old_vectors, new_dof, result);
+    for (std::size_t v = 0; v < new_vectors.size(); ++v)
+      new_vectors[v]->swap(result[v]);
+  }
+
+  void RemeshTransfer::interpolate_nodal(const ComponentEvaluation                         &old_values,
+                                         const dealii::DoFHandler<2>                       &old_dof,
+                                         const std::vector<const dealii::Vector<double> *> &old_vectors,
+                                         const dealii::DoFHandler<2>                       &new_dof,
+                                         std::vector<dealii::Vector<double>>               &result) const
+  {
+    // 1. The distinct support points: each new dof once, each point once for all its
+    //    components and vectors.
+    const DistinctSupportPoints points(new_dof, new_dof.n_dofs(),
+                                       [](dealii::types::global_dof_index g) { return std::size_t(g); });
+    // 2. Located in Morton order: consecutive points are neighbours, so each walk
+    //    starts from the last point's cell and stays in cache (the new mesh's cell
+    //    order jumps between the fronts it was made by).
+    const std::vector<std::size_t> order = morton_order(points.x);
+    // 3. The old function at each point, through the monomial tables.
+    const OldCellTable old(old_dof);
+    TriangleId         hint = invalid_index;
+    for (const std::size_t k : order)
+      {
+        const CellLocation loc     = old_evaluator_->locate(points.x[k], hint);
+        hint                       = loc.hint;
+        const std::size_t      oc  = loc.cell;
+        const dealii::Point<2> ref = old.reference_point(loc, cell_vertices(*old_mesh_, loc.cell), oc);
+        for (std::size_t d = points.first[k]; d < points.first[k + 1]; ++d)
+          for (std::size_t v = 0; v < old_vectors.size(); ++v)
+            result[v][points.dofs[d].first] = old_values.value(old.fe_index[oc], points.dofs[d].second, ref,
+                                                               &old.dofs[old.offset[oc]], *old_vectors[v]);
+      }
+  }
+
+  void RemeshTransfer::interpolate_generalised(const dealii::DoFHandler<2>                       &old_dof,
+                                               const std::vector<const dealii::Vector<double> *> &old_vectors,
+                                               const dealii::DoFHandler<2>                       &new_dof,
+                                               std::vector<dealii::Vector<double>> &result) const
+  {
+    const std::vector<DofCell>                   old_cells    = cells_by_active_index(old_dof);
+    const unsigned                               n_components = new_dof.get_fe_collection().n_components();
     std::vector<dealii::types::global_dof_index> old_dofs, new_dofs;
     for (const auto &cell : new_dof.active_cell_iterators())
       {
         const auto                                      &fe   = cell->get_fe();
         const auto                                      &unit = fe.get_generalized_support_points();
         std::vector<std::vector<dealii::Vector<double>>> values(
-            new_vectors.size(),
+            old_vectors.size(),
             std::vector<dealii::Vector<double>>(unit.size(), dealii::Vector<double>(n_components)));
         // The support points of one cell are close: each search starts from the last.
         TriangleId hint = invalid_index;
@@ -468,15 +586,13 @@ namespace afd
         new_dofs.resize(fe.n_dofs_per_cell());
         cell->get_dof_indices(new_dofs);
         std::vector<double> local(fe.n_dofs_per_cell());
-        for (std::size_t v = 0; v < new_vectors.size(); ++v)
+        for (std::size_t v = 0; v < old_vectors.size(); ++v)
           {
             fe.convert_generalized_support_point_values_to_dof_values(values[v], local);
             for (unsigned i = 0; i < fe.n_dofs_per_cell(); ++i)
               result[v][new_dofs[i]] = local[i];
           }
       }
-    for (std::size_t v = 0; v < new_vectors.size(); ++v)
-      new_vectors[v]->swap(result[v]);
   }
 } // namespace afd
 

@@ -16,6 +16,7 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_q_bubbles.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_fe.h>
@@ -233,6 +234,143 @@ TEST(RemeshTransfer, HpCollectionOnMixedMeshesCarriesQuadraticsExactly)
 {
   expect_exact_transfer(ElementKind::mixed, scalar<dealii::FE_Q<2>>(2), 2, 1);
   expect_exact_transfer(ElementKind::mixed, system(1), 1, 2);
+}
+
+namespace
+{
+  /// A field no element holds exactly, different in each component.
+  class Wavy : public dealii::Function<2>
+  {
+  public:
+    explicit Wavy(unsigned n_components)
+        : dealii::Function<2>(n_components)
+    {
+    }
+    double value(const dealii::Point<2> &p, const unsigned c) const override
+    {
+      return std::sin(3.0 * p[0] + c) * std::cos(2.0 * p[1]) + p[0] * std::pow(p[1], 3);
+    }
+  };
+
+  /// Component c of the old function at x, found the slow, independent way: the first
+  /// old cell whose inverse mapping puts x in its reference cell (to 1e-12), and the sum
+  /// of its dof values times FiniteElement::shape_value_component there.
+  double old_value_at(const Space &space, const dealii::DoFHandler<2> &dof, const dealii::Vector<double> &u,
+                      const dealii::Point<2> &x, unsigned c)
+  {
+    std::vector<dealii::types::global_dof_index> dofs;
+    for (const auto &cell : dof.active_cell_iterators())
+      {
+        const auto box = cell->bounding_box();
+        if (x[0] < box.lower_bound(0) - 1e-12 || x[0] > box.upper_bound(0) + 1e-12 ||
+            x[1] < box.lower_bound(1) - 1e-12 || x[1] > box.upper_bound(1) + 1e-12)
+          continue;
+        dealii::Point<2> r;
+        try
+          {
+            r = space.mapping[cell->active_fe_index()].transform_real_to_unit_cell(cell, x);
+          }
+        catch (const dealii::ExceptionBase &)
+          {
+            continue; // x outside this quad, where the inverse map is not unique
+          }
+        const bool   simplex = cell->n_vertices() == 3;
+        const double eps     = 1e-12;
+        if (r[0] < -eps || r[1] < -eps ||
+            (simplex ? r[0] + r[1] > 1 + eps : r[0] > 1 + eps || r[1] > 1 + eps))
+          continue;
+        const auto &fe = cell->get_fe();
+        dofs.resize(fe.n_dofs_per_cell());
+        cell->get_dof_indices(dofs);
+        double value = 0.0;
+        for (unsigned i = 0; i < fe.n_dofs_per_cell(); ++i)
+          value += u[dofs[i]] * fe.shape_value_component(i, r, c);
+        return value;
+      }
+    ADD_FAILURE() << "no old cell holds " << x;
+    return 0.0;
+  }
+} // namespace
+
+// The transfer's own evaluation (monomial tables, each dof once) against a brute-force
+// evaluation of the old function at every new support point.
+TEST(RemeshTransfer, ANonPolynomialFieldEqualsTheOldFunctionAtEverySupportPoint)
+{
+  for (const ElementKind kind : {ElementKind::triangles, ElementKind::quads, ElementKind::mixed})
+    for (const unsigned n_components : {1u, 2u})
+      {
+        RemeshParameters parameters;
+        parameters.element_kind = kind;
+        parameters.initial_h    = 0.3;
+        RemeshTransfer           remesher(l_shape_domain(), parameters);
+        dealii::Triangulation<2> old_tria, new_tria;
+        remesher.make_initial_mesh(old_tria);
+        remesher.remesh(old_tria, corner_error(old_tria), new_tria);
+        expect_valid(remesher);
+        const ElementMaker    make      = n_components == 1 ? scalar<dealii::FE_Q<2>>(2) : system(2);
+        const Space           old_space = make_space(make, has_kind(old_tria, 3), has_kind(old_tria, 4));
+        const Space           new_space = make_space(make, has_kind(new_tria, 3), has_kind(new_tria, 4));
+        dealii::DoFHandler<2> old_dof(old_tria), new_dof(new_tria);
+        distribute(old_dof, old_space);
+        distribute(new_dof, new_space);
+        dealii::Vector<double> old_vector(old_dof.n_dofs()), transferred(new_dof.n_dofs());
+        const Wavy             field(n_components);
+        dealii::VectorTools::interpolate(old_space.mapping, old_dof, field, old_vector);
+        remesher.interpolate(old_dof, old_vector, new_dof, transferred);
+
+        std::vector<dealii::types::global_dof_index> dofs;
+        std::size_t                                  n_checked = 0;
+        std::vector<bool>                            seen(new_dof.n_dofs(), false);
+        for (const auto &cell : new_dof.active_cell_iterators())
+          {
+            const auto &fe = cell->get_fe();
+            dofs.resize(fe.n_dofs_per_cell());
+            cell->get_dof_indices(dofs);
+            const auto &mapping = new_space.mapping[cell->active_fe_index()];
+            for (unsigned i = 0; i < fe.n_dofs_per_cell(); ++i)
+              {
+                if (seen[dofs[i]])
+                  continue;
+                seen[dofs[i]] = true;
+                const dealii::Point<2> x =
+                    mapping.transform_unit_to_real_cell(cell, fe.unit_support_point(i));
+                const unsigned c = fe.system_to_component_index(i).first;
+                EXPECT_NEAR(transferred[dofs[i]], old_value_at(old_space, old_dof, old_vector, x, c), 1e-11)
+                    << fe.get_name() << " dof " << dofs[i] << " at " << x;
+                ++n_checked;
+              }
+          }
+        EXPECT_EQ(n_checked, new_dof.n_dofs());
+        old_dof.clear();
+        new_dof.clear();
+      }
+}
+
+// An old element the monomial tables cannot take (Q1 with a bubble) goes the general
+// way (shape_value at the generalised support points) and is still exact.
+TEST(RemeshTransfer, AnElementWithoutMonomialTableTakesTheGeneralPath)
+{
+  RemeshParameters parameters;
+  parameters.element_kind = ElementKind::quads;
+  parameters.initial_h    = 0.3;
+  RemeshTransfer           remesher(l_shape_domain(), parameters);
+  dealii::Triangulation<2> old_tria, new_tria;
+  remesher.make_initial_mesh(old_tria);
+  remesher.remesh(old_tria, corner_error(old_tria), new_tria);
+  expect_valid(remesher);
+  const dealii::FE_Q_Bubbles<2> old_fe(1);
+  const dealii::FE_Q<2>         new_fe(2);
+  dealii::DoFHandler<2>         old_dof(old_tria), new_dof(new_tria);
+  old_dof.distribute_dofs(old_fe);
+  new_dof.distribute_dofs(new_fe);
+  const dealii::MappingQ<2> mapping(1);
+  const Polynomial          bilinear(1, 1);
+  dealii::Vector<double>    old_vector(old_dof.n_dofs()), transferred(new_dof.n_dofs()),
+      expected(new_dof.n_dofs());
+  dealii::VectorTools::interpolate(mapping, old_dof, bilinear, old_vector);
+  remesher.interpolate(old_dof, old_vector, new_dof, transferred);
+  dealii::VectorTools::interpolate(mapping, new_dof, bilinear, expected);
+  EXPECT_LT(relative_difference(transferred, expected), 1e-10);
 }
 
 TEST(RemeshTransfer, SeveralVectorsAtOnce)
@@ -520,11 +658,17 @@ TEST(RemeshTransferBadInput, CellErrorOfTheWrongLengthNegativeOrNaN)
   expect_valid(g.remesher);
 }
 
-TEST(RemeshTransferBadInput, DistributedVectorsAreNotSupportedYet)
+// Distributed vectors belong on parallel::fullydistributed triangulations (tested in
+// test_distributed.cpp); other vector types are refused.
+TEST(RemeshTransferBadInput, DistributedVectorOnASerialTriangulationOrAnotherVectorType)
 {
   TwoGenerations                                     g;
   dealii::LinearAlgebra::distributed::Vector<double> old_v(g.old_dof.n_dofs()), new_v(g.new_dof.n_dofs());
+  new_v = 3.0;
   EXPECT_THROW(g.remesher.interpolate(g.old_dof, old_v, g.new_dof, new_v), ContractError);
+  EXPECT_EQ(new_v.linfty_norm(), 3.0);
+  dealii::Vector<float> old_f(g.old_dof.n_dofs()), new_f(g.new_dof.n_dofs());
+  EXPECT_THROW(g.remesher.interpolate(g.old_dof, old_f, g.new_dof, new_f), ContractError);
 }
 
 TEST(RemeshTransferBadInput, EmptyDomain)

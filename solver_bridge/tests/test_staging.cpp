@@ -279,8 +279,8 @@ namespace
   /// A block with gravity and its geostatic stress, a load on part of its top, and an
   /// embankment (region 2) on another part that no stage but its own has: void until
   /// the construct stage "embankment" adds it. Stage "cavity" excavates a 2 × 1
-  /// rectangle, "backfill" fills its lower half again (with material 3, see
-  /// backfill_material).
+  /// rectangle, "backfill" fills its lower half again with material 3 (its "material",
+  /// which backfill_material repeats for model_after).
   const char *construct_input = R"({
     "format": "afdmesh", "version": 1,
     "loops": [ { "region": 1, "points": [[0, 0], [10, 0], [10, 8], [8, 8], [6, 8], [4, 8], [0, 8]],
@@ -293,7 +293,7 @@ namespace
     "loads": [ { "marker": 5, "traction": [0, -5] } ],
     "initial_stress": { "geostatic": { "surface": 8, "layers": [ { "top": 8, "gamma": 20, "K0": 0.5 } ] } },
     "stages": [ { "name": "cavity", "points": [[4, 4], [6, 4], [6, 4.5], [6, 5], [4, 5], [4, 4.5]] },
-                { "name": "backfill", "action": "construct", "points": [[4, 4], [6, 4], [6, 4.5], [4, 4.5]] },
+                { "name": "backfill", "action": "construct", "material": 3, "points": [[4, 4], [6, 4], [6, 4.5], [4, 4.5]] },
                 { "name": "embankment", "action": "construct", "points": [[4, 8], [6, 8], [6, 9], [4, 9]] } ] })";
 
   const std::map<int, double> block_gamma{{1, 20.0}, {2, 18.0}, {3, 16.0}};

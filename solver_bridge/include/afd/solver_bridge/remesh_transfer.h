@@ -29,11 +29,24 @@
 ///   values. Polynomials the old and new elements contain (total degree p for FE_Q(p)
 ///   on bilinear quads, FE_SimplexP(p) on triangles) are carried over to round-off.
 ///   Curved cells (MappingQ(p ≥ 2) on curve manifolds) are treated as straight: the
-///   transfer is then interpolation of the old field, not exact.
-/// - Vectors. dealii::Vector<double> only, serial triangulations only. Distributed
-///   vectors (LinearAlgebra::distributed::Vector, Trilinos/PETSc) on a
-///   parallel::fullydistributed triangulation are not done yet and are refused with a
-///   ContractError.
+///   transfer is then interpolation of the old field, not exact. Lagrange elements
+///   (FE_Q, FE_SimplexP, FE_DGQ, FESystem and hp collections of them) take a fast way
+///   with the same result: each new dof once, the points located in Morton order, the
+///   old function through monomial tables (lagrange_evaluation.h, ≥ 17× faster than
+///   VectorTools::point_values with RemotePointEvaluation on P2, ~5× on Q2).
+/// - Vectors. dealii::Vector<double> on serial triangulations;
+///   LinearAlgebra::distributed::Vector<double>, TrilinosWrappers::MPI::Vector and
+///   PETScWrappers::MPI::Vector on parallel::fullydistributed::Triangulation<2>, for
+///   Lagrange elements. In parallel every rank holds the whole afd::Mesh (as
+///   distributed.h does): make_initial_mesh and remesh are collective, the cell error
+///   of each rank's own cells is summed over the communicator, every rank makes the
+///   same mesh and builds its part of the new triangulation with to_distributed (METIS).
+///   interpolate locates each locally owned new support point in the old afd::Mesh;
+///   the old cell's owner evaluates the old function there and sends the value back
+///   (Utilities::MPI::some_to_some, two rounds): only points, weights and values cross
+///   the network, never the old vector. The old vector must have its ghost entries
+///   (the locally relevant dofs: update_ghost_values(), or a Trilinos/PETSc vector
+///   made with ghosts), the new one none (it is written and compressed).
 /// - Quadrature-point data (stresses, history variables) is carried by the patch
 ///   recovery of state_transfer.h (transfer_point_field_by_region: fits per region,
 ///   so that jumps at material interfaces stay sharp), from the old cells' quadrature
@@ -76,12 +89,18 @@
 #include <afd/sizing/size_field.h>
 #include <afd/solver_bridge/state_transfer.h>
 
+#include <deal.II/base/index_set.h>
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/distributed/fully_distributed_tria.h>
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/hp/mapping_collection.h>
 #include <deal.II/hp/q_collection.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
 
 #include <map>
@@ -93,6 +112,7 @@
 namespace afd
 {
   class FieldEvaluator;
+  class ComponentEvaluation;
 
   /// Values at the quadrature points of every active cell:
   /// data[active_cell_index][n_components * q + j] is component j at point q.
@@ -116,8 +136,15 @@ namespace afd
     /// (0 = none) or else at `target_n_cells` cells (0 = none; with neither, growth ×
     /// the current number), never more than growth × the current; the rule, the clamps
     /// h_min / h_max and the step bounds max_refine / max_coarsen as size_from_error
-    /// takes them.
-    SizeFromErrorOptions sizing;
+    /// takes them. max_refine is 16 here (size_from_error's own default is 4): a
+    /// singular solution needs its sizes to shrink fast near the singularity, and with
+    /// 4 the budget went to the smooth part instead (step6_remesh, Q2 at H1 error 1e-4:
+    /// 26 400 DoFs with 16, 51 000 with 4, deal.II's best 34 600).
+    SizeFromErrorOptions sizing = [] {
+      SizeFromErrorOptions s;
+      s.max_refine = 16.0;
+      return s;
+    }();
     /// Interpolation of the sizes (n_nearest, weighted, gradation); `bounds` is set to
     /// the domain's bounding box.
     DensityFieldOptions density;
@@ -130,6 +157,23 @@ namespace afd
     /// @throws OptionError for an unknown element kind or size rule.
     void parse_parameters(dealii::ParameterHandler &prm);
   };
+
+  /// The distributed vector types RemeshTransfer::interpolate takes.
+  template <typename VectorType> struct is_distributed_vector : std::false_type
+  {
+  };
+  template <>
+  struct is_distributed_vector<dealii::LinearAlgebra::distributed::Vector<double>> : std::true_type
+  {
+  };
+  template <> struct is_distributed_vector<dealii::TrilinosWrappers::MPI::Vector> : std::true_type
+  {
+  };
+#ifdef DEAL_II_WITH_PETSC
+  template <> struct is_distributed_vector<dealii::PETScWrappers::MPI::Vector> : std::true_type
+  {
+  };
+#endif
 
   /// Remeshes a domain from deal.II cell errors and carries deal.II vectors over (see
   /// the file comment).
@@ -149,13 +193,18 @@ namespace afd
 
     /// The first mesh, of uniform size initial_h, into `tria` (cleared first).
     /// @post mesh() is its afd::Mesh; there is no old mesh.
+    /// `tria` may be a parallel::fullydistributed::Triangulation<2>: the call is then
+    /// collective and every rank builds its part (see the file comment).
     void make_initial_mesh(dealii::Triangulation<2> &tria);
 
     /// A new mesh from the error of `old_tria`'s cells, into `new_tria`: material ids
     /// from regions, boundary ids from markers, manifold ids on curved segments (the
     /// curve manifolds attached; see attach_curve_manifolds).
     /// @param old_tria mesh() or old_mesh() as a triangulation (see the file comment).
-    /// @param cell_error @f$\eta_K \ge 0@f$ per active cell, in active cell order.
+    /// @param cell_error @f$\eta_K \ge 0@f$ per active cell, in active cell order. On
+    ///        parallel::fullydistributed triangulations (both; collective) one entry
+    ///        per locally stored cell, of which the locally owned ones are read, as
+    ///        KellyErrorEstimator gives it.
     /// @pre &old_tria != &new_tria.
     /// @post old_mesh() is old_tria's mesh, mesh() new_tria's; interpolate() maps
     ///       from old_tria to new_tria.
@@ -171,17 +220,39 @@ namespace afd
 
     /// `old_vector` on `old_dof` (a DoFHandler on old_tria of the last remesh) as a
     /// vector on `new_dof` (on new_tria), by evaluation at the new element's
-    /// generalised support points (see the file comment).
+    /// generalised support points (see the file comment). With a distributed vector
+    /// type (on a parallel::fullydistributed triangulation) the call is collective.
     /// @pre new_vector.size() == new_dof.n_dofs(); the elements of both handlers have
-    ///      the same number of vector components.
-    /// @throws ContractError otherwise, or for a distributed vector type (not done
-    ///         yet); new_vector is then untouched.
+    ///      the same number of vector components; a distributed old_vector has its
+    ///      ghost entries, a distributed new_vector owns new_dof's locally owned dofs
+    ///      and has no ghosts.
+    /// @throws ContractError otherwise, for a vector type that does not fit the
+    ///         triangulation, or a distributed transfer of a non-Lagrange element;
+    ///         new_vector is then untouched.
     template <typename VectorType>
     void interpolate(const dealii::DoFHandler<2> &old_dof, const VectorType &old_vector,
                      const dealii::DoFHandler<2> &new_dof, VectorType &new_vector) const
     {
       if constexpr (std::is_same_v<VectorType, dealii::Vector<double>>)
         interpolate_vectors(old_dof, {&old_vector}, new_dof, {&new_vector});
+      else if constexpr (is_distributed_vector<VectorType>::value)
+        {
+          // The old values this rank's cells need (readable from a vector with ghosts, or
+          // from one without when the rank's cells need none), then the new owned values.
+          const dealii::IndexSet relevant = dealii::DoFTools::extract_locally_relevant_dofs(old_dof);
+          check_distributed_vectors(
+              old_dof, old_vector.size(),
+              old_vector.has_ghost_elements() || relevant == old_dof.locally_owned_dofs(), new_dof,
+              new_vector.size(), new_vector.locally_owned_elements(), new_vector.has_ghost_elements());
+          std::vector<double> old_values(relevant.n_elements());
+          for (std::size_t k = 0; k < old_values.size(); ++k)
+            old_values[k] = old_vector(relevant.nth_index_in_set(k));
+          const std::vector<double> values = interpolate_distributed(old_dof, relevant, old_values, new_dof);
+          const dealii::IndexSet   &owned  = new_dof.locally_owned_dofs();
+          for (std::size_t k = 0; k < values.size(); ++k)
+            new_vector(owned.nth_index_in_set(k)) = values[k];
+          new_vector.compress(dealii::VectorOperation::insert);
+        }
       else
         refuse_vector_type();
     }
@@ -201,6 +272,14 @@ namespace afd
           for (VectorType &v : new_vectors)
             out.push_back(&v);
           interpolate_vectors(old_dof, in, new_dof, out);
+        }
+      else if constexpr (is_distributed_vector<VectorType>::value)
+        {
+          if (old_vectors.size() != new_vectors.size())
+            throw ContractError("RemeshTransfer::interpolate: " + std::to_string(old_vectors.size()) +
+                                " old vectors but " + std::to_string(new_vectors.size()) + " new ones");
+          for (std::size_t v = 0; v < old_vectors.size(); ++v)
+            interpolate(old_dof, old_vectors[v], new_dof, new_vectors[v]);
         }
       else
         refuse_vector_type();
@@ -271,7 +350,7 @@ namespace afd
     const SizeFromErrorResult &last_sizes() const { return sizes_; }
 
   private:
-    /// Distributed vectors are a later step: throws ContractError saying so.
+    /// Another vector type: throws ContractError naming the ones taken.
     [[noreturn]] static void refuse_vector_type();
 
     /// The vector-valued core of interpolate (checks everything, then writes).
@@ -279,6 +358,33 @@ namespace afd
                              const std::vector<const dealii::Vector<double> *> &old_vectors,
                              const dealii::DoFHandler<2>                       &new_dof,
                              const std::vector<dealii::Vector<double> *>       &new_vectors) const;
+    /// interpolate_vectors for Lagrange elements: each new dof once, the old function
+    /// through `old_values` (see lagrange_evaluation.h).
+    void interpolate_nodal(const ComponentEvaluation &old_values, const dealii::DoFHandler<2> &old_dof,
+                           const std::vector<const dealii::Vector<double> *> &old_vectors,
+                           const dealii::DoFHandler<2>                       &new_dof,
+                           std::vector<dealii::Vector<double>>               &result) const;
+    /// interpolate_vectors for any element: the generalised support points of every
+    /// new cell, FiniteElement::shape_value on the old cells.
+    void interpolate_generalised(const dealii::DoFHandler<2>                       &old_dof,
+                                 const std::vector<const dealii::Vector<double> *> &old_vectors,
+                                 const dealii::DoFHandler<2>                       &new_dof,
+                                 std::vector<dealii::Vector<double>>               &result) const;
+    /// ContractError (on every rank) unless both handlers are on
+    /// parallel::fullydistributed triangulations of the last remesh and the vectors
+    /// fit (see interpolate). Collective.
+    void check_distributed_vectors(const dealii::DoFHandler<2>    &old_dof,
+                                   dealii::types::global_dof_index old_size, bool old_readable,
+                                   const dealii::DoFHandler<2>    &new_dof,
+                                   dealii::types::global_dof_index new_size,
+                                   const dealii::IndexSet &new_owned, bool new_has_ghosts) const;
+    /// The distributed transfer: the values at new_dof's locally owned dofs (in the
+    /// order of locally_owned_dofs()) from `old_values` at the `old_relevant` dofs.
+    /// Collective.
+    std::vector<double> interpolate_distributed(const dealii::DoFHandler<2> &old_dof,
+                                                const dealii::IndexSet      &old_relevant,
+                                                const std::vector<double>   &old_values,
+                                                const dealii::DoFHandler<2> &new_dof) const;
     /// The sizes of the next mesh from the error of `old`'s cells (not yet scaled).
     SizeFromErrorResult sizes_for(const Mesh &old, const std::vector<double> &cell_error) const;
     /// The mesher's output for `size` as a Triangulation (strong guarantee).
