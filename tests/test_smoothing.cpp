@@ -307,15 +307,47 @@ TEST(FlipToDelaunay, RegionsAreNotMixed)
 
 TEST(Smooth, FlipsKeepConstraintsAndDelaunay)
 {
-  Mesh                  m       = perturbed_grid(20, 0.3, 11);
-  const auto            before  = constrained_pairs(m);
-  SmoothingOptions      options = paper_options();
-  const SmoothingReport report  = smooth(m, options);
+  Mesh             m       = perturbed_grid(20, 0.3, 11);
+  const auto       before  = constrained_pairs(m);
+  SmoothingOptions options = paper_options();
+  // Without the valence clean-up, which gives up the Delaunay property on purpose.
+  const SmoothingReport report = smooth(m, options, false);
   EXPECT_GT(report.n_flips, 0u);
+  EXPECT_EQ(report.n_valence_flips, 0u);
   expect_positive(m);
   expect_consistent(m);
   expect_delaunay(m);
   EXPECT_EQ(constrained_pairs(m), before);
+}
+
+TEST(Smooth, ValenceCleanUpBringsTrianglesPerVertexTowardsSix)
+{
+  // Σ (n − 6)² over the interior vertices, n the number of their triangles.
+  auto excess = [](const Mesh &m) {
+    std::vector<int> n(m.n_vertices(), 0);
+    for (const VertexId v : m.triangles)
+      ++n[v];
+    long sum = 0;
+    for (VertexId v = 0; v < m.n_vertices(); ++v)
+      if (!(m.vertex_flags[v] & vertex_boundary))
+        sum += (n[v] - 6) * (n[v] - 6);
+    return sum;
+  };
+  for (const unsigned seed : {3u, 4u, 5u})
+    {
+      const Mesh            start = perturbed_grid(20, 0.3, seed);
+      Mesh                  plain = start, clean = start;
+      const SmoothingReport r0 = smooth(plain, SmoothingOptions{}, false);
+      const SmoothingReport r1 = smooth(clean, SmoothingOptions{}, true);
+      EXPECT_EQ(r0.n_valence_flips, 0u);
+      EXPECT_GT(r1.n_valence_flips, 0u) << "seed " << seed;
+      // (The three seeds: 201 → 105, 216 → 110, and about as much on the third.)
+      EXPECT_LT(5 * excess(clean), 3 * excess(plain)) << "seed " << seed;
+      EXPECT_LT(mean_quality(clean), mean_quality(plain)) << "seed " << seed;
+      expect_positive(clean);
+      expect_consistent(clean);
+      EXPECT_EQ(constrained_pairs(clean), constrained_pairs(start));
+    }
 }
 
 TEST(Smooth, WorstShapeNeverGetsWorse)
@@ -353,8 +385,9 @@ TEST(Smooth, EquilateralPassesImproveOnThePaperSmoothing)
   const SmoothingOptions p     = paper_options();
   SmoothingOptions       e     = paper_options();
   e.equilateral_iterations     = 8;
-  smooth(paper, p);
-  const SmoothingReport r = smooth(both, e);
+  // The two smoothing rules alone, without the valence clean-up after them.
+  smooth(paper, p, false);
+  const SmoothingReport r = smooth(both, e, false);
   EXPECT_GT(r.iterations, p.max_iterations);
   expect_positive(both);
   expect_consistent(both);

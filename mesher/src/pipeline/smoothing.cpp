@@ -26,6 +26,12 @@
 // - Between passes, Lawson flips of the unconstrained interior edges restore the
 //   (constrained) Delaunay property that moving the nodes may have broken; an explicit
 //   stack replaces recursion.
+// - After the passes, a topological clean-up (with `flips`): edge flips that bring the
+//   number of triangles at each vertex towards six (Frey and Borouchaki 1999), then
+//   equilateral passes over the nodes near the flips only. Smoothing alone cannot move
+//   a five–seven defect pair out of a lattice; on the plate with two holes this takes
+//   mean f_T from 0.075 to 0.070 (benchmarks/quality_vs_gmsh.py). The result is then no
+//   longer Delaunay at those edges.
 // - The vertex → triangle adjacency is held as CSR arrays (detail::VertexElements,
 //   shared with the mixed smoothing), rebuilt after a pass whose flips changed it.
 // - The smoothing of mixed meshes after the quad conversion (stage 7) is in
@@ -214,6 +220,58 @@ namespace afd
     return r;
   }
 
+  namespace
+  {
+    // Replaces the neighbour `from` of triangle `t` across the edge starting at `first`
+    // by `to`.
+    void relink(Mesh &mesh, TriangleId t, VertexId first, TriangleId from, TriangleId to)
+    {
+      if (t == invalid_index)
+        return;
+      for (Index m = 0; m < 3; ++m)
+        if (mesh.neighbors[3 * t + m] == from && mesh.triangles[3 * t + m] == first)
+          {
+            mesh.neighbors[3 * t + m] = to;
+            return;
+          }
+      AFD_ASSERT(false && "neighbour links are inconsistent");
+    }
+
+    // Flips the edge a → b of slot i (triangle t = (a, b, c)) shared with slot j of
+    // triangle u = (b, a, d): afterwards t = (c, a, d), u = (d, b, c), the new diagonal
+    // c–d being edge 2 of both.
+    void flip_edge(Mesh &mesh, Index i, Index j)
+    {
+      auto              &tri = mesh.triangles;
+      auto              &nb  = mesh.neighbors;
+      auto              &con = mesh.constrained_edge;
+      const TriangleId   t = i / 3, u = j / 3;
+      const VertexId     a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+      const VertexId     d    = tri[previous_triangle_slot(j)];
+      const Index        i_bc = next_triangle_slot(i), i_ca = previous_triangle_slot(i);
+      const Index        j_ad = next_triangle_slot(j), j_db = previous_triangle_slot(j);
+      const TriangleId   n_bc = nb[i_bc], n_ca = nb[i_ca], n_ad = nb[j_ad], n_db = nb[j_db];
+      const std::uint8_t c_bc = con[i_bc], c_ca = con[i_ca], c_ad = con[j_ad], c_db = con[j_db];
+      tri[3 * t] = c, tri[3 * t + 1] = a, tri[3 * t + 2] = d;
+      nb[3 * t] = n_ca, nb[3 * t + 1] = n_ad, nb[3 * t + 2] = u;
+      con[3 * t] = c_ca, con[3 * t + 1] = c_ad, con[3 * t + 2] = 0;
+      tri[3 * u] = d, tri[3 * u + 1] = b, tri[3 * u + 2] = c;
+      nb[3 * u] = n_db, nb[3 * u + 1] = n_bc, nb[3 * u + 2] = t;
+      con[3 * u] = c_db, con[3 * u + 1] = c_bc, con[3 * u + 2] = 0;
+      relink(mesh, n_ad, d, u, t); // edge d→a of n_ad now faces t
+      relink(mesh, n_bc, c, t, u); // edge c→b of n_bc now faces u
+    }
+
+    // u's slot of the edge b → a, or 3u + 3 if u has no such edge.
+    Index twin_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b)
+    {
+      Index j = 3 * u;
+      while (j < 3 * u + 3 && !(mesh.triangles[j] == b && mesh.triangles[next_triangle_slot(j)] == a))
+        ++j;
+      return j;
+    }
+  } // namespace
+
   std::size_t flip_to_delaunay(Mesh &mesh)
   {
     const std::size_t n_half = mesh.triangles.size();
@@ -235,20 +293,6 @@ namespace afd
       if (nb[i] != invalid_index && i / 3 < nb[i] && !con[i])
         stack.push_back(i);
 
-    // Replaces the neighbour `from` of triangle `t` across the edge starting at `first`
-    // by `to`.
-    auto relink = [&](TriangleId t, VertexId first, TriangleId from, TriangleId to) {
-      if (t == invalid_index)
-        return;
-      for (Index m = 0; m < 3; ++m)
-        if (nb[3 * t + m] == from && tri[3 * t + m] == first)
-          {
-            nb[3 * t + m] = to;
-            return;
-          }
-      AFD_ASSERT(false && "neighbour links are inconsistent");
-    };
-
     std::size_t n_flips = 0;
     while (!stack.empty())
       {
@@ -260,9 +304,7 @@ namespace afd
           continue;
         const VertexId a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
         // u's slot j of the edge b → a.
-        Index j = 3 * u;
-        while (j < 3 * u + 3 && !(tri[j] == b && tri[next_triangle_slot(j)] == a))
-          ++j;
+        const Index j = twin_slot(mesh, u, a, b);
         AFD_ASSERT(j < 3 * u + 3);
         if (j == 3 * u + 3)
           continue;
@@ -276,20 +318,8 @@ namespace afd
         if (orient2d(pts[c], pts[a], pts[d]) <= 0 || orient2d(pts[d], pts[b], pts[c]) <= 0)
           continue;
 
-        const Index        i_bc = next_triangle_slot(i), i_ca = previous_triangle_slot(i);
-        const Index        j_ad = next_triangle_slot(j), j_db = previous_triangle_slot(j);
-        const TriangleId   n_bc = nb[i_bc], n_ca = nb[i_ca], n_ad = nb[j_ad], n_db = nb[j_db];
-        const std::uint8_t c_bc = con[i_bc], c_ca = con[i_ca], c_ad = con[j_ad], c_db = con[j_db];
-
         // t = (c, a, d), u = (d, b, c): the new diagonal is edge 2 of both.
-        tri[3 * t] = c, tri[3 * t + 1] = a, tri[3 * t + 2] = d;
-        nb[3 * t] = n_ca, nb[3 * t + 1] = n_ad, nb[3 * t + 2] = u;
-        con[3 * t] = c_ca, con[3 * t + 1] = c_ad, con[3 * t + 2] = 0;
-        tri[3 * u] = d, tri[3 * u + 1] = b, tri[3 * u + 2] = c;
-        nb[3 * u] = n_db, nb[3 * u + 1] = n_bc, nb[3 * u + 2] = t;
-        con[3 * u] = c_db, con[3 * u + 1] = c_bc, con[3 * u + 2] = 0;
-        relink(n_ad, d, u, t); // edge d→a of n_ad now faces t
-        relink(n_bc, c, t, u); // edge c→b of n_bc now faces u
+        flip_edge(mesh, i, j);
         ++n_flips;
         stack.push_back(3 * t);
         stack.push_back(3 * t + 1);
@@ -424,12 +454,14 @@ namespace afd
     double smoothing_pass(Mesh &mesh, const detail::VertexElements &adjacency,
                           const std::vector<std::uint8_t> &fixed, const detail::SlideLines &slide,
                           bool equilateral, const SmoothingOptions &options, TriangleStar &star,
-                          SmoothingReport &report)
+                          SmoothingReport &report, const std::vector<VertexId> *only = nullptr)
     {
-      auto  &pts      = mesh.points;
-      double max_move = 0.0;
-      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+      auto             &pts      = mesh.points;
+      double            max_move = 0.0;
+      const std::size_t n        = only ? only->size() : mesh.n_vertices();
+      for (std::size_t k = 0; k < n; ++k)
         {
+          const VertexId v = only ? (*only)[k] : static_cast<VertexId>(k);
           if (fixed[v] || !star.gather(mesh, adjacency, v))
             continue;
           const Point p      = star.p;
@@ -458,9 +490,105 @@ namespace afd
         }
       return max_move;
     }
+
+    // The topological clean-up after the smoothing passes (SmoothingOptions::flips):
+    // rounds of valence flips, each followed by equilateral passes over the nodes within
+    // two edges of a flip. More rounds, passes or a looser shape bound measured no
+    // better on the examples (the flips die out in two rounds; 0.3 or 0.45 instead of
+    // 0.6 lowers fig18_curved's minimum angle by 1.7°, 0.8 forbids most flips).
+    constexpr unsigned valence_rounds    = 2;
+    constexpr unsigned valence_passes    = 8;
+    constexpr double   valence_min_shape = 0.6;
+
+    // The topological clean-up: flips of unconstrained interior edges that bring the
+    // numbers of triangles at their four vertices closer to the ideal ones, six inside
+    // and the vertex's angle over 60° on the border of the mesh (Frey and Borouchaki,
+    // "Surface mesh quality evaluation", 1999, §4: valence relaxation by edge swaps).
+    // Smoothing cannot remove a node with five or seven neighbours from a lattice, and
+    // the Delaunay flips keep such pairs wherever the front left them. Flipping a → b to
+    // c → d changes the excess e = n − ideal by −1 at a and b and +1 at c and d, so
+    // Σ e² falls exactly when e_a + e_b − e_c − e_d > 2. A flip must keep the quad's two
+    // triangles positive (exact orient2d) and their worse mean ratio at least
+    // min(min_shape, the worse of the two before). `touched` gets the four
+    // vertices of every flip.
+    std::size_t flip_towards_valence(Mesh &mesh, const std::vector<std::int8_t> &ideal,
+                                     std::vector<int> &count, double min_shape,
+                                     std::vector<VertexId> &touched)
+    {
+      const std::size_t n_half      = mesh.triangles.size();
+      const bool        has_regions = mesh.triangle_region.size() == mesh.n_triangles();
+      const auto       &tri         = mesh.triangles;
+      const auto       &nb          = mesh.neighbors;
+      const auto       &con         = mesh.constrained_edge;
+      const auto       &pts         = mesh.points;
+      std::size_t       n_flips     = 0;
+      for (Index i = 0; i < n_half; ++i)
+        {
+          const TriangleId t = i / 3, u = nb[i];
+          if (u == invalid_index || t > u || con[i] ||
+              (has_regions && mesh.triangle_region[t] != mesh.triangle_region[u]))
+            continue;
+          const VertexId a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+          // Integer test first: almost every edge of a lattice fails it.
+          const int gain_ab = count[a] - ideal[a] + count[b] - ideal[b];
+          if (gain_ab <= 1)
+            continue;
+          const Index j = twin_slot(mesh, u, a, b);
+          if (j == 3 * u + 3)
+            continue;
+          const VertexId d = tri[previous_triangle_slot(j)];
+          if (gain_ab - (count[c] - ideal[c]) - (count[d] - ideal[d]) <= 2)
+            continue;
+          if (orient2d(pts[c], pts[a], pts[d]) <= 0 || orient2d(pts[d], pts[b], pts[c]) <= 0)
+            continue;
+          const double before = std::min(detail::mean_ratio(pts[a], pts[b], pts[c]),
+                                         detail::mean_ratio(pts[b], pts[a], pts[d]));
+          const double after  = std::min(detail::mean_ratio(pts[c], pts[a], pts[d]),
+                                         detail::mean_ratio(pts[d], pts[b], pts[c]));
+          if (after < std::min(min_shape, before))
+            continue;
+          flip_edge(mesh, i, j);
+          --count[a], --count[b], ++count[c], ++count[d];
+          touched.insert(touched.end(), {a, b, c, d});
+          ++n_flips;
+        }
+      return n_flips;
+    }
+
+    // The ideal number of triangles at each vertex: six inside, round(angle / 60°) (at
+    // least one) on the border of the mesh, where the angle is that of the domain.
+    std::vector<std::int8_t> ideal_triangle_counts(const Mesh &mesh, const detail::VertexElements &adjacency)
+    {
+      const std::size_t        nv = mesh.n_vertices();
+      std::vector<std::int8_t> ideal(nv, 6);
+      for (Index i = 0; i < mesh.triangles.size(); ++i)
+        if (mesh.neighbors[i] == invalid_index)
+          for (const VertexId v : {mesh.triangles[i], mesh.triangles[next_triangle_slot(i)]})
+            {
+              if (ideal[v] != 6)
+                continue;
+              double angle = 0.0;
+              for (Index s = adjacency.offset[v]; s < adjacency.offset[v + 1]; ++s)
+                {
+                  const Index k = detail::corner_slot(mesh, adjacency.list[s], v);
+                  const Point p = mesh.points[v], q = mesh.points[mesh.triangles[next_triangle_slot(k)]] - p,
+                              r = mesh.points[mesh.triangles[previous_triangle_slot(k)]] - p;
+                  angle += std::atan2(std::abs(cross(q, r)), dot(q, r));
+                }
+              // (6 marks "not yet computed" only for interior vertices, whose angle is 2π.)
+              ideal[v] = static_cast<std::int8_t>(
+                  std::clamp(std::lround(angle / (3.14159265358979323846 / 3.0)), 1L, 5L));
+            }
+      return ideal;
+    }
   } // namespace
 
   SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options)
+  {
+    return smooth(mesh, options, true);
+  }
+
+  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options, bool clean_up_topology)
   {
     SmoothingReport report;
     if (mesh.neighbors.size() != mesh.triangles.size())
@@ -507,6 +635,49 @@ namespace afd
             if (pass >= options.max_iterations)
               break;
             pass = options.max_iterations - 1; // on to the equilateral passes, if any
+          }
+      }
+
+    // The topological clean-up, then equilateral passes over the nodes within two
+    // edges of a flip (the rest of the mesh is where it was). No Delaunay flips after
+    // it: they would undo the valence flips.
+    if (options.flips && clean_up_topology && mesh.n_triangles() > 0)
+      {
+        if (topology_changed)
+          adjacency.build(mesh, false);
+        topology_changed                     = false;
+        const std::vector<std::int8_t> ideal = ideal_triangle_counts(mesh, adjacency);
+        std::vector<int>               count(mesh.n_vertices());
+        for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+          count[v] = static_cast<int>(adjacency.offset[v + 1] - adjacency.offset[v]);
+        std::vector<VertexId>     touched, active;
+        std::vector<std::uint8_t> mark(mesh.n_vertices(), 0);
+        for (unsigned round = 0; round < valence_rounds; ++round)
+          {
+            touched.clear();
+            const std::size_t n_flips = flip_towards_valence(mesh, ideal, count, valence_min_shape, touched);
+            report.n_valence_flips += n_flips;
+            if (n_flips == 0)
+              break;
+            adjacency.build(mesh, false);
+            // The flips' vertices and two rings around them.
+            active.clear();
+            for (const VertexId v : touched)
+              if (!mark[v])
+                mark[v] = 1, active.push_back(v);
+            for (int ring = 0; ring < 2; ++ring)
+              for (std::size_t k = 0, n = active.size(); k < n; ++k)
+                for (Index s = adjacency.offset[active[k]]; s < adjacency.offset[active[k] + 1]; ++s)
+                  for (int c = 0; c < 3; ++c)
+                    if (const VertexId w = mesh.triangles[3 * adjacency.list[s] + c]; !mark[w])
+                      mark[w] = 1, active.push_back(w);
+            std::sort(active.begin(), active.end()); // memory order
+            for (const VertexId v : active)
+              mark[v] = 0;
+            for (unsigned pass = 0; pass < valence_passes; ++pass)
+              if (smoothing_pass(mesh, adjacency, fixed, slide, true, options, star, report, &active) <
+                  options.tolerance)
+                break;
           }
       }
     return report;

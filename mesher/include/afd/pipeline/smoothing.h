@@ -19,7 +19,11 @@ namespace afd
     unsigned max_iterations = 2;
     /// Stop when the largest move is below this fraction of the local edge length.
     double tolerance = 1e-3;
-    /// Restore the (constrained) Delaunay property by edge flips between passes.
+    /// Restore the (constrained) Delaunay property by edge flips between passes, and
+    /// after the passes clean the topology up: flips towards six triangles at every
+    /// interior vertex, each round followed by equilateral passes around the flips
+    /// (smoothing.cpp; the mesh is then not Delaunay everywhere). false keeps the
+    /// triangulation's topology.
     bool flips = true;
     /// Accept a move only if the worst triangle around the node does not get worse
     /// (mean ratio 4√3·A/Σl²), unless it stays above 0.8. Plain centroid smoothing
@@ -33,6 +37,16 @@ namespace afd
     /// Boundary nodes strictly inside straight input segments slide along their
     /// segment (input points and nodes on curves never move).
     bool slide_boundary = true;
+    /// Mixed meshes only (smooth_mixed and friends; smooth() ignores them): the quad
+    /// merge's limits held through the re-smoothing. A move is refused if it takes a
+    /// quad that is strictly convex with every angle within 90° ± quad_max_angle_deviation_deg
+    /// (and f_Q ≤ quad_max_quality, eq. (7), when that is > 0) out of it; 0 = no limit.
+    /// convert_to_quads sets them from QuadOptions for the quads of mixed regions.
+    double quad_max_angle_deviation_deg = 0.0;
+    double quad_max_quality             = 0.0;
+    /// The regions (Mesh::quad_region, sorted) whose quads the limit holds for; empty =
+    /// every quad.
+    std::vector<int> quad_limit_regions = {};
   };
 
   struct SmoothingReport
@@ -43,12 +57,19 @@ namespace afd
     std::size_t n_rejected    = 0; ///< moves refused because they would invert an element
     /// Moves refused because they would worsen the worst triangle (keep_worst_shape).
     std::size_t n_not_improving = 0;
+    /// Edge flips of the topological clean-up (valence_rounds).
+    std::size_t n_valence_flips = 0;
   };
 
   /// Moves every vertex without vertex_boundary to the area-weighted centroid of its
   /// surrounding elements (eq. (9)), never inverting an element. Keeps topology except
   /// for flips of unconstrained edges; keeps `neighbors` valid.
   SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options = {});
+  /// As above, with the topological clean-up after the passes (SmoothingOptions::flips)
+  /// only if `clean_up_topology`. The pipeline leaves it out when quads follow: the
+  /// conversion pairs the Delaunay triangles better (all-quad plate: mean f_Q 0.615
+  /// without, 0.633 with it).
+  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options, bool clean_up_topology);
 
   /// Area and centroid of a simple polygon.
   struct AreaCentroid
