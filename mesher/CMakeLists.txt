@@ -15,6 +15,7 @@ add_library(afd_mesher
   src/sizing/size_field.cpp
   src/sizing/boundary_size.cpp
   src/sizing/derived_size.cpp
+  src/sizing/region_size.cpp
   src/pipeline/canonical_frame.cpp
   src/pipeline/boundary_nodes.cpp
   src/pipeline/regions.cpp

@@ -2,14 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 # Builds the libFuzzer targets with clang (AddressSanitizer and UndefinedBehaviorSanitizer
 # on) in build-fuzz/ and runs each for a fixed number of executions.
-#   bash scripts/fuzz.sh            # 2000 runs per target (what CI runs)
-#   RUNS=200000 bash scripts/fuzz.sh  # longer, by hand
+#   bash scripts/fuzz.sh            # 20000 runs per target (what CI runs: about 25 s of runs)
+#   RUNS=1000000 SEED=0 nice -n 19 bash scripts/fuzz.sh  # longer, random seed, by hand
 #   TARGETS=mesher BUILD=build-mine bash scripts/fuzz.sh  # one target, another build directory
 # Seeds come from examples/ and the external corpus when present; crashes are written
 # to $BUILD/findings/ (turn each into a regression test named after it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-RUNS="${RUNS:-2000}" # SEED=0: a random seed (the default 1 makes CI reproducible)
+RUNS="${RUNS:-20000}" # SEED=0: a random seed (the default 1 makes CI reproducible)
 JOBS="${JOBS:-$(nproc)}"
 BUILD="${BUILD:-build-fuzz}"
 bash scripts/install-deps.sh # clang and its sanitizer and fuzzer runtime (libclang-rt-14-dev)

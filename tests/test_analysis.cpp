@@ -700,3 +700,223 @@ TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
         std::remove((base + ext).c_str());
     }
 }
+
+namespace
+{
+  /// Three layers 4 wide, 1 thick each (regions 1, 2, 3 from the bottom), a distributed
+  /// load on the top (marker 3) varying from 10 at its start (4, 3) to 50 at (0, 3), and
+  /// an excavation stage, the rectangle (1, 0.5)–(2, top).
+  std::string layers_with_stage(double top)
+  {
+    std::ostringstream s;
+    s << R"({ "loops": [
+        { "region": 1, "points": [[0, 0], [4, 0], [4, 1], [0, 1]], "markers": [1, 2, 0, 2] },
+        { "region": 2, "points": [[0, 1], [4, 1], [4, 2], [0, 2]], "markers": [0, 2, 0, 2] },
+        { "region": 3, "points": [[0, 2], [4, 2], [4, 3], [0, 3]], "markers": [0, 2, 3, 2] } ],
+      "materials": [ { "region": 1, "name": "sand" }, { "region": 2, "name": "clay" },
+                     { "region": 3, "name": "fill" } ],
+      "boundary_conditions": [ { "marker": 1, "fix": "xy" }, { "marker": 2, "fix": "x" } ],
+      "loads": [ { "marker": 3, "traction": [0, -10], "traction_end": [0, -50] } ],
+      "stages": [ { "name": "pit", "points": [[1, 0.5], [2, 0.5], [2, )"
+      << top << "], [1, " << top << "]] } ] }";
+    return s.str();
+  }
+} // namespace
+
+// A stage crossing one soil-layer interface (y = 1) or two (y = 1 and 2): refused by
+// default (it crosses the interfaces); with the crossing repair the interfaces and the
+// outline are split at the crossings, and the stage held 0 elements: it kept the
+// segment ids from before the repair. Now the outline is its pieces
+// (Domain::segments_from): the set is the whole rectangle, split between the layers,
+// and the fixities and the load stay on the pieces of their segments.
+TEST(Stages, AStageCrossingInterfacesKeepsItsElementsThroughTheRepair)
+{
+  for (const double top : {1.5, 2.5, 3.0})
+    {
+      const InputModel model = read_json_string(layers_with_stage(top), "layers.json");
+      try
+        {
+          Mesher refused(model.domain);
+          FAIL() << "a stage crossing an interface was accepted without the repair";
+        }
+      catch (const IntersectionError &e)
+        {
+          EXPECT_NE(std::string(e.what()).find("cross"), std::string::npos) << e.what();
+        }
+      MeshOptions o;
+      o.split_crossings = true;
+      // Up to the surface: the outline's corners split the loaded top edge and its top
+      // side overlaps it (one piece kept for both).
+      o.split_on_segment = o.merge_overlaps = top == 3.0;
+      const Mesher mesher(model.domain, o);
+      MeshResult   r = mesher.generate(UniformSizeField(0.1));
+      test::expect_valid(r.mesh, mesher.domain());
+      if (top < 3)
+        {
+          EXPECT_EQ(mesher.repairs().size(), top > 2 ? 4u : 2u); // two crossings per interface
+        }
+      const AnalysisModel am = interpolate_analysis(r.mesh, mesher.domain(), model.analysis);
+      ASSERT_EQ(am.stages.size(), 1u);
+      std::map<int, double> area_in;
+      for (TriangleId t : am.stages[0].elements)
+        area_in[r.mesh.triangle_region[t]] += r.mesh.triangle_area(t);
+      double total = 0;
+      for (const auto &[region, a] : area_in)
+        total += a;
+      EXPECT_NEAR(total, top - 0.5, 1e-12) << "top " << top;
+      EXPECT_NEAR(area_in[1], 0.5, 1e-12);
+      EXPECT_NEAR(area_in[2], top > 2 ? 1.0 : 0.5, 1e-12);
+      EXPECT_NEAR(area_in[3], top == 3 ? 1.0 : top > 2 ? 0.5 : 0.0, 1e-12);
+      // Exactly the elements inside the rectangle.
+      for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+        {
+          const Point c  = (1.0 / 3) * (r.mesh.vertex(t, 0) + r.mesh.vertex(t, 1) + r.mesh.vertex(t, 2));
+          const bool  in = c.x > 1 && c.x < 2 && c.y > 0.5 && c.y < top;
+          EXPECT_EQ(in, std::count(am.stages[0].elements.begin(), am.stages[0].elements.end(), t) == 1);
+        }
+      // The load: ∫ over the top, 4 · (10 + 50) / 2 = 120 downwards, whatever the pieces.
+      EXPECT_NEAR(am.distributed_total.y, -120.0, 1e-9);
+      EXPECT_NEAR(am.nodal_total.y, -120.0, 1e-9);
+      // Its moment about x = 0, ∫ t(x) x dx = −(50 · 8 − 10 · 64 / 3) (the top edge runs
+      // from (4, 3) to (0, 3), the loop's way round), exact for linear edges: the traction
+      // varies along the input's segment, not restarted on each piece.
+      double moment = 0;
+      for (VertexId v = 0; v < r.mesh.n_vertices(); ++v)
+        moment += am.nodal_forces[v].y * r.mesh.points[v].x;
+      EXPECT_NEAR(moment, -(400.0 - 640.0 / 3.0), 1e-9) << "top " << top;
+      // Every node on the sides is fixed in x, on the base in both.
+      for (const NodalFixity &f : am.fixities)
+        {
+          const Point p = r.mesh.points[f.node];
+          EXPECT_TRUE(p.y == 0 ? f.components == (fix_x | fix_y) : (p.x == 0 || p.x == 4)) << format_point(p);
+        }
+    }
+}
+
+// A stage that selects nothing is an error naming it: an outline that is not closed
+// (a library user's StageSpec over the segments of an open constraint) or none of the
+// domain's segments; and a material for a region no element has and no construct stage
+// makes.
+TEST(Stages, AStageOrMaterialThatSelectsNothingIsAnError)
+{
+  const std::string text =
+      R"({ "loops": [ { "region": 1, "points": [[0, 0], [4, 0], [4, 3], [0, 3]], "markers": 1 } ],
+    "constraints": [ { "points": [[1, 1], [3, 1], [3, 2]] } ],
+    "materials": [ { "region": 1, "name": "clay" } ] })";
+  InputModel       model = read_json_string(text, "open.json");
+  const Mesher     mesher(model.domain);
+  const MeshResult r = mesher.generate(UniformSizeField(0.2));
+  test::expect_valid(r.mesh, mesher.domain());
+  for (const bool none : {false, true})
+    {
+      StageSpec st;
+      st.name               = none ? "nowhere" : "open";
+      st.segments           = none ? std::vector<SegmentId>{99} : std::vector<SegmentId>{4, 5};
+      model.analysis.stages = {st};
+      try
+        {
+          interpolate_analysis(r.mesh, mesher.domain(), model.analysis);
+          FAIL() << "an empty stage was accepted";
+        }
+      catch (const InputError &e)
+        {
+          const std::string m = e.what();
+          EXPECT_NE(m.find("stage 0 (\"" + st.name + "\") selects no element"), std::string::npos) << m;
+          EXPECT_NE(m.find(none ? "none of the domain's segments" : "encloses no element"), std::string::npos)
+              << m;
+        }
+    }
+  model.analysis.stages.clear();
+  model.analysis.materials.push_back({7, "rock", 1, "{}"});
+  try
+    {
+      interpolate_analysis(r.mesh, mesher.domain(), model.analysis);
+      FAIL() << "a material without elements was accepted";
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("material 1 (\"rock\") is for region 7"), std::string::npos)
+          << e.what();
+    }
+}
+
+// Loads normal to a segment: a pressure (uniform or linear along the segment) and a
+// hydrostatic pressure below a water level. Their consistent nodal forces have the exact
+// resultant and moment on straight segments, for 3- and 6-node triangles; on a closed
+// circle a uniform pressure has a zero resultant and pushes outwards from a hole.
+TEST(Loads, PressureAndHydrostaticLoadsHaveExactResultantsAndMoments)
+{
+  for (const int order : {1, 2})
+    {
+      // The top (2, 1) → (0, 1) under 5 − 2x (1 at its start, 5 at its end), the left
+      // side (0, 1) → (0, 0.75) → (0, 0) under water up to y = 0.75 (unit weight 10),
+      // and a uniform pressure of 2 in the hole of radius 0.2 about (1, 0.5).
+      const std::string text = R"({ "loops": [
+          { "region": 1, "points": [[0, 0], [2, 0], [2, 1], [0, 1], [0, 0.75]], "markers": [1, 2, 3, 4, 4] },
+          { "kind": "hole", "circle": { "centre": [1, 0.5], "radius": 0.2 }, "markers": 5 } ],
+        "materials": [ { "region": 1, "order": )" +
+                               std::to_string(order) + R"( } ],
+        "loads": [ { "marker": 3, "pressure": 1, "pressure_end": 5 },
+                   { "marker": 4, "hydrostatic": { "unit_weight": 10, "level": 0.75 } },
+                   { "marker": 5, "pressure": 2 } ] })";
+      Meshed m = mesh_json(text, 0.05);
+      test::expect_valid(m.result.mesh, m.domain);
+      const Mesh   &mesh = m.result.mesh;
+      AnalysisInput one  = m.input.analysis;
+      const auto    part = [&](std::size_t k) {
+        one.loads = {m.input.analysis.loads[k]};
+        return interpolate_analysis(mesh, m.domain, one);
+      };
+      // The top: resultant −6 in y, moment about x = 0 of −∫ (5 − 2x) x dx = −(10 − 16/3).
+      const AnalysisModel top = part(0);
+      EXPECT_NEAR(top.distributed_total.x, 0.0, 1e-12);
+      EXPECT_NEAR(top.distributed_total.y, -6.0, 1e-12);
+      EXPECT_NEAR(top.nodal_total.y, -6.0, 1e-12);
+      EXPECT_NEAR(top.nodal_total.x, 0.0, 1e-12);
+      double moment = 0;
+      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+        moment += top.nodal_forces[v].y * mesh.points[v].x;
+      EXPECT_NEAR(moment, -(10.0 - 16.0 / 3.0), 1e-12) << "order " << order;
+      // The wall: 10 · 0.75² / 2 = 2.8125 towards +x (into the ground), its moment about
+      // y = 0 ∫ 10 (0.75 − y) y dy = 10 · 0.75³ / 6.
+      const AnalysisModel wall = part(1);
+      EXPECT_NEAR(wall.distributed_total.x, 2.8125, 1e-12);
+      EXPECT_NEAR(wall.nodal_total.x, 2.8125, 1e-12);
+      EXPECT_NEAR(wall.nodal_total.y, 0.0, 1e-12);
+      double wall_moment = 0;
+      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+        wall_moment += wall.nodal_forces[v].x * mesh.points[v].y;
+      EXPECT_NEAR(wall_moment, 10.0 * 0.421875 / 6.0, 1e-12) << "order " << order;
+      // The hole: no resultant, every force outwards from the centre, their radial sum
+      // the pressure times the perimeter of the chords.
+      const AnalysisModel hole = part(2);
+      EXPECT_NEAR(norm(hole.nodal_total), 0.0, 1e-12);
+      EXPECT_NEAR(norm(hole.distributed_total), 0.0, 1e-9);
+      double radial = 0;
+      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+        if (norm(hole.nodal_forces[v]) > 0)
+          {
+            const Point r = mesh.points[v] - Point{1, 0.5};
+            EXPECT_GT(dot(hole.nodal_forces[v], r), 0.0) << format_point(mesh.points[v]);
+            radial += dot(hole.nodal_forces[v], (1.0 / norm(r)) * r);
+          }
+      EXPECT_NEAR(radial, 2.0 * 2.0 * M_PI * 0.2, 2.0 * 2.0 * M_PI * 0.2 * 0.03); // chords, nodal lumping
+    }
+  // Bad input names the key.
+  const std::string square =
+      R"({ "loops": [ { "points": [[0, 0], [1, 0], [1, 1], [0, 1]], "markers": 1 } ], "loads": )";
+  for (const auto &[loads, what] : std::vector<std::pair<std::string, std::string>>{
+           {R"([ { "marker": 1, "hydrostatic": { "unit_weight": -10, "level": 1 } } ])", "unit_weight"},
+           {R"([ { "marker": 1, "hydrostatic": { "unit_weight": 10 } } ])", "level"},
+           {R"([ { "marker": 1, "pressure_end": 3 } ])", "pressure_end"},
+           {R"([ { "point": [0.5, 0.5], "force": [0, 1], "pressure": 2 } ])", "point load"}})
+    try
+      {
+        read_json_string(square + loads + "}", "bad.json");
+        FAIL() << loads;
+      }
+    catch (const ParseError &e)
+      {
+        EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      }
+}

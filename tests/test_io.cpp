@@ -232,6 +232,12 @@ namespace
         12, {"hole.poly", "y coordinate"});
     expect_error<ParseError>(poly("region", square_vertices + square_segments + "1\n0 0.5 0.5\n"), 13,
                              {"region.poly", "regional attribute"});
+    expect_error<ParseError>(poly("zeroarea", square_vertices + square_segments + "1\n0 0.5 0.5 1 0\n"), 13,
+                             {"zeroarea.poly", "maximum area is 0"});
+    expect_error<ParseError>(poly("badarea", square_vertices + square_segments + "1\n0 0.5 0.5 1 tiny\n"), 13,
+                             {"badarea.poly", "maximum area", "'tiny'"});
+    expect_error<NonFiniteError>(poly("infarea", square_vertices + square_segments + "1\n0 0.5 0.5 1 inf\n"),
+                                 13, {"infarea.poly", "maximum area"});
     expect_error<ParseError>(poly("trailing", square_vertices + square_segments + "0\nextra stuff\n"), 13,
                              {"trailing.poly", "unexpected"});
     expect_error<ParseError>(poly("empty", "# nothing\n"), -1, {"empty.poly"});
@@ -285,6 +291,60 @@ namespace
             ADD_FAILURE() << "round " << round << ": not an afd::Error: " << e.what();
           }
       }
+  }
+
+  // Triangle's regional maximum areas were read and dropped without a word. Now each
+  // bounds the edge length of its region (the equilateral triangle of that area), and
+  // the region's triangles come out about that large: a unit square at h = 0.1 whose
+  // inner square (0.25, 0.75)² has a maximum area of 1e-4 (h ≤ 0.0152), and a second
+  // seed of the outer region with a negative area (no constraint).
+  TEST(ReadPoly, RegionalMaximumAreasBoundTheTriangles)
+  {
+    const std::string dir  = temp_dir();
+    const std::string text = "8 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n"
+                             "4 0.25 0.25\n5 0.75 0.25\n6 0.75 0.75\n7 0.25 0.75\n"
+                             "8 0\n0 0 1\n1 1 2\n2 2 3\n3 3 0\n4 4 5\n5 5 6\n6 6 7\n7 7 4\n"
+                             "0\n2\n0 0.5 0.5 2 1e-4\n1 0.1 0.1 1 -1\n";
+    const InputModel  m    = read_poly(write_file(dir + "/area.poly", text));
+    ASSERT_EQ(m.mesh_options.region_h_max.size(), 1u);
+    EXPECT_NEAR(m.mesh_options.region_h_max.at(2), std::sqrt(1e-4 / equilateral_area_per_edge2), 1e-15);
+    const Mesher     mesher(m.domain, m.mesh_options);
+    const MeshResult r = mesher.generate(UniformSizeField(0.1));
+    test::expect_valid(r.mesh, mesher.domain());
+    double      inner_max = 0, inner_sum = 0, outer_far_min = 1;
+    std::size_t n_inner = 0;
+    for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+      {
+        const double a = r.mesh.triangle_area(t);
+        const Point  c = (1.0 / 3) * (r.mesh.vertex(t, 0) + r.mesh.vertex(t, 1) + r.mesh.vertex(t, 2));
+        if (r.mesh.triangle_region[t] == 2)
+          inner_max = std::max(inner_max, a), inner_sum += a, ++n_inner;
+        else if (std::min({c.x, c.y, 1 - c.x, 1 - c.y}) < 0.05) // graded back to h = 0.1 there
+          outer_far_min = std::min(outer_far_min, a);
+      }
+    const double inner_mean = inner_sum / double(n_inner);
+    std::printf("region 2: %zu triangles, area mean %.3g, max %.3g (bound 1e-4); outer edge min %.3g\n",
+                n_inner, inner_mean, inner_max, outer_far_min);
+    EXPECT_NEAR(inner_sum, 0.25, 1e-12);
+    EXPECT_GT(inner_mean, 0.8e-4);
+    EXPECT_LT(inner_mean, 1.05e-4);
+    EXPECT_LT(inner_max, 1.6e-4);
+    EXPECT_GT(outer_far_min, 10e-4); // far from region 2, the triangles keep h ≈ 0.1 (4.3e-3)
+    // A bound for a region that no part of the domain is: an error naming it.
+    MeshOptions o     = m.mesh_options;
+    o.region_h_max[7] = 0.01;
+    try
+      {
+        Mesher(m.domain, o).generate(UniformSizeField(0.1));
+        FAIL() << "a bound for a missing region was accepted";
+      }
+    catch (const InputError &e)
+      {
+        EXPECT_NE(std::string(e.what()).find("region 7 has a size bound"), std::string::npos) << e.what();
+      }
+    o.region_h_max.erase(7);
+    o.region_h_max[2] = -1;
+    EXPECT_THROW(Mesher(m.domain, o).generate(UniformSizeField(0.1)), OptionError);
   }
 
   TEST(ReadPoly, RandomBytesNeverCrash)

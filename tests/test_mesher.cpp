@@ -205,10 +205,10 @@ namespace afd
   }
 
   INSTANTIATE_TEST_SUITE_P(Core, Examples,
-                           ::testing::Values(ExampleCase{"plate_two_holes.json", 0.10},
-                                             ExampleCase{"fig8_part.json", 0.20},
-                                             ExampleCase{"tunnel_layers.json", 0.20},
-                                             ExampleCase{"fig18_curved.json", 0.20}),
+                           ::testing::Values(ExampleCase{"plate_two_holes.json", 0.072},
+                                             ExampleCase{"fig8_part.json", 0.12},
+                                             ExampleCase{"tunnel_layers.json", 0.16},
+                                             ExampleCase{"fig18_curved.json", 0.17}),
                            [](const ::testing::TestParamInfo<ExampleCase> &example) {
                              std::string n = example.param.file;
                              return n.substr(0, n.find('.'));
@@ -257,5 +257,35 @@ namespace afd
     ASSERT_NE(v, invalid_index);
     holed.input_vertex[0] = invalid_index;
     EXPECT_FALSE(check_mesh(holed, mesher.domain()).empty());
+  }
+
+  // The fuzz_mesher finding of test_validate.cpp's
+  // FuzzMesherHoleSeedOnAConstraintSplitAtARoundedCrossing (a hole seed on a constraint
+  // that the crossing repair splits: now rejected), with the seed a quarter unit off the
+  // constraint, above it: its part goes, the one below the constraint stays, and no
+  // triangle covers the seed (the checker).
+  TEST(MesherFuzz, HoleSeedOffAConstraintSplitAtARoundedCrossing)
+  {
+    DomainBuilder b("fuzz");
+    b.add_loop({{0, 0}, {250, 0}, {250, 250}, {0, 250}}, LoopKind::region, 0);
+    b.add_polyline(
+        {{242, 0}, {189, 50}, {250, 14}, {250, 63}, {32, 0}, {41, 0}, {10, 96}, {49, 0}, {0, 0}, {35, 35}});
+    b.add_hole_seed({0.25, 0.5});
+    MeshOptions o;
+    o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings =
+        true;
+    const Mesher     mesher(b.build(), o);
+    const MeshResult r = mesher.generate(UniformSizeField(256.0 / 28));
+    test::expect_valid(r.mesh, mesher.domain());
+    EXPECT_NEAR(r.mesh.total_area(), r.domain_area, 1e-9 * r.domain_area);
+    EXPECT_LT(r.domain_area, 250.0 * 250.0 - 1000.0); // the part above (0, 0) → (35, 35) is gone
+    bool below = false; // a triangle just below the constraint, next to the seed
+    for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+      {
+        const Point a = r.mesh.vertex(t, 0), bb = r.mesh.vertex(t, 1), c = r.mesh.vertex(t, 2);
+        const Point p{1.0, 0.5};
+        below = below || (orient2d(a, bb, p) > 0 && orient2d(bb, c, p) > 0 && orient2d(c, a, p) > 0);
+      }
+    EXPECT_TRUE(below);
   }
 } // namespace afd

@@ -600,6 +600,63 @@ namespace afd
                 worst[0], worst[1]);
   }
 
+  // --quad-angle bounded the merge only: the re-smoothing moved quads past it (tunnel,
+  // 90° ± 20°: a quad of 124.4°; with a quality bound of 0.5, f_Q up to 0.78). The
+  // smoothing now refuses a move that takes a quad out of the merge's limits, so every
+  // quad of the final mesh is within them; a mixed region next to an all-quad one keeps
+  // them too (the all-quad region has its own).
+  TEST(ConvertToQuads, TheQuadAngleLimitHoldsAfterTheSmoothing)
+  {
+    struct Case
+    {
+      const char *file;
+      double      angle, quality;
+      ElementKind other;      // the kind of every region but 2 (mixed)
+      std::size_t n_at_least; // quads within the limit it holds for
+    };
+    // At ± 20° few pairs qualify (4 on the tunnel when this was written, the case of
+    // the report); the ± 30° cases hold hundreds of quads near the limit.
+    for (const Case c : {Case{"tunnel_layers.json", 20, 0, ElementKind::mixed, 0},
+                         Case{"tunnel_layers.json", 45, 0.5, ElementKind::mixed, 0},
+                         Case{"tunnel_layers.json", 30, 0, ElementKind::quads, 20},
+                         Case{"fig8_part.json", 30, 0, ElementKind::mixed, 300}})
+      {
+        InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
+        auto       size  = size_of(model);
+        model.mesh_options.quads.kind = c.other;
+        model.mesh_options.quads.region_kind.clear();
+        model.mesh_options.quads.region_kind[2]          = ElementKind::mixed;
+        model.mesh_options.quads.max_angle_deviation_deg = c.angle;
+        model.mesh_options.quads.max_quality             = c.quality;
+        const Mesher     mesher(model.domain, model.mesh_options);
+        const MeshResult r = mesher.generate(*size);
+        test::expect_valid(r.mesh, mesher.domain());
+        std::size_t n_checked = 0;
+        double      worst = 0, worst_f = 0;
+        for (std::size_t q = 0; q < r.mesh.n_quads(); ++q)
+          {
+            if (c.other == ElementKind::quads && r.mesh.quad_region[q] != 2)
+              continue;
+            ++n_checked;
+            const VertexId *v = &r.mesh.quads[4 * q];
+            double          f = 0;
+            QuadOptions     limit;
+            limit.max_angle_deviation_deg = c.angle + 1e-9;
+            limit.max_quality             = c.quality > 0 ? c.quality + 1e-9 : 0.0;
+            EXPECT_TRUE(acceptable_quad(r.mesh.points[v[0]], r.mesh.points[v[1]], r.mesh.points[v[2]],
+                                        r.mesh.points[v[3]], limit, f))
+                << "quad " << q << " of region " << r.mesh.quad_region[q] << ": worst |angle - 90| "
+                << max_deviation_deg(r.mesh, q) << ", f_Q " << f;
+            worst   = std::max(worst, max_deviation_deg(r.mesh, q));
+            worst_f = std::max(worst_f, f);
+          }
+        EXPECT_GE(n_checked, c.n_at_least) << c.file;
+        std::printf(
+            "%s, limit 90 +- %.0f, f_Q <= %.2f: %zu quads checked, worst |angle - 90| %.2f, f_Q max %.3f\n",
+            c.file, c.angle, c.quality, n_checked, worst, worst_f);
+      }
+  }
+
   // All-quad on curved boundaries: with curve_midpoints the split puts the new boundary
   // nodes on the true curve (the checker measures their distance to it), the quads stay
   // strictly convex, and 8-node quads made from them (make_higher_order, order 2) have

@@ -1101,3 +1101,49 @@ TEST(ValidateRepair, FuzzMesherFlatHolePokingOutThroughAVertex)
       EXPECT_TRUE(contains(e.what(), "hole loop 1") || contains(e.what(), "loop 1")) << e.what();
     }
 }
+
+// Found by fuzz_mesher with a random seed (every repair on; the input is
+// tests/fuzz/regressions/mesher-hole-seed-on-a-constraint-split-at-a-rounded-crossing):
+// the hole seed (0.25, 0.25) lies exactly on the constraint (0, 0) → (35, 35), which
+// the crossing repair splits where (10, 96) → (49, 0) crosses it, at the rounded point
+// (30.99212598425197, 30.992125984251967). The piece (0, 0) → that point passes 2e-17
+// beside the seed, the seed passed as off every segment, and rounding decided which
+// side was removed: the mesh kept a triangle over the seed. A seed within the repairs'
+// tolerance of a segment is now on it, and rejected naming the input's segment.
+TEST(ValidateRepair, FuzzMesherHoleSeedOnAConstraintSplitAtARoundedCrossing)
+{
+  DomainBuilder b("fuzz");
+  b.add_loop({{0, 0}, {250, 0}, {250, 250}, {0, 250}}, LoopKind::region, 0);
+  b.add_polyline(
+      {{242, 0}, {189, 50}, {250, 14}, {250, 63}, {32, 0}, {41, 0}, {10, 96}, {49, 0}, {0, 0}, {35, 35}});
+  b.add_hole_seed({0.25, 0.25});
+  Domain            d = b.build();
+  ValidationOptions o;
+  o.merge_duplicates = o.drop_zero_length = o.split_on_segment = o.merge_overlaps = o.split_crossings = true;
+  const std::string m = message_of<InputError>([&] { repair(d, o); });
+  EXPECT_TRUE(contains(m, "hole seed 0 at (0.25, 0.25) lies on constraint segment 8")) << m;
+}
+
+// A seed a rounding error off a segment is on it; one clearly off is kept, on its side.
+TEST(Validate, SeedsWithinTheToleranceOfASegmentAreOnIt)
+{
+  for (const double offset : {1e-15, 1e-13})
+    {
+      DomainBuilder b("near");
+      b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+      b.add_polyline({{1, 1}, {3, 3}});
+      b.add_hole_seed({2, 2 + offset});
+      Domain d = b.build();
+      EXPECT_TRUE(contains(message_of<InputError>([&] { validate(d); }), "lies on constraint segment 0"))
+          << offset;
+    }
+  // 1e-6 off: the side is clear, the seed kept (and the mesh honours it, tested in
+  // test_mesher.cpp).
+  DomainBuilder b("off");
+  b.add_loop({{0, 0}, {4, 0}, {4, 4}, {0, 4}}, LoopKind::region, 0);
+  b.add_polyline({{1, 1}, {3, 3}});
+  b.add_hole_seed({2, 2 + 1e-6});
+  Domain d = b.build();
+  validate(d);
+  EXPECT_EQ(d.hole_seeds.size(), 1u);
+}

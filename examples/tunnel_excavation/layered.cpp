@@ -71,6 +71,7 @@
 /// DIR/<scenario>_remesh<k>_{mesh,mesh_near,reequilibration,reequilibration_near}.svg.
 
 #include <afd/analysis/analysis.h>
+#include <afd/check/mesh_check.h>
 #include <afd/core/timer.h>
 #include <afd/error_estimators/size_from_error.h>
 #include <afd/io/io.h>
@@ -217,6 +218,44 @@ namespace
     double a = 0;
     for (const afd::TriangleId t : triangles)
       a += 0.5 * afd::cross(m.vertex(t, 1) - m.vertex(t, 0), m.vertex(t, 2) - m.vertex(t, 0));
+    return a;
+  }
+
+  /// The ground's true area on state s of generation g: the area of its triangles plus,
+  /// on every edge of its boundary that lies on a curved segment of `d`, the area
+  /// between the chord and the curve (afd::curve_piece_bulge), with the sign of the
+  /// side the ground is on. The triangles' own area depends on the chords, hence on the
+  /// mesh: a mesh twice as fine along the heading's arc (radius 3 m) has 0.018 m² less
+  /// ground (π h² / 12 for h = 0.3 against 0.15).
+  double curved_area(const Generation &g, const StageState &s, const afd::Domain &d)
+  {
+    std::map<std::pair<afd::VertexId, afd::VertexId>, afd::SegmentId> on_segment;
+    for (const afd::BoundaryEdge &e : g.mesh.boundary_edges)
+      on_segment[std::minmax(e.a, e.b)] = e.segment;
+    std::map<std::pair<afd::VertexId, afd::VertexId>, int> n_sides; // directed edge a→b: +1, b→a: −1
+    std::map<std::pair<afd::VertexId, afd::VertexId>, int> n_uses;
+    double                                                 a = area(g.mesh, s.full_triangle);
+    for (const afd::TriangleId t : s.full_triangle)
+      for (int k = 0; k < 3; ++k)
+        {
+          const afd::VertexId u = g.mesh.triangles[3 * t + k], v = g.mesh.triangles[3 * t + (k + 1) % 3];
+          ++n_uses[std::minmax(u, v)];
+          n_sides[std::minmax(u, v)] += u < v ? 1 : -1;
+        }
+    for (const auto &[edge, uses] : n_uses)
+      {
+        const auto seg = on_segment.find(edge);
+        if (uses != 1 || seg == on_segment.end() || seg->second >= d.segments.size() ||
+            d.segments[seg->second].curve >= d.curves.size())
+          continue;
+        // The edge as the ground's triangle runs it (the ground on its left).
+        const bool          forward = n_sides[edge] > 0;
+        const afd::VertexId u = forward ? edge.first : edge.second, v = forward ? edge.second : edge.first;
+        const double        su = afd::arc_length_on_segment(d, seg->second, g.mesh.points[u]);
+        const double        sv = afd::arc_length_on_segment(d, seg->second, g.mesh.points[v]);
+        // A piece bulging to the right of u → v (positive) is ground the chord leaves out.
+        a += afd::curve_piece_bulge(d.curves[d.segments[seg->second].curve], su, sv);
+      }
     return a;
   }
 
@@ -432,8 +471,11 @@ namespace
     double                 residual_after = 0; ///< after re-equilibration
     afd::Point             reaction_total, applied_total;
     double                 du_max = 0, du_surface_max = 0; ///< the re-equilibration displacement
-    double                 area_old = 0, area_new = 0;
-    double                 seconds = 0;
+    double                 area_old = 0, area_new = 0;     ///< of the triangles (chords)
+    /// The same with the curved outlines' bulges (curved_area): the ground's true area
+    /// on either mesh, equal to round-off when the remesh kept all the ground.
+    double curved_area_old = 0, curved_area_new = 0;
+    double seconds = 0;
     /// The parts excavated for good the new mesh leaves out, and the void triangles
     /// the old mesh had in them (none in the parts it left out already).
     std::size_t n_void_parts = 0, n_void_triangles_old = 0;
@@ -544,8 +586,23 @@ namespace
     double             surface_ = -std::numeric_limits<double>::infinity(); ///< y of the ground surface
     std::ofstream      csv_, remesh_csv_;
     std::ostringstream notes_;
-    int                failures_ = 0;
+    /// The checks that failed, each saying what and by how much (check()).
+    std::vector<std::string> failures_;
+
+    /// Records a failed check unless `ok`: `what` says what was measured, against
+    /// what limit; it goes to stderr at once, to stages.txt, and into the summary the
+    /// run ends with (the exit status is then 1).
+    void check(bool ok, const std::string &what);
   };
+
+  void StagedExcavation::check(bool ok, const std::string &what)
+  {
+    if (ok)
+      return;
+    failures_.push_back(what);
+    notes_ << "  CHECK FAILED: " << what << "\n";
+    std::cerr << "tunnel_excavation: check failed: " << what << std::endl;
+  }
 
   StagedExcavation::StagedExcavation(const std::string &out_dir, const StagedRun &run)
       : run_(run)
@@ -630,8 +687,16 @@ namespace
              << " (and " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
              << "); area " << (d_area >= 0 ? "+" : "") << d_area << " m2, the set's "
              << area(g_.mesh, set.elements) << "\n";
-    if ((construct ? n_added : n_removed) != set.elements.size() || (construct ? n_removed : n_added) != 0)
-      ++failures_;
+    {
+      std::ostringstream what;
+      what << "stage " << stage << " (" << set.name << ") " << (construct ? "adds " : "removes ")
+           << (construct ? n_added : n_removed) << " elements, its set has " << set.elements.size()
+           << ", and it " << (construct ? "removes " : "adds ") << (construct ? n_removed : n_added)
+           << " (a stage must change exactly its set)";
+      check((construct ? n_added : n_removed) == set.elements.size() &&
+                (construct ? n_removed : n_added) == 0,
+            what.str());
+    }
     std::vector<afd::VertexId> local(g_.mesh.n_vertices(), afd::invalid_index);
     for (std::size_t v = 0; v < state_.full_vertex.size(); ++v)
       local[state_.full_vertex[v]] = afd::VertexId(v);
@@ -734,12 +799,17 @@ namespace
         state_.displacement[v] = state_.displacement[v] + du[v];
 
     // The surface trough, and the balance of the supports against the loads.
-    const Trough     trough    = write_trough(stage);
-    const afd::Point imbalance = sol.reaction_total + sol.applied_total;
-    const double     balance   = afd::norm(imbalance) / afd::norm(sol.applied_total);
-    if (!(balance < 1e-8))
-      ++failures_;
-    const std::string label = stage == 0 ? "in situ" : g_.model.stages[stage - 1].name;
+    const Trough      trough    = write_trough(stage);
+    const afd::Point  imbalance = sol.reaction_total + sol.applied_total;
+    const double      balance   = afd::norm(imbalance) / afd::norm(sol.applied_total);
+    const std::string label     = stage == 0 ? "in situ" : g_.model.stages[stage - 1].name;
+    {
+      std::ostringstream what;
+      what << std::setprecision(3) << "stage " << stage << " (" << label
+           << "): the reactions balance the applied loads to |R + F| / |F| = " << balance
+           << ", not below 1e-8 (|R + F| = " << afd::norm(imbalance) << " kN/m)";
+      check(balance < 1e-8, what.str());
+    }
     notes_ << "stage " << stage << " (" << label << "): " << state_.mesh.n_triangles() << " triangles, "
            << solver.n_dofs() << " dofs\n"
            << set_note.str() << gravity << "  before the solve: relative residual "
@@ -765,10 +835,26 @@ namespace
   {
     const RemeshReport r         = remesh(stage, solver, p);
     const double       balance_r = afd::norm(r.reaction_total + r.applied_total) / afd::norm(r.applied_total);
-    // The ground keeps its area (a hole seed in ground would lose a part of it; the
-    // chords of the arcs differ by less than 10^-3 m² between meshes).
-    if (!(r.residual_after < 1e-9) || !(balance_r < 1e-8) || !(std::abs(r.area_new - r.area_old) < 1e-2))
-      ++failures_;
+    // The ground keeps its true area (a hole seed in ground would lose a part of it):
+    // the triangles' area alone moves with the chords of the arcs (0.016 m² here).
+    {
+      std::ostringstream what;
+      what << std::setprecision(3) << "remesh after stage " << stage << ": ";
+      const std::string head = what.str();
+      what.str("");
+      what << head << "relative residual after re-equilibration " << r.residual_after << ", not below 1e-9";
+      check(r.residual_after < 1e-9, what.str());
+      what.str("");
+      what << head << "the reactions balance the applied loads to |R + F| / |F| = " << balance_r
+           << ", not below 1e-8";
+      check(balance_r < 1e-8, what.str());
+      what.str("");
+      what << std::setprecision(10) << head << "the true area of the ground (the curved outlines' bulges "
+           << "included) changed from " << r.curved_area_old << " to " << r.curved_area_new << " m2, by "
+           << std::setprecision(3) << r.curved_area_new - r.curved_area_old
+           << " m2, not less than 1e-6 m2 (a part of the ground left unmeshed, or void meshed)";
+      check(std::abs(r.curved_area_new - r.curved_area_old) < 1e-6, what.str());
+    }
     double settlement = 0;
     for (std::size_t v = 0; v < state_.mesh.n_vertices(); ++v)
       if (std::abs(state_.mesh.points[v].y - surface_) < 1e-9 * surface_)
@@ -779,7 +865,10 @@ namespace
                 << r.n_void_parts << '\n';
     notes_ << "remesh after stage " << stage << ": error estimate " << r.estimate << " (energy norm), "
            << r.n_triangles << " triangles (predicted " << r.predicted_cells << "), " << r.n_dofs
-           << " dofs; area of the ground " << r.area_old << " -> " << r.area_new << " m2; " << r.n_void_parts
+           << " dofs; area of the ground " << r.area_old << " -> " << r.area_new
+           << " m2 (the triangles; with the "
+           << "curved outlines' bulges " << std::setprecision(10) << r.curved_area_old << " -> "
+           << r.curved_area_new << std::setprecision(5) << " m2); " << r.n_void_parts
            << " part(s) excavated for good left unmeshed (" << r.n_void_triangles_old
            << " void triangles of the old mesh there)\n"
            << "  recovered stress on the old mesh: relative residual " << r.recovered.relative_residual
@@ -876,6 +965,8 @@ namespace
     StageState                next   = model_after(next_g, done);
     r.area_old                       = area(state_.mesh, all_triangles(state_.mesh));
     r.area_new                       = area(next.mesh, all_triangles(next.mesh));
+    r.curved_area_old                = curved_area(g_, state_, mesher_.domain());
+    r.curved_area_new                = curved_area(next_g, next, mesher_.domain());
 
     dealii::Triangulation<2> tria;
     afd::to_dealii(next.mesh, tria);
@@ -931,9 +1022,20 @@ namespace
     for (unsigned stage = 0; stage <= n_stages_; ++stage)
       solve_stage(stage);
     notes_ << "total " << afd::seconds_since(start_) << " s\n";
+    if (!failures_.empty())
+      {
+        notes_ << failures_.size() << " check(s) failed:\n";
+        for (const std::string &f : failures_)
+          notes_ << "  " << f << "\n";
+      }
     std::ofstream(out_dir_ + "/stages.txt") << notes_.str();
     std::cout << notes_.str();
-    return failures_ == 0 ? 0 : 1;
+    if (failures_.empty())
+      return 0;
+    std::cerr << "tunnel_excavation: " << failures_.size() << " check(s) failed:\n";
+    for (const std::string &f : failures_)
+      std::cerr << "  " << f << '\n';
+    return 1;
   }
 } // namespace
 

@@ -225,7 +225,8 @@ namespace
   void write_outputs(const Arguments &args, const afd::MeshResult &result, const afd::Domain &domain,
                      const afd::AnalysisInput &analysis)
   {
-    const std::vector<afd::StageSet> stage_sets = afd::compute_stage_sets(result.mesh, analysis.stages);
+    const std::vector<afd::StageSet> stage_sets =
+        afd::compute_stage_sets(result.mesh, domain, analysis.stages);
     for (const std::string &out : args.outputs)
       {
         std::string ext = out.size() > 4 ? out.substr(out.size() - 4) : std::string();

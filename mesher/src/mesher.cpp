@@ -21,11 +21,14 @@
 #include <afd/pipeline/triangulation.h>
 #include <afd/sizing/boundary_size.h>
 #include <afd/sizing/derived_size.h>
+#include <afd/sizing/region_size.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -175,7 +178,8 @@ namespace afd
           result.times.triangulation += clock.lap();
 
           clock.start("smoothing");
-          const SmoothingReport s = smooth(mesh, options.smoothing);
+          // The valence clean-up only for triangle meshes (smoothing.h).
+          const SmoothingReport s = smooth(mesh, options.smoothing, !options.quads.any_quads());
           result.smoothing.iterations += s.iterations;
           result.smoothing.last_max_move = s.last_max_move;
           result.smoothing.n_flips += s.n_flips;
@@ -219,6 +223,50 @@ namespace afd
         };
       return convert_to_quads(mesh, quads);
     }
+
+    /// MeshOptions::region_h_max in the canonical frame.
+    /// @throws OptionError for a bound that is not positive and finite.
+    /// `factor` scales them as the requested size field is (all-quad meshes).
+    std::map<int, double> canonical_region_bounds(const MeshOptions &options, const CoordinateFrame &frame,
+                                                  double factor)
+    {
+      std::map<int, double> out;
+      for (const auto &[region, h] : options.region_h_max)
+        {
+          if (!(std::isfinite(h) && h > 0.0))
+            {
+              std::ostringstream m;
+              m << "the size bound of region " << region << " is " << h << "; it must be positive and finite";
+              throw OptionError(m.str());
+            }
+          out[region] = frame.length_to_canonical(factor * h);
+        }
+      return out;
+    }
+
+    /// @throws InputError naming the first bounded region that no part of the domain is.
+    void check_bounded_regions_exist(const Triangulation &cdt, const std::map<int, double> &bounds,
+                                     const MeshOptions &options, const std::string &source)
+    {
+      std::map<int, bool> found;
+      for (const auto &[region, h] : bounds)
+        found[region] = false;
+      for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
+        if (cdt.is_live(t) && !cdt.touches_super(t))
+          if (const auto it = found.find(cdt.label(t)); it != found.end())
+            it->second = true;
+      for (const auto &[region, any] : found)
+        if (!any)
+          {
+            Location where;
+            where.file = source;
+            std::ostringstream m;
+            m << "region " << region << " has a size bound (h at most " << options.region_h_max.at(region)
+              << "), but no part of the domain is region " << region
+              << ": check the region ids of the loops, seeds or regional attributes";
+            throw InputError(m.str(), where);
+          }
+    }
   } // namespace
 
   Mesher::Mesher(Domain domain, MeshOptions options)
@@ -244,12 +292,29 @@ namespace afd
     result.times.validation = validation_seconds_;
     StageClock clock(options_.progress);
 
+    // Sizes bounded per region: the regions are read off a first boundary
+    // triangulation at the requested sizes, then everything runs on the bounded field.
+    std::optional<Triangulation>          region_cdt;
+    std::optional<RegionBoundedSizeField> bounded;
+    if (!options_.region_h_max.empty())
+      {
+        clock.start("boundary nodes");
+        const std::map<int, double> bounds =
+            canonical_region_bounds(options_, domain_.frame(), coarser.factor());
+        std::vector<VertexId> first_ids;
+        region_cdt.emplace(
+            triangulate_boundary(place_boundary_nodes(domain_.canonical(), size), domain_, first_ids));
+        check_bounded_regions_exist(*region_cdt, bounds, options_, domain_.input().source);
+        bounded.emplace(size, *region_cdt, bounds, options_.front.boundary_growth);
+      }
+    const SizeField &sized = bounded ? static_cast<const SizeField &>(*bounded) : size;
+
     // Stage 2 (§3.2): boundary nodes, eqs. (3)–(4).
     clock.start("boundary nodes");
-    const BoundaryNodes bn = place_boundary_nodes(domain_.canonical(), size);
+    const BoundaryNodes bn = place_boundary_nodes(domain_.canonical(), sized);
     // Where the input's own vertices are closer than h, the size follows them.
-    const BoundaryGradedSizeField graded(size, bn, options_.front.boundary_growth);
-    const SizeField &h_eff      = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : size;
+    const BoundaryGradedSizeField graded(sized, bn, options_.front.boundary_growth);
+    const SizeField &h_eff      = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : sized;
     result.times.boundary_nodes = clock.lap();
     result.n_boundary_nodes     = bn.points.size();
 

@@ -19,6 +19,7 @@
 #include <afd/sizing/size_field.h>
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,13 @@ namespace afd
     /// the nodes are triangulated and smoothed again, at most this many times.
     unsigned improvement_rounds = 3;
     double   min_angle_deg      = 30.0;
+    /// Upper bounds on the target edge length per region id (the input's units): in a
+    /// region with a bound, h(x) is at most the bound, and around it at most the bound
+    /// plus front.boundary_growth × the distance from the region, so the sizes grade
+    /// into it (RegionBoundedSizeField in sizing/region_size.h). Triangle's regional
+    /// maximum areas come in as such bounds (read_poly). A bound for a region id no
+    /// part of the domain has is an InputError naming it.
+    std::map<int, double> region_h_max;
     /// Called at the start of each stage with its name and the fraction done (0 at
     /// every stage's start, 1 with "done" at the end).
     std::function<void(const std::string &stage, double fraction)> progress;

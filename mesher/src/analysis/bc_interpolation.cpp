@@ -20,9 +20,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace afd
 {
@@ -52,6 +54,13 @@ namespace afd
       return best;
     }
   } // namespace
+
+  double LoadSpec::pressure_at(Point p, double s, double length) const
+  {
+    const double linear =
+        length > 0.0 ? pressure_start + (s / length) * (pressure_end - pressure_start) : pressure_start;
+    return linear + (water_unit_weight > 0.0 ? water_unit_weight * std::max(0.0, water_level - p.y) : 0.0);
+  }
 
   std::array<double, 3> InitialStressSpec::at(Point p) const
   {
@@ -164,22 +173,147 @@ namespace afd
         model.fixities.push_back(n);
     }
 
+    /// Where a point of segment s is along the input's segment it is a piece of: the
+    /// repairs split segments (Domain::segment_origins), and a load varies linearly
+    /// along the segment as given, not along each piece.
+    class AlongInputSegments
+    {
+    public:
+      explicit AlongInputSegments(const Domain &d)
+          : d_(d)
+          , start_(d.segments.size())
+          , dir_(d.segments.size())
+          , length_(d.segments.size(), -1.0)
+      {
+        if (d.segment_origins.size() != d.segments.size())
+          return;
+        // The pieces of one input segment are collinear and keep its direction; its
+        // start is the first of their ends along it.
+        std::map<SegmentId, std::vector<SegmentId>> pieces;
+        for (SegmentId s = 0; s < d.segments.size(); ++s)
+          if (!d.segment_origins[s].empty() && d.segments[s].curve == invalid_index)
+            pieces[d.segment_origins[s].front()].push_back(s);
+        for (const auto &[origin, group] : pieces)
+          {
+            if (group.size() < 2)
+              continue;
+            const Point  a0 = d.points[d.segments[group[0]].a], b0 = d.points[d.segments[group[0]].b];
+            const double l0 = distance(a0, b0);
+            if (!(l0 > 0.0))
+              continue;
+            const Point dir = (1.0 / l0) * (b0 - a0);
+            double      lo = std::numeric_limits<double>::infinity(), hi = -lo;
+            Point       start;
+            for (SegmentId s : group)
+              for (VertexId v : {d.segments[s].a, d.segments[s].b})
+                {
+                  const double t = dot(d.points[v] - a0, dir);
+                  if (t < lo)
+                    lo = t, start = d.points[v];
+                  hi = std::max(hi, t);
+                }
+            for (SegmentId s : group)
+              start_[s] = start, dir_[s] = dir, length_[s] = hi - lo;
+          }
+      }
+      /// Arc length from the input segment's start to p (a point of segment s).
+      double at(SegmentId s, Point p) const
+      {
+        return length_[s] < 0.0 ? arc_length_on_segment(d_, s, p)
+                                : std::clamp(dot(p - start_[s], dir_[s]), 0.0, length_[s]);
+      }
+      /// Length of the input segment that s is a piece of.
+      double length(SegmentId s) const { return length_[s] < 0.0 ? d_.segment_length(s) : length_[s]; }
+
+    private:
+      const Domain       &d_;
+      std::vector<Point>  start_, dir_;
+      std::vector<double> length_;
+    };
+
+    /// The left normal of d, of d's length: a pressure p pushes with p · left(d) per unit
+    /// of d's length on a piece running along d.
+    Point left(Point d)
+    {
+      return {-d.y, d.x};
+    }
+
+    /// ∫ of the load's normal pressure over segment s: exact on a straight segment (split
+    /// at the water level, where the hydrostatic pressure has its kink), on a fine
+    /// polyline of a curved one.
+    Point pressure_integral(const Domain &d, SegmentId s, const LoadSpec &l, const AlongInputSegments &along)
+    {
+      const Segment     &g = d.segments[s];
+      std::vector<Point> line;
+      if (g.curve < d.curves.size())
+        line = d.curves[g.curve].polyline(1e-7 * std::max(d.bounding_box().diagonal(), 1e-300), 64);
+      else
+        {
+          line            = {d.points[g.a], d.points[g.b]};
+          const double ya = line[0].y - l.water_level, yb = line[1].y - l.water_level;
+          if (l.water_unit_weight > 0.0 && (ya < 0) != (yb < 0) && ya != 0 && yb != 0)
+            line.insert(line.begin() + 1, line[0] + (ya / (ya - yb)) * (line[1] - line[0]));
+        }
+      Point  sum{0, 0};
+      double pa = l.pressure_at(line[0], along.at(s, line[0]), along.length(s));
+      for (std::size_t k = 0; k + 1 < line.size(); ++k)
+        {
+          const double pb = l.pressure_at(line[k + 1], along.at(s, line[k + 1]), along.length(s));
+          sum             = sum + (0.5 * (pa + pb)) * left(line[k + 1] - line[k]);
+          pa              = pb;
+        }
+      return sum;
+    }
+
     /// Distributed loads: consistent nodal forces edge by edge.
     void interpolate_distributed_loads(const Mesh &mesh, const Domain &domain, const AnalysisInput &input,
                                        const EdgeMidside &mids, AnalysisModel &model)
     {
+      const AlongInputSegments along(domain);
+      // The side a pressure pushes to, per segment: +1 the left of its direction a → b,
+      // −1 the right. Into the elements where they are on one side only (the mesh's
+      // boundary: loops keep the direction their segments were given, which need not
+      // be the loop's); the left where they are on both (an interior constraint).
+      std::vector<int> side(domain.segments.size(), 0);
+      {
+        std::unordered_set<std::uint64_t> directed; // (u << 32) | v for each element edge u → v
+        auto key = [](VertexId u, VertexId v) { return (std::uint64_t(u) << 32) | v; };
+        for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+          directed.insert(key(mesh.triangles[i], mesh.triangles[next_triangle_slot(i)]));
+        for (std::size_t i = 0; i < mesh.quads.size(); ++i)
+          directed.insert(key(mesh.quads[i], mesh.quads[next_quad_slot(i)]));
+        for (const BoundaryEdge &e : mesh.boundary_edges)
+          {
+            if (e.segment >= side.size() || side[e.segment] != 0)
+              continue;
+            const bool ab = directed.count(key(e.a, e.b)) > 0, ba = directed.count(key(e.b, e.a)) > 0;
+            const bool forward = arc_length_on_segment(domain, e.segment, mesh.points[e.b]) >
+                                 arc_length_on_segment(domain, e.segment, mesh.points[e.a]);
+            side[e.segment] = ab == ba ? 1 : (ab == forward ? 1 : -1);
+          }
+      }
       for (const LoadSpec &l : input.loads)
         {
           if (l.point)
             continue;
-          bool found = false;
+          auto traction = [&](SegmentId s, Point p) {
+            return l.traction_start +
+                   (along.at(s, p) / along.length(s)) * (l.traction_end - l.traction_start);
+          };
+          const bool normal = l.pressure_start != 0.0 || l.pressure_end != 0.0 || l.water_unit_weight > 0.0;
+          bool       found  = false;
           for (SegmentId s = 0; s < domain.segments.size(); ++s)
             if (domain.segments[s].marker == l.marker)
               {
-                found          = true;
-                const double L = domain.segment_length(s);
-                model.distributed_total =
-                    model.distributed_total + (0.5 * L) * (l.traction_start + l.traction_end);
+                found                   = true;
+                const Segment g         = domain.segments[s];
+                model.distributed_total = model.distributed_total + (0.5 * domain.segment_length(s)) *
+                                                                        (traction(s, domain.points[g.a]) +
+                                                                         traction(s, domain.points[g.b]));
+                if (normal)
+                  model.distributed_total =
+                      model.distributed_total +
+                      double(side[s] < 0 ? -1 : 1) * pressure_integral(domain, s, l, along);
               }
           if (!found)
             throw InputError("a load names marker " + std::to_string(l.marker) +
@@ -188,13 +322,21 @@ namespace afd
             {
               if (e.marker != l.marker || e.segment >= domain.segments.size())
                 continue;
-              const double L  = domain.segment_length(e.segment);
-              const double sa = arc_length_on_segment(domain, e.segment, mesh.points[e.a]);
-              const double sb = arc_length_on_segment(domain, e.segment, mesh.points[e.b]);
-              const Point  ta = l.traction_start + (sa / L) * (l.traction_end - l.traction_start);
-              const Point  tb = l.traction_start + (sb / L) * (l.traction_end - l.traction_start);
+              const Point  pa = mesh.points[e.a], pb = mesh.points[e.b];
+              const double sa = arc_length_on_segment(domain, e.segment, pa);
+              const double sb = arc_length_on_segment(domain, e.segment, pb);
+              Point        ta = traction(e.segment, pa);
+              Point        tb = traction(e.segment, pb);
               const double le = sb - sa; // signed: edges run a → b along the segment
-              LoadedEdge   edge;
+              if (normal)
+                {
+                  // On the chord: p · (its unit normal to the side above) per unit chord
+                  // length, scaled to the arc length le the formulas below use.
+                  const Point n = (double(side[e.segment] < 0 ? -1 : 1) / le) * left(pb - pa);
+                  ta = ta + l.pressure_at(pa, along.at(e.segment, pa), along.length(e.segment)) * n;
+                  tb = tb + l.pressure_at(pb, along.at(e.segment, pb), along.length(e.segment)) * n;
+                }
+              LoadedEdge edge;
               edge.marker     = l.marker;
               edge.traction_a = ta;
               edge.traction_b = tb;
@@ -343,11 +485,34 @@ namespace afd
         }
     }
 
+    /// A material must select something: its region has elements, or a construct
+    /// stage makes elements of it (a lining where ground was).
+    void check_materials_have_elements(const Mesh &mesh, const AnalysisInput &input)
+    {
+      for (std::size_t i = 0; i < input.materials.size(); ++i)
+        {
+          const MaterialSpec &m = input.materials[i];
+          bool                any =
+              std::find(mesh.triangle_region.begin(), mesh.triangle_region.end(), m.region) !=
+                  mesh.triangle_region.end() ||
+              std::find(mesh.quad_region.begin(), mesh.quad_region.end(), m.region) != mesh.quad_region.end();
+          for (const StageSpec &st : input.stages)
+            any = any || (st.action == StageSpec::Action::construct && st.material == m.region);
+          if (!any)
+            throw InputError(
+                "material " + std::to_string(i) + (m.name.empty() ? "" : " (\"" + m.name + "\")") +
+                " is for region " + std::to_string(m.region) +
+                ", but no element of the mesh is in that region and no construct stage makes one; "
+                "check the region ids of the loops and of the materials");
+        }
+    }
+
     /// Stages: the sets, and the first stage that removes (adds) each element.
-    void assign_stages(const Mesh &mesh, const AnalysisInput &input, AnalysisModel &model)
+    void assign_stages(const Mesh &mesh, const Domain &domain, const AnalysisInput &input,
+                       AnalysisModel &model)
     {
       const std::size_t n_tri = mesh.n_triangles();
-      model.stages            = compute_stage_sets(mesh, input.stages);
+      model.stages            = compute_stage_sets(mesh, domain, input.stages);
       model.removed_by.assign(n_tri, -1);
       model.added_by.assign(n_tri, -1);
       model.quad_removed_by.assign(mesh.n_quads(), -1);
@@ -383,7 +548,8 @@ namespace afd
         triangle_initial_stress(mesh, input, model);
         quad_initial_stress(mesh, input, model);
       }
-    assign_stages(mesh, input, model);
+    assign_stages(mesh, domain, input, model);
+    check_materials_have_elements(mesh, input);
     return model;
   }
 } // namespace afd

@@ -22,6 +22,7 @@
 //   sagitta, still leave it inside the same part.
 #include <afd/analysis/analysis.h>
 #include <afd/core/errors.h>
+#include <afd/core/predicates.h>
 #include <afd/core/topology.h>
 
 #include <algorithm>
@@ -241,6 +242,59 @@ namespace afd
         out.push_back(std::move(set));
       }
     return out;
+  }
+
+  std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const Domain &domain,
+                                           const std::vector<StageSpec> &stages)
+  {
+    std::vector<StageSpec> on_domain = stages;
+    for (StageSpec &st : on_domain)
+      st.segments = domain.segments_from(st.segments);
+    std::vector<StageSet> sets = compute_stage_sets(mesh, on_domain);
+    for (std::size_t i = 0; i < sets.size(); ++i)
+      {
+        if (!sets[i].elements.empty() || !sets[i].quads.empty())
+          continue;
+        // A hole seed inside the outline (crossing number over its pieces, curved ones
+        // by their fine polylines: a seed left for a part may lie between a chord and
+        // its arc, see points_inside_parts).
+        const double                         tol = 1e-6 * std::max(domain.bounding_box().diagonal(), 1e-300);
+        std::vector<std::pair<Point, Point>> edges;
+        for (SegmentId s : on_domain[i].segments)
+          {
+            const Segment &g = domain.segments[s];
+            if (g.curve >= domain.curves.size())
+              {
+                edges.emplace_back(domain.points[g.a], domain.points[g.b]);
+                continue;
+              }
+            const std::vector<Point> line = domain.curves[g.curve].polyline(tol);
+            for (std::size_t k = 0; k + 1 < line.size(); ++k)
+              edges.emplace_back(line[k], line[k + 1]);
+          }
+        bool seeded = false;
+        for (const Point &p : domain.hole_seeds)
+          {
+            bool inside = false; // half-open rule on y, the side by the exact orient2d
+            for (const auto &[u, v] : edges)
+              if ((u.y <= p.y) != (v.y <= p.y) && (orient2d(u, v, p) > 0) == (v.y > u.y))
+                inside = !inside;
+            seeded = seeded || (!edges.empty() && inside);
+          }
+        if (seeded)
+          continue;
+        Location where;
+        where.file = domain.source;
+        throw InputError("stage " + std::to_string(i) + " (\"" + stages[i].name + "\") selects no element: " +
+                             (on_domain[i].segments.empty()
+                                  ? std::string("its outline is none of the domain's segments")
+                                  : "its outline (" + std::to_string(on_domain[i].segments.size()) +
+                                        " segments) encloses no element of the mesh") +
+                             "; draw it around the part of the domain it " +
+                             (stages[i].action == StageSpec::Action::construct ? "adds" : "removes"),
+                         where);
+      }
+    return sets;
   }
 
   std::vector<Point> points_inside_parts(const Mesh &mesh, const std::vector<bool> &selected,

@@ -675,6 +675,31 @@ namespace afd
   // ---------------------------------------------------------------------------------
   // Curved domains
 
+  std::vector<SegmentId> Domain::segments_from(const std::vector<SegmentId> &given) const
+  {
+    if (segment_origins.empty())
+      {
+        std::vector<SegmentId> out;
+        for (SegmentId s : given)
+          if (s < segments.size())
+            out.push_back(s);
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+        return out;
+      }
+    std::vector<SegmentId> wanted(given);
+    std::sort(wanted.begin(), wanted.end());
+    std::vector<SegmentId> out;
+    for (SegmentId s = 0; s < segment_origins.size(); ++s)
+      for (SegmentId o : segment_origins[s])
+        if (std::binary_search(wanted.begin(), wanted.end(), o))
+          {
+            out.push_back(s);
+            break;
+          }
+    return out;
+  }
+
   double Domain::segment_length(SegmentId s) const
   {
     const Segment &sg = segments[s];

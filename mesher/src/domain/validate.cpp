@@ -172,9 +172,13 @@ namespace afd
             d.segment_loop[out] = d.segment_loop[s];
           if (s < d.segment_index.size())
             d.segment_index[out] = d.segment_index[s];
+          if (s < d.segment_origins.size() && out != s) // not onto itself: a self-move empties it
+            d.segment_origins[out] = std::move(d.segment_origins[s]);
           ++out;
         }
       d.segments.resize(out);
+      if (d.segment_origins.size() > out)
+        d.segment_origins.resize(out);
       if (d.segment_loop.size() > out)
         d.segment_loop.resize(out);
       if (d.segment_index.size() > out)
@@ -225,6 +229,14 @@ namespace afd
                 {"dropped " + describe_segment(d, s) + ", a repeat of " + describe_segment(d, first)});
             if (d.segments[first].marker == 0)
               d.segments[first].marker = d.segments[s].marker;
+            // The piece kept stands for both: a stage outline along an interface keeps it.
+            if (s < d.segment_origins.size() && first < d.segment_origins.size())
+              {
+                std::vector<SegmentId> &o = d.segment_origins[first];
+                o.insert(o.end(), d.segment_origins[s].begin(), d.segment_origins[s].end());
+                std::sort(o.begin(), o.end());
+                o.erase(std::unique(o.begin(), o.end()), o.end());
+              }
             drop[s] = any = true;
           }
       if (any)
@@ -666,9 +678,10 @@ namespace afd
     /// as an edge.
     void apply_splits(Domain &d, std::vector<std::vector<VertexId>> &splits)
     {
-      const std::size_t    m = d.segments.size();
-      std::vector<Segment> segments;
-      std::vector<int>     seg_loop, seg_index;
+      const std::size_t                   m = d.segments.size();
+      std::vector<Segment>                segments;
+      std::vector<int>                    seg_loop, seg_index;
+      std::vector<std::vector<SegmentId>> seg_origins;
       // Chains keyed by the segment's (min, max) end points, stored from min to max.
       std::map<std::pair<VertexId, VertexId>, std::vector<VertexId>> chains;
       for (std::size_t s = 0; s < m; ++s)
@@ -702,6 +715,8 @@ namespace afd
                 seg_loop.push_back(d.segment_loop[s]);
               if (s < d.segment_index.size())
                 seg_index.push_back(d.segment_index[s]);
+              if (s < d.segment_origins.size())
+                seg_origins.push_back(d.segment_origins[s]);
             }
         }
       d.segments = std::move(segments);
@@ -709,6 +724,8 @@ namespace afd
         d.segment_loop = std::move(seg_loop);
       if (!d.segment_index.empty())
         d.segment_index = std::move(seg_index);
+      if (!d.segment_origins.empty())
+        d.segment_origins = std::move(seg_origins);
       for (Loop &loop : d.loops)
         {
           std::vector<VertexId> out;
@@ -1200,17 +1217,45 @@ namespace afd
     }
 
     /// A seed on a segment marks the parts on both sides, or neither: rejected for
-    /// every fill rule (check_holes also covers hole seeds of FillRule::loops).
-    void check_seeds_on_segments(const Domain &d)
+    /// every fill rule (check_holes also covers hole seeds of FillRule::loops). "On"
+    /// is within the repairs' tolerance (duplicate_tolerance × bounding-box diagonal,
+    /// at least a few ulps of the coordinates), not only exactly: a seed exactly on a
+    /// segment the crossing repair has split lies a rounding error off the pieces, on
+    /// a side decided by that rounding (and by the rounding of the boundary nodes along
+    /// them), so the part it would remove is a coin toss (found by fuzz_mesher: a hole
+    /// seed on a constraint split at a rounded crossing, the part on the other side
+    /// removed and the seed left under a triangle).
+    void check_seeds_on_segments(const Domain &d, const ValidationOptions &options)
     {
+      const BoundingBox box = d.bounding_box();
+      const double      big =
+          std::max({std::abs(box.lo.x), std::abs(box.hi.x), std::abs(box.lo.y), std::abs(box.hi.y)});
+      const double tol = std::max(options.duplicate_tolerance * box.diagonal(), 64.0 * detail::epsilon * big);
+      auto         near = [&](const Segment &seg, Point p) {
+        const Point a = d.points[seg.a], b = d.points[seg.b];
+        if (on_segment(a, b, p))
+          return true;
+        if (seg.curve != invalid_index)
+          return false; // the chord of a curve: only exactly on it (the curve is elsewhere)
+        const Point  r   = b - a;
+        const double len = norm(r);
+        if (!(len > 0.0) || !near_line(a, b, p, tol))
+          return false;
+        const double along = dot(p - a, r) / len; // within the segment's extent, give or take tol
+        return along >= -tol && along <= len + tol;
+      };
       auto check = [&](Point p, const std::string &name) {
         for (std::size_t s = 0; s < d.segments.size(); ++s)
-          if (on_segment(d.points[d.segments[s].a], d.points[d.segments[s].b], p))
+          if (near(d.segments[s], p))
             {
               Location where = segment_location(d, s);
               where.where    = p;
+              std::ostringstream t;
+              t << tol;
               throw InputError(name + " at " + format_point(p) + " lies on " + describe_segment(d, s) +
-                                   ", between two parts of the domain; move it into the part it is meant for",
+                                   " (within " + t.str() +
+                                   ", the tolerance of the repairs), between two parts of the domain; move "
+                                   "it into the part it is meant for",
                                where);
             }
       };
@@ -1268,6 +1313,14 @@ namespace afd
   {
     check_finite(domain);
     check_indices(domain);
+    // Repairs renumber the segments: each remembers what it came from (a domain
+    // validated before keeps its origins, which then name the first input's segments).
+    if (options.any_repair() && domain.segment_origins.size() != domain.segments.size())
+      {
+        domain.segment_origins.resize(domain.segments.size());
+        for (SegmentId s = 0; s < domain.segments.size(); ++s)
+          domain.segment_origins[s] = {s};
+      }
     check_segments(domain, options, repairs);
     check_duplicates(domain, options, repairs);
     if (domain.segments.empty())
@@ -1280,7 +1333,7 @@ namespace afd
     repair_intersections(domain, options, repairs);
     check_crossings(domain);
     check_holes(domain);
-    check_seeds_on_segments(domain);
+    check_seeds_on_segments(domain, options);
     check_shared_pieces(domain);
     check_loop_lobes(domain);
   }

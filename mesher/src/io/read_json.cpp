@@ -924,7 +924,8 @@ namespace afd
     void read_loads(Reader &r, const json &j, const std::string &path)
     {
       r.each_object(
-          j, path, {"marker", "point", "traction", "traction_end", "force"},
+          j, path,
+          {"marker", "point", "traction", "traction_end", "pressure", "pressure_end", "hydrostatic", "force"},
           [&](const json &e, const std::string &p, std::size_t) {
             LoadSpec l;
             if (applies_to_marker(
@@ -932,19 +933,51 @@ namespace afd
                     "a load applies to a \"marker\" (distributed) or a \"point\" (point load), give one"))
               {
                 l.marker = r.int_id(e["marker"], child(p, "marker"));
-                if (!e.contains("traction") || e.contains("force"))
-                  r.fail(p, "a distributed load needs \"traction\": [qx, qy] (force per length), optionally "
-                            "\"traction_end\" at the segments' far ends");
-                l.traction_start = r.point(e["traction"], child(p, "traction"));
-                l.traction_end   = e.contains("traction_end")
-                                       ? r.point(e["traction_end"], child(p, "traction_end"))
-                                       : l.traction_start;
+                if (!(e.contains("traction") || e.contains("pressure") || e.contains("hydrostatic")) ||
+                    e.contains("force"))
+                  r.fail(p,
+                         "a distributed load needs \"traction\": [qx, qy] (force per length, optionally "
+                         "\"traction_end\" at the segments' far ends), \"pressure\": p (normal, optionally "
+                         "\"pressure_end\") or \"hydrostatic\": {\"unit_weight\", \"level\"}");
+                if (e.contains("traction_end") && !e.contains("traction"))
+                  r.fail(child(p, "traction_end"), "\"traction_end\" needs \"traction\" at the start");
+                if (e.contains("pressure_end") && !e.contains("pressure"))
+                  r.fail(child(p, "pressure_end"), "\"pressure_end\" needs \"pressure\" at the start");
+                if (e.contains("traction"))
+                  {
+                    l.traction_start = r.point(e["traction"], child(p, "traction"));
+                    l.traction_end   = e.contains("traction_end")
+                                           ? r.point(e["traction_end"], child(p, "traction_end"))
+                                           : l.traction_start;
+                  }
+                if (e.contains("pressure"))
+                  {
+                    l.pressure_start = r.number(e["pressure"], child(p, "pressure"));
+                    l.pressure_end   = e.contains("pressure_end")
+                                           ? r.number(e["pressure_end"], child(p, "pressure_end"))
+                                           : l.pressure_start;
+                  }
+                if (e.contains("hydrostatic"))
+                  {
+                    const json       &h  = e["hydrostatic"];
+                    const std::string hp = child(p, "hydrostatic");
+                    r.expect_object(h, hp);
+                    r.check_keys(h, hp, {"unit_weight", "level"});
+                    if (!h.contains("unit_weight") || !h.contains("level"))
+                      r.fail(hp, "a hydrostatic load needs \"unit_weight\" (of the water) and \"level\" (the "
+                                 "water table's elevation)");
+                    l.water_unit_weight = r.number(h["unit_weight"], child(hp, "unit_weight"));
+                    if (!(l.water_unit_weight > 0.0))
+                      r.fail(child(hp, "unit_weight"), "the unit weight of the water must be positive");
+                    l.water_level = r.number(h["level"], child(hp, "level"));
+                  }
               }
             else
               {
                 l.point = r.point(e["point"], child(p, "point"));
-                if (!e.contains("force") || e.contains("traction"))
-                  r.fail(p, "a point load needs \"force\": [fx, fy]");
+                if (!e.contains("force") || e.contains("traction") || e.contains("pressure") ||
+                    e.contains("hydrostatic"))
+                  r.fail(p, "a point load needs \"force\": [fx, fy] (and no traction or pressure)");
                 l.force = r.point(e["force"], child(p, "force"));
               }
             r.model().analysis.loads.push_back(l);

@@ -15,7 +15,12 @@
 // - Missing trailing attributes or markers default to 0 (Triangle's reading); extra
 //   columns are ignored.
 // - Vertex markers and attributes have no counterpart in a Domain and are dropped;
-//   regional attributes become region ids (rounded), area constraints are ignored.
+//   regional attributes become region ids (rounded). A region's maximum area A (the
+//   fifth column; negative: none, as in Triangle) becomes a bound on the edge length
+//   in that region, MeshOptions::region_h_max, the edge of the equilateral triangle of
+//   area A: h = √(A / (√3/4)); the mesh's triangles then have areas about A, not below
+//   it as Triangle's -a guarantees (docs/input-format.md has the measured spread).
+//   Regions sharing an id share the smallest bound.
 // - The fill rule is FillRule::exterior: Triangle's semantics for a bare PSLG.
 
 #include <afd/core/errors.h>
@@ -26,6 +31,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace afd
@@ -286,7 +292,7 @@ namespace afd
     }
 
     /// The optional regional attributes: "<#regions>", then "id x y attribute [maxarea]".
-    void read_regions(RecordReader &in, DomainBuilder &builder)
+    void read_regions(RecordReader &in, DomainBuilder &builder, std::map<int, double> &h_max)
     {
       read_seed_section(in, "region", [&](const Record &r) {
         const Point  p{in.number(r, 1, "the region's x coordinate"),
@@ -294,7 +300,22 @@ namespace afd
         const double attribute = in.number(r, 3, "the regional attribute");
         if (std::abs(attribute) > std::numeric_limits<int>::max())
           throw ParseError("the regional attribute is too large for a region id", in.where(r.line));
-        builder.add_region_seed(p, static_cast<int>(std::lround(attribute)));
+        const int id = static_cast<int>(std::lround(attribute));
+        builder.add_region_seed(p, id);
+        if (r.tokens.size() > 4)
+          {
+            const double area = in.number(r, 4, "the region's maximum area");
+            if (area == 0.0)
+              throw ParseError("the region's maximum area is 0; give a positive area, or a negative one for "
+                               "no constraint",
+                               in.where(r.line));
+            if (area > 0.0)
+              {
+                const double h         = std::sqrt(area / equilateral_area_per_edge2);
+                const auto [it, added] = h_max.emplace(id, h);
+                it->second             = std::min(it->second, h);
+              }
+          }
       });
     }
   } // namespace
@@ -308,16 +329,18 @@ namespace afd
     const VertexTable vertices = read_vertex_section(in, path, builder, repairs);
     read_segments(in, vertices, builder);
     read_holes(in, builder);
+    std::map<int, double> h_max;
     if (!in.at_end())
-      read_regions(in, builder);
+      read_regions(in, builder, h_max);
     if (!in.at_end())
       throw ParseError("unexpected content after the last section (a count too small?)",
                        in.where(in.peek().line));
 
     builder.set_fill_rule(FillRule::exterior);
     InputModel model;
-    model.domain  = builder.build();
-    model.repairs = repairs;
+    model.domain                    = builder.build();
+    model.mesh_options.region_h_max = std::move(h_max);
+    model.repairs                   = repairs;
     model.repairs.insert(model.repairs.end(), builder.repairs().begin(), builder.repairs().end());
     return model;
   }

@@ -55,6 +55,8 @@ namespace afd::detail
     /// split[3t+k]: edge k of t gets a midpoint (an edge of an all-quad element).
     std::vector<std::uint8_t> split;
     bool                      any_split = false;
+    /// The regions of kind mixed, sorted.
+    std::vector<int> mixed_regions;
     /// Triangles outside all-quad regions with a split edge: split into triangles
     /// later, never merged.
     std::vector<std::uint8_t> interface;
@@ -114,6 +116,10 @@ namespace afd::detail
     /// The quad (a, d, b, c) of t = (a, b, c) and its neighbour u across edge k = a→b
     /// with apex d, into q. @return u's slot of the shared edge.
     Index quad_of(TriangleId t, Index k, TriangleId u, VertexId q[4]) const;
+
+    /// options.smoothing with the limits of the mixed regions' quads (the merge's
+    /// max_angle_deviation_deg and max_quality), which the re-smoothing keeps.
+    SmoothingOptions limited_smoothing() const;
 
     /// Candidates and matching (matching.cpp): greedy by best f_Q, then augmenting paths.
     void match();

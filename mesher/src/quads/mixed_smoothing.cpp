@@ -32,6 +32,7 @@
 #include <afd/quads/mixed_smoothing.h>
 
 #include "pipeline/smoothing_support.h"
+#include "quads/conversion.h"
 
 #include "core/huge_pages.h"
 
@@ -125,7 +126,8 @@ namespace afd
       {
         Point  b, o, c;
         bool   quad;
-        double o_shape; ///< the shape of the corner at o (quads), −1 if not strictly convex
+        double o_shape;         ///< the shape of the corner at o (quads), −1 if not strictly convex
+        bool   limited = false; ///< a quad the merge's limit holds for (SmoothingOptions)
       };
       std::vector<Element> elements;
 
@@ -142,7 +144,8 @@ namespace afd
         return angle_only ? c * std::abs(c) / (uu * xx) : 2 * c / (uu + xx);
       }
 
-      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v)
+      void gather(const Mesh &mesh, const MixedAdjacency &adj, VertexId v,
+                  const std::vector<std::uint8_t> &limited_quads)
       {
         elements.clear();
         const auto &pts = mesh.points;
@@ -165,6 +168,7 @@ namespace afd
                 el.b = pts[q[(k + 1) % 4]], el.o = pts[q[(k + 2) % 4]], el.c = pts[q[(k + 3) % 4]];
                 el.quad    = true;
                 el.o_shape = 2.0; // computed by worst() when first needed
+                el.limited = !limited_quads.empty() && limited_quads[e - adj.n_t];
               }
             elements.push_back(el);
           }
@@ -198,6 +202,17 @@ namespace afd
             w_quads = std::min(w_quads, std::min(std::min(s0, s1), std::min(s3, el.o_shape)));
           }
         return std::min(w, angle_only ? std::sqrt(w_quads) : w_quads);
+      }
+
+      // False if moving the vertex from p to q takes a limited quad of the star that is
+      // within the limit out of it (detail::quad_within, the merge's own test).
+      bool keeps_limit(Point p, Point q, const detail::AngleLimit &limit, double max_quality) const
+      {
+        for (const Element &el : elements)
+          if (el.limited && !detail::quad_within(q, el.b, el.o, el.c, limit, max_quality, true, nullptr) &&
+              detail::quad_within(p, el.b, el.o, el.c, limit, max_quality, true, nullptr))
+            return false;
+        return true;
       }
     };
 
@@ -234,6 +249,18 @@ namespace afd
       std::vector<std::uint8_t> dirty;
       detail::assign_huge(dirty, nv, std::uint8_t(1));
       MixedStar star;
+      // The quads the merge's limit holds for (none without a limit).
+      const bool                limit_on = options.quad_max_angle_deviation_deg > 0.0;
+      const detail::AngleLimit  limit(options.quad_max_angle_deviation_deg * (detail::pi / 180.0));
+      std::vector<std::uint8_t> limited_quads;
+      if (limit_on)
+        {
+          const auto &regions = options.quad_limit_regions;
+          limited_quads.assign(mesh.n_quads(), regions.empty() ? 1 : 0);
+          if (!regions.empty())
+            for (std::size_t q = 0; q < mesh.n_quads() && q < mesh.quad_region.size(); ++q)
+              limited_quads[q] = std::binary_search(regions.begin(), regions.end(), mesh.quad_region[q]);
+        }
       for (unsigned pass = 0; pass < n_passes; ++pass)
         {
           double max_move = 0.0;
@@ -254,7 +281,7 @@ namespace afd
               if (!dirty[v] || fixed[v] || adj.offset[v] == adj.offset[v + 1])
                 continue;
               dirty[v] = 0;
-              star.gather(mesh, adj, v);
+              star.gather(mesh, adj, v, limited_quads);
               const Point    p  = mesh.points[v];
               const Proposal pr = propose(star, p);
               if (!pr.ok)
@@ -279,6 +306,11 @@ namespace afd
                   if (options.keep_worst_shape && after < good_shape && before > 1.0)
                     before = star.worst(p, angle_only);
                   if (options.keep_worst_shape && after < before && after < good_shape)
+                    {
+                      ++report.n_not_improving;
+                      continue;
+                    }
+                  if (limit_on && !star.keeps_limit(p, q, limit, options.quad_max_quality))
                     {
                       ++report.n_not_improving;
                       continue;
@@ -450,6 +482,9 @@ namespace afd
       for (const Index q : quads)
         for (Index k = 0; k < 4; ++k)
           sub.quads.push_back(numbering.local(mesh.quads[4 * q + k]));
+      if (mesh.quad_region.size() == mesh.n_quads())
+        for (const Index q : quads)
+          sub.quad_region.push_back(mesh.quad_region[q]);
       const std::vector<VertexId> &global  = numbering.global();
       const std::size_t            n_local = global.size();
       sub.points.resize(n_local);

@@ -127,6 +127,23 @@ namespace afd
     {
     }
 
+    SmoothingOptions QuadConversion::limited_smoothing() const
+    {
+      SmoothingOptions o             = options.smoothing;
+      o.quad_max_angle_deviation_deg = options.max_angle_deviation_deg;
+      o.quad_max_quality             = options.max_quality;
+      // With all-quad regions, only the mixed regions' quads: the all-quad ones are
+      // merged within the split limit and smoothed on its terms.
+      o.quad_limit_regions.clear();
+      if (any_split)
+        {
+          o.quad_limit_regions = mixed_regions;
+          if (mixed_regions.empty())
+            o.quad_max_angle_deviation_deg = 0.0;
+        }
+      return o;
+    }
+
     void QuadConversion::prepare_mesh()
     {
       if (mesh.neighbors.size() != mesh.triangles.size())
@@ -155,6 +172,9 @@ namespace afd
             it = cache.emplace(r, options.kind_of(r)).first;
           kind[t] = it->second;
         }
+      for (const auto &[region, k] : cache) // sorted, as the smoothing wants them
+        if (k == ElementKind::mixed)
+          mixed_regions.push_back(region);
       // Both slots of every edge of an all-quad element.
       detail::assign_huge(split, mesh.triangles.size(), std::uint8_t(0));
       for (TriangleId t = 0; t < n_t; ++t)
@@ -214,6 +234,7 @@ namespace afd
         coarse.vertex_curve.swap(mesh.vertex_curve);
         coarse.boundary_edges.swap(mesh.boundary_edges);
         coarse.quads.swap(new_quads);
+        coarse.quad_region.swap(new_quad_region); // the limit of the mixed regions' quads
       };
       swap_shared();
       coarse.triangles.reserve(3 * (n_t - 2 * report.n_merged - 4 * report.n_patches));
@@ -221,7 +242,7 @@ namespace afd
         if (!used[t])
           coarse.triangles.insert(coarse.triangles.end(), &mesh.triangles[3 * t], &mesh.triangles[3 * t] + 3);
       report.smoothing = smooth_mixed_all(
-          coarse, std::min(options.shape_iterations, options.presplit_shape_iterations), options.smoothing);
+          coarse, std::min(options.shape_iterations, options.presplit_shape_iterations), limited_smoothing());
       swap_shared();
       seconds_presmoothing = seconds_since(t0);
     }
@@ -251,12 +272,12 @@ namespace afd
     void QuadConversion::resmooth()
     {
       if (!presmooth)
-        report.smoothing = smooth_mixed_all(mesh, options.shape_iterations, options.smoothing);
+        report.smoothing = smooth_mixed_all(mesh, options.shape_iterations, limited_smoothing());
       else
         {
           const SmoothingReport again = smooth_mixed_region(
               mesh, region_quads, region_triangles,
-              std::min(options.shape_iterations, options.resmooth_shape_iterations), options.smoothing);
+              std::min(options.shape_iterations, options.resmooth_shape_iterations), limited_smoothing());
           report.smoothing.iterations += again.iterations;
           report.smoothing.last_max_move = again.last_max_move;
           report.smoothing.n_rejected += again.n_rejected;

@@ -52,12 +52,25 @@ namespace afd
   /// A distributed load on the segments with `marker` (force per unit length of the
   /// curve, global x/y components, varying linearly with arc length from each
   /// segment's a to its b), or a point load at `point`.
+  ///
+  /// A distributed load may also act normal to the segments: a pressure (force per unit
+  /// length, linear in arc length from a to b, as the traction) and a hydrostatic
+  /// pressure γ_w · (level − y) below a water level (zero above it). Both push into the
+  /// elements on the mesh's boundary (a surcharge, water in a hole or on a wall), and on
+  /// a segment with elements on both sides towards the left of its direction a → b (the
+  /// order its points were given in). They add to the traction.
   struct LoadSpec
   {
     int                  marker = 0;
     std::optional<Point> point;
-    Point                traction_start, traction_end; ///< distributed: at a and at b
-    Point                force;                        ///< point load
+    Point                traction_start, traction_end;             ///< distributed: at a and at b
+    Point                force;                                    ///< point load
+    double               pressure_start = 0.0, pressure_end = 0.0; ///< normal, at a and at b
+    /// Hydrostatic pressure: the unit weight of the water (0 = none) and the water level.
+    double water_unit_weight = 0.0, water_level = 0.0;
+
+    /// The pressure (normal) at p, arc length `s` of `length` from the segment's a.
+    double pressure_at(Point p, double s, double length) const;
   };
 
   /// Initial stress: geostatic (σ_v = −Σ γ_i Δz_i below the surface, σ_h = K0 σ_v,
@@ -147,6 +160,15 @@ namespace afd
   /// against the outline's edges (crossing number with the exact orient2d).
   std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const std::vector<StageSpec> &stages);
 
+  /// As above for a mesh of `domain` (Mesher::domain(): after validation's repairs):
+  /// each outline is the pieces its segments became (Domain::segments_from), so a
+  /// stage crossing an interface that split_crossings split keeps its whole outline.
+  /// @throws InputError naming the stage (index and name) whose set is empty, unless a
+  /// hole seed of `domain` lies inside its outline (a part left unmeshed on purpose, as
+  /// a remesh between stages leaves what is excavated for good).
+  std::vector<StageSet> compute_stage_sets(const Mesh &mesh, const Domain &domain,
+                                           const std::vector<StageSpec> &stages);
+
   /// One point strictly inside each part of the domain that the `selected` triangles
   /// (and `selected_quads`, empty = none) cover, a part being selected cells connected
   /// across edges on no domain segment (Mesh::boundary_edges): the incentre of the
@@ -202,8 +224,11 @@ namespace afd
     Point distributed_total, point_total, nodal_total;
   };
 
-  /// Interpolates the analysis input onto the mesh (after make_higher_order).
-  /// Throws InputError when a marker has no mesh edge or a point is outside the mesh.
+  /// Interpolates the analysis input onto the mesh (after make_higher_order); `domain`
+  /// is the mesh's (Mesher::domain()), whose repairs the stages follow.
+  /// Throws InputError when a marker has no mesh edge, a point is outside the mesh, a
+  /// stage selects no element (compute_stage_sets with the domain), or a material's
+  /// region has no element and no construct stage makes it.
   AnalysisModel interpolate_analysis(const Mesh &mesh, const Domain &domain, const AnalysisInput &input);
 
   /// The analysis model file (docs/input-format.md, "Analysis model output").

@@ -169,6 +169,16 @@ namespace afd
     std::vector<int> segment_loop;
     std::vector<int> segment_index;
     std::vector<int> point_line;
+    /// Filled by validate_domain when repairs are requested (they split, merge and
+    /// drop segments, so the numbering changes): for each segment, the segments of the
+    /// domain as given (the DomainBuilder's ids) that it is a piece of, sorted; two
+    /// when an overlap kept one piece for both. Empty: each segment is its own origin.
+    /// What refers to segments by id (stage outlines) goes through it (segments_from).
+    std::vector<std::vector<SegmentId>> segment_origins;
+
+    /// The segments that are pieces of the given ones (ids of the domain as given,
+    /// see segment_origins), in increasing order.
+    std::vector<SegmentId> segments_from(const std::vector<SegmentId> &given) const;
 
     BoundingBox bounding_box() const;
     /// Signed area of loop `l` (positive when counter-clockwise).

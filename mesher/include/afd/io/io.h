@@ -31,8 +31,9 @@ namespace afd
   };
 
   /// Triangle's .poly: vertices (with optional attributes and boundary markers),
-  /// segments with markers, holes, regional attributes (attribute → region id; area
-  /// constraints ignored). A vertex count of 0 (points in a separate .node) is read
+  /// segments with markers, holes, regional attributes (attribute → region id; a
+  /// maximum area A → MeshOptions::region_h_max of the region, √(A / (√3/4)), the
+  /// equilateral triangle's edge). A vertex count of 0 (points in a separate .node) is read
   /// from the .node file beside it.
   InputModel read_poly(const std::string &path);
   /// Our JSON format (docs/input-format.md).
