@@ -37,6 +37,7 @@ add_library(afd_mesher
   src/analysis/bc_interpolation.cpp
   src/io/read_poly.cpp
   src/io/read_json.cpp
+  src/io/read_dxf.cpp
   src/io/read_density.cpp
   src/io/write_msh.cpp
   src/io/write_vtu.cpp

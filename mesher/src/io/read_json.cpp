@@ -21,6 +21,7 @@
 #include <afd/core/errors.h>
 #include <afd/domain/validate.h>
 #include <afd/io/io.h>
+#include <afd/io/read_dxf.h>
 
 #include <nlohmann/json.hpp>
 
@@ -1258,9 +1259,12 @@ namespace afd
       return read_poly(path);
     if (ext == ".json")
       return read_json(path);
+    if (ext == ".dxf")
+      return read_dxf(path);
     Location loc;
     loc.file = path;
-    throw ParseError(
-        "unsupported input file type '" + ext + "': supported are .poly (Triangle) and .json (afdmesh)", loc);
+    throw ParseError("unsupported input file type '" + ext +
+                         "': supported are .poly (Triangle), .json (afdmesh) and .dxf (CAD drawing)",
+                     loc);
   }
 } // namespace afd
