@@ -22,6 +22,7 @@ add_executable(afd_tests
   test_mesh_check.cpp
   test_point_locator.cpp
   test_io.cpp
+  test_read_dxf.cpp
   test_curves.cpp
   test_analysis.cpp
   test_cli.cpp

@@ -574,22 +574,37 @@ namespace afd
               best_j = i * (per + 1) + k;
             }
         }
-    const std::size_t span = best_j / (per + 1);
-    double            u    = static_cast<double>(best_j % (per + 1)) / per;
-    for (int it = 0; it < 30; ++it)
+    auto newton = [&](std::size_t sp, double u) {
+      for (int it = 0; it < 30; ++it)
+        {
+          const Point c = span_point(sp, u), d1 = span_derivative(sp, u);
+          const Point d2 = (12 * u - 6) * through_[sp] + (6 * u - 4) * tangent_a_[sp] +
+                           (-12 * u + 6) * through_[sp + 1] + (6 * u - 2) * tangent_b_[sp];
+          const double g = dot(d1, c - p), gp = dot(d1, d1) + dot(d2, c - p);
+          if (!(gp > 0.0))
+            break;
+          const double step = g / gp;
+          u                 = std::clamp(u - step, 0.0, 1.0);
+          if (std::abs(step) < 1e-15)
+            break;
+        }
+      return u;
+    };
+    std::size_t span = best_j / (per + 1);
+    double      u    = newton(span, static_cast<double>(best_j % (per + 1)) / per);
+    // Newton stops at its span's end: the nearest point may be just past a joint, in
+    // the neighbouring span (the table point at a joint belongs to both).
+    const std::size_t other = u <= 0.0 && span > 0             ? span - 1
+                              : u >= 1.0 && span + 1 < n_spans ? span + 1
+                                                               : span;
+    if (other != span)
       {
-        const double uu = u * u;
-        const Point  c = span_point(span, u), d1 = span_derivative(span, u);
-        const Point  d2 = (12 * u - 6) * through_[span] + (6 * u - 4) * tangent_a_[span] +
-                         (-12 * u + 6) * through_[span + 1] + (6 * u - 2) * tangent_b_[span];
-        (void)uu;
-        const double g = dot(d1, c - p), gp = dot(d1, d1) + dot(d2, c - p);
-        if (!(gp > 0.0))
-          break;
-        const double step = g / gp;
-        u                 = std::clamp(u - step, 0.0, 1.0);
-        if (std::abs(step) < 1e-15)
-          break;
+        const double u2 = newton(other, other < span ? 1.0 : 0.0);
+        if (squared_distance(p, span_point(other, u2)) < squared_distance(p, span_point(span, u)))
+          {
+            span = other;
+            u    = u2;
+          }
       }
     // Arc length of (span, u): the table up to the sub-interval, then quadrature.
     const std::size_t k = std::min(static_cast<std::size_t>(u * table_per_span_), table_per_span_ - 1);

@@ -210,7 +210,11 @@ namespace afd
                                    " (truncated?)",
                                at_line(source_, pairs_[i].line));
             const std::size_t end = entity_end(i + 1);
-            Entity            e;
+            if (end >= pairs_.size())
+              throw ParseError("the file ends inside the ENTITIES section, in this " + type +
+                                   " (truncated? no ENDSEC)",
+                               at_line(source_, pairs_[i].line));
+            Entity e;
             e.type     = type;
             e.line     = pairs_[i].line;
             e.layer    = "0";
@@ -302,9 +306,10 @@ namespace afd
                          at_line(source_, e.line));
       }
 
+      /// An error in the value of pair p: at the value's line.
       [[noreturn]] void fail(const Pair &p, const Entity &e, const std::string &message) const
       {
-        throw ParseError(describe(e) + ": " + message, at_line(source_, p.line));
+        throw ParseError(describe(e) + ": " + message, at_line(source_, p.line + 1));
       }
 
       double number(const Pair &p, const Entity &e) const
@@ -319,7 +324,7 @@ namespace afd
         if (!std::isfinite(v))
           throw NonFiniteError(describe(e) + ": group code " + std::to_string(p.code) + ": '" +
                                    p.value.substr(0, 40) + "' is not a finite number",
-                               at_line(source_, p.line));
+                               at_line(source_, p.line + 1));
         return v;
       }
 
@@ -596,14 +601,20 @@ namespace afd
               samples = fit;
             else
               {
-                // Through the fit points: a Catmull–Rom spline through them, sampled.
+                // Through the fit points: a Catmull–Rom spline through them, sampled
+                // 16 times between consecutive fit points, which stay samples.
                 const std::vector<Point> inner(fit.begin() + 1, fit.end() - 1);
                 Curve                    c = spline_curve(fit.front(), inner, fit.back(), e);
-                const std::size_t        n = 16 * (fit.size() - 1);
-                for (std::size_t k = 0; k <= n; ++k)
-                  samples.push_back(c.point_at(c.length() * static_cast<double>(k) / static_cast<double>(n)));
-                samples.front() = fit.front();
-                samples.back()  = fit.back();
+                std::vector<double>      s_fit;
+                for (const Point &q : fit)
+                  s_fit.push_back(q == fit.back() ? c.length() : c.project(q));
+                for (std::size_t k = 0; k + 1 < fit.size(); ++k)
+                  {
+                    samples.push_back(fit[k]);
+                    for (int j = 1; j < 16 && s_fit[k + 1] > s_fit[k]; ++j)
+                      samples.push_back(c.point_at(s_fit[k] + (s_fit[k + 1] - s_fit[k]) * j / 16.0));
+                  }
+                samples.push_back(fit.back());
               }
           }
         else
