@@ -61,15 +61,15 @@ namespace afd
 
   namespace
   {
-    // The dataset adaptor nanoflann reads the density points through.
-    struct DensityCloud
+    // The dataset adaptor nanoflann reads the scattered points through.
+    struct PointCloud
     {
-      const std::vector<DensityPoint> *points = nullptr;
+      const std::vector<Point> *points = nullptr;
 
       std::size_t kdtree_get_point_count() const { return points->size(); }
       double      kdtree_get_pt(std::size_t i, std::size_t dim) const
       {
-        const Point &p = (*points)[i].point;
+        const Point &p = (*points)[i];
         return dim == 0 ? p.x : p.y;
       }
       template <class BBox> bool kdtree_get_bbox(BBox &) const
@@ -78,8 +78,8 @@ namespace afd
       }
     };
 
-    using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, DensityCloud>,
-                                                       DensityCloud, 2, std::uint32_t>;
+    using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud>,
+                                                       PointCloud, 2, std::uint32_t>;
 
     std::string number(double x)
     {
@@ -95,16 +95,72 @@ namespace afd
     constexpr std::size_t max_grid_cells = 2048;
   } // namespace
 
+  struct NearestPointWeights::Impl
+  {
+    std::vector<Point>      points;
+    PointCloud              cloud;
+    std::unique_ptr<KdTree> tree;
+    unsigned                n_nearest = 4;
+  };
+
+  NearestPointWeights::NearestPointWeights(std::vector<Point> points, unsigned n_nearest)
+      : impl_(std::make_unique<Impl>())
+  {
+    if (points.empty())
+      throw SizeFieldError("eq. (1) needs at least one scattered point to interpolate from");
+    if (n_nearest == 0)
+      throw SizeFieldError("n_nearest = 0: the interpolation of eq. (1) needs at least one nearest point");
+    Impl &m        = *impl_;
+    m.points       = std::move(points);
+    m.n_nearest    = static_cast<unsigned>(std::min<std::size_t>(n_nearest, m.points.size()));
+    m.cloud.points = &m.points;
+    // Leaf size 8: a 4-NN query then touches one or two leaves.
+    m.tree = std::make_unique<KdTree>(2, m.cloud, nanoflann::KDTreeSingleIndexAdaptorParams(8));
+  }
+
+  NearestPointWeights::~NearestPointWeights()                                          = default;
+  NearestPointWeights::NearestPointWeights(NearestPointWeights &&) noexcept            = default;
+  NearestPointWeights &NearestPointWeights::operator=(NearestPointWeights &&) noexcept = default;
+
+  unsigned NearestPointWeights::n_nearest() const
+  {
+    return impl_->n_nearest;
+  }
+  const std::vector<Point> &NearestPointWeights::points() const
+  {
+    return impl_->points;
+  }
+
+  NearestPointWeights::Found NearestPointWeights::nearest(Point p, std::uint32_t *index, double *weight) const
+  {
+    const double q[2] = {p.x, p.y};
+    Found        found;
+    found.count = static_cast<unsigned>(impl_->tree->knnSearch(q, impl_->n_nearest, index, weight));
+    // Results are sorted by distance: weight[0] holds the smallest r². A query at a
+    // point takes its value (the limit of eq. (1) as r → 0).
+    if (!(weight[0] > 0.0))
+      {
+        found.count    = 1;
+        found.at_point = true;
+        weight[0]      = 1.0;
+        return found;
+      }
+    // eq. (1): 1/r_j² times r_min², from the last so that weight[0] is read before
+    // it becomes 1.
+    const double d0 = weight[0];
+    for (unsigned j = found.count; j-- > 0;)
+      weight[j] = d0 / weight[j];
+    return found;
+  }
+
   struct DensitySizeField::Impl
   {
     std::vector<DensityPoint> points;
     /// 1/(1+ω_j) for eq. (2), 1 for eq. (1).
-    std::vector<double>     inv_weight;
-    DensityFieldOptions     options;
-    DensityCloud            cloud;
-    std::unique_ptr<KdTree> tree;
-    unsigned                n_nearest = 4;
-    double                  lower = 0, upper = 0; // bounds of h over the plane
+    std::vector<double>                  inv_weight;
+    DensityFieldOptions                  options;
+    std::unique_ptr<NearestPointWeights> nearest;
+    double                               lower = 0, upper = 0; // bounds of h over the plane
 
     // Gradation grid (empty when no limit): nodes (x0 + i·cell, y0 + j·cell).
     std::size_t         nx = 0, ny = 0;
@@ -124,32 +180,28 @@ namespace afd
     double idw(Point p) const
     {
       std::array<std::uint32_t, max_stack_neighbours> idx_buf;
-      std::array<double, max_stack_neighbours>        d2_buf;
+      std::array<double, max_stack_neighbours>        w_buf;
       std::vector<std::uint32_t>                      idx_heap;
-      std::vector<double>                             d2_heap;
+      std::vector<double>                             w_heap;
       std::uint32_t                                  *idx = idx_buf.data();
-      double                                         *d2  = d2_buf.data();
-      if (n_nearest > max_stack_neighbours)
+      double                                         *w   = w_buf.data();
+      if (nearest->n_nearest() > max_stack_neighbours)
         {
-          idx_heap.resize(n_nearest);
-          d2_heap.resize(n_nearest);
+          idx_heap.resize(nearest->n_nearest());
+          w_heap.resize(nearest->n_nearest());
           idx = idx_heap.data();
-          d2  = d2_heap.data();
+          w   = w_heap.data();
         }
-      const double   q[2] = {p.x, p.y};
-      const unsigned n    = static_cast<unsigned>(tree->knnSearch(q, n_nearest, idx, d2));
-      // Results are sorted by distance: d2[0] is the nearest. A query at a density
-      // point returns its h (the limit of eq. (1) as r → 0).
-      if (!(d2[0] > 0.0))
+      const NearestPointWeights::Found f = nearest->nearest(p, idx, w);
+      if (f.at_point)
         return clamp(points[idx[0]].h);
-      // eq. (1)/(2) with every 1/r² multiplied by r_min², which cancels in the ratio
-      // and keeps the terms in (0, 1].
+      // eq. (2): the weights of eq. (1) divided by 1 + ω_j (1 for eq. (1)).
       double num = 0.0, den = 0.0;
-      for (unsigned j = 0; j < n; ++j)
+      for (unsigned j = 0; j < f.count; ++j)
         {
-          const double w = inv_weight[idx[j]] * (d2[0] / d2[j]);
-          num += w * points[idx[j]].h;
-          den += w;
+          const double wj = inv_weight[idx[j]] * w[j];
+          num += wj * points[idx[j]].h;
+          den += wj;
         }
       return clamp(num / den);
     }
@@ -280,11 +332,12 @@ namespace afd
         lo              = std::min(lo, d.h);
         hi              = std::max(hi, d.h);
       }
-    m.points       = std::move(points);
-    m.n_nearest    = static_cast<unsigned>(std::min<std::size_t>(options.n_nearest, m.points.size()));
-    m.cloud.points = &m.points;
-    // Leaf size 8: a 4-NN query then touches one or two leaves.
-    m.tree = std::make_unique<KdTree>(2, m.cloud, nanoflann::KDTreeSingleIndexAdaptorParams(8));
+    m.points = std::move(points);
+    std::vector<Point> at;
+    at.reserve(m.points.size());
+    for (const DensityPoint &d : m.points)
+      at.push_back(d.point);
+    m.nearest = std::make_unique<NearestPointWeights>(std::move(at), options.n_nearest);
     // eqs. (1)–(2) are convex combinations, so h stays within the clamped extremes;
     // the gradation limit only lowers values and never below the smallest sample.
     m.lower = m.clamp(lo);

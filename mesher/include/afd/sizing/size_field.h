@@ -10,6 +10,7 @@
 
 #include <afd/core/types.h>
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -56,6 +57,45 @@ namespace afd
 
   private:
     double h_;
+  };
+
+  /// The inverse-distance weights of eq. (1) over the n nearest of a set of scattered
+  /// points, found with a kd-tree (nanoflann): what the density field interpolates h
+  /// with, and what any other field given at scattered points (initial stresses)
+  /// interpolates its values with, so that both follow the paper's §3.1 alike.
+  /// Queries are const and thread-safe.
+  class NearestPointWeights
+  {
+  public:
+    /// What a query found: `count` nearest points (sorted by distance), and whether
+    /// the query is at the first of them (then count is 1 and its weight 1).
+    struct Found
+    {
+      unsigned count    = 0;
+      bool     at_point = false;
+    };
+
+    /// @pre at least one point, n_nearest ≥ 1 (throws SizeFieldError otherwise);
+    /// finite coordinates (the caller checks them, naming its own entity).
+    NearestPointWeights(std::vector<Point> points, unsigned n_nearest = 4);
+    ~NearestPointWeights();
+    NearestPointWeights(NearestPointWeights &&) noexcept;
+    NearestPointWeights &operator=(NearestPointWeights &&) noexcept;
+
+    /// min(n_nearest, number of points): the most a query returns.
+    unsigned                  n_nearest() const;
+    const std::vector<Point> &points() const;
+
+    /// The nearest points of p into index[0..count) and the weights of eq. (1) into
+    /// weight[0..count): $w_j = r_{min}^2 / r_j^2$, the paper's $1/r_j^2$
+    /// scaled by the smallest $r^2$ (it cancels in $\sum w_j h_j / \sum w_j$
+    /// and keeps every term in (0, 1], so a query very close to a point neither
+    /// overflows nor loses the other points' digits). The arrays hold n_nearest().
+    Found nearest(Point p, std::uint32_t *index, double *weight) const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
   };
 
   /// A scattered density point: at `point` the target edge length is `h`, and `weight`
