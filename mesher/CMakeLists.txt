@@ -35,6 +35,7 @@ add_library(afd_mesher
   src/analysis/higher_order.cpp
   src/analysis/stages.cpp
   src/analysis/bc_interpolation.cpp
+  src/analysis/initial_stress.cpp
   src/io/read_poly.cpp
   src/io/read_json.cpp
   src/io/read_dxf.cpp

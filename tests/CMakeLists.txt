@@ -25,6 +25,7 @@ add_executable(afd_tests
   test_read_dxf.cpp
   test_curves.cpp
   test_analysis.cpp
+  test_initial_stress.cpp
   test_cli.cpp
   test_corpus.cpp
   test_robustness.cpp

@@ -12,8 +12,8 @@
 //   the nodal forces equals the exact integral of the load.
 // - A point load inside a mesh edge is split by the edge's shape functions (force
 //   preserved), otherwise it goes to the nearest node.
-// - Geostatic stress: σ_v at depth is the weight of the layers above, σ_h = K0 σ_v
-//   with the K0 of the layer at the point; compression is negative.
+// - Initial stresses come from InitialStressField (initial_stress.cpp) at the
+//   centroid and the integration points of each element.
 #include <afd/analysis/analysis.h>
 #include <afd/core/errors.h>
 #include <afd/core/topology.h>
@@ -60,46 +60,6 @@ namespace afd
     const double linear =
         length > 0.0 ? pressure_start + (s / length) * (pressure_end - pressure_start) : pressure_start;
     return linear + (water_unit_weight > 0.0 ? water_unit_weight * std::max(0.0, water_level - p.y) : 0.0);
-  }
-
-  std::array<double, 3> InitialStressSpec::at(Point p) const
-  {
-    if (kind == Kind::geostatic)
-      {
-        double sv = 0.0, k0 = layers.empty() ? 1.0 : layers.back().k0;
-        for (std::size_t i = 0; i < layers.size(); ++i)
-          {
-            const double top = std::min(layers[i].top, surface);
-            const double bottom =
-                i + 1 < layers.size() ? layers[i + 1].top : -std::numeric_limits<double>::infinity();
-            const double lo = std::max(bottom, p.y), hi = top;
-            if (hi > lo)
-              sv -= layers[i].gamma * (hi - lo);
-            if (p.y <= layers[i].top && p.y > bottom)
-              k0 = layers[i].k0;
-          }
-        return {k0 * sv, sv, 0.0};
-      }
-    if (kind == Kind::points && !points.empty())
-      {
-        // Inverse-distance-squared weights over all points; exact at a given point.
-        std::array<double, 3> s{0, 0, 0};
-        double                wsum = 0.0;
-        for (const auto &q : points)
-          {
-            const double d2 = squared_distance(p, {q[0], q[1]});
-            if (d2 == 0.0)
-              return {q[2], q[3], q[4]};
-            const double w = 1.0 / d2;
-            wsum += w;
-            for (int k = 0; k < 3; ++k)
-              s[k] += w * q[2 + k];
-          }
-        for (double &v : s)
-          v /= wsum;
-        return s;
-      }
-    return {0, 0, 0};
   }
 
   namespace
@@ -406,19 +366,39 @@ namespace afd
         }
     }
 
+    /// Element e's stress (and pore pressure, when there is water) at its centre.
+    void put_state(const InitialStressField::State &s, std::size_t e, AnalysisModel &model)
+    {
+      model.element_stress[e] = s.stress;
+      if (!model.element_pore_pressure.empty())
+        model.element_pore_pressure[e] = s.pore_pressure;
+    }
+    /// The same at element e's next integration point.
+    void put_gauss_state(const InitialStressField::State &s, std::size_t e, AnalysisModel &model)
+    {
+      model.gauss_stress[e].push_back(s.stress);
+      if (!model.gauss_pore_pressure.empty())
+        model.gauss_pore_pressure[e].push_back(s.pore_pressure);
+    }
+
     /// Initial stresses of the triangles at centroids and integration points
     /// (isoparametric mapping).
-    void triangle_initial_stress(const Mesh &mesh, const AnalysisInput &input, AnalysisModel &model)
+    void triangle_initial_stress(const Mesh &mesh, const InitialStressField &field, AnalysisModel &model)
     {
       const std::size_t n_tri = mesh.n_triangles();
       model.element_stress.resize(n_tri);
       model.gauss_stress.resize(n_tri);
       model.gauss_points.resize(n_tri);
+      if (field.has_water())
+        {
+          model.element_pore_pressure.resize(n_tri);
+          model.gauss_pore_pressure.resize(n_tri);
+        }
       for (TriangleId t = 0; t < n_tri; ++t)
         {
           const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
-          model.element_stress[t] = input.initial_stress.at((1.0 / 3.0) * (a + b + c));
-          const bool quadratic    = !mesh.element_order.empty() && mesh.element_order[t] == 2;
+          put_state(field.at((1.0 / 3.0) * (a + b + c)), t, model);
+          const bool quadratic = !mesh.element_order.empty() && mesh.element_order[t] == 2;
           if (!quadratic)
             model.gauss_points[t] = {(1.0 / 3.0) * (a + b + c)};
           else
@@ -437,20 +417,25 @@ namespace afd
                 }
             }
           for (const Point &x : model.gauss_points[t])
-            model.gauss_stress[t].push_back(input.initial_stress.at(x));
+            put_gauss_state(field.at(x), t, model);
         }
     }
 
     // Quads: the bilinear (4-node) or serendipity (8-node) map of the Gauss–Legendre
     // points of [−1, 1]², corners (−1, −1), (1, −1), (1, 1), (−1, 1) in order, the
     // midside node k on the edge from corner k to k + 1.
-    void quad_initial_stress(const Mesh &mesh, const AnalysisInput &input, AnalysisModel &model)
+    void quad_initial_stress(const Mesh &mesh, const InitialStressField &field, AnalysisModel &model)
     {
       const std::size_t n_tri  = mesh.n_triangles();
       const std::size_t n_quad = mesh.n_quads();
       model.element_stress.resize(n_tri + n_quad);
       model.gauss_stress.resize(n_tri + n_quad);
       model.gauss_points.resize(n_tri + n_quad);
+      if (field.has_water())
+        {
+          model.element_pore_pressure.resize(n_tri + n_quad);
+          model.gauss_pore_pressure.resize(n_tri + n_quad);
+        }
       static const double xi_c[4] = {-1, 1, 1, -1}, eta_c[4] = {-1, -1, 1, 1};
       static const double xi_m[4] = {0, 1, 0, -1}, eta_m[4] = {-1, 0, 1, 0};
       for (std::size_t q = 0; q < n_quad; ++q)
@@ -472,8 +457,8 @@ namespace afd
               }
             return x;
           };
-          const std::size_t e         = n_tri + q;
-          model.element_stress[e]     = input.initial_stress.at(map(0, 0));
+          const std::size_t e = n_tri + q;
+          put_state(field.at(map(0, 0)), e, model);
           const std::vector<double> g = quadratic
                                             ? std::vector<double>{-std::sqrt(0.6), 0.0, std::sqrt(0.6)}
                                             : std::vector<double>{-1 / std::sqrt(3.0), 1 / std::sqrt(3.0)};
@@ -481,7 +466,7 @@ namespace afd
             for (const double xi : g)
               model.gauss_points[e].push_back(map(xi, eta));
           for (const Point &x : model.gauss_points[e])
-            model.gauss_stress[e].push_back(input.initial_stress.at(x));
+            put_gauss_state(field.at(x), e, model);
         }
     }
 
@@ -545,8 +530,15 @@ namespace afd
       model.nodal_total = model.nodal_total + f;
     if (input.initial_stress.kind != InitialStressSpec::Kind::none)
       {
-        triangle_initial_stress(mesh, input, model);
-        quad_initial_stress(mesh, input, model);
+        if (const auto problem = check_initial_stress(input.initial_stress, input.materials, domain))
+          {
+            Location loc;
+            loc.where = problem->where;
+            throw InputError(problem->path + ": " + problem->message, loc);
+          }
+        const InitialStressField field(input.initial_stress, mesh, input.materials);
+        triangle_initial_stress(mesh, field, model);
+        quad_initial_stress(mesh, field, model);
       }
     assign_stages(mesh, domain, input, model);
     check_materials_have_elements(mesh, input);

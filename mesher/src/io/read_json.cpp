@@ -55,6 +55,13 @@ namespace afd
     {
       return path.empty() ? "the top level" : path;
     }
+    std::string format_number(double x)
+    {
+      std::ostringstream out;
+      out.precision(12);
+      out << x;
+      return out.str();
+    }
 
     /// Walks valid JSON text without recursion (input may nest arbitrarily deep) and
     /// reports, for each value, its path and the line where it starts; also finds
@@ -867,7 +874,8 @@ namespace afd
 
     void read_materials(Reader &r, const json &j, const std::string &path)
     {
-      r.each_object(j, path, {"region", "name", "order", "properties"},
+      r.each_object(j, path,
+                    {"region", "name", "order", "properties", "unit_weight", "unit_weight_saturated", "K0"},
                     [&](const json &e, const std::string &p, std::size_t) {
                       if (!e.contains("region"))
                         r.fail(p, "a material needs \"region\": the region id it applies to");
@@ -882,6 +890,20 @@ namespace afd
                           r.expect_object(e["properties"], child(p, "properties"));
                           m.properties_json = e["properties"].dump();
                         }
+                      // For geostatic stress from the materials (checked there).
+                      if (e.contains("unit_weight"))
+                        m.unit_weight = r.number(e["unit_weight"], child(p, "unit_weight"));
+                      if (e.contains("unit_weight_saturated"))
+                        {
+                          if (!e.contains("unit_weight"))
+                            r.fail(child(p, "unit_weight_saturated"),
+                                   "\"unit_weight_saturated\" (below the water table) needs \"unit_weight\" "
+                                   "(above it)");
+                          m.unit_weight_saturated =
+                              r.number(e["unit_weight_saturated"], child(p, "unit_weight_saturated"));
+                        }
+                      if (e.contains("K0"))
+                        m.k0 = r.number(e["K0"], child(p, "K0"));
                       r.model().analysis.materials.push_back(m);
                     });
     }
@@ -985,22 +1007,86 @@ namespace afd
           });
     }
 
+    /// A ground surface or water table: {"level": z} or {"points": [[x, z], ...]} with x
+    /// non-decreasing (a repeated x is a vertical step), plus `extra` keys.
+    Profile read_profile(Reader &r, const json &j, const std::string &path,
+                         std::initializer_list<const char *> allowed)
+    {
+      r.expect_object(j, path);
+      r.check_keys(j, path, allowed);
+      if (j.contains("level") == j.contains("points"))
+        r.fail(path, "give \"level\" (an elevation) or \"points\" ([[x, z], ...] from left to right)");
+      Profile profile;
+      if (j.contains("level"))
+        {
+          profile.points = {{0.0, r.number(j["level"], child(path, "level"))}};
+          return profile;
+        }
+      const std::string pp = child(path, "points");
+      profile.points       = r.points(j["points"], pp);
+      if (profile.points.size() < 2)
+        r.fail(pp, "a profile needs at least 2 points (or give \"level\")");
+      for (std::size_t i = 1; i < profile.points.size(); ++i)
+        {
+          const double x0 = profile.points[i - 1].x, x1 = profile.points[i].x;
+          if (x1 < x0)
+            r.fail(child(pp, i), "the points go from left to right: x = " + format_number(x1) +
+                                     " is left of the previous x = " + format_number(x0));
+          if (x1 == x0 && i >= 2 && profile.points[i - 2].x == x0)
+            r.fail(child(pp, i),
+                   "three points at x = " + format_number(x0) + "; a vertical step is two points at one x");
+        }
+      return profile;
+    }
+
     void read_initial_stress(Reader &r, const json &j, const std::string &path)
     {
       r.expect_object(j, path);
-      r.check_keys(j, path, {"geostatic", "points"});
+      r.check_keys(j, path, {"geostatic", "points", "n_nearest"});
       InitialStressSpec &s = r.model().analysis.initial_stress;
       if (j.contains("geostatic") == j.contains("points"))
-        r.fail(path, "give \"geostatic\" (layers) or \"points\" ([x, y, sxx, syy, sxy] values)");
+        r.fail(path, "give \"geostatic\" (layers, or from the materials) or \"points\" ([x, y, sxx, syy, "
+                     "sxy] values)");
       if (j.contains("geostatic"))
         {
           const json       &g  = j["geostatic"];
           const std::string gp = child(path, "geostatic");
+          if (j.contains("n_nearest"))
+            r.fail(child(path, "n_nearest"), "\"n_nearest\" is for scattered \"points\"");
           r.expect_object(g, gp);
-          r.check_keys(g, gp, {"surface", "layers"});
+          r.check_keys(g, gp, {"surface", "layers", "from", "ground", "water_table"});
+          s.kind = InitialStressSpec::Kind::geostatic;
+          if (g.contains("from"))
+            {
+              const std::string from = r.string(g["from"], child(gp, "from"));
+              if (from != "materials")
+                r.fail(child(gp, "from"),
+                       "expected \"materials\" (or no \"from\" and \"layers\"), got \"" + from + "\"");
+              if (g.contains("surface") || g.contains("layers"))
+                r.fail(g.contains("surface") ? child(gp, "surface") : child(gp, "layers"),
+                       "geostatic stress from the materials takes the ground from the mesh (or \"ground\") "
+                       "and the unit weights from the materials: no \"surface\" or \"layers\"");
+              s.from_materials = true;
+              if (g.contains("ground"))
+                s.ground = read_profile(r, g["ground"], child(gp, "ground"), {"level", "points"});
+              if (g.contains("water_table"))
+                {
+                  const std::string wp = child(gp, "water_table");
+                  s.water_table = read_profile(r, g["water_table"], wp, {"level", "points", "unit_weight"});
+                  if (!g["water_table"].contains("unit_weight"))
+                    r.fail(wp, "a water table needs \"unit_weight\" (of the water)");
+                  s.water_unit_weight = r.number(g["water_table"]["unit_weight"], child(wp, "unit_weight"));
+                  if (!(s.water_unit_weight > 0.0))
+                    r.fail(child(wp, "unit_weight"), "the unit weight of the water must be positive");
+                }
+              return;
+            }
+          if (g.contains("ground") || g.contains("water_table"))
+            r.fail(g.contains("ground") ? child(gp, "ground") : child(gp, "water_table"),
+                   "\"ground\" and \"water_table\" are for geostatic stress \"from\": \"materials\"");
           if (!g.contains("surface") || !g.contains("layers"))
-            r.fail(gp, "geostatic stress needs \"surface\" (its elevation) and \"layers\"");
-          s.kind               = InitialStressSpec::Kind::geostatic;
+            r.fail(gp, "geostatic stress needs \"surface\" (its elevation) and \"layers\", or \"from\": "
+                       "\"materials\"");
           s.surface            = r.number(g["surface"], child(gp, "surface"));
           const std::string lp = child(gp, "layers");
           r.expect_array(g["layers"], lp);
@@ -1017,6 +1103,11 @@ namespace afd
               layer.top   = r.number(l["top"], child(p, "top"));
               layer.gamma = r.number(l["gamma"], child(p, "gamma"));
               layer.k0    = l.contains("K0") ? r.number(l["K0"], child(p, "K0")) : 1.0;
+              if (!(layer.gamma >= 0.0))
+                r.fail(child(p, "gamma"), "the unit weight is " + format_number(layer.gamma) +
+                                              "; a unit weight must be zero or positive");
+              if (!(layer.k0 > 0.0))
+                r.fail(child(p, "K0"), "K0 = " + format_number(layer.k0) + "; K0 must be positive");
               if (!s.layers.empty() && !(layer.top < s.layers.back().top))
                 r.fail(child(p, "top"),
                        "layers go from the top down: each top must be below the previous one");
@@ -1042,6 +1133,8 @@ namespace afd
             }
           if (s.points.empty())
             r.fail(pp, "at least one point is needed");
+          if (j.contains("n_nearest"))
+            s.n_nearest = static_cast<unsigned>(r.integer(j["n_nearest"], child(path, "n_nearest"), 1, 1024));
         }
     }
 
@@ -1229,6 +1322,16 @@ namespace afd
         Domain              refined = model.domain.refined();
         std::vector<Repair> ignored;
         validate_domain(refined, ValidationOptions{}, ignored);
+      }
+    if (const auto problem =
+            check_initial_stress(model.analysis.initial_stress, model.analysis.materials, model.domain))
+      {
+        // Before anything is meshed or written.
+        Location loc;
+        loc.file  = source;
+        loc.line  = r.line_of(problem->path);
+        loc.where = problem->where;
+        throw InputError(problem->path + ": " + problem->message, loc);
       }
     model.repairs                = r.builder().repairs();
     model.density_options.bounds = model.domain.bounding_box();

@@ -114,10 +114,19 @@ namespace afd
     {
       json materials = json::array();
       for (const MaterialSpec &m : input.materials)
-        materials.push_back({{"region", m.region},
-                             {"name", m.name},
-                             {"order", m.order},
-                             {"properties", json::parse(m.properties_json)}});
+        {
+          materials.push_back({{"region", m.region},
+                               {"name", m.name},
+                               {"order", m.order},
+                               {"properties", json::parse(m.properties_json)}});
+          // The weights and K0 the initial stress came from, when given.
+          if (m.unit_weight)
+            materials.back()["unit_weight"] = *m.unit_weight;
+          if (m.unit_weight_saturated)
+            materials.back()["unit_weight_saturated"] = *m.unit_weight_saturated;
+          if (m.k0)
+            materials.back()["K0"] = *m.k0;
+        }
       doc["materials"] = std::move(materials);
 
       json fixities = json::array();
@@ -154,14 +163,25 @@ namespace afd
           json stress = json::array();
           for (TriangleId t = 0; t < model.element_stress.size(); ++t)
             {
-              json g = json::array();
+              // With a water table, the pore pressure beside each (total) stress.
+              const bool water = !model.element_pore_pressure.empty();
+              json       g     = json::array();
               for (std::size_t k = 0; k < model.gauss_stress[t].size(); ++k)
-                g.push_back({{"point", {model.gauss_points[t][k].x, model.gauss_points[t][k].y}},
-                             {"stress", model.gauss_stress[t][k]}});
+                {
+                  g.push_back({{"point", {model.gauss_points[t][k].x, model.gauss_points[t][k].y}},
+                               {"stress", model.gauss_stress[t][k]}});
+                  if (water)
+                    g.back()["pore_pressure"] = model.gauss_pore_pressure[t][k];
+                }
               stress.push_back(
                   {{"element", t}, {"centroid", model.element_stress[t]}, {"gauss", std::move(g)}});
+              if (water)
+                stress.back()["centroid_pore_pressure"] = model.element_pore_pressure[t];
             }
           doc["initial_stress"] = {{"components", {"sxx", "syy", "sxy"}}, {"elements", std::move(stress)}};
+          if (!model.element_pore_pressure.empty())
+            doc["initial_stress"]["stress"] =
+                "total; effective = stress + pore_pressure (compression negative)";
         }
 
       json stages = json::array();

@@ -16,6 +16,7 @@
 #include <afd/domain/geometry.h>
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +38,10 @@ namespace afd
     std::string name;
     int         order           = 1;    ///< 1: 3-node triangles, 2: 6-node (quads: 4 / 8)
     std::string properties_json = "{}"; ///< the input's "properties" object, verbatim
+    /// For geostatic stress from the materials (InitialStressSpec::from_materials): the
+    /// unit weight above the water table, the saturated one below it (none = the same),
+    /// and K0 = σ'_h / σ'_v.
+    std::optional<double> unit_weight = std::nullopt, unit_weight_saturated = std::nullopt, k0 = std::nullopt;
   };
 
   /// A prescribed displacement on all nodes of the segments with `marker`, or on the
@@ -73,8 +78,27 @@ namespace afd
     double pressure_at(Point p, double s, double length) const;
   };
 
-  /// Initial stress: geostatic (σ_v = −Σ γ_i Δz_i below the surface, σ_h = K0 σ_v,
-  /// compression negative) or scattered values interpolated by inverse distance.
+  /// A profile z(x) over a range of x: a horizontal level, or a polyline with x
+  /// non-decreasing (two points at one x make a vertical step; at the step's x the
+  /// value on its right holds). Beyond its ends it keeps its end values.
+  struct Profile
+  {
+    std::vector<Point> points; ///< one point = a level at points[0].y
+    double             at(double x) const;
+    /// The value just left of x (differs from at(x) only at a step).
+    double left_of(double x) const;
+  };
+
+  /// Initial stress, compression negative, σ_xy = 0 for geostatic stress:
+  /// - geostatic: σ_v = −Σ γ_i Δz_i over horizontal layers below one flat `surface`,
+  ///   σ_h = K0 σ_v with the K0 of the layer at the point;
+  /// - geostatic with `from_materials`: σ_v = −Σ γ_i Δz_i through the materials of
+  ///   the mesh above the point up to the ground (the top of the mesh, or `ground`),
+  ///   with each material's unit weight (saturated below the water table), and
+  ///   effective stresses σ' = σ + u (u the pore pressure, positive), σ'_h = K0 σ'_v,
+  ///   σ_h = σ'_h − u (InitialStressField evaluates it; it needs the mesh);
+  /// - points: scattered values interpolated by eq. (1) over the `n_nearest` nearest
+  ///   (NearestPointWeights, as the density field interpolates h).
   struct InitialStressSpec
   {
     struct Layer
@@ -91,8 +115,21 @@ namespace afd
     std::vector<Layer> layers; ///< sorted by decreasing top; the last extends downwards
     /// Scattered stresses: x, y, σ_xx, σ_yy, σ_xy.
     std::vector<std::array<double, 5>> points;
+    /// Number of nearest points of eq. (1) for `points` (the paper's 4).
+    unsigned n_nearest = 4;
 
-    /// σ_xx, σ_yy, σ_xy at p.
+    /// Geostatic from the materials' unit weights and K0 (layers and surface unused).
+    bool from_materials = false;
+    /// The ground surface (from_materials): none = the top of the mesh above each point.
+    std::optional<Profile> ground;
+    /// The water table (from_materials): none = dry.
+    std::optional<Profile> water_table;
+    double                 water_unit_weight = 0.0; ///< γ_w, with the water table
+
+    /// σ_xx, σ_yy, σ_xy at p for horizontal layers and for scattered points (which
+    /// builds the search tree of eq. (1) on each call: for many points build an
+    /// InitialStressField once). @throws ContractError for from_materials, which
+    /// needs the mesh (InitialStressField).
     std::array<double, 3> at(Point p) const;
   };
 
@@ -214,7 +251,11 @@ namespace afd
     std::vector<std::array<double, 3>>              element_stress;
     std::vector<std::vector<std::array<double, 3>>> gauss_stress;
     std::vector<std::vector<Point>>                 gauss_points;
-    std::vector<StageSet>                           stages;
+    /// The pore pressure u (positive) at the same points when a water table is given,
+    /// else empty; the stresses above are total, the effective ones σ' = σ + u I.
+    std::vector<double>              element_pore_pressure;
+    std::vector<std::vector<double>> gauss_pore_pressure;
+    std::vector<StageSet>            stages;
     /// Per triangle: the stage that removes / adds it, or -1.
     std::vector<int> removed_by, added_by;
     /// The same per quad (empty for meshes without quads).
@@ -223,6 +264,65 @@ namespace afd
     /// the point loads, and the sum of the nodal forces (equals the two together).
     Point distributed_total, point_total, nodal_total;
   };
+
+  /// Initial stress at any point of a mesh, for every kind of InitialStressSpec.
+  ///
+  /// Geostatic stress from the materials follows the vertical line through the point:
+  /// it is cut where it crosses the edges between cells of different regions and the
+  /// mesh's boundary (exactly, for the straight edges of the mesh; a curved boundary
+  /// counts as its chords), and σ_v sums γ Δz over the pieces above the point up to
+  /// the ground. A gap in the mesh below the ground — a tunnel or any hole, the air
+  /// under an overhang — counts as ground (greenfield stress: the state before the
+  /// excavation, as the initial state should be): its lower half of the material
+  /// below it, its upper half of the material above. Above the top of the mesh up to
+  /// an explicit `ground` the top material continues; points above the ground have
+  /// no stress. A point beyond the mesh's x-range takes the column at its nearest end.
+  class InitialStressField
+  {
+  public:
+    /// @throws InputError (check_initial_stress, and a region of the mesh with no
+    /// material, for from_materials, naming the region and a point of it).
+    InitialStressField(const InitialStressSpec &spec, const Mesh &mesh,
+                       const std::vector<MaterialSpec> &materials);
+    ~InitialStressField();
+    InitialStressField(InitialStressField &&) noexcept;
+
+    /// σ_xx, σ_yy, σ_xy (total) at p.
+    std::array<double, 3> stress(Point p) const { return at(p).stress; }
+    /// Whether a water table is given (pore pressures are then reported).
+    bool has_water() const;
+
+    struct State
+    {
+      std::array<double, 3> stress{0, 0, 0}; ///< total, compression negative
+      double                pore_pressure = 0.0;
+    };
+    State at(Point p) const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+  };
+
+  /// A problem of an initial-stress input with the materials and the domain: what,
+  /// where (the input path: "initial_stress.geostatic.water_table", "materials[2]") and
+  /// the point.
+  struct InitialStressProblem
+  {
+    std::string          path;
+    std::string          message;
+    std::optional<Point> where;
+  };
+  /// Checks what can be checked before meshing (the reader calls it, so that nothing
+  /// is written for bad input): for from_materials, every material's unit weights
+  /// (≥ 0, saturated ≥ unit weight) and K0 (> 0) are given, every region loop and
+  /// region seed of the domain has a material, the ground and water table cover the
+  /// domain's x-range, and the water table is nowhere above the ground (the explicit
+  /// one, or the top of the domain's segments). Ponding water is a load, not a pore
+  /// pressure: a hydrostatic load.
+  std::optional<InitialStressProblem> check_initial_stress(const InitialStressSpec         &spec,
+                                                           const std::vector<MaterialSpec> &materials,
+                                                           const Domain                    &domain);
 
   /// Interpolates the analysis input onto the mesh (after make_higher_order); `domain`
   /// is the mesh's (Mesher::domain()), whose repairs the stages follow.
