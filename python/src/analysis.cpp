@@ -55,6 +55,13 @@ namespace afd_python
           e["name"]       = m.name;
           e["order"]      = m.order;
           e["properties"] = json.attr("loads")(m.properties_json);
+          // Geostatic stress from the materials: None where not given.
+          auto optional = [](const std::optional<double> &v) {
+            return v ? py::object(py::float_(*v)) : py::none();
+          };
+          e["unit_weight"]           = optional(m.unit_weight);
+          e["unit_weight_saturated"] = optional(m.unit_weight_saturated);
+          e["K0"]                    = optional(m.k0);
           materials.append(e);
         }
       out["materials"] = materials;
@@ -112,6 +119,12 @@ namespace afd_python
       out["gauss_offsets"] = copy_array(offsets);
       out["gauss_points"]  = pairs(gauss_points);
       out["gauss_stress"]  = triples(gauss_stress);
+      // Pore pressures at the same points, with a water table (else empty arrays).
+      std::vector<double> gauss_pore;
+      for (const std::vector<double> &u : am.gauss_pore_pressure)
+        gauss_pore.insert(gauss_pore.end(), u.begin(), u.end());
+      out["cell_pore_pressure"]  = copy_array(am.element_pore_pressure);
+      out["gauss_pore_pressure"] = copy_array(gauss_pore);
 
       // Stages: per cell the stage that removes / adds it (-1 if none), and the sets.
       std::vector<int> removed(am.removed_by), added(am.added_by);
@@ -148,7 +161,8 @@ namespace afd_python
         "The analysis model of the input interpolated onto this mesh, as afdmesh --analysis computes it,\n"
         "as a dict of numpy arrays (cells are the triangles, then the quads):\n\n"
         "- cell_region, cell_order (c,): material (region id) and element order of each cell;\n"
-        "  materials: list of {region, name, order, properties (dict)};\n"
+        "  materials: list of {region, name, order, properties (dict), unit_weight,\n"
+        "  unit_weight_saturated, K0 (None where not given)};\n"
         "- fixed_nodes (k,) uint32, fixed_components (k,) uint8 (1 = x, 2 = y, 3 = both),\n"
         "  fixed_values (k, 2): the prescribed displacements, one row per constrained node;\n"
         "- nodal_forces (n, 2): consistent nodal forces of every load, per node;\n"
@@ -158,7 +172,9 @@ namespace afd_python
         "  first two);\n"
         "- cell_stress (c, 3): initial sigma_xx, sigma_yy, sigma_xy at each centroid (empty without\n"
         "  initial stress); gauss_points (g, 2), gauss_stress (g, 3) with gauss_offsets (c + 1,): the\n"
-        "  integration points of cell c are rows gauss_offsets[c]:gauss_offsets[c + 1];\n"
+        "  integration points of cell c are rows gauss_offsets[c]:gauss_offsets[c + 1]; the stresses\n"
+        "  are total; with a water table cell_pore_pressure (c,) and gauss_pore_pressure (g,) hold\n"
+        "  the pore pressure u (positive; effective stress = stress + u), else they are empty;\n"
         "- cell_removed_by, cell_added_by (c,): the stage that excavates / constructs each cell, -1 if\n"
         "  none; stages: list of {name, action, triangles, quads, nodes, material}.\n\n"
         "Raises InputError when a fixity's or load's marker has no mesh edge or its point lies outside.");

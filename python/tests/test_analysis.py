@@ -65,3 +65,37 @@ def test_stage_sets_through_repairs_match_the_cli(cli, tmp_path):
     assert all(len(s["triangles"]) > 0 for s in m.stages)
     m.write(str(tmp_path / "py.msh"))
     assert (tmp_path / "py.msh").read_bytes() == (tmp_path / "cli.msh").read_bytes()
+
+
+def test_geostatic_stress_from_the_materials_with_water():
+    # Two inclined layers under a slope, water table at z = 5 (docs/input-format.md).
+    doc = {
+        "loops": [
+            {"region": 2, "points": [[0, 0], [20, 0], [20, 3], [0, 5]]},
+            {"region": 1, "points": [[0, 5], [20, 3], [20, 6], [15, 6], [5, 10], [0, 10]]},
+        ],
+        "materials": [
+            {"region": 1, "unit_weight": 18, "unit_weight_saturated": 20, "K0": 0.5},
+            {"region": 2, "unit_weight": 19, "unit_weight_saturated": 21, "K0": 0.6},
+        ],
+        "initial_stress": {
+            "geostatic": {"from": "materials", "water_table": {"level": 5, "unit_weight": 10}}
+        },
+        "h": 1.0,
+    }
+    m = checked(afdmesh.from_json(doc).mesh())
+    a = m.analysis()
+    assert a["materials"][0]["unit_weight_saturated"] == 20 and a["materials"][1]["K0"] == 0.6
+    g, u = a["gauss_points"], a["gauss_pore_pressure"]
+    assert u.shape == (len(g),) and a["cell_pore_pressure"].shape == (m.n_triangles + m.n_quads,)
+    np.testing.assert_allclose(u, 10 * np.maximum(0.0, 5 - g[:, 1]), rtol=1e-12, atol=1e-9)
+    # Points of the upper layer above the water: sigma_yy = -18 (ground - z).
+    x, z = g[:, 0], g[:, 1]
+    ground = np.where(x <= 5, 10, np.where(x <= 15, 10 - 0.4 * (x - 5), 6))
+    dry = z > 5
+    np.testing.assert_allclose(a["gauss_stress"][dry, 1], -18 * (ground[dry] - z[dry]), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(a["gauss_stress"][dry, 0], 0.5 * a["gauss_stress"][dry, 1], rtol=1e-9, atol=1e-9)
+    # A water table above the ground is refused when the input is read.
+    doc["initial_stress"]["geostatic"]["water_table"]["level"] = 7
+    with pytest.raises(afdmesh.InputError, match="above the ground"):
+        afdmesh.from_json(doc)
