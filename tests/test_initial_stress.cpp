@@ -214,6 +214,36 @@ TEST(InitialStress, SteppedGroundAndATunnel)
   expect_stress(b, {8, 9}, 0, 0, 0);
 }
 
+// Quadratic elements round a tunnel: their integration points can lie between the
+// chords of the mesh and the true circle, in no element; the gap still counts as
+// ground, so every point of the one material has σ_v = −γ (10 − z) exactly.
+TEST(InitialStress, CurvedElementsRoundATunnelSeeGroundAboveThem)
+{
+  for (const ElementKind kind : {ElementKind::triangles, ElementKind::quads})
+    {
+      const Meshed        m     = mesh_json(R"({
+      "loops": [
+        { "region": 1, "points": [[0, 0], [12, 0], [12, 10], [0, 10]] },
+        { "kind": "hole", "circle": { "centre": [6, 5], "radius": 2 } } ],
+      "materials": [ { "region": 1, "unit_weight": 20, "unit_weight_saturated": 22, "K0": 0.5 } ],
+      "initial_stress": { "geostatic": { "from": "materials",
+        "water_table": { "level": 8, "unit_weight": 10 } } } })",
+                                            1.0, kind, 2);
+      const AnalysisModel model = interpolate_analysis(m.result.mesh, m.domain, m.input.analysis);
+      for (std::size_t e = 0; e < model.gauss_points.size(); ++e)
+        for (std::size_t k = 0; k < model.gauss_points[e].size(); ++k)
+          {
+            const Point  p   = model.gauss_points[e][k];
+            const double wet = std::max(0.0, 8 - p.y), u = 10 * wet;
+            const double sv = -(20 * (10 - std::max(p.y, 8.0)) + 22 * wet);
+            ASSERT_NEAR(model.gauss_stress[e][k][1], sv, 1e-9) << p.x << ", " << p.y;
+            ASSERT_NEAR(model.gauss_stress[e][k][0], 0.5 * (sv + u) - u, 1e-9);
+            ASSERT_NEAR(model.gauss_pore_pressure[e][k], u, 1e-9);
+          }
+      EXPECT_GT(model.gauss_points.size(), 50u);
+    }
+}
+
 // A sloping water table (a polyline) and a vertical step in it.
 TEST(InitialStress, WaterTablePolylineWithAStep)
 {
