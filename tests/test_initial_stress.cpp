@@ -382,6 +382,11 @@ TEST(InitialStress, AMeshRegionWithoutMaterialIsNamed)
       [&] { InitialStressField(m.input.analysis.initial_stress, m.result.mesh, m.input.analysis.materials); },
       typeid(InputError), {"region 2 has no material"});
   EXPECT_THROW(m.input.analysis.initial_stress.at({1, 1}), ContractError);
+  // The materials' values are checked by the field too.
+  m.input.analysis.materials[0].k0 = -1;
+  test::expect_rejected(
+      [&] { InitialStressField(m.input.analysis.initial_stress, m.result.mesh, m.input.analysis.materials); },
+      typeid(InputError), {"materials[0].K0", "K0 must be positive"});
 }
 
 // afdmesh refuses the water table above the ground before it writes anything.

@@ -364,7 +364,17 @@ namespace afd
         m.nearest = std::make_unique<NearestPointWeights>(std::move(at), std::max(1u, spec.n_nearest));
       }
     else if (spec.kind == InitialStressSpec::Kind::geostatic && spec.from_materials)
-      m.build_geostatic(mesh, materials);
+      {
+        // The materials' values (the domain's part is the reader's and
+        // interpolate_analysis's, which have it).
+        if (const auto problem = check_initial_stress(spec, materials, Domain{}))
+          {
+            Location loc;
+            loc.where = problem->where;
+            throw InputError(problem->path + ": " + problem->message, loc);
+          }
+        m.build_geostatic(mesh, materials);
+      }
   }
 
   InitialStressField::~InitialStressField()                              = default;
