@@ -15,11 +15,15 @@ BUILD="${BUILD:-build-fuzz}"
 bash scripts/install-deps.sh # clang and its sanitizer and fuzzer runtime (libclang-rt-14-dev)
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DAFD_FUZZ=ON \
   -DAFD_BUILD_TESTS=OFF -DAFD_BUILD_BENCHMARKS=OFF -DAFD_BUILD_EXAMPLES=OFF >/dev/null
-targets="${TARGETS:-json poly density mesher}"
+targets="${TARGETS:-json poly dxf density mesher}"
 cmake --build "$BUILD" -j"$JOBS" --target $(for t in $targets; do printf 'fuzz_%s ' "$t"; done)
-mkdir -p "$BUILD"/findings "$BUILD"/seeds/json "$BUILD"/seeds/poly "$BUILD"/seeds/density "$BUILD"/seeds/mesher
+mkdir -p "$BUILD"/findings "$BUILD"/seeds/json "$BUILD"/seeds/poly "$BUILD"/seeds/dxf "$BUILD"/seeds/density \
+  "$BUILD"/seeds/mesher
 cp examples/*.json "$BUILD"/seeds/json/ 2>/dev/null || true
 cp examples/*.poly "$BUILD"/seeds/poly/ 2>/dev/null || true
+# DXF: small drawings (ENTITIES only), each with its side file after a NUL byte
+# (tests/fuzz/dxf_seeds/make_seeds.py writes them with python3-ezdxf).
+cp tests/fuzz/dxf_seeds/*.bin "$BUILD"/seeds/dxf/
 cp examples/*.txt examples/*.density "$BUILD"/seeds/density/ 2>/dev/null || true
 printf '0 0 0.1\n1 0 0.2 2\n0.5 0.5 0.05\n' > "$BUILD"/seeds/density/small.txt
 printf '\x1f\x08\x00\x00\xff\x00\xff\xff\x00\xff\xff\x40\x40\x80\x40\x80\x80\xfe\x10\x10\xf0\xf0' \

@@ -5,12 +5,13 @@
 set -euo pipefail
 packages=(build-essential cmake libgtest-dev libnanoflann-dev nlohmann-json3-dev
           libcli11-dev libeigen3-dev librsvg2-bin python3 clang libclang-rt-14-dev
-          gmsh python3-meshio python3-jsonschema
+          gmsh python3-meshio python3-jsonschema python3-ezdxf
           python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-scipy
           python3-matplotlib)
 # gmsh, meshio and jsonschema are only used by tests (Gmsh and meshio load our .msh and
-# .vtu, the JSON schema agrees with the documented examples); without them those tests
-# are skipped, so CI installs them.
+# .vtu, the JSON schema agrees with the documented examples; ezdxf writes the DXF drawings
+# of tests/test_read_dxf.cpp and examples/inputs/dxf); without them those tests are
+# skipped, so CI installs them.
 # The Python module afdmesh (python/) needs the Python headers, pybind11 and numpy; its
 # pytest suite, its examples (examples/python/) and benchmark use scipy and matplotlib.
 # The deal.II bridge (solver_bridge/, examples/lshape_adaptive) when asked for:

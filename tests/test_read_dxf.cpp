@@ -548,3 +548,30 @@ TEST(ReadDxf, SplineProjectionCrossesSpanJoints)
         EXPECT_LT(c.distance_to(c.point_at(s + ds)), 1e-10) << "near " << format_point(q) << ", ds " << ds;
     }
 }
+
+// The side file of docs/input-format.md ("The side file") reads with a drawing that has
+// its layers.
+TEST(ReadDxf, DocumentationSideFileReads)
+{
+  AFD_REQUIRE_EZDXF();
+  const std::string doc = read_file(std::string(AFD_SOURCE_DIR) + "/docs/input-format.md");
+  const auto        at  = doc.find("```jsonc\n", doc.find("### The side file"));
+  ASSERT_NE(at, std::string::npos);
+  const std::string side  = doc.substr(at + 9, doc.find("```", at + 9) - at - 9);
+  const std::string dir   = temp_dir();
+  const std::string path  = drawing(dir, "doc", R"(
+msp.add_lwpolyline([(-10, -10), (10, -10), (10, 0), (-10, 0)], close=True, dxfattribs={"layer": "CLAY"})
+msp.add_line((-10, -10), (10, -10), dxfattribs={"layer": "BC_BASE"})
+msp.add_circle((5, -5), 1, dxfattribs={"layer": "TUNNEL"})
+msp.add_lwpolyline([(-2.5, -5, 0, 0, 1), (-5.5, -5, 0, 0, 0)], format="xyseb", close=True, dxfattribs={"layer": "EXC_TOP"})
+msp.add_line((0, -2), (2, -3), dxfattribs={"layer": "JOINT"})
+msp.add_text("section A-A", dxfattribs={"layer": "NOTES"})
+)",
+                                    side);
+  const InputModel  model = read_input(path);
+  ASSERT_EQ(model.analysis.stages.size(), 1u);
+  EXPECT_EQ(model.analysis.stages[0].name, "top heading");
+  ASSERT_TRUE(model.h.has_value());
+  const Mesh mesh = mesh_of(model, *model.h);
+  EXPECT_NEAR(mesh.total_area(), 200.0 - M_PI, 0.2); // the hole is a polygon of chords about h long
+}

@@ -455,6 +455,10 @@ namespace afd
                 add_line(p, q);
                 continue;
               }
+            if (!(std::abs(bk) <= 1e6))
+              throw ParseError(describe(e) + ": the bulge of vertex " + std::to_string(k) +
+                                   " is beyond 10^6 (a full circle about a point)",
+                               at_line(source_, e.line));
             const double theta = 4.0 * std::atan(bk);
             const Point  m     = 0.5 * (p + q);
             const Point  left{-(q.y - p.y) / d, (q.x - p.x) / d};
@@ -1005,15 +1009,20 @@ namespace afd
             const Piece &p = d_.pieces[static_cast<std::size_t>(edge_piece.at(list.front()))];
             if (list.size() == 1)
               {
-                // The nearest other end on the layer, to say how far the gap is.
+                // The nearest other open end on the layer: the other side of the gap.
                 double best = std::numeric_limits<double>::infinity();
+                int    near = -1;
                 for (const auto &[w, l2] : at)
-                  if (w != v && l2.size() == 1)
-                    best = std::min(best, distance(points_[v], points_[w]));
+                  if (w != v && l2.size() == 1 && distance(points_[v], points_[w]) < best)
+                    {
+                      best = distance(points_[v], points_[w]);
+                      near = w;
+                    }
                 std::ostringstream gap;
                 gap.precision(6);
-                if (std::isfinite(best))
-                  gap << "; the nearest other open end on the layer is " << best << " away";
+                if (near >= 0)
+                  gap << "; the nearest other open end on the layer is " << format_point(points_[near])
+                      << ", " << best << " away";
                 gap << " (the join tolerance is " << tolerance_ << ")";
                 fail_entity(p.entity,
                             "the outline is open: no other entity of layer '" + ls.name +
@@ -1071,8 +1080,10 @@ namespace afd
               LayerKind::boundary)
             by_entity[d_.pieces[k].entity].push_back(k);
         const double tol = 2.0 * tolerance_;
-        for (const auto &[entity, pieces] : by_entity)
+        for (const auto &item : by_entity)
           {
+            const int                       entity = item.first;
+            const std::vector<std::size_t> &pieces = item.second;
             const int          marker = layer_of(d_.entities[static_cast<std::size_t>(entity)]).marker;
             std::vector<Curve> curves;
             for (std::size_t k : pieces)
@@ -1151,7 +1162,8 @@ namespace afd
       /// The shared point within the tolerance of p (a grid of cells of that size).
       int snap(Point p, bool &moved)
       {
-        const double cell = tolerance_;
+        // Cells no smaller than 1e-9 of the drawing: integer cell indices stay small.
+        const double cell = std::max(tolerance_, 1e-9 * box_.diagonal());
         const auto   ix   = static_cast<long long>(std::floor((p.x - box_.lo.x) / cell));
         const auto   iy   = static_cast<long long>(std::floor((p.y - box_.lo.y) / cell));
         int          best = -1;
@@ -1566,8 +1578,10 @@ namespace afd
                            at_line(source, e.line));
       }
     std::vector<SideFile::StageRef> refs = side.stage_refs();
-    for (const auto &[key, ls] : layers)
+    for (const auto &item : layers)
       {
+        const std::string &key = item.first;
+        const LayerSpec   &ls  = item.second;
         if (!ls.used && ls.kind != LayerKind::ignore)
           side.fail_line(ls.line,
                          "layers." + ls.name + ": the drawing has no entity on this layer (a typo?)");
