@@ -18,7 +18,7 @@
 // includes building its own point search (RemotePointEvaluation::reinit), ours does not
 // (remesh builds the locator), so the table gives the ratio with the locator added too.
 //
-// Usage: bench_transfer [--repeat R] [N1 N2 ...]   (N = target numbers of DoFs)
+// Usage: bench_transfer [--repeat R] [--element P2|Q2|both] [N1 N2 ...]   (N = target numbers of DoFs)
 
 #include "rules.h"
 
@@ -220,11 +220,14 @@ int main(int argc, char **argv)
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   int                              repeat = 3;
   std::vector<double>              sizes;
+  std::string                      element = "both";
   CLI::App app{"bench_transfer: RemeshTransfer::interpolate against deal.II's point_values with "
                "RemotePointEvaluation, P2 triangles and Q2 quads"};
   app.add_option("--repeat", repeat, "runs per case (the median is reported)")
       ->check(afd::must_be<int>("> 0", [](int n) { return n > 0; }));
   app.add_option("sizes", sizes, "target numbers of DoFs (default 1e5 1e6)")->check(afd::positive_number());
+  app.add_option("--element", element, "P2, Q2 or both (default)")
+      ->check(CLI::IsMember({"P2", "Q2", "both"}));
   CLI11_PARSE(app, argc, argv);
   if (sizes.empty())
     sizes = {1e5, 1e6};
@@ -240,6 +243,7 @@ int main(int argc, char **argv)
               "convert", "locator", "meshing", "transfer");
   for (double n : sizes)
     for (bool simplex : {true, false})
-      run_case(simplex, n, repeat);
+      if (element == "both" || (element == "P2") == simplex)
+        run_case(simplex, n, repeat);
   return 0;
 }

@@ -467,6 +467,11 @@ namespace afd
       std::vector<unsigned>                        fe_index;
       std::vector<std::array<unsigned, 4>>         vertices;
       std::vector<unsigned char>                   n_vertices;
+      /// The cell's vertices in deal.II's order (the straight cell of the locator).
+      std::vector<std::array<Point, 4>> x;
+      /// The cell across each edge of the counter-clockwise ring of walk()
+      /// (invalid_index at the boundary).
+      std::vector<std::array<unsigned, 4>> across;
 
       explicit OldCellTable(const dealii::DoFHandler<2> &dof)
       {
@@ -475,6 +480,8 @@ namespace afd
         fe_index.resize(n);
         vertices.resize(n);
         n_vertices.resize(n);
+        x.resize(n);
+        across.resize(n);
         for (const auto &cell : dof.active_cell_iterators())
           offset[cell->active_cell_index() + 1] = cell->get_fe().n_dofs_per_cell();
         for (std::size_t c = 0; c < n; ++c)
@@ -490,8 +497,110 @@ namespace afd
             fe_index[c]   = cell->active_fe_index();
             n_vertices[c] = static_cast<unsigned char>(cell->n_vertices());
             for (unsigned k = 0; k < cell->n_vertices(); ++k)
-              vertices[c][k] = cell->vertex_index(k);
+              {
+                vertices[c][k] = cell->vertex_index(k);
+                x[c][k]        = {cell->vertex(k)[0], cell->vertex(k)[1]};
+              }
+            // The faces in the order of the counter-clockwise ring: a triangle's face
+            // f joins vertices f and f + 1; a quad's ring v0 v1 v3 v2 crosses faces
+            // 2 (η = 0), 1 (ξ = 1), 3 (η = 1), 0 (ξ = 0).
+            static constexpr unsigned quad_face[4] = {2, 1, 3, 0};
+            for (unsigned k = 0; k < cell->n_vertices(); ++k)
+              {
+                const unsigned f = cell->n_vertices() == 3 ? k : quad_face[k];
+                across[c][k]     = cell->at_boundary(f) ? unsigned(invalid_index)
+                                                        : unsigned(cell->neighbor(f)->active_cell_index());
+              }
           }
+      }
+
+      /// The cell holding p found by a visibility walk over the old cells from cell
+      /// `c` (the last point's cell: the points come in Morton order, so the walk is
+      /// short), with p's reference point there; invalid_index when the walk reaches
+      /// the boundary, runs long or ends where reference_in() cannot decide, so that
+      /// the locator (which also takes points outside the mesh) answers instead.
+      /// Cheaper than the locator's walk over the triangles it splits the quads into,
+      /// followed by its Newton's method: one cell and its neighbours in a few cache
+      /// lines, no shape gradients.
+      std::size_t walk(std::size_t c, Point p, dealii::Point<2> &ref) const
+      {
+        constexpr double margin = 1e-12;
+        std::size_t      from   = invalid_index;
+        for (int step = 0; step < 32; ++step)
+          {
+            const auto    &v       = x[c];
+            const unsigned n       = n_vertices[c];
+            const Point    ring[4] = {v[0], v[1], n == 3 ? v[2] : v[3], n == 3 ? v[0] : v[2]};
+               unsigned exit = 4;
+            for (unsigned k = 0; k < n; ++k)
+              {
+                const Point e = (k + 1 < n ? ring[k + 1] : ring[0]) - ring[k];
+                if (cross(e, p - ring[k]) < -margin * dot(e, e) && across[c][k] != from)
+                  {
+                    exit = k;
+                    break;
+                  }
+              }
+            if (exit == 4)
+              return reference_in(c, p, ref) ? c : std::size_t(invalid_index);
+            if (across[c][exit] == unsigned(invalid_index))
+              return invalid_index;
+            from = c;
+            c    = across[c][exit];
+          }
+        return invalid_index;
+      }
+
+      /// Whether p lies in cell c (up to a rounding margin), and then its reference
+      /// point there. A point of the new mesh often falls into the old cell of the
+      /// point before it (Morton order), and this test with the cell's own vertices
+      /// costs far less than a walk of the locator. The reference point is the exact
+      /// inverse of the cell's affine (triangle) or bilinear (quadrilateral) map, by
+      /// Newton's method on the quad started from the affine part (exact for a
+      /// parallelogram); false also when Newton does not converge to round-off, so
+      /// that the locator decides.
+      bool reference_in(std::size_t c, Point p, dealii::Point<2> &ref) const
+      {
+        constexpr double margin = 1e-12;
+        const auto      &v      = x[c];
+        if (n_vertices[c] == 3)
+          {
+            const Point  e1 = v[1] - v[0], e2 = v[2] - v[0], d = p - v[0];
+            const double det = cross(e1, e2);
+            const double l1 = cross(d, e2) / det, l2 = cross(e1, d) / det;
+            if (!(l1 >= -margin && l2 >= -margin && 1.0 - l1 - l2 >= -margin))
+              return false;
+            ref = {l1, l2};
+            return true;
+          }
+        // deal.II's quad: v0 (0,0), v1 (1,0), v2 (0,1), v3 (1,1); its boundary
+        // counter-clockwise is v0 v1 v3 v2.
+        const Point a = v[1] - v[0], b = v[2] - v[0], q = v[3] - v[1] - v[2] + v[0];
+        const Point ring[4] = {v[0], v[1], v[3], v[2]};
+        for (int k = 0; k < 4; ++k)
+          {
+            const Point e = ring[(k + 1) % 4] - ring[k];
+            if (cross(e, p - ring[k]) < -margin * dot(e, e))
+              return false;
+          }
+        const Point  d   = p - v[0];
+        const double det = cross(a, b);
+        double       xi = cross(d, b) / det, eta = cross(a, d) / det;
+        for (int it = 0; it < 8; ++it)
+          {
+            const Point  r  = d - (xi * a + eta * b + xi * eta * q);
+            const Point  jx = a + eta * q, je = b + xi * q;
+            const double dj  = cross(jx, je);
+            const double dxi = cross(r, je) / dj, deta = cross(jx, r) / dj;
+            xi += dxi;
+            eta += deta;
+            if (std::abs(dxi) + std::abs(deta) < 1e-14)
+              {
+                ref = {std::clamp(xi, 0.0, 1.0), std::clamp(eta, 0.0, 1.0)};
+                return true;
+              }
+          }
+        return false;
       }
 
       /// reference_point() on the cached vertex indices.
@@ -545,12 +654,21 @@ namespace afd
     // 3. The old function at each point, through the monomial tables.
     const OldCellTable old(old_dof);
     TriangleId         hint = invalid_index;
+    std::size_t        oc   = invalid_index;
+    dealii::Point<2>   ref;
     for (const std::size_t k : order)
       {
-        const CellLocation loc     = old_evaluator_->locate(points.x[k], hint);
-        hint                       = loc.hint;
-        const std::size_t      oc  = loc.cell;
-        const dealii::Point<2> ref = old.reference_point(loc, cell_vertices(*old_mesh_, loc.cell), oc);
+        // A walk from the last point's cell first, the locator when it cannot tell.
+        const std::size_t found = oc == invalid_index ? oc : old.walk(oc, points.x[k], ref);
+        if (found != invalid_index)
+          oc = found;
+        else
+          {
+            const CellLocation loc = old_evaluator_->locate(points.x[k], hint);
+            hint                   = loc.hint;
+            oc                     = loc.cell;
+            ref                    = old.reference_point(loc, cell_vertices(*old_mesh_, loc.cell), oc);
+          }
         for (std::size_t d = points.first[k]; d < points.first[k + 1]; ++d)
           for (std::size_t v = 0; v < old_vectors.size(); ++v)
             result[v][points.dofs[d].first] = old_values.value(old.fe_index[oc], points.dofs[d].second, ref,
