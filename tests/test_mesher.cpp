@@ -9,8 +9,12 @@
 #include <gtest/gtest.h>
 #include <support/test_util.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace afd
 {
@@ -287,5 +291,135 @@ namespace afd
         below = below || (orient2d(a, bb, p) > 0 && orient2d(bb, c, p) > 0 && orient2d(c, a, p) > 0);
       }
     EXPECT_TRUE(below);
+  }
+} // namespace afd
+
+namespace afd
+{
+  TEST(Mesher, EstimateGivesTheTrianglesAndElementsOfTheRun)
+  {
+    DomainBuilder b("unit square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1);
+    const Domain           domain = b.build();
+    const UniformSizeField size(0.01);
+    for (const ElementKind kind : {ElementKind::triangles, ElementKind::mixed, ElementKind::quads})
+      {
+        MeshOptions options;
+        options.quads.kind = kind;
+        const Mesher       mesher(domain, options);
+        const MeshEstimate e = mesher.estimate(size);
+        const MeshResult   r = mesher.generate(size);
+        test::expect_valid(r.mesh, mesher.domain());
+        // The same estimate before and within the run.
+        EXPECT_EQ(e.triangles, r.estimate.triangles);
+        EXPECT_EQ(e.peak_bytes, r.estimate.peak_bytes);
+        const double elements = static_cast<double>(r.mesh.n_triangles() + r.mesh.n_quads());
+        EXPECT_NEAR(e.elements / elements, 1.0, 0.1) << static_cast<int>(kind);
+        if (kind == ElementKind::triangles)
+          {
+            EXPECT_NEAR(e.triangles / elements, 1.0, 0.05);
+          }
+        EXPECT_EQ(e.peak_bytes, estimate_peak_bytes(e.triangles, options));
+      }
+  }
+
+  TEST(Mesher, PeakMemoryEstimateGrowsWithTheTrianglesAndTheOrder)
+  {
+    MeshOptions tri, order2, quads;
+    order2.estimate_order = 2;
+    quads.quads.kind      = ElementKind::quads;
+    // Whole runs measured with /usr/bin/time (README, "Memory"): at 4·10^6 triangles
+    // 570 MB (order 1) and 1.26 GB (order 2), at 10^6 coarse triangles of an all-quad
+    // mesh 393 MB; the estimate is above each, by at most 1.5 times.
+    EXPECT_GT(estimate_peak_bytes(4e6, tri), 570e6);
+    EXPECT_LT(estimate_peak_bytes(4e6, tri), 1.5 * 570e6);
+    EXPECT_GT(estimate_peak_bytes(4e6, order2), 1.26e9);
+    EXPECT_LT(estimate_peak_bytes(4e6, order2), 1.5 * 1.26e9);
+    EXPECT_GT(estimate_peak_bytes(1e6, quads), 393e6);
+    EXPECT_LT(estimate_peak_bytes(1e6, quads), 1.5 * 393e6);
+    EXPECT_GT(estimate_peak_bytes(2e6, tri), estimate_peak_bytes(1e6, tri));
+    // 180 x 180 at h = 0.011 asks for about 6·10^8 triangles: tens of gigabytes.
+    EXPECT_GT(estimate_peak_bytes(6e8, tri), 6e10);
+  }
+
+  TEST(Mesher, MemoryBudgetRefusesBeforeTheInteriorNodes)
+  {
+    DomainBuilder b("unit square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1);
+    MeshOptions              options;
+    std::vector<std::string> stages;
+    options.progress = [&](const std::string &stage, double) { stages.push_back(stage); };
+    // h = 0.0005 asks for about 9.2 million triangles, more than 10^8 bytes.
+    options.max_memory_bytes = 100'000'000;
+    const Mesher mesher(b.build(), options);
+    try
+      {
+        mesher.generate(UniformSizeField(0.0005));
+        ADD_FAILURE() << "no BudgetError";
+      }
+    catch (const BudgetError &e)
+      {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("about 92"), std::string::npos) << what;                  // 9.2 million triangles
+        EXPECT_NE(what.find("memory budget of 95.4 MiB"), std::string::npos) << what; // 10^8 bytes
+        EXPECT_NE(what.find("--max-memory"), std::string::npos) << what;
+        EXPECT_NE(what.find("larger h"), std::string::npos) << what;
+      }
+    EXPECT_EQ(std::count(stages.begin(), stages.end(), "interior nodes"), 0);
+    // Within the budget the same domain is meshed.
+    const MeshResult r = mesh_and_check(mesher.domain(), UniformSizeField(0.02), options);
+    EXPECT_GT(r.mesh.n_triangles(), 0u);
+  }
+
+  TEST(Mesher, AvailableMemoryIsKnownOnLinux)
+  {
+#ifdef __linux__
+    const std::size_t available = available_memory_bytes();
+    EXPECT_GT(available, std::size_t(1) << 26); // 64 MB at least on any machine running the tests
+    EXPECT_LT(available, std::size_t(1) << 50);
+#else
+    GTEST_SKIP() << "available_memory_bytes reads /proc/meminfo (Linux)";
+#endif
+  }
+
+  TEST(Mesher, ProgressReportsIncreasingFractionsWithinEachStage)
+  {
+    // About 10^5 triangles; mixed, so that the quads report too.
+    DomainBuilder b("unit square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1);
+    for (const ElementKind kind : {ElementKind::triangles, ElementKind::mixed})
+      {
+        MeshOptions                                 options;
+        std::vector<std::pair<std::string, double>> calls;
+        options.quads.kind = kind;
+        options.progress   = [&](const std::string &stage, double f) { calls.emplace_back(stage, f); };
+        const Mesher     mesher(b.build(), options);
+        const MeshResult r = mesher.generate(UniformSizeField(0.0048));
+        test::expect_valid(r.mesh, mesher.domain());
+        ASSERT_GT(r.mesh.n_triangles() + r.mesh.n_quads(), 45'000u);
+        ASSERT_FALSE(calls.empty());
+        EXPECT_EQ(calls.back(), std::make_pair(std::string("done"), 1.0));
+        // Each run of calls of one stage starts at 0 and increases within [0, 1).
+        std::map<std::string, int> intermediate;
+        for (std::size_t i = 0; i + 1 < calls.size(); ++i)
+          {
+            const auto &[stage, f] = calls[i];
+            EXPECT_GE(f, 0.0) << stage;
+            EXPECT_LT(f, 1.0) << stage;
+            if (i == 0 || calls[i - 1].first != stage)
+              EXPECT_EQ(f, 0.0) << stage;
+            else
+              {
+                EXPECT_GE(f, calls[i - 1].second) << stage;
+                intermediate[stage] += f > 0.0;
+              }
+          }
+        // The long stages report on the way (about every 1 % of their items).
+        std::vector<std::string> long_stages = {"interior nodes", "triangulation", "smoothing", "quality"};
+        if (kind == ElementKind::mixed)
+          long_stages.push_back("quads");
+        for (const std::string &stage : long_stages)
+          EXPECT_GE(intermediate[stage], kind == ElementKind::mixed && stage == "quads" ? 2 : 20) << stage;
+      }
   }
 } // namespace afd

@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -36,6 +37,26 @@ namespace afd
 {
   namespace
   {
+    /// The peak resident memory of whole afdmesh runs writing .msh and .vtu
+    /// (estimate_peak_bytes; the measured figures are in README, "Memory"): a fixed part
+    /// that grows with the search grids until they reach their largest size at about
+    /// 10^6 triangles, and bytes per expected triangle measured between 4·10^6 and
+    /// 1.6·10^7 triangles (all-quad: 10^6 and 4·10^6 coarse triangles; 6-node mixed:
+    /// 10^6 and 4·10^6), all times the margin.
+    constexpr double base_bytes              = 12e6;
+    constexpr double grid_bytes_per_triangle = 90;
+    constexpr double grid_triangles          = 1e6;
+    constexpr double bytes_triangle          = 117;
+    constexpr double bytes_triangle_order2   = 311;
+    constexpr double bytes_mixed             = 123;
+    constexpr double bytes_mixed_order2      = 215;
+    constexpr double bytes_all_quad          = 320;
+    constexpr double bytes_all_quad_order2   = 828;
+    constexpr double memory_margin           = 1.1;
+    /// Elements per expected triangle (estimate_elements).
+    constexpr double quads_per_triangle_all_quad = 2.0;
+    constexpr double elements_per_triangle_mixed = 0.52;
+
     /// The times of the stages and the progress callback: start() announces a stage,
     /// lap() returns the seconds since the previous lap.
     class StageClock
@@ -45,11 +66,19 @@ namespace afd
           : progress_(progress)
       {
       }
-      void start(const char *stage) const { report(stage, 0.0); }
-      void report(const char *stage, double fraction) const
+      void start(const std::string &stage) const { report(stage, 0.0); }
+      void report(const std::string &stage, double fraction) const
       {
         if (progress_)
           progress_(stage, fraction);
+      }
+      /// The progress of a part of `stage` that is its fractions [from, to]; empty
+      /// without a callback, so that the stages skip their ticks.
+      StageProgress part(const std::string &stage, double from = 0.0, double to = 1.0) const
+      {
+        if (!progress_)
+          return {};
+        return [this, stage, from, to](double f) { progress_(stage, from + (to - from) * f); };
       }
       double lap()
       {
@@ -82,18 +111,47 @@ namespace afd
       return area;
     }
 
-    /// @throws BudgetError when the size field asks for more than `max_elements`
-    /// triangles (0 = no limit).
-    void check_element_budget(const Triangulation &cdt, const SizeField &size, std::size_t max_elements)
+    /// The expected triangles, elements and memory of a run whose boundary
+    /// triangulation is `cdt`, at the sizes `size`.
+    MeshEstimate estimate_run(const Triangulation &cdt, const SizeField &size, const MeshOptions &options)
     {
-      if (max_elements == 0)
-        return;
-      const double estimate = expected_triangles(cdt, size);
-      if (estimate > static_cast<double>(max_elements))
-        throw BudgetError("the size field asks for about " +
-                          std::to_string(static_cast<long long>(estimate)) +
-                          " triangles, more than the element budget of " + std::to_string(max_elements) +
+      MeshEstimate e;
+      e.triangles  = expected_triangles(cdt, size);
+      e.elements   = estimate_elements(e.triangles, options);
+      e.peak_bytes = estimate_peak_bytes(e.triangles, options);
+      return e;
+    }
+
+    /// Bytes as a person reads them, in the units of --max-memory: "1.23 GiB".
+    std::string readable_bytes(double bytes)
+    {
+      const char *unit[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
+      int         k      = 0;
+      while (bytes >= 1024.0 && k < 5)
+        bytes /= 1024.0, ++k;
+      std::ostringstream s;
+      s.precision(k == 0 ? 0 : 3);
+      s << (k == 0 ? std::fixed : std::defaultfloat) << bytes << ' ' << unit[k];
+      return s.str();
+    }
+
+    /// @throws BudgetError when the size field asks for more than `max_elements`
+    /// triangles or more than `max_memory_bytes` of memory (0 = no limit).
+    void check_budgets(const MeshEstimate &e, const MeshOptions &options)
+    {
+      const long long n = static_cast<long long>(e.triangles);
+      if (options.max_elements != 0 && e.triangles > static_cast<double>(options.max_elements))
+        throw BudgetError("the size field asks for about " + std::to_string(n) +
+                          " triangles, more than the element budget of " +
+                          std::to_string(options.max_elements) +
                           " (--max-elements); use a larger h or raise the budget");
+      if (options.max_memory_bytes != 0 && e.peak_bytes > static_cast<double>(options.max_memory_bytes))
+        throw BudgetError("the size field asks for about " + std::to_string(n) +
+                          " triangles, which need about " + readable_bytes(e.peak_bytes) +
+                          " of memory at the peak, more than the memory budget of " +
+                          readable_bytes(static_cast<double>(options.max_memory_bytes)) +
+                          " (--max-memory, by default the memory available); use a larger h (the memory "
+                          "goes with 1/h^2) or, if the memory is there, raise the budget with --max-memory");
     }
 
     /// Removes vertices that no element uses (input points of a bare PSLG outside the
@@ -170,16 +228,30 @@ namespace afd
       std::size_t best_bad = std::numeric_limits<std::size_t>::max();
       for (unsigned round = 0;; ++round)
         {
-          clock.start("triangulation");
+          // Round 0 is the stages "triangulation" and "smoothing"; each further round is
+          // one stage "improvement <round>": its node removal came first (below), then
+          // the triangulation and smoothing.
+          const std::string round_stage  = "improvement " + std::to_string(round);
+          const std::string tri_stage    = round == 0 ? "triangulation" : round_stage;
+          const std::string smooth_stage = round == 0 ? "smoothing" : round_stage;
+          const double      tri_from = round == 0 ? 0.0 : 0.05, tri_to = round == 0 ? 1.0 : 0.5;
+          if (round == 0)
+            clock.start(tri_stage);
           if (round > 0)
             cdt = triangulate_boundary(bn, canonical, ids);
-          cdt.insert_points(interior);
+          // The insertion is most of the stage; the extraction the rest.
+          cdt.insert_points(interior, clock.part(tri_stage, tri_from, tri_from + 0.9 * (tri_to - tri_from)));
+          clock.report(tri_stage, tri_from + 0.9 * (tri_to - tri_from));
           Mesh mesh = extract_mesh(cdt, canonical, bn, ids);
           result.times.triangulation += clock.lap();
 
-          clock.start("smoothing");
+          if (round == 0)
+            clock.start(smooth_stage);
+          else
+            clock.report(smooth_stage, 0.5);
           // The valence clean-up only for triangle meshes (smoothing.h).
-          const SmoothingReport s = smooth(mesh, options.smoothing, !options.quads.any_quads());
+          const SmoothingReport s = smooth(mesh, options.smoothing, !options.quads.any_quads(),
+                                           clock.part(smooth_stage, round == 0 ? 0.0 : 0.5, 1.0));
           result.smoothing.iterations += s.iterations;
           result.smoothing.last_max_move = s.last_max_move;
           result.smoothing.n_flips += s.n_flips;
@@ -194,6 +266,7 @@ namespace afd
           best_bad = n_bad;
           if (n_bad == 0 || round >= options.improvement_rounds)
             break;
+          clock.start("improvement " + std::to_string(round + 1));
           std::vector<Point> improved;
           const std::size_t  n_changed = remove_bad_nodes(best, options.min_angle_deg, improved);
           result.times.improvement += clock.lap();
@@ -206,7 +279,8 @@ namespace afd
     }
 
     /// Stage 7 (§5, Figure 7): quadrilaterals where the regions ask for them.
-    QuadReport make_quads(const CanonicalDomain &canonical, const QuadOptions &options, Mesh &mesh)
+    QuadReport make_quads(const CanonicalDomain &canonical, const QuadOptions &options, Mesh &mesh,
+                          const StageProgress &progress)
     {
       // The curve midpoints know the input's curves and coordinates: the caller's, or
       // else those of the domain's own curves, so that split points on a curved
@@ -221,7 +295,7 @@ namespace afd
           return frame.to_canonical(
               input(canonical.input_curve(curve), frame.to_input(a), frame.to_input(b)));
         };
-      return convert_to_quads(mesh, quads);
+      return convert_to_quads(mesh, quads, progress);
     }
 
     /// MeshOptions::region_h_max in the canonical frame.
@@ -267,6 +341,65 @@ namespace afd
             throw InputError(m.str(), where);
           }
     }
+    /// Stage 2 and the size fields of the later stages: the boundary nodes (§3.2, eqs.
+    /// (3)–(4)) and their constrained triangulation, which gives the regions, the
+    /// inside test and the initial front. Neither copied nor moved: the size fields
+    /// refer to each other.
+    struct BoundaryStage
+    {
+      BoundaryStage(const CanonicalDomain &domain, const MeshOptions &options, const SizeField &requested,
+                    StageClock &clock, MeshResult &result)
+          // All-quad meshes: splitting halves every edge, so the triangles are made coarser.
+          : coarser(requested, options.quads.triangle_size_factor())
+          // Every stage runs in the canonical frame (CanonicalDomain).
+          , size(coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested,
+                 domain.frame(), domain.input().source)
+      {
+        // Sizes bounded per region: the regions are read off a first boundary
+        // triangulation at the requested sizes, then everything runs on the bounded field.
+        if (!options.region_h_max.empty())
+          {
+            clock.start("boundary nodes");
+            const std::map<int, double> bounds =
+                canonical_region_bounds(options, domain.frame(), coarser.factor());
+            std::vector<VertexId> first_ids;
+            region_cdt.emplace(
+                triangulate_boundary(place_boundary_nodes(domain.canonical(), size), domain, first_ids));
+            check_bounded_regions_exist(*region_cdt, bounds, options, domain.input().source);
+            bounded.emplace(size, *region_cdt, bounds, options.front.boundary_growth);
+          }
+        const SizeField &sized = bounded ? static_cast<const SizeField &>(*bounded) : size;
+
+        clock.start("boundary nodes");
+        bn = place_boundary_nodes(domain.canonical(), sized);
+        // Where the input's own vertices are closer than h, the size follows them.
+        graded.emplace(sized, bn, options.front.boundary_growth);
+        h_eff_ = graded->n_sources() > 0 ? static_cast<const SizeField *>(&*graded) : &sized;
+        result.times.boundary_nodes = clock.lap();
+        result.n_boundary_nodes     = bn.points.size();
+
+        clock.start("boundary triangulation");
+        cdt.emplace(triangulate_boundary(bn, domain, ids));
+        result.domain_area                  = enclosed_area(*cdt, domain.input().source);
+        result.times.boundary_triangulation = clock.lap();
+      }
+      BoundaryStage(const BoundaryStage &) = delete;
+
+      /// The sizes of the later stages: bounded per region and graded near fine input.
+      const SizeField &h_eff() const { return *h_eff_; }
+
+      const ScaledSizeField                  coarser;
+      const CanonicalSizeField               size;
+      std::optional<Triangulation>           region_cdt;
+      std::optional<RegionBoundedSizeField>  bounded;
+      BoundaryNodes                          bn;
+      std::optional<BoundaryGradedSizeField> graded;
+      std::vector<VertexId>                  ids;
+      std::optional<Triangulation>           cdt;
+
+    private:
+      const SizeField *h_eff_ = nullptr;
+    };
   } // namespace
 
   Mesher::Mesher(Domain domain, MeshOptions options)
@@ -279,57 +412,36 @@ namespace afd
     validation_seconds_ = seconds_since(t0);
   }
 
+  MeshEstimate Mesher::estimate(const SizeField &requested) const
+  {
+    // No progress: the run proper reports its stages.
+    const std::function<void(const std::string &, double)> no_progress;
+    MeshResult                                             scratch;
+    StageClock                                             clock(no_progress);
+    const BoundaryStage boundary(domain_, options_, requested, clock, scratch);
+    return estimate_run(*boundary.cdt, boundary.h_eff(), options_);
+  }
+
   MeshResult Mesher::generate(const SizeField &requested) const
   {
-    // All-quad meshes: splitting halves every edge, so the triangles are made coarser.
-    const ScaledSizeField coarser(requested, options_.quads.triangle_size_factor());
-    const SizeField      &size_input =
-        coarser.factor() != 1.0 ? static_cast<const SizeField &>(coarser) : requested;
-    // Every stage runs in the canonical frame (CanonicalDomain).
-    const CanonicalSizeField size(size_input, domain_.frame(), domain_.input().source);
-    MeshResult               result;
+    MeshResult result;
     result.repairs          = repairs_;
     result.times.validation = validation_seconds_;
-    StageClock clock(options_.progress);
-
-    // Sizes bounded per region: the regions are read off a first boundary
-    // triangulation at the requested sizes, then everything runs on the bounded field.
-    std::optional<Triangulation>          region_cdt;
-    std::optional<RegionBoundedSizeField> bounded;
-    if (!options_.region_h_max.empty())
-      {
-        clock.start("boundary nodes");
-        const std::map<int, double> bounds =
-            canonical_region_bounds(options_, domain_.frame(), coarser.factor());
-        std::vector<VertexId> first_ids;
-        region_cdt.emplace(
-            triangulate_boundary(place_boundary_nodes(domain_.canonical(), size), domain_, first_ids));
-        check_bounded_regions_exist(*region_cdt, bounds, options_, domain_.input().source);
-        bounded.emplace(size, *region_cdt, bounds, options_.front.boundary_growth);
-      }
-    const SizeField &sized = bounded ? static_cast<const SizeField &>(*bounded) : size;
-
-    // Stage 2 (§3.2): boundary nodes, eqs. (3)–(4).
-    clock.start("boundary nodes");
-    const BoundaryNodes bn = place_boundary_nodes(domain_.canonical(), sized);
-    // Where the input's own vertices are closer than h, the size follows them.
-    const BoundaryGradedSizeField graded(sized, bn, options_.front.boundary_growth);
-    const SizeField &h_eff      = graded.n_sources() > 0 ? static_cast<const SizeField &>(graded) : sized;
-    result.times.boundary_nodes = clock.lap();
-    result.n_boundary_nodes     = bn.points.size();
-
-    // Stage 2, continued: the constrained triangulation of the boundary nodes gives the
-    // regions, the inside test and the initial front.
-    clock.start("boundary triangulation");
-    std::vector<VertexId> ids;
-    Triangulation         cdt           = triangulate_boundary(bn, domain_, ids);
-    result.domain_area                  = enclosed_area(cdt, domain_.input().source);
-    result.times.boundary_triangulation = clock.lap();
-    check_element_budget(cdt, h_eff, options_.max_elements);
+    StageClock    clock(options_.progress);
+    BoundaryStage boundary(domain_, options_, requested, clock, result);
+    // The budgets, before the interior nodes: the rest of the run is what costs.
+    const SizeField &h_eff = boundary.h_eff();
+    result.estimate        = estimate_run(*boundary.cdt, h_eff, options_);
+    check_budgets(result.estimate, options_);
+    const BoundaryNodes   &bn      = boundary.bn;
+    const ScaledSizeField &coarser = boundary.coarser;
+    std::vector<VertexId>  ids     = std::move(boundary.ids);
+    Triangulation          cdt     = std::move(*boundary.cdt);
 
     // Stage 3 (§3.3): interior nodes by the advancing front, eq. (5).
     clock.start("interior nodes");
-    std::vector<Point> interior = generate_interior_nodes(cdt, h_eff, options_.front);
+    std::vector<Point> interior =
+        generate_interior_nodes(cdt, h_eff, options_.front, clock.part("interior nodes"));
     result.times.interior_nodes = clock.lap();
 
     // Stages 4 to 6: triangulation, smoothing and the improvement rounds.
@@ -343,14 +455,16 @@ namespace afd
     if (options_.quads.any_quads())
       {
         clock.start("quads");
-        result.quads       = make_quads(domain_, options_.quads, result.mesh);
+        result.quads       = make_quads(domain_, options_.quads, result.mesh, clock.part("quads"));
         result.times.quads = clock.lap();
       }
 
     // Stage 8 (§5): quality, eqs. (6)–(8), and size conformity.
     clock.start("quality");
-    result.quality    = measure_quality(result.mesh);
-    result.conformity = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()));
+    // The angles take about 0.4 of the stage, the edge lengths and percentiles the rest.
+    result.quality    = measure_quality(result.mesh, clock.part("quality", 0.0, 0.4));
+    result.conformity = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()),
+                                                clock.part("quality", 0.4, 0.95));
     result.times.quality = clock.lap();
     // Back to the input's coordinates (measured in the canonical frame, the quality
     // and size figures are the same for every translation, scaling and quarter turn).
@@ -360,5 +474,86 @@ namespace afd
     result.times.total           = clock.total();
     clock.report("done", 1.0);
     return result;
+  }
+  double estimate_elements(double triangles, const MeshOptions &options)
+  {
+    // Measured on the unit square: an all-quad mesh splits every element of the coarser
+    // triangulation (MeshOptions::quads, triangle_size_factor), about 2 quads per
+    // triangle; a mixed one merges nearly all pairs.
+    if (options.quads.triangle_size_factor() != 1.0)
+      return quads_per_triangle_all_quad * triangles;
+    if (options.quads.any_quads())
+      return elements_per_triangle_mixed * triangles;
+    return triangles;
+  }
+
+  double estimate_peak_bytes(double triangles, const MeshOptions &options)
+  {
+    // Above the measured peaks by 10 to 20 % from 10^6 triangles on (the margin, and
+    // the fixed part, which not every peak includes), more below.
+    const bool   order2       = options.estimate_order >= 2;
+    const bool   all          = options.quads.triangle_size_factor() != 1.0;
+    const bool   mixed        = !all && options.quads.any_quads();
+    const double per_triangle = all     ? (order2 ? bytes_all_quad_order2 : bytes_all_quad)
+                                : mixed ? (order2 ? bytes_mixed_order2 : bytes_mixed)
+                                        : (order2 ? bytes_triangle_order2 : bytes_triangle);
+    const double n            = std::max(triangles, 0.0);
+    return memory_margin *
+           (base_bytes + grid_bytes_per_triangle * std::min(n, grid_triangles) + per_triangle * n);
+  }
+
+  namespace
+  {
+    /// The value of `key` (in kB) in /proc/meminfo, in bytes; 0 if absent.
+    std::size_t meminfo_bytes(const char *key)
+    {
+      std::ifstream in("/proc/meminfo");
+      std::string   name;
+      std::size_t   kb = 0;
+      std::string   unit;
+      while (in >> name >> kb)
+        {
+          std::getline(in, unit);
+          if (name == key)
+            return kb * 1024;
+        }
+      return 0;
+    }
+
+    /// The first number in `path`, or nothing ("max", absent, unreadable).
+    std::optional<double> read_number(const char *path)
+    {
+      std::ifstream in(path);
+      double        x = 0;
+      if (in >> x)
+        return x;
+      return std::nullopt;
+    }
+
+    /// What the control group's memory limit leaves, or nothing without a limit.
+    std::optional<double> cgroup_room()
+    {
+      for (const auto &[limit, usage] :
+           {std::pair{"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"},
+            std::pair{"/sys/fs/cgroup/memory/memory.limit_in_bytes",
+                      "/sys/fs/cgroup/memory/memory.usage_in_bytes"}})
+        {
+          const std::optional<double> l = read_number(limit), u = read_number(usage);
+          // cgroup v1 says "no limit" with a huge number (2^63 rounded to pages).
+          if (l && u && *l < 1e18)
+            return std::max(*l - *u, 0.0);
+        }
+      return std::nullopt;
+    }
+  } // namespace
+
+  std::size_t available_memory_bytes()
+  {
+    double room = static_cast<double>(meminfo_bytes("MemAvailable:"));
+    if (room <= 0.0)
+      return 0;
+    if (const std::optional<double> cg = cgroup_room())
+      room = std::min(room, *cg);
+    return static_cast<std::size_t>(room);
   }
 } // namespace afd

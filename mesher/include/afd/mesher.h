@@ -36,6 +36,15 @@ namespace afd
     /// Refuse size fields that would make more triangles than this (0 = no limit);
     /// the estimate is in the error message.
     std::size_t max_elements = 0;
+    /// Refuse runs whose estimated peak memory (estimate_peak_bytes) is above this many
+    /// bytes (0 = no limit), right after the boundary triangulation, with the estimate
+    /// in the error message: a request that cannot fit stops at once instead of
+    /// running into the out-of-memory killer. available_memory_bytes() is what this
+    /// machine has.
+    std::size_t max_memory_bytes = 0;
+    /// The element order the caller makes afterwards (make_higher_order), for the
+    /// memory estimate only: 2 counts the midside nodes and the larger outputs.
+    int estimate_order = 1;
     /// Stage 7 (§5): quadrilaterals per region (default: triangles only).
     QuadOptions quads;
     /// Stage 6, quality improvement: while triangles with a smallest angle below
@@ -51,10 +60,42 @@ namespace afd
     /// maximum areas come in as such bounds (read_poly). A bound for a region id no
     /// part of the domain has is an InputError naming it.
     std::map<int, double> region_h_max;
-    /// Called at the start of each stage with its name and the fraction done (0 at
-    /// every stage's start, 1 with "done" at the end).
+    /// Called with a stage's name and the fraction of it done: 0 at its start, then
+    /// increasing fractions below 1 as it goes (about every 1 % of the long stages:
+    /// interior nodes, triangulation, smoothing, the improvement rounds, quads,
+    /// quality), and 1 with "done" at the end. Improvement rounds are the stages
+    /// "improvement 1", "improvement 2", ... (node removal, triangulation, smoothing).
     std::function<void(const std::string &stage, double fraction)> progress;
   };
+
+  /// What a run is expected to make and to need, known before the interior nodes.
+  struct MeshEstimate
+  {
+    /// Triangles the size field asks for over the domain (expected_triangles), before
+    /// any merging or splitting into quads.
+    double triangles = 0;
+    /// Elements of the result: the triangles, or the quads and the triangles left.
+    double elements = 0;
+    /// Peak memory of the run in bytes (estimate_peak_bytes).
+    double peak_bytes = 0;
+  };
+
+  /// Estimated peak resident memory, in bytes, of a run whose size field asks for
+  /// `triangles` triangles (MeshEstimate::triangles) with `options` (element kinds,
+  /// MeshOptions::estimate_order), from the measured peaks of whole afdmesh runs writing
+  /// .msh and .vtu, 10^5 to 1.6·10^7 triangles: 10 to 20 % above them from 10^6
+  /// triangles on (README, "Memory"), about 120 bytes per triangle for triangles, 340
+  /// with 6-node ones. Other outputs (--analysis) are not counted.
+  double estimate_peak_bytes(double triangles, const MeshOptions &options);
+
+  /// Expected elements of the result for `triangles` triangles (MeshEstimate::elements).
+  double estimate_elements(double triangles, const MeshOptions &options);
+
+  /// The memory this process can still use, in bytes: on Linux MemAvailable of
+  /// /proc/meminfo, lowered to what the control group's memory limit leaves (cgroup v2
+  /// memory.max − memory.current, or v1 memory.limit_in_bytes − memory.usage_in_bytes);
+  /// 0 when unknown (other systems, or /proc not readable).
+  std::size_t available_memory_bytes();
 
   /// Seconds spent in each stage.
   struct StageTimes
@@ -80,6 +121,8 @@ namespace afd
     /// area must equal it).
     double              domain_area = 0.0;
     std::vector<Repair> repairs;
+    /// What was expected before the interior nodes (Mesher::estimate).
+    MeshEstimate estimate;
   };
 
   class Mesher
@@ -92,6 +135,11 @@ namespace afd
     /// Meshes the domain for the size field `size`. Can be called again with another
     /// size field (remeshing) on the same Mesher.
     MeshResult generate(const SizeField &size) const;
+
+    /// The expected triangles, elements and peak memory of generate(size), from the
+    /// boundary nodes and their triangulation only (stage 2, a small part of a run).
+    /// @throws InputError as generate() does for a domain that encloses no area.
+    MeshEstimate estimate(const SizeField &size) const;
 
     const Domain      &domain() const { return domain_.input(); }
     const MeshOptions &options() const { return options_; }

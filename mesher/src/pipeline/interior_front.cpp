@@ -226,7 +226,7 @@ namespace afd
       }
 
       /// The interior nodes, in the order they were made.
-      std::vector<Point> run();
+      std::vector<Point> run(const StageProgress &progress);
 
     private:
       /// The boundary nodes, their triangle hints and the boundary pieces (constrained
@@ -521,7 +521,7 @@ namespace afd
       add_segment(apex, b, region);
     }
 
-    std::vector<Point> Front::run()
+    std::vector<Point> Front::run(const StageProgress &progress)
     {
       BoundingBox  box;
       const double est_nodes = read_boundary(box);
@@ -541,7 +541,8 @@ namespace afd
       const std::size_t budget =
           static_cast<std::size_t>(options_.budget_factor * (est_nodes + static_cast<double>(n_boundary_))) +
           10000;
-      std::size_t processed = 0;
+      std::size_t    processed = 0;
+      ProgressTicker tick(progress, est_nodes);
       // First in, first out: segments_ is itself the queue.
       for (std::size_t s = 0; s < segments_.size(); ++s)
         {
@@ -553,6 +554,7 @@ namespace afd
                               " front segments (" + std::to_string(nodes_.size() - n_boundary_) +
                               " nodes made); the size field may be too fine or inconsistent for this domain");
           advance(s);
+          tick(nodes_.size() - n_boundary_);
         }
       node_grid_  = nullptr;
       piece_grid_ = nullptr;
@@ -561,9 +563,9 @@ namespace afd
   } // namespace
 
   std::vector<Point> generate_interior_nodes(const Triangulation &boundary_cdt, const SizeField &size,
-                                             const FrontOptions &options)
+                                             const FrontOptions &options, const StageProgress &progress)
   {
     Front front(boundary_cdt, size, options);
-    return front.run();
+    return front.run(progress);
   }
 } // namespace afd

@@ -138,7 +138,7 @@ namespace afd
     return f / std::sqrt(static_cast<double>(n_angles)) * (180.0 / pi);
   }
 
-  QualityReport measure_quality(const Mesh &mesh)
+  QualityReport measure_quality(const Mesh &mesh, const StageProgress &progress)
   {
     QualityReport     report;
     const std::size_t n = mesh.n_triangles();
@@ -146,10 +146,12 @@ namespace afd
     measure_quads(mesh, report);
     if (n == 0)
       return report;
-    double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
-    double a_min = pi, a_max = 0.0;
+    double         f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
+    double         a_min = pi, a_max = 0.0;
+    ProgressTicker tick(progress, static_cast<double>(n));
     for (TriangleId t = 0; t < n; ++t)
       {
+        tick(t);
         const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
         double      theta[3];
         triangle_angles(a, b, c, theta);
@@ -173,7 +175,8 @@ namespace afd
     return report;
   }
 
-  SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size)
+  SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size,
+                                         const StageProgress &progress)
   {
     SizeConformity      result;
     std::vector<double> ratio;
@@ -186,8 +189,10 @@ namespace afd
     if (mesh.neighbors.size() == n_half && mesh.quads.empty())
       {
         // An interior edge is seen from both triangles: count it from the lower id.
+        ProgressTicker tick(progress, static_cast<double>(n_half));
         for (Index i = 0; i < n_half; ++i)
           {
+            tick(i);
             const TriangleId t = i / 3, nb = mesh.neighbors[i];
             if (nb == invalid_index || t < nb)
               add(mesh.triangles[i], mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]);

@@ -454,13 +454,16 @@ namespace afd
     double smoothing_pass(Mesh &mesh, const detail::VertexElements &adjacency,
                           const std::vector<std::uint8_t> &fixed, const detail::SlideLines &slide,
                           bool equilateral, const SmoothingOptions &options, TriangleStar &star,
-                          SmoothingReport &report, const std::vector<VertexId> *only = nullptr)
+                          SmoothingReport &report, const std::vector<VertexId> *only = nullptr,
+                          ProgressTicker *tick = nullptr)
     {
       auto             &pts      = mesh.points;
       double            max_move = 0.0;
       const std::size_t n        = only ? only->size() : mesh.n_vertices();
       for (std::size_t k = 0; k < n; ++k)
         {
+          if (tick)
+            (*tick)(k);
           const VertexId v = only ? (*only)[k] : static_cast<VertexId>(k);
           if (fixed[v] || !star.gather(mesh, adjacency, v))
             continue;
@@ -588,7 +591,8 @@ namespace afd
     return smooth(mesh, options, true);
   }
 
-  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options, bool clean_up_topology)
+  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options, bool clean_up_topology,
+                         const StageProgress &progress)
   {
     SmoothingReport report;
     if (mesh.neighbors.size() != mesh.triangles.size())
@@ -610,13 +614,17 @@ namespace afd
     // smoothing pass, and after the first passes the moves rarely break the Delaunay
     // property ("almost nothing": fewer flips than 1/2000 of the triangles).
     bool few_flips = false;
+    // Progress: each pass an equal share (its flips included), the clean-up one more.
+    const double share = 1.0 / (n_passes + 1.0);
     for (unsigned pass = 0; pass < n_passes; ++pass)
       {
         if (topology_changed) // only flips change the adjacency
           adjacency.build(mesh, false);
-        topology_changed      = false;
+        topology_changed = false;
+        ProgressTicker tick(progress, static_cast<double>(mesh.n_vertices()), pass * share,
+                            (pass + 1) * share);
         const double max_move = smoothing_pass(mesh, adjacency, fixed, slide, pass >= options.max_iterations,
-                                               options, star, report);
+                                               options, star, report, nullptr, &tick);
         ++report.iterations;
         report.last_max_move = max_move;
         // Flips after every other pass and after the last: moves are small after the
@@ -641,6 +649,8 @@ namespace afd
     // The topological clean-up, then equilateral passes over the nodes within two
     // edges of a flip (the rest of the mesh is where it was). No Delaunay flips after
     // it: they would undo the valence flips.
+    if (progress)
+      progress(n_passes * share);
     if (options.flips && clean_up_topology && mesh.n_triangles() > 0)
       {
         if (topology_changed)

@@ -469,7 +469,8 @@ namespace afd
           v = perm[v - base];
     }
 
-    std::vector<VertexId> insert_batch(const std::vector<Point> &points, bool reorder)
+    std::vector<VertexId> insert_batch(const std::vector<Point> &points, bool reorder,
+                                       const StageProgress &progress = {})
     {
       for (std::size_t i = 0; i < points.size(); ++i)
         if (!is_finite(points[i]))
@@ -489,8 +490,12 @@ namespace afd
           std::vector<Point>       ordered(order.size());
           for (std::size_t i = 0; i < order.size(); ++i)
             ordered[i] = points[order[i]];
+          ProgressTicker tick(progress, static_cast<double>(order.size()));
           for (std::size_t i = 0; i < order.size(); ++i)
-            ids[order[i]] = insert(ordered[i], invalid_index);
+            {
+              ids[order[i]] = insert(ordered[i], invalid_index);
+              tick(i);
+            }
         }
       else
         for (std::size_t i = 0; i < points.size(); ++i)
@@ -736,9 +741,10 @@ namespace afd
   Triangulation::Triangulation(Triangulation &&) noexcept            = default;
   Triangulation &Triangulation::operator=(Triangulation &&) noexcept = default;
 
-  std::vector<VertexId> Triangulation::insert_points(const std::vector<Point> &points)
+  std::vector<VertexId> Triangulation::insert_points(const std::vector<Point> &points,
+                                                     const StageProgress      &progress)
   {
-    return impl_->insert_batch(points, true);
+    return impl_->insert_batch(points, true, progress);
   }
 
   std::vector<VertexId> Triangulation::insert_points_in_order(const std::vector<Point> &points)

@@ -350,7 +350,7 @@ namespace afd
     };
   }
 
-  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options)
+  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options, const StageProgress &progress)
   {
     detail::QuadConversion c(mesh, options);
     AFD_ASSERT(mesh.quads.empty());
@@ -361,6 +361,9 @@ namespace afd
     c.match();
     c.matched                 = Clock::now();
     c.report.seconds_matching = std::chrono::duration<double>(c.matched - c.start).count();
+    // Progress at the steps' ends, in about the shares of their times at 10^6 triangles.
+    if (progress)
+      progress(0.3);
 
     c.merge_pairs();
     c.make_patches();
@@ -375,6 +378,8 @@ namespace afd
     c.assembled = Clock::now();
     c.report.seconds_assembly =
         std::chrono::duration<double>(c.assembled - c.matched).count() - c.seconds_presmoothing;
+    if (progress)
+      progress(0.6);
 
     c.resmooth();
     c.report.seconds_smoothing = c.seconds_presmoothing + seconds_since(c.assembled);

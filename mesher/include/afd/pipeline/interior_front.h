@@ -3,6 +3,7 @@
 /// Stage 3 of the pipeline (§3.3): interior nodes by an advancing front of points.
 #pragma once
 
+#include <afd/core/progress.h>
 #include <afd/pipeline/triangulation.h>
 #include <afd/sizing/size_field.h>
 
@@ -48,7 +49,8 @@ namespace afd
   /// Generates the interior nodes of the labelled part of `boundary_cdt` (the
   /// constrained triangulation of the boundary nodes, labelled by region), starting
   /// from the constrained edges as the initial front. Returns the new points.
+  /// `progress` gets the nodes made over the estimated count, about every 1 %.
   /// @throws BudgetError when the front processes more segments than its budget.
   std::vector<Point> generate_interior_nodes(const Triangulation &boundary_cdt, const SizeField &size,
-                                             const FrontOptions &options);
+                                             const FrontOptions &options, const StageProgress &progress = {});
 } // namespace afd

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <afd/core/mesh.h>
+#include <afd/core/progress.h>
 #include <afd/sizing/size_field.h>
 
 #include <array>
@@ -51,8 +52,9 @@ namespace afd
     std::array<std::size_t, 7> quad_deviation_histogram{};
   };
 
-  /// f_T over the triangles and f_Q over the quads (eqs. (6)–(8)).
-  QualityReport measure_quality(const Mesh &mesh);
+  /// f_T over the triangles and f_Q over the quads (eqs. (6)–(8)). `progress` gets
+  /// the fraction of the triangles measured, about every 1 %.
+  QualityReport measure_quality(const Mesh &mesh, const StageProgress &progress = {});
 
   /// Edge length / h(midpoint) over all edges (of triangles and quads).
   struct SizeConformity
@@ -61,5 +63,7 @@ namespace afd
     double      median = 0, p05 = 0, p95 = 0;
     double      share_in_range = 0; ///< fraction of edges with ratio in [0.7, 1.4]
   };
-  SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size);
+  /// `progress` gets the fraction of the edges measured (the percentiles follow).
+  SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size,
+                                         const StageProgress &progress = {});
 } // namespace afd

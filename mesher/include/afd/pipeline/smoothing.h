@@ -6,6 +6,7 @@
 #pragma once
 
 #include <afd/core/mesh.h>
+#include <afd/core/progress.h>
 
 #include <vector>
 
@@ -68,8 +69,10 @@ namespace afd
   /// As above, with the topological clean-up after the passes (SmoothingOptions::flips)
   /// only if `clean_up_topology`. The pipeline leaves it out when quads follow: the
   /// conversion pairs the Delaunay triangles better (all-quad plate: mean f_Q 0.615
-  /// without, 0.633 with it).
-  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options, bool clean_up_topology);
+  /// without, 0.633 with it). `progress` gets the fraction of the passes done, about
+  /// every 1 % (a pass counts its vertices; the clean-up is the last share).
+  SmoothingReport smooth(Mesh &mesh, const SmoothingOptions &options, bool clean_up_topology,
+                         const StageProgress &progress = {});
 
   /// Area and centroid of a simple polygon.
   struct AreaCentroid

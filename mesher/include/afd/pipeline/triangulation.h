@@ -14,6 +14,7 @@
 #pragma once
 
 #include <afd/core/mesh.h>
+#include <afd/core/progress.h>
 #include <afd/core/types.h>
 
 #include <memory>
@@ -35,8 +36,9 @@ namespace afd
     /// Inserts all points in a spatially coherent order (BRIO along a Hilbert curve) and
     /// returns the vertex id of each input point, in input order. A point equal to an
     /// existing vertex gets that vertex's id. Vertex ids are 0, 1, 2, ... in order of
-    /// first appearance; they do not count the super-triangle.
-    std::vector<VertexId> insert_points(const std::vector<Point> &points);
+    /// first appearance; they do not count the super-triangle. `progress` gets the
+    /// fraction of the points inserted, about every 1 %.
+    std::vector<VertexId> insert_points(const std::vector<Point> &points, const StageProgress &progress = {});
 
     /// Inserts one point, starting the walk at `hint` if given. A point exactly on a
     /// constrained edge splits it; both halves keep the tag and the direction.

@@ -150,6 +150,7 @@ namespace afd
   /// @pre `mesh` is a linear triangle mesh without quads, `neighbors` valid or empty.
   /// @post `quads` counter-clockwise and strictly convex; `neighbors` of the remaining
   /// triangles valid among triangles (invalid_index across a triangle–quad edge too);
-  /// `constrained_edge` and regions consistent.
-  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options);
+  /// `constrained_edge` and regions consistent. `progress` gets the fraction done after
+  /// the matching, the assembly and during the re-smoothing.
+  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options, const StageProgress &progress = {});
 } // namespace afd
