@@ -1,16 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // Tests of the afdmesh command line: outputs written, exit codes, messages.
+#include <afd/mesher.h>
 #include <afd/version.h>
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <vector>
 
 namespace
 {
@@ -20,9 +24,10 @@ namespace
     std::string output; // stdout and stderr
   };
 
-  CliRun afdmesh(const std::string &args)
+  /// Runs afdmesh with `args` through the shell, after `before` (shell commands).
+  CliRun afdmesh(const std::string &args, const std::string &before = "")
   {
-    const std::string cmd = std::string(AFD_CLI_PATH) + " " + args + " 2>&1";
+    const std::string cmd = before + std::string(AFD_CLI_PATH) + " " + args + " 2>&1";
     CliRun            r;
     FILE             *pipe = popen(cmd.c_str(), "r");
     if (!pipe)
@@ -57,6 +62,49 @@ namespace
   }
 
   const std::string examples = std::string(AFD_SOURCE_DIR) + "/examples/inputs/";
+
+  /// Runs afdmesh with `args` (no shell), its stderr into `log`; returns the exit code
+  /// and the child's own peak resident set in bytes (wait4).
+  std::pair<int, double> afdmesh_peak(const std::vector<std::string> &args, const std::string &log)
+  {
+    std::vector<std::string> all = {AFD_CLI_PATH};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char *> argv;
+    for (std::string &a : all)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0)
+      {
+        if (std::freopen(log.c_str(), "w", stderr) == nullptr)
+          std::_Exit(127);
+        ::execv(argv[0], argv.data());
+        std::_Exit(127);
+      }
+    int    status = 0;
+    rusage usage{};
+    ::wait4(pid, &status, 0, &usage);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1024.0 * static_cast<double>(usage.ru_maxrss)};
+  }
+
+  /// The bytes after `key` in `text` ("1.5 GiB": a number, then bytes, KiB, MiB or
+  /// GiB), or -1.
+  double bytes_after(const std::string &text, const std::string &key)
+  {
+    const auto at = text.find(key);
+    if (at == std::string::npos)
+      return -1;
+    char              unit[8] = "";
+    double            x       = 0;
+    const int         n       = std::sscanf(text.c_str() + at + key.size(), "%lf %7s", &x, unit);
+    const std::string u       = unit;
+    const double      scale   = u == "bytes" ? 1.0
+                                : u == "KiB" ? 1024.0
+                                : u == "MiB" ? 1024.0 * 1024.0
+                                : u == "GiB" ? 1024.0 * 1024.0 * 1024.0
+                                             : -1;
+    return n == 2 ? x * scale : -1;
+  }
 } // namespace
 
 TEST(Cli, HelpListsTheOptions)
@@ -240,4 +288,85 @@ TEST(Cli, MissingDensityFileIsRefusedBeforeReadingTheInput)
   const CliRun r = afdmesh(dir + "/broken.json --density " + dir + "/no-such-density.txt");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("no-such-density.txt"), std::string::npos) << r.output;
+}
+
+TEST(Cli, MaxMemoryStatesItsRule)
+{
+  for (const char *bad : {"-1", "abc", "8X", "1.5", "8GG", "''"})
+    {
+      const CliRun r = afdmesh(examples + "unit_square.json --h 0.1 -q --max-memory " + bad);
+      EXPECT_EQ(r.code, 2) << bad << ": " << r.output;
+      EXPECT_NE(
+          r.output.find("--max-memory: must be a whole number of bytes >= 0 or a number with K, M, G or T"),
+          std::string::npos)
+          << r.output;
+    }
+  const std::string dir = temp_dir();
+  for (const char *good : {"0", "8G", "1.5GiB", "500M", "2000000000"})
+    {
+      const CliRun r = afdmesh(examples + "unit_square.json --h 0.1 -q --check --max-memory " + good);
+      EXPECT_EQ(r.code, 0) << good << ": " << r.output;
+    }
+  // 1 kB cannot hold even the program: refused with the estimate and the budget.
+  const CliRun r = afdmesh(examples + "unit_square.json --h 0.1 --max-memory 1K -o " + dir + "/tiny.msh");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("memory budget of 1 KiB"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::ifstream(dir + "/tiny.msh").good());
+}
+
+TEST(Cli, RequestTooLargeForMemoryIsRefusedAtOnce)
+{
+  // 180 x 180 at h = 0.011 asks for about 180^2 / (sqrt(3)/4 h^2) = 6.2·10^8 triangles,
+  // tens of gigabytes. The address space is limited to 8 GiB, so that a run that is not
+  // refused fails soon instead of filling the machine.
+  const std::string limited = "ulimit -v 8388608 && ";
+  const std::string dir     = temp_dir();
+  write_file(dir + "/big.json", R"({"loops": [{"points": [[0,0],[180,0],[180,180],[0,180]]}], "h": 0.011})");
+  const auto   t0 = std::chrono::steady_clock::now();
+  const CliRun r  = afdmesh("--max-memory 16G " + dir + "/big.json -o " + dir + "/big.msh", limited);
+  const double s  = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_LT(s, 20.0) << r.output; // the boundary stages only (a run would take hours)
+  const auto at = r.output.find("asks for about ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const double n = std::atof(r.output.c_str() + at + std::string("asks for about ").size());
+  EXPECT_GT(n, 5.5e8) << r.output;
+  EXPECT_LT(n, 7e8) << r.output;
+  EXPECT_GT(bytes_after(r.output, "need about "), 6e10) << r.output;
+  EXPECT_NE(r.output.find("memory budget of 16 GiB"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("larger h"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("interior nodes"), std::string::npos) << r.output; // nothing meshed
+  EXPECT_FALSE(std::ifstream(dir + "/big.msh").good());
+
+  // By default the budget is the memory available: refused too where that is less.
+  const afd::MeshEstimate e{6.2e8, 6.2e8, afd::estimate_peak_bytes(6.2e8, afd::MeshOptions{})};
+  const std::size_t       available = afd::available_memory_bytes();
+  if (available == 0 || static_cast<double>(available) > e.peak_bytes)
+    GTEST_SKIP() << "this machine has " << available << " bytes available";
+  const CliRun d = afdmesh("-q " + dir + "/big.json -o " + dir + "/big.msh", limited);
+  EXPECT_EQ(d.code, 3) << d.output;
+  EXPECT_NE(d.output.find("(--max-memory, by default the memory available)"), std::string::npos) << d.output;
+}
+
+TEST(Cli, PrintsTheEstimateAndItIsAboveTheMeasuredPeak)
+{
+  // About 10^6 triangles written to .msh and .vtu: the printed estimate of the peak is
+  // above the peak the run had, and not far above.
+  const std::string dir   = temp_dir();
+  const auto [code, peak] = afdmesh_peak(
+      {examples + "unit_square.json", "--h", "0.00152", "-o", dir + "/p.msh", "-o", dir + "/p.vtu"},
+      dir + "/p.log");
+  const std::string log = read_file(dir + "/p.log");
+  ASSERT_EQ(code, 0) << log;
+  const auto at = log.find("expected about ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double n = std::atof(log.c_str() + at + std::string("expected about ").size());
+  // "1 million" or "999000"
+  EXPECT_TRUE((n >= 0.95 && n <= 1.05) || (n >= 950'000 && n <= 1'050'000)) << log;
+  const double estimate = bytes_after(log, "peak memory about ");
+  EXPECT_GT(estimate, peak) << log;
+  EXPECT_LT(estimate, 1.5 * peak) << log;
+  // Progress on the way, when stderr is not a terminal a line per stage at least.
+  for (const char *stage : {"interior nodes", "triangulation", "smoothing", "quality", "done"})
+    EXPECT_NE(log.find(stage), std::string::npos) << stage;
 }

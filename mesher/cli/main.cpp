@@ -13,6 +13,7 @@
 
 #include <afd/check/mesh_check.h>
 #include <afd/core/errors.h>
+#include <afd/core/timer.h>
 #include <afd/domain/validate.h>
 #include <afd/io/io.h>
 #include <afd/mesher.h>
@@ -23,6 +24,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +35,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <unistd.h>
 #include <vector>
 
 namespace
@@ -59,6 +62,7 @@ namespace
     bool                       no_flips = false;
     std::optional<double>      spacing;
     std::optional<std::size_t> max_elements;
+    std::optional<std::string> max_memory; ///< --max-memory: bytes, or 8G (rules.h)
     bool                       merge_duplicates = false;
     std::vector<std::string>   repairs; ///< --repair: names of validation repairs to apply
     std::optional<unsigned>    improvement_rounds;
@@ -147,6 +151,9 @@ namespace
       mo.front.spacing = *args.spacing;
     if (args.max_elements)
       mo.max_elements = *args.max_elements;
+    // The memory budget is on by default: what this machine has (0 where unknown).
+    mo.max_memory_bytes = args.max_memory ? *afd::parse_memory_size(*args.max_memory) // checked by CLI11
+                                          : afd::available_memory_bytes();
     if (args.merge_duplicates)
       mo.merge_duplicates = true;
     for (const std::string &r : args.repairs)
@@ -262,6 +269,161 @@ namespace
       }
   }
 
+  /// Bytes as a person reads them, in the units of --max-memory: "1.23 GiB".
+  std::string readable_bytes(double bytes)
+  {
+    const char *unit[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
+    int         k      = 0;
+    while (bytes >= 1024.0 && k < 5)
+      bytes /= 1024.0, ++k;
+    char text[32];
+    std::snprintf(text, sizeof text, k == 0 ? "%.0f %s" : "%.3g %s", bytes, unit[k]);
+    return text;
+  }
+
+  /// A count as a person reads it, to 3 digits: "612 million", "1.2 billion", "99800".
+  std::string readable_count(double n)
+  {
+    char text[32];
+    if (n >= 1e9)
+      std::snprintf(text, sizeof text, "%.3g billion", n / 1e9);
+    else if (n >= 1e6)
+      std::snprintf(text, sizeof text, "%.3g million", n / 1e6);
+    else
+      {
+        const double unit = n >= 1000.0 ? std::pow(10.0, std::floor(std::log10(n)) - 2.0) : 1.0;
+        std::snprintf(text, sizeof text, "%.0f", unit * std::round(n / unit));
+      }
+    return text;
+  }
+
+  /// True while a progress line on a terminal waits for its end (an error message
+  /// starts on a new line then).
+  bool progress_line_open = false;
+
+  /// The progress of the run on stderr: on a terminal one line updated in place, else a
+  /// line at each stage's start, then at most every 2 s and only after 10 % more or
+  /// 10 s; each with the stage, its percent, the elements expected and the time left.
+  /// The time left scales the time spent by the stages' shares of a run, measured at
+  /// 10^8 triangles: interior nodes 37 s, triangulation 66 s, smoothing 59 s, quality
+  /// 16 s (an improvement round is a triangulation and a smoothing more).
+  class ProgressDisplay
+  {
+  public:
+    ProgressDisplay(double expected_elements, bool quads)
+        : terminal_(::isatty(::fileno(stderr)) != 0)
+        , elements_(expected_elements)
+        , total_weight_(37.0 + 66.0 + 59.0 + 16.0 + (quads ? quads_weight : 0.0))
+    {
+    }
+
+    void operator()(const std::string &stage, double fraction)
+    {
+      const double now = afd::seconds_since(t0_);
+      if (stage != stage_)
+        {
+          done_weight_ += weight(stage_);
+          if (stage.rfind("improvement ", 0) == 0)
+            total_weight_ += weight(stage); // not known beforehand
+          stage_      = stage;
+          last_shown_ = -1.0;
+        }
+      const bool new_stage = last_shown_ < 0.0;
+      if (stage == "done")
+        show(stage, 1.0, now, true);
+      else if (terminal_ ? (new_stage || now - last_time_ >= 0.1)
+                         : (new_stage || (now - last_time_ >= 2.0 &&
+                                          (fraction - last_shown_ >= 0.1 || now - last_time_ >= 10.0))))
+        show(stage, fraction, now, false);
+    }
+
+  private:
+    static constexpr double quads_weight = 30.0;
+
+    static double weight(const std::string &stage)
+    {
+      if (stage == "interior nodes")
+        return 37.0;
+      if (stage == "triangulation")
+        return 66.0;
+      if (stage == "smoothing")
+        return 59.0;
+      if (stage == "quality")
+        return 16.0;
+      if (stage == "quads")
+        return quads_weight;
+      if (stage.rfind("improvement ", 0) == 0)
+        return 66.0 + 59.0;
+      return 0.0; // the boundary stages: a small part of a run
+    }
+
+    void show(const std::string &stage, double fraction, double now, bool last)
+    {
+      last_shown_           = fraction;
+      last_time_            = now;
+      const double share    = std::min((done_weight_ + weight(stage) * fraction) / total_weight_, 1.0);
+      char         left[48] = "";
+      if (last)
+        std::snprintf(left, sizeof left, ", %.1f s in all", now);
+      else if (share >= 0.02 && now >= 1.0)
+        {
+          const long s = std::lround(now * (1.0 - share) / share);
+          if (s < 120)
+            std::snprintf(left, sizeof left, ", %ld s left", s);
+          else
+            std::snprintf(left, sizeof left, ", %ld min %02ld s left", s / 60, s % 60);
+        }
+      // Under 80 characters, so that a terminal does not wrap the line.
+      char line[160];
+      std::snprintf(line, sizeof line, "afdmesh: %-14s %3.0f%%, %s elements expected%s", stage.c_str(),
+                    100.0 * fraction, readable_count(elements_).c_str(), left);
+      if (terminal_)
+        {
+          // Back to the line's start; spaces clear what a longer line left.
+          std::fprintf(stderr, "\r%-79s", line);
+          progress_line_open = !last;
+          if (last)
+            std::fputc('\n', stderr);
+        }
+      else
+        std::fprintf(stderr, "%s\n", line);
+      std::fflush(stderr);
+    }
+
+    const bool                   terminal_;
+    const double                 elements_;
+    double                       total_weight_;
+    double                       done_weight_ = 0.0;
+    std::string                  stage_;
+    double                       last_shown_ = -1.0;
+    double                       last_time_  = 0.0;
+    const afd::Clock::time_point t0_         = afd::Clock::now();
+  };
+
+  /// Ends an open progress line, so that a message after it starts on its own line.
+  void end_progress_line()
+  {
+    if (progress_line_open)
+      std::fputc('\n', stderr);
+    progress_line_open = false;
+  }
+
+  /// The expected elements and memory, before the meshing starts.
+  void print_estimate(const afd::MeshEstimate &e, const afd::MeshOptions &mo)
+  {
+    char budget[96];
+    if (mo.max_memory_bytes > 0)
+      std::snprintf(budget, sizeof budget, "budget %s, --max-memory",
+                    readable_bytes(static_cast<double>(mo.max_memory_bytes)).c_str());
+    else
+      std::snprintf(budget, sizeof budget, "no budget");
+    const std::string elements =
+        mo.quads.any_quads() ? " (about " + readable_count(e.elements) + " elements with the quads)" : "";
+    std::fprintf(stderr, "afdmesh: expected about %s triangles%s, peak memory about %s (%s)\n",
+                 readable_count(e.triangles).c_str(), elements.c_str(), readable_bytes(e.peak_bytes).c_str(),
+                 budget);
+  }
+
   /// The one-line summary of the mesh and its quality on stderr.
   void print_summary(const afd::MeshResult &result)
   {
@@ -298,10 +460,10 @@ namespace
           m.order = *args.order;
       }
     apply_density_options(args, model.density_options);
-    if (!args.quiet)
-      mo.progress = [](const std::string &stage, double fraction) {
-        std::fprintf(stderr, "afdmesh: %-24s %3.0f%%\n", stage.c_str(), 100.0 * fraction);
-      };
+    // The memory estimate counts the midside nodes of 6- and 8-node elements.
+    mo.estimate_order = model.analysis.default_order;
+    for (const afd::MaterialSpec &m : model.analysis.materials)
+      mo.estimate_order = std::max(mo.estimate_order, m.order);
     const std::unique_ptr<afd::SizeField> size = make_size_field(args, model);
 
     const afd::Domain domain = model.domain;
@@ -309,8 +471,22 @@ namespace
     // wants them there); `domain` outlives the mesher.
     if (!mo.quads.curve_midpoint && !domain.curves.empty())
       mo.quads.curve_midpoint = afd::curve_midpoints(domain);
+    // The progress shows the expected elements: the display is made after the estimate.
+    std::optional<ProgressDisplay> display;
+    if (!args.quiet)
+      mo.progress = [&display](const std::string &stage, double fraction) {
+        if (display)
+          (*display)(stage, fraction);
+      };
     const afd::Mesher mesher(std::move(model.domain), mo);
-    afd::MeshResult   result = mesher.generate(*size);
+    if (!args.quiet)
+      {
+        // The estimate first (the boundary stages only, a small part of a run).
+        const afd::MeshEstimate estimate = mesher.estimate(*size);
+        print_estimate(estimate, mo);
+        display.emplace(estimate.elements, mo.quads.any_quads());
+      }
+    afd::MeshResult result = mesher.generate(*size);
     print_repairs(mesher.repairs(), args.quiet);
 
     // Element orders (the materials' "order", --order): midside nodes before any
@@ -336,7 +512,9 @@ namespace
   {
     const CLI::Validator positive = must_be<double>("> 0", [](double x) { return x > 0.0; });
     const CLI::Validator count    = must_be<unsigned>(">= 0", [](unsigned) { return true; });
-    app.add_option("input", args.input, "Domain file: Triangle .poly or afdmesh .json")->required();
+    app.add_option("input", args.input,
+                   "Domain file: Triangle .poly, afdmesh .json, or .dxf (with its side file .dxf.json)")
+        ->required();
     app.add_option("-o,--output", args.outputs,
                    "Output file(s), format by extension: .msh (Gmsh 4.1), .vtu, .svg")
         ->take_all();
@@ -372,6 +550,12 @@ namespace
         ->check(must_be<double>("between 0.3 and 0.99", [](double x) { return x >= 0.3 && x <= 0.99; }));
     app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles")
         ->check(must_be<std::size_t>(">= 0", [](std::size_t) { return true; }));
+    app.add_option(
+           "--max-memory", args.max_memory,
+           "Refuse runs whose estimated peak memory is above this, before meshing (exit 3): bytes, or "
+           "with K, M, G or T (powers of 1024), e.g. 8G; 0 = no limit; default: the memory available "
+           "(Linux MemAvailable and the cgroup limit; no limit where unknown)")
+        ->check(afd::memory_size());
     app.add_flag("--merge-duplicates", args.merge_duplicates,
                  "Merge (near-)duplicate input points instead of failing");
     app.add_option(
@@ -431,16 +615,19 @@ int main(int argc, char **argv)
     }
   catch (const afd::InputError &e)
     {
+      end_progress_line();
       std::cerr << "afdmesh: error: " << e.what() << '\n';
       return 1;
     }
   catch (const afd::BudgetError &e)
     {
+      end_progress_line();
       std::cerr << "afdmesh: error: " << e.what() << '\n';
       return 3;
     }
   catch (const std::exception &e)
     {
+      end_progress_line();
       std::cerr << "afdmesh: internal error: " << e.what() << '\n';
       return 4;
     }

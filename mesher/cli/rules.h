@@ -9,7 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <type_traits>
 
@@ -33,6 +35,49 @@ namespace afd
           return ok(value) ? std::string() : "must be " + rule + " (got " + text + ")";
         },
         rule);
+  }
+
+  /// An amount of memory: a whole number of bytes, or a number with K, M, G or T
+  /// (powers of 1024, "B" or "iB" after it allowed): "8G", "1.5GiB", "500M", "0".
+  /// Nothing for anything else (negative, not a number, an unknown unit, too large).
+  inline std::optional<std::size_t> parse_memory_size(const std::string &text)
+  {
+    std::size_t end = 0;
+    while (end < text.size() && (std::isdigit(static_cast<unsigned char>(text[end])) || text[end] == '.'))
+      ++end;
+    double value = 0;
+    if (end == 0 || !CLI::detail::lexical_cast(text.substr(0, end), value))
+      return std::nullopt;
+    std::string unit;
+    for (char c : text.substr(end))
+      unit += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    double factor = 1;
+    if (!unit.empty() && unit != "B")
+      {
+        const std::string prefixes = "KMGT";
+        const auto        k        = prefixes.find(unit[0]);
+        if (k == std::string::npos || !(unit.size() == 1 || unit.substr(1) == "B" || unit.substr(1) == "IB"))
+          return std::nullopt;
+        factor = std::pow(1024.0, static_cast<double>(k + 1));
+      }
+    const double bytes = value * factor;
+    if (!(bytes < 1.8e19) || (unit.empty() && value != std::floor(value)))
+      return std::nullopt;
+    return static_cast<std::size_t>(bytes);
+  }
+
+  /// The rule of parse_memory_size, stated as the other rules are.
+  inline CLI::Validator memory_size()
+  {
+    return CLI::Validator(
+        [](std::string &text) -> std::string {
+          return parse_memory_size(text)
+                     ? std::string()
+                     : "must be a whole number of bytes >= 0 or a number with K, M, G or T "
+                       "(powers of 1024), e.g. 8G (got " +
+                           text + ")";
+        },
+        "BYTES|8G");
   }
 
   /// "must be > 0": the rule of every length, size and factor.
