@@ -216,6 +216,11 @@ namespace afd_python
           {"max_elements", "refuse size fields that would make more triangles (0 = no limit)",
            count_at([](S &s) -> std::size_t & { return s.mesh.max_elements; },
                     std::numeric_limits<long long>::max())},
+          {"max_memory",
+           "refuse runs whose estimated peak memory is above this many bytes, before meshing (0 = no limit; "
+           "afdmesh.available_memory() is what the machine has)",
+           count_at([](S &s) -> std::size_t & { return s.mesh.max_memory_bytes; },
+                    std::numeric_limits<long long>::max())},
           {"region_h_max", "upper bound of h per region id: {2: 0.05} (graded around the region)",
            [](S &s, py::handle v, const char *n) {
              if (!py::isinstance<py::dict>(v))
@@ -296,7 +301,9 @@ namespace afd_python
            real_at([](S &s) -> double & { return s.mesh.quads.max_angle_deviation_deg; }, 0, 90, true)},
           {"quad_quality", "= quads_max_quality (JSON, --quad-quality)",
            real_at([](S &s) -> double & { return s.mesh.quads.max_quality; }, 0, inf)},
-          {"progress", "callable(stage: str, fraction: float), called at each stage's start and at the end",
+          {"progress",
+           "callable(stage: str, fraction: float), called at each stage's start, about every 1 % of the long "
+           "stages and at the end",
            [](S &s, py::handle v, const char *n) {
              if (!v.is_none() && !PyCallable_Check(v.ptr()))
                throw option_error(n, "expected a callable(stage, fraction) or None");
@@ -474,11 +481,16 @@ namespace afd_python
       else
         throw afd::OptionError("no element size given: pass h=H or density=array of (x, y, h[, w]) rows");
 
-      // The callback and Ctrl-C: checked with the GIL at every stage boundary.
+      // The callback and Ctrl-C: checked with the GIL at every progress report (each
+      // stage's start and about every 1 % of the long stages).
       py::object       callback = job.settings.progress;
       py::object       error_type, error_value, error_trace;
       afd::MeshOptions options = job.settings.mesh;
-      options.progress         = [&](const std::string &stage, double fraction) {
+      // The memory estimate counts the midside nodes of the orders asked for.
+      options.estimate_order = job.analysis.default_order;
+      for (const afd::MaterialSpec &m : job.analysis.materials)
+        options.estimate_order = std::max(options.estimate_order, m.order);
+      options.progress = [&](const std::string &stage, double fraction) {
         py::gil_scoped_acquire gil;
         bool                   failed = PyErr_CheckSignals() != 0;
         if (!failed && !callback.is_none())
@@ -673,6 +685,9 @@ namespace afd_python
 
   void init_mesh(py::module_ &m)
   {
+    m.def("available_memory", &afd::available_memory_bytes,
+          "Bytes of memory this process can still use (Linux: MemAvailable and the cgroup limit; 0 when "
+          "unknown), for the max_memory option.");
     m.def(
         "_options",
         [] {

@@ -3,6 +3,7 @@
 
 import gc
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -215,6 +216,28 @@ def test_progress_callback_and_abort():
         afdmesh.mesh(pts, segs, h=0.1, progress=stop)
     with pytest.raises(afdmesh.OptionError, match="callable"):
         afdmesh.mesh(pts, segs, h=0.1, progress=3)
+
+
+def test_progress_moves_within_the_long_stages():
+    pts, segs = rectangle()
+    seen = []
+    # The rectangle at h = 0.01: about 10^4 triangles.
+    checked(afdmesh.mesh(pts, segs, h=0.01, progress=lambda stage, f: seen.append((stage, f))))
+    for stage in ("interior nodes", "triangulation", "smoothing", "quality"):
+        fractions = [f for s, f in seen if s == stage]
+        assert fractions[0] == 0.0 and len(fractions) > 10, (stage, fractions)
+        assert fractions == sorted(fractions) and fractions[-1] < 1.0, (stage, fractions)
+
+
+def test_memory_budget():
+    pts, segs = rectangle()
+    # MemAvailable on Linux; 0 (unknown) elsewhere.
+    assert afdmesh.available_memory() > 2**26 or not sys.platform.startswith("linux")
+    with pytest.raises(afdmesh.BudgetError, match="memory budget of 1 KiB"):
+        afdmesh.mesh(pts, segs, h=0.1, max_memory=1024)
+    checked(afdmesh.mesh(pts, segs, h=0.1, max_memory=2**30))
+    with pytest.raises(afdmesh.OptionError, match="max_memory"):
+        afdmesh.mesh(pts, segs, h=0.1, max_memory=-1)
 
 
 def test_help_explains_every_argument():
