@@ -39,7 +39,7 @@ namespace afd
   /// Our JSON format (docs/input-format.md).
   InputModel read_json(const std::string &path);
   InputModel read_json_string(const std::string &text, const std::string &source = "<string>");
-  /// By extension: .poly or .json.
+  /// By extension: .poly, .json or .dxf (read_dxf, afd/io/read_dxf.h).
   InputModel read_input(const std::string &path);
 
   /// Text lines "x y h" (extra columns: weight ω of eq. (2)); '#' starts a comment.
