@@ -713,8 +713,12 @@ namespace
                                                                        const StageState &previous) const
   {
     if (stage == 0)
-      return afd::initial_stress_from(
-          solver, [&](afd::Point x) { return afd::Stress(in_.analysis.initial_stress.at(x)); });
+      {
+        // The input's initial stress on the whole ground (geostatic by layers or
+        // through the materials above each point, or scattered values by eq. (1)).
+        const afd::InitialStressField field(in_.analysis.initial_stress, g_.mesh, in_.analysis.materials);
+        return afd::initial_stress_from(solver, [&](afd::Point x) { return afd::Stress(field.stress(x)); });
+      }
     // Kept cells: the same quadrature, matched point by point within each cell (the
     // cell's vertex order, hence its point order, may differ on the new mesh). Added
     // cells: stress-free.

@@ -294,7 +294,7 @@ namespace afd
 
     struct State
     {
-      std::array<double, 3> stress{0, 0, 0}; ///< total, compression negative
+      std::array<double, 3> stress{{0, 0, 0}}; ///< total, compression negative
       double                pore_pressure = 0.0;
     };
     State at(Point p) const;
