@@ -575,3 +575,41 @@ msp.add_text("section A-A", dxfattribs={"layer": "NOTES"})
   const Mesh mesh = mesh_of(model, *model.h);
   EXPECT_NEAR(mesh.total_area(), 200.0 - M_PI, 0.2); // the hole is a polygon of chords about h long
 }
+
+// Without a side file the layer names say what the layers are; stages go in the order
+// of their numbers.
+TEST(ReadDxf, NamingRuleWithoutASideFile)
+{
+  AFD_REQUIRE_EZDXF();
+  const std::string dir   = temp_dir();
+  const std::string path  = drawing(dir, "named", R"(
+msp.add_lwpolyline([(-5, -6), (5, -6), (5, -3), (-5, -3)], close=True, dxfattribs={"layer": "REGION_2_sand"})
+msp.add_lwpolyline([(-5, -3), (5, -3), (5, 0), (-5, 0)], close=True, dxfattribs={"layer": "Region_1"})
+msp.add_line((-5, -6), (5, -6), dxfattribs={"layer": "BOUNDARY_3_base"})
+msp.add_circle((3, -4.5), 0.5, dxfattribs={"layer": "HOLE_pipe"})
+msp.add_lwpolyline([(1, -1.5, 0, 0, 1), (-1, -1.5, 0, 0, 0)], format="xyseb", close=True, dxfattribs={"layer": "STAGE_2_bench"})
+msp.add_lwpolyline([(-1, -1.5, 0, 0, 1), (1, -1.5, 0, 0, 0)], format="xyseb", close=True, dxfattribs={"layer": "STAGE_1_top heading"})
+msp.add_line((0, 0), (9, 9), dxfattribs={"layer": "IGNORE_notes"})
+msp.add_line((0, 0), (9, 9), dxfattribs={"layer": "Defpoints"})
+)",
+                                    "");
+  const InputModel  model = read_input(path);
+  ASSERT_EQ(model.analysis.stages.size(), 2u);
+  EXPECT_EQ(model.analysis.stages[0].name, "top heading");
+  EXPECT_EQ(model.analysis.stages[1].name, "bench");
+  double base = 0.0;
+  for (SegmentId s = 0; s < model.domain.segments.size(); ++s)
+    if (model.domain.segments[s].marker == 3)
+      base += model.domain.segment_length(s);
+  EXPECT_NEAR(base, 10.0, 1e-12);
+  const Mesh mesh = mesh_of(model, 0.25);
+  EXPECT_NEAR(region_area(mesh, 1), 30.0, 1e-9);
+  EXPECT_NEAR(region_area(mesh, 2), 30.0 - M_PI * 0.25, 0.05); // the hole: chords about h long
+  // A name the rule does not know: the error says both ways out.
+  const std::string bad = drawing(dir, "badname", R"(
+msp.add_lwpolyline([(0, 0), (1, 0), (1, 1), (0, 1)], close=True, dxfattribs={"layer": "CLAY"})
+)",
+                                  "");
+  expect_error<ParseError>([&] { read_input(bad); }, -1,
+                           {"layer 'CLAY'", "no side file", "badname.dxf.json", "REGION_<id>"});
+}

@@ -1530,6 +1530,72 @@ namespace afd
       double                           tolerance_ = 0.0;
     };
 
+    /// The side file the layer names make when there is none: REGION_<id>[_...],
+    /// HOLE[_...], BOUNDARY_<marker>[_...], CONSTRAINT[_<marker>][_...],
+    /// STAGE_<n>[_<name>] (excavation stages in the order of n), IGNORE[_...] (and
+    /// DEFPOINTS, CAD's layer of dimension points).
+    std::string naming_rule_side(const Drawing &drawing, const std::string &source,
+                                 const std::string &side_source)
+    {
+      json                                                     layers = json::object();
+      std::map<long long, std::pair<std::string, std::string>> stages; // n → (layer, name)
+      for (const Entity &e : drawing.entities)
+        {
+          const std::string name = upper(e.layer);
+          if (layers.contains(e.layer))
+            continue;
+          // The word before the first '_', and the integer after it if there is one.
+          const auto        us    = name.find('_');
+          const std::string word  = name.substr(0, us);
+          std::string       rest  = us == std::string::npos ? std::string() : e.layer.substr(us + 1);
+          long long         n     = 0;
+          bool              has_n = false;
+          {
+            const auto  us2    = rest.find('_');
+            std::string digits = rest.substr(0, us2);
+            char       *end    = nullptr;
+            errno              = 0;
+            const long long v  = std::strtoll(digits.c_str(), &end, 10);
+            if (!digits.empty() && *end == '\0' && errno == 0 && v >= std::numeric_limits<int>::min() &&
+                v <= std::numeric_limits<int>::max())
+              {
+                n     = v;
+                has_n = true;
+                rest  = us2 == std::string::npos ? std::string() : rest.substr(us2 + 1);
+              }
+          }
+          if (word == "REGION" && has_n)
+            layers[e.layer] = {{"kind", "region"}, {"region", n}};
+          else if (word == "HOLE")
+            layers[e.layer] = {{"kind", "hole"}};
+          else if (word == "BOUNDARY" && has_n && n != 0)
+            layers[e.layer] = {{"kind", "boundary"}, {"marker", n}};
+          else if (word == "CONSTRAINT")
+            layers[e.layer] = {{"kind", "constraint"}, {"marker", has_n ? n : 0}};
+          else if (word == "STAGE" && has_n && !stages.count(n))
+            {
+              layers[e.layer] = {{"kind", "stage"}};
+              stages[n]       = {e.layer, rest.empty() ? "stage " + std::to_string(n) : rest};
+            }
+          else if (word == "IGNORE" || name == "DEFPOINTS")
+            layers[e.layer] = {{"kind", "ignore"}};
+          else
+            throw ParseError(describe(e) + ": there is no side file " + side_source +
+                                 ", and the layer name follows no naming rule: REGION_<id>, HOLE, "
+                                 "BOUNDARY_<marker>, CONSTRAINT[_<marker>], STAGE_<n>[_<name>] or IGNORE, "
+                                 "each optionally followed by _<anything> (docs/input-format.md, DXF)",
+                             at_line(source, e.line));
+        }
+      json side = {{"layers", layers}};
+      if (!stages.empty())
+        {
+          side["stages"] = json::array();
+          for (const auto &st : stages)
+            side["stages"].push_back({{"layer", st.second.first}, {"name", st.second.second}});
+        }
+      return side.dump(1);
+    }
+
     std::string read_text(const std::string &path, const char *what)
     {
       std::ifstream in(path, std::ios::binary);
@@ -1548,8 +1614,12 @@ namespace afd
     const std::vector<Pair> pairs = read_pairs(dxf, source);
     EntityReader            reader(pairs, source);
     Drawing                 drawing = reader.read();
-    SideFile                side(side_json, side_source);
-    auto                   &layers = side.layers();
+    // No side file: the layer names say what the layers are.
+    const std::string side_text =
+        side_json.empty() ? naming_rule_side(drawing, source, side_source) : side_json;
+    const std::string side_name = side_json.empty() ? source + " (its layer names)" : side_source;
+    SideFile          side(side_text, side_name);
+    auto             &layers = side.layers();
 
     // Every entity's layer must be mapped; unsupported types only on ignored layers.
     for (std::size_t i = 0; i < drawing.entities.size(); ++i)
@@ -1706,7 +1776,7 @@ namespace afd
     InputModel model;
     try
       {
-        model = read_json_string(text, side_source);
+        model = read_json_string(text, side_name);
       }
     catch (const InputError &err)
       {
@@ -1748,10 +1818,10 @@ namespace afd
     const std::string side_path = path + ".json";
     std::ifstream     probe(side_path);
     if (!probe)
-      throw ParseError(
-          "no side file " + side_path +
-              ": a DXF drawing needs one that says what each layer is (docs/input-format.md, DXF)",
-          at_line(path, -1));
-    return read_dxf_string(dxf, read_text(side_path, "side file"), path, side_path);
+      return read_dxf_string(dxf, "", path, side_path); // the naming rule
+    const std::string side = read_text(side_path, "side file");
+    if (trim(side).empty())
+      throw ParseError("the side file is empty", at_line(side_path, 1));
+    return read_dxf_string(dxf, side, path, side_path);
   }
 } // namespace afd
