@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // libFuzzer target: the DXF reader with its side file. The input is the drawing,
 // then optionally a NUL byte and the side file's JSON (tests/fuzz/dxf_seeds are made
-// so); without one, the side file maps layer "0" to region 1. Any input is either
-// read or rejected with an afd::Error; a domain that is read is validated as the
-// mesher would (Mesher's constructor), which must not crash either.
+// so; an empty one: the naming rule of the layer names); without a NUL, the side file
+// maps layer "0" to region 1. Any input is either read or rejected with an
+// afd::Error; a domain that is read is validated as the mesher would (Mesher's
+// constructor), which must not crash either.
 #include <afd/io/read_dxf.h>
 #include <afd/mesher.h>
 

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 """Writes the seeds of fuzz_dxf: small drawings made with python3-ezdxf, cut down to
 their ENTITIES section (what the reader reads; libFuzzer's inputs are at most 4096
-bytes), each followed by a NUL byte and its side file (fuzz_dxf.cpp splits there).
+bytes), each followed by a NUL byte and its side file (fuzz_dxf.cpp splits there; an
+empty one: the layer names' naming rule).
 
 Run: /usr/bin/python3 tests/fuzz/dxf_seeds/make_seeds.py (the seeds are committed).
 """
@@ -33,7 +34,7 @@ def entities_only(doc):
 def seed(name, build, side):
     doc = ezdxf.new("R2010")
     build(doc.modelspace())
-    text = entities_only(doc) + "\0" + json.dumps(side)
+    text = entities_only(doc) + "\0" + (json.dumps(side) if side is not None else "")
     assert len(text) <= 4096, (name, len(text))
     with open(os.path.join(HERE, name + ".bin"), "w") as out:
         out.write(text)
@@ -88,3 +89,14 @@ seed("staged", staged, {
     "materials": [{"region": 1, "name": "clay"}],
     "boundary_conditions": [{"marker": 1}], "loads": [{"marker": 4, "pressure": 1}],
     "stages": [{"layer": "S", "name": "heading"}], "h": 0.5})
+
+
+def named(msp):
+    msp.add_lwpolyline([(0, 0), (2, 0), (2, 1), (0, 1)], close=True, dxfattribs={"layer": "REGION_1_clay"})
+    msp.add_line((0, 0), (2, 0), dxfattribs={"layer": "BOUNDARY_3"})
+    msp.add_lwpolyline([(1.5, 0.5, 0, 0, 1), (0.5, 0.5, 0, 0, 1)], format="xyseb", close=True,
+                       dxfattribs={"layer": "STAGE_1_top"})
+    msp.add_line((0.2, 0.2), (0.4, 0.3), dxfattribs={"layer": "CONSTRAINT_7"})
+
+
+seed("naming-rule", named, None)
