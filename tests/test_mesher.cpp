@@ -338,6 +338,14 @@ namespace afd
     EXPECT_GT(estimate_peak_bytes(1e6, quads), 393e6);
     EXPECT_LT(estimate_peak_bytes(1e6, quads), 1.5 * 393e6);
     EXPECT_GT(estimate_peak_bytes(2e6, tri), estimate_peak_bytes(1e6, tri));
+    // With the analysis model file: 3.60 GB at 4·10^6 triangles, 515 MB at 2.5·10^5
+    // coarse triangles of an all-quad mesh.
+    MeshOptions analysis = tri, quad_analysis = quads;
+    analysis.estimate_analysis = quad_analysis.estimate_analysis = true;
+    EXPECT_GT(estimate_peak_bytes(4e6, analysis), 3.60e9);
+    EXPECT_LT(estimate_peak_bytes(4e6, analysis), 1.5 * 3.60e9);
+    EXPECT_GT(estimate_peak_bytes(2.5e5, quad_analysis), 515e6);
+    EXPECT_LT(estimate_peak_bytes(2.5e5, quad_analysis), 1.5 * 515e6);
     // 180 x 180 at h = 0.011 asks for about 6·10^8 triangles: tens of gigabytes.
     EXPECT_GT(estimate_peak_bytes(6e8, tri), 6e10);
   }

@@ -274,7 +274,8 @@ namespace
   {
     const char *unit[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
     int         k      = 0;
-    while (bytes >= 1024.0 && k < 5)
+    // At most 3 digits before the point: "1000 MiB" is "0.977 GiB".
+    while (bytes >= 1000.0 && k < 5)
       bytes /= 1024.0, ++k;
     char text[32];
     std::snprintf(text, sizeof text, k == 0 ? "%.0f %s" : "%.3g %s", bytes, unit[k]);
@@ -284,16 +285,16 @@ namespace
   /// A count as a person reads it, to 3 digits: "612 million", "1.2 billion", "99800".
   std::string readable_count(double n)
   {
+    // To 3 digits first, so that 999 600 is "1 million".
+    const double unit = n >= 1000.0 ? std::pow(10.0, std::floor(std::log10(n)) - 2.0) : 1.0;
+    n                 = unit * std::round(n / unit);
     char text[32];
     if (n >= 1e9)
       std::snprintf(text, sizeof text, "%.3g billion", n / 1e9);
     else if (n >= 1e6)
       std::snprintf(text, sizeof text, "%.3g million", n / 1e6);
     else
-      {
-        const double unit = n >= 1000.0 ? std::pow(10.0, std::floor(std::log10(n)) - 2.0) : 1.0;
-        std::snprintf(text, sizeof text, "%.0f", unit * std::round(n / unit));
-      }
+      std::snprintf(text, sizeof text, "%.0f", n);
     return text;
   }
 
@@ -461,7 +462,8 @@ namespace
       }
     apply_density_options(args, model.density_options);
     // The memory estimate counts the midside nodes of 6- and 8-node elements.
-    mo.estimate_order = model.analysis.default_order;
+    mo.estimate_analysis = !args.analysis.empty();
+    mo.estimate_order    = model.analysis.default_order;
     for (const afd::MaterialSpec &m : model.analysis.materials)
       mo.estimate_order = std::max(mo.estimate_order, m.order);
     const std::unique_ptr<afd::SizeField> size = make_size_field(args, model);

@@ -53,6 +53,11 @@ namespace afd
     constexpr double bytes_all_quad          = 320;
     constexpr double bytes_all_quad_order2   = 828;
     constexpr double memory_margin           = 1.1;
+    /// With the analysis model file, per element of the result (its JSON document is
+    /// the peak): 920 B per triangle at 10^6 and 900 at 4·10^6, 1190 per 6-node
+    /// triangle, 1030 per quad of an all-quad mesh (at 5·10^5 quads).
+    constexpr double analysis_bytes_per_element        = 950;
+    constexpr double analysis_bytes_per_element_order2 = 1250;
     /// Elements per expected triangle (estimate_elements).
     constexpr double quads_per_triangle_all_quad = 2.0;
     constexpr double elements_per_triangle_mixed = 0.52;
@@ -127,7 +132,8 @@ namespace afd
     {
       const char *unit[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB"};
       int         k      = 0;
-      while (bytes >= 1024.0 && k < 5)
+      // At most 3 digits before the point: "1000 MiB" is "0.977 GiB".
+      while (bytes >= 1000.0 && k < 5)
         bytes /= 1024.0, ++k;
       std::ostringstream s;
       s.precision(k == 0 ? 0 : 3);
@@ -498,8 +504,12 @@ namespace afd
                                 : mixed ? (order2 ? bytes_mixed_order2 : bytes_mixed)
                                         : (order2 ? bytes_triangle_order2 : bytes_triangle);
     const double n            = std::max(triangles, 0.0);
-    return memory_margin *
-           (base_bytes + grid_bytes_per_triangle * std::min(n, grid_triangles) + per_triangle * n);
+    const double mesh = memory_margin * (base_bytes + grid_bytes_per_triangle * std::min(n, grid_triangles) +
+                                         per_triangle * n);
+    if (!options.estimate_analysis)
+      return mesh;
+    const double per_element = order2 ? analysis_bytes_per_element_order2 : analysis_bytes_per_element;
+    return std::max(mesh, memory_margin * (base_bytes + per_element * estimate_elements(n, options)));
   }
 
   namespace

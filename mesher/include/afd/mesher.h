@@ -45,6 +45,10 @@ namespace afd
     /// The element order the caller makes afterwards (make_higher_order), for the
     /// memory estimate only: 2 counts the midside nodes and the larger outputs.
     int estimate_order = 1;
+    /// The caller writes the analysis model file (write_analysis, afdmesh --analysis),
+    /// for the memory estimate only: its JSON document takes about 1 kB per element at
+    /// the peak, several times the mesh.
+    bool estimate_analysis = false;
     /// Stage 7 (§5): quadrilaterals per region (default: triangles only).
     QuadOptions quads;
     /// Stage 6, quality improvement: while triangles with a smallest angle below
@@ -85,7 +89,7 @@ namespace afd
   /// MeshOptions::estimate_order), from the measured peaks of whole afdmesh runs writing
   /// .msh and .vtu, 10^5 to 1.6·10^7 triangles: 10 to 20 % above them from 10^6
   /// triangles on (README, "Memory"), about 120 bytes per triangle for triangles, 340
-  /// with 6-node ones. Other outputs (--analysis) are not counted.
+  /// with 6-node ones; with MeshOptions::estimate_analysis about 1 kB per element.
   double estimate_peak_bytes(double triangles, const MeshOptions &options);
 
   /// Expected elements of the result for `triangles` triangles (MeshEstimate::elements).
