@@ -30,6 +30,7 @@ add_library(afd_mesher
   src/quads/split.cpp
   src/quads/mixed_smoothing.cpp
   src/mesher.cpp
+  src/paper_method.cpp
   src/check/mesh_check.cpp
   src/check/triangle_check.cpp
   src/analysis/higher_order.cpp

@@ -19,6 +19,7 @@ add_executable(afd_tests
   test_quality.cpp
   test_quads.cpp
   test_mesher.cpp
+  test_paper_method.cpp
   test_mesh_check.cpp
   test_point_locator.cpp
   test_io.cpp

@@ -52,6 +52,7 @@ namespace
     std::string                analysis;
     std::string                analysis_svg;
     bool                       paper_h = false;
+    bool                       paper   = false;
     bool                       quiet   = false;
     bool                       check   = false;
     std::string                colour  = "region";
@@ -143,6 +144,9 @@ namespace
   /// Command-line settings of the mesher override the file's.
   void apply_mesh_options(const Arguments &args, afd::MeshOptions &mo)
   {
+    // --paper first: the other flags then change the paper's settings.
+    if (args.paper)
+      mo = afd::paper_method(mo);
     if (args.smoothing_iterations)
       mo.smoothing.max_iterations = *args.smoothing_iterations;
     if (args.no_flips)
@@ -534,6 +538,10 @@ namespace
     app.add_option("--svg-colour,--svg-color", args.colour, "Colour SVG triangles by 'region' or 'quality'")
         ->check(CLI::IsMember({"region", "quality"}));
     app.add_flag("--paper-h", args.paper_h, "Read h values as the paper's h (circumscribed-circle diameter)");
+    app.add_flag(
+        "--paper", args.paper,
+        "Exactly the paper's method: eq. (5), merging by averaging, eq. (9) smoothing only (3 passes), "
+        "no shape passes, flips, clean-up or improvement rounds; later flags change it");
     app.add_option("--h-min", args.h_min, "Clamp the density field from below")->check(positive);
     app.add_option("--h-max", args.h_max, "Clamp the density field from above")->check(positive);
     app.add_option("--gradation", args.gradation, "Limit |grad h| (growth of h per unit length)")

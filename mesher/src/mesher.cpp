@@ -378,9 +378,11 @@ namespace afd
 
         clock.start("boundary nodes");
         bn = place_boundary_nodes(domain.canonical(), sized);
-        // Where the input's own vertices are closer than h, the size follows them.
-        graded.emplace(sized, bn, options.front.boundary_growth);
-        h_eff_ = graded->n_sources() > 0 ? static_cast<const SizeField *>(&*graded) : &sized;
+        // Where the input's own vertices are closer than h, the size follows them
+        // (unless front.boundary_grading is off, as in the paper).
+        if (options.front.boundary_grading)
+          graded.emplace(sized, bn, options.front.boundary_growth);
+        h_eff_ = graded && graded->n_sources() > 0 ? static_cast<const SizeField *>(&*graded) : &sized;
         result.times.boundary_nodes = clock.lap();
         result.n_boundary_nodes     = bn.points.size();
 

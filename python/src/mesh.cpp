@@ -172,6 +172,12 @@ namespace afd_python
     {
       using S                                  = Settings;
       static const std::vector<Option> options = {
+          // The paper's method exactly (afd::paper_method; applied before the others).
+          {"paper",
+           "True: exactly the paper's method (eq. (5), merging by averaging, eq. (9) smoothing only, no "
+           "shape passes, flips, clean-up or improvement rounds), as afdmesh --paper; the other keywords "
+           "then change it",
+           [](S &, py::handle, const char *) {}},
           // Validation repairs (RepairOptions).
           {"merge_duplicates", "merge points closer than duplicate_tolerance x the bounding-box diagonal",
            flag(&afd::MeshOptions::merge_duplicates)},
@@ -200,6 +206,9 @@ namespace afd_python
            real_at([](S &s) -> double & { return s.mesh.front.budget_factor; }, 0, inf, true)},
           {"front_boundary_growth", "growth rate of h away from fine input vertices (0.3)",
            real_at([](S &s) -> double & { return s.mesh.front.boundary_growth; }, 0, inf, true)},
+          {"front_boundary_grading",
+           "pull h down next to input vertices closer than h (True; False = the paper)",
+           flag_at([](S &s) -> bool & { return s.mesh.front.boundary_grading; })},
           // Stage 5, smoothing (SmoothingOptions).
           {"smoothing_max_iterations", "passes of eq. (9) (2)",
            count_at([](S &s) -> unsigned & { return s.mesh.smoothing.max_iterations; })},
@@ -316,10 +325,17 @@ namespace afd_python
     void apply_options(Settings &s, const py::dict &options)
     {
       const auto &table = option_table();
+      // paper=True first: the other keywords then change the paper's settings (as
+      // afdmesh --paper with further flags).
+      if (options.contains("paper"))
+        if (as_bool(options["paper"], "paper"))
+          s.mesh = afd::paper_method(s.mesh);
       for (auto item : options)
         {
           const std::string name = py::str(item.first);
-          const auto        it =
+          if (name == "paper")
+            continue;
+          const auto it =
               std::find_if(table.begin(), table.end(), [&](const Option &o) { return name == o.name; });
           if (it == table.end())
             throw afd::OptionError("unknown option '" + name + "' (afdmesh.options() lists them)");

@@ -92,6 +92,15 @@ namespace afd
   /// with 6-node ones; with MeshOptions::estimate_analysis about 1 kB per element.
   double estimate_peak_bytes(double triangles, const MeshOptions &options);
 
+  /// `options` set to run exactly the paper's method (afdmesh --paper): the apex of
+  /// eq. (5), a merged node moved to the average, the size field as given, three
+  /// passes of eq. (9) alone with the boundary nodes fixed and the topology kept, no
+  /// improvement rounds; quads by the greedy merge and the patches of Figure 7, then
+  /// two passes of eq. (9), no shape passes. Everything else (element kinds, repairs,
+  /// budgets, progress) is kept; the fields can be changed afterwards (e.g. the number
+  /// of smoothing passes for the paper's Figures 9–11).
+  MeshOptions paper_method(MeshOptions options = {});
+
   /// Expected elements of the result for `triangles` triangles (MeshEstimate::elements).
   double estimate_elements(double triangles, const MeshOptions &options);
 

@@ -789,9 +789,12 @@ namespace afd
     {
       r.expect_object(j, path);
       r.check_keys(j, path,
-                   {"smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates", "repair",
-                    "elements", "region_elements", "quad_angle", "quad_quality"});
+                   {"paper", "smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates",
+                    "repair", "elements", "region_elements", "quad_angle", "quad_quality"});
       MeshOptions &o = r.model().mesh_options;
+      // "paper": true first (paper_method): the other keys then change its settings.
+      if (j.contains("paper") && r.boolean(j["paper"], child(path, "paper")))
+        o = paper_method(o);
       if (j.contains("smoothing_iterations"))
         o.smoothing.max_iterations = static_cast<unsigned>(
             r.integer(j["smoothing_iterations"], child(path, "smoothing_iterations"), 0, 100000));

@@ -38,6 +38,10 @@ namespace afd
     /// Where input vertices make boundary pieces shorter than h, the size grows away
     /// from them at this rate (|∇h| ≤ boundary_growth); see boundary_size.h.
     double boundary_growth = 0.3;
+    /// Whether the size is pulled down next to such input vertices at all (the
+    /// boundary-graded field of boundary_size.h); false = the size field as given, as
+    /// in the paper.
+    bool boundary_grading = true;
   };
 
   /// A front segment a → b with the domain on its left.
