@@ -613,3 +613,27 @@ msp.add_lwpolyline([(0, 0), (1, 0), (1, 1), (0, 1)], close=True, dxfattribs={"la
   expect_error<ParseError>([&] { read_input(bad); }, -1,
                            {"layer 'CLAY'", "no side file", "badname.dxf.json", "REGION_<id>"});
 }
+
+// Regression (fuzz_dxf): a layer name that is not UTF-8 went into the JSON of the naming
+// rule and nlohmann refused to write it (an exception that was no afd::Error). Older
+// drawings write names in their code page: Windows-1252 is read as such.
+TEST(ReadDxf, LayerNamesInTheDrawingsCodePage)
+{
+  const std::string dxf   = "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\nREGION_1_B\xf6"
+                            "den\n90\n3\n70\n1\n"
+                            "10\n0\n20\n0\n10\n1\n20\n0\n10\n0\n20\n1\n0\nENDSEC\n0\nEOF\n";
+  const InputModel  model = read_dxf_string(dxf, "");
+  EXPECT_EQ(model.domain.loops.size(), 1u);
+  const InputModel mapped = read_dxf_string(dxf, "{\"layers\": {\"REGION_1_B\xc3\xb6"
+                                                 "den\": {\"kind\": \"region\", \"region\": 4}}}");
+  ASSERT_EQ(mapped.domain.loops.size(), 1u);
+  EXPECT_EQ(mapped.domain.loops[0].region_id, 4);
+  // A stray byte in a layer the rule does not know: a ParseError, in UTF-8.
+  expect_error<ParseError>(
+      [&] {
+        read_dxf_string("0\nSECTION\n2\nENTITIES\n0\nLINE\n8\nX\xff\n10\n0\n20\n0\n11\n1\n"
+                        "21\n0\n0\nENDSEC\n0\nEOF\n",
+                        "");
+      },
+      -1, {"layer 'X\xc3\xbf'"});
+}

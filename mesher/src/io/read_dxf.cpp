@@ -77,6 +77,72 @@ namespace afd
       return s.substr(b, e - b);
     }
 
+    /// Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or values above U+10FFFF).
+    bool is_utf8(const std::string &s)
+    {
+      for (std::size_t i = 0; i < s.size();)
+        {
+          const auto c = static_cast<unsigned char>(s[i]);
+          if (c < 0x80)
+            {
+              ++i;
+              continue;
+            }
+          const int n = c >= 0xC2 && c <= 0xDF   ? 1
+                        : c >= 0xE0 && c <= 0xEF ? 2
+                        : c >= 0xF0 && c <= 0xF4 ? 3
+                                                 : -1;
+          if (n < 0 || i + static_cast<std::size_t>(n) >= s.size())
+            return false;
+          std::uint32_t cp = c & (n == 1 ? 0x1F : n == 2 ? 0x0F : 0x07);
+          for (int k = 1; k <= n; ++k)
+            {
+              const auto d = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
+              if ((d & 0xC0) != 0x80)
+                return false;
+              cp = (cp << 6) | (d & 0x3F);
+            }
+          if ((n == 2 && cp < 0x800) || (n == 3 && cp < 0x10000) || cp > 0x10FFFF ||
+              (cp >= 0xD800 && cp <= 0xDFFF))
+            return false;
+          i += static_cast<std::size_t>(n) + 1;
+        }
+      return true;
+    }
+
+    /// `s` as UTF-8: as it is when it is UTF-8 already (DXF from AutoCAD 2007 on), else read
+    /// as Windows-1252 (older drawings write layer names in the drawing's code page; the
+    /// Western one is the usual, and every byte is some character in it).
+    std::string to_utf8(const std::string &s)
+    {
+      if (is_utf8(s))
+        return s;
+      static const std::uint16_t cp1252[32] = {
+          0x20AC, 0x0081, 0x201A, 0x0192, 0x201E, 0x2026, 0x2020, 0x2021, 0x02C6, 0x2030, 0x0160,
+          0x2039, 0x0152, 0x008D, 0x017D, 0x008F, 0x0090, 0x2018, 0x2019, 0x201C, 0x201D, 0x2022,
+          0x2013, 0x2014, 0x02DC, 0x2122, 0x0161, 0x203A, 0x0153, 0x009D, 0x017E, 0x0178};
+      std::string out;
+      for (const char ch : s)
+        {
+          const auto    c  = static_cast<unsigned char>(ch);
+          std::uint32_t cp = c < 0x80 ? c : c < 0xA0 ? cp1252[c - 0x80] : c;
+          if (cp < 0x80)
+            out += static_cast<char>(cp);
+          else if (cp < 0x800)
+            {
+              out += static_cast<char>(0xC0 | (cp >> 6));
+              out += static_cast<char>(0x80 | (cp & 0x3F));
+            }
+          else
+            {
+              out += static_cast<char>(0xE0 | (cp >> 12));
+              out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+              out += static_cast<char>(0x80 | (cp & 0x3F));
+            }
+        }
+      return out;
+    }
+
     // --- group-code/value pairs ------------------------------------------------------
 
     struct Pair
@@ -134,7 +200,9 @@ namespace afd
             throw ParseError("the file ends after group code " + std::to_string(code) +
                                  " without its value (truncated?)",
                              at_line(source, code_line));
-          pairs.push_back({static_cast<int>(code), code == 1 || code == 3 ? value : trim(value), code_line});
+          // Strings in UTF-8 (they go into messages and into the JSON the side file becomes).
+          pairs.push_back(
+              {static_cast<int>(code), to_utf8(code == 1 || code == 3 ? value : trim(value)), code_line});
         }
       return pairs;
     }
