@@ -687,15 +687,15 @@ namespace
   /// The L-shape of l_shape_domain() as an input file with an analysis model: fixities
   /// on markers 3 (x = −1, length 2) and 1, a uniform traction on marker 4 (y = 1,
   /// length 2), a linear one on marker 3, a point load, unit weight 20.
-  std::string l_shape_model(const std::string &fixities)
+  std::string l_shape_model(const std::string &fixities,
+                            const std::string &loads = R"([{"marker": 4, "traction": [0, -10]},
+                {"marker": 3, "traction": [1, 0], "traction_end": [5, 2]}, {"point": [0.5, 0.5], "force": [3, -4]}])")
   {
     return R"({"format": "afdmesh", "version": 1, "loops": [{"kind": "region", "region": 0,
       "points": [[0, 0], [0, -1], [-1, -1], [-1, 1], [1, 1], [1, 0]], "markers": [1, 2, 3, 4, 5, 6]}],
       "materials": [{"region": 0, "name": "soil", "properties": {"E": 1000, "nu": 0.3, "gamma": 20}}],
       "boundary_conditions": )" +
-           fixities + R"(,
-      "loads": [{"marker": 4, "traction": [0, -10]}, {"marker": 3, "traction": [1, 0], "traction_end": [5, 2]},
-                {"point": [0.5, 0.5], "force": [3, -4]}]})";
+           fixities + R"(, "loads": )" + loads + "}";
   }
   const std::string vector_fixities =
       R"([{"marker": 3, "fix": "xy", "value": [0.1, -0.2]}, {"marker": 1, "fix": "y", "value": [0, 0.3]}])";
@@ -881,7 +881,38 @@ namespace
     EXPECT_NEAR(t.x - s.x, 0.0, 1e-10 * 60.0) << what;
     EXPECT_NEAR(t.y - s.y, -60.0, 1e-10 * 60.0) << what;
   }
+
+  /// Pressures normal to the boundary (positive into the material): linear 2 → 6 on
+  /// marker 5 (x = 1, from (1, 1) to (1, 0): pushes towards −x, resultant −4) and water
+  /// γw = 10 below y = 1 on marker 3 (x = −1, y from −1 to 1: 10 (1 − y), pushes towards
+  /// +x, resultant 20). Resultants exact for every element order.
+  void expect_exact_pressure_resultant(ElementKind kind, unsigned p)
+  {
+    const InputModel model =
+        read_json_string(l_shape_model(vector_fixities, R"([{"marker": 5, "pressure": 2, "pressure_end": 6},
+                             {"marker": 3, "hydrostatic": {"unit_weight": 10, "level": 1}}])"));
+    Remeshed              r(model, kind);
+    const Space           space = make_space(system(p), has_kind(r.tria[1], 3), has_kind(r.tria[1], 4));
+    dealii::DoFHandler<2> dof(r.tria[1]);
+    distribute(dof, space);
+    const auto                 q = gauss_rules(r.tria[1], p + 1);
+    dealii::hp::QCollection<1> face_q(dealii::QGauss<1>(p + 1));
+    dealii::Vector<double>     load(dof.n_dofs());
+    r.remesher.assemble_loads(dof, space.mapping, q, face_q, {}, load);
+    const Point       s    = resultant(dof, load);
+    const std::string what = space.fe[0].get_name();
+    EXPECT_NEAR(s.x, -4.0 + 20.0, 1e-10 * 20.0) << what;
+    EXPECT_NEAR(s.y, 0.0, 1e-10 * 20.0) << what;
+  }
 } // namespace
+
+TEST(RemeshTransferConditions, PressureLoadsHaveExactResultants)
+{
+  expect_exact_pressure_resultant(ElementKind::triangles, 1);
+  expect_exact_pressure_resultant(ElementKind::triangles, 2);
+  expect_exact_pressure_resultant(ElementKind::quads, 1);
+  expect_exact_pressure_resultant(ElementKind::quads, 2);
+}
 
 TEST(RemeshTransferState, ConstantAndLinearFieldsAtQuadraturePointsCarriedExactly)
 {
