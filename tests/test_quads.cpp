@@ -716,6 +716,82 @@ namespace afd
     test::expect_valid(m, mesher.domain());
   }
 
+  // Small circular holes, all-quad (found by random runs of the command line). The
+  // first: radius about h, so with the triangles at 2 h each of its four arcs is one
+  // edge between two input points. Those ends cannot name the arc (an input point names
+  // at most one of its curves), so the split's midpoints stayed on the chords, 0.29 r
+  // off the circle and without a curve; with the domain the split takes the curve from
+  // the edge's segment. The second (four arcs through points, radius 1.4 h): a
+  // triangle's angle at an arc's end smaller than the turn to the arc's halfway point,
+  // whose quad was non-convex there, so the midpoint went back on its chord; it now
+  // slides along the arc to where the quads are convex.
+  TEST(ConvertToQuads, SmallHolesGetTheSplitsMidpointsOnTheirArcs)
+  {
+    const char *inputs[] = {
+        R"({ "loops": [
+          { "region": 1, "points": [[0, 0], [8, 0], [8, 2], [0, 2]], "markers": [1, 2, 0, 2] },
+          { "region": 2, "points": [[0, 2], [8, 2], [8, 4], [0, 4]], "markers": [0, 2, 3, 2] },
+          { "kind": "hole", "circle": { "centre": [4.1, 1.0], "radius": 0.344 }, "markers": 4 } ],
+          "h": 0.343 })",
+        R"({ "loops": [
+          { "region": 1, "points": [[0, 0], [12.56396415787414, 0], [12.56396415787414, 2.7077838009248034],
+                                    [0, 2.7077838009248034]], "markers": [1, 2, 3, 2] },
+          { "kind": "hole", "points": [[7.996576197390923, 1.5959725255528459], [8.16029281589815, 1.0533796459774134],
+                                       [8.702885695473583, 1.21709626448464], [8.539169076966356, 1.7596891440600726]],
+            "curves": [{ "type": "arc", "through": [7.966059841860929, 1.290769263879352] },
+                       { "type": "arc", "through": [8.465496077571643, 1.022863290447419] },
+                       { "type": "arc", "through": [8.733402051003576, 1.5222995261581342] },
+                       { "type": "arc", "through": [8.233965815292862, 1.790205499590067] }], "markers": 4 } ],
+          "density": [[8.349730946432253, 1.406534395018743, 0.2856903158426959], [0, 0, 0.47141100101637884],
+                      [12.56396415787414, 0, 1.058767723875751], [0, 2.7077838009248034, 0.6062175230072702],
+                      [12.56396415787414, 2.7077838009248034, 0.618329707792542]],
+          "size": { "gradation": 0.5, "h_min": 0.2856903158426959 } })"};
+    for (const char *json : inputs)
+      {
+        InputModel model = read_json_string(json);
+        ASSERT_EQ(model.domain.curves.size(), 4u);
+        auto             size = size_of(model);
+        const Mesher     mesher(model.domain, model.mesh_options);
+        const MeshResult tri    = mesher.generate(ScaledSizeField(*size, 2.0)); // as all-quad meshes do
+        const Domain    &domain = mesher.domain();
+        QuadOptions      o;
+        o.kind           = ElementKind::quads;
+        o.curve_midpoint = curve_midpoints(domain);
+        Mesh m           = tri.mesh;
+        convert_to_quads(m, o, domain);
+        EXPECT_EQ(m.n_triangles(), 0u);
+        for (std::size_t q = 0; q < m.n_quads(); ++q)
+          EXPECT_TRUE(strictly_convex(m, q)) << "quad " << q;
+        // Every node of the holes' boundary edges on the arc of the edge's segment.
+        std::size_t n_on_circle = 0;
+        for (const BoundaryEdge &e : m.boundary_edges)
+          if (const Index c = domain.segments[e.segment].curve; c != invalid_index)
+            for (VertexId v : {e.a, e.b})
+              {
+                EXPECT_LT(domain.curves[c].distance_to(m.points[v]), 1e-9) << "vertex " << v;
+                if (!(m.vertex_flags[v] & vertex_input))
+                  EXPECT_EQ(m.vertex_curve[v], c) << "vertex " << v;
+                ++n_on_circle;
+              }
+        EXPECT_GE(n_on_circle, 16u);
+        test::expect_valid(m, domain);
+        if (json != inputs[0])
+          continue;
+        // The premise of the first: some arc is a single boundary edge, and without the
+        // domain its midpoint is on its chord.
+        std::vector<int> n_edges(domain.segments.size(), 0);
+        for (const BoundaryEdge &e : tri.mesh.boundary_edges)
+          ++n_edges[e.segment];
+        std::size_t n_single_arcs = 0;
+        for (SegmentId s = 0; s < domain.segments.size(); ++s)
+          n_single_arcs += domain.segments[s].curve != invalid_index && n_edges[s] == 1;
+        EXPECT_GT(n_single_arcs, 0u);
+        Mesh chords = tri.mesh;
+        convert_to_quads(chords, o);
+        EXPECT_FALSE(check_mesh(chords, domain).empty());
+      }
+  }
+
   TEST(Quality, QuadStatisticsAndSizeConformityCountQuads)
   {
     Mesh        m = test::make_grid_mesh(2, 1, {0, 0}, {2, 1});

@@ -41,8 +41,10 @@ namespace afd::detail
   {
     Mesh              &mesh;
     const QuadOptions &options;
-    QuadReport         report;
-    Clock::time_point  start = Clock::now();
+    /// The domain the mesh was made from (its segments' curves), or null.
+    const Domain     *domain = nullptr;
+    QuadReport        report;
+    Clock::time_point start = Clock::now();
 
     std::size_t n_t = 0;
     /// The mesh had constrained_edge (without it, an interface edge is known by its

@@ -350,40 +350,56 @@ namespace afd
     };
   }
 
+  namespace
+  {
+    QuadReport convert(Mesh &mesh, const QuadOptions &options, const Domain *domain,
+                       const StageProgress &progress)
+    {
+      detail::QuadConversion c(mesh, options);
+      c.domain = domain;
+      AFD_ASSERT(mesh.quads.empty());
+      if (c.n_t == 0 || !options.any_quads())
+        return c.report;
+      c.prepare_mesh();
+      c.classify_triangles();
+      c.match();
+      c.matched                 = Clock::now();
+      c.report.seconds_matching = std::chrono::duration<double>(c.matched - c.start).count();
+      // Progress at the steps' ends, in about the shares of their times at 10^6 triangles.
+      if (progress)
+        progress(0.3);
+
+      c.merge_pairs();
+      c.make_patches();
+      c.smooth_before_split();
+      c.mark_near_nodes();
+      c.new_triangles.reserve(3 * c.n_t);
+      if (c.any_split)
+        c.split_elements();
+      else
+        c.keep_triangles();
+      c.write_back();
+      c.assembled = Clock::now();
+      c.report.seconds_assembly =
+          std::chrono::duration<double>(c.assembled - c.matched).count() - c.seconds_presmoothing;
+      if (progress)
+        progress(0.6);
+
+      c.resmooth();
+      c.report.seconds_smoothing = c.seconds_presmoothing + seconds_since(c.assembled);
+      c.report.seconds           = seconds_since(c.start);
+      return c.report;
+    }
+  } // namespace
+
   QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options, const StageProgress &progress)
   {
-    detail::QuadConversion c(mesh, options);
-    AFD_ASSERT(mesh.quads.empty());
-    if (c.n_t == 0 || !options.any_quads())
-      return c.report;
-    c.prepare_mesh();
-    c.classify_triangles();
-    c.match();
-    c.matched                 = Clock::now();
-    c.report.seconds_matching = std::chrono::duration<double>(c.matched - c.start).count();
-    // Progress at the steps' ends, in about the shares of their times at 10^6 triangles.
-    if (progress)
-      progress(0.3);
+    return convert(mesh, options, nullptr, progress);
+  }
 
-    c.merge_pairs();
-    c.make_patches();
-    c.smooth_before_split();
-    c.mark_near_nodes();
-    c.new_triangles.reserve(3 * c.n_t);
-    if (c.any_split)
-      c.split_elements();
-    else
-      c.keep_triangles();
-    c.write_back();
-    c.assembled = Clock::now();
-    c.report.seconds_assembly =
-        std::chrono::duration<double>(c.assembled - c.matched).count() - c.seconds_presmoothing;
-    if (progress)
-      progress(0.6);
-
-    c.resmooth();
-    c.report.seconds_smoothing = c.seconds_presmoothing + seconds_since(c.assembled);
-    c.report.seconds           = seconds_since(c.start);
-    return c.report;
+  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options, const Domain &domain,
+                              const StageProgress &progress)
+  {
+    return convert(mesh, options, &domain, progress);
   }
 } // namespace afd

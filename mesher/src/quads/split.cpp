@@ -7,7 +7,8 @@
 // that share such an edge are split into two to four triangles so the mesh stays
 // conforming. Midpoints are found by triangle edge slot rather than in a hash map of
 // edge keys; only the spokes of patches, which are no triangle edges, go by key. The
-// midpoint of an edge whose ends lie on the same curve comes from
+// midpoint of a boundary edge on a curve (its segment's, given the domain, else its
+// ends' curve) comes from
 // QuadOptions::curve_midpoint (straight by default; curve_midpoints(domain) puts it on
 // the curve halfway in arc length), back on the chord if the curve would make a quad
 // non-convex.
@@ -77,8 +78,33 @@ namespace afd::detail
       // matching's scratch buffer; the spokes of patches by key.
       std::vector<VertexId>                       slot_mid_;
       std::unordered_map<std::uint64_t, VertexId> spoke_mid_;
-      // Midpoints put on their curve, with their chord midpoint.
-      std::vector<std::pair<VertexId, Point>> curved_;
+      // Midpoints put on their curve, with their chord midpoint, curve and edge ends.
+      struct Curved
+      {
+        VertexId m;
+        Point    chord;
+        Index    curve;
+        VertexId a, b;
+      };
+      std::vector<Curved> curved_;
+      // The centres of split elements with a midpoint on a curve: the first of the n
+      // quads around centre g, and the element's corners and midpoints in turn.
+      struct Centre
+      {
+        VertexId g;
+        Index    first_quad;
+        int      n;
+        VertexId ring[8];
+      };
+      std::vector<Centre> centres_;
+      // Records the centre g of a split element with corners v and midpoints m.
+      void note_centre(VertexId g, Index first_quad, const VertexId *v, const VertexId *m, int n);
+      // Moves the centres of the elements whose quads the curved midpoints made
+      // non-convex to the centroid of the element's corners and midpoints.
+      void move_centres();
+      // Slides the curved midpoints that still make an element non-convex along their
+      // curve, off the halfway point.
+      void slide_midpoints();
       // The merged quads, their regions and slots (the new ones go to c_.new_quads).
       std::vector<VertexId> merged_;
       std::vector<int>      merged_region_;
@@ -109,14 +135,20 @@ namespace afd::detail
         return c_.has_curves && !(mesh_.vertex_flags[v] & vertex_input) ? mesh_.vertex_curve[v]
                                                                         : invalid_index;
       };
+      // With the domain, the edge's segment's curve: a curved segment meshed as one edge
+      // has two input points for ends, and they may name other curves or none.
       const Index ca = curve_of(a), cb = curve_of(b);
-      if (boundary != invalid_index && (ca != invalid_index || cb != invalid_index) &&
-          (ca == cb || ca == invalid_index || cb == invalid_index))
+      if (boundary != invalid_index && c_.has_curves && c_.domain &&
+          mesh_.boundary_edges[boundary].segment < c_.domain->segments.size())
+        curve = c_.domain->segments[mesh_.boundary_edges[boundary].segment].curve;
+      else if (boundary != invalid_index && (ca != invalid_index || cb != invalid_index) &&
+               (ca == cb || ca == invalid_index || cb == invalid_index))
+        curve = ca != invalid_index ? ca : cb;
+      if (curve != invalid_index)
         {
-          curve = ca != invalid_index ? ca : cb;
           if (c_.options.curve_midpoint)
             {
-              curved_.push_back({static_cast<VertexId>(mesh_.points.size()), p});
+              curved_.push_back({static_cast<VertexId>(mesh_.points.size()), p, curve, a, b});
               p = c_.options.curve_midpoint(curve, pa, pb);
             }
         }
@@ -169,6 +201,17 @@ namespace afd::detail
       if (c_.has_curves)
         mesh_.vertex_curve.push_back(invalid_index);
       return g;
+    }
+
+    void Splitter::note_centre(VertexId g, Index first_quad, const VertexId *v, const VertexId *m, int n)
+    {
+      if (!c_.has_curves || !c_.options.curve_midpoint ||
+          std::none_of(m, m + n, [&](VertexId x) { return mesh_.vertex_curve[x] != invalid_index; }))
+        return;
+      Centre centre{g, first_quad, n, {}};
+      for (int k = 0; k < n; ++k)
+        centre.ring[2 * k] = v[k], centre.ring[2 * k + 1] = m[k];
+      centres_.push_back(centre);
     }
 
     void Splitter::add_quad(VertexId a, VertexId b, VertexId c, VertexId d, int region)
@@ -247,6 +290,7 @@ namespace afd::detail
           for (int k = 0; k < 4; ++k)
             m[k] = slots[k] != invalid_index ? mid_of_slot(slots[k]) : mid_of_spoke(v[k], v[(k + 1) % 4]);
           const VertexId g = centre(v, 4);
+          note_centre(g, static_cast<Index>(c_.new_quad_region.size()), v, m, 4);
           for (int k = 0; k < 4; ++k)
             add_quad(v[k], m[k], g, m[(k + 3) % 4], merged_region_[q]);
           ++c_.report.n_split_quads;
@@ -272,6 +316,7 @@ namespace afd::detail
       for (Index k = 0; k < 3; ++k)
         m[k] = mid_of_slot(3 * t + k);
       const VertexId g = centre(v, 3);
+      note_centre(g, static_cast<Index>(c_.new_quad_region.size()), v, m, 3);
       for (Index k = 0; k < 3; ++k)
         add_quad(v[k], m[k], g, m[(k + 2) % 3], mesh_.triangle_region[t]);
       ++c_.report.n_split_triangles;
@@ -351,16 +396,106 @@ namespace afd::detail
         }
     }
 
-    // A midpoint on a curve can make a quad non-convex (or a bisected triangle inverted)
-    // where the curve bends strongly over one element: such a node goes back to its
-    // chord midpoint, where the split is convex. Rounds, since a quad may hold two of
-    // them.
+    // Where a curve bends strongly over one element (a small hole's arc as one edge:
+    // its midpoint 0.29 r into the element for a quarter circle, r/2 for a third), the
+    // midpoint on the curve can reach the element's centroid. The centre then goes to
+    // the centroid of the element's corners and midpoints, away from the curve, if that
+    // makes its quads convex.
+    void Splitter::move_centres()
+    {
+      auto convex = [&](Index q) {
+        const VertexId *v = &c_.new_quads[4 * q];
+        for (int k = 0; k < 4; ++k)
+          if (orient2d(mesh_.points[v[(k + 3) % 4]], mesh_.points[v[k]], mesh_.points[v[(k + 1) % 4]]) <= 0)
+            return false;
+        return true;
+      };
+      auto all_convex = [&](const Centre &c) {
+        for (Index q = c.first_quad; q < c.first_quad + static_cast<Index>(c.n); ++q)
+          if (!convex(q))
+            return false;
+        return true;
+      };
+      for (const Centre &c : centres_)
+        {
+          if (all_convex(c))
+            continue;
+          Point ring[8];
+          for (int k = 0; k < 2 * c.n; ++k)
+            ring[k] = mesh_.points[c.ring[k]];
+          const Point before = mesh_.points[c.g];
+          mesh_.points[c.g]  = polygon_area_centroid(ring, static_cast<std::size_t>(2 * c.n)).centroid;
+          if (!all_convex(c))
+            mesh_.points[c.g] = before;
+        }
+    }
+
+    // A midpoint halfway along a curve may still lie outside its element where the
+    // element's angle at an end of the edge is smaller than the curve's turn there (the
+    // chord to the halfway point leaves the edge at a quarter of the arc's angle). Any
+    // point of the curve between the edge's ends will do for a corner node: the
+    // midpoint is tried at 3/8, 5/8, 1/4, 3/4, 1/8 and 7/8 of the way (halving with
+    // curve_midpoint), the first that makes every element at it convex kept.
+    void Splitter::slide_midpoints()
+    {
+      std::unordered_map<VertexId, std::vector<std::pair<int, Index>>> elements; // (corners, element)
+      for (const Curved &c : curved_)
+        elements.emplace(c.m, std::vector<std::pair<int, Index>>{});
+      const auto &quads = c_.new_quads, &triangles = c_.new_triangles;
+      for (Index q = 0; q < quads.size() / 4; ++q)
+        for (int k = 0; k < 4; ++k)
+          if (const auto it = elements.find(quads[4 * q + k]); it != elements.end())
+            it->second.push_back({4, q});
+      for (Index t = 0; t < triangles.size() / 3; ++t)
+        for (int k = 0; k < 3; ++k)
+          if (const auto it = elements.find(triangles[3 * t + k]); it != elements.end())
+            it->second.push_back({3, t});
+      auto convex = [&](const std::vector<std::pair<int, Index>> &list) {
+        for (const auto &[n, e] : list)
+          {
+            const VertexId *v = n == 4 ? &quads[4 * e] : &triangles[3 * e];
+            for (int k = 0; k < n; ++k)
+              if (orient2d(mesh_.points[v[(k + n - 1) % n]], mesh_.points[v[k]],
+                           mesh_.points[v[(k + 1) % n]]) <= 0)
+                return false;
+          }
+        return true;
+      };
+      for (const Curved &c : curved_)
+        {
+          const auto &list = elements[c.m];
+          if (convex(list))
+            continue;
+          const auto  mid = [&](Point p, Point q) { return c_.options.curve_midpoint(c.curve, p, q); };
+          const Point pa = mesh_.points[c.a], pb = mesh_.points[c.b], half = mesh_.points[c.m];
+          const Point quarter = mid(pa, half), three_quarters = mid(half, pb);
+          const Point candidates[] = {mid(quarter, half), mid(half, three_quarters), quarter,
+                                      three_quarters,     mid(pa, quarter),          mid(three_quarters, pb)};
+          bool        found        = false;
+          for (const Point &p : candidates)
+            {
+              mesh_.points[c.m] = p;
+              if ((found = convex(list)))
+                break;
+            }
+          if (!found)
+            mesh_.points[c.m] = half;
+        }
+    }
+
+    // A midpoint on a curve that still makes a quad non-convex (or a bisected triangle
+    // inverted) goes back to its chord midpoint, where the split is convex. Rounds,
+    // since a quad may hold two of them.
     void Splitter::restore_chords()
     {
       if (curved_.empty())
         return;
-      std::unordered_map<VertexId, Point> chord(curved_.begin(), curved_.end());
-      auto                                convex = [&](const VertexId *v, int n) {
+      move_centres();
+      slide_midpoints();
+      std::unordered_map<VertexId, Point> chord;
+      for (const Curved &c : curved_)
+        chord.emplace(c.m, c.chord);
+      auto convex = [&](const VertexId *v, int n) {
         for (int k = 0; k < n; ++k)
           if (orient2d(mesh_.points[v[(k + n - 1) % n]], mesh_.points[v[k]], mesh_.points[v[(k + 1) % n]]) <=
               0)

@@ -145,12 +145,23 @@ namespace afd
   /// edge on a split interface edge, which are split into two to four triangles so the
   /// mesh stays conforming. New boundary nodes get vertex_boundary, and boundary edges
   /// are split into two with the same segment and marker; on a curve (both ends with
-  /// the same vertex_curve) the new node is options.curve_midpoint's, unless that would
-  /// make a quad non-convex, where the straight midpoint is kept.
+  /// the same vertex_curve, or one an input point) the new node is
+  /// options.curve_midpoint's. Where that makes a quad non-convex, the element's centre
+  /// goes to the centroid of its corners and midpoints, else the node slides along the
+  /// curve (3/8, 5/8, 1/4, 3/4, 1/8, 7/8 of the way), and only where none of these
+  /// helps is the straight midpoint kept (off the curve: the checker reports it).
   /// @pre `mesh` is a linear triangle mesh without quads, `neighbors` valid or empty.
   /// @post `quads` counter-clockwise and strictly convex; `neighbors` of the remaining
   /// triangles valid among triangles (invalid_index across a triangle–quad edge too);
   /// `constrained_edge` and regions consistent. `progress` gets the fraction done after
   /// the matching, the assembly and during the re-smoothing.
   QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options, const StageProgress &progress = {});
+  /// As above, with the domain the mesh was made from (its segment numbering in
+  /// Mesh::boundary_edges, its curves in Mesh::vertex_curve): a split boundary edge
+  /// takes its curve from its segment (Domain::segments[s].curve) rather than from its
+  /// ends, which cannot name it where a curved segment is a single edge between two
+  /// input points (an input point names at most one of its curves); its midpoint then
+  /// goes on that curve too.
+  QuadReport convert_to_quads(Mesh &mesh, const QuadOptions &options, const Domain &domain,
+                              const StageProgress &progress = {});
 } // namespace afd
