@@ -792,6 +792,27 @@ namespace afd
       }
   }
 
+  TEST(ConvertToQuads, SmallHolesThroughTheMesherKeepTheirArcs)
+  {
+    // The same kind of input through Mesher::generate, as afdmesh --elements quad runs
+    // it: the mesher hands the split its canonical domain, so an arc meshed as one edge
+    // gets its midpoint on the arc (before, 469 of 800 random inputs of this kind
+    // failed the check).
+    const char *json              = R"({ "loops": [
+          { "region": 1, "points": [[0, 0], [8, 0], [8, 2], [0, 2]], "markers": [1, 2, 0, 2] },
+          { "region": 2, "points": [[0, 2], [8, 2], [8, 4], [0, 4]], "markers": [0, 2, 3, 2] },
+          { "kind": "hole", "circle": { "centre": [4.1, 1.0], "radius": 0.344 }, "markers": 4 } ],
+          "h": 0.343 })";
+    InputModel  model             = read_json_string(json);
+    model.mesh_options.quads.kind = ElementKind::quads;
+    auto             size         = size_of(model);
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult r = mesher.generate(*size);
+    EXPECT_EQ(r.mesh.n_triangles(), 0u);
+    EXPECT_GT(r.mesh.n_quads(), 0u);
+    test::expect_valid(r.mesh, mesher.domain());
+  }
+
   TEST(Quality, QuadStatisticsAndSizeConformityCountQuads)
   {
     Mesh        m = test::make_grid_mesh(2, 1, {0, 0}, {2, 1});

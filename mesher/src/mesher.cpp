@@ -301,7 +301,7 @@ namespace afd
           return frame.to_canonical(
               input(canonical.input_curve(curve), frame.to_input(a), frame.to_input(b)));
         };
-      return convert_to_quads(mesh, quads, progress);
+      return convert_to_quads(mesh, quads, canonical.canonical(), progress);
     }
 
     /// MeshOptions::region_h_max in the canonical frame.
