@@ -16,6 +16,17 @@
 #include <unistd.h>
 #include <vector>
 
+// AddressSanitizer reserves terabytes of address space for its shadow memory (so
+// `ulimit -v` stops it before main) and roughly doubles the heap: the memory tests
+// measure the real program and skip under it (scripts/sanitize.sh).
+#if defined(__SANITIZE_ADDRESS__)
+#define AFD_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define AFD_UNDER_ASAN 1
+#endif
+#endif
+
 namespace
 {
   struct CliRun
@@ -316,6 +327,9 @@ TEST(Cli, MaxMemoryStatesItsRule)
 
 TEST(Cli, RequestTooLargeForMemoryIsRefusedAtOnce)
 {
+#ifdef AFD_UNDER_ASAN
+  GTEST_SKIP() << "AddressSanitizer's shadow memory does not fit under ulimit -v";
+#endif
   // 180 x 180 at h = 0.011 asks for about 180^2 / (sqrt(3)/4 h^2) = 6.2·10^8 triangles,
   // tens of gigabytes. The address space is limited to 8 GiB, so that a run that is not
   // refused fails soon instead of filling the machine.
@@ -350,6 +364,9 @@ TEST(Cli, RequestTooLargeForMemoryIsRefusedAtOnce)
 
 TEST(Cli, PrintsTheEstimateAndItIsAboveTheMeasuredPeak)
 {
+#ifdef AFD_UNDER_ASAN
+  GTEST_SKIP() << "AddressSanitizer roughly doubles the peak the estimate is for";
+#endif
   // About 10^6 triangles written to .msh and .vtu: the printed estimate of the peak is
   // above the peak the run had, and not far above.
   const std::string dir   = temp_dir();
