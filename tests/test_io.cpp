@@ -35,41 +35,12 @@ namespace
   using namespace afd;
   namespace fs = std::filesystem;
 
-  /// A fresh directory, removed when the test program exits.
   std::string temp_dir()
   {
-    struct Registry
-    {
-      std::vector<fs::path> dirs;
-      ~Registry()
-      {
-        std::error_code ec;
-        for (const fs::path &d : dirs)
-          fs::remove_all(d, ec);
-      }
-    };
-    static Registry         registry;
-    static std::atomic<int> counter{0};
-    const fs::path          dir = fs::temp_directory_path() /
-                         ("afd_io_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(dir);
-    registry.dirs.push_back(dir);
-    return dir.string();
+    return test::temp_dir("afd_io_test_");
   }
-
-  std::string write_file(const std::string &path, const std::string &text)
-  {
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-
-  std::string read_file(const std::string &path)
-  {
-    std::ifstream      in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
+  using test::read_file;
+  using test::write_file;
 
   /// Runs f and expects exception E whose location is at `line` (unless −1), whose
   /// what() shows that line ("file:line") and contains every fragment.

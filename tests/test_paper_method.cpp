@@ -120,7 +120,9 @@ namespace afd
     // Boundary nodes stay where the boundary stage put them.
     for (VertexId v = 0; v < r[0].mesh.n_vertices(); ++v)
       if (r[0].mesh.vertex_flags[v] & vertex_boundary)
-        EXPECT_EQ(r[2].mesh.points[v], r[0].mesh.points[v]) << "boundary node " << v;
+        {
+          EXPECT_EQ(r[2].mesh.points[v], r[0].mesh.points[v]) << "boundary node " << v;
+        }
     // As in the paper, smoothing improves the mean and the worst element; the first
     // pass does most of it.
     EXPECT_LT(r[1].quality.triangles.mean, r[0].quality.triangles.mean - 0.02);

@@ -770,7 +770,9 @@ namespace afd
               {
                 EXPECT_LT(domain.curves[c].distance_to(m.points[v]), 1e-9) << "vertex " << v;
                 if (!(m.vertex_flags[v] & vertex_input))
-                  EXPECT_EQ(m.vertex_curve[v], c) << "vertex " << v;
+                  {
+                    EXPECT_EQ(m.vertex_curve[v], c) << "vertex " << v;
+                  }
                 ++n_on_circle;
               }
         EXPECT_GE(n_on_circle, 16u);

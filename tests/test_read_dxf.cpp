@@ -31,26 +31,10 @@ namespace
 
   std::string temp_dir()
   {
-    static std::atomic<int> counter{0};
-    const fs::path          dir = fs::temp_directory_path() /
-                         ("afd_dxf_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(dir);
-    return dir.string();
+    return test::temp_dir("afd_dxf_test_");
   }
-
-  std::string write_file(const std::string &path, const std::string &text)
-  {
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-
-  std::string read_file(const std::string &path)
-  {
-    std::ifstream      in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
+  using test::read_file;
+  using test::write_file;
 
   bool have_ezdxf()
   {

@@ -7,10 +7,14 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include <unistd.h>
 
 namespace afd::test
 {
@@ -21,6 +25,42 @@ namespace afd::test
     if (s == 1)
       return c.x > -1 && c.x < 1 && c.y < -3 && c.y > -4;
     return c.x > 2 && c.x < 4 && c.y > -1;
+  }
+
+  std::string temp_dir(const std::string &prefix)
+  {
+    namespace fs = std::filesystem;
+    struct Registry
+    {
+      std::vector<fs::path> dirs;
+      ~Registry()
+      {
+        std::error_code ec;
+        for (const fs::path &d : dirs)
+          fs::remove_all(d, ec);
+      }
+    };
+    static Registry         registry;
+    static std::atomic<int> counter{0};
+    const fs::path          dir =
+        fs::temp_directory_path() / (prefix + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::create_directories(dir);
+    registry.dirs.push_back(dir);
+    return dir.string();
+  }
+
+  std::string write_file(const std::string &path, const std::string &text)
+  {
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  std::string read_file(const std::string &path)
+  {
+    std::ifstream      in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
   }
 
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)

@@ -21,6 +21,14 @@ namespace afd::test
   /// [2, 4] × [-1, 0]). @pre c on no outline (a centroid).
   bool in_small_tunnel_stage(int s, Point c);
 
+  /// A fresh directory under the system's temporary directory, named `prefix`, the
+  /// process id and a counter; removed when the test program exits.
+  std::string temp_dir(const std::string &prefix);
+  /// Writes `text` to `path` (binary) and returns `path`.
+  std::string write_file(const std::string &path, const std::string &text);
+  /// The whole file (binary), empty if it cannot be read.
+  std::string read_file(const std::string &path);
+
   /// Runs check_mesh and adds one GoogleTest failure per problem found.
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options = {});
 
