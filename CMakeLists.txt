@@ -8,7 +8,10 @@ option(AFD_BUILD_EXAMPLES "Build the example programs" ON)
 option(AFD_WITH_DEALII "Build solver_bridge (the package component bridge) and the deal.II examples (needs deal.II 9.4)" OFF)
 option(AFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AFD_WITH_PYTHON "Build the Python module afdmesh (pybind11; skipped when pybind11 or the Python headers are missing)" ON)
-option(AFD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; everything gets -fsanitize=fuzzer-no-link,address,undefined)" OFF)
+option(AFD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; everything gets -fsanitize=fuzzer-no-link,<AFD_FUZZ_SANITIZERS>)" OFF)
+# address,undefined finds memory errors; undefined alone runs the mesher target about
+# five times faster, for the long runs by hand (the invariant checker still runs).
+set(AFD_FUZZ_SANITIZERS "address,undefined" CACHE STRING "Sanitizers of the AFD_FUZZ build")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -31,8 +34,9 @@ if(AFD_FUZZ)
     message(FATAL_ERROR "AFD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
   # Every target is instrumented so the fuzzer sees coverage inside the library.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,${AFD_FUZZ_SANITIZERS} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${AFD_FUZZ_SANITIZERS})
 endif()
 
 add_subdirectory(mesher)

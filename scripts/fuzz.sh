@@ -5,6 +5,7 @@
 #   bash scripts/fuzz.sh            # 20000 runs per target (what CI runs: about 25 s of runs)
 #   RUNS=1000000 SEED=0 nice -n 19 bash scripts/fuzz.sh  # longer, random seed, by hand
 #   TARGETS=mesher BUILD=build-mine bash scripts/fuzz.sh  # one target, another build directory
+#   SANITIZERS=undefined BUILD=build-fuzz-ub ...          # no ASan: ~5x faster for long runs
 # Seeds come from examples/ and the external corpus when present; crashes are written
 # to $BUILD/findings/ (turn each into a regression test named after it).
 set -euo pipefail
@@ -14,6 +15,7 @@ JOBS="${JOBS:-$(nproc)}"
 BUILD="${BUILD:-build-fuzz}"
 bash scripts/install-deps.sh # clang and its sanitizer and fuzzer runtime (libclang-rt-14-dev)
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DAFD_FUZZ=ON \
+  -DAFD_FUZZ_SANITIZERS="${SANITIZERS:-address,undefined}" \
   -DAFD_BUILD_TESTS=OFF -DAFD_BUILD_BENCHMARKS=OFF -DAFD_BUILD_EXAMPLES=OFF >/dev/null
 targets="${TARGETS:-json poly dxf density mesher}"
 cmake --build "$BUILD" -j"$JOBS" --target $(for t in $targets; do printf 'fuzz_%s ' "$t"; done)
