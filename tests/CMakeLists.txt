@@ -26,6 +26,7 @@ add_executable(afd_tests
   test_read_dxf.cpp
   test_curves.cpp
   test_analysis.cpp
+  test_transition_elements.cpp
   test_initial_stress.cpp
   test_cli.cpp
   test_corpus.cpp
@@ -33,7 +34,10 @@ add_executable(afd_tests
   test_error_estimators.cpp
 )
 target_include_directories(afd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(afd_tests PRIVATE afd::mesher afd::error_estimators nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+# Eigen: the transition elements' patch test solves its own small system.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(afd_tests PRIVATE afd::mesher afd::error_estimators nlohmann_json::nlohmann_json Eigen3::Eigen
+                                        GTest::gtest GTest::gtest_main)
 target_compile_definitions(afd_tests PRIVATE
   AFD_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus"
   AFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -491,11 +491,19 @@ TEST(MeshCheck, MidsideNodeDefectsAreReported)
     EXPECT_TRUE(reports(problems, "(not shared)")) << joined(problems);
     EXPECT_TRUE(reports(problems, "are both at"));
   }
-  // A linear element with a midside node, a missing one, a corner used as one.
+  // A linear element without the midside node its neighbour has on their edge (a
+  // crack; with the node on every edge it is a valid transition element), a missing
+  // one, a corner used as one.
   {
     CurvedMesh m            = good;
     m.mesh.element_order[0] = 1;
-    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "triangle 0 is linear but has midside node"));
+    EXPECT_TRUE(check_mesh(m.mesh, m.domain).empty()) << joined(check_mesh(m.mesh, m.domain));
+    int interior = 0;
+    while (m.mesh.neighbors[interior] == invalid_index)
+      ++interior;
+    ASSERT_LT(interior, 3);
+    m.mesh.triangle_midside[interior] = invalid_index;
+    EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "but none in triangle 0 (not conforming)"));
     m                          = good;
     m.mesh.triangle_midside[4] = invalid_index;
     EXPECT_TRUE(reports(check_mesh(m.mesh, m.domain), "is missing"));

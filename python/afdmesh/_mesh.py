@@ -147,26 +147,47 @@ def _report(self):
 
 def _to_meshio(self):
     """The mesh as a ``meshio.Mesh`` (needs meshio: Debian's python3-meshio): cells
-    "triangle"/"quad" (or "triangle6"/"quad8" for order 2), cell data "region", and the
+    "triangle"/"quad" (or "triangle6"/"quad8" for order 2; the transition elements
+    between a linear and a quadratic region, which meshio has no type for, as "polygon"
+    blocks through their corners and midside nodes in turn), cell data "region", and the
     boundary edges as "line" cells with cell data "marker" (0 on the elements)."""
     import meshio  # noqa: PLC0415 (optional dependency)
     import numpy as np
 
-    cells, regions, markers = [], [], []
+    blocks = {}  # (meshio type, nodes per cell) -> (cells, regions)
+
+    def add(corners, midside, order, cell_regions):
+        n = corners.shape[1]
+        quadratic = {3: "triangle6", 4: "quad8"}[n]
+        linear = {3: "triangle", 4: "quad"}[n]
+        for c in range(len(corners)):
+            mids = midside[c] if len(midside) else None
+            if mids is not None and len(order) and order[c] == 2:
+                key, nodes = (quadratic, 2 * n), list(corners[c]) + list(mids)
+            elif mids is not None and (mids != 0xFFFFFFFF).any():
+                nodes = []
+                for k in range(n):
+                    nodes.append(corners[c][k])
+                    if mids[k] != 0xFFFFFFFF:
+                        nodes.append(mids[k])
+                key = ("polygon", len(nodes))
+            else:
+                key, nodes = (linear, n), list(corners[c])
+            cells, regions = blocks.setdefault(key, ([], []))
+            cells.append(nodes)
+            regions.append(cell_regions[c])
+
     if self.n_triangles:
-        if len(self.triangle_midside):
-            cells.append(("triangle6", np.hstack([self.triangles, self.triangle_midside])))
-        else:
-            cells.append(("triangle", np.asarray(self.triangles)))
-        regions.append(np.asarray(self.triangle_regions))
-        markers.append(np.zeros(self.n_triangles, dtype=np.int32))
+        add(np.asarray(self.triangles), np.asarray(self.triangle_midside),
+            np.asarray(self.triangle_order), np.asarray(self.triangle_regions))
     if self.n_quads:
-        if len(self.quad_midside):
-            cells.append(("quad8", np.hstack([self.quads, self.quad_midside])))
-        else:
-            cells.append(("quad", np.asarray(self.quads)))
-        regions.append(np.asarray(self.quad_regions))
-        markers.append(np.zeros(self.n_quads, dtype=np.int32))
+        add(np.asarray(self.quads), np.asarray(self.quad_midside),
+            np.asarray(self.quad_order), np.asarray(self.quad_regions))
+    cells, regions, markers = [], [], []
+    for (kind, _), (block, block_regions) in blocks.items():
+        cells.append((kind, np.asarray(block, dtype=np.int64)))
+        regions.append(np.asarray(block_regions, dtype=np.int32))
+        markers.append(np.zeros(len(block), dtype=np.int32))
     if len(self.boundary_edges):
         cells.append(("line", np.asarray(self.boundary_edges)))
         regions.append(np.zeros(len(self.boundary_edges), dtype=np.int32))

@@ -865,7 +865,8 @@ namespace afd_python
             [](py::object self) {
               return vector_view(self.cast<const D &>().result.mesh.triangle_midside, 3, self);
             },
-            "(t, 3) uint32 view: node on edge (v_k, v_k+1) of each triangle (order 2; empty for order 1)")
+            "(t, 3) uint32 view: node on edge (v_k, v_k+1) of each triangle (order 2, and the edges a "
+            "transition element shares with order-2 ones; 4294967295 elsewhere; empty for order 1)")
         .def_property_readonly(
             "quad_midside",
             [](py::object self) {

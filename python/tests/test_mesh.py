@@ -199,6 +199,35 @@ def test_to_meshio_round_trip(tmp_path):
     np.testing.assert_array_equal(back.points[:, :2], m.points)
 
 
+def test_per_region_orders_conform_and_reach_meshio(tmp_path):
+    # A linear square around a quadratic disk: the transition elements on the interface
+    # share the disk's midside nodes; meshio gets them as polygons through all nodes,
+    # and .msh as 6-node triangles (plus a chord-midpoint node per linear edge).
+    meshio = pytest.importorskip("meshio")
+    path = tmp_path / "mixed.json"
+    path.write_text(json.dumps({
+        "loops": [{"region": 1, "points": [[0, 0], [2, 0], [2, 2], [0, 2]], "markers": 1},
+                  {"region": 2, "circle": {"centre": [1, 1], "radius": 0.55}}],
+        "materials": [{"region": 1, "order": 1}, {"region": 2, "order": 2}], "h": 0.2}))
+    m = checked(afdmesh.read(str(path)).mesh())
+    order = np.asarray(m.triangle_order)
+    mid = np.asarray(m.triangle_midside)
+    transition = (order == 1) & (mid != 0xFFFFFFFF).any(axis=1)
+    assert transition.sum() > 8
+    assert (mid[order == 2] != 0xFFFFFFFF).all()
+    mm = m.to_meshio()
+    kinds = {}
+    for c in mm.cells:
+        kinds[c.type] = kinds.get(c.type, 0) + len(c.data)
+    assert kinds["triangle6"] == (order == 2).sum()
+    assert kinds["polygon"] == transition.sum()
+    assert kinds["triangle"] == ((order == 1) & ~transition).sum()
+    m.write(str(tmp_path / "m.msh"))
+    back = meshio.read(str(tmp_path / "m.msh"))
+    np.testing.assert_array_equal(back.points[: len(m.points), :2], m.points)
+    assert sum(len(c.data) for c in back.cells if c.type == "triangle6") == (order == 2).sum() + transition.sum()
+
+
 def test_progress_callback_and_abort():
     pts, segs = rectangle()
     seen = []

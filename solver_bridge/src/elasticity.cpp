@@ -30,7 +30,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <unordered_map>
 
 namespace afd
@@ -139,28 +141,71 @@ namespace afd
   {
     if (degree < 1 || degree > 2)
       throw OptionError("ElasticitySolver: degree must be 1 or 2 (got " + std::to_string(degree) + ")");
-    bool has_tri = false, has_quad = false;
+    setup([degree](int) { return degree; });
+  }
+
+  ElasticitySolver::ElasticitySolver(const dealii::Triangulation<2> &tria, const AnalysisInput &orders,
+                                     const Mesh *mesh)
+      : degree_(1)
+      , mesh_(mesh)
+      , dof_handler_(tria)
+  {
     for (const auto &cell : tria.active_cell_iterators())
-      (cell->reference_cell() == dealii::ReferenceCells::Triangle ? has_tri : has_quad) = true;
+      {
+        const int order = orders.order_of(int(cell->material_id()));
+        if (order < 1 || order > 2)
+          {
+            Location loc;
+            loc.where = to_point(cell->center());
+            throw InputError("ElasticitySolver: region " + std::to_string(cell->material_id()) +
+                                 " has order " + std::to_string(order) + " (1 or 2 expected)",
+                             loc);
+          }
+        degree_ = std::max(degree_, unsigned(order));
+      }
+    setup([&orders](int region) { return unsigned(orders.order_of(region)); });
+  }
+
+  void ElasticitySolver::setup(const std::function<unsigned(int)> &degree_of)
+  {
+    const dealii::Triangulation<2> &tria = dof_handler_.get_triangulation();
+    // One element per (reference cell, degree) present. Every cell is mapped with the
+    // highest degree of its kind, so a curved interface is the same curve on both
+    // sides; where degrees differ, DoFTools::make_hanging_node_constraints (in
+    // make_constraints) ties the higher degree's interface dofs to the lower one's
+    // trace (deal.II's hp domination), so the space is conforming.
+    std::map<std::pair<bool, unsigned>, unsigned> index; // (triangle, degree) → fe index
+    unsigned                                      max_tri = 0, max_quad = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        const bool     tri = cell->reference_cell() == dealii::ReferenceCells::Triangle;
+        const unsigned p   = degree_of(int(cell->material_id()));
+        index.emplace(std::make_pair(tri, p), 0);
+        (tri ? max_tri : max_quad) = std::max(tri ? max_tri : max_quad, p);
+      }
     // Gauss rules exact for the stiffness of straight-sided cells (degree 2p − 2) and
     // one order more, so that the initial-stress term of a linear σ0 is exact too.
-    if (has_tri)
+    for (auto &[key, i] : index)
       {
-        fe_.push_back(dealii::FESystem<2>(dealii::FE_SimplexP<2>(degree), 2));
-        mapping_.push_back(dealii::MappingFE<2>(dealii::FE_SimplexP<2>(degree)));
-        quadrature_.push_back(dealii::QGaussSimplex<2>(degree + 1));
-        face_quadrature_.push_back(dealii::QGauss<1>(degree + 2));
+        const auto [tri, p] = key;
+        i                   = fe_.size();
+        if (tri)
+          {
+            fe_.push_back(dealii::FESystem<2>(dealii::FE_SimplexP<2>(p), 2));
+            mapping_.push_back(dealii::MappingFE<2>(dealii::FE_SimplexP<2>(max_tri)));
+            quadrature_.push_back(dealii::QGaussSimplex<2>(p + 1));
+          }
+        else
+          {
+            fe_.push_back(dealii::FESystem<2>(dealii::FE_Q<2>(p), 2));
+            mapping_.push_back(dealii::MappingQ<2>(max_quad));
+            quadrature_.push_back(dealii::QGauss<2>(p + 1));
+          }
+        face_quadrature_.push_back(dealii::QGauss<1>(p + 2));
       }
-    if (has_quad)
-      {
-        fe_.push_back(dealii::FESystem<2>(dealii::FE_Q<2>(degree), 2));
-        mapping_.push_back(dealii::MappingQ<2>(degree));
-        quadrature_.push_back(dealii::QGauss<2>(degree + 1));
-        face_quadrature_.push_back(dealii::QGauss<1>(degree + 2));
-      }
-    const unsigned quad_index = has_tri ? 1 : 0;
     for (const auto &cell : dof_handler_.active_cell_iterators())
-      cell->set_active_fe_index(cell->reference_cell() == dealii::ReferenceCells::Triangle ? 0 : quad_index);
+      cell->set_active_fe_index(index.at(std::make_pair(
+          cell->reference_cell() == dealii::ReferenceCells::Triangle, degree_of(int(cell->material_id())))));
     dof_handler_.distribute_dofs(fe_);
 
     // Quadrature points and weights once: the layout of initial and computed stresses.
@@ -184,7 +229,7 @@ namespace afd
     // Mesh node → dofs: vertex v of the mesh is vertex v of the triangulation; a
     // midside node is the dof of its edge's line (FESystem orders a line's dofs by
     // component; one dof per component and line, so line orientation is irrelevant).
-    node_dofs_.assign(mesh ? mesh->n_vertices() : tria.n_vertices(), {{no_dof, no_dof}});
+    node_dofs_.assign(mesh_ ? mesh_->n_vertices() : tria.n_vertices(), {{no_dof, no_dof}});
     std::unordered_map<std::uint64_t, std::array<global_dof_index, 2>> line_dofs;
     for (const auto &cell : dof_handler_.active_cell_iterators())
       {
@@ -193,7 +238,7 @@ namespace afd
           if (cell->vertex_index(v) < node_dofs_.size())
             node_dofs_[cell->vertex_index(v)] = {
                 {cell->vertex_dof_index(v, 0, fi), cell->vertex_dof_index(v, 1, fi)}};
-        if (degree == 2)
+        if (cell->get_fe().degree == 2)
           for (const unsigned f : cell->face_indices())
             {
               const auto face                                                   = cell->face(f);
@@ -213,10 +258,10 @@ namespace afd
               node_dofs_[m] = it->second;
           }
     };
-    if (mesh && degree == 2 && !mesh->triangle_midside.empty())
-      map_midsides(mesh->triangles, mesh->triangle_midside, 3);
-    if (mesh && degree == 2 && !mesh->quad_midside.empty())
-      map_midsides(mesh->quads, mesh->quad_midside, 4);
+    if (mesh_ && !mesh_->triangle_midside.empty())
+      map_midsides(mesh_->triangles, mesh_->triangle_midside, 3);
+    if (mesh_ && !mesh_->quad_midside.empty())
+      map_midsides(mesh_->quads, mesh_->quad_midside, 4);
   }
 
   std::array<global_dof_index, 2> ElasticitySolver::node_dofs(VertexId n) const

@@ -12,12 +12,15 @@
 #include <afd/solver_bridge/elasticity.h>
 #include <afd/solver_bridge/state_transfer.h>
 
+#include <deal.II/dofs/dof_tools.h>
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 using namespace afd;
 
@@ -335,4 +338,94 @@ TEST(Elasticity, ExcavationUnderHydrostaticStressMatchesTheClosedForm)
   EXPECT_LT(u_wall, exact);        // the fixed far edges make it stiffer...
   EXPECT_GT(u_wall, 0.97 * exact); // ...by little
   EXPECT_NEAR(s.reaction_total.x, 0.0, 1e-9 * p0 * L);
+}
+
+// Element order per region, in deal.II: a linear region around a quadratic inclusion
+// (with a straight and a curved interface). The mesh's transition elements carry
+// the inclusion's midside nodes on the interface; deal.II's hp constraints tie those
+// dofs to the linear trace, so the space is conforming and the patch test passes: a
+// linear displacement prescribed on the outer boundary is reproduced at every node,
+// corner and midside, with uniform stress everywhere; the constrained dofs are exactly
+// the interface midside nodes'.
+TEST(Elasticity, PerRegionOrdersPassThePatchTestAcrossTheInterface)
+{
+  for (const bool curved : {false, true})
+    {
+      SCOPED_TRACE(curved ? "curved interface" : "straight interface");
+      const std::string inner = curved ? R"("circle": { "centre": [1, 1], "radius": 0.55 })"
+                                       : R"("points": [[0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5]])";
+      const InputModel  input = read_json_string(R"({ "loops": [
+          { "region": 1, "points": [[0, 0], [2, 0], [2, 2], [0, 2]], "markers": 1 },
+          { "region": 2, )" + inner + R"( } ],
+        "materials": [ { "region": 1, "order": 1, "properties": { "E": 100, "nu": 0.3 } },
+                       { "region": 2, "order": 2, "properties": { "E": 100, "nu": 0.3 } } ] })");
+      const Mesher      mesher(input.domain);
+      Mesh              mesh = mesher.generate(UniformSizeField(0.2)).mesh;
+      make_higher_order(mesh, mesher.domain(), input.analysis);
+      for (const std::string &problem : check_mesh(mesh, mesher.domain()))
+        ADD_FAILURE() << problem;
+      dealii::Triangulation<2> tria;
+      to_dealii(mesh, tria);
+      const ElasticitySolver solver(tria, input.analysis, &mesh);
+      EXPECT_EQ(solver.degree(), 2u);
+
+      // u = (0.01 + 0.02 x − 0.01 y, −0.02 + 0.005 x + 0.03 y) on the outer boundary.
+      auto exact = [](Point p) {
+        return Point{0.01 + 0.02 * p.x - 0.01 * p.y, -0.02 + 0.005 * p.x + 0.03 * p.y};
+      };
+      ElasticityProblem problem =
+          problem_from_analysis(input.analysis, interpolate_analysis(mesh, mesher.domain(), input.analysis));
+      problem.nodal_fixities.clear();
+      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+        {
+          const Point p = mesh.points[v];
+          if (p.x < 1e-12 || p.y < 1e-12 || p.x > 2 - 1e-12 || p.y > 2 - 1e-12)
+            problem.nodal_fixities.push_back({v, fix_x | fix_y, exact(p)});
+        }
+      const ElasticSolution s                  = solver.solve(problem);
+      double                worst              = 0.0;
+      std::size_t           n_transition_nodes = 0;
+      for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
+        for (int k = 0; k < 3; ++k)
+          {
+            const VertexId m = mesh.triangle_midside[3 * t + k];
+            if (m == invalid_index)
+              continue;
+            n_transition_nodes += is_transition_triangle(mesh, t);
+            // deal.II 9.4 maps triangles straight (MappingFE ignores manifolds): a
+            // midside dof sits at its chord's midpoint, where the linear field is.
+            const Point chord = 0.5 * (mesh.vertex(t, k) + mesh.vertex(t, (k + 1) % 3));
+            worst = std::max(worst, distance(solver.node_displacement(s.displacement, m), exact(chord)));
+          }
+      for (VertexId v : mesh.triangles)
+        worst = std::max(worst, distance(solver.node_displacement(s.displacement, v), exact(mesh.points[v])));
+      EXPECT_GT(n_transition_nodes, 8u);
+      EXPECT_LT(worst, 1e-12);
+      // deal.II constrains the two components of each interface midside node, and
+      // nothing else.
+      std::set<VertexId> interface_nodes;
+      for (std::size_t t = 0; t < mesh.n_triangles(); ++t)
+        if (is_transition_triangle(mesh, t))
+          for (int k = 0; k < 3; ++k)
+            if (mesh.triangle_midside[3 * t + k] != invalid_index)
+              interface_nodes.insert(mesh.triangle_midside[3 * t + k]);
+      dealii::AffineConstraints<double> hanging;
+      dealii::DoFTools::make_hanging_node_constraints(solver.dof_handler(), hanging);
+      EXPECT_EQ(hanging.n_constraints(), 2 * interface_nodes.size());
+      const ElasticMaterial material{100, 0.3};
+      const Stress          strain{0.02, 0.03, 0.5 * (-0.01 + 0.005)};
+      EXPECT_LT(max_stress_deviation(
+                    s, [&](Point) { return material.stress(strain); }, solver),
+                1e-9);
+    }
+}
+
+TEST(Elasticity, PerRegionOrderOutOfRangeIsATypedError)
+{
+  const Mesh               mesh = checked_mesh(strip(), 0.3);
+  dealii::Triangulation<2> tria;
+  to_dealii(mesh, tria);
+  AnalysisInput orders;
+  orders.default_order = 3;
+  EXPECT_THROW(ElasticitySolver(tria, orders, &mesh), InputError);
 }

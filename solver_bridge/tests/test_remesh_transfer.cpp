@@ -15,6 +15,7 @@
 #include <deal.II/base/function.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_q_bubbles.h>
 #include <deal.II/fe/fe_simplex_p.h>
@@ -841,7 +842,8 @@ namespace
   }
 
   /// The sums of the x and of the y entries of a load vector of a 2-component element.
-  Point resultant(const dealii::DoFHandler<2> &dof, const dealii::Vector<double> &rhs)
+  /// The vector component of every dof.
+  std::vector<int> dof_components(const dealii::DoFHandler<2> &dof)
   {
     std::vector<int>                             component(dof.n_dofs(), -1);
     std::vector<dealii::types::global_dof_index> dofs;
@@ -852,7 +854,13 @@ namespace
         for (unsigned i = 0; i < dofs.size(); ++i)
           component[dofs[i]] = int(cell->get_fe().system_to_component_index(i).first);
       }
-    Point sum;
+    return component;
+  }
+
+  Point resultant(const dealii::DoFHandler<2> &dof, const dealii::Vector<double> &rhs)
+  {
+    const std::vector<int> component = dof_components(dof);
+    Point                  sum;
     for (std::size_t i = 0; i < rhs.size(); ++i)
       (component[i] == 0 ? sum.x : sum.y) += rhs[i];
     return sum;
@@ -903,10 +911,21 @@ namespace
     const std::string what = space.fe[0].get_name();
     EXPECT_NEAR(s.x, -4.0 + 20.0, 1e-10 * 20.0) << what;
     EXPECT_NEAR(s.y, 0.0, 1e-10 * 20.0) << what;
+    // The moment about the origin, Σ x_i × F_i over the support points (the elements
+    // are isoparametric, Σ N_i x_i = x, so it is ∫ x × t ds): on x = 1, y = 1 − s, the
+    // pressure 2 + 4 s pushes in −x, −∫ y F_x = ∫ (1 − s)(2 + 4 s) ds = 5/3; on x = −1
+    // the water 10 (1 − y) pushes in +x, −∫ y 10 (1 − y) dy over [−1, 1] = 20/3.
+    std::map<dealii::types::global_dof_index, dealii::Point<2>> support;
+    dealii::DoFTools::map_dofs_to_support_points(space.mapping, dof, support);
+    const std::vector<int> component = dof_components(dof);
+    double                 moment    = 0.0;
+    for (const auto &[i, x] : support)
+      moment += component[i] == 0 ? -x[1] * load[i] : x[0] * load[i];
+    EXPECT_NEAR(moment, 25.0 / 3.0, 1e-10 * 20.0) << what;
   }
 } // namespace
 
-TEST(RemeshTransferConditions, PressureLoadsHaveExactResultants)
+TEST(RemeshTransferConditions, PressureLoadsHaveExactResultantsAndMoments)
 {
   expect_exact_pressure_resultant(ElementKind::triangles, 1);
   expect_exact_pressure_resultant(ElementKind::triangles, 2);

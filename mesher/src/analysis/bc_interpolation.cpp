@@ -381,6 +381,16 @@ namespace afd
         model.gauss_pore_pressure[e].push_back(s.pore_pressure);
     }
 
+    /// Triangle t (quad q) has midside nodes: quadratic, or a transition element.
+    bool quadratic_or_transition_triangle(const Mesh &mesh, std::size_t t)
+    {
+      return (t < mesh.element_order.size() && mesh.element_order[t] == 2) || is_transition_triangle(mesh, t);
+    }
+    bool quadratic_or_transition_quad(const Mesh &mesh, std::size_t q)
+    {
+      return (q < mesh.quad_order.size() && mesh.quad_order[q] == 2) || is_transition_quad(mesh, q);
+    }
+
     /// Initial stresses of the triangles at centroids and integration points
     /// (isoparametric mapping).
     void triangle_initial_stress(const Mesh &mesh, const InitialStressField &field, AnalysisModel &model)
@@ -398,21 +408,32 @@ namespace afd
         {
           const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
           put_state(field.at((1.0 / 3.0) * (a + b + c)), t, model);
-          const bool quadratic = !mesh.element_order.empty() && mesh.element_order[t] == 2;
-          if (!quadratic)
+          // Linear: one point. With midside nodes (6-node or transition): three, mapped
+          // with the variable-number-of-nodes shape functions (Bathe §5.3.1): N_m =
+          // 4 l_a l_b per midside node of edge (a, b), each corner l_i less half the N_m
+          // of its edges' nodes (for all three nodes, l_i (2 l_i − 1)).
+          const bool curved = quadratic_or_transition_triangle(mesh, t);
+          if (!curved)
             model.gauss_points[t] = {(1.0 / 3.0) * (a + b + c)};
           else
             {
-              const Point  m[3]     = {mesh.points[mesh.triangle_midside[3 * t]],
-                                       mesh.points[mesh.triangle_midside[3 * t + 1]],
-                                       mesh.points[mesh.triangle_midside[3 * t + 2]]};
-              const double gp[3][2] = {{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}};
+              const Point  corner[3] = {a, b, c};
+              const double gp[3][2]  = {{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}};
               for (const auto &g : gp)
                 {
-                  const double r = g[0], s = g[1], l0 = 1 - r - s;
-                  // 6-node shape functions: corners l(2l − 1), midsides 4 l_i l_j.
-                  const Point x = (l0 * (2 * l0 - 1)) * a + (r * (2 * r - 1)) * b + (s * (2 * s - 1)) * c +
-                                  (4 * l0 * r) * m[0] + (4 * r * s) * m[1] + (4 * s * l0) * m[2];
+                  const double l[3] = {1 - g[0] - g[1], g[0], g[1]};
+                  double       n[3] = {l[0], l[1], l[2]};
+                  Point        x{0, 0};
+                  for (int k = 0; k < 3; ++k)
+                    if (const VertexId m = mesh.triangle_midside[3 * t + k]; m != invalid_index)
+                      {
+                        const double nm = 4 * l[k] * l[(k + 1) % 3];
+                        x               = x + nm * mesh.points[m];
+                        n[k] -= 0.5 * nm;
+                        n[(k + 1) % 3] -= 0.5 * nm;
+                      }
+                  for (int k = 0; k < 3; ++k)
+                    x = x + n[k] * corner[k];
                   model.gauss_points[t].push_back(x);
                 }
             }
@@ -440,21 +461,27 @@ namespace afd
       static const double xi_m[4] = {0, 1, 0, -1}, eta_m[4] = {-1, 0, 1, 0};
       for (std::size_t q = 0; q < n_quad; ++q)
         {
-          const bool quadratic = !mesh.quad_order.empty() && mesh.quad_order[q] == 2;
+          // Bilinear, or with midside nodes (8-node or transition) the variable-number-
+          // of-nodes serendipity functions (Bathe §5.3.1): each midside node's function,
+          // each corner's bilinear one less half those of its edges' nodes.
+          const bool quadratic = quadratic_or_transition_quad(mesh, q);
           auto       map       = [&](double xi, double eta) {
-            Point x{0, 0};
+            Point  x{0, 0};
+            double n[4];
             for (int k = 0; k < 4; ++k)
-              {
-                const double a = 1 + xi * xi_c[k], b = 1 + eta * eta_c[k];
-                const double n =
-                    quadratic ? 0.25 * a * b * (xi * xi_c[k] + eta * eta_c[k] - 1) : 0.25 * a * b;
-                x = x + n * mesh.points[mesh.quads[4 * q + k]];
-                if (!quadratic)
-                  continue;
-                const double m = xi_m[k] == 0 ? 0.5 * (1 - xi * xi) * (1 + eta * eta_m[k])
-                                                          : 0.5 * (1 + xi * xi_m[k]) * (1 - eta * eta);
-                x              = x + m * mesh.points[mesh.quad_midside[4 * q + k]];
-              }
+              n[k] = 0.25 * (1 + xi * xi_c[k]) * (1 + eta * eta_c[k]);
+            if (quadratic)
+              for (int k = 0; k < 4; ++k)
+                if (const VertexId v = mesh.quad_midside[4 * q + k]; v != invalid_index)
+                  {
+                    const double m = xi_m[k] == 0 ? 0.5 * (1 - xi * xi) * (1 + eta * eta_m[k])
+                                                              : 0.5 * (1 + xi * xi_m[k]) * (1 - eta * eta);
+                    x              = x + m * mesh.points[v];
+                    n[k] -= 0.5 * m;
+                    n[(k + 1) % 4] -= 0.5 * m;
+                  }
+            for (int k = 0; k < 4; ++k)
+              x = x + n[k] * mesh.points[mesh.quads[4 * q + k]];
             return x;
           };
           const std::size_t e = n_tri + q;

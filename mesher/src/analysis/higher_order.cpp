@@ -8,9 +8,16 @@
 // - A midside node on an input segment that follows a curve goes on the curve at the
 //   arc-length midpoint of the edge's ends (their arc lengths by projection), so the
 //   element edge interpolates the true boundary; elsewhere it is the chord midpoint.
-// - Regions choose their order (AnalysisInput::order_of); an edge between a linear and
-//   a quadratic element gets a node only on the quadratic side (the usual transition
-//   is left to the solver).
+// - Regions choose their order (AnalysisInput::order_of). Where a linear element meets
+//   a quadratic one, the order of the shared edge is raised on the linear side too: the
+//   linear element takes the quadratic neighbour's midside node on that edge and
+//   becomes a transition element (order 1 with midside nodes on some edges: 4- or
+//   5-node triangles, 5- to 7-node quads), the variable-number-of-nodes elements of
+//   Bathe, Finite Element Procedures (1996), §5.3.1. Their shape functions are the
+//   linear ones with N_m = 4 λ_a λ_b (triangles) or the serendipity midside function
+//   (quads) for each midside node m of edge (a, b), and N_a, N_b each less N_m / 2, so
+//   the field along the shared edge is the quadratic one on both sides: the mesh is
+//   conforming, with the same nodes on both sides of every interface.
 #include <afd/analysis/analysis.h>
 #include <afd/core/topology.h>
 
@@ -21,7 +28,27 @@ namespace afd
 {
   namespace
   {
+    bool has_midside(const std::vector<std::uint8_t> &order, const std::vector<VertexId> &midside,
+                     std::size_t c, std::size_t corners)
+    {
+      if (c >= order.size() || order[c] != 1 || midside.size() < corners * (c + 1))
+        return false;
+      for (std::size_t k = 0; k < corners; ++k)
+        if (midside[corners * c + k] != invalid_index)
+          return true;
+      return false;
+    }
   } // namespace
+
+  bool is_transition_triangle(const Mesh &mesh, std::size_t t)
+  {
+    return has_midside(mesh.element_order, mesh.triangle_midside, t, 3);
+  }
+
+  bool is_transition_quad(const Mesh &mesh, std::size_t q)
+  {
+    return has_midside(mesh.quad_order, mesh.quad_midside, q, 4);
+  }
 
   int AnalysisInput::order_of(int region) const
   {
@@ -120,5 +147,21 @@ namespace afd
         mesh.quad_centre.assign(n_quad, invalid_index);
         make_quadratic(n_quad, 4, mesh.quads, mesh.quad_region, mesh.quad_order, mesh.quad_midside);
       }
+    // Transition elements: a linear element takes the node of each of its edges that a
+    // quadratic element made (the map holds only those).
+    auto raise_interface_edges = [&](std::size_t n, std::size_t corners, const std::vector<VertexId> &cells,
+                                     const std::vector<std::uint8_t> &order,
+                                     std::vector<VertexId>           &midsides) {
+      for (std::size_t c = 0; c < n; ++c)
+        if (order[c] == 1)
+          for (std::size_t k = 0; k < corners; ++k)
+            if (const auto it =
+                    midside.find(edge_key(cells[corners * c + k], cells[corners * c + (k + 1) % corners]));
+                it != midside.end())
+              midsides[corners * c + k] = it->second;
+    };
+    raise_interface_edges(n_tri, 3, mesh.triangles, mesh.element_order, mesh.triangle_midside);
+    if (n_quad > 0)
+      raise_interface_edges(n_quad, 4, mesh.quads, mesh.quad_order, mesh.quad_midside);
   }
 } // namespace afd

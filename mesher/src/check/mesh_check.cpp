@@ -28,7 +28,9 @@
 //   check computes (curve_piece_bulge) and allows, nothing more.
 // - Higher-order elements (§7): midside nodes are not element corners, so they are
 //   left out of the hanging-node test and checked on their own (one per edge, shared,
-//   at the chord midpoint or on the curve halfway in arc length).
+//   at the chord midpoint or on the curve halfway in arc length). An edge with a node
+//   must have it in every element of the edge: a transition element (order 1) carries
+//   the node of each edge it shares with a quadratic element, so mixed orders conform.
 #include "check/check_support.h"
 
 #include <afd/analysis/analysis.h>
@@ -137,20 +139,33 @@ namespace afd
         std::sort(edge_segment_.begin(), edge_segment_.end());
       }
 
-      /// Every element's order and midside nodes; the valid uses into uses_.
+      /// Every element's order and midside nodes; the valid uses into uses_, the edges
+      /// without a node into bare_ (of elements without midside arrays: all of them).
       void collect_uses()
       {
-        if (tri_)
-          for (std::size_t t = 0; t < n_t_; ++t)
+        for (std::size_t t = 0; t < n_t_; ++t)
+          if (tri_)
             check_element("triangle", 3, &mesh_.triangles[3 * t], &mesh_.triangle_midside[3 * t],
                           mesh_.element_order[t], t);
-        if (quad_)
-          for (std::size_t q = 0; q < n_q_; ++q)
+          else
+            add_bare_edges("triangle", 3, &mesh_.triangles[3 * t], t);
+        for (std::size_t q = 0; q < n_q_; ++q)
+          if (quad_)
             check_element("quad", 4, &mesh_.quads[4 * q], &mesh_.quad_midside[4 * q], mesh_.quad_order[q], q);
+          else
+            add_bare_edges("quad", 4, &mesh_.quads[4 * q], q);
       }
 
-      /// One element: its order is 1 or 2, a linear one has no midside node, a quadratic
-      /// one a node in range on each edge, never an element corner.
+      void add_bare_edges(const char *kind, std::size_t n_corners, const VertexId *corners, std::size_t id)
+      {
+        for (std::size_t k = 0; k < n_corners; ++k)
+          bare_.push_back({edge_key(corners[k], corners[(k + 1) % n_corners]), invalid_index, corners[k],
+                           corners[(k + 1) % n_corners], std::string(kind) + " " + std::to_string(id)});
+      }
+
+      /// One element: its order is 1 or 2, a quadratic one has a node in range on each
+      /// edge, a linear one on none or on some (a transition element: the edges it
+      /// shares with quadratic elements), never an element corner.
       void check_element(const char *kind, std::size_t n_corners, const VertexId *corners,
                          const VertexId *midside, std::uint8_t order, std::size_t id)
       {
@@ -164,20 +179,25 @@ namespace afd
         for (std::size_t k = 0; k < n_corners; ++k)
           {
             const VertexId m = midside[k], a = corners[k], b = corners[(k + 1) % n_corners];
-            if (order == 1 && m != invalid_index)
-              report_.add(0, [&] { return name() + " is linear but has midside node " + std::to_string(m); });
+            if (order == 1 && m == invalid_index)
+              bare_.push_back({edge_key(a, b), m, a, b, name()});
+            else if (order == 1 && m >= n_v_)
+              report_.add(0, [&] {
+                return name() + " (transition) has midside node " + std::to_string(m) +
+                       " (out of range) on edge " + std::to_string(k);
+              });
             else if (order == 2 && m >= n_v_)
               report_.add(0, [&] {
                 return name() + " is quadratic but the midside node of its edge " + std::to_string(k) +
                        " is " +
                        (m == invalid_index ? std::string("missing") : std::to_string(m) + " (out of range)");
               });
-            else if (order == 2 && corner_[m])
+            else if (corner_[m])
               report_.add(0, [&] {
                 return "midside node " + std::to_string(m) + " of " + name() + " at " +
                        format_point(mesh_.points[m]) + " is also an element corner";
               });
-            else if (order == 2 && a < n_v_ && b < n_v_)
+            else if (a < n_v_ && b < n_v_)
               uses_.push_back({edge_key(a, b), m, a, b, name()});
           }
       }
@@ -202,6 +222,19 @@ namespace afd
               }
             node_edge_.emplace_back(u.node, u.key);
             check_position(u);
+          }
+        // An edge with a node in one element and none in another: a crack where the
+        // field is quadratic on one side and linear on the other.
+        for (const Use &b : bare_)
+          {
+            const auto it = std::lower_bound(uses_.begin(), uses_.end(), b.key,
+                                             [](const Use &x, std::uint64_t key) { return x.key < key; });
+            if (it != uses_.end() && it->key == b.key)
+              report_.add(1, [&] {
+                return "edge (" + std::to_string(b.a) + ", " + std::to_string(b.b) + ") has midside node " +
+                       std::to_string(it->node) + " in " + it->element + " but none in " + b.element +
+                       " (not conforming)";
+              });
           }
       }
 
@@ -281,7 +314,7 @@ namespace afd
       const bool                tri_, quad_; ///< the mesh has quadratic triangles / quads
       std::vector<std::uint8_t> corner_;
       std::vector<std::pair<std::uint64_t, SegmentId>> edge_segment_;
-      std::vector<Use>                                 uses_;
+      std::vector<Use>                                 uses_, bare_;
       std::vector<std::pair<VertexId, std::uint64_t>>  node_edge_;
     };
 

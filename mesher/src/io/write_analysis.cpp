@@ -63,20 +63,30 @@ namespace afd
     }
 
     /// One element: type, material, nodes (corners then midside nodes) and the stages
-    /// that remove or add it (−1: none).
+    /// that remove or add it (−1: none). A transition element (`transition`: order 1
+    /// with midside nodes on some edges) is named by its node count ("tri4", "quad6",
+    /// ...) and lists the edges its midside nodes are on (`midside_edges`, edge k from
+    /// corner k to k + 1), its nodes the corners then those midside nodes.
     json element_json(const char *type, int material, const VertexId *corners, const VertexId *midside, int n,
-                      int removed_by, int added_by)
+                      int removed_by, int added_by, bool transition = false)
     {
       json e;
-      e["type"]     = type;
-      e["material"] = material;
-      json nodes    = json::array();
+      json nodes = json::array();
       for (int k = 0; k < n; ++k)
         nodes.push_back(corners[k]);
+      json edges = json::array();
       if (midside != nullptr)
         for (int k = 0; k < n; ++k)
-          nodes.push_back(midside[k]);
-      e["nodes"] = std::move(nodes);
+          if (!transition || midside[k] != invalid_index)
+            {
+              nodes.push_back(midside[k]);
+              edges.push_back(k);
+            }
+      e["type"]     = transition ? std::string(n == 3 ? "tri" : "quad") + std::to_string(nodes.size()) : type;
+      e["material"] = material;
+      e["nodes"]    = std::move(nodes);
+      if (transition)
+        e["midside_edges"] = std::move(edges);
       if (removed_by >= 0)
         e["removed_by_stage"] = removed_by;
       if (added_by >= 0)
@@ -90,21 +100,23 @@ namespace afd
       json elements = json::array();
       for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
         {
-          const bool quadratic = !mesh.element_order.empty() && mesh.element_order[t] == 2;
+          const bool quadratic  = !mesh.element_order.empty() && mesh.element_order[t] == 2;
+          const bool transition = is_transition_triangle(mesh, t);
           elements.push_back(element_json(
               quadratic ? "tri6" : "tri3", mesh.triangle_region.empty() ? 0 : mesh.triangle_region[t],
-              &mesh.triangles[3 * t], quadratic ? &mesh.triangle_midside[3 * t] : nullptr, 3,
+              &mesh.triangles[3 * t], quadratic || transition ? &mesh.triangle_midside[3 * t] : nullptr, 3,
               model.removed_by.empty() ? -1 : model.removed_by[t],
-              model.added_by.empty() ? -1 : model.added_by[t]));
+              model.added_by.empty() ? -1 : model.added_by[t], transition));
         }
       for (std::size_t q = 0; q < mesh.n_quads(); ++q)
         {
-          const bool quadratic = !mesh.quad_order.empty() && mesh.quad_order[q] == 2;
-          elements.push_back(element_json(quadratic ? "quad8" : "quad4",
-                                          mesh.quad_region.empty() ? 0 : mesh.quad_region[q],
-                                          &mesh.quads[4 * q], quadratic ? &mesh.quad_midside[4 * q] : nullptr,
-                                          4, q < model.quad_removed_by.size() ? model.quad_removed_by[q] : -1,
-                                          q < model.quad_added_by.size() ? model.quad_added_by[q] : -1));
+          const bool quadratic  = !mesh.quad_order.empty() && mesh.quad_order[q] == 2;
+          const bool transition = is_transition_quad(mesh, q);
+          elements.push_back(
+              element_json(quadratic ? "quad8" : "quad4", mesh.quad_region.empty() ? 0 : mesh.quad_region[q],
+                           &mesh.quads[4 * q], quadratic || transition ? &mesh.quad_midside[4 * q] : nullptr,
+                           4, q < model.quad_removed_by.size() ? model.quad_removed_by[q] : -1,
+                           q < model.quad_added_by.size() ? model.quad_added_by[q] : -1, transition));
         }
       return elements;
     }

@@ -21,6 +21,13 @@
 // - Quadratic elements (§7) as Gmsh's 6-node triangles (type 9), 8-node quads
 //   (type 16) and 3-node lines (type 8) on their edges; node order corners, then the
 //   midside nodes of edges 0–1, 1–2, 2–0 (Mesh::triangle_midside's order).
+// - Transition elements (order 1 with midside nodes on the edges they share with
+//   quadratic elements, make_higher_order) have no Gmsh type: they are written as
+//   6-node triangles and 8-node quads whose other (linear) edges get a node at the
+//   chord midpoint, one per edge, numbered after the mesh's nodes (node tags up to the
+//   mesh's node count stay the mesh's vertices + 1). Such a node carries the mean of
+//   its edge's ends; the analysis model (write_analysis) gives the exact elements
+//   (tri4, tri5, quad5–quad7).
 // - All nodes are in one block, classified on the first surface: Gmsh, meshio and
 //   deal.II's GridIn::read_msh read node blocks independently of the elements.
 // - Physical tags = region ids and markers (see io.h), so that deal.II users find
@@ -30,11 +37,13 @@
 
 #include "io/output.h"
 
+#include <afd/analysis/analysis.h>
 #include <afd/core/errors.h>
 #include <afd/core/topology.h>
 #include <afd/io/io.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <fstream>
@@ -168,6 +177,7 @@ namespace afd
         collect_surfaces();
         collect_curves();
         collect_groups();
+        collect_linear_midsides();
         compute_boxes();
       }
 
@@ -183,6 +193,42 @@ namespace afd
       }
 
     private:
+      /// The chord midpoints of the transition elements' edges without a midside node,
+      /// numbered after the mesh's nodes.
+      void collect_linear_midsides()
+      {
+        auto add = [&](std::size_t n, const VertexId *corners, const VertexId *midside) {
+          for (std::size_t k = 0; k < n; ++k)
+            if (midside[k] == invalid_index)
+              {
+                const VertexId a = corners[k], b = corners[(k + 1) % n];
+                if (linear_midside_
+                        .emplace(edge_key(a, b),
+                                 static_cast<VertexId>(mesh_.n_vertices() + extra_points_.size()))
+                        .second)
+                  extra_points_.push_back(0.5 * (mesh_.points[a] + mesh_.points[b]));
+              }
+        };
+        for (std::size_t t = 0; t < n_triangles_; ++t)
+          if (is_transition_triangle(mesh_, t))
+            add(3, &mesh_.triangles[3 * t], &mesh_.triangle_midside[3 * t]);
+        for (std::size_t q = 0; q < n_quads_; ++q)
+          if (is_transition_quad(mesh_, q))
+            add(4, &mesh_.quads[4 * q], &mesh_.quad_midside[4 * q]);
+      }
+
+      /// The six (eight) nodes of a transition element as written.
+      std::array<VertexId, 4> full_midsides(std::size_t n, const VertexId *corners,
+                                            const VertexId *midside) const
+      {
+        std::array<VertexId, 4> out{};
+        for (std::size_t k = 0; k < n; ++k)
+          out[k] = midside[k] != invalid_index
+                       ? midside[k]
+                       : linear_midside_.at(edge_key(corners[k], corners[(k + 1) % n]));
+        return out;
+      }
+
       /// A boundary-condition group: 1D on a marker's curve, or 0D at one node.
       struct Group
       {
@@ -400,7 +446,7 @@ namespace afd
       /// midside nodes included.
       void write_nodes(TextOut &out) const
       {
-        const std::size_t n_nodes = mesh_.n_vertices();
+        const std::size_t n_nodes = mesh_.n_vertices() + extra_points_.size();
         const bool        block   = n_nodes > 0;
         out << "$Nodes\n"
             << (block ? 1 : 0) << ' ' << n_nodes << ' ' << (block ? 1 : 0) << ' ' << n_nodes << '\n';
@@ -410,6 +456,8 @@ namespace afd
             for (std::size_t i = 0; i < n_nodes; ++i)
               out << i + 1 << '\n';
             for (const Point &p : mesh_.points)
+              out << p.x << ' ' << p.y << " 0\n";
+            for (const Point &p : extra_points_)
               out << p.x << ' ' << p.y << " 0\n";
           }
         out << "$EndNodes\n";
@@ -452,9 +500,12 @@ namespace afd
         // Blocks: (entity dim, entity tag, element type) → items.
         std::map<std::tuple<int, std::size_t, int>, std::vector<std::size_t>> blocks;
         for (std::size_t t = 0; t < n_triangles_; ++t)
-          blocks[{2, triangle_surface_[t] + 1, quadratic_triangle(mesh_, t) ? 9 : 2}].push_back(t);
+          blocks[{2, triangle_surface_[t] + 1,
+                  quadratic_triangle(mesh_, t) || is_transition_triangle(mesh_, t) ? 9 : 2}]
+              .push_back(t);
         for (std::size_t q = 0; q < n_quads_; ++q)
-          blocks[{2, quad_surface_[q] + 1, quadratic_quad(mesh_, q) ? 16 : 3}].push_back(q);
+          blocks[{2, quad_surface_[q] + 1, quadratic_quad(mesh_, q) || is_transition_quad(mesh_, q) ? 16 : 3}]
+              .push_back(q);
         for (std::size_t i = 0; i < written_.size(); ++i)
           blocks[{1, curve_of(written_[i].marker), midside_of(written_[i]) == invalid_index ? 1 : 8}]
               .push_back(i);
@@ -475,7 +526,15 @@ namespace afd
               for (std::size_t i : items)
                 {
                   out << tag++;
-                  if (type == 2 || type == 9)
+                  if (type == 9 && is_transition_triangle(mesh_, i))
+                    write_cell_nodes(
+                        out, &mesh_.triangles[3 * i],
+                        full_midsides(3, &mesh_.triangles[3 * i], &mesh_.triangle_midside[3 * i]).data(), 3);
+                  else if (type == 16 && is_transition_quad(mesh_, i))
+                    write_cell_nodes(out, &mesh_.quads[4 * i],
+                                     full_midsides(4, &mesh_.quads[4 * i], &mesh_.quad_midside[4 * i]).data(),
+                                     4);
+                  else if (type == 2 || type == 9)
                     write_cell_nodes(out, &mesh_.triangles[3 * i],
                                      type == 9 ? &mesh_.triangle_midside[3 * i] : nullptr, 3);
                   else if (type == 3 || type == 16)
@@ -510,6 +569,8 @@ namespace afd
       std::map<int, int>                             marker_tag_;
       std::vector<Group>                             line_groups_, point_groups_;
       std::vector<BoundingBox>                       surface_box_, curve_box_;
+      std::unordered_map<std::uint64_t, VertexId>    linear_midside_; ///< transition elements' linear edges
+      std::vector<Point>                             extra_points_;   ///< their nodes, in number order
     };
   } // namespace
 

@@ -16,6 +16,7 @@
 
 #include "io/output.h"
 
+#include <afd/analysis/analysis.h>
 #include <afd/core/errors.h>
 #include <afd/io/io.h>
 #include <afd/pipeline/quality.h>
@@ -55,40 +56,61 @@ namespace afd
     void append_cells(std::string &s, const Mesh &mesh)
     {
       const std::size_t n_tri = mesh.n_triangles(), n_cells = n_tri + mesh.n_quads();
+      // A cell's nodes and VTK type: VTK_TRIANGLE (5), VTK_QUADRATIC_TRIANGLE (22),
+      // VTK_QUAD (9), VTK_QUADRATIC_QUAD (23); a transition element (order 1 with some
+      // midside nodes) is a VTK_POLYGON (7) through its corners and midside nodes in turn,
+      // VTK having no variable-number-of-nodes cells: its outline and nodes are exact.
+      std::vector<VertexId> nodes;
+      auto                  cell = [&](std::size_t c) {
+        nodes.clear();
+        const bool        tri = c < n_tri;
+        const std::size_t i = tri ? c : c - n_tri, n = tri ? 3 : 4;
+        const VertexId   *corners = tri ? &mesh.triangles[3 * i] : &mesh.quads[4 * i];
+        const bool        full = tri ? quadratic_triangle(mesh, i) : quadratic_quad(mesh, i);
+        const bool        part = tri ? is_transition_triangle(mesh, i) : is_transition_quad(mesh, i);
+        const VertexId   *midside =
+            full || part ? (tri ? &mesh.triangle_midside[3 * i] : &mesh.quad_midside[4 * i]) : nullptr;
+        if (part)
+          {
+            for (std::size_t k = 0; k < n; ++k)
+              {
+                nodes.push_back(corners[k]);
+                if (midside[k] != invalid_index)
+                  nodes.push_back(midside[k]);
+              }
+            return 7;
+          }
+        nodes.assign(corners, corners + n);
+        if (full)
+          nodes.insert(nodes.end(), midside, midside + n);
+        return tri ? (full ? 22 : 5) : (full ? 23 : 9);
+      };
       s += "        </DataArray>\n      </Points>\n      <Cells>\n"
            "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-      auto cell = [&](const VertexId *corners, const VertexId *midside, int n) {
-        for (int k = 0; k < n; ++k)
-          {
-            append_number(s, static_cast<long long>(corners[k]));
-            s += midside == nullptr && k == n - 1 ? '\n' : ' ';
-          }
-        if (midside != nullptr)
-          for (int k = 0; k < n; ++k)
+      for (std::size_t c = 0; c < n_cells; ++c)
+        {
+          cell(c);
+          for (std::size_t k = 0; k < nodes.size(); ++k)
             {
-              append_number(s, static_cast<long long>(midside[k]));
-              s += k == n - 1 ? '\n' : ' ';
+              append_number(s, static_cast<long long>(nodes[k]));
+              s += k + 1 == nodes.size() ? '\n' : ' ';
             }
-      };
-      for (std::size_t t = 0; t < n_tri; ++t)
-        cell(&mesh.triangles[3 * t], quadratic_triangle(mesh, t) ? &mesh.triangle_midside[3 * t] : nullptr,
-             3);
-      for (std::size_t q = 0; q < n_cells - n_tri; ++q)
-        cell(&mesh.quads[4 * q], quadratic_quad(mesh, q) ? &mesh.quad_midside[4 * q] : nullptr, 4);
+        }
       s += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
       long long offset = 0;
-      for (std::size_t t = 0; t < n_cells; ++t)
+      for (std::size_t c = 0; c < n_cells; ++c)
         {
-          offset +=
-              t < n_tri ? (quadratic_triangle(mesh, t) ? 6 : 3) : (quadratic_quad(mesh, t - n_tri) ? 8 : 4);
+          cell(c);
+          offset += static_cast<long long>(nodes.size());
           append_number(s, offset);
           s += '\n';
         }
       s += "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-      // VTK_TRIANGLE, VTK_QUADRATIC_TRIANGLE, VTK_QUAD, VTK_QUADRATIC_QUAD
-      for (std::size_t t = 0; t < n_cells; ++t)
-        s += t < n_tri ? (quadratic_triangle(mesh, t) ? "22\n" : "5\n")
-                       : (quadratic_quad(mesh, t - n_tri) ? "23\n" : "9\n");
+      for (std::size_t c = 0; c < n_cells; ++c)
+        {
+          append_number(s, static_cast<long long>(cell(c)));
+          s += '\n';
+        }
     }
 
     /// Cell data: region and quality (f_T, f_Q).

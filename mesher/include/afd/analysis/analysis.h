@@ -178,8 +178,17 @@ namespace afd
   /// fills Mesh::triangle_midside / element_order (quad_midside / quad_order /
   /// quad_centre). A midside node on a curved segment is put on the curve at the
   /// arc-length midpoint of the edge's ends; on a straight one at the midpoint.
-  /// @post Every new node is shared by the elements of its edge.
+  /// A linear element next to a quadratic one becomes a transition element: its order
+  /// stays 1 and it takes the neighbour's midside node on each shared edge (Bathe's
+  /// variable-number-of-nodes elements: 4- or 5-node triangles, 5- to 7-node quads;
+  /// is_transition_triangle / is_transition_quad).
+  /// @post Every new node is shared by all the elements of its edge (conforming).
   void make_higher_order(Mesh &mesh, const Domain &domain, const AnalysisInput &input);
+
+  /// Triangle t (quad q) is a transition element: order 1 with a midside node on at
+  /// least one edge (make_higher_order).
+  bool is_transition_triangle(const Mesh &mesh, std::size_t t);
+  bool is_transition_quad(const Mesh &mesh, std::size_t q);
 
   /// The elements and nodes of one stage, numbered as in the mesh.
   struct StageSet

@@ -161,7 +161,17 @@ namespace afd
     /// @param mesh the afd::Mesh behind `tria`, for nodal fixities and forces; may be
     ///        null when the problem has none.
     ElasticitySolver(const dealii::Triangulation<2> &tria, unsigned degree, const Mesh *mesh = nullptr);
+    /// Degree per material: each cell gets the order its region has in `orders`
+    /// (AnalysisInput::order_of: the material's "order", else default_order), in an hp
+    /// collection; where a degree-1 cell meets a degree-2 one, the degree-2 side's
+    /// interface dofs are constrained to the linear trace (deal.II's hp constraints),
+    /// so the space is conforming. The mesh's transition elements (make_higher_order)
+    /// are degree-1 cells here; their interface midside nodes are those constrained
+    /// dofs. @throws InputError naming the region whose order is not 1 or 2.
+    ElasticitySolver(const dealii::Triangulation<2> &tria, const AnalysisInput &orders,
+                     const Mesh *mesh = nullptr);
 
+    /// The highest degree of the cells.
     unsigned                                degree() const { return degree_; }
     dealii::types::global_dof_index         n_dofs() const { return dof_handler_.n_dofs(); }
     const dealii::DoFHandler<2>            &dof_handler() const { return dof_handler_; }
@@ -199,6 +209,8 @@ namespace afd
                         const std::function<Stress(Point)> &exact) const;
 
   private:
+    /// The hp collections, the dofs, the quadrature points and the node → dof map.
+    void setup(const std::function<unsigned(int)> &degree_of);
     void check_materials(const ElasticityProblem &problem) const;
     /// The degrees of freedom (x, y) of mesh node n, or invalid.
     std::array<dealii::types::global_dof_index, 2> node_dofs(VertexId n) const;
