@@ -220,10 +220,9 @@ namespace afd
     return r;
   }
 
-  namespace
+  // Documented in smoothing_support.h (the angle repair, improvement.cpp, uses them too).
+  namespace detail
   {
-    // Replaces the neighbour `from` of triangle `t` across the edge starting at `first`
-    // by `to`.
     void relink(Mesh &mesh, TriangleId t, VertexId first, TriangleId from, TriangleId to)
     {
       if (t == invalid_index)
@@ -237,9 +236,6 @@ namespace afd
       AFD_ASSERT(false && "neighbour links are inconsistent");
     }
 
-    // Flips the edge a → b of slot i (triangle t = (a, b, c)) shared with slot j of
-    // triangle u = (b, a, d): afterwards t = (c, a, d), u = (d, b, c), the new diagonal
-    // c–d being edge 2 of both.
     void flip_edge(Mesh &mesh, Index i, Index j)
     {
       auto              &tri = mesh.triangles;
@@ -262,15 +258,14 @@ namespace afd
       relink(mesh, n_bc, c, t, u); // edge c→b of n_bc now faces u
     }
 
-    // u's slot of the edge b → a, or 3u + 3 if u has no such edge.
-    Index twin_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b)
+    Index opposite_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b)
     {
       Index j = 3 * u;
       while (j < 3 * u + 3 && !(mesh.triangles[j] == b && mesh.triangles[next_triangle_slot(j)] == a))
         ++j;
       return j;
     }
-  } // namespace
+  } // namespace detail
 
   std::size_t flip_to_delaunay(Mesh &mesh)
   {
@@ -304,7 +299,7 @@ namespace afd
           continue;
         const VertexId a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
         // u's slot j of the edge b → a.
-        const Index j = twin_slot(mesh, u, a, b);
+        const Index j = detail::opposite_slot(mesh, u, a, b);
         AFD_ASSERT(j < 3 * u + 3);
         if (j == 3 * u + 3)
           continue;
@@ -319,7 +314,7 @@ namespace afd
           continue;
 
         // t = (c, a, d), u = (d, b, c): the new diagonal is edge 2 of both.
-        flip_edge(mesh, i, j);
+        detail::flip_edge(mesh, i, j);
         ++n_flips;
         stack.push_back(3 * t);
         stack.push_back(3 * t + 1);
@@ -536,7 +531,7 @@ namespace afd
           const int gain_ab = count[a] - ideal[a] + count[b] - ideal[b];
           if (gain_ab <= 1)
             continue;
-          const Index j = twin_slot(mesh, u, a, b);
+          const Index j = detail::opposite_slot(mesh, u, a, b);
           if (j == 3 * u + 3)
             continue;
           const VertexId d = tri[previous_triangle_slot(j)];
@@ -550,7 +545,7 @@ namespace afd
                                          detail::mean_ratio(pts[d], pts[b], pts[c]));
           if (after < std::min(min_shape, before))
             continue;
-          flip_edge(mesh, i, j);
+          detail::flip_edge(mesh, i, j);
           --count[a], --count[b], ++count[c], ++count[d];
           touched.insert(touched.end(), {a, b, c, d});
           ++n_flips;

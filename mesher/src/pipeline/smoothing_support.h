@@ -29,6 +29,19 @@ namespace afd
       return 3 * t + (corner[0] == v ? 0 : (corner[1] == v ? 1 : 2));
     }
 
+    /// Replaces the neighbour `from` of triangle `t` (if valid) across the edge that
+    /// starts at vertex `first` by `to`. @pre that link exists.
+    void relink(Mesh &mesh, TriangleId t, VertexId first, TriangleId from, TriangleId to);
+
+    /// Flips the edge a → b of slot i (triangle t = (a, b, c)) shared with slot j of
+    /// triangle u = (b, a, d): afterwards t = (c, a, d), u = (d, b, c), the new diagonal
+    /// c–d being edge 2 of both; neighbours and constraint flags follow.
+    /// @pre the quad a, d, b, c is strictly convex and edge a–b is not constrained.
+    void flip_edge(Mesh &mesh, Index i, Index j);
+
+    /// u's slot of the edge b → a, or 3u + 3 if u has no such edge.
+    Index opposite_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b);
+
     /// Vertex → element adjacency as CSR arrays: the elements of v are
     /// list[offset[v] .. offset[v + 1]), in increasing order. Elements e < n_t are the
     /// triangles, e ≥ n_t the quads e − n_t (when built with quads).
