@@ -5,12 +5,14 @@
 #include <afd/core/errors.h>
 #include <afd/domain/validate.h>
 #include <afd/mesher.h>
+#include <afd/pipeline/improvement.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
 
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <string>
 
@@ -155,4 +157,39 @@ namespace afd
                              return n;
                            });
   GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Corpus);
+
+  // Minimum angle 30° wherever the input allows it (issue 18), on the corpus inputs that
+  // fell below it: "building" (26.6°: a triangle on an input edge a third of h long)
+  // and "eberly-3" (29.1°: a 121° input corner between two edges of 0.6 h filled by
+  // one triangle); "issue45" (26.6°) and "touching-holes2" (28.9°) keep their small
+  // angles, which are the input's (a hole's edge meets the outer corner at 26.6°; two
+  // holes touch at 28.9°): every triangle left below 30° there lies in such a corner.
+  TEST(CorpusAngles, BelowThirtyOnlyInTheInputsOwnCorners)
+  {
+    if (!test::corpus_available())
+      GTEST_SKIP() << "no corpus";
+    std::map<std::string, std::string> paths;
+    for (const std::string &f : test::corpus_files("earcut", ".json"))
+      paths[base_name(f)] = f;
+    for (const char *name : {"building.json", "eberly-3.json", "issue45.json", "touching-holes2.json"})
+      {
+        ASSERT_TRUE(paths.count(name)) << name;
+        const Mesher mesher(test::load_earcut(paths[name]));
+        const double h = mesher.domain().bounding_box().diagonal() / 40.0;
+        MeshResult   r = mesher.generate(UniformSizeField(h));
+        test::expect_valid(r.mesh, mesher.domain());
+        const std::size_t n_bad = count_bad_triangles(r.mesh, 30.0);
+        if (std::string(name) == "building.json" || std::string(name) == "eberly-3.json")
+          EXPECT_GE(r.quality.min_angle_deg, 30.0) << name;
+        else
+          {
+            EXPECT_GT(n_bad, 0u) << name;
+            EXPECT_GT(r.quality.min_angle_deg, 26.5) << name;
+          }
+        // What is left below 30° is in the input's corners: the repair finds nothing to try.
+        const AngleRepairReport rep = repair_small_angles(r.mesh, 30.0);
+        EXPECT_EQ(rep.n_input_angles, n_bad) << name;
+        EXPECT_EQ(rep.n_attempts, 0u) << name;
+      }
+  }
 } // namespace afd

@@ -5,6 +5,7 @@
 #include <afd/core/predicates.h>
 #include <afd/io/io.h>
 #include <afd/mesher.h>
+#include <afd/pipeline/improvement.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
@@ -429,5 +430,73 @@ namespace afd
         for (const std::string &stage : long_stages)
           EXPECT_GE(intermediate[stage], kind == ElementKind::mixed && stage == "quads" ? 2 : 20) << stage;
       }
+  }
+
+  namespace
+  {
+    // A 40 × 20 rectangle whose top side steps up by `step` at x = 20: the step is an
+    // input edge much shorter than h, between a 270° and a 90° corner.
+    Domain stepped_rectangle(double step)
+    {
+      DomainBuilder b("stepped rectangle");
+      b.add_loop({{0, 0}, {40, 0}, {40, 20}, {20, 20}, {20, 20 + step}, {0, 20 + step}}, LoopKind::region, 1);
+      return b.build();
+    }
+  } // namespace
+
+  // Regression: a short input edge (a third of h) between two right-angled corners got a
+  // triangle of 26–29° whose apex the improvement rounds could only remove (the earcut
+  // corpus's "building"). No input angle is below 90°, so nothing may be below 30°.
+  // (Not yet for a step of 0.8 at h = 2.83: 21.3°, the top side's boundary edge next to
+  // the step is 3.1 long, and no free node can serve both it and the step.)
+  TEST(Mesher, ShortInputEdgeBetweenRightAnglesGetsNoAngleBelowThirty)
+  {
+    for (const auto &[step, h] : {std::pair{1.0, 2.83}, std::pair{1.0, 3.0}})
+      {
+        const MeshResult r = mesh_and_check(stepped_rectangle(step), UniformSizeField(h));
+        EXPECT_GE(r.quality.min_angle_deg, 30.0) << "step " << step << ", h " << h;
+        EXPECT_LE(r.quality.triangles.mean, 0.2) << "step " << step << ", h " << h;
+      }
+  }
+
+  // The repair on its own: after a run without improvement rounds (which also skips the
+  // repair), it leaves a valid mesh with fewer triangles below the target, the same
+  // boundary, and two triangles more per Steiner point.
+  TEST(Mesher, AngleRepairLeavesAValidMeshWithFewerBadTriangles)
+  {
+    MeshOptions options;
+    options.improvement_rounds = 0;
+    const Mesher      mesher(stepped_rectangle(1.0), options);
+    MeshResult        r      = mesher.generate(UniformSizeField(2.83));
+    const std::size_t before = count_bad_triangles(r.mesh, 30.0), n_t = r.mesh.n_triangles();
+    ASSERT_GT(before, 0u);
+    const std::size_t       n_boundary = r.mesh.boundary_edges.size();
+    const AngleRepairReport rep        = repair_small_angles(r.mesh, 30.0);
+    test::expect_valid(r.mesh, mesher.domain());
+    EXPECT_LT(count_bad_triangles(r.mesh, 30.0), before);
+    EXPECT_GT(rep.n_repairs, 0u);
+    EXPECT_EQ(rep.n_input_angles, 0u);
+    EXPECT_EQ(r.mesh.n_triangles(), n_t + 2 * rep.n_steiner_points);
+    EXPECT_EQ(r.mesh.boundary_edges.size(), n_boundary);
+    EXPECT_NEAR(r.mesh.total_area(), r.domain_area, 1e-9 * r.domain_area);
+  }
+
+  // An input angle below the target is the domain's: the repair leaves the triangle in
+  // that corner alone and says so, and the corner keeps its angle.
+  TEST(Mesher, InputAngleBelowThirtyIsLeftToTheInput)
+  {
+    // A triangle with a 20° corner at the origin.
+    const double  a = 20.0 * M_PI / 180.0;
+    DomainBuilder b("narrow corner");
+    b.add_loop({{0, 0}, {10, 0}, {10 * std::cos(a), 10 * std::sin(a)}}, LoopKind::region, 1);
+    const Mesher mesher(b.build());
+    MeshResult   r = mesher.generate(UniformSizeField(0.5));
+    test::expect_valid(r.mesh, mesher.domain());
+    EXPECT_NEAR(r.quality.min_angle_deg, 20.0, 1e-6); // the corner's one triangle
+    const std::size_t       n_bad = count_bad_triangles(r.mesh, 30.0);
+    const AngleRepairReport rep   = repair_small_angles(r.mesh, 30.0);
+    test::expect_valid(r.mesh, mesher.domain());
+    EXPECT_EQ(rep.n_input_angles, n_bad);
+    EXPECT_EQ(rep.n_attempts, 0u);
   }
 } // namespace afd

@@ -281,6 +281,15 @@ namespace afd
           result.n_improved_nodes += n_changed;
           interior = std::move(improved);
         }
+      // What the rounds left below the target: local repairs (none if nothing is left).
+      // Not for all-quad meshes: their triangles are split into quads, and the repairs
+      // measured no better there (mean f_Q up and down by up to 0.025 on the corpus).
+      if (best_bad > 0 && options.improvement_rounds > 0 && options.quads.triangle_size_factor() == 1.0)
+        {
+          clock.start("angle repair");
+          repair_small_angles(best, options.min_angle_deg);
+          result.times.improvement += clock.lap();
+        }
       return best;
     }
 

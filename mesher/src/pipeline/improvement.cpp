@@ -8,10 +8,33 @@
 /// leaves fewer bad triangles than the best so far (mesher.cpp). The smallest angle is
 /// smallest_angle() of quality.h, the same atan2 of every corner as the quality
 /// measures.
+///
+/// After the rounds, repair_small_angles() does local surgery on what is left: for
+/// each triangle below the target whose small angle is not the input's (its corner
+/// lies in a sector between input segments narrower than the target), it tries in
+/// turn (1) moving its free vertices (a compass search for the least total shortfall
+/// of the star's smallest angles below the target, then the best shapes: maximising
+/// the smallest angle alone distorted the rest of the star and raised mean f_T), (2)
+/// an edge flip by the same measure (Lawson's flip with the smallest angles instead of
+/// the circumcircle), then (1) round it, (3) splitting its longest edge, if that is
+/// not constrained, at a point then placed by (1), with flips and (1) round it: the
+/// Steiner point of an obtuse triangle of boundary nodes, such as a wide input
+/// corner filled by one triangle. Each attempt is a transaction over the triangles
+/// it touches, kept only if it leaves fewer of them below the target, with less
+/// total shortfall and a worst angle not lower (unless at the target): a mere
+/// improvement of a triangle that stays bad (next to input vertices much closer than
+/// h) cost mean f_T on the corpus for no triangle gained. The attempts are local, so
+/// a mesh with no bad triangle costs nothing (the caller has counted them).
 
+#include <afd/core/predicates.h>
+#include <afd/core/topology.h>
 #include <afd/pipeline/improvement.h>
 #include <afd/pipeline/quality.h>
 
+#include "pipeline/smoothing_support.h"
+
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -83,5 +106,510 @@ namespace afd
       if (!(mesh.vertex_flags[v] & vertex_boundary) && state[v] != 1)
         interior.push_back(pos[v]);
     return n_changed;
+  }
+
+  namespace
+  {
+    // Sweeps of repair_small_angles(): the first over every bad triangle, the next
+    // over those the kept repairs touched; a bound on the work.
+    constexpr int repair_sweeps = 3;
+
+    // The angle at p between the edges to q and r, in [0, π] (as quality.cpp).
+    double corner_angle(Point p, Point q, Point r)
+    {
+      const Point u = q - p, v = r - p;
+      return std::atan2(std::abs(cross(u, v)), dot(u, v));
+    }
+
+    // The smallest angle of triangle abc, or −1 if it is not positively oriented
+    // (exact orient2d), so that an inverted triangle loses every comparison.
+    double min_angle(Point a, Point b, Point c)
+    {
+      if (orient2d(a, b, c) <= 0)
+        return -1.0;
+      return std::min({corner_angle(a, b, c), corner_angle(b, c, a), corner_angle(c, a, b)});
+    }
+
+    // The local surgery of repair_small_angles() on a mesh with neighbours, as
+    // transactions: every triangle an operation changes, and every triangle around a
+    // vertex it moves, is saved first with its smallest angle; commit() keeps the
+    // changes if fewer of the saved and the new triangles are below the target and
+    // they are better() for them, otherwise it restores them.
+    class AngleRepair
+    {
+    public:
+      AngleRepair(Mesh &mesh, double limit)
+          : mesh_(mesh)
+          , limit_(limit)
+          , has_regions_(mesh.triangle_region.size() == mesh.n_triangles())
+          , has_curves_(!mesh.vertex_curve.empty())
+      {
+        if (mesh_.constrained_edge.size() != mesh_.triangles.size())
+          mesh_.constrained_edge.resize(mesh_.triangles.size(), 0);
+        hint_.assign(mesh_.n_vertices(), invalid_index);
+        for (Index i = 0; i < mesh_.triangles.size(); ++i)
+          hint_[mesh_.triangles[i]] = static_cast<TriangleId>(i / 3);
+      }
+
+      // The smallest angle of triangle t.
+      double angle(TriangleId t) const
+      {
+        const VertexId *v = &mesh_.triangles[3 * t];
+        return min_angle(mesh_.points[v[0]], mesh_.points[v[1]], mesh_.points[v[2]]);
+      }
+
+      // True if corner k of triangle t lies in a sector of the domain narrower than
+      // the target: the input's own angle (the sector is bounded by constrained edges or
+      // the border of the mesh, on both sides).
+      bool input_angle(TriangleId t, int k) const
+      {
+        const VertexId v     = mesh_.triangles[3 * t + k];
+        double         total = 0.0;
+        // Counter-clockwise round v, then clockwise, summing the corners at v.
+        for (int dir = 0; dir < 2; ++dir)
+          {
+            TriangleId s = t;
+            for (std::size_t guard = 0; guard < 64; ++guard)
+              {
+                const Index i = detail::corner_slot(mesh_, s, v);
+                if (dir == 0 || s != t)
+                  total += corner_angle(mesh_.points[v], mesh_.points[mesh_.triangles[next_triangle_slot(i)]],
+                                        mesh_.points[mesh_.triangles[previous_triangle_slot(i)]]);
+                if (total >= limit_)
+                  return false;
+                // ccw: across the edge into v (slot before i); cw: the edge out of v (slot i).
+                const Index e = dir == 0 ? previous_triangle_slot(i) : i;
+                if (mesh_.constrained_edge[e] || mesh_.neighbors[e] == invalid_index)
+                  break;
+                s = mesh_.neighbors[e];
+                if (s == t)
+                  return false; // round v: an interior vertex
+              }
+          }
+        return total < limit_;
+      }
+
+      // The triangles round free vertex v, counter-clockwise; false if v is on a
+      // constrained edge or the border of the mesh (it must not move).
+      bool star(VertexId v, std::vector<TriangleId> &out) const
+      {
+        out.clear();
+        if (mesh_.vertex_flags[v] & vertex_boundary)
+          return false;
+        const TriangleId t = hint_[v];
+        if (t == invalid_index)
+          return false;
+        TriangleId s = t;
+        do
+          {
+            out.push_back(s);
+            const Index e = previous_triangle_slot(detail::corner_slot(mesh_, s, v));
+            if (mesh_.constrained_edge[e] || mesh_.neighbors[e] == invalid_index || out.size() > 64)
+              return false;
+            s = mesh_.neighbors[e];
+          }
+        while (s != t);
+        return true;
+      }
+
+      // (1) Moves free vertex v to where its star is furthest above the target: the
+      // least total shortfall of the smallest angles below the target, then (among
+      // positions as good) the best shapes, the sum of 1 − mean ratio (a move that
+      // only maximised the smallest angle would distort the rest of the star); the
+      // star's worst angle does not fall below min(its worst now, the target). A
+      // compass search from its position. Unless `shape_too`, only a star below the
+      // target moves. @return true if it moved.
+      bool relocate(VertexId v, bool shape_too = false)
+      {
+        if (!star(v, star_))
+          return false;
+        auto       &pts = mesh_.points;
+        const Point p0  = pts[v];
+        struct Score
+        {
+          double shortfall = 0.0, shape = 0.0, worst = M_PI;
+        };
+        const auto score = [&](Point q) {
+          Score r;
+          for (const TriangleId s : star_)
+            {
+              const Index i  = detail::corner_slot(mesh_, s, v);
+              const Point b  = pts[mesh_.triangles[next_triangle_slot(i)]],
+                          c  = pts[mesh_.triangles[previous_triangle_slot(i)]];
+              const double a = min_angle(q, b, c);
+              r.worst        = std::min(r.worst, a);
+              r.shortfall += shortfall(a);
+              r.shape += 1.0 - detail::mean_ratio(q, b, c);
+            }
+          return r;
+        };
+        const auto lower = [](const Score &x, const Score &y) {
+          return x.shortfall < y.shortfall - 1e-12 ||
+                 (x.shortfall <= y.shortfall + 1e-12 && x.shape < y.shape);
+        };
+        double length = 0.0;
+        for (const TriangleId s : star_)
+          {
+            const Index i = detail::corner_slot(mesh_, s, v);
+            const Point e = pts[mesh_.triangles[next_triangle_slot(i)]] - p0;
+            length += std::sqrt(dot(e, e));
+          }
+        const Score f0 = score(p0);
+        if (f0.shortfall <= 0.0 && !shape_too)
+          return false; // every angle of the star meets the target
+        const double floor = std::min(f0.worst, limit_);
+        double       step  = 0.25 * length / static_cast<double>(star_.size());
+        Point        best  = p0;
+        Score        f     = f0;
+        // Eight directions, the step halved when none improves, down to 2^-12 of it.
+        static const Point dirs[8] = {
+            {1, 0},  {0.70710678, 0.70710678},   {0, 1},  {-0.70710678, 0.70710678},
+            {-1, 0}, {-0.70710678, -0.70710678}, {0, -1}, {0.70710678, -0.70710678}};
+        for (int halvings = 0; halvings < 12;)
+          {
+            bool improved = false;
+            for (const Point &d : dirs)
+              {
+                const Point q = best + step * d;
+                const Score g = score(q);
+                if (g.worst >= floor && lower(g, f))
+                  f = g, best = q, improved = true;
+              }
+            if (!improved)
+              step *= 0.5, ++halvings;
+          }
+        if (!(f.shortfall < f0.shortfall - 1e-12 || (shape_too && lower(f, f0))))
+          return false;
+        for (const TriangleId s : star_)
+          save(s);
+        save_point(v);
+        pts[v] = best;
+        return true;
+      }
+
+      // (2) Flips the edge of slot i if that raises the smallest angle of its two
+      // triangles. @return true if it flipped.
+      bool flip_if_better(Index i)
+      {
+        const TriangleId t = i / 3, u = mesh_.neighbors[i];
+        if (u == invalid_index || mesh_.constrained_edge[i] ||
+            (has_regions_ && mesh_.triangle_region[t] != mesh_.triangle_region[u]))
+          return false;
+        const auto    &tri = mesh_.triangles;
+        const auto    &pts = mesh_.points;
+        const VertexId a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+        const Index    j = detail::opposite_slot(mesh_, u, a, b);
+        if (j == 3 * u + 3)
+          return false;
+        const VertexId d  = tri[previous_triangle_slot(j)];
+        const double   b1 = min_angle(pts[a], pts[b], pts[c]), b2 = min_angle(pts[b], pts[a], pts[d]);
+        const double   a1 = min_angle(pts[c], pts[a], pts[d]), a2 = min_angle(pts[d], pts[b], pts[c]);
+        if (!better(shortfall(a1) + shortfall(a2), std::min(a1, a2), shortfall(b1) + shortfall(b2),
+                    std::min(b1, b2)))
+          return false;
+        save_around(t);
+        save_around(u);
+        detail::flip_edge(mesh_, i, j);
+        for (const VertexId w : {a, b, c, d})
+          hint_[w] = w == b ? u : t;
+        return true;
+      }
+
+      // (3) Splits the edge of slot i at its midpoint (two triangles become four).
+      // @return the new vertex, or invalid_index if the edge is constrained, on the
+      // border or between regions.
+      VertexId split(Index i)
+      {
+        auto            &tri = mesh_.triangles;
+        auto            &nb  = mesh_.neighbors;
+        auto            &con = mesh_.constrained_edge;
+        const TriangleId t = i / 3, u = nb[i];
+        if (u == invalid_index || con[i] ||
+            (has_regions_ && mesh_.triangle_region[t] != mesh_.triangle_region[u]))
+          return invalid_index;
+        const VertexId a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+        const Index    j = detail::opposite_slot(mesh_, u, a, b);
+        if (j == 3 * u + 3)
+          return invalid_index;
+        const VertexId d = tri[previous_triangle_slot(j)];
+        save_around(t);
+        save_around(u);
+        const Index        i_bc = next_triangle_slot(i), i_ca = previous_triangle_slot(i);
+        const Index        j_ad = next_triangle_slot(j), j_db = previous_triangle_slot(j);
+        const TriangleId   n_bc = nb[i_bc], n_ca = nb[i_ca], n_ad = nb[j_ad], n_db = nb[j_db];
+        const std::uint8_t c_bc = con[i_bc], c_ca = con[i_ca], c_ad = con[j_ad], c_db = con[j_db];
+        const VertexId     p  = static_cast<VertexId>(mesh_.n_vertices());
+        const TriangleId   t2 = static_cast<TriangleId>(mesh_.n_triangles()), u2 = t2 + 1;
+        mesh_.points.push_back(0.5 * (mesh_.points[a] + mesh_.points[b]));
+        mesh_.vertex_flags.push_back(0);
+        if (has_curves_)
+          mesh_.vertex_curve.push_back(invalid_index);
+        hint_.push_back(t);
+        tri.resize(tri.size() + 6), nb.resize(nb.size() + 6), con.resize(con.size() + 6);
+        if (has_regions_)
+          mesh_.triangle_region.insert(mesh_.triangle_region.end(),
+                                       {mesh_.triangle_region[t], mesh_.triangle_region[u]});
+        // t = (a, p, c), t2 = (p, b, c), u = (b, p, d), u2 = (p, a, d).
+        const auto set = [&](TriangleId s, std::array<VertexId, 3> v, std::array<TriangleId, 3> n,
+                             std::array<std::uint8_t, 3> k) {
+          for (int m = 0; m < 3; ++m)
+            tri[3 * s + m] = v[m], nb[3 * s + m] = n[m], con[3 * s + m] = k[m];
+        };
+        set(t, {a, p, c}, {u2, t2, n_ca}, {0, 0, c_ca});
+        set(t2, {p, b, c}, {u, n_bc, t}, {0, c_bc, 0});
+        set(u, {b, p, d}, {t2, u2, n_db}, {0, 0, c_db});
+        set(u2, {p, a, d}, {t, n_ad, u}, {0, c_ad, 0});
+        detail::relink(mesh_, n_bc, c, t, t2);
+        detail::relink(mesh_, n_ad, d, u, u2);
+        hint_[a] = t, hint_[b] = t2, hint_[c] = t, hint_[d] = u;
+        return p;
+      }
+
+      // Starts a transaction.
+      void begin()
+      {
+        saved_.clear();
+        saved_points_.clear();
+        n_vertices_       = mesh_.n_vertices();
+        n_triangles_      = mesh_.n_triangles();
+        before_           = M_PI;
+        before_shortfall_ = 0.0;
+        before_bad_       = 0;
+      }
+
+      // Ends it: keeps the changes if fewer of the triangles they touched are below the
+      // target and the change is better() for them, else restores the mesh.
+      // @return true if kept.
+      bool commit()
+      {
+        double      worst = M_PI, total = 0.0;
+        std::size_t n_bad = 0;
+        for_each_touched([&](TriangleId t) {
+          const double a = angle(t);
+          worst          = std::min(worst, a);
+          total += shortfall(a);
+          n_bad += a < limit_ ? 1 : 0;
+        });
+        if (!saved_.empty() && better(total, worst, before_shortfall_, before_) && n_bad < before_bad_)
+          return true;
+        for (auto it = saved_.rbegin(); it != saved_.rend(); ++it)
+          for (int m = 0; m < 3; ++m)
+            {
+              mesh_.triangles[3 * it->t + m]        = it->v[m];
+              mesh_.neighbors[3 * it->t + m]        = it->n[m];
+              mesh_.constrained_edge[3 * it->t + m] = it->k[m];
+            }
+        for (auto it = saved_points_.rbegin(); it != saved_points_.rend(); ++it)
+          mesh_.points[it->first] = it->second;
+        mesh_.points.resize(n_vertices_);
+        mesh_.vertex_flags.resize(n_vertices_);
+        if (has_curves_)
+          mesh_.vertex_curve.resize(n_vertices_);
+        hint_.resize(n_vertices_);
+        mesh_.triangles.resize(3 * n_triangles_);
+        mesh_.neighbors.resize(3 * n_triangles_);
+        mesh_.constrained_edge.resize(3 * n_triangles_);
+        if (has_regions_)
+          mesh_.triangle_region.resize(n_triangles_);
+        for (const Saved &s : saved_)
+          for (int m = 0; m < 3; ++m)
+            hint_[s.v[m]] = s.t;
+        return false;
+      }
+
+      // The triangles a transaction has touched (for the next attempts round them).
+      template <class F> void for_each_touched(F f) const
+      {
+        for (const Saved &s : saved_)
+          f(s.t);
+        for (TriangleId t = static_cast<TriangleId>(n_triangles_); t < mesh_.n_triangles(); ++t)
+          f(t);
+      }
+
+      const Mesh &mesh() const { return mesh_; }
+
+    private:
+      // How far angle a falls short of the target.
+      double shortfall(double a) const { return std::max(0.0, limit_ - a); }
+
+      // A change is better if it lowers the total shortfall of the triangles it touches
+      // and their worst angle does not fall, unless it stays at the target.
+      bool better(double shortfall_after, double worst_after, double shortfall_before,
+                  double worst_before) const
+      {
+        return shortfall_after < shortfall_before - 1e-12 &&
+               (worst_after >= worst_before || worst_after >= limit_);
+      }
+
+      struct Saved
+      {
+        TriangleId                  t;
+        std::array<VertexId, 3>     v;
+        std::array<TriangleId, 3>   n;
+        std::array<std::uint8_t, 3> k;
+      };
+
+      void save(TriangleId t)
+      {
+        if (t == invalid_index || t >= n_triangles_)
+          return;
+        for (const Saved &s : saved_)
+          if (s.t == t)
+            return;
+        Saved s{t, {}, {}, {}};
+        for (int m = 0; m < 3; ++m)
+          s.v[m] = mesh_.triangles[3 * t + m], s.n[m] = mesh_.neighbors[3 * t + m],
+          s.k[m] = mesh_.constrained_edge[3 * t + m];
+        saved_.push_back(s);
+        const double a = angle(t);
+        before_        = std::min(before_, a);
+        before_shortfall_ += shortfall(a);
+        before_bad_ += a < limit_ ? 1 : 0;
+      }
+
+      // t and its neighbours, whose links a flip or a split rewrites.
+      void save_around(TriangleId t)
+      {
+        save(t);
+        for (int m = 0; m < 3; ++m)
+          save(mesh_.neighbors[3 * t + m]);
+      }
+
+      void save_point(VertexId v)
+      {
+        if (v < n_vertices_)
+          saved_points_.emplace_back(v, mesh_.points[v]);
+      }
+
+      Mesh                                   &mesh_;
+      const double                            limit_;
+      const bool                              has_regions_, has_curves_;
+      std::vector<TriangleId>                 hint_; // a triangle of each vertex
+      std::vector<TriangleId>                 star_; // scratch
+      std::vector<Saved>                      saved_;
+      std::vector<std::pair<VertexId, Point>> saved_points_;
+      std::size_t                             n_vertices_ = 0, n_triangles_ = 0;
+      double                                  before_ = M_PI, before_shortfall_ = 0.0;
+      std::size_t                             before_bad_ = 0;
+    };
+  } // namespace
+
+  AngleRepairReport repair_small_angles(Mesh &mesh, double min_angle_deg)
+  {
+    AngleRepairReport       report;
+    const double            limit = min_angle_deg * M_PI / 180.0;
+    std::vector<TriangleId> bad;
+    for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+      {
+        int k = 0;
+        if (smallest_angle(mesh, t, k) < limit)
+          bad.push_back(t);
+      }
+    if (bad.empty())
+      return report;
+    if (mesh.neighbors.size() != mesh.triangles.size())
+      compute_neighbors(mesh);
+    AngleRepair             repair(mesh, limit);
+    std::vector<TriangleId> next;
+    std::vector<VertexId>   around;
+    // A kept change puts the triangles it touched on the list of the next sweep.
+    const auto finish = [&]() {
+      if (!repair.commit())
+        return false;
+      repair.for_each_touched([&](TriangleId s) { next.push_back(s); });
+      return true;
+    };
+    // A few sweeps: a repair can leave a neighbour below the target, and the split
+    // triangles get new ids.
+    for (int sweep = 0; sweep < repair_sweeps && !bad.empty(); ++sweep)
+      {
+        next.clear();
+        for (const TriangleId t : bad)
+          {
+            int k = 0;
+            if (smallest_angle(mesh, t, k) >= limit)
+              continue;
+            if (repair.input_angle(t, k))
+              {
+                if (sweep == 0)
+                  ++report.n_input_angles;
+                continue;
+              }
+            ++report.n_attempts;
+            // (1) the free vertices of t.
+            repair.begin();
+            for (int m = 0; m < 3; ++m)
+              repair.relocate(mesh.triangles[3 * t + m]);
+            bool kept = finish();
+            // (2) a flip of one of t's edges, then the free vertices round it.
+            if (smallest_angle(mesh, t, k) < limit)
+              {
+                repair.begin();
+                bool flipped = false;
+                for (int m = 0; m < 3 && !flipped; ++m)
+                  flipped = repair.flip_if_better(3 * t + m);
+                if (flipped)
+                  {
+                    around.clear();
+                    repair.for_each_touched([&](TriangleId s) {
+                      for (int c = 0; c < 3; ++c)
+                        around.push_back(mesh.triangles[3 * s + c]);
+                    });
+                    for (const VertexId v : around)
+                      repair.relocate(v);
+                  }
+                kept = finish() || kept;
+              }
+            // (3) a Steiner point on the longest edge (opposite the largest angle),
+            // placed by (1), with flips round it.
+            if (smallest_angle(mesh, t, k) < limit)
+              {
+                Index  longest = 3 * t;
+                double l2      = -1.0;
+                for (int m = 0; m < 3; ++m)
+                  {
+                    const Point e = mesh.points[mesh.triangles[3 * t + (m + 1) % 3]] -
+                                    mesh.points[mesh.triangles[3 * t + m]];
+                    if (dot(e, e) > l2)
+                      l2 = dot(e, e), longest = 3 * t + m;
+                  }
+                repair.begin();
+                const VertexId p = repair.split(longest);
+                if (p != invalid_index)
+                  {
+                    repair.relocate(p, true);
+                    std::vector<TriangleId> touched;
+                    repair.for_each_touched([&](TriangleId s) { touched.push_back(s); });
+                    for (const TriangleId s : touched)
+                      for (int m = 0; m < 3; ++m)
+                        repair.flip_if_better(3 * s + m);
+                    around.clear();
+                    repair.for_each_touched([&](TriangleId s) {
+                      for (int c = 0; c < 3; ++c)
+                        around.push_back(mesh.triangles[3 * s + c]);
+                    });
+                    for (const VertexId v : around)
+                      repair.relocate(v, v == p);
+                  }
+                if (finish())
+                  {
+                    kept = true;
+                    ++report.n_steiner_points;
+                  }
+              }
+            if (kept)
+              ++report.n_repairs;
+          }
+        std::sort(next.begin(), next.end());
+        next.erase(std::unique(next.begin(), next.end()), next.end());
+        bad.clear();
+        for (const TriangleId t : next)
+          {
+            int k = 0;
+            if (smallest_angle(mesh, t, k) < limit)
+              bad.push_back(t);
+          }
+      }
+    return report;
   }
 } // namespace afd

@@ -3,7 +3,8 @@
 /// Stage 6 of the pipeline: the quality-improvement rounds. After a triangulation
 /// (stage 4) and smoothing (stage 5), the free nodes that make triangles with a
 /// smallest angle below the target are merged or removed, and the pipeline
-/// triangulates and smooths the remaining nodes again.
+/// triangulates and smooths the remaining nodes again. After the rounds, a local
+/// repair of the triangles still below the target (repair_small_angles).
 #pragma once
 
 #include <afd/core/mesh.h>
@@ -23,4 +24,25 @@ namespace afd
   /// at their new position), in vertex order.
   /// @return the number of changes (merges and removals).
   std::size_t remove_bad_nodes(const Mesh &mesh, double min_angle_deg, std::vector<Point> &interior);
+
+  /// What repair_small_angles() did.
+  struct AngleRepairReport
+  {
+    std::size_t n_input_angles   = 0; ///< bad triangles left alone: the domain's own angle
+    std::size_t n_attempts       = 0; ///< bad triangles tried (in all sweeps)
+    std::size_t n_repairs        = 0; ///< attempts that changed the mesh
+    std::size_t n_steiner_points = 0; ///< vertices added (edge splits kept)
+  };
+
+  /// Local surgery on the triangles whose smallest angle is below `min_angle_deg`,
+  /// except where that angle is the domain's own (the corner lies in a sector between
+  /// input segments, or the border of the mesh, narrower than the target): moves of
+  /// their free vertices (the smallest angles of the star as far above the target as a
+  /// compass search finds), edge flips, and a Steiner point splitting the longest edge.
+  /// A change is kept only if it lowers the total shortfall below the target of the
+  /// triangles it touches without lowering their worst angle (unless that stays at
+  /// the target). Input segments, boundary nodes and regions are kept; new vertices
+  /// are interior (flags 0, no curve). The mesh need not have neighbours (they are
+  /// computed); it is left with consistent neighbours and constraint flags.
+  AngleRepairReport repair_small_angles(Mesh &mesh, double min_angle_deg);
 } // namespace afd
