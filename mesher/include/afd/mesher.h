@@ -54,7 +54,10 @@ namespace afd
     /// Stage 6, quality improvement: while triangles with a smallest angle below
     /// min_angle_deg remain (away from input angles and narrow passages, where the
     /// boundary nodes decide), the free nodes that make them are merged or removed and
-    /// the nodes are triangulated and smoothed again, at most this many times.
+    /// the nodes are triangulated and smoothed again, at most this many times. Then
+    /// what is left below it gets a local repair (repair_small_angles of
+    /// pipeline/improvement.h, the stage "angle repair"), unless this is 0 or the mesh
+    /// is all-quad.
     unsigned improvement_rounds = 3;
     double   min_angle_deg      = 30.0;
     /// Upper bounds on the target edge length per region id (the input's units): in a
@@ -68,7 +71,8 @@ namespace afd
     /// increasing fractions below 1 as it goes (about every 1 % of the long stages:
     /// interior nodes, triangulation, smoothing, the improvement rounds, quads,
     /// quality), and 1 with "done" at the end. Improvement rounds are the stages
-    /// "improvement 1", "improvement 2", ... (node removal, triangulation, smoothing).
+    /// "improvement 1", "improvement 2", ... (node removal, triangulation, smoothing),
+    /// then "angle repair" if anything is left to repair.
     std::function<void(const std::string &stage, double fraction)> progress;
   };
 
