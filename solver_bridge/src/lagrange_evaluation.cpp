@@ -64,22 +64,89 @@ namespace afd
           table->c_[std::size_t(n) * i + k] = s;
         }
 
+    if (!table->represents(fe))
+      return nullptr;
+    if (!simplex && !table->try_tensor_product(fe))
+      table->tensor_ = false; // the monomial table stays
+    return table;
+  }
+
+  bool MonomialShapes::represents(const dealii::FiniteElement<2> &fe) const
+  {
     // The representation must be exact: checked away from the support points.
     const dealii::Point<2> checks[] = {{0.13, 0.21}, {0.61, 0.17}, {0.27, 0.55}, {0.05, 0.9}, {0.4, 0.4}};
-    std::vector<double>    v(n);
+    std::vector<double>    v(n_);
     for (const dealii::Point<2> &q : checks)
       {
-        const dealii::Point<2> c = simplex && q[0] + q[1] > 1 ? dealii::Point<2>(0.5 * q[0], 0.5 * q[1]) : q;
-        table->values(c, v.data());
-        for (unsigned i = 0; i < n; ++i)
+        const dealii::Point<2> c = simplex_ && q[0] + q[1] > 1 ? dealii::Point<2>(0.5 * q[0], 0.5 * q[1]) : q;
+        values(c, v.data());
+        for (unsigned i = 0; i < n_; ++i)
           if (std::abs(v[i] - fe.shape_value(i, c)) > 1e-10 * std::max(1.0, std::abs(v[i])))
-            return nullptr;
+            return false;
       }
-    return table;
+    return true;
+  }
+
+  bool MonomialShapes::try_tensor_product(const dealii::FiniteElement<2> &fe)
+  {
+    // The 1D nodes: the distinct x coordinates of the support points, which must be
+    // the distinct y coordinates too (p + 1 of them).
+    const std::vector<dealii::Point<2>> &x = fe.get_unit_support_points();
+    std::vector<double>                  nodes;
+    for (const dealii::Point<2> &q : x)
+      nodes.push_back(q[0]);
+    std::sort(nodes.begin(), nodes.end());
+    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+    if (nodes.size() != degree_ + 1)
+      return false;
+    auto node_of = [&](double t) {
+      for (unsigned a = 0; a < nodes.size(); ++a)
+        if (t == nodes[a])
+          return a;
+      return unsigned(nodes.size());
+    };
+    nodes_ = nodes;
+    scale_.assign(nodes.size(), 1.0);
+    for (unsigned a = 0; a < nodes.size(); ++a)
+      for (unsigned m = 0; m < nodes.size(); ++m)
+        if (m != a)
+          scale_[a] /= nodes[a] - nodes[m];
+    ta_.clear();
+    tb_.clear();
+    for (const dealii::Point<2> &q : x)
+      {
+        ta_.push_back(node_of(q[0]));
+        tb_.push_back(node_of(q[1]));
+        if (ta_.back() == nodes.size() || tb_.back() == nodes.size())
+          return false;
+      }
+    tensor_ = true;
+    return represents(fe);
   }
 
   void MonomialShapes::values(const dealii::Point<2> &p, double *values) const
   {
+    if (tensor_)
+      {
+        // ℓ_a(t) = scale_a Π_{m≠a} (t − t_m) in x and in y, then the products.
+        const unsigned n1 = degree_ + 1;
+        double         lx[8], ly[8];
+        for (unsigned a = 0; a < n1; ++a)
+          {
+            double px = scale_[a], py = scale_[a];
+            for (unsigned m = 0; m < n1; ++m)
+              if (m != a)
+                {
+                  px *= p[0] - nodes_[m];
+                  py *= p[1] - nodes_[m];
+                }
+            lx[a] = px;
+            ly[a] = py;
+          }
+        for (unsigned i = 0; i < n_; ++i)
+          values[i] = lx[ta_[i]] * ly[tb_[i]];
+        return;
+      }
     // Powers once, then each monomial a product and each shape a dot product
     // (n ≤ 16 for the cubic quadrilateral).
     double xp[8], yp[8];

@@ -15,8 +15,14 @@
 ///   checked against shape_value() at other points. An element this cannot represent
 ///   exactly (another space, no support points, non-primitive) is not taken: the
 ///   caller falls back to shape_value().
+/// - Quadrilateral elements whose shape functions are products of 1D Lagrange
+///   polynomials on the distinct coordinates of their support points (FE_Q) are
+///   evaluated that way instead (checked like the monomial table): for Q2, 6 1D
+///   values and 9 products instead of 9 × 9 coefficients.
 /// - A component of a vector-valued element (FESystem) is evaluated from the shape
-///   functions of that component only, each through its base element's table.
+///   functions of that component only, each through its base element's table; the
+///   shape values of the last point are kept, so the components of one point and
+///   several vectors evaluate them once.
 
 #pragma once
 
@@ -43,9 +49,19 @@ namespace afd
     void values(const dealii::Point<2> &p, double *values) const;
 
   private:
-    unsigned                    n_       = 0; ///< shape functions = monomials
-    unsigned                    degree_  = 0;
-    bool                        simplex_ = false;
+    /// Whether values() equals fe.shape_value() at points off the support points.
+    bool represents(const dealii::FiniteElement<2> &fe) const;
+    /// The tensor-product form, if it represents the element (tensor_ set).
+    bool try_tensor_product(const dealii::FiniteElement<2> &fe);
+
+    unsigned n_       = 0; ///< shape functions = monomials
+    unsigned degree_  = 0;
+    bool     simplex_ = false;
+    /// Tensor form: φ_i(x, y) = ℓ_{ta_[i]}(x) ℓ_{tb_[i]}(y), ℓ_a the 1D Lagrange
+    /// polynomial of node a among nodes_ (scale_[a] = 1 / Π_{m≠a} (nodes_[a] − nodes_[m])).
+    bool                        tensor_ = false;
+    std::vector<double>         nodes_, scale_;
+    std::vector<unsigned>       ta_, tb_;
     std::vector<unsigned>       a_, b_; ///< exponents of monomial k: x^a_[k] y^b_[k]
     std::vector<double>         c_;     ///< c_[n_ * i + k]: coefficient of monomial k in φ_i
     mutable std::vector<double> monomials_;
@@ -69,7 +85,12 @@ namespace afd
       if (c.shapes == nullptr)
         return 0.0; // this element has no shape function in the component
       double *phi = scratch_.data();
-      c.shapes->values(p, phi);
+      if (c.shapes != last_shapes_ || p != last_point_)
+        {
+          c.shapes->values(p, phi);
+          last_shapes_ = c.shapes;
+          last_point_  = p;
+        }
       double sum = 0.0;
       for (const auto &[i, j] : c.dofs)
         sum += u[dofs[i]] * phi[j];
@@ -86,5 +107,7 @@ namespace afd
     std::vector<std::unique_ptr<MonomialShapes>> bases_;
     std::vector<std::vector<Component>>          components_; ///< [fe index][component]
     mutable std::vector<double>                  scratch_;
+    mutable const MonomialShapes                *last_shapes_ = nullptr; ///< what scratch_ holds
+    mutable dealii::Point<2>                     last_point_;
   };
 } // namespace afd
