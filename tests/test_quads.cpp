@@ -8,6 +8,7 @@
 #include <afd/core/predicates.h>
 #include <afd/io/io.h>
 #include <afd/mesher.h>
+#include <afd/pipeline/boundary_nodes.h>
 #include <afd/pipeline/quality.h>
 #include <afd/pipeline/smoothing.h>
 #include <afd/quads/mixed_smoothing.h>
@@ -813,6 +814,52 @@ namespace afd
     EXPECT_EQ(r.mesh.n_triangles(), 0u);
     EXPECT_GT(r.mesh.n_quads(), 0u);
     test::expect_valid(r.mesh, mesher.domain());
+  }
+
+  // A circle of three arcs, radius 1.35 h: at the all-quad mode's coarse size (2 h)
+  // each 120° arc was one chord, and no point on the arc gave the split convex quads,
+  // so the midpoint stayed on the chord, 0.23 off the circle (2 of 400 random inputs
+  // of this kind failed the check). The coarse boundary nodes now cut curves into
+  // pieces of at most 90° (BoundaryNodeOptions::max_turn_deg).
+  TEST(ConvertToQuads, ThreeArcCirclesGetPiecesOfAtMostNinetyDegrees)
+  {
+    InputModel model              = read_json_string(R"({ "loops": [
+        { "region": 1, "points": [[0, 0], [8, 0], [8, 2.5], [0, 2.5]], "markers": 1 },
+        { "kind": "hole", "points": [[5.196563082188984, 0.7192218044041508], [5.830298049071835, 1.2108201438400858],
+                                     [5.087693915220644, 1.513851554709157]],
+          "curves": [{ "type": "arc", "through": [5.655342782433664, 0.7820774472597722] },
+                     { "type": "arc", "through": [5.546473615465324, 1.5767071975647782] },
+                     { "type": "arc", "through": [4.912738648582474, 1.0851088581288426] }], "markers": 4 } ],
+        "h": 0.343 })");
+    model.mesh_options.quads.kind = ElementKind::quads;
+    auto             size         = size_of(model);
+    const Mesher     mesher(model.domain, model.mesh_options);
+    const MeshResult r = mesher.generate(*size);
+    EXPECT_EQ(r.mesh.n_triangles(), 0u);
+    test::expect_valid(r.mesh, mesher.domain());
+    // Each arc in pieces of at most 90° at the coarse size, so at least 4 fine edges.
+    std::vector<int> n_edges(mesher.domain().segments.size(), 0);
+    for (const BoundaryEdge &e : r.mesh.boundary_edges)
+      ++n_edges[e.segment];
+    for (SegmentId s = 0; s < mesher.domain().segments.size(); ++s)
+      if (mesher.domain().segments[s].curve != invalid_index)
+        EXPECT_GE(n_edges[s], 4) << "segment " << s;
+    // The option on its own: the 120° arcs of a circle at a size that asks for one
+    // piece each get two.
+    const InputModel circle =
+        read_json_string(R"({ "loops": [ { "points": [[1, 0], [-0.5, 0.8660254037844386],
+        [-0.5, -0.8660254037844386]], "curves": [{ "type": "arc", "centre": [0, 0] }, { "type": "arc", "centre": [0, 0] },
+        { "type": "arc", "centre": [0, 0] }] } ] })");
+    for (const double limit : {0.0, 90.0})
+      {
+        BoundaryNodeOptions o;
+        o.max_turn_deg = limit;
+        std::vector<int> pieces(circle.domain.segments.size(), 0);
+        for (const auto &piece : place_boundary_nodes(circle.domain, UniformSizeField(10.0), o).pieces)
+          ++pieces[piece.segment];
+        for (const int n : pieces)
+          EXPECT_EQ(n, limit > 0 ? 2 : 1) << "limit " << limit;
+      }
   }
 
   TEST(Quality, QuadStatisticsAndSizeConformityCountQuads)

@@ -386,11 +386,27 @@ namespace afd
         const SizeField &sized = bounded ? static_cast<const SizeField &>(*bounded) : size;
 
         clock.start("boundary nodes");
-        bn = place_boundary_nodes(domain.canonical(), sized);
+        // All-quad regions (meshed at twice h, then split): curves in pieces of at
+        // most 90° (a 120° arc in one chord has no convex split).
+        BoundaryNodeOptions node_options;
+        if (coarser.factor() != 1.0)
+          node_options.max_turn_deg = 90.0;
+        bn = place_boundary_nodes(domain.canonical(), sized, node_options);
         // Where the input's own vertices are closer than h, the size follows them
         // (unless front.boundary_grading is off, as in the paper).
         if (options.front.boundary_grading)
-          graded.emplace(sized, bn, options.front.boundary_growth);
+          {
+            graded.emplace(sized, bn, options.front.boundary_growth);
+            // The boundary nodes grade towards such pieces too: placed again by the
+            // graded size, so that a long segment next to a short input edge starts
+            // with nodes as close as the edge.
+            if (graded->n_sources() > 0)
+              {
+                BoundaryNodes regraded = place_boundary_nodes(domain.canonical(), *graded);
+                bn                     = std::move(regraded);
+                graded.emplace(sized, bn, options.front.boundary_growth);
+              }
+          }
         h_eff_ = graded && graded->n_sources() > 0 ? static_cast<const SizeField *>(&*graded) : &sized;
         result.times.boundary_nodes = clock.lap();
         result.n_boundary_nodes     = bn.points.size();

@@ -63,6 +63,23 @@ namespace afd
         }
       return h;
     }
+    /// The angle the curve's tangent sweeps from start to end, in degrees, summed
+    /// over 64 chords (exact for arcs up to the chords' own turning).
+    double turning_deg(const Curve &curve)
+    {
+      constexpr int n     = 64;
+      const double  L     = curve.length();
+      double        total = 0.0;
+      Point         prev  = curve.point_at(L / n) - curve.point_at(0.0);
+      for (int k = 1; k < n; ++k)
+        {
+          const Point next = curve.point_at(L * (k + 1) / n) - curve.point_at(L * k / n);
+          total += std::abs(std::atan2(cross(prev, next), dot(prev, next)));
+          prev = next;
+        }
+      // The chords' directions turn by all but half a chord's angle at each end.
+      return total * double(n) / double(n - 1) * 180.0 / M_PI;
+    }
   } // namespace
 
   BoundaryNodes place_boundary_nodes(const Domain &domain, const SizeField &size,
@@ -135,7 +152,21 @@ namespace afd
         std::size_t n = s_steps.size();
         if (n >= 2 && s_steps[n - 1] / L > L / s_steps[n - 2])
           --n;
-        const double scale = L / s_steps[n - 1];
+        double scale = L / s_steps[n - 1];
+        // Enough pieces for the turning limit: equal arc lengths where the sizes give fewer.
+        if (curve && options.max_turn_deg > 0.0)
+          {
+            const auto n_turn =
+                static_cast<std::size_t>(std::ceil(turning_deg(*curve) / options.max_turn_deg - 1e-9));
+            if (n_turn > n)
+              {
+                n = n_turn;
+                s_steps.resize(n);
+                for (std::size_t k = 0; k < n; ++k)
+                  s_steps[k] = L * double(k + 1) / double(n);
+                scale = 1.0;
+              }
+          }
 
         // Interior nodes at scale·s_k, k < n, reported from a to b.
         const VertexId first_new = static_cast<VertexId>(out.points.size());

@@ -38,6 +38,12 @@ namespace afd
     /// Safety cap on the nodes of one segment (iteration budget); exceeding it throws
     /// BudgetError naming the segment.
     std::size_t max_nodes_per_segment = 50'000'000;
+    /// If > 0, a curved segment gets at least as many pieces as its total turning
+    /// (the angle its tangent sweeps) divided by this, equal in arc length when the
+    /// sizes ask for fewer: the coarse triangles of all-quad regions (twice h) would
+    /// otherwise mesh a small circle with chords of 120° whose split into quads has no
+    /// convex place for the arc's midpoint. 0 = the sizes alone (§3.2).
+    double max_turn_deg = 0.0;
   };
 
   /// Loop l of the domain as the polygon of its boundary nodes (the chords the
