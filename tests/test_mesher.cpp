@@ -447,11 +447,12 @@ namespace afd
   // Regression: a short input edge (a third of h) between two right-angled corners got a
   // triangle of 26–29° whose apex the improvement rounds could only remove (the earcut
   // corpus's "building"). No input angle is below 90°, so nothing may be below 30°.
-  // (Not yet for a step of 0.8 at h = 2.83: 21.3°, the top side's boundary edge next to
-  // the step is 3.1 long, and no free node can serve both it and the step.)
+  // A step of 0.8 at h = 2.83 kept 21.3° after the repair until the boundary nodes were
+  // graded towards the short edge (the top side's boundary edge next to the step was
+  // 3.1 long, and no free node could serve both).
   TEST(Mesher, ShortInputEdgeBetweenRightAnglesGetsNoAngleBelowThirty)
   {
-    for (const auto &[step, h] : {std::pair{1.0, 2.83}, std::pair{1.0, 3.0}})
+    for (const auto &[step, h] : {std::pair{1.0, 2.83}, std::pair{1.0, 3.0}, std::pair{0.8, 2.83}})
       {
         const MeshResult r = mesh_and_check(stepped_rectangle(step), UniformSizeField(h));
         EXPECT_GE(r.quality.min_angle_deg, 30.0) << "step " << step << ", h " << h;
@@ -460,12 +461,14 @@ namespace afd
   }
 
   // The repair on its own: after a run without improvement rounds (which also skips the
-  // repair), it leaves a valid mesh with fewer triangles below the target, the same
-  // boundary, and two triangles more per Steiner point.
+  // repair) and without the grading towards short input edges, it leaves a valid mesh
+  // with fewer triangles below the target, the same boundary, and two triangles more
+  // per Steiner point.
   TEST(Mesher, AngleRepairLeavesAValidMeshWithFewerBadTriangles)
   {
     MeshOptions options;
-    options.improvement_rounds = 0;
+    options.improvement_rounds     = 0;
+    options.front.boundary_grading = false;
     const Mesher      mesher(stepped_rectangle(1.0), options);
     MeshResult        r      = mesher.generate(UniformSizeField(2.83));
     const std::size_t before = count_bad_triangles(r.mesh, 30.0), n_t = r.mesh.n_triangles();
