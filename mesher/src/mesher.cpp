@@ -402,7 +402,7 @@ namespace afd
             // with nodes as close as the edge.
             if (graded->n_sources() > 0)
               {
-                BoundaryNodes regraded = place_boundary_nodes(domain.canonical(), *graded);
+                BoundaryNodes regraded = place_boundary_nodes(domain.canonical(), *graded, node_options);
                 bn                     = std::move(regraded);
                 graded.emplace(sized, bn, options.front.boundary_growth);
               }
