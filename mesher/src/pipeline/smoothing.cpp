@@ -220,53 +220,6 @@ namespace afd
     return r;
   }
 
-  // Documented in smoothing_support.h (the angle repair, improvement.cpp, uses them too).
-  namespace detail
-  {
-    void relink(Mesh &mesh, TriangleId t, VertexId first, TriangleId from, TriangleId to)
-    {
-      if (t == invalid_index)
-        return;
-      for (Index m = 0; m < 3; ++m)
-        if (mesh.neighbors[3 * t + m] == from && mesh.triangles[3 * t + m] == first)
-          {
-            mesh.neighbors[3 * t + m] = to;
-            return;
-          }
-      AFD_ASSERT(false && "neighbour links are inconsistent");
-    }
-
-    void flip_edge(Mesh &mesh, Index i, Index j)
-    {
-      auto              &tri = mesh.triangles;
-      auto              &nb  = mesh.neighbors;
-      auto              &con = mesh.constrained_edge;
-      const TriangleId   t = i / 3, u = j / 3;
-      const VertexId     a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
-      const VertexId     d    = tri[previous_triangle_slot(j)];
-      const Index        i_bc = next_triangle_slot(i), i_ca = previous_triangle_slot(i);
-      const Index        j_ad = next_triangle_slot(j), j_db = previous_triangle_slot(j);
-      const TriangleId   n_bc = nb[i_bc], n_ca = nb[i_ca], n_ad = nb[j_ad], n_db = nb[j_db];
-      const std::uint8_t c_bc = con[i_bc], c_ca = con[i_ca], c_ad = con[j_ad], c_db = con[j_db];
-      tri[3 * t] = c, tri[3 * t + 1] = a, tri[3 * t + 2] = d;
-      nb[3 * t] = n_ca, nb[3 * t + 1] = n_ad, nb[3 * t + 2] = u;
-      con[3 * t] = c_ca, con[3 * t + 1] = c_ad, con[3 * t + 2] = 0;
-      tri[3 * u] = d, tri[3 * u + 1] = b, tri[3 * u + 2] = c;
-      nb[3 * u] = n_db, nb[3 * u + 1] = n_bc, nb[3 * u + 2] = t;
-      con[3 * u] = c_db, con[3 * u + 1] = c_bc, con[3 * u + 2] = 0;
-      relink(mesh, n_ad, d, u, t); // edge d→a of n_ad now faces t
-      relink(mesh, n_bc, c, t, u); // edge c→b of n_bc now faces u
-    }
-
-    Index opposite_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b)
-    {
-      Index j = 3 * u;
-      while (j < 3 * u + 3 && !(mesh.triangles[j] == b && mesh.triangles[next_triangle_slot(j)] == a))
-        ++j;
-      return j;
-    }
-  } // namespace detail
-
   std::size_t flip_to_delaunay(Mesh &mesh)
   {
     const std::size_t n_half = mesh.triangles.size();

@@ -5,8 +5,11 @@
 /// quads/mixed_smoothing.cpp) share. Not installed.
 #pragma once
 
+#include <afd/core/errors.h>
 #include <afd/core/mesh.h>
+#include <afd/core/topology.h>
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -31,16 +34,54 @@ namespace afd
 
     /// Replaces the neighbour `from` of triangle `t` (if valid) across the edge that
     /// starts at vertex `first` by `to`. @pre that link exists.
-    void relink(Mesh &mesh, TriangleId t, VertexId first, TriangleId from, TriangleId to);
+    inline void relink(Mesh &mesh, TriangleId t, VertexId first, TriangleId from, TriangleId to)
+    {
+      if (t == invalid_index)
+        return;
+      for (Index m = 0; m < 3; ++m)
+        if (mesh.neighbors[3 * t + m] == from && mesh.triangles[3 * t + m] == first)
+          {
+            mesh.neighbors[3 * t + m] = to;
+            return;
+          }
+      AFD_ASSERT(false && "neighbour links are inconsistent");
+    }
 
     /// Flips the edge a → b of slot i (triangle t = (a, b, c)) shared with slot j of
     /// triangle u = (b, a, d): afterwards t = (c, a, d), u = (d, b, c), the new diagonal
-    /// c–d being edge 2 of both; neighbours and constraint flags follow.
+    /// c–d being edge 2 of both; neighbours and constraint flags follow. Inline: the
+    /// Delaunay and valence flips of the smoothing call it in their loops.
     /// @pre the quad a, d, b, c is strictly convex and edge a–b is not constrained.
-    void flip_edge(Mesh &mesh, Index i, Index j);
+    inline void flip_edge(Mesh &mesh, Index i, Index j)
+    {
+      auto              &tri = mesh.triangles;
+      auto              &nb  = mesh.neighbors;
+      auto              &con = mesh.constrained_edge;
+      const TriangleId   t = i / 3, u = j / 3;
+      const VertexId     a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+      const VertexId     d    = tri[previous_triangle_slot(j)];
+      const Index        i_bc = next_triangle_slot(i), i_ca = previous_triangle_slot(i);
+      const Index        j_ad = next_triangle_slot(j), j_db = previous_triangle_slot(j);
+      const TriangleId   n_bc = nb[i_bc], n_ca = nb[i_ca], n_ad = nb[j_ad], n_db = nb[j_db];
+      const std::uint8_t c_bc = con[i_bc], c_ca = con[i_ca], c_ad = con[j_ad], c_db = con[j_db];
+      tri[3 * t] = c, tri[3 * t + 1] = a, tri[3 * t + 2] = d;
+      nb[3 * t] = n_ca, nb[3 * t + 1] = n_ad, nb[3 * t + 2] = u;
+      con[3 * t] = c_ca, con[3 * t + 1] = c_ad, con[3 * t + 2] = 0;
+      tri[3 * u] = d, tri[3 * u + 1] = b, tri[3 * u + 2] = c;
+      nb[3 * u] = n_db, nb[3 * u + 1] = n_bc, nb[3 * u + 2] = t;
+      con[3 * u] = c_db, con[3 * u + 1] = c_bc, con[3 * u + 2] = 0;
+      relink(mesh, n_ad, d, u, t); // edge d→a of n_ad now faces t
+      relink(mesh, n_bc, c, t, u); // edge c→b of n_bc now faces u
+    }
 
     /// u's slot of the edge b → a, or 3u + 3 if u has no such edge.
-    Index opposite_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b);
+    inline Index opposite_slot(const Mesh &mesh, TriangleId u, VertexId a, VertexId b)
+    {
+      Index j = 3 * u;
+      while (j < 3 * u + 3 && !(mesh.triangles[j] == b && mesh.triangles[next_triangle_slot(j)] == a))
+        ++j;
+      return j;
+    }
 
     /// Vertex → element adjacency as CSR arrays: the elements of v are
     /// list[offset[v] .. offset[v + 1]), in increasing order. Elements e < n_t are the
