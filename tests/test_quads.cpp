@@ -843,7 +843,11 @@ namespace afd
       ++n_edges[e.segment];
     for (SegmentId s = 0; s < mesher.domain().segments.size(); ++s)
       if (mesher.domain().segments[s].curve != invalid_index)
-        EXPECT_GE(n_edges[s], 4) << "segment " << s;
+        {
+          EXPECT_GE(n_edges[s], 4) << "segment " << s;
+        }
+    // No midpoint left on its chord (the report's count; afdmesh warns when it is not 0).
+    EXPECT_EQ(r.quads.n_midpoints_on_chord, 0u);
     // The option on its own: the 120° arcs of a circle at a size that asks for one
     // piece each get two.
     const InputModel circle =

@@ -494,6 +494,13 @@ namespace
       }
     afd::MeshResult result = mesher.generate(*size);
     print_repairs(mesher.repairs(), args.quiet);
+    // Said even with --quiet: the mesh is not what was asked for there.
+    if (result.quads.n_midpoints_on_chord > 0)
+      std::cerr << "afdmesh: warning: " << result.quads.n_midpoints_on_chord
+                << " boundary node(s) of the split into quads left on their chord, up to "
+                << result.quads.chord_offset
+                << " off the curve (no convex quads with them on it; --check fails): a smaller h near "
+                   "the curve avoids it\n";
 
     // Element orders (the materials' "order", --order): midside nodes before any
     // output, so every file has the same 6-node elements.

@@ -310,7 +310,33 @@ namespace afd
           return frame.to_canonical(
               input(canonical.input_curve(curve), frame.to_input(a), frame.to_input(b)));
         };
-      return convert_to_quads(mesh, quads, canonical.canonical(), progress);
+      QuadReport report = convert_to_quads(mesh, quads, canonical.canonical(), progress);
+      // Split points the conversion could not put on their curve (no convex quads
+      // with them there): counted, with how far off, in the input's units.
+      const Domain          &domain = canonical.canonical();
+      const CoordinateFrame &frame  = canonical.frame();
+      std::vector<char>      seen(mesh.n_vertices(), 0);
+      for (const BoundaryEdge &e : mesh.boundary_edges)
+        {
+          const Index c =
+              e.segment < domain.segments.size() ? domain.segments[e.segment].curve : invalid_index;
+          if (c == invalid_index)
+            continue;
+          const Curve &curve = canonical.input().curves[canonical.input_curve(c)];
+          for (const VertexId v : {e.a, e.b})
+            if (v < seen.size() && !seen[v] &&
+                !(v < mesh.vertex_flags.size() && (mesh.vertex_flags[v] & vertex_input)))
+              {
+                seen[v]          = 1;
+                const double off = curve.distance_to(frame.to_input(mesh.points[v]));
+                if (off > 1e-9 * std::max(1.0, curve.length()))
+                  {
+                    ++report.n_midpoints_on_chord;
+                    report.chord_offset = std::max(report.chord_offset, off);
+                  }
+              }
+        }
+      return report;
     }
 
     /// MeshOptions::region_h_max in the canonical frame.

@@ -144,6 +144,8 @@ namespace afd
                                               {"split_triangles", c.n_split_triangles},
                                               {"split_quads", c.n_split_quads},
                                               {"bisected_triangles", c.n_bisected},
+                                              {"midpoints_on_chord", c.n_midpoints_on_chord},
+                                              {"chord_offset", c.chord_offset},
                                               {"smoothing_iterations", c.smoothing.iterations}};
     }
 

@@ -112,14 +112,20 @@ namespace afd
 
   struct QuadReport
   {
-    std::size_t     n_candidates      = 0; ///< triangle pairs whose quad is within the limit
-    std::size_t     n_greedy          = 0; ///< pairs matched by the greedy pass
-    std::size_t     n_augmentations   = 0; ///< augmenting paths applied (each one pair more)
-    std::size_t     n_merged          = 0; ///< pairs merged into quads (Figure 7(a))
-    std::size_t     n_patches         = 0; ///< four-triangle patches made three quads (Figure 7(b))
-    std::size_t     n_split_triangles = 0; ///< triangles split into three quads
-    std::size_t     n_split_quads     = 0; ///< quads split into four
-    std::size_t     n_bisected        = 0; ///< triangles of triangle/mixed regions split at an interface
+    std::size_t n_candidates      = 0; ///< triangle pairs whose quad is within the limit
+    std::size_t n_greedy          = 0; ///< pairs matched by the greedy pass
+    std::size_t n_augmentations   = 0; ///< augmenting paths applied (each one pair more)
+    std::size_t n_merged          = 0; ///< pairs merged into quads (Figure 7(a))
+    std::size_t n_patches         = 0; ///< four-triangle patches made three quads (Figure 7(b))
+    std::size_t n_split_triangles = 0; ///< triangles split into three quads
+    std::size_t n_split_quads     = 0; ///< quads split into four
+    std::size_t n_bisected        = 0; ///< triangles of triangle/mixed regions split at an interface
+    /// Boundary nodes of curved segments the split could not put on their curve (a
+    /// midpoint left on its chord: no convex quads with it on the curve), and the
+    /// largest distance to the curve, in the input's units (Mesher::generate fills
+    /// them; check_mesh reports such nodes). 0 is what a mesh should have.
+    std::size_t     n_midpoints_on_chord = 0;
+    double          chord_offset         = 0.0;
     SmoothingReport smoothing;
     double          seconds           = 0.0; ///< the whole conversion, the three stages below included
     double          seconds_matching  = 0.0; ///< candidates and matching
