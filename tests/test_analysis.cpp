@@ -843,7 +843,8 @@ TEST(Stages, AStageOrMaterialThatSelectsNothingIsAnError)
 // Loads normal to a segment: a pressure (uniform or linear along the segment) and a
 // hydrostatic pressure below a water level. Their consistent nodal forces have the exact
 // resultant and moment on straight segments, for 3- and 6-node triangles; on a closed
-// circle a uniform pressure has a zero resultant and pushes outwards from a hole.
+// circle a uniform pressure has a zero resultant and pushes outwards from a hole; on an
+// open arc resultant and moments are exact too.
 TEST(Loads, PressureAndHydrostaticLoadsHaveExactResultantsAndMoments)
 {
   for (const int order : {1, 2})
@@ -901,6 +902,37 @@ TEST(Loads, PressureAndHydrostaticLoadsHaveExactResultantsAndMoments)
             radial += dot(hole.nodal_forces[v], (1.0 / norm(r)) * r);
           }
       EXPECT_NEAR(radial, 2.0 * 2.0 * M_PI * 0.2, 2.0 * 2.0 * M_PI * 0.2 * 0.03); // chords, nodal lumping
+    }
+  // An open curved segment: the right side (2, 0) → (2, 1) an arc bulging to x = 2.3,
+  // under a uniform pressure 3. Its consistent nodal forces have the exact resultant
+  // and moments of the pressure on the element edges, whatever their shape: with the
+  // inward normal n ds = rot90(dx), ∫ p n ds = p rot90(b − a) = (−3, 0) and the moment
+  // about any point c, ∫ (x − c) × p n ds = p ∫ (x − c) · dx = p (|b − c|² − |a − c|²) / 2
+  // (the edges are chords for 3-node and parabolas through the arc's points for 6-node
+  // triangles; both run from a to b).
+  for (const int order : {1, 2})
+    {
+      const std::string text = R"({ "loops": [
+          { "region": 1, "points": [[0, 0], [2, 0], [2, 1], [0, 1]], "markers": [1, 6, 3, 4],
+            "curves": [null, { "type": "arc", "through": [2.3, 0.5] }, null, null] } ],
+        "materials": [ { "region": 1, "order": )" +
+                               std::to_string(order) + R"( } ],
+        "loads": [ { "marker": 6, "pressure": 3 } ] })";
+      Meshed m = mesh_json(text, 0.1);
+      test::expect_valid(m.result.mesh, m.domain);
+      const Mesh         &mesh  = m.result.mesh;
+      const AnalysisModel model = interpolate_analysis(mesh, m.domain, m.input.analysis);
+      EXPECT_NEAR(model.nodal_total.x, -3.0, 1e-12) << "order " << order;
+      EXPECT_NEAR(model.nodal_total.y, 0.0, 1e-12) << "order " << order;
+      for (const Point c : {Point{0, 0}, Point{1, 3}, Point{2.2, 0.5}})
+        {
+          double moment = 0;
+          for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+            moment += cross(mesh.points[v] - c, model.nodal_forces[v]);
+          const Point a{2, 0}, b{2, 1};
+          EXPECT_NEAR(moment, 1.5 * (dot(b - c, b - c) - dot(a - c, a - c)), 1e-12)
+              << "order " << order << ", about " << format_point(c);
+        }
     }
   // Bad input names the key.
   const std::string square =
