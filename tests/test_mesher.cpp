@@ -305,15 +305,21 @@ namespace afd
     const UniformSizeField size(0.01);
     for (const ElementKind kind : {ElementKind::triangles, ElementKind::mixed, ElementKind::quads})
       {
-        MeshOptions options;
-        options.quads.kind = kind;
+        MeshOptions               options;
+        std::vector<MeshEstimate> told;
+        options.quads.kind  = kind;
+        options.on_estimate = [&told](const MeshEstimate &x) { told.push_back(x); };
         const Mesher       mesher(domain, options);
         const MeshEstimate e = mesher.estimate(size);
-        const MeshResult   r = mesher.generate(size);
+        EXPECT_TRUE(told.empty()); // estimate() reports through its result only
+        const MeshResult r = mesher.generate(size);
         test::expect_valid(r.mesh, mesher.domain());
-        // The same estimate before and within the run.
+        // The same estimate before and within the run, and given once to on_estimate.
         EXPECT_EQ(e.triangles, r.estimate.triangles);
         EXPECT_EQ(e.peak_bytes, r.estimate.peak_bytes);
+        ASSERT_EQ(told.size(), 1u);
+        EXPECT_EQ(told[0].triangles, r.estimate.triangles);
+        EXPECT_EQ(told[0].elements, r.estimate.elements);
         const double elements = static_cast<double>(r.mesh.n_triangles() + r.mesh.n_quads());
         EXPECT_NEAR(e.elements / elements, 1.0, 0.1) << static_cast<int>(kind);
         if (kind == ElementKind::triangles)

@@ -477,22 +477,22 @@ namespace
     // wants them there); `domain` outlives the mesher.
     if (!mo.quads.curve_midpoint && !domain.curves.empty())
       mo.quads.curve_midpoint = afd::curve_midpoints(domain);
-    // The progress shows the expected elements: the display is made after the estimate.
+    // The progress shows the expected elements: the display is made when the run has
+    // its estimate, after the boundary stages (which are quick).
     std::optional<ProgressDisplay> display;
     if (!args.quiet)
-      mo.progress = [&display](const std::string &stage, double fraction) {
-        if (display)
-          (*display)(stage, fraction);
-      };
-    const afd::Mesher mesher(std::move(model.domain), mo);
-    if (!args.quiet)
       {
-        // The estimate first (the boundary stages only, a small part of a run).
-        const afd::MeshEstimate estimate = mesher.estimate(*size);
-        print_estimate(estimate, mo);
-        display.emplace(estimate.elements, mo.quads.any_quads());
+        mo.progress = [&display](const std::string &stage, double fraction) {
+          if (display)
+            (*display)(stage, fraction);
+        };
+        mo.on_estimate = [&display, &mo](const afd::MeshEstimate &estimate) {
+          print_estimate(estimate, mo);
+          display.emplace(estimate.elements, mo.quads.any_quads());
+        };
       }
-    afd::MeshResult result = mesher.generate(*size);
+    const afd::Mesher mesher(std::move(model.domain), mo);
+    afd::MeshResult   result = mesher.generate(*size);
     print_repairs(mesher.repairs(), args.quiet);
     // Said even with --quiet: the mesh is not what was asked for there.
     if (result.quads.n_midpoints_on_chord > 0)

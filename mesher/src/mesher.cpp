@@ -491,6 +491,8 @@ namespace afd
     // The budgets, before the interior nodes: the rest of the run is what costs.
     const SizeField &h_eff = boundary.h_eff();
     result.estimate        = estimate_run(*boundary.cdt, h_eff, options_);
+    if (options_.on_estimate)
+      options_.on_estimate(result.estimate);
     check_budgets(result.estimate, options_);
     const BoundaryNodes   &bn      = boundary.bn;
     const ScaledSizeField &coarser = boundary.coarser;

@@ -12,7 +12,8 @@ INCLUDE = ROOT / "mesher" / "include" / "afd"
 # `region_elements`, the curve midpoints come from the domain's own curves.
 NOT_KEYWORDS = {"quads_kind": "elements", "quads_region_kind": "region_elements", "quads_curve_midpoint": None,
                 "max_memory_bytes": "max_memory", "estimate_order": "set from order= and the materials' orders",
-                "estimate_analysis": "the command line's --analysis (mesh() writes no analysis file)"}
+                "estimate_analysis": "the command line's --analysis (mesh() writes no analysis file)",
+                "on_estimate": "a C++ callback for callers that show the estimate before the run (afdmesh); Python has progress="}
 # The quad limits of the mixed re-smoothing: convert_to_quads sets them from QuadOptions
 # (quads_max_angle_deviation_deg, quads_max_quality, the mixed regions) and the triangle
 # smoothing ignores them, so a keyword would be silently overridden.

@@ -29,6 +29,8 @@ namespace afd
   /// validate.h: merge_duplicates, duplicate_tolerance, drop_zero_length, split_on_segment,
   /// merge_overlaps, split_crossings) are its own fields, each off by default and
   /// reported in MeshResult::repairs.
+  struct MeshEstimate;
+
   struct MeshOptions : RepairOptions
   {
     FrontOptions     front;
@@ -74,6 +76,11 @@ namespace afd
     /// "improvement 1", "improvement 2", ... (node removal, triangulation, smoothing),
     /// then "angle repair" if anything is left to repair.
     std::function<void(const std::string &stage, double fraction)> progress;
+    /// Called once by generate with the run's estimate (MeshResult::estimate), right
+    /// after the boundary triangulation and before the budget checks: what a caller
+    /// shows before the long stages (afdmesh prints it and sizes its progress display
+    /// with it), without the boundary stages run twice as by a call of estimate().
+    std::function<void(const MeshEstimate &)> on_estimate;
   };
 
   /// What a run is expected to make and to need, known before the interior nodes.
