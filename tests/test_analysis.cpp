@@ -611,39 +611,6 @@ TEST(Stages, PointsInsideQuadPartsKeepAnAllQuadRemeshOutOfThem)
   EXPECT_THROW(points_inside_parts(mesh, {}, one), InputError);
 }
 
-namespace
-{
-  /// Element types of a .msh file's blocks, with their element counts.
-  std::map<int, std::size_t> msh_element_types(const std::string &path)
-  {
-    std::ifstream              in(path);
-    std::map<int, std::size_t> types;
-    std::string                word;
-    while (in >> word && word != "$Elements")
-      ;
-    std::size_t blocks, n, lo, hi;
-    in >> blocks >> n >> lo >> hi;
-    for (std::size_t b = 0; b < blocks; ++b)
-      {
-        int         dim, tag, type;
-        std::size_t count;
-        in >> dim >> tag >> type >> count;
-        types[type] += count;
-        std::string line;
-        std::getline(in, line);
-        for (std::size_t e = 0; e < count; ++e)
-          std::getline(in, line);
-      }
-    return types;
-  }
-
-  std::string slurp(const std::string &path)
-  {
-    std::ifstream in(path);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  }
-} // namespace
-
 // A region's order (the material's "order", or --order for all) gives 6-node triangles
 // in every output, not only in the analysis model.
 TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
@@ -664,20 +631,16 @@ TEST(ElementOrder, EveryOutputHasTheSixNodeTriangles)
                               c.flags + " --quiet --check -o " + base + ".msh -o " + base +
                               ".vtu --analysis " + base + ".json";
       ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-      const auto           types = msh_element_types(base + ".msh");
+      const auto           types = test::msh_element_types(base + ".msh");
       std::ifstream        in(base + ".json");
       const nlohmann::json j      = nlohmann::json::parse(in);
       const std::size_t    n      = j["elements"].size();
       std::size_t          n_tri6 = 0;
       for (const auto &e : j["elements"])
         n_tri6 += e["type"] == "tri6";
-      const std::string  vtu  = slurp(base + ".vtu");
-      const std::size_t  from = vtu.find("Name=\"types\"");
-      std::istringstream cells(
-          vtu.substr(vtu.find('>', from) + 1, vtu.find("</DataArray>", from) - vtu.find('>', from) - 1));
-      std::size_t n22 = 0;
-      for (int type; cells >> type;)
-        n22 += type == 22;
+      const std::string vtu = test::read_file(base + ".vtu");
+      const auto        vtk = test::vtu_cell_types(base + ".vtu");
+      const std::size_t n22 = vtk.count(22) ? vtk.at(22) : 0;
       if (c.quadratic)
         {
           EXPECT_EQ(n_tri6, n) << cmd;

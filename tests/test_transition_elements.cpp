@@ -24,7 +24,6 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
 using namespace afd;
 
@@ -336,35 +335,16 @@ TEST(TransitionElements, EveryOutputWritesThem)
   std::size_t blocks = 0, n_nodes = 0;
   msh >> blocks >> n_nodes;
   EXPECT_EQ(n_nodes, mesh.n_vertices() + n_extra_expected);
-  while (std::getline(msh, line) && line != "$Elements")
-    {
-    }
-  std::size_t n_blocks = 0, n_elements = 0, lo = 0, hi = 0, n_nine = 0;
-  msh >> n_blocks >> n_elements >> lo >> hi;
-  for (std::size_t b = 0; b < n_blocks; ++b)
-    {
-      int         dim = 0, entity = 0, type = 0;
-      std::size_t count = 0;
-      msh >> dim >> entity >> type >> count;
-      std::getline(msh, line);
-      for (std::size_t i = 0; i < count; ++i)
-        std::getline(msh, line);
-      if (type == 9)
-        n_nine += count;
-    }
-  std::size_t n_quadratic = 0;
+  const auto        msh_types   = afd::test::msh_element_types(dir + "/mesh.msh");
+  const std::size_t n_nine      = msh_types.count(9) ? msh_types.at(9) : 0;
+  std::size_t       n_quadratic = 0;
   for (std::uint8_t o : mesh.element_order)
     n_quadratic += o == 2;
   EXPECT_EQ(n_nine, n_quadratic + n_transition);
 
   write_mesh(mesh, dir + "/mesh.vtu");
-  const std::string  vtu  = afd::test::read_file(dir + "/mesh.vtu");
-  const std::size_t  from = vtu.find("Name=\"types\"");
-  std::istringstream types(
-      vtu.substr(vtu.find('>', from) + 1, vtu.find("</DataArray>", from) - vtu.find('>', from) - 1));
-  std::size_t n_polygon = 0;
-  for (int type; types >> type;)
-    n_polygon += type == 7;
+  const auto        vtk       = afd::test::vtu_cell_types(dir + "/mesh.vtu");
+  const std::size_t n_polygon = vtk.count(7) ? vtk.at(7) : 0;
   EXPECT_EQ(n_polygon, n_transition);
   for (const char *f : {"/model.json", "/mesh.msh", "/mesh.vtu"})
     std::remove((dir + f).c_str());

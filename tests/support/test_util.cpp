@@ -63,6 +63,43 @@ namespace afd::test
     return s.str();
   }
 
+  std::map<int, std::size_t> msh_element_types(const std::string &path)
+  {
+    std::ifstream              in(path);
+    std::map<int, std::size_t> types;
+    std::string                word;
+    while (in >> word && word != "$Elements")
+      ;
+    std::size_t blocks = 0, n = 0, lo = 0, hi = 0;
+    in >> blocks >> n >> lo >> hi;
+    for (std::size_t b = 0; b < blocks; ++b)
+      {
+        int         dim = 0, tag = 0, type = 0;
+        std::size_t count = 0;
+        in >> dim >> tag >> type >> count;
+        types[type] += count;
+        std::string line;
+        std::getline(in, line);
+        for (std::size_t e = 0; e < count; ++e)
+          std::getline(in, line);
+      }
+    return types;
+  }
+
+  std::map<int, std::size_t> vtu_cell_types(const std::string &path)
+  {
+    const std::string          vtu  = read_file(path);
+    const std::size_t          from = vtu.find("Name=\"types\"");
+    std::map<int, std::size_t> types;
+    if (from == std::string::npos)
+      return types;
+    const std::size_t  start = vtu.find('>', from) + 1;
+    std::istringstream cells(vtu.substr(start, vtu.find("</DataArray>", from) - start));
+    for (int type; cells >> type;)
+      ++types[type];
+    return types;
+  }
+
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options)
   {
     for (const std::string &problem : check_mesh(mesh, domain, options))

@@ -8,7 +8,9 @@
 #include <afd/core/mesh.h>
 #include <afd/domain/geometry.h>
 
+#include <cstddef>
 #include <functional>
+#include <map>
 #include <string>
 #include <typeindex>
 #include <vector>
@@ -28,6 +30,10 @@ namespace afd::test
   std::string write_file(const std::string &path, const std::string &text);
   /// The whole file (binary), empty if it cannot be read.
   std::string read_file(const std::string &path);
+  /// Element count per Gmsh element type in the $Elements of a .msh file (4.1).
+  std::map<int, std::size_t> msh_element_types(const std::string &path);
+  /// Cell count per VTK cell type in the "types" array of a .vtu file.
+  std::map<int, std::size_t> vtu_cell_types(const std::string &path);
 
   /// Runs check_mesh and adds one GoogleTest failure per problem found.
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options = {});
