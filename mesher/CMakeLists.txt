@@ -2,6 +2,8 @@
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# The parts of a decomposed domain are meshed on std::thread (mesher.cpp says why not TBB).
+find_package(Threads REQUIRED)
 
 # Sources by room (the README's Layout section), the pipeline's stages in the order
 # mesher.cpp runs them.
@@ -24,6 +26,7 @@ add_library(afd_mesher
   src/pipeline/smoothing.cpp
   src/pipeline/improvement.cpp
   src/pipeline/quality.cpp
+  src/pipeline/partition.cpp
   src/quads/quads.cpp
   src/quads/matching.cpp
   src/quads/assembly.cpp
@@ -56,6 +59,7 @@ target_include_directories(afd_mesher PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_B
 # static library they still appear in its exported link interface ($<LINK_ONLY:...>),
 # so the package config finds them (cmake/afdmeshConfig.cmake.in).
 target_link_libraries(afd_mesher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json)
+target_link_libraries(afd_mesher PUBLIC Threads::Threads)
 
 # Option checks shared by the command-line programs (afdmesh, examples, benchmarks);
 # header-only, not installed.

@@ -136,6 +136,30 @@ TEST(Cli, VersionPrintsTheProjectVersion)
                           std::to_string(AFD_VERSION_MINOR) + "." + std::to_string(AFD_VERSION_PATCH) + "\n");
 }
 
+TEST(Cli, ThreadsAndPartsMakeTheSameMeshForEveryThreadCount)
+{
+  // 0.01 asks for about 23 000 triangles: 11 parts of 2000.
+  const std::string dir = temp_dir();
+  for (const char *threads : {"1", "2"})
+    {
+      const CliRun r = afdmesh(examples + "unit_square.json --h 0.01 --part-triangles 2000 --threads " +
+                               threads + " -q --check -o " + dir + "/t" + threads + ".msh --report " + dir +
+                               "/t" + threads + ".json");
+      ASSERT_EQ(r.code, 0) << r.output;
+    }
+  EXPECT_EQ(read_file(dir + "/t1.msh"), read_file(dir + "/t2.msh"));
+  const std::string report = read_file(dir + "/t2.json");
+  EXPECT_NE(report.find("\"parts\": 11"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"threads\": 2"), std::string::npos) << report;
+  CliRun bad = afdmesh(examples + "unit_square.json --h 0.1 --threads -1");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--threads: must be a whole number >= 0 (got -1)"), std::string::npos)
+      << bad.output;
+  bad = afdmesh(examples + "unit_square.json --h 0.1 --part-triangles -5");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--part-triangles: must be >= 0 (got -5)"), std::string::npos) << bad.output;
+}
+
 TEST(Cli, WritesEveryRequestedFormatAndTheReport)
 {
   const std::string dir = temp_dir();

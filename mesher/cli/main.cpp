@@ -63,7 +63,9 @@ namespace
     bool                       no_flips = false;
     std::optional<double>      spacing;
     std::optional<std::size_t> max_elements;
-    std::optional<std::string> max_memory; ///< --max-memory: bytes, or 8G (rules.h)
+    std::optional<unsigned>    threads;        ///< --threads
+    std::optional<double>      part_triangles; ///< --part-triangles
+    std::optional<std::string> max_memory;     ///< --max-memory: bytes, or 8G (rules.h)
     bool                       merge_duplicates = false;
     std::vector<std::string>   repairs; ///< --repair: names of validation repairs to apply
     std::optional<unsigned>    improvement_rounds;
@@ -155,6 +157,10 @@ namespace
       mo.front.spacing = *args.spacing;
     if (args.max_elements)
       mo.max_elements = *args.max_elements;
+    if (args.threads)
+      mo.threads = *args.threads;
+    if (args.part_triangles)
+      mo.part_triangles = *args.part_triangles;
     // The memory budget is on by default: what this machine has (0 where unknown).
     mo.max_memory_bytes = args.max_memory ? *afd::parse_memory_size(*args.max_memory) // checked by CLI11
                                           : afd::available_memory_bytes();
@@ -567,6 +573,15 @@ namespace
         ->check(must_be<double>("between 0.3 and 0.99", [](double x) { return x >= 0.3 && x <= 0.99; }));
     app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles")
         ->check(must_be<std::size_t>(">= 0", [](std::size_t) { return true; }));
+    app.add_option(
+           "--threads", args.threads,
+           "Threads that mesh the parts of a large domain (default 0: every core); the mesh is the same "
+           "for every count")
+        ->check(count);
+    app.add_option("--part-triangles", args.part_triangles,
+                   "Cut a domain whose size field asks for at least twice this many triangles into parts of "
+                   "about this many, meshed apart and joined (default 500000; 0 = never cut)")
+        ->check(must_be<double>(">= 0", [](double x) { return x >= 0 && std::isfinite(x); }));
     app.add_option(
            "--max-memory", args.max_memory,
            "Refuse runs whose estimated peak memory is above this, before meshing (exit 3): bytes, or "

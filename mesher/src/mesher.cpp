@@ -9,7 +9,11 @@
 ///
 /// Specificities of this implementation: every stage runs on the canonical copy of the
 /// domain (CanonicalDomain), with the size field seen from it (CanonicalSizeField); the
-/// mesh is mapped back to the input at the end.
+/// mesh is mapped back to the input at the end. A large domain is cut into parts
+/// (pipeline/partition.h) whose stages 3 to 6 run on std::thread: the parts are a
+/// few coarse tasks handed out by one atomic counter, which needs no scheduler, and
+/// the core library keeps no dependency beyond the standard library (TBB's work
+/// stealing pays off for fine-grained loops, which this is not).
 
 #include <afd/core/errors.h>
 #include <afd/core/timer.h>
@@ -23,14 +27,21 @@
 #include <afd/sizing/derived_size.h>
 #include <afd/sizing/region_size.h>
 
+#include "pipeline/partition.h"
+
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 
 namespace afd
@@ -225,10 +236,17 @@ namespace afd
     /// constrained Delaunay triangulation of all nodes (§4), smoothing (§5, eqs.
     /// (9)–(11)), then the nodes that make bad elements are merged or removed and the
     /// nodes triangulated again from the boundary triangulation (no local surgery).
-    /// `cdt` is the boundary triangulation; returns the best round's mesh.
-    Mesh triangulate_and_improve(const CanonicalDomain &canonical, const MeshOptions &options,
-                                 const BoundaryNodes &bn, Triangulation cdt, std::vector<VertexId> &ids,
-                                 std::vector<Point> interior, MeshResult &result, StageClock &clock)
+    /// `cdt` is the boundary triangulation (`source` makes it again, and the mesh of a
+    /// triangulation of all nodes); returns the best round's mesh.
+    struct BoundarySource
+    {
+      std::function<Triangulation(std::vector<VertexId> &ids)>                        triangulate;
+      std::function<Mesh(const Triangulation &cdt, const std::vector<VertexId> &ids)> extract;
+    };
+
+    Mesh triangulate_and_improve(const MeshOptions &options, const BoundarySource &source, Triangulation cdt,
+                                 std::vector<VertexId> &ids, std::vector<Point> interior, MeshResult &result,
+                                 StageClock &clock)
     {
       Mesh        best;
       std::size_t best_bad = std::numeric_limits<std::size_t>::max();
@@ -244,11 +262,11 @@ namespace afd
           if (round == 0)
             clock.start(tri_stage);
           if (round > 0)
-            cdt = triangulate_boundary(bn, canonical, ids);
+            cdt = source.triangulate(ids);
           // The insertion is most of the stage; the extraction the rest.
           cdt.insert_points(interior, clock.part(tri_stage, tri_from, tri_from + 0.9 * (tri_to - tri_from)));
           clock.report(tri_stage, tri_from + 0.9 * (tri_to - tri_from));
-          Mesh mesh = extract_mesh(cdt, canonical, bn, ids);
+          Mesh mesh = source.extract(cdt, ids);
           result.times.triangulation += clock.lap();
 
           if (round == 0)
@@ -291,6 +309,151 @@ namespace afd
           result.times.improvement += clock.lap();
         }
       return best;
+    }
+
+    /// Stages 3 to 6 of every part of `d` (on up to MeshOptions::threads threads), then
+    /// the parts joined and smoothed across the cuts. The calling thread only waits and
+    /// reports the parts done (the progress callback is called from it alone: a Python
+    /// callback needs the interpreter's lock, which the workers do not hold).
+    Mesh mesh_parts(const detail::Decomposition &d, const MeshOptions &options, const SizeField &h_eff,
+                    std::size_t n_input_points, std::size_t n_segments, MeshResult &result, StageClock &clock)
+    {
+      const std::size_t n = d.parts.size();
+      unsigned threads    = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
+      if (!h_eff.thread_safe())
+        threads = 1;
+      threads                  = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, n));
+      result.partition.threads = threads;
+
+      std::vector<Mesh>                                      meshes(n);
+      std::vector<MeshResult>                                stats(n);
+      std::vector<std::exception_ptr>                        errors(n);
+      std::atomic<std::size_t>                               next{0};
+      std::size_t                                            done = 0;
+      std::mutex                                             mutex;
+      std::condition_variable                                finished;
+      const std::function<void(const std::string &, double)> silent;
+      const auto                                             mesh_part = [&](std::size_t k) {
+        StageClock            part_clock(silent);
+        const detail::Part   &part = d.parts[k];
+        std::vector<VertexId> ids;
+        Triangulation         cdt = part.triangulate(ids);
+        std::vector<Point>    interior = generate_interior_nodes(cdt, h_eff, options.front);
+        stats[k].times.interior_nodes = part_clock.lap();
+        const BoundarySource source{
+            [&part](std::vector<VertexId> &part_ids) { return part.triangulate(part_ids); },
+            [&](const Triangulation &c, const std::vector<VertexId> &part_ids) {
+              Mesh m = part.extract(c, part_ids, d.tag_marker, n_input_points);
+              drop_unused_vertices(m);
+              return m;
+            }};
+        meshes[k] = triangulate_and_improve(options, source, std::move(cdt), ids, std::move(interior),
+                                                                                        stats[k], part_clock);
+      };
+      const auto work = [&] {
+        for (std::size_t k; (k = next++) < n;)
+          {
+            try
+              {
+                mesh_part(k);
+              }
+            catch (...)
+              {
+                errors[k] = std::current_exception();
+              }
+            {
+              const std::lock_guard<std::mutex> lock(mutex);
+              ++done;
+            }
+            finished.notify_all();
+          }
+      };
+
+      clock.start("parts");
+      const auto t0 = Clock::now();
+      if (threads == 1)
+        for (std::size_t k = 0; k < n; ++k)
+          {
+            mesh_part(k); // a failure goes on at once
+            clock.report("parts", double(k + 1) / double(n));
+          }
+      else
+        {
+          std::vector<std::thread> pool;
+          for (unsigned i = 0; i < threads; ++i)
+            pool.emplace_back(work);
+          std::exception_ptr interrupted;
+          try
+            {
+              std::unique_lock<std::mutex> lock(mutex);
+              for (std::size_t reported = 0; reported < n;)
+                {
+                  finished.wait(lock, [&] { return done > reported; });
+                  reported = done;
+                  lock.unlock();
+                  clock.report("parts", double(reported) / double(n));
+                  lock.lock();
+                }
+            }
+          catch (...)
+            {
+              // The progress callback stopped the run (e.g. Ctrl-C in Python): no new
+              // parts, then the workers are joined before the exception goes on.
+              interrupted = std::current_exception();
+              next        = n;
+            }
+          for (std::thread &t : pool)
+            t.join();
+          if (interrupted)
+            std::rethrow_exception(interrupted);
+        }
+      result.times.parts = seconds_since(t0);
+      // The first failure in part order, whatever the threads' timing.
+      for (const std::exception_ptr &e : errors)
+        if (e)
+          std::rethrow_exception(e);
+      for (const MeshResult &s : stats)
+        {
+          result.times.interior_nodes += s.times.interior_nodes;
+          result.times.triangulation += s.times.triangulation;
+          result.times.smoothing += s.times.smoothing;
+          result.times.improvement += s.times.improvement;
+          result.smoothing.iterations = std::max(result.smoothing.iterations, s.smoothing.iterations);
+          result.smoothing.last_max_move =
+              std::max(result.smoothing.last_max_move, s.smoothing.last_max_move);
+          result.smoothing.n_flips += s.smoothing.n_flips;
+          result.smoothing.n_rejected += s.smoothing.n_rejected;
+          result.n_improved_nodes += s.n_improved_nodes;
+        }
+      clock.lap();
+
+      // The join, and the smoothing across the cuts (two rings of free nodes on each
+      // side of every cut node).
+      clock.start("cuts");
+      std::vector<VertexId> cut_vertices;
+      Mesh                  mesh = detail::merge_parts(meshes, n_segments, n_input_points, cut_vertices);
+      const SmoothingReport s    = detail::smooth_cuts(mesh, cut_vertices, options.smoothing, 2);
+      result.smoothing.n_flips += s.n_flips;
+      result.smoothing.n_rejected += s.n_rejected;
+      // All triangles measured here only when quads follow; else by stage 8 (generate).
+      const bool               all = options.quads.any_quads();
+      const detail::CutQuality q   = detail::measure_cut_quality(mesh, cut_vertices, all);
+      PartitionReport         &pr  = result.partition;
+      pr.parts                     = n;
+      pr.cuts                      = d.n_cuts;
+      pr.dropped                   = d.n_dropped;
+      pr.cut_nodes                 = cut_vertices.size();
+      pr.n_cut_triangles           = q.n_cut;
+      pr.cut_mean_quality          = q.cut_mean_quality;
+      pr.cut_min_angle_deg         = q.cut_min_angle_deg;
+      if (all)
+        {
+          pr.n_all_triangles   = q.n_rest;
+          pr.all_mean_quality  = q.rest_mean_quality;
+          pr.all_min_angle_deg = q.rest_min_angle_deg;
+        }
+      result.times.cuts += clock.lap();
+      return mesh;
     }
 
     /// Stage 7 (§5, Figure 7): quadrilaterals where the regions ask for them.
@@ -466,6 +629,13 @@ namespace afd
   {
     // Stage 1: validation (and the requested repairs), then the canonical frame.
     const auto t0 = Clock::now();
+    if (!(std::isfinite(options_.part_triangles) && options_.part_triangles >= 0.0))
+      {
+        std::ostringstream m;
+        m << "part_triangles is " << options_.part_triangles
+          << "; it must be a finite number of triangles per part, >= 0 (0 = never cut into parts)";
+        throw OptionError(m.str());
+      }
     validate_domain(domain, options_, repairs_);
     domain_             = CanonicalDomain(std::move(domain));
     validation_seconds_ = seconds_since(t0);
@@ -499,15 +669,41 @@ namespace afd
     std::vector<VertexId>  ids     = std::move(boundary.ids);
     Triangulation          cdt     = std::move(*boundary.cdt);
 
-    // Stage 3 (§3.3): interior nodes by the advancing front, eq. (5).
-    clock.start("interior nodes");
-    std::vector<Point> interior =
-        generate_interior_nodes(cdt, h_eff, options_.front, clock.part("interior nodes"));
-    result.times.interior_nodes = clock.lap();
+    // A large domain in parts (MeshOptions::part_triangles), each meshed on its own.
+    const std::size_t     n_input_points = domain_.canonical().points.size();
+    const std::size_t     n_segments     = domain_.canonical().segments.size();
+    detail::Decomposition parts;
+    if (options_.part_triangles > 0 && result.estimate.triangles >= 2 * options_.part_triangles)
+      {
+        clock.start("cuts");
+        parts = detail::decompose(cdt, bn, ids, n_input_points, n_segments, domain_.tag_marker(), h_eff,
+                                  result.estimate.triangles, options_.part_triangles);
+        result.partition.dropped = parts.n_dropped;
+        // Cut pieces that split nothing: the boundary triangulation without them.
+        if (parts.parts.empty() && parts.n_pieces > 0)
+          cdt = triangulate_boundary(bn, domain_, ids);
+        result.times.cuts = clock.lap();
+      }
+    if (!parts.parts.empty())
+      result.mesh = mesh_parts(parts, options_, h_eff, n_input_points, n_segments, result, clock);
+    else
+      {
+        // Stage 3 (§3.3): interior nodes by the advancing front, eq. (5).
+        clock.start("interior nodes");
+        std::vector<Point> interior =
+            generate_interior_nodes(cdt, h_eff, options_.front, clock.part("interior nodes"));
+        result.times.interior_nodes = clock.lap();
 
-    // Stages 4 to 6: triangulation, smoothing and the improvement rounds.
-    result.mesh = triangulate_and_improve(domain_, options_, bn, std::move(cdt), ids, std::move(interior),
-                                          result, clock);
+        // Stages 4 to 6: triangulation, smoothing and the improvement rounds.
+        const BoundarySource source{[&](std::vector<VertexId> &boundary_ids) {
+                                      return triangulate_boundary(bn, domain_, boundary_ids);
+                                    },
+                                    [&](const Triangulation &c, const std::vector<VertexId> &boundary_ids) {
+                                      return extract_mesh(c, domain_, bn, boundary_ids);
+                                    }};
+        result.mesh = triangulate_and_improve(options_, source, std::move(cdt), ids, std::move(interior),
+                                              result, clock);
+      }
     result.n_interior_nodes = static_cast<std::size_t>(
         std::count_if(result.mesh.vertex_flags.begin(), result.mesh.vertex_flags.end(),
                       [](std::uint8_t f) { return !(f & vertex_boundary); }));
@@ -527,6 +723,12 @@ namespace afd
     result.conformity = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()),
                                                 clock.part("quality", 0.4, 0.95));
     result.times.quality = clock.lap();
+    if (result.partition.parts > 1 && !options_.quads.any_quads())
+      {
+        result.partition.n_all_triangles   = result.mesh.n_triangles();
+        result.partition.all_mean_quality  = result.quality.triangles.mean;
+        result.partition.all_min_angle_deg = result.quality.min_angle_deg;
+      }
     // Back to the input's coordinates (measured in the canonical frame, the quality
     // and size figures are the same for every translation, scaling and quarter turn).
     domain_.map_to_input(result.mesh);

@@ -239,6 +239,13 @@ namespace afd_python
                                                   std::numeric_limits<int>::max()))] =
                    as_real(item.second, n, 0, inf, true);
            }},
+          // Parallel meshing by decomposition (MeshOptions::part_triangles, threads).
+          {"part_triangles",
+           "cut a domain asking for at least twice this many triangles into parts of about this many, meshed "
+           "apart and joined (500000; 0 = never cut)",
+           real_at([](S &s) -> double & { return s.mesh.part_triangles; }, 0, inf)},
+          {"threads", "threads that mesh the parts (0 = every core); the mesh is the same for every count",
+           count_at([](S &s) -> unsigned & { return s.mesh.threads; })},
           // Stage 6, improvement rounds.
           {"improvement_rounds", "re-triangulation rounds removing nodes of small angles (3)",
            count_at([](S &s) -> unsigned & { return s.mesh.improvement_rounds; })},

@@ -81,6 +81,20 @@ namespace afd
     /// shows before the long stages (afdmesh prints it and sizes its progress display
     /// with it), without the boundary stages run twice as by a call of estimate().
     std::function<void(const MeshEstimate &)> on_estimate;
+    /// Parallel meshing by domain decomposition (the paper's sub-domains meshed apart
+    /// along shared boundaries whose nodes are placed first, §2–3.2): a domain whose
+    /// size field asks for at least twice part_triangles triangles is cut by straight
+    /// lines into about expected / part_triangles parts of equal expected count; the
+    /// cut lines get their nodes like boundary segments, every part is meshed on its
+    /// own (stages 3 to 6), the parts are joined at their common nodes and the band
+    /// along the cuts smoothed again (MeshResult::partition tells how the elements
+    /// there compare with the rest). The parts follow from the problem alone, so the
+    /// mesh is the same for any number of threads. 0 = never cut.
+    double part_triangles = 5e5;
+    /// Threads that mesh the parts (0 = every core). Parts are meshed one after the
+    /// other when the size field is not thread_safe() (size_field.h) or has region
+    /// bounds (region_h_max).
+    unsigned threads = 0;
   };
 
   /// What a run is expected to make and to need, known before the interior nodes.
@@ -127,6 +141,28 @@ namespace afd
     double validation = 0, boundary_nodes = 0, boundary_triangulation = 0, interior_nodes = 0,
            triangulation = 0, smoothing = 0, improvement = 0, quality = 0, total = 0;
     double quads = 0; ///< conversion to quadrilaterals, its re-smoothing included
+    /// With a decomposed domain (MeshOptions::part_triangles): the cutting (cut lines,
+    /// their nodes, the parts), and the join with the smoothing across the cuts; the
+    /// wall time of meshing the parts (interior_nodes, triangulation, smoothing and
+    /// improvement are then summed over the parts, i.e. thread seconds).
+    double cuts = 0, parts = 0;
+  };
+
+  /// How the domain was cut into parts (MeshOptions::part_triangles) and how the
+  /// elements along the cuts compare with the rest.
+  struct PartitionReport
+  {
+    std::size_t parts     = 1; ///< 1: meshed whole
+    std::size_t cuts      = 0; ///< cut lines placed
+    std::size_t dropped   = 0; ///< cut lines given up (no clean way across the domain)
+    std::size_t cut_nodes = 0;
+    unsigned    threads   = 1; ///< threads that meshed the parts
+    /// Triangles with a corner on a cut, and all triangles: their number, mean f_T
+    /// (eq. (8), 0 is best) and smallest angle (degrees), after the smoothing across the
+    /// cuts (before any quads).
+    std::size_t n_cut_triangles = 0, n_all_triangles = 0;
+    double      cut_mean_quality = 0, all_mean_quality = 0;
+    double      cut_min_angle_deg = 0, all_min_angle_deg = 0;
   };
 
   struct MeshResult
@@ -146,7 +182,8 @@ namespace afd
     double              domain_area = 0.0;
     std::vector<Repair> repairs;
     /// What was expected before the interior nodes (Mesher::estimate).
-    MeshEstimate estimate;
+    MeshEstimate    estimate;
+    PartitionReport partition;
   };
 
   class Mesher

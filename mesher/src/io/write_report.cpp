@@ -160,6 +160,8 @@ namespace afd
                                                        {"smoothing", t.smoothing},
                                                        {"quality", t.quality},
                                                        {"quads", t.quads},
+                                                       {"cuts", t.cuts},
+                                                       {"parts", t.parts},
                                                        {"total", t.total}};
       json                                  out     = json::object();
       for (const auto &[name, seconds] : times)
@@ -190,6 +192,20 @@ namespace afd
                                 {"last_max_move", s.last_max_move},
                                 {"flips", s.n_flips},
                                 {"rejected", s.n_rejected}};
+
+    // The decomposition (MeshOptions::part_triangles) and the elements along its cuts.
+    const PartitionReport &pr = result.partition;
+    report["partition"]       = {{"parts", pr.parts},
+                                 {"cuts", pr.cuts},
+                                 {"dropped_cuts", pr.dropped},
+                                 {"cut_nodes", pr.cut_nodes},
+                                 {"threads", pr.threads},
+                                 {"cut_triangles", pr.n_cut_triangles},
+                                 {"all_triangles", pr.n_all_triangles},
+                                 {"cut_mean_f_T", pr.cut_mean_quality},
+                                 {"all_mean_f_T", pr.all_mean_quality},
+                                 {"cut_min_angle_deg", pr.cut_min_angle_deg},
+                                 {"all_min_angle_deg", pr.all_min_angle_deg}};
 
     json repairs = json::array();
     for (const Repair &r : result.repairs)

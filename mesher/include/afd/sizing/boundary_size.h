@@ -26,6 +26,8 @@ namespace afd
     double h(Point p) const override;
     double h_min() const override;
     double h_max() const override { return base_.h_max(); }
+    /// Its own kd-tree queries are const; the rest is the base field's.
+    bool thread_safe() const override { return base_.thread_safe(); }
     /// Number of boundary pieces shorter than the base field asks for.
     std::size_t n_sources() const;
 

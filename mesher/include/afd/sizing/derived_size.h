@@ -25,6 +25,7 @@ namespace afd
     double h(Point p) const override { return factor_ * base_.h(p); }
     double h_min() const override { return factor_ * base_.h_min(); }
     double h_max() const override { return factor_ * base_.h_max(); }
+    bool   thread_safe() const override { return base_.thread_safe(); }
     double factor() const { return factor_; }
 
   private:
@@ -49,6 +50,7 @@ namespace afd
     double h(Point q) const override;
     double h_min() const override { return frame_.length_to_canonical(input_.h_min()); }
     double h_max() const override { return frame_.length_to_canonical(input_.h_max()); }
+    bool   thread_safe() const override { return input_.thread_safe(); }
 
   private:
     const SizeField       &input_;

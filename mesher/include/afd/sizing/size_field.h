@@ -37,6 +37,11 @@ namespace afd
     virtual double h_min() const = 0;
     /// An upper bound of h over the plane.
     virtual double h_max() const = 0;
+    /// Whether h() may be called from several threads at once. The mesher meshes the
+    /// parts of a decomposed domain concurrently only with such a field (MeshOptions::
+    /// threads), one after the other otherwise (the same mesh, bit for bit). false
+    /// unless a field says so: a field of one's own may keep a cache.
+    virtual bool thread_safe() const { return false; }
   };
 
   /// Adds to `n` the expected number of triangles of the field over the triangle abc,
@@ -54,6 +59,7 @@ namespace afd
     double h(Point) const override { return h_; }
     double h_min() const override { return h_; }
     double h_max() const override { return h_; }
+    bool   thread_safe() const override { return true; }
 
   private:
     double h_;
@@ -134,6 +140,8 @@ namespace afd
     double h(Point p) const override;
     double h_min() const override;
     double h_max() const override;
+    /// Queries are const (nanoflann's search state is on the caller's stack).
+    bool thread_safe() const override { return true; }
 
     /// Node spacing of the background grid of the gradation limit (0 without a limit).
     /// Between nodes h is bilinear, so |h(x) − h(y)| ≤ g·|x − y| holds up to O(g·spacing).

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
+/// @file partition.h
+/// Private to the mesher: the decomposition of a domain into parts that are meshed
+/// independently (and concurrently) and joined conformingly, after the paper's own
+/// structure — sub-domains meshed apart along shared boundaries whose nodes are fixed
+/// first (§2–3.2). Not installed.
+///
+/// The cut lines are straight lines across the domain, at the quantiles of the expected
+/// element count of the size field along the domain's longer axis (in the canonical
+/// frame), so that the parts cost about the same. Each cut piece runs between two
+/// boundary nodes (where the line crosses a boundary or interface edge, the nearer end
+/// of that edge), and gets its nodes by the size field as a boundary segment does
+/// (§3.2). The pieces become constrained edges of the boundary triangulation; the parts
+/// are its connected components across every other edge. Everything is decided by the
+/// problem alone (domain, sizes, MeshOptions::part_triangles), never by the thread
+/// count, so the mesh is the same for any number of threads.
+#pragma once
+
+#include <afd/core/mesh.h>
+#include <afd/pipeline/boundary_nodes.h>
+#include <afd/pipeline/smoothing.h>
+#include <afd/pipeline/triangulation.h>
+#include <afd/sizing/size_field.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace afd::detail
+{
+  /// The flag of a cut node in a part's mesh (with vertex_boundary and vertex_input);
+  /// merge_parts clears it with the others.
+  inline constexpr std::uint8_t vertex_cut = 0x80;
+
+  /// One part: its boundary (the boundary nodes of its triangles, boundary, interface
+  /// and cut pieces) in a form that triangulates on its own.
+  struct Part
+  {
+    /// The part's nodes, by increasing vertex id of the cut boundary triangulation.
+    std::vector<Point> points;
+    /// Per node: vertex_boundary, and vertex_input for input points and cut nodes (the
+    /// latter so that the part's smoothing never slides them along their cut).
+    std::vector<std::uint8_t> flags;
+    /// Per node: the curve it lies on (BoundaryNodes::point_curve), or invalid_index.
+    std::vector<Index> curve;
+    /// Per node: the input point it is (Domain::points index), or invalid_index.
+    std::vector<Index> input_point;
+    /// Constrained pieces between nodes (local numbers), tag = the canonical segment,
+    /// or n_segments + k for cut piece k.
+    std::vector<BoundaryNodes::Piece> pieces;
+    /// Directed edges a → b (local numbers) with region `region` on their left: they
+    /// label the part's own triangulation.
+    struct Side
+    {
+      VertexId a, b;
+      int      region;
+    };
+    std::vector<Side> sides;
+    double            expected_triangles = 0;
+
+    /// The constrained triangulation of the part's nodes and pieces, labelled by region
+    /// (no_label outside the part). `ids` receives the vertex id of each node.
+    Triangulation triangulate(std::vector<VertexId> &ids) const;
+    /// The triangles of `cdt` (made by triangulate(), with more points inserted) as a
+    /// mesh with the nodes' flags and curves, unused vertices dropped.
+    /// `tag_marker` gives each tag's marker (cut tags included).
+    Mesh extract(const Triangulation &cdt, const std::vector<VertexId> &ids,
+                 const std::vector<int> &tag_marker, std::size_t n_input_points) const;
+  };
+
+  struct Decomposition
+  {
+    std::vector<Part>  parts;           ///< empty: the domain is meshed whole
+    std::size_t        n_cuts      = 0; ///< cut lines placed (each one or more pieces)
+    std::size_t        n_pieces    = 0;
+    std::size_t        n_dropped   = 0; ///< cut lines given up (no clean way across)
+    std::size_t        n_cut_nodes = 0; ///< new nodes on the cuts
+    std::vector<Point> cut_nodes;       ///< their positions (canonical frame)
+    /// tag → marker for every constraint tag, cut tags (marker 0) included.
+    std::vector<int> tag_marker;
+  };
+
+  /// Cuts `cdt` (the labelled boundary triangulation of the boundary nodes `bn`, vertex
+  /// ids `ids`) into about expected / part_triangles parts. Adds the cut nodes and
+  /// pieces to `cdt`. No parts (and `cdt` unchanged) when fewer than two would result.
+  Decomposition decompose(Triangulation &cdt, const BoundaryNodes &bn, const std::vector<VertexId> &ids,
+                          std::size_t n_input_points, std::size_t n_segments,
+                          const std::vector<int> &tag_marker, const SizeField &size,
+                          double expected_triangles, double part_triangles);
+
+  /// The part meshes joined into one: shared nodes (boundary and cut nodes, which no
+  /// part moves) welded by their exact coordinates, the cut edges made interior and
+  /// their nodes free. `n_segments` tells input segments from cuts.
+  /// `cut_vertices` receives the merged ids of the cut nodes.
+  Mesh merge_parts(std::vector<Mesh> &parts, std::size_t n_segments, std::size_t n_input_points,
+                   std::vector<VertexId> &cut_vertices);
+
+  /// Smooths the band along the cuts of a merged mesh: the cut nodes and `rings` rings
+  /// of free nodes around them, by smooth() on the triangles that touch them (Delaunay
+  /// flips between the passes; the nodes on the band's border stay), so that the cuts
+  /// leave no trace. Keeps `neighbors` valid.
+  SmoothingReport smooth_cuts(Mesh &mesh, const std::vector<VertexId> &cut_vertices,
+                              const SmoothingOptions &options, unsigned rings);
+
+  /// Shape of the triangles that touch a cut node (cut_…) and, if `all`, of all the
+  /// triangles (rest_… then counts all of them): mean f_T (eq. (8)) and smallest angle
+  /// in degrees.
+  struct CutQuality
+  {
+    std::size_t n_cut = 0, n_rest = 0;
+    double      cut_mean_quality = 0, rest_mean_quality = 0;
+    double      cut_min_angle_deg = 0, rest_min_angle_deg = 0;
+  };
+  CutQuality measure_cut_quality(const Mesh &mesh, const std::vector<VertexId> &cut_vertices, bool all);
+} // namespace afd::detail
