@@ -27,6 +27,7 @@
 #include <afd/sizing/derived_size.h>
 #include <afd/sizing/region_size.h>
 
+#include "core/parallel.h"
 #include "pipeline/partition.h"
 
 #include <algorithm>
@@ -431,8 +432,10 @@ namespace afd
       // side of every cut node).
       clock.start("cuts");
       std::vector<VertexId> cut_vertices;
-      Mesh                  mesh = detail::merge_parts(meshes, n_segments, n_input_points, cut_vertices);
-      const SmoothingReport s    = detail::smooth_cuts(mesh, cut_vertices, options.smoothing, 2);
+      std::vector<Index>    cut_line;
+      Mesh mesh = detail::merge_parts(meshes, d, n_segments, n_input_points, cut_vertices, cut_line, threads);
+      const SmoothingReport s =
+          detail::smooth_cuts(mesh, cut_vertices, cut_line, options.smoothing, 2, threads);
       result.smoothing.n_flips += s.n_flips;
       result.smoothing.n_rejected += s.n_rejected;
       // All triangles measured here only when quads follow; else by stage 8 (generate).
@@ -719,9 +722,10 @@ namespace afd
     // Stage 8 (§5): quality, eqs. (6)–(8), and size conformity.
     clock.start("quality");
     // The angles take about 0.4 of the stage, the edge lengths and percentiles the rest.
-    result.quality    = measure_quality(result.mesh, clock.part("quality", 0.0, 0.4));
+    const unsigned threads = detail::thread_count(options_.threads);
+    result.quality         = measure_quality(result.mesh, clock.part("quality", 0.0, 0.4), threads);
     result.conformity = measure_size_conformity(result.mesh, ScaledSizeField(h_eff, 1.0 / coarser.factor()),
-                                                clock.part("quality", 0.4, 0.95));
+                                                clock.part("quality", 0.4, 0.95), threads);
     result.times.quality = clock.lap();
     if (result.partition.parts > 1 && !options_.quads.any_quads())
       {

@@ -639,7 +639,27 @@ namespace afd_python
       d["improvement"]            = t.improvement;
       d["quality"]                = t.quality;
       d["quads"]                  = t.quads;
+      d["cuts"]                   = t.cuts;
+      d["parts"]                  = t.parts;
       d["total"]                  = t.total;
+      return d;
+    }
+
+    /// MeshResult::partition, with the names of the report's "partition" block.
+    py::dict partition_dict(const afd::PartitionReport &p)
+    {
+      py::dict d;
+      d["parts"]             = p.parts;
+      d["cuts"]              = p.cuts;
+      d["dropped_cuts"]      = p.dropped;
+      d["cut_nodes"]         = p.cut_nodes;
+      d["threads"]           = p.threads;
+      d["cut_triangles"]     = p.n_cut_triangles;
+      d["all_triangles"]     = p.n_all_triangles;
+      d["cut_mean_f_T"]      = p.cut_mean_quality;
+      d["all_mean_f_T"]      = p.all_mean_quality;
+      d["cut_min_angle_deg"] = p.cut_min_angle_deg;
+      d["all_min_angle_deg"] = p.all_min_angle_deg;
       return d;
     }
 
@@ -966,6 +986,10 @@ namespace afd_python
             "total area of the triangles and quads (as straight-sided cells)")
         .def_property_readonly(
             "times", [](const D &d) { return times_dict(d.result.times); }, "seconds per stage")
+        .def_property_readonly(
+            "partition", [](const D &d) { return partition_dict(d.result.partition); },
+            "how the domain was cut into parts (part_triangles=, threads=) and the triangles along the cuts "
+            "against all")
         .def_property_readonly(
             "repairs",
             [](const D &d) {

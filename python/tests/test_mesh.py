@@ -302,3 +302,23 @@ def test_region_h_max_bounds_a_region():
         afdmesh.mesh(pts, segs, regions=regions, h=0.2, region_h_max={2: -1.0})
     with pytest.raises(afdmesh.InputError):  # no part of the domain is region 9
         afdmesh.mesh(pts, segs, regions=regions, h=0.2, region_h_max={9: 0.05})
+
+
+def test_parts_on_threads_make_the_same_mesh():
+    """part_triangles= cuts the domain into parts meshed apart (threads=): the mesh is the
+    same for every thread count, and its partition tells how the cuts came out."""
+    pts, segs = rectangle(2.0, 1.0)
+    one = checked(afdmesh.mesh(pts, segs, h=0.01, part_triangles=5000, threads=1))
+    two = checked(afdmesh.mesh(pts, segs, h=0.01, part_triangles=5000, threads=2))
+    assert one.partition["parts"] >= 5
+    assert one.partition["threads"] == 1 and two.partition["threads"] == 2
+    assert one.partition["cut_nodes"] > 0
+    assert np.array_equal(one.points, two.points)
+    assert np.array_equal(one.triangles, two.triangles)
+    assert one.times["parts"] > 0
+    whole = checked(afdmesh.mesh(pts, segs, h=0.01, part_triangles=0))
+    assert whole.partition["parts"] == 1
+    with pytest.raises(afdmesh.OptionError):
+        afdmesh.mesh(pts, segs, h=0.01, part_triangles=-1)
+    with pytest.raises(afdmesh.OptionError):
+        afdmesh.mesh(pts, segs, h=0.01, threads=-2)

@@ -152,9 +152,12 @@ namespace afd
   /// elements along the cuts compare with the rest.
   struct PartitionReport
   {
-    std::size_t parts     = 1; ///< 1: meshed whole
-    std::size_t cuts      = 0; ///< cut lines placed
-    std::size_t dropped   = 0; ///< cut lines given up (no clean way across the domain)
+    std::size_t parts = 1; ///< 1: meshed whole
+    std::size_t cuts  = 0; ///< cut lines placed
+    /// Cut lines given up: no clean way across the domain (a piece crossing a
+    /// constraint, or meeting the boundary at less than 35°, at every try), or closer
+    /// than 8 h to the previous line.
+    std::size_t dropped   = 0;
     std::size_t cut_nodes = 0;
     unsigned    threads   = 1; ///< threads that meshed the parts
     /// Triangles with a corner on a cut, and all triangles: their number, mean f_T

@@ -14,6 +14,7 @@
 #include "partition.h"
 
 #include "../core/huge_pages.h"
+#include "../core/parallel.h"
 
 #include <afd/core/errors.h>
 #include <afd/core/predicates.h>
@@ -32,6 +33,7 @@ namespace afd::detail
   namespace
   {
     constexpr double min_cut_angle_deg = 35.0;
+    constexpr double min_cut_gap       = 8.0; ///< in h, between two cut lines (and the domain's end)
     constexpr double pi                = 3.14159265358979323846;
     /// Area of an equilateral triangle of edge 1 (expected counts, as in size_field.h).
     constexpr double equilateral_area = 0.4330127018922193;
@@ -204,6 +206,7 @@ namespace afd::detail
     {
       VertexId           a, b;
       std::vector<Point> nodes;
+      Index              line = 0; ///< the cut line it is a piece of
     };
 
     /// Whether piece p → q (vertices a, b of `cdt`) is a clean cut: it crosses or
@@ -338,7 +341,8 @@ namespace afd::detail
 
     const std::vector<ConstrainedEdge> edges = constrained_edges(cdt);
     std::vector<CutPiece>              pieces;
-    std::size_t                        k_bin = 0;
+    std::size_t                        k_bin    = 0;
+    double                             last_cut = u_lo;
     for (std::size_t k = 1; k < n_parts; ++k)
       {
         // The quantile k / n_parts of the expected count, linear within its bin.
@@ -348,8 +352,15 @@ namespace afd::detail
         const double f = per_bin[k_bin] > 0 ? (target - cumulative[k_bin]) / per_bin[k_bin] : 0.5;
         const double c = u_lo + (double(k_bin) + std::clamp(f, 0.0, 1.0)) * bin;
         // Tries at c, then moved by ±0.37 h, ±0.74 h, ... (h at the line's middle).
+        // Not closer than min_cut_gap h to the previous line: a part narrower than
+        // that is mostly front collisions, and the bands of the two cuts would touch.
         const double h_here = size.h(ax.at(c, 0.5 * (ax.w(box.lo) + ax.w(box.hi))));
-        bool         placed = false;
+        if (c - last_cut < min_cut_gap * h_here)
+          {
+            ++d.n_dropped;
+            continue;
+          }
+        bool placed = false;
         for (int attempt = 0; attempt < 9 && !placed; ++attempt)
           {
             const int    j  = (attempt + 1) / 2 * (attempt % 2 == 1 ? 1 : -1);
@@ -359,6 +370,9 @@ namespace afd::detail
             std::vector<CutPiece> these;
             if (cut_pieces(cdt, edges, ax, cj, size, these) && !these.empty())
               {
+                for (CutPiece &piece : these)
+                  piece.line = static_cast<Index>(d.n_cuts);
+                last_cut = cj;
                 pieces.insert(pieces.end(), std::make_move_iterator(these.begin()),
                               std::make_move_iterator(these.end()));
                 placed = true;
@@ -379,7 +393,10 @@ namespace afd::detail
     // along a line, each would flip its way through the boundary triangulation's long
     // triangles), then the pieces.
     for (const CutPiece &piece : pieces)
-      d.cut_nodes.insert(d.cut_nodes.end(), piece.nodes.begin(), piece.nodes.end());
+      {
+        d.cut_nodes.insert(d.cut_nodes.end(), piece.nodes.begin(), piece.nodes.end());
+        d.cut_node_line.insert(d.cut_node_line.end(), piece.nodes.size(), piece.line);
+      }
     const std::vector<VertexId> node_ids = cdt.insert_points(d.cut_nodes);
     std::size_t                 next_id  = 0;
     for (std::size_t i = 0; i < pieces.size(); ++i)
@@ -560,188 +577,360 @@ namespace afd::detail
     return mesh;
   }
 
-  Mesh merge_parts(std::vector<Mesh> &parts, std::size_t n_segments, std::size_t n_input_points,
-                   std::vector<VertexId> &cut_vertices)
+  Mesh merge_parts(std::vector<Mesh> &parts, const Decomposition &d, std::size_t n_segments,
+                   std::size_t n_input_points, std::vector<VertexId> &cut_vertices,
+                   std::vector<Index> &cut_line, unsigned threads)
   {
-    Mesh merged;
+    // The numbering: the parts in order, each part's vertices in its own order, a
+    // shared node (boundary or cut node) where its first part has it.
+    const std::size_t n_parts = parts.size();
+    Mesh              merged;
     merged.input_vertex.assign(n_input_points, invalid_index);
     const bool curves =
         std::any_of(parts.begin(), parts.end(), [](const Mesh &m) { return !m.vertex_curve.empty(); });
-    std::unordered_map<Point, VertexId, PointHash> shared;
-    std::vector<VertexId>                          map;
-    // The slots without a neighbour in their part, by edge: a cut edge is one in two
-    // parts; the others are the domain's border.
-    std::unordered_map<std::uint64_t, Index> open_slot;
-    cut_vertices.clear();
-    // Reserved at their final sizes (the shared nodes counted in every part: a little
-    // more than needed), so that nothing is copied while it grows.
-    std::size_t n_points = 0, n_slots = 0;
-    for (const Mesh &m : parts)
-      n_points += m.n_vertices(), n_slots += m.triangles.size();
+    struct Owner
+    {
+      std::size_t part;
+      VertexId    v;
+    };
+    // 1. The shared nodes met before in another part (few: the parts' borders).
+    std::unordered_map<Point, Owner, PointHash>          first;
+    std::vector<std::vector<std::pair<VertexId, Owner>>> seen_before(n_parts);
+    std::vector<std::size_t> vertex_offset(n_parts + 1, 0), slot_offset(n_parts + 1, 0);
+    for (std::size_t k = 0; k < n_parts; ++k)
+      {
+        const Mesh &m = parts[k];
+        AFD_ASSERT(m.neighbors.size() == m.triangles.size() &&
+                   m.constrained_edge.size() == m.triangles.size());
+        for (VertexId v = 0; v < m.n_vertices(); ++v)
+          if (m.vertex_flags[v] & vertex_boundary)
+            if (const auto [it, fresh] = first.emplace(m.points[v], Owner{k, v}); !fresh)
+              seen_before[k].emplace_back(v, it->second);
+        vertex_offset[k + 1] = vertex_offset[k] + m.n_vertices() - seen_before[k].size();
+        slot_offset[k + 1]   = slot_offset[k] + m.triangles.size();
+      }
+    // 2. Each part's vertex map: its own vertices numbered in its order.
+    std::vector<std::vector<VertexId>> map(n_parts);
+    parallel_for(n_parts, threads, [&](std::size_t k) {
+      const std::size_t nv = parts[k].n_vertices();
+      map[k].assign(nv, invalid_index);
+      std::vector<char> before(nv, 0);
+      for (const auto &[v, owner] : seen_before[k])
+        before[v] = 1;
+      auto next = static_cast<VertexId>(vertex_offset[k]);
+      for (VertexId v = 0; v < nv; ++v)
+        if (!before[v])
+          map[k][v] = next++;
+    });
+    for (std::size_t k = 0; k < n_parts; ++k)
+      for (const auto &[v, owner] : seen_before[k])
+        map[k][v] = map[owner.part][owner.v];
+    // 3. The parts copied into their ranges, concurrently (large arrays: huge pages).
+    const std::size_t n_points = vertex_offset[n_parts], n_slots = slot_offset[n_parts];
     reserve_huge(merged.points, n_points);
     reserve_huge(merged.vertex_flags, n_points);
-    if (curves)
-      reserve_huge(merged.vertex_curve, n_points);
     reserve_huge(merged.triangles, n_slots);
     reserve_huge(merged.neighbors, n_slots);
     reserve_huge(merged.constrained_edge, n_slots);
     reserve_huge(merged.triangle_region, n_slots / 3);
-    for (Mesh &m : parts)
+    merged.points.resize(n_points);
+    merged.vertex_flags.resize(n_points);
+    if (curves)
+      merged.vertex_curve.assign(n_points, invalid_index);
+    merged.triangles.resize(n_slots);
+    merged.neighbors.resize(n_slots);
+    merged.constrained_edge.resize(n_slots);
+    merged.triangle_region.resize(n_slots / 3);
+    std::vector<std::vector<Index>>    open(n_parts);
+    std::vector<std::vector<VertexId>> cuts(n_parts);
+    parallel_for(n_parts, threads, [&](std::size_t k) {
+      Mesh                        &m  = parts[k];
+      const std::vector<VertexId> &mp = map[k];
+      for (VertexId v = 0; v < m.n_vertices(); ++v)
+        {
+          const VertexId g = mp[v];
+          if (g < vertex_offset[k] || g >= vertex_offset[k + 1])
+            continue; // another part's
+          const std::uint8_t f   = m.vertex_flags[v];
+          merged.points[g]       = m.points[v];
+          merged.vertex_flags[g] = (f & vertex_cut) ? std::uint8_t(0) : f;
+          if (f & vertex_cut)
+            cuts[k].push_back(g);
+          if (curves && !m.vertex_curve.empty())
+            merged.vertex_curve[g] = m.vertex_curve[v];
+        }
+      const std::size_t s0     = slot_offset[k];
+      const auto        offset = static_cast<TriangleId>(s0 / 3);
+      for (std::size_t i = 0; i < m.triangles.size(); ++i)
+        {
+          merged.triangles[s0 + i]        = mp[m.triangles[i]];
+          const TriangleId u              = m.neighbors[i];
+          merged.neighbors[s0 + i]        = u == invalid_index ? invalid_index : u + offset;
+          merged.constrained_edge[s0 + i] = m.constrained_edge[i];
+          if (u == invalid_index)
+            open[k].push_back(static_cast<Index>(s0 + i));
+        }
+      std::copy(m.triangle_region.begin(), m.triangle_region.end(), merged.triangle_region.begin() + s0 / 3);
+      // The part's large arrays back at once (what the rest needs stays).
+      std::vector<Point>().swap(m.points);
+      std::vector<VertexId>().swap(m.triangles);
+      std::vector<TriangleId>().swap(m.neighbors);
+      std::vector<std::uint8_t>().swap(m.constrained_edge);
+      std::vector<int>().swap(m.triangle_region);
+      std::vector<std::uint8_t>().swap(m.vertex_flags);
+      std::vector<Index>().swap(m.vertex_curve);
+    });
+    // 4. An edge without a neighbour in two parts is a cut edge, now interior.
+    std::unordered_map<std::uint64_t, Index> open_slot;
+    for (std::size_t k = 0; k < n_parts; ++k)
+      for (const Index slot : open[k])
+        {
+          const VertexId a       = merged.triangles[slot],
+                         b       = merged.triangles[slot - slot % 3 + (slot % 3 + 1) % 3];
+          const auto [it, fresh] = open_slot.emplace(edge_key(a, b), slot);
+          if (fresh)
+            continue;
+          merged.neighbors[slot]              = it->second / 3;
+          merged.neighbors[it->second]        = slot / 3;
+          merged.constrained_edge[slot]       = 0;
+          merged.constrained_edge[it->second] = 0;
+          open_slot.erase(it);
+        }
+    cut_vertices.clear();
+    for (std::size_t k = 0; k < n_parts; ++k)
       {
-        const auto offset = static_cast<TriangleId>(merged.n_triangles());
-        AFD_ASSERT(m.neighbors.size() == m.triangles.size() &&
-                   m.constrained_edge.size() == m.triangles.size());
-        map.assign(m.n_vertices(), invalid_index);
-        for (VertexId v = 0; v < m.n_vertices(); ++v)
-          {
-            const std::uint8_t f = m.vertex_flags[v];
-            if (f & vertex_boundary)
-              {
-                const auto [it, fresh] =
-                    shared.emplace(m.points[v], static_cast<VertexId>(merged.points.size()));
-                map[v] = it->second;
-                if (!fresh)
-                  continue;
-              }
-            else
-              map[v] = static_cast<VertexId>(merged.points.size());
-            merged.points.push_back(m.points[v]);
-            merged.vertex_flags.push_back((f & vertex_cut) ? std::uint8_t(0) : f);
-            if (f & vertex_cut)
-              cut_vertices.push_back(map[v]);
-            if (curves)
-              merged.vertex_curve.push_back(m.vertex_curve.empty() ? invalid_index : m.vertex_curve[v]);
-          }
-        for (const VertexId v : m.triangles)
-          merged.triangles.push_back(map[v]);
-        for (std::size_t i = 0; i < m.triangles.size(); ++i)
-          {
-            const TriangleId u = m.neighbors[i];
-            merged.neighbors.push_back(u == invalid_index ? invalid_index : u + offset);
-            merged.constrained_edge.push_back(m.constrained_edge[i]);
-            if (u != invalid_index)
-              continue;
-            const Index    slot    = static_cast<Index>(3 * offset + i);
-            const VertexId a       = merged.triangles[slot],
-                           b       = merged.triangles[slot - slot % 3 + (slot % 3 + 1) % 3];
-            const auto [it, fresh] = open_slot.emplace(edge_key(a, b), slot);
-            if (fresh)
-              continue;
-            // The same edge in an earlier part: a cut edge, now interior.
-            merged.neighbors[slot]              = it->second / 3;
-            merged.neighbors[it->second]        = slot / 3;
-            merged.constrained_edge[slot]       = 0;
-            merged.constrained_edge[it->second] = 0;
-            open_slot.erase(it);
-          }
-        merged.triangle_region.insert(merged.triangle_region.end(), m.triangle_region.begin(),
-                                      m.triangle_region.end());
+        const Mesh &m = parts[k];
         for (const BoundaryEdge &e : m.boundary_edges)
           if (e.segment < n_segments)
-            merged.boundary_edges.push_back({map[e.a], map[e.b], e.segment, e.marker});
+            merged.boundary_edges.push_back({map[k][e.a], map[k][e.b], e.segment, e.marker});
         for (std::size_t i = 0; i < n_input_points && i < m.input_vertex.size(); ++i)
           if (m.input_vertex[i] != invalid_index)
-            merged.input_vertex[i] = map[m.input_vertex[i]];
-        m = Mesh(); // the part's memory back before the next one is copied
+            merged.input_vertex[i] = map[k][m.input_vertex[i]];
+        cut_vertices.insert(cut_vertices.end(), cuts[k].begin(), cuts[k].end());
+        parts[k] = Mesh();
       }
     std::sort(cut_vertices.begin(), cut_vertices.end());
+    std::unordered_map<Point, Index, PointHash> line_of;
+    for (std::size_t i = 0; i < d.cut_nodes.size(); ++i)
+      line_of.emplace(d.cut_nodes[i], d.cut_node_line[i]);
+    cut_line.clear();
+    for (const VertexId v : cut_vertices)
+      {
+        const auto it = line_of.find(merged.points[v]);
+        AFD_ASSERT(it != line_of.end() && "a cut vertex is a cut node");
+        cut_line.push_back(it->second);
+      }
     return merged;
   }
 
+  namespace
+  {
+    /// The triangles around vertex v, from triangle t (one of them), across the edges at v.
+    template <class F> void for_each_in_star(const Mesh &mesh, VertexId v, TriangleId t, F &&f)
+    {
+      TriangleId  seen[64];
+      std::size_t n_seen = 0;
+      TriangleId  stack[64];
+      std::size_t n_stack = 0;
+      stack[n_stack++]    = t;
+      seen[n_seen++]      = t;
+      while (n_stack > 0)
+        {
+          const TriangleId u = stack[--n_stack];
+          f(u);
+          const VertexId *c = &mesh.triangles[3 * u];
+          const int       k = c[0] == v ? 0 : (c[1] == v ? 1 : 2);
+          for (const int e : {k, (k + 2) % 3}) // the two edges at v
+            {
+              const TriangleId w = mesh.neighbors[3 * u + e];
+              if (w == invalid_index || std::find(seen, seen + n_seen, w) != seen + n_seen)
+                continue;
+              AFD_ASSERT(n_seen < 64 && "a vertex of more than 64 triangles");
+              seen[n_seen++]   = w;
+              stack[n_stack++] = w;
+            }
+        }
+    }
+
+    /// One band smoothed on its own: its triangles (sorted ids) and free vertices.
+    struct Band
+    {
+      std::vector<TriangleId>                       triangles;
+      Mesh                                          mesh;
+      std::vector<VertexId>                         from_band;
+      std::unordered_map<std::uint64_t, TriangleId> outside;
+      SmoothingReport                               report;
+    };
+
+    /// The band's own mesh (the free vertices are those with is_free), smoothed.
+    void smooth_band(const Mesh &mesh, Band &band, const std::vector<char> &is_free,
+                     const SmoothingOptions &options)
+    {
+      std::unordered_map<VertexId, VertexId> to_band;
+      std::vector<char>                      in_band_triangle;
+      Mesh                                  &b = band.mesh;
+      std::unordered_set<TriangleId>         members(band.triangles.begin(), band.triangles.end());
+      for (const TriangleId t : band.triangles)
+        {
+          for (int k = 0; k < 3; ++k)
+            {
+              const VertexId v       = mesh.triangles[3 * t + k];
+              const auto [it, fresh] = to_band.emplace(v, static_cast<VertexId>(band.from_band.size()));
+              if (fresh)
+                {
+                  band.from_band.push_back(v);
+                  b.points.push_back(mesh.points[v]);
+                  b.vertex_flags.push_back(is_free[v] ? mesh.vertex_flags[v] : std::uint8_t(vertex_boundary));
+                }
+              b.triangles.push_back(it->second);
+              b.constrained_edge.push_back(mesh.constrained_edge.empty() ? 0
+                                                                         : mesh.constrained_edge[3 * t + k]);
+              const TriangleId u = mesh.neighbors[3 * t + k];
+              if (u != invalid_index && !members.count(u))
+                band.outside.emplace(edge_key(v, mesh.triangles[3 * t + (k + 1) % 3]), u);
+            }
+          b.triangle_region.push_back(mesh.triangle_region[t]);
+        }
+      compute_neighbors(b);
+      band.report = smooth(b, options, false);
+    }
+
+    /// The smoothed band back into the mesh: positions, triangles, and neighbours
+    /// (inside the band as the band's own; across its border, never flipped, the
+    /// triangle outside, whose link then points to the edge's new owner).
+    void write_back(Mesh &mesh, const Band &band)
+    {
+      const Mesh &b = band.mesh;
+      for (std::size_t i = 0; i < band.from_band.size(); ++i)
+        mesh.points[band.from_band[i]] = b.points[i];
+      for (std::size_t i = 0; i < band.triangles.size(); ++i)
+        {
+          const TriangleId t = band.triangles[i];
+          for (int k = 0; k < 3; ++k)
+            {
+              mesh.triangles[3 * t + k]        = band.from_band[b.triangles[3 * i + k]];
+              mesh.constrained_edge[3 * t + k] = b.constrained_edge[3 * i + k];
+            }
+        }
+      for (std::size_t i = 0; i < band.triangles.size(); ++i)
+        {
+          const TriangleId t = band.triangles[i];
+          for (int k = 0; k < 3; ++k)
+            {
+              const TriangleId u = b.neighbors[3 * i + k];
+              if (u != invalid_index)
+                {
+                  mesh.neighbors[3 * t + k] = band.triangles[u];
+                  continue;
+                }
+              const VertexId a = mesh.triangles[3 * t + k], c = mesh.triangles[3 * t + (k + 1) % 3];
+              const auto     it         = band.outside.find(edge_key(a, c));
+              mesh.neighbors[3 * t + k] = it == band.outside.end() ? invalid_index : it->second;
+              if (it == band.outside.end())
+                continue;
+              for (int m = 0; m < 3; ++m)
+                if (mesh.triangles[3 * it->second + m] == c &&
+                    mesh.triangles[3 * it->second + (m + 1) % 3] == a)
+                  mesh.neighbors[3 * it->second + m] = t;
+            }
+        }
+    }
+  } // namespace
+
   SmoothingReport smooth_cuts(Mesh &mesh, const std::vector<VertexId> &cut_vertices,
-                              const SmoothingOptions &options, unsigned rings)
+                              const std::vector<Index> &cut_line, const SmoothingOptions &options,
+                              unsigned rings, unsigned threads)
   {
     if (cut_vertices.empty())
       return {};
+    AFD_ASSERT(cut_line.size() == cut_vertices.size());
     const std::size_t nv = mesh.n_vertices(), nt = mesh.n_triangles();
-    // The band: the cut nodes, then `rings` rings of free nodes.
-    std::vector<char> in_band(nv, 0);
-    for (const VertexId v : cut_vertices)
-      in_band[v] = 1;
-    std::vector<char> touched(nt, 0);
-    for (unsigned r = 0; r <= rings; ++r)
-      {
-        std::vector<VertexId> added;
-        for (TriangleId t = 0; t < nt; ++t)
-          {
-            const VertexId *c = &mesh.triangles[3 * t];
-            if (!(in_band[c[0]] || in_band[c[1]] || in_band[c[2]]))
-              continue;
-            touched[t] = 1;
-            if (r < rings)
-              for (int k = 0; k < 3; ++k)
-                if (!in_band[c[k]] && !(mesh.vertex_flags[c[k]] & vertex_boundary))
-                  added.push_back(c[k]);
-          }
-        for (const VertexId v : added)
-          in_band[v] = 1;
-      }
-    // The band's triangles as a mesh of their own; its border edges and the triangles
-    // outside across them.
-    std::unordered_map<std::uint64_t, TriangleId> outside;
-    Mesh                                          band;
-    std::vector<VertexId>                         to_band(nv, invalid_index), from_band;
-    std::vector<TriangleId>                       triangle_of;
-    for (TriangleId t = 0; t < nt; ++t)
-      if (touched[t])
+    Index             n_lines = 0;
+    for (const Index l : cut_line)
+      n_lines = std::max(n_lines, l + 1);
+    // Each line's band: its cut nodes, then `rings` rings of free nodes, and the
+    // triangles around them. Bands that share or touch a triangle are smoothed as one.
+    std::vector<Index> vertex_line(nv, invalid_index), triangle_line(nt, invalid_index);
+    std::vector<Band>  bands(n_lines);
+    bool               apart = true;
+    const auto         claim = [&](TriangleId t, Index l) {
+      if (triangle_line[t] == invalid_index)
         {
-          triangle_of.push_back(t);
-          for (int k = 0; k < 3; ++k)
-            {
-              const VertexId v = mesh.triangles[3 * t + k];
-              if (to_band[v] == invalid_index)
-                {
-                  to_band[v] = static_cast<VertexId>(from_band.size());
-                  from_band.push_back(v);
-                  band.points.push_back(mesh.points[v]);
-                  band.vertex_flags.push_back(in_band[v] ? mesh.vertex_flags[v]
-                                                         : std::uint8_t(vertex_boundary));
-                }
-              band.triangles.push_back(to_band[v]);
-              band.constrained_edge.push_back(
-                  mesh.constrained_edge.empty() ? 0 : mesh.constrained_edge[3 * t + k]);
-              const TriangleId u = mesh.neighbors[3 * t + k];
-              if (u != invalid_index && !touched[u])
-                outside.emplace(edge_key(v, mesh.triangles[3 * t + (k + 1) % 3]), u);
-            }
-          band.triangle_region.push_back(mesh.triangle_region[t]);
+          triangle_line[t] = l;
+          bands[l].triangles.push_back(t);
         }
-    compute_neighbors(band);
-    const SmoothingReport report = smooth(band, options, false);
-    for (std::size_t i = 0; i < from_band.size(); ++i)
-      mesh.points[from_band[i]] = band.points[i];
-    for (std::size_t i = 0; i < triangle_of.size(); ++i)
+      else if (triangle_line[t] != l)
+        apart = false;
+    };
+    for (std::size_t i = 0; i < cut_vertices.size(); ++i)
+      vertex_line[cut_vertices[i]] = cut_line[i];
+    for (TriangleId t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (const Index l = vertex_line[mesh.triangles[3 * t + k]]; l != invalid_index)
+          claim(t, l);
+    for (Index l = 0; l < n_lines; ++l)
       {
-        const TriangleId t = triangle_of[i];
-        for (int k = 0; k < 3; ++k)
+        std::size_t ring_begin = 0;
+        for (unsigned r = 0; r < rings; ++r)
           {
-            mesh.triangles[3 * t + k]        = from_band[band.triangles[3 * i + k]];
-            mesh.constrained_edge[3 * t + k] = band.constrained_edge[3 * i + k];
+            const std::size_t ring_end = bands[l].triangles.size();
+            for (std::size_t i = ring_begin; i < ring_end; ++i)
+              {
+                const TriangleId t = bands[l].triangles[i];
+                for (int k = 0; k < 3; ++k)
+                  {
+                    const VertexId v = mesh.triangles[3 * t + k];
+                    if (mesh.vertex_flags[v] & vertex_boundary)
+                      continue;
+                    if (vertex_line[v] == invalid_index)
+                      {
+                        vertex_line[v] = l;
+                        for_each_in_star(mesh, v, t, [&](TriangleId u) { claim(u, l); });
+                      }
+                    else if (vertex_line[v] != l)
+                      apart = false;
+                  }
+              }
+            ring_begin = ring_end;
           }
       }
-    // Neighbours: inside the band as the band's own; across its border (never
-    // flipped) the triangle outside, whose link now points to the edge's new owner.
-    for (std::size_t i = 0; i < triangle_of.size(); ++i)
-      {
-        const TriangleId t = triangle_of[i];
+    // Touching bands: a triangle of one next to a triangle of another.
+    for (Index l = 0; l < n_lines && apart; ++l)
+      for (const TriangleId t : bands[l].triangles)
         for (int k = 0; k < 3; ++k)
+          if (const TriangleId u = mesh.neighbors[3 * t + k];
+              u != invalid_index && triangle_line[u] != invalid_index && triangle_line[u] != l)
+            apart = false;
+    if (!apart)
+      {
+        // One band of all of them.
+        for (Index l = 1; l < n_lines; ++l)
           {
-            const TriangleId u = band.neighbors[3 * i + k];
-            if (u != invalid_index)
-              {
-                mesh.neighbors[3 * t + k] = triangle_of[u];
-                continue;
-              }
-            const VertexId a = mesh.triangles[3 * t + k], b = mesh.triangles[3 * t + (k + 1) % 3];
-            const auto     it         = outside.find(edge_key(a, b));
-            mesh.neighbors[3 * t + k] = it == outside.end() ? invalid_index : it->second;
-            if (it == outside.end())
-              continue;
-            for (int m = 0; m < 3; ++m)
-              if (mesh.triangles[3 * it->second + m] == b &&
-                  mesh.triangles[3 * it->second + (m + 1) % 3] == a)
-                mesh.neighbors[3 * it->second + m] = t;
+            bands[0].triangles.insert(bands[0].triangles.end(), bands[l].triangles.begin(),
+                                      bands[l].triangles.end());
+            std::vector<TriangleId>().swap(bands[l].triangles);
           }
+        bands.resize(1);
+      }
+    std::vector<char> is_free(nv, 0);
+    for (VertexId v = 0; v < nv; ++v)
+      is_free[v] = vertex_line[v] != invalid_index && !(mesh.vertex_flags[v] & vertex_boundary);
+    for (Band &b : bands)
+      {
+        std::sort(b.triangles.begin(), b.triangles.end());
+        b.triangles.erase(std::unique(b.triangles.begin(), b.triangles.end()), b.triangles.end());
+      }
+    // Apart, the bands read nothing another one writes: smoothed concurrently, written
+    // back in line order.
+    parallel_for(bands.size(), threads,
+                 [&](std::size_t l) { smooth_band(mesh, bands[l], is_free, options); });
+    SmoothingReport report;
+    for (const Band &b : bands)
+      {
+        write_back(mesh, b);
+        report.iterations = std::max(report.iterations, b.report.iterations);
+        report.n_flips += b.report.n_flips;
+        report.n_rejected += b.report.n_rejected;
       }
     return report;
   }

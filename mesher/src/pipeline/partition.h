@@ -72,9 +72,10 @@ namespace afd::detail
     std::vector<Part>  parts;           ///< empty: the domain is meshed whole
     std::size_t        n_cuts      = 0; ///< cut lines placed (each one or more pieces)
     std::size_t        n_pieces    = 0;
-    std::size_t        n_dropped   = 0; ///< cut lines given up (no clean way across)
+    std::size_t        n_dropped   = 0; ///< cut lines given up (PartitionReport::dropped)
     std::size_t        n_cut_nodes = 0; ///< new nodes on the cuts
     std::vector<Point> cut_nodes;       ///< their positions (canonical frame)
+    std::vector<Index> cut_node_line;   ///< the cut line of each
     /// tag → marker for every constraint tag, cut tags (marker 0) included.
     std::vector<int> tag_marker;
   };
@@ -90,16 +91,23 @@ namespace afd::detail
   /// The part meshes joined into one: shared nodes (boundary and cut nodes, which no
   /// part moves) welded by their exact coordinates, the cut edges made interior and
   /// their nodes free. `n_segments` tells input segments from cuts.
-  /// `cut_vertices` receives the merged ids of the cut nodes.
-  Mesh merge_parts(std::vector<Mesh> &parts, std::size_t n_segments, std::size_t n_input_points,
-                   std::vector<VertexId> &cut_vertices);
+  /// `cut_vertices` receives the merged ids of the cut nodes (increasing), `cut_line`
+  /// the cut line of each (Decomposition::cut_node_line).
+  /// The parts are copied concurrently on up to `threads` threads (the same mesh for
+  /// every count) and emptied.
+  Mesh merge_parts(std::vector<Mesh> &parts, const Decomposition &d, std::size_t n_segments,
+                   std::size_t n_input_points, std::vector<VertexId> &cut_vertices,
+                   std::vector<Index> &cut_line, unsigned threads);
 
   /// Smooths the band along the cuts of a merged mesh: the cut nodes and `rings` rings
   /// of free nodes around them, by smooth() on the triangles that touch them (Delaunay
   /// flips between the passes; the nodes on the band's border stay), so that the cuts
-  /// leave no trace. Keeps `neighbors` valid.
+  /// leave no trace. Each cut line's band (`cut_line[i]` is the line of cut vertex i)
+  /// on its own, concurrently on up to `threads` threads; bands that touch are smoothed
+  /// as one (the same result for every thread count either way). Keeps `neighbors` valid.
   SmoothingReport smooth_cuts(Mesh &mesh, const std::vector<VertexId> &cut_vertices,
-                              const SmoothingOptions &options, unsigned rings);
+                              const std::vector<Index> &cut_line, const SmoothingOptions &options,
+                              unsigned rings, unsigned threads);
 
   /// Shape of the triangles that touch a cut node (cut_…) and, if `all`, of all the
   /// triangles (rest_… then counts all of them): mean f_T (eq. (8)) and smallest angle

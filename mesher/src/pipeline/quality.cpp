@@ -16,15 +16,27 @@
 #include <afd/core/errors.h>
 #include <afd/pipeline/quality.h>
 
+#include "../core/parallel.h"
+
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 namespace afd
 {
   namespace
   {
     constexpr double pi = 3.14159265358979323846;
+    /// Triangles per task of the measures: from the count alone (never the thread
+    /// count, so that the sums are the same for any), at least 4096, and about 128
+    /// tasks for large meshes (the progress moves by the task).
+    std::size_t quality_chunk(std::size_t n)
+    {
+      return std::max<std::size_t>(4096, (n + 127) / 128);
+    }
 
     // The angle at vertex p between the edges to q and r, in [0, π].
     double angle_at(Point p, Point q, Point r)
@@ -138,7 +150,7 @@ namespace afd
     return f / std::sqrt(static_cast<double>(n_angles)) * (180.0 / pi);
   }
 
-  QualityReport measure_quality(const Mesh &mesh, const StageProgress &progress)
+  QualityReport measure_quality(const Mesh &mesh, const StageProgress &progress, unsigned threads)
   {
     QualityReport     report;
     const std::size_t n = mesh.n_triangles();
@@ -146,26 +158,63 @@ namespace afd
     measure_quads(mesh, report);
     if (n == 0)
       return report;
-    double         f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
-    double         a_min = pi, a_max = 0.0;
-    ProgressTicker tick(progress, static_cast<double>(n));
-    for (TriangleId t = 0; t < n; ++t)
+    // Chunks of a fixed number of triangles, each with its own sums, added in chunk
+    // order: the same figures for every thread count.
+    struct Sums
+    {
+      double                      f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
+      double                      a_min = pi, a_max = 0.0;
+      std::array<std::size_t, 11> histogram{};
+      std::array<std::size_t, 6>  min_angle_histogram{};
+    };
+    const std::size_t        chunk    = quality_chunk(n);
+    const std::size_t        n_chunks = (n + chunk - 1) / chunk;
+    std::vector<Sums>        sums(n_chunks);
+    const std::thread::id    caller = std::this_thread::get_id();
+    std::atomic<std::size_t> done{0}; // triangles measured
+    ProgressTicker           tick(progress, static_cast<double>(n));
+    detail::parallel_for(n_chunks, threads, [&](std::size_t k) {
+      Sums            &s     = sums[k];
+      const TriangleId begin = static_cast<TriangleId>(k * chunk);
+      const TriangleId end   = static_cast<TriangleId>(std::min(n, (k + 1) * chunk));
+      // The callback from the calling thread only (a Python one needs its lock), with
+      // the triangles measured by all threads before this chunk and of it so far.
+      const bool        ticks = std::this_thread::get_id() == caller;
+      const std::size_t base  = ticks ? done.load() : 0;
+      for (TriangleId t = begin; t < end; ++t)
+        {
+          if (ticks)
+            tick(base + (t - begin));
+          const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
+          double      theta[3];
+          triangle_angles(a, b, c, theta);
+          const double f = triangle_factor(theta); // eq. (8), angles computed once for both uses
+          s.f_min        = std::min(s.f_min, f);
+          s.f_max        = std::max(s.f_max, f);
+          s.f_sum += f;
+          const double lo = std::min({theta[0], theta[1], theta[2]});
+          const double hi = std::max({theta[0], theta[1], theta[2]});
+          s.a_min         = std::min(s.a_min, lo);
+          s.a_max         = std::max(s.a_max, hi);
+          s.histogram[std::min<std::size_t>(static_cast<std::size_t>(f / 0.1), 10)]++;
+          const double lo_deg = lo * (180.0 / pi);
+          s.min_angle_histogram[std::min<std::size_t>(static_cast<std::size_t>(lo_deg / 10.0), 5)]++;
+        }
+      done += end - begin;
+    });
+    double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
+    double a_min = pi, a_max = 0.0;
+    for (const Sums &s : sums)
       {
-        tick(t);
-        const Point a = mesh.vertex(t, 0), b = mesh.vertex(t, 1), c = mesh.vertex(t, 2);
-        double      theta[3];
-        triangle_angles(a, b, c, theta);
-        const double f = triangle_factor(theta); // eq. (8), angles computed once for both uses
-        f_min          = std::min(f_min, f);
-        f_max          = std::max(f_max, f);
-        f_sum += f;
-        const double lo = std::min({theta[0], theta[1], theta[2]});
-        const double hi = std::max({theta[0], theta[1], theta[2]});
-        a_min           = std::min(a_min, lo);
-        a_max           = std::max(a_max, hi);
-        report.histogram[std::min<std::size_t>(static_cast<std::size_t>(f / 0.1), 10)]++;
-        const double lo_deg = lo * (180.0 / pi);
-        report.min_angle_histogram[std::min<std::size_t>(static_cast<std::size_t>(lo_deg / 10.0), 5)]++;
+        f_min = std::min(f_min, s.f_min);
+        f_max = std::max(f_max, s.f_max);
+        f_sum += s.f_sum;
+        a_min = std::min(a_min, s.a_min);
+        a_max = std::max(a_max, s.a_max);
+        for (std::size_t b = 0; b < s.histogram.size(); ++b)
+          report.histogram[b] += s.histogram[b];
+        for (std::size_t b = 0; b < s.min_angle_histogram.size(); ++b)
+          report.min_angle_histogram[b] += s.min_angle_histogram[b];
       }
     report.triangles.min  = f_min;
     report.triangles.max  = f_max;
@@ -176,26 +225,54 @@ namespace afd
   }
 
   SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size,
-                                         const StageProgress &progress)
+                                         const StageProgress &progress, unsigned threads)
   {
     SizeConformity      result;
     std::vector<double> ratio;
     const std::size_t   n_half = mesh.triangles.size();
-    ratio.reserve(n_half / 2 + n_half / 6 + 1);
-    auto add = [&](VertexId u, VertexId v) {
+    auto                add    = [&](VertexId u, VertexId v) {
       const Point p = mesh.points[u], q = mesh.points[v];
       ratio.push_back(distance(p, q) / size.h(0.5 * (p + q)));
     };
     if (mesh.neighbors.size() == n_half && mesh.quads.empty())
       {
         // An interior edge is seen from both triangles: count it from the lower id.
-        ProgressTicker tick(progress, static_cast<double>(n_half));
-        for (Index i = 0; i < n_half; ++i)
+        // Chunks of slots, each with its own list, joined in order.
+        const std::size_t                chunk    = 3 * quality_chunk(n_half / 3);
+        const std::size_t                n_chunks = (n_half + chunk - 1) / chunk;
+        std::vector<std::vector<double>> part(n_chunks);
+        const std::thread::id            caller = std::this_thread::get_id();
+        std::atomic<std::size_t>         done{0}; // slots measured
+        ProgressTicker                   tick(progress, static_cast<double>(n_half));
+        detail::parallel_for(n_chunks, size.thread_safe() ? threads : 1u, [&](std::size_t k) {
+          std::vector<double> &out   = part[k];
+          const Index          begin = static_cast<Index>(k * chunk);
+          const Index          end   = static_cast<Index>(std::min(n_half, (k + 1) * chunk));
+          const bool           ticks = std::this_thread::get_id() == caller;
+          const std::size_t    base  = ticks ? done.load() : 0;
+          out.reserve((end - begin) / 2 + (end - begin) / 6 + 1);
+          for (Index i = begin; i < end; ++i)
+            {
+              if (ticks)
+                tick(base + (i - begin));
+              const TriangleId t = i / 3, nb = mesh.neighbors[i];
+              if (nb == invalid_index || t < nb)
+                {
+                  const Point p = mesh.points[mesh.triangles[i]];
+                  const Point q = mesh.points[mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]];
+                  out.push_back(distance(p, q) / size.h(0.5 * (p + q)));
+                }
+            }
+          done += end - begin;
+        });
+        std::size_t total = 0;
+        for (const std::vector<double> &p : part)
+          total += p.size();
+        ratio.reserve(total);
+        for (std::vector<double> &p : part)
           {
-            tick(i);
-            const TriangleId t = i / 3, nb = mesh.neighbors[i];
-            if (nb == invalid_index || t < nb)
-              add(mesh.triangles[i], mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]);
+            ratio.insert(ratio.end(), p.begin(), p.end());
+            std::vector<double>().swap(p);
           }
       }
     else

@@ -53,8 +53,10 @@ namespace afd
   };
 
   /// f_T over the triangles and f_Q over the quads (eqs. (6)–(8)). `progress` gets
-  /// the fraction of the triangles measured, about every 1 %.
-  QualityReport measure_quality(const Mesh &mesh, const StageProgress &progress = {});
+  /// the fraction of the triangles measured, about every 1 % (from the calling thread
+  /// only). The triangles are measured in chunks of a fixed size on up to `threads`
+  /// threads (0 = every core): the figures are the same for every count.
+  QualityReport measure_quality(const Mesh &mesh, const StageProgress &progress = {}, unsigned threads = 1);
 
   /// Edge length / h(midpoint) over all edges (of triangles and quads).
   struct SizeConformity
@@ -64,6 +66,8 @@ namespace afd
     double      share_in_range = 0; ///< fraction of edges with ratio in [0.7, 1.4]
   };
   /// `progress` gets the fraction of the edges measured (the percentiles follow).
+  /// Triangle meshes with neighbours are measured on up to `threads` threads (0 = every
+  /// core) when the size field is thread_safe(); the figures are the same for every count.
   SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size,
-                                         const StageProgress &progress = {});
+                                         const StageProgress &progress = {}, unsigned threads = 1);
 } // namespace afd
