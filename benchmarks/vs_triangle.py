@@ -16,6 +16,7 @@ child), and the ratios to Triangle.
 """
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -55,6 +56,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--afdmesh", default=os.path.join(ROOT, "build", "bin", "afdmesh"))
+    ap.add_argument("--peer-max", type=float, default=2e7,
+                    help="run Triangle only up to this many triangles (it needs about 214 bytes each)")
     ap.add_argument("sizes", nargs="*", type=float, default=[1e6, 1e7])
     args = ap.parse_args()
     threads = [int(t) for t in args.threads.split(",")]
@@ -68,20 +71,21 @@ def main():
     work = tempfile.mkdtemp(prefix="vs_triangle_")
     poly = os.path.join(work, "square.poly")
     with open(poly, "w") as f:
-        f.write("4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n4 0\n1 1 2\n2 2 3\n3 3 4\n4 4 1\n0\n")
+        f.write("4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n4 0\n0 0 1\n1 1 2\n2 2 3\n3 3 0\n0\n")  # -z: from 0
     square = os.path.join(ROOT, "examples", "inputs", "unit_square.json")
 
-    # Triangle's count goes as 1/A: one calibration run.
+    # Triangle's count goes as 1/A: one calibration run (the area in fixed notation:
+    # Triangle reads no exponents).
     a0 = 1e-5
-    _, _, out = run([triangle, "-pzq30a%.12gNEP" % a0, poly])
+    _, _, out = run([triangle, "-pzq30a%.15fNEP" % a0, poly])
     per_unit = triangle_count(out) * a0
 
-    print("| triangles | mesher | s (median) | triangles/s | bytes/triangle | speed vs Triangle |")
-    print("|---|---|---|---|---|---|")
+    print("| triangles | mesher | s (median) | triangles/s | ns / (n log2 n) | bytes/triangle | speed vs Triangle |")
+    print("|---|---|---|---|---|---|---|")
     for n in args.sizes:
         area = per_unit / n
         h = (1.0 / (0.4330127018922193 * n)) ** 0.5
-        configs = [("Triangle -pzq30a", [triangle, "-pzq30a%.12gNEP" % area, poly])]
+        configs = [("Triangle -pzq30a", [triangle, "-pzq30a%.15fNEP" % area, poly])] if n <= args.peer_max else []
         report = os.path.join(work, "r.json")
         for t in threads:
             configs.append((f"afdmesh --threads {t}", [args.afdmesh, square, "--h", "%.12g" % h, "--threads",
@@ -97,12 +101,15 @@ def main():
                     counts[name] = triangle_count(out)
                 else:
                     counts[name] = json.load(open(report))["counts"]["triangles"]
-        base = statistics.median(times[configs[0][0]]) / counts[configs[0][0]]
+        peer = configs[0][0] if configs[0][0].startswith("Triangle") else None
+        base = statistics.median(times[peer]) / counts[peer] if peer else None
         for name, _ in configs:
             m = statistics.median(times[name])
-            speed = counts[name] / m
-            print(f"| {counts[name]:,} | {name} | {m:.2f} | {speed / 1e3:.0f} k | {peaks[name] / counts[name]:.0f} "
-                  f"| {speed * base:.2f}× |")
+            c = counts[name]
+            speed = c / m
+            growth = m * 1e9 / (c * math.log2(c))
+            ratio = f"{speed * base:.2f}×" if base else "–"
+            print(f"| {c:,} | {name} | {m:.2f} | {speed / 1e3:.0f} k | {growth:.0f} | {peaks[name] / c:.0f} | {ratio} |")
         sys.stdout.flush()
 
 

@@ -2,10 +2,13 @@
 // Tests of the quality measures (§5, eqs. (6)–(8)) and of the size conformity.
 #include <afd/core/mesh.h>
 #include <afd/pipeline/quality.h>
+#include <afd/sizing/size_field.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace afd;
 
@@ -126,4 +129,63 @@ TEST(SizeConformity, EachEdgeOnce)
   const SizeConformity half = measure_size_conformity(m, UniformSizeField(2.0));
   EXPECT_NEAR(half.median, 0.5, 1e-15);
   EXPECT_NEAR(half.share_in_range, 0.2, 1e-15);
+}
+
+TEST(MeasureQuality, TheSameOnEveryThreadCountAndExactPercentiles)
+{
+  // A jittered grid of 2 · 150² = 45 000 triangles: several chunks of the measures.
+  Mesh      m;
+  const int n = 151;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      {
+        const double jitter =
+            (i > 0 && j > 0 && i < n - 1 && j < n - 1) ? 0.2 * std::sin(7.0 * i + 3.0 * j) : 0.0;
+        m.points.push_back({i + jitter, j + 0.5 * jitter});
+      }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i)
+      {
+        const VertexId a = j * n + i, b = a + 1, c = a + n + 1, d = a + n;
+        m.triangles.insert(m.triangles.end(), {a, b, c, a, c, d});
+      }
+  m.vertex_flags.assign(m.points.size(), 0);
+  compute_neighbors(m);
+  const UniformSizeField size(1.1);
+  const QualityReport    q1 = measure_quality(m, {}, 1);
+  const SizeConformity   c1 = measure_size_conformity(m, size, {}, 1);
+  for (const unsigned threads : {2u, 3u, 0u})
+    {
+      const QualityReport  q = measure_quality(m, {}, threads);
+      const SizeConformity c = measure_size_conformity(m, size, {}, threads);
+      EXPECT_EQ(q.triangles.mean, q1.triangles.mean);
+      EXPECT_EQ(q.triangles.min, q1.triangles.min);
+      EXPECT_EQ(q.triangles.max, q1.triangles.max);
+      EXPECT_EQ(q.min_angle_deg, q1.min_angle_deg);
+      EXPECT_EQ(q.histogram, q1.histogram);
+      EXPECT_EQ(q.min_angle_histogram, q1.min_angle_histogram);
+      EXPECT_EQ(c.median, c1.median);
+      EXPECT_EQ(c.p05, c1.p05);
+      EXPECT_EQ(c.p95, c1.p95);
+      EXPECT_EQ(c.share_in_range, c1.share_in_range);
+    }
+  // The percentiles are the nearest-rank ones of all edges, each edge once.
+  std::vector<double> ratio;
+  for (std::size_t i = 0; i < m.triangles.size(); ++i)
+    if (m.neighbors[i] == invalid_index || i / 3 < m.neighbors[i])
+      {
+        const Point p = m.points[m.triangles[i]], q = m.points[m.triangles[i % 3 == 2 ? i - 2 : i + 1]];
+        ratio.push_back(distance(p, q) / 1.1);
+      }
+  std::sort(ratio.begin(), ratio.end());
+  ASSERT_EQ(c1.n_edges, ratio.size());
+  const auto at = [&](double q) { return ratio[std::size_t(std::lround(q * double(ratio.size() - 1)))]; };
+  EXPECT_EQ(c1.median, at(0.5));
+  EXPECT_EQ(c1.p05, at(0.05));
+  EXPECT_EQ(c1.p95, at(0.95));
+  // The mean against a plain sum (chunk sums differ from it by round-off only).
+  double sum = 0;
+  for (TriangleId t = 0; t < m.n_triangles(); ++t)
+    sum += triangle_quality(m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
+  EXPECT_NEAR(q1.triangles.mean, sum / double(m.n_triangles()), 1e-14);
 }

@@ -23,6 +23,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <thread>
 
 namespace afd
@@ -174,7 +175,7 @@ namespace afd
     std::atomic<std::size_t> done{0}; // triangles measured
     ProgressTicker           tick(progress, static_cast<double>(n));
     detail::parallel_for(n_chunks, threads, [&](std::size_t k) {
-      Sums            &s     = sums[k];
+      Sums             s; // on this thread's stack: no cache line shared with another chunk's
       const TriangleId begin = static_cast<TriangleId>(k * chunk);
       const TriangleId end   = static_cast<TriangleId>(std::min(n, (k + 1) * chunk));
       // The callback from the calling thread only (a Python one needs its lock), with
@@ -200,6 +201,7 @@ namespace afd
           const double lo_deg = lo * (180.0 / pi);
           s.min_angle_histogram[std::min<std::size_t>(static_cast<std::size_t>(lo_deg / 10.0), 5)]++;
         }
+      sums[k] = s;
       done += end - begin;
     });
     double f_min = std::numeric_limits<double>::infinity(), f_max = 0.0, f_sum = 0.0;
@@ -227,53 +229,64 @@ namespace afd
   SizeConformity measure_size_conformity(const Mesh &mesh, const SizeField &size,
                                          const StageProgress &progress, unsigned threads)
   {
-    SizeConformity      result;
-    std::vector<double> ratio;
-    const std::size_t   n_half = mesh.triangles.size();
-    auto                add    = [&](VertexId u, VertexId v) {
+    SizeConformity    result;
+    const std::size_t n_half = mesh.triangles.size();
+    // The ratios, written in place by the chunks (no zeroing pass over them first).
+    std::unique_ptr<double[]> ratio;
+    std::size_t               n = 0, in_range = 0;
+    const auto                ratio_of = [&](VertexId u, VertexId v) {
       const Point p = mesh.points[u], q = mesh.points[v];
-      ratio.push_back(distance(p, q) / size.h(0.5 * (p + q)));
+      return distance(p, q) / size.h(0.5 * (p + q));
     };
     if (mesh.neighbors.size() == n_half && mesh.quads.empty())
       {
-        // An interior edge is seen from both triangles: count it from the lower id.
-        // Chunks of slots, each with its own list, joined in order.
-        const std::size_t                chunk    = 3 * quality_chunk(n_half / 3);
-        const std::size_t                n_chunks = (n_half + chunk - 1) / chunk;
-        std::vector<std::vector<double>> part(n_chunks);
-        const std::thread::id            caller = std::this_thread::get_id();
-        std::atomic<std::size_t>         done{0}; // slots measured
-        ProgressTicker                   tick(progress, static_cast<double>(n_half));
-        detail::parallel_for(n_chunks, size.thread_safe() ? threads : 1u, [&](std::size_t k) {
-          std::vector<double> &out   = part[k];
-          const Index          begin = static_cast<Index>(k * chunk);
-          const Index          end   = static_cast<Index>(std::min(n_half, (k + 1) * chunk));
-          const bool           ticks = std::this_thread::get_id() == caller;
-          const std::size_t    base  = ticks ? done.load() : 0;
-          out.reserve((end - begin) / 2 + (end - begin) / 6 + 1);
+        // An interior edge is seen from both triangles: counted from the lower id.
+        // Chunks of slots: their edges counted, then measured into their own range.
+        const std::size_t        chunk    = 3 * quality_chunk(n_half / 3);
+        const std::size_t        n_chunks = (n_half + chunk - 1) / chunk;
+        const unsigned           t        = size.thread_safe() ? threads : 1u;
+        std::vector<std::size_t> offset(n_chunks + 1, 0), in(n_chunks, 0);
+        const auto               counted = [&](Index i) {
+          const TriangleId nb = mesh.neighbors[i];
+          return nb == invalid_index || i / 3 < nb;
+        };
+        detail::parallel_for(n_chunks, t, [&](std::size_t k) {
+          std::size_t c   = 0;
+          const Index end = static_cast<Index>(std::min(n_half, (k + 1) * chunk));
+          for (Index i = static_cast<Index>(k * chunk); i < end; ++i)
+            c += counted(i) ? 1 : 0;
+          offset[k + 1] = c;
+        });
+        for (std::size_t k = 0; k < n_chunks; ++k)
+          offset[k + 1] += offset[k];
+        n = offset[n_chunks];
+        ratio.reset(new double[std::max<std::size_t>(n, 1)]);
+        const std::thread::id    caller = std::this_thread::get_id();
+        std::atomic<std::size_t> done{0}; // slots measured
+        ProgressTicker           tick(progress, static_cast<double>(n_half));
+        detail::parallel_for(n_chunks, t, [&](std::size_t k) {
+          const Index       begin = static_cast<Index>(k * chunk);
+          const Index       end   = static_cast<Index>(std::min(n_half, (k + 1) * chunk));
+          const bool        ticks = std::this_thread::get_id() == caller;
+          const std::size_t base  = ticks ? done.load() : 0;
+          double           *out   = ratio.get() + offset[k];
+          std::size_t       good  = 0;
           for (Index i = begin; i < end; ++i)
             {
               if (ticks)
                 tick(base + (i - begin));
-              const TriangleId t = i / 3, nb = mesh.neighbors[i];
-              if (nb == invalid_index || t < nb)
+              if (counted(i))
                 {
-                  const Point p = mesh.points[mesh.triangles[i]];
-                  const Point q = mesh.points[mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]];
-                  out.push_back(distance(p, q) / size.h(0.5 * (p + q)));
+                  const double r = ratio_of(mesh.triangles[i], mesh.triangles[i % 3 == 2 ? i - 2 : i + 1]);
+                  *out++         = r;
+                  good += (r >= 0.7 && r <= 1.4) ? 1 : 0;
                 }
             }
+          in[k] = good;
           done += end - begin;
         });
-        std::size_t total = 0;
-        for (const std::vector<double> &p : part)
-          total += p.size();
-        ratio.reserve(total);
-        for (std::vector<double> &p : part)
-          {
-            ratio.insert(ratio.end(), p.begin(), p.end());
-            std::vector<double>().swap(p);
-          }
+        for (const std::size_t g : in)
+          in_range += g;
       }
     else
       {
@@ -292,26 +305,37 @@ namespace afd
           }
         std::sort(edges.begin(), edges.end());
         edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-        for (const auto &[a, b] : edges)
-          add(a, b);
+        n = edges.size();
+        ratio.reset(new double[std::max<std::size_t>(n, 1)]);
+        for (std::size_t e = 0; e < n; ++e)
+          {
+            ratio[e] = ratio_of(edges[e].first, edges[e].second);
+            in_range += (ratio[e] >= 0.7 && ratio[e] <= 1.4) ? 1 : 0;
+          }
       }
 
-    result.n_edges = ratio.size();
-    if (ratio.empty())
+    result.n_edges = n;
+    if (n == 0)
       return result;
-    std::size_t in_range = 0;
-    for (const double r : ratio)
-      in_range += (r >= 0.7 && r <= 1.4) ? 1 : 0;
-    result.share_in_range = static_cast<double>(in_range) / static_cast<double>(ratio.size());
-    // Nearest-rank percentiles: the element at index round(q·(n − 1)).
-    auto percentile = [&](double q) {
-      const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(ratio.size() - 1)));
-      std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(k), ratio.end());
-      return ratio[k];
+    result.share_in_range = static_cast<double>(in_range) / static_cast<double>(n);
+    // Nearest-rank percentiles, the element at index round(q·(n − 1)): the median
+    // first, then the 5th percentile among the values below it and the 95th among
+    // those above it, the two at once.
+    const auto rank = [&](double q) {
+      return static_cast<std::size_t>(std::lround(q * static_cast<double>(n - 1)));
     };
-    result.median = percentile(0.5);
-    result.p05    = percentile(0.05);
-    result.p95    = percentile(0.95);
+    double           *r   = ratio.get();
+    const std::size_t k50 = rank(0.5), k05 = rank(0.05), k95 = rank(0.95);
+    std::nth_element(r, r + k50, r + n);
+    detail::parallel_for(2, threads, [&](std::size_t side) {
+      if (side == 0 && k05 < k50)
+        std::nth_element(r, r + k05, r + k50);
+      if (side == 1 && k95 > k50)
+        std::nth_element(r + k50 + 1, r + k95, r + n);
+    });
+    result.median = r[k50];
+    result.p05    = r[k05];
+    result.p95    = r[k95];
     return result;
   }
 } // namespace afd
