@@ -580,7 +580,9 @@ namespace
         ->check(count);
     app.add_option("--part-triangles", args.part_triangles,
                    "Cut a domain whose size field asks for at least twice this many triangles into parts of "
-                   "about this many, meshed apart and joined (default 500000; 0 = never cut)")
+                   "about this many (fewer, larger ones beyond 10^7 triangles), meshed apart and joined "
+                   "(default 500000; "
+                   "0 = never cut)")
         ->check(must_be<double>(">= 0", [](double x) { return x >= 0 && std::isfinite(x); }));
     app.add_option(
            "--max-memory", args.max_memory,

@@ -84,7 +84,9 @@ namespace afd
     /// Parallel meshing by domain decomposition (the paper's sub-domains meshed apart
     /// along shared boundaries whose nodes are placed first, §2–3.2): a domain whose
     /// size field asks for at least twice part_triangles triangles is cut by straight
-    /// lines into about expected / part_triangles parts of equal expected count; the
+    /// lines into about expected / part_triangles parts of equal expected count (at most
+    /// √(20 expected / part_triangles) of them, so that the cut nodes stay near 1 % of
+    /// the nodes: 20 parts at 10^7 triangles, 63 at 10^8); the
     /// cut lines get their nodes like boundary segments, every part is meshed on its
     /// own (stages 3 to 6), the parts are joined at their common nodes and the band
     /// along the cuts smoothed again (MeshResult::partition tells how the elements

@@ -319,7 +319,13 @@ namespace afd::detail
     Decomposition d;
     if (!(part_triangles > 0) || !(expected_triangles >= 2 * part_triangles))
       return d;
-    const auto n_parts = static_cast<std::size_t>(std::min(expected_triangles / part_triangles, 1e6));
+    // Strips: the cut nodes grow as parts × √N, so the parts grow with √N beyond
+    // 20 N / part_triangles² of them (cut nodes then about 1 % of all nodes).
+    const double n_wanted =
+        std::min(expected_triangles / part_triangles, std::sqrt(20.0 * expected_triangles / part_triangles));
+    const auto n_parts = static_cast<std::size_t>(std::min(std::max(n_wanted, 1.0), 1e6));
+    if (n_parts < 2)
+      return d;
 
     // The labelled part's extent; the cuts go across its longer axis.
     BoundingBox box;
@@ -330,7 +336,7 @@ namespace afd::detail
     Axis ax;
     ax.along_x             = box.width() >= box.height();
     const double      u_lo = ax.u(box.lo), u_hi = ax.u(box.hi);
-    const std::size_t n_bins = 16 * n_parts;
+    const std::size_t n_bins = 8 * n_parts;
     const double      bin    = (u_hi - u_lo) / double(n_bins);
     if (!(bin > 0))
       return d;
