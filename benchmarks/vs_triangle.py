@@ -15,7 +15,7 @@ seconds, triangles per second, peak resident bytes per triangle (getrusage of th
 child), and the ratios to Triangle.
 """
 import argparse
-import json
+import re
 import math
 import os
 import statistics
@@ -41,7 +41,7 @@ def run(cmd):
         err.seek(0)
         if child.returncode != 0:
             sys.exit(f"{' '.join(cmd)} failed ({child.returncode}):\n{err.read()[-2000:]}")
-        return seconds, usage.ru_maxrss * 1024, out.read()
+        return seconds, usage.ru_maxrss * 1024, out.read() + err.read()
 
 
 def triangle_count(stdout):
@@ -86,10 +86,11 @@ def main():
         area = per_unit / n
         h = (1.0 / (0.4330127018922193 * n)) ** 0.5
         configs = [("Triangle -pzq30a", [triangle, "-pzq30a%.15fNEP" % area, poly])] if n <= args.peer_max else []
-        report = os.path.join(work, "r.json")
         for t in threads:
+            # Not --quiet: the summary line gives the count (progress goes to a file,
+            # which costs nothing measurable); no report file to write.
             configs.append((f"afdmesh --threads {t}", [args.afdmesh, square, "--h", "%.12g" % h, "--threads",
-                                                      str(t), "--quiet", "--report", report]))
+                                                      str(t)]))
         times = {name: [] for name, _ in configs}
         peaks, counts = {}, {}
         for _ in range(args.repeat):
@@ -100,7 +101,7 @@ def main():
                 if name.startswith("Triangle"):
                     counts[name] = triangle_count(out)
                 else:
-                    counts[name] = json.load(open(report))["counts"]["triangles"]
+                    counts[name] = int(re.search(r"afdmesh: \d+ nodes, (\d+) triangles", out).group(1))
         peer = configs[0][0] if configs[0][0].startswith("Triangle") else None
         base = statistics.median(times[peer]) / counts[peer] if peer else None
         for name, _ in configs:
