@@ -66,7 +66,7 @@ def _python_share_during(call, rounds=3):
 
 def test_python_runs_while_meshing():
     checked(afdmesh.mesh(PTS, SEGS, h=0.05))
-    meshing = _python_share_during(lambda: afdmesh.mesh(PTS, SEGS, h=H))
+    meshing = _python_share_during(lambda: afdmesh.mesh(PTS, SEGS, h=H, threads=1))
     # The measurement tells a call that holds the GIL (the re module's search does,
     # ~0.4 s on a 300 MB buffer) from one that does not.
     text = b"a" * (300 * 10**6)
@@ -98,12 +98,15 @@ def test_two_threads_faster_than_sequential():
     h = 0.005  # ~ 90 000 triangles each, ~ 0.1 s on an idle core
     hole_pts, hole_segs, holes = plate_with_hole(r=0.3, n=48, w=1.2, h=1.0)
     results = {"square": set(), "plate": set()}
+    # One thread inside each call (threads=1): the mesher's own threads (the quality
+    # measures use every core by default) would take the spare core that this test
+    # measures the released GIL by.
 
     def square():
-        results["square"].add(afdmesh.mesh(PTS, SEGS, h=h).n_triangles)
+        results["square"].add(afdmesh.mesh(PTS, SEGS, h=h, threads=1).n_triangles)
 
     def plate():
-        results["plate"].add(afdmesh.mesh(hole_pts, hole_segs, holes=holes, h=h).n_triangles)
+        results["plate"].add(afdmesh.mesh(hole_pts, hole_segs, holes=holes, h=h, threads=1).n_triangles)
 
     checked(afdmesh.mesh(hole_pts, hole_segs, holes=holes, h=0.05))
     # The reference: numpy's sort, which releases the GIL and is CPU-bound, sized to take
