@@ -415,8 +415,7 @@ namespace afd::detail
         for (std::size_t k = 0; k + 1 < chain.size(); ++k)
           cdt.insert_constraint(chain[k], chain[k + 1], static_cast<Index>(n_segments + i));
       }
-    d.n_pieces    = pieces.size();
-    d.n_cut_nodes = d.cut_nodes.size();
+    d.n_pieces = pieces.size();
 
     // The parts: the labelled triangles connected across every edge but the cuts.
     const Mesh                                      whole = cdt.extract(d.tag_marker);
@@ -715,7 +714,8 @@ namespace afd::detail
         cut_vertices.insert(cut_vertices.end(), cuts[k].begin(), cuts[k].end());
         parts[k] = Mesh();
       }
-    std::sort(cut_vertices.begin(), cut_vertices.end());
+    // Increasing already: each part's own ids form the next range, in its order.
+    AFD_ASSERT(std::is_sorted(cut_vertices.begin(), cut_vertices.end()));
     std::unordered_map<Point, Index, PointHash> line_of;
     for (std::size_t i = 0; i < d.cut_nodes.size(); ++i)
       line_of.emplace(d.cut_nodes[i], d.cut_node_line[i]);
@@ -773,7 +773,6 @@ namespace afd::detail
                      const SmoothingOptions &options)
     {
       std::unordered_map<VertexId, VertexId> to_band;
-      std::vector<char>                      in_band_triangle;
       Mesh                                  &b = band.mesh;
       std::unordered_set<TriangleId>         members(band.triangles.begin(), band.triangles.end());
       for (const TriangleId t : band.triangles)

@@ -69,13 +69,12 @@ namespace afd::detail
 
   struct Decomposition
   {
-    std::vector<Part>  parts;           ///< empty: the domain is meshed whole
-    std::size_t        n_cuts      = 0; ///< cut lines placed (each one or more pieces)
-    std::size_t        n_pieces    = 0;
-    std::size_t        n_dropped   = 0; ///< cut lines given up (PartitionReport::dropped)
-    std::size_t        n_cut_nodes = 0; ///< new nodes on the cuts
-    std::vector<Point> cut_nodes;       ///< their positions (canonical frame)
-    std::vector<Index> cut_node_line;   ///< the cut line of each
+    std::vector<Part>  parts;         ///< empty: the domain is meshed whole
+    std::size_t        n_cuts    = 0; ///< cut lines placed (each one or more pieces)
+    std::size_t        n_pieces  = 0;
+    std::size_t        n_dropped = 0; ///< cut lines given up (PartitionReport::dropped)
+    std::vector<Point> cut_nodes;     ///< their positions (canonical frame)
+    std::vector<Index> cut_node_line; ///< the cut line of each
     /// tag → marker for every constraint tag, cut tags (marker 0) included.
     std::vector<int> tag_marker;
   };
