@@ -27,6 +27,7 @@ add_library(afd_mesher
   src/pipeline/improvement.cpp
   src/pipeline/quality.cpp
   src/pipeline/partition.cpp
+  src/pipeline/share.cpp
   src/quads/quads.cpp
   src/quads/matching.cpp
   src/quads/assembly.cpp

@@ -70,7 +70,7 @@ if(AFD_BUILD_TESTS)
   # environment also disables the single-copy transport, which containers often
   # forbid. TIMEOUT: a rank that fails while the other waits in a collective must
   # not hang the suite.
-  add_executable(afd_distributed_tests tests/test_distributed.cpp)
+  add_executable(afd_distributed_tests tests/test_distributed.cpp tests/test_distributed_meshing.cpp)
   deal_ii_setup_target(afd_distributed_tests)
   target_link_libraries(afd_distributed_tests afd_solver_bridge afd_bridge_problems GTest::gtest)
   set(AFD_MPIEXEC "${MPIEXEC_EXECUTABLE}")

@@ -28,6 +28,7 @@ add_executable(afd_tests
   test_analysis.cpp
   test_transition_elements.cpp
   test_partition.cpp
+  test_share.cpp
   test_initial_stress.cpp
   test_cli.cpp
   test_corpus.cpp

@@ -29,16 +29,19 @@
 
 #include "core/parallel.h"
 #include "pipeline/partition.h"
+#include "pipeline/share.h"
 
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <mutex>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -316,14 +319,17 @@ namespace afd
     /// the parts joined and smoothed across the cuts. The calling thread only waits and
     /// reports the parts done (the progress callback is called from it alone: a Python
     /// callback needs the interpreter's lock, which the workers do not hold).
-    Mesh mesh_parts(const detail::Decomposition &d, const MeshOptions &options, const SizeField &h_eff,
-                    std::size_t n_input_points, std::size_t n_segments, MeshResult &result, StageClock &clock)
+    /// Parts [first, last) of `d`, each meshed on its own (stages 3 to 6), on the
+    /// threads; the stage times summed into `result`.
+    std::vector<Mesh> mesh_part_range(const detail::Decomposition &d, std::size_t first, std::size_t last,
+                                      const MeshOptions &options, const SizeField &h_eff,
+                                      std::size_t n_input_points, MeshResult &result, StageClock &clock)
     {
-      const std::size_t n = d.parts.size();
+      const std::size_t n = last - first;
       unsigned threads    = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
       if (!h_eff.thread_safe())
         threads = 1;
-      threads                  = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, n));
+      threads = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, std::max<std::size_t>(n, 1)));
       result.partition.threads = threads;
 
       std::vector<Mesh>                                      meshes(n);
@@ -336,7 +342,7 @@ namespace afd
       const std::function<void(const std::string &, double)> silent;
       const auto                                             mesh_part = [&](std::size_t k) {
         StageClock            part_clock(silent);
-        const detail::Part   &part = d.parts[k];
+        const detail::Part   &part = d.parts[first + k];
         std::vector<VertexId> ids;
         Triangulation         cdt = part.triangulate(ids);
         std::vector<Point>    interior = generate_interior_nodes(cdt, h_eff, options.front);
@@ -427,6 +433,16 @@ namespace afd
           result.n_improved_nodes += s.n_improved_nodes;
         }
       clock.lap();
+      return meshes;
+    }
+
+    /// The parts of `d` meshed (mesh_part_range), joined and smoothed across the cuts.
+    Mesh mesh_parts(const detail::Decomposition &d, const MeshOptions &options, const SizeField &h_eff,
+                    std::size_t n_input_points, std::size_t n_segments, MeshResult &result, StageClock &clock)
+    {
+      const std::size_t n       = d.parts.size();
+      std::vector<Mesh> meshes  = mesh_part_range(d, 0, n, options, h_eff, n_input_points, result, clock);
+      const unsigned    threads = result.partition.threads;
 
       // The join, and the smoothing across the cuts (two rings of free nodes on each
       // side of every cut node).
@@ -625,6 +641,28 @@ namespace afd
     private:
       const SizeField *h_eff_ = nullptr;
     };
+
+    /// The run's estimate (MeshResult::estimate), handed to MeshOptions::on_estimate.
+    MeshEstimate announce_estimate(const BoundaryStage &boundary, const MeshOptions &options)
+    {
+      const MeshEstimate e = estimate_run(*boundary.cdt, boundary.h_eff(), options);
+      if (options.on_estimate)
+        options.on_estimate(e);
+      return e;
+    }
+
+    /// The parts of a domain that asks for at least twice MeshOptions::part_triangles
+    /// triangles (`expected`), cut in `cdt` (partition.h); none otherwise.
+    detail::Decomposition cut_into_parts(Triangulation &cdt, const BoundaryStage &boundary,
+                                         const std::vector<VertexId> &ids, const CanonicalDomain &domain,
+                                         const MeshOptions &options, double expected)
+    {
+      if (!(options.part_triangles > 0 && expected >= 2 * options.part_triangles))
+        return {};
+      return detail::decompose(cdt, boundary.bn, ids, domain.canonical().points.size(),
+                               domain.canonical().segments.size(), domain.tag_marker(), boundary.h_eff(),
+                               expected, options.part_triangles);
+    }
   } // namespace
 
   Mesher::Mesher(Domain domain, MeshOptions options)
@@ -663,9 +701,7 @@ namespace afd
     BoundaryStage boundary(domain_, options_, requested, clock, result);
     // The budgets, before the interior nodes: the rest of the run is what costs.
     const SizeField &h_eff = boundary.h_eff();
-    result.estimate        = estimate_run(*boundary.cdt, h_eff, options_);
-    if (options_.on_estimate)
-      options_.on_estimate(result.estimate);
+    result.estimate        = announce_estimate(boundary, options_);
     check_budgets(result.estimate, options_);
     const BoundaryNodes   &bn      = boundary.bn;
     const ScaledSizeField &coarser = boundary.coarser;
@@ -679,8 +715,7 @@ namespace afd
     if (options_.part_triangles > 0 && result.estimate.triangles >= 2 * options_.part_triangles)
       {
         clock.start("cuts");
-        parts = detail::decompose(cdt, bn, ids, n_input_points, n_segments, domain_.tag_marker(), h_eff,
-                                  result.estimate.triangles, options_.part_triangles);
+        parts = cut_into_parts(cdt, boundary, ids, domain_, options_, result.estimate.triangles);
         result.partition.dropped = parts.n_dropped;
         // Cut pieces that split nothing: the boundary triangulation without them.
         if (parts.parts.empty() && parts.n_pieces > 0)
@@ -742,6 +777,108 @@ namespace afd
     clock.report("done", 1.0);
     return result;
   }
+  MeshShare Mesher::generate_share(const SizeField &requested, MeshComm &comm) const
+  {
+    if (options_.quads.any_quads())
+      throw OptionError("generate_share makes triangles only: quadrilaterals are made from the whole mesh "
+                        "(stage 7); ask for triangles, or mesh on one process");
+    const auto       t0 = Clock::now();
+    MeshResult       result;
+    StageClock       clock(options_.progress);
+    BoundaryStage    boundary(domain_, options_, requested, clock, result);
+    const SizeField &h_eff = boundary.h_eff();
+    result.estimate        = announce_estimate(boundary, options_);
+    // The element budget is the whole mesh's; the memory budget this process's (below).
+    MeshOptions whole_budget      = options_;
+    whole_budget.max_memory_bytes = 0;
+    check_budgets(result.estimate, whole_budget);
+    std::vector<VertexId>       ids            = std::move(boundary.ids);
+    Triangulation               cdt            = std::move(*boundary.cdt);
+    const std::size_t           n_input_points = domain_.canonical().points.size();
+    const std::size_t           n_segments     = domain_.canonical().segments.size();
+    const detail::Decomposition parts =
+        cut_into_parts(cdt, boundary, ids, domain_, options_, result.estimate.triangles);
+    // With a fingerprint of the decomposition: processes that were given another
+    // domain, size field or options would join parts that do not fit.
+    std::uint64_t fingerprint = 1469598103934665603ull;
+    const auto    mix         = [&fingerprint](double x) {
+      std::uint64_t u = 0;
+      std::memcpy(&u, &x, sizeof u);
+      fingerprint = (fingerprint ^ u) * 1099511628211ull;
+    };
+    mix(double(parts.parts.size()));
+    for (const Point &p : parts.cut_nodes)
+      mix(p.x), mix(p.y);
+    for (const detail::Part &part : parts.parts)
+      mix(part.expected_triangles);
+    for (const std::vector<std::uint64_t> &w : comm.all_gather({parts.parts.size(), fingerprint}))
+      if (w.size() != 2 || w[0] != parts.parts.size() || w[1] != fingerprint)
+        throw Error("generate_share: the processes cut the domain differently (they must mesh the same "
+                    "domain with the same options and size field)");
+    MeshShare share;
+    share.expected_triangles = result.estimate.triangles;
+    if (parts.parts.empty())
+      {
+        // Small enough for every process: the whole mesh, numbered as it is.
+        MeshResult whole = generate(requested);
+        share.whole      = true;
+        share.mesh       = std::move(whole.mesh);
+        share.global_vertex.resize(share.mesh.n_vertices());
+        std::iota(share.global_vertex.begin(), share.global_vertex.end(), std::uint64_t(0));
+        share.global_triangle.resize(share.mesh.n_triangles());
+        std::iota(share.global_triangle.begin(), share.global_triangle.end(), std::uint64_t(0));
+        share.n_global_vertices  = share.mesh.n_vertices();
+        share.n_global_triangles = share.n_owned_triangles = share.mesh.n_triangles();
+        share.expected_own_triangles                       = share.expected_triangles;
+        share.setup_seconds                                = seconds_since(t0);
+        return share;
+      }
+    const std::vector<std::size_t> blocks = detail::part_blocks(parts, comm.size());
+    const std::size_t              first = blocks[comm.rank()], last = blocks[comm.rank() + 1];
+    double                         own_expected = 0;
+    for (std::size_t k = first; k < last; ++k)
+      own_expected += parts.parts[k].expected_triangles;
+    MeshEstimate mine         = result.estimate;
+    mine.peak_bytes           = estimate_peak_bytes(own_expected, options_);
+    MeshOptions share_budget  = options_;
+    share_budget.max_elements = 0;
+    const double setup        = seconds_since(t0);
+
+    // The parts; a failure on one process is reported on all (none waits for it).
+    std::vector<Mesh>  meshes;
+    std::exception_ptr failed;
+    try
+      {
+        check_budgets(mine, share_budget);
+        meshes = mesh_part_range(parts, first, last, options_, h_eff, n_input_points, result, clock);
+      }
+    catch (...)
+      {
+        failed = std::current_exception();
+      }
+    const std::vector<std::vector<std::uint64_t>> status = comm.all_gather({failed ? 1u : 0u});
+    if (failed)
+      std::rethrow_exception(failed);
+    for (unsigned q = 0; q < status.size(); ++q)
+      if (status[q].empty() || status[q][0] != 0)
+        throw Error("generate_share: process " + std::to_string(q) + " failed meshing its parts (" +
+                    std::to_string(blocks[q]) + " to " + std::to_string(blocks[q + 1] - 1) +
+                    "); its own error says why");
+    const double t_parts = seconds_since(t0) - setup;
+
+    std::vector<Index> snap_segment;
+    share = detail::join_share(meshes, parts, blocks, n_segments, n_input_points, options_.smoothing,
+                               result.partition.threads, comm, snap_segment);
+    domain_.map_share_to_input(share.mesh, snap_segment);
+    share.expected_triangles     = result.estimate.triangles;
+    share.expected_own_triangles = own_expected;
+    share.setup_seconds          = setup;
+    share.parts_seconds          = t_parts;
+    share.join_seconds           = seconds_since(t0) - setup - t_parts;
+    clock.report("done", 1.0);
+    return share;
+  }
+
   double estimate_elements(double triangles, const MeshOptions &options)
   {
     // Measured on the unit square: an all-quad mesh splits every element of the coarser

@@ -34,6 +34,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <string>
 #include <unordered_map>
 
 namespace afd
@@ -89,6 +91,131 @@ namespace afd
                     " (the mesher or the estimate is not reproducible across processes)");
     }
   } // namespace
+
+  MpiMeshComm::MpiMeshComm(MPI_Comm comm)
+      : comm_(comm)
+      , rank_(dealii::Utilities::MPI::this_mpi_process(comm))
+      , size_(dealii::Utilities::MPI::n_mpi_processes(comm))
+  {
+  }
+
+  namespace
+  {
+    /// Word counts as MPI's int counts and displacements.
+    /// @throws Error when they do not fit (more than 2^31 words in one operation).
+    std::vector<int> displacements(const std::vector<std::uint64_t> &counts, const char *what)
+    {
+      std::vector<int> at(counts.size() + 1, 0);
+      std::uint64_t    total = 0;
+      for (std::size_t i = 0; i < counts.size(); ++i)
+        {
+          total += counts[i];
+          if (total > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+            throw Error(std::string("MpiMeshComm: more than 2^31 words in one ") + what);
+          at[i + 1] = static_cast<int>(total);
+        }
+      return at;
+    }
+  } // namespace
+
+  std::vector<std::vector<std::uint64_t>> MpiMeshComm::all_gather(const std::vector<std::uint64_t> &local)
+  {
+    std::uint64_t              n = local.size();
+    std::vector<std::uint64_t> counts(size_);
+    MPI_Allgather(&n, 1, MPI_UINT64_T, counts.data(), 1, MPI_UINT64_T, comm_);
+    const std::vector<int>     at = displacements(counts, "all_gather");
+    std::vector<int>           count(size_);
+    std::vector<std::uint64_t> all(static_cast<std::size_t>(at[size_]));
+    for (unsigned q = 0; q < size_; ++q)
+      count[q] = at[q + 1] - at[q];
+    MPI_Allgatherv(local.data(), static_cast<int>(n), MPI_UINT64_T, all.data(), count.data(), at.data(),
+                   MPI_UINT64_T, comm_);
+    std::vector<std::vector<std::uint64_t>> out(size_);
+    for (unsigned q = 0; q < size_; ++q)
+      out[q].assign(all.begin() + at[q], all.begin() + at[q + 1]);
+    return out;
+  }
+
+  std::map<unsigned, std::vector<std::uint64_t>>
+  MpiMeshComm::exchange(const std::map<unsigned, std::vector<std::uint64_t>> &out)
+  {
+    std::vector<std::uint64_t> send_counts(size_, 0), recv_counts(size_, 0);
+    for (const auto &[q, w] : out)
+      if (q < size_ && q != rank_)
+        send_counts[q] = w.size();
+    MPI_Alltoall(send_counts.data(), 1, MPI_UINT64_T, recv_counts.data(), 1, MPI_UINT64_T, comm_);
+    const std::vector<int> send_at = displacements(send_counts, "exchange"),
+                           recv_at = displacements(recv_counts, "exchange");
+    std::vector<std::uint64_t> send(static_cast<std::size_t>(send_at[size_])),
+        recv(static_cast<std::size_t>(recv_at[size_]));
+    std::vector<int> send_n(size_), recv_n(size_);
+    for (unsigned q = 0; q < size_; ++q)
+      {
+        send_n[q] = send_at[q + 1] - send_at[q];
+        recv_n[q] = recv_at[q + 1] - recv_at[q];
+      }
+    for (const auto &[q, w] : out)
+      if (q < size_ && q != rank_)
+        std::copy(w.begin(), w.end(), send.begin() + send_at[q]);
+    MPI_Alltoallv(send.data(), send_n.data(), send_at.data(), MPI_UINT64_T, recv.data(), recv_n.data(),
+                  recv_at.data(), MPI_UINT64_T, comm_);
+    std::map<unsigned, std::vector<std::uint64_t>> in;
+    for (unsigned q = 0; q < size_; ++q)
+      if (recv_n[q] > 0)
+        in[q].assign(recv.begin() + recv_at[q], recv.begin() + recv_at[q + 1]);
+    return in;
+  }
+
+  void to_distributed(const MeshShare &share, dealii::parallel::fullydistributed::Triangulation<2> &tria,
+                      const DealiiMeshOptions &options)
+  {
+    if (share.whole)
+      {
+        to_distributed(share.mesh, tria, options);
+        return;
+      }
+    const MPI_Comm comm    = tria.get_communicator();
+    const unsigned n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+    if (share.n_parts < n_ranks)
+      throw OptionError("the domain is cut into " + std::to_string(share.n_parts) +
+                        " parts, fewer than the " + std::to_string(n_ranks) +
+                        " ranks that would each own some: lower MeshOptions::part_triangles (" +
+                        "about expected triangles / ranks), or use fewer ranks");
+    // The share as a serial triangulation of its own (cells in the order of its
+    // triangles), owners as subdomain ids, and deal.II's description of this rank's
+    // part of it with the global ids put in.
+    dealii::Triangulation<2> local;
+    to_dealii(share.mesh, local, options);
+    for (const auto &cell : local.active_cell_iterators())
+      cell->set_subdomain_id(share.owner[cell->active_cell_index()]);
+    auto description =
+        dealii::TriangulationDescription::Utilities::create_description_from_triangulation(local, comm);
+    if (description.coarse_cell_vertices.size() != share.mesh.n_vertices() ||
+        description.coarse_cells.size() != share.mesh.n_triangles())
+      throw Error("to_distributed: the share holds cells that touch no cell this rank owns (" +
+                  std::to_string(share.mesh.n_triangles()) + " cells, " +
+                  std::to_string(description.coarse_cells.size()) + " relevant)");
+    for (auto &id : description.coarse_cell_index_to_coarse_cell_id)
+      id = share.global_triangle[id];
+    for (auto &info : description.cell_infos[0])
+      {
+        const dealii::CellId cell(info.id);
+        info.id =
+            dealii::CellId(share.global_triangle[cell.get_coarse_cell_id()], std::vector<std::uint8_t>{})
+                .to_binary<2>();
+      }
+    tria.create_triangulation(description);
+  }
+
+  MeshShare mesh_distributed(const Mesher &mesher, const SizeField &size,
+                             dealii::parallel::fullydistributed::Triangulation<2> &tria,
+                             const DealiiMeshOptions                              &options)
+  {
+    MpiMeshComm comm(tria.get_communicator());
+    MeshShare   share = mesher.generate_share(size, comm);
+    to_distributed(share, tria, options);
+    return share;
+  }
 
   void to_distributed(const Mesh &mesh, dealii::parallel::fullydistributed::Triangulation<2> &tria,
                       const DealiiMeshOptions &options)

@@ -11,6 +11,7 @@
 #include <afd/core/mesh.h>
 #include <afd/domain/geometry.h>
 #include <afd/domain/validate.h>
+#include <afd/mesh_share.h>
 #include <afd/pipeline/canonical_frame.h>
 #include <afd/pipeline/interior_front.h>
 #include <afd/pipeline/quality.h>
@@ -201,6 +202,20 @@ namespace afd
     /// Meshes the domain for the size field `size`. Can be called again with another
     /// size field (remeshing) on the same Mesher.
     MeshResult generate(const SizeField &size) const;
+
+    /// This process's share of the mesh generate(size) makes, made by the processes
+    /// of `comm` together (every one calls it with the same domain, options and size
+    /// field): the decomposition into parts (MeshOptions::part_triangles) is made on
+    /// each, each meshes a contiguous block of parts of about equal expected count,
+    /// and the join (numbering, the smoothing across the cuts, the ghost layer) passes
+    /// only what lies along the cuts between processes (mesh_share.h). The triangles
+    /// and vertices are generate()'s, bit for bit, with its numbering. A domain that
+    /// is not cut (fewer than 2·part_triangles triangles) is meshed whole by every
+    /// process (MeshShare::whole). Triangles only.
+    /// @throws OptionError if quadrilaterals are asked for; InputError, BudgetError as
+    ///         generate() (the memory budget for this process's share); Error on every
+    ///         process if one of them failed.
+    MeshShare generate_share(const SizeField &size, MeshComm &comm) const;
 
     /// The expected triangles, elements and peak memory of generate(size), from the
     /// boundary nodes and their triangulation only (stage 2, a small part of a run).

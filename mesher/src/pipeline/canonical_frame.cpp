@@ -11,6 +11,7 @@
 /// order fronts are processed, tie-breaks): the mesh of a translated, scaled,
 /// quarter-turned or renumbered input is still the map of the mesh.
 
+#include <afd/core/errors.h>
 #include <afd/pipeline/canonical_frame.h>
 
 #include <algorithm>
@@ -327,20 +328,43 @@ namespace afd
       {
         if (e.segment >= input_.segments.size() || input_.segments[e.segment].curve != invalid_index)
           continue;
-        const Point a   = input_.points[input_.segments[e.segment].a],
-                    b   = input_.points[input_.segments[e.segment].b];
-        const Point  d  = b - a;
-        const double dd = dot(d, d);
-        if (!(dd > 0.0))
-          continue;
         for (const VertexId v : {e.a, e.b})
-          {
-            if (v < mesh.vertex_flags.size() && (mesh.vertex_flags[v] & vertex_input))
-              continue;
-            Point       &p = mesh.points[v];
-            const double t = std::clamp(dot(p - a, d) / dd, 0.0, 1.0);
-            p              = a + t * d;
-          }
+          if (!(v < mesh.vertex_flags.size() && (mesh.vertex_flags[v] & vertex_input)))
+            snap_onto(mesh.points[v], e.segment);
+      }
+  }
+
+  void CanonicalDomain::snap_onto(Point &p, SegmentId s) const
+  {
+    const Point  a = input_.points[input_.segments[s].a], b = input_.points[input_.segments[s].b];
+    const Point  d  = b - a;
+    const double dd = dot(d, d);
+    if (!(dd > 0.0))
+      return;
+    const double t = std::clamp(dot(p - a, d) / dd, 0.0, 1.0);
+    p              = a + t * d;
+  }
+
+  void CanonicalDomain::map_share_to_input(Mesh &mesh, const std::vector<Index> &snap_segment) const
+  {
+    AFD_ASSERT(snap_segment.size() == mesh.n_vertices());
+    // How often map_to_input snaps each node here: once per edge of its segment present.
+    std::vector<unsigned char> snapped(mesh.n_vertices(), 0);
+    for (const BoundaryEdge &e : mesh.boundary_edges)
+      for (const VertexId v : {e.a, e.b})
+        if (e.segment == snap_segment[v])
+          ++snapped[v];
+    map_to_input(mesh);
+    for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+      {
+        const Index c = snap_segment[v];
+        if (c == invalid_index || c >= input_segment_.size() || (mesh.vertex_flags[v] & vertex_input))
+          continue;
+        const SegmentId s = input_segment_[c];
+        if (input_.segments[s].curve != invalid_index)
+          continue;
+        for (unsigned i = snapped[v]; i < 2; ++i)
+          snap_onto(mesh.points[v], s);
       }
   }
 } // namespace afd

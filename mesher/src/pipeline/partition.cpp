@@ -758,47 +758,41 @@ namespace afd::detail
         }
     }
 
-    /// One band smoothed on its own: its triangles (sorted ids) and free vertices.
-    struct Band
-    {
-      std::vector<TriangleId>                       triangles;
-      Mesh                                          mesh;
-      std::vector<VertexId>                         from_band;
-      std::unordered_map<std::uint64_t, TriangleId> outside;
-      SmoothingReport                               report;
-    };
+  } // namespace
 
-    /// The band's own mesh (the free vertices are those with is_free), smoothed.
-    void smooth_band(const Mesh &mesh, Band &band, const std::vector<char> &is_free,
-                     const SmoothingOptions &options)
-    {
-      std::unordered_map<VertexId, VertexId> to_band;
-      Mesh                                  &b = band.mesh;
-      std::unordered_set<TriangleId>         members(band.triangles.begin(), band.triangles.end());
-      for (const TriangleId t : band.triangles)
-        {
-          for (int k = 0; k < 3; ++k)
-            {
-              const VertexId v       = mesh.triangles[3 * t + k];
-              const auto [it, fresh] = to_band.emplace(v, static_cast<VertexId>(band.from_band.size()));
-              if (fresh)
-                {
-                  band.from_band.push_back(v);
-                  b.points.push_back(mesh.points[v]);
-                  b.vertex_flags.push_back(is_free[v] ? mesh.vertex_flags[v] : std::uint8_t(vertex_boundary));
-                }
-              b.triangles.push_back(it->second);
-              b.constrained_edge.push_back(mesh.constrained_edge.empty() ? 0
-                                                                         : mesh.constrained_edge[3 * t + k]);
-              const TriangleId u = mesh.neighbors[3 * t + k];
-              if (u != invalid_index && !members.count(u))
-                band.outside.emplace(edge_key(v, mesh.triangles[3 * t + (k + 1) % 3]), u);
-            }
-          b.triangle_region.push_back(mesh.triangle_region[t]);
-        }
-      compute_neighbors(b);
-      band.report = smooth(b, options, false);
-    }
+  void smooth_band(const Mesh &mesh, Band &band, const std::vector<char> &is_free,
+                   const SmoothingOptions &options)
+  {
+    std::unordered_map<VertexId, VertexId> to_band;
+    Mesh                                  &b = band.mesh;
+    std::unordered_set<TriangleId>         members(band.triangles.begin(), band.triangles.end());
+    for (const TriangleId t : band.triangles)
+      {
+        for (int k = 0; k < 3; ++k)
+          {
+            const VertexId v       = mesh.triangles[3 * t + k];
+            const auto [it, fresh] = to_band.emplace(v, static_cast<VertexId>(band.from_band.size()));
+            if (fresh)
+              {
+                band.from_band.push_back(v);
+                b.points.push_back(mesh.points[v]);
+                b.vertex_flags.push_back(is_free[v] ? mesh.vertex_flags[v] : std::uint8_t(vertex_boundary));
+              }
+            b.triangles.push_back(it->second);
+            b.constrained_edge.push_back(mesh.constrained_edge.empty() ? 0
+                                                                       : mesh.constrained_edge[3 * t + k]);
+            const TriangleId u = mesh.neighbors[3 * t + k];
+            if (u != invalid_index && !members.count(u))
+              band.outside.emplace(edge_key(v, mesh.triangles[3 * t + (k + 1) % 3]), u);
+          }
+        b.triangle_region.push_back(mesh.triangle_region[t]);
+      }
+    compute_neighbors(b);
+    band.report = smooth(b, options, false);
+  }
+
+  namespace
+  {
 
     /// The smoothed band back into the mesh: positions, triangles, and neighbours
     /// (inside the band as the band's own; across its border, never flipped, the
@@ -842,27 +836,26 @@ namespace afd::detail
     }
   } // namespace
 
-  SmoothingReport smooth_cuts(Mesh &mesh, const std::vector<VertexId> &cut_vertices,
-                              const std::vector<Index> &cut_line, const SmoothingOptions &options,
-                              unsigned rings, unsigned threads)
+  CutBands cut_bands(const Mesh &mesh, const std::vector<VertexId> &cut_vertices,
+                     const std::vector<Index> &cut_line, unsigned rings)
   {
-    if (cut_vertices.empty())
-      return {};
     AFD_ASSERT(cut_line.size() == cut_vertices.size());
     const std::size_t nv = mesh.n_vertices(), nt = mesh.n_triangles();
     Index             n_lines = 0;
     for (const Index l : cut_line)
       n_lines = std::max(n_lines, l + 1);
     // Each line's band: its cut nodes, then `rings` rings of free nodes, and the
-    // triangles around them. Bands that share or touch a triangle are smoothed as one.
+    // triangles around them.
     std::vector<Index> vertex_line(nv, invalid_index), triangle_line(nt, invalid_index);
-    std::vector<Band>  bands(n_lines);
-    bool               apart = true;
-    const auto         claim = [&](TriangleId t, Index l) {
+    CutBands           out;
+    auto              &bands = out.triangles;
+    bands.resize(n_lines);
+    bool      &apart = out.apart;
+    const auto claim = [&](TriangleId t, Index l) {
       if (triangle_line[t] == invalid_index)
         {
           triangle_line[t] = l;
-          bands[l].triangles.push_back(t);
+          bands[l].push_back(t);
         }
       else if (triangle_line[t] != l)
         apart = false;
@@ -878,10 +871,10 @@ namespace afd::detail
         std::size_t ring_begin = 0;
         for (unsigned r = 0; r < rings; ++r)
           {
-            const std::size_t ring_end = bands[l].triangles.size();
+            const std::size_t ring_end = bands[l].size();
             for (std::size_t i = ring_begin; i < ring_end; ++i)
               {
-                const TriangleId t = bands[l].triangles[i];
+                const TriangleId t = bands[l][i];
                 for (int k = 0; k < 3; ++k)
                   {
                     const VertexId v = mesh.triangles[3 * t + k];
@@ -901,30 +894,46 @@ namespace afd::detail
       }
     // Touching bands: a triangle of one next to a triangle of another.
     for (Index l = 0; l < n_lines && apart; ++l)
-      for (const TriangleId t : bands[l].triangles)
+      for (const TriangleId t : bands[l])
         for (int k = 0; k < 3; ++k)
           if (const TriangleId u = mesh.neighbors[3 * t + k];
               u != invalid_index && triangle_line[u] != invalid_index && triangle_line[u] != l)
             apart = false;
-    if (!apart)
+    out.is_free.assign(nv, 0);
+    for (VertexId v = 0; v < nv; ++v)
+      out.is_free[v] = vertex_line[v] != invalid_index && !(mesh.vertex_flags[v] & vertex_boundary);
+    for (std::vector<TriangleId> &b : bands)
+      {
+        std::sort(b.begin(), b.end());
+        b.erase(std::unique(b.begin(), b.end()), b.end());
+      }
+    return out;
+  }
+
+  SmoothingReport smooth_cuts(Mesh &mesh, const std::vector<VertexId> &cut_vertices,
+                              const std::vector<Index> &cut_line, const SmoothingOptions &options,
+                              unsigned rings, unsigned threads)
+  {
+    if (cut_vertices.empty())
+      return {};
+    CutBands          found = cut_bands(mesh, cut_vertices, cut_line, rings);
+    std::vector<Band> bands(found.triangles.size());
+    for (std::size_t l = 0; l < bands.size(); ++l)
+      bands[l].triangles = std::move(found.triangles[l]);
+    // Bands that share or touch a triangle are smoothed as one.
+    if (!found.apart)
       {
         // One band of all of them.
-        for (Index l = 1; l < n_lines; ++l)
+        for (std::size_t l = 1; l < bands.size(); ++l)
           {
             bands[0].triangles.insert(bands[0].triangles.end(), bands[l].triangles.begin(),
                                       bands[l].triangles.end());
             std::vector<TriangleId>().swap(bands[l].triangles);
           }
         bands.resize(1);
+        std::sort(bands[0].triangles.begin(), bands[0].triangles.end());
       }
-    std::vector<char> is_free(nv, 0);
-    for (VertexId v = 0; v < nv; ++v)
-      is_free[v] = vertex_line[v] != invalid_index && !(mesh.vertex_flags[v] & vertex_boundary);
-    for (Band &b : bands)
-      {
-        std::sort(b.triangles.begin(), b.triangles.end());
-        b.triangles.erase(std::unique(b.triangles.begin(), b.triangles.end()), b.triangles.end());
-      }
+    const std::vector<char> &is_free = found.is_free;
     // Apart, the bands read nothing another one writes: smoothed concurrently, written
     // back in line order.
     parallel_for(bands.size(), threads,

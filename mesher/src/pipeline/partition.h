@@ -23,6 +23,7 @@
 #include <afd/sizing/size_field.h>
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 namespace afd::detail
@@ -97,6 +98,37 @@ namespace afd::detail
   Mesh merge_parts(std::vector<Mesh> &parts, const Decomposition &d, std::size_t n_segments,
                    std::size_t n_input_points, std::vector<VertexId> &cut_vertices,
                    std::vector<Index> &cut_line, unsigned threads);
+
+  /// The bands along the cut lines of a merged mesh: for cut line l (`cut_line[i]` is
+  /// the line of cut vertex i), the triangles around its cut nodes and `rings` rings of
+  /// free nodes around those (increasing ids); the free vertices (is_free: cut nodes
+  /// and ring nodes, never boundary nodes); `apart` false when two lines' bands share
+  /// a triangle or a free vertex or touch across an edge.
+  struct CutBands
+  {
+    std::vector<std::vector<TriangleId>> triangles;
+    std::vector<char>                    is_free;
+    bool                                 apart = true;
+  };
+  CutBands cut_bands(const Mesh &mesh, const std::vector<VertexId> &cut_vertices,
+                     const std::vector<Index> &cut_line, unsigned rings);
+
+  /// One band smoothed on its own: its triangles (increasing ids) in, its own mesh
+  /// (vertices in the order the triangles first use them), the mesh vertex of each of
+  /// its vertices, and the triangles across its border out.
+  struct Band
+  {
+    std::vector<TriangleId>                       triangles;
+    Mesh                                          mesh;
+    std::vector<VertexId>                         from_band;
+    std::unordered_map<std::uint64_t, TriangleId> outside;
+    SmoothingReport                               report;
+  };
+  /// Builds band.mesh from the triangles band.triangles of `mesh` (its vertices with
+  /// is_free move, the others are fixed) and smooths it by smooth() (flips between
+  /// passes). Reads only those triangles, their vertices and their neighbours.
+  void smooth_band(const Mesh &mesh, Band &band, const std::vector<char> &is_free,
+                   const SmoothingOptions &options);
 
   /// Smooths the band along the cuts of a merged mesh: the cut nodes and `rings` rings
   /// of free nodes around them, by smooth() on the triangles that touch them (Delaunay

@@ -79,8 +79,17 @@ namespace afd
     /// restored bit for bit, input_vertex, boundary edges (segment ids and direction)
     /// and vertex curves in the input's numbering.
     void map_to_input(Mesh &mesh) const;
+    /// map_to_input for one process's share of a mesh (mesh_share.h), which may hold
+    /// one or none of the two edges along a segment at a node inside it:
+    /// `snap_segment[v]` is the canonical segment node v lies inside (invalid_index if
+    /// none), and the node is snapped onto it twice, as map_to_input snaps it once for
+    /// each of its two edges in the whole mesh, so that the share's coordinates are
+    /// the whole mesh's bit for bit.
+    void map_share_to_input(Mesh &mesh, const std::vector<Index> &snap_segment) const;
 
   private:
+    /// Point p onto input segment s (a straight one; p is left if s has no length).
+    void snap_onto(Point &p, SegmentId s) const;
     /// The exponent of the larger side and the exact part of the box centre.
     void choose_scale_and_origin();
     /// The quarter turn whose image of the domain comes last in the fixed order.

@@ -6,9 +6,13 @@
 /// or Jacobi), error norms, and the adaptive remeshing loop with distributed solves,
 /// so that an analysis runs with `mpirun -np N`.
 ///
+/// Meshing itself can be distributed too: mesh_distributed makes each rank mesh its
+/// own parts of the domain (Mesher::generate_share) and builds its fully distributed
+/// triangulation from that share alone; no rank holds the whole mesh.
+///
 /// Specificities of this implementation:
-/// - Meshes are cheap next to the systems solved on them, so every rank holds the
-///   whole afd::Mesh: every rank builds the
+/// - For the adaptive loop below, meshes are cheap next to the systems solved on them,
+///   so every rank holds the whole afd::Mesh: every rank builds the
 ///   serial triangulation (to_dealii), partitions it with METIS
 ///   (GridTools::partition_triangulation) and keeps its own part
 ///   (TriangulationDescription::Utilities::create_description_from_triangulation).
@@ -25,6 +29,8 @@
 #pragma once
 
 #include <afd/core/mesh.h>
+#include <afd/mesh_share.h>
+#include <afd/mesher.h>
 #include <afd/solver_bridge/adaptive_loop.h>
 #include <afd/solver_bridge/dealii_mesh.h>
 
@@ -38,11 +44,51 @@
 #include <deal.II/hp/q_collection.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <cstdint>
+#include <map>
 #include <set>
 #include <vector>
 
 namespace afd
 {
+  /// MeshComm (mesh_share.h) on an MPI communicator: all_gather by MPI_Allgatherv,
+  /// exchange by MPI_Alltoallv. Collective on `comm` as MPI's collectives are.
+  class MpiMeshComm : public MeshComm
+  {
+  public:
+    explicit MpiMeshComm(MPI_Comm comm);
+    unsigned                                rank() const override { return rank_; }
+    unsigned                                size() const override { return size_; }
+    std::vector<std::vector<std::uint64_t>> all_gather(const std::vector<std::uint64_t> &local) override;
+    std::map<unsigned, std::vector<std::uint64_t>>
+    exchange(const std::map<unsigned, std::vector<std::uint64_t>> &out) override;
+
+  private:
+    MPI_Comm comm_;
+    unsigned rank_ = 0, size_ = 1;
+  };
+
+  /// Builds `tria` from this rank's share of a mesh (Mesher::generate_share on tria's
+  /// communicator), without any rank holding the whole mesh: the locally owned cells
+  /// and the ghost layer of the share, coarse cell ids the global triangle ids (those
+  /// of the serial mesh, as to_distributed(mesh) numbers them), vertex i of `tria`
+  /// the share's vertex i (global id share.global_vertex[i]); material, boundary and
+  /// manifold ids as to_dealii() sets them. A share of a domain meshed whole
+  /// (MeshShare::whole) goes to to_distributed(share.mesh) (METIS).
+  /// @throws OptionError on every rank if the domain has fewer parts than tria's
+  ///         communicator has ranks (lower MeshOptions::part_triangles); InputError as
+  ///         to_dealii().
+  void to_distributed(const MeshShare &share, dealii::parallel::fullydistributed::Triangulation<2> &tria,
+                      const DealiiMeshOptions &options = {});
+
+  /// Meshes `mesher`'s domain at `size` on every rank of tria's communicator together
+  /// (Mesher::generate_share over MpiMeshComm: each rank meshes its parts) and builds
+  /// `tria` from this rank's share (to_distributed above). Returns the share (its
+  /// global ids, timings, what crossed the network). Collective.
+  MeshShare mesh_distributed(const Mesher &mesher, const SizeField &size,
+                             dealii::parallel::fullydistributed::Triangulation<2> &tria,
+                             const DealiiMeshOptions                              &options = {});
+
   /// Builds `tria` (on its communicator) from `mesh`, which every rank of that
   /// communicator must hold identically: the serial triangulation of to_dealii(),
   /// partitioned by METIS into one part per rank. Manifold ids are set as to_dealii()
