@@ -184,26 +184,30 @@ namespace afd
     // The share as a serial triangulation of its own (cells in the order of its
     // triangles), owners as subdomain ids, and deal.II's description of this rank's
     // part of it with the global ids put in.
-    dealii::Triangulation<2> local;
-    to_dealii(share.mesh, local, options);
-    for (const auto &cell : local.active_cell_iterators())
-      cell->set_subdomain_id(share.owner[cell->active_cell_index()]);
-    auto description =
-        dealii::TriangulationDescription::Utilities::create_description_from_triangulation(local, comm);
-    if (description.coarse_cell_vertices.size() != share.mesh.n_vertices() ||
-        description.coarse_cells.size() != share.mesh.n_triangles())
-      throw Error("to_distributed: the share holds cells that touch no cell this rank owns (" +
-                  std::to_string(share.mesh.n_triangles()) + " cells, " +
-                  std::to_string(description.coarse_cells.size()) + " relevant)");
-    for (auto &id : description.coarse_cell_index_to_coarse_cell_id)
-      id = share.global_triangle[id];
-    for (auto &info : description.cell_infos[0])
-      {
-        const dealii::CellId cell(info.id);
-        info.id =
-            dealii::CellId(share.global_triangle[cell.get_coarse_cell_id()], std::vector<std::uint8_t>{})
-                .to_binary<2>();
-      }
+    // (The serial triangulation is freed before the distributed one is built.)
+    const auto description = [&] {
+      dealii::Triangulation<2> local;
+      to_dealii(share.mesh, local, options);
+      for (const auto &cell : local.active_cell_iterators())
+        cell->set_subdomain_id(share.owner[cell->active_cell_index()]);
+      auto d =
+          dealii::TriangulationDescription::Utilities::create_description_from_triangulation(local, comm);
+      if (d.coarse_cell_vertices.size() != share.mesh.n_vertices() ||
+          d.coarse_cells.size() != share.mesh.n_triangles())
+        throw Error("to_distributed: the share holds cells that touch no cell this rank owns (" +
+                    std::to_string(share.mesh.n_triangles()) + " cells, " +
+                    std::to_string(d.coarse_cells.size()) + " relevant)");
+      for (auto &id : d.coarse_cell_index_to_coarse_cell_id)
+        id = share.global_triangle[id];
+      for (auto &info : d.cell_infos[0])
+        {
+          const dealii::CellId cell(info.id);
+          info.id =
+              dealii::CellId(share.global_triangle[cell.get_coarse_cell_id()], std::vector<std::uint8_t>{})
+                  .to_binary<2>();
+        }
+      return d;
+    }();
     tria.create_triangulation(description);
   }
 

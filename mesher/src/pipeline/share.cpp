@@ -623,76 +623,109 @@ namespace afd::detail
       }
 
     // 7. The share: own and ghost triangles by global id, their vertices by global id.
-    std::vector<CellRecord> cells;
-    cells.reserve(n_own + ghosts.size());
+    // The own cells straight from the merged arrays (most of the share), the ghosts
+    // from their records.
+    const std::size_t n_refs = n_local + foreign.size();
+    std::vector<char> used(n_refs, 0);
+    for (std::size_t s = 0; s < 3 * n_own; ++s)
+      used[local.triangles[s]] = 1;
+    std::vector<std::pair<std::uint64_t, Index>> order; // (gid, ref), or ref = n_refs + i for ghost_vertex[i]
+    std::vector<VertexRecord>                    ghost_vertex;
+    std::unordered_map<std::uint64_t, Index>     ghost_vertex_of;
+    for (const auto &[g, c] : ghosts)
+      for (int k = 0; k < 3; ++k)
+        {
+          const Index ref = ref_of(c.v[k].gid);
+          if (ref != invalid_index)
+            used[ref] = 1;
+          else if (ghost_vertex_of.emplace(c.v[k].gid, static_cast<Index>(ghost_vertex.size())).second)
+            ghost_vertex.push_back(c.v[k]);
+        }
+    for (Index ref = 0; ref < n_refs; ++ref)
+      if (used[ref])
+        order.emplace_back(ref < n_local ? local_gid[ref] : foreign[ref - n_local].gid, ref);
+    for (std::size_t i = 0; i < ghost_vertex.size(); ++i)
+      order.emplace_back(ghost_vertex[i].gid, static_cast<Index>(n_refs + i));
+    std::sort(order.begin(), order.end());
+    Mesh                 &m                = share.mesh;
+    const std::size_t     n_share_vertices = order.size();
+    std::vector<VertexId> new_of_ref(n_refs + ghost_vertex.size(), invalid_index);
+    m.points.resize(n_share_vertices);
+    m.vertex_flags.resize(n_share_vertices);
+    if (curves)
+      m.vertex_curve.assign(n_share_vertices, invalid_index);
+    m.input_vertex.assign(n_input_points, invalid_index);
+    snap_segment.assign(n_share_vertices, invalid_index);
+    share.global_vertex.resize(n_share_vertices);
+    for (VertexId i = 0; i < n_share_vertices; ++i)
+      {
+        const Index ref        = order[i].second;
+        new_of_ref[ref]        = i;
+        share.global_vertex[i] = order[i].first;
+        const VertexRecord r   = ref < n_refs ? record_of(ref) : ghost_vertex[ref - n_refs];
+        m.points[i]            = r.p;
+        m.vertex_flags[i]      = r.flags;
+        snap_segment[i]        = r.segment;
+        if (curves)
+          m.vertex_curve[i] = r.curve;
+        if (r.input < n_input_points)
+          m.input_vertex[r.input] = i;
+      }
+    const auto new_of_gid = [&](std::uint64_t g) {
+      const Index ref = ref_of(g);
+      return new_of_ref[ref != invalid_index ? ref : n_refs + ghost_vertex_of.at(g)];
+    };
+    const std::size_t n_share_triangles = n_own + ghosts.size();
+    m.triangles.reserve(3 * n_share_triangles);
+    m.constrained_edge.reserve(3 * n_share_triangles);
+    m.triangle_region.reserve(n_share_triangles);
+    share.global_triangle.reserve(n_share_triangles);
+    share.owner.reserve(n_share_triangles);
+    std::unordered_set<std::uint64_t> boundary_seen;
+    for (const BoundaryEdge &own_edge : local.boundary_edges)
+      {
+        const BoundaryEdge be{new_of_ref[own_edge.a], new_of_ref[own_edge.b], own_edge.segment,
+                              own_edge.marker};
+        boundary_seen.insert(edge_key(be.a, be.b));
+        m.boundary_edges.push_back(be);
+      }
+    const auto add_ghost = [&](const CellRecord &c) {
+      VertexId id[3];
+      for (int k = 0; k < 3; ++k)
+        id[k] = new_of_gid(c.v[k].gid);
+      for (int k = 0; k < 3; ++k)
+        {
+          m.triangles.push_back(id[k]);
+          m.constrained_edge.push_back(c.segment[k] != invalid_index);
+          if (c.segment[k] != invalid_index && boundary_seen.insert(edge_key(id[k], id[(k + 1) % 3])).second)
+            {
+              BoundaryEdge be{id[k], id[(k + 1) % 3], c.segment[k], c.marker[k]};
+              if (c.reversed[k])
+                std::swap(be.a, be.b);
+              m.boundary_edges.push_back(be);
+            }
+        }
+      m.triangle_region.push_back(c.region);
+      share.global_triangle.push_back(c.gid);
+      share.owner.push_back(process_of_part(blocks, range_of(toff, c.gid)));
+    };
     auto g_it = ghosts.begin();
     for (; g_it != ghosts.end() && g_it->first < tri_base; ++g_it)
-      cells.push_back(g_it->second);
-    const std::size_t own_begin = cells.size();
+      add_ghost(g_it->second);
     for (std::size_t tr = 0; tr < n_own; ++tr)
-      cells.push_back(cell_of(tr));
-    for (; g_it != ghosts.end(); ++g_it)
-      cells.push_back(g_it->second);
-    std::vector<std::uint64_t> vertex_gids;
-    vertex_gids.reserve(3 * cells.size() / 2);
-    for (const CellRecord &c : cells)
-      for (int k = 0; k < 3; ++k)
-        vertex_gids.push_back(c.v[k].gid);
-    std::sort(vertex_gids.begin(), vertex_gids.end());
-    vertex_gids.erase(std::unique(vertex_gids.begin(), vertex_gids.end()), vertex_gids.end());
-    const auto index_of = [&](std::uint64_t g) {
-      return static_cast<VertexId>(std::lower_bound(vertex_gids.begin(), vertex_gids.end(), g) -
-                                   vertex_gids.begin());
-    };
-    Mesh &m = share.mesh;
-    m.points.resize(vertex_gids.size());
-    m.vertex_flags.resize(vertex_gids.size());
-    if (curves)
-      m.vertex_curve.assign(vertex_gids.size(), invalid_index);
-    m.input_vertex.assign(n_input_points, invalid_index);
-    snap_segment.assign(vertex_gids.size(), invalid_index);
-    std::vector<char>                 filled(vertex_gids.size(), 0);
-    std::unordered_set<std::uint64_t> boundary_seen;
-    share.owner.reserve(cells.size());
-    for (std::size_t i = 0; i < cells.size(); ++i)
       {
-        const CellRecord &c = cells[i];
-        VertexId          id[3];
         for (int k = 0; k < 3; ++k)
           {
-            const VertexRecord &r = c.v[k];
-            id[k]                 = index_of(r.gid);
-            if (filled[id[k]])
-              continue;
-            filled[id[k]]         = 1;
-            m.points[id[k]]       = r.p;
-            m.vertex_flags[id[k]] = r.flags;
-            snap_segment[id[k]]   = r.segment;
-            if (curves)
-              m.vertex_curve[id[k]] = r.curve;
-            if (r.input < n_input_points)
-              m.input_vertex[r.input] = id[k];
+            m.triangles.push_back(new_of_ref[local.triangles[3 * tr + k]]);
+            m.constrained_edge.push_back(local.constrained_edge[3 * tr + k]);
           }
-        for (int k = 0; k < 3; ++k)
-          {
-            m.triangles.push_back(id[k]);
-            m.constrained_edge.push_back(c.segment[k] != invalid_index);
-            if (c.segment[k] != invalid_index &&
-                boundary_seen.insert(edge_key(id[k], id[(k + 1) % 3])).second)
-              {
-                BoundaryEdge be{id[k], id[(k + 1) % 3], c.segment[k], c.marker[k]};
-                if (c.reversed[k])
-                  std::swap(be.a, be.b);
-                m.boundary_edges.push_back(be);
-              }
-          }
-        m.triangle_region.push_back(c.region);
-        share.global_triangle.push_back(c.gid);
-        const bool mine = i >= own_begin && i < own_begin + n_own;
-        share.owner.push_back(mine ? me : process_of_part(blocks, range_of(toff, c.gid)));
+        m.triangle_region.push_back(local.triangle_region[tr]);
+        share.global_triangle.push_back(tri_base + tr);
+        share.owner.push_back(me);
       }
+    for (; g_it != ghosts.end(); ++g_it)
+      add_ghost(g_it->second);
     compute_neighbors(m);
-    share.global_vertex = std::move(vertex_gids);
     return share;
   }
 } // namespace afd::detail
