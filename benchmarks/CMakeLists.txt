@@ -30,6 +30,11 @@ if(AFD_WITH_DEALII)
   deal_ii_setup_target(bench_transfer)
   # deal_ii_setup_target uses the plain signature of target_link_libraries, so this does too.
   target_link_libraries(bench_transfer afd_solver_bridge afd::cli_rules)
+  # bench_distributed_mesh: meshing on MPI ranks, the same triangles per rank on any
+  # number of them (benchmarks/mpi_weak_scaling.py).
+  add_executable(bench_distributed_mesh bench_distributed_mesh.cpp)
+  deal_ii_setup_target(bench_distributed_mesh)
+  target_link_libraries(bench_distributed_mesh afd_solver_bridge)
 endif()
 
 # quality_probe: an input's size field (gridded for Gmsh's size callback) and afdmesh's

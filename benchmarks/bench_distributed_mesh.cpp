@@ -46,11 +46,11 @@ int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const MPI_Comm                           comm = MPI_COMM_WORLD;
-  const unsigned rank = dealii::Utilities::MPI::this_mpi_process(comm),
-                 n    = dealii::Utilities::MPI::n_mpi_processes(comm);
+  const unsigned                           rank = dealii::Utilities::MPI::this_mpi_process(comm),
+                 n                              = dealii::Utilities::MPI::n_mpi_processes(comm);
   double   per_rank = 1e6, parts_per_rank = 2;
-  unsigned threads  = 1;
-  bool     whole    = false;
+  unsigned threads = 1;
+  bool     whole   = false;
   for (int i = 1; i < argc; i += 2)
     {
       const std::string flag = argv[i];
@@ -88,7 +88,7 @@ int main(int argc, char **argv)
   afd::DomainBuilder b("unit square");
   b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, afd::LoopKind::region, 1);
   afd::MeshOptions o;
-  o.threads        = threads;
+  o.threads = threads;
   // Just below per_rank / parts_per_rank, so that the expected count (within a few
   // per cent of the target) makes parts_per_rank parts per rank, not one fewer.
   o.part_triangles = 0.97 * per_rank / parts_per_rank;
@@ -141,10 +141,11 @@ int main(int argc, char **argv)
                         double(share.n_global_triangles),
                         double(tria.n_global_active_cells())};
   if (rank == 0)
-    std::printf("mode=%s ranks=%u triangles=%.0f cells=%.0f parts=%.0f total_s=%.3f setup_s=%.3f parts_s=%.3f "
-                "join_s=%.3f tria_s=%.3f own_min=%.0f own_max=%.0f peak_rss_mb=%.1f bytes_per_owned=%.1f "
-                "sent_mwords=%.3f\n",
-                whole ? "whole" : "share", n, out[11], out[12], out[10], out[0], out[1], out[2], out[3], out[4], out[5], out[6],
-                out[7] / 1048576.0, out[8], out[9] / 1e6);
+    std::printf(
+        "mode=%s ranks=%u triangles=%.0f cells=%.0f parts=%.0f total_s=%.3f setup_s=%.3f parts_s=%.3f "
+        "join_s=%.3f tria_s=%.3f own_min=%.0f own_max=%.0f peak_rss_mb=%.1f bytes_per_owned=%.1f "
+        "sent_mwords=%.3f\n",
+        whole ? "whole" : "share", n, out[11], out[12], out[10], out[0], out[1], out[2], out[3], out[4],
+        out[5], out[6], out[7] / 1048576.0, out[8], out[9] / 1e6);
   return out[11] == out[12] ? 0 : 1;
 }
