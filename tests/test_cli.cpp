@@ -370,7 +370,7 @@ TEST(Cli, RequestTooLargeForMemoryIsRefusedAtOnce)
   const double n = std::atof(r.output.c_str() + at + std::string("asks for about ").size());
   EXPECT_GT(n, 5.5e8) << r.output;
   EXPECT_LT(n, 7e8) << r.output;
-  EXPECT_GT(bytes_after(r.output, "need about "), 6e10) << r.output;
+  EXPECT_GT(bytes_after(r.output, "need about "), 5e10) << r.output; // about 83 bytes a triangle
   EXPECT_NE(r.output.find("memory budget of 16 GiB"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("larger h"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("interior nodes"), std::string::npos) << r.output; // nothing meshed
@@ -392,12 +392,14 @@ TEST(Cli, PrintsTheEstimateAndItIsAboveTheMeasuredPeak)
   GTEST_SKIP() << "AddressSanitizer roughly doubles the peak the estimate is for";
 #endif
   // About 10^6 triangles written to .msh and .vtu: the printed estimate of the peak is
-  // above the peak the run had, and not far above.
+  // above the peak the run had, and not far above. Just above 10^6 expected, so that
+  // the two parts of 5·10^5 are meshed at once on two threads: the larger peak at this
+  // size (about 165 MB; 127 MB meshed whole, 92 MB with the parts one after the other).
   const std::string dir   = temp_dir();
-  const auto [code, peak] = afdmesh_peak(
-      {examples + "unit_square.json", "--h", "0.00152", "-o", dir + "/p.msh", "-o", dir + "/p.vtu"},
-      dir + "/p.log");
-  const std::string log = read_file(dir + "/p.log");
+  const auto [code, peak] = afdmesh_peak({examples + "unit_square.json", "--h", "0.00151", "--threads", "2",
+                                          "-o", dir + "/p.msh", "-o", dir + "/p.vtu"},
+                                         dir + "/p.log");
+  const std::string log   = read_file(dir + "/p.log");
   ASSERT_EQ(code, 0) << log;
   const auto at = log.find("expected about ");
   ASSERT_NE(at, std::string::npos) << log;
@@ -408,6 +410,7 @@ TEST(Cli, PrintsTheEstimateAndItIsAboveTheMeasuredPeak)
   EXPECT_GT(estimate, peak) << log;
   EXPECT_LT(estimate, 1.5 * peak) << log;
   // Progress on the way, when stderr is not a terminal a line per stage at least.
-  for (const char *stage : {"interior nodes", "triangulation", "smoothing", "quality", "done"})
+  // (In parts: the parts' own stages run inside "parts".)
+  for (const char *stage : {"cuts", "parts", "quality", "done"})
     EXPECT_NE(log.find(stage), std::string::npos) << stage;
 }

@@ -851,6 +851,56 @@ print(len(m.points), tri, lines, phys, sorted(m.field_data), list(v.cell_data["r
         << read_file(log);
   }
 
+  TEST(WriteMsh, TheSameFilesOnEveryThreadCount)
+  {
+    // More nodes and cells than one chunk of the formatting (2^14), triangles and quads,
+    // stage data: the .msh and .vtu files are the same bytes on 1, 2, 3 and all threads.
+    DomainBuilder b("square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1, {1, 2, 3, 4});
+    MeshOptions o;
+    o.quads.kind = ElementKind::mixed;
+    const Mesher mesher(b.build(), o);
+    const Mesh   mesh = mesher.generate(UniformSizeField(0.006)).mesh;
+    test::expect_valid(mesh, mesher.domain());
+    ASSERT_GT(mesh.n_vertices(), 20000u);
+    ASSERT_GT(mesh.n_quads(), 10000u);
+    StageSet stage;
+    stage.name = "left";
+    for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+      if (mesh.vertex(t, 0).x < 0.5)
+        stage.elements.push_back(t);
+    for (Index q = 0; q < mesh.n_quads(); ++q)
+      if (mesh.points[mesh.quads[4 * q]].x < 0.5)
+        stage.quads.push_back(q);
+    const std::vector<StageSet>                             stages = {stage};
+    const std::string                                       dir    = temp_dir();
+    std::map<unsigned, std::pair<std::string, std::string>> files;
+    for (const unsigned threads : {1u, 2u, 3u, 0u})
+      {
+        const std::string stem = dir + "/threads_" + std::to_string(threads);
+        MshOptions        msh;
+        msh.threads = threads;
+        write_msh(mesh, AnalysisInput{}, stages, stem + ".msh", msh);
+        VtuOptions vtu;
+        vtu.threads = threads;
+        write_vtu(mesh, stages, stem + ".vtu", vtu);
+        files[threads] = {read_file(stem + ".msh"), read_file(stem + ".vtu")};
+        std::remove((stem + ".msh").c_str());
+        std::remove((stem + ".vtu").c_str());
+      }
+    ASSERT_GT(files[1].first.size(), 1000000u);
+    for (const unsigned threads : {2u, 3u, 0u})
+      {
+        EXPECT_TRUE(files[threads].first == files[1].first) << threads << " threads: another .msh";
+        EXPECT_TRUE(files[threads].second == files[1].second) << threads << " threads: another .vtu";
+      }
+    // And the same as the writers without options.
+    const std::string stem = dir + "/threads_default";
+    write_vtu(mesh, stages, stem + ".vtu");
+    EXPECT_TRUE(read_file(stem + ".vtu") == files[1].second);
+    std::remove((stem + ".vtu").c_str());
+  }
+
   TEST(WriteVtu, CellsAndData)
   {
     const std::string dir  = temp_dir();

@@ -335,15 +335,15 @@ namespace afd
     MeshOptions tri, order2, quads;
     order2.estimate_order = 2;
     quads.quads.kind      = ElementKind::quads;
-    // Whole runs measured with /usr/bin/time (README, "Memory"): at 4·10^6 triangles
-    // 570 MB (order 1) and 1.26 GB (order 2), at 10^6 coarse triangles of an all-quad
-    // mesh 393 MB; the estimate is above each, by at most 1.5 times.
-    EXPECT_GT(estimate_peak_bytes(4e6, tri), 570e6);
-    EXPECT_LT(estimate_peak_bytes(4e6, tri), 1.5 * 570e6);
-    EXPECT_GT(estimate_peak_bytes(4e6, order2), 1.26e9);
-    EXPECT_LT(estimate_peak_bytes(4e6, order2), 1.5 * 1.26e9);
-    EXPECT_GT(estimate_peak_bytes(1e6, quads), 393e6);
-    EXPECT_LT(estimate_peak_bytes(1e6, quads), 1.5 * 393e6);
+    // Whole runs measured by benchmarks/memory_peaks.py (README, "Memory"): at 4·10^6
+    // triangles 435 MB (order 1) and 818 MB (order 2), at 10^6 coarse triangles of an
+    // all-quad mesh 234 MB; the estimate is above each, by at most 1.5 times.
+    EXPECT_GT(estimate_peak_bytes(4e6, tri), 435e6);
+    EXPECT_LT(estimate_peak_bytes(4e6, tri), 1.5 * 435e6);
+    EXPECT_GT(estimate_peak_bytes(4e6, order2), 818e6);
+    EXPECT_LT(estimate_peak_bytes(4e6, order2), 1.5 * 818e6);
+    EXPECT_GT(estimate_peak_bytes(1e6, quads), 234e6);
+    EXPECT_LT(estimate_peak_bytes(1e6, quads), 1.5 * 234e6);
     EXPECT_GT(estimate_peak_bytes(2e6, tri), estimate_peak_bytes(1e6, tri));
     // With the analysis model file: 3.60 GB at 4·10^6 triangles, 515 MB at 2.5·10^5
     // coarse triangles of an all-quad mesh.
@@ -354,7 +354,7 @@ namespace afd
     EXPECT_GT(estimate_peak_bytes(2.5e5, quad_analysis), 515e6);
     EXPECT_LT(estimate_peak_bytes(2.5e5, quad_analysis), 1.5 * 515e6);
     // 180 x 180 at h = 0.011 asks for about 6·10^8 triangles: tens of gigabytes.
-    EXPECT_GT(estimate_peak_bytes(6e8, tri), 6e10);
+    EXPECT_GT(estimate_peak_bytes(6e8, tri), 5e10);
   }
 
   TEST(Mesher, MemoryBudgetRefusesBeforeTheInteriorNodes)

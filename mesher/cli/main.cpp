@@ -260,10 +260,15 @@ namespace
           {
             afd::MshOptions msh;
             msh.one_tag_per_entity = args.msh_one_tag;
+            msh.threads            = args.threads.value_or(0);
             afd::write_msh(result.mesh, analysis, stage_sets, out, msh);
           }
         else if (ext == ".vtu")
-          afd::write_vtu(result.mesh, stage_sets, out);
+          {
+            afd::VtuOptions vtu;
+            vtu.threads = args.threads.value_or(0);
+            afd::write_vtu(result.mesh, stage_sets, out, vtu);
+          }
         else
           afd::write_mesh(result.mesh, out);
       }
@@ -575,8 +580,8 @@ namespace
         ->check(must_be<std::size_t>(">= 0", [](std::size_t) { return true; }));
     app.add_option(
            "--threads", args.threads,
-           "Threads that mesh the parts of a large domain (default 0: every core); the mesh is the same "
-           "for every count")
+           "Threads that mesh the parts of a large domain and write the .msh and .vtu files (default 0: "
+           "every core); the mesh and the files are the same for every count")
         ->check(count);
     app.add_option("--part-triangles", args.part_triangles,
                    "Cut a domain whose size field asks for at least twice this many triangles into parts of "

@@ -56,17 +56,18 @@ namespace afd
     /// (estimate_peak_bytes; the measured figures are in README, "Memory"): a fixed part
     /// that grows with the search grids until they reach their largest size at about
     /// 10^6 triangles, and bytes per expected triangle measured between 4·10^6 and
-    /// 1.6·10^7 triangles (all-quad: 10^6 and 4·10^6 coarse triangles; 6-node mixed:
-    /// 10^6 and 4·10^6), all times the margin.
+    /// 1.6·10^7 triangles (all-quad: 10^6 and 4·10^6 coarse triangles; 6-node triangles:
+    /// the peak per triangle at 1.6·10^7, above the growth), all times the margin
+    /// (benchmarks/memory_peaks.py; the writers hold a few chunks of their text).
     constexpr double base_bytes              = 12e6;
     constexpr double grid_bytes_per_triangle = 90;
     constexpr double grid_triangles          = 1e6;
-    constexpr double bytes_triangle          = 117;
-    constexpr double bytes_triangle_order2   = 311;
-    constexpr double bytes_mixed             = 123;
-    constexpr double bytes_mixed_order2      = 215;
-    constexpr double bytes_all_quad          = 320;
-    constexpr double bytes_all_quad_order2   = 828;
+    constexpr double bytes_triangle          = 83;
+    constexpr double bytes_triangle_order2   = 175;
+    constexpr double bytes_mixed             = 86;
+    constexpr double bytes_mixed_order2      = 134;
+    constexpr double bytes_all_quad          = 215;
+    constexpr double bytes_all_quad_order2   = 432;
     constexpr double memory_margin           = 1.1;
     /// With the analysis model file, per element of the result (its JSON document is
     /// the peak): 920 B per triangle at 10^6 and 900 at 4·10^6, 1190 per 6-node

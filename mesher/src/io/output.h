@@ -8,10 +8,13 @@
 #include <afd/core/mesh.h>
 #include <afd/core/topology.h>
 
+#include "core/parallel.h"
+
 #include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -68,6 +71,96 @@ namespace afd
       const auto r = std::to_chars(buf, buf + sizeof buf, v);
       s.append(buf, static_cast<std::size_t>(r.ptr - buf));
     }
+
+    /// An output file written in order, its long runs of lines formatted on threads:
+    /// lines(n, format) makes the text of items 0 .. n − 1 in chunks of chunk_items
+    /// (format(text, lo, hi) appends items [lo, hi) in order), up to two chunks per
+    /// thread at a time, and writes each round of chunks as it completes, so the
+    /// memory held is a few chunks and the bytes are the same for every thread count.
+    /// Small pieces go through operator<< into a buffer written in large blocks.
+    /// (Formatting numbers, not the disk, is what takes the time of a large mesh file.)
+    class ParallelText
+    {
+    public:
+      static constexpr std::size_t chunk_items = 1 << 14;
+
+      ParallelText(const std::string &path, unsigned threads)
+          : out_(open_output(path))
+          , path_(path)
+          , threads_(detail::thread_count(threads))
+      {
+        buffer_.reserve(1 << 20);
+      }
+      ~ParallelText() { flush(); }
+
+      ParallelText &operator<<(const std::string &s) { return append(s.data(), s.size()); }
+      ParallelText &operator<<(const char *s) { return append(s, std::char_traits<char>::length(s)); }
+      ParallelText &operator<<(char c) { return append(&c, 1); }
+      ParallelText &operator<<(double v)
+      {
+        char       buf[32];
+        const auto r = std::to_chars(buf, buf + sizeof buf, v);
+        return append(buf, static_cast<std::size_t>(r.ptr - buf));
+      }
+      template <class Int, class = std::enable_if_t<std::is_integral_v<Int>>> ParallelText &operator<<(Int v)
+      {
+        char       buf[24];
+        const auto r = std::to_chars(buf, buf + sizeof buf, v);
+        return append(buf, static_cast<std::size_t>(r.ptr - buf));
+      }
+
+      template <class Format> void lines(std::size_t n, const Format &format)
+      {
+        flush();
+        const std::size_t        n_chunks = (n + chunk_items - 1) / chunk_items;
+        std::vector<std::string> text(std::min<std::size_t>(n_chunks, 2 * std::size_t(threads_)));
+        for (std::size_t first = 0; first < n_chunks; first += text.size())
+          {
+            const std::size_t k = std::min(text.size(), n_chunks - first);
+            detail::parallel_for(k, threads_, [&](std::size_t j) {
+              const std::size_t lo = (first + j) * chunk_items;
+              text[j].clear();
+              format(text[j], lo, std::min(n, lo + chunk_items));
+            });
+            for (std::size_t j = 0; j < k; ++j)
+              out_.write(text[j].data(), static_cast<std::streamsize>(text[j].size()));
+          }
+      }
+      /// lines() with one call format(text, i) per item.
+      template <class Format> void each(std::size_t n, const Format &format)
+      {
+        lines(n, [&format](std::string &text, std::size_t lo, std::size_t hi) {
+          for (std::size_t i = lo; i < hi; ++i)
+            format(text, i);
+        });
+      }
+      unsigned threads() const { return threads_; }
+
+      void finish()
+      {
+        flush();
+        close_output(out_, path_);
+      }
+
+    private:
+      ParallelText &append(const char *s, std::size_t n)
+      {
+        buffer_.append(s, n);
+        if (buffer_.size() > (1u << 20))
+          flush();
+        return *this;
+      }
+      void flush()
+      {
+        out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+        buffer_.clear();
+      }
+
+      std::ofstream out_;
+      std::string   path_;
+      unsigned      threads_;
+      std::string   buffer_;
+    };
 
     /// The region of triangle t, or of quad q; 0 where the mesh has no regions.
     inline int region_of_triangle(const Mesh &mesh, std::size_t t)

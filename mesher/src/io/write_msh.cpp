@@ -57,59 +57,8 @@ namespace afd
 {
   namespace
   {
-    /// Appends to a string and flushes in large blocks: millions of lines otherwise
-    /// spend their time in ostream formatting.
-    class TextOut
-    {
-    public:
-      explicit TextOut(const std::string &path)
-          : out_(io_detail::open_output(path))
-          , path_(path)
-      {
-        buffer_.reserve(1 << 20);
-      }
-      ~TextOut() { flush(); }
-
-      TextOut &operator<<(const std::string &s) { return append(s.data(), s.size()); }
-      TextOut &operator<<(const char *s) { return append(s, std::char_traits<char>::length(s)); }
-      TextOut &operator<<(char c) { return append(&c, 1); }
-      TextOut &operator<<(double v)
-      {
-        char       buf[32];
-        const auto r = std::to_chars(buf, buf + sizeof buf, v);
-        return append(buf, static_cast<std::size_t>(r.ptr - buf));
-      }
-      template <class Int, class = std::enable_if_t<std::is_integral_v<Int>>> TextOut &operator<<(Int v)
-      {
-        char       buf[24];
-        const auto r = std::to_chars(buf, buf + sizeof buf, v);
-        return append(buf, static_cast<std::size_t>(r.ptr - buf));
-      }
-
-      void finish()
-      {
-        flush();
-        io_detail::close_output(out_, path_);
-      }
-
-    private:
-      TextOut &append(const char *s, std::size_t n)
-      {
-        buffer_.append(s, n);
-        if (buffer_.size() > (1u << 20))
-          flush();
-        return *this;
-      }
-      void flush()
-      {
-        out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-        buffer_.clear();
-      }
-
-      std::ofstream out_;
-      std::string   path_;
-      std::string   buffer_;
-    };
+    using io_detail::ParallelText;
+    using TextOut = ParallelText;
 
     /// Positive physical tags for ids: an id ≥ 1 keeps its value, the others get the
     /// smallest positive values not used by any id.
@@ -183,7 +132,7 @@ namespace afd
 
       void write(const std::string &path) const
       {
-        TextOut out(path);
+        TextOut out(path, options_.threads);
         out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
         write_physical_names(out);
         write_entities(out);
@@ -249,33 +198,81 @@ namespace afd
       /// per region in increasing id order. Stage tags follow the largest region tag.
       void collect_surfaces()
       {
-        std::vector<std::vector<bool>> member(n_triangles_, std::vector<bool>(stages_.size(), false));
-        std::vector<std::vector<bool>> quad_member(n_quads_, std::vector<bool>(stages_.size(), false));
-        for (std::size_t i = 0; i < stages_.size(); ++i)
+        // Each cell's key: its region and the stages holding it. Up to 64 stages as a
+        // mask with stage 0 the highest bit, which orders the keys as the membership
+        // vectors would order lexicographically (the order surfaces get their tags in).
+        const std::size_t n_stages = stages_.size();
+        if (n_stages <= 64)
           {
-            for (TriangleId t : stages_[i].elements)
-              if (t < n_triangles_)
-                member[t][i] = true;
-            for (Index q : stages_[i].quads)
-              if (q < n_quads_)
-                quad_member[q][i] = true;
+            std::vector<std::uint64_t> mask(n_triangles_ + n_quads_, 0);
+            for (std::size_t i = 0; i < n_stages; ++i)
+              {
+                const std::uint64_t bit = std::uint64_t(1) << (n_stages - 1 - i);
+                for (TriangleId t : stages_[i].elements)
+                  if (t < n_triangles_)
+                    mask[t] |= bit;
+                for (Index q : stages_[i].quads)
+                  if (q < n_quads_)
+                    mask[n_triangles_ + q] |= bit;
+              }
+            using Key         = std::pair<int, std::uint64_t>;
+            const auto key_of = [&](std::size_t c) {
+              return Key{c < n_triangles_ ? region_of_triangle(mesh_, c)
+                                          : region_of_quad(mesh_, c - n_triangles_),
+                         mask[c]};
+            };
+            std::vector<Key> keys;
+            for (std::size_t c = 0; c < mask.size(); ++c)
+              if (const Key k = key_of(c); keys.empty() || keys.back() != k)
+                keys.push_back(k);
+            std::sort(keys.begin(), keys.end());
+            keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+            for (const Key &k : keys)
+              {
+                std::vector<bool> member(n_stages);
+                for (std::size_t i = 0; i < n_stages; ++i)
+                  member[i] = (k.second >> (n_stages - 1 - i)) & 1;
+                surfaces_.emplace_back(k.first, member);
+              }
+            triangle_surface_.resize(n_triangles_);
+            quad_surface_.resize(n_quads_);
+            for (std::size_t c = 0; c < mask.size(); ++c)
+              {
+                const std::size_t index =
+                    std::lower_bound(keys.begin(), keys.end(), key_of(c)) - keys.begin();
+                (c < n_triangles_ ? triangle_surface_[c] : quad_surface_[c - n_triangles_]) = index;
+              }
           }
-        std::map<std::pair<int, std::vector<bool>>, std::size_t> surface_index;
-        for (std::size_t t = 0; t < n_triangles_; ++t)
-          surface_index.emplace(std::make_pair(region_of_triangle(mesh_, t), member[t]), 0);
-        for (std::size_t q = 0; q < n_quads_; ++q)
-          surface_index.emplace(std::make_pair(region_of_quad(mesh_, q), quad_member[q]), 0);
-        for (auto &[key, index] : surface_index)
+        else
           {
-            index = surfaces_.size();
-            surfaces_.push_back(key);
+            std::vector<std::vector<bool>> member(n_triangles_, std::vector<bool>(n_stages, false));
+            std::vector<std::vector<bool>> quad_member(n_quads_, std::vector<bool>(n_stages, false));
+            for (std::size_t i = 0; i < n_stages; ++i)
+              {
+                for (TriangleId t : stages_[i].elements)
+                  if (t < n_triangles_)
+                    member[t][i] = true;
+                for (Index q : stages_[i].quads)
+                  if (q < n_quads_)
+                    quad_member[q][i] = true;
+              }
+            std::map<std::pair<int, std::vector<bool>>, std::size_t> surface_index;
+            for (std::size_t t = 0; t < n_triangles_; ++t)
+              surface_index.emplace(std::make_pair(region_of_triangle(mesh_, t), member[t]), 0);
+            for (std::size_t q = 0; q < n_quads_; ++q)
+              surface_index.emplace(std::make_pair(region_of_quad(mesh_, q), quad_member[q]), 0);
+            for (auto &[key, index] : surface_index)
+              {
+                index = surfaces_.size();
+                surfaces_.push_back(key);
+              }
+            triangle_surface_.resize(n_triangles_);
+            quad_surface_.resize(n_quads_);
+            for (std::size_t t = 0; t < n_triangles_; ++t)
+              triangle_surface_[t] = surface_index.at({region_of_triangle(mesh_, t), member[t]});
+            for (std::size_t q = 0; q < n_quads_; ++q)
+              quad_surface_[q] = surface_index.at({region_of_quad(mesh_, q), quad_member[q]});
           }
-        triangle_surface_.resize(n_triangles_);
-        quad_surface_.resize(n_quads_);
-        for (std::size_t t = 0; t < n_triangles_; ++t)
-          triangle_surface_[t] = surface_index.at({region_of_triangle(mesh_, t), member[t]});
-        for (std::size_t q = 0; q < n_quads_; ++q)
-          quad_surface_[q] = surface_index.at({region_of_quad(mesh_, q), quad_member[q]});
         int next_surface_tag = 1;
         for (const auto &[r, t] : region_tag_)
           next_surface_tag = std::max(next_surface_tag, t + 1);
@@ -287,14 +284,28 @@ namespace afd
       /// Marked edges → curves. An edge of one element only is on the mesh boundary.
       void collect_curves()
       {
-        const auto edges = sorted_element_edges(mesh_);
+        // How many elements have each marked edge: only edges with both ends on marked
+        // edges are looked up.
+        std::unordered_map<std::uint64_t, int> elements_at;
+        std::vector<char>                      on_marked(mesh_.n_vertices(), 0);
         for (const BoundaryEdge &e : mesh_.boundary_edges)
           {
-            const auto key   = std::make_pair(std::min(e.a, e.b), std::max(e.a, e.b));
-            const auto range = std::equal_range(edges.begin(), edges.end(), key);
-            if (range.second - range.first == 1 || options_.interior_edges)
-              written_.push_back(e);
+            elements_at.emplace(edge_key(e.a, e.b), 0);
+            on_marked[e.a] = on_marked[e.b] = 1;
           }
+        const auto count = [&](const std::vector<VertexId> &cells, std::size_t i, std::size_t next) {
+          const VertexId a = cells[i], b = cells[next];
+          if (on_marked[a] && on_marked[b])
+            if (const auto it = elements_at.find(edge_key(a, b)); it != elements_at.end())
+              ++it->second;
+        };
+        for (std::size_t i = 0; i < mesh_.triangles.size(); ++i)
+          count(mesh_.triangles, i, next_triangle_slot(i));
+        for (std::size_t i = 0; i < mesh_.quads.size(); ++i)
+          count(mesh_.quads, i, next_quad_slot(i));
+        for (const BoundaryEdge &e : mesh_.boundary_edges)
+          if (elements_at.at(edge_key(e.a, e.b)) == 1 || options_.interior_edges)
+            written_.push_back(e);
         std::vector<int> markers;
         for (const BoundaryEdge &e : written_)
           markers.push_back(e.marker);
@@ -453,12 +464,18 @@ namespace afd
         if (block)
           {
             out << (surfaces_.empty() ? 0 : 2) << " 1 0 " << n_nodes << '\n';
-            for (std::size_t i = 0; i < n_nodes; ++i)
-              out << i + 1 << '\n';
-            for (const Point &p : mesh_.points)
-              out << p.x << ' ' << p.y << " 0\n";
-            for (const Point &p : extra_points_)
-              out << p.x << ' ' << p.y << " 0\n";
+            out.each(n_nodes, [](std::string &s, std::size_t i) {
+              io_detail::append_number(s, static_cast<long long>(i + 1));
+              s += '\n';
+            });
+            const std::size_t n_mesh = mesh_.n_vertices();
+            out.each(n_nodes, [&](std::string &s, std::size_t i) {
+              const Point &p = i < n_mesh ? mesh_.points[i] : extra_points_[i - n_mesh];
+              io_detail::append_number(s, p.x);
+              s += ' ';
+              io_detail::append_number(s, p.y);
+              s += " 0\n";
+            });
           }
         out << "$EndNodes\n";
       }
@@ -478,13 +495,19 @@ namespace afd
       }
 
       /// Appends the node tags of an element: its corners, then its midside nodes.
-      static void write_cell_nodes(TextOut &out, const VertexId *corners, const VertexId *midside, int n)
+      static void write_cell_nodes(std::string &out, const VertexId *corners, const VertexId *midside, int n)
       {
         for (int k = 0; k < n; ++k)
-          out << ' ' << corners[k] + 1;
+          {
+            out += ' ';
+            io_detail::append_number(out, static_cast<long long>(corners[k]) + 1);
+          }
         if (midside != nullptr)
           for (int k = 0; k < n; ++k)
-            out << ' ' << midside[k] + 1;
+            {
+              out += ' ';
+              io_detail::append_number(out, static_cast<long long>(midside[k]) + 1);
+            }
       }
 
       /// $Elements: per surface its triangles (type 2, or 9 when quadratic) and quads
@@ -523,33 +546,36 @@ namespace afd
                 continue;
               const auto [d, entity, type] = key;
               out << d << ' ' << entity << ' ' << type << ' ' << items.size() << '\n';
-              for (std::size_t i : items)
-                {
-                  out << tag++;
-                  if (type == 9 && is_transition_triangle(mesh_, i))
-                    write_cell_nodes(
-                        out, &mesh_.triangles[3 * i],
-                        full_midsides(3, &mesh_.triangles[3 * i], &mesh_.triangle_midside[3 * i]).data(), 3);
-                  else if (type == 16 && is_transition_quad(mesh_, i))
-                    write_cell_nodes(out, &mesh_.quads[4 * i],
-                                     full_midsides(4, &mesh_.quads[4 * i], &mesh_.quad_midside[4 * i]).data(),
-                                     4);
-                  else if (type == 2 || type == 9)
-                    write_cell_nodes(out, &mesh_.triangles[3 * i],
-                                     type == 9 ? &mesh_.triangle_midside[3 * i] : nullptr, 3);
-                  else if (type == 3 || type == 16)
-                    write_cell_nodes(out, &mesh_.quads[4 * i],
-                                     type == 16 ? &mesh_.quad_midside[4 * i] : nullptr, 4);
-                  else if (type == 1 || type == 8)
-                    {
-                      out << ' ' << written_[i].a + 1 << ' ' << written_[i].b + 1;
-                      if (type == 8)
-                        out << ' ' << midside_of(written_[i]) + 1;
-                    }
-                  else
-                    out << ' ' << point_groups_[i].node + 1;
-                  out << '\n';
-                }
+              const std::size_t               first_tag = tag;
+              const std::vector<std::size_t> &list      = items;
+              const int                       kind      = type;
+              tag += list.size();
+              out.each(list.size(), [&, kind](std::string &s, std::size_t j) {
+                const std::size_t i = list[j];
+                io_detail::append_number(s, static_cast<long long>(first_tag + j));
+                if (kind == 9 && is_transition_triangle(mesh_, i))
+                  write_cell_nodes(
+                      s, &mesh_.triangles[3 * i],
+                      full_midsides(3, &mesh_.triangles[3 * i], &mesh_.triangle_midside[3 * i]).data(), 3);
+                else if (kind == 16 && is_transition_quad(mesh_, i))
+                  write_cell_nodes(s, &mesh_.quads[4 * i],
+                                   full_midsides(4, &mesh_.quads[4 * i], &mesh_.quad_midside[4 * i]).data(),
+                                   4);
+                else if (kind == 2 || kind == 9)
+                  write_cell_nodes(s, &mesh_.triangles[3 * i],
+                                   kind == 9 ? &mesh_.triangle_midside[3 * i] : nullptr, 3);
+                else if (kind == 3 || kind == 16)
+                  write_cell_nodes(s, &mesh_.quads[4 * i], kind == 16 ? &mesh_.quad_midside[4 * i] : nullptr,
+                                   4);
+                else if (kind == 1 || kind == 8)
+                  {
+                    const VertexId ends[3] = {written_[i].a, written_[i].b, midside_of(written_[i])};
+                    write_cell_nodes(s, ends, nullptr, kind == 8 ? 3 : 2);
+                  }
+                else
+                  write_cell_nodes(s, &point_groups_[i].node, nullptr, 1);
+                s += '\n';
+              });
             }
         out << "$EndElements\n";
       }

@@ -31,121 +31,140 @@ namespace afd
     using namespace io_detail;
 
     /// The header and the points, with z = 0.
-    void append_points(std::string &s, const Mesh &mesh, std::size_t n_cells)
+    void write_points(ParallelText &out, const Mesh &mesh, std::size_t n_cells)
     {
-      s += "<?xml version=\"1.0\"?>\n"
-           "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-           "header_type=\"UInt64\">\n"
-           "  <UnstructuredGrid>\n"
-           "    <Piece NumberOfPoints=\"";
-      append_number(s, static_cast<long long>(mesh.n_vertices()));
-      s += "\" NumberOfCells=\"";
-      append_number(s, static_cast<long long>(n_cells));
-      s += "\">\n      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-           "format=\"ascii\">\n";
-      for (const Point &p : mesh.points)
-        {
-          append_number(s, p.x);
-          s += ' ';
-          append_number(s, p.y);
-          s += " 0\n";
-        }
+      out << "<?xml version=\"1.0\"?>\n"
+             "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+             "header_type=\"UInt64\">\n"
+             "  <UnstructuredGrid>\n"
+             "    <Piece NumberOfPoints=\""
+          << mesh.n_vertices() << "\" NumberOfCells=\"" << n_cells
+          << "\">\n      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+             "format=\"ascii\">\n";
+      out.each(mesh.n_vertices(), [&](std::string &s, std::size_t i) {
+        append_number(s, mesh.points[i].x);
+        s += ' ';
+        append_number(s, mesh.points[i].y);
+        s += " 0\n";
+      });
     }
 
-    /// The cells: connectivity (corners, then midside nodes), offsets and types.
-    void append_cells(std::string &s, const Mesh &mesh)
+    /// Cell c's nodes (corners, then midside nodes) and its VTK type: VTK_TRIANGLE (5),
+    /// VTK_QUADRATIC_TRIANGLE (22), VTK_QUAD (9), VTK_QUADRATIC_QUAD (23); a transition
+    /// element (order 1 with some midside nodes) is a VTK_POLYGON (7) through its
+    /// corners and midside nodes in turn, VTK having no variable-number-of-nodes cells:
+    /// its outline and nodes are exact.
+    struct CellNodes
     {
-      const std::size_t n_tri = mesh.n_triangles(), n_cells = n_tri + mesh.n_quads();
-      // A cell's nodes and VTK type: VTK_TRIANGLE (5), VTK_QUADRATIC_TRIANGLE (22),
-      // VTK_QUAD (9), VTK_QUADRATIC_QUAD (23); a transition element (order 1 with some
-      // midside nodes) is a VTK_POLYGON (7) through its corners and midside nodes in turn,
-      // VTK having no variable-number-of-nodes cells: its outline and nodes are exact.
-      std::vector<VertexId> nodes;
-      auto                  cell = [&](std::size_t c) {
-        nodes.clear();
-        const bool        tri = c < n_tri;
-        const std::size_t i = tri ? c : c - n_tri, n = tri ? 3 : 4;
-        const VertexId   *corners = tri ? &mesh.triangles[3 * i] : &mesh.quads[4 * i];
-        const bool        full = tri ? quadratic_triangle(mesh, i) : quadratic_quad(mesh, i);
-        const bool        part = tri ? is_transition_triangle(mesh, i) : is_transition_quad(mesh, i);
-        const VertexId   *midside =
-            full || part ? (tri ? &mesh.triangle_midside[3 * i] : &mesh.quad_midside[4 * i]) : nullptr;
-        if (part)
-          {
-            for (std::size_t k = 0; k < n; ++k)
-              {
-                nodes.push_back(corners[k]);
-                if (midside[k] != invalid_index)
-                  nodes.push_back(midside[k]);
-              }
-            return 7;
-          }
-        nodes.assign(corners, corners + n);
-        if (full)
-          nodes.insert(nodes.end(), midside, midside + n);
-        return tri ? (full ? 22 : 5) : (full ? 23 : 9);
-      };
-      s += "        </DataArray>\n      </Points>\n      <Cells>\n"
-           "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-      for (std::size_t c = 0; c < n_cells; ++c)
+      VertexId    node[8];
+      std::size_t n    = 0;
+      int         type = 0;
+    };
+    CellNodes cell_nodes(const Mesh &mesh, std::size_t c)
+    {
+      CellNodes         out;
+      const std::size_t n_tri = mesh.n_triangles();
+      const bool        tri   = c < n_tri;
+      const std::size_t i = tri ? c : c - n_tri, n = tri ? 3 : 4;
+      const VertexId   *corners = tri ? &mesh.triangles[3 * i] : &mesh.quads[4 * i];
+      const bool        full    = tri ? quadratic_triangle(mesh, i) : quadratic_quad(mesh, i);
+      const bool        part    = tri ? is_transition_triangle(mesh, i) : is_transition_quad(mesh, i);
+      const VertexId   *midside =
+          full || part ? (tri ? &mesh.triangle_midside[3 * i] : &mesh.quad_midside[4 * i]) : nullptr;
+      if (part)
         {
-          cell(c);
-          for (std::size_t k = 0; k < nodes.size(); ++k)
+          for (std::size_t k = 0; k < n; ++k)
             {
-              append_number(s, static_cast<long long>(nodes[k]));
-              s += k + 1 == nodes.size() ? '\n' : ' ';
+              out.node[out.n++] = corners[k];
+              if (midside[k] != invalid_index)
+                out.node[out.n++] = midside[k];
             }
+          out.type = 7;
+          return out;
         }
-      s += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-      long long offset = 0;
-      for (std::size_t c = 0; c < n_cells; ++c)
-        {
-          cell(c);
-          offset += static_cast<long long>(nodes.size());
-          append_number(s, offset);
-          s += '\n';
-        }
-      s += "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-      for (std::size_t c = 0; c < n_cells; ++c)
-        {
-          append_number(s, static_cast<long long>(cell(c)));
-          s += '\n';
-        }
+      for (std::size_t k = 0; k < n; ++k)
+        out.node[out.n++] = corners[k];
+      if (full)
+        for (std::size_t k = 0; k < n; ++k)
+          out.node[out.n++] = midside[k];
+      out.type = tri ? (full ? 22 : 5) : (full ? 23 : 9);
+      return out;
+    }
+
+    /// The cells: connectivity, offsets and types.
+    void write_cells(ParallelText &out, const Mesh &mesh)
+    {
+      const std::size_t n_cells = mesh.n_triangles() + mesh.n_quads();
+      out << "        </DataArray>\n      </Points>\n      <Cells>\n"
+             "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+      out.each(n_cells, [&](std::string &s, std::size_t c) {
+        const CellNodes cell = cell_nodes(mesh, c);
+        for (std::size_t k = 0; k < cell.n; ++k)
+          {
+            append_number(s, static_cast<long long>(cell.node[k]));
+            s += k + 1 == cell.n ? '\n' : ' ';
+          }
+      });
+      // The offsets: each chunk's first from the node counts of the chunks before it.
+      const std::size_t      chunk    = ParallelText::chunk_items;
+      const std::size_t      n_chunks = (n_cells + chunk - 1) / chunk;
+      std::vector<long long> base(n_chunks + 1, 0);
+      detail::parallel_for(n_chunks, out.threads(), [&](std::size_t j) {
+        for (std::size_t c = j * chunk; c < std::min(n_cells, (j + 1) * chunk); ++c)
+          base[j + 1] += static_cast<long long>(cell_nodes(mesh, c).n);
+      });
+      for (std::size_t j = 0; j < n_chunks; ++j)
+        base[j + 1] += base[j];
+      out << "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+      out.lines(n_cells, [&](std::string &s, std::size_t lo, std::size_t hi) {
+        long long offset = base[lo / chunk];
+        for (std::size_t c = lo; c < hi; ++c)
+          {
+            offset += static_cast<long long>(cell_nodes(mesh, c).n);
+            append_number(s, offset);
+            s += '\n';
+          }
+      });
+      out << "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+      out.each(n_cells, [&](std::string &s, std::size_t c) {
+        append_number(s, static_cast<long long>(cell_nodes(mesh, c).type));
+        s += '\n';
+      });
     }
 
     /// Cell data: region and quality (f_T, f_Q).
-    void append_region_and_quality(std::string &s, const Mesh &mesh)
+    void write_region_and_quality(ParallelText &out, const Mesh &mesh)
     {
       const std::size_t n_tri = mesh.n_triangles(), n_cells = n_tri + mesh.n_quads();
-      s += "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"region\">\n"
-           "        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
-      for (std::size_t t = 0; t < n_cells; ++t)
-        {
-          append_number(s, static_cast<long long>(t < n_tri ? region_of_triangle(mesh, t)
-                                                            : region_of_quad(mesh, t - n_tri)));
-          s += '\n';
-        }
-      s += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"quality\" format=\"ascii\">\n";
-      for (std::size_t t = 0; t < n_tri; ++t)
-        {
-          const auto id = static_cast<TriangleId>(t);
-          // eq. (8): f_T, 0 for an equilateral triangle.
-          append_number(s, triangle_quality(mesh.vertex(id, 0), mesh.vertex(id, 1), mesh.vertex(id, 2)));
-          s += '\n';
-        }
-      for (std::size_t q = 0; q < n_cells - n_tri; ++q)
-        {
-          const VertexId *v = &mesh.quads[4 * q];
-          // eq. (7): f_Q, 0 for a square.
-          append_number(
-              s, quad_quality(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]));
-          s += '\n';
-        }
+      out << "        </DataArray>\n      </Cells>\n      <CellData Scalars=\"region\">\n"
+             "        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
+      out.each(n_cells, [&](std::string &s, std::size_t t) {
+        append_number(s, static_cast<long long>(t < n_tri ? region_of_triangle(mesh, t)
+                                                          : region_of_quad(mesh, t - n_tri)));
+        s += '\n';
+      });
+      out << "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"quality\" format=\"ascii\">\n";
+      out.each(n_cells, [&](std::string &s, std::size_t t) {
+        if (t < n_tri)
+          {
+            const auto id = static_cast<TriangleId>(t);
+            // eq. (8): f_T, 0 for an equilateral triangle.
+            append_number(s, triangle_quality(mesh.vertex(id, 0), mesh.vertex(id, 1), mesh.vertex(id, 2)));
+          }
+        else
+          {
+            const VertexId *v = &mesh.quads[4 * (t - n_tri)];
+            // eq. (7): f_Q, 0 for a square.
+            append_number(
+                s, quad_quality(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]));
+          }
+        s += '\n';
+      });
     }
 
     /// Cell data of the stage sets: removed_by_stage and added_by_stage (§7: the first
     /// stage that removes (adds) an element is the one that does).
-    void append_stage_data(std::string &s, const Mesh &mesh, const std::vector<StageSet> &stages)
+    void write_stage_data(ParallelText &out, const Mesh &mesh, const std::vector<StageSet> &stages)
     {
       const std::size_t n_tri = mesh.n_triangles(), n_cells = n_tri + mesh.n_quads();
       std::vector<int>  removed(n_cells, -1), added(n_cells, -1);
@@ -166,25 +185,25 @@ namespace afd
       for (const auto &[name, values] :
            {std::make_pair("removed_by_stage", &removed), std::make_pair("added_by_stage", &added)})
         {
-          s += "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"";
-          s += name;
-          s += "\" format=\"ascii\">\n";
-          for (int v : *values)
-            {
-              append_number(s, static_cast<long long>(v));
-              s += '\n';
-            }
+          out << "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"" << name
+              << "\" format=\"ascii\">\n";
+          const std::vector<int> &v = *values;
+          out.each(v.size(), [&v](std::string &s, std::size_t c) {
+            append_number(s, static_cast<long long>(v[c]));
+            s += '\n';
+          });
         }
     }
 
     /// Point data "boundary", and the closing tags.
-    void append_point_data(std::string &s, const Mesh &mesh)
+    void write_point_data(ParallelText &out, const Mesh &mesh)
     {
-      s += "        </DataArray>\n      </CellData>\n      <PointData>\n"
-           "        <DataArray type=\"UInt8\" Name=\"boundary\" format=\"ascii\">\n";
-      for (std::size_t i = 0; i < mesh.n_vertices(); ++i)
+      out << "        </DataArray>\n      </CellData>\n      <PointData>\n"
+             "        <DataArray type=\"UInt8\" Name=\"boundary\" format=\"ascii\">\n";
+      out.each(mesh.n_vertices(), [&](std::string &s, std::size_t i) {
         s += i < mesh.vertex_flags.size() && (mesh.vertex_flags[i] & vertex_boundary) ? "1\n" : "0\n";
-      s += "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+      });
+      out << "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
     }
   } // namespace
 
@@ -195,16 +214,20 @@ namespace afd
 
   void write_vtu(const Mesh &mesh, const std::vector<StageSet> &stages, const std::string &path)
   {
-    std::ofstream     out      = open_output(path);
-    const std::size_t n_points = mesh.n_vertices(), n_cells = mesh.n_triangles() + mesh.n_quads();
-    std::string       s;
-    s.reserve(64 * (n_points + n_cells) + 1024);
-    append_points(s, mesh, n_cells);
-    append_cells(s, mesh);
-    append_region_and_quality(s, mesh);
+    write_vtu(mesh, stages, path, {});
+  }
+
+  void write_vtu(const Mesh &mesh, const std::vector<StageSet> &stages, const std::string &path,
+                 const VtuOptions &options)
+  {
+    ParallelText      out(path, options.threads);
+    const std::size_t n_cells = mesh.n_triangles() + mesh.n_quads();
+    write_points(out, mesh, n_cells);
+    write_cells(out, mesh);
+    write_region_and_quality(out, mesh);
     if (!stages.empty())
-      append_stage_data(s, mesh, stages);
-    append_point_data(s, mesh);
-    write_and_close(out, s, path);
+      write_stage_data(out, mesh, stages);
+    write_point_data(out, mesh);
+    out.finish();
   }
 } // namespace afd

@@ -68,6 +68,9 @@ namespace afd
     /// GridIn::read_msh refuses an entity with more than one physical tag ("More than
     /// one tag is not supported!"), which the analysis groups need.
     bool one_tag_per_entity = false;
+    /// Threads that format the nodes and elements (0 = every core); the file is the
+    /// same for every count.
+    unsigned threads = 0;
   };
   void write_msh(const Mesh &mesh, const std::string &path, const MshOptions &options);
 
@@ -93,6 +96,14 @@ namespace afd
   /// of the stage that removes (excavate) or adds (construct) the element, −1 if none
   /// (the first such stage when several do, as interpolate_analysis).
   void write_vtu(const Mesh &mesh, const std::vector<StageSet> &stages, const std::string &path);
+  struct VtuOptions
+  {
+    /// Threads that format the points, cells and cell data (0 = every core); the file
+    /// is the same for every count.
+    unsigned threads = 0;
+  };
+  void write_vtu(const Mesh &mesh, const std::vector<StageSet> &stages, const std::string &path,
+                 const VtuOptions &options);
 
   struct SvgOptions
   {
