@@ -25,6 +25,15 @@ namespace afd
 {
   namespace
   {
+    /// What a process waiting in a collective throws when another one failed.
+    struct Aborted : Error
+    {
+      Aborted()
+          : Error("another process failed")
+      {
+      }
+    };
+
     /// The processes' meeting point: collectives by a generation barrier. A process
     /// that fails aborts the others' waits (they throw), so a failing test never hangs.
     struct Hub
@@ -56,7 +65,7 @@ namespace afd
         else
           cv.wait(lock, [&] { return generation != g || aborted; });
         if (aborted)
-          throw Error("another process failed");
+          throw Aborted();
       }
       void abort()
       {
@@ -125,9 +134,19 @@ namespace afd
         });
       for (std::thread &t : pool)
         t.join();
-      for (const std::exception_ptr &e : errors)
-        if (e)
-          std::rethrow_exception(e);
+      // A process's own failure first, then one that only saw another's.
+      for (const bool own : {true, false})
+        for (const std::exception_ptr &e : errors)
+          if (e)
+            try
+              {
+                std::rethrow_exception(e);
+              }
+            catch (const Aborted &)
+              {
+                if (!own)
+                  throw;
+              }
       return out;
     }
 
@@ -176,6 +195,23 @@ namespace afd
                   owner[g] = r;
                 }
             }
+          // Every boundary edge of the share's triangles is there (also those an edge
+          // flip across a cut moved into another process's triangle).
+          std::set<std::pair<std::uint64_t, std::uint64_t>> share_edges;
+          for (const BoundaryEdge &e : s.mesh.boundary_edges)
+            share_edges.emplace(s.global_vertex[e.a], s.global_vertex[e.b]);
+          for (std::size_t t = 0; t < s.mesh.n_triangles(); ++t)
+            for (int k = 0; k < 3; ++k)
+              {
+                const std::uint64_t a = s.global_vertex[s.mesh.triangles[3 * t + k]],
+                                    b = s.global_vertex[s.mesh.triangles[3 * t + (k + 1) % 3]];
+                for (const auto &[x, y] : {std::make_pair(a, b), std::make_pair(b, a)})
+                  if (serial_edge.count({VertexId(x), VertexId(y)}))
+                    {
+                      EXPECT_TRUE(share_edges.count({x, y}))
+                          << "process " << r << ": boundary edge " << x << "-" << y << " missing";
+                    }
+              }
           for (const BoundaryEdge &e : s.mesh.boundary_edges)
             {
               const auto it =
@@ -345,6 +381,82 @@ namespace afd
           taken += s.n_taken_vertices;
         EXPECT_GT(taken, 0u) << "no edge flipped across a cut: the test lost its point";
       }
+  }
+
+  TEST(Share, ACutThatEndsAtBoundaryCornersIsTheSerialMesh)
+  {
+    // A saw-tooth top and bottom (tips of 64°, teeth about h wide): every boundary node is an input
+    // corner, so the cuts end at corners (a crossing snaps to the nearer end of the edge
+    // it crosses), half of them convex, where the smoothing across a cut can flip two
+    // boundary edges into one triangle.
+    std::vector<Point> outline;
+    const int          teeth = 120;
+    for (int i = 0; i <= teeth; ++i)
+      outline.push_back({3.0 * i / teeth, i % 2 ? -0.04 : 0.0});
+    for (int i = teeth; i >= 0; --i)
+      outline.push_back({3.0 * i / teeth, i % 2 ? 1.04 : 1.0});
+    DomainBuilder b("saw");
+    b.add_loop(outline, LoopKind::region, 1);
+    MeshOptions o;
+    o.part_triangles = 1500;
+    o.threads        = 1;
+    const Mesher           mesher(b.build(), o);
+    const UniformSizeField h(0.025);
+    const MeshResult       serial = mesher.generate(h);
+    test::expect_valid(serial.mesh, mesher.domain());
+    ASSERT_GE(serial.partition.parts, 4u);
+    for (const unsigned n : {2u, 3u})
+      {
+        SCOPED_TRACE("processes: " + std::to_string(n));
+        expect_shares_of(serial.mesh, shares(mesher, h, n));
+      }
+  }
+
+  namespace
+  {
+    thread_local unsigned process_of_thread = 0;
+  } // namespace
+
+  TEST(Share, AProcessThatFailsMakesEveryProcessFailNoneWaits)
+  {
+    // Process 1 is stopped by its progress callback once it has meshed a part (as
+    // Ctrl-C stops a Python caller); no abort of the meeting point here: a process left
+    // waiting would hang the test.
+    DomainBuilder b("square");
+    b.add_loop(rectangle(0, 0, 1, 1), LoopKind::region, 1);
+    MeshOptions o;
+    o.part_triangles = 2000;
+    o.threads        = 1;
+    o.progress       = [](const std::string &stage, double fraction) {
+      if (process_of_thread == 1 && stage == "parts" && fraction > 0)
+        throw Error("stopped on process 1 in its parts");
+    };
+    const Mesher                    mesher(b.build(), o);
+    const UniformSizeField          h(0.01);
+    Hub                             hub(2);
+    std::vector<std::exception_ptr> errors(2);
+    std::vector<std::thread>        pool;
+    for (unsigned r = 0; r < 2; ++r)
+      pool.emplace_back([&, r] {
+        process_of_thread = r;
+        try
+          {
+            ThreadComm comm(hub, r);
+            mesher.generate_share(h, comm);
+          }
+        catch (...)
+          {
+            errors[r] = std::current_exception();
+          }
+      });
+    for (std::thread &t : pool)
+      t.join();
+    ASSERT_TRUE(errors[0]) << "process 0 did not fail";
+    ASSERT_TRUE(errors[1]) << "process 1 did not fail";
+    test::expect_rejected([&] { std::rethrow_exception(errors[0]); }, typeid(Error),
+                          {"process 1 failed meshing its parts"});
+    test::expect_rejected([&] { std::rethrow_exception(errors[1]); }, typeid(Error),
+                          {"stopped on process 1 in its parts"});
   }
 
   TEST(Share, ASmallDomainIsMeshedWholeByEveryProcess)

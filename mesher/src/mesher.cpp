@@ -780,25 +780,38 @@ namespace afd
   }
   MeshShare Mesher::generate_share(const SizeField &requested, MeshComm &comm) const
   {
-    if (options_.quads.any_quads())
-      throw OptionError("generate_share makes triangles only: quadrilaterals are made from the whole mesh "
-                        "(stage 7); ask for triangles, or mesh on one process");
-    const auto       t0 = Clock::now();
-    MeshResult       result;
-    StageClock       clock(options_.progress);
-    BoundaryStage    boundary(domain_, options_, requested, clock, result);
-    const SizeField &h_eff = boundary.h_eff();
-    result.estimate        = announce_estimate(boundary, options_);
-    // The element budget is the whole mesh's; the memory budget this process's (below).
-    MeshOptions whole_budget      = options_;
-    whole_budget.max_memory_bytes = 0;
-    check_budgets(result.estimate, whole_budget);
-    std::vector<VertexId>       ids            = std::move(boundary.ids);
-    Triangulation               cdt            = std::move(*boundary.cdt);
-    const std::size_t           n_input_points = domain_.canonical().points.size();
-    const std::size_t           n_segments     = domain_.canonical().segments.size();
-    const detail::Decomposition parts =
-        cut_into_parts(cdt, boundary, ids, domain_, options_, result.estimate.triangles);
+    const auto t0 = Clock::now();
+    MeshResult result;
+    StageClock clock(options_.progress);
+    // Up to the cuts every process works alone; a failure on one (bad options, memory,
+    // a progress callback that stops the run) is told to all at the first collective
+    // instead of leaving them waiting in it.
+    std::optional<BoundaryStage> boundary;
+    std::optional<Triangulation> cdt;
+    std::vector<VertexId>        ids;
+    detail::Decomposition        parts;
+    std::exception_ptr           failed;
+    const std::size_t            n_input_points = domain_.canonical().points.size();
+    const std::size_t            n_segments     = domain_.canonical().segments.size();
+    try
+      {
+        if (options_.quads.any_quads())
+          throw OptionError("generate_share makes triangles only: quadrilaterals are made from the whole "
+                            "mesh (stage 7); ask for triangles, or mesh on one process");
+        boundary.emplace(domain_, options_, requested, clock, result);
+        result.estimate = announce_estimate(*boundary, options_);
+        // The element budget is the whole mesh's; the memory budget this process's (below).
+        MeshOptions whole_budget      = options_;
+        whole_budget.max_memory_bytes = 0;
+        check_budgets(result.estimate, whole_budget);
+        ids = std::move(boundary->ids);
+        cdt.emplace(std::move(*boundary->cdt));
+        parts = cut_into_parts(*cdt, *boundary, ids, domain_, options_, result.estimate.triangles);
+      }
+    catch (...)
+      {
+        failed = std::current_exception();
+      }
     // With a fingerprint of the decomposition: processes that were given another
     // domain, size field or options would join parts that do not fit.
     std::uint64_t fingerprint = 1469598103934665603ull;
@@ -812,11 +825,20 @@ namespace afd
       mix(p.x), mix(p.y);
     for (const detail::Part &part : parts.parts)
       mix(part.expected_triangles);
-    for (const std::vector<std::uint64_t> &w : comm.all_gather({parts.parts.size(), fingerprint}))
-      if (w.size() != 2 || w[0] != parts.parts.size() || w[1] != fingerprint)
+    const std::vector<std::vector<std::uint64_t>> plans =
+        comm.all_gather({failed ? 1u : 0u, parts.parts.size(), fingerprint});
+    if (failed)
+      std::rethrow_exception(failed);
+    for (unsigned q = 0; q < plans.size(); ++q)
+      if (plans[q].size() != 3 || plans[q][0] != 0)
+        throw Error("generate_share: process " + std::to_string(q) +
+                    " failed before meshing its parts (its own error says why)");
+    for (const std::vector<std::uint64_t> &w : plans)
+      if (w[1] != parts.parts.size() || w[2] != fingerprint)
         throw Error("generate_share: the processes cut the domain differently (they must mesh the same "
                     "domain with the same options and size field)");
-    MeshShare share;
+    const SizeField &h_eff = boundary->h_eff();
+    MeshShare        share;
     share.expected_triangles = result.estimate.triangles;
     if (parts.parts.empty())
       {
@@ -846,8 +868,7 @@ namespace afd
     const double setup        = seconds_since(t0);
 
     // The parts; a failure on one process is reported on all (none waits for it).
-    std::vector<Mesh>  meshes;
-    std::exception_ptr failed;
+    std::vector<Mesh> meshes;
     try
       {
         check_budgets(mine, share_budget);

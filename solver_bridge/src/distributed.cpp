@@ -144,8 +144,22 @@ namespace afd
       if (q < size_ && q != rank_)
         send_counts[q] = w.size();
     MPI_Alltoall(send_counts.data(), 1, MPI_UINT64_T, recv_counts.data(), 1, MPI_UINT64_T, comm_);
-    const std::vector<int> send_at = displacements(send_counts, "exchange"),
-                           recv_at = displacements(recv_counts, "exchange");
+    // Counts beyond MPI's int on one rank are refused on all (none is left waiting).
+    std::vector<int> send_at, recv_at;
+    int              too_many = 0;
+    try
+      {
+        send_at = displacements(send_counts, "exchange");
+        recv_at = displacements(recv_counts, "exchange");
+      }
+    catch (const Error &)
+      {
+        too_many = 1;
+      }
+    int any_too_many = 0;
+    MPI_Allreduce(&too_many, &any_too_many, 1, MPI_INT, MPI_MAX, comm_);
+    if (any_too_many)
+      throw Error("MpiMeshComm: more than 2^31 words to or from one rank in one exchange");
     std::vector<std::uint64_t> send(static_cast<std::size_t>(send_at[size_])),
         recv(static_cast<std::size_t>(recv_at[size_]));
     std::vector<int> send_n(size_), recv_n(size_);
@@ -184,31 +198,67 @@ namespace afd
     // The share as a serial triangulation of its own (cells in the order of its
     // triangles), owners as subdomain ids, and deal.II's description of this rank's
     // part of it with the global ids put in.
-    // (The serial triangulation is freed before the distributed one is built.)
-    const auto description = [&] {
-      dealii::Triangulation<2> local;
-      to_dealii(share.mesh, local, options);
-      for (const auto &cell : local.active_cell_iterators())
-        cell->set_subdomain_id(share.owner[cell->active_cell_index()]);
-      auto d =
-          dealii::TriangulationDescription::Utilities::create_description_from_triangulation(local, comm);
-      if (d.coarse_cell_vertices.size() != share.mesh.n_vertices() ||
-          d.coarse_cells.size() != share.mesh.n_triangles())
-        throw Error("to_distributed: the share holds cells that touch no cell this rank owns (" +
-                    std::to_string(share.mesh.n_triangles()) + " cells, " +
-                    std::to_string(d.coarse_cells.size()) + " relevant)");
-      for (auto &id : d.coarse_cell_index_to_coarse_cell_id)
-        id = share.global_triangle[id];
-      for (auto &info : d.cell_infos[0])
-        {
-          const dealii::CellId cell(info.id);
-          info.id =
-              dealii::CellId(share.global_triangle[cell.get_coarse_cell_id()], std::vector<std::uint8_t>{})
-                  .to_binary<2>();
-        }
-      return d;
-    }();
+    // (The serial triangulation is freed before the distributed one is built.) A
+    // failure on one rank is told to all before the collective construction.
+    std::exception_ptr                                  failed;
+    dealii::TriangulationDescription::Description<2, 2> description;
+    try
+      {
+        dealii::Triangulation<2> local;
+        to_dealii(share.mesh, local, options);
+        // The faces on the rim of the ghost layer are boundary faces of `local` only:
+        // straight, as inside the whole mesh (a manifold for marker 0 would curve them).
+        std::set<std::pair<unsigned, unsigned>> boundary_edge;
+        for (const BoundaryEdge &e : share.mesh.boundary_edges)
+          boundary_edge.emplace(std::min(e.a, e.b), std::max(e.a, e.b));
+        for (const auto &cell : local.active_cell_iterators())
+          {
+            cell->set_subdomain_id(share.owner[cell->active_cell_index()]);
+            for (const unsigned f : cell->face_indices())
+              if (cell->at_boundary(f))
+                {
+                  const unsigned a = cell->face(f)->vertex_index(0), b = cell->face(f)->vertex_index(1);
+                  if (!boundary_edge.count({std::min(a, b), std::max(a, b)}))
+                    cell->face(f)->set_manifold_id(dealii::numbers::flat_manifold_id);
+                }
+          }
+        description =
+            dealii::TriangulationDescription::Utilities::create_description_from_triangulation(local, comm);
+        if (description.coarse_cell_vertices.size() != share.mesh.n_vertices() ||
+            description.coarse_cells.size() != share.mesh.n_triangles())
+          throw Error("to_distributed: the share holds cells that touch no cell this rank owns (" +
+                      std::to_string(share.mesh.n_triangles()) + " cells, " +
+                      std::to_string(description.coarse_cells.size()) + " relevant)");
+        for (auto &id : description.coarse_cell_index_to_coarse_cell_id)
+          id = share.global_triangle[id];
+        for (auto &info : description.cell_infos[0])
+          {
+            const dealii::CellId cell(info.id);
+            info.id =
+                dealii::CellId(share.global_triangle[cell.get_coarse_cell_id()], std::vector<std::uint8_t>{})
+                    .to_binary<2>();
+          }
+      }
+    catch (...)
+      {
+        failed = std::current_exception();
+      }
+    if (dealii::Utilities::MPI::max(failed ? 1u : 0u, comm) != 0)
+      {
+        if (failed)
+          std::rethrow_exception(failed);
+        throw Error("to_distributed: another rank failed to build its part (its own error says why)");
+      }
     tria.create_triangulation(description);
+    // Vertex i of the triangulation is the share's vertex i (global_vertex[i]).
+    const std::vector<dealii::Point<2>> &v = tria.get_vertices();
+    if (v.size() != share.mesh.n_vertices())
+      throw Error("to_distributed: the triangulation has " + std::to_string(v.size()) +
+                  " vertices, the share " + std::to_string(share.mesh.n_vertices()));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i][0] != share.mesh.points[i].x || v[i][1] != share.mesh.points[i].y)
+        throw Error("to_distributed: deal.II numbered the vertices otherwise than the share (vertex " +
+                    std::to_string(i) + ")");
   }
 
   MeshShare mesh_distributed(const Mesher &mesher, const SizeField &size,

@@ -97,6 +97,9 @@ namespace
     ASSERT_GE(serial.partition.parts, 4u);
     DealiiMeshOptions mo;
     mo.curve_manifolds = true;
+    // Marker 0 (the interface) mapped to a manifold: the faces on the rim of a rank's
+    // ghost layer, which have no marker, must not get it.
+    mo.marker_manifold[0] = 9;
     dealii::Triangulation<2> reference;
     to_dealii(serial.mesh, reference, mo);
     std::vector<dealii::Triangulation<2>::active_cell_iterator> reference_cell(reference.n_active_cells());
@@ -153,7 +156,10 @@ namespace
             // A ghost's face towards cells this rank does not see is a boundary of the
             // local triangulation, as in any fully distributed one.
             if (cell->is_ghost() && cell->at_boundary(f) && !ref->at_boundary(f))
-              continue;
+              {
+                EXPECT_EQ(cell->face(f)->manifold_id(), dealii::numbers::flat_manifold_id) << "cell " << g;
+                continue;
+              }
             EXPECT_EQ(cell->face(f)->boundary_id(), ref->face(f)->boundary_id())
                 << "cell " << g << " face " << f;
             EXPECT_EQ(cell->face(f)->manifold_id(), ref->face(f)->manifold_id())
