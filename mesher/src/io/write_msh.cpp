@@ -58,7 +58,6 @@ namespace afd
   namespace
   {
     using io_detail::ParallelText;
-    using TextOut = ParallelText;
 
     /// Positive physical tags for ids: an id ≥ 1 keeps its value, the others get the
     /// smallest positive values not used by any id.
@@ -132,7 +131,7 @@ namespace afd
 
       void write(const std::string &path) const
       {
-        TextOut out(path, options_.threads);
+        ParallelText out(path, options_.threads);
         out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
         write_physical_names(out);
         write_entities(out);
@@ -390,7 +389,7 @@ namespace afd
         return "region_" + std::to_string(region);
       }
 
-      void write_physical_names(TextOut &out) const
+      void write_physical_names(ParallelText &out) const
       {
         out << "$PhysicalNames\n"
             << point_groups_.size() + markers_.size() + line_groups_.size() + regions_.size() + stages_.size()
@@ -411,7 +410,7 @@ namespace afd
 
       /// One curve or surface entity: its tag, bounding box, physical tags and (none)
       /// bounding entities.
-      static void write_entity(TextOut &out, std::size_t tag, const BoundingBox &b,
+      static void write_entity(ParallelText &out, std::size_t tag, const BoundingBox &b,
                                const std::vector<int> &tags)
       {
         out << tag << ' ';
@@ -425,7 +424,7 @@ namespace afd
       /// $Entities: numPoints numCurves numSurfaces numVolumes, then each entity with its
       /// bounding box (points: coordinates), its physical tags and (none) bounding
       /// entities.
-      void write_entities(TextOut &out) const
+      void write_entities(ParallelText &out) const
       {
         out << "$Entities\n"
             << point_groups_.size() << ' ' << markers_.size() << ' ' << surfaces_.size() << " 0\n";
@@ -455,7 +454,7 @@ namespace afd
 
       /// $Nodes: numEntityBlocks numNodes minNodeTag maxNodeTag; one block (tags 1..N),
       /// midside nodes included.
-      void write_nodes(TextOut &out) const
+      void write_nodes(ParallelText &out) const
       {
         const std::size_t n_nodes = mesh_.n_vertices() + extra_points_.size();
         const bool        block   = n_nodes > 0;
@@ -513,7 +512,7 @@ namespace afd
       /// $Elements: per surface its triangles (type 2, or 9 when quadratic) and quads
       /// (3, or 16), then per curve its lines (1, or 8 on the edge of a quadratic
       /// element), then the point elements (15); empty blocks are left out.
-      void write_elements(TextOut &out) const
+      void write_elements(ParallelText &out) const
       {
         const auto midsides   = edge_midside();
         auto       midside_of = [&](const BoundaryEdge &e) {

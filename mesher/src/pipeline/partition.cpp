@@ -50,18 +50,6 @@ namespace afd::detail
       return (std::uint64_t(a) << 32) | std::uint64_t(b);
     }
 
-    /// The point's coordinates as one hashable key (exact: shared nodes are copies).
-    struct PointHash
-    {
-      std::size_t operator()(const Point &p) const
-      {
-        std::uint64_t x = 0, y = 0;
-        std::memcpy(&x, &p.x, 8);
-        std::memcpy(&y, &p.y, 8);
-        return std::hash<std::uint64_t>()(x * 0x9E3779B97F4A7C15ULL ^ y);
-      }
-    };
-
     /// Coordinates along the cut axis (u) and across it (w).
     struct Axis
     {

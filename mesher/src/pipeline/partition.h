@@ -23,6 +23,8 @@
 #include <afd/sizing/size_field.h>
 
 #include <cstdint>
+#include <cstring>
+#include <functional>
 #include <unordered_map>
 #include <vector>
 
@@ -34,6 +36,18 @@ namespace afd::detail
 
   /// One part: its boundary (the boundary nodes of its triangles, boundary, interface
   /// and cut pieces) in a form that triangulates on its own.
+  /// A point's coordinates as one hashable key (exact: shared nodes are copies).
+  struct PointHash
+  {
+    std::size_t operator()(const Point &p) const
+    {
+      std::uint64_t x = 0, y = 0;
+      std::memcpy(&x, &p.x, 8);
+      std::memcpy(&y, &p.y, 8);
+      return std::hash<std::uint64_t>()(x * 0x9E3779B97F4A7C15ULL ^ y);
+    }
+  };
+
   struct Part
   {
     /// The part's nodes, by increasing vertex id of the cut boundary triangulation.

@@ -46,13 +46,6 @@ namespace afd::detail
       return x;
     }
 
-    struct PointHash
-    {
-      std::size_t operator()(const Point &p) const
-      {
-        return std::hash<std::uint64_t>()(bits(p.x) * 0x9E3779B97F4A7C15ULL ^ bits(p.y));
-      }
-    };
     /// An undirected edge between two points, exactly.
     struct PointPair
     {
