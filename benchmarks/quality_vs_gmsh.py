@@ -21,9 +21,12 @@ edges with length / h(midpoint) in [0.7, 1.4]).
 
 Gmsh settings tried (Mesh.Algorithm = 6 in each): Mesh.Smoothing 1 (default), 0, 10, and
 10 with Mesh.Optimize = 1; "best" is the setting with the lowest mean f_T on that input.
+afdmesh runs once per --front-method (default: both, advancing-front and
+frontal-delaunay), every other option at its default.
 
 Usage: /usr/bin/python3 benchmarks/quality_vs_gmsh.py [--build build] [--afdmesh BIN]
-       [--corpus DIR] [--only SUBSTRING] [--no-corpus] [--markdown]
+       [--methods advancing-front,frontal-delaunay] [--corpus DIR] [--only SUBSTRING]
+       [--no-corpus] [--markdown]
 (Debian's python3-gmsh; the python3 of a pyenv has no gmsh.)
 """
 import argparse
@@ -191,11 +194,11 @@ def run_gmsh(loops, field, settings):
     return pts, tris, seconds
 
 
-def run_afdmesh(afdmesh, path, tmp):
+def run_afdmesh(afdmesh, path, tmp, method):
     msh = os.path.join(tmp, "afd.msh")
     report = os.path.join(tmp, "afd.json")
     t0 = time.perf_counter()
-    subprocess.run([afdmesh, path, "-o", msh, "--report", report, "--quiet"], check=True)
+    subprocess.run([afdmesh, path, "-o", msh, "--report", report, "--quiet", "--front-method", method], check=True)
     seconds = time.perf_counter() - t0
     gmsh.clear()
     gmsh.open(msh)
@@ -240,12 +243,15 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--corpus", default=os.path.join(ROOT, "..", "shared", "corpus"))
     ap.add_argument("--afdmesh", default="", help="the afdmesh binary (default: BUILD/bin/afdmesh)")
+    ap.add_argument("--methods", default="advancing-front,frontal-delaunay",
+                    help="afdmesh's --front-method values to run, comma-separated")
     ap.add_argument("--only", default="")
     ap.add_argument("--no-corpus", action="store_true")
     ap.add_argument("--markdown", action="store_true", help="the table as Markdown")
     args = ap.parse_args()
     afdmesh = args.afdmesh or os.path.join(args.build, "bin", "afdmesh")
     probe = os.path.join(args.build, "bin", "quality_probe")
+    methods = [m for m in args.methods.split(",") if m]
 
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
@@ -260,21 +266,29 @@ def main():
                 continue
             with open(path) as f:
                 loops = json.load(f)["loops"]
-            try:
-                ours, ours_tris, ours_s, rep = run_afdmesh(afdmesh, path, tmp)
-            except subprocess.CalledProcessError as e:
-                print(f"# {name}: afdmesh refused it (exit {e.returncode}), skipped", file=sys.stderr)
+            ours = {}
+            for method in methods:
+                try:
+                    pts, tris, secs, rep = run_afdmesh(afdmesh, path, tmp, method)
+                except subprocess.CalledProcessError as e:
+                    print(f"# {name}: afdmesh refused it (exit {e.returncode})", file=sys.stderr)
+                    break
+                a = measure(probe, path, pts, tris)
+                # The same code as the command line's report: the two must agree.
+                if abs(a["mean_f"] - rep["quality"]["f_T"]["mean"]["value"]) > 1e-5:
+                    raise RuntimeError(f"{name}: measured mean f_T {a['mean_f']} but the report says "
+                                       f"{rep['quality']['f_T']['mean']['value']}")
+                a["seconds"] = secs
+                ours[method] = a
+                print(f"# {name}: afdmesh {method} {a['triangles']} triangles, mean f_T {a['mean_f']:.4f}, "
+                      f"min angle {a['min_angle']:.1f}, in range {a['in_range']:.3f}, {secs:.2f} s", file=sys.stderr)
+            if len(ours) < len(methods):
+                print(f"# {name}: skipped", file=sys.stderr)
                 continue
             field = Field(probe, path)
             field_err = field.check(probe, path, loops)
             if field_err > 1e-9:
                 raise RuntimeError(f"{name}: the gridded field is {field_err:.2e} off quality_probe's")
-            a = measure(probe, path, ours, ours_tris)
-            # The same code as the command line's report: the two must agree.
-            if abs(a["mean_f"] - rep["quality"]["f_T"]["mean"]["value"]) > 1e-5:
-                raise RuntimeError(f"{name}: measured mean f_T {a['mean_f']} but the report says "
-                                   f"{rep['quality']['triangles']['mean']}")
-            a["seconds"] = ours_s
             best = None
             for label, settings in SETTINGS:
                 try:
@@ -291,33 +305,39 @@ def main():
                       f"min angle {g['min_angle']:.1f}, in range {g['in_range']:.3f}, {secs:.2f} s", file=sys.stderr)
                 if best is None or g["mean_f"] < best["mean_f"]:
                     best = g
-            rows.append((name, a, best))
-            print(f"# {name}: afdmesh {a['triangles']} triangles, mean f_T {a['mean_f']:.4f}, "
-                  f"min angle {a['min_angle']:.1f}, in range {a['in_range']:.3f}, {ours_s:.2f} s", file=sys.stderr)
+            rows.append((name, ours, best))
     gmsh.finalize()
 
     def cell(r):
         return f"{r['mean_f']:.3f} / {r['min_angle']:.1f}° / {r['in_range']:.3f}"
 
+    names = {"advancing-front": "afdmesh, advancing front", "frontal-delaunay": "afdmesh, frontal Delaunay"}
+    heads = [names.get(m, "afdmesh " + m) for m in methods]
     if args.markdown:
-        print("| input | triangles (afdmesh / Gmsh) | afdmesh | Gmsh Frontal-Delaunay, best | Gmsh setting |")
-        print("|---|---|---|---|---|")
+        print(f"| input | triangles ({' / '.join(methods)} / Gmsh) | " + " | ".join(heads) +
+              " | Gmsh Frontal-Delaunay, best | Gmsh setting |")
+        print("|---|---|" + "---|" * len(methods) + "---|---|")
     else:
-        print(f"{'input':40s} {'tri ours':>9s} {'tri gmsh':>9s}  {'afdmesh (f_T / min angle / in range)':38s} "
+        print(f"{'input':36s} {'triangles':>22s}  " + "".join(f"{h[:30]:32s}" for h in heads) +
               f"{'gmsh best':30s} setting")
-    wins = 0
-    for name, a, g in rows:
+    wins = {m: 0 for m in methods}
+    for name, ours, g in rows:
         gc = cell(g) if g else "failed"
         gn = g["triangles"] if g else 0
         gs = g["setting"] if g else "-"
-        if g and a["mean_f"] <= g["mean_f"]:
-            wins += 1
+        for m in methods:
+            if g and ours[m]["mean_f"] <= g["mean_f"]:
+                wins[m] += 1
+        counts = " / ".join(str(ours[m]["triangles"]) for m in methods) + f" / {gn}"
         if args.markdown:
-            print(f"| {name} | {a['triangles']} / {gn} | {cell(a)} | {gc} | {gs} |")
+            print(f"| {name} | {counts} | " + " | ".join(cell(ours[m]) for m in methods) + f" | {gc} | {gs} |")
         else:
-            print(f"{name:40s} {a['triangles']:9d} {gn:9d}  {cell(a):38s} {gc:30s} {gs}")
+            print(f"{name:36s} {counts:>22s}  " + "".join(f"{cell(ours[m]):32s}" for m in methods) + f"{gc:30s} {gs}")
     n_cmp = sum(1 for _, _, g in rows if g)
-    print(f"\nmean f_T at most Gmsh's best on {wins} of {n_cmp} inputs Gmsh meshed ({len(rows)} inputs)")
+    print()
+    for m in methods:
+        print(f"{names.get(m, m)}: mean f_T at most Gmsh's best on {wins[m]} of {n_cmp} inputs Gmsh meshed "
+              f"({len(rows)} inputs)")
 
 
 if __name__ == "__main__":

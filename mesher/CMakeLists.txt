@@ -23,6 +23,7 @@ add_library(afd_mesher
   src/pipeline/regions.cpp
   src/pipeline/triangulation.cpp
   src/pipeline/interior_front.cpp
+  src/pipeline/frontal_delaunay.cpp
   src/pipeline/smoothing.cpp
   src/pipeline/improvement.cpp
   src/pipeline/quality.cpp

@@ -13,6 +13,7 @@ add_executable(afd_tests
   test_size_field.cpp
   test_boundary_nodes.cpp
   test_interior_front.cpp
+  test_frontal_delaunay.cpp
   test_predicates.cpp
   test_triangulation.cpp
   test_smoothing.cpp

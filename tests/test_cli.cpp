@@ -4,6 +4,7 @@
 #include <afd/version.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -283,6 +284,27 @@ TEST(Cli, NumericOptionsStateTheirRule)
   r = afdmesh(examples + "unit_square.json --h 0.1 --spacing 2");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--spacing: must be between 0.3 and 0.99 (got 2)"), std::string::npos) << r.output;
+}
+
+TEST(Cli, FrontMethodByName)
+{
+  CliRun r = afdmesh(examples + "unit_square.json --h 0.1 --front-method rebay");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--front-method: rebay not in {advancing-front,frontal-delaunay}"),
+            std::string::npos)
+      << r.output;
+  // The same input by each method: the frontal Delaunay nodes make the closer lattice.
+  double mean[2] = {0, 0};
+  for (int k = 0; k < 2; ++k)
+    {
+      const std::string report = temp_dir() + "/front_method.json";
+      r                        = afdmesh(examples + "plate_two_holes.json --check --report " + report +
+                                         (k == 1 ? " --front-method frontal-delaunay" : " --front-method advancing-front"));
+      EXPECT_EQ(r.code, 0) << r.output;
+      std::ifstream in(report);
+      mean[k] = nlohmann::json::parse(in)["quality"]["f_T"]["mean"]["value"].get<double>();
+    }
+  EXPECT_LT(mean[1], 0.5 * mean[0]) << mean[1] << " against " << mean[0];
 }
 
 TEST(Cli, UnknownOutputExtensionIsRefusedBeforeAnythingIsWritten)

@@ -148,6 +148,62 @@ namespace afd
     EXPECT_LT(seconds, 30.0) << name << " took too long";
   }
 
+  // The frontal Delaunay placement (FrontMethod::frontal_delaunay) on every input the
+  // default validation or the repairs accept: a valid mesh, in the same time bound.
+  TEST_P(Corpus, FrontalDelaunayMeshesEveryAcceptedInput)
+  {
+    const CorpusCase  c    = GetParam();
+    const std::string name = base_name(c.file);
+    if (must_reject.count(name))
+      return;
+    Domain domain;
+    try
+      {
+        domain = c.folder == "earcut" ? test::load_earcut(c.file) : test::load_cdt_txt(c.file);
+      }
+    catch (const InputError &)
+      {
+        return; // the loader rejected it (the tests above check how)
+      }
+    MeshOptions options;
+    options.front.method = FrontMethod::frontal_delaunay;
+    {
+      Domain              copy = domain;
+      std::vector<Repair> none;
+      try
+        {
+          validate_domain(copy, {}, none);
+        }
+      catch (const InputError &)
+        {
+          options.merge_duplicates = options.drop_zero_length = options.split_on_segment =
+              options.merge_overlaps = options.split_crossings = true;
+        }
+    }
+    const auto  t0 = std::chrono::steady_clock::now();
+    std::string outcome;
+    try
+      {
+        const Mesher     mesher(domain, options);
+        const double     h = mesher.domain().bounding_box().diagonal() / 40.0;
+        const MeshResult r = mesher.generate(UniformSizeField(h));
+        test::expect_valid(r.mesh, mesher.domain());
+        EXPECT_GT(r.mesh.n_triangles(), 0u);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "meshed: %zu triangles, min angle %.1f, mean f_T %.3f",
+                      r.mesh.n_triangles(), r.quality.min_angle_deg, r.quality.triangles.mean);
+        outcome = buf;
+      }
+    catch (const InputError &e)
+      {
+        outcome = std::string("rejected: ") + e.what(); // as by the default method (above)
+      }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("[corpus-frontal] %-8s %-47s %6.3fs %s\n", c.folder.c_str(), name.c_str(), seconds,
+                outcome.c_str());
+    EXPECT_LT(seconds, 30.0) << name << " took too long";
+  }
+
   INSTANTIATE_TEST_SUITE_P(External, Corpus, ::testing::ValuesIn(all_cases()),
                            [](const ::testing::TestParamInfo<CorpusCase> &param_info) {
                              std::string n = param_info.param.folder + "_" + base_name(param_info.param.file);

@@ -186,18 +186,11 @@ namespace afd
 
   TEST_P(Examples, MeetQualityAndSizeTargets)
   {
-    const ExampleCase          c     = GetParam();
-    InputModel                 model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + c.file);
+    const ExampleCase          c = GetParam();
     std::unique_ptr<SizeField> size;
-    if (model.h)
-      size = std::make_unique<UniformSizeField>(*model.h);
-    else
-      {
-        model.density_options.bounds = model.domain.bounding_box();
-        size = std::make_unique<DensitySizeField>(model.density, model.density_options);
-      }
-    const Mesher     mesher(model.domain, model.mesh_options);
-    const MeshResult r = mesher.generate(*size);
+    const InputModel           model = test::read_example(c.file, size);
+    const Mesher               mesher(model.domain, model.mesh_options);
+    const MeshResult           r = mesher.generate(*size);
     test::expect_valid(r.mesh, mesher.domain());
     EXPECT_NEAR(r.mesh.total_area(), mesher.domain().area_from_loops(), 1e-9 * r.domain_area);
     EXPECT_GE(r.quality.min_angle_deg, 30.0) << c.file;

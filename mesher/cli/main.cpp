@@ -62,6 +62,7 @@ namespace
     std::optional<unsigned>    smoothing_iterations;
     bool                       no_flips = false;
     std::optional<double>      spacing;
+    std::optional<std::string> front_method; ///< --front-method
     std::optional<std::size_t> max_elements;
     std::optional<unsigned>    threads;        ///< --threads
     std::optional<double>      part_triangles; ///< --part-triangles
@@ -155,6 +156,8 @@ namespace
       mo.smoothing.flips = false;
     if (args.spacing)
       mo.front.spacing = *args.spacing;
+    if (args.front_method)
+      afd::parse_front_method(*args.front_method, mo.front.method); // CLI11 checked the name
     if (args.max_elements)
       mo.max_elements = *args.max_elements;
     if (args.threads)
@@ -576,6 +579,11 @@ namespace
     app.add_flag("--no-flips", args.no_flips, "No Delaunay edge flips between smoothing passes");
     app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")
         ->check(must_be<double>("between 0.3 and 0.99", [](double x) { return x >= 0.3 && x <= 0.99; }));
+    app.add_option("--front-method", args.front_method,
+                   "How the interior nodes are placed: advancing-front (the paper's, default) or "
+                   "frontal-delaunay (Rebay's points on the Voronoi edges of the front, as Gmsh's "
+                   "Frontal-Delaunay)")
+        ->check(CLI::IsMember({"advancing-front", "frontal-delaunay"}));
     app.add_option("--max-elements", args.max_elements, "Refuse size fields that would make more triangles")
         ->check(must_be<std::size_t>(">= 0", [](std::size_t) { return true; }));
     app.add_option(

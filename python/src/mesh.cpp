@@ -202,6 +202,20 @@ namespace afd_python
            real_at([](S &s) -> double & { return s.mesh.front.merge_move; }, 0, 1)},
           {"front_equal_legs", "candidate at the apex of equal legs h (True) or by eq. (5) (False)",
            flag_at([](S &s) -> bool & { return s.mesh.front.equal_legs; })},
+          {"front_method",
+           "how the interior nodes are placed: 'advancing-front' (the paper's, default) or "
+           "'frontal-delaunay' "
+           "(Rebay's points on the Voronoi edges of the front, as Gmsh's Frontal-Delaunay)",
+           [](S &s, py::handle v, const char *n) {
+             if (!py::isinstance<py::str>(v) ||
+                 !afd::parse_front_method(v.cast<std::string>(), s.mesh.front.method))
+               throw option_error(n,
+                                  "the front method must be 'advancing-front' or 'frontal-delaunay', got " +
+                                      py::repr(v).cast<std::string>());
+           }},
+          {"front_accept_ratio",
+           "frontal-delaunay: a triangle is done below this circumradius over the equilateral one's (1.22)",
+           real_at([](S &s) -> double & { return s.mesh.front.accept_ratio; }, 1, 4, true)},
           {"front_budget_factor", "iteration budget per estimated node (50)",
            real_at([](S &s) -> double & { return s.mesh.front.budget_factor; }, 0, inf, true)},
           {"front_boundary_growth", "growth rate of h away from fine input vertices (0.3)",

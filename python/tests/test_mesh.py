@@ -322,3 +322,20 @@ def test_parts_on_threads_make_the_same_mesh():
         afdmesh.mesh(pts, segs, h=0.01, part_triangles=-1)
     with pytest.raises(afdmesh.OptionError):
         afdmesh.mesh(pts, segs, h=0.01, threads=-2)
+
+
+def test_front_method_frontal_delaunay():
+    """front_method='frontal-delaunay' (as --front-method): a valid mesh, far closer to a
+    lattice on a uniform field than the advancing front's; bad names and ratios refused."""
+    pts, segs, holes = plate_with_hole(r=0.3, n=48, w=3.0, h=2.0)
+    a = checked(afdmesh.mesh(pts, segs, holes=holes, h=0.04))
+    f = checked(afdmesh.mesh(pts, segs, holes=holes, h=0.04, front_method="frontal-delaunay"))
+    mean = lambda m: m.report()["quality"]["f_T"]["mean"]["value"]
+    assert mean(f) < 0.7 * mean(a), (mean(f), mean(a))
+    assert f.area == pytest.approx(a.area, rel=1e-12)
+    with pytest.raises(afdmesh.OptionError, match="front_method"):
+        afdmesh.mesh(pts, segs, holes=holes, h=0.1, front_method="rebay")
+    with pytest.raises(afdmesh.OptionError, match="front_method"):
+        afdmesh.mesh(pts, segs, holes=holes, h=0.1, front_method=1)
+    with pytest.raises(afdmesh.OptionError, match="front_accept_ratio"):
+        afdmesh.mesh(pts, segs, holes=holes, h=0.1, front_method="frontal-delaunay", front_accept_ratio=0.9)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
 // libFuzzer target: the whole pipeline on random polygons. The bytes give the options
-// (repairs on or off, h) and then vertices on a 256 × 256 grid (so collinear runs,
+// (repairs on or off, the front method, h) and then vertices on a 256 × 256 grid (so collinear runs,
 // duplicates, touching and crossing edges are frequent): the first loop is the outer
 // boundary, a 0xFF byte starts a hole loop, 0xFE an interior constraint; 0xFD x y puts
 // a hole seed at (x + 1/4, y + 1/4), 0xFC x y r a closed constraint circle of four arcs
@@ -27,7 +27,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
   options.split_on_segment = flags & 4;
   options.merge_overlaps   = flags & 8;
   options.split_crossings  = flags & 16;
-  options.max_elements     = 20000; // bounded work per input
+  if (flags & 32)
+    options.front.method = afd::FrontMethod::frontal_delaunay;
+  options.max_elements = 20000; // bounded work per input
 
   std::vector<std::vector<afd::Point>> loops(1), polylines;
   std::vector<afd::Point>              seeds;

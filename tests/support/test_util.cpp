@@ -18,6 +18,19 @@
 
 namespace afd::test
 {
+  InputModel read_example(const std::string &file, std::unique_ptr<SizeField> &size)
+  {
+    InputModel model = read_input(std::string(AFD_SOURCE_DIR) + "/examples/inputs/" + file);
+    if (model.h)
+      size = std::make_unique<UniformSizeField>(*model.h);
+    else
+      {
+        model.density_options.bounds = model.domain.bounding_box();
+        size = std::make_unique<DensitySizeField>(model.density, model.density_options);
+      }
+    return model;
+  }
+
   bool in_small_tunnel_stage(int s, Point c)
   {
     if (s == 0)

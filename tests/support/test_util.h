@@ -7,10 +7,13 @@
 #include <afd/check/mesh_check.h>
 #include <afd/core/mesh.h>
 #include <afd/domain/geometry.h>
+#include <afd/io/io.h>
+#include <afd/sizing/size_field.h>
 
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <typeindex>
 #include <vector>
@@ -34,6 +37,10 @@ namespace afd::test
   std::map<int, std::size_t> msh_element_types(const std::string &path);
   /// Cell count per VTK cell type in the "types" array of a .vtu file.
   std::map<int, std::size_t> vtu_cell_types(const std::string &path);
+
+  /// examples/inputs/<file> read, and the size field the command line builds from it
+  /// (uniform h, or the density points over the domain's box).
+  InputModel read_example(const std::string &file, std::unique_ptr<SizeField> &size);
 
   /// Runs check_mesh and adds one GoogleTest failure per problem found.
   void expect_valid(const Mesh &mesh, const Domain &domain, const MeshCheckOptions &options = {});

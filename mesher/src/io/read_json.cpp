@@ -789,8 +789,9 @@ namespace afd
     {
       r.expect_object(j, path);
       r.check_keys(j, path,
-                   {"paper", "smoothing_iterations", "flips", "spacing", "max_elements", "merge_duplicates",
-                    "repair", "elements", "region_elements", "quad_angle", "quad_quality"});
+                   {"paper", "smoothing_iterations", "flips", "spacing", "front_method", "max_elements",
+                    "merge_duplicates", "repair", "elements", "region_elements", "quad_angle",
+                    "quad_quality"});
       MeshOptions &o = r.model().mesh_options;
       // "paper": true first (paper_method): the other keys then change its settings.
       if (j.contains("paper") && r.boolean(j["paper"], child(path, "paper")))
@@ -807,6 +808,14 @@ namespace afd
           if (s <= 0.0 || s > 1.5)
             r.fail<OptionError>(child(path, "spacing"), "the spacing factor must lie in (0, 1.5]");
           o.front.spacing = s;
+        }
+      if (j.contains("front_method"))
+        {
+          const std::string name = r.string(j["front_method"], child(path, "front_method"));
+          if (!parse_front_method(name, o.front.method))
+            r.fail<OptionError>(child(path, "front_method"),
+                                "unknown front method '" + name +
+                                    "'; allowed: advancing-front, frontal-delaunay");
         }
       if (j.contains("max_elements"))
         o.max_elements = static_cast<std::size_t>(r.integer(j["max_elements"], child(path, "max_elements"), 0,

@@ -34,6 +34,12 @@
 
 namespace afd
 {
+  namespace detail
+  {
+    std::vector<Point> frontal_delaunay_nodes(const Triangulation &boundary_cdt, const SizeField &size,
+                                              const FrontOptions &options, const StageProgress &progress);
+  }
+
   namespace
   {
     /// Buckets of items (points or short segments) on several grid levels: an item of
@@ -565,6 +571,8 @@ namespace afd
   std::vector<Point> generate_interior_nodes(const Triangulation &boundary_cdt, const SizeField &size,
                                              const FrontOptions &options, const StageProgress &progress)
   {
+    if (options.method == FrontMethod::frontal_delaunay)
+      return detail::frontal_delaunay_nodes(boundary_cdt, size, options, progress);
     Front front(boundary_cdt, size, options);
     return front.run(progress);
   }

@@ -29,6 +29,7 @@
 #include <afd/core/predicates.h>
 #include <afd/pipeline/triangulation.h>
 
+#include "core/hilbert.h"
 #include "core/huge_pages.h"
 
 #include <algorithm>
@@ -50,29 +51,6 @@ namespace afd
     inline int prev(int k)
     {
       return k == 0 ? 2 : k - 1;
-    }
-
-    /// Position of (x, y) in [0, 2^16)^2 along a Hilbert curve (the classic
-    /// rotate-and-reflect quadrant recursion, iterative).
-    std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y)
-    {
-      std::uint32_t d = 0;
-      for (std::uint32_t s = 1u << 15; s > 0; s >>= 1)
-        {
-          const std::uint32_t rx = (x & s) ? 1 : 0;
-          const std::uint32_t ry = (y & s) ? 1 : 0;
-          d += s * s * ((3 * rx) ^ ry);
-          if (ry == 0)
-            {
-              if (rx == 1)
-                {
-                  x = (s - 1) - (x & (s - 1));
-                  y = (s - 1) - (y & (s - 1));
-                }
-              std::swap(x, y);
-            }
-        }
-      return d;
     }
   } // namespace
 
@@ -414,7 +392,7 @@ namespace afd
           const Point        &p  = points[i];
           const std::uint32_t qx = static_cast<std::uint32_t>((p.x - box.lo.x) * sx);
           const std::uint32_t qy = static_cast<std::uint32_t>((p.y - box.lo.y) * sy);
-          curve[i]               = hilbert_index(qx, qy);
+          curve[i]               = detail::hilbert_index(qx, qy);
         }
       std::vector<std::uint64_t> keys(n);
       for (std::size_t i = 0; i < n; ++i)
@@ -735,6 +713,13 @@ namespace afd
   Triangulation::Triangulation(const BoundingBox &box, std::size_t expected)
       : impl_(std::make_unique<Impl>(box, expected))
   {
+  }
+
+  Triangulation Triangulation::clone() const
+  {
+    Triangulation copy(BoundingBox{}, 0);
+    *copy.impl_ = *impl_;
+    return copy;
   }
 
   Triangulation::~Triangulation()                                    = default;

@@ -7,12 +7,45 @@
 #include <afd/pipeline/triangulation.h>
 #include <afd/sizing/size_field.h>
 
+#include <string>
 #include <vector>
 
 namespace afd
 {
+  /// How stage 3 places the interior nodes.
+  enum class FrontMethod
+  {
+    /// The paper's advancing front of points (§3.3, eq. (5)), then one triangulation
+    /// of all nodes (stage 4).
+    advancing_front,
+    /// Frontal Delaunay insertion (Rebay 1993, as Gmsh's Frontal-Delaunay): each node
+    /// placed on the Voronoi segment of a front edge of the triangulation so far and
+    /// inserted at once (frontal_delaunay.cpp).
+    frontal_delaunay
+  };
+
+  /// The method's name as the command line, the JSON input and Python spell it:
+  /// "advancing-front" or "frontal-delaunay"; false (and `method` unchanged) for any other.
+  inline bool parse_front_method(const std::string &name, FrontMethod &method)
+  {
+    if (name != "advancing-front" && name != "frontal-delaunay")
+      return false;
+    method = name == "frontal-delaunay" ? FrontMethod::frontal_delaunay : FrontMethod::advancing_front;
+    return true;
+  }
+
+  inline const char *front_method_name(FrontMethod method)
+  {
+    return method == FrontMethod::frontal_delaunay ? "frontal-delaunay" : "advancing-front";
+  }
+
   struct FrontOptions
   {
+    /// How the interior nodes are placed (advancing_front: the paper's).
+    FrontMethod method = FrontMethod::advancing_front;
+    /// frontal_delaunay only: a triangle is done when its circumradius is below this
+    /// times that of the equilateral triangle of edge h (Gmsh's 0.5·√2 h is 1.22×).
+    double accept_ratio = 1.22;
     /// A candidate closer than spacing·h to an interior node is merged with it
     /// (moved to the average position); closer than spacing·h to a boundary node or
     /// boundary segment, it is discarded (§3.3).

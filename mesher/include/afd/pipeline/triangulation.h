@@ -102,6 +102,9 @@ namespace afd
     /// Number of constrained edges (each counted once).
     std::size_t n_constrained_edges() const;
 
+    /// A deep copy (an explicit call: the arrays are large).
+    Triangulation clone() const;
+
     ~Triangulation();
     Triangulation(const Triangulation &)            = delete;
     Triangulation &operator=(const Triangulation &) = delete;

@@ -1,0 +1,294 @@
+// SPDX-License-Identifier: Apache-2.0 WITH LLVM-exception
+/// @file frontal_delaunay.cpp
+/// Stage 3 by frontal Delaunay insertion (FrontPlacement::frontal_delaunay): interior
+/// nodes placed one at a time on the Voronoi edges of the front and inserted into the
+/// constrained Delaunay triangulation of the boundary nodes as they come, so each node
+/// is placed against the triangles actually there (where two fronts meet too).
+///
+/// Reference: S. Rebay, "Efficient unstructured mesh generation by means of Delaunay
+/// triangulation and Bowyer–Watson algorithm", J. Comput. Phys. 106 (1993) 125–138,
+/// §3 (the point on the Voronoi segment); the method behind Gmsh's Frontal-Delaunay
+/// (Mesh.Algorithm 6) for plane surfaces. Written on our own triangulation (insertion by
+/// Lawson flips that keep the constraints and region labels), which no library offers.
+///
+/// - A triangle is accepted when its circumradius R is below accept_ratio · h/√3 (h at
+///   its centroid; h/√3 is the circumradius of the equilateral triangle of edge h).
+/// - It is active when not accepted and one of its edges is the front: a constrained
+///   edge or an edge shared with an accepted triangle. The active triangle with the
+///   largest R/(h/√3) goes first (Rebay's order); of its front edges, the shortest.
+/// - The new point lies on the perpendicular bisector of that edge (its part of the
+///   Voronoi diagram), where the two new edges have length h (at least a right angle at
+///   the point: the default front's equal legs, FrontOptions::equal_legs), kept inside
+///   the active triangle's circumcircle so that its insertion destroys that triangle.
+///   Rebay's own height (the triangle on the edge of circumradius max(h/√3, |e|/2)) is
+///   the same for |e| = h; on the core examples and the corpus's outlines these two
+///   choices gave a mean f_T 4 % lower (geometric mean of the ratios to Gmsh's best,
+///   0.768 against 0.799) than Rebay's height with the first front edge found.
+/// - A point outside the triangle's region, closer than 0.5 h to a vertex of the
+///   triangle it falls in or than 0.25 h to a constrained edge of it, is not inserted:
+///   the active triangle is accepted as it is (left to smoothing and improvement).
+
+#include <afd/core/errors.h>
+#include <afd/pipeline/interior_front.h>
+
+#include "core/hilbert.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <queue>
+#include <string>
+#include <vector>
+
+namespace afd
+{
+  namespace detail
+  {
+    std::vector<Point> frontal_delaunay_nodes(const Triangulation &boundary_cdt, const SizeField &size,
+                                              const FrontOptions &options, const StageProgress &progress)
+    {
+      constexpr double sqrt3        = 1.7320508075688772;
+      const double     accept_ratio = options.accept_ratio;
+      // At or below 1 even the equilateral triangle of edge h is never done.
+      if (!(accept_ratio > 1.0 && accept_ratio < 1e3))
+        throw OptionError("FrontOptions::accept_ratio must lie in (1, 1000), got " +
+                          std::to_string(accept_ratio));
+      Triangulation  cdt        = boundary_cdt.clone();
+      const VertexId n_boundary = static_cast<VertexId>(cdt.n_vertices());
+
+      enum : std::uint8_t
+      {
+        outside,
+        waiting,
+        accepted
+      };
+      std::vector<std::uint8_t>  state;
+      std::vector<double>        ratio; // R / (h/√3)
+      std::vector<std::uint32_t> stamp;
+      struct Entry
+      {
+        double        ratio;
+        TriangleId    t;
+        std::uint32_t stamp;
+        bool          operator<(const Entry &o) const { return ratio < o.ratio; }
+      };
+      std::priority_queue<Entry> heap;
+
+      const auto grow = [&] {
+        const std::size_t n = cdt.n_triangles();
+        if (state.size() < n)
+          {
+            state.resize(n, outside);
+            ratio.resize(n, 0.0);
+            stamp.resize(n, 0);
+          }
+      };
+      const auto corner   = [&](TriangleId t, int k) { return cdt.point(cdt.vertex(t, k)); };
+      const auto classify = [&](TriangleId t) {
+        ++stamp[t];
+        if (cdt.label(t) == Triangulation::no_label || cdt.touches_super(t))
+          {
+            state[t] = outside;
+            return;
+          }
+        const Point  a = corner(t, 0), b = corner(t, 1), c = corner(t, 2);
+        const double twice_area = cross(b - a, c - a);
+        if (!(twice_area > 0.0))
+          {
+            state[t] = accepted; // nothing to place against
+            ratio[t] = 0.0;
+            return;
+          }
+        const double r  = distance(a, b) * distance(b, c) * distance(c, a) / (2.0 * twice_area);
+        const double hc = size.h((1.0 / 3.0) * (a + b + c));
+        ratio[t]        = r * sqrt3 / hc;
+        state[t]        = ratio[t] < accept_ratio ? accepted : waiting;
+      };
+      // The shortest edge of t on the front (a constraint, or shared with an accepted
+      // triangle); -1 if none.
+      const auto front_edge = [&](TriangleId t) {
+        int    best   = -1;
+        double best_l = 0.0;
+        for (int k = 0; k < 3; ++k)
+          {
+            const TriangleId n = cdt.neighbor(t, k);
+            if (cdt.constraint_tag(t, k) == invalid_index && (n == invalid_index || state[n] != accepted))
+              continue;
+            const double l = squared_distance(corner(t, k), corner(t, (k + 1) % 3));
+            if (best < 0 || l < best_l)
+              {
+                best   = k;
+                best_l = l;
+              }
+          }
+        return best;
+      };
+      const auto push_waiting_neighbours = [&](TriangleId t) {
+        for (int k = 0; k < 3; ++k)
+          {
+            const TriangleId n = cdt.neighbor(t, k);
+            if (n != invalid_index && state[n] == waiting)
+              heap.push({ratio[n], n, stamp[n]});
+          }
+      };
+
+      grow();
+      double area = 0.0, est_nodes = 0.0;
+      for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
+        {
+          classify(t);
+          if (state[t] == outside)
+            continue;
+          const Point  a = corner(t, 0), b = corner(t, 1), c = corner(t, 2);
+          const double at = 0.5 * std::abs(cross(b - a, c - a));
+          const double hc = size.h((1.0 / 3.0) * (a + b + c));
+          area += at;
+          est_nodes += at / (equilateral_area_per_edge2 * hc * hc) * 0.5;
+        }
+      if (area == 0.0)
+        return {};
+      for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
+        if (state[t] == waiting && front_edge(t) >= 0)
+          heap.push({ratio[t], t, stamp[t]});
+
+      const std::size_t budget =
+          static_cast<std::size_t>(options.budget_factor * (est_nodes + static_cast<double>(n_boundary))) +
+          10000;
+      std::size_t             processed = 0;
+      ProgressTicker          tick(progress, est_nodes);
+      std::vector<TriangleId> star;
+      const auto              accept = [&](TriangleId t) {
+        state[t] = accepted;
+        ++stamp[t];
+        push_waiting_neighbours(t);
+      };
+      while (!heap.empty())
+        {
+          const Entry e = heap.top();
+          heap.pop();
+          const TriangleId t = e.t;
+          if (e.stamp != stamp[t] || state[t] != waiting)
+            continue;
+          const int k = front_edge(t);
+          if (k < 0)
+            continue; // comes back when a neighbour is accepted
+          if (++processed > budget)
+            throw BudgetError("frontal Delaunay node generation exceeded its budget of " +
+                              std::to_string(budget) + " triangles (" +
+                              std::to_string(cdt.n_vertices() - n_boundary) +
+                              " nodes made); the size field may be too fine or inconsistent for this domain");
+
+          // The point on the Voronoi segment of edge k (a → b, t on its left).
+          const Point  pa = corner(t, k), pb = corner(t, (k + 1) % 3), pc = corner(t, (k + 2) % 3);
+          const Point  m = 0.5 * (pa + pb);
+          const double p = 0.5 * distance(pa, pb);
+          const Point  left{-(pb.y - pa.y) / (2.0 * p), (pb.x - pa.x) / (2.0 * p)};
+          // Circumcentre of t relative to a, then its height q over the edge and radius s.
+          const Point  ab = pb - pa, ac = pc - pa;
+          const double d2 = 2.0 * cross(ab, ac);
+          const Point  cc{(ac.y * dot(ab, ab) - ab.y * dot(ac, ac)) / d2,
+                         (ab.x * dot(ac, ac) - ac.x * dot(ab, ab)) / d2};
+          const double s    = norm(cc);
+          const double q    = dot(pa + cc - m, left);
+          const double top  = q + s; // the circumcircle's far point on the bisector
+          const auto   apex = [&](double h_local) {
+            const double height =
+                std::min(std::max(std::sqrt(std::max(h_local * h_local - p * p, 0.0)), p), 0.999 * top);
+            return m + height * left;
+          };
+          const double hm = size.h(m);
+          Point        np = apex(hm);
+          const double hp = 0.5 * (hm + size.h(np));
+          np              = apex(hp);
+
+          // Inside t's region, clear of the vertices and constraints where it falls.
+          const TriangleId loc = cdt.locate(np, t);
+          bool             ok  = loc != invalid_index && is_finite(np) && cdt.label(loc) == cdt.label(t);
+          for (int j = 0; ok && j < 3; ++j)
+            {
+              const Point v = corner(loc, j), w = corner(loc, (j + 1) % 3);
+              if (squared_distance(np, v) < 0.25 * hp * hp)
+                ok = false;
+              else if (cdt.constraint_tag(loc, j) != invalid_index)
+                {
+                  const Point  vw = w - v;
+                  const double l2 = dot(vw, vw);
+                  const double u  = l2 > 0.0 ? std::clamp(dot(np - v, vw) / l2, 0.0, 1.0) : 0.0;
+                  ok              = squared_distance(np, v + u * vw) >= 0.0625 * hp * hp;
+                }
+            }
+          if (!ok)
+            {
+              accept(t);
+              continue;
+            }
+          const std::size_t n_before = cdt.n_vertices();
+          const VertexId    nv       = cdt.insert_point(np, loc);
+          if (nv < n_before)
+            {
+              accept(t); // an existing vertex: nothing changed
+              continue;
+            }
+          grow();
+          // The new vertex's star: every triangle the insertion made or changed.
+          star.clear();
+          const TriangleId first = cdt.locate(np, loc);
+          TriangleId       u     = first;
+          bool             t_in  = false;
+          do
+            {
+              star.push_back(u);
+              t_in  = t_in || u == t;
+              int i = 0;
+              while (i < 3 && cdt.vertex(u, i) != nv)
+                ++i;
+              if (i == 3)
+                throw Error("frontal Delaunay: the star of a new node is broken");
+              u = cdt.neighbor(u, (i + 2) % 3);
+            }
+          while (u != invalid_index && u != first && star.size() < 1024);
+          if (u != first)
+            throw Error("frontal Delaunay: the star of a new node does not close");
+          for (TriangleId w : star)
+            classify(w);
+          // Waiting triangles of the star on the front go in; the neighbours of accepted
+          // ones are on the front now.
+          for (TriangleId w : star)
+            if (state[w] == waiting)
+              {
+                if (front_edge(w) >= 0)
+                  heap.push({ratio[w], w, stamp[w]});
+              }
+            else if (state[w] == accepted)
+              push_waiting_neighbours(w);
+          if (!t_in)
+            accept(t); // not destroyed (a constraint between it and the point)
+          tick(cdt.n_vertices() - n_boundary);
+        }
+
+      // Along a Hilbert curve: the triangulation numbers the nodes in this order, and
+      // the heap's order would scatter neighbours in memory (the smoothing took 2.3
+      // times as long on 10^6 triangles).
+      const std::size_t          n = cdt.n_vertices() - n_boundary;
+      BoundingBox                box;
+      std::vector<std::uint64_t> keys(n);
+      for (VertexId v = n_boundary; v < cdt.n_vertices(); ++v)
+        box.add(cdt.point(v));
+      const double sx = box.width() > 0 ? 65535.0 / box.width() : 0.0;
+      const double sy = box.height() > 0 ? 65535.0 / box.height() : 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        {
+          const Point p = cdt.point(static_cast<VertexId>(n_boundary + i));
+          keys[i]       = (std::uint64_t(hilbert_index(static_cast<std::uint32_t>((p.x - box.lo.x) * sx),
+                                                       static_cast<std::uint32_t>((p.y - box.lo.y) * sy)))
+                     << 32) |
+                    i;
+        }
+      std::sort(keys.begin(), keys.end());
+      std::vector<Point> nodes(n);
+      for (std::size_t i = 0; i < n; ++i)
+        nodes[i] = cdt.point(static_cast<VertexId>(n_boundary + (keys[i] & 0xffffffffu)));
+      return nodes;
+    }
+  } // namespace detail
+} // namespace afd
