@@ -191,6 +191,38 @@ namespace afd
       ASSERT_EQ(r1.mesh.points[i], r2.mesh.points[i]) << i;
   }
 
+  // A circle of 2000 input vertices at h = its radius, the size field as given: the
+  // first node goes near the centre and every input vertex is its neighbour (a star of
+  // 2000 triangles), then the fan is filled. Any star size is walked.
+  TEST(FrontalDelaunay, NodeWithAStarOfThousandsOfTriangles)
+  {
+    DomainBuilder b("disc");
+    b.add_loop(circle({0, 0}, 1.0, 2000), LoopKind::region, 1);
+    MeshOptions o            = frontal();
+    o.front.boundary_grading = false;
+    o.improvement_rounds     = 0;
+    const Mesher     mesher(b.build(), o);
+    const MeshResult r = mesher.generate(UniformSizeField(1.0));
+    test::expect_valid(r.mesh, mesher.domain());
+    EXPECT_GE(r.mesh.n_triangles(), 1998u);
+  }
+
+  // A factor of 1e300 is "no limit": no overflow in the budget's conversion.
+  TEST(FrontalDelaunay, HugeBudgetFactorIsNoLimit)
+  {
+    DomainBuilder b("square");
+    b.add_loop({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, LoopKind::region, 1);
+    for (const FrontMethod method : {FrontMethod::frontal_delaunay, FrontMethod::advancing_front})
+      {
+        MeshOptions o         = frontal();
+        o.front.method        = method;
+        o.front.budget_factor = 1e300;
+        const Mesher     mesher(b.build(), o);
+        const MeshResult r = mesher.generate(UniformSizeField(0.1));
+        test::expect_valid(r.mesh, mesher.domain());
+      }
+  }
+
   TEST(FrontalDelaunay, AcceptRatioAtOrBelowOneIsRefused)
   {
     DomainBuilder b("square");

@@ -25,10 +25,13 @@
 ///   choices gave a mean f_T 4 % lower (geometric mean of the ratios to Gmsh's best,
 ///   0.768 against 0.799) than Rebay's height with the first front edge found.
 /// - A point outside the triangle's region, closer than 0.5 h to a vertex of the
-///   triangle it falls in or than 0.25 h to a constrained edge of it, is not inserted:
-///   the active triangle is accepted as it is (left to smoothing and improvement).
+///   triangle it falls in or than 0.25 h to a constrained edge of it, is not inserted;
+///   the next shortest front edge is tried, and when none gives a point the active
+///   triangle is accepted as it is (left to smoothing and improvement; edges that stay
+///   long show in the report's size conformity).
 
 #include <afd/core/errors.h>
+#include <afd/core/predicates.h>
 #include <afd/pipeline/interior_front.h>
 
 #include "core/hilbert.h"
@@ -70,7 +73,8 @@ namespace afd
         double        ratio;
         TriangleId    t;
         std::uint32_t stamp;
-        bool          operator<(const Entry &o) const { return ratio < o.ratio; }
+        // Ties by triangle id: the same order with every standard library.
+        bool operator<(const Entry &o) const { return ratio < o.ratio || (ratio == o.ratio && t < o.t); }
       };
       std::priority_queue<Entry> heap;
 
@@ -83,7 +87,15 @@ namespace afd
             stamp.resize(n, 0);
           }
       };
-      const auto corner   = [&](TriangleId t, int k) { return cdt.point(cdt.vertex(t, k)); };
+      const auto corner = [&](TriangleId t, int k) { return cdt.point(cdt.vertex(t, k)); };
+      const auto h_at   = [&](Point p) {
+        const double h = size.h(p);
+        if (!(h > 0.0) || !std::isfinite(h))
+          throw SizeFieldError("the size field gives h = " + std::to_string(h) + " at (" +
+                                 std::to_string(p.x) + ", " + std::to_string(p.y) +
+                                 "); it must be positive and finite");
+        return h;
+      };
       const auto classify = [&](TriangleId t) {
         ++stamp[t];
         if (cdt.label(t) == Triangulation::no_label || cdt.touches_super(t))
@@ -93,35 +105,42 @@ namespace afd
           }
         const Point  a = corner(t, 0), b = corner(t, 1), c = corner(t, 2);
         const double twice_area = cross(b - a, c - a);
-        if (!(twice_area > 0.0))
+        if (orient2d(a, b, c) <= 0 || !(twice_area > 0.0))
           {
-            state[t] = accepted; // nothing to place against
+            state[t] = accepted; // degenerate: nothing to place against
             ratio[t] = 0.0;
             return;
           }
         const double r  = distance(a, b) * distance(b, c) * distance(c, a) / (2.0 * twice_area);
-        const double hc = size.h((1.0 / 3.0) * (a + b + c));
+        const double hc = h_at((1.0 / 3.0) * (a + b + c));
         ratio[t]        = r * sqrt3 / hc;
         state[t]        = ratio[t] < accept_ratio ? accepted : waiting;
       };
-      // The shortest edge of t on the front (a constraint, or shared with an accepted
-      // triangle); -1 if none.
-      const auto front_edge = [&](TriangleId t) {
-        int    best   = -1;
-        double best_l = 0.0;
+      // The edges of t on the front (a constraint, or shared with an accepted
+      // triangle), shortest first; returns how many (0 to 3) are in `edges`.
+      const auto front_edges = [&](TriangleId t, int edges[3]) {
+        int    n = 0;
+        double len[3];
         for (int k = 0; k < 3; ++k)
           {
-            const TriangleId n = cdt.neighbor(t, k);
-            if (cdt.constraint_tag(t, k) == invalid_index && (n == invalid_index || state[n] != accepted))
+            const TriangleId nb = cdt.neighbor(t, k);
+            if (cdt.constraint_tag(t, k) == invalid_index && (nb == invalid_index || state[nb] != accepted))
               continue;
             const double l = squared_distance(corner(t, k), corner(t, (k + 1) % 3));
-            if (best < 0 || l < best_l)
+            int          i = n++;
+            for (; i > 0 && len[i - 1] > l; --i)
               {
-                best   = k;
-                best_l = l;
+                len[i]   = len[i - 1];
+                edges[i] = edges[i - 1];
               }
+            len[i]   = l;
+            edges[i] = k;
           }
-        return best;
+        return n;
+      };
+      const auto on_front = [&](TriangleId t) {
+        int edges[3];
+        return front_edges(t, edges) > 0;
       };
       const auto push_waiting_neighbours = [&](TriangleId t) {
         for (int k = 0; k < 3; ++k)
@@ -141,19 +160,18 @@ namespace afd
             continue;
           const Point  a = corner(t, 0), b = corner(t, 1), c = corner(t, 2);
           const double at = 0.5 * std::abs(cross(b - a, c - a));
-          const double hc = size.h((1.0 / 3.0) * (a + b + c));
+          const double hc = h_at((1.0 / 3.0) * (a + b + c));
           area += at;
           est_nodes += at / (equilateral_area_per_edge2 * hc * hc) * 0.5;
         }
       if (area == 0.0)
         return {};
       for (TriangleId t = 0; t < cdt.n_triangles(); ++t)
-        if (state[t] == waiting && front_edge(t) >= 0)
+        if (state[t] == waiting && on_front(t))
           heap.push({ratio[t], t, stamp[t]});
 
-      const std::size_t budget =
-          static_cast<std::size_t>(options.budget_factor * (est_nodes + static_cast<double>(n_boundary))) +
-          10000;
+      const std::size_t budget = static_cast<std::size_t>(
+          std::min(options.budget_factor * (est_nodes + static_cast<double>(n_boundary)), 1e18) + 10000);
       std::size_t             processed = 0;
       ProgressTicker          tick(progress, est_nodes);
       std::vector<TriangleId> star;
@@ -169,8 +187,9 @@ namespace afd
           const TriangleId t = e.t;
           if (e.stamp != stamp[t] || state[t] != waiting)
             continue;
-          const int k = front_edge(t);
-          if (k < 0)
+          int       edges[3];
+          const int n_front = front_edges(t, edges);
+          if (n_front == 0)
             continue; // comes back when a neighbour is accepted
           if (++processed > budget)
             throw BudgetError("frontal Delaunay node generation exceeded its budget of " +
@@ -178,48 +197,60 @@ namespace afd
                               std::to_string(cdt.n_vertices() - n_boundary) +
                               " nodes made); the size field may be too fine or inconsistent for this domain");
 
-          // The point on the Voronoi segment of edge k (a → b, t on its left).
-          const Point  pa = corner(t, k), pb = corner(t, (k + 1) % 3), pc = corner(t, (k + 2) % 3);
-          const Point  m = 0.5 * (pa + pb);
-          const double p = 0.5 * distance(pa, pb);
-          const Point  left{-(pb.y - pa.y) / (2.0 * p), (pb.x - pa.x) / (2.0 * p)};
-          // Circumcentre of t relative to a, then its height q over the edge and radius s.
-          const Point  ab = pb - pa, ac = pc - pa;
-          const double d2 = 2.0 * cross(ab, ac);
-          const Point  cc{(ac.y * dot(ab, ab) - ab.y * dot(ac, ac)) / d2,
-                         (ab.x * dot(ac, ac) - ac.x * dot(ab, ab)) / d2};
-          const double s    = norm(cc);
-          const double q    = dot(pa + cc - m, left);
-          const double top  = q + s; // the circumcircle's far point on the bisector
-          const auto   apex = [&](double h_local) {
-            const double height =
-                std::min(std::max(std::sqrt(std::max(h_local * h_local - p * p, 0.0)), p), 0.999 * top);
-            return m + height * left;
-          };
-          const double hm = size.h(m);
-          Point        np = apex(hm);
-          const double hp = 0.5 * (hm + size.h(np));
-          np              = apex(hp);
-
-          // Inside t's region, clear of the vertices and constraints where it falls.
-          const TriangleId loc = cdt.locate(np, t);
-          bool             ok  = loc != invalid_index && is_finite(np) && cdt.label(loc) == cdt.label(t);
-          for (int j = 0; ok && j < 3; ++j)
+          // The point on the Voronoi segment of a front edge: the shortest edge whose
+          // point passes the checks.
+          Point      np;
+          TriangleId loc   = invalid_index;
+          bool       found = false;
+          for (int f = 0; f < n_front && !found; ++f)
             {
-              const Point v = corner(loc, j), w = corner(loc, (j + 1) % 3);
-              if (squared_distance(np, v) < 0.25 * hp * hp)
-                ok = false;
-              else if (cdt.constraint_tag(loc, j) != invalid_index)
+              const int k = edges[f];
+              // Edge k runs a → b with t on its left.
+              const Point  pa = corner(t, k), pb = corner(t, (k + 1) % 3), pc = corner(t, (k + 2) % 3);
+              const Point  m = 0.5 * (pa + pb);
+              const double p = 0.5 * distance(pa, pb);
+              const Point  left{-(pb.y - pa.y) / (2.0 * p), (pb.x - pa.x) / (2.0 * p)};
+              // Circumcentre of t relative to a; the far point of its circumcircle on the
+              // bisector is at height `top` over the edge.
+              const Point  ab = pb - pa, ac = pc - pa;
+              const double d2 = 2.0 * cross(ab, ac);
+              const Point  cc{(ac.y * dot(ab, ab) - ab.y * dot(ac, ac)) / d2,
+                             (ab.x * dot(ac, ac) - ac.x * dot(ab, ab)) / d2};
+              const double top = dot(pa + cc - m, left) + norm(cc);
+              if (!std::isfinite(top) || !(top > 0.0))
+                continue;
+              const auto apex = [&](double h_local) {
+                const double height =
+                    std::min(std::max(std::sqrt(std::max(h_local * h_local - p * p, 0.0)), p), 0.999 * top);
+                return m + height * left;
+              };
+              const double hm = h_at(m);
+              np              = apex(hm);
+              if (!is_finite(np))
+                continue;
+              const double hp = 0.5 * (hm + h_at(np));
+              np              = apex(hp);
+              // Inside t's region, clear of the vertices and constraints where it falls.
+              loc     = cdt.locate(np, t);
+              bool ok = loc != invalid_index && cdt.label(loc) == cdt.label(t);
+              for (int j = 0; ok && j < 3; ++j)
                 {
-                  const Point  vw = w - v;
-                  const double l2 = dot(vw, vw);
-                  const double u  = l2 > 0.0 ? std::clamp(dot(np - v, vw) / l2, 0.0, 1.0) : 0.0;
-                  ok              = squared_distance(np, v + u * vw) >= 0.0625 * hp * hp;
+                  const Point v = corner(loc, j), w = corner(loc, (j + 1) % 3);
+                  if (squared_distance(np, v) < 0.25 * hp * hp)
+                    ok = false;
+                  else if (cdt.constraint_tag(loc, j) != invalid_index)
+                    {
+                      const Point  vw = w - v;
+                      const double l2 = dot(vw, vw);
+                      const double u  = l2 > 0.0 ? std::clamp(dot(np - v, vw) / l2, 0.0, 1.0) : 0.0;
+                      ok              = squared_distance(np, v + u * vw) >= 0.0625 * hp * hp;
+                    }
                 }
+              found = ok;
             }
-          if (!ok)
+          if (!found)
             {
-              accept(t);
+              accept(t); // left as it is, to the smoothing and the improvement rounds
               continue;
             }
           const std::size_t n_before = cdt.n_vertices();
@@ -246,7 +277,7 @@ namespace afd
                 throw Error("frontal Delaunay: the star of a new node is broken");
               u = cdt.neighbor(u, (i + 2) % 3);
             }
-          while (u != invalid_index && u != first && star.size() < 1024);
+          while (u != invalid_index && u != first && star.size() <= cdt.n_triangles());
           if (u != first)
             throw Error("frontal Delaunay: the star of a new node does not close");
           for (TriangleId w : star)
@@ -256,7 +287,7 @@ namespace afd
           for (TriangleId w : star)
             if (state[w] == waiting)
               {
-                if (front_edge(w) >= 0)
+                if (on_front(w))
                   heap.push({ratio[w], w, stamp[w]});
               }
             else if (state[w] == accepted)

@@ -544,9 +544,9 @@ namespace afd
       start_front(static_cast<std::size_t>(est_nodes * 3.5) + 1024,
                   n_boundary_ + static_cast<std::size_t>(est_nodes * 1.2));
 
-      const std::size_t budget =
-          static_cast<std::size_t>(options_.budget_factor * (est_nodes + static_cast<double>(n_boundary_))) +
-          10000;
+      // Clamped before the cast (a factor of 1e300 is a valid "no limit").
+      const std::size_t budget = static_cast<std::size_t>(
+          std::min(options_.budget_factor * (est_nodes + static_cast<double>(n_boundary_)), 1e18) + 10000);
       std::size_t    processed = 0;
       ProgressTicker tick(progress, est_nodes);
       // First in, first out: segments_ is itself the queue.
