@@ -4,8 +4,11 @@
 /// insertion (BRIO) and of the frontal Delaunay nodes.
 #pragma once
 
+#include <afd/core/types.h>
+
 #include <cstdint>
 #include <utility>
+#include <vector>
 
 namespace afd::detail
 {
@@ -30,5 +33,20 @@ namespace afd::detail
           }
       }
     return d;
+  }
+
+  /// hilbert_index of every point on a 2^16 × 2^16 grid over the points' bounding box.
+  inline std::vector<std::uint32_t> hilbert_positions(const std::vector<Point> &points)
+  {
+    BoundingBox box;
+    for (const Point &p : points)
+      box.add(p);
+    const double               sx = box.width() > 0 ? 65535.0 / box.width() : 0.0;
+    const double               sy = box.height() > 0 ? 65535.0 / box.height() : 0.0;
+    std::vector<std::uint32_t> curve(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) // sequential pass: cache-friendly
+      curve[i] = hilbert_index(static_cast<std::uint32_t>((points[i].x - box.lo.x) * sx),
+                               static_cast<std::uint32_t>((points[i].y - box.lo.y) * sy));
+    return curve;
   }
 } // namespace afd::detail

@@ -300,26 +300,19 @@ namespace afd
       // Along a Hilbert curve: the triangulation numbers the nodes in this order, and
       // the heap's order would scatter neighbours in memory (the smoothing took 2.3
       // times as long on 10^6 triangles).
-      const std::size_t          n = cdt.n_vertices() - n_boundary;
-      BoundingBox                box;
-      std::vector<std::uint64_t> keys(n);
-      for (VertexId v = n_boundary; v < cdt.n_vertices(); ++v)
-        box.add(cdt.point(v));
-      const double sx = box.width() > 0 ? 65535.0 / box.width() : 0.0;
-      const double sy = box.height() > 0 ? 65535.0 / box.height() : 0.0;
-      for (std::size_t i = 0; i < n; ++i)
-        {
-          const Point p = cdt.point(static_cast<VertexId>(n_boundary + i));
-          keys[i]       = (std::uint64_t(hilbert_index(static_cast<std::uint32_t>((p.x - box.lo.x) * sx),
-                                                       static_cast<std::uint32_t>((p.y - box.lo.y) * sy)))
-                     << 32) |
-                    i;
-        }
-      std::sort(keys.begin(), keys.end());
+      const std::size_t  n = cdt.n_vertices() - n_boundary;
       std::vector<Point> nodes(n);
       for (std::size_t i = 0; i < n; ++i)
-        nodes[i] = cdt.point(static_cast<VertexId>(n_boundary + (keys[i] & 0xffffffffu)));
-      return nodes;
+        nodes[i] = cdt.point(static_cast<VertexId>(n_boundary + i));
+      const std::vector<std::uint32_t> curve = hilbert_positions(nodes);
+      std::vector<std::uint64_t>       keys(n);
+      for (std::size_t i = 0; i < n; ++i)
+        keys[i] = (std::uint64_t(curve[i]) << 32) | i;
+      std::sort(keys.begin(), keys.end());
+      std::vector<Point> sorted(n);
+      for (std::size_t i = 0; i < n; ++i)
+        sorted[i] = nodes[keys[i] & 0xffffffffu];
+      return sorted;
     }
   } // namespace detail
 } // namespace afd

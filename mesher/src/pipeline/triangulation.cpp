@@ -380,21 +380,9 @@ namespace afd
       std::mt19937 shuffle_rng(12345u); // fixed seed: reproducible meshes
       std::shuffle(order.begin(), order.end(), shuffle_rng);
 
-      BoundingBox box;
-      for (const Point &p : points)
-        box.add(p);
-      const double sx = box.width() > 0 ? 65535.0 / box.width() : 0.0;
-      const double sy = box.height() > 0 ? 65535.0 / box.height() : 0.0;
       // Sort (key, index) pairs packed in 64 bits: one cheap integer sort per round.
-      std::vector<std::uint32_t> curve(n);
-      for (std::size_t i = 0; i < n; ++i) // sequential pass: cache-friendly
-        {
-          const Point        &p  = points[i];
-          const std::uint32_t qx = static_cast<std::uint32_t>((p.x - box.lo.x) * sx);
-          const std::uint32_t qy = static_cast<std::uint32_t>((p.y - box.lo.y) * sy);
-          curve[i]               = detail::hilbert_index(qx, qy);
-        }
-      std::vector<std::uint64_t> keys(n);
+      const std::vector<std::uint32_t> curve = detail::hilbert_positions(points);
+      std::vector<std::uint64_t>       keys(n);
       for (std::size_t i = 0; i < n; ++i)
         keys[i] = (std::uint64_t(curve[order[i]]) << 32) | order[i];
       std::size_t end = n;
