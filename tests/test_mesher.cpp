@@ -5,14 +5,19 @@
 #include <afd/core/predicates.h>
 #include <afd/io/io.h>
 #include <afd/mesher.h>
+#include <afd/pipeline/boundary_nodes.h>
 #include <afd/pipeline/improvement.h>
+#include <afd/pipeline/quality.h>
+#include <afd/sizing/boundary_size.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -500,5 +505,114 @@ namespace afd
     test::expect_valid(r.mesh, mesher.domain());
     EXPECT_EQ(rep.n_input_angles, n_bad);
     EXPECT_EQ(rep.n_attempts, 0u);
+  }
+} // namespace afd
+
+namespace afd
+{
+  namespace
+  {
+    /// The unit square with its bottom side in `n` input pieces.
+    Domain square_with_fine_side(int n)
+    {
+      std::vector<Point> pts;
+      for (int i = 0; i <= n; ++i)
+        pts.push_back({static_cast<double>(i) / n, 0.0});
+      pts.push_back({1.0, 1.0});
+      pts.push_back({0.0, 1.0});
+      DomainBuilder b("fine side");
+      b.add_loop(pts, LoopKind::region, 1);
+      return b.build();
+    }
+
+    BoundaryNodes nodes_of(const Domain &d, const SizeField &size)
+    {
+      return place_boundary_nodes(d, size);
+    }
+  } // namespace
+
+  // The graded field next to input pieces shorter than h: a piece that one step of at
+  // most boundary_step times its length brings to 0.85 h holds the size at 0.85 h; a
+  // finer one grades from its own length at boundary_growth; step 1 always grades.
+  TEST(BoundaryGrading, StepsToTheUsersSizeOnlyWithinTheStep)
+  {
+    const UniformSizeField h(0.1);
+    for (const int n : {20, 50}) // pieces of 0.5 h and 0.2 h
+      {
+        const Domain                  d  = square_with_fine_side(n);
+        const BoundaryNodes           bn = nodes_of(d, h);
+        const double                  l  = 1.0 / n;
+        const BoundaryGradedSizeField stepped(h, bn, 0.3, 2.0), graded(h, bn, 0.3, 1.0);
+        ASSERT_EQ(stepped.n_sources(), static_cast<std::size_t>(n));
+        const Point near{0.5 + 0.5 * l, 0.01}, far{0.5, 0.9};
+        EXPECT_NEAR(graded.h(near), l + 0.3 * 0.01, 1e-12) << n;
+        EXPECT_NEAR(stepped.h(near), n == 20 ? 0.085 : l + 0.3 * 0.01, 1e-12) << n;
+        EXPECT_DOUBLE_EQ(stepped.h(far), 0.1);
+        EXPECT_DOUBLE_EQ(graded.h(far), 0.1);
+        EXPECT_LE(stepped.h_min(), l);
+      }
+    const Domain        d  = square_with_fine_side(20);
+    const BoundaryNodes bn = nodes_of(d, h);
+    for (const double step : {0.5, 10.5, std::nan("")})
+      test::expect_rejected([&] { BoundaryGradedSizeField(h, bn, 0.3, step); }, typeid(OptionError),
+                            {"boundary_step"});
+    test::expect_rejected([&] { BoundaryGradedSizeField(h, bn, -0.1, 2.0); }, typeid(OptionError),
+                          {"boundary_growth"});
+  }
+
+  // The options are checked whatever the input (the graded field exists only where
+  // input vertices are closer than h): a bad value is refused up front, by name.
+  TEST(BoundaryGrading, BadStepOrGrowthIsRefusedByName)
+  {
+    for (const double step : {0.99, 11.0, std::nan("")})
+      {
+        MeshOptions o;
+        o.front.boundary_step = step;
+        test::expect_rejected([&] { Mesher(square_with_fine_side(1), o); }, typeid(OptionError),
+                              {"front.boundary_step", "[1, 10]"});
+      }
+    for (const double growth : {-1.0, std::numeric_limits<double>::infinity()})
+      {
+        MeshOptions o;
+        o.front.boundary_growth = growth;
+        test::expect_rejected([&] { Mesher(square_with_fine_side(1), o); }, typeid(OptionError),
+                              {"front.boundary_growth"});
+      }
+  }
+
+  // The layered tunnel (input wall vertices 0.29 apart where the user's field asks for
+  // 0.52–0.64): with the step, at least 95 % of the edges are within [0.7, 1.4] of the
+  // user's h (issue: size conformity), without it well below, both at ≥ 30°; the
+  // all-quad mesh does not step (its triangles are split afterwards) and is unchanged.
+  TEST(BoundaryGrading, TunnelKeepsTheUsersSizeWithTheStep)
+  {
+    std::unique_ptr<SizeField> size;
+    const InputModel           model = test::read_example("tunnel_layers.json", size);
+    double                     share[2];
+    for (const double step : {2.0, 1.0})
+      {
+        MeshOptions o         = model.mesh_options;
+        o.front.boundary_step = step;
+        const Mesher     mesher(model.domain, o);
+        const MeshResult r = mesher.generate(*size);
+        test::expect_valid(r.mesh, mesher.domain());
+        EXPECT_GE(r.quality.min_angle_deg, 30.0) << step;
+        share[step == 1.0] = measure_size_conformity(r.mesh, *size).share_in_range;
+      }
+    EXPECT_GE(share[0], 0.95);
+    EXPECT_LT(share[1], 0.92);
+    Mesh quads[2];
+    for (const double step : {2.0, 1.0})
+      {
+        MeshOptions o         = model.mesh_options;
+        o.front.boundary_step = step;
+        o.quads.kind          = ElementKind::quads;
+        o.quads.region_kind.clear();
+        const Mesher mesher(model.domain, o);
+        quads[step == 1.0] = mesher.generate(*size).mesh;
+        test::expect_valid(quads[step == 1.0], mesher.domain());
+      }
+    EXPECT_EQ(quads[0].points, quads[1].points);
+    EXPECT_EQ(quads[0].n_quads(), quads[1].n_quads());
   }
 } // namespace afd

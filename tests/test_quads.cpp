@@ -572,8 +572,10 @@ namespace afd
     const Mesher     mesher(model.domain, model.mesh_options);
     const MeshResult tri = mesher.generate(*size);
     ASSERT_GT(tri.mesh.n_quads(), 0u);
-    // The same triangles converted both ways (the mesher's own conversion is the first).
-    model.mesh_options.quads.kind = ElementKind::triangles;
+    // The same triangles converted both ways (the mesher's own conversion is the first):
+    // triangles made to be split do not step next to fine input (FrontOptions::boundary_step).
+    model.mesh_options.quads.kind          = ElementKind::triangles;
+    model.mesh_options.front.boundary_step = 1.0;
     const Mesher     tri_only(model.domain, model.mesh_options);
     const MeshResult base     = tri_only.generate(ScaledSizeField(*size, 2.0));
     double           worst[2] = {0, 0};

@@ -124,7 +124,8 @@ def test_options_as_keywords_change_the_mesh():
     assert set(afdmesh.options()) >= {
         "merge_duplicates", "duplicate_tolerance", "drop_zero_length", "split_on_segment", "merge_overlaps",
         "split_crossings", "max_repair_rounds", "front_spacing", "front_merge_move", "front_equal_legs",
-        "front_budget_factor", "front_boundary_growth", "smoothing_max_iterations", "smoothing_tolerance",
+        "front_budget_factor", "front_boundary_growth", "front_boundary_step", "smoothing_max_iterations",
+        "smoothing_tolerance",
         "smoothing_flips", "smoothing_keep_worst_shape", "smoothing_equilateral_iterations",
         "smoothing_slide_boundary", "max_elements", "improvement_rounds", "min_angle_deg",
         "region_elements", "quads_max_angle_deviation_deg", "quads_max_quality", "quads_augment",
@@ -139,6 +140,8 @@ def test_unknown_and_bad_options():
         afdmesh.mesh(pts, segs, h=0.1, front_spacing=3.0)
     with pytest.raises(afdmesh.OptionError, match="True or False"):
         afdmesh.mesh(pts, segs, h=0.1, smoothing_flips=1)
+    with pytest.raises(afdmesh.OptionError, match="front_boundary_step"):
+        afdmesh.mesh(pts, segs, h=0.1, front_boundary_step=0.5)
     with pytest.raises(afdmesh.OptionError, match="integer"):
         afdmesh.mesh(pts, segs, h=0.1, improvement_rounds=1.5)
     with pytest.raises(afdmesh.OptionError, match="element kind"):
@@ -339,3 +342,25 @@ def test_front_method_frontal_delaunay():
         afdmesh.mesh(pts, segs, holes=holes, h=0.1, front_method=1)
     with pytest.raises(afdmesh.OptionError, match="front_accept_ratio"):
         afdmesh.mesh(pts, segs, holes=holes, h=0.1, front_method="frontal-delaunay", front_accept_ratio=0.9)
+
+
+def test_front_boundary_step_sizes_next_to_fine_input():
+    """Input vertices 0.5 h apart on one side: by default the size next to them steps to
+    0.85 h, so more edges keep the h asked for than when it grades from 0.5 h
+    (front_boundary_step=1)."""
+    h, n = 0.1, 20
+    pts = np.array([(i / n, 0.0) for i in range(n + 1)] + [(1.0, 1.0), (0.0, 1.0)])
+    segs = np.array([(i, (i + 1) % len(pts)) for i in range(len(pts))])
+
+    def in_range(m):
+        p, t = m.points, m.triangles.astype(np.int64)
+        e = np.unique(np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1), axis=0)
+        r = np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1) / h
+        return np.mean((r >= 0.7) & (r <= 1.4))
+
+    stepped = checked(afdmesh.mesh(pts, segs, h=h))
+    graded = checked(afdmesh.mesh(pts, segs, h=h, front_boundary_step=1))
+    assert in_range(stepped) > in_range(graded) + 0.02, (in_range(stepped), in_range(graded))
+    assert stepped.report()["quality"]["min_angle_deg"] > 30
+    with pytest.raises(afdmesh.OptionError, match="front_boundary_step"):
+        afdmesh.mesh(pts, segs, h=h, front_boundary_step=float("nan"))

@@ -2,6 +2,7 @@
 /// @file boundary_size.cpp
 /// The size field extended from the boundary nodes (boundary_size.h).
 
+#include <afd/core/errors.h>
 #include <afd/sizing/boundary_size.h>
 
 #include <nanoflann.hpp>
@@ -9,6 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace afd
 {
@@ -42,16 +45,23 @@ namespace afd
     SourceCloud                 cloud;
     std::unique_ptr<SourceTree> tree;
     double                      growth    = 0.3;
+    double                      step      = 1.0;
     unsigned                    n_nearest = 8;
     double                      lower     = 0.0;
   };
 
   BoundaryGradedSizeField::BoundaryGradedSizeField(const SizeField &base, const BoundaryNodes &nodes,
-                                                   double growth, unsigned n_nearest)
+                                                   double growth, double step, unsigned n_nearest)
       : base_(base)
       , impl_(std::make_unique<Impl>())
   {
+    if (!(growth >= 0.0 && growth < std::numeric_limits<double>::infinity()))
+      throw OptionError("FrontOptions::boundary_growth must be finite and at least 0, got " +
+                        std::to_string(growth));
+    if (!(step >= 1.0 && step <= 10.0))
+      throw OptionError("FrontOptions::boundary_step must lie in [1, 10], got " + std::to_string(step));
     impl_->growth    = growth;
+    impl_->step      = step;
     impl_->n_nearest = std::clamp(n_nearest, 1u, max_neighbours);
     impl_->lower     = base.h_min();
     for (const BoundaryNodes::Piece &piece : nodes.pieces)
@@ -90,16 +100,23 @@ namespace afd
 
   double BoundaryGradedSizeField::h(Point p) const
   {
-    double h = base_.h(p);
+    const double base_h = base_.h(p);
+    double       h      = base_h;
     if (!impl_->tree)
       return h;
+    const double to    = step_to * base_h;
+    const double reach = to / impl_->step; // pieces at least this long step to `to`
     std::array<std::uint32_t, max_neighbours> idx;
     std::array<double, max_neighbours>        d2;
     const double                              q[2] = {p.x, p.y};
     const std::size_t                         n    = impl_->tree->knnSearch(
                                    q, std::min<std::size_t>(impl_->n_nearest, impl_->sources.size()), idx.data(), d2.data());
     for (std::size_t i = 0; i < n; ++i)
-      h = std::min(h, impl_->sources[idx[i]].length + impl_->growth * std::sqrt(d2[i]));
+      {
+        const double l = impl_->sources[idx[i]].length;
+        h              = std::min(h, l >= reach ? std::max(to, l + impl_->growth * std::sqrt(d2[i]))
+                                                : l + impl_->growth * std::sqrt(d2[i]));
+      }
     return h;
   }
 } // namespace afd

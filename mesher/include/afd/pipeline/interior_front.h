@@ -71,6 +71,14 @@ namespace afd
     /// Where input vertices make boundary pieces shorter than h, the size grows away
     /// from them at this rate (|∇h| ≤ boundary_growth); see boundary_size.h.
     double boundary_growth = 0.3;
+    /// Where such a piece is at least 0.85 h / boundary_step long, the size next to it
+    /// steps straight to 0.85 h instead of growing from the piece's length: the edges
+    /// of the first layer are then already within [0.7, 1.4] h of the user's field (the
+    /// layered tunnel: 88 % → 95 % of the edges). 1 = always grade; in [1, 10]. Not
+    /// for the boundary nodes next to such pieces (they grade, or the junction gets a
+    /// sliver) and not where the triangles are made coarser to be split into quads
+    /// (QuadOptions::triangle_size_factor: all-quad plate f_Q 0.615 → 0.629 with it).
+    double boundary_step = 2.0;
     /// Whether the size is pulled down next to such input vertices at all (the
     /// boundary-graded field of boundary_size.h); false = the size field as given, as
     /// in the paper.

@@ -17,11 +17,20 @@ namespace afd
   class BoundaryGradedSizeField : public SizeField
   {
   public:
-    /// h_eff(x) = min(h(x), min_j (ℓ_j + g |x − m_j|)) over the boundary pieces j
-    /// shorter than h at their midpoint m_j (ℓ_j their length), taken over the
-    /// `n_nearest` such pieces, with g = `growth`. `base` must outlive this object.
+    /// h_eff(x) = min(h(x), min_j max(ℓ_j + g |x − m_j|, s_j(x))) over the boundary
+    /// pieces j shorter than 0.8 h at their midpoint m_j (ℓ_j their length), taken over
+    /// the `n_nearest` such pieces, with g = `growth`. s_j(x) = step_to · h(x) where
+    /// `step` · ℓ_j ≥ step_to · h(x), else 0: a piece that one step of at most `step`
+    /// times its length brings to step_to · h pulls the size down to step_to · h only
+    /// (the first layer of elements then already has about the size the user asked
+    /// for), while finer pieces grade from their own length. step = 1 (the default)
+    /// turns that off (sources are shorter than 0.8 h < step_to · h). `base` must
+    /// outlive this object. OptionError unless growth ≥ 0 and 1 ≤ step ≤ 10 (finite).
     BoundaryGradedSizeField(const SizeField &base, const BoundaryNodes &nodes, double growth = 0.3,
-                            unsigned n_nearest = 8);
+                            double step = 1.0, unsigned n_nearest = 8);
+    /// The size the step goes to, as a share of h: 0.85 leaves every edge of the first
+    /// layer in the range [0.7, 1.4] h that size conformity is judged by.
+    static constexpr double step_to = 0.85;
     ~BoundaryGradedSizeField() override;
     double h(Point p) const override;
     double h_min() const override;
