@@ -582,25 +582,30 @@ namespace afd
 
   // The layered tunnel (input wall vertices 0.29 apart where the user's field asks for
   // 0.52–0.64): with the step, at least 95 % of the edges are within [0.7, 1.4] of the
-  // user's h (issue: size conformity), without it well below, both at ≥ 30°; the
-  // all-quad mesh does not step (its triangles are split afterwards) and is unchanged.
+  // user's h (issue: size conformity) for both front methods, without it well below,
+  // all at ≥ 30°; the all-quad mesh does not step (its triangles are split afterwards)
+  // and is unchanged.
   TEST(BoundaryGrading, TunnelKeepsTheUsersSizeWithTheStep)
   {
     std::unique_ptr<SizeField> size;
     const InputModel           model = test::read_example("tunnel_layers.json", size);
-    double                     share[2];
-    for (const double step : {2.0, 1.0})
+    for (const FrontMethod method : {FrontMethod::advancing_front, FrontMethod::frontal_delaunay})
       {
-        MeshOptions o         = model.mesh_options;
-        o.front.boundary_step = step;
-        const Mesher     mesher(model.domain, o);
-        const MeshResult r = mesher.generate(*size);
-        test::expect_valid(r.mesh, mesher.domain());
-        EXPECT_GE(r.quality.min_angle_deg, 30.0) << step;
-        share[step == 1.0] = measure_size_conformity(r.mesh, *size).share_in_range;
+        double share[2];
+        for (const double step : {2.0, 1.0})
+          {
+            MeshOptions o         = model.mesh_options;
+            o.front.boundary_step = step;
+            o.front.method        = method;
+            const Mesher     mesher(model.domain, o);
+            const MeshResult r = mesher.generate(*size);
+            test::expect_valid(r.mesh, mesher.domain());
+            EXPECT_GE(r.quality.min_angle_deg, 30.0) << front_method_name(method) << ", step " << step;
+            share[step == 1.0] = measure_size_conformity(r.mesh, *size).share_in_range;
+          }
+        EXPECT_GE(share[0], 0.95) << front_method_name(method);
+        EXPECT_LT(share[1], 0.92) << front_method_name(method);
       }
-    EXPECT_GE(share[0], 0.95);
-    EXPECT_LT(share[1], 0.92);
     Mesh quads[2];
     for (const double step : {2.0, 1.0})
       {

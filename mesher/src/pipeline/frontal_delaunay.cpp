@@ -29,6 +29,12 @@
 ///   the next shortest front edge is tried, and when none gives a point the active
 ///   triangle is accepted as it is (left to smoothing and improvement; edges that stay
 ///   long show in the report's size conformity).
+/// - From a front edge shorter than 0.7 h (input vertices closer than h, whose size
+///   steps up next to them: FrontOptions::boundary_step) the point must be 0.7 h clear
+///   of those vertices instead: the first layer over such a boundary then thins out to
+///   the size asked for rather than keeping the boundary's node count (the layered
+///   tunnel: 93.3 % → 95.3 % of the edges within [0.7, 1.4] of the user's h; 0.7 h
+///   everywhere made the mean f_T of the 42 benchmark inputs 5 % worse, this 0.7 %).
 
 #include <afd/core/errors.h>
 #include <afd/core/predicates.h>
@@ -231,12 +237,13 @@ namespace afd
               const double hp = 0.5 * (hm + h_at(np));
               np              = apex(hp);
               // Inside t's region, clear of the vertices and constraints where it falls.
-              loc     = cdt.locate(np, t);
-              bool ok = loc != invalid_index && cdt.label(loc) == cdt.label(t);
+              const double clear2 = 2.0 * p < 0.7 * hp ? 0.49 : 0.25;
+              loc                 = cdt.locate(np, t);
+              bool ok             = loc != invalid_index && cdt.label(loc) == cdt.label(t);
               for (int j = 0; ok && j < 3; ++j)
                 {
                   const Point v = corner(loc, j), w = corner(loc, (j + 1) % 3);
-                  if (squared_distance(np, v) < 0.25 * hp * hp)
+                  if (squared_distance(np, v) < clear2 * hp * hp)
                     ok = false;
                   else if (cdt.constraint_tag(loc, j) != invalid_index)
                     {
