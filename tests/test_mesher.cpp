@@ -524,11 +524,6 @@ namespace afd
       b.add_loop(pts, LoopKind::region, 1);
       return b.build();
     }
-
-    BoundaryNodes nodes_of(const Domain &d, const SizeField &size)
-    {
-      return place_boundary_nodes(d, size);
-    }
   } // namespace
 
   // The graded field next to input pieces shorter than h: a piece that one step of at
@@ -540,7 +535,7 @@ namespace afd
     for (const int n : {20, 50}) // pieces of 0.5 h and 0.2 h
       {
         const Domain                  d  = square_with_fine_side(n);
-        const BoundaryNodes           bn = nodes_of(d, h);
+        const BoundaryNodes           bn = place_boundary_nodes(d, h);
         const double                  l  = 1.0 / n;
         const BoundaryGradedSizeField stepped(h, bn, 0.3, 2.0), graded(h, bn, 0.3, 1.0);
         ASSERT_EQ(stepped.n_sources(), static_cast<std::size_t>(n));
@@ -552,7 +547,7 @@ namespace afd
         EXPECT_LE(stepped.h_min(), l);
       }
     const Domain        d  = square_with_fine_side(20);
-    const BoundaryNodes bn = nodes_of(d, h);
+    const BoundaryNodes bn = place_boundary_nodes(d, h);
     for (const double step : {0.5, 10.5, std::nan("")})
       test::expect_rejected([&] { BoundaryGradedSizeField(h, bn, 0.3, step); }, typeid(OptionError),
                             {"boundary_step"});

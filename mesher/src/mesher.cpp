@@ -679,14 +679,9 @@ namespace afd
           << "; it must be a finite number of triangles per part, >= 0 (0 = never cut into parts)";
         throw OptionError(m.str());
       }
-    // Checked here as well as by the graded field, which only exists for inputs with
-    // vertices closer than h: a bad value is refused whatever the input.
-    if (!(options_.front.boundary_growth >= 0.0 && std::isfinite(options_.front.boundary_growth)))
-      throw OptionError("front.boundary_growth is " + std::to_string(options_.front.boundary_growth) +
-                        "; it must be finite and >= 0");
-    if (!(options_.front.boundary_step >= 1.0 && options_.front.boundary_step <= 10.0))
-      throw OptionError("front.boundary_step is " + std::to_string(options_.front.boundary_step) +
-                        "; it must lie in [1, 10] (1 = always grade from the fine input's length)");
+    // The graded field exists only for inputs with vertices closer than h: a bad value
+    // is refused here whatever the input.
+    BoundaryGradedSizeField::check_parameters(options_.front.boundary_growth, options_.front.boundary_step);
     validate_domain(domain, options_, repairs_);
     domain_             = CanonicalDomain(std::move(domain));
     validation_seconds_ = seconds_since(t0);

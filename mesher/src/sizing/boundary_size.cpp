@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <string>
 
 namespace afd
@@ -55,11 +54,7 @@ namespace afd
       : base_(base)
       , impl_(std::make_unique<Impl>())
   {
-    if (!(growth >= 0.0 && growth < std::numeric_limits<double>::infinity()))
-      throw OptionError("FrontOptions::boundary_growth must be finite and at least 0, got " +
-                        std::to_string(growth));
-    if (!(step >= 1.0 && step <= 10.0))
-      throw OptionError("FrontOptions::boundary_step must lie in [1, 10], got " + std::to_string(step));
+    check_parameters(growth, step);
     impl_->growth    = growth;
     impl_->step      = step;
     impl_->n_nearest = std::clamp(n_nearest, 1u, max_neighbours);
@@ -88,6 +83,16 @@ namespace afd
 
   BoundaryGradedSizeField::~BoundaryGradedSizeField() = default;
 
+  void BoundaryGradedSizeField::check_parameters(double growth, double step)
+  {
+    if (!(growth >= 0.0 && std::isfinite(growth)))
+      throw OptionError("front.boundary_growth is " + std::to_string(growth) +
+                        "; it must be finite and >= 0");
+    if (!(step >= 1.0 && step <= 10.0))
+      throw OptionError("front.boundary_step is " + std::to_string(step) +
+                        "; it must lie in [1, 10] (1 = always grade from the fine input's length)");
+  }
+
   std::size_t BoundaryGradedSizeField::n_sources() const
   {
     return impl_->sources.size();
@@ -113,9 +118,9 @@ namespace afd
                                    q, std::min<std::size_t>(impl_->n_nearest, impl_->sources.size()), idx.data(), d2.data());
     for (std::size_t i = 0; i < n; ++i)
       {
-        const double l = impl_->sources[idx[i]].length;
-        h              = std::min(h, l >= reach ? std::max(to, l + impl_->growth * std::sqrt(d2[i]))
-                                                : l + impl_->growth * std::sqrt(d2[i]));
+        const double l      = impl_->sources[idx[i]].length;
+        const double graded = l + impl_->growth * std::sqrt(d2[i]);
+        h                   = std::min(h, l >= reach ? std::max(to, graded) : graded);
       }
     return h;
   }

@@ -28,6 +28,10 @@ namespace afd
     /// outlive this object. OptionError unless growth ≥ 0 and 1 ≤ step ≤ 10 (finite).
     BoundaryGradedSizeField(const SizeField &base, const BoundaryNodes &nodes, double growth = 0.3,
                             double step = 1.0, unsigned n_nearest = 8);
+    /// OptionError (naming FrontOptions' front.boundary_growth / front.boundary_step)
+    /// unless growth is finite and ≥ 0 and 1 ≤ step ≤ 10; the constructor calls it, and
+    /// the Mesher too, since the field only exists for inputs with vertices closer than h.
+    static void check_parameters(double growth, double step);
     /// The size the step goes to, as a share of h: 0.85 leaves every edge of the first
     /// layer in the range [0.7, 1.4] h that size conformity is judged by.
     static constexpr double step_to = 0.85;
