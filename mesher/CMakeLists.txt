@@ -20,6 +20,7 @@ add_library(afd_mesher
   src/sizing/region_size.cpp
   src/pipeline/canonical_frame.cpp
   src/pipeline/boundary_nodes.cpp
+  src/pipeline/narrow_gaps.cpp
   src/pipeline/regions.cpp
   src/pipeline/triangulation.cpp
   src/pipeline/interior_front.cpp

@@ -10,11 +10,13 @@
 #include <gtest/gtest.h>
 #include <support/test_util.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace afd
 {
@@ -227,7 +229,17 @@ namespace afd
     std::map<std::string, std::string> paths;
     for (const std::string &f : test::corpus_files("earcut", ".json"))
       paths[base_name(f)] = f;
-    for (const char *name : {"building.json", "eberly-3.json", "issue45.json", "touching-holes2.json"})
+    // Below 30° before the spacing bound of narrow gaps (FrontOptions::gap_factor): a
+    // hole's edge 1 to 5 units under the outer boundary at 7° ("issue52", 3.0°), holes
+    // and loops that touch ("touching-holes3": 271 triangles below 30°, 25 of them the
+    // input's), a loop that touches itself ("self-touching", "self-tangent-*").
+    const std::vector<std::string> at_least_30 = {"building.json", "eberly-3.json", "issue52.json",
+                                                  "self-touching.json"};
+    for (const std::string name :
+         {"building.json", "eberly-3.json", "issue45.json", "touching-holes2.json", "issue52.json",
+          "self-touching.json", "touching-holes.json", "touching-holes3.json", "touching-holes5.json",
+          "hole-touching-outer.json", "issue34.json", "self-tangent-1.json", "self-tangent-4.json",
+          "bad-diagonals.json", "eberly-6.json", "outside-ring.json"})
       {
         ASSERT_TRUE(paths.count(name)) << name;
         const Mesher mesher(test::load_earcut(paths[name]));
@@ -235,11 +247,14 @@ namespace afd
         MeshResult   r = mesher.generate(UniformSizeField(h));
         test::expect_valid(r.mesh, mesher.domain());
         const std::size_t n_bad = count_bad_triangles(r.mesh, 30.0);
-        if (std::string(name) == "building.json" || std::string(name) == "eberly-3.json")
+        if (std::find(at_least_30.begin(), at_least_30.end(), name) != at_least_30.end())
           EXPECT_GE(r.quality.min_angle_deg, 30.0) << name;
         else
           {
             EXPECT_GT(n_bad, 0u) << name;
+          }
+        if (name == "issue45.json" || name == "touching-holes2.json")
+          {
             EXPECT_GT(r.quality.min_angle_deg, 26.5) << name;
           }
         // What is left below 30° is in the input's corners: the repair finds nothing to try.

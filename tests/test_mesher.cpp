@@ -615,4 +615,128 @@ namespace afd
     EXPECT_EQ(quads[0].points, quads[1].points);
     EXPECT_EQ(quads[0].n_quads(), quads[1].n_quads());
   }
+
+  namespace
+  {
+    // A 40 × 10 plate with a hole whose top edge climbs at 4.8° towards the plate's
+    // top: the gap between them narrows from 3 to 0.5, at h = 2.
+    Domain hole_under_the_top()
+    {
+      DomainBuilder b("hole under the top");
+      b.add_loop({{0, 0}, {40, 0}, {40, 10}, {0, 10}}, LoopKind::region, 1);
+      b.add_loop({{5, 4}, {35, 4}, {35, 9.5}, {5, 7}}, LoopKind::hole, 0);
+      return b.build();
+    }
+
+    // Six thin triangular holes that all touch at (2, 12), fanning out to y = 23: the
+    // wedges between them are 3° to 5° at that point.
+    Domain touching_fan()
+    {
+      DomainBuilder b("touching fan");
+      b.add_loop({{0, 0}, {20, 0}, {20, 25}, {0, 25}}, LoopKind::region, 1);
+      for (int i = 0; i < 6; ++i)
+        b.add_loop({{2, 12}, {4.0 + 2 * i, 23}, {5.0 + 2 * i, 23}}, LoopKind::hole, 0);
+      return b.build();
+    }
+
+    MeshResult mesh_with_gap_factor(const Domain &d, double h, double factor)
+    {
+      MeshOptions o;
+      o.front.gap_factor = factor;
+      const Mesher     mesher(d, o);
+      const MeshResult r = mesher.generate(UniformSizeField(h));
+      test::expect_valid(r.mesh, mesher.domain());
+      return r;
+    }
+  } // namespace
+
+  // A gap narrower than h between a hole and the outer boundary: the boundary nodes
+  // there are placed as close as the gap is wide, and every triangle keeps 30°
+  // (without the bound the triangles across the gap fall well below).
+  TEST(NarrowGaps, TrianglesAcrossAGapKeepThirtyDegrees)
+  {
+    const Domain     d    = hole_under_the_top();
+    const MeshResult with = mesh_with_gap_factor(d, 2.0, 1.0), without = mesh_with_gap_factor(d, 2.0, 0.0);
+    EXPECT_GE(with.quality.min_angle_deg, 30.0);
+    EXPECT_LT(without.quality.min_angle_deg, 29.0);
+    // The plate's top, the hole's top edge and its right side (0.5 under the top).
+    EXPECT_EQ(with.n_gap_segments, 3u);
+    EXPECT_GT(with.n_gap_nodes, 10u);
+    EXPECT_EQ(with.n_gap_nodes_refused, 0u);
+    EXPECT_EQ(without.n_gap_segments, 0u);
+    EXPECT_EQ(without.n_gap_nodes, 0u);
+    EXPECT_GT(with.n_boundary_nodes, without.n_boundary_nodes);
+  }
+
+  // Holes that touch at one point: below 30° only the one triangle in each wedge at
+  // that point, which has the input's angle; the wedges' sides have nodes at the
+  // same distance from it, then as close as the wedge is wide.
+  TEST(NarrowGaps, TouchingHolesKeepOnlyTheirOwnAngles)
+  {
+    const Domain d = touching_fan();
+    for (const double factor : {1.0, 0.0})
+      {
+        MeshResult        r     = mesh_with_gap_factor(d, 0.8, factor);
+        const std::size_t n_bad = count_bad_triangles(r.mesh, 30.0);
+        std::size_t       n_at  = 0; // bad triangles with a corner at the touching point
+        for (TriangleId t = 0; t < r.mesh.n_triangles(); ++t)
+          {
+            int k = 0;
+            if (smallest_angle(r.mesh, t, k) < 30.0 * M_PI / 180.0 &&
+                r.mesh.points[r.mesh.triangles[3 * t + k]] == Point{2, 12})
+              ++n_at;
+          }
+        const AngleRepairReport rep = repair_small_angles(r.mesh, 30.0);
+        if (factor > 0.0)
+          {
+            EXPECT_EQ(n_bad, 5u); // the five wedges between the six holes
+            EXPECT_EQ(n_at, n_bad);
+            EXPECT_EQ(rep.n_input_angles, n_bad);
+            EXPECT_EQ(rep.n_attempts, 0u);
+          }
+        else
+          EXPECT_GT(n_bad, n_at + 20) << "the bound made no difference";
+      }
+  }
+
+  // A thin hole's two long sides face each other across the hole, not the domain:
+  // they are not refined, and the mesh is the one without the bound.
+  TEST(NarrowGaps, AThinHoleDoesNotRefineItsOwnSides)
+  {
+    DomainBuilder b("thin hole");
+    b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 1);
+    b.add_loop({{2, 5}, {8, 5}, {8, 5.02}, {2, 5.03}}, LoopKind::hole, 0);
+    const Domain     d    = b.build();
+    const MeshResult with = mesh_with_gap_factor(d, 1.0, 1.0), without = mesh_with_gap_factor(d, 1.0, 0.0);
+    EXPECT_EQ(with.n_gap_segments, 0u);
+    EXPECT_EQ(with.mesh.points, without.mesh.points);
+    EXPECT_EQ(with.mesh.triangles, without.mesh.triangles);
+  }
+
+  // Two constraints 10^-3 h apart along 8 h: the bound would add about 10^4 nodes to
+  // the 50 placed without it, more than the budget allows: not applied, and said.
+  TEST(NarrowGaps, TooManyNodesAreRefusedAndReported)
+  {
+    DomainBuilder b("close constraints");
+    b.add_loop({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, LoopKind::region, 1);
+    b.add_polyline({{1, 5}, {9, 5}}, 0);
+    b.add_polyline({{1, 5.001}, {9, 5.001}}, 0);
+    const Domain     d    = b.build();
+    const MeshResult with = mesh_with_gap_factor(d, 1.0, 1.0), without = mesh_with_gap_factor(d, 1.0, 0.0);
+    EXPECT_EQ(with.n_gap_segments, 2u);
+    EXPECT_EQ(with.n_gap_nodes, 0u);
+    EXPECT_GT(with.n_gap_nodes_refused, 4u * without.n_boundary_nodes);
+    EXPECT_EQ(with.mesh.points, without.mesh.points);
+  }
+
+  TEST(NarrowGaps, BadFactorIsRefusedByName)
+  {
+    for (const double factor : {0.1, -1.0, 4.5, std::nan("")})
+      {
+        MeshOptions o;
+        o.front.gap_factor = factor;
+        test::expect_rejected([&] { Mesher(hole_under_the_top(), o); }, typeid(OptionError),
+                              {"front.gap_factor", "[0.25, 4]"});
+      }
+  }
 } // namespace afd

@@ -62,6 +62,7 @@ namespace
     std::optional<unsigned>    smoothing_iterations;
     bool                       no_flips = false;
     std::optional<double>      spacing;
+    std::optional<double>      gap_factor;
     std::optional<std::string> front_method; ///< --front-method
     std::optional<std::size_t> max_elements;
     std::optional<unsigned>    threads;        ///< --threads
@@ -156,6 +157,8 @@ namespace
       mo.smoothing.flips = false;
     if (args.spacing)
       mo.front.spacing = *args.spacing;
+    if (args.gap_factor)
+      mo.front.gap_factor = *args.gap_factor;
     if (args.front_method)
       afd::parse_front_method(*args.front_method, mo.front.method); // CLI11 checked the name
     if (args.max_elements)
@@ -453,6 +456,11 @@ namespace
                  result.mesh.n_vertices(), result.mesh.n_triangles(), result.times.total, q.min, q.mean,
                  q.max, result.quality.min_angle_deg, result.quality.max_angle_deg,
                  100.0 * result.conformity.share_in_range);
+    if (result.n_gap_segments > 0 && result.n_gap_nodes_refused == 0)
+      std::fprintf(stderr,
+                   "afdmesh: %zu segments face another across a gap narrower than h: %zu more boundary "
+                   "nodes there (--gap-factor)\n",
+                   result.n_gap_segments, result.n_gap_nodes);
     if (result.mesh.n_quads() > 0)
       {
         const auto &fq = result.quality.quads;
@@ -508,6 +516,14 @@ namespace
     const afd::Mesher mesher(std::move(model.domain), mo);
     afd::MeshResult   result = mesher.generate(*size);
     print_repairs(mesher.repairs(), args.quiet);
+    // Said even with --quiet: the triangles across those gaps may be below 30°.
+    if (result.n_gap_nodes_refused > 0)
+      std::cerr << "afdmesh: warning: " << result.n_gap_segments
+                << " segments face another across gaps narrower than h, but placing their boundary nodes as "
+                   "close as those gaps are wide would add "
+                << result.n_gap_nodes_refused
+                << " nodes, more than 4 times the others: not done, so triangles across them may stay "
+                   "below 30 degrees (a smaller h resolves them)\n";
     // Said even with --quiet: the mesh is not what was asked for there.
     if (result.quads.n_midpoints_on_chord > 0)
       std::cerr << "afdmesh: warning: " << result.quads.n_midpoints_on_chord
@@ -579,6 +595,12 @@ namespace
     app.add_flag("--no-flips", args.no_flips, "No Delaunay edge flips between smoothing passes");
     app.add_option("--spacing", args.spacing, "Front node spacing factor (default 0.75)")
         ->check(must_be<double>("between 0.3 and 0.99", [](double x) { return x >= 0.3 && x <= 0.99; }));
+    app.add_option("--gap-factor", args.gap_factor,
+                   "Where segments face each other across a gap narrower than h, boundary nodes at most "
+                   "this times the gap's width apart, so that the triangles across it keep 30 degrees "
+                   "(default 1; 0 = off, as --paper)")
+        ->check(must_be<double>("0 or between 0.25 and 4",
+                                [](double x) { return x == 0.0 || (x >= 0.25 && x <= 4.0); }));
     app.add_option("--front-method", args.front_method,
                    "How the interior nodes are placed: advancing-front (the paper's, default) or "
                    "frontal-delaunay (Rebay's points on the Voronoi edges of the front, as Gmsh's "

@@ -21,6 +21,7 @@
 #include <afd/pipeline/boundary_nodes.h>
 #include <afd/pipeline/improvement.h>
 #include <afd/pipeline/interior_front.h>
+#include <afd/pipeline/narrow_gaps.h>
 #include <afd/pipeline/regions.h>
 #include <afd/pipeline/triangulation.h>
 #include <afd/sizing/boundary_size.h>
@@ -565,6 +566,11 @@ namespace afd
             throw InputError(m.str(), where);
           }
     }
+    /// The spacing bound of narrow gaps is applied only if it adds at most this many
+    /// times the boundary nodes placed without it (touching-holes5 of the earcut
+    /// corpus: 2.4 times).
+    constexpr std::size_t max_gap_node_ratio = 4;
+
     /// Stage 2 and the size fields of the later stages: the boundary nodes (§3.2, eqs.
     /// (3)–(4)) and their constrained triangulation, which gives the regions, the
     /// inside test and the initial front. Neither copied nor moved: the size fields
@@ -601,6 +607,39 @@ namespace afd
         if (coarser.factor() != 1.0)
           node_options.max_turn_deg = 90.0;
         bn = place_boundary_nodes(domain.canonical(), sized, node_options);
+        // Narrow gaps: the segments that face another closer than h are placed again
+        // with pieces as short as the gap (and so are they in the regrading below).
+        std::optional<NarrowGaps>    gaps;
+        std::optional<Triangulation> first_cdt;
+        std::vector<VertexId>        first_ids;
+        if (options.front.gap_factor > 0.0)
+          {
+            first_cdt.emplace(triangulate_boundary(bn, domain, first_ids));
+            gaps.emplace(domain.canonical(), bn, *first_cdt, sized, options.front.gap_factor);
+            if (gaps->n_affected() > 0)
+              {
+                // A budget: an input full of near-touching constraints would otherwise
+                // multiply the mesh (a random PSLG of 10^4 segments: 16 times the
+                // triangles); the caller hears how many nodes were refused (at least).
+                const std::size_t   before          = bn.points.size();
+                BoundaryNodeOptions bounded_options = node_options;
+                bounded_options.gaps                = &*gaps;
+                bounded_options.max_nodes           = (max_gap_node_ratio + 1) * before;
+                BoundaryNodes     placed  = place_boundary_nodes(domain.canonical(), sized, bounded_options);
+                const std::size_t added   = placed.points.size() > before ? placed.points.size() - before : 0;
+                result.n_gap_segments     = gaps->n_affected();
+                bounded_options.max_nodes = 0;
+                if (!placed.over_budget)
+                  {
+                    bn                 = std::move(placed);
+                    node_options       = bounded_options;
+                    result.n_gap_nodes = added;
+                    first_cdt.reset();
+                  }
+                else
+                  result.n_gap_nodes_refused = added;
+              }
+          }
         // Where the input's own vertices are closer than h, the size follows them
         // (unless front.boundary_grading is off, as in the paper).
         if (options.front.boundary_grading)
@@ -613,6 +652,7 @@ namespace afd
               {
                 BoundaryNodes regraded = place_boundary_nodes(domain.canonical(), *graded, node_options);
                 bn                     = std::move(regraded);
+                first_cdt.reset();
                 graded.emplace(sized, bn, options.front.boundary_growth,
                                coarser.factor() != 1.0 ? 1.0 : options.front.boundary_step);
               }
@@ -622,7 +662,13 @@ namespace afd
         result.n_boundary_nodes     = bn.points.size();
 
         clock.start("boundary triangulation");
-        cdt.emplace(triangulate_boundary(bn, domain, ids));
+        if (first_cdt) // the nodes have not changed since
+          {
+            cdt.emplace(std::move(*first_cdt));
+            ids = std::move(first_ids);
+          }
+        else
+          cdt.emplace(triangulate_boundary(bn, domain, ids));
         result.domain_area                  = enclosed_area(*cdt, domain.input().source);
         result.times.boundary_triangulation = clock.lap();
       }
@@ -682,6 +728,14 @@ namespace afd
     // The graded field exists only for inputs with vertices closer than h: a bad value
     // is refused here whatever the input.
     BoundaryGradedSizeField::check_parameters(options_.front.boundary_growth, options_.front.boundary_step);
+    if (!(options_.front.gap_factor == 0.0 ||
+          (options_.front.gap_factor >= 0.25 && options_.front.gap_factor <= 4.0)))
+      {
+        std::ostringstream m;
+        m << "front.gap_factor is " << options_.front.gap_factor
+          << "; it must be 0 (no spacing bound in narrow gaps) or lie in [0.25, 4]";
+        throw OptionError(m.str());
+      }
     validate_domain(domain, options_, repairs_);
     domain_             = CanonicalDomain(std::move(domain));
     validation_seconds_ = seconds_since(t0);

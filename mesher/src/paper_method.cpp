@@ -14,6 +14,7 @@ namespace afd
     options.front.equal_legs       = false;
     options.front.merge_move       = 0.5;
     options.front.boundary_grading = false;
+    options.front.gap_factor       = 0.0;
     // §4, eq. (9): centroid smoothing alone, three passes ("three to four iterations
     // of smoothing were sufficient"), boundary nodes fixed, the triangulation's
     // topology kept (no flips between the passes, no valence clean-up), every move

@@ -364,3 +364,21 @@ def test_front_boundary_step_sizes_next_to_fine_input():
     assert stepped.report()["quality"]["min_angle_deg"] > 30
     with pytest.raises(afdmesh.OptionError, match="front_boundary_step"):
         afdmesh.mesh(pts, segs, h=h, front_boundary_step=float("nan"))
+
+
+def test_front_gap_factor_keeps_thirty_degrees_across_a_narrow_gap():
+    """A hole whose top edge climbs to 0.5 under the plate's top at h = 2: with the
+    spacing bound of narrow gaps (default) every angle is at least 30 degrees, without
+    it (front_gap_factor=0) not; a factor outside [0.25, 4] is refused by name."""
+    pts = np.array([(0, 0), (40, 0), (40, 10), (0, 10), (5, 4), (35, 4), (35, 9.5), (5, 7)], dtype=float)
+    segs = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4)])
+    holes = np.array([(20.0, 5.0)])
+    bounded = checked(afdmesh.mesh(pts, segs, holes=holes, h=2.0))
+    plain = checked(afdmesh.mesh(pts, segs, holes=holes, h=2.0, front_gap_factor=0))
+    assert bounded.report()["quality"]["min_angle_deg"] >= 30
+    assert plain.report()["quality"]["min_angle_deg"] < 29
+    assert len(bounded.points) > len(plain.points)
+    with pytest.raises(afdmesh.OptionError, match="gap_factor"):
+        afdmesh.mesh(pts, segs, holes=holes, h=2.0, front_gap_factor=0.1)
+    with pytest.raises(afdmesh.OptionError, match="front_gap_factor"):
+        afdmesh.mesh(pts, segs, holes=holes, h=2.0, front_gap_factor=5)

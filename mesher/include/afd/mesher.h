@@ -180,7 +180,14 @@ namespace afd
     SmoothingReport smoothing;
     QuadReport      quads; ///< the conversion to quadrilaterals (empty for triangles)
     std::size_t     n_boundary_nodes = 0;
-    std::size_t     n_interior_nodes = 0;
+    /// Input segments that face another segment across a gap narrower than h
+    /// (FrontOptions::gap_factor), and the boundary nodes their spacing bound added.
+    std::size_t n_gap_segments = 0, n_gap_nodes = 0;
+    /// If the bound would have added more than 4 times the boundary nodes placed
+    /// without it, it is not applied (the triangles across those gaps may stay below
+    /// 30°): the nodes it had added when it stopped (more than 4 times); 0 otherwise.
+    std::size_t n_gap_nodes_refused = 0;
+    std::size_t n_interior_nodes    = 0;
     /// Free nodes merged or removed by the quality improvement.
     std::size_t n_improved_nodes = 0;
     /// Area of the meshed domain from the boundary triangulation (the mesh's total

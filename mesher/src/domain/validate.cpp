@@ -19,6 +19,8 @@
 #include <afd/core/predicates.h>
 #include <afd/domain/validate.h>
 
+#include "core/segment_grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -35,6 +37,8 @@ namespace afd
 {
   namespace
   {
+    using detail::SegmentGrid;
+
     int loop_of(const Domain &d, std::size_t s)
     {
       return s < d.segment_loop.size() ? d.segment_loop[s] : -1;
@@ -464,83 +468,11 @@ namespace afd
                               where, index_of(d, other), d.points[v]);
     }
 
-    /// Grid of cells covering the segments' bounding box.
-    struct SegmentGrid
-    {
-      Point  lo;
-      double cell = 1.0;
-      /// Margin covering the rounding of cell borders and of the x-range (a few ulps
-      /// of the coordinates, and a sliver of a cell).
-      double sliver = 0.0;
-      long   nx = 1, ny = 1;
-      // CSR: cell c holds items[start[c] .. start[c+1]).
-      std::vector<Index> start, items;
-
-      long cx(double x) const
-      {
-        return std::clamp(static_cast<long>(std::floor((x - lo.x) / cell)), 0L, nx - 1);
-      }
-      long cy(double y) const
-      {
-        return std::clamp(static_cast<long>(std::floor((y - lo.y) / cell)), 0L, ny - 1);
-      }
-
-      /// Calls f(cell) for every cell the segment pq may pass through: per row of
-      /// cells, the x-range of the segment within that row, widened by a sliver so
-      /// rounding cannot miss one.
-      template <class F> void for_cells(Point p, Point q, F &&f) const
-      {
-        const long r0 = cy(std::min(p.y, q.y) - sliver), r1 = cy(std::max(p.y, q.y) + sliver);
-        for (long r = r0; r <= r1; ++r)
-          {
-            double xa = std::min(p.x, q.x), xb = std::max(p.x, q.x);
-            if (r0 != r1 && p.y != q.y) // a horizontal segment spans its x-range in every row
-              {
-                const double y0 = lo.y + r * cell - sliver, y1 = lo.y + (r + 1) * cell + sliver;
-                const double ya = std::max(y0, std::min(p.y, q.y)), yb = std::min(y1, std::max(p.y, q.y));
-                const double t0 = (ya - p.y) / (q.y - p.y), t1 = (yb - p.y) / (q.y - p.y);
-                const double x0 = p.x + t0 * (q.x - p.x), x1 = p.x + t1 * (q.x - p.x);
-                xa = std::max(xa, std::min(x0, x1));
-                xb = std::min(xb, std::max(x0, x1));
-              }
-            const long c0 = cx(xa - sliver), c1 = cx(xb + sliver);
-            for (long c = c0; c <= c1; ++c)
-              f(static_cast<Index>(r * nx + c));
-          }
-      }
-    };
-
     SegmentGrid build_grid(const Domain &d)
     {
-      SegmentGrid       grid;
-      const BoundingBox box   = d.bounding_box();
-      const std::size_t m     = d.segments.size();
-      double            total = 0.0;
-      for (const Segment &s : d.segments)
-        total += distance(d.points[s.a], d.points[s.b]);
-      grid.lo   = box.lo;
-      grid.cell = std::max(total / m, 1e-300);
-      // At most about 8 cells per segment: a few very short segments must not make
-      // the grid explode.
-      const double max_cells = 8.0 * m + 16.0;
-      while ((box.width() / grid.cell + 1.0) * (box.height() / grid.cell + 1.0) > max_cells)
-        grid.cell *= 2.0;
-      grid.sliver =
-          1e-9 * grid.cell + 1e-14 * (std::abs(box.lo.x) + std::abs(box.lo.y) + box.width() + box.height());
-      grid.nx                   = static_cast<long>(box.width() / grid.cell) + 1;
-      grid.ny                   = static_cast<long>(box.height() / grid.cell) + 1;
-      const std::size_t n_cells = static_cast<std::size_t>(grid.nx * grid.ny);
-      grid.start.assign(n_cells + 1, 0);
-      for (const Segment &s : d.segments)
-        grid.for_cells(d.points[s.a], d.points[s.b], [&](Index c) { ++grid.start[c + 1]; });
-      for (std::size_t c = 0; c < n_cells; ++c)
-        grid.start[c + 1] += grid.start[c];
-      grid.items.resize(grid.start.back());
-      std::vector<Index> fill(grid.start.begin(), grid.start.end() - 1);
-      for (Index s = 0; s < m; ++s)
-        grid.for_cells(d.points[d.segments[s].a], d.points[d.segments[s].b],
-                       [&](Index c) { grid.items[fill[c]++] = s; });
-      return grid;
+      return SegmentGrid(d.bounding_box(), d.segments.size(), [&](Index s) {
+        return std::make_pair(d.points[d.segments[s].a], d.points[d.segments[s].b]);
+      });
     }
 
     /// Calls f(s, t) once for every pair s < t of segments that share a cell of `grid`.

@@ -21,6 +21,7 @@
 //   end the march started from.
 #include <afd/core/errors.h>
 #include <afd/pipeline/boundary_nodes.h>
+#include <afd/pipeline/narrow_gaps.h>
 
 #include <algorithm>
 #include <cmath>
@@ -107,16 +108,6 @@ namespace afd
         const Curve   *curve = sg.curve == invalid_index ? nullptr : &domain.curves[sg.curve];
         const double   L     = curve ? curve->length() : distance(A, B);
 
-        // §3.2: start from the end with the smaller element size.
-        const double hA = checked_h(size, A, domain, seg), hB = checked_h(size, B, domain, seg);
-        const bool   from_a = hA <= hB;
-        const Point  start = from_a ? A : B, dir = from_a ? B - A : A - B;
-        auto         at = [&](double s) {
-          if (curve)
-            return curve->point_at(from_a ? std::min(s, L) : L - std::min(s, L));
-          return start + (std::min(s, L) / L) * dir;
-        };
-
         // A degenerate segment (the validator rejects them) is one piece.
         if (!(L > 0.0))
           {
@@ -130,41 +121,86 @@ namespace afd
               std::to_string(L / size.h_max()) + " nodes, more than the limit of " +
               std::to_string(options.max_nodes_per_segment) + "; use a larger h or raise the limit");
 
-        // eq. (3): predictor s^p = s_i + h_i, corrector s_{i+1} = s_i + (h_i + h(s^p))/2.
-        s_steps.clear();
-        double s = 0.0, h_i = from_a ? hA : hB;
-        while (s < L)
+        // The point at arc length u from a.
+        const auto on_segment = [&](double u) { return curve ? curve->point_at(u) : A + (u / L) * (B - A); };
+        // Where the segment is one side of a narrow wedge, a node at the wedge's
+        // radius from its apex (NarrowGaps::apex_radius): the march runs between them.
+        const NarrowGaps *gaps = options.gaps && options.gaps->affects(seg) ? options.gaps : nullptr;
+        const double      r_a  = gaps ? gaps->apex_radius(seg, false) : 0.0,
+                     r_b       = gaps ? gaps->apex_radius(seg, true) : 0.0;
+        const Point  A_m = r_a > 0.0 ? on_segment(r_a) : A, B_m = r_b > 0.0 ? on_segment(L - r_b) : B;
+        const double L_m        = L - r_a - r_b;
+        const auto   tangent_at = [&](double u) { return curve ? curve->tangent_at(u) : B - A; };
+        if (r_a > 0.0)
           {
-            const double s_pred = s + h_i;
-            const double h_pred = checked_h(size, at(s_pred), domain, seg);
-            s += 0.5 * (h_i + h_pred);
-            s_steps.push_back(s);
-            if (s_steps.size() > options.max_nodes_per_segment)
-              throw BudgetError(segment_name(domain, seg) + " needs more than " +
-                                std::to_string(options.max_nodes_per_segment) +
-                                " nodes; use a larger h or raise the limit");
-            if (s < L)
-              h_i = checked_h(size, at(s), domain, seg);
+            out.points.push_back(A_m);
+            out.point_segment.push_back(seg);
+            if (!out.point_curve.empty())
+              out.point_curve.push_back(sg.curve);
           }
 
-        // eq. (4): choose n (shrink to L) or n − 1 steps (stretch to L), whichever
-        // scale is closer to 1, then scale every step by L / s_last.
-        std::size_t n = s_steps.size();
-        if (n >= 2 && s_steps[n - 1] / L > L / s_steps[n - 2])
-          --n;
-        double scale = L / s_steps[n - 1];
-        // Enough pieces for the turning limit: equal arc lengths where the sizes give fewer.
-        if (curve && options.max_turn_deg > 0.0)
+        // §3.2: start from the end with the smaller element size.
+        const auto end_h = [&](Point p, double u) {
+          const double h = checked_h(size, p, domain, seg);
+          return gaps ? gaps->bound(seg, p, tangent_at(u), h) : h;
+        };
+        const double hA = end_h(A_m, r_a), hB = end_h(B_m, L - r_b);
+        const bool   from_a = hA <= hB;
+        const Point  start = from_a ? A_m : B_m, dir = from_a ? B_m - A_m : A_m - B_m;
+        // Arc length from a of the point at s from the start.
+        const auto arc = [&](double s) { return r_a + (from_a ? std::min(s, L_m) : L_m - std::min(s, L_m)); };
+        auto       at  = [&](double s) {
+          if (curve)
+            return curve->point_at(arc(s));
+          return start + (std::min(s, L_m) / L_m) * dir;
+        };
+        // h at s from the start, bounded by the gaps the segment faces.
+        const auto h_at = [&](double s) {
+          const Point  p = at(s);
+          const double h = checked_h(size, p, domain, seg);
+          return gaps ? gaps->bound(seg, p, tangent_at(arc(s)), h) : h;
+        };
+
+        std::size_t n     = 0;
+        double      scale = 1.0;
+        s_steps.clear();
+        if (L_m > 1e-9 * L)
           {
-            const auto n_turn =
-                static_cast<std::size_t>(std::ceil(turning_deg(*curve) / options.max_turn_deg - 1e-9));
-            if (n_turn > n)
+            // eq. (3): predictor s^p = s_i + h_i, corrector s_{i+1} = s_i + (h_i + h(s^p))/2.
+            double s = 0.0, h_i = from_a ? hA : hB;
+            while (s < L_m)
               {
-                n = n_turn;
-                s_steps.resize(n);
-                for (std::size_t k = 0; k < n; ++k)
-                  s_steps[k] = L * double(k + 1) / double(n);
-                scale = 1.0;
+                const double s_pred = s + h_i;
+                const double h_pred = h_at(s_pred);
+                s += 0.5 * (h_i + h_pred);
+                s_steps.push_back(s);
+                if (s_steps.size() > options.max_nodes_per_segment)
+                  throw BudgetError(segment_name(domain, seg) + " needs more than " +
+                                    std::to_string(options.max_nodes_per_segment) +
+                                    " nodes; use a larger h or raise the limit");
+                if (s < L_m)
+                  h_i = h_at(s);
+              }
+
+            // eq. (4): choose n (shrink to L) or n − 1 steps (stretch to L), whichever
+            // scale is closer to 1, then scale every step by L / s_last.
+            n = s_steps.size();
+            if (n >= 2 && s_steps[n - 1] / L_m > L_m / s_steps[n - 2])
+              --n;
+            scale = L_m / s_steps[n - 1];
+            // Enough pieces for the turning limit: equal arc lengths where the sizes give fewer.
+            if (curve && options.max_turn_deg > 0.0 && r_a == 0.0 && r_b == 0.0)
+              {
+                const auto n_turn =
+                    static_cast<std::size_t>(std::ceil(turning_deg(*curve) / options.max_turn_deg - 1e-9));
+                if (n_turn > n)
+                  {
+                    n = n_turn;
+                    s_steps.resize(n);
+                    for (std::size_t k = 0; k < n; ++k)
+                      s_steps[k] = L * double(k + 1) / double(n);
+                    scale = 1.0;
+                  }
               }
           }
 
@@ -172,26 +208,37 @@ namespace afd
         const VertexId first_new = static_cast<VertexId>(out.points.size());
         for (std::size_t k = 0; k + 1 < n; ++k)
           {
-            const double t = scale * s_steps[k] / L; // fraction from the starting end
+            const double t = scale * s_steps[k] / L_m; // fraction from the starting end
             if (curve)
-              out.points.push_back(curve->point_at(from_a ? t * L : L - t * L));
+              out.points.push_back(curve->point_at(r_a + (from_a ? t * L_m : L_m - t * L_m)));
             else
-              out.points.push_back(from_a ? A + t * (B - A) : B + t * (A - B));
+              out.points.push_back(from_a ? A_m + t * (B_m - A_m) : B_m + t * (A_m - B_m));
             out.point_segment.push_back(seg);
             if (!out.point_curve.empty())
               out.point_curve.push_back(sg.curve);
           }
-        const std::size_t n_new = n - 1;
         if (!from_a) // the march ran from b: reverse so that the nodes run a → b
           std::reverse(out.points.begin() + first_new, out.points.end());
-        VertexId prev = sg.a;
-        for (std::size_t k = 0; k < n_new; ++k)
+        if (r_b > 0.0 && L_m > 1e-9 * L)
           {
-            const VertexId v = first_new + static_cast<VertexId>(k);
+            out.points.push_back(B_m);
+            out.point_segment.push_back(seg);
+            if (!out.point_curve.empty())
+              out.point_curve.push_back(sg.curve);
+          }
+        const VertexId first = r_a > 0.0 ? first_new - 1 : first_new;
+        VertexId       prev  = sg.a;
+        for (VertexId v = first; v < out.points.size(); ++v)
+          {
             out.pieces.push_back({prev, v, seg});
             prev = v;
           }
         out.pieces.push_back({prev, sg.b, seg});
+        if (options.max_nodes > 0 && out.points.size() > options.max_nodes)
+          {
+            out.over_budget = true;
+            break;
+          }
       }
     return out;
   }

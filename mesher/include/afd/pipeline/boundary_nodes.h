@@ -12,6 +12,8 @@
 
 namespace afd
 {
+  class NarrowGaps;
+
   struct BoundaryNodes
   {
     /// Domain::points first (same ids), then the new nodes.
@@ -31,6 +33,8 @@ namespace afd
       SegmentId segment;
     };
     std::vector<Piece> pieces;
+    /// True if BoundaryNodeOptions::max_nodes stopped the placement: incomplete.
+    bool over_budget = false;
   };
 
   struct BoundaryNodeOptions
@@ -44,6 +48,13 @@ namespace afd
     /// otherwise mesh a small circle with chords of 120° whose split into quads has no
     /// convex place for the arc's midpoint. 0 = the sizes alone (§3.2).
     double max_turn_deg = 0.0;
+    /// If set, the segments it affects() are marched with the smaller of h and its
+    /// bound() (narrow_gaps.h: pieces as short as the gaps they face); the others as
+    /// without it. Must outlive the call.
+    const NarrowGaps *gaps = nullptr;
+    /// If > 0, the placement stops once it has more nodes than this and returns
+    /// what it has with BoundaryNodes::over_budget set (the caller discards it).
+    std::size_t max_nodes = 0;
   };
 
   /// Loop l of the domain as the polygon of its boundary nodes (the chords the

@@ -83,6 +83,13 @@ namespace afd
     /// boundary-graded field of boundary_size.h); false = the size field as given, as
     /// in the paper.
     bool boundary_grading = true;
+    /// Where an input segment faces another across a gap of width d narrower than h
+    /// (holes close together or touching, a hole close to the outer boundary, a wedge
+    /// between segments meeting at less than 35°), its boundary nodes are placed at
+    /// most gap_factor · d apart (narrow_gaps.h), so that the triangles across the gap
+    /// can keep 30°; the interior then follows them (boundary_grading). 0 = off (as in
+    /// the paper); else in [0.25, 4].
+    double gap_factor = 1.0;
   };
 
   /// A front segment a → b with the domain on its left.
