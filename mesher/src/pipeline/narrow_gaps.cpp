@@ -144,7 +144,7 @@ namespace afd
                                    [&](Index i) { return std::make_pair(pieces_[i].a, pieces_[i].b); });
 
     // The segments with a piece longer than 1.2 times the bound at a quarter, the
-    // middle or three quarters of it.
+    // middle or three quarters of it, the bound below h there.
     for (const Piece &piece : pieces_)
       {
         if (affected_[piece.segment])
@@ -153,8 +153,11 @@ namespace afd
         const double l = std::sqrt(dot(d, d));
         for (const double t : {0.25, 0.5, 0.75})
           {
-            const Point p = piece.a + t * d;
-            if (l > 1.2 * bound(piece.segment, p, d, size.h(p)))
+            // Only a gap narrower than l / 1.2 can make it too long: the search
+            // stays that local (h may be far larger than the pieces).
+            const Point  p     = piece.a + t * d;
+            const double h_cap = std::min(size.h(p), l / 1.2);
+            if (bound(piece.segment, p, d, h_cap) < h_cap)
               {
                 affected_[piece.segment] = 1;
                 ++n_affected_;
@@ -177,7 +180,10 @@ namespace afd
   {
     if (!(h > 0.0) || s >= side_.size())
       return h;
-    const double   reach = h / factor_;
+    // Gaps wider than 64 cells of the grid (of about the mean piece length) are not
+    // looked for: a segment placed with a far larger h than its surroundings would
+    // otherwise search the whole domain at each step.
+    const double   reach = std::min(h / factor_, 64.0 * grid_->cell);
     double         best  = h;
     const Segment &S     = domain_.segments[s];
     grid_->for_near(p, reach, [&](Index i) {

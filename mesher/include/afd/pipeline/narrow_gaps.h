@@ -35,7 +35,8 @@ namespace afd
     NarrowGaps(const NarrowGaps &)            = delete;
     NarrowGaps &operator=(const NarrowGaps &) = delete;
 
-    /// True if a piece of segment s is longer than 1.2 times the bound at it: only
+    /// True if a piece of segment s is longer than 1.2 times the bound at it, and the
+    /// bound is below h there (a gap, not a piece longer than h): only
     /// those segments are placed again (place_boundary_nodes), the others keep their
     /// nodes exactly.
     bool affects(SegmentId s) const { return s < affected_.size() && affected_[s]; }
@@ -52,7 +53,7 @@ namespace afd
 
     /// min(h, factor · d) for the point p of segment s (`tangent`: the direction of s
     /// at p, from its a to its b), d the distance to the nearest segment p faces
-    /// within h / factor; never below 10^-3 h.
+    /// within h / factor (and within 64 mean piece lengths); never below 10^-3 h.
     double bound(SegmentId s, Point p, Point tangent, double h) const;
 
   private:
