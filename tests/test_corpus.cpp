@@ -263,4 +263,34 @@ namespace afd
         EXPECT_EQ(rep.n_attempts, 0u) << name;
       }
   }
+
+  // A boundary node splitting a border edge (repair_small_angles with split_boundary,
+  // which the mesher asks for on whole domains): on "eberly-6", where a corner of input
+  // edges of unequal length is filled by one triangle, it leaves fewer triangles below
+  // 30° than the repair without it, and the mesh (its boundary edges split too) passes
+  // the invariant checker.
+  TEST(CorpusAngles, ABoundaryNodeOpensACornerNoFreeVertexCan)
+  {
+    if (!test::corpus_available())
+      GTEST_SKIP() << "no corpus";
+    std::string path;
+    for (const std::string &f : test::corpus_files("earcut", ".json"))
+      if (base_name(f) == "eberly-6.json")
+        path = f;
+    ASSERT_FALSE(path.empty());
+    MeshOptions o;
+    o.improvement_rounds = 0; // no repair inside: the two repairs below start alike
+    const Mesher     mesher(test::load_earcut(path), o);
+    const MeshResult r = mesher.generate(UniformSizeField(mesher.domain().bounding_box().diagonal() / 40.0));
+    Mesh             plain = r.mesh, split = r.mesh;
+    const AngleRepairReport without = repair_small_angles(plain, 30.0, false),
+                            with    = repair_small_angles(split, 30.0, true);
+    EXPECT_EQ(without.n_boundary_splits, 0u);
+    EXPECT_GE(with.n_boundary_splits, 1u);
+    EXPECT_LT(count_bad_triangles(split, 30.0), count_bad_triangles(plain, 30.0));
+    EXPECT_GT(split.n_vertices(), plain.n_vertices());
+    EXPECT_GT(split.boundary_edges.size(), plain.boundary_edges.size());
+    test::expect_valid(plain, mesher.domain());
+    test::expect_valid(split, mesher.domain());
+  }
 } // namespace afd

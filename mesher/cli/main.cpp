@@ -578,7 +578,8 @@ namespace
     app.add_flag(
         "--paper", args.paper,
         "Exactly the paper's method: eq. (5), merging by averaging, eq. (9) smoothing only (3 passes), "
-        "no shape passes, flips, clean-up or improvement rounds; later flags change it");
+        "no shape passes, flips, clean-up, improvement rounds or spacing bound in narrow gaps; later flags "
+        "change it");
     app.add_option("--h-min", args.h_min, "Clamp the density field from below")->check(positive);
     app.add_option("--h-max", args.h_max, "Clamp the density field from above")->check(positive);
     app.add_option("--gradation", args.gradation, "Limit |grad h| (growth of h per unit length)")

@@ -252,7 +252,7 @@ namespace afd
 
     Mesh triangulate_and_improve(const MeshOptions &options, const BoundarySource &source, Triangulation cdt,
                                  std::vector<VertexId> &ids, std::vector<Point> interior, MeshResult &result,
-                                 StageClock &clock)
+                                 StageClock &clock, bool whole_domain)
     {
       Mesh        best;
       std::size_t best_bad = std::numeric_limits<std::size_t>::max();
@@ -311,7 +311,8 @@ namespace afd
       if (best_bad > 0 && options.improvement_rounds > 0 && options.quads.triangle_size_factor() == 1.0)
         {
           clock.start("angle repair");
-          repair_small_angles(best, options.min_angle_deg);
+          // Boundary nodes only where the mesh is the whole domain's (parts must match).
+          repair_small_angles(best, options.min_angle_deg, whole_domain);
           result.times.improvement += clock.lap();
         }
       return best;
@@ -357,7 +358,7 @@ namespace afd
               return m;
             }};
         meshes[k] = triangulate_and_improve(options, source, std::move(cdt), ids, std::move(interior),
-                                                                                        stats[k], part_clock);
+                                                                                        stats[k], part_clock, false);
       };
       const auto work = [&] {
         for (std::size_t k; (k = next++) < n;)
@@ -799,7 +800,7 @@ namespace afd
                                       return extract_mesh(c, domain_, bn, boundary_ids);
                                     }};
         result.mesh = triangulate_and_improve(options_, source, std::move(cdt), ids, std::move(interior),
-                                              result, clock);
+                                              result, clock, true);
       }
     result.n_interior_nodes = static_cast<std::size_t>(
         std::count_if(result.mesh.vertex_flags.begin(), result.mesh.vertex_flags.end(),

@@ -365,11 +365,72 @@ namespace afd
         return p;
       }
 
+      // (4) Splits the border edge of slot i (on an input segment, one triangle) at its
+      // midpoint: a new boundary node, the edge's entry of Mesh::boundary_edges in two.
+      // @return the new vertex, or invalid_index if the edge is not on the border, lies
+      // on a curve or has no boundary-edge entry.
+      VertexId split_border(Index i)
+      {
+        auto            &tri = mesh_.triangles;
+        auto            &nb  = mesh_.neighbors;
+        auto            &con = mesh_.constrained_edge;
+        const TriangleId t   = i / 3;
+        if (nb[i] != invalid_index || !con[i])
+          return invalid_index;
+        const VertexId a = tri[i], b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+        if (has_curves_ && (mesh_.vertex_curve[a] != invalid_index || mesh_.vertex_curve[b] != invalid_index))
+          return invalid_index;
+        std::size_t e = mesh_.boundary_edges.size();
+        for (std::size_t k = 0; k < mesh_.boundary_edges.size() && e == mesh_.boundary_edges.size(); ++k)
+          {
+            const BoundaryEdge &be = mesh_.boundary_edges[k];
+            if ((be.a == a && be.b == b) || (be.a == b && be.b == a))
+              e = k;
+          }
+        if (e == mesh_.boundary_edges.size())
+          return invalid_index;
+        save_around(t);
+        const Index        i_bc = next_triangle_slot(i), i_ca = previous_triangle_slot(i);
+        const TriangleId   n_bc = nb[i_bc], n_ca = nb[i_ca];
+        const std::uint8_t c_ab = con[i], c_bc = con[i_bc], c_ca = con[i_ca];
+        const VertexId     p  = static_cast<VertexId>(mesh_.n_vertices());
+        const TriangleId   t2 = static_cast<TriangleId>(mesh_.n_triangles());
+        mesh_.points.push_back(0.5 * (mesh_.points[a] + mesh_.points[b]));
+        mesh_.vertex_flags.push_back(vertex_boundary);
+        if (has_curves_)
+          mesh_.vertex_curve.push_back(invalid_index);
+        hint_.push_back(t);
+        tri.resize(tri.size() + 3), nb.resize(nb.size() + 3), con.resize(con.size() + 3);
+        if (has_regions_)
+          mesh_.triangle_region.push_back(mesh_.triangle_region[t]);
+        // t = (a, p, c), t2 = (p, b, c).
+        for (int m = 0; m < 3; ++m)
+          {
+            const std::array<VertexId, 3>     tv{a, p, c}, t2v{p, b, c};
+            const std::array<TriangleId, 3>   tn{invalid_index, t2, n_ca}, t2n{invalid_index, n_bc, t};
+            const std::array<std::uint8_t, 3> tk{c_ab, 0, c_ca}, t2k{c_ab, c_bc, 0};
+            tri[3 * t + m] = tv[m], nb[3 * t + m] = tn[m], con[3 * t + m] = tk[m];
+            tri[3 * t2 + m] = t2v[m], nb[3 * t2 + m] = t2n[m], con[3 * t2 + m] = t2k[m];
+          }
+        detail::relink(mesh_, n_bc, c, t, t2);
+        hint_[a] = t, hint_[b] = t2, hint_[c] = t;
+        // The boundary edge in two, in its direction.
+        saved_edges_.emplace_back(e, mesh_.boundary_edges[e]);
+        BoundaryEdge first = mesh_.boundary_edges[e], second = first;
+        first.b                 = p;
+        second.a                = p;
+        mesh_.boundary_edges[e] = first;
+        mesh_.boundary_edges.push_back(second);
+        return p;
+      }
+
       // Starts a transaction.
       void begin()
       {
         saved_.clear();
         saved_points_.clear();
+        saved_edges_.clear();
+        n_boundary_edges_ = mesh_.boundary_edges.size();
         n_vertices_       = mesh_.n_vertices();
         n_triangles_      = mesh_.n_triangles();
         before_           = M_PI;
@@ -401,6 +462,9 @@ namespace afd
             }
         for (auto it = saved_points_.rbegin(); it != saved_points_.rend(); ++it)
           mesh_.points[it->first] = it->second;
+        for (auto it = saved_edges_.rbegin(); it != saved_edges_.rend(); ++it)
+          mesh_.boundary_edges[it->first] = it->second;
+        mesh_.boundary_edges.resize(n_boundary_edges_);
         mesh_.points.resize(n_vertices_);
         mesh_.vertex_flags.resize(n_vertices_);
         if (has_curves_)
@@ -481,20 +545,22 @@ namespace afd
           saved_points_.emplace_back(v, mesh_.points[v]);
       }
 
-      Mesh                                   &mesh_;
-      const double                            limit_;
-      const bool                              has_regions_, has_curves_;
-      std::vector<TriangleId>                 hint_; // a triangle of each vertex
-      std::vector<TriangleId>                 star_; // scratch
-      std::vector<Saved>                      saved_;
-      std::vector<std::pair<VertexId, Point>> saved_points_;
-      std::size_t                             n_vertices_ = 0, n_triangles_ = 0;
-      double                                  before_ = M_PI, before_shortfall_ = 0.0;
-      std::size_t                             before_bad_ = 0;
+      Mesh                                             &mesh_;
+      const double                                      limit_;
+      const bool                                        has_regions_, has_curves_;
+      std::vector<TriangleId>                           hint_; // a triangle of each vertex
+      std::vector<TriangleId>                           star_; // scratch
+      std::vector<Saved>                                saved_;
+      std::vector<std::pair<VertexId, Point>>           saved_points_;
+      std::vector<std::pair<std::size_t, BoundaryEdge>> saved_edges_;
+      std::size_t                                       n_boundary_edges_ = 0;
+      std::size_t                                       n_vertices_ = 0, n_triangles_ = 0;
+      double                                            before_ = M_PI, before_shortfall_ = 0.0;
+      std::size_t                                       before_bad_ = 0;
     };
   } // namespace
 
-  AngleRepairReport repair_small_angles(Mesh &mesh, double min_angle_deg)
+  AngleRepairReport repair_small_angles(Mesh &mesh, double min_angle_deg, bool split_boundary)
   {
     AngleRepairReport       report;
     const double            limit = min_angle_deg * M_PI / 180.0;
@@ -595,6 +661,52 @@ namespace afd
                   {
                     kept = true;
                     ++report.n_steiner_points;
+                  }
+              }
+            // (4) a boundary node splitting t's longest border edge, with flips and
+            // moves round it: a corner of input edges of unequal length filled by one
+            // triangle, whose small angle no free vertex can open.
+            if (split_boundary && smallest_angle(mesh, t, k) < limit)
+              {
+                Index  longest = invalid_index;
+                double l2      = -1.0;
+                for (int m = 0; m < 3; ++m)
+                  {
+                    const Index i = 3 * t + m;
+                    if (mesh.neighbors[i] != invalid_index || !mesh.constrained_edge[i])
+                      continue;
+                    const Point e =
+                        mesh.points[mesh.triangles[next_triangle_slot(i)]] - mesh.points[mesh.triangles[i]];
+                    if (dot(e, e) > l2)
+                      l2 = dot(e, e), longest = i;
+                  }
+                if (longest != invalid_index)
+                  {
+                    repair.begin();
+                    if (repair.split_border(longest) != invalid_index)
+                      {
+                        for (int pass = 0; pass < 2; ++pass)
+                          {
+                            std::vector<TriangleId> touched;
+                            repair.for_each_touched([&](TriangleId s) { touched.push_back(s); });
+                            for (const TriangleId s : touched)
+                              for (int m = 0; m < 3; ++m)
+                                repair.flip_if_better(3 * s + m);
+                          }
+                        around.clear();
+                        repair.for_each_touched([&](TriangleId s) {
+                          for (int c = 0; c < 3; ++c)
+                            around.push_back(mesh.triangles[3 * s + c]);
+                        });
+                        for (const VertexId v : around)
+                          repair.relocate(v);
+                      }
+                    if (finish())
+                      {
+                        kept = true;
+                        ++report.n_steiner_points;
+                        ++report.n_boundary_splits;
+                      }
                   }
               }
             if (kept)
