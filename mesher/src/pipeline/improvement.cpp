@@ -585,6 +585,24 @@ namespace afd
       repair.for_each_touched([&](TriangleId s) { next.push_back(s); });
       return true;
     };
+    // Flips of every edge of the triangles the transaction has touched, once each.
+    std::vector<TriangleId> touched;
+    const auto              flip_touched = [&]() {
+      touched.clear();
+      repair.for_each_touched([&](TriangleId s) { touched.push_back(s); });
+      for (const TriangleId s : touched)
+        for (int m = 0; m < 3; ++m)
+          repair.flip_if_better(3 * s + m);
+    };
+    // The vertices of the triangles it has touched (with repeats), in `around`.
+    const auto touched_vertices = [&]() -> const std::vector<VertexId> & {
+      around.clear();
+      repair.for_each_touched([&](TriangleId s) {
+        for (int c = 0; c < 3; ++c)
+          around.push_back(mesh.triangles[3 * s + c]);
+      });
+      return around;
+    };
     // A few sweeps: a repair can leave a neighbour below the target, and the split
     // triangles get new ids.
     for (int sweep = 0; sweep < repair_sweeps && !bad.empty(); ++sweep)
@@ -615,15 +633,8 @@ namespace afd
                 for (int m = 0; m < 3 && !flipped; ++m)
                   flipped = repair.flip_if_better(3 * t + m);
                 if (flipped)
-                  {
-                    around.clear();
-                    repair.for_each_touched([&](TriangleId s) {
-                      for (int c = 0; c < 3; ++c)
-                        around.push_back(mesh.triangles[3 * s + c]);
-                    });
-                    for (const VertexId v : around)
-                      repair.relocate(v);
-                  }
+                  for (const VertexId v : touched_vertices())
+                    repair.relocate(v);
                 kept = finish() || kept;
               }
             // (3) a Steiner point on the longest edge (opposite the largest angle),
@@ -644,17 +655,8 @@ namespace afd
                 if (p != invalid_index)
                   {
                     repair.relocate(p, true);
-                    std::vector<TriangleId> touched;
-                    repair.for_each_touched([&](TriangleId s) { touched.push_back(s); });
-                    for (const TriangleId s : touched)
-                      for (int m = 0; m < 3; ++m)
-                        repair.flip_if_better(3 * s + m);
-                    around.clear();
-                    repair.for_each_touched([&](TriangleId s) {
-                      for (int c = 0; c < 3; ++c)
-                        around.push_back(mesh.triangles[3 * s + c]);
-                    });
-                    for (const VertexId v : around)
+                    flip_touched();
+                    for (const VertexId v : touched_vertices())
                       repair.relocate(v, v == p);
                   }
                 if (finish())
@@ -685,20 +687,9 @@ namespace afd
                     repair.begin();
                     if (repair.split_border(longest) != invalid_index)
                       {
-                        for (int pass = 0; pass < 2; ++pass)
-                          {
-                            std::vector<TriangleId> touched;
-                            repair.for_each_touched([&](TriangleId s) { touched.push_back(s); });
-                            for (const TriangleId s : touched)
-                              for (int m = 0; m < 3; ++m)
-                                repair.flip_if_better(3 * s + m);
-                          }
-                        around.clear();
-                        repair.for_each_touched([&](TriangleId s) {
-                          for (int c = 0; c < 3; ++c)
-                            around.push_back(mesh.triangles[3 * s + c]);
-                        });
-                        for (const VertexId v : around)
+                        flip_touched();
+                        flip_touched();
+                        for (const VertexId v : touched_vertices())
                           repair.relocate(v);
                       }
                     if (finish())

@@ -123,9 +123,7 @@ namespace afd
                 const double lu = std::sqrt(dot(u, u)), lw = std::sqrt(dot(w, w));
                 if (!(lu > 0.0 && lw > 0.0) || dot(u, w) < cos_wedge * lu * lw)
                   continue;
-                const double across_s = cross(s_along, w), across_t = cross(t_along, u);
-                if (across_s == 0.0 || across_t == 0.0 || !(side_[s] & (across_s > 0.0 ? 1 : 2)) ||
-                    !(side_[t] & (across_t > 0.0 ? 1 : 2)))
+                if (!facing(s, cross(s_along, w), t, cross(t_along, u)))
                   continue;
                 wedge_end_[s] |= s_b ? 2 : 1;
                 wedge_end_[t] |= t_b ? 2 : 1;
@@ -169,6 +167,12 @@ namespace afd
 
   NarrowGaps::~NarrowGaps() = default;
 
+  bool NarrowGaps::facing(SegmentId s, double across_s, SegmentId t, double across_t) const
+  {
+    return across_s != 0.0 && across_t != 0.0 && (side_[s] & (across_s > 0.0 ? 1 : 2)) &&
+           (side_[t] & (across_t > 0.0 ? 1 : 2));
+  }
+
   double NarrowGaps::apex_radius(SegmentId s, bool at_b) const
   {
     if (s >= wedge_end_.size() || !(wedge_end_[s] & (at_b ? 2 : 1)))
@@ -197,9 +201,7 @@ namespace afd
       if (!(factor_ * d < best))
         return;
       // q on a meshed side of s, p on a meshed side of t.
-      const double across_s = cross(tangent, delta), across_t = cross(piece.b - piece.a, p - q);
-      if (across_s == 0.0 || across_t == 0.0 || !(side_[s] & (across_s > 0.0 ? 1 : 2)) ||
-          !(side_[t] & (across_t > 0.0 ? 1 : 2)))
+      if (!facing(s, cross(tangent, delta), t, cross(piece.b - piece.a, p - q)))
         return;
       // A common end v: a wedge narrower than max_wedge_deg, away from v.
       const Segment &T = domain_.segments[t];

@@ -57,6 +57,10 @@ namespace afd
     double bound(SegmentId s, Point p, Point tangent, double h) const;
 
   private:
+    // True if the other segment lies on a meshed side of each: `across_s` is the cross
+    // product of s's direction (a → b) with the way to t, `across_t` likewise from t.
+    bool facing(SegmentId s, double across_s, SegmentId t, double across_t) const;
+
     struct Piece
     {
       Point     a, b;
