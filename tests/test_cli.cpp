@@ -284,6 +284,10 @@ TEST(Cli, NumericOptionsStateTheirRule)
   r = afdmesh(examples + "unit_square.json --h 0.1 --spacing 2");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--spacing: must be between 0.3 and 0.99 (got 2)"), std::string::npos) << r.output;
+  r = afdmesh(examples + "unit_square.json --h 0.1 --gap-budget -1");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--gap-budget: must be a finite number >= 0 (got -1)"), std::string::npos)
+      << r.output;
 }
 
 TEST(Cli, FrontMethodByName)

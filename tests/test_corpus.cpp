@@ -6,14 +6,17 @@
 #include <afd/domain/validate.h>
 #include <afd/mesher.h>
 #include <afd/pipeline/improvement.h>
+#include <afd/pipeline/quality.h>
 
 #include <gtest/gtest.h>
 #include <support/test_util.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -262,6 +265,94 @@ namespace afd
         EXPECT_EQ(rep.n_input_angles, n_bad) << name;
         EXPECT_EQ(rep.n_attempts, 0u) << name;
       }
+  }
+
+  // The angle in degrees of the sector of the domain at input point q that contains
+  // direction `dir`: between the two input segments at q (by their coordinates: touching
+  // loops repeat a point) nearest to `dir` on either side; 360 if none meets q.
+  double input_sector_deg(const Domain &d, Point q, Point dir)
+  {
+    std::vector<double> angles;
+    for (const Segment &s : d.segments)
+      for (const auto &[end, other] : {std::pair{s.a, s.b}, std::pair{s.b, s.a}})
+        if (d.points[end] == q)
+          {
+            const Point e = d.points[other] - q;
+            angles.push_back(std::atan2(e.y, e.x));
+          }
+    if (angles.empty())
+      return 360.0;
+    const double theta = std::atan2(dir.y, dir.x);
+    double       ccw = 2 * M_PI, cw = 2 * M_PI; // from theta to the nearest segment each way
+    for (const double a : angles)
+      {
+        const double up = std::fmod(a - theta + 4 * M_PI, 2 * M_PI);
+        ccw             = std::min(ccw, up);
+        cw              = std::min(cw, std::fmod(2 * M_PI - up, 2 * M_PI));
+      }
+    return (ccw + cw) * 180.0 / M_PI;
+  }
+
+  // Minimum angle 30° wherever the input allows it (issue 18), measured apart from the
+  // repair's own classification: on every corpus input the mesher accepts, at
+  // h = diagonal / 40, each triangle below 30° has its smallest angle at an input point,
+  // in a sector between that point's input segments narrower than 30° (with 0.01° of
+  // slack for round-off). Before the boundary nodes' slides and removals and the
+  // repair's multi-point step, 8 triangles of "issue35", "touching-holes6" and
+  // "water-huge3" were not (28.0°-29.4°, and one at 25.6°: corners of boundary nodes
+  // only).
+  TEST(CorpusAngles, EveryTriangleBelowThirtyIsInAnInputCornerBelowThirty)
+  {
+    if (!test::corpus_available())
+      GTEST_SKIP() << "no corpus";
+    std::size_t n_meshed = 0, n_bad_total = 0;
+    for (const CorpusCase &c : all_cases())
+      {
+        const std::string name = base_name(c.file);
+        if (must_reject.count(name))
+          continue;
+        std::unique_ptr<Mesher> made;
+        MeshResult              r;
+        try
+          {
+            made = std::make_unique<Mesher>(c.folder == "earcut" ? test::load_earcut(c.file)
+                                                                 : test::load_cdt_txt(c.file));
+            r    = made->generate(UniformSizeField(made->domain().bounding_box().diagonal() / 40.0));
+          }
+        catch (const InputError &)
+          {
+            continue; // rejected with a message: the parametrised test above checks that
+          }
+        const Mesher &mesher = *made;
+        test::expect_valid(r.mesh, mesher.domain());
+        ++n_meshed;
+        // The random PSLG of 10^4 near-touching constraints: the narrow gaps' nodes
+        // would be 16 times the others, over the budget (FrontOptions::gap_budget, 4),
+        // refused and reported; with no budget it passes too (46 s, README).
+        if (r.n_gap_nodes_refused > 0)
+          {
+            EXPECT_EQ(name, "debug2.txt") << "the narrow gaps' nodes refused";
+            continue;
+          }
+        const Mesh &m = r.mesh;
+        for (TriangleId t = 0; t < m.n_triangles(); ++t)
+          {
+            int          k = 0;
+            const double a = smallest_angle(m, t, k) * 180.0 / M_PI;
+            if (a >= 30.0)
+              continue;
+            ++n_bad_total;
+            const Point p = m.vertex(t, k), q = m.vertex(t, (k + 1) % 3), o = m.vertex(t, (k + 2) % 3);
+            const Point u = q - p, v = o - p;
+            const Point bisector =
+                (1.0 / std::sqrt(dot(u, u))) * u + (1.0 / std::sqrt(dot(v, v))) * v; // inside the corner
+            const double sector = input_sector_deg(mesher.domain(), p, bisector);
+            EXPECT_LT(sector, 30.01) << name << ": triangle " << t << " (" << a << "°) at (" << p.x << ", "
+                                     << p.y << "), a sector of " << sector << "°";
+          }
+      }
+    EXPECT_GE(n_meshed, 50u);
+    EXPECT_GT(n_bad_total, 0u); // the corpus has input corners below 30°: the check ran
   }
 
   // A boundary node splitting a border edge (repair_small_angles with split_boundary,

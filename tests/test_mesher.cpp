@@ -488,6 +488,95 @@ namespace afd
     EXPECT_NEAR(r.mesh.total_area(), r.domain_area, 1e-9 * r.domain_area);
   }
 
+  namespace
+  {
+    // The triangle A = (0, 0), B = (0, 8), T as one domain, meshed by hand as two
+    // triangles A B C and A C T with a boundary node C on B–T at fraction `u` from B:
+    // the shape of a spike the boundary stage gave a node near its base.
+    struct SpikeMesh
+    {
+      Domain domain;
+      Mesh   mesh;
+    };
+    SpikeMesh spike_with_a_node(Point t, double u)
+    {
+      SpikeMesh     s;
+      DomainBuilder b("spike");
+      b.add_loop({{0, 0}, {0, 8}, t}, LoopKind::region, 1);
+      s.domain = b.build();
+      const Point a{0, 0}, bb{0, 8}, c = bb + u * (t - bb);
+      Mesh       &m      = s.mesh;
+      m.points           = {a, bb, t, c};
+      m.vertex_flags     = {vertex_input | vertex_boundary, vertex_input | vertex_boundary,
+                            vertex_input | vertex_boundary, vertex_boundary};
+      m.triangles        = {0, 1, 3, 0, 3, 2};
+      m.constrained_edge = {1, 1, 0, 0, 1, 1};
+      m.triangle_region  = {1, 1};
+      m.input_vertex     = {0, 1, 2};
+      // The segment of each pair of input points, as the builder numbered them.
+      const auto segment = [&](VertexId p, VertexId q) {
+        for (SegmentId k = 0; k < s.domain.segments.size(); ++k)
+          {
+            const Segment &g = s.domain.segments[k];
+            if ((g.a == p && g.b == q) || (g.a == q && g.b == p))
+              return k;
+          }
+        return SegmentId(invalid_index);
+      };
+      m.boundary_edges = {{0, 1, segment(0, 1), 0},
+                          {1, 3, segment(1, 2), 0},
+                          {3, 2, segment(1, 2), 0},
+                          {2, 0, segment(2, 0), 0}};
+      for (BoundaryEdge &e : m.boundary_edges)
+        e.marker = s.domain.segments[e.segment].marker;
+      compute_neighbors(m);
+      return s;
+    }
+  } // namespace
+
+  // A boundary node the repair may move (split_boundary, the whole domain's mesh):
+  // with C at a tenth of B–T, A's corner of A B C is 9°, and no free vertex can open
+  // it; C slid along B–T gives both triangles 30°, and C stays on the segment. Without
+  // split_boundary, nothing moves.
+  TEST(Mesher, AngleRepairSlidesABoundaryNodeAlongItsSegment)
+  {
+    SpikeMesh s = spike_with_a_node({-12, 4}, 0.1);
+    test::expect_valid(s.mesh, s.domain);
+    ASSERT_EQ(count_bad_triangles(s.mesh, 30.0), 1u);
+    Mesh kept = s.mesh;
+    EXPECT_EQ(repair_small_angles(kept, 30.0, false).n_boundary_slides, 0u);
+    EXPECT_EQ(kept.points[3], s.mesh.points[3]);
+    const AngleRepairReport rep = repair_small_angles(s.mesh, 30.0, true);
+    test::expect_valid(s.mesh, s.domain);
+    EXPECT_GE(rep.n_boundary_slides, 1u);
+    EXPECT_EQ(rep.n_boundary_removals, 0u);
+    EXPECT_EQ(count_bad_triangles(s.mesh, 30.0), 0u);
+    ASSERT_EQ(s.mesh.n_vertices(), 4u);
+    const Point b{0, 8}, t{-12, 4}, c = s.mesh.points[3];
+    EXPECT_NEAR(cross(t - b, c - b), 0.0, 1e-9 * dot(t - b, t - b)); // still on B–T
+    EXPECT_GT(dot(c - b, t - b), 0.2 * dot(t - b, t - b));           // away from B
+  }
+
+  // A boundary node the repair removes: the spike's base angle at A is 59°, so an edge
+  // from A to a node C on B–T leaves one of A's two corners below 30° wherever C is;
+  // the edge C–B (or C–T) collapses, the spike becomes the single triangle A B T
+  // (42.3°), the boundary edges B–C and C–T one, and the mesh is numbered anew.
+  TEST(Mesher, AngleRepairRemovesABoundaryNodeNoPlaceOnItsSegmentSuits)
+  {
+    SpikeMesh s = spike_with_a_node({-10, 6}, 0.385);
+    test::expect_valid(s.mesh, s.domain);
+    ASSERT_EQ(count_bad_triangles(s.mesh, 30.0), 1u);
+    const AngleRepairReport rep = repair_small_angles(s.mesh, 30.0, true);
+    test::expect_valid(s.mesh, s.domain);
+    EXPECT_EQ(rep.n_boundary_removals, 1u);
+    EXPECT_EQ(count_bad_triangles(s.mesh, 30.0), 0u);
+    EXPECT_EQ(s.mesh.n_triangles(), 1u);
+    EXPECT_EQ(s.mesh.n_vertices(), 3u);
+    EXPECT_EQ(s.mesh.boundary_edges.size(), 3u);
+    EXPECT_EQ(s.mesh.input_vertex, (std::vector<VertexId>{0, 1, 2}));
+    EXPECT_NEAR(s.mesh.total_area(), 0.5 * 8 * 10, 1e-12);
+  }
+
   // An input angle below the target is the domain's: the repair leaves the triangle in
   // that corner alone and says so, and the corner keeps its angle.
   TEST(Mesher, InputAngleBelowThirtyIsLeftToTheInput)
@@ -727,6 +816,28 @@ namespace afd
     EXPECT_EQ(with.n_gap_nodes, 0u);
     EXPECT_GT(with.n_gap_nodes_refused, 4u * without.n_boundary_nodes);
     EXPECT_EQ(with.mesh.points, without.mesh.points);
+    // With no budget (FrontOptions::gap_budget = 0) the bound is applied: the nodes
+    // come as close as the constraints, and the triangles between them keep 30°.
+    MeshOptions o;
+    o.front.gap_budget = 0.0;
+    const Mesher     unbounded(d, o);
+    const MeshResult all = unbounded.generate(UniformSizeField(1.0));
+    test::expect_valid(all.mesh, unbounded.domain());
+    EXPECT_EQ(all.n_gap_nodes_refused, 0u);
+    EXPECT_GT(all.n_gap_nodes, 4u * without.n_boundary_nodes);
+    EXPECT_GE(all.quality.min_angle_deg, 30.0);
+    EXPECT_LT(without.quality.min_angle_deg, 30.0);
+  }
+
+  TEST(NarrowGaps, BadBudgetIsRefusedByName)
+  {
+    for (const double budget : {-1.0, std::nan(""), HUGE_VAL})
+      {
+        MeshOptions o;
+        o.front.gap_budget = budget;
+        test::expect_rejected([&] { Mesher(hole_under_the_top(), o); }, typeid(OptionError),
+                              {"front.gap_budget", ">= 0"});
+      }
   }
 
   TEST(NarrowGaps, BadFactorIsRefusedByName)

@@ -63,6 +63,7 @@ namespace
     bool                       no_flips = false;
     std::optional<double>      spacing;
     std::optional<double>      gap_factor;
+    std::optional<double>      gap_budget;   ///< --gap-budget
     std::optional<std::string> front_method; ///< --front-method
     std::optional<std::size_t> max_elements;
     std::optional<unsigned>    threads;        ///< --threads
@@ -159,6 +160,8 @@ namespace
       mo.front.spacing = *args.spacing;
     if (args.gap_factor)
       mo.front.gap_factor = *args.gap_factor;
+    if (args.gap_budget)
+      mo.front.gap_budget = *args.gap_budget;
     if (args.front_method)
       afd::parse_front_method(*args.front_method, mo.front.method); // CLI11 checked the name
     if (args.max_elements)
@@ -521,9 +524,9 @@ namespace
       std::cerr << "afdmesh: warning: " << result.n_gap_segments
                 << " segments face another across gaps narrower than h, but placing their boundary nodes as "
                    "close as those gaps are wide would add "
-                << result.n_gap_nodes_refused
-                << " nodes, more than 4 times the others: not done, so triangles across them may stay "
-                   "below 30 degrees (a smaller h resolves them)\n";
+                << result.n_gap_nodes_refused << " nodes, more than " << mo.front.gap_budget
+                << " times the others: not done, so triangles across them may stay below 30 degrees "
+                   "(--gap-budget 0 lifts the budget; a smaller h resolves them too)\n";
     // Said even with --quiet: the mesh is not what was asked for there.
     if (result.quads.n_midpoints_on_chord > 0)
       std::cerr << "afdmesh: warning: " << result.quads.n_midpoints_on_chord
@@ -602,6 +605,11 @@ namespace
                    "(default 1; 0 = off, as --paper)")
         ->check(must_be<double>("0 or between 0.25 and 4",
                                 [](double x) { return x == 0.0 || (x >= 0.25 && x <= 4.0); }));
+    app.add_option("--gap-budget", args.gap_budget,
+                   "The nodes of --gap-factor only if they add at most this times the other boundary nodes "
+                   "(default 4; 0 = no budget)")
+        ->check(
+            must_be<double>("a finite number >= 0", [](double x) { return x >= 0.0 && std::isfinite(x); }));
     app.add_option("--front-method", args.front_method,
                    "How the interior nodes are placed: advancing-front (the paper's, default) or "
                    "frontal-delaunay (Rebay's points on the Voronoi edges of the front, as Gmsh's "

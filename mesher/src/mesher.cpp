@@ -34,6 +34,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdint>
 #include <cstring>
@@ -175,41 +176,6 @@ namespace afd
                           readable_bytes(static_cast<double>(options.max_memory_bytes)) +
                           " (--max-memory, by default the memory available); use a larger h (the memory "
                           "goes with 1/h^2) or, if the memory is there, raise the budget with --max-memory");
-    }
-
-    /// Removes vertices that no element uses (input points of a bare PSLG outside the
-    /// meshed part, the nodes of segments inside holes) and renumbers the rest in
-    /// order, with everything numbered by vertex.
-    void drop_unused_vertices(Mesh &mesh)
-    {
-      std::vector<VertexId> map(mesh.n_vertices(), invalid_index);
-      for (VertexId v : mesh.triangles)
-        map[v] = 0;
-      VertexId next = 0;
-      for (VertexId &m : map)
-        if (m == 0)
-          m = next++;
-      if (next == mesh.n_vertices())
-        return;
-      for (VertexId v = 0; v < mesh.n_vertices(); ++v)
-        if (map[v] != invalid_index)
-          {
-            mesh.points[map[v]]       = mesh.points[v];
-            mesh.vertex_flags[map[v]] = mesh.vertex_flags[v];
-            if (!mesh.vertex_curve.empty())
-              mesh.vertex_curve[map[v]] = mesh.vertex_curve[v];
-          }
-      mesh.points.resize(next);
-      mesh.vertex_flags.resize(next);
-      if (!mesh.vertex_curve.empty())
-        mesh.vertex_curve.resize(next);
-      for (VertexId &v : mesh.triangles)
-        v = map[v];
-      for (BoundaryEdge &e : mesh.boundary_edges)
-        e.a = map[e.a], e.b = map[e.b];
-      for (VertexId &v : mesh.input_vertex)
-        if (v != invalid_index)
-          v = map[v];
     }
 
     /// Stage 4: the mesh of the triangulation of all nodes, with the flags, curves and
@@ -567,11 +533,6 @@ namespace afd
             throw InputError(m.str(), where);
           }
     }
-    /// The spacing bound of narrow gaps is applied only if it adds at most this many
-    /// times the boundary nodes placed without it (touching-holes5 of the earcut
-    /// corpus: 2.4 times).
-    constexpr std::size_t max_gap_node_ratio = 4;
-
     /// Stage 2 and the size fields of the later stages: the boundary nodes (§3.2, eqs.
     /// (3)–(4)) and their constrained triangulation, which gives the regions, the
     /// inside test and the initial front. Neither copied nor moved: the size fields
@@ -619,13 +580,17 @@ namespace afd
             gaps.emplace(domain.canonical(), bn, *first_cdt, sized, options.front.gap_factor);
             if (gaps->n_affected() > 0)
               {
-                // A budget: an input full of near-touching constraints would otherwise
-                // multiply the mesh (a random PSLG of 10^4 segments: 16 times the
-                // triangles); the caller hears how many nodes were refused (at least).
+                // The budget (FrontOptions::gap_budget; touching-holes5 of the earcut
+                // corpus needs 2.4 times): the caller hears how many nodes were refused
+                // (at least).
                 const std::size_t   before          = bn.points.size();
                 BoundaryNodeOptions bounded_options = node_options;
                 bounded_options.gaps                = &*gaps;
-                bounded_options.max_nodes           = (max_gap_node_ratio + 1) * before;
+                bounded_options.max_nodes =
+                    options.front.gap_budget > 0.0
+                        ? static_cast<std::size_t>(std::min(1e15, std::ceil((options.front.gap_budget + 1.0) *
+                                                                            static_cast<double>(before))))
+                        : 0;
                 BoundaryNodes     placed  = place_boundary_nodes(domain.canonical(), sized, bounded_options);
                 const std::size_t added   = placed.points.size() > before ? placed.points.size() - before : 0;
                 result.n_gap_segments     = gaps->n_affected();
@@ -735,6 +700,13 @@ namespace afd
         std::ostringstream m;
         m << "front.gap_factor is " << options_.front.gap_factor
           << "; it must be 0 (no spacing bound in narrow gaps) or lie in [0.25, 4]";
+        throw OptionError(m.str());
+      }
+    if (!(options_.front.gap_budget >= 0.0 && std::isfinite(options_.front.gap_budget)))
+      {
+        std::ostringstream m;
+        m << "front.gap_budget is " << options_.front.gap_budget
+          << "; it must be a finite ratio >= 0 (0 = no budget for the nodes of narrow gaps)";
         throw OptionError(m.str());
       }
     validate_domain(domain, options_, repairs_);

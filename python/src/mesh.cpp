@@ -226,6 +226,10 @@ namespace afd_python
           {"front_gap_factor",
            "boundary nodes at most this x the width of gaps narrower than h (1; 0 = off; else in [0.25, 4])",
            real_at([](S &s) -> double & { return s.mesh.front.gap_factor; }, 0, 4)},
+          {"front_gap_budget",
+           "the narrow gaps' nodes only if they add at most this x the other boundary nodes (4; 0 = no "
+           "budget)",
+           real_at([](S &s) -> double & { return s.mesh.front.gap_budget; }, 0, 1e15)},
           {"front_boundary_grading",
            "pull h down next to input vertices closer than h (True; False = the paper)",
            flag_at([](S &s) -> bool & { return s.mesh.front.boundary_grading; })},

@@ -382,3 +382,21 @@ def test_front_gap_factor_keeps_thirty_degrees_across_a_narrow_gap():
         afdmesh.mesh(pts, segs, holes=holes, h=2.0, front_gap_factor=0.1)
     with pytest.raises(afdmesh.OptionError, match="front_gap_factor"):
         afdmesh.mesh(pts, segs, holes=holes, h=2.0, front_gap_factor=5)
+
+
+def test_front_gap_budget_lifts_the_refusal_of_many_gap_nodes():
+    """Two constraints 10^-3 apart along 8 at h = 1: the narrow gaps' nodes would be far
+    more than 4 times the others, so by default they are refused (and reported); with
+    front_gap_budget=0 they are placed and every angle is at least 30 degrees; a
+    negative budget is refused by name."""
+    pts = np.array([(0, 0), (10, 0), (10, 10), (0, 10), (1, 5), (9, 5), (1, 5.001), (9, 5.001)], dtype=float)
+    segs = np.array([(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (6, 7)])
+    refused = checked(afdmesh.mesh(pts, segs, h=1.0))
+    placed = checked(afdmesh.mesh(pts, segs, h=1.0, front_gap_budget=0))
+    assert refused.report()["counts"]["gap_nodes_refused"] > 0
+    assert placed.report()["counts"]["gap_nodes_refused"] == 0
+    assert placed.report()["counts"]["gap_nodes"] > 4 * refused.report()["counts"]["boundary_nodes"]
+    assert placed.report()["quality"]["min_angle_deg"] >= 30
+    assert refused.report()["quality"]["min_angle_deg"] < 30
+    with pytest.raises(afdmesh.OptionError, match="front_gap_budget"):
+        afdmesh.mesh(pts, segs, h=1.0, front_gap_budget=-1)

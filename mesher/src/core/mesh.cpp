@@ -52,4 +52,44 @@ namespace afd
           ++i;
         }
   }
+
+  std::size_t drop_unused_vertices(Mesh &mesh)
+  {
+    std::vector<VertexId> map(mesh.n_vertices(), invalid_index);
+    const auto            mark = [&](const std::vector<VertexId> &ids) {
+      for (const VertexId v : ids)
+        if (v != invalid_index)
+          map[v] = 0;
+    };
+    for (const auto *ids :
+         {&mesh.triangles, &mesh.quads, &mesh.triangle_midside, &mesh.quad_midside, &mesh.quad_centre})
+      mark(*ids);
+    VertexId next = 0;
+    for (VertexId &m : map)
+      if (m == 0)
+        m = next++;
+    const std::size_t n_removed = mesh.n_vertices() - next;
+    if (n_removed == 0)
+      return 0;
+    for (VertexId v = 0; v < mesh.n_vertices(); ++v)
+      if (map[v] != invalid_index)
+        {
+          mesh.points[map[v]]       = mesh.points[v];
+          mesh.vertex_flags[map[v]] = mesh.vertex_flags[v];
+          if (!mesh.vertex_curve.empty())
+            mesh.vertex_curve[map[v]] = mesh.vertex_curve[v];
+        }
+    mesh.points.resize(next);
+    mesh.vertex_flags.resize(next);
+    if (!mesh.vertex_curve.empty())
+      mesh.vertex_curve.resize(next);
+    for (auto *ids : {&mesh.triangles, &mesh.quads, &mesh.triangle_midside, &mesh.quad_midside,
+                      &mesh.quad_centre, &mesh.input_vertex})
+      for (VertexId &v : *ids)
+        if (v != invalid_index)
+          v = map[v];
+    for (BoundaryEdge &e : mesh.boundary_edges)
+      e.a = map[e.a], e.b = map[e.b];
+    return n_removed;
+  }
 } // namespace afd

@@ -19,7 +19,14 @@
 /// the circumcircle), then (1) round it, (3) splitting its longest edge, if that is
 /// not constrained, at a point then placed by (1), with flips and (1) round it: the
 /// Steiner point of an obtuse triangle of boundary nodes, such as a wide input
-/// corner filled by one triangle. Each attempt is a transaction over the triangles
+/// corner filled by one triangle; while a triangle it touched stays below the target,
+/// a second and a third on that one's longest edge (a corner between input vertices
+/// that needs two free vertices). On a whole domain also (1b) sliding its boundary
+/// nodes along their straight segments, (1c) removing one (a node too near an input
+/// vertex, across a sector under twice the target that an edge to it splits: an edge
+/// collapse, with the link condition), and (4) a boundary node at the midpoint of a
+/// border edge. Moves aim 0.1° above the target, so that a search stopping a hair
+/// below it still counts. Each attempt is a transaction over the triangles
 /// it touches, kept only if it leaves fewer of them below the target, with less
 /// total shortfall and a worst angle not lower (unless at the target): a mere
 /// improvement of a triangle that stays bad (next to input vertices much closer than
@@ -114,6 +121,12 @@ namespace afd
     // over those the kept repairs touched; a bound on the work.
     constexpr int repair_sweeps = 3;
 
+    // The margin above the target the moves aim at (radians: 0.1°).
+    constexpr double aim_margin = 0.1 * M_PI / 180.0;
+
+    // Steiner points one attempt of step (3) may add.
+    constexpr std::size_t steiner_per_repair = 3;
+
     // The angle at p between the edges to q and r, in [0, π] (as quality.cpp).
     double corner_angle(Point p, Point q, Point r)
     {
@@ -155,6 +168,8 @@ namespace afd
       double angle(TriangleId t) const
       {
         const VertexId *v = &mesh_.triangles[3 * t];
+        if (v[0] == invalid_index)
+          return M_PI; // removed by a collapse
         return min_angle(mesh_.points[v[0]], mesh_.points[v[1]], mesh_.points[v[2]]);
       }
 
@@ -212,6 +227,72 @@ namespace afd
         return true;
       }
 
+      // The triangles round vertex v, counter-clockwise; on the border of the mesh,
+      // from one border edge to the other. False if the walk finds no end (a broken
+      // mesh) or more than 64 triangles.
+      bool fan(VertexId v, std::vector<TriangleId> &out) const
+      {
+        out.clear();
+        const TriangleId t = hint_[v];
+        if (t == invalid_index)
+          return false;
+        // Clockwise to the first triangle of the fan (or all the way round).
+        TriangleId first = t;
+        for (std::size_t guard = 0;; ++guard)
+          {
+            const TriangleId s = mesh_.neighbors[detail::corner_slot(mesh_, first, v)];
+            if (s == invalid_index || s == t)
+              break;
+            if (guard > 64)
+              return false;
+            first = s;
+          }
+        TriangleId s = first;
+        do
+          {
+            out.push_back(s);
+            s = mesh_.neighbors[previous_triangle_slot(detail::corner_slot(mesh_, s, v))];
+            if (out.size() > 64)
+              return false;
+          }
+        while (s != invalid_index && s != first);
+        return true;
+      }
+
+      // How the triangles of star_ would be with their vertex v at q.
+      struct Score
+      {
+        double shortfall = 0.0, shape = 0.0, worst = M_PI;
+      };
+      Score score(VertexId v, Point q) const
+      {
+        Score r;
+        for (const TriangleId s : star_)
+          {
+            const Index i  = detail::corner_slot(mesh_, s, v);
+            const Point b  = mesh_.points[mesh_.triangles[next_triangle_slot(i)]],
+                        c  = mesh_.points[mesh_.triangles[previous_triangle_slot(i)]];
+            const double a = min_angle(q, b, c);
+            r.worst        = std::min(r.worst, a);
+            r.shortfall += shortfall(a);
+            r.shape += 1.0 - detail::mean_ratio(q, b, c);
+          }
+        return r;
+      }
+      // Less shortfall, or as little and better shapes.
+      static bool lower(const Score &x, const Score &y)
+      {
+        return x.shortfall < y.shortfall - 1e-12 || (x.shortfall <= y.shortfall + 1e-12 && x.shape < y.shape);
+      }
+      // Moves v to q within the transaction (the triangles of star_ saved).
+      void move(VertexId v, Point q)
+      {
+        for (const TriangleId s : star_)
+          save(s);
+        save_point(v);
+        mesh_.points[v] = q;
+      }
+
       // (1) Moves free vertex v to where its star is furthest above the target: the
       // least total shortfall of the smallest angles below the target, then (among
       // positions as good) the best shapes, the sum of 1 − mean ratio (a move that
@@ -223,38 +304,15 @@ namespace afd
       {
         if (!star(v, star_))
           return false;
-        auto       &pts = mesh_.points;
-        const Point p0  = pts[v];
-        struct Score
-        {
-          double shortfall = 0.0, shape = 0.0, worst = M_PI;
-        };
-        const auto score = [&](Point q) {
-          Score r;
-          for (const TriangleId s : star_)
-            {
-              const Index i  = detail::corner_slot(mesh_, s, v);
-              const Point b  = pts[mesh_.triangles[next_triangle_slot(i)]],
-                          c  = pts[mesh_.triangles[previous_triangle_slot(i)]];
-              const double a = min_angle(q, b, c);
-              r.worst        = std::min(r.worst, a);
-              r.shortfall += shortfall(a);
-              r.shape += 1.0 - detail::mean_ratio(q, b, c);
-            }
-          return r;
-        };
-        const auto lower = [](const Score &x, const Score &y) {
-          return x.shortfall < y.shortfall - 1e-12 ||
-                 (x.shortfall <= y.shortfall + 1e-12 && x.shape < y.shape);
-        };
-        double length = 0.0;
+        const Point p0     = mesh_.points[v];
+        double      length = 0.0;
         for (const TriangleId s : star_)
           {
             const Index i = detail::corner_slot(mesh_, s, v);
-            const Point e = pts[mesh_.triangles[next_triangle_slot(i)]] - p0;
+            const Point e = mesh_.points[mesh_.triangles[next_triangle_slot(i)]] - p0;
             length += std::sqrt(dot(e, e));
           }
-        const Score f0 = score(p0);
+        const Score f0 = score(v, p0);
         if (f0.shortfall <= 0.0 && !shape_too)
           return false; // every angle of the star meets the target
         const double floor = std::min(f0.worst, limit_);
@@ -271,7 +329,7 @@ namespace afd
             for (const Point &d : dirs)
               {
                 const Point q = best + step * d;
-                const Score g = score(q);
+                const Score g = score(v, q);
                 if (g.worst >= floor && lower(g, f))
                   f = g, best = q, improved = true;
               }
@@ -280,11 +338,210 @@ namespace afd
           }
         if (!(f.shortfall < f0.shortfall - 1e-12 || (shape_too && lower(f, f0))))
           return false;
-        for (const TriangleId s : star_)
-          save(s);
-        save_point(v);
-        pts[v] = best;
+        move(v, best);
         return true;
+      }
+
+      // True if v is a boundary node inside a straight input segment (no input vertex,
+      // no curve) with exactly two constrained edges, to `ends`, on one straight line;
+      // its fan in star_.
+      bool segment_node(VertexId v, std::array<VertexId, 2> &ends)
+      {
+        if (!(mesh_.vertex_flags[v] & vertex_boundary) || (mesh_.vertex_flags[v] & vertex_input) ||
+            (has_curves_ && mesh_.vertex_curve[v] != invalid_index) || !fan(v, star_))
+          return false;
+        int n_ends = 0;
+        for (const TriangleId s : star_)
+          {
+            const Index i = detail::corner_slot(mesh_, s, v);
+            for (const Index e : {i, previous_triangle_slot(i)})
+              {
+                if (!mesh_.constrained_edge[e] && mesh_.neighbors[e] != invalid_index)
+                  continue;
+                const VertexId w = mesh_.triangles[e == i ? next_triangle_slot(i) : e];
+                if ((n_ends > 0 && ends[0] == w) || (n_ends > 1 && ends[1] == w))
+                  continue;
+                if (n_ends == 2)
+                  return false; // more than two constrained edges
+                ends[n_ends++] = w;
+              }
+          }
+        if (n_ends != 2)
+          return false;
+        const Point  a = mesh_.points[ends[0]], d = mesh_.points[ends[1]] - a;
+        const double l2 = dot(d, d);
+        return l2 > 0.0 && std::abs(cross(d, mesh_.points[v] - a)) <= 1e-9 * l2;
+      }
+
+      // (1b) Slides boundary node v along its input segment, between its two
+      // neighbours on it, to where its fan is furthest above the target (the measure of
+      // (1), a compass search on the segment): a node the boundary stage placed too
+      // near an input vertex for the triangle that closes the corner. Only nodes inside
+      // a straight segment move (no input vertex, no curve); both sides of an interface
+      // are in the fan. @return true if it moved.
+      bool slide(VertexId v)
+      {
+        std::array<VertexId, 2> ends{};
+        if (!segment_node(v, ends))
+          return false;
+        const Point  p0 = mesh_.points[v], a = mesh_.points[ends[0]], d = mesh_.points[ends[1]] - a;
+        const double l2 = dot(d, d);
+        const Score  f0 = score(v, p0);
+        if (f0.shortfall <= 0.0)
+          return false;
+        const double floor = std::min(f0.worst, limit_);
+        const double u0    = dot(p0 - a, d) / l2;
+        double       u = u0, step = 0.125;
+        Score        f = f0;
+        for (int halvings = 0; halvings < 12;)
+          {
+            bool improved = false;
+            for (const double sign : {1.0, -1.0})
+              {
+                const double w = u + sign * step;
+                if (w < 0.05 || w > 0.95)
+                  continue;
+                const Score g = score(v, a + w * d);
+                if (g.worst >= floor && lower(g, f))
+                  f = g, u = w, improved = true;
+              }
+            if (!improved)
+              step *= 0.5, ++halvings;
+          }
+        if (!(f.shortfall < f0.shortfall - 1e-12))
+          return false;
+        move(v, a + u * d);
+        return true;
+      }
+
+      // (1c) Removes boundary node v: the edge to one of its two neighbours w on the
+      // segment collapses (the triangles on it go, v becomes w in the others, the two
+      // boundary edges one). For a node the boundary stage placed where the corner it
+      // faces cannot take two triangles of the target (a sector under twice the target
+      // split by an edge to it). Only if every triangle left is positively oriented and
+      // the link condition holds (the vertices next to both v and w are just the apexes
+      // of the triangles on v–w), the better end by (1)'s measure.
+      // @return true if v was removed.
+      bool remove_node(VertexId v)
+      {
+        std::array<VertexId, 2> ends{};
+        if (!segment_node(v, ends))
+          return false;
+        const std::vector<TriangleId> fan_v = star_;
+        VertexId                      best  = invalid_index;
+        Score                         f_best;
+        for (const VertexId w : ends)
+          {
+            Score       f;
+            std::size_t n_left = 0;
+            bool        valid  = true;
+            for (const TriangleId s : fan_v)
+              {
+                const Index    i = detail::corner_slot(mesh_, s, v);
+                const VertexId b = mesh_.triangles[next_triangle_slot(i)],
+                               c = mesh_.triangles[previous_triangle_slot(i)];
+                if (b == w || c == w)
+                  continue;
+                const double a = min_angle(mesh_.points[w], mesh_.points[b], mesh_.points[c]);
+                valid          = valid && a > 0.0;
+                f.worst        = std::min(f.worst, a);
+                f.shortfall += shortfall(a);
+                f.shape += 1.0 - detail::mean_ratio(mesh_.points[w], mesh_.points[b], mesh_.points[c]);
+                ++n_left;
+              }
+            if (!valid || n_left == 0 || !link_condition(v, w, fan_v))
+              continue;
+            if (best == invalid_index || lower(f, f_best))
+              best = w, f_best = f;
+          }
+        if (best == invalid_index)
+          return false;
+        collapse(v, best, fan_v);
+        return true;
+      }
+
+      // The vertices next to both v and w are the apexes of the triangles of `fan_v`
+      // on edge v–w (else the collapse would join two edges or fold the mesh).
+      bool link_condition(VertexId v, VertexId w, const std::vector<TriangleId> &fan_v)
+      {
+        std::vector<TriangleId> &fan_w = scratch_;
+        if (!fan(w, fan_w))
+          return false;
+        std::vector<VertexId> &ring = ring_;
+        ring.clear();
+        for (const TriangleId s : fan_w)
+          for (int m = 0; m < 3; ++m)
+            ring.push_back(mesh_.triangles[3 * s + m]);
+        std::size_t n_apexes = 0, n_common = 0;
+        for (const TriangleId s : fan_v)
+          {
+            const Index    i = detail::corner_slot(mesh_, s, v);
+            const VertexId b = mesh_.triangles[next_triangle_slot(i)],
+                           c = mesh_.triangles[previous_triangle_slot(i)];
+            if (b == w || c == w)
+              ++n_apexes;
+          }
+        // Each vertex of v's ring once (a fan lists its inner vertices twice).
+        std::vector<VertexId> &ring_v = ring_v_;
+        ring_v.clear();
+        for (const TriangleId s : fan_v)
+          for (int m = 0; m < 3; ++m)
+            ring_v.push_back(mesh_.triangles[3 * s + m]);
+        std::sort(ring_v.begin(), ring_v.end());
+        ring_v.erase(std::unique(ring_v.begin(), ring_v.end()), ring_v.end());
+        for (const VertexId x : ring_v)
+          if (x != v && x != w && std::find(ring.begin(), ring.end(), x) != ring.end())
+            ++n_common;
+        return n_common == n_apexes;
+      }
+
+      // Collapses edge v–w of the fan `fan_v` of v into w (remove_node()).
+      void collapse(VertexId v, VertexId w, const std::vector<TriangleId> &fan_v)
+      {
+        auto &tri = mesh_.triangles;
+        auto &nb  = mesh_.neighbors;
+        auto &con = mesh_.constrained_edge;
+        for (const TriangleId s : fan_v)
+          save_around(s);
+        // Each triangle (v, w, x) goes: its neighbours across w–x and x–v meet.
+        for (const TriangleId s : fan_v)
+          {
+            const Index    i = detail::corner_slot(mesh_, s, v);
+            const VertexId b = tri[next_triangle_slot(i)], c = tri[previous_triangle_slot(i)];
+            if (b != w && c != w)
+              continue;
+            const Index        e_x = b == w ? previous_triangle_slot(i) : i; // the edge x–v
+            const Index        e_w = next_triangle_slot(i);                  // the edge w–x
+            const TriangleId   n_x = nb[e_x], n_w = nb[e_w];
+            const std::uint8_t k = con[e_x] | con[e_w];
+            for (const auto &[n, other] : {std::pair{n_x, n_w}, std::pair{n_w, n_x}})
+              if (n != invalid_index)
+                for (Index m = 3 * n; m < 3 * n + 3; ++m)
+                  if (nb[m] == s)
+                    nb[m] = other, con[m] = k;
+            for (Index m = 3 * s; m < 3 * s + 3; ++m)
+              tri[m] = invalid_index, nb[m] = invalid_index, con[m] = 0;
+          }
+        for (const TriangleId s : fan_v)
+          if (tri[3 * s] != invalid_index)
+            {
+              tri[detail::corner_slot(mesh_, s, v)] = w;
+              for (int m = 0; m < 3; ++m)
+                hint_[tri[3 * s + m]] = s;
+            }
+        hint_[v] = invalid_index;
+        // The boundary edges u–v and v–w become u–w.
+        for (std::size_t e = 0; e < mesh_.boundary_edges.size(); ++e)
+          {
+            BoundaryEdge &be = mesh_.boundary_edges[e];
+            if (be.a != v && be.b != v)
+              continue;
+            saved_edges_.emplace_back(e, be);
+            if (be.a == w || be.b == w)
+              be.a = be.b = invalid_index; // gone: compact() drops it
+            else
+              (be.a == v ? be.a : be.b) = w;
+          }
       }
 
       // (2) Flips the edge of slot i if that raises the smallest angle of its two
@@ -493,8 +750,9 @@ namespace afd
       const Mesh &mesh() const { return mesh_; }
 
     private:
-      // How far angle a falls short of the target.
-      double shortfall(double a) const { return std::max(0.0, limit_ - a); }
+      // How far angle a falls short of the target, aimed a margin above it: a search
+      // that stops a hair under the target (29.99°) would lose the count of the commit.
+      double shortfall(double a) const { return std::max(0.0, limit_ + aim_margin - a); }
 
       // A change is better if it lowers the total shortfall of the triangles it touches
       // and their worst angle does not fall, unless it stays at the target.
@@ -548,8 +806,9 @@ namespace afd
       Mesh                                             &mesh_;
       const double                                      limit_;
       const bool                                        has_regions_, has_curves_;
-      std::vector<TriangleId>                           hint_; // a triangle of each vertex
-      std::vector<TriangleId>                           star_; // scratch
+      std::vector<TriangleId>                           hint_;           // a triangle of each vertex
+      std::vector<TriangleId>                           star_, scratch_; // scratch
+      std::vector<VertexId>                             ring_, ring_v_;  // scratch
       std::vector<Saved>                                saved_;
       std::vector<std::pair<VertexId, Point>>           saved_points_;
       std::vector<std::pair<std::size_t, BoundaryEdge>> saved_edges_;
@@ -558,6 +817,38 @@ namespace afd
       double                                            before_ = M_PI, before_shortfall_ = 0.0;
       std::size_t                                       before_bad_ = 0;
     };
+    // Drops the triangles, boundary edges and vertices the collapses of
+    // repair_small_angles() removed, and numbers the rest in order.
+    void drop_removed(Mesh &mesh)
+    {
+      std::vector<TriangleId> map(mesh.n_triangles(), invalid_index);
+      TriangleId              next = 0;
+      for (TriangleId t = 0; t < mesh.n_triangles(); ++t)
+        if (mesh.triangles[3 * t] != invalid_index)
+          {
+            for (int m = 0; m < 3; ++m)
+              {
+                mesh.triangles[3 * next + m]        = mesh.triangles[3 * t + m];
+                mesh.neighbors[3 * next + m]        = mesh.neighbors[3 * t + m];
+                mesh.constrained_edge[3 * next + m] = mesh.constrained_edge[3 * t + m];
+              }
+            if (!mesh.triangle_region.empty())
+              mesh.triangle_region[next] = mesh.triangle_region[t];
+            map[t] = next++;
+          }
+      mesh.triangles.resize(3 * next);
+      mesh.neighbors.resize(3 * next);
+      mesh.constrained_edge.resize(3 * next);
+      if (!mesh.triangle_region.empty())
+        mesh.triangle_region.resize(next);
+      for (TriangleId &n : mesh.neighbors)
+        if (n != invalid_index)
+          n = map[n];
+      mesh.boundary_edges.erase(std::remove_if(mesh.boundary_edges.begin(), mesh.boundary_edges.end(),
+                                               [](const BoundaryEdge &e) { return e.a == invalid_index; }),
+                                mesh.boundary_edges.end());
+      drop_unused_vertices(mesh);
+    }
   } // namespace
 
   AngleRepairReport repair_small_angles(Mesh &mesh, double min_angle_deg, bool split_boundary)
@@ -577,7 +868,7 @@ namespace afd
       compute_neighbors(mesh);
     AngleRepair             repair(mesh, limit);
     std::vector<TriangleId> next;
-    std::vector<VertexId>   around;
+    std::vector<VertexId>   around, new_points;
     // A kept change puts the triangles it touched on the list of the next sweep.
     const auto finish = [&]() {
       if (!repair.commit())
@@ -598,8 +889,9 @@ namespace afd
     const auto touched_vertices = [&]() -> const std::vector<VertexId> & {
       around.clear();
       repair.for_each_touched([&](TriangleId s) {
-        for (int c = 0; c < 3; ++c)
-          around.push_back(mesh.triangles[3 * s + c]);
+        if (mesh.triangles[3 * s] != invalid_index) // not removed by a collapse
+          for (int c = 0; c < 3; ++c)
+            around.push_back(mesh.triangles[3 * s + c]);
       });
       return around;
     };
@@ -610,8 +902,11 @@ namespace afd
         next.clear();
         for (const TriangleId t : bad)
           {
-            int k = 0;
-            if (smallest_angle(mesh, t, k) >= limit)
+            int        k         = 0;
+            const auto still_bad = [&]() {
+              return mesh.triangles[3 * t] != invalid_index && smallest_angle(mesh, t, k) < limit;
+            };
+            if (!still_bad())
               continue;
             if (repair.input_angle(t, k))
               {
@@ -625,8 +920,40 @@ namespace afd
             for (int m = 0; m < 3; ++m)
               repair.relocate(mesh.triangles[3 * t + m]);
             bool kept = finish();
+            // (1b) its boundary nodes along their segments, then its free vertices.
+            if (split_boundary && still_bad())
+              {
+                repair.begin();
+                bool slid = false;
+                for (int m = 0; m < 3; ++m)
+                  slid = repair.slide(mesh.triangles[3 * t + m]) || slid;
+                if (slid)
+                  for (const VertexId v : touched_vertices())
+                    repair.relocate(v);
+                if (finish())
+                  {
+                    kept = true;
+                    ++report.n_boundary_slides;
+                  }
+              }
+            // (1c) one of its boundary nodes removed, then the free vertices round it.
+            if (split_boundary && still_bad())
+              {
+                repair.begin();
+                bool removed = false;
+                for (int m = 0; m < 3 && !removed; ++m)
+                  removed = repair.remove_node(mesh.triangles[3 * t + m]);
+                if (removed)
+                  for (const VertexId v : touched_vertices())
+                    repair.relocate(v);
+                if (finish())
+                  {
+                    kept = true;
+                    ++report.n_boundary_removals;
+                  }
+              }
             // (2) a flip of one of t's edges, then the free vertices round it.
-            if (smallest_angle(mesh, t, k) < limit)
+            if (still_bad())
               {
                 repair.begin();
                 bool flipped = false;
@@ -638,37 +965,58 @@ namespace afd
                 kept = finish() || kept;
               }
             // (3) a Steiner point on the longest edge (opposite the largest angle),
-            // placed by (1), with flips round it.
-            if (smallest_angle(mesh, t, k) < limit)
+            // placed by (1), with flips round it; while a triangle it touched is still
+            // below the target (not at an input angle), another on that one's longest
+            // edge, up to steiner_per_repair in one transaction (a corner between
+            // input vertices can need two free vertices to open it).
+            if (still_bad())
               {
-                Index  longest = 3 * t;
-                double l2      = -1.0;
-                for (int m = 0; m < 3; ++m)
-                  {
-                    const Point e = mesh.points[mesh.triangles[3 * t + (m + 1) % 3]] -
-                                    mesh.points[mesh.triangles[3 * t + m]];
-                    if (dot(e, e) > l2)
-                      l2 = dot(e, e), longest = 3 * t + m;
-                  }
                 repair.begin();
-                const VertexId p = repair.split(longest);
-                if (p != invalid_index)
+                new_points.clear();
+                TriangleId target = t;
+                while (target != invalid_index && new_points.size() < steiner_per_repair)
                   {
+                    Index  longest = 3 * target;
+                    double l2      = -1.0;
+                    for (int m = 0; m < 3; ++m)
+                      {
+                        const Point e = mesh.points[mesh.triangles[3 * target + (m + 1) % 3]] -
+                                        mesh.points[mesh.triangles[3 * target + m]];
+                        if (dot(e, e) > l2)
+                          l2 = dot(e, e), longest = 3 * target + m;
+                      }
+                    const VertexId p = repair.split(longest);
+                    if (p == invalid_index)
+                      break;
+                    new_points.push_back(p);
                     repair.relocate(p, true);
                     flip_touched();
                     for (const VertexId v : touched_vertices())
-                      repair.relocate(v, v == p);
+                      repair.relocate(v,
+                                      std::find(new_points.begin(), new_points.end(), v) != new_points.end());
+                    // The worst triangle it touched still below the target.
+                    target       = invalid_index;
+                    double worst = limit;
+                    repair.for_each_touched([&](TriangleId s) {
+                      int c = 0;
+                      if (repair.angle(s) < worst && mesh.triangles[3 * s] != invalid_index)
+                        {
+                          const double a = smallest_angle(mesh, s, c);
+                          if (!repair.input_angle(s, c))
+                            worst = a, target = s;
+                        }
+                    });
                   }
                 if (finish())
                   {
                     kept = true;
-                    ++report.n_steiner_points;
+                    report.n_steiner_points += new_points.size();
                   }
               }
             // (4) a boundary node splitting t's longest border edge, with flips and
             // moves round it: a corner of input edges of unequal length filled by one
             // triangle, whose small angle no free vertex can open.
-            if (split_boundary && smallest_angle(mesh, t, k) < limit)
+            if (split_boundary && still_bad())
               {
                 Index  longest = invalid_index;
                 double l2      = -1.0;
@@ -709,10 +1057,12 @@ namespace afd
         for (const TriangleId t : next)
           {
             int k = 0;
-            if (smallest_angle(mesh, t, k) < limit)
+            if (mesh.triangles[3 * t] != invalid_index && smallest_angle(mesh, t, k) < limit)
               bad.push_back(t);
           }
       }
+    if (report.n_boundary_removals > 0)
+      drop_removed(mesh);
     return report;
   }
 } // namespace afd

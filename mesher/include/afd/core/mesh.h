@@ -74,4 +74,10 @@ namespace afd
 
   /// Fills `neighbors` from `triangles` (edges shared by two triangles). O(n).
   void compute_neighbors(Mesh &mesh);
+
+  /// Removes the vertices no element uses (corner, midside or centre node) and numbers
+  /// the rest in their order; everything numbered by vertex follows (elements,
+  /// boundary edges, input vertices: invalid_index for a dropped one). O(n).
+  /// @return the number of vertices removed.
+  std::size_t drop_unused_vertices(Mesh &mesh);
 } // namespace afd

@@ -28,26 +28,30 @@ namespace afd
   /// What repair_small_angles() did.
   struct AngleRepairReport
   {
-    std::size_t n_input_angles    = 0; ///< bad triangles left alone: the domain's own angle
-    std::size_t n_attempts        = 0; ///< bad triangles tried (in all sweeps)
-    std::size_t n_repairs         = 0; ///< attempts that changed the mesh
-    std::size_t n_steiner_points  = 0; ///< vertices added (edge splits kept)
-    std::size_t n_boundary_splits = 0; ///< of them, boundary nodes splitting a border edge
+    std::size_t n_input_angles      = 0; ///< bad triangles left alone: the domain's own angle
+    std::size_t n_attempts          = 0; ///< bad triangles tried (in all sweeps)
+    std::size_t n_repairs           = 0; ///< attempts that changed the mesh
+    std::size_t n_steiner_points    = 0; ///< vertices added (edge splits kept)
+    std::size_t n_boundary_splits   = 0; ///< of them, boundary nodes splitting a border edge
+    std::size_t n_boundary_slides   = 0; ///< kept moves of boundary nodes along their segments
+    std::size_t n_boundary_removals = 0; ///< boundary nodes removed (an edge on the segment collapsed)
   };
 
   /// Local surgery on the triangles whose smallest angle is below `min_angle_deg`,
   /// except where that angle is the domain's own (the corner lies in a sector between
   /// input segments, or the border of the mesh, narrower than the target): moves of
   /// their free vertices (the smallest angles of the star as far above the target as a
-  /// compass search finds), edge flips, and a Steiner point splitting the longest edge.
-  /// A change is kept only if it lowers the total shortfall below the target of the
-  /// triangles it touches without lowering their worst angle (unless that stays at
-  /// the target). Input segments, boundary nodes and regions are kept; new vertices
-  /// are interior (flags 0, no curve), but for the boundary splits below. The mesh need not have neighbours
-  /// (they are computed); it is left with consistent neighbours and constraint flags. With `split_boundary`,
-  /// a triangle still below the target may also get a boundary node at the midpoint of its longest edge on
-  /// the border of the mesh (straight input segments only; Mesh::boundary_edges split with it), with flips
-  /// and moves round it: not for the parts of a decomposed domain, whose borders must
-  /// keep matching.
+  /// compass search finds), edge flips, and Steiner points (the longest edge split, up
+  /// to three in one attempt). A change is kept only if it lowers the total shortfall
+  /// below the target of the triangles it touches without lowering their worst angle
+  /// (unless that stays at the target). The mesh need not have neighbours (they are
+  /// computed); it is left with consistent neighbours and constraint flags. Without
+  /// `split_boundary`, input segments, boundary nodes and regions are kept and new
+  /// vertices are interior (flags 0, no curve). With it, the boundary nodes inside
+  /// straight input segments may also change: slid along the segment, removed (the
+  /// edge to a neighbour on the segment collapsed; the vertices and triangles are then
+  /// numbered anew) or added at the midpoint of a triangle's longest border edge, with
+  /// Mesh::boundary_edges following; input points never move. Not for the parts of a
+  /// decomposed domain, whose borders must keep matching.
   AngleRepairReport repair_small_angles(Mesh &mesh, double min_angle_deg, bool split_boundary = false);
 } // namespace afd

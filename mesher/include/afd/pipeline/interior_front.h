@@ -90,6 +90,12 @@ namespace afd
     /// can keep 30°; the interior then follows them (boundary_grading). 0 = off (as in
     /// the paper); else in [0.25, 4].
     double gap_factor = 1.0;
+    /// The budget of that bound: it is applied only if it adds at most gap_budget
+    /// times the boundary nodes placed without it, else refused and reported
+    /// (MeshResult::n_gap_nodes_refused): an input full of near-touching constraints
+    /// would otherwise multiply the mesh (a random PSLG of 10^4 segments: 16 times the
+    /// triangles). 0 = no budget; else > 0.
+    double gap_budget = 4.0;
   };
 
   /// A front segment a → b with the domain on its left.
