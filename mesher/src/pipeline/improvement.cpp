@@ -44,6 +44,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <unordered_map>
 
 namespace afd
 {
@@ -531,17 +532,57 @@ namespace afd
             }
         hint_[v] = invalid_index;
         // The boundary edges u–v and v–w become u–w.
-        for (std::size_t e = 0; e < mesh_.boundary_edges.size(); ++e)
+        for (const std::size_t e : boundary_edges_of(v))
           {
             BoundaryEdge &be = mesh_.boundary_edges[e];
-            if (be.a != v && be.b != v)
-              continue;
             saved_edges_.emplace_back(e, be);
             if (be.a == w || be.b == w)
-              be.a = be.b = invalid_index; // gone: compact() drops it
+              be.a = be.b = invalid_index; // gone: drop_removed() drops it
             else
-              (be.a == v ? be.a : be.b) = w;
+              {
+                (be.a == v ? be.a : be.b) = w;
+                index_edge(w, e);
+              }
           }
+      }
+
+      // The entries of Mesh::boundary_edges with end v: an index of the entries as they
+      // were, made at the first call (O(n log n); the linear search it replaces took
+      // half the time of a mesh with 5·10^4 attempts, `cdt/debug2`), and per vertex the
+      // entries the kept changes gave it since; every candidate is checked against the
+      // entry as it is now (an entry changed since the index was made is stale there).
+      const std::vector<std::size_t> &boundary_edges_of(VertexId v)
+      {
+        const auto &edges = mesh_.boundary_edges;
+        if (edge_index_.empty() && !edges.empty())
+          {
+            edge_index_.reserve(2 * edges.size());
+            for (std::size_t e = 0; e < edges.size(); ++e)
+              edge_index_.emplace_back(edges[e].a, e), edge_index_.emplace_back(edges[e].b, e);
+            std::sort(edge_index_.begin(), edge_index_.end());
+          }
+        found_edges_.clear();
+        const auto add = [&](std::size_t e) {
+          if (e < edges.size() && (edges[e].a == v || edges[e].b == v) &&
+              std::find(found_edges_.begin(), found_edges_.end(), e) == found_edges_.end())
+            found_edges_.push_back(e);
+        };
+        const std::pair<VertexId, std::size_t> first(v, 0);
+        for (auto it = std::lower_bound(edge_index_.begin(), edge_index_.end(), first);
+             it != edge_index_.end() && it->first == v; ++it)
+          add(it->second);
+        const auto more = added_edges_.find(v);
+        if (more != added_edges_.end())
+          for (const std::size_t e : more->second)
+            add(e);
+        return found_edges_;
+      }
+
+      // Entry e of Mesh::boundary_edges now has end v (undone with the transaction).
+      void index_edge(VertexId v, std::size_t e)
+      {
+        added_edges_[v].push_back(e);
+        added_log_.push_back(v);
       }
 
       // (2) Flips the edge of slot i if that raises the smallest angle of its two
@@ -638,12 +679,9 @@ namespace afd
         if (has_curves_ && (mesh_.vertex_curve[a] != invalid_index || mesh_.vertex_curve[b] != invalid_index))
           return invalid_index;
         std::size_t e = mesh_.boundary_edges.size();
-        for (std::size_t k = 0; k < mesh_.boundary_edges.size() && e == mesh_.boundary_edges.size(); ++k)
-          {
-            const BoundaryEdge &be = mesh_.boundary_edges[k];
-            if ((be.a == a && be.b == b) || (be.a == b && be.b == a))
-              e = k;
-          }
+        for (const std::size_t k : boundary_edges_of(a))
+          if (mesh_.boundary_edges[k].a == b || mesh_.boundary_edges[k].b == b)
+            e = k;
         if (e == mesh_.boundary_edges.size())
           return invalid_index;
         save_around(t);
@@ -678,12 +716,17 @@ namespace afd
         second.a                = p;
         mesh_.boundary_edges[e] = first;
         mesh_.boundary_edges.push_back(second);
+        const std::size_t added = mesh_.boundary_edges.size() - 1;
+        index_edge(p, e);
+        index_edge(p, added);
+        index_edge(second.b, added);
         return p;
       }
 
       // Starts a transaction.
       void begin()
       {
+        added_log_.clear();
         saved_.clear();
         saved_points_.clear();
         saved_edges_.clear();
@@ -722,6 +765,8 @@ namespace afd
         for (auto it = saved_edges_.rbegin(); it != saved_edges_.rend(); ++it)
           mesh_.boundary_edges[it->first] = it->second;
         mesh_.boundary_edges.resize(n_boundary_edges_);
+        for (auto it = added_log_.rbegin(); it != added_log_.rend(); ++it)
+          added_edges_[*it].pop_back();
         mesh_.points.resize(n_vertices_);
         mesh_.vertex_flags.resize(n_vertices_);
         if (has_curves_)
@@ -803,19 +848,23 @@ namespace afd
           saved_points_.emplace_back(v, mesh_.points[v]);
       }
 
-      Mesh                                             &mesh_;
-      const double                                      limit_;
-      const bool                                        has_regions_, has_curves_;
-      std::vector<TriangleId>                           hint_;           // a triangle of each vertex
-      std::vector<TriangleId>                           star_, scratch_; // scratch
-      std::vector<VertexId>                             ring_, ring_v_;  // scratch
-      std::vector<Saved>                                saved_;
-      std::vector<std::pair<VertexId, Point>>           saved_points_;
-      std::vector<std::pair<std::size_t, BoundaryEdge>> saved_edges_;
-      std::size_t                                       n_boundary_edges_ = 0;
-      std::size_t                                       n_vertices_ = 0, n_triangles_ = 0;
-      double                                            before_ = M_PI, before_shortfall_ = 0.0;
-      std::size_t                                       before_bad_ = 0;
+      Mesh                                                  &mesh_;
+      const double                                           limit_;
+      const bool                                             has_regions_, has_curves_;
+      std::vector<TriangleId>                                hint_;           // a triangle of each vertex
+      std::vector<TriangleId>                                star_, scratch_; // scratch
+      std::vector<VertexId>                                  ring_, ring_v_;  // scratch
+      std::vector<std::pair<VertexId, std::size_t>>          edge_index_;     // boundary_edges_of()
+      std::unordered_map<VertexId, std::vector<std::size_t>> added_edges_;
+      std::vector<VertexId>                                  added_log_; // the transaction's index_edge()
+      std::vector<std::size_t>                               found_edges_;
+      std::vector<Saved>                                     saved_;
+      std::vector<std::pair<VertexId, Point>>                saved_points_;
+      std::vector<std::pair<std::size_t, BoundaryEdge>>      saved_edges_;
+      std::size_t                                            n_boundary_edges_ = 0;
+      std::size_t                                            n_vertices_ = 0, n_triangles_ = 0;
+      double                                                 before_ = M_PI, before_shortfall_ = 0.0;
+      std::size_t                                            before_bad_ = 0;
     };
     // Drops the triangles, boundary edges and vertices the collapses of
     // repair_small_angles() removed, and numbers the rest in order.
