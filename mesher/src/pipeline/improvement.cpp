@@ -944,6 +944,19 @@ namespace afd
       });
       return around;
     };
+    // A transaction: `change` tried on the vertices of triangle t (up to the first that
+    // changes the mesh if `first_only`), then the free vertices round what changed
+    // moved; true if kept.
+    const auto change_vertices = [&](TriangleId t, bool first_only, auto change) {
+      repair.begin();
+      bool changed = false;
+      for (int m = 0; m < 3 && !(first_only && changed); ++m)
+        changed = change(mesh.triangles[3 * t + m]) || changed;
+      if (changed)
+        for (const VertexId v : touched_vertices())
+          repair.relocate(v);
+      return finish();
+    };
     // A few sweeps: a repair can leave a neighbour below the target, and the split
     // triangles get new ids.
     for (int sweep = 0; sweep < repair_sweeps && !bad.empty(); ++sweep)
@@ -970,36 +983,18 @@ namespace afd
               repair.relocate(mesh.triangles[3 * t + m]);
             bool kept = finish();
             // (1b) its boundary nodes along their segments, then its free vertices.
-            if (split_boundary && still_bad())
+            if (split_boundary && still_bad() &&
+                change_vertices(t, false, [&](VertexId v) { return repair.slide(v); }))
               {
-                repair.begin();
-                bool slid = false;
-                for (int m = 0; m < 3; ++m)
-                  slid = repair.slide(mesh.triangles[3 * t + m]) || slid;
-                if (slid)
-                  for (const VertexId v : touched_vertices())
-                    repair.relocate(v);
-                if (finish())
-                  {
-                    kept = true;
-                    ++report.n_boundary_slides;
-                  }
+                kept = true;
+                ++report.n_boundary_slides;
               }
             // (1c) one of its boundary nodes removed, then the free vertices round it.
-            if (split_boundary && still_bad())
+            if (split_boundary && still_bad() &&
+                change_vertices(t, true, [&](VertexId v) { return repair.remove_node(v); }))
               {
-                repair.begin();
-                bool removed = false;
-                for (int m = 0; m < 3 && !removed; ++m)
-                  removed = repair.remove_node(mesh.triangles[3 * t + m]);
-                if (removed)
-                  for (const VertexId v : touched_vertices())
-                    repair.relocate(v);
-                if (finish())
-                  {
-                    kept = true;
-                    ++report.n_boundary_removals;
-                  }
+                kept = true;
+                ++report.n_boundary_removals;
               }
             // (2) a flip of one of t's edges, then the free vertices round it.
             if (still_bad())
@@ -1048,7 +1043,7 @@ namespace afd
                     double worst = limit;
                     repair.for_each_touched([&](TriangleId s) {
                       int c = 0;
-                      if (repair.angle(s) < worst && mesh.triangles[3 * s] != invalid_index)
+                      if (repair.angle(s) < worst) // π for a removed triangle
                         {
                           const double a = smallest_angle(mesh, s, c);
                           if (!repair.input_angle(s, c))
